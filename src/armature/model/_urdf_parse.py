@@ -1,0 +1,655 @@
+"""URDF reader: text (or a ``.urdf`` / ``.xacro`` file) to a :class:`Description`.
+
+The format is the one the ROS wiki defines (``robot``, ``link``, ``joint``, ``material``,
+``transmission``, ``gazebo``), versions 1.0 to 1.2: 1.1 adds ``quat_xyzw`` origins and
+``<capsule>``, 1.2 adds ``acceleration`` and ``jerk`` on ``<limit>``. A feature newer than the
+document's declared version is an error rather than silently ignored, since ignoring a
+``quat_xyzw`` would give a wrong kinematic model.
+
+Every failure is a :class:`~armature.URDFError` whose ``element`` / ``name`` are the
+top-level element at fault (``joint`` ``'j1'``), whose ``attribute`` is a path below it
+(``limit/@effort``, ``inertial/mass``) and whose ``line`` is the line of the innermost
+element involved. Parsing never touches the file system beyond reading the file itself:
+meshes are only resolved on request (:func:`armature.model._resolve.resolve_uri`).
+"""
+
+from __future__ import annotations
+
+import logging
+import math
+import os
+import re
+import threading
+from collections.abc import Mapping, Sequence
+from pathlib import Path
+
+import numpy as np
+from numpy.typing import NDArray
+
+from armature._errors import URDFError
+from armature.model._description import (
+    JOINT_TYPES,
+    Box,
+    Calibration,
+    Capsule,
+    Collision,
+    Cylinder,
+    Description,
+    Dynamics,
+    Geometry,
+    Inertial,
+    Joint,
+    JointLimits,
+    Link,
+    Material,
+    Mesh,
+    Mimic,
+    SafetyController,
+    Sphere,
+    Visual,
+    readonly,
+)
+from armature.model._xml import Node, parse_xml, serialize
+
+__all__ = ["load_urdf", "parse_urdf"]
+
+_log = logging.getLogger(__name__)
+
+_VERSIONS = {(1, 0), (1, 1), (1, 2)}
+# Strict decimal numbers, ASCII only: float() alone would also take "1_0", "nan", "٣" and
+# surrounding junk. float() itself is locale-independent, so no locale function is used.
+_NUM = re.compile(r"[+-]?(?:\d+\.?\d*|\.\d+)(?:[eE][+-]?\d+)?", re.ASCII)
+_INF = re.compile(r"[+-]?inf(?:inity)?", re.ASCII | re.IGNORECASE)
+_NAN = re.compile(r"[+-]?nan", re.ASCII | re.IGNORECASE)
+_REQUIRED = object()
+_EYE4 = readonly(np.eye(4))
+_X = readonly([1.0, 0.0, 0.0])
+# Relative tolerance of the inertia checks (positive semi-definite, triangle inequality):
+# CAD exports print 4-6 significant digits, so exact checks would reject real robots.
+_INERTIA_RTOL = 1e-4
+
+
+def rpy_to_matrix(roll: float, pitch: float, yaw: float) -> NDArray[np.float64]:
+    """URDF fixed-axis X-Y-Z rotation ``Rz(yaw) @ Ry(pitch) @ Rx(roll)``, shape (3, 3)."""
+    cr, sr = math.cos(roll), math.sin(roll)
+    cp, sp = math.cos(pitch), math.sin(pitch)
+    cy, sy = math.cos(yaw), math.sin(yaw)
+    return np.array(
+        [
+            [cy * cp, cy * sp * sr - sy * cr, cy * sp * cr + sy * sr],
+            [sy * cp, sy * sp * sr + cy * cr, sy * sp * cr - cy * sr],
+            [-sp, cp * sr, cp * cr],
+        ]
+    )
+
+
+def quat_to_matrix(x: float, y: float, z: float, w: float) -> NDArray[np.float64]:
+    """Rotation matrix of the unit quaternion (x, y, z, w), shape (3, 3)."""
+    return np.array(
+        [
+            [1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)],
+            [2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)],
+            [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)],
+        ]
+    )
+
+
+class _Parser:
+    """One parse: the file name, the declared version and the element at fault."""
+
+    def __init__(self, file: str | None, strict_inertia: bool = False):
+        self.file = file
+        self.strict_inertia = strict_inertia
+        self.version = (1, 0)
+        self.owner: Node | None = None  # top-level element being parsed
+        self.owner_name: str | None = None
+
+    # -- errors ------------------------------------------------------------------------
+    def err(self, node: Node, reason: str, attr: str | None = None) -> URDFError:
+        owner = self.owner
+        path: list[str] = []
+        n: Node | None = node
+        while owner is not None and n is not None and n is not owner:
+            path.append(n.tag)
+            n = n.parent
+        if owner is None or n is None:  # error on a top-level element itself
+            element, name, path = node.tag, node.get("name"), []
+        else:
+            element, name = owner.tag, self.owner_name
+        rel = "/".join(reversed(path))
+        if attr is not None:
+            attribute: str | None = f"{rel}/@{attr}" if rel else attr
+        else:
+            attribute = rel or None
+        return URDFError(
+            reason, file=self.file, line=node.line, element=element, name=name, attribute=attribute
+        )
+
+    # -- scalars -----------------------------------------------------------------------
+    def text_attr(self, node: Node, attr: str, *, nonempty: bool = True) -> str:
+        s = node.get(attr)
+        if s is None:
+            raise self.err(node, f"missing required attribute '{attr}'", attr)
+        if nonempty and not s.strip():
+            raise self.err(node, f"attribute '{attr}' is empty", attr)
+        return s
+
+    def _token(self, node: Node, attr: str, tok: str, allow_inf: bool) -> float:
+        if _NUM.fullmatch(tok):
+            v = float(tok)
+            if math.isinf(v) and not allow_inf:
+                raise self.err(node, f"number {tok!r} overflows a float", attr)
+            return v
+        if _INF.fullmatch(tok):
+            if allow_inf:
+                return float(tok)
+            raise self.err(node, f"infinite value {tok!r} not allowed", attr)
+        if _NAN.fullmatch(tok):
+            raise self.err(node, "NaN not allowed", attr)
+        raise self.err(node, f"not a number: {tok[:40]!r}", attr)
+
+    def num(self, node: Node, attr: str, default: object = _REQUIRED, *, allow_inf=False):
+        s = node.get(attr)
+        if s is None:
+            if default is _REQUIRED:
+                raise self.err(node, f"missing required attribute '{attr}'", attr)
+            return default
+        toks = s.split()
+        if len(toks) != 1:
+            raise self.err(node, f"expected one number, got {len(toks)} values", attr)
+        return self._token(node, attr, toks[0], allow_inf)
+
+    def vec(self, node: Node, attr: str, n: int, default: object = _REQUIRED) -> tuple:
+        s = node.get(attr)
+        if s is None:
+            if default is _REQUIRED:
+                raise self.err(node, f"missing required attribute '{attr}'", attr)
+            return default  # type: ignore[return-value]
+        toks = s.split()
+        if len(toks) != n:
+            raise self.err(node, f"expected {n} numbers, got {len(toks)}", attr)
+        return tuple(self._token(node, attr, t, False) for t in toks)
+
+    def nonneg(self, node: Node, attr: str, v: float) -> float:
+        if v < 0:
+            raise self.err(node, f"'{attr}' must be >= 0, got {v!r}", attr)
+        return v
+
+    def single(self, node: Node, tag: str, required: bool = False) -> Node | None:
+        found = node.find_all(tag)
+        if len(found) > 1:
+            raise self.err(found[1], f"more than one <{tag}>")
+        if not found:
+            if required:
+                raise self.err(node, f"missing required element <{tag}>", tag)
+            return None
+        return found[0]
+
+    def req(self, node: Node, tag: str) -> Node:
+        found = self.single(node, tag, required=True)
+        if found is None:  # unreachable: single(required=True) raises instead
+            raise self.err(node, f"missing required element <{tag}>", tag)
+        return found
+
+    def need(self, feature: str, node: Node, attr: str | None, version: tuple[int, int]) -> None:
+        if self.version < version:
+            raise self.err(
+                node,
+                f"{feature} needs URDF version {version[0]}.{version[1]}"
+                f" (document declares {self.version[0]}.{self.version[1]})",
+                attr,
+            )
+
+    # -- compound elements -------------------------------------------------------------
+    def origin(self, parent: Node) -> NDArray[np.float64]:
+        node = self.single(parent, "origin")
+        if node is None:
+            return _EYE4
+        xyz = self.vec(node, "xyz", 3, (0.0, 0.0, 0.0))
+        has_rpy = node.get("rpy") is not None
+        if node.get("quat_xyzw") is not None:
+            self.need("'quat_xyzw'", node, "quat_xyzw", (1, 1))
+            if has_rpy:
+                raise self.err(node, "give either 'rpy' or 'quat_xyzw', not both", "quat_xyzw")
+            q = np.array(self.vec(node, "quat_xyzw", 4))
+            norm = float(np.linalg.norm(q))
+            if not norm > 1e-12:
+                raise self.err(node, "quaternion has zero norm", "quat_xyzw")
+            R = quat_to_matrix(*(q / norm))
+        else:
+            R = rpy_to_matrix(*self.vec(node, "rpy", 3, (0.0, 0.0, 0.0)))
+        T = np.eye(4)
+        T[:3, :3] = R
+        T[:3, 3] = xyz
+        return readonly(T)
+
+    def material(self, node: Node, registry: dict[str, Material], glob: bool) -> Material:
+        name = node.get("name")
+        if glob:
+            name = self.text_attr(node, "name", nonempty=False)
+        color = None
+        c = self.single(node, "color")
+        if c is not None:
+            color = self.vec(c, "rgba", 4)
+            for v in color:
+                if not 0.0 <= v <= 1.0:
+                    raise self.err(c, f"rgba components must lie in [0, 1], got {v!r}", "rgba")
+        texture = None
+        t = self.single(node, "texture")
+        if t is not None:
+            texture = self.text_attr(t, "filename")
+        if not glob and name and name in registry:
+            # urdfdom: a material that names a known one is that one.
+            return registry[name]
+        if color is None and texture is None:
+            if glob or not name:
+                raise self.err(node, "material has neither <color> nor <texture>")
+            raise self.err(node, f"undefined material '{name}'", "name")
+        mat = Material(name=name, color=color, texture=texture)
+        if name and name not in registry:
+            registry[name] = mat
+        return mat
+
+    def geometry(self, parent: Node) -> Geometry:
+        g = self.req(parent, "geometry")
+        if not g.children:
+            raise self.err(g, "<geometry> has no shape")
+        if len(g.children) > 1:
+            raise self.err(g.children[1], "<geometry> has more than one shape")
+        s = g.children[0]
+        if s.tag == "box":
+            size = self.vec(s, "size", 3)
+            for v in size:
+                self.nonneg(s, "size", v)
+            return Box(size=size)
+        if s.tag in ("cylinder", "capsule"):
+            if s.tag == "capsule":
+                self.need("<capsule>", s, None, (1, 1))
+            r = self.nonneg(s, "radius", self.num(s, "radius"))
+            length = self.nonneg(s, "length", self.num(s, "length"))
+            return Cylinder(r, length) if s.tag == "cylinder" else Capsule(r, length)
+        if s.tag == "sphere":
+            return Sphere(self.nonneg(s, "radius", self.num(s, "radius")))
+        if s.tag == "mesh":
+            fn = self.text_attr(s, "filename")
+            scale = self.vec(s, "scale", 3, (1.0, 1.0, 1.0))
+            return Mesh(filename=fn, scale=scale)
+        raise self.err(s, f"unknown geometry <{s.tag}>")
+
+    def inertial(self, node: Node) -> Inertial:
+        origin = self.origin(node)
+        m = self.req(node, "mass")
+        mass = self.nonneg(m, "value", self.num(m, "value"))
+        i = self.req(node, "inertia")
+        ixx, ixy, ixz, iyy, iyz, izz = (
+            self.num(i, k) for k in ("ixx", "ixy", "ixz", "iyy", "iyz", "izz")
+        )
+        inertia = np.array([[ixx, ixy, ixz], [ixy, iyy, iyz], [ixz, iyz, izz]])
+        ev = np.linalg.eigvalsh(inertia)  # ascending
+        tol = _INERTIA_RTOL * float(np.abs(ev).sum())
+        if ev[0] < -tol:
+            raise self.err(i, f"inertia is not positive semi-definite (eigenvalues {ev.tolist()})")
+        if ev[0] + ev[1] < ev[2] - tol:
+            e = self.err(
+                i,
+                "inertia breaks the triangle inequality of principal moments"
+                f" ({ev.tolist()}): no rigid body has it",
+            )
+            # Real robots ship such inertias (PR2's sensor_mount_link): kinematics must
+            # still load them, so this is an error only on request.
+            if self.strict_inertia:
+                raise e
+            _log.warning("%s", e)
+        return Inertial(mass=mass, origin=origin, inertia=readonly(inertia))
+
+    def link(self, node: Node, registry: dict[str, Material]) -> Link:
+        name = self.text_attr(node, "name")
+        self.owner, self.owner_name = node, name
+        inertial = None
+        inode = self.single(node, "inertial")
+        if inode is not None:
+            inertial = self.inertial(inode)
+        visuals = []
+        for v in node.find_all("visual"):
+            geom = self.geometry(v)
+            mnode = self.single(v, "material")
+            mat = None if mnode is None else self.material(mnode, registry, glob=False)
+            visuals.append(Visual(geom, self.origin(v), mat, v.get("name")))
+        collisions = []
+        for c in node.find_all("collision"):
+            collisions.append(Collision(self.geometry(c), self.origin(c), c.get("name")))
+        return Link(name, inertial, tuple(visuals), tuple(collisions), node.line)
+
+    def limits(self, node: Node, jtype: str) -> JointLimits:
+        lo = self.num(node, "lower", 0.0, allow_inf=True)
+        hi = self.num(node, "upper", 0.0, allow_inf=True)
+        effort = self.nonneg(node, "effort", self.num(node, "effort", allow_inf=True))
+        velocity = self.nonneg(node, "velocity", self.num(node, "velocity", allow_inf=True))
+        extra = {}
+        for k in ("acceleration", "jerk"):
+            if node.get(k) is not None:
+                self.need(f"'{k}'", node, k, (1, 2))
+                extra[k] = self.nonneg(node, k, self.num(node, k, allow_inf=True))
+        if jtype == "continuous":
+            lo, hi = -math.inf, math.inf  # position bounds mean nothing on a continuous joint
+        elif lo > hi:
+            raise self.err(node, f"lower limit {lo!r} > upper limit {hi!r}", "lower")
+        return JointLimits(lo, hi, effort, velocity, **extra)
+
+    def joint(self, node: Node) -> Joint:
+        name = self.text_attr(node, "name")
+        self.owner, self.owner_name = node, name
+        jtype = self.text_attr(node, "type")
+        if jtype not in JOINT_TYPES:
+            raise self.err(
+                node, f"unknown joint type {jtype[:40]!r}; valid: {', '.join(JOINT_TYPES)}", "type"
+            )
+        ends = []
+        for tag in ("parent", "child"):
+            ends.append(self.text_attr(self.req(node, tag), "link"))
+        origin = self.origin(node)
+        axis = _X
+        a = self.single(node, "axis")
+        if a is not None:
+            xyz = np.array(self.vec(a, "xyz", 3))
+            norm = float(np.linalg.norm(xyz))
+            if jtype in ("fixed", "floating"):
+                # The axis means nothing here; iiwa's fixed tool joint has xyz="0 0 0".
+                axis = _X if jtype == "floating" or norm < 1e-9 else readonly(xyz / norm)
+            elif norm < 1e-9:
+                raise self.err(a, f"zero axis on a {jtype} joint", "xyz")
+            else:
+                axis = readonly(xyz / norm)
+        lim = None
+        ln = self.single(node, "limit")
+        if ln is not None:
+            lim = self.limits(ln, jtype)
+        elif jtype in ("revolute", "prismatic"):
+            raise self.err(node, f"a {jtype} joint needs a <limit>", "limit")
+        dyn = None
+        d = self.single(node, "dynamics")
+        if d is not None:
+            if d.get("damping") is None and d.get("friction") is None:
+                raise self.err(d, "<dynamics> needs 'damping' or 'friction'")
+            dyn = Dynamics(self.num(d, "damping", 0.0), self.num(d, "friction", 0.0))
+        cal = None
+        c = self.single(node, "calibration")
+        if c is not None:
+            cal = Calibration(self.num(c, "rising", None), self.num(c, "falling", None))
+        mim = None
+        m = self.single(node, "mimic")
+        if m is not None:
+            mim = Mimic(
+                self.text_attr(m, "joint"),
+                self.num(m, "multiplier", 1.0),
+                self.num(m, "offset", 0.0),
+            )
+        saf = None
+        s = self.single(node, "safety_controller")
+        if s is not None:
+            saf = SafetyController(
+                self.num(s, "k_velocity"),
+                self.num(s, "k_position", 0.0),
+                self.num(s, "soft_lower_limit", 0.0),
+                self.num(s, "soft_upper_limit", 0.0),
+            )
+        return Joint(
+            name, jtype, ends[0], ends[1], origin, axis, lim, mim, dyn, cal, saf, node.line
+        )
+
+    # -- the document ------------------------------------------------------------------
+    def robot(self, root: Node) -> Description:
+        if root.tag != "robot":
+            raise self.err(root, f"root element is <{root.qname[:40]}>, not <robot>")
+        name = self.text_attr(root, "name")
+        vs = root.get("version")
+        version = "1.0"
+        if vs is not None:
+            mv = re.fullmatch(r"\s*(\d{1,4})\.(\d{1,4})\s*", vs, re.ASCII)
+            if mv is None:
+                raise self.err(root, f"malformed version {vs[:40]!r} (want e.g. '1.0')", "version")
+            self.version = (int(mv[1]), int(mv[2]))
+            if self.version not in _VERSIONS:
+                raise self.err(
+                    root, f"unsupported version {vs.strip()!r}; supported: 1.0, 1.1, 1.2", "version"
+                )
+            version = f"{self.version[0]}.{self.version[1]}"
+
+        registry: dict[str, Material] = {}
+        materials: list[Material] = []
+        link_nodes, joint_nodes, transmissions, extras = [], [], [], []
+        for child in root.children:
+            if child.tag == "material":
+                self.owner, self.owner_name = child, child.get("name")
+                mname = self.text_attr(child, "name", nonempty=False)
+                if mname in registry:
+                    raise self.err(child, f"duplicate material '{mname}'", "name")
+                materials.append(self.material(child, registry, glob=True))
+            elif child.tag == "link":
+                link_nodes.append(child)
+            elif child.tag == "joint":
+                joint_nodes.append(child)
+            elif child.tag == "transmission":
+                transmissions.append(serialize(child))
+            else:  # <gazebo>, <sensor>, anything unknown: kept verbatim
+                extras.append(serialize(child))
+        self.owner = None
+
+        links = [self.link(n, registry) for n in link_nodes]
+        joints = [self.joint(n) for n in joint_nodes]
+        self.owner = None
+        self.check_tree(root, link_nodes, links, joint_nodes, joints)
+        return Description(
+            name=name,
+            links=tuple(links),
+            joints=tuple(joints),
+            materials=tuple(materials),
+            transmissions=tuple(transmissions),
+            extras=tuple(extras),
+            version=version,
+        )
+
+    def check_tree(self, root, link_nodes, links, joint_nodes, joints) -> None:
+        if not links:
+            raise self.err(root, "robot has no links", "link")
+        by_link: dict[str, int] = {}
+        for n, lk in zip(link_nodes, links, strict=True):
+            if lk.name in by_link:
+                raise self.err(n, f"duplicate link name '{lk.name}'", "name")
+            by_link[lk.name] = 0
+        by_joint: dict[str, Joint] = {}
+        parent_of: dict[str, Joint] = {}
+        children: dict[str, list[str]] = {k: [] for k in by_link}
+        for n, j in zip(joint_nodes, joints, strict=True):
+            self.owner, self.owner_name = n, j.name
+            if j.name in by_joint:
+                raise self.err(n, f"duplicate joint name '{j.name}'", "name")
+            by_joint[j.name] = j
+            for tag, ln in (("parent", j.parent), ("child", j.child)):
+                if ln not in by_link:
+                    raise self.err(n.find_all(tag)[0], f"unknown {tag} link '{ln}'", "link")
+            if j.parent == j.child:
+                raise self.err(n, f"joint connects link '{j.child}' to itself", "child")
+            if j.child in parent_of:
+                raise self.err(
+                    n.find_all("child")[0],
+                    f"link '{j.child}' has two parents (joints '{parent_of[j.child].name}'"
+                    f" and '{j.name}')",
+                    "link",
+                )
+            parent_of[j.child] = j
+            children[j.parent].append(j.child)
+        roots = [i for i, lk in enumerate(links) if lk.name not in parent_of]
+        if len(roots) > 1:
+            names = ", ".join(repr(links[i].name) for i in roots[:10])
+            self.owner = None
+            raise self.err(
+                link_nodes[roots[1]], f"more than one root link ({names}); connect them by joints"
+            )
+        seen = set()
+        if roots:
+            todo = [links[roots[0]].name]
+            while todo:
+                ln = todo.pop()
+                seen.add(ln)
+                todo.extend(children[ln])
+        for lk in links:
+            if lk.name not in seen:  # every link has <= 1 parent, so unreachable = on a loop
+                j = parent_of[lk.name]
+                n = joint_nodes[joints.index(j)]
+                self.owner, self.owner_name = n, j.name
+                raise self.err(n, f"kinematic loop through link '{lk.name}'", "child")
+        mimics = [(n, j) for n, j in zip(joint_nodes, joints, strict=True) if j.mimic]
+        for n, j in mimics:
+            self.owner, self.owner_name = n, j.name
+            mn = n.find_all("mimic")[0]
+            if j.mimic.joint == j.name:  # type: ignore[union-attr]
+                raise self.err(mn, "joint mimics itself", "joint")
+            if j.mimic.joint not in by_joint:  # type: ignore[union-attr]
+                raise self.err(mn, f"mimic of unknown joint '{j.mimic.joint}'", "joint")  # type: ignore[union-attr]
+        for n, j in mimics:
+            self.owner, self.owner_name = n, j.name
+            chain, cur = [j.name], j
+            while cur.mimic is not None:
+                cur = by_joint[cur.mimic.joint]
+                chain.append(cur.name)
+                if cur.name == j.name:
+                    mn = n.find_all("mimic")[0]
+                    raise self.err(mn, "mimic cycle: " + " -> ".join(chain), "joint")
+                if len(chain) > len(mimics) + 1:
+                    break  # a loop not through j: reported at one of its own joints
+
+
+def parse_urdf(
+    text: str | bytes,
+    *,
+    file: str | None = None,
+    max_bytes: int = 10_000_000,
+    max_depth: int = 64,
+    strict_inertia: bool = False,
+) -> Description:
+    """Parse a URDF document.
+
+    Args:
+        text: The URDF XML, as text or bytes.
+        file: A file name for error messages (``URDFError.file``), or ``None``.
+        max_bytes: Largest accepted document [bytes]; checked before any parsing.
+        max_depth: Deepest accepted element nesting (``<robot>`` is depth 1).
+        strict_inertia: Also reject inertias that break the triangle inequality of the
+            principal moments (by default a warning: real robots such as PR2 ship them).
+            A non-positive-semi-definite inertia is always an error.
+
+    Returns:
+        The description. Meshes are not resolved or opened.
+
+    Raises:
+        URDFError: The document is unsafe (DTD, entities, too large, too deep), not
+            well-formed, or not a valid URDF. Nothing else is ever raised.
+    """
+    try:
+        root = parse_xml(text, file=file, max_bytes=max_bytes, max_depth=max_depth)
+        return _Parser(file, strict_inertia).robot(root)
+    except URDFError:
+        raise
+    except (RecursionError, MemoryError) as e:
+        raise URDFError(f"parser ran out of resources ({type(e).__name__})", file=file) from None
+    except Exception as e:  # a bug must still surface as a URDF error, with context
+        raise URDFError(f"internal parser error: {type(e).__name__}: {e}", file=file) from e
+
+
+_XACRO_LOCK = threading.Lock()
+
+
+def _expand_xacro(
+    path: Path, package_roots: Sequence[str | Path], args: Mapping[str, str] | None
+) -> str:
+    """Run xacro's Python API on ``path``, with ``$(find pkg)`` served by our roots.
+
+    xacro's own ``$(find)`` needs ROS (ament_index); we swap in a lookup over
+    ``package_roots`` (and ``ROS_PACKAGE_PATH`` / ``AMENT_PREFIX_PATH``). xacro keeps
+    module-level state, hence the lock. xacro documents are programs (they evaluate Python
+    expressions): only expand files you trust. Its output goes through the safe parser.
+    """
+    from armature.model._resolve import find_package  # local: xacro is only for .xacro
+
+    try:
+        import xacro
+        import xacro.substitution_args as subst
+    except ImportError as e:  # pragma: no cover - xacro is a dependency
+        raise URDFError(f"xacro is not installed: {e}", file=str(path)) from None
+
+    def _find(pkg: str) -> str:
+        found = find_package(pkg, urdf_path=path, package_roots=package_roots)
+        if found is None:
+            raise URDFError(f"$(find {pkg}): package not found in package roots", file=str(path))
+        return str(found)
+
+    with _XACRO_LOCK:
+        saved = subst._eval_find
+        subst._eval_find = _find
+        try:
+            doc = xacro.process_file(str(path), mappings=dict(args or {}))
+            return doc.toprettyxml(indent="  ")
+        except URDFError:
+            raise
+        except Exception as e:
+            raise URDFError(f"xacro failed: {type(e).__name__}: {e}", file=str(path)) from None
+        finally:
+            subst._eval_find = saved
+            xacro.all_includes.clear()  # xacro appends every include here, forever
+
+
+def load_urdf(
+    path: str | os.PathLike[str],
+    *,
+    package_roots: Sequence[str | Path] = (),
+    xacro_args: dict[str, str] | None = None,
+    max_bytes: int = 10_000_000,
+    max_depth: int = 64,
+    strict_inertia: bool = False,
+) -> Description:
+    """Read a ``.urdf`` file, or expand a ``.xacro`` / ``.urdf.xacro`` file, and parse it.
+
+    Args:
+        path: The file.
+        package_roots: Folders that hold ROS packages (or are one), for xacro's
+            ``$(find pkg)``.
+        xacro_args: ``<xacro:arg>`` values, for ``.xacro`` files.
+        max_bytes: Largest accepted document [bytes] (the expanded one for xacro).
+        max_depth: Deepest accepted element nesting.
+        strict_inertia: See :func:`parse_urdf`.
+
+    Returns:
+        The description, with ``source`` set to the path.
+
+    Raises:
+        URDFError: The file cannot be read, xacro fails, or the URDF is invalid.
+    """
+    p = Path(path)
+    name = str(p)
+    try:
+        if p.name.endswith(".xacro"):
+            text: str | bytes = _expand_xacro(p, package_roots, xacro_args)
+        else:
+            size = p.stat().st_size
+            if size > max_bytes:
+                raise URDFError(
+                    f"document too large: {size} bytes > max_bytes={max_bytes}", file=name
+                )
+            with open(p, "rb") as f:
+                text = f.read(max_bytes + 1)
+    except OSError as e:
+        raise URDFError(f"cannot read file: {e.strerror or e}", file=name) from None
+    d = parse_urdf(
+        text, file=name, max_bytes=max_bytes, max_depth=max_depth, strict_inertia=strict_inertia
+    )
+    return Description(
+        name=d.name,
+        links=d.links,
+        joints=d.joints,
+        materials=d.materials,
+        transmissions=d.transmissions,
+        extras=d.extras,
+        version=d.version,
+        source=name,
+    )
