@@ -1,0 +1,235 @@
+"""The armature exception tree.
+
+Every error armature raises on purpose is an :class:`ArmatureError`; each subclass keeps the
+facts of the failure as attributes and builds its message from them::
+
+    ArmatureError
+    ├── ModelError              a robot description is wrong
+    │   ├── URDFError           file, line, element, attribute
+    │   ├── DHError             row, column
+    │   └── ConfigError         robot config files (TOML)
+    ├── InputError              an argument has the wrong shape, type or value
+    │   └── FrameError          an unknown link / frame name (lists the valid ones)
+    ├── LimitError              a joint, velocity, acceleration or jerk limit is broken
+    │   └── JointLimitError     one joint position outside its range
+    ├── UnreachableError        no IK solution / a target outside the workspace
+    └── SingularityError        a motion passes through or too near a singular configuration
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterable
+
+__all__ = [
+    "ArmatureError",
+    "ConfigError",
+    "DHError",
+    "FrameError",
+    "InputError",
+    "JointLimitError",
+    "LimitError",
+    "ModelError",
+    "SingularityError",
+    "URDFError",
+    "UnreachableError",
+]
+
+
+class ArmatureError(Exception):
+    """Root of every exception armature raises on purpose."""
+
+
+class ModelError(ArmatureError):
+    """A robot description (URDF, DH table, config) is invalid."""
+
+
+class URDFError(ModelError):
+    """A URDF document is malformed or unsafe.
+
+    Attributes:
+        reason: What is wrong, in words.
+        file: Path of the file, or ``None`` for a string.
+        line: 1-based line of the offending element, or ``None`` when unknown.
+        element: Tag of the offending element, e.g. ``"joint"``.
+        name: The element's ``name`` attribute, when it has one.
+        attribute: The offending attribute or child element, when there is one.
+    """
+
+    def __init__(
+        self,
+        reason: str,
+        *,
+        file: str | None = None,
+        line: int | None = None,
+        element: str | None = None,
+        name: str | None = None,
+        attribute: str | None = None,
+    ) -> None:
+        self.reason = reason
+        self.file = file
+        self.line = line
+        self.element = element
+        self.name = name
+        self.attribute = attribute
+        super().__init__(self._message())
+
+    def _message(self) -> str:
+        where = self.file if self.file is not None else "<string>"
+        if self.line is not None:
+            where += f":{self.line}"
+        parts = [where]
+        if self.element is not None:
+            el = f"<{self.element}"
+            if self.name is not None:
+                el += f" name='{self.name}'"
+            el += ">"
+            parts.append(el)
+        if self.attribute is not None:
+            parts.append(f"'{self.attribute}'")
+        return f"{': '.join(parts)}: {self.reason}"
+
+
+class DHError(ModelError):
+    """A Denavit-Hartenberg table has a bad entry.
+
+    Attributes:
+        reason: What is wrong.
+        row: 0-based row (joint) index, or ``None``.
+        column: Column name (``"a"``, ``"alpha"``, ``"d"``, ``"theta"``, ``"qlim"`` ...), or ``None``.
+    """
+
+    def __init__(self, reason: str, *, row: int | None = None, column: str | None = None) -> None:
+        self.reason = reason
+        self.row = row
+        self.column = column
+        loc = []
+        if row is not None:
+            loc.append(f"row {row}")
+        if column is not None:
+            loc.append(f"column '{column}'")
+        prefix = "DH table " + ", ".join(loc) + ": " if loc else "DH table: "
+        super().__init__(prefix + reason)
+
+
+class ConfigError(ModelError):
+    """A robot configuration file is invalid.
+
+    Attributes:
+        reason: What is wrong.
+        file: The file, when known.
+        key: The dotted key at fault, when known.
+    """
+
+    def __init__(self, reason: str, *, file: str | None = None, key: str | None = None) -> None:
+        self.reason = reason
+        self.file = file
+        self.key = key
+        where = file or "<config>"
+        if key:
+            where += f": '{key}'"
+        super().__init__(f"{where}: {reason}")
+
+
+class InputError(ArmatureError):
+    """An argument has the wrong shape, type or value.
+
+    Attributes:
+        argument: The parameter name at fault.
+        reason: What is wrong.
+    """
+
+    def __init__(self, argument: str, reason: str) -> None:
+        self.argument = argument
+        self.reason = reason
+        super().__init__(f"{argument}: {reason}")
+
+
+class FrameError(InputError):
+    """A link or frame name that the robot does not have.
+
+    Attributes:
+        frame: The unknown name.
+        valid: The names that would have been accepted.
+    """
+
+    def __init__(self, frame: str, valid: Iterable[str], *, argument: str = "frame") -> None:
+        self.frame = frame
+        self.valid = tuple(valid)
+        shown = ", ".join(repr(v) for v in self.valid[:30])
+        if len(self.valid) > 30:
+            shown += f", ... ({len(self.valid)} in all)"
+        super().__init__(argument, f"unknown link {frame!r}; valid: {shown}")
+
+
+class LimitError(ArmatureError):
+    """A joint, velocity, acceleration or jerk limit would be broken.
+
+    Attributes:
+        joint: The joint at fault (or ``None`` when the limit is not per joint).
+        quantity: ``"position"``, ``"velocity"``, ``"acceleration"``, ``"jerk"``, ...
+        value: The offending value.
+        limit: The bound that was broken (a float or a ``(lower, upper)`` pair).
+    """
+
+    def __init__(
+        self,
+        reason: str,
+        *,
+        joint: str | None = None,
+        quantity: str | None = None,
+        value: float | None = None,
+        limit: object = None,
+    ) -> None:
+        self.reason = reason
+        self.joint = joint
+        self.quantity = quantity
+        self.value = value
+        self.limit = limit
+        super().__init__(reason)
+
+
+class JointLimitError(LimitError):
+    """One joint position outside its range.
+
+    Example: ``joint 'panda_joint4' = 0.31 rad outside [-3.07, -0.07]``.
+    """
+
+    def __init__(self, *, joint: str, value: float, lower: float, upper: float, unit: str = "rad"):
+        self.lower = lower
+        self.upper = upper
+        super().__init__(
+            f"joint '{joint}' = {value:.6g} {unit} outside [{lower:.6g}, {upper:.6g}]",
+            joint=joint,
+            quantity="position",
+            value=value,
+            limit=(lower, upper),
+        )
+
+
+class UnreachableError(ArmatureError):
+    """No solution exists (or none was found) for a target.
+
+    Attributes:
+        reason: Why, in words (``"too far"``, ``"did not converge"`` ...).
+        result: The solver's post-mortem data (e.g. an ``IKResult``), when there is one.
+    """
+
+    def __init__(self, reason: str, *, result: object = None) -> None:
+        self.reason = reason
+        self.result = result
+        super().__init__(reason)
+
+
+class SingularityError(ArmatureError):
+    """A motion passes through or too near a singular configuration.
+
+    Attributes:
+        reason: What was detected.
+        fraction: Path fraction in [0, 1] where it happens, when known.
+    """
+
+    def __init__(self, reason: str, *, fraction: float | None = None) -> None:
+        self.reason = reason
+        self.fraction = fraction
+        msg = reason if fraction is None else f"{reason} (at path fraction {fraction:.4f})"
+        super().__init__(msg)

@@ -1,0 +1,123 @@
+"""Forward kinematics: the tip pose (single and batch) and the pose of every link."""
+
+from __future__ import annotations
+
+from typing import TYPE_CHECKING
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from armature._errors import InputError
+from armature.kinematics import _kernels as K
+
+if TYPE_CHECKING:
+    from armature.model._robot import Robot
+
+__all__ = ["as_q", "fk", "fk_all", "fk_link"]
+
+_F64 = np.dtype(np.float64)
+_ndarray = np.ndarray
+_empty = np.empty
+_SERIAL_BELOW = 512  # batches smaller than this skip the thread pool
+
+
+def _entry(dispatcher):  # type: ignore[no-untyped-def]
+    """The compiled entry point of an eagerly typed kernel: skips the type dispatch (~0.1 µs)."""
+    try:
+        return dispatcher.overloads[dispatcher.signatures[0]].entry_point
+    except (AttributeError, IndexError, KeyError):  # pragma: no cover - numba internals moved
+        return dispatcher
+
+
+_fk_single = _entry(K.fk_single)
+
+
+def as_q(robot: Robot, q: ArrayLike, argument: str = "q") -> NDArray[np.float64]:
+    """q as a float64 array of shape (dof,) or (N, dof), finite, or an InputError."""
+    try:
+        arr = np.asarray(q, dtype=np.float64)
+    except (TypeError, ValueError) as exc:
+        raise InputError(argument, f"not an array of numbers ({exc})") from None
+    dof = robot._qshape[0]
+    if arr.ndim not in (1, 2) or arr.shape[-1] != dof:
+        raise InputError(
+            argument,
+            f"expected shape ({dof},) or (N, {dof}) for joints {list(robot.joint_names)}, "
+            f"got {arr.shape}",
+        )
+    if not np.all(np.isfinite(arr)):
+        bad = np.argwhere(~np.isfinite(arr))[0]
+        j = robot.joint_names[int(bad[-1])]
+        raise InputError(argument, f"non-finite value at {tuple(int(b) for b in bad)} (joint {j!r})")
+    return arr
+
+
+def fk(robot: Robot, q: ArrayLike, link: str | None = None) -> NDArray[np.float64]:
+    """Pose of the tip (tool applied) or of ``link`` in the base frame (base applied).
+
+    Args:
+        robot: The robot.
+        q: Joint positions [rad | m], shape (dof,) or (N, dof).
+        link: A link name; default the tip (then the tool transform is applied).
+
+    Returns:
+        ``T_world_tip``, shape (4, 4) or (N, 4, 4).
+
+    Raises:
+        InputError: q has the wrong shape or a non-finite entry.
+        FrameError: The robot is a tree and no ``link`` was named, or ``link`` is unknown.
+    """
+    model = robot._chain if link is None else robot.link_chain(link)
+    if model is None:
+        model = robot.require_chain()
+    # fast path: a float64 (dof,) array goes straight to the compiled kernel
+    if q.__class__ is _ndarray and q.dtype is _F64 and q.shape == robot._qshape:  # type: ignore[union-attr]
+        out = _empty((4, 4))
+        if _fk_single(model, q, out) < 0:
+            return out
+    arr = as_q(robot, q)
+    if arr.ndim == 1:
+        out = _empty((4, 4))
+        _fk_single(model, np.ascontiguousarray(arr), out)
+        return out
+    outs = _empty((arr.shape[0], 4, 4))
+    (K.fk_batch_serial if arr.shape[0] < _SERIAL_BELOW else K.fk_batch)(model, arr, outs)
+    return outs
+
+
+def fk_link(robot: Robot, q: ArrayLike, link: str) -> NDArray[np.float64]:
+    """Pose of ``link`` in the base frame (no tool), shape (4, 4) or (N, 4, 4)."""
+    return fk(robot, q, link=link)
+
+
+def fk_all(robot: Robot, q: ArrayLike) -> dict[str, NDArray[np.float64]]:
+    """Pose of every link in the base frame (base transform applied, tool not).
+
+    Joints off the robot's chain are held at 0 (mimic joints at their offset).
+
+    Args:
+        robot: The robot.
+        q: Joint positions [rad | m], shape (dof,).
+
+    Returns:
+        Mapping link name -> (4, 4), root link first.
+
+    Raises:
+        InputError: q has the wrong shape or a non-finite entry.
+    """
+    arr = as_q(robot, q)
+    if arr.ndim != 1:
+        raise InputError("q", f"fk_all takes one configuration (shape ({robot.dof},))")
+    t = robot._tree
+    S = len(t.joint)
+    out = _empty((S, 4, 4))
+    if S:
+        K.tree_fk(
+            t.parent, t.T_fixed, t.code, t.axis, robot._qidx, robot._mult, robot._offset,
+            np.ascontiguousarray(arr), out,
+        )  # fmt: skip
+    T_world_root = robot._base @ np.linalg.inv(robot._T_root_base)
+    res: dict[str, NDArray[np.float64]] = {}
+    for name, s in t.link_segment.items():
+        res[name] = T_world_root.copy() if s < 0 else T_world_root @ out[s]
+    return res

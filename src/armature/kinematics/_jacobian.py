@@ -1,0 +1,160 @@
+"""Geometric Jacobians (base and tool frame), manipulability and singularity tests."""
+
+from __future__ import annotations
+
+from typing import TYPE_CHECKING
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from armature.kinematics import _kernels as K
+from armature.kinematics._fk import _F64, _SERIAL_BELOW, _entry, as_q
+
+if TYPE_CHECKING:
+    from armature.model._robot import Robot
+
+__all__ = [
+    "condition_number",
+    "is_singular",
+    "jacobian",
+    "jacobian_and_pose",
+    "jacobian_tool",
+    "manipulability",
+]
+
+_jac_single = _entry(K.jac_single)
+_ndarray = np.ndarray
+_empty = np.empty
+
+
+def jacobian_and_pose(
+    robot: Robot, q: ArrayLike, link: str | None = None
+) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+    """The base-frame Jacobian and the tip pose in one pass.
+
+    Args:
+        robot: The robot.
+        q: Joint positions [rad | m], shape (dof,) or (N, dof).
+        link: A link name; default the tip (with the tool).
+
+    Returns:
+        ``(J_base, T_world_tip)``: shapes (6, dof) and (4, 4), or (N, 6, dof) and (N, 4, 4).
+
+    Raises:
+        InputError: q has the wrong shape or a non-finite entry.
+        FrameError: The robot is a tree and no ``link`` was named, or ``link`` is unknown.
+    """
+    model = robot._chain if link is None else robot.link_chain(link)
+    if model is None:
+        model = robot.require_chain()
+    dof = robot._qshape[0]
+    if q.__class__ is _ndarray and q.dtype is _F64 and q.shape == robot._qshape:  # type: ignore[union-attr]
+        J = _empty((6, dof))
+        T = _empty((4, 4))
+        if _jac_single(model, q, T, J) < 0:
+            return J, T
+    arr = as_q(robot, q)
+    if arr.ndim == 1:
+        J = _empty((6, dof))
+        T = _empty((4, 4))
+        _jac_single(model, np.ascontiguousarray(arr), T, J)
+        return J, T
+    n = arr.shape[0]
+    Js = _empty((n, 6, dof))
+    Ts = _empty((n, 4, 4))
+    (K.jac_batch_serial if n < _SERIAL_BELOW else K.jac_batch)(model, arr, Ts, Js)
+    return Js, Ts
+
+
+def jacobian(robot: Robot, q: ArrayLike, link: str | None = None) -> NDArray[np.float64]:
+    """Geometric Jacobian in base axes: rows [v; ω], v of the tip origin.
+
+    ``[v; ω] = J · q̇``, the convention of Pinocchio's LOCAL_WORLD_ALIGNED and RTB's
+    ``jacob0``. Mimic joints add into their source joint's column (chain rule).
+
+    Args:
+        robot: The robot.
+        q: Joint positions [rad | m], shape (dof,) or (N, dof).
+        link: A link name; default the tip (with the tool).
+
+    Returns:
+        ``J_base``, shape (6, dof) or (N, 6, dof).
+
+    Raises:
+        InputError: q has the wrong shape or a non-finite entry.
+        FrameError: The robot is a tree and no ``link`` was named, or ``link`` is unknown.
+    """
+    model = robot._chain if link is None else robot.link_chain(link)
+    if model is None:
+        model = robot.require_chain()
+    if q.__class__ is _ndarray and q.dtype is _F64 and q.shape == robot._qshape:  # type: ignore[union-attr]
+        J = _empty((6, robot._qshape[0]))
+        if _jac_single(model, q, _empty((4, 4)), J) < 0:
+            return J
+    return jacobian_and_pose(robot, q, link)[0]
+
+
+def jacobian_tool(robot: Robot, q: ArrayLike, link: str | None = None) -> NDArray[np.float64]:
+    """Geometric Jacobian in the tool (tip) frame's axes: ``J_tool = diag(Rᵀ, Rᵀ) · J_base``.
+
+    Args:
+        robot: The robot.
+        q: Joint positions [rad | m], shape (dof,) or (N, dof).
+        link: A link name; default the tip (with the tool).
+
+    Returns:
+        ``J_tool``, shape (6, dof) or (N, 6, dof) (RTB's ``jacobe``, Pinocchio's LOCAL).
+    """
+    J, T = jacobian_and_pose(robot, q, link)
+    Rt = np.swapaxes(T[..., :3, :3], -1, -2)
+    out = np.empty_like(J)
+    out[..., :3, :] = Rt @ J[..., :3, :]
+    out[..., 3:, :] = Rt @ J[..., 3:, :]
+    return out
+
+
+def manipulability(robot: Robot, q: ArrayLike, part: str = "all") -> float | NDArray[np.float64]:
+    """Yoshikawa manipulability ``sqrt(det(J Jᵀ))``.
+
+    Args:
+        robot: The robot.
+        q: Joint positions, shape (dof,) or (N, dof).
+        part: ``"all"`` (6 rows), ``"trans"`` (rows v) or ``"rot"`` (rows ω).
+
+    Returns:
+        A float, or shape (N,).
+    """
+    J = _rows(jacobian(robot, q), part)
+    w = np.sqrt(np.clip(np.linalg.det(J @ np.swapaxes(J, -1, -2)), 0.0, None))
+    return float(w) if np.ndim(w) == 0 else w
+
+
+def condition_number(robot: Robot, q: ArrayLike, part: str = "all") -> float | NDArray[np.float64]:
+    """Condition number σ_max / σ_min of the Jacobian (``inf`` at a singularity)."""
+    J = _rows(jacobian(robot, q), part)
+    s = np.linalg.svd(J, compute_uv=False)
+    with np.errstate(divide="ignore"):
+        c = np.where(s[..., -1] > 0, s[..., 0] / s[..., -1], np.inf)
+    return float(c) if np.ndim(c) == 0 else c
+
+
+def is_singular(
+    robot: Robot, q: ArrayLike, tol: float = 1e-6, part: str = "all"
+) -> bool | NDArray[np.bool_]:
+    """Whether the Jacobian loses rank: smallest singular value (of min(6, dof)) < ``tol``."""
+    J = _rows(jacobian(robot, q), part)
+    s = np.linalg.svd(J, compute_uv=False)
+    r = s[..., -1] < tol
+    return bool(r) if np.ndim(r) == 0 else r
+
+
+def _rows(J: NDArray[np.float64], part: str) -> NDArray[np.float64]:
+    from armature._errors import InputError
+
+    if part == "all":
+        return J
+    if part == "trans":
+        return J[..., :3, :]
+    if part == "rot":
+        return J[..., 3:, :]
+    raise InputError("part", f"must be 'all', 'trans' or 'rot', not {part!r}")

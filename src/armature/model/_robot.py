@@ -1,0 +1,543 @@
+"""The :class:`Robot`: an immutable, compiled kinematic model.
+
+A Robot is built from a :class:`~armature.model._description.Description` (parsed URDF or
+built from a DH table), a base link and an optional tip link. It owns the compiled arrays
+the kernels use; its methods are thin faces over ``armature.kinematics`` functions.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from armature._errors import FrameError, InputError
+from armature.model._compile import (
+    ActiveJoint,
+    Tree,
+    active_joints,
+    build_tree,
+    describe_active,
+    pack_chain,
+    segment_drive,
+)
+from armature.model._description import Description, readonly
+
+if TYPE_CHECKING:
+    from armature.model._dh import DH
+
+__all__ = ["MimicJoint", "Robot"]
+
+_EYE = readonly(np.eye(4))
+
+
+@dataclass(frozen=True, slots=True)
+class MimicJoint:
+    """A joint that follows an active one: ``q_joint = multiplier * q[source] + offset``."""
+
+    name: str
+    source: int
+    multiplier: float
+    offset: float
+    lower: float
+    upper: float
+    velocity: float
+    acceleration: float
+
+
+def _check_pose(T: ArrayLike, argument: str) -> NDArray[np.float64]:
+    arr = np.array(T, dtype=np.float64)
+    if arr.shape != (4, 4):
+        raise InputError(argument, f"expected a (4, 4) homogeneous transform, got {arr.shape}")
+    if not np.all(np.isfinite(arr)):
+        raise InputError(argument, "non-finite entries")
+    R = arr[:3, :3]
+    if np.abs(R.T @ R - np.eye(3)).max() > 1e-9 or np.linalg.det(R) < 0:
+        raise InputError(argument, "rotation part is not orthonormal with det +1")
+    if np.abs(arr[3] - [0, 0, 0, 1]).max() > 0:
+        raise InputError(argument, "last row must be [0, 0, 0, 1]")
+    arr.setflags(write=False)
+    return arr
+
+
+@dataclass(frozen=True, slots=True, eq=False)
+class Robot:
+    """An immutable robot model: a chain (base → tip) or a whole tree.
+
+    Build with :meth:`from_urdf`, :meth:`from_dh` or :meth:`from_description`. The active
+    joints (``joint_names``, length ``dof``) are the movable, non-mimic joints of the chain
+    from ``base_link`` to ``tip_link`` (every such joint of the tree when there is no tip).
+    Joints off the chain are held at 0. Floating joints take six entries of q
+    ``(x, y, z, roll, pitch, yaw)`` and planar joints three ``(x, y, theta)``, named
+    ``"<joint>/<component>"``.
+
+    Attributes:
+        description: The robot description it was compiled from.
+        base_link: Link whose frame poses are expressed in (before ``base``).
+        tip_link: Link whose pose :meth:`fk` returns, or ``None`` for a tree.
+        name: Robot name.
+    """
+
+    description: Description
+    base_link: str
+    tip_link: str | None
+    name: str
+    _tree: Tree = field(repr=False)
+    _active: tuple[ActiveJoint, ...] = field(repr=False)
+    _mimics: tuple[MimicJoint, ...] = field(repr=False)
+    _qidx: NDArray[np.int64] = field(repr=False)
+    _mult: NDArray[np.float64] = field(repr=False)
+    _offset: NDArray[np.float64] = field(repr=False)
+    _base: NDArray[np.float64] = field(repr=False)
+    _tool: NDArray[np.float64] = field(repr=False)
+    _chain: NDArray[np.float64] | None = field(repr=False)
+    _chains: dict[tuple[str, bool], NDArray[np.float64]] = field(repr=False)
+    _lower: NDArray[np.float64] = field(repr=False)
+    _upper: NDArray[np.float64] = field(repr=False)
+    _qshape: tuple[int] = field(repr=False)
+    _named: Mapping[str, NDArray[np.float64]] = field(repr=False)
+    _T_root_base: NDArray[np.float64] = field(repr=False)
+
+    # ------------------------------------------------------------------ construction
+    @classmethod
+    def from_description(
+        cls,
+        desc: Description,
+        *,
+        tip: str | None = None,
+        base: str | None = None,
+        base_transform: ArrayLike | None = None,
+        tool: ArrayLike | None = None,
+        named_positions: Mapping[str, ArrayLike] | None = None,
+    ) -> Robot:
+        """Compile a description.
+
+        Args:
+            desc: The description.
+            tip: Tip link of the chain; default: the only leaf, or none for a tree.
+            base: Base link (an ancestor of ``tip``); default: the root link.
+            base_transform: ``T_world_base``, shape (4, 4), applied before the chain.
+            tool: ``T_tip_tool``, shape (4, 4), applied after the tip.
+            named_positions: Named configurations, name -> q of shape (dof,).
+
+        Raises:
+            ModelError: The description is inconsistent (cycles, two roots, bad mimic).
+            FrameError: ``tip`` or ``base`` is not a link (or base is not above tip).
+            InputError: A transform or named position has the wrong shape.
+        """
+        tree = build_tree(desc)
+        base = tree.root if base is None else base
+        if base not in tree.link_segment:
+            raise FrameError(base, tree.link_segment, argument="base")
+        if tip is None:
+            below = [lk for lk in tree.descendants(base) if not tree.children.get(lk)]
+            if len(below) == 1 and below[0] != base:
+                tip = below[0]
+        if tip is not None:
+            segments = tree.path(base, tip)
+        else:
+            # every segment below base, parents first, including multi-DOF intermediates
+            segments = [
+                s for s in range(len(tree.joint)) if _below(tree, s, tree.link_segment[base])
+            ]
+        order, mimics = active_joints(desc, tree, segments)
+        index = {key: i for i, key in enumerate(order)}
+        qidx, mult, offset = segment_drive(desc, tree, mimics, index)
+        act = describe_active(desc, order)
+        dof = len(act)
+        T_base = _EYE if base_transform is None else _check_pose(base_transform, "base_transform")
+        T_tool = _EYE if tool is None else _check_pose(tool, "tool")
+        chain = None
+        if tip is not None:
+            chain = pack_chain(tree, segments, qidx, mult, offset, dof, T_base, T_tool)
+        by_name = {j.name: j for j in desc.joints}
+        mim = []
+        for jn, (src, m, o) in mimics.items():
+            key = (src, 0)
+            if key not in index or not any(tree.joint[s] == jn for s in segments):
+                continue
+            lim = by_name[jn].limits
+            cont = by_name[jn].type == "continuous"
+            mim.append(
+                MimicJoint(
+                    name=jn,
+                    source=index[key],
+                    multiplier=m,
+                    offset=o,
+                    lower=-np.inf if (lim is None or cont) else lim.lower,
+                    upper=np.inf if (lim is None or cont) else lim.upper,
+                    velocity=np.inf if lim is None else lim.velocity,
+                    acceleration=np.inf if lim is None else lim.acceleration,
+                )
+            )
+        # the pose of base in the root frame, with joints above base held at 0
+        root_path = tree.path(tree.root, base)
+        T_root_base = np.eye(4)
+        if root_path:
+            from armature.model._compile import _motion  # local: private helper
+
+            for s in root_path:
+                T_root_base = T_root_base @ tree.T_fixed[s]
+                if tree.code[s] != 0:
+                    T_root_base = T_root_base @ _motion(
+                        int(tree.code[s]), tree.axis[s], float(offset[s]) if qidx[s] < 0 else 0.0
+                    )
+        named: dict[str, NDArray[np.float64]] = {}
+        for k, v in (named_positions or {}).items():
+            arr = readonly(v)
+            if arr.shape != (dof,):
+                raise InputError(f"named_positions[{k!r}]", f"expected shape ({dof},)")
+            named[k] = arr
+        robot = cls(
+            description=desc,
+            base_link=base,
+            tip_link=tip,
+            name=desc.name,
+            _tree=tree,
+            _active=tuple(act),
+            _mimics=tuple(mim),
+            _qidx=_ro(qidx),
+            _mult=_ro(mult),
+            _offset=_ro(offset),
+            _base=T_base,
+            _tool=T_tool,
+            _chain=chain,
+            _chains={},
+            _lower=readonly([a.lower for a in act]),
+            _upper=readonly([a.upper for a in act]),
+            _qshape=(dof,),
+            _named=named,
+            _T_root_base=readonly(T_root_base),
+        )
+        return robot
+
+    @classmethod
+    def from_urdf(
+        cls,
+        path: str | Path,
+        *,
+        tip: str | None = None,
+        base: str | None = None,
+        package_roots: Sequence[str | Path] = (),
+        xacro_args: Mapping[str, str] | None = None,
+        tool: ArrayLike | None = None,
+        base_transform: ArrayLike | None = None,
+    ) -> Robot:
+        """Load a URDF (or ``.xacro``) file.
+
+        Args:
+            path: The file.
+            tip: Tip link (see :meth:`from_description`).
+            base: Base link; default the root link.
+            package_roots: Extra folders to resolve ``package://`` and ``$(find pkg)`` in.
+            xacro_args: ``name:=value`` arguments for xacro files.
+            tool: ``T_tip_tool``, shape (4, 4).
+            base_transform: ``T_world_base``, shape (4, 4).
+
+        Raises:
+            URDFError: The file is malformed or unsafe (names file, line and element).
+            FrameError: ``tip`` or ``base`` is not a link.
+        """
+        from armature.model._urdf_parse import load_urdf
+
+        desc = load_urdf(path, package_roots=package_roots, xacro_args=dict(xacro_args or {}))
+        return cls.from_description(
+            desc, tip=tip, base=base, tool=tool, base_transform=base_transform
+        )
+
+    @classmethod
+    def from_urdf_string(
+        cls, text: str | bytes, *, tip: str | None = None, base: str | None = None
+    ) -> Robot:
+        """Parse URDF text (see :meth:`from_urdf`)."""
+        from armature.model._urdf_parse import parse_urdf
+
+        return cls.from_description(parse_urdf(text), tip=tip, base=base)
+
+    @classmethod
+    def from_dh(cls, table: DH, *, name: str | None = None) -> Robot:
+        """Build a serial robot from a DH table (standard or modified).
+
+        Args:
+            table: The DH table, with its base and tool transforms.
+            name: Robot name (default: the table's).
+        """
+        from armature.model._dh import dh_to_description
+
+        desc = dh_to_description(table, name=name)
+        return cls.from_description(
+            desc,
+            tip=desc.links[-1].name,
+            base_transform=table.base,
+            tool=table.tool,
+            named_positions=table.named,
+        )
+
+    def with_tool(self, tool: ArrayLike) -> Robot:
+        """A copy with another tool transform ``T_tip_tool``, shape (4, 4)."""
+        return self._rebuild(tool=tool)
+
+    def with_base(self, base_transform: ArrayLike) -> Robot:
+        """A copy with another base transform ``T_world_base``, shape (4, 4)."""
+        return self._rebuild(base_transform=base_transform)
+
+    def chain(self, tip: str, base: str | None = None) -> Robot:
+        """The chain of this robot's description from ``base`` (default ours) to ``tip``."""
+        return Robot.from_description(
+            self.description, tip=tip, base=base or self.base_link, base_transform=self._base
+        )
+
+    def _rebuild(self, **kw: Any) -> Robot:
+        args: dict[str, Any] = {
+            "tip": self.tip_link,
+            "base": self.base_link,
+            "base_transform": self._base,
+            "tool": self._tool,
+            "named_positions": dict(self._named),
+        }
+        args.update(kw)
+        return Robot.from_description(self.description, **args)
+
+    # ------------------------------------------------------------------ properties
+    @property
+    def dof(self) -> int:
+        """Number of entries of q."""
+        return self._qshape[0]
+
+    @property
+    def joint_names(self) -> tuple[str, ...]:
+        """Active joint names, in q order (base to tip)."""
+        return tuple(a.name for a in self._active)
+
+    @property
+    def joint_types(self) -> tuple[str, ...]:
+        """URDF type of each active joint (``revolute``, ``continuous``, ``prismatic`` ...)."""
+        return tuple(a.type for a in self._active)
+
+    @property
+    def lower(self) -> NDArray[np.float64]:
+        """Lower position limits [rad | m], shape (dof,); ``-inf`` when unbounded (a copy)."""
+        return self._lower.copy()
+
+    @property
+    def upper(self) -> NDArray[np.float64]:
+        """Upper position limits [rad | m], shape (dof,); ``inf`` when unbounded (a copy)."""
+        return self._upper.copy()
+
+    @property
+    def velocity_limits(self) -> NDArray[np.float64]:
+        """Velocity limits [rad/s | m/s], shape (dof,); ``inf`` when not given."""
+        return np.array([a.velocity for a in self._active])
+
+    @property
+    def acceleration_limits(self) -> NDArray[np.float64]:
+        """Acceleration limits [rad/s² | m/s²], shape (dof,); ``inf`` when not given."""
+        return np.array([a.acceleration for a in self._active])
+
+    @property
+    def jerk_limits(self) -> NDArray[np.float64]:
+        """Jerk limits [rad/s³ | m/s³], shape (dof,); ``inf`` when not given."""
+        return np.array([a.jerk for a in self._active])
+
+    @property
+    def effort_limits(self) -> NDArray[np.float64]:
+        """Effort limits [N·m | N], shape (dof,); ``inf`` when not given."""
+        return np.array([a.effort for a in self._active])
+
+    @property
+    def is_prismatic(self) -> NDArray[np.bool_]:
+        """Which entries of q are lengths [m] rather than angles, shape (dof,)."""
+        return np.array([a.type == "prismatic" or a.name.endswith(("/x", "/y", "/z"))
+                         for a in self._active], dtype=bool)  # fmt: skip
+
+    @property
+    def mimic_joints(self) -> tuple[MimicJoint, ...]:
+        """Mimic joints on the chain and the active joint each follows."""
+        return self._mimics
+
+    @property
+    def base(self) -> NDArray[np.float64]:
+        """Base transform ``T_world_base``, shape (4, 4) (a copy)."""
+        return self._base.copy()
+
+    @property
+    def tool(self) -> NDArray[np.float64]:
+        """Tool transform ``T_tip_tool``, shape (4, 4) (a copy)."""
+        return self._tool.copy()
+
+    @property
+    def links(self) -> tuple[str, ...]:
+        """Every link name, root first (depth-first)."""
+        return tuple(self._tree.link_segment)
+
+    @property
+    def leaves(self) -> tuple[str, ...]:
+        """Links with no children."""
+        return self._tree.leaves()
+
+    @property
+    def named_positions(self) -> dict[str, NDArray[np.float64]]:
+        """Named configurations (name -> q, shape (dof,)), copies."""
+        return {k: v.copy() for k, v in self._named.items()}
+
+    @property
+    def q_zero(self) -> NDArray[np.float64]:
+        """All zeros, shape (dof,)."""
+        return np.zeros(self.dof)
+
+    def tree(self) -> dict[str, Any]:
+        """The link/joint hierarchy as nested dicts.
+
+        Returns:
+            ``{"link": name, "children": [{"joint": name, "type": t, "link": ..., "children":
+            [...]}, ...]}`` from the root link.
+        """
+        t = self._tree
+
+        def node(link: str) -> dict[str, Any]:
+            kids = []
+            for child in t.children.get(link, ()):
+                j = t.parent_joint[child]
+                sub = node(child)
+                kids.append({"joint": j.name, "type": j.type, **sub})
+            return {"link": link, "children": kids}
+
+        return node(t.root)
+
+    def within_limits(self, q: ArrayLike, tol: float = 0.0) -> bool | NDArray[np.bool_]:
+        """Whether q (dof,) or each row of Q (N, dof) is inside the position limits (± tol)."""
+        arr = np.asarray(q, dtype=np.float64)
+        ok = (arr >= self._lower - tol) & (arr <= self._upper + tol)
+        res = ok.all(axis=-1)
+        return bool(res) if res.ndim == 0 else res
+
+    def random_q(self, n: int | None = None, *, seed: int | np.random.Generator | None = None):
+        """Uniform random configurations inside the limits (unbounded joints: [-π, π]).
+
+        Args:
+            n: Number of samples; ``None`` for a single (dof,) configuration.
+            seed: Seed or generator, for reproducibility.
+
+        Returns:
+            Shape (dof,) or (n, dof).
+        """
+        rng = np.random.default_rng(seed)
+        lo = np.where(np.isfinite(self._lower), self._lower, -np.pi)
+        hi = np.where(np.isfinite(self._upper), self._upper, np.pi)
+        shape = (self.dof,) if n is None else (n, self.dof)
+        return rng.uniform(lo, hi, size=shape)
+
+    def active_joint(self, i: int) -> ActiveJoint:
+        """Name, type and limits of entry i of q."""
+        return self._active[i]
+
+    def link_chain(self, link: str, *, with_tool: bool = False) -> NDArray[np.float64]:
+        """The packed kernel chain from the base to ``link`` (cached)."""
+        key = (link, with_tool)
+        got = self._chains.get(key)
+        if got is None:
+            if link not in self._tree.link_segment:
+                raise FrameError(link, self._tree.link_segment, argument="link")
+            segments = self._tree.path(self.base_link, link)
+            got = pack_chain(
+                self._tree,
+                segments,
+                self._qidx,
+                self._mult,
+                self._offset,
+                self.dof,
+                self._base,
+                self._tool if with_tool else _EYE,
+            )
+            self._chains[key] = got
+        return got
+
+    def require_chain(self) -> NDArray[np.float64]:
+        """The packed chain to the tip, or a FrameError listing the leaves for a tree."""
+        if self._chain is None:
+            raise FrameError(
+                "<no tip>", self.leaves, argument="tip (this robot is a tree: name a link)"
+            )
+        return self._chain
+
+    # ------------------------------------------------------------------ kinematics faces
+    # The faces are bound below, after armature.kinematics is importable:
+    #   fk, fk_all, jacobian, jacobian_tool, manipulability, ik, ik_all
+
+    def to_urdf(self) -> str:
+        """The description as URDF text (base and tool transforms become fixed joints)."""
+        from armature.model._urdf_write import write_urdf
+
+        return write_urdf(self.export_description())
+
+    def export_description(self) -> Description:
+        """The description, with base/tool transforms (if any) as fixed joints ``world``/``tool``."""
+        from armature.model._description import Joint, Link
+
+        desc = self.description
+        links = list(desc.links)
+        joints = list(desc.joints)
+        if not np.array_equal(self._base, np.eye(4)):
+            world = _fresh_name("world", {lk.name for lk in links})
+            links.insert(0, Link(name=world))
+            joints.insert(
+                0,
+                Joint(
+                    name=_fresh_name(f"{world}_joint", {j.name for j in joints}),
+                    type="fixed",
+                    parent=world,
+                    child=self._tree.root,
+                    origin=readonly(self._base @ np.linalg.inv(self._T_root_base)),
+                ),
+            )
+        if self.tip_link is not None and not np.array_equal(self._tool, np.eye(4)):
+            tool = _fresh_name("tool", {lk.name for lk in links})
+            links.append(Link(name=tool))
+            joints.append(
+                Joint(
+                    name=_fresh_name(f"{tool}_joint", {j.name for j in joints}),
+                    type="fixed",
+                    parent=self.tip_link,
+                    child=tool,
+                    origin=self._tool,
+                )
+            )
+        return Description(
+            name=desc.name,
+            links=tuple(links),
+            joints=tuple(joints),
+            materials=desc.materials,
+            transmissions=desc.transmissions,
+            extras=desc.extras,
+            version=desc.version,
+        )
+
+
+def _fresh_name(stem: str, taken: set[str]) -> str:
+    name, k = stem, 1
+    while name in taken:
+        name = f"{stem}_{k}"
+        k += 1
+    return name
+
+
+def _below(tree: Tree, s: int, stop: int) -> bool:
+    """Whether segment s is strictly below segment ``stop`` (-1: the root link)."""
+    if stop < 0:
+        return True
+    cur = int(tree.parent[s])
+    while cur >= 0:
+        if cur == stop:
+            return True
+        cur = int(tree.parent[cur])
+    return False
+
+
+def _ro(a: NDArray[Any]) -> NDArray[Any]:
+    a = np.array(a)
+    a.setflags(write=False)
+    return a

@@ -1,0 +1,67 @@
+"""Built-in robots: DH models and bundled URDF files.
+
+``get(name)`` loads either kind by name; ``names()`` lists them.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+
+from armature._errors import FrameError
+from armature.model._robot import Robot
+from armature.models._bundled import BUNDLED, bundled_path, load_bundled
+from armature.models._dh_models import (
+    kuka_iiwa14,
+    kuka_lwr4,
+    panda,
+    planar3r,
+    puma560,
+    puma560_dh,
+    stanford,
+    ur5,
+)
+
+__all__ = [
+    "BUNDLED",
+    "bundled_path",
+    "get",
+    "kuka_iiwa14",
+    "kuka_lwr4",
+    "load_bundled",
+    "names",
+    "panda",
+    "planar3r",
+    "puma560",
+    "puma560_dh",
+    "stanford",
+    "ur5",
+]
+
+_DH: dict[str, Callable[[], Robot]] = {
+    "planar3r": planar3r,
+    "puma560": puma560,
+    "puma560_corke": lambda: puma560("corke"),
+    "stanford": stanford,
+    "ur5": ur5,
+    "iiwa14": kuka_iiwa14,
+    "lwr4": kuka_lwr4,
+    "panda": panda,
+}
+
+
+def names() -> list[str]:
+    """Every built-in model name (DH models, then bundled URDFs)."""
+    return [*_DH, *BUNDLED]
+
+
+def get(name: str) -> Robot:
+    """A built-in robot by name.
+
+    Raises:
+        FrameError: Unknown name (the message lists the valid ones).
+    """
+    if name in _DH:
+        return _DH[name]()
+    if name in BUNDLED:
+        return load_bundled(name)
+    raise FrameError(name, names(), argument="model")
