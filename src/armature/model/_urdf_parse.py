@@ -105,7 +105,10 @@ class _Parser:
         self.owner_name: str | None = None
 
     # -- errors ------------------------------------------------------------------------
-    def err(self, node: Node, reason: str, attr: str | None = None) -> URDFError:
+    def err(
+        self, node: Node, reason: str, attr: str | None = None, *, child: bool = False
+    ) -> URDFError:
+        """An error at ``node`` (its attribute ``attr``, or its child element ``attr``)."""
         owner = self.owner
         path: list[str] = []
         n: Node | None = node
@@ -118,7 +121,8 @@ class _Parser:
             element, name = owner.tag, self.owner_name
         rel = "/".join(reversed(path))
         if attr is not None:
-            attribute: str | None = f"{rel}/@{attr}" if rel else attr
+            sep = "/" if child else "/@"
+            attribute: str | None = f"{rel}{sep}{attr}" if rel else attr
         else:
             attribute = rel or None
         return URDFError(
@@ -181,7 +185,7 @@ class _Parser:
             raise self.err(found[1], f"more than one <{tag}>")
         if not found:
             if required:
-                raise self.err(node, f"missing required element <{tag}>", tag)
+                raise self.err(node, f"missing required element <{tag}>", tag, child=True)
             return None
         return found[0]
 
