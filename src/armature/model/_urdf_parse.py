@@ -582,10 +582,16 @@ def _expand_xacro(
     except ImportError as e:  # pragma: no cover - xacro is a dependency
         raise URDFError(f"xacro is not installed: {e}", file=str(path)) from None
 
+    failures: list[URDFError] = []
+
     def _find(pkg: str) -> str:
         found = find_package(pkg, urdf_path=path, package_roots=package_roots)
         if found is None:
-            raise URDFError(f"$(find {pkg}): package not found in package roots", file=str(path))
+            # xacro wraps what we raise; keep ours to re-raise it unwrapped
+            failures.append(
+                URDFError(f"$(find {pkg}): package not found in package roots", file=str(path))
+            )
+            raise failures[-1]
         return str(found)
 
     with _XACRO_LOCK:
@@ -597,6 +603,8 @@ def _expand_xacro(
         except URDFError:
             raise
         except Exception as e:
+            if failures:
+                raise failures[0] from None
             raise URDFError(f"xacro failed: {type(e).__name__}: {e}", file=str(path)) from None
         finally:
             subst._eval_find = saved
