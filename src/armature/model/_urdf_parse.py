@@ -289,8 +289,11 @@ class _Parser:
             self.num(i, k) for k in ("ixx", "ixy", "ixz", "iyy", "iyz", "izz")
         )
         inertia = np.array([[ixx, ixy, ixz], [ixy, iyy, iyz], [ixz, iyz, izz]])
-        ev = np.linalg.eigvalsh(inertia)  # ascending
-        tol = _INERTIA_RTOL * float(np.abs(ev).sum())
+        with np.errstate(all="ignore"):  # 1e308 entries overflow; caught just below
+            ev = np.linalg.eigvalsh(inertia)  # ascending
+            tol = _INERTIA_RTOL * float(np.abs(ev).sum())
+        if not (np.all(np.isfinite(ev)) and math.isfinite(tol)):
+            raise self.err(i, "inertia entries too large to check")
         if ev[0] < -tol:
             raise self.err(i, f"inertia is not positive semi-definite (eigenvalues {ev.tolist()})")
         if ev[0] + ev[1] < ev[2] - tol:
