@@ -1,0 +1,394 @@
+"""Joint-space planning: :func:`plan_joint`."""
+
+from __future__ import annotations
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from armature._errors import InputError, LimitError
+from armature.trajectory._jerk import ruckig_pieces, ruckig_plan
+from armature.trajectory._limits import (
+    MimicLimits,
+    check_state,
+    check_trajectory,
+    peaks,
+    resolve_limits,
+    soft_band_factor,
+)
+from armature.trajectory._profiles import (
+    cubic_coefficients,
+    lspb_coefficients,
+    min_time_cubic,
+    min_time_jerk,
+    min_time_quintic,
+    min_time_trapezoid,
+    quintic_coefficients,
+)
+from armature.trajectory._trajectory import Limits, Trajectory, concatenate, merge_joints
+from armature.trajectory._via import lspb_via, via_velocities
+
+__all__ = ["PROFILES", "plan_joint"]
+
+FloatArray = NDArray[np.float64]
+PROFILES = ("quintic", "cubic", "trapezoid", "jerk")
+
+
+def _vec(x: ArrayLike | None, dof: int, name: str, default: float = 0.0) -> FloatArray:
+    if x is None:
+        return np.full(dof, default)
+    arr = np.asarray(x, dtype=np.float64)
+    if arr.shape != (dof,):
+        raise InputError(name, f"expected shape ({dof},), got {arr.shape}")
+    if not np.all(np.isfinite(arr)):
+        raise InputError(name, "non-finite entries")
+    return arr
+
+
+def plan_joint(
+    robot,
+    q_start: ArrayLike,
+    q_goal: ArrayLike | None = None,
+    profile: str = "quintic",
+    *,
+    duration: float | None = None,
+    v_max: ArrayLike | None = None,
+    a_max: ArrayLike | None = None,
+    j_max: ArrayLike | None = None,
+    speed_scale: float = 1.0,
+    v_start: ArrayLike | None = None,
+    v_goal: ArrayLike | None = None,
+    a_start: ArrayLike | None = None,
+    a_goal: ArrayLike | None = None,
+    sync: str = "time",
+    soft_limits: bool = True,
+) -> Trajectory:
+    """Plan a synchronised joint motion, through via points when given a sequence.
+
+    All joints start and finish together; without ``duration`` the slowest joint sets the
+    (minimum) time. Limits are the robot's (URDF ``<limit>`` / robot config) unless
+    overridden, scaled by ``speed_scale``, tightened by mimic joints' own limits and by
+    URDF soft limits (see :mod:`armature.trajectory._limits`). The result is checked against
+    every limit before it is returned.
+
+    Profiles:
+        * ``"cubic"`` / ``"quintic"``: one polynomial time scaling shared by all joints
+          (a straight line in joint space for rest-to-rest), with the given boundary
+          velocities (and accelerations for quintic). Minimum time in closed form at rest,
+          else by bracketing and bisection on the exact limit check.
+        * ``"trapezoid"``: LSPB, time-optimal per joint under velocity and acceleration
+          limits; ``sync="time"`` keeps each joint's full acceleration and lowers its
+          cruise speed to finish with the slowest joint (duration = the analytic minimum),
+          ``sync="phase"`` shares the blend times (a straight line in joint space). Rest to
+          rest only; acceleration steps, so jerk limits do not apply.
+        * ``"jerk"``: time-optimal seven-segment profiles under velocity, acceleration and
+          jerk limits, by ruckig (any boundary states).
+
+    Via points (``q_start`` of shape (M, dof), ``q_goal`` None): ``"jerk"``, ``"cubic"``
+    and ``"quintic"`` pass through every point without stopping, with via velocities from
+    Craig's heuristic (stopping only where a joint reverses); ``"trapezoid"`` blends near
+    them (Craig's LSPB with parabolic blends).
+
+    Args:
+        robot: The :class:`~armature.Robot`.
+        q_start: Start configuration [rad | m], shape (dof,); or all points, shape (M, dof).
+        q_goal: Goal configuration, shape (dof,); ``None`` when ``q_start`` holds them all.
+        profile: ``"quintic"`` (default), ``"cubic"``, ``"trapezoid"`` or ``"jerk"``.
+        duration: Duration [s]; ``None`` for the minimum. A duration shorter than the
+            minimum raises :class:`LimitError`.
+        v_max: Velocity limits [rad/s | m/s], scalar or shape (dof,), replacing the robot's.
+        a_max: Acceleration limits [/s²], scalar or shape (dof,), replacing the robot's.
+        j_max: Jerk limits [/s³], scalar or shape (dof,), replacing the robot's.
+        speed_scale: Global speed override in (0, ∞): velocity limits × s, accelerations ×
+            s², jerks × s³ (an explicit ``duration`` is divided by s).
+        v_start: Start velocities, shape (dof,) (cubic, quintic, jerk); default 0.
+        v_goal: Goal velocities, shape (dof,) (cubic, quintic, jerk); default 0.
+        a_start: Start accelerations, shape (dof,) (quintic, jerk); default 0.
+        a_goal: Goal accelerations, shape (dof,) (quintic, jerk); default 0.
+        sync: ``"time"`` or ``"phase"`` synchronisation (trapezoid, jerk).
+        soft_limits: Honour URDF ``safety_controller`` soft limits (default True).
+
+    Returns:
+        The trajectory, ``traj.sample(t) -> (q, qd, qdd)``.
+
+    Raises:
+        InputError: Bad shapes, an unknown profile, a non-positive limit or duration.
+        JointLimitError: A start, via or goal position is outside the (soft) limits.
+        LimitError: A boundary velocity/acceleration exceeds its limit, a needed limit is
+            missing (infinite), or no motion within the limits fits the request; names the
+            joint, the quantity and the value.
+    """
+    if profile not in PROFILES:
+        raise InputError("profile", f"unknown {profile!r}; valid: {', '.join(PROFILES)}")
+    dof = robot.dof
+    names = robot.joint_names
+    Q = np.asarray(q_start, dtype=np.float64)
+    if q_goal is None:
+        if Q.ndim != 2 or Q.shape[1] != dof or Q.shape[0] < 2:
+            raise InputError("q_start", f"expected a sequence of points, shape (M >= 2, {dof})")
+    else:
+        if Q.shape != (dof,):
+            raise InputError("q_start", f"expected shape ({dof},), got {Q.shape}")
+        G = np.asarray(q_goal, dtype=np.float64)
+        if G.shape != (dof,):
+            raise InputError("q_goal", f"expected shape ({dof},), got {G.shape}")
+        Q = np.stack([Q, G])
+    if not np.all(np.isfinite(Q)):
+        raise InputError("q_start" if q_goal is None else "q_goal", "non-finite entries")
+    if duration is not None and not (np.isfinite(duration) and duration > 0):
+        raise InputError("duration", f"must be a positive time in s, got {duration!r}")
+    if sync not in ("time", "phase"):
+        raise InputError("sync", f"unknown {sync!r}; valid: 'time', 'phase'")
+    lim, mim = resolve_limits(
+        robot, v_max=v_max, a_max=a_max, j_max=j_max, speed_scale=speed_scale,
+        soft_limits=soft_limits,
+    )  # fmt: skip
+    v0, v1 = _vec(v_start, dof, "v_start"), _vec(v_goal, dof, "v_goal")
+    a0, a1 = _vec(a_start, dof, "a_start"), _vec(a_goal, dof, "a_goal")
+    for k, q in enumerate(Q):
+        what = "q_start" if k == 0 else ("q_goal" if k == len(Q) - 1 else f"via point {k}")
+        check_state(names, lim, q, what,
+                    v0 if k == 0 else (v1 if k == len(Q) - 1 else None),
+                    a0 if k == 0 else (a1 if k == len(Q) - 1 else None))  # fmt: skip
+    _check_mimic_states(mim, Q, names)
+    if profile in ("trapezoid", "cubic") and (np.any(a0) or np.any(a1)):
+        raise InputError("a_start", f"profile {profile!r} cannot take boundary accelerations")
+    if profile == "trapezoid" and (np.any(v0) or np.any(v1)):
+        raise InputError("v_start", "profile 'trapezoid' is rest to rest (use 'jerk')")
+    if len(Q) > 2 and (np.any(v0) or np.any(v1) or np.any(a0) or np.any(a1)):
+        raise InputError("v_start", "via-point motions start and end at rest")
+    T_req = None if duration is None else duration / speed_scale
+
+    moving = np.any(Q[1:] != Q[:-1], axis=0)
+    _require(profile, lim, moving | (v0 != 0) | (v1 != 0), names)
+
+    if len(Q) == 2:
+        traj = _segment(profile, Q[0], Q[1], v0, v1, a0, a1, lim, T_req, sync, names)
+    elif profile == "trapezoid":
+        br, cf = lspb_via(Q, lim.velocity, lim.acceleration, names)
+        traj = Trajectory(br, cf, names, profile="trapezoid")
+        if T_req is not None:
+            traj = _stretch_to(traj, T_req, names, lim)
+    else:
+        traj = _via_chain(profile, Q, lim, names)
+        if T_req is not None:
+            traj = _stretch_to(traj, T_req, names, lim)
+    traj = traj.replace(
+        limits=lim,
+        mimic=tuple((m.name, m.source, m.multiplier, m.offset) for m in robot.mimic_joints),
+        robot=robot,
+        profile=profile,
+    )
+    f = soft_band_factor(traj, lim)
+    if f > 1.0 and np.isfinite(f) and (not np.any(v0) and not np.any(v1)):
+        traj = traj.scaled(f * (1 + 1e-9))
+    check_trajectory(traj, lim, mim, check_jerk=profile in ("jerk", "quintic"))
+    return traj
+
+
+def _check_mimic_states(mim: MimicLimits, Q: FloatArray, names: tuple[str, ...]) -> None:
+    from armature._errors import JointLimitError
+
+    for k, n in enumerate(mim.names):
+        s = int(mim.source[k])
+        vals = mim.multiplier[k] * Q[:, s] + mim.offset[k]
+        for v in vals:
+            if v < mim.lower[k] - 1e-12 or v > mim.upper[k] + 1e-12:
+                raise JointLimitError(
+                    joint=n, value=float(v), lower=float(mim.lower[k]), upper=float(mim.upper[k])
+                )
+
+
+def _require(profile: str, lim: Limits, moving: NDArray[np.bool_], names: tuple[str, ...]):
+    """Raise when a moving joint lacks a limit the profile needs to set a time."""
+    need: list[tuple[str, FloatArray]]
+    if profile == "jerk":
+        need = [("velocity", lim.velocity)]
+    elif profile == "trapezoid":
+        need = [("velocity", lim.velocity), ("acceleration", lim.acceleration)]
+    else:
+        return
+    for q, arr in need:
+        for i in np.flatnonzero(moving & ~np.isfinite(arr)):
+            raise LimitError(
+                f"joint {names[i]!r} has no {q} limit (inf); profile {profile!r} needs one:"
+                f" pass the {'v_max' if q == 'velocity' else 'a_max'} argument",
+                joint=names[i],
+                quantity=q,
+                value=float(arr[i]),
+                limit=None,
+            )
+
+
+def _segment(profile, q0, q1, v0, v1, a0, a1, lim: Limits, T_req, sync, names) -> Trajectory:
+    dof = q0.size
+    D = q1 - q0
+    at_rest = not (np.any(v0) or np.any(v1) or np.any(a0) or np.any(a1))
+    if profile == "jerk":
+        rt = ruckig_plan(q0, q1, v0, v1, a0, a1, lim.velocity, lim.acceleration, lim.jerk,
+                         lower=lim.lower, upper=lim.upper, sync=sync, min_duration=T_req,
+                         names=names)  # fmt: skip
+        br, cf = merge_joints(ruckig_pieces(rt))
+        return Trajectory(br, cf, names, profile="jerk")
+    if profile == "trapezoid":
+        Ti = min_time_trapezoid(D, lim.velocity, lim.acceleration)
+        T_min = float(Ti.max())
+        if T_min == 0.0:
+            return _hold(q0, names, T_req or 0.0)
+        T = _pick_duration(T_min, T_req, Ti, names)
+        if sync == "phase":
+            # one scalar LSPB s(t) in [0, 1] shared by all joints
+            with np.errstate(divide="ignore"):
+                vs = float(np.min(np.where(D != 0, lim.velocity / np.abs(D), np.inf)))
+                as_ = float(np.min(np.where(D != 0, lim.acceleration / np.abs(D), np.inf)))
+            Ts = float(min_time_trapezoid(1.0, vs, as_))
+            if T_req is None:
+                T = Ts
+            elif T < Ts:
+                _raise_duration(T, Ts, int(np.argmax(Ti)), names)
+            b, c = lspb_coefficients(0.0, 1.0, vs, as_, T)
+            coefs = q0[None, None, :] * (np.arange(3) == 0)[None, :, None] + c[:, :, None] * D
+            return Trajectory(b, coefs, names, profile="trapezoid")
+        per = [lspb_coefficients(q0[i], q1[i], lim.velocity[i], lim.acceleration[i], T)
+               for i in range(dof)]  # fmt: skip
+        br, cf = merge_joints(per)
+        return Trajectory(br, cf, names, profile="trapezoid")
+    # cubic / quintic
+    if at_rest:
+        if profile == "cubic":
+            Ti = min_time_cubic(D, lim.velocity, lim.acceleration)
+        else:
+            Ti = min_time_quintic(D, lim.velocity, lim.acceleration, lim.jerk)
+        if np.all(D == 0):
+            return _hold(q0, names, T_req or 0.0)
+        free = (D != 0) & ~np.isfinite(lim.velocity) & ~np.isfinite(lim.acceleration)
+        if profile == "quintic":
+            free &= ~np.isfinite(lim.jerk)
+        if T_req is None and np.any(free):
+            i = int(np.flatnonzero(free)[0])
+            raise LimitError(
+                f"joint {names[i]!r} has neither a velocity nor an acceleration limit: pass"
+                " v_max / a_max or a duration",
+                joint=names[i], quantity="velocity", value=float("inf"), limit=None,
+            )  # fmt: skip
+        T = _pick_duration(float(Ti.max()), T_req, Ti, names)
+        return _poly(profile, q0, q1, v0, v1, a0, a1, T, names)
+    if T_req is not None:
+        return _poly(profile, q0, q1, v0, v1, a0, a1, T_req, names)
+    T = _min_poly_time(profile, q0, q1, v0, v1, a0, a1, lim, names)
+    return _poly(profile, q0, q1, v0, v1, a0, a1, T, names)
+
+
+def _poly(profile, q0, q1, v0, v1, a0, a1, T, names) -> Trajectory:
+    if profile == "cubic":
+        c = cubic_coefficients(q0, q1, v0, v1, T)
+    else:
+        c = quintic_coefficients(q0, q1, v0, v1, a0, a1, T)
+    return Trajectory(np.array([0.0, T]), c[None], names, profile=profile)
+
+
+def _hold(q0, names, T) -> Trajectory:
+    T = max(float(T), 1e-9)
+    return Trajectory(np.array([0.0, T]), q0[None, None, :], names, profile="hold")
+
+
+def _pick_duration(T_min: float, T_req: float | None, Ti: FloatArray, names) -> float:
+    if T_req is None:
+        return T_min
+    if T_req < T_min * (1 - 1e-12):
+        _raise_duration(T_req, T_min, int(np.argmax(Ti)), names)
+    return T_req
+
+
+def _raise_duration(T: float, T_min: float, i: int, names) -> None:
+    raise LimitError(
+        f"duration {T:.6g} s is shorter than joint {names[i]!r} needs ({T_min:.6g} s) within"
+        " its limits",
+        joint=names[i],
+        quantity="duration",
+        value=float(T),
+        limit=float(T_min),
+    )
+
+
+def _feasible(traj: Trajectory, lim: Limits, order: int) -> bool:
+    for k, bound in ((1, lim.velocity), (2, lim.acceleration), (3, lim.jerk)):
+        if k > order:
+            break
+        hi, lo = peaks(traj, k)
+        if np.any(np.maximum(np.abs(hi), np.abs(lo)) > bound * (1 + 1e-10)):
+            return False
+    hi, lo = peaks(traj, 0)
+    return bool(np.all(hi <= lim.upper + 1e-12) and np.all(lo >= lim.lower - 1e-12))
+
+
+def _min_poly_time(profile, q0, q1, v0, v1, a0, a1, lim: Limits, names) -> float:
+    """Smallest T whose polynomial meets the limits: geometric scan, then bisection."""
+    order = 3 if profile == "quintic" else 2
+    D = np.abs(q1 - q0)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        lb = np.nan_to_num(
+            np.concatenate([D / lim.velocity, np.abs(v1 - v0) / lim.acceleration]), nan=0.0
+        )
+    T = max(float(lb.max()), 1e-4)
+    bad = T
+    for _ in range(120):
+        if _feasible(_poly(profile, q0, q1, v0, v1, a0, a1, T, names), lim, order):
+            break
+        bad = T
+        T *= 1.25
+    else:
+        raise LimitError(
+            "no polynomial timing meets the limits with these boundary velocities",
+            joint=names[int(np.argmax(np.abs(v0) + np.abs(v1)))], quantity="velocity",
+        )  # fmt: skip
+    good = T
+    if bad < good:
+        for _ in range(60):
+            mid = 0.5 * (bad + good)
+            if _feasible(_poly(profile, q0, q1, v0, v1, a0, a1, mid, names), lim, order):
+                good = mid
+            else:
+                bad = mid
+            if good - bad < 1e-12 * good:
+                break
+    return good
+
+
+def _stretch_to(traj: Trajectory, T_req: float, names, lim: Limits) -> Trajectory:
+    if T_req < traj.duration * (1 - 1e-12):
+        hi, lo = peaks(traj, 1)
+        i = int(np.argmax(np.maximum(np.abs(hi), np.abs(lo)) / lim.velocity))
+        _raise_duration(T_req, traj.duration, i, names)
+    return traj.scaled(T_req / traj.duration)
+
+
+def _via_chain(profile: str, Q: FloatArray, lim: Limits, names) -> Trajectory:
+    dQ = np.diff(Q, axis=0)
+    if profile == "jerk":
+        seg = np.array([min_time_jerk(d, lim.velocity, lim.acceleration, lim.jerk).max()
+                        for d in dQ])  # fmt: skip
+    elif profile == "cubic":
+        seg = np.array([min_time_cubic(d, lim.velocity, lim.acceleration).max() for d in dQ])
+    else:
+        seg = np.array(
+            [min_time_quintic(d, lim.velocity, lim.acceleration, lim.jerk).max() for d in dQ]
+        )
+    seg = np.maximum(np.nan_to_num(seg, posinf=1.0), 1e-6)
+    V = via_velocities(Q, seg, lim.velocity)
+    zero = np.zeros(Q.shape[1])
+    last_error: LimitError | None = None
+    for shrink in (1.0, 0.5, 0.25, 0.0):
+        Vs = V * shrink
+        try:
+            parts = []
+            for k in range(len(Q) - 1):
+                if np.all(dQ[k] == 0) and not np.any(Vs[k]) and not np.any(Vs[k + 1]):
+                    continue
+                parts.append(_segment(profile, Q[k], Q[k + 1], Vs[k], Vs[k + 1], zero, zero,
+                                      lim, None, "time", names))  # fmt: skip
+            traj = concatenate(parts) if parts else _hold(Q[0], names, 0.0)
+            check_trajectory(traj, lim, None, check_jerk=profile != "cubic")
+            return traj
+        except LimitError as exc:
+            last_error = exc
+    raise last_error  # type: ignore[misc]  # the loop ran at least once

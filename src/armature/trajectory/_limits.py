@@ -1,0 +1,347 @@
+"""Joint limits for planning, and the check every trajectory passes before it is returned.
+
+Limits come from the robot (URDF ``<limit>``, robot config), may be overridden per call, are
+scaled by a global ``speed_scale`` ``s`` (velocity × s, acceleration × s², jerk × s³: the
+same motion slowed uniformly by 1/s), and are tightened by:
+
+* **mimic joints** — a mimic ``q_m = m·q_s + o`` bounds its source: ``|m|·|q̇_s| ≤ v_m``,
+  ``|m|·|q̈_s| ≤ a_m`` and ``q_s`` within ``([lo_m, hi_m] - o) / m``;
+* **soft limits** — the URDF ``<safety_controller>`` (wiki.ros.org/pr2_controller_manager/
+  safety_limits): the position must stay within ``[soft_lower_limit, soft_upper_limit]`` and
+  the velocity within the band ``-k_position·(q - soft_lower) ≤ q̇ ≤ -k_position·(q -
+  soft_upper)`` (capped by the velocity limit). ``k_velocity`` bounds effort from velocity
+  error, which a kinematic plan cannot affect; it is not used.
+
+Checks are exact for piecewise polynomials up to a relative tolerance (default 1e-9): each
+piece is evaluated on a grid and the largest values are refined by Newton steps on the next
+derivative, so a peak that touches a limit by construction is found to ~1e-15.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from armature._errors import InputError, JointLimitError, LimitError
+from armature.trajectory._trajectory import Limits, Trajectory
+
+__all__ = ["MimicLimits", "check_trajectory", "peaks", "resolve_limits"]
+
+FloatArray = NDArray[np.float64]
+UNITS = {0: "rad", 1: "rad/s", 2: "rad/s²", 3: "rad/s³"}
+QUANTITY = {0: "position", 1: "velocity", 2: "acceleration", 3: "jerk"}
+
+
+@dataclass(frozen=True, slots=True)
+class MimicLimits:
+    """The mimic joints' own limits, checked through their source joint."""
+
+    names: tuple[str, ...]
+    source: NDArray[np.int64]
+    multiplier: FloatArray
+    offset: FloatArray
+    lower: FloatArray
+    upper: FloatArray
+    velocity: FloatArray
+    acceleration: FloatArray
+
+
+def _per_joint(value: ArrayLike | None, default: FloatArray, name: str, joints: tuple[str, ...]):
+    if value is None:
+        return default.copy()
+    arr = np.asarray(value, dtype=np.float64)
+    if arr.ndim == 0:
+        arr = np.full(len(joints), float(arr))
+    if arr.shape != (len(joints),):
+        raise InputError(name, f"expected a scalar or shape ({len(joints)},), got {arr.shape}")
+    for i, x in enumerate(arr):
+        if not (x > 0) or np.isnan(x):
+            raise InputError(name, f"joint {joints[i]!r}: {name} = {x!r} must be > 0")
+    return arr
+
+
+def resolve_limits(
+    robot,
+    *,
+    v_max: ArrayLike | None = None,
+    a_max: ArrayLike | None = None,
+    j_max: ArrayLike | None = None,
+    speed_scale: float = 1.0,
+    soft_limits: bool = True,
+) -> tuple[Limits, MimicLimits]:
+    """Effective planning limits of a robot.
+
+    Args:
+        robot: The :class:`~armature.Robot`.
+        v_max: Velocity limits [rad/s | m/s], scalar or shape (dof,), replacing the robot's.
+        a_max: Acceleration limits [/s²], scalar or shape (dof,), replacing the robot's.
+        j_max: Jerk limits [/s³], scalar or shape (dof,), replacing the robot's.
+        speed_scale: Global scale in (0, 1]·∞: velocities × s, accelerations × s², jerks × s³.
+        soft_limits: Honour URDF ``safety_controller`` soft limits.
+
+    Returns:
+        ``(limits, mimic_limits)``: the active joints' limits with mimic and soft limits
+        folded in, and the mimic joints' own limits (for the check).
+
+    Raises:
+        InputError: A limit is not positive, has the wrong shape, or ``speed_scale`` ≤ 0.
+    """
+    names = robot.joint_names
+    if not (np.isfinite(speed_scale) and speed_scale > 0):
+        raise InputError("speed_scale", f"must be positive and finite, got {speed_scale!r}")
+    v = _per_joint(v_max, robot.velocity_limits, "v_max", names) * speed_scale
+    a = _per_joint(a_max, robot.acceleration_limits, "a_max", names) * speed_scale**2
+    j = _per_joint(j_max, robot.jerk_limits, "j_max", names) * speed_scale**3
+    lo = robot.lower
+    hi = robot.upper
+    kp = np.full(robot.dof, np.inf)
+    if soft_limits:
+        by_name = {jt.name: jt for jt in robot.description.joints}
+        for i, n in enumerate(names):
+            jt = by_name.get(n)
+            sc = None if jt is None else jt.safety
+            if sc is None:
+                continue
+            lo[i] = max(lo[i], sc.soft_lower_limit)
+            hi[i] = min(hi[i], sc.soft_upper_limit)
+            kp[i] = sc.k_position if sc.k_position > 0 else np.inf
+    mims = robot.mimic_joints
+    ml = MimicLimits(
+        names=tuple(m.name for m in mims),
+        source=np.array([m.source for m in mims], dtype=np.int64),
+        multiplier=np.array([m.multiplier for m in mims], dtype=np.float64),
+        offset=np.array([m.offset for m in mims], dtype=np.float64),
+        lower=np.array([m.lower for m in mims], dtype=np.float64),
+        upper=np.array([m.upper for m in mims], dtype=np.float64),
+        velocity=np.array([m.velocity for m in mims], dtype=np.float64) * speed_scale,
+        acceleration=np.array([m.acceleration for m in mims], dtype=np.float64) * speed_scale**2,
+    )
+    for k, m in enumerate(mims):
+        s, mul = m.source, abs(m.multiplier)
+        if mul == 0:
+            continue
+        v[s] = min(v[s], ml.velocity[k] / mul)
+        a[s] = min(a[s], ml.acceleration[k] / mul)
+        b1 = (ml.lower[k] - m.offset) / m.multiplier
+        b2 = (ml.upper[k] - m.offset) / m.multiplier
+        lo[s] = max(lo[s], np.nan_to_num(min(b1, b2), nan=-np.inf))
+        hi[s] = min(hi[s], np.nan_to_num(max(b1, b2), nan=np.inf))
+    return Limits(lo, hi, v, a, j, kp), ml
+
+
+def peaks(traj: Trajectory, order: int, grid: int = 17) -> tuple[FloatArray, FloatArray]:
+    """Largest and smallest value of a derivative over the whole trajectory, per joint.
+
+    Args:
+        traj: The trajectory.
+        order: 0 position, 1 velocity, 2 acceleration, 3 jerk.
+        grid: Grid points per piece before Newton refinement.
+
+    Returns:
+        ``(hi, lo)``, each shape (dof,).
+    """
+    c = traj._d[order]  # (K, n+1, dof)
+    cd = traj._d[min(order + 1, 3)] if order < 3 else np.zeros_like(c[:, :1])
+    cdd = traj._d[min(order + 2, 3)] if order < 2 else np.zeros_like(c[:, :1])
+    dur = np.diff(traj.breaks)  # (K,)
+    u = np.linspace(0.0, 1.0, grid)
+    tau = dur[:, None] * u[None, :]  # (K, G)
+
+    def ev(cc: FloatArray, tt: FloatArray) -> FloatArray:
+        # cc (K, m, dof), tt (K, G) or (K, G, dof) -> (K, G, dof)
+        if tt.ndim == 2:
+            tt = np.broadcast_to(tt[:, :, None], tt.shape + (c.shape[2],))
+        out = np.broadcast_to(cc[:, None, -1, :], tt.shape).copy()
+        for m in range(cc.shape[1] - 2, -1, -1):
+            out = out * tt + cc[:, None, m, :]
+        return out
+
+    vals = ev(c, tau)
+    his, los = [vals.max(axis=(0, 1))], [vals.min(axis=(0, 1))]
+    if c.shape[1] > 2:
+        # refine the grid max and min of each piece by Newton steps on the next derivative
+        for sign in (1.0, -1.0):
+            g = np.argmax(sign * vals, axis=1)  # (K, dof)
+            t = np.take_along_axis(np.broadcast_to(tau[:, :, None], vals.shape), g[:, None, :],
+                                   axis=1)  # fmt: skip
+            for _ in range(8):
+                d1 = ev(cd, t)
+                d2 = ev(cdd, t)
+                with np.errstate(divide="ignore", invalid="ignore"):
+                    step = np.where(np.abs(d2) > 0, d1 / d2, 0.0)
+                t = np.clip(t - np.nan_to_num(step), 0.0, dur[:, None, None])
+            r = ev(c, t)
+            his.append(r.max(axis=(0, 1)))
+            los.append(r.min(axis=(0, 1)))
+    return np.max(his, axis=0), np.min(los, axis=0)
+
+
+def check_trajectory(
+    traj: Trajectory,
+    limits: Limits,
+    mimic: MimicLimits | None = None,
+    *,
+    check_jerk: bool = True,
+    rtol: float = 1e-9,
+) -> None:
+    """Raise if a trajectory breaks a position, velocity, acceleration or jerk limit.
+
+    Args:
+        traj: The trajectory.
+        limits: Limits of the active joints.
+        mimic: The mimic joints' own limits (checked through their sources).
+        check_jerk: Also check finite jerk limits (only meaningful for profiles whose
+            acceleration is continuous: ``"jerk"``, ``"quintic"``).
+        rtol: Relative tolerance (absolute ``rtol`` for zero or for position limits near 0).
+
+    Raises:
+        JointLimitError: A position leaves its range (names the joint and the value).
+        LimitError: A velocity, acceleration, jerk or soft-limit velocity band is broken
+            (``joint``, ``quantity``, ``value``, ``limit`` set).
+    """
+    names = traj.joint_names
+    lo_q, hi_q = limits.lower, limits.upper
+    pk = {k: peaks(traj, k) for k in range(4 if check_jerk else 3)}
+    hi, lo = pk[0]
+    for i in range(traj.dof):
+        tol = rtol * max(1.0, abs(lo_q[i]) if np.isfinite(lo_q[i]) else 1.0,
+                         abs(hi_q[i]) if np.isfinite(hi_q[i]) else 1.0)  # fmt: skip
+        if lo[i] < lo_q[i] - tol or hi[i] > hi_q[i] + tol:
+            val = lo[i] if lo[i] < lo_q[i] - tol else hi[i]
+            raise JointLimitError(
+                joint=names[i], value=float(val), lower=float(lo_q[i]), upper=float(hi_q[i])
+            )
+    bounds = {1: limits.velocity, 2: limits.acceleration, 3: limits.jerk}
+    for k in range(1, len(pk)):
+        hi, lo = pk[k]
+        amax = np.maximum(np.abs(hi), np.abs(lo))
+        lim = bounds[k]
+        for i in range(traj.dof):
+            if np.isfinite(lim[i]) and amax[i] > lim[i] * (1 + rtol) + rtol * 1e-3:
+                raise _limit_error(names[i], k, float(amax[i]), float(lim[i]))
+    if mimic is not None and mimic.names:
+        hi0, lo0 = pk[0]
+        for k, n in enumerate(mimic.names):
+            s, m, o = int(mimic.source[k]), mimic.multiplier[k], mimic.offset[k]
+            a, b = m * lo0[s] + o, m * hi0[s] + o
+            qlo, qhi = min(a, b), max(a, b)
+            tol = rtol * max(1.0, abs(mimic.lower[k]) if np.isfinite(mimic.lower[k]) else 1.0)
+            if qlo < mimic.lower[k] - tol or qhi > mimic.upper[k] + tol:
+                val = qlo if qlo < mimic.lower[k] - tol else qhi
+                raise JointLimitError(
+                    joint=n,
+                    value=float(val),
+                    lower=float(mimic.lower[k]),
+                    upper=float(mimic.upper[k]),
+                )
+            for order, lim in ((1, mimic.velocity[k]), (2, mimic.acceleration[k])):
+                h, low = pk[order]
+                val = abs(m) * max(abs(h[s]), abs(low[s]))
+                if np.isfinite(lim) and val > lim * (1 + rtol) + rtol * 1e-3:
+                    raise _limit_error(n, order, float(val), float(lim), mimic_of=names[s])
+    if np.any(np.isfinite(limits.soft_k_position)):
+        _check_soft_band(traj, limits, rtol)
+
+
+def _limit_error(joint: str, order: int, value: float, limit: float, mimic_of: str = ""):
+    q = QUANTITY[order]
+    extra = f" (mimic of {mimic_of!r})" if mimic_of else ""
+    return LimitError(
+        f"joint {joint!r}{extra}: peak {q} {value:.6g} {UNITS[order]} exceeds the limit"
+        f" {limit:.6g} {UNITS[order]}",
+        joint=joint,
+        quantity=q,
+        value=value,
+        limit=limit,
+    )
+
+
+def soft_band_factor(traj: Trajectory, limits: Limits, samples: int = 4001) -> float:
+    """Smallest uniform slow-down that keeps the velocity inside the soft-limit band.
+
+    Returns ``max(1, max_t q̇ / band(q))`` over a dense grid (``inf`` when the band is zero
+    while the joint moves, e.g. a goal exactly on a soft limit approached with speed).
+    """
+    kp = limits.soft_k_position
+    sel = np.isfinite(kp)
+    if not np.any(sel):
+        return 1.0
+    t = np.unique(np.concatenate([np.linspace(0, traj.duration, samples), traj.breaks]))
+    q, qd = traj.position(t)[:, sel], traj.velocity(t)[:, sel]
+    up = kp[sel] * (limits.upper[sel] - q)  # allowed positive speed
+    dn = kp[sel] * (q - limits.lower[sel])  # allowed negative speed
+    with np.errstate(divide="ignore", invalid="ignore"):
+        r = np.where(qd > 0, qd / up, np.where(qd < 0, -qd / dn, 0.0))
+    r = np.where(np.abs(qd) < 1e-12, 0.0, r)
+    return float(max(1.0, np.nanmax(r)))
+
+
+def _check_soft_band(traj: Trajectory, limits: Limits, rtol: float) -> None:
+    kp = limits.soft_k_position
+    t = np.unique(np.concatenate([np.linspace(0, traj.duration, 4001), traj.breaks]))
+    q, qd = traj.position(t), traj.velocity(t)
+    for i in np.flatnonzero(np.isfinite(kp)):
+        up = kp[i] * (limits.upper[i] - q[:, i])
+        dn = -kp[i] * (q[:, i] - limits.lower[i])
+        over = qd[:, i] - up
+        under = dn - qd[:, i]
+        tol = rtol * max(1.0, limits.velocity[i] if np.isfinite(limits.velocity[i]) else 1.0)
+        w = int(np.argmax(np.maximum(over, under)))
+        if max(over[w], under[w]) > tol + 1e-12:
+            bound = up[w] if over[w] > under[w] else dn[w]
+            raise LimitError(
+                f"joint {traj.joint_names[i]!r}: velocity {qd[w, i]:.6g} rad/s at q ="
+                f" {q[w, i]:.6g} is outside the safety_controller soft-limit band (k_position ="
+                f" {kp[i]:.6g}, bound {bound:.6g} rad/s) at t = {t[w]:.6g} s",
+                joint=traj.joint_names[i],
+                quantity="velocity (soft limit)",
+                value=float(qd[w, i]),
+                limit=float(bound),
+            )
+
+
+def check_state(
+    names: tuple[str, ...],
+    limits: Limits,
+    q: FloatArray,
+    what: str,
+    qd: FloatArray | None = None,
+    qdd: FloatArray | None = None,
+) -> None:
+    """Raise if a boundary state is outside the limits.
+
+    Args:
+        names: Joint names.
+        limits: Limits.
+        q: Positions, shape (dof,).
+        what: Argument name for the message (``"q_start"`` ...).
+        qd: Velocities, shape (dof,), or ``None``.
+        qdd: Accelerations, shape (dof,), or ``None``.
+
+    Raises:
+        JointLimitError: A position is out of range.
+        LimitError: A velocity or acceleration exceeds its limit.
+    """
+    for i, n in enumerate(names):
+        tol = 1e-12 * max(1.0, abs(q[i]))
+        if q[i] < limits.lower[i] - tol or q[i] > limits.upper[i] + tol:
+            raise JointLimitError(
+                joint=n, value=float(q[i]), lower=float(limits.lower[i]),
+                upper=float(limits.upper[i]),
+            )  # fmt: skip
+    for order, arr, lim in ((1, qd, limits.velocity), (2, qdd, limits.acceleration)):
+        if arr is None:
+            continue
+        for i, n in enumerate(names):
+            if abs(arr[i]) > lim[i] * (1 + 1e-12):
+                qn = QUANTITY[order]
+                raise LimitError(
+                    f"{what}: joint {n!r} {qn} {arr[i]:.6g} {UNITS[order]} exceeds the limit"
+                    f" {lim[i]:.6g} {UNITS[order]}",
+                    joint=n,
+                    quantity=qn,
+                    value=float(arr[i]),
+                    limit=float(lim[i]),
+                )

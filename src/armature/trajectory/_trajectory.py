@@ -1,0 +1,396 @@
+"""The :class:`Trajectory` type: a piecewise polynomial in time, per joint.
+
+Every planner in :mod:`armature.trajectory` ends in the same representation: breakpoints
+``t_0 = 0 < t_1 < ... < t_K = duration`` and, on each piece ``k``, a polynomial in the local
+time ``τ = t - t_k`` for each joint. Cubic, quintic, LSPB and jerk-limited (ruckig) profiles
+are exactly such polynomials; a toppra parameterisation is one too (a cubic path composed
+with a quadratic ``s(t)``, degree 6), and a Cartesian motion is a quintic Hermite
+interpolation of IK solutions. Sampling is therefore one ``searchsorted`` and a Horner loop
+over the degree (≤ 6), vectorised over samples and joints.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from armature._errors import InputError
+
+if TYPE_CHECKING:
+    from armature.model._robot import Robot
+
+__all__ = ["Limits", "Trajectory"]
+
+FloatArray = NDArray[np.float64]
+
+
+def _ro(a: ArrayLike) -> FloatArray:
+    arr = np.array(a, dtype=np.float64)
+    arr.setflags(write=False)
+    return arr
+
+
+@dataclass(frozen=True, slots=True)
+class Limits:
+    """Per-joint limits a trajectory was planned (and checked) against.
+
+    Attributes:
+        lower: Lower position limits [rad | m], shape (dof,); ``-inf`` when unbounded.
+        upper: Upper position limits [rad | m], shape (dof,); ``inf`` when unbounded.
+        velocity: Velocity limits [rad/s | m/s], shape (dof,); ``inf`` when unbounded.
+        acceleration: Acceleration limits [rad/s² | m/s²], shape (dof,).
+        jerk: Jerk limits [rad/s³ | m/s³], shape (dof,); ``inf`` when not given.
+        soft_k_position: URDF ``safety_controller`` ``k_position`` [1/s], shape (dof,);
+            ``inf`` where a joint has no soft limits (the velocity band is then unbounded).
+    """
+
+    lower: FloatArray
+    upper: FloatArray
+    velocity: FloatArray
+    acceleration: FloatArray
+    jerk: FloatArray
+    soft_k_position: FloatArray
+
+    def __post_init__(self) -> None:
+        for name in self.__slots__:  # type: ignore[attr-defined]
+            object.__setattr__(self, name, _ro(getattr(self, name)))
+
+
+@dataclass(frozen=True, slots=True, eq=False)
+class Trajectory:
+    """A joint trajectory: piecewise polynomials in time, one per joint.
+
+    Build one with :func:`~armature.trajectory.plan_joint`, :func:`plan_path` or
+    :func:`plan_cartesian`; the constructor takes the raw pieces.
+
+    Attributes:
+        breaks: Piece boundaries [s], shape (K + 1,), strictly increasing from 0.
+        coefs: Position coefficients, shape (K, n + 1, dof): on piece k,
+            ``q_i(t) = Σ_m coefs[k, m, i] · (t - breaks[k])**m`` (ascending powers).
+        joint_names: Names of the active joints, length dof.
+        limits: The limits the trajectory was checked against, or ``None``.
+        mimic: Mimic joints as ``(name, source index, multiplier, offset)`` tuples.
+        profile: The planner that produced it (``"quintic"``, ``"jerk"``, ``"toppra"`` ...).
+        robot: The robot, when known (used by :meth:`plot_path_3d`).
+        poses: Tool poses along a Cartesian plan, shape (M, 4, 4), at ``pose_times``.
+        pose_times: Times [s] of ``poses``, shape (M,).
+    """
+
+    breaks: FloatArray
+    coefs: FloatArray
+    joint_names: tuple[str, ...]
+    limits: Limits | None = None
+    mimic: tuple[tuple[str, int, float, float], ...] = ()
+    profile: str = ""
+    robot: Robot | None = field(default=None, repr=False)
+    poses: FloatArray | None = field(default=None, repr=False)
+    pose_times: FloatArray | None = field(default=None, repr=False)
+    _d: tuple[FloatArray, ...] = field(default=(), repr=False)
+
+    def __post_init__(self) -> None:
+        b = _ro(self.breaks)
+        c = _ro(self.coefs)
+        if b.ndim != 1 or b.size < 2 or np.any(np.diff(b) <= 0) or b[0] != 0.0:
+            raise InputError("breaks", "must be strictly increasing from 0, at least 2 entries")
+        if c.ndim != 3 or c.shape[0] != b.size - 1 or c.shape[2] != len(self.joint_names):
+            raise InputError("coefs", f"expected shape ({b.size - 1}, n + 1, dof), got {c.shape}")
+        object.__setattr__(self, "breaks", b)
+        object.__setattr__(self, "coefs", c)
+        # derivative coefficient tables, orders 0..3, padded to the same degree
+        n = c.shape[1] - 1
+        ds = [c]
+        cur = c
+        for _ in range(3):
+            m = np.arange(1, cur.shape[1], dtype=np.float64)
+            nxt = cur[:, 1:, :] * m[None, :, None] if cur.shape[1] > 1 else np.zeros_like(cur)
+            if nxt.shape[1] == 0:
+                nxt = np.zeros((c.shape[0], 1, c.shape[2]))
+            ds.append(nxt)
+            cur = nxt
+        del n
+        object.__setattr__(self, "_d", tuple(_ro(d) for d in ds))
+        if self.poses is not None:
+            object.__setattr__(self, "poses", _ro(self.poses))
+            object.__setattr__(self, "pose_times", _ro(self.pose_times))
+
+    # ------------------------------------------------------------------ basics
+    @property
+    def duration(self) -> float:
+        """Total time [s]."""
+        return float(self.breaks[-1])
+
+    @property
+    def dof(self) -> int:
+        """Number of active joints."""
+        return len(self.joint_names)
+
+    def __repr__(self) -> str:
+        return (
+            f"Trajectory(profile={self.profile!r}, dof={self.dof}, duration={self.duration:.6g} s,"
+            f" pieces={self.coefs.shape[0]})"
+        )
+
+    def _eval(self, t: ArrayLike, order: int) -> FloatArray:
+        tt = np.asarray(t, dtype=np.float64)
+        if not np.all(np.isfinite(tt)):
+            raise InputError("t", "non-finite time")
+        flat = np.clip(tt.reshape(-1), 0.0, self.breaks[-1])
+        idx = np.searchsorted(self.breaks, flat, side="right") - 1
+        np.clip(idx, 0, self.breaks.size - 2, out=idx)
+        tau = (flat - self.breaks[idx])[:, None]
+        c = self._d[order][idx]  # (N, n+1, dof)
+        out = c[:, -1, :].copy()
+        for m in range(c.shape[1] - 2, -1, -1):
+            out *= tau
+            out += c[:, m, :]
+        return out.reshape(tt.shape + (self.dof,))
+
+    def sample(self, t: ArrayLike) -> tuple[FloatArray, FloatArray, FloatArray]:
+        """Positions, velocities and accelerations at time(s) t.
+
+        Times outside ``[0, duration]`` are clamped to it (the start or end state).
+
+        Args:
+            t: Time [s], a scalar or an array of any shape ``S``.
+
+        Returns:
+            ``(q, qd, qdd)`` [rad | m, /s, /s²], each shape ``S + (dof,)``.
+
+        Raises:
+            InputError: A time is not finite.
+        """
+        return self._eval(t, 0), self._eval(t, 1), self._eval(t, 2)
+
+    def position(self, t: ArrayLike) -> FloatArray:
+        """Positions [rad | m] at t, shape ``shape(t) + (dof,)``."""
+        return self._eval(t, 0)
+
+    def velocity(self, t: ArrayLike) -> FloatArray:
+        """Velocities [rad/s | m/s] at t, shape ``shape(t) + (dof,)``."""
+        return self._eval(t, 1)
+
+    def acceleration(self, t: ArrayLike) -> FloatArray:
+        """Accelerations [rad/s² | m/s²] at t, shape ``shape(t) + (dof,)``."""
+        return self._eval(t, 2)
+
+    def jerk(self, t: ArrayLike) -> FloatArray:
+        """Jerk [rad/s³ | m/s³] at t, shape ``shape(t) + (dof,)``.
+
+        Meaningful inside pieces; at a breakpoint the value of the later piece is returned
+        (jerk is piecewise constant for ruckig and LSPB profiles, and jumps there).
+        """
+        return self._eval(t, 3)
+
+    def times(self, hz: float) -> FloatArray:
+        """Sample times [s] at a fixed rate: ``0, 1/hz, ...``, ending exactly at ``duration``.
+
+        Args:
+            hz: Control rate [Hz], > 0.
+
+        Raises:
+            InputError: ``hz`` is not positive and finite.
+        """
+        if not (np.isfinite(hz) and hz > 0):
+            raise InputError("hz", f"must be a positive rate in Hz, got {hz!r}")
+        dt = 1.0 / hz
+        n = int(np.floor(self.duration / dt + 1e-9))
+        ts = np.arange(n + 1) * dt
+        if self.duration - ts[-1] > 1e-12:
+            ts = np.append(ts, self.duration)
+        else:
+            ts[-1] = self.duration
+        return ts
+
+    def at_rate(self, hz: float) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray]:
+        """Sample at a fixed control rate.
+
+        Args:
+            hz: Control rate [Hz].
+
+        Returns:
+            ``(t, q, qd, qdd)``: times [s] shape (N,), and states, each shape (N, dof). The
+            last sample is the end state at ``duration`` exactly.
+
+        Raises:
+            InputError: ``hz`` is not positive and finite.
+        """
+        ts = self.times(hz)
+        q, qd, qdd = self.sample(ts)
+        return ts, q, qd, qdd
+
+    def mimic_positions(self, t: ArrayLike) -> FloatArray:
+        """Positions [rad | m] of the mimic joints at t, shape ``shape(t) + (n_mimic,)``.
+
+        Each is ``multiplier * q[source] + offset``; their velocity and acceleration are the
+        source's times the multiplier.
+        """
+        q = self._eval(t, 0)
+        if not self.mimic:
+            return np.zeros(q.shape[:-1] + (0,))
+        src = np.array([m[1] for m in self.mimic])
+        mul = np.array([m[2] for m in self.mimic])
+        off = np.array([m[3] for m in self.mimic])
+        return q[..., src] * mul + off
+
+    def scaled(self, factor: float) -> Trajectory:
+        """The same path, slowed down uniformly: ``q'(t) = q(t / factor)``.
+
+        Velocities divide by ``factor``, accelerations by ``factor²``, jerks by ``factor³``.
+
+        Args:
+            factor: Time stretch, > 0 (> 1 slows down).
+
+        Raises:
+            InputError: ``factor`` is not positive and finite.
+        """
+        if not (np.isfinite(factor) and factor > 0):
+            raise InputError("factor", f"must be positive and finite, got {factor!r}")
+        m = np.arange(self.coefs.shape[1], dtype=np.float64)
+        coefs = self.coefs / (factor**m)[None, :, None]
+        return self.replace(breaks=self.breaks * factor, coefs=coefs,
+                            pose_times=None if self.pose_times is None
+                            else self.pose_times * factor)  # fmt: skip
+
+    def replace(self, **changes: Any) -> Trajectory:
+        """A copy with some fields replaced (``dataclasses.replace``)."""
+        kw = {
+            "breaks": self.breaks,
+            "coefs": self.coefs,
+            "joint_names": self.joint_names,
+            "limits": self.limits,
+            "mimic": self.mimic,
+            "profile": self.profile,
+            "robot": self.robot,
+            "poses": self.poses,
+            "pose_times": self.pose_times,
+        }
+        kw.update(changes)
+        return Trajectory(**kw)
+
+    # ------------------------------------------------------------------ export / plots
+    def to_dict(self, hz: float = 100.0) -> dict[str, Any]:
+        """Samples at ``hz`` as plain lists (see :func:`armature.trajectory.to_dict`)."""
+        from armature.trajectory._export import to_dict
+
+        return to_dict(self, hz)
+
+    def to_json(self, path: str | None = None, *, hz: float = 100.0) -> str:
+        """JSON text of :meth:`to_dict`; also written to ``path`` when given."""
+        from armature.trajectory._export import to_json
+
+        return to_json(self, path, hz=hz)
+
+    def to_csv(self, path: str | None = None, *, hz: float = 100.0) -> str:
+        """CSV text (``t, q_*, qd_*, qdd_*`` columns); also written to ``path`` when given."""
+        from armature.trajectory._export import to_csv
+
+        return to_csv(self, path, hz=hz)
+
+    def to_joint_trajectory_msg(
+        self, hz: float = 100.0, *, include_mimic: bool = False
+    ) -> dict[str, Any]:
+        """A dict shaped like ROS ``trajectory_msgs/JointTrajectory``.
+
+        See :func:`armature.trajectory.to_joint_trajectory_msg`.
+        """
+        from armature.trajectory._export import to_joint_trajectory_msg
+
+        return to_joint_trajectory_msg(self, hz, include_mimic=include_mimic)
+
+    def plot(self, path: str | None = None, **kw: Any) -> Any:
+        """Per-joint position, velocity, acceleration and jerk with limits (matplotlib).
+
+        See :func:`armature.trajectory.plot`; needs the ``plot`` extra.
+        """
+        from armature.trajectory._plot import plot
+
+        return plot(self, path, **kw)
+
+    def plot_path_3d(self, path: str | None = None, **kw: Any) -> Any:
+        """The tool path in 3D (matplotlib); see :func:`armature.trajectory.plot_path_3d`."""
+        from armature.trajectory._plot import plot_path_3d
+
+        return plot_path_3d(self, path, **kw)
+
+
+def concatenate(parts: list[Trajectory]) -> Trajectory:
+    """Join trajectories end to end (each starts where the previous one ends).
+
+    Args:
+        parts: Trajectories with the same joints; their metadata is taken from the first.
+
+    Raises:
+        InputError: ``parts`` is empty.
+    """
+    if not parts:
+        raise InputError("parts", "nothing to concatenate")
+    deg = max(p.coefs.shape[1] for p in parts)
+    breaks = [np.zeros(1)]
+    coefs = []
+    t0 = 0.0
+    for p in parts:
+        c = np.zeros((p.coefs.shape[0], deg, p.dof))
+        c[:, : p.coefs.shape[1]] = p.coefs
+        coefs.append(c)
+        breaks.append(p.breaks[1:] + t0)
+        t0 += p.duration
+    b = np.concatenate(breaks)
+    c = np.concatenate(coefs)
+    keep = np.diff(b) > 1e-12  # drop zero-length pieces left by the parts
+    b = np.concatenate([[0.0], b[1:][keep]])
+    return parts[0].replace(breaks=b, coefs=c[keep])
+
+
+def _taylor_shift(c: FloatArray, shift: FloatArray) -> FloatArray:
+    """Re-expand polynomials about a new origin.
+
+    Args:
+        c: Coefficients, shape (P, n + 1) ascending.
+        shift: New origins in the old local time, shape (P,).
+
+    Returns:
+        Coefficients of ``p(shift + τ)`` in τ, shape (P, n + 1).
+    """
+    from math import comb
+
+    n = c.shape[1] - 1
+    out = np.zeros_like(c)
+    for m in range(n + 1):
+        for k in range(m, n + 1):
+            out[:, m] += comb(k, m) * c[:, k] * shift ** (k - m)
+    return out
+
+
+def merge_joints(
+    per_joint: list[tuple[FloatArray, FloatArray]], *, tol: float = 1e-12
+) -> tuple[FloatArray, FloatArray]:
+    """Put per-joint piecewise polynomials on one common set of breakpoints.
+
+    Args:
+        per_joint: For each joint, ``(breaks, coefs)`` with breaks shape (P_i + 1,) from 0 to
+            the same end time and coefs shape (P_i, n_i + 1) ascending.
+        tol: Breakpoints closer than this [s] are merged.
+
+    Returns:
+        ``(breaks, coefs)`` with shapes (K + 1,) and (K, n + 1, dof).
+    """
+    end = max(float(b[-1]) for b, _ in per_joint)
+    allb = np.unique(np.concatenate([b for b, _ in per_joint]))
+    keep = [0.0]
+    for x in allb[1:]:
+        if x - keep[-1] > tol:
+            keep.append(float(x))
+    keep[-1] = end
+    U = np.array(keep)
+    deg = max(c.shape[1] for _, c in per_joint)
+    out = np.zeros((U.size - 1, deg, len(per_joint)))
+    mids = 0.5 * (U[:-1] + U[1:])
+    for i, (b, c) in enumerate(per_joint):
+        cc = np.zeros((c.shape[0], deg))
+        cc[:, : c.shape[1]] = c
+        p = np.clip(np.searchsorted(b, mids, side="right") - 1, 0, c.shape[0] - 1)
+        out[:, :, i] = _taylor_shift(cc[p], U[:-1] - b[p])
+    return U, out
