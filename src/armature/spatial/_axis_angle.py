@@ -5,8 +5,10 @@ Every rotation has two axis-angle pairs with ``θ ∈ [0, 2π)``: ``(a, θ)`` an
 principal one, ``θ ∈ [0, π]``; :func:`rotation_to_axis_angle_all` returns both.
 Two cases are special and handled explicitly:
 
-* ``θ ≈ 0`` (below ``1e-12`` rad): every axis is correct. The x axis ``(1, 0, 0)`` is
-  returned, by convention.
+* ``θ ≈ 0`` (below ``1e-14`` rad, where the axis read from ``R`` is rounding noise): every
+  axis is correct to rounding. The x axis ``(1, 0, 0)`` is returned, by convention. Above
+  that the axis is read from ``R``; it is ill-conditioned (error ``~1e-16 / θ``) but
+  ``axis_angle_to_rotation(axis, θ)`` still reproduces ``R`` to rounding.
 * ``θ = π``: ``(a, π)`` and ``(-a, π)`` are the same rotation. The axis is read from the
   symmetric part of ``R`` (well conditioned there) and its sign from the antisymmetric part,
   which still holds the sign at ``π - 1e-7``; at exactly π the largest axis component is
@@ -20,7 +22,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from armature._errors import InputError
 
-from ._lie import _so3_exp, _so3_log
+from ._lie import _so3_exp, _so3_log_parts
 from ._rotation import _as_array, _as_rotation
 
 __all__ = [
@@ -33,7 +35,7 @@ __all__ = [
 FloatArray = NDArray[np.float64]
 
 #: Below this angle [rad] the axis is undetermined and ``(1, 0, 0)`` is returned.
-AXIS_ANGLE_ZERO_TOL = 1e-12
+AXIS_ANGLE_ZERO_TOL = 1e-14
 
 
 def axis_angle_to_rotation(axis: ArrayLike, angle: ArrayLike) -> FloatArray:
@@ -68,19 +70,17 @@ def axis_angle_to_rotation(axis: ArrayLike, angle: ArrayLike) -> FloatArray:
     return _so3_exp(np.broadcast_to(w, batch + (3,)))
 
 
-def _split(w: FloatArray) -> tuple[FloatArray, FloatArray]:
-    theta = np.linalg.norm(w, axis=-1)
+def _split(R: FloatArray) -> tuple[FloatArray, FloatArray]:
+    _, axis, theta = _so3_log_parts(R)
     zero = theta < AXIS_ANGLE_ZERO_TOL
-    safe = np.where(zero, 1.0, theta)[..., None]
-    axis = np.where(zero[..., None], np.array([1.0, 0.0, 0.0]), w / safe)
-    return axis, theta
+    return np.where(zero[..., None], np.array([1.0, 0.0, 0.0]), axis), theta
 
 
 def rotation_to_axis_angle(R: ArrayLike) -> tuple[FloatArray, FloatArray]:
     """Principal axis-angle of a rotation: ``angle ∈ [0, π]``.
 
     The other solution is ``(-axis, 2π - angle)``; see :func:`rotation_to_axis_angle_all`.
-    For ``angle < 1e-12`` the axis is undetermined and ``(1, 0, 0)`` is returned; at
+    For ``angle < 1e-14`` the axis is undetermined and ``(1, 0, 0)`` is returned; at
     ``angle = π`` the sign of the axis is resolved as the module docstring says.
 
     Args:
@@ -93,7 +93,7 @@ def rotation_to_axis_angle(R: ArrayLike) -> tuple[FloatArray, FloatArray]:
         InputError: if ``R`` has the wrong shape, is not finite or is not a rotation
             (``max |RᵀR - I| > 1e-6`` or ``det R <= 0``).
     """
-    return _split(_so3_log(_as_rotation(R, "R")))
+    return _split(_as_rotation(R, "R"))
 
 
 def rotation_to_axis_angle_all(R: ArrayLike) -> tuple[FloatArray, FloatArray]:

@@ -19,11 +19,13 @@ All returned angles are wrapped to ``(-π, π]``.
 **Degenerate case (gimbal lock).** At RPY ``θ = ±π/2`` (``cos θ = 0``) or ZYZ ``θ = 0, π``
 (``sin θ = 0``) the first and third axes line up and only ``φ ∓ ψ`` (RPY) or ``φ ± ψ``
 (ZYZ) is determined. When the relevant ``|cos θ|`` or ``|sin θ|`` is at most ``tol`` the
-convention is: **the third angle is set to 0** (RPY roll ``ψ = 0``, ZYZ ``ψ = 0``) and the
-first carries the whole rotation, and both branches are then the same triple. Test for it
-with :func:`rpy_is_degenerate` / :func:`zyz_is_degenerate` and the same ``tol``. The
-reconstruction error of the ψ = 0 choice is about ``tol``; the default ``1e-12`` keeps
-round trips exact to rounding, pass a larger ``tol`` for a ψ = 0 answer in a wider band.
+convention is: **the angle of the rightmost factor is set to 0** (RPY: roll ``ψ = 0`` and
+yaw carries the rotation about the shared axis; ZYZ: ``ψ = 0`` and ``φ`` carries it), and
+both branches are then the same triple. Test for it with :func:`rpy_is_degenerate` /
+:func:`zyz_is_degenerate` and the same ``tol``. Forcing ψ = 0 costs a reconstruction error
+of up to about ``2 tol``; the default ``1e-14`` only catches gimbal lock up to rounding and
+keeps round trips exact to ~1e-14. Pass a larger ``tol`` for a ψ = 0 answer in a wider
+band (e.g. ``1e-6``: error ~2e-6).
 
 Near (but outside) the degenerate band, φ and ψ are individually ill-conditioned (a
 rounding-level change in ``R`` moves them by ``ε / cos θ``), but the returned triple still
@@ -54,7 +56,7 @@ FloatArray = NDArray[np.float64]
 
 #: Default ``|cos θ|`` (RPY) or ``|sin θ|`` (ZYZ) at or below which a rotation counts as
 #: degenerate (gimbal lock) and the third angle is set to 0.
-EULER_DEGENERATE_TOL = 1e-12
+EULER_DEGENERATE_TOL = 1e-14
 
 
 def _wrap(a: FloatArray) -> FloatArray:
@@ -110,7 +112,7 @@ def rpy_is_degenerate(R: ArrayLike, tol: float = EULER_DEGENERATE_TOL) -> NDArra
     return np.asarray(_rpy_cos_pitch(_as_rotation(R, "R")) <= t)
 
 
-def _rotation_to_rpy(R: FloatArray, tol: float) -> tuple[FloatArray, FloatArray]:
+def _rotation_to_rpy(R: FloatArray, tol: float) -> tuple[FloatArray, NDArray[np.bool_]]:
     cos_t = _rpy_cos_pitch(R)
     theta = np.arctan2(-R[..., 2, 0], cos_t)
     degenerate = cos_t <= tol
@@ -232,7 +234,7 @@ def zyz_is_degenerate(R: ArrayLike, tol: float = EULER_DEGENERATE_TOL) -> NDArra
     return np.asarray(_zyz_sin_theta(_as_rotation(R, "R")) <= t)
 
 
-def _rotation_to_zyz(R: FloatArray, tol: float) -> tuple[FloatArray, FloatArray]:
+def _rotation_to_zyz(R: FloatArray, tol: float) -> tuple[FloatArray, NDArray[np.bool_]]:
     sin_t = _zyz_sin_theta(R)
     theta = np.arctan2(sin_t, R[..., 2, 2])
     degenerate = sin_t <= tol

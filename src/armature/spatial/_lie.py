@@ -189,7 +189,11 @@ def _so3_exp(w: FloatArray) -> FloatArray:
     return np.eye(3) + _sinc(theta) * K + _coef_b(theta) * (K @ K)
 
 
-def _so3_log(R: FloatArray) -> FloatArray:
+def _so3_log_parts(R: FloatArray) -> tuple[FloatArray, FloatArray, FloatArray]:
+    """``(w, axis, θ)`` of rotations: ``w = θ axis``, unit ``axis``, ``θ ∈ [0, π]``.
+
+    ``axis`` is ``(1, 0, 0)`` where ``sin θ`` is exactly 0 away from π (the identity).
+    """
     # sin θ · a from the antisymmetric part, cos θ from the trace; atan2 of the two is
     # accurate at every angle (arccos of the trace loses half the digits near 0 and π).
     s = _vee(R)
@@ -199,10 +203,14 @@ def _so3_log(R: FloatArray) -> FloatArray:
 
     # Away from π: w = θ / sin θ · s, with the ratio's series near 0.
     small = theta < _SMALL_SINC
-    safe_sin = np.where(small | (sin_t == 0.0), 1.0, sin_t)
+    zero = sin_t == 0.0
+    safe_sin = np.where(small | zero, 1.0, sin_t)
     t2 = theta * theta
     ratio = np.where(small, 1.0 + t2 / 6.0 + 7.0 * t2 * t2 / 360.0, theta / safe_sin)
     w_generic = ratio[..., None] * s
+    axis_generic = np.where(
+        zero[..., None], np.array([1.0, 0.0, 0.0]), s / np.where(zero, 1.0, sin_t)[..., None]
+    )
 
     # Near π: (R + Rᵀ)/2 - cos θ · I = (1 - cos θ) a aᵀ. Read a from its largest column
     # (a_k² >= 1/3 there), then take the sign that agrees with sin θ · a, which is still
@@ -213,12 +221,17 @@ def _so3_log(R: FloatArray) -> FloatArray:
     diag = np.diagonal(M, axis1=-2, axis2=-1)
     k = np.argmax(diag, axis=-1)
     col = np.take_along_axis(M, k[..., None, None], axis=-1)[..., 0]
-    dk = np.take_along_axis(diag, k[..., None], axis=-1)
-    a = col / np.sqrt(np.where(near_pi[..., None], np.maximum(dk, 1e-300), 1.0))
-    sign = np.where(np.sum(a * s, axis=-1) < 0.0, -1.0, 1.0)
-    w_pi = (sign * theta)[..., None] * a
+    norm = np.linalg.norm(col, axis=-1, keepdims=True)
+    a = col / np.where(near_pi[..., None], np.maximum(norm, 1e-300), 1.0)
+    a = np.where(np.sum(a * s, axis=-1, keepdims=True) < 0.0, -a, a)
 
-    return np.where(near_pi[..., None], w_pi, w_generic)
+    near = near_pi[..., None]
+    w = np.where(near, theta[..., None] * a, w_generic)
+    return w, np.where(near, a, axis_generic), theta
+
+
+def _so3_log(R: FloatArray) -> FloatArray:
+    return _so3_log_parts(R)[0]
 
 
 def so3_exp(w: ArrayLike) -> FloatArray:
