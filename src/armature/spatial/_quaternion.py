@@ -106,7 +106,8 @@ def rotation_to_quat(R: ArrayLike) -> FloatArray:
     (read from the trace and the diagonal) and the other components from off-diagonal
     sums and differences divided by it, so no division is by less than ``1/2``: accurate
     for every rotation, including half turns where ``w = 0``. The result is then flipped to
-    ``w >= 0``; for half turns (``w = 0``) the largest vector component comes out positive.
+    ``w >= 0``; for exact half turns (``w`` exactly 0) the largest vector component comes out
+    positive, while for ``w`` at rounding level the sign of the vector part follows ``w``'s.
 
     Args:
         R: Rotations, shape ``(..., 3, 3)``.
