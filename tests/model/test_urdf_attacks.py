@@ -22,7 +22,7 @@ def _robot(body: str = '<link name="a"/>') -> str:
 
 def billion_laughs() -> str:
     ents = ['<!ENTITY lol0 "lol">'] + [
-        f'<!ENTITY lol{i} "{("&lol%d;" % (i - 1)) * 10}">' for i in range(1, 10)
+        f'<!ENTITY lol{i} "{f"&lol{i - 1};" * 10}">' for i in range(1, 10)
     ]
     return f'<?xml version="1.0"?><!DOCTYPE robot [{"".join(ents)}]>' + _robot(
         '<link name="&lol9;"/>'
@@ -31,9 +31,7 @@ def billion_laughs() -> str:
 
 def quadratic_blowup() -> str:
     big = "A" * 200_000
-    return f'<!DOCTYPE robot [<!ENTITY a "{big}">]>' + _robot(
-        '<link name="' + "&a;" * 2000 + '"/>'
-    )
+    return f'<!DOCTYPE robot [<!ENTITY a "{big}">]>' + _robot('<link name="' + "&a;" * 2000 + '"/>')
 
 
 ATTACKS = {
@@ -48,13 +46,14 @@ ATTACKS = {
         "DTD / entity declarations are not allowed",
     ),
     "parameter_entity": (
-        lambda: '<!DOCTYPE robot [<!ENTITY % p SYSTEM "http://127.0.0.1:9/p.dtd"> %p;]>'
-        + _robot(),
+        lambda: '<!DOCTYPE robot [<!ENTITY % p SYSTEM "http://127.0.0.1:9/p.dtd"> %p;]>' + _robot(),
         "DTD / entity declarations are not allowed",
     ),
     "undeclared_entity": (lambda: _robot('<link name="&x;"/>'), "undefined entity"),
     "deep_nesting": (
-        lambda: '<robot name="r"><link name="a"/>' + "<a>" * 100_000 + "</a>" * 100_000 + "</robot>",
+        lambda: (
+            '<robot name="r"><link name="a"/>' + "<a>" * 100_000 + "</a>" * 100_000 + "</robot>"
+        ),
         "nested deeper than max_depth=64",
     ),
     "huge_file": (
@@ -81,9 +80,8 @@ def test_attack_is_refused_fast(name):
 def _external_entity(tmp_path) -> str:
     canary = tmp_path / "canary.txt"
     canary.write_text(CANARY)
-    return (
-        f'<?xml version="1.0"?><!DOCTYPE robot [<!ENTITY x SYSTEM "file://{canary}">]>'
-        + _robot('<link name="&x;"/>')
+    return f'<?xml version="1.0"?><!DOCTYPE robot [<!ENTITY x SYSTEM "file://{canary}">]>' + _robot(
+        '<link name="&x;"/>'
     )
 
 
@@ -124,7 +122,9 @@ def test_depth_limit_configurable():
         # robot (1) > link (2) > visual (3) > n extra levels
         return (
             '<robot name="r"><link name="a"><visual><geometry><box size="1 1 1"/></geometry>'
-            + "<x>" * n + "</x>" * n + "</visual></link></robot>"
+            + "<x>" * n
+            + "</x>" * n
+            + "</visual></link></robot>"
         )
 
     parse_urdf(nested(59))  # 64 levels

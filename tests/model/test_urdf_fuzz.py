@@ -36,7 +36,20 @@ pytestmark = pytest.mark.skipif(not ROBOTS.is_dir(), reason="shared robots not p
 _ELEM = re.compile(rb"<[A-Za-z_][^<>]*?/>|<([A-Za-z_]+)[^<>]*>.*?</\1>", re.S)
 _ATTR = re.compile(rb'\s[A-Za-z_:]+="[^"]*"')
 _NUMBER = re.compile(rb"-?\d+(?:\.\d+)?(?:[eE][+-]?\d+)?")
-_VALUES = [b"nan", b"inf", b"-inf", b"1e999", b"-1", b"0", b"", b"1 2", b"x", b"1,5", b"\xff", b"&amp;"]
+_VALUES = [
+    b"nan",
+    b"inf",
+    b"-inf",
+    b"1e999",
+    b"-1",
+    b"0",
+    b"",
+    b"1 2",
+    b"x",
+    b"1,5",
+    b"\xff",
+    b"&amp;",
+]
 
 
 def _span(rx: re.Pattern, data: bytes, rng: random.Random) -> tuple[int, int] | None:
@@ -51,8 +64,18 @@ def mutate(data: bytes, rng: random.Random) -> tuple[str, bytes]:
     if not data:
         return "insert_junk", b"<"
     kind = rng.choice(
-        ["flip", "delete_elem", "dup_elem", "delete_attr", "dup_attr", "swap", "truncate",
-         "number", "value", "insert_junk"]
+        [
+            "flip",
+            "delete_elem",
+            "dup_elem",
+            "delete_attr",
+            "dup_attr",
+            "swap",
+            "truncate",
+            "number",
+            "value",
+            "insert_junk",
+        ]
     )
     if kind == "flip":
         b = bytearray(data)
@@ -75,7 +98,10 @@ def mutate(data: bytes, rng: random.Random) -> tuple[str, bytes]:
         if len(ms) >= 2:
             m1, m2 = sorted(rng.sample(ms, 2), key=lambda m: m.start())
             return kind, (
-                data[: m1.start()] + m2.group() + data[m1.end() : m2.start()] + m1.group()
+                data[: m1.start()]
+                + m2.group()
+                + data[m1.end() : m2.start()]
+                + m1.group()
                 + data[m2.end() :]
             )
     if kind == "truncate":

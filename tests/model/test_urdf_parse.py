@@ -13,7 +13,7 @@ import pytest
 
 from armature._errors import URDFError
 from armature.model._description import Box, Capsule, Cylinder, Material, Mesh, Sphere
-from armature.model._urdf_parse import load_urdf, parse_urdf, rpy_to_matrix
+from armature.model._urdf_parse import load_urdf, parse_urdf
 
 ROBOTS = Path("/work/shared/robots")
 MANIFEST = json.loads((ROBOTS / "MANIFEST.json").read_text())["files"]
@@ -230,7 +230,9 @@ def test_version_1_1_quaternion_and_capsule():
     Rq = d.joints[0].origin[:3, :3]
     np.testing.assert_allclose(Rq @ Rq.T, np.eye(3), atol=1e-12)
     # quaternion -> rotation of the x axis, by hand
-    np.testing.assert_allclose(Rq[:, 0], [1 - 2 * (y * y + z * z), 2 * (x * y + z * w), 2 * (x * z - y * w)])
+    np.testing.assert_allclose(
+        Rq[:, 0], [1 - 2 * (y * y + z * z), 2 * (x * y + z * w), 2 * (x * z - y * w)]
+    )
     c = parse_urdf(
         '<robot name="r" version="1.1"><link name="a"><collision><geometry>'
         '<capsule radius="0.1" length="0.5"/></geometry></collision></link></robot>'
@@ -250,9 +252,12 @@ def test_geometries_and_materials():
         '<link name="a">'
         '<visual name="v1"><geometry><box size="1 2 3"/></geometry><material name="blue"/></visual>'
         '<visual><geometry><cylinder radius="1" length="2"/></geometry>'
-        '<material name="m"><color rgba="1 0 0 0.5"/><texture filename="t.png"/></material></visual>'
-        '<visual><geometry><sphere radius="0.5"/></geometry><material name="m"/></visual>'
-        '<collision name="c"><geometry><mesh filename="package://p/m.stl" scale="1 1 -1"/></geometry>'
+        '<material name="m"><color rgba="1 0 0 0.5"/><texture filename="t.png"/></material>'
+        "</visual>"
+        '<visual><geometry><sphere radius="0.5"/></geometry>'
+        '<material name="m"/></visual>'
+        '<collision name="c"><geometry>'
+        '<mesh filename="package://p/m.stl" scale="1 1 -1"/></geometry>'
         "</collision></link></robot>"
     )
     vs = d.links[0].visuals
@@ -285,10 +290,13 @@ def test_ros_control_transmission_kept_verbatim():
     t = (
         '<transmission name="t"><type>transmission_interface/SimpleTransmission</type>'
         '<joint name="j"><hardwareInterface>hardware_interface/EffortJointInterface'
-        '</hardwareInterface></joint><actuator name="m"><mechanicalReduction>1</mechanicalReduction>'
+        '</hardwareInterface></joint><actuator name="m">'
+        "<mechanicalReduction>1</mechanicalReduction>"
         "</actuator></transmission>"
     )
-    d = parse_urdf(R('<joint name="j" type="fixed"><parent link="a"/><child link="b"/></joint>' + t))
+    d = parse_urdf(
+        R('<joint name="j" type="fixed"><parent link="a"/><child link="b"/></joint>' + t)
+    )
     assert d.transmissions == (t,)
 
 
@@ -323,7 +331,10 @@ def test_missing_file_is_urdf_error(tmp_path):
 
 
 def test_zero_mass_zero_inertia_fine_and_triangle_strict():
-    zero = '<inertial><mass value="0"/><inertia ixx="0" ixy="0" ixz="0" iyy="0" iyz="0" izz="0"/></inertial>'
+    zero = (
+        '<inertial><mass value="0"/>'
+        '<inertia ixx="0" ixy="0" ixz="0" iyy="0" iyz="0" izz="0"/></inertial>'
+    )
     parse_urdf(f'<robot name="r"><link name="a">{zero}</link></robot>')
     bad = zero.replace('ixx="0"', 'ixx="1"').replace('mass value="0"', 'mass value="1"')
     text = f'<robot name="r"><link name="a">{bad}</link></robot>'

@@ -94,6 +94,15 @@ def quat_to_matrix(x: float, y: float, z: float, w: float) -> NDArray[np.float64
     )
 
 
+def _unit(v: NDArray[np.float64], tiny: float) -> NDArray[np.float64] | None:
+    """``v / |v|``, or ``None`` when ``|v| < tiny`` (scaled first: 1e308 must not overflow)."""
+    m = float(np.max(np.abs(v)))
+    if m < tiny:
+        return None
+    w = v / m
+    return w / float(np.linalg.norm(w))
+
+
 class _Parser:
     """One parse: the file name, the declared version and the element at fault."""
 
@@ -216,10 +225,10 @@ class _Parser:
             if has_rpy:
                 raise self.err(node, "give either 'rpy' or 'quat_xyzw', not both", "quat_xyzw")
             q = np.array(self.vec(node, "quat_xyzw", 4))
-            norm = float(np.linalg.norm(q))
-            if not norm > 1e-12:
+            unit = _unit(q, 1e-12)
+            if unit is None:
                 raise self.err(node, "quaternion has zero norm", "quat_xyzw")
-            R = quat_to_matrix(*(q / norm))
+            R = quat_to_matrix(*unit)
         else:
             R = rpy_to_matrix(*self.vec(node, "rpy", 3, (0.0, 0.0, 0.0)))
         T = np.eye(4)
@@ -359,14 +368,14 @@ class _Parser:
         a = self.single(node, "axis")
         if a is not None:
             xyz = np.array(self.vec(a, "xyz", 3))
-            norm = float(np.linalg.norm(xyz))
+            unit = _unit(xyz, 1e-9)
             if jtype in ("fixed", "floating"):
                 # The axis means nothing here; iiwa's fixed tool joint has xyz="0 0 0".
-                axis = _X if jtype == "floating" or norm < 1e-9 else readonly(xyz / norm)
-            elif norm < 1e-9:
+                axis = _X if jtype == "floating" or unit is None else readonly(unit)
+            elif unit is None:
                 raise self.err(a, f"zero axis on a {jtype} joint", "xyz")
             else:
-                axis = readonly(xyz / norm)
+                axis = readonly(unit)
         lim = None
         ln = self.single(node, "limit")
         if ln is not None:
