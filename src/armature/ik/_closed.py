@@ -1,0 +1,339 @@
+"""Closed-form IK: the half-angle solver, the planar 3R arm, and every solution of 6R arms."""
+
+from __future__ import annotations
+
+import math
+from collections import OrderedDict
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from armature._errors import InputError, UnreachableError
+from armature.ik import _kernels as K
+from armature.ik._analysis import Analysis, analyze, chain_geometry
+from armature.ik._result import IKSolutions
+from armature.model._robot import Robot
+
+__all__ = ["ik_all", "planar3r_ik", "solve_trig"]
+
+_CACHE: OrderedDict[tuple[int, int | None, float], tuple[Robot, Analysis]] = OrderedDict()
+
+
+def cached_analysis(robot: Robot, locked: int | None = None, value: float = 0.0) -> Analysis:
+    """:func:`analyze`, memoised per robot object (robots are immutable)."""
+    key = (id(robot), locked, value)
+    hit = _CACHE.get(key)
+    if hit is not None and hit[0] is robot:
+        return hit[1]
+    a = analyze(robot, locked=locked, locked_value=value)
+    _CACHE[key] = (robot, a)
+    if len(_CACHE) > 64:
+        _CACHE.popitem(last=False)
+    return a
+
+
+def solve_trig(a: float, b: float, c: float, *, tol: float = 1e-12) -> tuple[float, ...]:
+    """Solutions θ ∈ (−π, π] of ``a·cos θ + b·sin θ = c`` by the half-angle substitution.
+
+    With u = tan(θ/2), cos θ = (1 − u²)/(1 + u²) and sin θ = 2u/(1 + u²), the equation
+    becomes (a + c)·u² − 2b·u + (c − a) = 0. Degenerate cases: a + c = 0 makes it linear
+    (θ = π is then a root, u → ∞); a = b = 0 has no solution unless c = 0.
+
+    Args:
+        a, b, c: Coefficients (dimensionless).
+        tol: Absolute tolerance for the degenerate cases and the discriminant.
+
+    Returns:
+        0, 1 or 2 angles [rad], sorted.
+
+    Raises:
+        InputError: a = b = c = 0 (every θ is a solution), or a non-finite coefficient.
+    """
+    if not all(math.isfinite(v) for v in (a, b, c)):
+        raise InputError("a, b, c", "coefficients must be finite")
+    if abs(a) <= tol and abs(b) <= tol:
+        if abs(c) <= tol:
+            raise InputError("a, b, c", "a = b = c = 0: every angle is a solution")
+        return ()
+    A, B, C = a + c, -2.0 * b, c - a
+    roots: list[float] = []
+    if abs(A) <= tol * max(1.0, abs(a), abs(b), abs(c)):
+        roots.append(math.pi)  # u → ∞
+        if abs(B) > tol:
+            roots.append(2.0 * math.atan(-C / B))
+    else:
+        disc = B * B - 4.0 * A * C
+        scale = max(B * B, abs(4.0 * A * C), 1.0)
+        if disc < -tol * scale:
+            return ()
+        sq = math.sqrt(max(disc, 0.0))
+        if sq <= math.sqrt(tol * scale) * 1e-3 or disc <= 0.0:
+            roots.append(2.0 * math.atan(-B / (2.0 * A)))
+        else:
+            # numerically stable quadratic roots
+            qq = -0.5 * (B + math.copysign(sq, B))
+            u1 = qq / A
+            u2 = C / qq if qq != 0.0 else -B / A - u1
+            roots.extend((2.0 * math.atan(u1), 2.0 * math.atan(u2)))
+    out = sorted({round(r, 15) for r in roots})
+    return tuple(float(r) for r in out)
+
+
+def planar3r_ik(
+    x: float,
+    y: float,
+    phi: float,
+    l1: float,
+    l2: float,
+    l3: float,
+    *,
+    method: str = "algebraic",
+) -> NDArray[np.float64]:
+    """Both elbow solutions of a planar 3R arm, as derived in the lecture.
+
+    Algebraic: C₂ = (x_w² + y_w² − l₁² − l₂²) / (2 l₁ l₂), S₂ = ±√(1 − C₂²),
+    θ₂ = atan2(S₂, C₂), θ₁ = atan2(y_w, x_w) − atan2(k₂, k₁) with k₁ = l₁ + l₂C₂, k₂ = l₂S₂,
+    θ₃ = φ − θ₁ − θ₂. Geometric: the law of cosines in the shoulder–elbow–wrist triangle.
+    (x_w, y_w) is the wrist, l₃ back from the tip along φ.
+
+    Args:
+        x, y: Tip position [m]. phi: Tip orientation [rad] (θ₁ + θ₂ + θ₃).
+        l1, l2, l3: Link lengths [m], l1, l2 > 0.
+        method: ``"algebraic"`` or ``"geometric"``.
+
+    Returns:
+        Shape (2, 3): row 0 elbow down (S₂ ≥ 0), row 1 elbow up [rad].
+
+    Raises:
+        UnreachableError: The wrist is too far (> l₁ + l₂) or too close (< |l₁ − l₂|).
+        InputError: Bad lengths or method.
+    """
+    if not (l1 > 0 and l2 > 0 and l3 >= 0):
+        raise InputError("l1, l2, l3", "need l1 > 0, l2 > 0, l3 >= 0")
+    if method not in ("algebraic", "geometric"):
+        raise InputError("method", f"must be 'algebraic' or 'geometric', not {method!r}")
+    xw = x - l3 * math.cos(phi)
+    yw = y - l3 * math.sin(phi)
+    r2 = xw * xw + yw * yw
+    c2 = (r2 - l1 * l1 - l2 * l2) / (2.0 * l1 * l2)
+    eps = 1e-12
+    if c2 > 1.0 + eps:
+        raise UnreachableError(
+            f"too far: wrist at {math.sqrt(r2):.6g} m > l1 + l2 = {l1 + l2:.6g} m"
+        )
+    if c2 < -1.0 - eps:
+        raise UnreachableError(
+            f"too close: wrist at {math.sqrt(r2):.6g} m < |l1 - l2| = {abs(l1 - l2):.6g} m"
+        )
+    c2 = min(1.0, max(-1.0, c2))
+    out = np.empty((2, 3))
+    for row, sign in enumerate((1.0, -1.0)):
+        if method == "algebraic":
+            s2 = sign * math.sqrt(1.0 - c2 * c2)
+            t2 = math.atan2(s2, c2)
+            k1 = l1 + l2 * c2
+            k2 = l2 * s2
+            t1 = math.atan2(yw, xw) - math.atan2(k2, k1)
+        else:
+            r = math.sqrt(r2)
+            beta = math.acos(min(1.0, max(-1.0, (l1 * l1 + l2 * l2 - r2) / (2 * l1 * l2))))
+            t2 = sign * (math.pi - beta)
+            psi = 0.0 if r == 0 else math.acos(
+                min(1.0, max(-1.0, (r2 + l1 * l1 - l2 * l2) / (2 * l1 * r)))
+            )
+            t1 = math.atan2(yw, xw) - sign * psi
+        t3 = phi - t1 - t2
+        out[row] = [_wrap(t1), _wrap(t2), _wrap(t3)]
+    return out
+
+
+def _wrap(a: float) -> float:
+    return a - 2 * math.pi * math.floor((a + math.pi) / (2 * math.pi))
+
+
+def _check_target(T_target: ArrayLike) -> NDArray[np.float64]:
+    T = np.ascontiguousarray(T_target, dtype=np.float64)
+    if T.shape != (4, 4):
+        raise InputError("T_target", f"expected shape (4, 4), got {T.shape}")
+    if not np.isfinite(T).all():
+        raise InputError("T_target", "non-finite entries")
+    return T
+
+
+def _as_q0(robot: Robot, q0: ArrayLike | None) -> NDArray[np.float64]:
+    if q0 is None:
+        return np.zeros(robot.dof)
+    q = np.ascontiguousarray(q0, dtype=np.float64)
+    if q.shape != (robot.dof,):
+        raise InputError("q0", f"expected shape ({robot.dof},), got {q.shape}")
+    if not np.isfinite(q).all():
+        raise InputError("q0", "non-finite entries")
+    return q
+
+
+def ik_all(
+    robot: Robot,
+    T_target: ArrayLike,
+    q0: ArrayLike | None = None,
+    *,
+    equivalents: bool = True,
+    locked: int | None = None,
+    locked_value: float = 0.0,
+    tol: float = 1e-9,
+) -> IKSolutions:
+    """Every closed-form solution of a target, inside the joint limits, nearest q0 first.
+
+    Each solution is verified by FK (position and rotation within ``tol``) before it is
+    returned; joints whose range exceeds 2π contribute every 2π-equivalent inside their
+    limits. The robot's base and tool transforms are part of the chain, so ``T_target`` is
+    the tool pose in the world frame, as :func:`armature.kinematics.fk` returns it.
+
+    Args:
+        robot: A robot for which :func:`analyze` finds a closed form.
+        T_target: Target pose ``T_world_tool``, shape (4, 4).
+        q0: Reference configuration for the sort [rad], shape (dof,); default zeros.
+        equivalents: Include the 2π-equivalents (False: one value per joint, in [−π, π)
+            when inside the limits).
+        locked: For a 7-DOF arm: the joint held fixed (0-based), e.g. 6 for the Panda's q7.
+        locked_value: Its value [rad].
+        tol: FK verification tolerance [m and rad].
+
+    Returns:
+        An :class:`IKSolutions` (possibly empty, with ``reason`` saying why).
+
+    Raises:
+        UnreachableError: The robot has no closed form (the message gives analyze's reason).
+        InputError: Bad target or q0 shape.
+    """
+    T = _check_target(T_target)
+    q0a = _as_q0(robot, q0)
+    a = cached_analysis(robot, locked, locked_value)
+    if not a.solvable:
+        raise UnreachableError(f"{robot.name}: no closed form ({a.reason})")
+    if a.solver == "planar 3R":
+        return _planar_all(robot, T, q0a, tol)
+    cf = a._closed
+    assert cf is not None  # noqa: S101 - internal invariant, set whenever solvable
+    return _cf_call(robot, a, T, q0a, equivalents, tol, float(q0a[cf.qmap[3]]))
+
+
+def _cf_call(robot, a, T, q0a, equivalents, tol, rep4):  # type: ignore[no-untyped-def]
+    cf = a._closed
+    kmax = cf.max_solutions if equivalents else 8
+    out_q = np.empty((kmax, robot.dof))
+    out_code = np.empty(kmax, dtype=np.int64)
+    out_err = np.empty((kmax, 2))
+    info = np.zeros(4, dtype=np.int64)
+    rev = np.ones(robot.dof) if True else None
+    n = K.cf_all(
+        cf.kind, cf.rev, cf.H, cf.P, cf.X, cf.Minv, cf.qmap, cf.mult, cf.off,
+        robot._chain, robot._lower, robot._upper, rev, cf.qtemplate, T, q0a,
+        rep4, tol, 1 if equivalents else 0, out_q, out_code, out_err, info,
+    )  # fmt: skip
+    q = out_q[:n]
+    q.setflags(write=False)
+    words = _words(cf.vocabulary)
+    reason = ""
+    if n == 0:
+        if info[0] == 0:
+            reason = "outside the workspace: the subproblems have no solution"
+        elif info[3] > 0 and info[2] == 0:
+            reason = f"all {int(info[0])} solutions are outside the joint limits"
+        else:
+            reason = f"{int(info[2])} of {int(info[0])} solutions failed the FK check"
+    err = out_err[:n]
+    return IKSolutions(
+        q=q,
+        config=tuple(words[c] for c in out_code[:n]),
+        position_error=err[:, 0],
+        rotation_error=err[:, 1],
+        singular=bool(info[1]),
+        raw_count=int(info[0]),
+        solver=a.solver,
+        reason=reason,
+    )
+
+
+_WORDS: dict[tuple, tuple[tuple[str, ...], ...]] = {}
+
+
+def _words(vocab):  # type: ignore[no-untyped-def]
+    got = _WORDS.get(vocab)
+    if got is None:
+        got = tuple(
+            (vocab[0][0 if c & 1 else 1], vocab[1][0 if c & 2 else 1], vocab[2][0 if c & 4 else 1])
+            for c in range(8)
+        )
+        _WORDS[vocab] = got
+    return got
+
+
+def _perp(k, v):  # type: ignore[no-untyped-def]
+    return v - np.dot(k, v) * k
+
+
+def _sp1(k, p, q):  # type: ignore[no-untyped-def]
+    pp, qp = _perp(k, p), _perp(k, q)
+    return math.atan2(float(np.dot(k, np.cross(pp, qp))), float(np.dot(pp, qp)))
+
+
+def _planar_all(robot: Robot, T, q0, tol):  # type: ignore[no-untyped-def]
+    """Planar 3R by subproblems on the POE geometry: SP1 (total angle), SP3, SP1."""
+    from armature.kinematics import fk
+
+    g = chain_geometry(robot)
+    H, P, M = g.H, g.P, g.M
+    h = H[0]
+    s = np.array([float(np.dot(h, hi)) for hi in H])
+    G = T @ np.linalg.inv(M)
+    # the target's rotation must be about h
+    u = np.cross(h, [1.0, 0, 0] if abs(h[0]) < 0.9 else [0, 1.0, 0])
+    tot = _sp1(h, u, G[:3, :3] @ u)
+    w = G[:3, :3] @ P[2] + G[:3, 3]
+    a = _perp(h, P[2] - P[1])
+    b = _perp(h, P[0] - P[1])
+    dist = float(np.linalg.norm(_perp(h, w - P[0])))
+    r1, r2 = float(np.linalg.norm(a)), float(np.linalg.norm(b))
+    name = robot.name
+    if dist > r1 + r2 + 1e-12:
+        return IKSolutions(np.empty((0, 3)), (), np.empty(0), np.empty(0), False, 0,
+                           "planar 3R", f"too far: {dist:.6g} m > {r1 + r2:.6g} m")  # fmt: skip
+    if dist < abs(r1 - r2) - 1e-12:
+        return IKSolutions(np.empty((0, 3)), (), np.empty(0), np.empty(0), False, 0,
+                           "planar 3R", f"too close: {dist:.6g} m < {abs(r1 - r2):.6g} m")  # fmt: skip
+    c = 0.5 * (r1 * r1 + r2 * r2 - dist * dist)
+    roots = K.trig_solve(float(np.dot(b, a)), float(np.dot(b, np.cross(h, a))), c, 1e-9)
+    t2s = [roots[1]] if roots[0] == 1 else [roots[1], roots[2]][: roots[0]]
+    sols, labels, errs = [], [], []
+    for t2 in t2s:
+        Rz = _rotm(h, t2)
+        z = P[1] + Rz @ (P[2] - P[1])
+        t1 = _sp1(h, z - P[0], w - P[0])
+        t3 = tot - t1 - t2
+        theta = np.array([t1, t2, t3]) * s  # rotations about h_i = s_i h
+        q = np.empty(3)
+        q[g.qidx] = (theta - g.off) / g.mult
+        q = np.where(np.isfinite(robot._lower), q, (q + np.pi) % (2 * np.pi) - np.pi)
+        Tq = fk(robot, q)
+        ep = float(np.linalg.norm(Tq[:3, 3] - T[:3, 3]))
+        er = float(np.linalg.norm(Tq[:3, :3] - T[:3, :3]))
+        if ep <= tol and er <= tol and robot.within_limits(q):
+            sols.append(q)
+            labels.append(("down",) if t2 * s[1] >= 0 else ("up",))
+            errs.append((ep, er))
+    if not sols:
+        return IKSolutions(np.empty((0, 3)), (), np.empty(0), np.empty(0), False, len(t2s),
+                           "planar 3R", "target rotation not about the arm's axis, or limits")  # fmt: skip
+    Q = np.array(sols)
+    order = np.argsort(((Q - q0) ** 2).sum(1), kind="stable")
+    E = np.array(errs)[order]
+    Q = Q[order]
+    Q.setflags(write=False)
+    del name
+    return IKSolutions(Q, tuple(labels[i] for i in order), E[:, 0], E[:, 1], False, len(t2s),
+                       "planar 3R")  # fmt: skip
+
+
+def _rotm(k, t):  # type: ignore[no-untyped-def]
+    Kx = np.array([[0, -k[2], k[1]], [k[2], 0, -k[0]], [-k[1], k[0], 0]])
+    return np.eye(3) + math.sin(t) * Kx + (1 - math.cos(t)) * Kx @ Kx

@@ -1,0 +1,962 @@
+"""Compiled IK kernels: damped least squares (numeric) and subproblem closed forms.
+
+This is the one module of ``armature.ik`` that imports numba. Kernels take only arrays and
+scalars and write into caller-allocated outputs. They call the FK/Jacobian kernels of
+:mod:`armature.kinematics._kernels` (``fk_into``, ``jac_into``) on the packed chain.
+
+Closed forms work on the product-of-exponentials (POE) geometry of the chain at zero joint
+values: unit axes ``H[i]``, a point on each axis ``P[i]`` (world frame) and the home pose
+``M``, so that ``T(θ) = exp(ξ1 θ1) ... exp(ξ6 θ6) M`` with ``θ_i = m_i q_i + o_i``. The
+subproblems (Paden–Kahan 1–3, IK-Geo 4) are solved on 3-tuples, which numba keeps in
+registers.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numba import njit, prange
+
+from armature.kinematics._kernels import fk_into, jac_into
+
+_opts = {"cache": True, "nogil": True, "error_model": "numpy"}
+
+TWO_PI = 2.0 * np.pi
+
+# closed-form kinds (see armature.ik._analysis)
+KIND_SW_PARALLEL = 1  # axes 4,5,6 intersect; axes 2,3 parallel (PUMA, ABB IRB, KUKA KR)
+KIND_SW_INTERSECT = 2  # axes 4,5,6 intersect; axes 1,2 intersect
+KIND_THREE_PARALLEL = 3  # axes 2,3,4 parallel; axes 5,6 intersect (UR family)
+
+# ------------------------------------------------------------------ 3-vector helpers
+
+
+@njit(inline="always")
+def _dot(a, b):
+    return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
+
+
+@njit(inline="always")
+def _cross(a, b):
+    return (a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0])
+
+
+@njit(inline="always")
+def _sub(a, b):
+    return (a[0] - b[0], a[1] - b[1], a[2] - b[2])
+
+
+@njit(inline="always")
+def _add(a, b):
+    return (a[0] + b[0], a[1] + b[1], a[2] + b[2])
+
+
+@njit(inline="always")
+def _scale(s, a):
+    return (s * a[0], s * a[1], s * a[2])
+
+
+@njit(inline="always")
+def _perp(k, a):
+    """Component of a perpendicular to the unit vector k."""
+    d = _dot(k, a)
+    return (a[0] - d * k[0], a[1] - d * k[1], a[2] - d * k[2])
+
+
+@njit(inline="always")
+def _rot(k, c, s, v):
+    """Rodrigues: rotate v about unit k by the angle with cosine c, sine s."""
+    kv = _cross(k, v)
+    d = _dot(k, v) * (1.0 - c)
+    return (
+        v[0] * c + kv[0] * s + k[0] * d,
+        v[1] * c + kv[1] * s + k[1] * d,
+        v[2] * c + kv[2] * s + k[2] * d,
+    )
+
+
+@njit(inline="always")
+def _rota(k, th, v):
+    return _rot(k, np.cos(th), np.sin(th), v)
+
+
+@njit(inline="always")
+def _row(A, i):
+    return (A[i, 0], A[i, 1], A[i, 2])
+
+
+@njit(inline="always")
+def _matvec(R, v):
+    """R (3x3 as a (4,4) or (3,3) array) @ v."""
+    return (
+        R[0, 0] * v[0] + R[0, 1] * v[1] + R[0, 2] * v[2],
+        R[1, 0] * v[0] + R[1, 1] * v[1] + R[1, 2] * v[2],
+        R[2, 0] * v[0] + R[2, 1] * v[1] + R[2, 2] * v[2],
+    )
+
+
+@njit(inline="always")
+def _matTvec(R, v):
+    return (
+        R[0, 0] * v[0] + R[1, 0] * v[1] + R[2, 0] * v[2],
+        R[0, 1] * v[0] + R[1, 1] * v[1] + R[2, 1] * v[2],
+        R[0, 2] * v[0] + R[1, 2] * v[1] + R[2, 2] * v[2],
+    )
+
+
+@njit(inline="always")
+def _apply(T, v):
+    """T (4,4) applied to the point v."""
+    return (
+        T[0, 0] * v[0] + T[0, 1] * v[1] + T[0, 2] * v[2] + T[0, 3],
+        T[1, 0] * v[0] + T[1, 1] * v[1] + T[1, 2] * v[2] + T[1, 3],
+        T[2, 0] * v[0] + T[2, 1] * v[1] + T[2, 2] * v[2] + T[2, 3],
+    )
+
+
+# ------------------------------------------------------------------ subproblems
+
+
+@njit(**_opts)
+def trig_solve(a, b, c, tol):
+    """Solutions of a·cos θ + b·sin θ = c.
+
+    Returns ``(n, θ_a, θ_b)`` with n = 0, 1, 2, or 3 for "every θ" (a = b = c = 0). A
+    right-hand side just outside the reachable range (|c| ≤ (1 + tol)·√(a² + b²)) is
+    treated as tangent: the single nearest solution.
+    """
+    r = np.hypot(a, b)
+    if r <= tol:
+        if abs(c) <= tol:
+            return 3, 0.0, 0.0
+        return 0, 0.0, 0.0
+    phi = np.arctan2(b, a)
+    x = c / r
+    if x > 1.0:
+        if x - 1.0 > tol:
+            return 0, 0.0, 0.0
+        return 1, phi, phi
+    if x < -1.0:
+        if -1.0 - x > tol:
+            return 0, 0.0, 0.0
+        return 1, phi + np.pi, phi + np.pi
+    d = np.arccos(x)
+    if d < 1e-12:
+        return 1, phi, phi
+    return 2, phi + d, phi - d
+
+
+@njit(inline="always")
+def _sp1(k, p, q):
+    """Subproblem 1: θ with R(k, θ) p = q (least squares). Returns (θ, |p⊥|·|q⊥|)."""
+    pp = _perp(k, p)
+    qp = _perp(k, q)
+    return np.arctan2(_dot(k, _cross(pp, qp)), _dot(pp, qp)), np.sqrt(
+        _dot(pp, pp) * _dot(qp, qp)
+    )
+
+
+@njit(inline="always")
+def _sp4(h, k, p, d, tol):
+    """Subproblem 4: θ with hᵀ R(k, θ) p = d (0, 1, 2 or 3 = every θ)."""
+    pp = _perp(k, p)
+    a = _dot(h, pp)
+    b = _dot(h, _cross(k, p))
+    c = d - _dot(k, p) * _dot(k, h)
+    return trig_solve(a, b, c, tol)
+
+
+@njit(inline="always")
+def _sp3(k, p, q, dist, tol):
+    """Subproblem 3: θ with |R(k, θ) p − q| = dist, k through the origin."""
+    kp = _dot(k, p)
+    kq = _dot(k, q)
+    pp = _perp(k, p)
+    a = _dot(q, pp)
+    b = _dot(q, _cross(k, p))
+    c = 0.5 * (_dot(p, p) + _dot(q, q) - dist * dist) - kp * kq
+    return trig_solve(a, b, c, tol)
+
+
+# ------------------------------------------------------------------ closed-form 6R
+
+
+@njit(inline="always")
+def _rotmat_apply_chain(H, t, upto, v):
+    """R(h0,t0) ... R(h_{upto-1}, t_{upto-1}) v (rotation part only)."""
+    out = v
+    for i in range(upto - 1, -1, -1):
+        out = _rota(_row(H, i), t[i], out)
+    return out
+
+
+@njit(inline="always")
+def _rotmat_applyT_chain(H, t, upto, v):
+    """(R(h0,t0) ... R(h_{upto-1}, t_{upto-1}))ᵀ v."""
+    out = v
+    for i in range(upto):
+        out = _rota(_row(H, i), -t[i], out)
+    return out
+
+
+@njit(inline="always")
+def _exp_point(H, P, i, th, x):
+    """exp(ξ_i θ) x for a revolute axis through P[i]."""
+    p = _row(P, i)
+    return _add(p, _rota(_row(H, i), th, _sub(x, p)))
+
+
+@njit(**_opts)
+def _wrist(H, G, t, sols, ns, branch, singular, rep4, tol):
+    """Axes 4, 5, 6 (rotation only): R4 R5 R6 = R1..3ᵀ G; append to sols.
+
+    ``t`` holds θ1..θ3. A wrist singularity (h6 ∥ h4 after the motion) is a one-parameter
+    family; its representative keeps θ4 = rep4.
+    """
+    h4 = _row(H, 3)
+    h5 = _row(H, 4)
+    h6 = _row(H, 5)
+    # target directions of h6 and of a vector u ⟂ h6, in the frame after joints 1..3
+    g6 = (G[0, 0] * h6[0] + G[0, 1] * h6[1] + G[0, 2] * h6[2],
+          G[1, 0] * h6[0] + G[1, 1] * h6[1] + G[1, 2] * h6[2],
+          G[2, 0] * h6[0] + G[2, 1] * h6[1] + G[2, 2] * h6[2])  # fmt: skip
+    v = _rotmat_applyT_chain(H, t, 3, g6)
+    # u: a unit vector perpendicular to h6
+    if abs(h6[0]) < 0.9:
+        u = _perp(h6, (1.0, 0.0, 0.0))
+    else:
+        u = _perp(h6, (0.0, 1.0, 0.0))
+    u = _scale(1.0 / np.sqrt(_dot(u, u)), u)
+    gu = _matvec(G, u)
+    w = _rotmat_applyT_chain(H, t, 3, gu)
+    # R(h5, θ5) h6 = R(h4, −θ4) v  → SP4 on φ = −θ4: h5ᵀ R(h4, φ) v = h5·h6
+    n, pa, pb = _sp4(h5, h4, v, _dot(h5, h6), tol)
+    if n == 3:
+        singular[0] = 1
+        n = 1
+        pa = -rep4
+    for j in range(n):
+        phi = pa if j == 0 else pb
+        t4 = -phi
+        r = _rota(h4, phi, v)
+        t5, _ = _sp1(h5, h6, r)
+        # R6 u = (R4 R5)ᵀ w
+        wt = _rota(h5, -t5, _rota(h4, -t4, w))
+        t6, _ = _sp1(h6, u, wt)
+        k = ns[0]
+        if k < sols.shape[0]:
+            sols[k, 0] = t[0]
+            sols[k, 1] = t[1]
+            sols[k, 2] = t[2]
+            sols[k, 3] = t4
+            sols[k, 4] = t5
+            sols[k, 5] = t6
+            branch[k] = j
+            ns[0] = k + 1
+
+
+@njit(**_opts)
+def cf_raw(kind, H, P, X, Minv, T, rep4, tol, sols, branch, singular):  # noqa: PLR0913
+    """Raw joint values θ (up to 8 x 6) of a 6R closed form; returns how many.
+
+    Args:
+        kind: ``KIND_*`` code.
+        H, P: (6, 3) axes and axis points at zero joint values, world frame.
+        X: (3,) the special point: wrist centre (kinds 1, 2) or the axes-5/6 intersection
+            (kind 3). For kind 2, ``X[3:6]`` is the axes-1/2 intersection.
+        Minv: (4, 4) inverse home pose.
+        T: (4, 4) target.
+        rep4: θ4 of the representative of a wrist-singular family.
+        tol: relative tolerance of the trigonometric solver.
+        sols: (8, 6) output θ; branch: (8,) output branch codes (bit 0 shoulder, bit 1
+            elbow, bit 2 wrist); singular: (1,) set to 1 on a singular family.
+    """
+    # g = T M⁻¹ : the product of exponentials
+    G = np.empty((4, 4))
+    for i in range(4):
+        for j in range(4):
+            acc = 0.0
+            for m in range(4):
+                acc += T[i, m] * Minv[m, j]
+            G[i, j] = acc
+    ns = np.zeros(1, dtype=np.int64)
+    t = np.zeros(6)
+    singular[0] = 0
+    h1 = _row(H, 0)
+    h2 = _row(H, 1)
+    h3 = _row(H, 2)
+    p1 = _row(P, 0)
+    p2 = _row(P, 1)
+    p3 = _row(P, 2)
+    x = (X[0], X[1], X[2])
+    wbr = np.zeros(8, dtype=np.int64)
+    if kind == KIND_SW_PARALLEL or kind == KIND_SW_INTERSECT:
+        w = _apply(G, x)  # wrist centre in the world
+        if kind == KIND_SW_PARALLEL:
+            n1, a1, b1 = _sp4(h2, h1, _sub(w, p1), _dot(h2, _sub(x, p1)), tol)
+            if n1 == 3:  # wrist centre on axis 1 (shoulder singularity): representative
+                singular[0] = 1
+                n1 = 1
+                a1 = 0.0
+            for i1 in range(n1):
+                phi = a1 if i1 == 0 else b1
+                t1 = -phi
+                y = _add(p1, _rota(h1, phi, _sub(w, p1)))
+                xp = _perp(h3, _sub(x, p3))
+                qp = _perp(h3, _sub(p2, p3))
+                dy = _perp(h3, _sub(y, p2))
+                n3, a3, b3 = _sp3(h3, xp, qp, np.sqrt(_dot(dy, dy)), tol)
+                if n3 == 3:
+                    n3 = 1
+                    singular[0] = 1
+                for i3 in range(n3):
+                    t3 = a3 if i3 == 0 else b3
+                    z = _exp_point(H, P, 2, t3, x)
+                    t2, _ = _sp1(h2, _sub(z, p2), _sub(y, p2))
+                    t[0] = t1
+                    t[1] = t2
+                    t[2] = t3
+                    k0 = ns[0]
+                    _wrist(H, G, t, sols, ns, wbr, singular, rep4, tol)
+                    for k in range(k0, ns[0]):
+                        branch[k] = i1 + 2 * i3 + 4 * wbr[k]
+        else:
+            c = (X[3], X[4], X[5])
+            dw = _sub(w, c)
+            n3, a3, b3 = _sp3(h3, _sub(x, p3), _sub(c, p3), np.sqrt(_dot(dw, dw)), tol)
+            if n3 == 3:
+                n3 = 1
+                singular[0] = 1
+            for i3 in range(n3):
+                t3 = a3 if i3 == 0 else b3
+                z = _sub(_exp_point(H, P, 2, t3, x), c)
+                # R(h2, θ2) z = R(h1, −θ1) dw: SP4 on φ = −θ1
+                n1, a1, b1 = _sp4(h2, h1, dw, _dot(h2, z), tol)
+                if n1 == 3:
+                    singular[0] = 1
+                    n1 = 1
+                    a1 = 0.0
+                for i1 in range(n1):
+                    phi = a1 if i1 == 0 else b1
+                    r = _rota(h1, phi, dw)
+                    t2, _ = _sp1(h2, z, r)
+                    t[0] = -phi
+                    t[1] = t2
+                    t[2] = t3
+                    k0 = ns[0]
+                    _wrist(H, G, t, sols, ns, wbr, singular, rep4, tol)
+                    for k in range(k0, ns[0]):
+                        branch[k] = i1 + 2 * i3 + 4 * wbr[k]
+        return ns[0]
+    if kind == KIND_THREE_PARALLEL:
+        h5 = _row(H, 4)
+        h6 = _row(H, 5)
+        p4 = _row(P, 3)
+        w = _apply(G, x)
+        # h2·(exp1⁻¹ w) = h2·x : SP4 on φ = −θ1
+        n1, a1, b1 = _sp4(h2, h1, _sub(w, p1), _dot(h2, _sub(x, p1)), tol)
+        if n1 == 3:
+            singular[0] = 1
+            n1 = 1
+            a1 = 0.0
+        g6 = _matvec(G, h6)
+        for i1 in range(n1):
+            phi = a1 if i1 == 0 else b1
+            t1 = -phi
+            # h2ᵀ R5 h6 = h2ᵀ R1ᵀ g6
+            r1g6 = _rota(h1, phi, g6)
+            n5, a5, b5 = trig_solve(
+                _dot(h2, _perp(h5, h6)),
+                _dot(h2, _cross(h5, h6)),
+                _dot(h2, r1g6) - _dot(h5, h6) * _dot(h5, h2),
+                tol,
+            )
+            if n5 == 3:
+                singular[0] = 1
+                n5 = 1
+                a5 = 0.0
+            for i5 in range(n5):
+                t5 = a5 if i5 == 0 else b5
+                # R6ᵀ R5ᵀ h2 = Gᵀ R1 h2  → θ6 by SP1 on −θ6
+                u = _rota(h5, -t5, h2)
+                gh = _matTvec(G, _rota(h1, t1, h2))
+                m6, nrm = _sp1(h6, u, gh)
+                t6 = -m6
+                if nrm < 1e-9:  # h2 ∥ h6 after θ5: wrist singularity, keep θ6 = 0
+                    singular[0] = 1
+                    t6 = 0.0
+                # Gp = exp1⁻¹ g exp6⁻¹ exp5⁻¹ applied to p4 equals exp2 exp3 p4
+                y = _exp_point(H, P, 4, -t5, p4)
+                y = _exp_point(H, P, 5, -t6, y)
+                y = _apply(G, y)
+                y = _exp_point(H, P, 0, -t1, y)
+                dy = _perp(h2, _sub(y, p2))
+                xp = _perp(h3, _sub(p4, p3))
+                qp = _perp(h3, _sub(p2, p3))
+                n3, a3, b3 = _sp3(h3, xp, qp, np.sqrt(_dot(dy, dy)), tol)
+                if n3 == 3:
+                    n3 = 1
+                    singular[0] = 1
+                for i3 in range(n3):
+                    t3 = a3 if i3 == 0 else b3
+                    z = _exp_point(H, P, 2, t3, p4)
+                    t2, _ = _sp1(h2, _sub(z, p2), _sub(y, p2))
+                    # θ4 from the rotation about the common axis: R4 = (R1R2R3)ᵀ G R6ᵀ R5ᵀ
+                    h4 = _row(H, 3)
+                    if abs(h4[0]) < 0.9:
+                        e = _perp(h4, (1.0, 0.0, 0.0))
+                    else:
+                        e = _perp(h4, (0.0, 1.0, 0.0))
+                    # (R5 R6)ᵀ e, then G, then (R1 R2 R3)ᵀ
+                    v = _rota(h6, -t6, _rota(h5, -t5, e))
+                    v = _matvec(G, v)
+                    v = _rota(h1, -t1, v)
+                    v = _rota(h2, -t2, v)
+                    v = _rota(h3, -t3, v)
+                    t4, _ = _sp1(h4, e, v)
+                    k = ns[0]
+                    if k < sols.shape[0]:
+                        sols[k, 0] = t1
+                        sols[k, 1] = t2
+                        sols[k, 2] = t3
+                        sols[k, 3] = t4
+                        sols[k, 4] = t5
+                        sols[k, 5] = t6
+                        branch[k] = i1 + 2 * i3 + 4 * i5
+                        ns[0] = k + 1
+        return ns[0]
+    return 0
+
+
+# ------------------------------------------------------------------ shared numeric pieces
+
+
+@njit(inline="always")
+def _rot_error(Rt, T, w):
+    """w = log(Rt Rᵀ) (rotation vector, world axes) into w (3,); returns its angle."""
+    # Re = Rt @ R.T
+    r00 = Rt[0, 0] * T[0, 0] + Rt[0, 1] * T[0, 1] + Rt[0, 2] * T[0, 2]
+    r01 = Rt[0, 0] * T[1, 0] + Rt[0, 1] * T[1, 1] + Rt[0, 2] * T[1, 2]
+    r02 = Rt[0, 0] * T[2, 0] + Rt[0, 1] * T[2, 1] + Rt[0, 2] * T[2, 2]
+    r10 = Rt[1, 0] * T[0, 0] + Rt[1, 1] * T[0, 1] + Rt[1, 2] * T[0, 2]
+    r11 = Rt[1, 0] * T[1, 0] + Rt[1, 1] * T[1, 1] + Rt[1, 2] * T[1, 2]
+    r12 = Rt[1, 0] * T[2, 0] + Rt[1, 1] * T[2, 1] + Rt[1, 2] * T[2, 2]
+    r20 = Rt[2, 0] * T[0, 0] + Rt[2, 1] * T[0, 1] + Rt[2, 2] * T[0, 2]
+    r21 = Rt[2, 0] * T[1, 0] + Rt[2, 1] * T[1, 1] + Rt[2, 2] * T[1, 2]
+    r22 = Rt[2, 0] * T[2, 0] + Rt[2, 1] * T[2, 1] + Rt[2, 2] * T[2, 2]
+    vx = r21 - r12
+    vy = r02 - r20
+    vz = r10 - r01
+    s2 = np.sqrt(vx * vx + vy * vy + vz * vz)  # 2 sin θ
+    c = 0.5 * (r00 + r11 + r22 - 1.0)
+    th = np.arctan2(0.5 * s2, c)
+    if c > -0.99 or s2 > 1e-3:
+        f = 0.5 if s2 < 1e-12 else th / s2
+        w[0] = f * vx
+        w[1] = f * vy
+        w[2] = f * vz
+        return th
+    # near π: the axis from the symmetric part (diagonal), signs from the skew part
+    ax = np.sqrt(max(0.0, (r00 - c) / (1.0 - c)))
+    ay = np.sqrt(max(0.0, (r11 - c) / (1.0 - c)))
+    az = np.sqrt(max(0.0, (r22 - c) / (1.0 - c)))
+    if ax >= ay and ax >= az:
+        ay = ay if (r01 + r10) >= 0 else -ay
+        az = az if (r02 + r20) >= 0 else -az
+        if vx < 0:
+            ax, ay, az = -ax, -ay, -az
+    elif ay >= az:
+        ax = ax if (r01 + r10) >= 0 else -ax
+        az = az if (r12 + r21) >= 0 else -az
+        if vy < 0:
+            ax, ay, az = -ax, -ay, -az
+    else:
+        ax = ax if (r02 + r20) >= 0 else -ax
+        ay = ay if (r12 + r21) >= 0 else -ay
+        if vz < 0:
+            ax, ay, az = -ax, -ay, -az
+    n = np.sqrt(ax * ax + ay * ay + az * az)
+    w[0] = th * ax / n
+    w[1] = th * ay / n
+    w[2] = th * az / n
+    return th
+
+
+@njit(inline="always")
+def _pose_error(Tt, T, mask, e):
+    """Masked error e (6,) = [p_t − p; log(R_t Rᵀ)]; returns (|e_pos|, |e_rot|, ½ eᵀe)."""
+    e[0] = (Tt[0, 3] - T[0, 3]) * mask[0]
+    e[1] = (Tt[1, 3] - T[1, 3]) * mask[1]
+    e[2] = (Tt[2, 3] - T[2, 3]) * mask[2]
+    w = e[3:6]
+    if mask[3] == 0.0 and mask[4] == 0.0 and mask[5] == 0.0:
+        w[0] = 0.0
+        w[1] = 0.0
+        w[2] = 0.0
+    else:
+        _rot_error(Tt, T, w)
+        w[0] *= mask[3]
+        w[1] *= mask[4]
+        w[2] *= mask[5]
+    ep = np.sqrt(e[0] * e[0] + e[1] * e[1] + e[2] * e[2])
+    er = np.sqrt(w[0] * w[0] + w[1] * w[1] + w[2] * w[2])
+    return ep, er, 0.5 * (ep * ep + er * er)
+
+
+@njit(inline="always")
+def _chol_solve(A, b, n):
+    """Solve A x = b in place (b becomes x) for symmetric positive definite A (n x n).
+
+    Returns False when A is not numerically positive definite.
+    """
+    for j in range(n):
+        s = A[j, j]
+        for k in range(j):
+            s -= A[j, k] * A[j, k]
+        if s <= 0.0:
+            return False
+        d = np.sqrt(s)
+        A[j, j] = d
+        for i in range(j + 1, n):
+            s = A[i, j]
+            for k in range(j):
+                s -= A[i, k] * A[j, k]
+            A[i, j] = s / d
+    for i in range(n):
+        s = b[i]
+        for k in range(i):
+            s -= A[i, k] * b[k]
+        b[i] = s / A[i, i]
+    for i in range(n - 1, -1, -1):
+        s = b[i]
+        for k in range(i + 1, n):
+            s -= A[k, i] * b[k]
+        b[i] = s / A[i, i]
+    return True
+
+
+@njit(inline="always")
+def _rand(state):
+    """splitmix64: (new state, uniform in [0, 1))."""
+    state = state + np.uint64(0x9E3779B97F4A7C15)
+    z = state
+    z = (z ^ (z >> np.uint64(30))) * np.uint64(0xBF58476D1CE4E5B9)
+    z = (z ^ (z >> np.uint64(27))) * np.uint64(0x94D049BB133111EB)
+    z = z ^ (z >> np.uint64(31))
+    return state, float(z >> np.uint64(11)) * (1.0 / 9007199254740992.0)
+
+
+@njit(inline="always")
+def _wrap(x):
+    """x wrapped into [−π, π)."""
+    return x - TWO_PI * np.floor((x + np.pi) / TWO_PI)
+
+
+# ------------------------------------------------------------------ numeric IK (LM / DLS)
+
+# info columns of the numeric solver
+INFO_SUCCESS = 0
+INFO_POS = 1
+INFO_ROT = 2
+INFO_ITERS = 3
+INFO_ATTEMPTS = 4
+INFO_REASON = 5
+INFO_WIDTH = 6
+# reason codes
+REASON_OK = 0
+REASON_BUDGET = 1  # iterations/restarts spent
+REASON_LIMITS = 2  # best attempt ended pressed against joint limits
+
+
+@njit(**_opts)
+def lm_solve(  # noqa: PLR0913, PLR0912, PLR0915
+    model, lo, hi, wrapmask, Tt, q0, mask, tol_pos, tol_rot, max_iter, attempts_from,
+    attempts_to, seed, nullspace, max_step, q_out, info,
+):  # fmt: skip
+    """Damped least squares with adaptive damping, limits and random restarts.
+
+    Attempt 0 starts from q0 (moved strictly inside the limits); attempt k > 0 from a
+    random q inside the limits drawn from a generator seeded by (seed, k), so that results
+    do not depend on threads or call order. Writes the converged q, or the best q found,
+    into ``q_out`` (dof,) and ``[success, |e_pos|, |e_rot|, iterations, attempts, reason]``
+    into ``info`` (6,).
+
+    Args:
+        model: packed chain; lo, hi: strict bounds (already inside the limits), (dof,);
+        wrapmask: 1.0 for continuous joints (wrapped to [−π, π)), (dof,);
+        Tt: (4, 4) target; q0: (dof,) start and null-space goal; mask: (6,) row weights;
+        tol_pos [m], tol_rot [rad]; max_iter: iterations per attempt;
+        attempts_from, attempts_to: attempt indices to run; seed: int;
+        nullspace: gain of the null-space motion toward q0 (0 disables);
+        max_step: bound on max |Δq_i| per iteration [rad | m].
+    """
+    n = q0.shape[0]
+    T = np.empty((4, 4))
+    J = np.empty((6, n))
+    A = np.empty((n, n))
+    g = np.empty(n)
+    dq = np.empty(n)
+    q = np.empty(n)
+    qn = np.empty(n)
+    e = np.empty(6)
+    en = np.empty(6)
+    best_q = np.empty(n)
+    best_E = np.inf
+    best_ep = np.inf
+    best_er = np.inf
+    JJ = np.empty((6, 6))
+    y = np.empty(6)
+    z = np.empty(n)
+    total = 0
+    use_ns = nullspace > 0.0 and n > 6
+    for ai in range(attempts_from, attempts_to):
+        state = np.uint64(seed) * np.uint64(0x100000001B3) + np.uint64(ai) * np.uint64(
+            0x9E3779B1
+        )
+        if ai == 0:
+            for i in range(n):
+                q[i] = min(max(q0[i], lo[i]), hi[i])
+        else:
+            for i in range(n):
+                state, u = _rand(state)
+                a = lo[i] if np.isfinite(lo[i]) else -np.pi
+                b = hi[i] if np.isfinite(hi[i]) else np.pi
+                q[i] = a + (b - a) * u
+        jac_into(model, q, T, J)
+        ep, er, E = _pose_error(Tt, T, mask, e)
+        lam = 1e-2
+        it = 0
+        while True:
+            if E < best_E:
+                best_E = E
+                best_ep = ep
+                best_er = er
+                for i in range(n):
+                    best_q[i] = q[i]
+            if ep <= tol_pos and er <= tol_rot:
+                for i in range(n):
+                    q_out[i] = q[i]
+                info[INFO_SUCCESS] = 1.0
+                info[INFO_POS] = ep
+                info[INFO_ROT] = er
+                info[INFO_ITERS] = total
+                info[INFO_ATTEMPTS] = ai + 1
+                info[INFO_REASON] = REASON_OK
+                return
+            if it >= max_iter or lam > 1e8:
+                break
+            # normal equations with the masked error (J rows scaled by the mask)
+            for i in range(n):
+                s = 0.0
+                for r in range(6):
+                    s += J[r, i] * mask[r] * e[r]
+                g[i] = s
+                for j in range(i + 1):
+                    s = 0.0
+                    for r in range(6):
+                        s += J[r, i] * J[r, j] * mask[r] * mask[r]
+                    A[i, j] = s
+            mu = lam * E + 1e-12
+            for i in range(n):
+                A[i, i] += mu
+                dq[i] = g[i]
+            if not _chol_solve(A, dq, n):
+                lam *= 10.0
+                it += 1
+                total += 1
+                continue
+            if use_ns:
+                # dq += (I − J⁺J) k (q0 − q), with J⁺ = Jᵀ (J Jᵀ + εI)⁻¹
+                for i in range(n):
+                    z[i] = nullspace * (q0[i] - q[i])
+                for r in range(6):
+                    s = 0.0
+                    for i in range(n):
+                        s += J[r, i] * z[i]
+                    y[r] = s
+                    for c in range(r + 1):
+                        s = 0.0
+                        for i in range(n):
+                            s += J[r, i] * J[c, i]
+                        JJ[r, c] = s
+                    JJ[r, r] += 1e-6
+                if _chol_solve(JJ, y, 6):
+                    for i in range(n):
+                        s = z[i]
+                        for r in range(6):
+                            s -= J[r, i] * y[r]
+                        dq[i] += s
+            big = 0.0
+            for i in range(n):
+                big = max(big, abs(dq[i]))
+            sc = 1.0 if big <= max_step else max_step / big
+            for i in range(n):
+                v = q[i] + sc * dq[i]
+                if wrapmask[i] != 0.0:
+                    v = _wrap(v)
+                qn[i] = min(max(v, lo[i]), hi[i])
+            fk_into(model, qn, T)
+            epn, ern, En = _pose_error(Tt, T, mask, en)
+            it += 1
+            total += 1
+            if En < E:
+                for i in range(n):
+                    q[i] = qn[i]
+                lam = max(lam * 0.3, 1e-9)
+                jac_into(model, q, T, J)
+                ep, er, E = _pose_error(Tt, T, mask, e)
+            else:
+                lam *= 8.0
+    for i in range(n):
+        q_out[i] = best_q[i]
+    info[INFO_SUCCESS] = 0.0
+    info[INFO_POS] = best_ep
+    info[INFO_ROT] = best_er
+    info[INFO_ITERS] = total
+    info[INFO_ATTEMPTS] = attempts_to
+    pressed = False
+    for i in range(n):
+        if best_q[i] <= lo[i] + 1e-9 or best_q[i] >= hi[i] - 1e-9:
+            pressed = True
+    info[INFO_REASON] = REASON_LIMITS if pressed else REASON_BUDGET
+
+
+@njit(parallel=True, **_opts)
+def lm_batch(  # noqa: PLR0913
+    model, lo, hi, wrapmask, Tts, Q0, todo, mask, tol_pos, tol_rot, max_iter, attempts_from,
+    attempts_to, seed, nullspace, max_step, Q_out, infos,
+):  # fmt: skip
+    """:func:`lm_solve` for the targets ``Tts[todo[k]]`` (prange), seeded by (seed, index)."""
+    for k in prange(todo.shape[0]):
+        i = todo[k]
+        lm_solve(
+            model, lo, hi, wrapmask, Tts[i], Q0[i], mask, tol_pos, tol_rot, max_iter,
+            attempts_from, attempts_to, seed + 7919 * i, nullspace, max_step, Q_out[i],
+            infos[i],
+        )  # fmt: skip
+
+
+# ------------------------------------------------------------------ closed form, complete
+
+
+@njit(**_opts)
+def _inv_rigid(T, out):
+    for i in range(3):
+        for j in range(3):
+            out[i, j] = T[j, i]
+    for i in range(3):
+        out[i, 3] = -(T[0, i] * T[0, 3] + T[1, i] * T[1, 3] + T[2, i] * T[2, 3])
+    out[3, 0] = 0.0
+    out[3, 1] = 0.0
+    out[3, 2] = 0.0
+    out[3, 3] = 1.0
+
+
+@njit(inline="always")
+def _fk_error(model, q, Tt, T, w):
+    fk_into(model, q, T)
+    dx = Tt[0, 3] - T[0, 3]
+    dy = Tt[1, 3] - T[1, 3]
+    dz = Tt[2, 3] - T[2, 3]
+    return np.sqrt(dx * dx + dy * dy + dz * dz), _rot_error(Tt, T, w)
+
+
+@njit(**_opts)
+def _labels(kind, H, P, X, t):
+    """Geometric configuration bits of a solution θ (6,): arm, elbow, wrist.
+
+    bit 0: arm — right (shoulder offset along the axis-2 direction, arm to the right of
+    the reach) or front (wrist on the side of the shoulder offset); bit 1: elbow above the
+    shoulder–wrist line (along axis 1); bit 2: wrist "down" (θ5 wrapped ≥ 0).
+    """
+    h1 = _row(H, 0)
+    p1 = _row(P, 0)
+    # moved axis 2, points on axes 2, 3 (and 4 for the UR family)
+    h2 = _rota(h1, t[0], _row(H, 1))
+    p2 = _add(p1, _rota(h1, t[0], _sub(_row(P, 1), p1)))
+    p3 = _exp_point(H, P, 1, t[1], _row(P, 2))
+    p3 = _exp_point(H, P, 0, t[0], p3)
+    if kind == KIND_THREE_PARALLEL:
+        w = _exp_point(H, P, 2, t[2], _row(P, 3))
+        w = _exp_point(H, P, 1, t[1], w)
+        w = _exp_point(H, P, 0, t[0], w)
+    else:
+        w = _exp_point(H, P, 2, t[2], (X[0], X[1], X[2]))
+        w = _exp_point(H, P, 1, t[1], w)
+        w = _exp_point(H, P, 0, t[0], w)
+    d = _sub(w, p1)
+    o = _scale(_dot(d, h2), h2)
+    f = _perp(h2, _perp(h1, d))
+    code = 0
+    if np.sqrt(_dot(o, o)) > 1e-6:
+        if _dot(_cross(o, f), h1) > 0.0:
+            code |= 1
+    else:
+        s = _perp(h2, _perp(h1, _sub(p2, p1)))
+        if _dot(f, s) >= 0.0:
+            code |= 1
+    a = _perp(h2, _sub(p3, p2))
+    b = _perp(h2, _sub(w, p2))
+    bb = _dot(b, b)
+    if bb > 0.0:
+        oe = _sub(a, _scale(_dot(a, b) / bb, b))
+        if _dot(oe, h1) > 0.0:
+            code |= 2
+    if _wrap(t[4]) >= 0.0:
+        code |= 4
+    return code
+
+
+@njit(**_opts)
+def _polish(model, q, Tt, T, n, iters):
+    """A few Gauss–Newton steps on an analytic solution (recovers digits lost near tangency)."""
+    J = np.empty((6, n))
+    A = np.empty((n, n))
+    g = np.empty(n)
+    e = np.empty(6)
+    ones = np.ones(6)
+    for _ in range(iters):
+        jac_into(model, q, T, J)
+        ep, er, _ = _pose_error(Tt, T, ones, e)
+        if ep < 1e-13 and er < 1e-13:
+            return
+        for i in range(n):
+            s = 0.0
+            for r in range(6):
+                s += J[r, i] * e[r]
+            g[i] = s
+            for j in range(i + 1):
+                s = 0.0
+                for r in range(6):
+                    s += J[r, i] * J[r, j]
+                A[i, j] = s
+            A[i, i] += 1e-14
+        if not _chol_solve(A, g, n):
+            return
+        for i in range(n):
+            q[i] += g[i]
+
+
+@njit(**_opts)
+def cf_all(  # noqa: PLR0913, PLR0912, PLR0915
+    kind, rev, H, P, X, Minv, qmap, mult, off, model, lo, hi, revolute, qtemplate, Tt, q0,
+    rep4, tol_verify, equivalents, out_q, out_code, out_err, info,
+):  # fmt: skip
+    """Every closed-form solution of a target, in limits, FK-verified, sorted by |q − q0|.
+
+    Args:
+        kind, H, P, X, Minv: the geometry (see :func:`cf_raw`); rev: 1 when the geometry is
+            of the reversed chain (the solver then inverts the target).
+        qmap: (6,) entry of q solved by each θ; mult, off: (6,) θ = mult·q + off.
+        model: the full packed chain (for the FK check); lo, hi: (dof,) limits;
+        revolute: (dof,) 1.0 for revolute joints; qtemplate: (dof,) values of the joints
+            not solved (a locked joint of a 7-DOF arm).
+        Tt: (4, 4) target; q0: (dof,) reference for the sort; rep4: representative θ4 of a
+            singular family; tol_verify: FK tolerance [m and rad].
+        equivalents: 1 to add the 2π-equivalents of joints whose range exceeds 2π.
+        out_q (K, dof), out_code (K,), out_err (K, 2): outputs, K large enough.
+        info (4,): [raw solutions, singular family (0/1), rejected by FK, outside limits].
+
+    Returns:
+        The number of solutions written.
+    """
+    dof = qtemplate.shape[0]
+    T = np.empty((4, 4))
+    Tin = np.empty((4, 4))
+    w = np.empty(3)
+    raw = np.empty((8, 6))
+    br = np.zeros(8, dtype=np.int64)
+    sing = np.zeros(1, dtype=np.int64)
+    if rev == 1:
+        _inv_rigid(Tt, Tin)
+        nraw = cf_raw(kind, H, P, X, Minv, Tin, rep4, 1e-9, raw, br, sing)
+    else:
+        nraw = cf_raw(kind, H, P, X, Minv, Tt, rep4, 1e-9, raw, br, sing)
+    info[0] = nraw
+    info[1] = sing[0]
+    info[2] = 0
+    info[3] = 0
+    q = np.empty(dof)
+    cand = np.empty((dof, 8))
+    ncand = np.empty(dof, dtype=np.int64)
+    count = 0
+    t = np.empty(6)
+    for s in range(nraw):
+        for i in range(6):
+            t[i] = raw[s, 5 - i] if rev == 1 else raw[s, i]
+        for i in range(dof):
+            q[i] = qtemplate[i]
+        for i in range(6):
+            q[qmap[i]] = (t[i] - off[i]) / mult[i]
+        for i in range(dof):
+            if revolute[i] != 0.0:
+                q[i] = _wrap(q[i])
+        ep, er = _fk_error(model, q, Tt, T, w)
+        if ep > 1e-13 or er > 1e-13:
+            _polish(model, q, Tt, T, dof, 3)
+            for i in range(dof):
+                if revolute[i] != 0.0:
+                    q[i] = _wrap(q[i])
+            ep, er = _fk_error(model, q, Tt, T, w)
+        if not (ep <= tol_verify and er <= tol_verify):
+            info[2] += 1
+            continue
+        code = br[s] if rev == 1 else _labels(kind, H, P, X, t)
+        # candidates per joint: the value and its 2π-equivalents inside the limits
+        ok = True
+        total = 1
+        for i in range(dof):
+            m = 0
+            if revolute[i] != 0.0:
+                for kk in range(-3, 4):
+                    v = q[i] + TWO_PI * kk
+                    if v >= lo[i] and v <= hi[i] and m < 8:
+                        if equivalents == 1 or m == 0:
+                            cand[i, m] = v
+                            m += 1
+                if not np.isfinite(lo[i]) or not np.isfinite(hi[i]):
+                    m = 1
+                    cand[i, 0] = q[i]
+            elif q[i] >= lo[i] and q[i] <= hi[i]:
+                cand[i, 0] = q[i]
+                m = 1
+            ncand[i] = m
+            if m == 0:
+                ok = False
+            total *= max(m, 1)
+        if not ok:
+            info[3] += 1
+            continue
+        for c in range(total):
+            if count >= out_q.shape[0]:
+                break
+            r = c
+            for i in range(dof):
+                out_q[count, i] = cand[i, r % ncand[i]]
+                r //= ncand[i]
+            out_code[count] = code
+            out_err[count, 0] = ep
+            out_err[count, 1] = er
+            count += 1
+    # sort by distance to q0 (insertion sort: K is small)
+    dist = np.empty(count)
+    for k in range(count):
+        s2 = 0.0
+        for i in range(dof):
+            d = out_q[k, i] - q0[i]
+            s2 += d * d
+        dist[k] = s2
+    for k in range(1, count):
+        j = k
+        while j > 0 and dist[j - 1] > dist[j]:
+            dist[j - 1], dist[j] = dist[j], dist[j - 1]
+            for i in range(dof):
+                a = out_q[j - 1, i]
+                out_q[j - 1, i] = out_q[j, i]
+                out_q[j, i] = a
+            out_code[j - 1], out_code[j] = out_code[j], out_code[j - 1]
+            for i in range(2):
+                a = out_err[j - 1, i]
+                out_err[j - 1, i] = out_err[j, i]
+                out_err[j, i] = a
+            j -= 1
+    return count
