@@ -175,3 +175,25 @@ def test_size_limit_configurable(tmp_path):
 def test_garbage_is_urdf_error(payload):
     with pytest.raises(URDFError):
         parse_urdf(payload)  # type: ignore[arg-type]
+
+
+def test_xacro_files_are_vetted_before_xacro_reads_them(tmp_path):
+    inc = tmp_path / "inc.xacro"
+    inc.write_text(
+        '<?xml version="1.0"?><!DOCTYPE r [<!ENTITY a "aaaaaaaaaa">]>'
+        '<robot xmlns:xacro="http://www.ros.org/wiki/xacro"><link name="&a;"/></robot>'
+    )
+    top = tmp_path / "top.urdf.xacro"
+    top.write_text(
+        '<robot name="r" xmlns:xacro="http://www.ros.org/wiki/xacro">'
+        '<xacro:include filename="inc.xacro"/></robot>'
+    )
+    for p in (inc, top):
+        t0 = time.perf_counter()
+        with pytest.raises(URDFError, match="DTD / entity declarations are not allowed"):
+            load_urdf(p)
+        assert time.perf_counter() - t0 < 1.0
+    deep = tmp_path / "deep.xacro"
+    deep.write_text('<robot name="r">' + "<a>" * 10_000 + "</a>" * 10_000 + "</robot>")
+    with pytest.raises(URDFError, match="max_depth"):
+        load_urdf(deep)

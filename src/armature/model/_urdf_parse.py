@@ -15,6 +15,7 @@ meshes are only resolved on request (:func:`armature.model._resolve.resolve_uri`
 
 from __future__ import annotations
 
+import io
 import logging
 import math
 import os
@@ -577,14 +578,21 @@ _XACRO_LOCK = threading.Lock()
 
 
 def _expand_xacro(
-    path: Path, package_roots: Sequence[str | Path], args: Mapping[str, str] | None
+    path: Path,
+    package_roots: Sequence[str | Path],
+    args: Mapping[str, str] | None,
+    max_bytes: int,
+    max_depth: int,
 ) -> str:
     """Run xacro's Python API on ``path``, with ``$(find pkg)`` served by our roots.
 
     xacro's own ``$(find)`` needs ROS (ament_index); we swap in a lookup over
     ``package_roots`` (and ``ROS_PACKAGE_PATH`` / ``AMENT_PREFIX_PATH``). xacro keeps
-    module-level state, hence the lock. xacro documents are programs (they evaluate Python
-    expressions): only expand files you trust. Its output goes through the safe parser.
+    module-level state, hence the lock. Every file xacro reads (the top one and each
+    include) is vetted first by the safe parser -- no DTD or entities, ``max_bytes``,
+    ``max_depth`` -- because xacro's own minidom would expand internal entities. xacro
+    documents are still programs (they evaluate Python expressions): only expand files you
+    trust. Its output goes through the safe parser again.
     """
     from armature.model._resolve import find_package  # local: xacro is only for .xacro
 
@@ -606,20 +614,38 @@ def _expand_xacro(
             raise failures[-1]
         return str(found)
 
+    def _vetted_parse(inp, filename=None):  # noqa: ANN001, ANN202 - xacro's signature
+        if inp is None:
+            fn = os.path.join(xacro.root_dir, filename)
+            try:
+                with open(fn, "rb") as f:
+                    data = f.read(max_bytes + 1)
+            except OSError as e:
+                raise URDFError(f"cannot read xacro file: {e.strerror}", file=fn) from None
+            parse_xml(data, file=fn, max_bytes=max_bytes, max_depth=max_depth)
+            inp = io.BytesIO(data)
+        return saved_parse(inp, filename)
+
     with _XACRO_LOCK:
-        saved = subst._eval_find
+        saved, saved_parse = subst._eval_find, xacro.parse
         subst._eval_find = _find
+        xacro.parse = _vetted_parse
         try:
             doc = xacro.process_file(str(path), mappings=dict(args or {}))
             return doc.toprettyxml(indent="  ")
         except URDFError:
             raise
         except Exception as e:
+            inner = e
+            while inner is not None and not isinstance(inner, URDFError):
+                inner = getattr(inner, "exc", None) or inner.__cause__ or inner.__context__
+            if inner is not None:  # ours, wrapped by xacro
+                raise inner from None
             if failures:
                 raise failures[0] from None
             raise URDFError(f"xacro failed: {type(e).__name__}: {e}", file=str(path)) from None
         finally:
-            subst._eval_find = saved
+            subst._eval_find, xacro.parse = saved, saved_parse
             xacro.all_includes.clear()  # xacro appends every include here, forever
 
 
@@ -653,7 +679,7 @@ def load_urdf(
     name = str(p)
     try:
         if p.name.endswith(".xacro"):
-            text: str | bytes = _expand_xacro(p, package_roots, xacro_args)
+            text: str | bytes = _expand_xacro(p, package_roots, xacro_args, max_bytes, max_depth)
         else:
             size = p.stat().st_size
             if size > max_bytes:

@@ -54,15 +54,18 @@ def _a(s: str) -> str:
 
 
 def matrix_to_rpy(R: NDArray[np.float64]) -> tuple[float, float, float]:
-    """URDF ``(roll, pitch, yaw)`` of a rotation matrix (inverse of ``Rz·Ry·Rx``) [rad]."""
-    r20 = float(np.clip(R[2, 0], -1.0, 1.0))
-    pitch = math.atan2(-r20, math.hypot(R[0, 0], R[1, 0]))
-    if math.hypot(R[0, 0], R[1, 0]) > 1e-9:
-        roll = math.atan2(R[2, 1], R[2, 2])
-        yaw = math.atan2(R[1, 0], R[0, 0])
-    else:  # gimbal lock: put all of the remaining rotation in roll
-        roll = math.atan2(-R[1, 2], R[1, 1])
-        yaw = 0.0
+    """URDF ``(roll, pitch, yaw)`` of a rotation matrix (inverse of ``Rz·Ry·Rx``) [rad].
+
+    Yaw comes first, then roll and pitch from ``Rz(-yaw) @ R = Ry(pitch) @ Rx(roll)``, whose
+    middle row is ``[0, cos roll, -sin roll]`` whatever the pitch: so the angles rebuild ``R``
+    to rounding even next to gimbal lock, where yaw itself is ill-conditioned.
+    """
+    R = np.asarray(R, dtype=np.float64)
+    yaw = math.atan2(R[1, 0], R[0, 0]) if math.hypot(R[1, 0], R[0, 0]) > 1e-300 else 0.0
+    c, s = math.cos(yaw), math.sin(yaw)
+    Rp = np.array([[c, s, 0.0], [-s, c, 0.0], [0.0, 0.0, 1.0]]) @ R
+    roll = math.atan2(-Rp[1, 2], Rp[1, 1])
+    pitch = math.atan2(-Rp[2, 0], Rp[0, 0])
     return roll, pitch, yaw
 
 
