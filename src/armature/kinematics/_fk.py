@@ -33,16 +33,16 @@ _fk_single = _entry(K.fk_single)
 
 
 def as_q(robot: Robot, q: ArrayLike, argument: str = "q") -> NDArray[np.float64]:
-    """q as a float64 array of shape (dof,) or (N, dof), finite, or an InputError."""
+    """q as a float64 array of shape (dof,) or (..., dof), finite, or an InputError."""
     try:
         arr = np.asarray(q, dtype=np.float64)
     except (TypeError, ValueError) as exc:
         raise InputError(argument, f"not an array of numbers ({exc})") from None
     dof = robot._qshape[0]
-    if arr.ndim not in (1, 2) or arr.shape[-1] != dof:
+    if arr.ndim == 0 or arr.shape[-1] != dof:
         raise InputError(
             argument,
-            f"expected shape ({dof},) or (N, {dof}) for joints {list(robot.joint_names)}, "
+            f"expected shape ({dof},) or (..., {dof}) for joints {list(robot.joint_names)}, "
             f"got {arr.shape}",
         )
     if not np.all(np.isfinite(arr)):
@@ -57,11 +57,11 @@ def fk(robot: Robot, q: ArrayLike, link: str | None = None) -> NDArray[np.float6
 
     Args:
         robot: The robot.
-        q: Joint positions [rad | m], shape (dof,) or (N, dof).
+        q: Joint positions [rad | m], shape (dof,) or (..., dof) for a batch.
         link: A link name; default the tip (then the tool transform is applied).
 
     Returns:
-        ``T_world_tip``, shape (4, 4) or (N, 4, 4).
+        ``T_world_tip``, shape (4, 4) or (..., 4, 4).
 
     Raises:
         InputError: q has the wrong shape or a non-finite entry.
@@ -80,9 +80,11 @@ def fk(robot: Robot, q: ArrayLike, link: str | None = None) -> NDArray[np.float6
         out = _empty((4, 4))
         _fk_single(model, np.ascontiguousarray(arr), out)
         return out
-    outs = _empty((arr.shape[0], 4, 4))
-    (K.fk_batch_serial if arr.shape[0] < _SERIAL_BELOW else K.fk_batch)(model, arr, outs)
-    return outs
+    lead = arr.shape[:-1]
+    flat = arr.reshape(-1, arr.shape[-1])
+    outs = _empty((flat.shape[0], 4, 4))
+    (K.fk_batch_serial if flat.shape[0] < _SERIAL_BELOW else K.fk_batch)(model, flat, outs)
+    return outs.reshape(*lead, 4, 4)
 
 
 def fk_link(robot: Robot, q: ArrayLike, link: str) -> NDArray[np.float64]:

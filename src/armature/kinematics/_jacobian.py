@@ -23,6 +23,7 @@ __all__ = [
 ]
 
 _jac_single = _entry(K.jac_single)
+_jac_only = _entry(K.jac_only)
 _ndarray = np.ndarray
 _empty = np.empty
 
@@ -34,11 +35,11 @@ def jacobian_and_pose(
 
     Args:
         robot: The robot.
-        q: Joint positions [rad | m], shape (dof,) or (N, dof).
+        q: Joint positions [rad | m], shape (dof,) or (..., dof).
         link: A link name; default the tip (with the tool).
 
     Returns:
-        ``(J_base, T_world_tip)``: shapes (6, dof) and (4, 4), or (N, 6, dof) and (N, 4, 4).
+        ``(J_base, T_world_tip)``: shapes (6, dof) and (4, 4), or (..., 6, dof) and (..., 4, 4).
 
     Raises:
         InputError: q has the wrong shape or a non-finite entry.
@@ -59,11 +60,13 @@ def jacobian_and_pose(
         T = _empty((4, 4))
         _jac_single(model, np.ascontiguousarray(arr), T, J)
         return J, T
-    n = arr.shape[0]
+    lead = arr.shape[:-1]
+    flat = arr.reshape(-1, dof)
+    n = flat.shape[0]
     Js = _empty((n, 6, dof))
     Ts = _empty((n, 4, 4))
-    (K.jac_batch_serial if n < _SERIAL_BELOW else K.jac_batch)(model, arr, Ts, Js)
-    return Js, Ts
+    (K.jac_batch_serial if n < _SERIAL_BELOW else K.jac_batch)(model, flat, Ts, Js)
+    return Js.reshape(*lead, 6, dof), Ts.reshape(*lead, 4, 4)
 
 
 def jacobian(robot: Robot, q: ArrayLike, link: str | None = None) -> NDArray[np.float64]:
@@ -74,11 +77,11 @@ def jacobian(robot: Robot, q: ArrayLike, link: str | None = None) -> NDArray[np.
 
     Args:
         robot: The robot.
-        q: Joint positions [rad | m], shape (dof,) or (N, dof).
+        q: Joint positions [rad | m], shape (dof,) or (..., dof).
         link: A link name; default the tip (with the tool).
 
     Returns:
-        ``J_base``, shape (6, dof) or (N, 6, dof).
+        ``J_base``, shape (6, dof) or (..., 6, dof).
 
     Raises:
         InputError: q has the wrong shape or a non-finite entry.
@@ -89,7 +92,7 @@ def jacobian(robot: Robot, q: ArrayLike, link: str | None = None) -> NDArray[np.
         model = robot.require_chain()
     if q.__class__ is _ndarray and q.dtype is _F64 and q.shape == robot._qshape:  # type: ignore[union-attr]
         J = _empty((6, robot._qshape[0]))
-        if _jac_single(model, q, _empty((4, 4)), J) < 0:
+        if _jac_only(model, q, J) < 0:
             return J
     return jacobian_and_pose(robot, q, link)[0]
 
@@ -99,11 +102,11 @@ def jacobian_tool(robot: Robot, q: ArrayLike, link: str | None = None) -> NDArra
 
     Args:
         robot: The robot.
-        q: Joint positions [rad | m], shape (dof,) or (N, dof).
+        q: Joint positions [rad | m], shape (dof,) or (..., dof).
         link: A link name; default the tip (with the tool).
 
     Returns:
-        ``J_tool``, shape (6, dof) or (N, 6, dof) (RTB's ``jacobe``, Pinocchio's LOCAL).
+        ``J_tool``, shape (6, dof) or (..., 6, dof) (RTB's ``jacobe``, Pinocchio's LOCAL).
     """
     J, T = jacobian_and_pose(robot, q, link)
     Rt = np.swapaxes(T[..., :3, :3], -1, -2)
@@ -118,7 +121,7 @@ def manipulability(robot: Robot, q: ArrayLike, part: str = "all") -> float | NDA
 
     Args:
         robot: The robot.
-        q: Joint positions, shape (dof,) or (N, dof).
+        q: Joint positions, shape (dof,) or (..., dof).
         part: ``"all"`` (6 rows), ``"trans"`` (rows v) or ``"rot"`` (rows ω).
 
     Returns:

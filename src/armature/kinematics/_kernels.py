@@ -40,29 +40,67 @@ _F1 = types.Array(float64, 1, "C", readonly=True)
 _F2 = types.Array(float64, 2, "C", readonly=True)
 _F3 = types.Array(float64, 3, "C", readonly=True)
 
-_opts = {"cache": True, "boundscheck": False, "nogil": True, "error_model": "numpy"}
+_opts = {"cache": True, "boundscheck": False, "error_model": "numpy"}
+
+
+# fdlibm's Cody-Waite split of π/2 (33 + 33 + 53 bits) and its kernel polynomials: one
+# range reduction gives both sine and cosine, with no libm call and no branch that stops
+# the compiler from vectorising a batch loop. Accurate to ~1 ulp for |x| < 2^19·π/2.
+_INVPIO2 = 6.36619772367581382433e-01
+_PIO2_1 = 1.57079632673412561417e00
+_PIO2_2 = 6.07710050630396597660e-11
+_PIO2_3 = 2.02226624871116645580e-21
+_S1, _S2, _S3 = -1.66666666666666324348e-01, 8.33333333332248946124e-03, -1.98412698298579493134e-04
+_S4, _S5, _S6 = 2.75573137070700676789e-06, -2.50507602534068634195e-08, 1.58969099521155010221e-10
+_C1, _C2, _C3 = 4.16666666666666019037e-02, -1.38888888888741095749e-03, 2.48015872894767294178e-05
+_C4, _C5, _C6 = -2.75573143513906633035e-07, 2.08757232129817482790e-09, -1.13596475577881948265e-11
+_SINCOS_MAX = 8.0e5
+
+
+_ROUND = 6755399441055744.0  # 1.5·2^52: adding and subtracting it rounds to nearest
 
 
 @njit(inline="always")
-def _mul_fixed(model, k, r00, r01, r02, px, r10, r11, r12, py, r20, r21, r22, pz):  # noqa: PLR0913
-    """(R, p) @ model[k:k+12] (a 3x4 transform), with the identity-rotation shortcut."""
-    a03 = model[k + 3]
-    a13 = model[k + 7]
-    a23 = model[k + 11]
+def _sincos(x):
+    """(cos x, sin x)."""
+    if not (abs(x) < _SINCOS_MAX):  # huge or non-finite: libm
+        return np.cos(x), np.sin(x)
+    n = (x * _INVPIO2 + _ROUND) - _ROUND
+    r = ((x - n * _PIO2_1) - n * _PIO2_2) - n * _PIO2_3
+    z = r * r
+    z2 = z * z
+    # Estrin's scheme: shorter dependency chains than Horner, the same coefficients
+    sp = (_S1 + z * _S2) + z2 * (_S3 + z * _S4) + z2 * z2 * (_S5 + z * _S6)
+    cp = (_C1 + z * _C2) + z2 * (_C3 + z * _C4) + z2 * z2 * (_C5 + z * _C6)
+    sr = r + r * z * sp
+    hz = 0.5 * z
+    w = 1.0 - hz
+    cr = w + (((1.0 - w) - hz) + z2 * cp)
+    quad = int(n) & 3
+    c = sr if quad & 1 else cr
+    s = cr if quad & 1 else sr
+    if quad == 1 or quad == 2:
+        c = -c
+    if quad >= 2:
+        s = -s
+    return c, s
+
+
+@njit(inline="always")
+def _mul_fixed(
+    ident, a00, a01, a02, a03, a10, a11, a12, a13, a20, a21, a22, a23,
+    r00, r01, r02, px, r10, r11, r12, py, r20, r21, r22, pz,
+):  # fmt: skip
+    """(R, p) @ A for a 3x4 transform A, with the identity-rotation shortcut.
+
+    Helpers take scalars only: an array argument costs an atomic reference-count
+    increment and decrement at every call, even inlined (more than the arithmetic).
+    """
     npx = r00 * a03 + r01 * a13 + r02 * a23 + px
     npy = r10 * a03 + r11 * a13 + r12 * a23 + py
     npz = r20 * a03 + r21 * a13 + r22 * a23 + pz
-    if model[k + 19] == 1.0:
+    if ident == 1.0:
         return r00, r01, r02, npx, r10, r11, r12, npy, r20, r21, r22, npz
-    a00 = model[k]
-    a01 = model[k + 1]
-    a02 = model[k + 2]
-    a10 = model[k + 4]
-    a11 = model[k + 5]
-    a12 = model[k + 6]
-    a20 = model[k + 8]
-    a21 = model[k + 9]
-    a22 = model[k + 10]
     return (
         r00 * a00 + r01 * a10 + r02 * a20,
         r00 * a01 + r01 * a11 + r02 * a21,
@@ -80,9 +118,10 @@ def _mul_fixed(model, k, r00, r01, r02, px, r10, r11, r12, py, r20, r21, r22, pz
 
 
 @njit(inline="always")
-def _apply_joint(model, k, v, c, s, r00, r01, r02, px, r10, r11, r12, py, r20, r21, r22, pz):  # noqa: PLR0913
-    """(R, p) @ joint motion of record k with value v (cos c, sin s precomputed)."""
-    code = model[k + 15]
+def _apply_joint(
+    code, ux, uy, uz, v, c, s, r00, r01, r02, px, r10, r11, r12, py, r20, r21, r22, pz
+):  # fmt: skip
+    """(R, p) @ the joint motion (code, axis u) with value v (cos c, sin s precomputed)."""
     if code == 5.0:  # about z: only columns 0 and 1 change
         return (
             r00 * c + r01 * s, r01 * c - r00 * s, r02, px,
@@ -102,9 +141,6 @@ def _apply_joint(model, k, v, c, s, r00, r01, r02, px, r10, r11, r12, py, r20, r
             r20 * c - r22 * s, r21, r20 * s + r22 * c, pz,
         )  # fmt: skip
     if code == 1.0:
-        ux = model[k + 12]
-        uy = model[k + 13]
-        uz = model[k + 14]
         t = 1.0 - c
         c00 = t * ux * ux + c
         c01 = t * ux * uy - s * uz
@@ -136,9 +172,6 @@ def _apply_joint(model, k, v, c, s, r00, r01, r02, px, r10, r11, r12, py, r20, r
         return r00, r01, r02, px + v * r00, r10, r11, r12, py + v * r10, r20, r21, r22, pz + v * r20
     if code == 7.0:
         return r00, r01, r02, px + v * r01, r10, r11, r12, py + v * r11, r20, r21, r22, pz + v * r21
-    ux = model[k + 12]
-    uy = model[k + 13]
-    uz = model[k + 14]
     return (
         r00, r01, r02, px + v * (r00 * ux + r01 * uy + r02 * uz),
         r10, r11, r12, py + v * (r10 * ux + r11 * uy + r12 * uz),
@@ -147,18 +180,14 @@ def _apply_joint(model, k, v, c, s, r00, r01, r02, px, r10, r11, r12, py, r20, r
 
 
 @njit(inline="always")
-def _world_axis(model, k, r00, r01, r02, r10, r11, r12, r20, r21, r22):  # noqa: PLR0913
-    """The record's axis in world axes: R @ axis."""
-    code = model[k + 15]
+def _world_axis(code, ux, uy, uz, r00, r01, r02, r10, r11, r12, r20, r21, r22):
+    """The joint axis u in world axes: R @ u."""
     if code == 5.0 or code == 8.0:
         return r02, r12, r22
     if code == 3.0 or code == 6.0:
         return r00, r10, r20
     if code == 4.0 or code == 7.0:
         return r01, r11, r21
-    ux = model[k + 12]
-    uy = model[k + 13]
-    uz = model[k + 14]
     return (
         r00 * ux + r01 * uy + r02 * uz,
         r10 * ux + r11 * uy + r12 * uz,
@@ -205,17 +234,24 @@ def fk_into(model, q, out):
     k = HEAD
     for _ in range(n):
         r00, r01, r02, px, r10, r11, r12, py, r20, r21, r22, pz = _mul_fixed(
-            model, k, r00, r01, r02, px, r10, r11, r12, py, r20, r21, r22, pz
-        )
+            model[k + 19], model[k], model[k + 1], model[k + 2], model[k + 3],
+            model[k + 4], model[k + 5], model[k + 6], model[k + 7],
+            model[k + 8], model[k + 9], model[k + 10], model[k + 11],
+            r00, r01, r02, px, r10, r11, r12, py, r20, r21, r22, pz,
+        )  # fmt: skip
         v = model[k + 17] * q[int(model[k + 16])] + model[k + 18]
+        cv, sv = _sincos(v)
         r00, r01, r02, px, r10, r11, r12, py, r20, r21, r22, pz = _apply_joint(
-            model, k, v, np.cos(v), np.sin(v),
+            model[k + 15], model[k + 12], model[k + 13], model[k + 14], v, cv, sv,
             r00, r01, r02, px, r10, r11, r12, py, r20, r21, r22, pz,
         )  # fmt: skip
         k += REC
     r00, r01, r02, px, r10, r11, r12, py, r20, r21, r22, pz = _mul_fixed(
-        model, k, r00, r01, r02, px, r10, r11, r12, py, r20, r21, r22, pz
-    )
+        model[k + 19], model[k], model[k + 1], model[k + 2], model[k + 3],
+        model[k + 4], model[k + 5], model[k + 6], model[k + 7],
+        model[k + 8], model[k + 9], model[k + 10], model[k + 11],
+        r00, r01, r02, px, r10, r11, r12, py, r20, r21, r22, pz,
+    )  # fmt: skip
     _store(out, r00, r01, r02, px, r10, r11, r12, py, r20, r21, r22, pz)
 
 
@@ -229,9 +265,9 @@ def fk_single(model, q, out):
     return -1
 
 
-@njit(**_opts)
-def jac_into(model, q, T, J):
-    """Tip pose into T (4, 4) and the base-frame geometric Jacobian into J (6, dof).
+@njit(inline="always")
+def _jac_core(model, q, J):
+    """Fill J (6, dof) with the base-frame geometric Jacobian; return the tip pose (12-tuple).
 
     Uses J_v = Σ m·z_i × (p_tip − p_i) = (Σ m·z_i) × p_tip − Σ m·z_i × p_i, so a single
     forward pass suffices and mimic joints add into their source's column.
@@ -244,11 +280,17 @@ def jac_into(model, q, T, J):
     k = HEAD
     for _ in range(n):
         r00, r01, r02, px, r10, r11, r12, py, r20, r21, r22, pz = _mul_fixed(
-            model, k, r00, r01, r02, px, r10, r11, r12, py, r20, r21, r22, pz
-        )
+            model[k + 19], model[k], model[k + 1], model[k + 2], model[k + 3],
+            model[k + 4], model[k + 5], model[k + 6], model[k + 7],
+            model[k + 8], model[k + 9], model[k + 10], model[k + 11],
+            r00, r01, r02, px, r10, r11, r12, py, r20, r21, r22, pz,
+        )  # fmt: skip
         col = int(model[k + 16])
         m = model[k + 17]
-        zx, zy, zz = _world_axis(model, k, r00, r01, r02, r10, r11, r12, r20, r21, r22)
+        zx, zy, zz = _world_axis(
+            model[k + 15], model[k + 12], model[k + 13], model[k + 14],
+            r00, r01, r02, r10, r11, r12, r20, r21, r22,
+        )  # fmt: skip
         zx *= m
         zy *= m
         zz *= m
@@ -265,15 +307,18 @@ def jac_into(model, q, T, J):
             J[1, col] += zy
             J[2, col] += zz
         v = m * q[col] + model[k + 18]
+        cv, sv = _sincos(v)
         r00, r01, r02, px, r10, r11, r12, py, r20, r21, r22, pz = _apply_joint(
-            model, k, v, np.cos(v), np.sin(v),
+            model[k + 15], model[k + 12], model[k + 13], model[k + 14], v, cv, sv,
             r00, r01, r02, px, r10, r11, r12, py, r20, r21, r22, pz,
         )  # fmt: skip
         k += REC
     r00, r01, r02, px, r10, r11, r12, py, r20, r21, r22, pz = _mul_fixed(
-        model, k, r00, r01, r02, px, r10, r11, r12, py, r20, r21, r22, pz
-    )
-    _store(T, r00, r01, r02, px, r10, r11, r12, py, r20, r21, r22, pz)
+        model[k + 19], model[k], model[k + 1], model[k + 2], model[k + 3],
+        model[k + 4], model[k + 5], model[k + 6], model[k + 7],
+        model[k + 8], model[k + 9], model[k + 10], model[k + 11],
+        r00, r01, r02, px, r10, r11, r12, py, r20, r21, r22, pz,
+    )  # fmt: skip
     for c in range(J.shape[1]):
         wx = J[3, c]
         wy = J[4, c]
@@ -281,6 +326,14 @@ def jac_into(model, q, T, J):
         J[0, c] += wy * pz - wz * py
         J[1, c] += wz * px - wx * pz
         J[2, c] += wx * py - wy * px
+    return r00, r01, r02, px, r10, r11, r12, py, r20, r21, r22, pz
+
+
+@njit(**_opts)
+def jac_into(model, q, T, J):
+    """Tip pose into T (4, 4) and the base-frame geometric Jacobian into J (6, dof)."""
+    r00, r01, r02, px, r10, r11, r12, py, r20, r21, r22, pz = _jac_core(model, q, J)
+    _store(T, r00, r01, r02, px, r10, r11, r12, py, r20, r21, r22, pz)
 
 
 @njit(int64(_M, _Q, float64[:, ::1], float64[:, ::1]), **_opts)
@@ -293,11 +346,65 @@ def jac_single(model, q, T, J):
     return -1
 
 
+@njit(int64(_M, _Q, float64[:, ::1]), **_opts)
+def jac_only(model, q, J):
+    """Jacobian (6, dof) at q, without the pose. Returns -1 or the index of a non-finite q."""
+    for i in range(q.shape[0]):
+        if not np.isfinite(q[i]):
+            return i
+    _jac_core(model, q, J)
+    return -1
+
+
 @njit(void(_M, _QQ, float64[:, :, ::1]), parallel=True, **_opts)
 def fk_batch(model, Q, out):
-    """Tip poses for every row of Q (N, dof) into out (N, 4, 4)."""
+    """Tip poses for every row of Q (N, dof) into out (N, 4, 4).
+
+    The chain walk is written out here rather than calling :func:`fk_into` per row: passing
+    row views costs atomic reference counts on shared memory, which also stalls the threads.
+    """
+    n = int(model[0])
     for i in prange(Q.shape[0]):
-        fk_into(model, Q[i], out[i])
+        r00, r01, r02, px = 1.0, 0.0, 0.0, 0.0
+        r10, r11, r12, py = 0.0, 1.0, 0.0, 0.0
+        r20, r21, r22, pz = 0.0, 0.0, 1.0, 0.0
+        k = HEAD
+        for _ in range(n):
+            r00, r01, r02, px, r10, r11, r12, py, r20, r21, r22, pz = _mul_fixed(
+                model[k + 19], model[k], model[k + 1], model[k + 2], model[k + 3],
+                model[k + 4], model[k + 5], model[k + 6], model[k + 7],
+                model[k + 8], model[k + 9], model[k + 10], model[k + 11],
+                r00, r01, r02, px, r10, r11, r12, py, r20, r21, r22, pz,
+            )  # fmt: skip
+            v = model[k + 17] * Q[i, int(model[k + 16])] + model[k + 18]
+            cv, sv = _sincos(v)
+            r00, r01, r02, px, r10, r11, r12, py, r20, r21, r22, pz = _apply_joint(
+                model[k + 15], model[k + 12], model[k + 13], model[k + 14], v, cv, sv,
+                r00, r01, r02, px, r10, r11, r12, py, r20, r21, r22, pz,
+            )  # fmt: skip
+            k += REC
+        r00, r01, r02, px, r10, r11, r12, py, r20, r21, r22, pz = _mul_fixed(
+            model[k + 19], model[k], model[k + 1], model[k + 2], model[k + 3],
+            model[k + 4], model[k + 5], model[k + 6], model[k + 7],
+            model[k + 8], model[k + 9], model[k + 10], model[k + 11],
+            r00, r01, r02, px, r10, r11, r12, py, r20, r21, r22, pz,
+        )  # fmt: skip
+        out[i, 0, 0] = r00
+        out[i, 0, 1] = r01
+        out[i, 0, 2] = r02
+        out[i, 0, 3] = px
+        out[i, 1, 0] = r10
+        out[i, 1, 1] = r11
+        out[i, 1, 2] = r12
+        out[i, 1, 3] = py
+        out[i, 2, 0] = r20
+        out[i, 2, 1] = r21
+        out[i, 2, 2] = r22
+        out[i, 2, 3] = pz
+        out[i, 3, 0] = 0.0
+        out[i, 3, 1] = 0.0
+        out[i, 3, 2] = 0.0
+        out[i, 3, 3] = 1.0
 
 
 @njit(void(_M, _QQ, float64[:, :, ::1]), **_opts)

@@ -23,7 +23,7 @@ from numpy.typing import NDArray
 
 from armature._errors import FrameError, ModelError
 from armature.kinematics._kernels import HEAD, REC
-from armature.model._description import Description, Joint, Mimic
+from armature.model._description import Description, Joint, JointLimits, Mimic
 
 __all__ = ["ActiveJoint", "Tree", "build_tree", "pack_chain", "plane_basis"]
 
@@ -31,10 +31,15 @@ _CODE_FIXED, _CODE_REV, _CODE_PRISM = 0, 1, 2
 
 
 def plane_basis(n: NDArray[np.float64]) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
-    """Two unit vectors (u, v) with (u, v, n) right-handed and orthonormal."""
+    """Two unit vectors (u, v) with (u, v, n) right-handed and orthonormal.
+
+    u is the unit vector after n's dominant axis (x → y, y → z, z → x), made orthogonal
+    to n; so a plane with normal z has (u, v) = (x, y), as Pinocchio's planar joint.
+    """
     n = n / np.linalg.norm(n)
-    helper = np.array([1.0, 0.0, 0.0]) if abs(n[0]) < 0.9 else np.array([0.0, 1.0, 0.0])
-    u = np.cross(helper, n)
+    e = np.zeros(3)
+    e[(int(np.argmax(np.abs(n))) + 1) % 3] = 1.0
+    u = e - (e @ n) * n
     u /= np.linalg.norm(u)
     v = np.cross(n, u)
     return u, v
@@ -288,6 +293,8 @@ def describe_active(desc: Description, order: list[tuple[str, int]]) -> list[Act
             lo = -np.inf if (lim is None or j.type == "continuous") else lim.lower
             hi = np.inf if (lim is None or j.type == "continuous") else lim.upper
         inf = np.inf
+        if lim is not None:
+            lim = _unbounded_max(lim)
         out.append(
             ActiveJoint(
                 name=name,
@@ -302,6 +309,18 @@ def describe_active(desc: Description, order: list[tuple[str, int]]) -> list[Act
             )
         )
     return out
+
+
+_FMAX = float(np.finfo(np.float64).max)
+
+
+def _unbounded_max(lim: JointLimits) -> JointLimits:
+    """Float max in a limit is how a written URDF says "unbounded" (see Robot.to_urdf)."""
+    vals = {
+        k: (np.inf if getattr(lim, k) >= _FMAX else getattr(lim, k))
+        for k in ("effort", "velocity", "acceleration", "jerk")
+    }
+    return JointLimits(lower=lim.lower, upper=lim.upper, **vals)
 
 
 def segment_drive(

@@ -8,7 +8,7 @@ the kernels use; its methods are thin faces over ``armature.kinematics`` functio
 from __future__ import annotations
 
 from collections.abc import Mapping, Sequence
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
@@ -18,6 +18,7 @@ from numpy.typing import ArrayLike, NDArray
 from armature._errors import FrameError, InputError
 from armature.model._compile import (
     ActiveJoint,
+    _unbounded_max,
     Tree,
     active_joints,
     build_tree,
@@ -25,7 +26,7 @@ from armature.model._compile import (
     pack_chain,
     segment_drive,
 )
-from armature.model._description import Description, readonly
+from armature.model._description import Description, Joint, JointLimits, readonly
 
 if TYPE_CHECKING:
     from armature.model._dh import DH
@@ -161,6 +162,7 @@ class Robot:
             if key not in index or not any(tree.joint[s] == jn for s in segments):
                 continue
             lim = by_name[jn].limits
+            lim = None if lim is None else _unbounded_max(lim)
             cont = by_name[jn].type == "continuous"
             mim.append(
                 MimicJoint(
@@ -476,11 +478,11 @@ class Robot:
 
     def export_description(self) -> Description:
         """The description, with base/tool transforms (if any) as fixed joints ``world``/``tool``."""
-        from armature.model._description import Joint, Link
+        from armature.model._description import Link
 
         desc = self.description
         links = list(desc.links)
-        joints = list(desc.joints)
+        joints = [_finite_limits(j) for j in desc.joints]
         if not np.array_equal(self._base, np.eye(4)):
             world = _fresh_name("world", {lk.name for lk in links})
             links.insert(0, Link(name=world))
@@ -515,6 +517,24 @@ class Robot:
             extras=desc.extras,
             version=desc.version,
         )
+
+
+_FMAX = float(np.finfo(np.float64).max)
+
+
+def _finite_limits(j: Joint) -> Joint:
+    """URDF cannot say "unbounded": write float max for it (read back as unbounded)."""
+    lim = j.limits
+    if lim is None:
+        return j
+    vals = {
+        k: (_FMAX if getattr(lim, k) == np.inf else getattr(lim, k))
+        for k in ("effort", "velocity", "acceleration", "jerk")
+    }
+    lo, hi = lim.lower, lim.upper
+    if j.type == "continuous" or not (np.isfinite(lo) and np.isfinite(hi)):
+        lo, hi = (0.0, 0.0) if j.type == "continuous" else (lo, hi)
+    return replace(j, limits=JointLimits(lower=lo, upper=hi, **vals))
 
 
 def _fresh_name(stem: str, taken: set[str]) -> str:
