@@ -14,6 +14,12 @@ Dependencies: ``ruckig`` (jerk-limited profiles, community edition, MIT) and ``t
 
 from __future__ import annotations
 
+from armature.trajectory._cartesian import (
+    CartesianPath,
+    plan_arc,
+    plan_cartesian,
+    plan_cartesian_waypoints,
+)
 from armature.trajectory._export import to_csv, to_dict, to_joint_trajectory_msg, to_json
 from armature.trajectory._joint import PROFILES, plan_joint
 from armature.trajectory._limits import check_trajectory, resolve_limits
@@ -32,6 +38,7 @@ from armature.trajectory._trajectory import Limits, Trajectory, concatenate
 
 __all__ = [
     "PROFILES",
+    "CartesianPath",
     "Limits",
     "Trajectory",
     "check_trajectory",
@@ -42,6 +49,9 @@ __all__ = [
     "min_time_jerk",
     "min_time_quintic",
     "min_time_trapezoid",
+    "plan_arc",
+    "plan_cartesian",
+    "plan_cartesian_waypoints",
     "plan_joint",
     "plan_path",
     "plot",
