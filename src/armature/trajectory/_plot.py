@@ -50,7 +50,11 @@ def plot(
     plt = _pyplot()
     if jerk is None:
         jerk = traj.profile in ("jerk", "quintic", "cartesian", "toppra")
-    t = np.linspace(0.0, traj.duration, max(int(traj.duration * hz), 2) + 1)
+    # the breakpoints (and just before them) keep the corners of piecewise profiles sharp
+    eps = 1e-9 * max(traj.duration, 1.0)
+    t = np.unique(np.concatenate([
+        np.linspace(0.0, traj.duration, max(int(traj.duration * hz), 2) + 1),
+        traj.breaks, np.maximum(traj.breaks[1:] - eps, 0.0)]))  # fmt: skip
     data = [traj.position(t), traj.velocity(t), traj.acceleration(t)]
     labels = ["position", "velocity", "acceleration"]
     lims = []

@@ -1,0 +1,98 @@
+"""``armature plan``: plan a joint motion from the command line."""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+
+__all__ = ["register", "run"]
+
+
+def register(subparsers: argparse._SubParsersAction) -> argparse.ArgumentParser:
+    """Add the ``plan`` command to an ``argparse`` sub-parser set.
+
+    Args:
+        subparsers: The object ``ArgumentParser.add_subparsers()`` returned.
+
+    Returns:
+        The new parser (its ``func`` default is :func:`run`).
+    """
+    p = subparsers.add_parser(
+        "plan",
+        help="plan a joint motion and plot or export it",
+        description="Plan a synchronised joint motion of ROBOT (a built-in model name or a"
+        " URDF file) from one configuration to another, checked against every limit.",
+    )
+    p.add_argument("robot", metavar="ROBOT", help="built-in model name or URDF path")
+    p.add_argument("--from", dest="q_from", type=float, nargs="+", required=True,
+                   metavar="Q", help="start configuration [rad | m], dof values")  # fmt: skip
+    p.add_argument("--to", dest="q_to", type=float, nargs="+", required=True, metavar="Q",
+                   help="goal configuration [rad | m], dof values")  # fmt: skip
+    p.add_argument("--via", type=float, nargs="+", action="append", default=[], metavar="Q",
+                   help="a via point (repeatable), dof values")  # fmt: skip
+    p.add_argument("--profile", default="jerk",
+                   choices=["quintic", "cubic", "trapezoid", "jerk"])  # fmt: skip
+    p.add_argument("--tip", default=None, help="tip link (URDF robots)")
+    p.add_argument("--duration", type=float, default=None, help="duration [s]")
+    p.add_argument("--speed-scale", type=float, default=1.0, help="global speed scale")
+    p.add_argument("--v-max", type=float, default=None, help="velocity limit for every joint")
+    p.add_argument("--a-max", type=float, default=None, help="acceleration limit, every joint")
+    p.add_argument("--j-max", type=float, default=None, help="jerk limit for every joint")
+    p.add_argument("--rate", type=float, default=100.0, help="export sample rate [Hz]")
+    p.add_argument("--plot", metavar="PNG", default=None, help="save a plot")
+    p.add_argument("--json", metavar="FILE", default=None, help="write samples as JSON")
+    p.add_argument("--csv", metavar="FILE", default=None, help="write samples as CSV")
+    p.set_defaults(func=run)
+    return p
+
+
+def _robot(spec: str, tip: str | None):
+    import armature as am
+
+    if Path(spec).suffix.lower() in (".urdf", ".xacro", ".xml") or Path(spec).is_file():
+        return am.Robot.from_urdf(spec, tip=tip)
+    return am.models.get(spec)
+
+
+def run(args: argparse.Namespace) -> int:
+    """Run ``armature plan``; armature errors print one line.
+
+    Returns:
+        0 on success, 1 when the request cannot be met (an armature error), 2 for bad
+        arguments.
+    """
+    import numpy as np
+
+    from armature._errors import ArmatureError
+    from armature.trajectory import plan_joint
+
+    try:
+        robot = _robot(args.robot, args.tip)
+        pts = [args.q_from, *args.via, args.q_to]
+        for k, q in enumerate(pts):
+            if len(q) != robot.dof:
+                what = "--from" if k == 0 else ("--to" if k == len(pts) - 1 else "--via")
+                print(f"armature plan: {what}: expected {robot.dof} values for {robot.name}"
+                      f" ({', '.join(robot.joint_names)}), got {len(q)}",
+                      file=sys.stderr)  # fmt: skip
+                return 2
+        Q = np.array(pts, dtype=np.float64)
+        kw = dict(duration=args.duration, v_max=args.v_max, a_max=args.a_max,
+                  j_max=args.j_max, speed_scale=args.speed_scale)  # fmt: skip
+        if len(Q) == 2:
+            traj = plan_joint(robot, Q[0], Q[1], args.profile, **kw)
+        else:
+            traj = plan_joint(robot, Q, profile=args.profile, **kw)
+        if args.plot:
+            traj.plot(args.plot)
+        if args.json:
+            traj.to_json(args.json, hz=args.rate)
+        if args.csv:
+            traj.to_csv(args.csv, hz=args.rate)
+    except ArmatureError as exc:
+        print(f"armature plan: {type(exc).__name__}: {exc}", file=sys.stderr)
+        return 1
+    print(f"{robot.name}: {traj.profile} trajectory, {traj.duration:.6g} s,"
+          f" {robot.dof} joints")  # fmt: skip
+    return 0
