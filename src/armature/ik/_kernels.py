@@ -606,6 +606,7 @@ def lm_solve(  # noqa: PLR0913, PLR0912, PLR0915
     JJ = np.empty((6, 6))
     y = np.empty(6)
     z = np.empty(n)
+    free = np.empty(n)
     total = 0
     use_ns = nullspace > 0.0 and n > 6
     for ai in range(attempts_from, attempts_to):
@@ -644,30 +645,51 @@ def lm_solve(  # noqa: PLR0913, PLR0912, PLR0915
                 return
             if it >= max_iter or lam > 1e8:
                 break
-            # normal equations with the masked error (J rows scaled by the mask)
+            # normal equations with the masked error (J rows scaled by the mask); joints
+            # pressed against a limit by the step leave the system (active set), then
+            # the step is solved again for the others
             for i in range(n):
-                s = 0.0
-                for r in range(6):
-                    s += J[r, i] * mask[r] * e[r]
-                g[i] = s
-                for j in range(i + 1):
+                free[i] = 1.0
+            mu = lam * E + 1e-12
+            solved = True
+            for _pass in range(3):
+                for i in range(n):
                     s = 0.0
                     for r in range(6):
-                        s += J[r, i] * J[r, j] * mask[r] * mask[r]
-                    A[i, j] = s
-            mu = lam * E + 1e-12
-            for i in range(n):
-                A[i, i] += mu
-                dq[i] = g[i]
-            if not _chol_solve(A, dq, n):
+                        s += J[r, i] * mask[r] * e[r]
+                    g[i] = s * free[i]
+                    for j in range(i + 1):
+                        s = 0.0
+                        if free[i] != 0.0 and free[j] != 0.0:
+                            for r in range(6):
+                                s += J[r, i] * J[r, j] * mask[r] * mask[r]
+                        A[i, j] = s
+                    A[i, i] += mu if free[i] != 0.0 else 1.0
+                for i in range(n):
+                    dq[i] = g[i]
+                if not _chol_solve(A, dq, n):
+                    solved = False
+                    break
+                changed = False
+                for i in range(n):
+                    if free[i] != 0.0 and (
+                        (q[i] <= lo[i] + 1e-12 and dq[i] < 0.0)
+                        or (q[i] >= hi[i] - 1e-12 and dq[i] > 0.0)
+                    ):
+                        free[i] = 0.0
+                        changed = True
+                if not changed:
+                    break
+            if not solved:
                 lam *= 10.0
                 it += 1
                 total += 1
                 continue
-            if use_ns:
-                # dq += (I − J⁺J) k (q0 − q), with J⁺ = Jᵀ (J Jᵀ + εI)⁻¹
+            if use_ns and ai == 0 and E > 1e-8:
+                # dq += (I − J⁺J) k (q0 − q), with J⁺ = Jᵀ (J Jᵀ + εI)⁻¹; only while far
+                # from the target, so that the last iterations are pure Gauss–Newton
                 for i in range(n):
-                    z[i] = nullspace * (q0[i] - q[i])
+                    z[i] = nullspace * (q0[i] - q[i]) * free[i]
                 for r in range(6):
                     s = 0.0
                     for i in range(n):
@@ -678,7 +700,7 @@ def lm_solve(  # noqa: PLR0913, PLR0912, PLR0915
                         for i in range(n):
                             s += J[r, i] * J[c, i]
                         JJ[r, c] = s
-                    JJ[r, r] += 1e-6
+                    JJ[r, r] += 1e-9
                 if _chol_solve(JJ, y, 6):
                     for i in range(n):
                         s = z[i]
