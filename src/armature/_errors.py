@@ -95,7 +95,8 @@ class DHError(ModelError):
     Attributes:
         reason: What is wrong.
         row: 0-based row (joint) index, or ``None``.
-        column: Column name (``"a"``, ``"alpha"``, ``"d"``, ``"theta"``, ``"qlim"`` ...), or ``None``.
+        column: Column name (``"a"``, ``"alpha"``, ``"d"``, ``"theta"``, ``"qlim"``, ...)
+            or ``None``.
     """
 
     def __init__(self, reason: str, *, row: int | None = None, column: str | None = None) -> None:

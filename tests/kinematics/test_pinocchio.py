@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 import armature as am
-from armature.spatial import rpy_to_rotation, rotation_to_quat
+from armature.spatial import rotation_to_quat, rpy_to_rotation
 
 pin = pytest.importorskip("pinocchio")
 

@@ -8,12 +8,11 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from armature._errors import InputError
-from armature.kinematics import _kernels as K
 
 if TYPE_CHECKING:
     from armature.model._robot import Robot
 
-__all__ = ["as_q", "fk", "fk_all", "fk_link"]
+__all__ = ["as_q", "fk", "fk_all", "fk_link", "kernels"]
 
 _F64 = np.dtype(np.float64)
 _ndarray = np.ndarray
@@ -29,11 +28,28 @@ def _entry(dispatcher):  # type: ignore[no-untyped-def]
         return dispatcher
 
 
-_fk_single = _entry(K.fk_single)
+def kernels():  # type: ignore[no-untyped-def]
+    """The compiled kernels module, imported on first use.
+
+    ``import armature`` then does not pay for numba (about half a second).
+    """
+    from armature.kinematics import _kernels
+
+    return _kernels
+
+
+def _load_fk_single(model, q, out):  # type: ignore[no-untyped-def]
+    # first call: swap in the compiled entry point, so later calls pay no lookup at all
+    global _fk_single
+    _fk_single = _entry(kernels().fk_single)
+    return _fk_single(model, q, out)
+
+
+_fk_single = _load_fk_single
 
 
 def as_q(robot: Robot, q: ArrayLike, argument: str = "q") -> NDArray[np.float64]:
-    """q as a float64 array of shape (dof,) or (..., dof), finite, or an InputError."""
+    """Q as a float64 array of shape (dof,) or (..., dof), finite, or an InputError."""
     try:
         arr = np.asarray(q, dtype=np.float64)
     except (TypeError, ValueError) as exc:
@@ -48,7 +64,9 @@ def as_q(robot: Robot, q: ArrayLike, argument: str = "q") -> NDArray[np.float64]
     if not np.all(np.isfinite(arr)):
         bad = np.argwhere(~np.isfinite(arr))[0]
         j = robot.joint_names[int(bad[-1])]
-        raise InputError(argument, f"non-finite value at {tuple(int(b) for b in bad)} (joint {j!r})")
+        raise InputError(
+            argument, f"non-finite value at {tuple(int(b) for b in bad)} (joint {j!r})"
+        )
     return arr
 
 
@@ -83,6 +101,7 @@ def fk(robot: Robot, q: ArrayLike, link: str | None = None) -> NDArray[np.float6
     lead = arr.shape[:-1]
     flat = arr.reshape(-1, arr.shape[-1])
     outs = _empty((flat.shape[0], 4, 4))
+    K = kernels()
     (K.fk_batch_serial if flat.shape[0] < _SERIAL_BELOW else K.fk_batch)(model, flat, outs)
     return outs.reshape(*lead, 4, 4)
 
@@ -114,7 +133,7 @@ def fk_all(robot: Robot, q: ArrayLike) -> dict[str, NDArray[np.float64]]:
     S = len(t.joint)
     out = _empty((S, 4, 4))
     if S:
-        K.tree_fk(
+        kernels().tree_fk(
             t.parent, t.T_fixed, t.code, t.axis, robot._qidx, robot._mult, robot._offset,
             np.ascontiguousarray(arr), out,
         )  # fmt: skip

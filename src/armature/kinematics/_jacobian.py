@@ -7,8 +7,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from armature.kinematics import _kernels as K
-from armature.kinematics._fk import _F64, _SERIAL_BELOW, _entry, as_q
+from armature.kinematics._fk import _F64, _SERIAL_BELOW, _entry, as_q, kernels
 
 if TYPE_CHECKING:
     from armature.model._robot import Robot
@@ -22,8 +21,21 @@ __all__ = [
     "manipulability",
 ]
 
-_jac_single = _entry(K.jac_single)
-_jac_only = _entry(K.jac_only)
+
+def _load_jac_single(model, q, T, J):  # type: ignore[no-untyped-def]
+    global _jac_single
+    _jac_single = _entry(kernels().jac_single)
+    return _jac_single(model, q, T, J)
+
+
+def _load_jac_only(model, q, J):  # type: ignore[no-untyped-def]
+    global _jac_only
+    _jac_only = _entry(kernels().jac_only)
+    return _jac_only(model, q, J)
+
+
+_jac_single = _load_jac_single
+_jac_only = _load_jac_only
 _ndarray = np.ndarray
 _empty = np.empty
 
@@ -65,6 +77,7 @@ def jacobian_and_pose(
     n = flat.shape[0]
     Js = _empty((n, 6, dof))
     Ts = _empty((n, 4, 4))
+    K = kernels()
     (K.jac_batch_serial if n < _SERIAL_BELOW else K.jac_batch)(model, flat, Ts, Js)
     return Js.reshape(*lead, 6, dof), Ts.reshape(*lead, 4, 4)
 

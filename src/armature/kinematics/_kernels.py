@@ -27,8 +27,9 @@ from __future__ import annotations
 import numpy as np
 from numba import float64, int64, njit, prange, types, void
 
-REC = 20
-HEAD = 2
+from armature.kinematics._layout import HEAD, REC
+
+__all__ = ["HEAD", "REC"]
 
 # inputs are typed read-only so that the Robot's frozen arrays (and a caller's read-only q)
 # pass without copies; writable arrays convert implicitly

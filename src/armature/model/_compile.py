@@ -22,7 +22,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from armature._errors import FrameError, ModelError
-from armature.kinematics._kernels import HEAD, REC
+from armature.kinematics._layout import HEAD, REC
 from armature.model._description import Description, Joint, JointLimits, Mimic
 
 __all__ = ["ActiveJoint", "Tree", "build_tree", "pack_chain", "plane_basis"]
@@ -225,7 +225,7 @@ _N_COMPONENTS = {"floating": 6, "planar": 3}
 
 
 def resolve_mimic(desc: Description) -> dict[str, tuple[str, float, float]]:
-    """joint -> (ultimate source, multiplier, offset), composing mimic-of-mimic chains."""
+    """Joint -> (ultimate source, multiplier, offset), composing mimic-of-mimic chains."""
     direct: dict[str, Mimic] = {j.name: j.mimic for j in desc.joints if j.mimic is not None}
     names = {j.name for j in desc.joints}
     out: dict[str, tuple[str, float, float]] = {}

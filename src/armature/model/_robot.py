@@ -18,8 +18,8 @@ from numpy.typing import ArrayLike, NDArray
 from armature._errors import FrameError, InputError
 from armature.model._compile import (
     ActiveJoint,
-    _unbounded_max,
     Tree,
+    _unbounded_max,
     active_joints,
     build_tree,
     describe_active,
@@ -477,7 +477,7 @@ class Robot:
         return write_urdf(self.export_description())
 
     def export_description(self) -> Description:
-        """The description, with base/tool transforms (if any) as fixed joints ``world``/``tool``."""
+        """The description plus fixed joints for base and tool: ``world``/``tool``."""
         from armature.model._description import Link
 
         desc = self.description

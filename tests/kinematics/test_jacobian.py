@@ -1,0 +1,99 @@
+"""Jacobians: central finite differences on 10,000 configurations per robot, tool frame,
+manipulability and singularity tests."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+import armature as am
+from tests._shared import ROBOTS, stress_n
+
+
+def _fd_jacobian(robot: am.Robot, Q: np.ndarray, h: float = 1e-6) -> np.ndarray:
+    """Central differences through batch FK, (N, 6, dof); rotation part from dR·Rᵀ."""
+    N, dof = Q.shape
+    J = np.empty((N, 6, dof))
+    R0 = robot.fk(Q)[:, :3, :3]
+    for i in range(dof):
+        dq = np.zeros(dof)
+        dq[i] = h
+        Tp, Tm = robot.fk(Q + dq), robot.fk(Q - dq)
+        J[:, :3, i] = (Tp[:, :3, 3] - Tm[:, :3, 3]) / (2 * h)
+        W = (Tp[:, :3, :3] - Tm[:, :3, :3]) / (2 * h) @ np.swapaxes(R0, 1, 2)
+        J[:, 3:, i] = np.stack([W[:, 2, 1], W[:, 0, 2], W[:, 1, 0]], axis=1)
+    return J
+
+
+CASES = [
+    ("puma560", None), ("puma560_corke", None), ("stanford", None), ("ur5", None),
+    ("iiwa14", None), ("panda", None), ("planar3r", None),
+    ("franka_panda.urdf", "panda_hand_tcp"), ("kuka_lbr_iiwa_14_r820.urdf", "tool0"),
+    ("ur5.urdf", "tool0"), ("robotiq_2f_85.urdf", "left_inner_finger_pad"),
+    ("pr2.urdf", "r_gripper_tool_frame"), ("r2d2_urdf_tutorial.urdf", "left_tip"),
+]  # fmt: skip
+
+
+def _robot(name, tip):
+    if tip is None:
+        return am.models.get(name)
+    return am.Robot.from_urdf(ROBOTS / name, tip=tip)
+
+
+@pytest.mark.parametrize(("name", "tip"), CASES)
+def test_jacobian_matches_central_differences(name, tip):
+    robot = _robot(name, tip)
+    Q = robot.random_q(stress_n(10_000), seed=42)
+    J = robot.jacobian(Q)
+    err = np.abs(J - _fd_jacobian(robot, Q)).max(axis=(1, 2))
+    worst = int(np.argmax(err))
+    assert err[worst] <= 1e-6, f"q = {Q[worst].tolist()}: |J - J_fd| = {err[worst]:.3g}"
+
+
+@pytest.mark.parametrize(("name", "tip"), CASES[:7])
+def test_single_equals_batch_and_pose(name, tip):
+    robot = _robot(name, tip)
+    Q = robot.random_q(50, seed=1)
+    Js, Ts = robot.jacobian_and_pose(Q)
+    for q, J, T in zip(Q, Js, Ts, strict=True):
+        np.testing.assert_array_equal(robot.jacobian(q), J)
+        np.testing.assert_array_equal(robot.fk(q), T)
+    np.testing.assert_array_equal(robot.jacobian(Q[:3].reshape(3, 1, -1))[:, 0], Js[:3])
+
+
+def test_tool_frame_jacobian():
+    robot = am.models.panda()
+    q = robot.random_q(seed=2)
+    J0, T = robot.jacobian(q), robot.fk(q)
+    Je = robot.jacobian_tool(q)
+    R = T[:3, :3]
+    np.testing.assert_allclose(Je[:3], R.T @ J0[:3], atol=1e-14)
+    np.testing.assert_allclose(Je[3:], R.T @ J0[3:], atol=1e-14)
+
+
+def test_mimic_chain_rule(robots_dir):
+    """A chain through a mimic joint: one column, the sum of both joints' contributions."""
+    robot = am.Robot.from_urdf(ROBOTS / "robotiq_2f_85.urdf", tip="left_inner_finger_pad")
+    assert robot.dof == 1 and robot.mimic_joints
+    Q = robot.random_q(500, seed=3)
+    assert np.abs(robot.jacobian(Q) - _fd_jacobian(robot, Q)).max() < 1e-6
+
+
+def test_manipulability_and_singularity():
+    robot = am.models.puma560()
+    q = np.array([0.1, -0.5, 0.3, 0.2, 0.7, 0.1])
+    J = robot.jacobian(q)
+    assert robot.manipulability(q) == pytest.approx(np.sqrt(np.linalg.det(J @ J.T)), rel=1e-12)
+    assert not robot.is_singular(q)
+    s = np.linalg.svd(J, compute_uv=False)
+    assert robot.condition_number(q) == pytest.approx(s[0] / s[-1], rel=1e-12)
+    wrist = q.copy()
+    wrist[4] = 0.0  # θ5 = 0: axes 4 and 6 align
+    assert robot.is_singular(wrist)
+    assert robot.manipulability(wrist) < 1e-12
+    assert robot.condition_number(wrist) > 1e12
+    Q = np.stack([q, wrist])
+    np.testing.assert_array_equal(robot.is_singular(Q), [False, True])
+    with pytest.raises(am.InputError):
+        robot.manipulability(q, part="bogus")
+    assert robot.manipulability(q, part="trans") > 0

@@ -1,0 +1,102 @@
+"""Robot: immutability, chains, named positions, URDF write round trips."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+import armature as am
+from tests._shared import ROBOTS
+
+
+def test_getters_return_copies_and_arrays_are_read_only():
+    robot = am.models.panda()
+    lo = robot.lower
+    lo[:] = 0.0
+    assert robot.lower[0] < 0
+    with pytest.raises(ValueError):
+        robot._lower[0] = 0.0  # the internal arrays are frozen
+    with pytest.raises(ValueError):
+        robot._chain[0] = 0.0
+    base = robot.base
+    base[0, 3] = 5.0
+    assert robot.base[0, 3] == 0.0
+    with pytest.raises(AttributeError):
+        robot.tip_link = "x"  # type: ignore[misc]
+    for j in robot.description.joints:
+        assert not j.origin.flags.writeable
+
+
+def test_joint_names_limits_and_mimic(robots_dir):
+    robot = am.Robot.from_urdf(ROBOTS / "franka_panda.urdf", tip="panda_leftfinger")
+    assert robot.joint_names[-1] == "panda_finger_joint1"
+    assert robot.dof == 8
+    full = am.Robot.from_urdf(ROBOTS / "franka_panda.urdf")
+    assert "panda_finger_joint2" not in full.joint_names  # mimic, not active
+    assert [m.name for m in full.mimic_joints] == ["panda_finger_joint2"]
+    assert full.velocity_limits.shape == (full.dof,)
+    pr2 = am.Robot.from_urdf(ROBOTS / "pr2.urdf", tip="r_gripper_tool_frame")
+    cont = [n for n, t in zip(pr2.joint_names, pr2.joint_types, strict=True) if t == "continuous"]
+    assert cont and all(np.isinf(pr2.lower[pr2.joint_names.index(n)]) for n in cont)
+
+
+def test_tree_and_leaves(robots_dir):
+    robot = am.Robot.from_urdf(ROBOTS / "r2d2_urdf_tutorial.urdf")
+    tree = robot.tree()
+    assert tree["link"] == "base_link"
+
+    def count(node):
+        return 1 + sum(count(c) for c in node["children"])
+
+    assert count(tree) == len(robot.links)
+    assert "left_tip" in robot.leaves
+
+
+def test_with_tool_and_base():
+    robot = am.models.ur5()
+    tool = np.eye(4)
+    tool[2, 3] = 0.2
+    base = np.eye(4)
+    base[:3, 3] = [1.0, 0.0, 0.5]
+    r2 = robot.with_tool(tool).with_base(base)
+    q = robot.random_q(seed=3)
+    np.testing.assert_allclose(r2.fk(q), base @ robot.fk(q) @ tool, atol=1e-14)
+    J, J2 = robot.jacobian(q), r2.jacobian(q)
+    np.testing.assert_allclose(J2[3:], J[3:], atol=1e-14)  # pure translation of base
+    with pytest.raises(am.InputError):
+        robot.with_tool(np.ones((4, 4)))
+
+
+def test_named_positions_and_random_q():
+    robot = am.models.panda()
+    assert "ready" in robot.named_positions
+    Q = robot.random_q(1000, seed=1)
+    assert robot.within_limits(Q).all()
+    np.testing.assert_array_equal(Q, robot.random_q(1000, seed=1))
+    assert not robot.within_limits(robot.upper + 0.1)
+
+
+@pytest.mark.parametrize(
+    "name", ["puma560", "puma560_corke", "stanford", "ur5", "panda", "planar3r"]
+)
+def test_dh_robot_urdf_round_trip(name):
+    robot = am.models.get(name)
+    again = am.Robot.from_urdf_string(
+        robot.to_urdf(), tip="tool" if name == "panda" else robot.tip_link
+    )
+    Q = robot.random_q(100, seed=2)
+    np.testing.assert_allclose(again.fk(Q), robot.fk(Q), atol=1e-14)
+    np.testing.assert_array_equal(again.lower, robot.lower)
+    np.testing.assert_array_equal(again.velocity_limits, robot.velocity_limits)
+    assert again.joint_names == robot.joint_names
+
+
+@pytest.mark.parametrize("rel", ["franka_panda.urdf", "pr2.urdf", "robotiq_2f_85.urdf", "ur5.urdf"])
+def test_urdf_robot_round_trip(robots_dir, rel):
+    robot = am.Robot.from_urdf(ROBOTS / rel)
+    again = am.Robot.from_urdf_string(robot.to_urdf())
+    q = robot.random_q(seed=4)
+    a, b = robot.fk_all(q), again.fk_all(q)
+    assert set(a) == set(b)
+    for k in a:
+        np.testing.assert_allclose(a[k], b[k], atol=1e-14)

@@ -1,0 +1,123 @@
+"""Each built-in DH model against an independent source: the bundled URDF of the same robot
+(up to constant base/tip frames and joint directions), or published FK values."""
+
+from __future__ import annotations
+
+import itertools
+
+import numpy as np
+import pytest
+
+import armature as am
+from tests._shared import ROBOTS
+
+
+def _match_base_and_tool(a: am.Robot, b: am.Robot, s: np.ndarray) -> float:
+    """Residual of fk_b(s·q) = A · fk_a(q) · B with the best constant A, B."""
+    rng = np.random.default_rng(1)
+    Q = rng.uniform(-1.5, 1.5, (300, a.dof))
+    # B from the relative motion between two configurations is not unique in general; use
+    # three samples: A = Tb(q) B⁻¹ Ta(q)⁻¹ must be constant. Solve B by least squares on
+    # Tb(q1)⁻¹ Tb(q2) = B⁻¹ Ta(q1)⁻¹ Ta(q2) B (AX = XB), here via q = 0 and a search over
+    # the 24 axis-aligned rotations, which covers the frame conventions of DH vs URDF.
+    from armature.spatial import rotx, roty, rotz
+
+    rots = []
+    for ax in itertools.product(range(4), repeat=3):
+        R = rotz(ax[0] * np.pi / 2) @ roty(ax[1] * np.pi / 2) @ rotx(ax[2] * np.pi / 2)
+        if not any(np.allclose(R, r) for r in rots):
+            rots.append(np.round(R))
+    Ta, Tb = a.fk(Q), b.fk(Q * s)
+    best = np.inf
+    for Rb in rots:
+        # B = [Rb, pb]: A = Tb(0) B⁻¹ Ta(0)⁻¹; choose pb by least squares over samples
+        # Tb(q) = A Ta(q) B  => linear in pb once Rb fixed (A depends on pb too): iterate
+        B = np.eye(4)
+        B[:3, :3] = Rb
+        for _ in range(3):
+            A = Tb[0] @ np.linalg.inv(Ta[0] @ B)
+            # position: Tb_p = A_R (Ta_R pb + Ta_p) + A_p  -> (A_R Ta_R) pb = Tb_p - A_R Ta_p - A_p
+            M = (A[:3, :3] @ Ta[:, :3, :3]).reshape(-1, 3)
+            rhs = (Tb[:, :3, 3] - (A[:3, :3] @ Ta[:, :3, 3].T).T - A[:3, 3]).reshape(-1)
+            B[:3, 3] = np.linalg.lstsq(M, rhs, rcond=None)[0]
+        A = Tb[0] @ np.linalg.inv(Ta[0] @ B)
+        err = np.abs(A @ Ta @ B - Tb).max()
+        best = min(best, err)
+    return best
+
+
+@pytest.mark.parametrize(
+    ("dh_name", "urdf", "tip", "signs", "tol"),
+    [
+        ("ur5", "ur5.urdf", "tool0", [1, 1, 1, 1, 1, 1], 1e-9),
+        # the ros-industrial iiwa URDF carries a 0.436 mm CAD offset at joints 2 and 4
+        # that KUKA's DH table does not have
+        ("iiwa14", "kuka_lbr_iiwa_14_r820.urdf", "tool0", [1] * 7, 2e-3),
+        ("panda", "franka_panda.urdf", "panda_link8", [1] * 7, 1e-9),
+    ],
+)
+def test_dh_model_equals_urdf_up_to_constant_frames(robots_dir, dh_name, urdf, tip, signs, tol):
+    dh = am.models.get(dh_name)
+    ur = am.Robot.from_urdf(ROBOTS / urdf, tip=tip)
+    candidates = [np.array(signs, float)] if signs else [
+        np.array(s) for s in itertools.product((1.0, -1.0), repeat=dh.dof)
+    ]  # fmt: skip
+    best = np.inf
+    for s in candidates:
+        best = min(best, _match_base_and_tool(dh, ur, s))
+        if best < tol:
+            break
+    assert best < tol, best
+
+
+def test_standard_modified_agree_on_puma():
+    """Craig's modified table and Corke's standard table: the same arm to 1e-12."""
+    craig, corke = am.models.puma560("craig"), am.models.puma560("corke")
+    best = min(
+        _match_base_and_tool(craig, corke, np.array(s))
+        for s in itertools.product((1.0, -1.0), repeat=6)
+    )
+    assert best < 1e-12, best
+
+
+def test_puma_published_values():
+    """Craig, example (3rd ed. §4.7 data): at q = 0 the wrist centre of the PUMA 560 with
+    a2 = 0.4318, a3 = 0.0203, d3 = 0.15005, d4 = 0.4318 is at (a2 + a3, d3, -d4)."""
+    puma = am.models.puma560("craig")
+    T = puma.fk(np.zeros(6))
+    np.testing.assert_allclose(T[:3, 3], [0.4318 + 0.0203, 0.15005, -0.4318], atol=1e-12)
+    # q2 = -90°: the upper arm points up (z0), the forearm along x0
+    q = np.array([0, -np.pi / 2, 0, 0, 0, 0])
+    np.testing.assert_allclose(puma.fk(q)[:3, 3], [0.4318, 0.15005, 0.4318 + 0.0203], atol=1e-12)
+
+
+def test_planar3r_closed_form():
+    r = am.models.planar3r(1.0, 0.8, 0.3)
+    q = np.array([0.3, -0.7, 1.1])
+    T = r.fk(q)
+    c = np.cumsum(q)
+    x = 1.0 * np.cos(c[0]) + 0.8 * np.cos(c[1]) + 0.3 * np.cos(c[2])
+    y = 1.0 * np.sin(c[0]) + 0.8 * np.sin(c[1]) + 0.3 * np.sin(c[2])
+    np.testing.assert_allclose(T[:3, 3], [x, y, 0], atol=1e-15)
+    np.testing.assert_allclose(np.arctan2(T[1, 0], T[0, 0]), c[2], atol=1e-15)
+
+
+def test_stanford_prismatic():
+    r = am.models.stanford()
+    assert r.joint_types[2] == "prismatic"
+    assert r.is_prismatic.tolist() == [False, False, True, False, False, False]
+    q = r.random_q(seed=0)
+    dq = np.zeros(6)
+    dq[2] = 0.1
+    # extending the prismatic joint moves the tip along z2 (the approach of link 3)
+    z2 = r.fk_all(q)["link2"][:3, 2]
+    np.testing.assert_allclose(r.fk(q + dq)[:3, 3] - r.fk(q)[:3, 3], 0.1 * z2, atol=1e-12)
+
+
+def test_every_builtin_loads():
+    for name in am.models.names():
+        r = am.models.get(name)
+        assert r.dof >= 3
+        r.fk(r.random_q(seed=0))
+    with pytest.raises(am.FrameError, match="puma560"):
+        am.models.get("nope")
