@@ -262,7 +262,12 @@ def _cf_one(robot, T, q0, config, tol_pos, tol_rot):  # type: ignore[no-untyped-
             reason += f" (available: {'; '.join(have)})"
         q = np.array(q0, dtype=np.float64)
         q.setflags(write=False)
-        return IKResult(q, False, np.inf, np.inf, 0, "closed-form", reason, None)
+        from armature.kinematics import fk
+
+        Tq = fk(robot, q)
+        ep = float(np.linalg.norm(Tq[:3, 3] - T[:3, 3]))
+        c = float(np.clip(0.5 * (np.trace(Tq[:3, :3].T @ T[:3, :3]) - 1.0), -1.0, 1.0))
+        return IKResult(q, False, ep, float(np.arccos(c)), 0, "closed-form", reason, None)
     q = np.array(S.q[pick])
     q.setflags(write=False)
     ok = S.position_error[pick] <= tol_pos and S.rotation_error[pick] <= tol_rot

@@ -1,0 +1,267 @@
+import math
+
+import numpy as np
+import pytest
+
+import armature as am
+from armature.ik import analyze, ik, ik_all, planar3r_ik, solve_trig
+from armature.kinematics import fk
+
+from .conftest import n_samples
+
+SIX_R = ["puma560", "puma560_corke", "ur5", "ur5_urdf", "abb_irb2400", "kuka_kr6", "puma560_urdf"]
+
+
+def _wrapdiff(a, b):
+    return np.abs((a - b + np.pi) % (2 * np.pi) - np.pi)
+
+
+def _away_from_singular(robot, Q):
+    """Configurations whose Jacobian is well conditioned (away from singularities)."""
+    from armature.kinematics import jacobian
+
+    J = jacobian(robot, Q)
+    s = np.linalg.svd(J, compute_uv=False)
+    return Q[s[:, -1] > 1e-3]
+
+
+@pytest.mark.parametrize("name", SIX_R)
+def test_every_solution_fk_verified_and_original_found(models, name):
+    robot = models(name)
+    Q = _away_from_singular(robot, robot.random_q(n_samples(1000), seed=42))
+    found = 0
+    for q in Q:
+        T = fk(robot, q)
+        S = ik_all(robot, T, q)
+        assert len(S) >= 1, (name, q.tolist())
+        E = fk(robot, np.asarray(S.q))
+        err = np.abs(E - T).max(axis=(1, 2))
+        assert err.max() <= 1e-9, (name, q.tolist(), err.max())
+        assert robot.within_limits(S.q).all()
+        found += bool(_wrapdiff(np.asarray(S.q), q).max(1).min() < 1e-6)
+        d = np.linalg.norm(np.asarray(S.q) - q, axis=1)
+        assert np.all(np.diff(d) >= -1e-12)  # sorted by distance to q0
+    rate = found / len(Q)
+    assert rate >= 0.999, (name, rate)
+
+
+def test_ur_two_pi_equivalents(models):
+    ur = models("ur5")
+    q = np.array([0.3, -1.0, 1.2, -0.4, 0.9, 0.2])
+    S = ik_all(ur, fk(ur, q), q)
+    # every joint of the UR spans 4π: each base solution appears 2^6 times
+    assert len(S) % 64 == 0 and len(S) >= 64
+    assert np.allclose(S.q[0], q, atol=1e-9)
+    S1 = ik_all(ur, fk(ur, q), q, equivalents=False)
+    assert len(S1) <= 8 and len(S1) * 64 == len(S)
+
+
+def test_tool_and_base_applied(models):
+    ur = models("ur5")
+    tool = am.spatial.transl(0.01, 0.02, 0.15) @ am.spatial.trotx(0.3)
+    base = am.spatial.transl(1.0, -0.5, 0.2) @ am.spatial.trotz(0.7)
+    r = ur.with_tool(tool).with_base(base)
+    q = np.array([0.3, -1.0, 1.2, -0.4, 0.9, 0.2])
+    T = fk(r, q)
+    S = ik_all(r, T, q)
+    assert np.allclose(S.q[0], q, atol=1e-9)
+    assert np.abs(fk(r, np.asarray(S.q)) - T).max() < 1e-9
+
+
+def _craig_position(p, a2, a3, d3, d4):
+    """Craig (Introduction to Robotics, §4.7): θ1, θ2, θ3 of the PUMA 560 from the wrist."""
+    px, py, pz = p
+    out = []
+    for s1 in (1, -1):
+        t1 = math.atan2(py, px) - math.atan2(d3, s1 * math.sqrt(px * px + py * py - d3 * d3))
+        K = (px * px + py * py + pz * pz - a2 * a2 - a3 * a3 - d3 * d3 - d4 * d4) / (2 * a2)
+        for s3 in (1, -1):
+            t3 = math.atan2(a3, d4) - math.atan2(K, s3 * math.sqrt(a3 * a3 + d4 * d4 - K * K))
+            c1, sn1, c3, sn3 = math.cos(t1), math.sin(t1), math.cos(t3), math.sin(t3)
+            u = c1 * px + sn1 * py
+            s23 = (-a3 - a2 * c3) * pz + u * (a2 * sn3 - d4)
+            c23 = (a2 * sn3 - d4) * pz + (a3 + a2 * c3) * u
+            t23 = math.atan2(s23, c23)
+            out.append((t1, t23 - t3, t3))
+    return out
+
+
+def test_puma_craig_lecture_formulas(models):
+    robot = models("puma560")
+    dh = am.models.puma560_dh("craig")
+    a2, a3 = dh.rows[2].a, dh.rows[3].a
+    d3, d4 = dh.rows[2].d, dh.rows[3].d
+    rng = np.random.default_rng(7)
+    checked = 0
+    for q in _away_from_singular(robot, robot.random_q(200, seed=3)):
+        T = fk(robot, q)
+        S = ik_all(robot, T, q)
+        craig = _craig_position(T[:3, 3], a2, a3, d3, d4)
+        # the set from the formulas contains the original, and every closed-form
+        # solution's (θ1, θ2, θ3) is one of the formulas' four
+        assert any(_wrapdiff(np.array(c), q[:3]).max() < 1e-8 for c in craig)
+        for s in S.q:
+            assert any(_wrapdiff(np.array(c), s[:3]).max() < 1e-8 for c in craig)
+        checked += 1
+    assert checked > 150
+    del rng
+
+
+def test_puma_labels_and_config_selection(models):
+    robot = models("puma560")
+    q = np.array([0.2, 0.5, -0.9, 0.4, 0.6, -0.3])
+    T = fk(robot, q)
+    S = ik_all(robot, T, q, equivalents=False)  # joint 6 spans > 2π: no duplicates
+    assert all(len(c) == 3 for c in S.config)
+    assert len(set(S.config)) == len(S.config)  # one solution per configuration
+    for cfg, qs in zip(S.config, S.q, strict=True):
+        r = ik(robot, T, q, config=",".join(cfg))
+        assert r.success and r.config == cfg
+        assert np.allclose(r.q, qs)
+    words = {w for c in S.config for w in c}
+    assert words <= {"right", "left", "above", "below", "down", "up"}
+
+
+def test_puma_wrist_flip(models):
+    robot = models("puma560")
+    q = np.array([0.2, 0.5, -0.9, -1.0, 0.6, -0.3])  # the flip θ4 + π is inside the limits
+    flip = q + [0, 0, 0, np.pi, 0, np.pi]
+    flip[4] = -q[4]
+    assert np.abs(fk(robot, flip) - fk(robot, q)).max() < 1e-12
+    S = ik_all(robot, fk(robot, q), q)
+    assert _wrapdiff(np.asarray(S.q), flip).max(1).min() < 1e-9
+    # the two differ only in the wrist label
+    i0 = int(np.argmin(_wrapdiff(np.asarray(S.q), q).max(1)))
+    i1 = int(np.argmin(_wrapdiff(np.asarray(S.q), flip).max(1)))
+    assert S.config[i0][:2] == S.config[i1][:2] and S.config[i0][2] != S.config[i1][2]
+
+
+def test_puma_wrist_singularity_family(models):
+    robot = models("puma560")
+    q = np.array([0.2, 0.5, -0.9, 0.4, 0.0, -0.3])
+    T = fk(robot, q)
+    S = ik_all(robot, T, q)
+    assert S.singular and len(S) >= 1
+    assert np.abs(fk(robot, np.asarray(S.q)) - T).max() < 1e-9
+    r = ik(robot, T, q)
+    assert r.success and "singular" in r.reason
+
+
+def test_planar3r_lecture_both_methods():
+    rng = np.random.default_rng(0)
+    l1, l2, l3 = 1.0, 0.8, 0.3
+    robot = am.models.planar3r(l1, l2, l3)
+    for _ in range(300):
+        q = rng.uniform(-np.pi, np.pi, 3)
+        T = fk(robot, q)
+        x, y = T[0, 3], T[1, 3]
+        phi = math.atan2(T[1, 0], T[0, 0])
+        A = planar3r_ik(x, y, phi, l1, l2, l3)
+        G = planar3r_ik(x, y, phi, l1, l2, l3, method="geometric")
+        assert np.allclose(A, G, atol=1e-9)
+        assert _wrapdiff(A, q).max(1).min() < 1e-8
+        assert np.abs(fk(robot, A) - T).max() < 1e-9
+        assert A[0, 1] * A[1, 1] <= 1e-12  # the two elbows
+        S = ik_all(robot, T, q)
+        assert len(S) == 2 and np.abs(fk(robot, np.asarray(S.q)) - T).max() < 1e-9
+
+
+def test_planar3r_unreachable():
+    with pytest.raises(am.UnreachableError, match="too far"):
+        planar3r_ik(3.0, 0.0, 0.0, 1.0, 0.8, 0.3)
+    with pytest.raises(am.UnreachableError, match="too close"):
+        planar3r_ik(0.3 + 0.1, 0.0, 0.0, 1.0, 0.8, 0.3)
+    robot = am.models.planar3r(1.0, 0.8, 0.3)
+    T = np.eye(4)
+    T[0, 3] = 3.0
+    S = ik_all(robot, T)
+    assert len(S) == 0 and "too far" in S.reason
+
+
+@pytest.mark.parametrize(
+    ("a", "b", "c", "n"),
+    [
+        (1.0, 0.0, 0.5, 2),
+        (1.0, 1.0, 2.0, 0),  # |c| > sqrt(a²+b²)
+        (1.0, 1.0, math.sqrt(2.0), 1),  # tangent
+        (1.0, 2.0, -1.0, 2),  # a + c = 0: linear, θ = π is a root
+        (0.0, 0.0, 1.0, 0),  # a = b = 0, c ≠ 0
+        (0.0, 1.0, 0.3, 2),
+        (2.0, 0.0, -2.0, 1),  # a + c = 0 and b = 0: only θ = π
+    ],
+)
+def test_half_angle(a, b, c, n):
+    roots = solve_trig(a, b, c)
+    assert len(roots) == n
+    for t in roots:
+        assert abs(a * math.cos(t) + b * math.sin(t) - c) < 1e-9
+
+
+def test_half_angle_identity_raises():
+    with pytest.raises(am.InputError):
+        solve_trig(0.0, 0.0, 0.0)
+
+
+def test_half_angle_random():
+    rng = np.random.default_rng(1)
+    for a, b, c in rng.normal(size=(2000, 3)):
+        roots = solve_trig(a, b, c)
+        assert len(roots) == (2 if c * c < a * a + b * b else 0)
+        for t in roots:
+            assert abs(a * math.cos(t) + b * math.sin(t) - c) < 1e-9
+
+
+def test_iiwa_urdf_offset_reported(models):
+    # the ros-industrial iiwa URDF puts joint a2 0.4 mm off axis 1: no exact closed form
+    a = analyze(models("iiwa14_urdf"), locked=2, locked_value=0.5)
+    assert not a.solvable and "1, 2 do not meet" in a.reason
+
+
+@pytest.mark.parametrize(("name", "locked"), [("panda", 6), ("panda_urdf", 6), ("iiwa14", 2)])
+def test_seven_dof_locked_joint(models, name, locked):
+    robot = models(name)
+    found = 0
+    Q = _away_from_singular(robot, robot.random_q(n_samples(200), seed=5))
+    for q in Q:
+        T = fk(robot, q)
+        S = ik_all(robot, T, q, locked=locked, locked_value=float(q[locked]))
+        if len(S):
+            assert np.abs(fk(robot, np.asarray(S.q)) - T).max() < 1e-9
+            assert np.allclose(np.asarray(S.q)[:, locked], q[locked])
+        found += len(S) > 0 and _wrapdiff(np.asarray(S.q), q).max(1).min() < 1e-6
+    assert found / len(Q) >= 0.99
+
+
+def test_seven_dof_grid_sweep(models):
+    robot = models("panda")
+    q = np.array([0.1, 0.3, -0.2, -1.8, 0.4, 1.9, 0.6])
+    T = fk(robot, q)
+    sols = []
+    for v in np.linspace(-2.8, 2.8, 29):
+        sols.extend(ik_all(robot, T, q, locked=6, locked_value=float(v)).q)
+    assert len(sols) > 10
+    assert np.abs(fk(robot, np.array(sols)) - T).max() < 1e-9
+
+
+def test_no_closed_form_says_why(models):
+    with pytest.raises(am.UnreachableError, match="no closed form"):
+        ik_all(models("stanford"), np.eye(4))
+    a = analyze(models("stanford"))
+    assert not a.solvable and a.reason
+
+
+def test_cad_rounded_urdf(models):
+    """rpy written as 1.570796325 (CAD export) still gets the closed form, exact by FK."""
+    text = models("ur5").to_urdf()
+    import re
+
+    rounded = re.sub(r"1\.5707963267948\d*", "1.570796325", text)
+    assert rounded != text
+    r = am.Robot.from_urdf_string(rounded)
+    a = analyze(r)
+    assert a.solvable, str(a)
+    q = np.array([0.3, -1.0, 1.2, -0.4, 0.9, 0.2])
+    T = fk(r, q)
+    S = ik_all(r, T, q)
+    assert np.abs(fk(r, np.asarray(S.q)) - T).max() < 1e-9
+    assert _wrapdiff(np.asarray(S.q), q).max(1).min() < 1e-8
