@@ -119,5 +119,5 @@ def test_every_builtin_loads():
         r = am.models.get(name)
         assert r.dof >= 3
         r.fk(r.random_q(seed=0))
-    with pytest.raises(am.FrameError, match="puma560"):
+    with pytest.raises(am.InputError, match="puma560"):
         am.models.get("nope")

@@ -7,7 +7,7 @@ from __future__ import annotations
 
 from collections.abc import Callable
 
-from armature._errors import FrameError
+from armature._errors import InputError
 from armature.model._robot import Robot
 from armature.models._bundled import BUNDLED, bundled_path, load_bundled
 from armature.models._dh_models import (
@@ -64,4 +64,4 @@ def get(name: str) -> Robot:
         return _DH[name]()
     if name in BUNDLED:
         return load_bundled(name)
-    raise FrameError(name, names(), argument="model")
+    raise InputError("model", f"unknown model {name!r}; built-in models: {', '.join(names())}")

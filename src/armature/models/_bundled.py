@@ -5,7 +5,7 @@ from __future__ import annotations
 from importlib import resources
 from pathlib import Path
 
-from armature._errors import FrameError
+from armature._errors import InputError
 from armature.model._robot import Robot
 
 __all__ = ["BUNDLED", "bundled_path", "load_bundled"]
@@ -24,7 +24,7 @@ BUNDLED: dict[str, tuple[str, str]] = {
 def bundled_path(name: str) -> Path:
     """Path of a bundled URDF by model name (see :data:`BUNDLED`)."""
     if name not in BUNDLED:
-        raise FrameError(name, BUNDLED, argument="model")
+        raise InputError("model", f"unknown bundled model {name!r}; valid: {', '.join(BUNDLED)}")
     return Path(str(resources.files("armature.models") / "data" / BUNDLED[name][0]))
 
 

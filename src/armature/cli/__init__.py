@@ -1,0 +1,49 @@
+"""The ``armature`` command: a thin face over the public API.
+
+Subcommands: ``info``, ``fk``, ``jacobian``, ``ik``, ``plan``, ``demo``. Armature errors print
+one line (``armature: error: ...``) and exit with status 2; a failed solve exits 1.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from collections.abc import Sequence
+
+__all__ = ["main"]
+
+
+def _parser() -> argparse.ArgumentParser:
+    from armature import __version__
+    from armature.cli import _demo, _ik, _info, _kin, _plan
+
+    p = argparse.ArgumentParser(
+        prog="armature",
+        description="Robot kinematics and motion from a DH table or a URDF file.",
+    )
+    p.add_argument("--version", action="version", version=f"armature {__version__}")
+    sub = p.add_subparsers(dest="command", required=True, metavar="COMMAND")
+    for mod in (_info, _kin, _ik, _plan, _demo):
+        mod.register(sub)
+    return p
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Run the command line; returns the exit status."""
+    from armature import ArmatureError
+
+    args = _parser().parse_args(argv)
+    try:
+        return int(args.func(args) or 0)
+    except ArmatureError as exc:
+        print(f"armature: error: {exc}", file=sys.stderr)
+        return 2
+    except OSError as exc:
+        print(f"armature: error: {exc}", file=sys.stderr)
+        return 2
+    except KeyboardInterrupt:
+        return 130
+
+
+if __name__ == "__main__":  # pragma: no cover
+    sys.exit(main())

@@ -1,0 +1,7 @@
+"""``python -m armature.cli``."""
+
+import sys
+
+from armature.cli import main
+
+sys.exit(main())
