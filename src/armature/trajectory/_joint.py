@@ -223,10 +223,15 @@ def _segment(profile, q0, q1, v0, v1, a0, a1, lim: Limits, T_req, sync, names) -
     dof = q0.size
     D = q1 - q0
     at_rest = not (np.any(v0) or np.any(v1) or np.any(a0) or np.any(a1))
+    if at_rest and np.all(D == 0):
+        return _hold(q0, names, T_req or 0.0)
     if profile == "jerk":
         rt = ruckig_plan(q0, q1, v0, v1, a0, a1, lim.velocity, lim.acceleration, lim.jerk,
                          lower=lim.lower, upper=lim.upper, sync=sync, min_duration=T_req,
                          names=names)  # fmt: skip
+        if rt.duration <= 0.0:
+            # a move below ruckig's resolution (~1e-15): it is already there
+            return _hold(q1, names, T_req or 0.0)
         br, cf = merge_joints(ruckig_pieces(rt))
         return Trajectory(br, cf, names, profile="jerk")
     if profile == "trapezoid":
@@ -242,7 +247,7 @@ def _segment(profile, q0, q1, v0, v1, a0, a1, lim: Limits, T_req, sync, names) -
                 as_ = float(np.min(np.where(D != 0, lim.acceleration / np.abs(D), np.inf)))
             Ts = float(min_time_trapezoid(1.0, vs, as_))
             if T_req is None:
-                T = Ts
+                T = max(Ts, 1e-9)
             elif T < Ts:
                 _raise_duration(T, Ts, int(np.argmax(Ti)), names)
             b, c = lspb_coefficients(0.0, 1.0, vs, as_, T)
@@ -292,6 +297,9 @@ def _hold(q0, names, T) -> Trajectory:
 
 
 def _pick_duration(T_min: float, T_req: float | None, Ti: FloatArray, names) -> float:
+    # a floor of 1 ns keeps T³ (quintic/cubic coefficients) representable for moves of
+    # subnormal size; for any real move the minimum is far above it
+    T_min = max(T_min, 1e-9)
     if T_req is None:
         return T_min
     if T_req < T_min * (1 - 1e-12):
@@ -337,6 +345,10 @@ def _min_poly_time(profile, q0, q1, v0, v1, a0, a1, lim: Limits, names) -> float
         bad = T
         T *= 1.25
     else:
+        # nothing fits; report what the slowest timing tried still breaks (an overshoot of
+        # the position range, typically): check_trajectory names joint, quantity and value
+        check_trajectory(_poly(profile, q0, q1, v0, v1, a0, a1, bad, names), lim, None,
+                         check_jerk=order == 3)  # fmt: skip
         raise LimitError(
             "no polynomial timing meets the limits with these boundary velocities",
             joint=names[int(np.argmax(np.abs(v0) + np.abs(v1)))], quantity="velocity",

@@ -131,48 +131,75 @@ def resolve_limits(
     return Limits(lo, hi, v, a, j, kp), ml
 
 
+def _horner(cc: FloatArray, tt: FloatArray) -> FloatArray:
+    """Evaluate pieces ``cc`` (K, m, dof) at local times ``tt`` (K, G, dof) -> (K, G, dof)."""
+    out = np.broadcast_to(cc[:, None, -1, :], tt.shape).copy()
+    for m in range(cc.shape[1] - 2, -1, -1):
+        out *= tt
+        out += cc[:, None, m, :]
+    return out
+
+
+def _effective_degree(c: FloatArray) -> int:
+    nz = np.flatnonzero(np.any(c != 0, axis=(0, 2)))
+    return int(nz[-1]) if nz.size else 0
+
+
 def peaks(traj: Trajectory, order: int, grid: int = 17) -> tuple[FloatArray, FloatArray]:
     """Largest and smallest value of a derivative over the whole trajectory, per joint.
+
+    Pieces of degree ≤ 3 are handled in closed form (ends plus the roots of the quadratic
+    derivative); higher degrees by a grid per piece refined with Newton steps on the
+    derivative.
 
     Args:
         traj: The trajectory.
         order: 0 position, 1 velocity, 2 acceleration, 3 jerk.
-        grid: Grid points per piece before Newton refinement.
+        grid: Grid points per piece before Newton refinement (degree > 3).
 
     Returns:
         ``(hi, lo)``, each shape (dof,).
     """
     c = traj._d[order]  # (K, n+1, dof)
-    cd = traj._d[min(order + 1, 3)] if order < 3 else np.zeros_like(c[:, :1])
-    cdd = traj._d[min(order + 2, 3)] if order < 2 else np.zeros_like(c[:, :1])
-    dur = np.diff(traj.breaks)  # (K,)
-    u = np.linspace(0.0, 1.0, grid)
-    tau = dur[:, None] * u[None, :]  # (K, G)
-
-    def ev(cc: FloatArray, tt: FloatArray) -> FloatArray:
-        # cc (K, m, dof), tt (K, G) or (K, G, dof) -> (K, G, dof)
-        if tt.ndim == 2:
-            tt = np.broadcast_to(tt[:, :, None], tt.shape + (c.shape[2],))
-        out = np.broadcast_to(cc[:, None, -1, :], tt.shape).copy()
-        for m in range(cc.shape[1] - 2, -1, -1):
-            out = out * tt + cc[:, None, m, :]
-        return out
-
-    vals = ev(c, tau)
+    deg = _effective_degree(c)
+    c = c[:, : deg + 1]
+    K, _, dof = c.shape
+    dur = np.diff(traj.breaks)[:, None, None]  # (K, 1, 1)
+    if deg <= 3:
+        cand = [np.zeros((K, 1, dof)), np.broadcast_to(dur, (K, 1, dof))]
+        if deg >= 2:
+            # derivative b0 + b1 τ + b2 τ² with b = (c1, 2 c2, 3 c3)
+            b0, b1 = c[:, 1], 2.0 * c[:, 2]
+            b2 = 3.0 * c[:, 3] if deg == 3 else np.zeros_like(b0)
+            with np.errstate(divide="ignore", invalid="ignore"):
+                disc = np.sqrt(np.maximum(b1 * b1 - 4.0 * b0 * b2, 0.0))
+                lin = -b0 / b1
+                r1 = np.where(b2 != 0, (-b1 + disc) / (2.0 * b2), lin)
+                r2 = np.where(b2 != 0, (-b1 - disc) / (2.0 * b2), lin)
+            for r in (r1, r2):
+                r = np.nan_to_num(r, nan=0.0, posinf=0.0, neginf=0.0)
+                cand.append(np.clip(r[:, None, :], 0.0, dur))
+        tt = np.concatenate(cand, axis=1)
+        vals = _horner(c, tt)
+        return vals.max(axis=(0, 1)), vals.min(axis=(0, 1))
+    cd = traj._d[order + 1][:, :deg] if order < 3 else None
+    cdd = traj._d[order + 2][:, : max(deg - 1, 1)] if order < 2 else None
+    tau = np.broadcast_to((dur[:, :, 0] * np.linspace(0.0, 1.0, grid))[:, :, None], (K, grid, dof))
+    vals = _horner(c, tau)
     his, los = [vals.max(axis=(0, 1))], [vals.min(axis=(0, 1))]
-    if c.shape[1] > 2:
-        # refine the grid max and min of each piece by Newton steps on the next derivative
+    if cd is not None and cdd is not None:
         for sign in (1.0, -1.0):
-            g = np.argmax(sign * vals, axis=1)  # (K, dof)
-            t = np.take_along_axis(np.broadcast_to(tau[:, :, None], vals.shape), g[:, None, :],
-                                   axis=1)  # fmt: skip
-            for _ in range(8):
-                d1 = ev(cd, t)
-                d2 = ev(cdd, t)
-                with np.errstate(divide="ignore", invalid="ignore"):
-                    step = np.where(np.abs(d2) > 0, d1 / d2, 0.0)
-                t = np.clip(t - np.nan_to_num(step), 0.0, dur[:, None, None])
-            r = ev(c, t)
+            g = np.argmax(sign * vals, axis=1)[:, None, :]  # (K, 1, dof)
+            t = np.take_along_axis(tau, g, axis=1)
+            for _ in range(6):
+                d1 = _horner(cd, t)
+                d2 = _horner(cdd, t)
+                safe = np.abs(d2) > 0
+                with np.errstate(over="ignore", invalid="ignore"):
+                    step = np.divide(d1, d2, out=np.zeros_like(d1), where=safe)
+                step = np.nan_to_num(step, nan=0.0, posinf=0.0, neginf=0.0)
+                t = np.clip(t - step, 0.0, dur)
+            r = _horner(c, t)
             his.append(r.max(axis=(0, 1)))
             los.append(r.min(axis=(0, 1)))
     return np.max(his, axis=0), np.min(los, axis=0)

@@ -339,7 +339,7 @@ def concatenate(parts: list[Trajectory]) -> Trajectory:
         t0 += p.duration
     b = np.concatenate(breaks)
     c = np.concatenate(coefs)
-    keep = np.diff(b) > 1e-12  # drop zero-length pieces left by the parts
+    keep = np.diff(b) > 1e-13 * b[-1]  # drop zero-length pieces left by the parts
     b = np.concatenate([[0.0], b[1:][keep]])
     return parts[0].replace(breaks=b, coefs=c[keep])
 
@@ -365,20 +365,21 @@ def _taylor_shift(c: FloatArray, shift: FloatArray) -> FloatArray:
 
 
 def merge_joints(
-    per_joint: list[tuple[FloatArray, FloatArray]], *, tol: float = 1e-12
+    per_joint: list[tuple[FloatArray, FloatArray]], *, rtol: float = 1e-13
 ) -> tuple[FloatArray, FloatArray]:
     """Put per-joint piecewise polynomials on one common set of breakpoints.
 
     Args:
         per_joint: For each joint, ``(breaks, coefs)`` with breaks shape (P_i + 1,) from 0 to
             the same end time and coefs shape (P_i, n_i + 1) ascending.
-        tol: Breakpoints closer than this [s] are merged.
+        rtol: Breakpoints closer than ``rtol`` times the end time are merged.
 
     Returns:
         ``(breaks, coefs)`` with shapes (K + 1,) and (K, n + 1, dof).
     """
     end = max(float(b[-1]) for b, _ in per_joint)
     allb = np.unique(np.concatenate([b for b, _ in per_joint]))
+    tol = rtol * end
     keep = [0.0]
     for x in allb[1:]:
         if x - keep[-1] > tol:
