@@ -1,0 +1,193 @@
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+from hypothesis.extra.numpy import arrays
+
+import armature as am
+from armature.ik import IKBatchResult, IKResult, ik
+from armature.kinematics import fk
+
+from .conftest import n_samples
+
+NUMERIC = ["panda", "ur5", "iiwa14_urdf"]
+
+
+def _check_successes(robot, res, Ts, tol=1e-6):
+    ok = res.success
+    assert np.isfinite(res.q).all()
+    Q = res.q[ok]
+    E = fk(robot, Q)
+    assert np.linalg.norm(E[:, :3, 3] - Ts[ok, :3, 3], axis=1).max(initial=0) <= tol
+    assert ((Q > robot.lower) & (Q < robot.upper)).all()  # strictly inside
+
+
+@pytest.mark.parametrize("name", NUMERIC)
+def test_success_rate_random_reachable(models, name):
+    robot = models(name)
+    N = n_samples(1000)
+    Q = robot.random_q(N, seed=42)
+    Ts = fk(robot, Q)
+    res = ik(robot, Ts, solver="numeric")
+    assert isinstance(res, IKBatchResult)
+    bad = np.flatnonzero(~res.success)
+    assert res.success_rate >= 0.999, (name, res.success_rate, Q[bad[:3]].tolist())
+    _check_successes(robot, res, Ts)
+
+
+@pytest.mark.parametrize("name", NUMERIC)
+def test_fixed_start(models, name):
+    robot = models(name)
+    N = n_samples(300)
+    Ts = fk(robot, robot.random_q(N, seed=3))
+    q0 = robot.random_q(seed=9)
+    res = ik(robot, Ts, q0, solver="numeric")
+    assert res.success_rate >= 0.99
+    _check_successes(robot, res, Ts)
+
+
+@pytest.mark.parametrize("name", NUMERIC)
+def test_unreachable_is_a_result(models, name):
+    robot = models(name)
+    N = n_samples(1000)
+    Ts = fk(robot, robot.random_q(N, seed=4))
+    p = Ts[:, :3, 3]
+    Ts[:, :3, 3] = 3.0 * p / np.linalg.norm(p, axis=1, keepdims=True)  # 3 m away: beyond reach
+    q0 = np.ascontiguousarray(np.broadcast_to(robot.random_q(seed=1), (N, robot.dof)))
+    q0.setflags(write=True)
+    keep = q0.copy()
+    res = ik(robot, Ts, q0, solver="numeric", max_restarts=5)
+    assert not res.success.any()
+    assert np.isfinite(res.q).all() and np.isfinite(res.position_error).all()
+    assert all(r and r != "converged" for r in res.reason)
+    assert np.array_equal(q0, keep)
+    assert robot.within_limits(res.q).all()
+
+
+def test_single_result_and_raise(models):
+    robot = models("panda")
+    T = fk(robot, robot.random_q(seed=1))
+    q0 = robot.random_q(seed=2)
+    keep = q0.copy()
+    r = ik(robot, T, q0)
+    assert isinstance(r, IKResult) and r.success and r.solver == "numeric"
+    assert np.array_equal(q0, keep)
+    T_far = T.copy()
+    T_far[:3, 3] = [5.0, 0, 0]
+    bad = ik(robot, T_far, q0, max_restarts=2)
+    assert not bad.success and bad.reason
+    with pytest.raises(am.UnreachableError) as ei:
+        bad.raise_if_failed()
+    assert ei.value.result is bad
+
+
+@pytest.mark.parametrize("name", ["panda", "ur5"])
+def test_deterministic(models, name):
+    robot = models(name)
+    Ts = fk(robot, robot.random_q(50, seed=8))
+    a = ik(robot, Ts, solver="numeric", seed=3)
+    b = ik(robot, Ts, solver="numeric", seed=3)
+    assert np.array_equal(a.q, b.q)
+    c = ik(robot, Ts[5], solver="numeric", seed=3)
+    assert np.array_equal(c.q, a.q[5])
+
+
+def test_bounded_step_at_singularity(models):
+    robot = models("ur5")
+    q_sing = np.zeros(6)  # UR5 at zero: wrist and shoulder singular
+    T = fk(robot, q_sing)
+    T[:3, 3] += [0.0, 0.0, 0.05]
+    r = ik(robot, T, q_sing, solver="numeric", max_iter=1, max_restarts=0, max_step=0.2)
+    assert np.isfinite(r.q).all()
+    assert np.abs(r.q - q_sing).max() <= 0.2 + 1e-12
+
+
+def test_position_only_mask(models):
+    robot = models("panda")
+    q = robot.random_q(seed=11)
+    T = fk(robot, q)
+    T2 = T.copy()
+    T2[:3, :3] = np.eye(3)  # orientation ignored
+    r = ik(robot, T2, mask=[1, 1, 1, 0, 0, 0])
+    assert r.success
+    assert np.linalg.norm(fk(robot, r.q)[:3, 3] - T[:3, 3]) <= 1e-6
+
+
+def test_free_yaw_mask(models):
+    robot = models("ur5")
+    T = fk(robot, robot.random_q(seed=12))
+    r = ik(robot, T, mask=[1, 1, 1, 1, 1, 0])
+    assert r.success and r.solver == "numeric"
+
+
+def test_continuous_joints_wrapped():
+    robot = am.models.planar3r(1.0, 0.8, 0.3)
+    T = fk(robot, np.array([2.0, -1.0, 0.5]))
+    r = ik(robot, T, np.array([30.0, -20.0, 10.0]), solver="numeric")
+    assert r.success and np.abs(r.q).max() <= np.pi
+
+
+def test_time_budget(models):
+    robot = models("panda")
+    T = fk(robot, robot.random_q(seed=2))
+    T[:3, 3] = [3.0, 0, 0]
+    r = ik(robot, T, time_budget=0.02)
+    assert not r.success and r.attempts >= 4
+
+
+def test_nullspace_stays_near_q0(models):
+    robot = models("panda")
+    q0 = np.array([0.1, 0.3, -0.2, -1.8, 0.4, 1.9, 0.6])
+    T = fk(robot, q0 + 0.02)
+    with_ns = ik(robot, T, q0, nullspace=0.5)
+    assert with_ns.success and np.linalg.norm(with_ns.q - q0) < 0.5
+
+
+def test_closed_form_path(models):
+    robot = models("puma560")
+    q = np.array([0.2, 0.5, -0.9, 0.4, 0.6, -0.3])
+    r = ik(robot, fk(robot, q), q)
+    assert r.solver == "closed-form" and np.allclose(r.q, q) and r.config is not None
+    B = ik(robot, fk(robot, robot.random_q(20, seed=1)))
+    assert B.solver == "closed-form" and B.success.all()
+
+
+def test_bad_inputs(models):
+    robot = models("panda")
+    with pytest.raises(am.InputError):
+        ik(robot, np.eye(3))
+    with pytest.raises(am.InputError):
+        ik(robot, np.eye(4), np.zeros(3))
+    with pytest.raises(am.InputError):
+        ik(robot, np.eye(4), mask=[1, 1])
+    with pytest.raises(am.InputError):
+        ik(robot, np.full((4, 4), np.nan))
+
+
+_UR5 = am.models.ur5()
+_PANDA = am.models.panda()
+
+
+def _q_strategy(robot):
+    lo = np.where(np.isfinite(robot.lower), robot.lower, -np.pi)
+    hi = np.where(np.isfinite(robot.upper), robot.upper, np.pi)
+    return arrays(np.float64, robot.dof, elements=st.floats(0, 1)).map(lambda u: lo + u * (hi - lo))
+
+
+@settings(max_examples=50, deadline=None, derandomize=True)
+@given(_q_strategy(_UR5))
+def test_property_closed_form_fk_of_ik(q):
+    T = fk(_UR5, q)
+    r = ik(_UR5, T, q)
+    assert r.success
+    assert np.abs(fk(_UR5, r.q) - T).max() < 1e-9
+
+
+@settings(max_examples=50, deadline=None, derandomize=True)
+@given(_q_strategy(_PANDA))
+def test_property_numeric_fk_of_ik(q):
+    T = fk(_PANDA, q)
+    r = ik(_PANDA, T)
+    assert r.success
+    E = fk(_PANDA, r.q)
+    assert np.linalg.norm(E[:3, 3] - T[:3, 3]) <= 1e-6
