@@ -275,6 +275,10 @@ def _segment(profile, q0, q1, v0, v1, a0, a1, lim: Limits, T_req, sync, names) -
                 " v_max / a_max or a duration",
                 joint=names[i], quantity="velocity", value=float("inf"), limit=None,
             )  # fmt: skip
+        if T_req is not None and T_req < float(Ti.max()) * (1 - 1e-12):
+            # too short: report the peak that breaks its limit (joint, quantity, value)
+            check_trajectory(_poly(profile, q0, q1, v0, v1, a0, a1, T_req, names), lim,
+                             None, check_jerk=profile == "quintic")  # fmt: skip
         T = _pick_duration(float(Ti.max()), T_req, Ti, names)
         return _poly(profile, q0, q1, v0, v1, a0, a1, T, names)
     if T_req is not None:
