@@ -8,17 +8,9 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parents[1]
 
 
-def _find_shared() -> Path:
-    env = os.environ.get("ARMATURE_ROBOTS")
-    if env:
-        return Path(env)
-    for cand in (ROOT.parent / "shared" / "robots", ROOT / "shared" / "robots"):
-        if cand.is_dir():
-            return cand
-    return ROOT.parent / "shared" / "robots"
-
-
-ROBOTS = _find_shared()
+# A verbatim copy of the project's shared robot files (sources and licences in
+# tests/robots/SOURCES.md), so that a clean clone tests itself; ARMATURE_ROBOTS overrides.
+ROBOTS = Path(os.environ.get("ARMATURE_ROBOTS", ROOT / "tests" / "robots"))
 
 
 def stress_n(default: int) -> int:

@@ -11,6 +11,7 @@ Jacobians, solve inverse kinematics, plan trajectories and drive robots::
 from __future__ import annotations
 
 import logging
+from typing import Any
 
 from armature import kinematics, model, models, spatial
 from armature._errors import (
@@ -43,9 +44,72 @@ Robot.manipulability = kinematics.manipulability  # type: ignore[attr-defined]
 Robot.condition_number = kinematics.condition_number  # type: ignore[attr-defined]
 Robot.is_singular = kinematics.is_singular  # type: ignore[attr-defined]
 
+
+def _robot_ik(self: Robot, T_target: Any, q0: Any = None, **kw: Any) -> Any:
+    """``armature.ik.ik(robot, T_target, q0, **kw)``: an IKResult (or a batch result)."""
+    from armature.ik import ik
+
+    return ik(self, T_target, q0, **kw)
+
+
+def _robot_ik_all(self: Robot, T_target: Any, q0: Any = None, **kw: Any) -> Any:
+    """``armature.ik.ik_all(robot, T_target, q0, **kw)``: every closed-form solution."""
+    from armature.ik import ik_all
+
+    return ik_all(self, T_target, q0, **kw)
+
+
+def _robot_analyze(self: Robot, **kw: Any) -> Any:
+    """``armature.ik.analyze(robot, **kw)``: which closed form applies, and why."""
+    from armature.ik import analyze
+
+    return analyze(self, **kw)
+
+
+# IK and trajectories compile their own kernels: they load on first use, not at import
+Robot.ik = _robot_ik  # type: ignore[attr-defined]
+Robot.ik_all = _robot_ik_all  # type: ignore[attr-defined]
+Robot.analyze = _robot_analyze  # type: ignore[attr-defined]
+
+_LAZY = {
+    "ik": ("armature.ik", None),
+    "trajectory": ("armature.trajectory", None),
+    "IKResult": ("armature.ik", "IKResult"),
+    "analyze": ("armature.ik", "analyze"),
+    "workspace": ("armature.ik", "workspace"),
+    "plan_joint": ("armature.trajectory", "plan_joint"),
+    "plan_path": ("armature.trajectory", "plan_path"),
+    "plan_cartesian": ("armature.trajectory", "plan_cartesian"),
+    "plan_arc": ("armature.trajectory", "plan_arc"),
+    "Trajectory": ("armature.trajectory", "Trajectory"),
+}
+
+
+def __getattr__(name: str) -> Any:
+    if name in _LAZY:
+        import importlib
+
+        module, attr = _LAZY[name]
+        mod = importlib.import_module(module)
+        value = mod if attr is None else getattr(mod, attr)
+        globals()[name] = value
+        return value
+    raise AttributeError(f"module 'armature' has no attribute {name!r}")
+
+
 __all__ = [
     "DH",
     "ArmatureError",
+    "IKResult",
+    "Trajectory",
+    "analyze",
+    "ik",
+    "plan_arc",
+    "plan_cartesian",
+    "plan_joint",
+    "plan_path",
+    "trajectory",
+    "workspace",
     "ConfigError",
     "DHError",
     "DHRow",

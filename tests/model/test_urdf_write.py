@@ -34,7 +34,7 @@ from armature.model._description import (
 from armature.model._urdf_parse import load_urdf, parse_urdf, rpy_to_matrix
 from armature.model._urdf_write import matrix_to_rpy, write_urdf
 
-ROBOTS = Path("/work/shared/robots")
+from tests._shared import ROBOTS  # noqa: E402
 ALL_URDFS = sorted(
     [*ROBOTS.glob("*.urdf"), ROBOTS / "r2d2_pybullet/r2d2.urdf"]
     + [ROBOTS / "xacro/r2d2_macroed.expanded.urdf", *ROBOTS.glob("urdfdom/valid/*.urdf")]

@@ -33,10 +33,10 @@ def run(args: argparse.Namespace) -> int:
     robot = am.models.get(args.robot)
     print(f"robot {robot.name}: {robot.dof} DOF, {robot.base_link} -> {robot.tip_link}")
     q0 = robot.named_positions.get("ready")
-    if q0 is None:
-        q0 = np.clip(np.zeros(robot.dof), robot.lower, robot.upper)
-        q0 = 0.5 * (np.where(np.isfinite(robot.lower), robot.lower, -1) + np.where(
-            np.isfinite(robot.upper), robot.upper, 1))  # fmt: skip
+    if q0 is None:  # mid-range: away from the limits
+        lo = np.where(np.isfinite(robot.lower), robot.lower, -1.0)
+        hi = np.where(np.isfinite(robot.upper), robot.upper, 1.0)
+        q0 = 0.5 * (lo + hi)
     T0 = robot.fk(q0)
     J = robot.jacobian(q0)
     print(
@@ -55,7 +55,12 @@ def run(args: argparse.Namespace) -> int:
         print(f"ik failed: {sol.reason}")
         return 1
 
-    traj = plan_joint(robot, q0, sol.q, profile="jerk")
+    # URDFs rarely give acceleration/jerk limits; assume moderate ones where absent
+    acc = robot.acceleration_limits
+    jerk = robot.jerk_limits
+    a_max = np.where(np.isfinite(acc), acc, 5.0)
+    j_max = np.where(np.isfinite(jerk), jerk, 50.0)
+    traj = plan_joint(robot, q0, sol.q, profile="jerk", a_max=a_max, j_max=j_max)
     ts, Q, Qd, Qdd = traj.at_rate(args.rate)
     v_ratio = np.max(np.abs(Qd) / robot.velocity_limits)
     inside = bool(robot.within_limits(Q, tol=1e-9).all())

@@ -1,0 +1,13 @@
+#!/usr/bin/env bash
+# Install armature with its test extra into a fresh virtual environment, then run the
+# checks CI enforces: ruff (lint + format), mypy, and the test suite on 2 workers.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+VENV="${ARMATURE_VENV:-.venv}"
+python3 -m venv "$VENV"
+"$VENV/bin/python" -m pip install -q --upgrade pip
+"$VENV/bin/python" -m pip install -q -e '.[test]'
+"$VENV/bin/ruff" check src tests benchmarks examples
+"$VENV/bin/ruff" format --check src tests benchmarks examples
+"$VENV/bin/mypy"
+"$VENV/bin/python" -m pytest -n 2
