@@ -10,6 +10,7 @@ import os
 
 import numpy as np
 import pytest
+
 from armature.trajectory import min_time_jerk, plan_joint
 
 N = int(os.environ.get("ARMATURE_STRESS_N", "3000"))
@@ -36,7 +37,10 @@ def test_random_jerk_limited(dof: int, make_chain) -> None:
     n = max(N // 3, 1)
     for case in range(n):
         q0, q1, v, a, j = _case(rng, dof)
-        info = f"case {case}: q0={q0.tolist()} q1={q1.tolist()} v={v.tolist()} a={a.tolist()} j={j.tolist()}"
+        info = (
+            f"case {case}: q0={q0.tolist()} q1={q1.tolist()} v={v.tolist()} a={a.tolist()}"
+            f" j={j.tolist()}"
+        )
         tr = plan_joint(robot, q0, q1, "jerk", v_max=v, a_max=a, j_max=j)
         t, q, qd, qdd = tr.at_rate(HZ)
         jk = tr.jerk(0.5 * (tr.breaks[1:] + tr.breaks[:-1]))

@@ -17,8 +17,9 @@ A Cartesian plan is made in three passes, all before anything moves:
    below ``singular_tol`` or the solution jumps, both with the path fraction.
 
 The joint trajectory is the quintic Hermite interpolation of the IK solutions with
-velocities ``J⁺ξ`` (plus the null-space part of the finite difference for redundant arms)
-and accelerations by central differences; at the sample times it reproduces the IK
+velocities ``J⁺ξ`` and accelerations by central differences of them. Redundant arms are
+solved without a null-space term, each step from the previous solution, so the IK steps
+follow ``J⁺ξ·dt`` (no null-space drift); at the sample times it reproduces the IK
 solutions exactly, so the tool is on the commanded path there.
 """
 
@@ -324,7 +325,9 @@ def _solve_path(robot, Ts: FloatArray, q_start: FloatArray, fr: FloatArray, labe
         else:
             # no restarts: a restart could land on another branch; failing here is the
             # honest answer for a path that leaves the reach of the previous solution
-            r = ik(robot, Ts[k], q0=Q[k - 1], tol_pos=1e-9, tol_rot=1e-9, max_restarts=0)
+            r = ik(
+                robot, Ts[k], q0=Q[k - 1], tol_pos=1e-9, tol_rot=1e-9, max_restarts=0, nullspace=0.0
+            )
             if not r.success and r.position_error < 1e-8 and r.rotation_error < 1e-8:
                 r = type(r)(**{**{f: getattr(r, f) for f in r.__slots__}, "success": True})
         if not r.success:
@@ -407,13 +410,6 @@ def _plan(
                 f"the IK solution jumps by {jump[k - 1]:.3g} rad between samples")  # fmt: skip
         raise SingularityError(f"the path passes near a singular configuration: {what}",
                                fraction=float(fr[k]))  # fmt: skip
-    if robot.dof > 6:
-        # the null-space motion the IK seeds chose, from central differences
-        qfd = np.gradient(Q, t, axis=0)
-        P = np.eye(robot.dof)[None] - Jp @ J
-        qd = qd + np.einsum("nij,nj->ni", P, qfd)
-        qd[0] = np.einsum("ij,j->i", Jp[0], xi[0])
-        qd[-1] = np.einsum("ij,j->i", Jp[-1], xi[-1])
     qdd = np.gradient(qd, t, axis=0)
     dt = np.diff(t)
     c = quintic_coefficients(Q[:-1], Q[1:], qd[:-1], qd[1:], qdd[:-1], qdd[1:], dt)

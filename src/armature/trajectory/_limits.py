@@ -102,7 +102,11 @@ def resolve_limits(
         for i, n in enumerate(names):
             jt = by_name.get(n)
             sc = None if jt is None else jt.safety
-            if sc is None:
+            # continuous joints have no position limits, and a safety_controller without
+            # soft limits (the parser's 0, 0) only sets k_velocity: no position band
+            if sc is None or not (np.isfinite(lo[i]) and np.isfinite(hi[i])):
+                continue
+            if not sc.soft_lower_limit < sc.soft_upper_limit:
                 continue
             lo[i] = max(lo[i], sc.soft_lower_limit)
             hi[i] = min(hi[i], sc.soft_upper_limit)

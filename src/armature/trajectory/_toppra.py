@@ -24,6 +24,7 @@ from armature.trajectory._trajectory import Trajectory
 __all__ = ["plan_path"]
 
 FloatArray = NDArray[np.float64]
+logger = logging.getLogger(__name__)
 
 
 def _conv(a: FloatArray, b: FloatArray) -> FloatArray:
@@ -53,7 +54,7 @@ def plan_path(
         v_max: Velocity limits [/s], scalar or shape (dof,), replacing the robot's.
         a_max: Acceleration limits [/s²], scalar or shape (dof,), replacing the robot's.
         speed_scale: Global speed override (velocities × s, accelerations × s²).
-        gridpoints: Number of TOPP-RA grid points (default ``max(100, 10 M)``); the spline
+        gridpoints: Number of TOPP-RA grid points (default ``max(300, 15 M)``); the spline
             knots are always added.
         soft_limits: Honour URDF ``safety_controller`` soft limits.
 
@@ -98,8 +99,9 @@ def plan_path(
     vl = np.where(np.isfinite(lim.velocity), lim.velocity, 1.0)
     al = np.where(np.isfinite(lim.acceleration), lim.acceleration, 1.0)
     ss = np.concatenate([[0.0], np.cumsum(chord)]) / chord.sum()
+    ss[-1] = 1.0  # toppra compares the grid's ends with the path interval exactly
     path = ta.SplineInterpolator(ss, Q, bc_type="clamped")
-    n = gridpoints or max(100, 10 * len(Q))
+    n = gridpoints or max(300, 15 * len(Q))
     gp = np.unique(np.concatenate([np.linspace(0.0, 1.0, n), ss]))
     gp = gp[np.concatenate([[True], np.diff(gp) > 1e-12])]
     gp[-1] = 1.0
@@ -136,6 +138,7 @@ def plan_path(
             r = np.nan_to_num(np.maximum(np.abs(hi), np.abs(lo)) / bound)
         factor = max(factor, float(r.max()) ** (1.0 / order))
     if factor > 1.0:
+        logger.debug("toppra grid-point limits exceeded between points; slowed by %.6g", factor)
         traj = traj.scaled(factor * (1 + 1e-12))
     check_trajectory(traj, lim, mim, check_jerk=False)
     return traj
