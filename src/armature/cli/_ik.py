@@ -37,7 +37,9 @@ def register(subparsers: argparse._SubParsersAction) -> argparse.ArgumentParser:
                    help="start / reference configuration [rad | m]")  # fmt: skip
     p.add_argument("--tip", default=None, help="tip link (URDF robots)")
     p.add_argument("--all", action="store_true", help="every closed-form solution")
-    p.add_argument("--config", default=None, help='closed-form configuration, e.g. "right,above,down"')
+    p.add_argument(
+        "--config", default=None, help='closed-form configuration, e.g. "right,above,down"'
+    )
     p.add_argument("--numeric", action="store_true", help="force the numeric solver")
     p.add_argument("--json", action="store_true", help="print JSON")
     p.set_defaults(func=run)

@@ -103,7 +103,10 @@ def _lines_point(H: NDArray[np.float64], P: NDArray[np.float64]) -> tuple[NDArra
     if np.linalg.cond(A) > 1e12:
         return np.full(3, np.nan), np.inf
     x = np.linalg.solve(A, b)
-    d = max(float(np.linalg.norm((np.eye(3) - np.outer(h, h)) @ (x - p))) for h, p in zip(H, P))
+    d = max(
+        float(np.linalg.norm((np.eye(3) - np.outer(h, h)) @ (x - p)))
+        for h, p in zip(H, P, strict=True)
+    )
     return x, d
 
 

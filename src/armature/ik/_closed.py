@@ -40,7 +40,9 @@ def solve_trig(a: float, b: float, c: float, *, tol: float = 1e-12) -> tuple[flo
     (θ = π is then a root, u → ∞); a = b = 0 has no solution unless c = 0.
 
     Args:
-        a, b, c: Coefficients (dimensionless).
+        a: Coefficient of cos θ.
+        b: Coefficient of sin θ.
+        c: Right-hand side.
         tol: Absolute tolerance for the degenerate cases and the discriminant.
 
     Returns:
@@ -97,8 +99,12 @@ def planar3r_ik(
     (x_w, y_w) is the wrist, l₃ back from the tip along φ.
 
     Args:
-        x, y: Tip position [m]. phi: Tip orientation [rad] (θ₁ + θ₂ + θ₃).
-        l1, l2, l3: Link lengths [m], l1, l2 > 0.
+        x: Tip position x [m].
+        y: Tip position y [m].
+        phi: Tip orientation [rad] (θ₁ + θ₂ + θ₃).
+        l1: Length of link 1 [m], > 0.
+        l2: Length of link 2 [m], > 0.
+        l3: Length of link 3 [m], ≥ 0.
         method: ``"algebraic"`` or ``"geometric"``.
 
     Returns:
@@ -138,8 +144,10 @@ def planar3r_ik(
             r = math.sqrt(r2)
             beta = math.acos(min(1.0, max(-1.0, (l1 * l1 + l2 * l2 - r2) / (2 * l1 * l2))))
             t2 = sign * (math.pi - beta)
-            psi = 0.0 if r == 0 else math.acos(
-                min(1.0, max(-1.0, (r2 + l1 * l1 - l2 * l2) / (2 * l1 * r)))
+            psi = (
+                0.0
+                if r == 0
+                else math.acos(min(1.0, max(-1.0, (r2 + l1 * l1 - l2 * l2) / (2 * l1 * r))))
             )
             t1 = math.atan2(yw, xw) - sign * psi
         t3 = phi - t1 - t2
@@ -213,7 +221,6 @@ def ik_all(
     if a.solver == "planar 3R":
         return _planar_all(robot, T, q0a, tol)
     cf = a._closed
-    assert cf is not None  # noqa: S101 - internal invariant, set whenever solvable
     return _cf_call(robot, a, T, q0a, equivalents, tol, float(q0a[cf.qmap[3]]))
 
 
@@ -224,10 +231,10 @@ def _cf_call(robot, a, T, q0a, equivalents, tol, rep4):  # type: ignore[no-untyp
     out_code = np.empty(kmax, dtype=np.int64)
     out_err = np.empty((kmax, 2))
     info = np.zeros(4, dtype=np.int64)
-    rev = np.ones(robot.dof) if True else None
+    revolute = np.ones(robot.dof)  # closed forms exist only for all-revolute chains
     n = K.cf_all(
         cf.kind, cf.rev, cf.H, cf.P, cf.X, cf.Minv, cf.qmap, cf.mult, cf.off,
-        robot._chain, robot._lower, robot._upper, rev, cf.qtemplate, T, q0a,
+        robot._chain, robot._lower, robot._upper, revolute, cf.qtemplate, T, q0a,
         rep4, tol, 1 if equivalents else 0, out_q, out_code, out_err, info,
     )  # fmt: skip
     q = out_q[:n]
@@ -299,8 +306,9 @@ def _planar_all(robot: Robot, T, q0, tol):  # type: ignore[no-untyped-def]
         return IKSolutions(np.empty((0, 3)), (), np.empty(0), np.empty(0), False, 0,
                            "planar 3R", f"too far: {dist:.6g} m > {r1 + r2:.6g} m")  # fmt: skip
     if dist < abs(r1 - r2) - 1e-12:
+        why = f"too close: {dist:.6g} m < {abs(r1 - r2):.6g} m"
         return IKSolutions(np.empty((0, 3)), (), np.empty(0), np.empty(0), False, 0,
-                           "planar 3R", f"too close: {dist:.6g} m < {abs(r1 - r2):.6g} m")  # fmt: skip
+                           "planar 3R", why)  # fmt: skip
     c = 0.5 * (r1 * r1 + r2 * r2 - dist * dist)
     roots = K.trig_solve(float(np.dot(b, a)), float(np.dot(b, np.cross(h, a))), c, 1e-9)
     t2s = [roots[1]] if roots[0] == 1 else [roots[1], roots[2]][: roots[0]]
@@ -322,8 +330,9 @@ def _planar_all(robot: Robot, T, q0, tol):  # type: ignore[no-untyped-def]
             labels.append(("down",) if t2 * s[1] >= 0 else ("up",))
             errs.append((ep, er))
     if not sols:
+        why = "target rotation not about the arm's axis, or outside the limits"
         return IKSolutions(np.empty((0, 3)), (), np.empty(0), np.empty(0), False, len(t2s),
-                           "planar 3R", "target rotation not about the arm's axis, or limits")  # fmt: skip
+                           "planar 3R", why)  # fmt: skip
     Q = np.array(sols)
     order = np.argsort(((Q - q0) ** 2).sum(1), kind="stable")
     E = np.array(errs)[order]

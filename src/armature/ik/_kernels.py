@@ -150,9 +150,7 @@ def _sp1(k, p, q):
     """Subproblem 1: θ with R(k, θ) p = q (least squares). Returns (θ, |p⊥|·|q⊥|)."""
     pp = _perp(k, p)
     qp = _perp(k, q)
-    return np.arctan2(_dot(k, _cross(pp, qp)), _dot(pp, qp)), np.sqrt(
-        _dot(pp, pp) * _dot(qp, qp)
-    )
+    return np.arctan2(_dot(k, _cross(pp, qp)), _dot(pp, qp)), np.sqrt(_dot(pp, pp) * _dot(qp, qp))
 
 
 @njit(inline="always")
@@ -260,15 +258,17 @@ def cf_raw(kind, H, P, X, Minv, T, rep4, tol, sols, branch, singular):  # noqa: 
 
     Args:
         kind: ``KIND_*`` code.
-        H, P: (6, 3) axes and axis points at zero joint values, world frame.
-        X: (3,) the special point: wrist centre (kinds 1, 2) or the axes-5/6 intersection
+        H: (6, 3) unit axes at zero joint values, world frame.
+        P: (6, 3) a point on each axis.
+        X: (6,) the special point: wrist centre (kinds 1, 2) or the axes-5/6 intersection
             (kind 3). For kind 2, ``X[3:6]`` is the axes-1/2 intersection.
         Minv: (4, 4) inverse home pose.
         T: (4, 4) target.
-        rep4: θ4 of the representative of a wrist-singular family.
-        tol: relative tolerance of the trigonometric solver.
-        sols: (8, 6) output θ; branch: (8,) output branch codes (bit 0 shoulder, bit 1
-            elbow, bit 2 wrist); singular: (1,) set to 1 on a singular family.
+        rep4: θ4 [rad] of the representative of a wrist-singular family.
+        tol: tolerance of the trigonometric solver.
+        sols: (8, 6) output θ [rad].
+        branch: (8,) output branch codes (bit 0 shoulder, bit 1 elbow, bit 2 wrist).
+        singular: (1,) set to 1 on a singular family.
     """
     # g = T M⁻¹ : the product of exponentials
     G = np.empty((4, 4))
@@ -432,7 +432,7 @@ def cf_raw(kind, H, P, X, Minv, T, rep4, tol, sols, branch, singular):  # noqa: 
 
 @njit(inline="always")
 def _rot_error(Rt, T, w):
-    """w = log(Rt Rᵀ) (rotation vector, world axes) into w (3,); returns its angle."""
+    """Write log(Rt Rᵀ) (rotation vector, world axes) into w (3,); return its angle."""
     # Re = Rt @ R.T
     r00 = Rt[0, 0] * T[0, 0] + Rt[0, 1] * T[0, 1] + Rt[0, 2] * T[0, 2]
     r01 = Rt[0, 0] * T[1, 0] + Rt[0, 1] * T[1, 1] + Rt[0, 2] * T[1, 2]
@@ -547,7 +547,7 @@ def _rand(state):
 
 @njit(inline="always")
 def _wrap(x):
-    """x wrapped into [−π, π)."""
+    """Wrap x into [−π, π)."""
     return x - TWO_PI * np.floor((x + np.pi) / TWO_PI)
 
 
@@ -581,13 +581,23 @@ def lm_solve(  # noqa: PLR0913, PLR0912, PLR0915
     into ``info`` (6,).
 
     Args:
-        model: packed chain; lo, hi: strict bounds (already inside the limits), (dof,);
-        wrapmask: 1.0 for continuous joints (wrapped to [−π, π)), (dof,);
-        Tt: (4, 4) target; q0: (dof,) start and null-space goal; mask: (6,) row weights;
-        tol_pos [m], tol_rot [rad]; max_iter: iterations per attempt;
-        attempts_from, attempts_to: attempt indices to run; seed: int;
-        nullspace: gain of the null-space motion toward q0 (0 disables);
+        model: packed chain.
+        lo: (dof,) strict lower bounds (already inside the limits).
+        hi: (dof,) strict upper bounds.
+        wrapmask: (dof,) 1.0 for continuous joints (wrapped to [−π, π)).
+        Tt: (4, 4) target.
+        q0: (dof,) start and null-space goal.
+        mask: (6,) error row weights.
+        tol_pos: position tolerance [m].
+        tol_rot: rotation tolerance [rad].
+        max_iter: iterations per attempt.
+        attempts_from: first attempt index to run.
+        attempts_to: one past the last attempt index.
+        seed: seed of the restarts.
+        nullspace: gain of the null-space motion toward q0 (0 disables).
         max_step: bound on max |Δq_i| per iteration [rad | m].
+        q_out: (dof,) output q.
+        info: (6,) output info.
     """
     n = q0.shape[0]
     T = np.empty((4, 4))
@@ -610,9 +620,7 @@ def lm_solve(  # noqa: PLR0913, PLR0912, PLR0915
     total = 0
     use_ns = nullspace > 0.0 and n > 6
     for ai in range(attempts_from, attempts_to):
-        state = np.uint64(seed) * np.uint64(0x100000001B3) + np.uint64(ai) * np.uint64(
-            0x9E3779B1
-        )
+        state = np.uint64(seed) * np.uint64(0x100000001B3) + np.uint64(ai) * np.uint64(0x9E3779B1)
         if ai == 0:
             for i in range(n):
                 q[i] = min(max(q0[i], lo[i]), hi[i])
@@ -866,17 +874,29 @@ def cf_all(  # noqa: PLR0913, PLR0912, PLR0915
     """Every closed-form solution of a target, in limits, FK-verified, sorted by |q − q0|.
 
     Args:
-        kind, H, P, X, Minv: the geometry (see :func:`cf_raw`); rev: 1 when the geometry is
-            of the reversed chain (the solver then inverts the target).
-        qmap: (6,) entry of q solved by each θ; mult, off: (6,) θ = mult·q + off.
-        model: the full packed chain (for the FK check); lo, hi: (dof,) limits;
-        revolute: (dof,) 1.0 for revolute joints; qtemplate: (dof,) values of the joints
-            not solved (a locked joint of a 7-DOF arm).
-        Tt: (4, 4) target; q0: (dof,) reference for the sort; rep4: representative θ4 of a
-            singular family; tol_verify: FK tolerance [m and rad].
+        kind: ``KIND_*`` code (see :func:`cf_raw`).
+        rev: 1 when the geometry is of the reversed chain (the target is then inverted).
+        H: (6, 3) axes.
+        P: (6, 3) axis points.
+        X: (6,) special points.
+        Minv: (4, 4) inverse home pose.
+        qmap: (6,) entry of q solved by each θ.
+        mult: (6,) θ = mult·q + off.
+        off: (6,) offsets [rad].
+        model: the full packed chain (for the FK check).
+        lo: (dof,) lower limits.
+        hi: (dof,) upper limits.
+        revolute: (dof,) 1.0 for revolute joints.
+        qtemplate: (dof,) values of the joints not solved (a locked joint of a 7-DOF arm).
+        Tt: (4, 4) target.
+        q0: (dof,) reference for the sort.
+        rep4: representative θ4 of a singular family [rad].
+        tol_verify: FK tolerance [m and rad].
         equivalents: 1 to add the 2π-equivalents of joints whose range exceeds 2π.
-        out_q (K, dof), out_code (K,), out_err (K, 2): outputs, K large enough.
-        info (4,): [raw solutions, singular family (0/1), rejected by FK, outside limits].
+        out_q: (K, dof) output solutions, K large enough.
+        out_code: (K,) output configuration bits.
+        out_err: (K, 2) output FK errors.
+        info: (4,) [raw solutions, singular family (0/1), rejected by FK, outside limits].
 
     Returns:
         The number of solutions written.
@@ -982,3 +1002,38 @@ def cf_all(  # noqa: PLR0913, PLR0912, PLR0915
                 out_err[j, i] = a
             j -= 1
     return count
+
+
+@njit(parallel=True, **_opts)
+def cf_batch(  # noqa: PLR0913
+    kind, rev, H, P, X, Minv, qmap, mult, off, model, lo, hi, revolute, qtemplate, Ts, Q0,
+    tol_verify, kmax, out_q, out_err, out_n, out_code,
+):  # fmt: skip
+    """The closed-form solution nearest Q0[i] for every target Ts[i] (prange).
+
+    Writes q (N, dof), its FK errors (N, 2), the solution count (N,) (0: none, q = Q0[i])
+    and the configuration bits (N,).
+    """
+    dof = qtemplate.shape[0]
+    for i in prange(Ts.shape[0]):
+        bq = np.empty((kmax, dof))
+        bc = np.empty(kmax, dtype=np.int64)
+        be = np.empty((kmax, 2))
+        info = np.zeros(4, dtype=np.int64)
+        n = cf_all(
+            kind, rev, H, P, X, Minv, qmap, mult, off, model, lo, hi, revolute, qtemplate,
+            Ts[i], Q0[i], Q0[i, qmap[3]], tol_verify, 1, bq, bc, be, info,
+        )  # fmt: skip
+        out_n[i] = n
+        if n > 0:
+            for j in range(dof):
+                out_q[i, j] = bq[0, j]
+            out_err[i, 0] = be[0, 0]
+            out_err[i, 1] = be[0, 1]
+            out_code[i] = bc[0]
+        else:
+            for j in range(dof):
+                out_q[i, j] = Q0[i, j]
+            out_err[i, 0] = np.inf
+            out_err[i, 1] = np.inf
+            out_code[i] = -1

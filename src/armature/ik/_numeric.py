@@ -212,7 +212,7 @@ def ik(  # noqa: PLR0913
         )
     N = Tt.shape[0]
     Ts = np.ascontiguousarray(Tt)
-    Q0c = np.ascontiguousarray(Q0, dtype=np.float64).copy()
+    Q0c = np.array(Q0, dtype=np.float64)  # contiguous, writable: one specialisation
     Q = np.zeros((N, dof))
     infos = np.zeros((N, K.INFO_WIDTH))
     todo = np.arange(N, dtype=np.int64)
@@ -280,19 +280,42 @@ def _cf_one(robot, T, q0, config, tol_pos, tol_rot):  # type: ignore[no-untyped-
 def _cf_batch(robot, Ts, Q0, config, tol_pos, tol_rot):  # type: ignore[no-untyped-def]
     N = Ts.shape[0]
     dof = robot.dof
-    Q = np.zeros((N, dof))
-    succ = np.zeros(N, dtype=bool)
-    ep = np.full(N, np.inf)
-    er = np.full(N, np.inf)
-    reasons = []
-    for i in range(N):
-        r = _cf_one(robot, np.ascontiguousarray(Ts[i]), np.ascontiguousarray(Q0[i]), config,
-                    tol_pos, tol_rot)  # fmt: skip
-        Q[i] = r.q
-        succ[i] = r.success
-        ep[i] = r.position_error
-        er[i] = r.rotation_error
-        reasons.append(r.reason)
+    if config is not None:  # configuration selection: one target at a time
+        rs = [
+            _cf_one(
+                robot,
+                np.ascontiguousarray(Ts[i]),
+                np.ascontiguousarray(Q0[i]),
+                config,
+                tol_pos,
+                tol_rot,
+            )  # fmt: skip
+            for i in range(N)
+        ]
+        Q = np.array([r.q for r in rs]).reshape(N, dof)
+        Q.setflags(write=False)
+        z = np.zeros(N, dtype=np.int64)
+        return IKBatchResult(
+            Q, np.array([r.success for r in rs], dtype=bool),
+            np.array([r.position_error for r in rs]), np.array([r.rotation_error for r in rs]),
+            z, "closed-form", tuple(r.reason for r in rs), z + 1,
+        )  # fmt: skip
+    a = cached_analysis(robot)
+    cf = a._closed
+    Q = np.empty((N, dof))
+    err = np.empty((N, 2))
+    n = np.empty(N, dtype=np.int64)
+    code = np.empty(N, dtype=np.int64)
+    K.cf_batch(
+        cf.kind, cf.rev, cf.H, cf.P, cf.X, cf.Minv, cf.qmap, cf.mult, cf.off, robot._chain,
+        robot._lower, robot._upper, np.ones(dof), cf.qtemplate, np.ascontiguousarray(Ts),
+        np.array(Q0, dtype=np.float64), 1e-9, cf.max_solutions, Q, err, n, code,
+    )  # fmt: skip
+    succ = (n > 0) & (err[:, 0] <= tol_pos) & (err[:, 1] <= tol_rot)
+    reasons = tuple(
+        "closed form" if s else "no closed-form solution inside the workspace and limits"
+        for s in succ
+    )
     Q.setflags(write=False)
     z = np.zeros(N, dtype=np.int64)
-    return IKBatchResult(Q, succ, ep, er, z, "closed-form", tuple(reasons), z + 1)
+    return IKBatchResult(Q, succ, err[:, 0], err[:, 1], z, "closed-form", reasons, z + 1)
