@@ -35,14 +35,14 @@ __version__ = "0.1.0"
 
 # The Robot's methods are the kinematics functions themselves (no extra Python frame on
 # the hot path): robot.fk(q) is armature.kinematics.fk(robot, q).
-Robot.fk = kinematics.fk  # type: ignore[attr-defined]
-Robot.fk_all = kinematics.fk_all  # type: ignore[attr-defined]
-Robot.jacobian = kinematics.jacobian  # type: ignore[attr-defined]
-Robot.jacobian_tool = kinematics.jacobian_tool  # type: ignore[attr-defined]
-Robot.jacobian_and_pose = kinematics.jacobian_and_pose  # type: ignore[attr-defined]
-Robot.manipulability = kinematics.manipulability  # type: ignore[attr-defined]
-Robot.condition_number = kinematics.condition_number  # type: ignore[attr-defined]
-Robot.is_singular = kinematics.is_singular  # type: ignore[attr-defined]
+Robot.fk = kinematics.fk  # type: ignore[method-assign,assignment]
+Robot.fk_all = kinematics.fk_all  # type: ignore[method-assign,assignment]
+Robot.jacobian = kinematics.jacobian  # type: ignore[method-assign,assignment]
+Robot.jacobian_tool = kinematics.jacobian_tool  # type: ignore[method-assign,assignment]
+Robot.jacobian_and_pose = kinematics.jacobian_and_pose  # type: ignore[method-assign,assignment]
+Robot.manipulability = kinematics.manipulability  # type: ignore[method-assign,assignment]
+Robot.condition_number = kinematics.condition_number  # type: ignore[method-assign,assignment]
+Robot.is_singular = kinematics.is_singular  # type: ignore[method-assign,assignment]
 
 
 def _robot_ik(self: Robot, T_target: Any, q0: Any = None, **kw: Any) -> Any:
@@ -67,9 +67,9 @@ def _robot_analyze(self: Robot, **kw: Any) -> Any:
 
 
 # IK and trajectories compile their own kernels: they load on first use, not at import
-Robot.ik = _robot_ik  # type: ignore[attr-defined]
-Robot.ik_all = _robot_ik_all  # type: ignore[attr-defined]
-Robot.analyze = _robot_analyze  # type: ignore[attr-defined]
+Robot.ik = _robot_ik  # type: ignore[method-assign,assignment]
+Robot.ik_all = _robot_ik_all  # type: ignore[method-assign,assignment]
+Robot.analyze = _robot_analyze  # type: ignore[method-assign,assignment]
 
 _LAZY = {
     "ik": ("armature.ik", None),

@@ -38,8 +38,9 @@ def load_robot(args: argparse.Namespace):  # type: ignore[no-untyped-def]
             path, tip=args.tip, base=args.base, package_roots=args.package_root
         )
     robot = am.models.get(spec)
-    if args.tip or args.base:
-        robot = robot.chain(args.tip or robot.tip_link, base=args.base)
+    tip = args.tip or robot.tip_link
+    if tip is not None and (args.tip or args.base):
+        robot = robot.chain(tip, base=args.base)
     return robot
 
 

@@ -63,7 +63,7 @@ def run(args: argparse.Namespace) -> int:
     traj = plan_joint(robot, q0, sol.q, profile="jerk", a_max=a_max, j_max=j_max)
     ts, Q, Qd, Qdd = traj.at_rate(args.rate)
     v_ratio = np.max(np.abs(Qd) / robot.velocity_limits)
-    inside = bool(robot.within_limits(Q, tol=1e-9).all())
+    inside = bool(np.all(robot.within_limits(Q, tol=1e-9)))
     err = float(np.abs(robot.fk(Q[-1]) - target).max())
     print(f"trajectory: jerk-limited, {traj.duration:.3f} s, {len(ts)} samples at {args.rate:g} Hz")
     print(f"playback: peak |qd|/vmax = {v_ratio:.3f}, inside joint limits: {inside}, "

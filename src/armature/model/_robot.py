@@ -414,7 +414,7 @@ class Robot:
         """Whether q (dof,) or each row of Q (N, dof) is inside the position limits (± tol)."""
         arr = np.asarray(q, dtype=np.float64)
         ok = (arr >= self._lower - tol) & (arr <= self._upper + tol)
-        res = ok.all(axis=-1)
+        res = np.asarray(ok.all(axis=-1))
         return bool(res) if res.ndim == 0 else res
 
     def random_q(self, n: int | None = None, *, seed: int | np.random.Generator | None = None):
@@ -467,8 +467,44 @@ class Robot:
         return self._chain
 
     # ------------------------------------------------------------------ kinematics faces
-    # The faces are bound below, after armature.kinematics is importable:
-    #   fk, fk_all, jacobian, jacobian_tool, manipulability, ik, ik_all
+    # ``armature/__init__.py`` binds these to the functions of armature.kinematics and
+    # armature.ik themselves, so that ``robot.fk(q)`` costs no extra Python frame.
+    if TYPE_CHECKING:
+
+        def fk(self, q: ArrayLike, link: str | None = None) -> NDArray[np.float64]:
+            """See :func:`armature.kinematics.fk`."""
+
+        def fk_all(self, q: ArrayLike) -> dict[str, NDArray[np.float64]]:
+            """See :func:`armature.kinematics.fk_all`."""
+
+        def jacobian(self, q: ArrayLike, link: str | None = None) -> NDArray[np.float64]:
+            """See :func:`armature.kinematics.jacobian`."""
+
+        def jacobian_tool(self, q: ArrayLike, link: str | None = None) -> NDArray[np.float64]:
+            """See :func:`armature.kinematics.jacobian_tool`."""
+
+        def jacobian_and_pose(
+            self, q: ArrayLike, link: str | None = None
+        ) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+            """See :func:`armature.kinematics.jacobian_and_pose`."""
+
+        def manipulability(self, q: ArrayLike, part: str = "all") -> Any:
+            """See :func:`armature.kinematics.manipulability`."""
+
+        def condition_number(self, q: ArrayLike, part: str = "all") -> Any:
+            """See :func:`armature.kinematics.condition_number`."""
+
+        def is_singular(self, q: ArrayLike, tol: float = 1e-6, part: str = "all") -> Any:
+            """See :func:`armature.kinematics.is_singular`."""
+
+        def ik(self, T_target: ArrayLike, q0: ArrayLike | None = None, **kw: Any) -> Any:
+            """See :func:`armature.ik.ik`."""
+
+        def ik_all(self, T_target: ArrayLike, q0: ArrayLike | None = None, **kw: Any) -> Any:
+            """See :func:`armature.ik.ik_all`."""
+
+        def analyze(self, **kw: Any) -> Any:
+            """See :func:`armature.ik.analyze`."""
 
     def to_urdf(self) -> str:
         """The description as URDF text (base and tool transforms become fixed joints)."""

@@ -636,7 +636,7 @@ def _expand_xacro(
         except URDFError:
             raise
         except Exception as e:
-            inner = e
+            inner: BaseException | None = e
             while inner is not None and not isinstance(inner, URDFError):
                 inner = getattr(inner, "exc", None) or inner.__cause__ or inner.__context__
             if inner is not None:  # ours, wrapped by xacro
