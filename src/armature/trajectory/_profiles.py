@@ -100,7 +100,7 @@ def min_time_trapezoid(distance: ArrayLike, v_max: ArrayLike, a_max: ArrayLike) 
     D = np.abs(_f(distance))
     v = _f(v_max) * np.ones_like(D)
     a = _f(a_max) * np.ones_like(D)
-    with np.errstate(divide="ignore", invalid="ignore"):
+    with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
         cruise = _safe_div(D, v) + _safe_div(v, a)
         tri = 2.0 * np.sqrt(_safe_div(D, a))
         reach = D * a >= v * v
@@ -249,4 +249,7 @@ def lspb_coefficients(
     p2 = q1 - s * 0.5 * a * tb * tb
     br = np.array([0.0, tb, T - tb, T])
     cf = np.array([[q0, 0.0, 0.5 * s * a], [p1, s * vc, 0.0], [p2, s * vc, -0.5 * s * a]])
+    keep = np.diff(br) > 0  # blends below the resolution of T (huge accelerations)
+    if not np.all(keep):
+        return np.concatenate([[0.0], br[1:][keep]]), cf[keep]
     return br, cf
