@@ -226,7 +226,7 @@ def ik_all(
 
 def _cf_call(robot, a, T, q0a, equivalents, tol, rep4):  # type: ignore[no-untyped-def]
     cf = a._closed
-    kmax = cf.max_solutions if equivalents else 8
+    kmax = cf.max_solutions if equivalents is True or equivalents == 1 else 8
     out_q = np.empty((kmax, robot.dof))
     out_code = np.empty(kmax, dtype=np.int64)
     out_err = np.empty((kmax, 2))
@@ -235,7 +235,7 @@ def _cf_call(robot, a, T, q0a, equivalents, tol, rep4):  # type: ignore[no-untyp
     n = K.cf_all(
         cf.kind, cf.rev, cf.H, cf.P, cf.X, cf.Minv, cf.qmap, cf.mult, cf.off,
         robot._chain, robot._lower, robot._upper, revolute, cf.qtemplate, T, q0a,
-        rep4, tol, 1 if equivalents else 0, out_q, out_code, out_err, info,
+        rep4, tol, int(equivalents), out_q, out_code, out_err, info,
     )  # fmt: skip
     q = out_q[:n]
     q.setflags(write=False)

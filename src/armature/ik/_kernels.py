@@ -892,7 +892,8 @@ def cf_all(  # noqa: PLR0913, PLR0912, PLR0915
         q0: (dof,) reference for the sort.
         rep4: representative θ4 of a singular family [rad].
         tol_verify: FK tolerance [m and rad].
-        equivalents: 1 to add the 2π-equivalents of joints whose range exceeds 2π.
+        equivalents: 1 to add the 2π-equivalents of joints whose range exceeds 2π; 2 to
+            keep only the equivalent nearest q0 (the nearest solution is then exact).
         out_q: (K, dof) output solutions, K large enough.
         out_code: (K,) output configuration bits.
         out_err: (K, 2) output FK errors.
@@ -955,6 +956,8 @@ def cf_all(  # noqa: PLR0913, PLR0912, PLR0915
                         if equivalents == 1 or m == 0:
                             cand[i, m] = v
                             m += 1
+                        elif equivalents == 2 and abs(v - q0[i]) < abs(cand[i, 0] - q0[i]):
+                            cand[i, 0] = v  # the equivalent nearest q0 (distance separates)
                 if not np.isfinite(lo[i]) or not np.isfinite(hi[i]):
                     m = 1
                     cand[i, 0] = q[i]
@@ -1022,7 +1025,7 @@ def cf_batch(  # noqa: PLR0913
         info = np.zeros(4, dtype=np.int64)
         n = cf_all(
             kind, rev, H, P, X, Minv, qmap, mult, off, model, lo, hi, revolute, qtemplate,
-            Ts[i], Q0[i], Q0[i, qmap[3]], tol_verify, 1, bq, bc, be, info,
+            Ts[i], Q0[i], Q0[i, qmap[3]], tol_verify, 2, bq, bc, be, info,
         )  # fmt: skip
         out_n[i] = n
         if n > 0:

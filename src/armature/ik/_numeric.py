@@ -249,7 +249,7 @@ def _cf_one(robot, T, q0, config, tol_pos, tol_rot):  # type: ignore[no-untyped-
     a = cached_analysis(robot)
     cf = a._closed
     want = _parse_config(config)
-    S = _cf_call(robot, a, T, q0, True, 1e-9, float(q0[cf.qmap[3]]))
+    S = _cf_call(robot, a, T, q0, 2, 1e-9, float(q0[cf.qmap[3]]))
     pick = -1
     for i in range(len(S)):
         if want is None or _matches(S.config[i], want):
@@ -309,7 +309,7 @@ def _cf_batch(robot, Ts, Q0, config, tol_pos, tol_rot):  # type: ignore[no-untyp
     K.cf_batch(
         cf.kind, cf.rev, cf.H, cf.P, cf.X, cf.Minv, cf.qmap, cf.mult, cf.off, robot._chain,
         robot._lower, robot._upper, np.ones(dof), cf.qtemplate, np.ascontiguousarray(Ts),
-        np.array(Q0, dtype=np.float64), 1e-9, cf.max_solutions, Q, err, n, code,
+        np.array(Q0, dtype=np.float64), 1e-9, 8, Q, err, n, code,
     )  # fmt: skip
     succ = (n > 0) & (err[:, 0] <= tol_pos) & (err[:, 1] <= tol_rot)
     reasons = tuple(
