@@ -213,12 +213,17 @@ class UnreachableError(ArmatureError):
     Attributes:
         reason: Why, in words (``"too far"``, ``"did not converge"`` ...).
         result: The solver's post-mortem data (e.g. an ``IKResult``), when there is one.
+        fraction: Path fraction in [0, 1] where a planned motion leaves the workspace.
     """
 
-    def __init__(self, reason: str, *, result: object = None) -> None:
+    def __init__(
+        self, reason: str, *, result: object = None, fraction: float | None = None
+    ) -> None:
         self.reason = reason
         self.result = result
-        super().__init__(reason)
+        self.fraction = fraction
+        msg = reason if fraction is None else f"{reason} (at path fraction {fraction:.4f})"
+        super().__init__(msg)
 
 
 class SingularityError(ArmatureError):
