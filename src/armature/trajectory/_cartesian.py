@@ -292,20 +292,26 @@ def _eval_scalar(br: FloatArray, cf: FloatArray, t: FloatArray) -> tuple[FloatAr
     tau = t - br[idx]
     c = cf[idx]
     n = c.shape[1]
-    s = sum(c[:, m] * tau**m for m in range(n))
-    sd = sum(m * c[:, m] * tau ** (m - 1) for m in range(1, n))
-    sdd = sum(m * (m - 1) * c[:, m] * tau ** (m - 2) for m in range(2, n))
-    return s, np.asarray(sd, dtype=np.float64), np.asarray(sdd, dtype=np.float64)
+    s = np.zeros_like(tau)
+    sd = np.zeros_like(tau)
+    sdd = np.zeros_like(tau)
+    for m in range(n - 1, -1, -1):  # Horner, with the first two derivatives
+        sdd = sdd * tau + 2.0 * sd
+        sd = sd * tau + s
+        s = s * tau + c[:, m]
+    return s, sd, sdd
 
 
 # ---------------------------------------------------------------------- IK pass
 def _closed_form_label(robot, T: FloatArray, q: FloatArray) -> tuple[str, ...] | None:
     """The closed-form configuration labels (ARM/ELBOW/WRIST ...) of q, or None."""
-    from armature.ik import ik
+    from armature.ik import IKResult, ik
 
     try:
         r = ik(robot, T, q0=q)
     except ArmatureError:
+        return None
+    if not isinstance(r, IKResult):
         return None
     if r.solver != "closed-form" or not r.config or np.abs(r.q - q).max() > 1e-6:
         return None
@@ -365,9 +371,9 @@ def _plan(
     for name, val in (("v_max", v_max), ("a_max", a_max), ("rate", rate)):
         if not (np.isfinite(val) and val > 0):
             raise InputError(name, f"must be positive and finite, got {val!r}")
-    for name, val in (("omega_max", omega_max), ("alpha_max", alpha_max)):
-        if val is not None and not (val > 0):
-            raise InputError(name, f"must be positive, got {val!r}")
+    for name, opt in (("omega_max", omega_max), ("alpha_max", alpha_max)):
+        if opt is not None and not (opt > 0):
+            raise InputError(name, f"must be positive, got {opt!r}")
     if profile not in ("trapezoid", "quintic"):
         raise InputError("profile", f"unknown {profile!r}; valid: 'trapezoid', 'quintic'")
     q0 = np.asarray(q_start, dtype=np.float64)

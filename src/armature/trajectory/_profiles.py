@@ -176,7 +176,7 @@ def quintic_coefficients(
     v1: ArrayLike,
     a0: ArrayLike,
     a1: ArrayLike,
-    duration: float,
+    duration: ArrayLike,
 ) -> FloatArray:
     """Quintic with given end positions, velocities and accelerations over ``duration``.
 

@@ -114,6 +114,7 @@ class Trajectory:
         object.__setattr__(self, "_d", tuple(_ro(d) for d in ds))
         if self.poses is not None:
             object.__setattr__(self, "poses", _ro(self.poses))
+        if self.pose_times is not None:
             object.__setattr__(self, "pose_times", _ro(self.pose_times))
 
     # ------------------------------------------------------------------ basics
@@ -197,7 +198,7 @@ class Trajectory:
             raise InputError("hz", f"must be a positive rate in Hz, got {hz!r}")
         dt = 1.0 / hz
         n = int(np.floor(self.duration / dt + 1e-9))
-        ts = np.arange(n + 1) * dt
+        ts: FloatArray = np.arange(n + 1, dtype=np.float64) * dt
         if self.duration - ts[-1] > 1e-12:
             ts = np.append(ts, self.duration)
         else:
@@ -256,7 +257,7 @@ class Trajectory:
 
     def replace(self, **changes: Any) -> Trajectory:
         """A copy with some fields replaced (``dataclasses.replace``)."""
-        kw = {
+        kw: dict[str, Any] = {
             "breaks": self.breaks,
             "coefs": self.coefs,
             "joint_names": self.joint_names,
