@@ -104,7 +104,7 @@ def jacobian(robot: Robot, q: ArrayLike, link: str | None = None) -> NDArray[np.
     if model is None:
         model = robot.require_chain()
     if q.__class__ is _ndarray and q.dtype is _F64 and q.shape == robot._qshape:  # type: ignore[union-attr]
-        J = _empty((6, robot._qshape[0]))
+        J = _empty(robot._jshape)
         if _jac_only(model, q, J) < 0:
             return J
     return jacobian_and_pose(robot, q, link)[0]

@@ -100,6 +100,7 @@ class Robot:
     _lower: NDArray[np.float64] = field(repr=False)
     _upper: NDArray[np.float64] = field(repr=False)
     _qshape: tuple[int] = field(repr=False)
+    _jshape: tuple[int, int] = field(repr=False)
     _named: Mapping[str, NDArray[np.float64]] = field(repr=False)
     _T_root_base: NDArray[np.float64] = field(repr=False)
 
@@ -212,6 +213,7 @@ class Robot:
             _lower=readonly([a.lower for a in act]),
             _upper=readonly([a.upper for a in act]),
             _qshape=(dof,),
+            _jshape=(6, dof),
             _named=named,
             _T_root_base=readonly(T_root_base),
         )
