@@ -5,7 +5,8 @@ from __future__ import annotations
 import argparse
 import json
 import sys
-from pathlib import Path
+
+from armature.cli._common import add_robot_args, load_robot
 
 __all__ = ["register", "run"]
 
@@ -27,7 +28,7 @@ def register(subparsers: argparse._SubParsersAction) -> argparse.ArgumentParser:
         " --all) when the geometry has one, else the numeric solver. Exit code 0 when"
         " solved, 1 when not, 2 on bad input.",
     )
-    p.add_argument("robot", metavar="ROBOT", help="built-in model name or URDF path")
+    add_robot_args(p)
     g = p.add_mutually_exclusive_group(required=True)
     g.add_argument("--pose", type=float, nargs=6, metavar=("X", "Y", "Z", "ROLL", "PITCH", "YAW"),
                    help="position [m] and URDF rpy angles [rad]")  # fmt: skip
@@ -35,7 +36,6 @@ def register(subparsers: argparse._SubParsersAction) -> argparse.ArgumentParser:
                    help="the 4x4 pose, 16 numbers row by row")  # fmt: skip
     p.add_argument("--q0", type=float, nargs="+", default=None, metavar="Q",
                    help="start / reference configuration [rad | m]")  # fmt: skip
-    p.add_argument("--tip", default=None, help="tip link (URDF robots)")
     p.add_argument("--all", action="store_true", help="every closed-form solution")
     p.add_argument(
         "--config", default=None, help='closed-form configuration, e.g. "right,above,down"'
@@ -44,14 +44,6 @@ def register(subparsers: argparse._SubParsersAction) -> argparse.ArgumentParser:
     p.add_argument("--json", action="store_true", help="print JSON")
     p.set_defaults(func=run)
     return p
-
-
-def _robot(spec: str, tip: str | None):  # type: ignore[no-untyped-def]
-    import armature as am
-
-    if Path(spec).suffix.lower() in (".urdf", ".xacro", ".xml") or Path(spec).is_file():
-        return am.Robot.from_urdf(spec, tip=tip)
-    return am.models.get(spec)
 
 
 def _target(args: argparse.Namespace):  # type: ignore[no-untyped-def]
@@ -77,7 +69,7 @@ def run(args: argparse.Namespace) -> int:
     from armature.ik import ik, ik_all
 
     try:
-        robot = _robot(args.robot, args.tip)
+        robot = load_robot(args)
         T = _target(args)
         if args.all:
             S = ik_all(robot, T, args.q0)
