@@ -66,7 +66,7 @@ def run(args: argparse.Namespace) -> int:
         0 when a solution was found, 1 when none, 2 on bad input.
     """
     from armature._errors import ArmatureError, UnreachableError
-    from armature.ik import ik, ik_all
+    from armature.ik import IKResult, ik, ik_all
 
     try:
         robot = load_robot(args)
@@ -87,6 +87,8 @@ def run(args: argparse.Namespace) -> int:
             return 0 if len(S) else 1
         r = ik(robot, T, args.q0, config=args.config,
                solver="numeric" if args.numeric else "auto")  # fmt: skip
+        if not isinstance(r, IKResult):  # one (4, 4) target gives one result
+            raise ArmatureError("expected a single IK result")
         if args.json:
             print(json.dumps({
                 "robot": robot.name, "joints": list(robot.joint_names),
