@@ -10,4 +10,7 @@ python3 -m venv "$VENV"
 "$VENV/bin/ruff" check src tests benchmarks examples
 "$VENV/bin/ruff" format --check src tests benchmarks examples
 "$VENV/bin/mypy"
+# the demo is the main job's smoke test, and it compiles the numba kernels once into their
+# on-disk cache before two pytest workers would each compile them
+"$VENV/bin/armature" demo
 "$VENV/bin/python" -m pytest -n 2
