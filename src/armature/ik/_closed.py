@@ -16,20 +16,66 @@ from armature.model._robot import Robot
 
 __all__ = ["ik_all", "planar3r_ik", "solve_trig"]
 
-_CACHE: OrderedDict[tuple[int, int | None, float], tuple[Robot, Analysis]] = OrderedDict()
+_CACHE: OrderedDict[tuple[int, int | None, float], tuple[Robot, Analysis, Solver | None]] = (
+    OrderedDict()
+)
+
+
+class Solver:
+    """A robot's closed-form solver, packed for the kernels (see ``_kernels.CF_*``)."""
+
+    __slots__ = ("blob", "cap_all", "dof", "name", "words", "zeros")
+
+    def __init__(self, robot: Robot, a: Analysis) -> None:
+        cf = a._closed
+        assert cf is not None
+        dof = robot.dof
+        head = np.zeros(K.CF_LO)
+        model = robot.require_chain()
+        head[0] = cf.kind
+        head[1] = cf.rev
+        head[2] = dof
+        head[3] = K.CF_LO + 3 * dof
+        head[K.CF_H : K.CF_H + 18] = cf.H.ravel()
+        head[K.CF_P : K.CF_P + 18] = cf.P.ravel()
+        head[K.CF_X : K.CF_X + 6] = cf.X
+        head[K.CF_MINV : K.CF_MINV + 16] = cf.Minv.ravel()
+        head[K.CF_QMAP : K.CF_QMAP + 6] = cf.qmap
+        head[K.CF_MULT : K.CF_MULT + 6] = cf.mult
+        head[K.CF_OFF : K.CF_OFF + 6] = cf.off
+        blob = np.concatenate([head, robot._lower, robot._upper, cf.qtemplate, model])
+        blob.setflags(write=False)
+        self.blob = blob
+        self.dof = dof
+        self.cap_all = cf.max_solutions
+        self.name = a.solver or ""
+        self.words = {float(c): w for c, w in enumerate(_words(cf.vocabulary))}
+        self.zeros = np.zeros(dof)
+        self.zeros.setflags(write=False)
+
+
+def _entry(robot: Robot, locked: int | None, value: float) -> tuple[Robot, Analysis, Solver | None]:
+    key = (id(robot), locked, value)
+    hit = _CACHE.get(key)
+    if hit is not None and hit[0] is robot:
+        return hit
+    a = analyze(robot, locked=locked, locked_value=value)
+    sv = Solver(robot, a) if a._closed is not None else None
+    got = (robot, a, sv)
+    _CACHE[key] = got
+    if len(_CACHE) > 64:
+        _CACHE.popitem(last=False)
+    return got
 
 
 def cached_analysis(robot: Robot, locked: int | None = None, value: float = 0.0) -> Analysis:
     """:func:`analyze`, memoised per robot object (robots are immutable)."""
-    key = (id(robot), locked, value)
-    hit = _CACHE.get(key)
-    if hit is not None and hit[0] is robot:
-        return hit[1]
-    a = analyze(robot, locked=locked, locked_value=value)
-    _CACHE[key] = (robot, a)
-    if len(_CACHE) > 64:
-        _CACHE.popitem(last=False)
-    return a
+    return _entry(robot, locked, value)[1]
+
+
+def cached_solver(robot: Robot, locked: int | None = None, value: float = 0.0) -> Solver | None:
+    """The packed closed-form solver of a robot (memoised), or None."""
+    return _entry(robot, locked, value)[2]
 
 
 def solve_trig(a: float, b: float, c: float, *, tol: float = 1e-12) -> tuple[float, ...]:
@@ -213,51 +259,69 @@ def ik_all(
         UnreachableError: The robot has no closed form (the message gives analyze's reason).
         InputError: Bad target or q0 shape.
     """
-    T = _check_target(T_target)
-    q0a = _as_q0(robot, q0)
-    a = cached_analysis(robot, locked, locked_value)
-    if not a.solvable:
-        raise UnreachableError(f"{robot.name}: no closed form ({a.reason})")
-    if a.solver == "planar 3R":
-        return _planar_all(robot, T, q0a, tol)
-    cf = a._closed
-    return _cf_call(robot, a, T, q0a, equivalents, tol, float(q0a[cf.qmap[3]]))
+    key = (id(robot), locked, locked_value)
+    hit = _CACHE.get(key)
+    if hit is None or hit[0] is not robot:
+        hit = _entry(robot, locked, locked_value)
+    sv = hit[2]
+    if sv is None:
+        a = hit[1]
+        if not a.solvable:
+            raise UnreachableError(f"{robot.name}: no closed form ({a.reason})")
+        return _planar_all(robot, _check_target(T_target), _as_q0(robot, q0), tol)
+    return solve_all(sv, T_target, sv.zeros if q0 is None else q0, equivalents, tol, robot)
 
 
-def _cf_call(robot, a, T, q0a, equivalents, tol, rep4):  # type: ignore[no-untyped-def]
-    cf = a._closed
-    kmax = cf.max_solutions if equivalents is True or equivalents == 1 else 8
-    out_q = np.empty((kmax, robot.dof))
-    out_code = np.empty(kmax, dtype=np.int64)
-    out_err = np.empty((kmax, 2))
-    info = np.zeros(4, dtype=np.int64)
-    revolute = np.ones(robot.dof)  # closed forms exist only for all-revolute chains
-    n = K.cf_all(
-        cf.kind, cf.rev, cf.H, cf.P, cf.X, cf.Minv, cf.qmap, cf.mult, cf.off,
-        robot._chain, robot._lower, robot._upper, revolute, cf.qtemplate, T, q0a,
-        rep4, tol, int(equivalents), out_q, out_code, out_err, info,
-    )  # fmt: skip
-    q = out_q[:n]
-    q.setflags(write=False)
-    words = _words(cf.vocabulary)
+_INPUT_ERRORS = {
+    K.CF_BAD_T: ("T_target", "expected shape (4, 4)"),
+    K.CF_NONFINITE_T: ("T_target", "non-finite entries"),
+    K.CF_BAD_Q0: ("q0", "expected shape (dof,)"),
+    K.CF_NONFINITE_Q0: ("q0", "non-finite entries"),
+}
+
+
+def input_error(status: int, robot: Robot) -> InputError:
+    """The InputError of a negative kernel status."""
+    what, why = _INPUT_ERRORS[status]
+    if status == K.CF_BAD_Q0:
+        why = f"expected shape ({robot.dof},)"
+    return InputError(what, why)
+
+
+def solve_all(  # noqa: PLR0913
+    sv: Solver, T: ArrayLike, q0: ArrayLike, equivalents: bool | int, tol: float, robot: Robot
+) -> IKSolutions:
+    """The kernel call behind :func:`ik_all` (inputs are checked by the kernel)."""
+    eq = 1 if (equivalents is True or equivalents == 1) else 0
+    dof = sv.dof
+    cap = sv.cap_all if eq else 8
+    buf = np.empty(cap * (dof + 3) + 4)
+    try:
+        n = K.cf_solve(sv.blob, T, q0, tol, eq, buf)
+    except TypeError:  # lists, integer arrays, ...: convert once
+        n = K.cf_solve(sv.blob, _check_target(T), _as_q0(robot, q0), float(tol), eq, buf)
+    if n < 0:
+        raise input_error(n, robot)
+    buf.setflags(write=False)
+    o = cap * dof
+    info = buf[-4:]
     reason = ""
     if n == 0:
         if info[0] == 0:
             reason = "outside the workspace: the subproblems have no solution"
-        elif info[3] > 0 and info[2] == 0:
+        elif info[2] == 0:
             reason = f"all {int(info[0])} solutions are outside the joint limits"
         else:
             reason = f"{int(info[2])} of {int(info[0])} solutions failed the FK check"
-    err = out_err[:n]
     return IKSolutions(
-        q=q,
-        config=tuple(words[c] for c in out_code[:n]),
-        position_error=err[:, 0],
-        rotation_error=err[:, 1],
-        singular=bool(info[1]),
-        raw_count=int(info[0]),
-        solver=a.solver,
-        reason=reason,
+        buf[: n * dof].reshape(n, dof),
+        tuple(map(sv.words.__getitem__, buf[o : o + n].tolist())),
+        buf[o + cap : o + cap + n],
+        buf[o + 2 * cap : o + 2 * cap + n],
+        bool(info[1]),
+        int(info[0]),
+        sv.name,
+        reason,
     )
 
 

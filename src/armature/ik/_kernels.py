@@ -14,9 +14,9 @@ registers.
 from __future__ import annotations
 
 import numpy as np
-from numba import njit, prange
+from numba import float64, int64, njit, prange, types, void
 
-from armature.kinematics._kernels import fk_into, jac_into
+from armature.kinematics._kernels import _sincos, fk_into, jac_into
 
 _opts = {"cache": True, "nogil": True, "error_model": "numpy"}
 
@@ -76,7 +76,8 @@ def _rot(k, c, s, v):
 
 @njit(inline="always")
 def _rota(k, th, v):
-    return _rot(k, np.cos(th), np.sin(th), v)
+    c, s = _sincos(th)
+    return _rot(k, c, s, v)
 
 
 @njit(inline="always")
@@ -179,24 +180,6 @@ def _sp3(k, p, q, dist, tol):
 
 
 @njit(inline="always")
-def _rotmat_apply_chain(H, t, upto, v):
-    """R(h0,t0) ... R(h_{upto-1}, t_{upto-1}) v (rotation part only)."""
-    out = v
-    for i in range(upto - 1, -1, -1):
-        out = _rota(_row(H, i), t[i], out)
-    return out
-
-
-@njit(inline="always")
-def _rotmat_applyT_chain(H, t, upto, v):
-    """(R(h0,t0) ... R(h_{upto-1}, t_{upto-1}))ᵀ v."""
-    out = v
-    for i in range(upto):
-        out = _rota(_row(H, i), -t[i], out)
-    return out
-
-
-@njit(inline="always")
 def _exp_point(H, P, i, th, x):
     """exp(ξ_i θ) x for a revolute axis through P[i]."""
     p = _row(P, i)
@@ -217,15 +200,19 @@ def _wrist(H, G, t, sols, ns, branch, singular, rep4, tol):
     g6 = (G[0, 0] * h6[0] + G[0, 1] * h6[1] + G[0, 2] * h6[2],
           G[1, 0] * h6[0] + G[1, 1] * h6[1] + G[1, 2] * h6[2],
           G[2, 0] * h6[0] + G[2, 1] * h6[1] + G[2, 2] * h6[2])  # fmt: skip
-    v = _rotmat_applyT_chain(H, t, 3, g6)
     # u: a unit vector perpendicular to h6
     if abs(h6[0]) < 0.9:
         u = _perp(h6, (1.0, 0.0, 0.0))
     else:
         u = _perp(h6, (0.0, 1.0, 0.0))
     u = _scale(1.0 / np.sqrt(_dot(u, u)), u)
-    gu = _matvec(G, u)
-    w = _rotmat_applyT_chain(H, t, 3, gu)
+    w = _matvec(G, u)
+    v = g6
+    for i in range(3):  # (R1 R2 R3)ᵀ applied to both, one sincos per joint
+        c, s = _sincos(-t[i])
+        hi = _row(H, i)
+        v = _rot(hi, c, s, v)
+        w = _rot(hi, c, s, w)
     # R(h5, θ5) h6 = R(h4, −θ4) v  → SP4 on φ = −θ4: h5ᵀ R(h4, φ) v = h5·h6
     n, pa, pb = _sp4(h5, h4, v, _dot(h5, h6), tol)
     if n == 3:
@@ -567,7 +554,23 @@ REASON_BUDGET = 1  # iterations/restarts spent
 REASON_LIMITS = 2  # best attempt ended pressed against joint limits
 
 
-@njit(**_opts)
+_LB = types.Array(float64, 1, "C", readonly=True)
+_LT = types.Array(float64, 2, "A", readonly=True)
+_LQ = types.Array(float64, 1, "A", readonly=True)
+_LTT = types.Array(float64, 3, "A", readonly=True)
+_LQQ = types.Array(float64, 2, "A", readonly=True)
+_LI = types.Array(int64, 1, "C", readonly=True)
+_LM_SIG = void(
+    _LB, _LB, _LB, _LB, _LT, _LQ, _LB, float64, float64, int64, int64, int64, int64,
+    float64, float64, float64[::1], float64[::1],
+)  # fmt: skip
+_LM_BATCH_SIG = void(
+    _LB, _LB, _LB, _LB, _LTT, _LQQ, _LI, _LB, float64, float64, int64, int64, int64, int64,
+    float64, float64, float64[:, ::1], float64[:, ::1],
+)  # fmt: skip
+
+
+@njit(_LM_SIG, **_opts)
 def lm_solve(  # noqa: PLR0913, PLR0912, PLR0915
     model, lo, hi, wrapmask, Tt, q0, mask, tol_pos, tol_rot, max_iter, attempts_from,
     attempts_to, seed, nullspace, max_step, q_out, info,
@@ -750,7 +753,7 @@ def lm_solve(  # noqa: PLR0913, PLR0912, PLR0915
     info[INFO_REASON] = REASON_LIMITS if pressed else REASON_BUDGET
 
 
-@njit(parallel=True, **_opts)
+@njit(_LM_BATCH_SIG, parallel=True, **_opts)
 def lm_batch(  # noqa: PLR0913
     model, lo, hi, wrapmask, Tts, Q0, todo, mask, tol_pos, tol_rot, max_iter, attempts_from,
     attempts_to, seed, nullspace, max_step, Q_out, infos,
@@ -792,11 +795,11 @@ def _fk_error(model, q, Tt, T, w):
 
 @njit(**_opts)
 def _labels(kind, H, P, X, t):
-    """Geometric configuration bits of a solution θ (6,): arm, elbow, wrist.
+    """Geometric configuration bits 0 and 1 of a solution θ (6,): arm, elbow.
 
     bit 0: arm — right (shoulder offset along the axis-2 direction, arm to the right of
     the reach) or front (wrist on the side of the shoulder offset); bit 1: elbow above the
-    shoulder–wrist line (along axis 1); bit 2: wrist "down" (θ5 wrapped ≥ 0).
+    shoulder–wrist line (along axis 1). (Bit 2, wrist "down", is θ5 wrapped ≥ 0.)
     """
     h1 = _row(H, 0)
     p1 = _row(P, 0)
@@ -831,8 +834,6 @@ def _labels(kind, H, P, X, t):
         oe = _sub(a, _scale(_dot(a, b) / bb, b))
         if _dot(oe, h1) > 0.0:
             code |= 2
-    if _wrap(t[4]) >= 0.0:
-        code |= 4
     return code
 
 
@@ -866,177 +867,296 @@ def _polish(model, q, Tt, T, n, iters):
             q[i] += g[i]
 
 
+# ------------------------------------------------------------------ closed form, packed
+#
+# A closed-form solver is one float64 array (built by armature.ik._closed), so that a call
+# from Python passes few arguments (numba's dispatch costs ~0.2 µs per argument):
+#
+#   [0] kind  [1] rev  [2] dof  [3] offset of the packed chain
+#   [CF_H:+18] H (6, 3)   [CF_P:+18] P (6, 3)   [CF_X:+6] X   [CF_MINV:+16] Minv (4, 4)
+#   [CF_QMAP:+6] qmap   [CF_MULT:+6] mult   [CF_OFF:+6] off
+#   [CF_LO:+dof] lower limits, then upper limits, then qtemplate, then the packed chain
+
+CF_H = 8
+CF_P = 26
+CF_X = 44
+CF_MINV = 50
+CF_QMAP = 66
+CF_MULT = 72
+CF_OFF = 78
+CF_LO = 84
+# status codes returned instead of a count
+CF_BAD_T = -1  # target not (4, 4)
+CF_NONFINITE_T = -2
+CF_BAD_Q0 = -3  # q0 not (dof,)
+CF_NONFINITE_Q0 = -4
+# columns of a nearest-solution row after q (dof): ep, er, code, found, raw, singular
+NEAREST_EXTRA = 6
+
+_B = types.Array(float64, 1, "C", readonly=True)
+_T = types.Array(float64, 2, "A", readonly=True)
+_TT = types.Array(float64, 3, "A", readonly=True)
+_V = types.Array(float64, 1, "A", readonly=True)
+_VV = types.Array(float64, 2, "A", readonly=True)
+
+
 @njit(**_opts)
-def cf_all(  # noqa: PLR0913, PLR0912, PLR0915
-    kind, rev, H, P, X, Minv, qmap, mult, off, model, lo, hi, revolute, qtemplate, Tt, q0,
-    rep4, tol_verify, equivalents, out_q, out_code, out_err, info,
-):  # fmt: skip
-    """Every closed-form solution of a target, in limits, FK-verified, sorted by |q − q0|.
+def _check_inputs(blob, Tt, q0):
+    """0, or a CF_* status code for a bad target / q0."""
+    if Tt.shape[0] != 4 or Tt.shape[1] != 4:
+        return CF_BAD_T
+    for i in range(4):
+        for j in range(4):
+            if not np.isfinite(Tt[i, j]):
+                return CF_NONFINITE_T
+    if q0.shape[0] != int(blob[2]):
+        return CF_BAD_Q0
+    for i in range(q0.shape[0]):
+        if not np.isfinite(q0[i]):
+            return CF_NONFINITE_Q0
+    return 0
 
-    Args:
-        kind: ``KIND_*`` code (see :func:`cf_raw`).
-        rev: 1 when the geometry is of the reversed chain (the target is then inverted).
-        H: (6, 3) axes.
-        P: (6, 3) axis points.
-        X: (6,) special points.
-        Minv: (4, 4) inverse home pose.
-        qmap: (6,) entry of q solved by each θ.
-        mult: (6,) θ = mult·q + off.
-        off: (6,) offsets [rad].
-        model: the full packed chain (for the FK check).
-        lo: (dof,) lower limits.
-        hi: (dof,) upper limits.
-        revolute: (dof,) 1.0 for revolute joints.
-        qtemplate: (dof,) values of the joints not solved (a locked joint of a 7-DOF arm).
-        Tt: (4, 4) target.
-        q0: (dof,) reference for the sort.
-        rep4: representative θ4 of a singular family [rad].
-        tol_verify: FK tolerance [m and rad].
-        equivalents: 1 to add the 2π-equivalents of joints whose range exceeds 2π; 2 to
-            keep only the equivalent nearest q0 (the nearest solution is then exact).
-        out_q: (K, dof) output solutions, K large enough.
-        out_code: (K,) output configuration bits.
-        out_err: (K, 2) output FK errors.
-        info: (4,) [raw solutions, singular family (0/1), rejected by FK, outside limits].
 
-    Returns:
-        The number of solutions written.
+@njit(**_opts)
+def _raw_q(blob, Tt, rep4, Q, code, info):
+    """Raw closed-form solutions as q, with their configuration bits; returns the count.
+
+    Rows of Q (8, dof), joints wrapped to [−π, π); info[0] = count, info[1] = singular.
     """
-    dof = qtemplate.shape[0]
-    T = np.empty((4, 4))
-    Tin = np.empty((4, 4))
-    w = np.empty(3)
+    kind = int(blob[0])
+    rev = int(blob[1])
+    dof = int(blob[2])
+    H = blob[CF_H : CF_H + 18].reshape((6, 3))
+    P = blob[CF_P : CF_P + 18].reshape((6, 3))
+    X = blob[CF_X : CF_X + 6]
+    Minv = blob[CF_MINV : CF_MINV + 16].reshape((4, 4))
+    qt = blob[CF_LO + 2 * dof : CF_LO + 3 * dof]
     raw = np.empty((8, 6))
     br = np.zeros(8, dtype=np.int64)
     sing = np.zeros(1, dtype=np.int64)
     if rev == 1:
+        Tin = np.empty((4, 4))
         _inv_rigid(Tt, Tin)
         nraw = cf_raw(kind, H, P, X, Minv, Tin, rep4, 1e-9, raw, br, sing)
     else:
         nraw = cf_raw(kind, H, P, X, Minv, Tt, rep4, 1e-9, raw, br, sing)
     info[0] = nraw
     info[1] = sing[0]
-    info[2] = 0
-    info[3] = 0
-    q = np.empty(dof)
-    cand = np.empty((dof, 8))
-    ncand = np.empty(dof, dtype=np.int64)
-    count = 0
     t = np.empty(6)
+    arm = 0
     for s in range(nraw):
         for i in range(6):
             t[i] = raw[s, 5 - i] if rev == 1 else raw[s, i]
         for i in range(dof):
-            q[i] = qtemplate[i]
+            Q[s, i] = qt[i]
         for i in range(6):
-            q[qmap[i]] = (t[i] - off[i]) / mult[i]
-        for i in range(dof):
-            if revolute[i] != 0.0:
-                q[i] = _wrap(q[i])
+            j = int(blob[CF_QMAP + i])
+            Q[s, j] = _wrap((t[i] - blob[CF_OFF + i]) / blob[CF_MULT + i])
+        if rev == 1:
+            code[s] = br[s]
+        else:
+            # arm and elbow depend on θ1..θ3 only, which the wrist pairs share
+            if (
+                s == 0
+                or raw[s, 0] != raw[s - 1, 0]
+                or raw[s, 1] != raw[s - 1, 1]
+                or (raw[s, 2] != raw[s - 1, 2])
+            ):
+                arm = _labels(kind, H, P, X, t)
+            code[s] = arm | (4 if _wrap(t[4]) >= 0.0 else 0)
+    return nraw
+
+
+@njit(**_opts)
+def _verify(model, q, Tt, tol):
+    """FK check of q (polished by Gauss–Newton when not exact); returns (ok, ep, er)."""
+    T = np.empty((4, 4))
+    w = np.empty(3)
+    ep, er = _fk_error(model, q, Tt, T, w)
+    if ep > 1e-13 or er > 1e-13:
+        n = q.shape[0]
+        _polish(model, q, Tt, T, n, 3)
+        for i in range(n):
+            q[i] = _wrap(q[i])
         ep, er = _fk_error(model, q, Tt, T, w)
-        if ep > 1e-13 or er > 1e-13:
-            _polish(model, q, Tt, T, dof, 3)
+    return ep <= tol and er <= tol, ep, er
+
+
+@njit(inline="always")
+def _nearest_equiv(v, lo, hi, ref):
+    """The 2π-equivalent of v inside [lo, hi] nearest ref, or NaN when none is inside.
+
+    Unbounded joints keep v.
+    """
+    if not (np.isfinite(lo) and np.isfinite(hi)):
+        return v
+    best = np.nan
+    for kk in range(-3, 4):
+        x = v + TWO_PI * kk
+        if x >= lo and x <= hi and not (abs(x - ref) >= abs(best - ref)):
+            best = x
+    return best
+
+
+@njit(void(_B, _T, _V, float64, float64[::1]), **_opts)
+def cf_nearest(blob, Tt, q0, tol, out):
+    """The FK-verified closed-form solution nearest q0 (2π-equivalents included).
+
+    ``out`` (dof + NEAREST_EXTRA,): q, then |e_pos|, |e_rot|, configuration bits, found
+    (1/0, or a negative CF_* status for bad inputs), raw solution count, singular family.
+    Without a solution q is q0 and the errors are inf.
+    """
+    dof = int(blob[2])
+    model = blob[int(blob[3]) :]
+    lo = blob[CF_LO : CF_LO + dof]
+    hi = blob[CF_LO + dof : CF_LO + 2 * dof]
+    bad = _check_inputs(blob, Tt, q0)
+    if bad != 0:
+        out[dof + 3] = bad
+        return
+    Q = np.empty((8, dof))
+    code = np.empty(8, dtype=np.int64)
+    info = np.zeros(2, dtype=np.int64)
+    n = _raw_q(blob, Tt, q0[int(blob[CF_QMAP + 3])], Q, code, info)
+    dist = np.empty(max(n, 1))
+    for s in range(n):
+        d2 = 0.0
+        for i in range(dof):
+            v = _nearest_equiv(Q[s, i], lo[i], hi[i], q0[i])
+            Q[s, i] = v
+            d2 += (v - q0[i]) * (v - q0[i])
+        dist[s] = d2 if np.isfinite(d2) else np.inf
+    found = 0
+    for _k in range(n):
+        best = -1
+        for s in range(n):
+            if dist[s] < np.inf and (best < 0 or dist[s] < dist[best]):
+                best = s
+        if best < 0:
+            break
+        dist[best] = np.inf
+        q = Q[best]
+        ok, ep, er = _verify(model, q, Tt, tol)
+        if ok:
             for i in range(dof):
-                if revolute[i] != 0.0:
-                    q[i] = _wrap(q[i])
-            ep, er = _fk_error(model, q, Tt, T, w)
-        if not (ep <= tol_verify and er <= tol_verify):
-            info[2] += 1
+                q[i] = _nearest_equiv(q[i], lo[i], hi[i], q0[i])
+            ok = np.isfinite(q.sum())
+        if ok:
+            for i in range(dof):
+                out[i] = q[i]
+            out[dof] = ep
+            out[dof + 1] = er
+            out[dof + 2] = code[best]
+            found = 1
+            break
+    if found == 0:
+        for i in range(dof):
+            out[i] = q0[i]
+        out[dof] = np.inf
+        out[dof + 1] = np.inf
+        out[dof + 2] = -1
+    out[dof + 3] = found
+    out[dof + 4] = info[0]
+    out[dof + 5] = info[1]
+
+
+@njit(void(_B, _TT, _VV, float64, float64[:, ::1]), parallel=True, **_opts)
+def cf_batch(blob, Ts, Q0, tol, out):
+    """:func:`cf_nearest` for every target Ts[i] from Q0[i] (prange); out (N, dof + 6)."""
+    for i in prange(Ts.shape[0]):
+        cf_nearest(blob, Ts[i], Q0[i], tol, out[i])
+
+
+@njit(int64(_B, _T, _V, float64, int64, float64[::1]), **_opts)
+def cf_solve(blob, Tt, q0, tol, equivalents, buf):
+    """Every closed-form solution of Tt, in limits, FK-verified, sorted by |q − q0|.
+
+    ``equivalents`` 1 adds every 2π-equivalent inside the limits (joints whose range
+    exceeds 2π); 0 keeps one value per joint. ``buf`` holds, for a capacity K =
+    (len − 4) // (dof + 3): q (K·dof, row-major), configuration bits (K), |e_pos| (K),
+    |e_rot| (K), then [raw solutions, singular family, rejected by FK, outside limits].
+    Returns the number of solutions, or a negative CF_* status for bad inputs.
+    """
+    dof = int(blob[2])
+    model = blob[int(blob[3]) :]
+    lo = blob[CF_LO : CF_LO + dof]
+    hi = blob[CF_LO + dof : CF_LO + 2 * dof]
+    bad = _check_inputs(blob, Tt, q0)
+    if bad != 0:
+        return bad
+    cap = (buf.shape[0] - 4) // (dof + 3)
+    o_code = cap * dof
+    o_ep = o_code + cap
+    o_er = o_ep + cap
+    o_info = buf.shape[0] - 4
+    Q = np.empty((8, dof))
+    code = np.empty(8, dtype=np.int64)
+    info = np.zeros(2, dtype=np.int64)
+    n = _raw_q(blob, Tt, q0[int(blob[CF_QMAP + 3])], Q, code, info)
+    cand = np.empty((dof, 8))
+    ncand = np.empty(dof, dtype=np.int64)
+    outq = np.empty((cap, dof))
+    oc = np.empty(cap)
+    oe = np.empty((cap, 2))
+    dist = np.empty(cap)
+    n_fk = 0
+    n_lim = 0
+    count = 0
+    for s in range(n):
+        q = Q[s]
+        inside = True
+        for i in range(dof):
+            if np.isnan(_nearest_equiv(q[i], lo[i], hi[i], q[i])):
+                inside = False
+        if not inside:
+            n_lim += 1
             continue
-        code = br[s] if rev == 1 else _labels(kind, H, P, X, t)
-        # candidates per joint: the value and its 2π-equivalents inside the limits
-        ok = True
+        ok, ep, er = _verify(model, q, Tt, tol)
+        if not ok:
+            n_fk += 1
+            continue
         total = 1
         for i in range(dof):
             m = 0
-            if revolute[i] != 0.0:
-                for kk in range(-3, 4):
-                    v = q[i] + TWO_PI * kk
-                    if v >= lo[i] and v <= hi[i] and m < 8:
-                        if equivalents == 1 or m == 0:
-                            cand[i, m] = v
-                            m += 1
-                        elif equivalents == 2 and abs(v - q0[i]) < abs(cand[i, 0] - q0[i]):
-                            cand[i, 0] = v  # the equivalent nearest q0 (distance separates)
-                if not np.isfinite(lo[i]) or not np.isfinite(hi[i]):
-                    m = 1
-                    cand[i, 0] = q[i]
-            elif q[i] >= lo[i] and q[i] <= hi[i]:
+            if not (np.isfinite(lo[i]) and np.isfinite(hi[i])):
                 cand[i, 0] = q[i]
                 m = 1
+            else:
+                for kk in range(-3, 4):
+                    v = q[i] + TWO_PI * kk
+                    if v >= lo[i] and v <= hi[i] and m < 8 and (equivalents == 1 or m == 0):
+                        cand[i, m] = v
+                        m += 1
             ncand[i] = m
-            if m == 0:
-                ok = False
-            total *= max(m, 1)
-        if not ok:
-            info[3] += 1
+            total *= m
+        if total == 0:  # polishing moved it across a limit
+            n_lim += 1
             continue
         for c in range(total):
-            if count >= out_q.shape[0]:
+            if count >= cap:
                 break
             r = c
+            d2 = 0.0
             for i in range(dof):
-                out_q[count, i] = cand[i, r % ncand[i]]
+                v = cand[i, r % ncand[i]]
                 r //= ncand[i]
-            out_code[count] = code
-            out_err[count, 0] = ep
-            out_err[count, 1] = er
+                outq[count, i] = v
+                d2 += (v - q0[i]) * (v - q0[i])
+            dist[count] = d2
+            oc[count] = code[s]
+            oe[count, 0] = ep
+            oe[count, 1] = er
             count += 1
-    # sort by distance to q0 (insertion sort: K is small)
-    dist = np.empty(count)
+    order = np.argsort(dist[:count], kind="mergesort")
     for k in range(count):
-        s2 = 0.0
+        j = order[k]
         for i in range(dof):
-            d = out_q[k, i] - q0[i]
-            s2 += d * d
-        dist[k] = s2
-    for k in range(1, count):
-        j = k
-        while j > 0 and dist[j - 1] > dist[j]:
-            dist[j - 1], dist[j] = dist[j], dist[j - 1]
-            for i in range(dof):
-                a = out_q[j - 1, i]
-                out_q[j - 1, i] = out_q[j, i]
-                out_q[j, i] = a
-            out_code[j - 1], out_code[j] = out_code[j], out_code[j - 1]
-            for i in range(2):
-                a = out_err[j - 1, i]
-                out_err[j - 1, i] = out_err[j, i]
-                out_err[j, i] = a
-            j -= 1
+            buf[k * dof + i] = outq[j, i]
+        buf[o_code + k] = oc[j]
+        buf[o_ep + k] = oe[j, 0]
+        buf[o_er + k] = oe[j, 1]
+    buf[o_info] = info[0]
+    buf[o_info + 1] = info[1]
+    buf[o_info + 2] = n_fk
+    buf[o_info + 3] = n_lim
     return count
-
-
-@njit(parallel=True, **_opts)
-def cf_batch(  # noqa: PLR0913
-    kind, rev, H, P, X, Minv, qmap, mult, off, model, lo, hi, revolute, qtemplate, Ts, Q0,
-    tol_verify, kmax, out_q, out_err, out_n, out_code,
-):  # fmt: skip
-    """The closed-form solution nearest Q0[i] for every target Ts[i] (prange).
-
-    Writes q (N, dof), its FK errors (N, 2), the solution count (N,) (0: none, q = Q0[i])
-    and the configuration bits (N,).
-    """
-    dof = qtemplate.shape[0]
-    for i in prange(Ts.shape[0]):
-        bq = np.empty((kmax, dof))
-        bc = np.empty(kmax, dtype=np.int64)
-        be = np.empty((kmax, 2))
-        info = np.zeros(4, dtype=np.int64)
-        n = cf_all(
-            kind, rev, H, P, X, Minv, qmap, mult, off, model, lo, hi, revolute, qtemplate,
-            Ts[i], Q0[i], Q0[i, qmap[3]], tol_verify, 2, bq, bc, be, info,
-        )  # fmt: skip
-        out_n[i] = n
-        if n > 0:
-            for j in range(dof):
-                out_q[i, j] = bq[0, j]
-            out_err[i, 0] = be[0, 0]
-            out_err[i, 1] = be[0, 1]
-            out_code[i] = bc[0]
-        else:
-            for j in range(dof):
-                out_q[i, j] = Q0[i, j]
-            out_err[i, 0] = np.inf
-            out_err[i, 1] = np.inf
-            out_code[i] = -1

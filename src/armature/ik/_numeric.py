@@ -9,7 +9,12 @@ from numpy.typing import ArrayLike, NDArray
 
 from armature._errors import InputError
 from armature.ik import _kernels as K
-from armature.ik._closed import _as_q0, _cf_call, cached_analysis
+from armature.ik._closed import (
+    _CACHE,
+    _entry,
+    input_error,
+    solve_all,
+)
 from armature.ik._result import IKBatchResult, IKResult
 from armature.model._robot import Robot
 
@@ -23,6 +28,29 @@ _REASONS = {
 
 # keep iterates this far inside the limits, so that every success is strictly inside
 _MARGIN = 1e-9
+
+
+_BOUNDS: dict[int, tuple[Robot, NDArray, NDArray, NDArray, NDArray]] = {}
+_ONES = np.ones(6)
+_ONES.setflags(write=False)
+
+
+def _numeric_setup(robot: Robot) -> tuple[Robot, NDArray, NDArray, NDArray, NDArray]:
+    """(robot, strict lower, strict upper, wrap mask, default q0), memoised per robot."""
+    hit = _BOUNDS.get(id(robot))
+    if hit is not None and hit[0] is robot:
+        return hit
+    lo_s, hi_s, wrap = _strict_bounds(robot)
+    lo, hi = robot._lower, robot._upper
+    fin = np.isfinite(lo) & np.isfinite(hi)
+    mid = np.where(fin, 0.5 * (np.where(fin, lo, 0.0) + np.where(fin, hi, 0.0)), 0.0)
+    for a in (lo_s, hi_s, wrap, mid):
+        a.setflags(write=False)
+    got = (robot, lo_s, hi_s, wrap, mid)
+    if len(_BOUNDS) > 64:
+        _BOUNDS.clear()
+    _BOUNDS[id(robot)] = got
+    return got
 
 
 def _strict_bounds(robot: Robot) -> tuple[NDArray, NDArray, NDArray]:
@@ -42,7 +70,7 @@ def _strict_bounds(robot: Robot) -> tuple[NDArray, NDArray, NDArray]:
 
 def _as_mask(mask: ArrayLike | None) -> NDArray[np.float64]:
     if mask is None:
-        return np.ones(6)
+        return _ONES
     m = np.ascontiguousarray(mask, dtype=np.float64)
     if m.shape != (6,):
         raise InputError("mask", f"expected 6 weights [x, y, z, rx, ry, rz], got shape {m.shape}")
@@ -136,8 +164,6 @@ def ik(  # noqa: PLR0913
     batch = Tt.ndim == 3
     if Tt.shape[-2:] != (4, 4) or Tt.ndim not in (2, 3):
         raise InputError("T_target", f"expected shape (4, 4) or (N, 4, 4), got {Tt.shape}")
-    if not np.isfinite(Tt).all():
-        raise InputError("T_target", "non-finite entries")
     if not (tol_pos > 0 and tol_rot > 0):
         raise InputError("tol_pos, tol_rot", "tolerances must be positive")
     if max_iter < 1 or max_restarts < 0:
@@ -147,10 +173,9 @@ def ik(  # noqa: PLR0913
     m = _as_mask(mask)
     model = robot.require_chain()
     dof = robot.dof
+    setup = _numeric_setup(robot)
     if q0 is None:
-        lo, hi = robot._lower, robot._upper
-        mid = np.where(np.isfinite(lo) & np.isfinite(hi), 0.5 * (lo + hi), 0.0)
-        Q0 = np.broadcast_to(mid, (Tt.shape[0], dof) if batch else (dof,))
+        Q0 = np.broadcast_to(setup[4], (Tt.shape[0], dof)) if batch else setup[4]
     else:
         Q0 = np.asarray(q0, dtype=np.float64)
         want = (Tt.shape[0], dof) if batch else (dof,)
@@ -160,59 +185,61 @@ def ik(  # noqa: PLR0913
             raise InputError("q0", f"expected shape {want}, got {Q0.shape}")
         if not np.isfinite(Q0).all():
             raise InputError("q0", "non-finite entries")
-    use_cf = False
+    if not np.isfinite(Tt).all():
+        raise InputError("T_target", "non-finite entries")
+    sv = None
     if solver != "numeric" and mask is None and dof == 6:
-        a = cached_analysis(robot)
-        use_cf = a.solvable and a._closed is not None
-        if solver == "closed-form" and not use_cf:
+        hit = _CACHE.get((id(robot), None, 0.0))
+        if hit is None or hit[0] is not robot:
+            hit = _entry(robot, None, 0.0)
+        sv = hit[2]
+        if solver == "closed-form" and sv is None:
             from armature._errors import UnreachableError
 
-            raise UnreachableError(f"{robot.name}: no closed form ({a.reason})")
+            raise UnreachableError(f"{robot.name}: no closed form ({hit[1].reason})")
     elif solver == "closed-form":
         from armature._errors import UnreachableError
 
         raise UnreachableError(f"{robot.name}: closed form needs a 6R arm without a mask")
-    if use_cf:
+    if sv is not None:
         if batch:
-            return _cf_batch(robot, Tt, Q0, config, tol_pos, tol_rot)
-        return _cf_one(robot, np.ascontiguousarray(Tt), _as_q0(robot, Q0), config, tol_pos,
-                       tol_rot)  # fmt: skip
-    lo_s, hi_s, wrap = _strict_bounds(robot)
-    args = (model, lo_s, hi_s, wrap)
+            return _cf_batch(robot, sv, Tt, Q0, config, tol_pos, tol_rot)
+        return _cf_one(robot, sv, Tt, Q0, config, tol_pos, tol_rot)
+    args = (model, setup[1], setup[2], setup[3])
     if not batch:
-        q_out = np.empty(dof)
-        info = np.zeros(K.INFO_WIDTH)
-        q0c = np.array(Q0, dtype=np.float64)  # a private copy: q0 is never modified
-        Tc = np.ascontiguousarray(Tt)
+        buf = np.empty(dof + K.INFO_WIDTH)
+        q_out = buf[:dof]
+        info = buf[dof:]
         if time_budget is None:
-            K.lm_solve(*args, Tc, q0c, m, tol_pos, tol_rot, max_iter, 0, 1 + max_restarts,
+            K.lm_solve(*args, Tt, Q0, m, tol_pos, tol_rot, max_iter, 0, 1 + max_restarts,
                        seed, nullspace, max_step, q_out, info)  # fmt: skip
         else:
             t_end = time.perf_counter() + time_budget
             start, iters = 0, 0
             chunk = 4
             while True:
-                K.lm_solve(*args, Tc, q0c, m, tol_pos, tol_rot, max_iter, start,
+                K.lm_solve(*args, Tt, Q0, m, tol_pos, tol_rot, max_iter, start,
                            start + chunk, seed, nullspace, max_step, q_out, info)  # fmt: skip
                 iters += int(info[K.INFO_ITERS])
                 start += chunk
                 if info[K.INFO_SUCCESS] or time.perf_counter() >= t_end:
                     break
             info[K.INFO_ITERS] = iters
-        q_out.setflags(write=False)
+        buf.setflags(write=False)
         return IKResult(
-            q=q_out,
-            success=bool(info[K.INFO_SUCCESS]),
-            position_error=float(info[K.INFO_POS]),
-            rotation_error=float(info[K.INFO_ROT]),
-            iterations=int(info[K.INFO_ITERS]),
-            solver="numeric",
-            reason=_REASONS[int(info[K.INFO_REASON])],
-            attempts=int(info[K.INFO_ATTEMPTS]),
+            q_out,
+            bool(info[K.INFO_SUCCESS]),
+            float(info[K.INFO_POS]),
+            float(info[K.INFO_ROT]),
+            int(info[K.INFO_ITERS]),
+            "numeric",
+            _REASONS[int(info[K.INFO_REASON])],
+            None,
+            int(info[K.INFO_ATTEMPTS]),
         )
     N = Tt.shape[0]
     Ts = np.ascontiguousarray(Tt)
-    Q0c = np.array(Q0, dtype=np.float64)  # contiguous, writable: one specialisation
+    Q0c = Q0
     Q = np.zeros((N, dof))
     infos = np.zeros((N, K.INFO_WIDTH))
     todo = np.arange(N, dtype=np.int64)
@@ -245,14 +272,37 @@ def ik(  # noqa: PLR0913
     )
 
 
-def _cf_one(robot, T, q0, config, tol_pos, tol_rot):  # type: ignore[no-untyped-def]
-    a = cached_analysis(robot)
-    cf = a._closed
+def _cf_one(robot, sv, T, q0, config, tol_pos, tol_rot):  # type: ignore[no-untyped-def]
     want = _parse_config(config)
-    S = _cf_call(robot, a, T, q0, 2, 1e-9, float(q0[cf.qmap[3]]))
+    if want is None:
+        dof = sv.dof
+        out = np.empty(dof + K.NEAREST_EXTRA)
+        K.cf_nearest(sv.blob, T, q0, 1e-9, out)
+        found = out[dof + 3]
+        if found < 0:
+            raise input_error(int(found), robot)
+        out.setflags(write=False)
+        q = out[:dof]
+        ep = float(out[dof])
+        er = float(out[dof + 1])
+        if found:
+            ok = ep <= tol_pos and er <= tol_rot
+            reason = "closed form" + (
+                " (singular: one of a one-parameter family)" if out[dof + 5] else ""
+            )
+            return IKResult(q, bool(ok), ep, er, 0, "closed-form",
+                            reason if ok else "closed form above tolerance",
+                            sv.words[out[dof + 2]])  # fmt: skip
+        reason = (
+            "outside the workspace: the subproblems have no solution"
+            if out[dof + 4] == 0
+            else "no FK-verified closed-form solution inside the joint limits"
+        )
+        return _cf_fail(robot, q, T, reason)
+    S = solve_all(sv, T, q0, 1, 1e-9, robot)
     pick = -1
     for i in range(len(S)):
-        if want is None or _matches(S.config[i], want):
+        if _matches(S.config[i], want):
             pick = i
             break
     if pick < 0:
@@ -262,12 +312,7 @@ def _cf_one(robot, T, q0, config, tol_pos, tol_rot):  # type: ignore[no-untyped-
             reason += f" (available: {'; '.join(have)})"
         q = np.array(q0, dtype=np.float64)
         q.setflags(write=False)
-        from armature.kinematics import fk
-
-        Tq = fk(robot, q)
-        ep = float(np.linalg.norm(Tq[:3, 3] - T[:3, 3]))
-        c = float(np.clip(0.5 * (np.trace(Tq[:3, :3].T @ T[:3, :3]) - 1.0), -1.0, 1.0))
-        return IKResult(q, False, ep, float(np.arccos(c)), 0, "closed-form", reason, None)
+        return _cf_fail(robot, q, T, reason)
     q = np.array(S.q[pick])
     q.setflags(write=False)
     ok = S.position_error[pick] <= tol_pos and S.rotation_error[pick] <= tol_rot
@@ -277,21 +322,20 @@ def _cf_one(robot, T, q0, config, tol_pos, tol_rot):  # type: ignore[no-untyped-
                     S.config[pick])  # fmt: skip
 
 
-def _cf_batch(robot, Ts, Q0, config, tol_pos, tol_rot):  # type: ignore[no-untyped-def]
+def _cf_fail(robot, q, T, reason):  # type: ignore[no-untyped-def]
+    from armature.kinematics import fk
+
+    Tq = fk(robot, q)
+    ep = float(np.linalg.norm(Tq[:3, 3] - T[:3, 3]))
+    c = float(np.clip(0.5 * (np.trace(Tq[:3, :3].T @ T[:3, :3]) - 1.0), -1.0, 1.0))
+    return IKResult(q, False, ep, float(np.arccos(c)), 0, "closed-form", reason, None)
+
+
+def _cf_batch(robot, sv, Ts, Q0, config, tol_pos, tol_rot):  # type: ignore[no-untyped-def]
     N = Ts.shape[0]
     dof = robot.dof
     if config is not None:  # configuration selection: one target at a time
-        rs = [
-            _cf_one(
-                robot,
-                np.ascontiguousarray(Ts[i]),
-                np.ascontiguousarray(Q0[i]),
-                config,
-                tol_pos,
-                tol_rot,
-            )  # fmt: skip
-            for i in range(N)
-        ]
+        rs = [_cf_one(robot, sv, Ts[i], Q0[i], config, tol_pos, tol_rot) for i in range(N)]
         Q = np.array([r.q for r in rs]).reshape(N, dof)
         Q.setflags(write=False)
         z = np.zeros(N, dtype=np.int64)
@@ -300,22 +344,14 @@ def _cf_batch(robot, Ts, Q0, config, tol_pos, tol_rot):  # type: ignore[no-untyp
             np.array([r.position_error for r in rs]), np.array([r.rotation_error for r in rs]),
             z, "closed-form", tuple(r.reason for r in rs), z + 1,
         )  # fmt: skip
-    a = cached_analysis(robot)
-    cf = a._closed
-    Q = np.empty((N, dof))
-    err = np.empty((N, 2))
-    n = np.empty(N, dtype=np.int64)
-    code = np.empty(N, dtype=np.int64)
-    K.cf_batch(
-        cf.kind, cf.rev, cf.H, cf.P, cf.X, cf.Minv, cf.qmap, cf.mult, cf.off, robot._chain,
-        robot._lower, robot._upper, np.ones(dof), cf.qtemplate, np.ascontiguousarray(Ts),
-        np.array(Q0, dtype=np.float64), 1e-9, 8, Q, err, n, code,
-    )  # fmt: skip
-    succ = (n > 0) & (err[:, 0] <= tol_pos) & (err[:, 1] <= tol_rot)
-    reasons = tuple(
-        "closed form" if s else "no closed-form solution inside the workspace and limits"
-        for s in succ
-    )
-    Q.setflags(write=False)
+    out = np.empty((N, dof + K.NEAREST_EXTRA))
+    K.cf_batch(sv.blob, Ts, Q0, 1e-9, out)
+    found = out[:, dof + 3] > 0
+    succ = found & (out[:, dof] <= tol_pos) & (out[:, dof + 1] <= tol_rot)
+    ok_reason = "closed form"
+    bad_reason = "no closed-form solution inside the workspace and limits"
+    reasons = tuple(ok_reason if s else bad_reason for s in succ.tolist())
+    out.setflags(write=False)
     z = np.zeros(N, dtype=np.int64)
-    return IKBatchResult(Q, succ, err[:, 0], err[:, 1], z, "closed-form", reasons, z + 1)
+    return IKBatchResult(out[:, :dof], succ, out[:, dof], out[:, dof + 1], z, "closed-form",
+                         reasons, z + 1)  # fmt: skip

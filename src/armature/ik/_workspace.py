@@ -92,8 +92,8 @@ def workspace(
     hit = (zs @ D.T) >= cone  # (n, directions)
     cover = np.zeros((uniq.shape[0], directions), dtype=bool)
     np.logical_or.at(cover, inv, hit)
-    frac = cover.mean(1)
-    centres = (uniq + 0.5) * h
+    frac = cover.mean(1).astype(np.float64)
+    centres = np.asarray((uniq + 0.5) * h, dtype=np.float64)
     return Workspace(pts, h, centres[frac >= threshold], frac, centres)
 
 
