@@ -19,10 +19,19 @@ import ruckig
 from numpy.typing import NDArray
 
 from armature._errors import InputError, LimitError
+from armature.trajectory._kernels import RUCKIG_ROW, merge_ruckig
 
 __all__ = ["ruckig_pieces", "ruckig_plan"]
 
 FloatArray = NDArray[np.float64]
+
+
+_MODES = {
+    "time": ruckig.Synchronization.Time,
+    "phase": ruckig.Synchronization.Phase,
+    "none": ruckig.Synchronization.No,
+}
+_CALCULATORS: dict[int, ruckig.Ruckig] = {}
 
 
 def ruckig_plan(
@@ -69,32 +78,41 @@ def ruckig_plan(
         InputError: ``sync`` is unknown.
     """
     dof = q0.size
+    if sync not in _MODES:
+        raise InputError("sync", f"unknown {sync!r}; valid: {', '.join(map(repr, _MODES))}")
     inp = ruckig.InputParameter(dof)
     inp.current_position = q0.tolist()
-    inp.current_velocity = v0.tolist()
-    inp.current_acceleration = a0.tolist()
     inp.target_position = q1.tolist()
-    inp.target_velocity = v1.tolist()
-    inp.target_acceleration = a1.tolist()
+    # the other boundary states default to zero
+    if v0.any():
+        inp.current_velocity = v0.tolist()
+    if a0.any():
+        inp.current_acceleration = a0.tolist()
+    if v1.any():
+        inp.target_velocity = v1.tolist()
+    if a1.any():
+        inp.target_acceleration = a1.tolist()
     inp.max_velocity = v_max.tolist()
     inp.max_acceleration = a_max.tolist()
     inp.max_jerk = j_max.tolist()
-    if lower is not None and upper is not None and np.all(np.isfinite(lower) & np.isfinite(upper)):
+    if (
+        lower is not None
+        and upper is not None
+        and np.isfinite(lower).all()
+        and np.isfinite(upper).all()
+    ):
         inp.min_position = lower.tolist()
         inp.max_position = upper.tolist()
-    modes = {
-        "time": ruckig.Synchronization.Time,
-        "phase": ruckig.Synchronization.Phase,
-        "none": ruckig.Synchronization.No,
-    }
-    if sync not in modes:
-        raise InputError("sync", f"unknown {sync!r}; valid: {', '.join(map(repr, modes))}")
-    inp.synchronization = modes[sync]
+    if sync != "time":
+        inp.synchronization = _MODES[sync]
     if min_duration is not None:
         inp.minimum_duration = float(min_duration)
     traj = ruckig.Trajectory(dof)
+    calc = _CALCULATORS.get(dof)
+    if calc is None:  # offline calculation keeps no state between calls: reuse one per dof
+        calc = _CALCULATORS[dof] = ruckig.Ruckig(dof)
     try:
-        res = ruckig.Ruckig(dof).calculate(inp, traj)
+        res = calc.calculate(inp, traj)
     except RuntimeError as exc:  # ruckig's own input validation
         raise _ruckig_error(str(exc), names) from None
     if res not in (ruckig.Result.Working, ruckig.Result.Finished):
@@ -122,37 +140,67 @@ def _ruckig_error(text: str, names: tuple[str, ...]) -> LimitError:
     )
 
 
-def ruckig_pieces(traj: ruckig.Trajectory) -> list[tuple[FloatArray, FloatArray]]:
-    """Each joint's piecewise-cubic profile from a ruckig trajectory.
+def ruckig_pieces(
+    traj: ruckig.Trajectory,
+    target: tuple[FloatArray, FloatArray, FloatArray] | None = None,
+    *,
+    from_rest: bool = False,
+) -> tuple[FloatArray, FloatArray]:
+    """The piecewise-cubic profile of a ruckig trajectory, all joints on common breaks.
+
+    Each joint's profile (an optional two-segment brake, seven segments, then rest at its
+    target until the trajectory's end) is read out of ``Trajectory.profiles`` as durations
+    and boundary states ``q, q̇, q̈, j`` exactly as ruckig stores them, and merged onto the
+    union of all joints' breakpoints by :func:`armature.trajectory._kernels.merge_ruckig`
+    (breakpoints closer than 1e-13 of the duration are one).
 
     Args:
         traj: A calculated ruckig trajectory (one section).
+        target: The target ``(q, q̇, q̈)`` given to ruckig (each profile's ``pf, vf, af``),
+            to save reading them back; ``None`` reads them.
+        from_rest: The start velocities and accelerations were zero: no brake segments
+            (ruckig brakes only a start state beyond the velocity/acceleration limits).
 
     Returns:
-        Per joint ``(breaks, coefs)``: breaks shape (P + 1,) from 0 to the duration, coefs
-        shape (P, 4) with ``q, q̇, q̈/2, j/6`` at the start of each piece.
+        ``(breaks, coefs)``: shapes (K + 1,) from 0 to the duration and (K, 4, dof) with
+        ``q, q̇, q̈/2, j/6`` at the start of each piece.
     """
     T = traj.duration
-    out = []
-    for prof in traj.profiles[0]:
-        rows: list[list[float]] = []
-        durs: list[float] = []
-        br = prof.brake
-        for k in range(2):
-            if br.duration > 0 and br.t[k] > 0:
-                durs.append(br.t[k])
-                rows.append([br.p[k], br.v[k], 0.5 * br.a[k], br.j[k] / 6.0])
-        for k in range(7):
-            if prof.t[k] > 0:
-                durs.append(prof.t[k])
-                rows.append([prof.p[k], prof.v[k], 0.5 * prof.a[k], prof.j[k] / 6.0])
-        used = float(np.sum(durs))
-        if T - used > 1e-12 or not rows:
-            # the joint rests at its target for the remaining time
-            durs.append(max(T - used, 1e-300) if rows else T)
-            rows.append([prof.pf, prof.vf, 0.5 * prof.af, 0.0] if rows else
-                        [prof.p[0], prof.v[0], 0.5 * prof.a[0], 0.0])  # fmt: skip
-        b = np.concatenate([[0.0], np.cumsum(durs)])
-        b[-1] = T
-        out.append((b, np.array(rows)))
-    return out
+    profs = traj.profiles[0]
+    dof = len(profs)
+    flat: list[float] = []
+    tq: list[float] | None = None
+    tv: list[float] = []
+    ta: list[float] = []
+    if target is not None:
+        tq, tv, ta = (x.tolist() for x in target)
+    for i, prof in enumerate(profs):
+        if from_rest:
+            flat += _NO_BRAKE
+        else:
+            br = prof.brake
+            if br.duration > 0:
+                flat += br.t
+                flat += br.p
+                flat += br.v
+                flat += br.a
+                flat += br.j
+            else:
+                flat += _NO_BRAKE
+        flat += prof.t
+        flat += prof.p[:7]
+        flat += prof.v[:7]
+        flat += prof.a[:7]
+        flat += prof.j
+        if tq is None:
+            flat += (prof.pf, prof.vf, prof.af)
+        else:
+            flat += (tq[i], tv[i], ta[i])
+    out_b = np.empty(10 * dof + 1)
+    out_c = np.empty((10 * dof, 4, dof))
+    prof_arr = np.fromiter(flat, np.float64, len(flat)).reshape(dof, RUCKIG_ROW)
+    K = merge_ruckig(T, prof_arr, 1e-13 * T, out_b, out_c)
+    return out_b[: K + 1], out_c[:K]
+
+
+_NO_BRAKE = [0.0] * 10

@@ -9,7 +9,7 @@ from armature._errors import InputError, LimitError
 from armature.trajectory._jerk import ruckig_pieces, ruckig_plan
 from armature.trajectory._limits import (
     MimicLimits,
-    check_state,
+    check_states,
     check_trajectory,
     peaks,
     resolve_limits,
@@ -24,7 +24,13 @@ from armature.trajectory._profiles import (
     min_time_trapezoid,
     quintic_coefficients,
 )
-from armature.trajectory._trajectory import Limits, Trajectory, concatenate, merge_joints
+from armature.trajectory._trajectory import (
+    Limits,
+    Trajectory,
+    concatenate,
+    merge_joints,
+    trusted,
+)
 from armature.trajectory._via import lspb_via, via_velocities
 
 __all__ = ["PROFILES", "plan_joint"]
@@ -126,13 +132,16 @@ def plan_joint(
         if Q.ndim != 2 or Q.shape[1] != dof or Q.shape[0] < 2:
             raise InputError("q_start", f"expected a sequence of points, shape (M >= 2, {dof})")
     else:
-        if Q.shape != (dof,):
+        Q0 = Q
+        if Q0.shape != (dof,):
             raise InputError("q_start", f"expected shape ({dof},), got {Q.shape}")
         G = np.asarray(q_goal, dtype=np.float64)
         if G.shape != (dof,):
             raise InputError("q_goal", f"expected shape ({dof},), got {G.shape}")
-        Q = np.stack([Q, G])
-    if not np.all(np.isfinite(Q)):
+        Q = np.empty((2, dof))
+        Q[0] = Q0
+        Q[1] = G
+    if not np.isfinite(Q).all():
         raise InputError("q_start" if q_goal is None else "q_goal", "non-finite entries")
     if duration is not None and not (np.isfinite(duration) and duration > 0):
         raise InputError("duration", f"must be a positive time in s, got {duration!r}")
@@ -142,27 +151,37 @@ def plan_joint(
         robot, v_max=v_max, a_max=a_max, j_max=j_max, speed_scale=speed_scale,
         soft_limits=soft_limits,
     )  # fmt: skip
-    v0, v1 = _vec(v_start, dof, "v_start"), _vec(v_goal, dof, "v_goal")
-    a0, a1 = _vec(a_start, dof, "a_start"), _vec(a_goal, dof, "a_goal")
-    for k, q in enumerate(Q):
-        what = "q_start" if k == 0 else ("q_goal" if k == len(Q) - 1 else f"via point {k}")
-        check_state(names, lim, q, what,
-                    v0 if k == 0 else (v1 if k == len(Q) - 1 else None),
-                    a0 if k == 0 else (a1 if k == len(Q) - 1 else None))  # fmt: skip
-    _check_mimic_states(mim, Q, names)
-    if profile in ("trapezoid", "cubic") and (np.any(a0) or np.any(a1)):
+    zero = np.zeros(dof)
+    v0 = zero if v_start is None else _vec(v_start, dof, "v_start")
+    v1 = zero if v_goal is None else _vec(v_goal, dof, "v_goal")
+    a0 = zero if a_start is None else _vec(a_start, dof, "a_start")
+    a1 = zero if a_goal is None else _vec(a_goal, dof, "a_goal")
+    has_v = (v_start is not None or v_goal is not None) and bool(np.any(v0) or np.any(v1))
+    has_a = (a_start is not None or a_goal is not None) and bool(np.any(a0) or np.any(a1))
+    V = np.stack([v0, v1]) if has_v else np.zeros((2, dof))
+    A = np.stack([a0, a1]) if has_a else np.zeros((2, dof))
+    check_states(names, lim, Q, V, A)
+    if mim.names:
+        _check_mimic_states(mim, Q, names)
+    if profile in ("trapezoid", "cubic") and has_a:
         raise InputError("a_start", f"profile {profile!r} cannot take boundary accelerations")
-    if profile == "trapezoid" and (np.any(v0) or np.any(v1)):
+    if profile == "trapezoid" and has_v:
         raise InputError("v_start", "profile 'trapezoid' is rest to rest (use 'jerk')")
-    if len(Q) > 2 and (np.any(v0) or np.any(v1) or np.any(a0) or np.any(a1)):
+    if len(Q) > 2 and (has_v or has_a):
         raise InputError("v_start", "via-point motions start and end at rest")
     T_req = None if duration is None else duration / speed_scale
 
-    moving = np.any(Q[1:] != Q[:-1], axis=0)
-    _require(profile, lim, moving | (v0 != 0) | (v1 != 0), names)
+    if profile in ("jerk", "trapezoid") and not (
+        np.isfinite(lim.velocity).all()
+        and (profile == "jerk" or np.isfinite(lim.acceleration).all())
+    ):
+        moving = np.any(Q[1:] != Q[:-1], axis=0)
+        _require(profile, lim, moving | (v0 != 0) | (v1 != 0), names)
 
     if len(Q) == 2:
-        traj = _segment(profile, Q[0], Q[1], v0, v1, a0, a1, lim, T_req, sync, names)
+        from_rest = not (v0.any() or a0.any())
+        traj = _segment(profile, Q[0], Q[1], v0, v1, a0, a1, lim, T_req, sync, names,
+                        at_rest=not (has_v or has_a), from_rest=from_rest)  # fmt: skip
     elif profile == "trapezoid":
         br, cf = lspb_via(Q, lim.velocity, lim.acceleration, names)
         traj = Trajectory(br, cf, names, profile="trapezoid")
@@ -174,13 +193,16 @@ def plan_joint(
             traj = _stretch_to(traj, T_req, names, lim)
     traj = traj.replace(
         limits=lim,
-        mimic=tuple((m.name, m.source, m.multiplier, m.offset) for m in robot.mimic_joints),
+        mimic=tuple((m.name, m.source, m.multiplier, m.offset) for m in robot.mimic_joints)
+        if mim.names
+        else (),
         robot=robot,
         profile=profile,
     )
-    f = soft_band_factor(traj, lim)
-    if f > 1.0 and np.isfinite(f) and (not np.any(v0) and not np.any(v1)):
-        traj = traj.scaled(f * (1 + 1e-9))
+    if np.isfinite(lim.soft_k_position).any():
+        f = soft_band_factor(traj, lim)
+        if f > 1.0 and np.isfinite(f) and not has_v:
+            traj = traj.scaled(f * (1 + 1e-9))
     check_trajectory(traj, lim, mim, check_jerk=profile in ("jerk", "quintic"))
     return traj
 
@@ -219,11 +241,17 @@ def _require(profile: str, lim: Limits, moving: NDArray[np.bool_], names: tuple[
             )
 
 
-def _segment(profile, q0, q1, v0, v1, a0, a1, lim: Limits, T_req, sync, names) -> Trajectory:
+def _segment(
+    profile, q0, q1, v0, v1, a0, a1, lim: Limits, T_req, sync, names, *,
+    at_rest: bool | None = None, from_rest: bool | None = None,
+) -> Trajectory:  # fmt: skip
     dof = q0.size
     D = q1 - q0
-    at_rest = not (np.any(v0) or np.any(v1) or np.any(a0) or np.any(a1))
-    if at_rest and np.all(D == 0):
+    if at_rest is None:
+        at_rest = not (v0.any() or v1.any() or a0.any() or a1.any())
+    if from_rest is None:
+        from_rest = not (v0.any() or a0.any())
+    if at_rest and not D.any():
         return _hold(q0, names, T_req or 0.0)
     if profile == "jerk":
         rt = ruckig_plan(q0, q1, v0, v1, a0, a1, lim.velocity, lim.acceleration, lim.jerk,
@@ -232,8 +260,8 @@ def _segment(profile, q0, q1, v0, v1, a0, a1, lim: Limits, T_req, sync, names) -
         if rt.duration <= 0.0:
             # a move below ruckig's resolution (~1e-15): it is already there
             return _hold(q1, names, T_req or 0.0)
-        br, cf = merge_joints(ruckig_pieces(rt))
-        return Trajectory(br, cf, names, profile="jerk")
+        br, cf = ruckig_pieces(rt, (q1, v1, a1), from_rest=from_rest)
+        return trusted(br, cf, names, profile="jerk")
     if profile == "trapezoid":
         Ti = min_time_trapezoid(D, lim.velocity, lim.acceleration)
         T_min = float(Ti.max())

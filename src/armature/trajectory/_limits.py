@@ -25,9 +25,17 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from armature._errors import InputError, JointLimitError, LimitError
+from armature.trajectory._kernels import cubic_peaks, limit_violation, state_violation
 from armature.trajectory._trajectory import Limits, Trajectory
 
-__all__ = ["MimicLimits", "check_trajectory", "peaks", "resolve_limits"]
+__all__ = [
+    "MimicLimits",
+    "all_peaks",
+    "check_states",
+    "check_trajectory",
+    "peaks",
+    "resolve_limits",
+]
 
 FloatArray = NDArray[np.float64]
 UNITS = {0: "rad", 1: "rad/s", 2: "rad/s²", 3: "rad/s³"}
@@ -48,18 +56,90 @@ class MimicLimits:
     acceleration: FloatArray
 
 
-def _per_joint(value: ArrayLike | None, default: FloatArray, name: str, joints: tuple[str, ...]):
-    if value is None:
-        return default.copy()
+def _per_joint(value: ArrayLike, name: str, joints: tuple[str, ...]) -> FloatArray:
     arr = np.asarray(value, dtype=np.float64)
     if arr.ndim == 0:
         arr = np.full(len(joints), float(arr))
     if arr.shape != (len(joints),):
         raise InputError(name, f"expected a scalar or shape ({len(joints)},), got {arr.shape}")
-    for i, x in enumerate(arr):
-        if not (x > 0) or np.isnan(x):
-            raise InputError(name, f"joint {joints[i]!r}: {name} = {x!r} must be > 0")
+    if not (arr > 0).all():  # nan compares False
+        for i, x in enumerate(arr):
+            if not (x > 0):
+                raise InputError(name, f"joint {joints[i]!r}: {name} = {x!r} must be > 0")
     return arr
+
+
+def _frozen(a: ArrayLike, dtype: type = np.float64) -> NDArray:
+    arr: NDArray = np.array(a, dtype=dtype)
+    arr.setflags(write=False)
+    return arr
+
+
+@dataclass(frozen=True, slots=True)
+class _RobotLimits:
+    """What :func:`resolve_limits` needs of a robot, computed once per robot."""
+
+    names: tuple[str, ...]
+    velocity: FloatArray
+    acceleration: FloatArray
+    jerk: FloatArray
+    lower: FloatArray  # hard limits
+    upper: FloatArray
+    soft_lower: FloatArray  # hard limits tightened by the safety_controller soft limits
+    soft_upper: FloatArray
+    soft_k: FloatArray
+    no_k: FloatArray
+    mimic: MimicLimits  # at speed scale 1
+
+
+# robots are immutable: their limits are cached by identity (the entry holds the robot, so
+# its id cannot be reused while cached); a small bound keeps the cache from growing
+_CACHE: dict[int, tuple[object, _RobotLimits]] = {}
+_CACHE_SIZE = 32
+
+
+def _robot_limits(robot) -> _RobotLimits:
+    hit = _CACHE.get(id(robot))
+    if hit is not None and hit[0] is robot:
+        return hit[1]
+    names = robot.joint_names
+    lo = robot.lower
+    hi = robot.upper
+    slo, shi = lo.copy(), hi.copy()
+    kp = np.full(robot.dof, np.inf)
+    by_name = {jt.name: jt for jt in robot.description.joints}
+    for i, n in enumerate(names):
+        jt = by_name.get(n)
+        sc = None if jt is None else jt.safety
+        # continuous joints have no position limits, and a safety_controller without
+        # soft limits (the parser's 0, 0) only sets k_velocity: no position band
+        if sc is None or not (np.isfinite(lo[i]) and np.isfinite(hi[i])):
+            continue
+        if not sc.soft_lower_limit < sc.soft_upper_limit:
+            continue
+        slo[i] = max(lo[i], sc.soft_lower_limit)
+        shi[i] = min(hi[i], sc.soft_upper_limit)
+        kp[i] = sc.k_position if sc.k_position > 0 else np.inf
+    mims = robot.mimic_joints
+    ml = MimicLimits(
+        names=tuple(m.name for m in mims),
+        source=_frozen([m.source for m in mims], np.int64),
+        multiplier=_frozen([m.multiplier for m in mims]),
+        offset=_frozen([m.offset for m in mims]),
+        lower=_frozen([m.lower for m in mims]),
+        upper=_frozen([m.upper for m in mims]),
+        velocity=_frozen([m.velocity for m in mims]),
+        acceleration=_frozen([m.acceleration for m in mims]),
+    )
+    base = _RobotLimits(
+        names, _frozen(robot.velocity_limits), _frozen(robot.acceleration_limits),
+        _frozen(robot.jerk_limits), _frozen(lo), _frozen(hi), _frozen(slo), _frozen(shi),
+        _frozen(kp), _frozen(np.full(robot.dof, np.inf)), ml,
+    )  # fmt: skip
+    if len(_CACHE) >= _CACHE_SIZE:
+        _CACHE.pop(next(iter(_CACHE)))
+    _CACHE[id(robot)] = (robot, base)
+    return base
 
 
 def resolve_limits(
@@ -88,50 +168,36 @@ def resolve_limits(
     Raises:
         InputError: A limit is not positive, has the wrong shape, or ``speed_scale`` ≤ 0.
     """
-    names = robot.joint_names
-    if not (np.isfinite(speed_scale) and speed_scale > 0):
+    base = _robot_limits(robot)
+    names = base.names
+    s = speed_scale
+    if not (np.isfinite(s) and s > 0):
         raise InputError("speed_scale", f"must be positive and finite, got {speed_scale!r}")
-    v = _per_joint(v_max, robot.velocity_limits, "v_max", names) * speed_scale
-    a = _per_joint(a_max, robot.acceleration_limits, "a_max", names) * speed_scale**2
-    j = _per_joint(j_max, robot.jerk_limits, "j_max", names) * speed_scale**3
-    lo = robot.lower
-    hi = robot.upper
-    kp = np.full(robot.dof, np.inf)
+    v = base.velocity if v_max is None else _per_joint(v_max, "v_max", names)
+    a = base.acceleration if a_max is None else _per_joint(a_max, "a_max", names)
+    j = base.jerk if j_max is None else _per_joint(j_max, "j_max", names)
+    if s != 1.0:
+        v, a, j = v * s, a * s**2, j * s**3
     if soft_limits:
-        by_name = {jt.name: jt for jt in robot.description.joints}
-        for i, n in enumerate(names):
-            jt = by_name.get(n)
-            sc = None if jt is None else jt.safety
-            # continuous joints have no position limits, and a safety_controller without
-            # soft limits (the parser's 0, 0) only sets k_velocity: no position band
-            if sc is None or not (np.isfinite(lo[i]) and np.isfinite(hi[i])):
+        lo, hi, kp = base.soft_lower, base.soft_upper, base.soft_k
+    else:
+        lo, hi, kp = base.lower, base.upper, base.no_k
+    ml = base.mimic
+    if ml.names:
+        if s != 1.0:
+            ml = MimicLimits(ml.names, ml.source, ml.multiplier, ml.offset, ml.lower, ml.upper,
+                             ml.velocity * s, ml.acceleration * s**2)  # fmt: skip
+        v, a, lo, hi = v.copy(), a.copy(), lo.copy(), hi.copy()
+        for k in range(len(ml.names)):
+            src, mul, off = int(ml.source[k]), float(ml.multiplier[k]), float(ml.offset[k])
+            if mul == 0:
                 continue
-            if not sc.soft_lower_limit < sc.soft_upper_limit:
-                continue
-            lo[i] = max(lo[i], sc.soft_lower_limit)
-            hi[i] = min(hi[i], sc.soft_upper_limit)
-            kp[i] = sc.k_position if sc.k_position > 0 else np.inf
-    mims = robot.mimic_joints
-    ml = MimicLimits(
-        names=tuple(m.name for m in mims),
-        source=np.array([m.source for m in mims], dtype=np.int64),
-        multiplier=np.array([m.multiplier for m in mims], dtype=np.float64),
-        offset=np.array([m.offset for m in mims], dtype=np.float64),
-        lower=np.array([m.lower for m in mims], dtype=np.float64),
-        upper=np.array([m.upper for m in mims], dtype=np.float64),
-        velocity=np.array([m.velocity for m in mims], dtype=np.float64) * speed_scale,
-        acceleration=np.array([m.acceleration for m in mims], dtype=np.float64) * speed_scale**2,
-    )
-    for k, m in enumerate(mims):
-        s, mul = m.source, abs(m.multiplier)
-        if mul == 0:
-            continue
-        v[s] = min(v[s], ml.velocity[k] / mul)
-        a[s] = min(a[s], ml.acceleration[k] / mul)
-        b1 = (ml.lower[k] - m.offset) / m.multiplier
-        b2 = (ml.upper[k] - m.offset) / m.multiplier
-        lo[s] = max(lo[s], np.nan_to_num(min(b1, b2), nan=-np.inf))
-        hi[s] = min(hi[s], np.nan_to_num(max(b1, b2), nan=np.inf))
+            v[src] = min(v[src], ml.velocity[k] / abs(mul))
+            a[src] = min(a[src], ml.acceleration[k] / abs(mul))
+            b1 = (ml.lower[k] - off) / mul
+            b2 = (ml.upper[k] - off) / mul
+            lo[src] = max(lo[src], np.nan_to_num(min(b1, b2), nan=-np.inf))
+            hi[src] = min(hi[src], np.nan_to_num(max(b1, b2), nan=np.inf))
     return Limits(lo, hi, v, a, j, kp), ml
 
 
@@ -149,6 +215,27 @@ def _effective_degree(c: FloatArray) -> int:
     return int(nz[-1]) if nz.size else 0
 
 
+def all_peaks(traj: Trajectory, orders: int = 4) -> tuple[FloatArray, FloatArray]:
+    """Largest and smallest value of the derivatives ``0 … orders - 1``, per joint.
+
+    Piecewise cubics (ruckig, LSPB, cubic profiles) go through the compiled closed form
+    :func:`armature.trajectory._kernels.cubic_peaks`; higher degrees through :func:`peaks`.
+
+    Returns:
+        ``(hi, lo)``, each shape (orders, dof).
+    """
+    c = traj.coefs
+    if c.shape[1] <= 4:
+        if c.shape[1] < 4:
+            c = np.concatenate([c, np.zeros((c.shape[0], 4 - c.shape[1], c.shape[2]))], axis=1)
+        hi = np.empty((4, traj.dof))
+        lo = np.empty((4, traj.dof))
+        cubic_peaks(traj.breaks, c, hi, lo)
+        return hi[:orders], lo[:orders]
+    pk = [peaks(traj, k) for k in range(orders)]
+    return np.array([p[0] for p in pk]), np.array([p[1] for p in pk])
+
+
 def peaks(traj: Trajectory, order: int, grid: int = 17) -> tuple[FloatArray, FloatArray]:
     """Largest and smallest value of a derivative over the whole trajectory, per joint.
 
@@ -164,7 +251,8 @@ def peaks(traj: Trajectory, order: int, grid: int = 17) -> tuple[FloatArray, Flo
     Returns:
         ``(hi, lo)``, each shape (dof,).
     """
-    c = traj._d[order]  # (K, n+1, dof)
+    d = traj._derivs()
+    c = d[order]  # (K, n+1, dof)
     deg = _effective_degree(c)
     c = c[:, : deg + 1]
     K, _, dof = c.shape
@@ -186,8 +274,8 @@ def peaks(traj: Trajectory, order: int, grid: int = 17) -> tuple[FloatArray, Flo
         tt = np.concatenate(cand, axis=1)
         vals = _horner(c, tt)
         return vals.max(axis=(0, 1)), vals.min(axis=(0, 1))
-    cd = traj._d[order + 1][:, :deg] if order < 3 else None
-    cdd = traj._d[order + 2][:, : max(deg - 1, 1)] if order < 2 else None
+    cd = d[order + 1][:, :deg] if order < 3 else None
+    cdd = d[order + 2][:, : max(deg - 1, 1)] if order < 2 else None
     tau = np.broadcast_to((dur[:, :, 0] * np.linspace(0.0, 1.0, grid))[:, :, None], (K, grid, dof))
     vals = _horner(c, tau)
     his, los = [vals.max(axis=(0, 1))], [vals.min(axis=(0, 1))]
@@ -233,47 +321,72 @@ def check_trajectory(
             (``joint``, ``quantity``, ``value``, ``limit`` set).
     """
     names = traj.joint_names
-    lo_q, hi_q = limits.lower, limits.upper
-    pk = {k: peaks(traj, k) for k in range(4 if check_jerk else 3)}
-    hi, lo = pk[0]
-    for i in range(traj.dof):
-        tol = rtol * max(1.0, abs(lo_q[i]) if np.isfinite(lo_q[i]) else 1.0,
-                         abs(hi_q[i]) if np.isfinite(hi_q[i]) else 1.0)  # fmt: skip
-        if lo[i] < lo_q[i] - tol or hi[i] > hi_q[i] + tol:
-            val = lo[i] if lo[i] < lo_q[i] - tol else hi[i]
-            raise JointLimitError(
-                joint=names[i], value=float(val), lower=float(lo_q[i]), upper=float(hi_q[i])
-            )
-    bounds = {1: limits.velocity, 2: limits.acceleration, 3: limits.jerk}
-    for k in range(1, len(pk)):
-        hi, lo = pk[k]
-        amax = np.maximum(np.abs(hi), np.abs(lo))
-        lim = bounds[k]
-        for i in range(traj.dof):
-            if np.isfinite(lim[i]) and amax[i] > lim[i] * (1 + rtol) + rtol * 1e-3:
-                raise _limit_error(names[i], k, float(amax[i]), float(lim[i]))
+    n_orders = 4 if check_jerk else 3
+    HI, LO = all_peaks(traj, n_orders)
+    if limit_violation(HI, LO, limits.lower, limits.upper, limits.velocity,
+                       limits.acceleration, limits.jerk, rtol):  # fmt: skip
+        _report_violation(names, HI, LO, limits, rtol)
     if mimic is not None and mimic.names:
-        hi0, lo0 = pk[0]
-        for k, n in enumerate(mimic.names):
-            s, m, o = int(mimic.source[k]), mimic.multiplier[k], mimic.offset[k]
-            a, b = m * lo0[s] + o, m * hi0[s] + o
-            qlo, qhi = min(a, b), max(a, b)
-            tol = rtol * max(1.0, abs(mimic.lower[k]) if np.isfinite(mimic.lower[k]) else 1.0)
-            if qlo < mimic.lower[k] - tol or qhi > mimic.upper[k] + tol:
-                val = qlo if qlo < mimic.lower[k] - tol else qhi
-                raise JointLimitError(
-                    joint=n,
-                    value=float(val),
-                    lower=float(mimic.lower[k]),
-                    upper=float(mimic.upper[k]),
-                )
-            for order, lim in ((1, mimic.velocity[k]), (2, mimic.acceleration[k])):
-                h, low = pk[order]
-                val = abs(m) * max(abs(h[s]), abs(low[s]))
-                if np.isfinite(lim) and val > lim * (1 + rtol) + rtol * 1e-3:
-                    raise _limit_error(n, order, float(val), float(lim), mimic_of=names[s])
-    if np.any(np.isfinite(limits.soft_k_position)):
+        _check_mimic(names, HI, LO, mimic, rtol)
+    if np.isfinite(limits.soft_k_position).any():
         _check_soft_band(traj, limits, rtol)
+
+
+def _report_violation(
+    names: tuple[str, ...], HI: FloatArray, LO: FloatArray, limits: Limits, rtol: float
+) -> None:
+    """Raise for the first limit the extremes break (position first, joint order)."""
+    n_orders = HI.shape[0]
+    lo_q, hi_q = limits.lower, limits.upper
+    hi, lo = HI[0], LO[0]
+    with np.errstate(invalid="ignore"):
+        tol = rtol * np.maximum(
+            np.maximum(
+                np.where(np.isfinite(lo_q), np.abs(lo_q), 1.0),
+                np.where(np.isfinite(hi_q), np.abs(hi_q), 1.0),
+            ),
+            1.0,
+        )
+    below = lo < lo_q - tol
+    above = hi > hi_q + tol
+    if below.any() or above.any():
+        i = int(np.flatnonzero(below | above)[0])
+        val = lo[i] if below[i] else hi[i]
+        raise JointLimitError(
+            joint=names[i], value=float(val), lower=float(lo_q[i]), upper=float(hi_q[i])
+        )
+    bounds = (limits.velocity, limits.acceleration, limits.jerk)
+    amax = np.maximum(np.abs(HI[1:]), np.abs(LO[1:]))  # (orders - 1, dof)
+    for k in range(1, n_orders):
+        lim = bounds[k - 1]
+        over = amax[k - 1] > lim * (1 + rtol) + rtol * 1e-3
+        if over.any():  # inf limits never compare greater
+            i = int(np.flatnonzero(over)[0])
+            raise _limit_error(names[i], k, float(amax[k - 1, i]), float(lim[i]))
+
+
+def _check_mimic(
+    names: tuple[str, ...], HI: FloatArray, LO: FloatArray, mimic: MimicLimits, rtol: float
+) -> None:
+    """Raise if a mimic joint breaks its own position, velocity or acceleration limit."""
+    hi0, lo0 = HI[0], LO[0]
+    for k, n in enumerate(mimic.names):
+        s, m, o = int(mimic.source[k]), mimic.multiplier[k], mimic.offset[k]
+        a, b = m * lo0[s] + o, m * hi0[s] + o
+        qlo, qhi = min(a, b), max(a, b)
+        tol_m = rtol * max(1.0, abs(mimic.lower[k]) if np.isfinite(mimic.lower[k]) else 1.0)
+        if qlo < mimic.lower[k] - tol_m or qhi > mimic.upper[k] + tol_m:
+            val = qlo if qlo < mimic.lower[k] - tol_m else qhi
+            raise JointLimitError(
+                joint=n,
+                value=float(val),
+                lower=float(mimic.lower[k]),
+                upper=float(mimic.upper[k]),
+            )
+        for order, mlim in ((1, mimic.velocity[k]), (2, mimic.acceleration[k])):
+            mval = abs(m) * max(abs(HI[order, s]), abs(LO[order, s]))
+            if np.isfinite(mlim) and mval > mlim * (1 + rtol) + rtol * 1e-3:
+                raise _limit_error(n, order, float(mval), float(mlim), mimic_of=names[s])
 
 
 def _limit_error(joint: str, order: int, value: float, limit: float, mimic_of: str = ""):
@@ -376,3 +489,38 @@ def check_state(
                     value=float(arr[i]),
                     limit=float(lim[i]),
                 )
+
+
+def check_states(
+    names: tuple[str, ...],
+    limits: Limits,
+    Q: FloatArray,
+    V: FloatArray,
+    A: FloatArray,
+    what: tuple[str, str] = ("q_start", "q_goal"),
+) -> None:
+    """:func:`check_state` for a sequence of states at once (compiled test, same errors).
+
+    Args:
+        names: Joint names.
+        limits: Limits.
+        Q: Positions, shape (M, dof): start, via points, goal.
+        V: Velocities at the start and the goal, shape (2, dof).
+        A: Accelerations at the start and the goal, shape (2, dof).
+        what: Names of the first and last state for messages; via points are
+            ``"via point k"``.
+
+    Raises:
+        JointLimitError: A position is out of range.
+        LimitError: A boundary velocity or acceleration exceeds its limit.
+    """
+    first = state_violation(Q, limits.lower, limits.upper, V, A, limits.velocity,
+                            limits.acceleration)  # fmt: skip
+    if first < 0:
+        return
+    M = len(Q)
+    for k in range(first, M):  # report it (check_state raises at the state found)
+        w = what[0] if k == 0 else (what[1] if k == M - 1 else f"via point {k}")
+        end = 0 if k == 0 else (1 if k == M - 1 else -1)
+        check_state(names, limits, Q[k], w, None if end < 0 else V[end],
+                    None if end < 0 else A[end])  # fmt: skip

@@ -11,24 +11,25 @@ over the degree (≤ 6), vectorised over samples and joints.
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import MISSING, dataclass, field, fields
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from armature._errors import InputError
+from armature.trajectory._kernels import eval_pp
 
 if TYPE_CHECKING:
     from armature.model._robot import Robot
 
-__all__ = ["Limits", "Trajectory"]
+__all__ = ["Limits", "Trajectory", "concatenate", "trusted"]
 
 FloatArray = NDArray[np.float64]
 
 
 def _ro(a: ArrayLike) -> FloatArray:
-    arr = np.array(a, dtype=np.float64)
+    arr = np.array(a, dtype=np.float64, order="C")
     arr.setflags(write=False)
     return arr
 
@@ -56,7 +57,11 @@ class Limits:
 
     def __post_init__(self) -> None:
         for name in self.__slots__:  # type: ignore[attr-defined]
-            object.__setattr__(self, name, _ro(getattr(self, name)))
+            x = getattr(self, name)
+            # a read-only float64 array that owns its data cannot change: keep it
+            if not (type(x) is np.ndarray and x.dtype == np.float64 and x.base is None
+                    and not x.flags.writeable):  # fmt: skip
+                object.__setattr__(self, name, _ro(x))
 
 
 @dataclass(frozen=True, slots=True, eq=False)
@@ -99,23 +104,27 @@ class Trajectory:
             raise InputError("coefs", f"expected shape ({b.size - 1}, n + 1, dof), got {c.shape}")
         object.__setattr__(self, "breaks", b)
         object.__setattr__(self, "coefs", c)
-        # derivative coefficient tables, orders 0..3, padded to the same degree
-        n = c.shape[1] - 1
-        ds = [c]
-        cur = c
-        for _ in range(3):
-            m = np.arange(1, cur.shape[1], dtype=np.float64)
-            nxt = cur[:, 1:, :] * m[None, :, None] if cur.shape[1] > 1 else np.zeros_like(cur)
-            if nxt.shape[1] == 0:
-                nxt = np.zeros((c.shape[0], 1, c.shape[2]))
-            ds.append(nxt)
-            cur = nxt
-        del n
-        object.__setattr__(self, "_d", tuple(_ro(d) for d in ds))
         if self.poses is not None:
             object.__setattr__(self, "poses", _ro(self.poses))
         if self.pose_times is not None:
             object.__setattr__(self, "pose_times", _ro(self.pose_times))
+
+    def _derivs(self) -> tuple[FloatArray, ...]:
+        """Derivative coefficient tables, orders 0..3 (computed on first use)."""
+        if not self._d:
+            c = self.coefs
+            ds = [c]
+            cur = c
+            for _ in range(3):
+                if cur.shape[1] > 1:
+                    m = np.arange(1, cur.shape[1], dtype=np.float64)
+                    nxt = cur[:, 1:, :] * m[None, :, None]
+                else:
+                    nxt = np.zeros((c.shape[0], 1, c.shape[2]))
+                ds.append(nxt)
+                cur = nxt
+            object.__setattr__(self, "_d", tuple(_ro(d) for d in ds))
+        return self._d
 
     # ------------------------------------------------------------------ basics
     @property
@@ -134,20 +143,15 @@ class Trajectory:
             f" pieces={self.coefs.shape[0]})"
         )
 
-    def _eval(self, t: ArrayLike, order: int) -> FloatArray:
+    def _eval(self, t: ArrayLike, order: int, count: int = 1) -> FloatArray:
+        """Derivatives ``order … order + count - 1`` at t, shape (count,) + shape(t) + (dof,)."""
         tt = np.asarray(t, dtype=np.float64)
-        if not np.all(np.isfinite(tt)):
+        flat = np.ascontiguousarray(tt.reshape(-1))
+        if not np.isfinite(flat).all():
             raise InputError("t", "non-finite time")
-        flat = np.clip(tt.reshape(-1), 0.0, self.breaks[-1])
-        idx = np.searchsorted(self.breaks, flat, side="right") - 1
-        np.clip(idx, 0, self.breaks.size - 2, out=idx)
-        tau = (flat - self.breaks[idx])[:, None]
-        c = self._d[order][idx]  # (N, n+1, dof)
-        out = c[:, -1, :].copy()
-        for m in range(c.shape[1] - 2, -1, -1):
-            out *= tau
-            out += c[:, m, :]
-        return out.reshape(tt.shape + (self.dof,))
+        out = np.empty((count, flat.size, self.dof))
+        eval_pp(self.breaks, self.coefs, flat, order, out)
+        return out.reshape((count,) + tt.shape + (self.dof,))
 
     def sample(self, t: ArrayLike) -> tuple[FloatArray, FloatArray, FloatArray]:
         """Positions, velocities and accelerations at time(s) t.
@@ -163,19 +167,20 @@ class Trajectory:
         Raises:
             InputError: A time is not finite.
         """
-        return self._eval(t, 0), self._eval(t, 1), self._eval(t, 2)
+        q, qd, qdd = self._eval(t, 0, 3)
+        return q, qd, qdd
 
     def position(self, t: ArrayLike) -> FloatArray:
         """Positions [rad | m] at t, shape ``shape(t) + (dof,)``."""
-        return self._eval(t, 0)
+        return self._eval(t, 0)[0]
 
     def velocity(self, t: ArrayLike) -> FloatArray:
         """Velocities [rad/s | m/s] at t, shape ``shape(t) + (dof,)``."""
-        return self._eval(t, 1)
+        return self._eval(t, 1)[0]
 
     def acceleration(self, t: ArrayLike) -> FloatArray:
         """Accelerations [rad/s² | m/s²] at t, shape ``shape(t) + (dof,)``."""
-        return self._eval(t, 2)
+        return self._eval(t, 2)[0]
 
     def jerk(self, t: ArrayLike) -> FloatArray:
         """Jerk [rad/s³ | m/s³] at t, shape ``shape(t) + (dof,)``.
@@ -183,7 +188,7 @@ class Trajectory:
         Meaningful inside pieces; at a breakpoint the value of the later piece is returned
         (jerk is piecewise constant for ruckig and LSPB profiles, and jumps there).
         """
-        return self._eval(t, 3)
+        return self._eval(t, 3)[0]
 
     def times(self, hz: float) -> FloatArray:
         """Sample times [s] at a fixed rate: ``0, 1/hz, ...``, ending exactly at ``duration``.
@@ -228,7 +233,7 @@ class Trajectory:
         Each is ``multiplier * q[source] + offset``; their velocity and acceleration are the
         source's times the multiplier.
         """
-        q = self._eval(t, 0)
+        q = self._eval(t, 0)[0]
         if not self.mimic:
             return np.zeros(q.shape[:-1] + (0,))
         src = np.array([m[1] for m in self.mimic])
@@ -257,6 +262,12 @@ class Trajectory:
 
     def replace(self, **changes: Any) -> Trajectory:
         """A copy with some fields replaced (``dataclasses.replace``)."""
+        if not changes.keys() & {"breaks", "coefs", "joint_names", "poses", "pose_times"}:
+            # only metadata changes: the validated, read-only arrays are shared
+            new = object.__new__(Trajectory)
+            for name in _FIELDS:
+                object.__setattr__(new, name, changes.get(name, getattr(self, name)))
+            return new
         kw: dict[str, Any] = {
             "breaks": self.breaks,
             "coefs": self.coefs,
@@ -315,6 +326,33 @@ class Trajectory:
         from armature.trajectory._plot import plot_path_3d
 
         return plot_path_3d(self, path, **kw)
+
+
+_FIELDS = tuple(f.name for f in fields(Trajectory))
+
+
+def trusted(breaks: FloatArray, coefs: FloatArray, joint_names: tuple[str, ...],
+            **meta: Any) -> Trajectory:  # fmt: skip
+    """A :class:`Trajectory` from a planner's own fresh arrays: no checks, no copies.
+
+    The caller guarantees what ``Trajectory.__post_init__`` checks (breaks strictly
+    increasing from 0, coefs shape (K, n + 1, dof), C-contiguous float64) and hands the
+    arrays over (they are made read-only here).
+    """
+    breaks.setflags(write=False)
+    coefs.setflags(write=False)
+    new = object.__new__(Trajectory)
+    for name in _FIELDS:
+        object.__setattr__(new, name, meta.get(name, _DEFAULTS.get(name)))
+    object.__setattr__(new, "breaks", breaks)
+    object.__setattr__(new, "coefs", coefs)
+    object.__setattr__(new, "joint_names", joint_names)
+    return new
+
+
+_DEFAULTS: dict[str, Any] = {
+    f.name: f.default for f in fields(Trajectory) if f.default is not MISSING
+}
 
 
 def concatenate(parts: list[Trajectory]) -> Trajectory:

@@ -1,0 +1,357 @@
+"""Compiled kernels of :mod:`armature.trajectory`: piece merging, exact peaks, sampling.
+
+This is the one module of ``armature.trajectory`` that imports numba. Each kernel has one
+explicit signature (compiled once, cached on disk with ``cache=True``), takes only arrays
+and scalars, writes into caller-allocated outputs and returns a count or nothing.
+
+* :func:`merge_ruckig` — the joints' ruckig profiles (piecewise cubics: brake, seven
+  segments, rest) onto one common set of breakpoints, each re-expanded about the new
+  piece start (exact Taylor shift of a cubic).
+* :func:`cubic_peaks` — largest and smallest position, velocity, acceleration and jerk of
+  piecewise cubics in closed form (piece ends and the roots of the next derivative).
+* :func:`eval_pp` — a piecewise polynomial and its derivatives at many times (binary
+  search of the piece, Horner with derivatives), the sampler behind ``Trajectory.sample``.
+"""
+
+# numba's decorators are untyped for mypy; the kernels are typed by their signatures
+# mypy: ignore-errors
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import float64, int64, njit, types, void
+
+__all__ = [
+    "RUCKIG_ROW",
+    "cubic_peaks",
+    "eval_pp",
+    "limit_violation",
+    "merge_ruckig",
+    "state_violation",
+]
+
+_F1 = types.Array(float64, 1, "C", readonly=True)
+_F2 = types.Array(float64, 2, "C", readonly=True)
+_F3 = types.Array(float64, 3, "C", readonly=True)
+_W1 = types.Array(float64, 1, "C")
+_W2 = types.Array(float64, 2, "C")
+_W3 = types.Array(float64, 3, "C")
+
+_opts = {"cache": True, "boundscheck": False, "error_model": "numpy", "nogil": True}
+
+
+# layout of one joint's row of ``prof`` in merge_ruckig (what _jerk.ruckig_pieces reads)
+RUCKIG_ROW = 48  # brake t, p, v, a, j (2 each); segments t, p, v, a, j (7 each); pf, vf, af
+
+
+@njit(int64(float64, _F2, float64, _W1, _W3), **_opts)
+def merge_ruckig(T, prof, tol, out_b, out_c):  # pragma: no cover - compiled
+    """Merge the joints' ruckig profiles (piecewise cubics) onto common breakpoints.
+
+    Each joint has up to ten pieces: the two brake segments, the seven profile segments
+    (those of zero duration are skipped) and a rest piece at its target state, used when
+    the others end more than 1e-12 s before ``T`` (or when none has a positive duration:
+    then at the start state). Every joint's last piece is made to end at ``T``.
+
+    Args:
+        T: Trajectory duration [s].
+        prof: Per joint, ``RUCKIG_ROW`` values: brake ``t, p, v, a, j`` (2 each), segment
+            ``t, p, v, a, j`` (7 each), then ``pf, vf, af``; shape (dof, 48).
+        tol: Breakpoints closer than ``tol`` [s] to the previous kept one are merged.
+        out_b: Output breakpoints, shape ≥ (10·dof + 1,).
+        out_c: Output coefficients ``q, q̇, q̈/2, j/6``, shape ≥ (10·dof, 4, dof).
+
+    Returns:
+        K, the number of merged pieces (``out_b[:K + 1]``, ``out_c[:K]``).
+    """
+    dof = prof.shape[0]
+    P = 10
+    dur = np.zeros((dof, P))
+    rows = np.zeros((dof, P, 4))
+    for i in range(dof):
+        for k in range(2):
+            dur[i, k] = prof[i, k]
+            rows[i, k, 0] = prof[i, 2 + k]
+            rows[i, k, 1] = prof[i, 4 + k]
+            rows[i, k, 2] = 0.5 * prof[i, 6 + k]
+            rows[i, k, 3] = prof[i, 8 + k] / 6.0
+        for k in range(7):
+            dur[i, 2 + k] = prof[i, 10 + k]
+            rows[i, 2 + k, 0] = prof[i, 17 + k]
+            rows[i, 2 + k, 1] = prof[i, 24 + k]
+            rows[i, 2 + k, 2] = 0.5 * prof[i, 31 + k]
+            rows[i, 2 + k, 3] = prof[i, 38 + k] / 6.0
+        idle = True
+        for k in range(P - 1):
+            if dur[i, k] > 0.0:
+                idle = False
+        if idle:  # the start state of the profile
+            rows[i, P - 1, 0] = prof[i, 17]
+            rows[i, P - 1, 1] = prof[i, 24]
+            rows[i, P - 1, 2] = 0.5 * prof[i, 31]
+        else:
+            rows[i, P - 1, 0] = prof[i, 45]
+            rows[i, P - 1, 1] = prof[i, 46]
+            rows[i, P - 1, 2] = 0.5 * prof[i, 47]
+    # per joint: each kept piece's row index, start and end time
+    cnt = np.zeros(dof, dtype=np.int64)
+    idx = np.zeros((dof, P), dtype=np.int64)
+    b0 = np.zeros((dof, P))
+    b1 = np.zeros((dof, P))
+    allb = np.zeros(dof * P)
+    na = 0
+    for i in range(dof):
+        t = 0.0
+        c = 0
+        for k in range(P - 1):
+            d = dur[i, k]
+            if d > 0.0:
+                idx[i, c] = k
+                b0[i, c] = t
+                t += d
+                b1[i, c] = t
+                c += 1
+        if T - t > 1e-12 or c == 0:
+            idx[i, c] = P - 1
+            b0[i, c] = t
+            t += max(T - t, 1e-300) if c > 0 else T
+            b1[i, c] = t
+            c += 1
+        b1[i, c - 1] = T
+        cnt[i] = c
+        for m in range(c):
+            allb[na] = b1[i, m]
+            na += 1
+    # sort the ends (insertion sort: a few dozen entries)
+    for m in range(1, na):
+        x = allb[m]
+        n = m - 1
+        while n >= 0 and allb[n] > x:
+            allb[n + 1] = allb[n]
+            n -= 1
+        allb[n + 1] = x
+    out_b[0] = 0.0
+    K = 0
+    for m in range(na):
+        x = allb[m]
+        if x - out_b[K] > tol:
+            K += 1
+            out_b[K] = x
+    if K == 0:
+        K = 1
+    out_b[K] = T
+    for i in range(dof):
+        c = cnt[i]
+        p = 0
+        for k in range(K):
+            mid = 0.5 * (out_b[k] + out_b[k + 1])
+            while p < c - 1 and b1[i, p] <= mid:
+                p += 1
+            r = idx[i, p]
+            c0 = rows[i, r, 0]
+            c1 = rows[i, r, 1]
+            c2 = rows[i, r, 2]
+            c3 = rows[i, r, 3]
+            h = out_b[k] - b0[i, p]
+            out_c[k, 0, i] = c0 + h * (c1 + h * (c2 + h * c3))
+            out_c[k, 1, i] = c1 + h * (2.0 * c2 + 3.0 * h * c3)
+            out_c[k, 2, i] = c2 + 3.0 * h * c3
+            out_c[k, 3, i] = c3
+    return K
+
+
+@njit(void(_F1, _F3, _W2, _W2), **_opts)
+def cubic_peaks(breaks, coefs, hi, lo):  # pragma: no cover - compiled
+    """Extremes of position, velocity, acceleration and jerk of piecewise cubics.
+
+    Args:
+        breaks: Breakpoints, shape (K + 1,).
+        coefs: Ascending coefficients, shape (K, 4, dof) (degree ≤ 3; pad with zeros).
+        hi: Output maxima, shape (4, dof): rows position, velocity, acceleration, jerk.
+        lo: Output minima, shape (4, dof).
+    """
+    K = coefs.shape[0]
+    dof = coefs.shape[2]
+    for i in range(dof):
+        for o in range(4):
+            hi[o, i] = -math.inf
+            lo[o, i] = math.inf
+    for k in range(K):
+        h = breaks[k + 1] - breaks[k]
+        for i in range(dof):
+            c0 = coefs[k, 0, i]
+            c1 = coefs[k, 1, i]
+            c2 = coefs[k, 2, i]
+            c3 = coefs[k, 3, i]
+            # position: ends and the roots of c1 + 2 c2 τ + 3 c3 τ² in [0, h]
+            e = c0 + h * (c1 + h * (c2 + h * c3))
+            pmax = max(c0, e)
+            pmin = min(c0, e)
+            b0, b1, b2 = c1, 2.0 * c2, 3.0 * c3
+            if b2 != 0.0:
+                disc = b1 * b1 - 4.0 * b0 * b2
+                sq = math.sqrt(disc) if disc > 0.0 else 0.0
+                qq = -0.5 * (b1 + sq) if b1 >= 0.0 else -0.5 * (b1 - sq)
+                for j in range(2):
+                    if j == 0:
+                        r = qq / b2
+                    elif qq != 0.0:
+                        r = b0 / qq
+                    else:
+                        r = 0.0
+                    if r > 0.0 and r < h:
+                        x = c0 + r * (c1 + r * (c2 + r * c3))
+                        pmax = max(pmax, x)
+                        pmin = min(pmin, x)
+            elif b1 != 0.0:
+                r = -b0 / b1
+                if r > 0.0 and r < h:
+                    x = c0 + r * (c1 + r * c2)
+                    pmax = max(pmax, x)
+                    pmin = min(pmin, x)
+            hi[0, i] = max(hi[0, i], pmax)
+            lo[0, i] = min(lo[0, i], pmin)
+            # velocity: ends and the vertex of the parabola
+            ve = c1 + h * (2.0 * c2 + 3.0 * h * c3)
+            vmax = max(c1, ve)
+            vmin = min(c1, ve)
+            if c3 != 0.0:
+                r = -c2 / (3.0 * c3)
+                if r > 0.0 and r < h:
+                    x = c1 + r * (2.0 * c2 + 3.0 * r * c3)
+                    vmax = max(vmax, x)
+                    vmin = min(vmin, x)
+            hi[1, i] = max(hi[1, i], vmax)
+            lo[1, i] = min(lo[1, i], vmin)
+            # acceleration: linear, its ends
+            a0 = 2.0 * c2
+            ae = 2.0 * c2 + 6.0 * c3 * h
+            hi[2, i] = max(hi[2, i], max(a0, ae))
+            lo[2, i] = min(lo[2, i], min(a0, ae))
+            j6 = 6.0 * c3
+            hi[3, i] = max(hi[3, i], j6)
+            lo[3, i] = min(lo[3, i], j6)
+
+
+@njit(void(_F1, _F3, _F1, int64, _W3), **_opts)
+def eval_pp(breaks, coefs, t, first, out):  # pragma: no cover - compiled
+    """Evaluate a piecewise polynomial and derivatives at times t.
+
+    Times are clamped to ``[breaks[0], breaks[-1]]``; a time on a breakpoint takes the
+    later piece (the last breakpoint the last piece).
+
+    Args:
+        breaks: Breakpoints, shape (K + 1,), increasing.
+        coefs: Ascending coefficients, shape (K, n + 1, dof).
+        t: Times, shape (N,).
+        first: Lowest derivative order wanted (0 position ... 3 jerk).
+        out: Output, shape (R, N, dof): orders ``first … first + R - 1``.
+    """
+    K = coefs.shape[0]
+    n1 = coefs.shape[1]
+    dof = coefs.shape[2]
+    R = out.shape[0]
+    N = t.shape[0]
+    T0 = breaks[0]
+    T1 = breaks[K]
+    for s in range(N):
+        x = t[s]
+        if x < T0:
+            x = T0
+        elif x > T1:
+            x = T1
+        # largest k with breaks[k] <= x, clipped to [0, K - 1]
+        lo_ = 0
+        hi_ = K
+        while hi_ - lo_ > 1:
+            m = (lo_ + hi_) >> 1
+            if breaks[m] <= x:
+                lo_ = m
+            else:
+                hi_ = m
+        k = lo_
+        tau = x - breaks[k]
+        for i in range(dof):
+            # Horner with derivatives: the value and its derivatives over 1!, 2!, 3!
+            p = 0.0
+            d1 = 0.0
+            d2 = 0.0
+            d3 = 0.0
+            for m in range(n1 - 1, -1, -1):
+                d3 = d3 * tau + d2
+                d2 = d2 * tau + d1
+                d1 = d1 * tau + p
+                p = p * tau + coefs[k, m, i]
+            for r in range(R):
+                o = first + r
+                if o == 0:
+                    out[r, s, i] = p
+                elif o == 1:
+                    out[r, s, i] = d1
+                elif o == 2:
+                    out[r, s, i] = 2.0 * d2
+                else:
+                    out[r, s, i] = 6.0 * d3
+
+
+@njit(int64(_F2, _F1, _F1, _F2, _F2, _F1, _F1), **_opts)
+def state_violation(Q, lower, upper, V, A, vel, acc):  # pragma: no cover - compiled
+    """Index of the first boundary / via state outside the limits, or -1.
+
+    The tests are those of ``_limits.check_state`` (positions within 1e-12 relative,
+    velocities and accelerations within 1e-12 relative of their limits), which then
+    reports the state found here.
+
+    Args:
+        Q: Positions of the states, shape (M, dof).
+        lower: Lower position limits, shape (dof,).
+        upper: Upper position limits, shape (dof,).
+        V: Velocities at the first and last state, shape (2, dof).
+        A: Accelerations at the first and last state, shape (2, dof).
+        vel: Velocity limits, shape (dof,).
+        acc: Acceleration limits, shape (dof,).
+    """
+    M, dof = Q.shape
+    for k in range(M):
+        for i in range(dof):
+            q = Q[k, i]
+            tol = 1e-12 * max(1.0, abs(q))
+            if q < lower[i] - tol or q > upper[i] + tol:
+                return k
+        if k == 0 or k == M - 1:
+            e = 0 if k == 0 else 1
+            for i in range(dof):
+                if abs(V[e, i]) > vel[i] * (1 + 1e-12) or abs(A[e, i]) > acc[i] * (1 + 1e-12):
+                    return k
+    return -1
+
+
+@njit(int64(_F2, _F2, _F1, _F1, _F1, _F1, _F1, float64), **_opts)
+def limit_violation(hi, lo, lower, upper, vel, acc, jerk, rtol):  # pragma: no cover - compiled
+    """1 when trajectory extremes break a limit (the tests of ``check_trajectory``), else 0.
+
+    Args:
+        hi: Maxima of the derivatives 0 … R - 1, shape (R, dof), R ≤ 4.
+        lo: Minima, shape (R, dof).
+        lower: Lower position limits, shape (dof,).
+        upper: Upper position limits, shape (dof,).
+        vel: Velocity limits, shape (dof,).
+        acc: Acceleration limits, shape (dof,).
+        jerk: Jerk limits, shape (dof,) (used when R = 4).
+        rtol: Relative tolerance.
+    """
+    R, dof = hi.shape
+    for i in range(dof):
+        a = abs(lower[i]) if math.isfinite(lower[i]) else 1.0
+        b = abs(upper[i]) if math.isfinite(upper[i]) else 1.0
+        tol = rtol * max(1.0, max(a, b))
+        if lo[0, i] < lower[i] - tol or hi[0, i] > upper[i] + tol:
+            return 1
+        for o in range(1, R):
+            lim = vel[i] if o == 1 else (acc[i] if o == 2 else jerk[i])
+            m = max(abs(hi[o, i]), abs(lo[o, i]))
+            if m > lim * (1 + rtol) + rtol * 1e-3:
+                return 1
+    return 0
