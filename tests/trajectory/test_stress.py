@@ -1,7 +1,9 @@
 """Stress corpus of random jerk-limited motions (ruckig test_target.cpp style).
 
-``ARMATURE_STRESS_N`` sets the number of cases (default 3000 in CI; e.g. 100000 on demand).
-Seeded (42); a failing case is printed with its full input.
+``ARMATURE_STRESS_N`` sets the number of cases, split evenly over 1, 3 and 7 DOF and over
+``CHUNKS`` tests per DOF so that pytest-xdist spreads them (default 10000 in CI, ~10 s of
+CPU; e.g. 100000 on demand). Seeded (42, dof, chunk); a failing case is printed with its
+full input.
 """
 
 from __future__ import annotations
@@ -13,7 +15,8 @@ import pytest
 
 from armature.trajectory import min_time_jerk, plan_joint
 
-N = int(os.environ.get("ARMATURE_STRESS_N", "3000"))
+N = int(os.environ.get("ARMATURE_STRESS_N", "10000"))
+CHUNKS = 4
 HZ = 1000.0
 
 
@@ -30,16 +33,18 @@ def _case(rng: np.random.Generator, dof: int):
     return q0, q1, v, a, j
 
 
+@pytest.mark.parametrize("chunk", range(CHUNKS))
 @pytest.mark.parametrize("dof", [1, 3, 7])
-def test_random_jerk_limited(dof: int, make_chain) -> None:
-    rng = np.random.default_rng(42 + dof)
+def test_random_jerk_limited(dof: int, chunk: int, make_chain) -> None:
+    rng = np.random.default_rng([42, dof, chunk])
     robot = make_chain(dof)
-    n = max(N // 3, 1)
+    per_dof = max(N // 3, 1)
+    n = per_dof // CHUNKS + (1 if chunk < per_dof % CHUNKS else 0)
     for case in range(n):
         q0, q1, v, a, j = _case(rng, dof)
         info = (
-            f"case {case}: q0={q0.tolist()} q1={q1.tolist()} v={v.tolist()} a={a.tolist()}"
-            f" j={j.tolist()}"
+            f"dof {dof} chunk {chunk} case {case}: q0={q0.tolist()} q1={q1.tolist()}"
+            f" v={v.tolist()} a={a.tolist()} j={j.tolist()}"
         )
         tr = plan_joint(robot, q0, q1, "jerk", v_max=v, a_max=a, j_max=j)
         t, q, qd, qdd = tr.at_rate(HZ)
