@@ -22,6 +22,19 @@ _opts = {"cache": True, "nogil": True, "error_model": "numpy"}
 
 TWO_PI = 2.0 * np.pi
 
+
+def ready(kernel, sig):  # type: ignore[no-untyped-def]
+    """Compile a lazily typed kernel for its one signature on first use, then freeze it.
+
+    The parallel batch kernels are compiled only when a batch is first solved (not at
+    import), and, like the kernels with a signature in the decorator, exactly once.
+    """
+    if not kernel.signatures:
+        kernel.compile(sig)
+        kernel.disable_compile()
+    return kernel
+
+
 # closed-form kinds (see armature.ik._analysis)
 KIND_SW_PARALLEL = 1  # axes 4,5,6 intersect; axes 2,3 parallel (PUMA, ABB IRB, KUKA KR)
 KIND_SW_INTERSECT = 2  # axes 4,5,6 intersect; axes 1,2 intersect
@@ -30,39 +43,39 @@ KIND_THREE_PARALLEL = 3  # axes 2,3,4 parallel; axes 5,6 intersect (UR family)
 # ------------------------------------------------------------------ 3-vector helpers
 
 
-@njit(inline="always")
+@njit(**_opts)
 def _dot(a, b):
     return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
 
 
-@njit(inline="always")
+@njit(**_opts)
 def _cross(a, b):
     return (a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0])
 
 
-@njit(inline="always")
+@njit(**_opts)
 def _sub(a, b):
     return (a[0] - b[0], a[1] - b[1], a[2] - b[2])
 
 
-@njit(inline="always")
+@njit(**_opts)
 def _add(a, b):
     return (a[0] + b[0], a[1] + b[1], a[2] + b[2])
 
 
-@njit(inline="always")
+@njit(**_opts)
 def _scale(s, a):
     return (s * a[0], s * a[1], s * a[2])
 
 
-@njit(inline="always")
+@njit(**_opts)
 def _perp(k, a):
     """Component of a perpendicular to the unit vector k."""
     d = _dot(k, a)
     return (a[0] - d * k[0], a[1] - d * k[1], a[2] - d * k[2])
 
 
-@njit(inline="always")
+@njit(**_opts)
 def _rot(k, c, s, v):
     """Rodrigues: rotate v about unit k by the angle with cosine c, sine s."""
     kv = _cross(k, v)
@@ -74,18 +87,24 @@ def _rot(k, c, s, v):
     )
 
 
-@njit(inline="always")
+@njit(**_opts)
+def _sc(x):
+    """(cos x, sin x), compiled once (inlining the polynomial everywhere costs compile time)."""
+    return _sincos(x)
+
+
+@njit(**_opts)
 def _rota(k, th, v):
-    c, s = _sincos(th)
+    c, s = _sc(th)
     return _rot(k, c, s, v)
 
 
-@njit(inline="always")
+@njit(**_opts)
 def _row(A, i):
     return (A[i, 0], A[i, 1], A[i, 2])
 
 
-@njit(inline="always")
+@njit(**_opts)
 def _matvec(R, v):
     """R (3x3 as a (4,4) or (3,3) array) @ v."""
     return (
@@ -95,7 +114,7 @@ def _matvec(R, v):
     )
 
 
-@njit(inline="always")
+@njit(**_opts)
 def _matTvec(R, v):
     return (
         R[0, 0] * v[0] + R[1, 0] * v[1] + R[2, 0] * v[2],
@@ -104,7 +123,7 @@ def _matTvec(R, v):
     )
 
 
-@njit(inline="always")
+@njit(**_opts)
 def _apply(T, v):
     """T (4,4) applied to the point v."""
     return (
@@ -146,7 +165,7 @@ def trig_solve(a, b, c, tol):
     return 2, phi + d, phi - d
 
 
-@njit(inline="always")
+@njit(**_opts)
 def _sp1(k, p, q):
     """Subproblem 1: θ with R(k, θ) p = q (least squares). Returns (θ, |p⊥|·|q⊥|)."""
     pp = _perp(k, p)
@@ -154,7 +173,7 @@ def _sp1(k, p, q):
     return np.arctan2(_dot(k, _cross(pp, qp)), _dot(pp, qp)), np.sqrt(_dot(pp, pp) * _dot(qp, qp))
 
 
-@njit(inline="always")
+@njit(**_opts)
 def _sp4(h, k, p, d, tol):
     """Subproblem 4: θ with hᵀ R(k, θ) p = d (0, 1, 2 or 3 = every θ)."""
     pp = _perp(k, p)
@@ -164,7 +183,7 @@ def _sp4(h, k, p, d, tol):
     return trig_solve(a, b, c, tol)
 
 
-@njit(inline="always")
+@njit(**_opts)
 def _sp3(k, p, q, dist, tol):
     """Subproblem 3: θ with |R(k, θ) p − q| = dist, k through the origin."""
     kp = _dot(k, p)
@@ -179,7 +198,7 @@ def _sp3(k, p, q, dist, tol):
 # ------------------------------------------------------------------ closed-form 6R
 
 
-@njit(inline="always")
+@njit(**_opts)
 def _exp_point(H, P, i, th, x):
     """exp(ξ_i θ) x for a revolute axis through P[i]."""
     p = _row(P, i)
@@ -209,7 +228,7 @@ def _wrist(H, G, t, sols, ns, branch, singular, rep4, tol):
     w = _matvec(G, u)
     v = g6
     for i in range(3):  # (R1 R2 R3)ᵀ applied to both, one sincos per joint
-        c, s = _sincos(-t[i])
+        c, s = _sc(-t[i])
         hi = _row(H, i)
         v = _rot(hi, c, s, v)
         w = _rot(hi, c, s, w)
@@ -417,7 +436,7 @@ def cf_raw(kind, H, P, X, Minv, T, rep4, tol, sols, branch, singular):  # noqa: 
 # ------------------------------------------------------------------ shared numeric pieces
 
 
-@njit(inline="always")
+@njit(**_opts)
 def _rot_error(Rt, T, w):
     """Write log(Rt Rᵀ) (rotation vector, world axes) into w (3,); return its angle."""
     # Re = Rt @ R.T
@@ -468,7 +487,7 @@ def _rot_error(Rt, T, w):
     return th
 
 
-@njit(inline="always")
+@njit(**_opts)
 def _pose_error(Tt, T, mask, e):
     """Masked error e (6,) = [p_t − p; log(R_t Rᵀ)]; returns (|e_pos|, |e_rot|, ½ eᵀe)."""
     e[0] = (Tt[0, 3] - T[0, 3]) * mask[0]
@@ -489,7 +508,7 @@ def _pose_error(Tt, T, mask, e):
     return ep, er, 0.5 * (ep * ep + er * er)
 
 
-@njit(inline="always")
+@njit(**_opts)
 def _chol_solve(A, b, n):
     """Solve A x = b in place (b becomes x) for symmetric positive definite A (n x n).
 
@@ -521,7 +540,7 @@ def _chol_solve(A, b, n):
     return True
 
 
-@njit(inline="always")
+@njit(**_opts)
 def _rand(state):
     """splitmix64: (new state, uniform in [0, 1))."""
     state = state + np.uint64(0x9E3779B97F4A7C15)
@@ -532,7 +551,7 @@ def _rand(state):
     return state, float(z >> np.uint64(11)) * (1.0 / 9007199254740992.0)
 
 
-@njit(inline="always")
+@njit(**_opts)
 def _wrap(x):
     """Wrap x into [−π, π)."""
     return x - TWO_PI * np.floor((x + np.pi) / TWO_PI)
@@ -753,12 +772,15 @@ def lm_solve(  # noqa: PLR0913, PLR0912, PLR0915
     info[INFO_REASON] = REASON_LIMITS if pressed else REASON_BUDGET
 
 
-@njit(_LM_BATCH_SIG, parallel=True, **_opts)
+@njit(parallel=True, **_opts)
 def lm_batch(  # noqa: PLR0913
     model, lo, hi, wrapmask, Tts, Q0, todo, mask, tol_pos, tol_rot, max_iter, attempts_from,
     attempts_to, seed, nullspace, max_step, Q_out, infos,
 ):  # fmt: skip
-    """:func:`lm_solve` for the targets ``Tts[todo[k]]`` (prange), seeded by (seed, index)."""
+    """:func:`lm_solve` for the targets ``Tts[todo[k]]`` (prange), seeded by (seed, index).
+
+    Compiled on first use (:func:`ready`).
+    """
     for k in prange(todo.shape[0]):
         i = todo[k]
         lm_solve(
@@ -784,7 +806,7 @@ def _inv_rigid(T, out):
     out[3, 3] = 1.0
 
 
-@njit(inline="always")
+@njit(**_opts)
 def _fk_error(model, q, Tt, T, w):
     fk_into(model, q, T)
     dx = Tt[0, 3] - T[0, 3]
@@ -982,7 +1004,7 @@ def _verify(model, q, Tt, tol):
     return ep <= tol and er <= tol, ep, er
 
 
-@njit(inline="always")
+@njit(**_opts)
 def _nearest_equiv(v, lo, hi, ref):
     """The 2π-equivalent of v inside [lo, hi] nearest ref, or NaN when none is inside.
 
@@ -1060,7 +1082,10 @@ def cf_nearest(blob, Tt, q0, tol, out):
     out[dof + 5] = info[1]
 
 
-@njit(void(_B, _TT, _VV, float64, float64[:, ::1]), parallel=True, **_opts)
+CF_BATCH_SIG = void(_B, _TT, _VV, float64, float64[:, ::1])
+
+
+@njit(parallel=True, **_opts)
 def cf_batch(blob, Ts, Q0, tol, out):
     """:func:`cf_nearest` for every target Ts[i] from Q0[i] (prange); out (N, dof + 6)."""
     for i in prange(Ts.shape[0]):

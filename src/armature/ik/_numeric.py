@@ -238,20 +238,21 @@ def ik(  # noqa: PLR0913
             int(info[K.INFO_ATTEMPTS]),
         )
     N = Tt.shape[0]
+    lm_batch = K.ready(K.lm_batch, K._LM_BATCH_SIG)
     Ts = np.ascontiguousarray(Tt)
     Q0c = Q0
     Q = np.zeros((N, dof))
     infos = np.zeros((N, K.INFO_WIDTH))
     todo = np.arange(N, dtype=np.int64)
     if time_budget is None:
-        K.lm_batch(*args, Ts, Q0c, todo, m, tol_pos, tol_rot, max_iter, 0, 1 + max_restarts,
+        lm_batch(*args, Ts, Q0c, todo, m, tol_pos, tol_rot, max_iter, 0, 1 + max_restarts,
                    seed, nullspace, max_step, Q, infos)  # fmt: skip
     else:
         t_end = time.perf_counter() + time_budget
         start, chunk = 0, 4
         total_it = np.zeros(N)
         while todo.size:
-            K.lm_batch(*args, Ts, Q0c, todo, m, tol_pos, tol_rot, max_iter, start,
+            lm_batch(*args, Ts, Q0c, todo, m, tol_pos, tol_rot, max_iter, start,
                        start + chunk, seed, nullspace, max_step, Q, infos)  # fmt: skip
             total_it[todo] += infos[todo, K.INFO_ITERS]
             start += chunk
@@ -345,7 +346,7 @@ def _cf_batch(robot, sv, Ts, Q0, config, tol_pos, tol_rot):  # type: ignore[no-u
             z, "closed-form", tuple(r.reason for r in rs), z + 1,
         )  # fmt: skip
     out = np.empty((N, dof + K.NEAREST_EXTRA))
-    K.cf_batch(sv.blob, Ts, Q0, 1e-9, out)
+    K.ready(K.cf_batch, K.CF_BATCH_SIG)(sv.blob, Ts, Q0, 1e-9, out)
     found = out[:, dof + 3] > 0
     succ = found & (out[:, dof] <= tol_pos) & (out[:, dof + 1] <= tol_rot)
     ok_reason = "closed form"
