@@ -9,7 +9,13 @@ from hypothesis import strategies as st
 
 import armature as am
 from armature.spatial import rotz
-from armature.trajectory import plan_arc, plan_cartesian, plan_cartesian_waypoints
+from armature.trajectory import (
+    min_time_jerk,
+    plan_arc,
+    plan_cartesian,
+    plan_cartesian_waypoints,
+)
+from armature.trajectory._cartesian import _line_path, _timing
 
 UR5 = am.models.ur5()
 PANDA = am.models.panda()
@@ -69,8 +75,9 @@ def test_out_of_reach_reported_with_fraction():
     with pytest.raises(am.UnreachableError) as info:
         plan_cartesian(UR5, T0, T1, Q_UR5, v_max=0.5, a_max=2.0)
     assert "path fraction" in str(info.value)
-    frac = float(str(info.value).split("path fraction ")[1].split(":")[0])
-    assert 0.0 < frac < 1.0
+    frac = info.value.fraction
+    assert frac is not None and 0.0 < frac < 1.0
+    assert f"{frac:.4f}" in str(info.value)
 
 
 def test_singularity_reported_before_motion():
@@ -132,3 +139,79 @@ def test_cartesian_input_errors():
     T1[:3, 3] += 0.05
     with pytest.raises(am.InputError):
         plan_cartesian(UR5, T0, T1, Q_UR5, v_max=-1.0)
+
+
+@settings(max_examples=40, deadline=None, derandomize=True)
+@given(st.floats(1e-4, 2.0), st.floats(0.05, 2.0), st.floats(0.1, 10.0), st.floats(0.5, 200.0))
+def test_jerk_time_scaling_of_the_path(L, v, a, j):
+    T0 = np.eye(4)
+    T1 = np.eye(4)
+    T1[0, 3] = L
+    br, cf = _timing(_line_path(T0, T1), v, a, j, None, None, "jerk", None)
+    assert br[-1] == pytest.approx(float(min_time_jerk(L, v, a, j)), abs=1e-9)
+    t = np.unique(np.concatenate([np.linspace(0, br[-1], 2001), br]))
+    k = np.clip(np.searchsorted(br, t, side="right") - 1, 0, len(br) - 2)
+    tau = t - br[k]
+    c = cf[k]
+    s = c[:, 0] + tau * (c[:, 1] + tau * (c[:, 2] + tau * c[:, 3]))
+    sd = c[:, 1] + tau * (2 * c[:, 2] + 3 * tau * c[:, 3])
+    sdd = 2 * c[:, 2] + 6 * tau * c[:, 3]
+    assert abs(s[-1] - L) <= 1e-9 and abs(sd[-1]) <= 1e-9 and abs(sdd[-1]) <= 1e-9
+    assert np.all(np.abs(sd) <= v * (1 + 1e-9)) and np.all(np.abs(sdd) <= a * (1 + 1e-9))
+    assert np.all(np.abs(6 * cf[:, 3]) <= j * (1 + 1e-9))
+    # a requested duration: the same path, exactly that long
+    br2, _ = _timing(_line_path(T0, T1), v, a, j, None, None, "jerk", 1.5 * br[-1])
+    assert br2[-1] == pytest.approx(1.5 * br[-1], rel=1e-9)
+    with pytest.raises(am.LimitError):
+        _timing(_line_path(T0, T1), v, a, j, None, None, "jerk", 0.5 * br[-1])
+
+
+def test_jerk_limited_cartesian_line():
+    T0 = PANDA.fk(Q_PANDA)
+    T1 = T0.copy()
+    T1[:3, 3] += [0.1, -0.05, 0.05]
+    tr = plan_cartesian(PANDA, T0, T1, Q_PANDA, v_max=0.2, a_max=1.0, j_max=8.0,
+                        profile="jerk")  # fmt: skip
+    P = PANDA.fk(tr.position(tr.pose_times))[:, :3, 3]
+    assert _dist_to_line(P, T0[:3, 3], T1[:3, 3]).max() <= 1e-6
+    np.testing.assert_allclose(PANDA.fk(tr.position(tr.duration)), T1, atol=1e-8)
+    L = np.linalg.norm(T1[:3, 3] - T0[:3, 3])
+    assert tr.duration == pytest.approx(float(min_time_jerk(L, 0.2, 1.0, 8.0)), abs=1e-9)
+    # tool speed, acceleration and jerk along the line from the commanded samples
+    s = (P - T0[:3, 3]) @ ((T1[:3, 3] - T0[:3, 3]) / L)
+    dt = np.diff(tr.pose_times)
+    sd = np.diff(s) / dt
+    assert sd.max() <= 0.2 * (1 + 1e-3)
+    sdd = np.diff(sd) / dt[1:]
+    assert np.abs(sdd).max() <= 1.0 * 1.05
+    # slower at the start than a trapezoid (jerk-limited: the acceleration ramps up)
+    trap = plan_cartesian(PANDA, T0, T1, Q_PANDA, v_max=0.2, a_max=1.0)
+    assert tr.duration > trap.duration
+
+
+def test_slow_down_instead_of_limit_error():
+    T0 = PANDA.fk(Q_PANDA)
+    T1 = T0.copy()
+    T1[:3, 3] += [0.12, 0.06, 0.0]
+    kw = dict(v_max=3.0, a_max=30.0, j_max=600.0, profile="jerk")
+    with pytest.raises(am.LimitError) as info:
+        plan_cartesian(PANDA, T0, T1, Q_PANDA, **kw)
+    assert info.value.joint in PANDA.joint_names
+    tr = plan_cartesian(PANDA, T0, T1, Q_PANDA, slow_down=True, **kw)
+    t = np.linspace(0, tr.duration, 8001)
+    _, qd, qdd = tr.sample(t)
+    assert np.all(np.abs(qd) <= PANDA.velocity_limits * (1 + 1e-9))
+    assert np.all(np.abs(qdd) <= PANDA.acceleration_limits * (1 + 1e-9))
+    # the same path: still on the line, ends at the goal
+    P = PANDA.fk(tr.position(tr.pose_times))[:, :3, 3]
+    assert _dist_to_line(P, T0[:3, 3], T1[:3, 3]).max() <= 1e-6
+    np.testing.assert_allclose(PANDA.fk(tr.position(tr.duration)), T1, atol=1e-8)
+    # and a limit binds: no slower than needed
+    ratio = max((np.abs(qd) / PANDA.velocity_limits).max(),
+                np.sqrt((np.abs(qdd) / PANDA.acceleration_limits).max()))  # fmt: skip
+    assert ratio > 0.99
+    # a motion within the limits is not slowed
+    slow = plan_cartesian(PANDA, T0, T1, Q_PANDA, v_max=0.1, a_max=0.5, slow_down=True)
+    assert slow.duration == pytest.approx(
+        plan_cartesian(PANDA, T0, T1, Q_PANDA, v_max=0.1, a_max=0.5).duration
+    )

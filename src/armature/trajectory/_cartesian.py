@@ -5,16 +5,22 @@ A Cartesian plan is made in three passes, all before anything moves:
 1. **Geometry** — a path ``T(s)`` over arc length ``s ∈ [0, L]`` [m]: line segments and
    circular arcs for the position (a waypoint sequence gets a tangent circular blend at
    each corner), quaternion slerp for the orientation between keyframes.
-2. **Timing** — one LSPB (or quintic) time scaling ``s(t)`` under the Cartesian speed and
-   acceleration limits (and angular ones when given). On circular pieces the total
-   acceleration ``√(s̈² + (ṡ²/r)²)`` is kept within ``a_max`` by capping the cruise speed
-   at ``√(a_max·r/√2)`` and the tangential acceleration at ``a_max/√2``.
+2. **Timing** — one time scaling ``s(t)`` of the arc length under the Cartesian speed and
+   acceleration limits (and angular ones when given): LSPB (``"trapezoid"``), quintic, or
+   jerk-limited (``"jerk"``: ruckig on the one path parameter, time-optimal under the speed,
+   acceleration and jerk limits). On circular pieces the total acceleration
+   ``√(s̈² + (ṡ²/r)²)`` is kept within ``a_max`` by capping the cruise speed at
+   ``√(a_max·r/√2)`` and the tangential acceleration at ``a_max/√2``.
 3. **IK at every sample** (the control rate ``rate``), each seeded with the previous
    solution; for closed-form robots the solution with the start's configuration labels
    (ARM/ELBOW/WRIST) is taken, so the configuration never switches mid-path. The pass
    raises :class:`~armature.UnreachableError` at the first sample IK cannot solve and
    :class:`~armature.SingularityError` where the Jacobian's smallest singular value drops
    below ``singular_tol`` or the solution jumps, both with the path fraction.
+
+When the joint motion would break a joint velocity or acceleration limit, the planners
+raise :class:`~armature.LimitError`, or with ``slow_down=True`` stretch time uniformly by
+the smallest factor that meets them (:func:`slowdown_factor`; the path is unchanged).
 
 The joint trajectory is the quintic Hermite interpolation of the IK solutions with
 velocities ``J⁺ξ`` and accelerations by central differences of them. Redundant arms are
@@ -33,6 +39,7 @@ from numpy.typing import ArrayLike, NDArray
 from armature._errors import (
     ArmatureError,
     InputError,
+    LimitError,
     SingularityError,
     UnreachableError,
 )
@@ -42,18 +49,34 @@ from armature.spatial import (
     rotation_to_quat,
     so3_log,
 )
-from armature.trajectory._limits import check_state, check_trajectory, resolve_limits
+from armature.trajectory._jerk import ruckig_pieces, ruckig_plan
+from armature.trajectory._limits import (
+    all_peaks,
+    check_state,
+    check_trajectory,
+    resolve_limits,
+    soft_band_factor,
+)
 from armature.trajectory._profiles import (
     lspb_coefficients,
+    min_time_jerk,
     min_time_quintic,
     min_time_trapezoid,
     quintic_coefficients,
 )
-from armature.trajectory._trajectory import Trajectory
+from armature.trajectory._trajectory import Limits, Trajectory
 
-__all__ = ["CartesianPath", "plan_arc", "plan_cartesian", "plan_cartesian_waypoints"]
+__all__ = [
+    "CARTESIAN_PROFILES",
+    "CartesianPath",
+    "plan_arc",
+    "plan_cartesian",
+    "plan_cartesian_waypoints",
+    "slowdown_factor",
+]
 
 FloatArray = NDArray[np.float64]
+CARTESIAN_PROFILES = ("trapezoid", "quintic", "jerk")
 
 
 # ---------------------------------------------------------------------- geometry
@@ -249,14 +272,20 @@ def _timing(
     geo: CartesianPath,
     v_max: float,
     a_max: float,
+    j_max: float,
     omega_max: float | None,
     alpha_max: float | None,
     profile: str,
     duration: float | None,
 ) -> tuple[FloatArray, FloatArray]:
-    """LSPB / quintic scaling of arc length: ``(breaks, coefs (P, n + 1))`` of s(t)."""
+    """Time scaling of arc length: ``(breaks, coefs (P, n + 1))`` of s(t).
+
+    ``"trapezoid"`` (LSPB) and ``"quintic"`` in closed form; ``"jerk"`` by ruckig on the
+    path parameter (one degree of freedom) under the speed, acceleration and jerk limits:
+    the time-optimal seven-segment s(t), piecewise cubic.
+    """
     L = geo.length
-    v, a = v_max, a_max
+    v, a, j = v_max, a_max, j_max
     if np.isfinite(geo.min_radius):
         v = min(v, float(np.sqrt(a_max * geo.min_radius / np.sqrt(2.0))))
         a = a_max / np.sqrt(2.0)
@@ -268,12 +297,12 @@ def _timing(
             a = min(a, alpha_max / rate)
     if profile == "trapezoid":
         T = float(min_time_trapezoid(L, v, a))
+    elif profile == "jerk":
+        T = float(min_time_jerk(L, v, a, j))
     else:
         T = float(min_time_quintic(L, v, a))
     if duration is not None:
         if duration < T * (1 - 1e-12):
-            from armature._errors import LimitError
-
             raise LimitError(
                 f"duration {duration:.6g} s is shorter than the Cartesian limits allow ({T:.6g} s)",
                 quantity="duration",
@@ -283,6 +312,13 @@ def _timing(
         T = float(duration)
     if profile == "trapezoid":
         return lspb_coefficients(0.0, L, v, a, T)
+    if profile == "jerk":
+        z = np.zeros(1)
+        rt = ruckig_plan(z, np.array([L]), z, z, z, z, np.array([v]), np.array([a]),
+                         np.array([j]), min_duration=None if duration is None else T,
+                         names=("path",))  # fmt: skip
+        br, cf = ruckig_pieces(rt, (np.array([L]), z, z), from_rest=True)
+        return br, np.ascontiguousarray(cf[:, :, 0])
     c = quintic_coefficients([0.0], [L], [0.0], [0.0], [0.0], [0.0], T)[:, 0]
     return np.array([0.0, T]), c[None, :]
 
@@ -338,9 +374,9 @@ def _solve_path(robot, Ts: FloatArray, q_start: FloatArray, fr: FloatArray, labe
                 r = type(r)(**{**{f: getattr(r, f) for f in r.__slots__}, "success": True})
         if not r.success:
             raise UnreachableError(
-                f"IK fails at path fraction {fr[k]:.4f}: {r.reason} (position error"
-                f" {r.position_error:.3g} m)",
+                f"IK fails on the path: {r.reason} (position error {r.position_error:.3g} m)",
                 result=r,
+                fraction=float(fr[k]),
             )
         q = np.array(r.q, dtype=np.float64)
         # continuous joints: the solver wraps to [-pi, pi); keep the path continuous
@@ -358,6 +394,7 @@ def _plan(
     *,
     v_max: float,
     a_max: float,
+    j_max: float,
     omega_max: float | None,
     alpha_max: float | None,
     rate: float,
@@ -367,15 +404,18 @@ def _plan(
     jump_tol: float,
     speed_scale: float,
     soft_limits: bool,
+    slow_down: bool,
 ) -> Trajectory:
-    for name, val in (("v_max", v_max), ("a_max", a_max), ("rate", rate)):
+    for name, val in (("v_max", v_max), ("a_max", a_max), ("j_max", j_max), ("rate", rate)):
         if not (np.isfinite(val) and val > 0):
             raise InputError(name, f"must be positive and finite, got {val!r}")
     for name, opt in (("omega_max", omega_max), ("alpha_max", alpha_max)):
         if opt is not None and not (opt > 0):
             raise InputError(name, f"must be positive, got {opt!r}")
-    if profile not in ("trapezoid", "quintic"):
-        raise InputError("profile", f"unknown {profile!r}; valid: 'trapezoid', 'quintic'")
+    if profile not in CARTESIAN_PROFILES:
+        raise InputError(
+            "profile", f"unknown {profile!r}; valid: {', '.join(map(repr, CARTESIAN_PROFILES))}"
+        )
     q0 = np.asarray(q_start, dtype=np.float64)
     if q0.shape != (robot.dof,):
         raise InputError("q_start", f"expected shape ({robot.dof},), got {q0.shape}")
@@ -386,7 +426,7 @@ def _plan(
         raise InputError("q_start", f"FK(q_start) is {err:.3g} away from T_start")
     if geo.length == 0:
         raise InputError("T_goal", "the goal position equals the start position")
-    br, cf = _timing(geo, v_max * speed_scale, a_max * speed_scale**2,
+    br, cf = _timing(geo, v_max * speed_scale, a_max * speed_scale**2, j_max * speed_scale**3,
                      None if omega_max is None else omega_max * speed_scale,
                      None if alpha_max is None else alpha_max * speed_scale**2,
                      profile, None if duration is None else duration / speed_scale)  # fmt: skip
@@ -430,8 +470,36 @@ def _plan(
         poses=Ts,
         pose_times=t,
     )
+    if slow_down:
+        f = slowdown_factor(traj, lim)
+        if f > 1.0:
+            traj = traj.scaled(f * (1 + 1e-9))
     check_trajectory(traj, lim, mim, check_jerk=False)
     return traj
+
+
+def slowdown_factor(traj: Trajectory, lim: Limits) -> float:
+    """Smallest uniform time stretch that brings a trajectory within velocity/acceleration limits.
+
+    Stretching time by ``f`` divides velocities by ``f`` and accelerations by ``f²`` and keeps
+    the path: ``f = max(1, max|q̇|/v_max, √(max|q̈|/a_max), soft-limit band factor)``.
+    Position limits cannot be met this way (the check after it reports them).
+
+    Args:
+        traj: The trajectory.
+        lim: The limits (mimic joints' limits folded into their sources).
+
+    Returns:
+        The factor (≥ 1; ``inf`` when a moving joint's soft-limit band is zero).
+    """
+    HI, LO = all_peaks(traj, 3)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        rv = np.nan_to_num(np.maximum(np.abs(HI[1]), np.abs(LO[1])) / lim.velocity)
+        ra = np.nan_to_num(np.maximum(np.abs(HI[2]), np.abs(LO[2])) / lim.acceleration)
+    f = max(1.0, float(rv.max()), float(np.sqrt(ra.max())))
+    if np.isfinite(lim.soft_k_position).any():
+        f = max(f, soft_band_factor(traj.scaled(f), lim) * f)
+    return f
 
 
 def _pose(T: ArrayLike, name: str) -> FloatArray:
@@ -452,6 +520,7 @@ def plan_cartesian(
     *,
     v_max: float = 0.25,
     a_max: float = 1.0,
+    j_max: float = 10.0,
     omega_max: float | None = None,
     alpha_max: float | None = None,
     rate: float = 250.0,
@@ -461,6 +530,7 @@ def plan_cartesian(
     jump_tol: float = 0.1,
     speed_scale: float = 1.0,
     soft_limits: bool = True,
+    slow_down: bool = False,
 ) -> Trajectory:
     """Move the tool frame on a straight line, its orientation by slerp.
 
@@ -471,15 +541,21 @@ def plan_cartesian(
         q_start: Start configuration [rad | m], shape (dof,).
         v_max: Tool speed limit [m/s].
         a_max: Tool acceleration limit [m/s²].
+        j_max: Tool jerk limit [m/s³] (``profile="jerk"``).
         omega_max: Tool angular speed limit [rad/s], or ``None``.
         alpha_max: Tool angular acceleration limit [rad/s²], or ``None``.
         rate: Samples per second [Hz] at which IK is solved.
-        profile: ``"trapezoid"`` (LSPB) or ``"quintic"`` time scaling of the arc length.
+        profile: ``"trapezoid"`` (LSPB), ``"quintic"`` or ``"jerk"`` (seven-segment,
+            time-optimal under ``v_max``, ``a_max``, ``j_max``, by ruckig) time scaling of
+            the arc length.
         duration: Duration [s], or ``None`` for the minimum.
         singular_tol: Smallest allowed singular value of the Jacobian.
         jump_tol: Largest allowed deviation [rad] of one IK step from ``J⁺ξ·dt``.
         speed_scale: Global speed override (also scales the joint limits).
         soft_limits: Honour URDF ``safety_controller`` soft limits.
+        slow_down: When the motion would break a joint velocity or acceleration limit, slow
+            it down uniformly (same path, longer duration) instead of raising
+            :class:`LimitError`.
 
     Returns:
         The joint trajectory (``profile="cartesian"``; ``traj.poses`` holds the commanded
@@ -497,7 +573,8 @@ def plan_cartesian(
     return _plan(robot, _line_path(T0, T1), T0, q_start, v_max=v_max, a_max=a_max,
                  omega_max=omega_max, alpha_max=alpha_max, rate=rate, profile=profile,
                  duration=duration, singular_tol=singular_tol, jump_tol=jump_tol,
-                 speed_scale=speed_scale, soft_limits=soft_limits)  # fmt: skip
+                 speed_scale=speed_scale, soft_limits=soft_limits, j_max=j_max,
+                 slow_down=slow_down)  # fmt: skip
 
 
 def plan_arc(
@@ -509,6 +586,7 @@ def plan_arc(
     *,
     v_max: float = 0.25,
     a_max: float = 1.0,
+    j_max: float = 10.0,
     omega_max: float | None = None,
     alpha_max: float | None = None,
     rate: float = 250.0,
@@ -518,6 +596,7 @@ def plan_arc(
     jump_tol: float = 0.1,
     speed_scale: float = 1.0,
     soft_limits: bool = True,
+    slow_down: bool = False,
 ) -> Trajectory:
     """Move the tool on the circular arc through three points, orientation by slerp.
 
@@ -532,15 +611,18 @@ def plan_arc(
         q_start: Start configuration, shape (dof,).
         v_max: Tool speed limit [m/s].
         a_max: Tool acceleration limit [m/s²] (total: tangential and centripetal).
+        j_max: Tool jerk limit along the path [m/s³] (``profile="jerk"``).
         omega_max: Tool angular speed limit [rad/s], or ``None``.
         alpha_max: Tool angular acceleration limit [rad/s²], or ``None``.
         rate: Samples per second [Hz] at which IK is solved.
-        profile: ``"trapezoid"`` or ``"quintic"``.
+        profile: ``"trapezoid"``, ``"quintic"`` or ``"jerk"``.
         duration: Duration [s], or ``None`` for the minimum.
         singular_tol: Smallest allowed singular value of the Jacobian.
         jump_tol: Largest allowed IK step deviation [rad].
         speed_scale: Global speed override.
         soft_limits: Honour URDF soft limits.
+        slow_down: Slow the motion down uniformly instead of raising when a joint velocity
+            or acceleration limit would be broken.
 
     Returns:
         The joint trajectory.
@@ -559,7 +641,8 @@ def plan_arc(
     return _plan(robot, _arc_path(T0, pv, T1), T0, q_start, v_max=v_max, a_max=a_max,
                  omega_max=omega_max, alpha_max=alpha_max, rate=rate, profile=profile,
                  duration=duration, singular_tol=singular_tol, jump_tol=jump_tol,
-                 speed_scale=speed_scale, soft_limits=soft_limits)  # fmt: skip
+                 speed_scale=speed_scale, soft_limits=soft_limits, j_max=j_max,
+                 slow_down=slow_down)  # fmt: skip
 
 
 def plan_cartesian_waypoints(
@@ -570,6 +653,7 @@ def plan_cartesian_waypoints(
     blend_radius: float = 0.0,
     v_max: float = 0.25,
     a_max: float = 1.0,
+    j_max: float = 10.0,
     omega_max: float | None = None,
     alpha_max: float | None = None,
     rate: float = 250.0,
@@ -579,6 +663,7 @@ def plan_cartesian_waypoints(
     jump_tol: float = 0.1,
     speed_scale: float = 1.0,
     soft_limits: bool = True,
+    slow_down: bool = False,
 ) -> Trajectory:
     """Move the tool through a sequence of poses without stopping, corners blended.
 
@@ -596,15 +681,18 @@ def plan_cartesian_waypoints(
         blend_radius: Corner blend distance [m], ≥ 0.
         v_max: Tool speed limit [m/s].
         a_max: Tool acceleration limit [m/s²].
+        j_max: Tool jerk limit [m/s³] (``profile="jerk"``).
         omega_max: Tool angular speed limit [rad/s], or ``None``.
         alpha_max: Tool angular acceleration limit [rad/s²], or ``None``.
         rate: Samples per second [Hz] at which IK is solved.
-        profile: ``"trapezoid"`` or ``"quintic"``.
+        profile: ``"trapezoid"``, ``"quintic"`` or ``"jerk"``.
         duration: Duration [s], or ``None`` for the minimum.
         singular_tol: Smallest allowed singular value of the Jacobian.
         jump_tol: Largest allowed IK step deviation [rad].
         speed_scale: Global speed override.
         soft_limits: Honour URDF soft limits.
+        slow_down: Slow the motion down uniformly instead of raising when a joint velocity
+            or acceleration limit would be broken.
 
     Returns:
         The joint trajectory.
@@ -634,4 +722,4 @@ def plan_cartesian_waypoints(
     return _plan(robot, geo, P[0], q_start, v_max=v_max, a_max=a_max, omega_max=omega_max,
                  alpha_max=alpha_max, rate=rate, profile=profile, duration=duration,
                  singular_tol=singular_tol, jump_tol=jump_tol, speed_scale=speed_scale,
-                 soft_limits=soft_limits)  # fmt: skip
+                 soft_limits=soft_limits, j_max=j_max, slow_down=slow_down)  # fmt: skip
