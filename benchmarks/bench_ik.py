@@ -1,184 +1,341 @@
-"""IK benchmark: armature's closed form and numeric IK against peer libraries.
+"""IK benchmark: armature's closed form and numeric IK beside peer libraries, in one run.
 
-Writes a markdown table (success rate, median and p95 time per target in µs) and the
-environment (versions, commit, CPU, threads). JIT warm-up is excluded: every solver is
-called once before timing. Peers that are not importable are skipped and listed.
+For every solver: success rate (success = FK of the answer within 1e-6 m and 1e-6 rad of
+the target AND inside the joint limits), median and p95 time per target [µs], and the
+ratio of its median to armature's on the same robot. Targets are FK of random q inside
+the limits. JIT warm-up is excluded (every solver is called once before timing). Peers
+that are not importable are skipped and listed. Peers built from their own robot models
+(Robotics Toolbox) are checked with their own FK and limits.
 
-    python benchmarks/bench_ik.py [--n 1000] [--out benchmarks/results_ik.md]
+    python benchmarks/bench_ik.py [--n 1000] [--n-slow 30] [--out benchmarks/results/ik.md]
 """
 
 from __future__ import annotations
 
 import argparse
-import importlib
-import os
-import platform
-import subprocess
+import importlib.util
+import sys
 import time
+from pathlib import Path
 
 import numpy as np
 
 import armature as am
 from armature.ik import _kernels as K
 from armature.ik import ik, ik_all
+from armature.ik._analysis import chain_geometry
 from armature.ik._closed import cached_analysis
 from armature.kinematics import fk
 
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+try:
+    from _env import environment, markdown_env  # type: ignore[import-not-found]
+except ImportError:  # pragma: no cover
+    environment = None
 
-def _stats(times, ok):
+Row = tuple[str, str, float, float, float]  # robot, solver, success, median µs, p95 µs
+TOL = 1e-6
+
+
+def _rot_err(R1, R2):  # type: ignore[no-untyped-def]
+    c = np.clip(0.5 * (np.trace(R1.T @ R2) - 1.0), -1.0, 1.0)
+    return float(np.arccos(c))
+
+
+def _success(robot, q, T):  # type: ignore[no-untyped-def]
+    q = np.asarray(q, dtype=float)
+    if q.shape != (robot.dof,) or not np.isfinite(q).all():
+        return False
+    E = fk(robot, q)
+    inside = bool(((q >= robot.lower) & (q <= robot.upper)).all())
+    return (
+        inside
+        and np.linalg.norm(E[:3, 3] - T[:3, 3]) <= TOL
+        and _rot_err(E[:3, :3], T[:3, :3]) <= TOL
+    )
+
+
+def _stats(times, ok):  # type: ignore[no-untyped-def]
     t = np.asarray(times) * 1e6
     return float(np.mean(ok)), float(np.median(t)), float(np.percentile(t, 95))
 
 
-def bench_closed(name, n):
+def _timed(fn, Ts, check, repeats=1):  # type: ignore[no-untyped-def]
+    """Per-target times (min over repeats) and success of fn(T)."""
+    fn(Ts[0])
+    best = np.full(len(Ts), np.inf)
+    ok = []
+    for r in range(repeats):
+        for i, T in enumerate(Ts):
+            t0 = time.perf_counter()
+            out = fn(T)
+            best[i] = min(best[i], time.perf_counter() - t0)
+            if r == 0:
+                ok.append(check(out, T))
+    return _stats(best, ok)
+
+
+# ------------------------------------------------------------------ closed form
+
+
+def bench_closed(name: str, n: int) -> list[Row]:
     robot = am.models.get(name)
-    Q = robot.random_q(n, seed=1)
-    Ts = fk(robot, Q)
-    ik_all(robot, Ts[0], equivalents=False)
-    rows = []
-    times, ok = [], []
-    for _q, T in zip(Q, Ts, strict=True):
-        t0 = time.perf_counter()
-        S = ik_all(robot, T, equivalents=False)
-        times.append(time.perf_counter() - t0)
-        ok.append(len(S) > 0)
-    rows.append((f"armature ik_all ({name}, ≤8 solutions, FK-verified)", *_stats(times, ok)))
-    # the raw kernel (all 8 solutions of the geometry, no limit / FK checks)
+    Ts = fk(robot, robot.random_q(n, seed=1))
+    rows: list[Row] = []
+
+    def all_ok(S, T):  # type: ignore[no-untyped-def]
+        return len(S) > 0 and all(_success(robot, q, T) for q in S.q)
+
+    label = "armature ik_all (all ≤8 solutions, FK-verified, in limits)"
+    rows.append((name, label, *_timed(lambda T: ik_all(robot, T, equivalents=False), Ts,
+                                      all_ok, 3)))  # fmt: skip
+    label = "armature robot.ik (nearest closed-form solution)"
+    rows.append((name, label, *_timed(lambda T: robot.ik(T), Ts,
+                                      lambda r, T: _success(robot, r.q, T), 3)))  # fmt: skip
     cf = cached_analysis(robot)._closed
+    assert cf is not None
     sols = np.empty((8, 6))
     br = np.empty(8, dtype=np.int64)
     sg = np.empty(1, dtype=np.int64)
-    K.cf_raw(cf.kind, cf.H, cf.P, cf.X, cf.Minv, Ts[0], 0.0, 1e-9, sols, br, sg)
-    times = []
-    for T in Ts:
+    rows.append((name, "armature raw kernel (8 raw solutions, no checks)",
+                 *_timed(lambda T: K.cf_raw(cf.kind, cf.H, cf.P, cf.X, cf.Minv, T, 0.0, 1e-9,
+                                            sols, br, sg), Ts, lambda o, T: True, 3)))  # fmt: skip
+    big = fk(robot, robot.random_q(20 * n, seed=3))
+    ik(robot, big[:8])
+    dts = []
+    for _ in range(5):
         t0 = time.perf_counter()
-        K.cf_raw(cf.kind, cf.H, cf.P, cf.X, cf.Minv, T, 0.0, 1e-9, sols, br, sg)
-        times.append(time.perf_counter() - t0)
-    rows.append((f"armature raw 8-solution kernel ({name})", 1.0, *_stats(times, [1])[1:]))
-    ik(robot, Ts[:4])  # warm-up (JIT)
-    t0 = time.perf_counter()
-    B = ik(robot, Ts)
-    dt = (time.perf_counter() - t0) / n * 1e6
-    rows.append((f"armature ik batch closed form ({name}), per target", B.success_rate, dt, dt))
+        B = ik(robot, big)
+        dts.append((time.perf_counter() - t0) / len(big) * 1e6)
+    ok = np.mean([_success(robot, B.q[i], big[i]) for i in range(0, len(big), 20)])
+    rows.append((name, f"armature ik batch (N={len(big)}, nearest), per target", float(ok),
+                 float(np.median(dts)), float(np.max(dts))))  # fmt: skip
+    g = chain_geometry(robot)
+    # peers get the same POE geometry: p_01 = P0, p_i,i+1 = P_i − P_i−1, p_6T = tip − P5
+    Pv = np.vstack([g.P[0], np.diff(g.P, axis=0), g.M[:3, 3] - g.P[5]])
+
+    def to_q(theta):  # type: ignore[no-untyped-def]
+        q = np.empty(6)
+        q[g.qidx] = (np.asarray(theta) - g.off) / g.mult
+        return (q + np.pi) % (2 * np.pi) - np.pi
+
+    def peer_ok(Qs, T):  # type: ignore[no-untyped-def]
+        return len(Qs) > 0 and any(_success(robot, q, T) for q in Qs)
+
+    if importlib.util.find_spec("eaik") is not None:
+        try:
+            import eaik.pybindings.EAIK as EAIK
+
+            bot = EAIK.Robot(g.H.T, Pv.T, g.M[:3, :3], [], True)
+
+            def eaik_solve(T):  # type: ignore[no-untyped-def]
+                s = bot.calculate_IK(T)
+                return [to_q(q) for q, ls in zip(s.Q, s.is_LS, strict=True) if not ls]
+
+            rows.append((name, "EAIK closed form (all solutions)",
+                         *_timed(eaik_solve, Ts, peer_ok, 3)))  # fmt: skip
+        except Exception as exc:  # noqa: BLE001 - a peer's failure is reported, not fatal
+            SKIPPED.append(f"eaik on {name} ({type(exc).__name__}: {exc})")
+    if importlib.util.find_spec("ik_geo") is not None:
+        try:
+            from ik_geo import Robot as IGRobot
+
+            R6T = g.M[:3, :3]
+            make = (IGRobot.three_parallel_two_intersecting if cf.kind == K.KIND_THREE_PARALLEL
+                    else IGRobot.spherical_two_parallel)  # fmt: skip
+            igb = make(g.H.tolist(), Pv.tolist())
+
+            def ig_solve(T):  # type: ignore[no-untyped-def]
+                # ik-geo solves for the last joint frame: remove the tool rotation; it
+                # reads the nested list column by column
+                R = T[:3, :3] @ R6T.T
+                sols = igb.get_ik_sorted(R.T.tolist(), T[:3, 3].tolist())
+                return [to_q(q) for q, _err, ls in sols if not ls]
+
+            rows.append((name, "ik-geo closed form (all solutions)",
+                         *_timed(ig_solve, Ts, peer_ok, 3)))  # fmt: skip
+        except Exception as exc:  # noqa: BLE001
+            SKIPPED.append(f"ik_geo on {name} ({type(exc).__name__}: {exc})")
     return rows
 
 
-def bench_numeric(name, n):
+def bench_rtb_ikine_a(n: int) -> list[Row]:
+    import roboticstoolbox as rtb
+
+    p = rtb.models.DH.Puma560()
+    rng = np.random.default_rng(1)
+    qs = p.qlim[0] + (p.qlim[1] - p.qlim[0]) * rng.random((n, 6))
+    Ts = [p.fkine(q) for q in qs]
+
+    def ok(sol, T):  # type: ignore[no-untyped-def]
+        if not sol.success:
+            return False
+        E = p.fkine(sol.q).A
+        inside = bool(((sol.q >= p.qlim[0]) & (sol.q <= p.qlim[1])).all())
+        return inside and np.linalg.norm(E[:3, 3] - T.A[:3, 3]) <= TOL
+
+    return [("puma560 (RTB's DH model)", "Robotics Toolbox ikine_a (one solution)",
+             *_timed(lambda T: p.ikine_a(T), Ts, ok))]  # fmt: skip
+
+
+# ------------------------------------------------------------------ numeric
+
+
+def bench_numeric(name: str, n: int) -> list[Row]:
     robot = am.models.get(name)
-    Q = robot.random_q(n, seed=2)
-    Ts = fk(robot, Q)
-    ik(robot, Ts[0], solver="numeric")
-    times, ok = [], []
-    for T in Ts:
-        t0 = time.perf_counter()
-        r = ik(robot, T, solver="numeric")
-        times.append(time.perf_counter() - t0)
-        ok.append(r.success)
-    rows = [(f"armature ik numeric ({name})", *_stats(times, ok))]
-    ik(robot, Ts[:4], solver="numeric")  # warm-up (JIT)
+    Ts = fk(robot, robot.random_q(n, seed=2))
+    rows: list[Row] = [(name, "armature ik numeric (LM, limits, restarts)",
+                        *_timed(lambda T: ik(robot, T, solver="numeric"), Ts,
+                                lambda r, T: _success(robot, r.q, T)))]  # fmt: skip
+    ik(robot, Ts[:4], solver="numeric")
     t0 = time.perf_counter()
     B = ik(robot, Ts, solver="numeric")
     dt = (time.perf_counter() - t0) / n * 1e6
-    rows.append((f"armature ik numeric batch ({name}), per target", B.success_rate, dt, dt))
-    return rows, robot, Ts
+    ok = np.mean([_success(robot, B.q[i], Ts[i]) for i in range(n)])
+    rows.append((name, "armature ik numeric batch, per target", float(ok), dt, dt))
+    return rows
 
 
-def _within(robot, q):
-    q = np.asarray(q)
-    return bool(((q >= robot.lower - 1e-9) & (q <= robot.upper + 1e-9)).all())
+RTB_MODELS = {"panda_urdf": "Panda", "iiwa14_urdf": "LBR", "ur5_urdf": "UR5"}
 
 
-def _ok(robot, q, T):
-    E = fk(robot, np.asarray(q, dtype=float))
-    return np.linalg.norm(E[:3, 3] - T[:3, 3]) < 1e-6 and _within(robot, q)
+def peer_rtb_lm(name: str, n: int) -> list[Row]:
+    import roboticstoolbox as rtb
+
+    r = getattr(rtb.models, RTB_MODELS[name])()
+    e = r.ets()
+    rng = np.random.default_rng(2)
+    qs = r.qlim[0] + (r.qlim[1] - r.qlim[0]) * rng.random((n, r.n))
+    Ts = [e.eval(q) for q in qs]
+
+    def ok(sol, T):  # type: ignore[no-untyped-def]
+        q = np.asarray(sol.q)
+        E = e.eval(q)
+        inside = bool(((q >= r.qlim[0]) & (q <= r.qlim[1])).all())
+        return (inside and np.linalg.norm(E[:3, 3] - T[:3, 3]) <= TOL
+                and _rot_err(E[:3, :3], T[:3, :3]) <= TOL)  # fmt: skip
+
+    label = f"Robotics Toolbox ik_LM (C++, joint_limits; model rtb.models.{RTB_MODELS[name]})"
+    return [(name, label, *_timed(lambda T: e.ik_LM(T, tol=1e-14, joint_limits=True), Ts, ok))]
 
 
-def peer_pinocchio(label, robot, Ts, path, tip):
+def peer_pinocchio(name: str, robot, Ts, path: str, tip: str) -> list[Row]:  # type: ignore[no-untyped-def]
     import pinocchio as pin
 
     model = pin.buildModelFromUrdf(path)
     data = model.createData()
     fid = model.getFrameId(tip)
-    times, ok = [], []
-    for T in Ts:
+
+    def solve(T):  # type: ignore[no-untyped-def]
         target = pin.SE3(T[:3, :3], T[:3, 3])
         q = pin.neutral(model)
-        t0 = time.perf_counter()
         for _ in range(1000):  # the CLIK loop of Pinocchio's documentation
             pin.forwardKinematics(model, data, q)
             pin.updateFramePlacement(model, data, fid)
             iMd = data.oMf[fid].actInv(target)
             err = pin.log(iMd).vector
-            if np.linalg.norm(err) < 1e-6:
+            if np.linalg.norm(err) < 1e-7:
                 break
             J = pin.computeFrameJacobian(model, data, q, fid)
             J = -pin.Jlog6(iMd.inverse()) @ J
             v = -J.T @ np.linalg.solve(J @ J.T + 1e-12 * np.eye(6), err)
             q = pin.integrate(model, q, v * 0.1)
-        times.append(time.perf_counter() - t0)
-        ok.append(_ok(robot, q[: robot.dof], T))
-    return [(f"pinocchio CLIK ({label})", *_stats(times, ok))]
+        return q
+
+    return [(name, "Pinocchio CLIK loop (Python, no limits)",
+             *_timed(solve, Ts, lambda q, T: _success(robot, q[: robot.dof], T)))]  # fmt: skip
 
 
-PEERS = {
-    "pinocchio": peer_pinocchio,
-}
+def peer_ikpy(name: str, robot, Ts, path: str, tip: str) -> list[Row]:  # type: ignore[no-untyped-def]
+    import warnings
+
+    import ikpy.chain
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        chain = ikpy.chain.Chain.from_urdf_file(path, last_link_vector=None)
+    active = [i for i, link in enumerate(chain.links) if link.joint_type != "fixed"]
+    mask = [link.joint_type != "fixed" for link in chain.links]
+    chain.active_links_mask = np.array(mask)
+
+    def solve(T):  # type: ignore[no-untyped-def]
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")
+            full = chain.inverse_kinematics_frame(T, orientation_mode="all")
+        return np.asarray(full)[active]
+
+    return [(name, "ikpy inverse_kinematics_frame (scipy)",
+             *_timed(solve, Ts, lambda q, T: _success(robot, q, T)))]  # fmt: skip
+
+
+SKIPPED: list[str] = []
 
 
 def main() -> None:
     ap = argparse.ArgumentParser()
     ap.add_argument("--n", type=int, default=1000)
-    ap.add_argument("--out", default="benchmarks/results_ik.md")
+    ap.add_argument("--n-slow", type=int, default=30, help="targets for the slow peers")
+    ap.add_argument("--out", default="benchmarks/results/ik.md")
     args = ap.parse_args()
-    rows = []
+    have = {p: importlib.util.find_spec(p) is not None
+            for p in ("roboticstoolbox", "pinocchio", "ikpy", "eaik", "ik_geo")}  # fmt: skip
+    SKIPPED.extend(f"{p} (not installed)" for p, ok in have.items() if not ok)
+    rows: list[Row] = []
     for name in ("puma560", "ur5", "ur5_urdf", "abb_irb2400"):
         rows += bench_closed(name, args.n)
-    skipped = []
-    for name, _urdf, tip in (
-        ("panda_urdf", "franka_panda.urdf", "panda_link8"),
-        ("ur5_urdf", "ur5.urdf", "tool0"),
-        ("iiwa14_urdf", "kuka_lbr_iiwa_14_r820.urdf", "tool0"),
-    ):
-        got, robot, Ts = bench_numeric(name, args.n)
-        rows += got
+    if have["roboticstoolbox"]:
+        try:
+            rows += bench_rtb_ikine_a(args.n_slow)
+        except Exception as exc:  # noqa: BLE001
+            SKIPPED.append(f"roboticstoolbox ikine_a ({type(exc).__name__}: {exc})")
+    for name, tip in (("panda_urdf", "panda_link8"), ("ur5_urdf", "tool0"),
+                      ("iiwa14_urdf", "tool0")):  # fmt: skip
+        rows += bench_numeric(name, args.n)
+        robot = am.models.get(name)
+        Ts = fk(robot, robot.random_q(args.n_slow, seed=2))
         path = str(am.models.bundled_path(name))
-        for peer in ("pinocchio", "roboticstoolbox", "ikpy", "eaik", "ik_geo"):
-            if peer not in PEERS:
-                if importlib.util.find_spec(peer) is None:
-                    skipped.append(f"{peer} (not installed)")
-                else:
-                    skipped.append(f"{peer} (no adapter yet)")
+        for peer, fn in (("roboticstoolbox", None), ("pinocchio", peer_pinocchio),
+                         ("ikpy", peer_ikpy)):  # fmt: skip
+            if not have[peer]:
                 continue
             try:
-                importlib.import_module(peer)
-                rows += PEERS[peer](name, robot, Ts[: min(len(Ts), 100)], path, tip)
-            except Exception as exc:  # noqa: BLE001 - a peer's failure is reported, not fatal
-                skipped.append(f"{peer} on {name} ({type(exc).__name__}: {exc})")
-    try:
-        commit = subprocess.run(["git", "rev-parse", "--short", "HEAD"], capture_output=True,
-                                text=True, check=False).stdout.strip()  # fmt: skip
-    except OSError:
-        commit = "?"
-    import numba
-
-    lines = [
-        "# IK benchmark",
+                if fn is None:
+                    rows += peer_rtb_lm(name, min(args.n, 300))
+                else:
+                    rows += fn(name, robot, Ts, path, tip)
+            except Exception as exc:  # noqa: BLE001
+                SKIPPED.append(f"{peer} on {name} ({type(exc).__name__}: {exc})")
+    base: dict[tuple[str, bool], float] = {}
+    for robot_name, solver, _sr, med, _p95 in rows:
+        key = (robot_name, "numeric" in solver)
+        if solver.startswith("armature") and key not in base:
+            base[key] = med
+    lines = ["# IK benchmark", ""]
+    if environment is not None:
+        lines += [markdown_env(environment(("roboticstoolbox-python", "pin", "ikpy", "eaik",
+                                            "ik-geo"))), ""]  # fmt: skip
+    lines += [
+        f"{args.n} random reachable targets per robot (FK of random q inside the limits;"
+        f" {args.n_slow} for Pinocchio, ikpy and ikine_a, up to 300 for ik_LM); warm-up"
+        " excluded; closed-form rows take the minimum over 3 passes per target.",
+        "Success: FK within 1e-6 m and 1e-6 rad of the target and inside the joint limits"
+        " (for ik_all: every returned solution). Ratio: median / armature's first row for"
+        " that robot and kind (closed form or numeric); ikine_a is compared with the PUMA's"
+        " ik_all.",
         "",
-        f"- commit {commit}; Python {platform.python_version()}; numpy {np.__version__};"
-        f" numba {numba.__version__}; CPU {platform.processor() or platform.machine()},"
-        f" {os.cpu_count()} cores, numba threads {numba.get_num_threads()}",
-        f"- {args.n} random reachable targets (FK of random q in limits); JIT warm-up excluded;"
-        " success = FK within 1e-6 m and within limits",
-        "",
-        "| solver | success | median µs | p95 µs |",
-        "|---|---:|---:|---:|",
+        "| robot | solver | success | median µs | p95 µs | ratio |",
+        "|---|---|---:|---:|---:|---:|",
     ]
-    for label, sr, med, p95 in rows:
-        lines.append(f"| {label} | {100 * sr:.2f}% | {med:.1f} | {p95:.1f} |")
-    lines += ["", "Skipped peers: " + ("; ".join(sorted(set(skipped))) or "none")]
+    for robot_name, solver, sr, med, p95 in rows:
+        key = (robot_name.split(" ")[0], "ik_LM" in solver or "CLIK" in solver
+               or "ikpy" in solver or "numeric" in solver)  # fmt: skip
+        ratio = med / base[key] if key in base else float("nan")
+        lines.append(f"| {robot_name} | {solver} | {100 * sr:.1f}% | {med:.1f} | {p95:.1f} |"
+                     f" {ratio:.2f} |")  # fmt: skip
+    lines += ["", "Skipped: " + ("; ".join(sorted(set(SKIPPED))) or "none")]
     text = "\n".join(lines) + "\n"
-    with open(args.out, "w", encoding="utf-8") as f:
-        f.write(text)
+    Path(args.out).parent.mkdir(parents=True, exist_ok=True)
+    Path(args.out).write_text(text, encoding="utf-8")
     print(text)
 
 
