@@ -12,8 +12,8 @@ import pytest
 from armature._errors import URDFError
 from armature.model._resolve import find_package, resolve_uri
 from armature.model._urdf_parse import load_urdf
-
 from tests._shared import ROBOTS  # noqa: E402
+
 PACKAGES = ROBOTS / "packages"
 TUTORIAL = ROBOTS / "r2d2_urdf_tutorial.urdf"
 PYBULLET = ROBOTS / "r2d2_pybullet/r2d2.urdf"

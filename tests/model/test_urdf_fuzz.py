@@ -12,15 +12,14 @@ import random
 import re
 import time
 import tracemalloc
-from pathlib import Path
 
 import pytest
 
 from armature._errors import URDFError
 from armature.model._description import Description
 from armature.model._urdf_parse import parse_urdf
-
 from tests._shared import ROBOTS  # noqa: E402
+
 SEED = 42
 N = int(os.environ.get("ARMATURE_FUZZ_N", "10000"))
 # The big PR2 file is fuzzed too, but less often: small files find the same bugs faster.

@@ -6,7 +6,6 @@ import dataclasses
 import json
 import math
 from collections import Counter
-from pathlib import Path
 
 import numpy as np
 import pytest
@@ -14,8 +13,8 @@ import pytest
 from armature._errors import URDFError
 from armature.model._description import Box, Capsule, Cylinder, Material, Mesh, Sphere
 from armature.model._urdf_parse import load_urdf, parse_urdf
-
 from tests._shared import ROBOTS  # noqa: E402
+
 MANIFEST = json.loads((ROBOTS / "MANIFEST.json").read_text())["files"]
 ALL_URDFS = sorted(
     [*ROBOTS.glob("*.urdf"), ROBOTS / "r2d2_pybullet/r2d2.urdf"]

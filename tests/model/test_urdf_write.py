@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import dataclasses
 import math
-from pathlib import Path
 
 import numpy as np
 import pytest
@@ -33,8 +32,8 @@ from armature.model._description import (
 )
 from armature.model._urdf_parse import load_urdf, parse_urdf, rpy_to_matrix
 from armature.model._urdf_write import matrix_to_rpy, write_urdf
-
 from tests._shared import ROBOTS  # noqa: E402
+
 ALL_URDFS = sorted(
     [*ROBOTS.glob("*.urdf"), ROBOTS / "r2d2_pybullet/r2d2.urdf"]
     + [ROBOTS / "xacro/r2d2_macroed.expanded.urdf", *ROBOTS.glob("urdfdom/valid/*.urdf")]
