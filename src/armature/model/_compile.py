@@ -375,7 +375,7 @@ def pack_chain(
         if c == _CODE_FIXED:
             continue
         if qidx[s] < 0:
-            acc = acc @ _motion(c, tree.axis[s], float(offset[s]))
+            acc = acc @ joint_motion(c, tree.axis[s], float(offset[s]))
             continue
         records.append((acc, tree.axis[s], c, int(qidx[s]), float(mult[s]), float(offset[s])))
         acc = np.eye(4)
@@ -414,7 +414,8 @@ def _specialise(
     return float(c), np.asarray(ax, dtype=np.float64), m, o
 
 
-def _motion(c: int, ax: NDArray[np.float64], v: float) -> NDArray[np.float64]:
+def joint_motion(c: int, ax: NDArray[np.float64], v: float) -> NDArray[np.float64]:
+    """The (4, 4) motion of a segment (code c: 1 revolute, 2 prismatic) at value v."""
     T = np.eye(4)
     if c == _CODE_PRISM:
         T[:3, 3] = v * ax

@@ -21,6 +21,7 @@ from armature.model._compile import (
     Tree,
     _unbounded_max,
     active_joints,
+    joint_motion,
     build_tree,
     describe_active,
     pack_chain,
@@ -181,12 +182,10 @@ class Robot:
         root_path = tree.path(tree.root, base)
         T_root_base = np.eye(4)
         if root_path:
-            from armature.model._compile import _motion  # local: private helper
-
             for s in root_path:
                 T_root_base = T_root_base @ tree.T_fixed[s]
                 if tree.code[s] != 0:
-                    T_root_base = T_root_base @ _motion(
+                    T_root_base = T_root_base @ joint_motion(
                         int(tree.code[s]), tree.axis[s], float(offset[s]) if qidx[s] < 0 else 0.0
                     )
         named: dict[str, NDArray[np.float64]] = {}
