@@ -21,9 +21,9 @@ from armature.model._compile import (
     Tree,
     _unbounded_max,
     active_joints,
-    joint_motion,
     build_tree,
     describe_active,
+    joint_motion,
     pack_chain,
     segment_drive,
 )
