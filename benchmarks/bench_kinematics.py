@@ -46,7 +46,9 @@ from _env import environment, markdown_env  # noqa: E402
 
 import armature as am  # noqa: E402
 
-ROBOTS_DIR = Path(os.environ.get("ARMATURE_ROBOTS", "/work/shared/robots"))
+ROBOTS_DIR = Path(
+    os.environ.get("ARMATURE_ROBOTS", Path(__file__).resolve().parents[1] / "tests" / "robots")
+)
 RESULTS = Path(__file__).resolve().parent / "results" / "kinematics.md"
 TOL = 1e-9
 PEERS = ("pin", "roboticstoolbox-python", "ikpy", "kinpy")
