@@ -5,8 +5,9 @@ Cases:
 * **jerk 7-DOF** — plan a rest-to-rest jerk-limited Panda motion and sample it at 1 kHz
   (q, qd, qdd at every tick). ruckig directly: ``Ruckig.calculate`` + ``Trajectory.at_time``
   per tick (its Python API has no vectorised sampler), and ``calculate`` alone (the floor
-  for our planning). armature: ``plan_joint(profile="jerk")`` (includes the exact limit
-  check) + ``at_rate(1000)``.
+  for our planning). armature: ``plan_joint(profile="jerk")`` — which includes resolving the
+  robot's limits, checking the boundary states, merging the joints' pieces and the exact
+  check of every piece against every limit — + ``at_rate(1000)``.
 * **20-waypoint path** — TOPP-RA time-optimal parameterisation of a spline through 20
   random Panda configurations, sampled at 1 kHz. toppra directly: ``TOPPRA(...)
   .compute_trajectory`` + ``eval/evald/evaldd`` on the 1 kHz grid, with the same grid
@@ -14,21 +15,27 @@ Cases:
 * **rtb** — ``jtraj`` (quintic) and ``ctraj`` when ``roboticstoolbox`` imports (run this
   file with /work/venv-bench/bin/python for them); skipped otherwise.
 
-JIT warm-up is excluded (each case runs once before timing); the figure is the median of
-``--repeat`` runs. Writes a markdown table (``--out``, default stdout) with the environment.
+Every repeat times each library of a case back to back (interleaved), so load on this shared
+machine hits them alike; each repeat is the mean of enough calls to last ~20 ms. The table
+gives the min (least disturbed) and the median over the repeats; ratios use the min. JIT
+warm-up is excluded (each statement runs before timing); the compile time of the
+trajectory kernels on a clean numba cache is measured separately, in a subprocess.
 
-    python benchmarks/bench_trajectory.py --repeat 30 --out benchmarks/results_trajectory.md
+    /work/venv-bench/bin/python benchmarks/bench_trajectory.py \
+        --out benchmarks/results/trajectory.md
 """
 
 from __future__ import annotations
 
 import argparse
-import importlib.metadata as md
 import os
-import platform
 import statistics
 import subprocess
+import sys
+import tempfile
 import time
+from datetime import UTC, datetime
+from pathlib import Path
 
 import numpy as np
 import ruckig
@@ -39,6 +46,10 @@ import toppra.constraint as constraint
 import armature as am
 from armature.trajectory import plan_joint, plan_path
 
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from _env import environment, markdown_env  # noqa: E402
+
+PEERS = ("ruckig", "toppra", "roboticstoolbox-python", "spatialmath-python")
 PANDA = am.models.panda()
 Q0 = np.array([0.0, -0.3, 0.0, -2.0, 0.0, 1.8, 0.8])
 Q1 = np.array([1.0, 0.1, 0.2, -1.6, 0.2, 2.2, 1.0])
@@ -46,29 +57,7 @@ V, A, J = PANDA.velocity_limits, PANDA.acceleration_limits, np.full(7, 200.0)
 HZ = 1000.0
 
 
-def _median(fn, repeat):
-    fn()  # warm-up (numba, imports, caches)
-    ts = []
-    for _ in range(repeat):
-        t0 = time.perf_counter()
-        fn()
-        ts.append(time.perf_counter() - t0)
-    return statistics.median(ts)
-
-
-def ruckig_plan_and_sample():
-    inp = ruckig.InputParameter(7)
-    inp.current_position, inp.target_position = Q0.tolist(), Q1.tolist()
-    inp.max_velocity, inp.max_acceleration, inp.max_jerk = V.tolist(), A.tolist(), J.tolist()
-    tr = ruckig.Trajectory(7)
-    ruckig.Ruckig(7).calculate(inp, tr)
-    n = int(np.floor(tr.duration * HZ)) + 1
-    out = np.empty((n, 3, 7))
-    for k in range(n):
-        out[k] = tr.at_time(k / HZ)
-    return out
-
-
+# ---------------------------------------------------------------------- jerk-limited
 def ruckig_plan_only():
     inp = ruckig.InputParameter(7)
     inp.current_position, inp.target_position = Q0.tolist(), Q1.tolist()
@@ -78,15 +67,33 @@ def ruckig_plan_only():
     return tr
 
 
-def armature_jerk():
-    tr = plan_joint(PANDA, Q0, Q1, "jerk", j_max=J)
-    return tr.at_rate(HZ)
+def ruckig_plan_and_sample():
+    tr = ruckig_plan_only()
+    n = int(np.floor(tr.duration * HZ)) + 1
+    out = np.empty((n, 3, 7))
+    for k in range(n):
+        out[k] = tr.at_time(k / HZ)
+    return out
 
 
 def armature_jerk_plan_only():
     return plan_joint(PANDA, Q0, Q1, "jerk", j_max=J)
 
 
+def armature_jerk():
+    return plan_joint(PANDA, Q0, Q1, "jerk", j_max=J).at_rate(HZ)
+
+
+def _check_jerk() -> str:
+    out = ruckig_plan_and_sample()
+    _, q, qd, qdd = armature_jerk()
+    n = out.shape[0]
+    d = max(np.abs(out[:, 0] - q[:n]).max(), np.abs(out[:, 1] - qd[:n]).max(),
+            np.abs(out[:, 2] - qdd[:n]).max())  # fmt: skip
+    return f"max diff q/qd/qdd {d:.1e}"
+
+
+# ---------------------------------------------------------------------- TOPP-RA
 WAY = np.random.default_rng(7).uniform(PANDA.lower + 0.3, PANDA.upper - 0.3, (20, 7))
 
 
@@ -104,29 +111,39 @@ def _toppra_grid():
 SS, GP = _toppra_grid()
 
 
-def toppra_direct():
+def _toppra_traj():
     path = ta.SplineInterpolator(SS, WAY, bc_type="clamped")
     inst = algo.TOPPRA(
         [constraint.JointVelocityConstraint(np.column_stack([-V, V])),
          constraint.JointAccelerationConstraint(np.column_stack([-A, A]))],
         path, gridpoints=GP, parametrizer="ParametrizeConstAccel",
     )  # fmt: skip
-    tr = inst.compute_trajectory(0, 0)
+    return inst.compute_trajectory(0, 0)
+
+
+def toppra_direct():
+    tr = _toppra_traj()
     t = np.arange(0.0, tr.duration, 1.0 / HZ)
     return tr(t), tr(t, 1), tr(t, 2)
 
 
 def armature_path():
-    tr = plan_path(PANDA, WAY)
-    return tr.at_rate(HZ)
+    return plan_path(PANDA, WAY).at_rate(HZ)
 
 
+def _check_toppra() -> str:
+    ref = _toppra_traj().duration
+    ours = plan_path(PANDA, WAY).duration
+    return f"duration {ours:.4f} s vs {ref:.4f} s ({ours / ref - 1:+.2%})"
+
+
+# ---------------------------------------------------------------------- rtb
 def _rtb_cases():
     try:
         import roboticstoolbox as rtb
         from spatialmath import SE3
     except Exception:  # noqa: BLE001 - any import failure means: skip
-        return None
+        return []
     T = 2.0  # a quintic needs longer than the jerk-limited optimum
     n = int(T * HZ) + 1
     T0, T1 = PANDA.fk(Q0), PANDA.fk(Q1)
@@ -141,82 +158,125 @@ def _rtb_cases():
     def arm_quintic():
         return plan_joint(PANDA, Q0, Q1, "quintic", duration=T).at_rate(HZ)
 
+    def check_jtraj() -> str:
+        tr = rtb.jtraj(Q0, Q1, n)
+        _, q, qd, qdd = arm_quintic()
+        d = max(np.abs(tr.q - q).max(), np.abs(tr.qd / T - qd).max())  # rtb: per step
+        return f"max diff q/qd {d:.1e} (rtb qd scaled by 1/T)"
+
     return [
-        ("quintic 7-DOF, 1 kHz", "rtb.jtraj", jtraj, arm_quintic),
-        ("Cartesian line poses, 1 kHz", "rtb.ctraj (poses only, no IK)", ctraj, None),
-    ]
+        ("quintic 7-DOF, 1 kHz", "rtb.jtraj", jtraj, arm_quintic, check_jtraj),
+        ("Cartesian line, 1 kHz", "rtb.ctraj (poses only, no IK)", ctraj, None,
+         lambda: "armature's Cartesian plans solve IK per sample: not comparable"),
+    ]  # fmt: skip
 
 
-def _env():
-    cpu = platform.processor() or platform.machine()
-    try:
-        with open("/proc/cpuinfo") as fh:
-            for line in fh:
-                if line.startswith("model name"):
-                    cpu = line.split(":", 1)[1].strip()
-                    break
-    except OSError:
-        pass
-    try:
-        commit = subprocess.run(["git", "rev-parse", "--short", "HEAD"], capture_output=True,
-                                text=True, check=False).stdout.strip()  # fmt: skip
-    except OSError:
-        commit = "?"
-    vers = []
-    for p in ("numpy", "numba", "ruckig", "toppra", "roboticstoolbox-python"):
-        try:
-            vers.append(f"{p} {md.version(p)}")
-        except md.PackageNotFoundError:
-            pass
-    return (
-        f"- CPU: {cpu}, {os.cpu_count()} logical cores; threads: "
-        f"NUMBA_NUM_THREADS={os.environ.get('NUMBA_NUM_THREADS', 'default')}\n"
-        f"- Python {platform.python_version()}, armature {am.__version__} (commit {commit})\n"
-        f"- {', '.join(vers)}\n"
-        "- JIT warm-up excluded; median of the repeats"
-    )
+# ---------------------------------------------------------------------- timing
+def _calls_for(fn, budget=0.02) -> int:
+    t0 = time.perf_counter()
+    fn()
+    dt = max(time.perf_counter() - t0, 1e-7)
+    return max(1, int(budget / dt))
+
+
+def _interleaved(fns, repeat):
+    """Per function, the per-call time of each repeat; the functions alternate."""
+    for f in fns:
+        f()  # warm-up (numba, imports, caches)
+    numbers = [_calls_for(f) for f in fns]
+    out: list[list[float]] = [[] for _ in fns]
+    for _ in range(repeat):
+        for k, (f, n) in enumerate(zip(fns, numbers, strict=True)):
+            t0 = time.perf_counter()
+            for _ in range(n):
+                f()
+            out[k].append((time.perf_counter() - t0) / n)
+    return out
+
+
+def _compile_time() -> str:
+    """Seconds to compile the trajectory kernels with an empty numba cache (a clean CI run)."""
+    with tempfile.TemporaryDirectory() as d:
+        code = ("import time; t = time.perf_counter(); import armature.trajectory._kernels;"
+                " print(time.perf_counter() - t)")  # fmt: skip
+        env = dict(os.environ, NUMBA_CACHE_DIR=d)
+        cold = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True,
+                              text=True, check=True).stdout.strip()  # fmt: skip
+        warm = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True,
+                              text=True, check=True).stdout.strip()  # fmt: skip
+    return f"{float(cold):.2f} s clean cache, {float(warm):.2f} s cached (includes numba import)"
+
+
+def _ms(x: float) -> str:
+    return f"{x * 1e3:.3f}"
 
 
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--repeat", type=int, default=30)
+    ap.add_argument("--repeat", type=int, default=15)
     ap.add_argument("--out", default=None)
     args = ap.parse_args()
-    r = args.repeat
+    started = time.perf_counter()
+    env0 = environment(PEERS)
+    cases = [
+        ("jerk 7-DOF plan + 1 kHz sampling", "ruckig (calculate + at_time loop)",
+         ruckig_plan_and_sample, armature_jerk, _check_jerk),
+        ("jerk 7-DOF plan only", "ruckig calculate", ruckig_plan_only,
+         armature_jerk_plan_only, None),
+        ("20-waypoint path, TOPP-RA + 1 kHz", "toppra (compute_trajectory + eval)",
+         toppra_direct, armature_path, _check_toppra),
+        *_rtb_cases(),
+    ]  # fmt: skip
     rows = []
-    t_rk = _median(ruckig_plan_and_sample, r)
-    t_rk_plan = _median(ruckig_plan_only, r)
-    t_am = _median(armature_jerk, r)
-    t_am_plan = _median(armature_jerk_plan_only, r)
-    rows.append(("jerk 7-DOF plan + 1 kHz sampling", "ruckig (calculate + at_time loop)",
-                 t_rk, t_am))  # fmt: skip
-    rows.append(("jerk 7-DOF plan only", "ruckig calculate", t_rk_plan, t_am_plan))
-    t_tp = _median(toppra_direct, max(r // 3, 3))
-    t_ap = _median(armature_path, max(r // 3, 3))
-    rows.append(("20-waypoint path, TOPP-RA + 1 kHz", "toppra (compute_trajectory + eval)",
-                 t_tp, t_ap))  # fmt: skip
-    rtb = _rtb_cases()
-    if rtb is None:
+    for name, peer, fp, fa, check in cases:
+        fns = [fp] if fa is None else [fp, fa]
+        times = _interleaved(fns, args.repeat)
+        tp = times[0]
+        ta_ = times[1] if fa is not None else [float("nan")]
+        rows.append((name, peer, min(tp), statistics.median(tp), min(ta_),
+                     statistics.median(ta_), check() if check else ""))  # fmt: skip
+    if not _rtb_cases():
         rows.append(("quintic / Cartesian line", "roboticstoolbox not importable: skipped",
-                     float("nan"), float("nan")))  # fmt: skip
-    else:
-        for name, peer, fn, ours in rtb:
-            tp = _median(fn, r)
-            ta_ = _median(ours, r) if ours is not None else float("nan")
-            rows.append((name, peer, tp, ta_))
-    lines = ["# Trajectory benchmark", "", _env(), "",
-             "| case | peer | peer [ms] | armature [ms] | armature / peer |",
-             "|---|---|---:|---:|---:|"]  # fmt: skip
-    for name, peer, tp, tam in rows:
-        ratio = tam / tp if np.isfinite(tp) and np.isfinite(tam) else float("nan")
-        lines.append(f"| {name} | {peer} | {tp * 1e3:.3f} | {tam * 1e3:.3f} | {ratio:.2f} |")
-    lines += ["", "Overhead = armature / peer - 1 (the target is <= 20 % where armature wraps"
-              " the peer: the jerk and TOPP-RA rows). armature's plan includes the exact limit"
-              " check of every piece; its sampling is vectorised."]  # fmt: skip
+                     *[float("nan")] * 4, ""))  # fmt: skip
+    compile_s = _compile_time()
+    lines = [
+        "# Trajectory benchmark: armature beside ruckig, toppra and the Robotics Toolbox",
+        "",
+        f"Generated by `benchmarks/bench_trajectory.py` on"
+        f" {datetime.now(UTC):%Y-%m-%d %H:%M} UTC in {time.perf_counter() - started:.0f} s.",
+        "",
+        "**This machine is shared with other agents and their test runs, so timings are"
+        " noisy.** The libraries of a case are interleaved within every repeat; each repeat"
+        " is the mean of as many calls as fill ~20 ms. Ratios are *armature / peer* on the"
+        f" min over {args.repeat} repeats (< 1: armature is faster). JIT warm-up is excluded.",
+        "",
+        f"- Trajectory kernels' compile time: {compile_s}.",
+        f"- Load average (1/5/15 min) at the start: {env0['load average (1/5/15 min)']}.",
+        "",
+        "| case | peer | peer min [ms] | peer median [ms] | armature min [ms] |"
+        " armature median [ms] | armature / peer | check |",
+        "|---|---|--:|--:|--:|--:|--:|---|",
+    ]
+    for name, peer, pmin, pmed, amin, amed, chk in rows:
+        ratio = amin / pmin if np.isfinite(pmin) and np.isfinite(amin) else float("nan")
+        lines.append(f"| {name} | {peer} | {_ms(pmin)} | {_ms(pmed)} | {_ms(amin)} |"
+                     f" {_ms(amed)} | {ratio:.2f} | {chk} |")  # fmt: skip
+    lines += [
+        "",
+        "The target is armature / peer ≤ 1.2 where armature wraps the peer (the jerk and"
+        " TOPP-RA rows). armature's plan includes resolving the limits, checking the"
+        " boundary states and the exact check of every piece against every limit (closed"
+        " form for cubic pieces); its sampling is vectorised (a compiled Horner sampler)."
+        " ruckig's plan-only floor is its C++ calculation behind one Python call; everything"
+        " armature adds on top is the difference.",
+        "",
+        "## Environment",
+        "",
+        markdown_env(environment(PEERS)),
+    ]
     text = "\n".join(lines) + "\n"
     if args.out:
-        with open(args.out, "w", encoding="utf-8") as fh:
-            fh.write(text)
+        Path(args.out).write_text(text, encoding="utf-8")
     print(text)
 
 

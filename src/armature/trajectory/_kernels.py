@@ -9,6 +9,7 @@ and scalars, writes into caller-allocated outputs and returns a count or nothing
   piece start (exact Taylor shift of a cubic).
 * :func:`cubic_peaks` — largest and smallest position, velocity, acceleration and jerk of
   piecewise cubics in closed form (piece ends and the roots of the next derivative).
+* :func:`poly_peaks` — the same for any degree (grid, then Newton on the next derivative).
 * :func:`eval_pp` — a piecewise polynomial and its derivatives at many times (binary
   search of the piece, Horner with derivatives), the sampler behind ``Trajectory.sample``.
 """
@@ -29,6 +30,7 @@ __all__ = [
     "eval_pp",
     "limit_violation",
     "merge_ruckig",
+    "poly_peaks",
     "state_violation",
 ]
 
@@ -67,54 +69,26 @@ def merge_ruckig(T, prof, tol, out_b, out_c):  # pragma: no cover - compiled
         K, the number of merged pieces (``out_b[:K + 1]``, ``out_c[:K]``).
     """
     dof = prof.shape[0]
-    P = 10
-    dur = np.zeros((dof, P))
-    rows = np.zeros((dof, P, 4))
-    for i in range(dof):
-        for k in range(2):
-            dur[i, k] = prof[i, k]
-            rows[i, k, 0] = prof[i, 2 + k]
-            rows[i, k, 1] = prof[i, 4 + k]
-            rows[i, k, 2] = 0.5 * prof[i, 6 + k]
-            rows[i, k, 3] = prof[i, 8 + k] / 6.0
-        for k in range(7):
-            dur[i, 2 + k] = prof[i, 10 + k]
-            rows[i, 2 + k, 0] = prof[i, 17 + k]
-            rows[i, 2 + k, 1] = prof[i, 24 + k]
-            rows[i, 2 + k, 2] = 0.5 * prof[i, 31 + k]
-            rows[i, 2 + k, 3] = prof[i, 38 + k] / 6.0
-        idle = True
-        for k in range(P - 1):
-            if dur[i, k] > 0.0:
-                idle = False
-        if idle:  # the start state of the profile
-            rows[i, P - 1, 0] = prof[i, 17]
-            rows[i, P - 1, 1] = prof[i, 24]
-            rows[i, P - 1, 2] = 0.5 * prof[i, 31]
-        else:
-            rows[i, P - 1, 0] = prof[i, 45]
-            rows[i, P - 1, 1] = prof[i, 46]
-            rows[i, P - 1, 2] = 0.5 * prof[i, 47]
-    # per joint: each kept piece's row index, start and end time
+    # per joint: each kept piece's number r (0, 1 brake; 2..8 segments; 9 rest), start, end
     cnt = np.zeros(dof, dtype=np.int64)
-    idx = np.zeros((dof, P), dtype=np.int64)
-    b0 = np.zeros((dof, P))
-    b1 = np.zeros((dof, P))
-    allb = np.zeros(dof * P)
+    idx = np.zeros((dof, 10), dtype=np.int64)
+    b0 = np.zeros((dof, 10))
+    b1 = np.zeros((dof, 10))
+    allb = np.zeros(10 * dof)
     na = 0
     for i in range(dof):
         t = 0.0
         c = 0
-        for k in range(P - 1):
-            d = dur[i, k]
+        for r in range(9):
+            d = prof[i, r] if r < 2 else prof[i, 8 + r]
             if d > 0.0:
-                idx[i, c] = k
+                idx[i, c] = r
                 b0[i, c] = t
                 t += d
                 b1[i, c] = t
                 c += 1
         if T - t > 1e-12 or c == 0:
-            idx[i, c] = P - 1
+            idx[i, c] = 9
             b0[i, c] = t
             t += max(T - t, 1e-300) if c > 0 else T
             b1[i, c] = t
@@ -150,10 +124,17 @@ def merge_ruckig(T, prof, tol, out_b, out_c):  # pragma: no cover - compiled
             while p < c - 1 and b1[i, p] <= mid:
                 p += 1
             r = idx[i, p]
-            c0 = rows[i, r, 0]
-            c1 = rows[i, r, 1]
-            c2 = rows[i, r, 2]
-            c3 = rows[i, r, 3]
+            if r < 9:  # brake (columns 2 + r ...) or segment (columns 15 + r ...)
+                o = 2 + r if r < 2 else 15 + r
+                s = 2 if r < 2 else 7
+                c3 = prof[i, o + 3 * s] / 6.0
+            else:  # rest at the target, or at the start state when nothing moves
+                o = 45 if c > 1 else 17
+                s = 1 if c > 1 else 7
+                c3 = 0.0
+            c0 = prof[i, o]
+            c1 = prof[i, o + s]
+            c2 = 0.5 * prof[i, o + 2 * s]
             h = out_b[k] - b0[i, p]
             out_c[k, 0, i] = c0 + h * (c1 + h * (c2 + h * c3))
             out_c[k, 1, i] = c1 + h * (2.0 * c2 + 3.0 * h * c3)
@@ -355,3 +336,77 @@ def limit_violation(hi, lo, lower, upper, vel, acc, jerk, rtol):  # pragma: no c
             if m > lim * (1 + rtol) + rtol * 1e-3:
                 return 1
     return 0
+
+
+@njit(void(_F1, _F3, int64, int64, _W2, _W2), **_opts)
+def poly_peaks(breaks, coefs, grid, orders, hi, lo):  # pragma: no cover - compiled
+    """Extremes of a piecewise polynomial's derivatives 0 … orders - 1, any degree.
+
+    On each piece, each derivative is evaluated on ``grid`` points; its largest and its
+    smallest grid value are refined by eight Newton steps on the next derivative (kept
+    inside the piece), so a peak that touches a limit is found to rounding.
+
+    Args:
+        breaks: Breakpoints, shape (K + 1,).
+        coefs: Ascending coefficients, shape (K, n + 1, dof), n ≤ 11.
+        grid: Grid points per piece, ≥ 2.
+        orders: Number of derivative orders, ≤ 4.
+        hi: Output maxima, shape (≥ orders, dof).
+        lo: Output minima, shape (≥ orders, dof).
+    """
+    K = coefs.shape[0]
+    n1 = coefs.shape[1]
+    dof = coefs.shape[2]
+    d = np.zeros(n1 + 2)  # coefficients of the derivative of order o (then o + 1, o + 2)
+    for i in range(dof):
+        for o in range(orders):
+            hi[o, i] = -math.inf
+            lo[o, i] = math.inf
+    for k in range(K):
+        h = breaks[k + 1] - breaks[k]
+        for i in range(dof):
+            for o in range(orders):
+                m1 = n1 - o  # number of coefficients of the derivative of order o
+                if m1 <= 0:
+                    hi[o, i] = max(hi[o, i], 0.0)
+                    lo[o, i] = min(lo[o, i], 0.0)
+                    continue
+                for m in range(m1):
+                    f = 1.0
+                    for q in range(m + 1, m + o + 1):
+                        f *= q
+                    d[m] = coefs[k, m + o, i] * f
+                bmax = -math.inf
+                bmin = math.inf
+                tmax = 0.0
+                tmin = 0.0
+                for g in range(grid):
+                    tau = h * g / (grid - 1)
+                    x = 0.0
+                    for m in range(m1 - 1, -1, -1):
+                        x = x * tau + d[m]
+                    if x > bmax:
+                        bmax = x
+                        tmax = tau
+                    if x < bmin:
+                        bmin = x
+                        tmin = tau
+                if m1 >= 3:  # Newton on the zero of the next derivative
+                    for side in range(2):
+                        tau = tmax if side == 0 else tmin
+                        for _ in range(8):
+                            x1 = 0.0
+                            x2 = 0.0
+                            for m in range(m1 - 1, 0, -1):
+                                x2 = x2 * tau + x1
+                                x1 = x1 * tau + m * d[m]
+                            if x2 == 0.0:
+                                break
+                            tau = min(max(tau - x1 / x2, 0.0), h)
+                        x = 0.0
+                        for m in range(m1 - 1, -1, -1):
+                            x = x * tau + d[m]
+                        bmax = max(bmax, x)
+                        bmin = min(bmin, x)
+                hi[o, i] = max(hi[o, i], bmax)
+                lo[o, i] = min(lo[o, i], bmin)

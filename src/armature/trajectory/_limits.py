@@ -25,7 +25,12 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from armature._errors import InputError, JointLimitError, LimitError
-from armature.trajectory._kernels import cubic_peaks, limit_violation, state_violation
+from armature.trajectory._kernels import (
+    cubic_peaks,
+    limit_violation,
+    poly_peaks,
+    state_violation,
+)
 from armature.trajectory._trajectory import Limits, Trajectory
 
 __all__ = [
@@ -219,7 +224,9 @@ def all_peaks(traj: Trajectory, orders: int = 4) -> tuple[FloatArray, FloatArray
     """Largest and smallest value of the derivatives ``0 … orders - 1``, per joint.
 
     Piecewise cubics (ruckig, LSPB, cubic profiles) go through the compiled closed form
-    :func:`armature.trajectory._kernels.cubic_peaks`; higher degrees through :func:`peaks`.
+    :func:`armature.trajectory._kernels.cubic_peaks`; higher degrees through the compiled
+    grid-and-Newton search :func:`armature.trajectory._kernels.poly_peaks` (17 points per
+    piece, as :func:`peaks`, then Newton on every order).
 
     Returns:
         ``(hi, lo)``, each shape (orders, dof).
@@ -232,8 +239,10 @@ def all_peaks(traj: Trajectory, orders: int = 4) -> tuple[FloatArray, FloatArray
         lo = np.empty((4, traj.dof))
         cubic_peaks(traj.breaks, c, hi, lo)
         return hi[:orders], lo[:orders]
-    pk = [peaks(traj, k) for k in range(orders)]
-    return np.array([p[0] for p in pk]), np.array([p[1] for p in pk])
+    hi = np.empty((orders, traj.dof))
+    lo = np.empty((orders, traj.dof))
+    poly_peaks(traj.breaks, c, 17, orders, hi, lo)
+    return hi, lo
 
 
 def peaks(traj: Trajectory, order: int, grid: int = 17) -> tuple[FloatArray, FloatArray]:
