@@ -79,12 +79,21 @@ def test_batch_shapes(shape):
         np.testing.assert_array_equal(T, robot.fk(flat[i]))
 
 
-def test_large_batch_parallel_equals_serial():
-    robot = am.models.ur5()
-    Q = robot.random_q(5000, seed=9)
-    Ts = robot.fk(Q)
-    np.testing.assert_array_equal(Ts[:100], robot.fk(Q[:100]))
-    np.testing.assert_array_equal(Ts, robot.fk(Q))
+def test_parallel_kernels_equal_serial():
+    from armature.kinematics._fk import kernels
+
+    K = kernels()
+    for robot in (am.models.ur5(), am.models.panda(), am.models.stanford()):
+        Q = robot.random_q(3000, seed=9)
+        par, ser = np.empty((3000, 4, 4)), np.empty((3000, 4, 4))
+        K.fk_batch(robot._chain, Q, par)
+        K.fk_batch_serial(robot._chain, Q, ser)
+        np.testing.assert_array_equal(par, ser)
+        np.testing.assert_array_equal(ser, robot.fk(Q))
+        Js, Ts = np.empty((3000, 6, robot.dof)), np.empty((3000, 4, 4))
+        K.jac_batch(robot._chain, Q, Ts, Js)
+        np.testing.assert_array_equal(Js, robot.jacobian(Q))
+        np.testing.assert_array_equal(Ts, ser)
 
 
 def test_rotations_orthonormal():

@@ -17,7 +17,10 @@ __all__ = ["as_q", "fk", "fk_all", "fk_link", "kernels"]
 _F64 = np.dtype(np.float64)
 _ndarray = np.ndarray
 _empty = np.empty
-_SERIAL_BELOW = 512  # batches smaller than this skip the thread pool
+# Batches smaller than this run on the calling thread. The serial block kernel already
+# runs at SIMD speed; threads only pay off for very large batches, and on a loaded machine
+# a thread pool that waits for its slowest thread is several times slower than one core.
+_SERIAL_BELOW = 100_000
 
 
 def _entry(dispatcher):  # type: ignore[no-untyped-def]

@@ -357,62 +357,163 @@ def jac_only(model, q, J):
     return -1
 
 
-@njit(void(_M, _QQ, float64[:, :, ::1]), parallel=True, **_opts)
-def fk_batch(model, Q, out):
-    """Tip poses for every row of Q (N, dof) into out (N, 4, 4).
+_BLOCK = 128  # poses per block of the batch kernel
 
-    The chain walk is written out here rather than calling :func:`fk_into` per row: passing
-    row views costs atomic reference counts on shared memory, which also stalls the threads.
+
+@njit(inline="always")
+def _sincos_in_range(x):
+    """:func:`_sincos` without the libm fallback: branch-free, so batch loops vectorise."""
+    n = (x * _INVPIO2 + _ROUND) - _ROUND
+    r = ((x - n * _PIO2_1) - n * _PIO2_2) - n * _PIO2_3
+    z = r * r
+    z2 = z * z
+    sp = (_S1 + z * _S2) + z2 * (_S3 + z * _S4) + z2 * z2 * (_S5 + z * _S6)
+    cp = (_C1 + z * _C2) + z2 * (_C3 + z * _C4) + z2 * z2 * (_C5 + z * _C6)
+    sr = r + r * z * sp
+    hz = 0.5 * z
+    w = 1.0 - hz
+    cr = w + (((1.0 - w) - hz) + z2 * cp)
+    quad = np.int64(n) & 3
+    odd = (quad & 1) == 1
+    c = sr if odd else cr
+    s = cr if odd else sr
+    return (-c if (quad == 1 or quad == 2) else c), (-s if quad >= 2 else s)
+
+
+@njit(**_opts)
+def _fk_block(model, Q, out, i0, m):
+    """Tip poses of rows i0 .. i0+m-1 of Q into out, structure of arrays.
+
+    The pose of every row of the block lives in R (12, block) and each joint is one pass
+    over the block with the joint type decided outside the loop, so the compiler turns the
+    passes into SIMD code. The arithmetic is that of :func:`fk_into`, operation for
+    operation, so batch and single results are bit-identical.
     """
     n = int(model[0])
-    for i in prange(Q.shape[0]):
-        r00, r01, r02, px = 1.0, 0.0, 0.0, 0.0
-        r10, r11, r12, py = 0.0, 1.0, 0.0, 0.0
-        r20, r21, r22, pz = 0.0, 0.0, 1.0, 0.0
-        k = HEAD
-        for _ in range(n):
-            r00, r01, r02, px, r10, r11, r12, py, r20, r21, r22, pz = _mul_fixed(
-                model[k + 19], model[k], model[k + 1], model[k + 2], model[k + 3],
-                model[k + 4], model[k + 5], model[k + 6], model[k + 7],
-                model[k + 8], model[k + 9], model[k + 10], model[k + 11],
-                r00, r01, r02, px, r10, r11, r12, py, r20, r21, r22, pz,
-            )  # fmt: skip
-            v = model[k + 17] * Q[i, int(model[k + 16])] + model[k + 18]
-            cv, sv = _sincos(v)
-            r00, r01, r02, px, r10, r11, r12, py, r20, r21, r22, pz = _apply_joint(
-                model[k + 15], model[k + 12], model[k + 13], model[k + 14], v, cv, sv,
-                r00, r01, r02, px, r10, r11, r12, py, r20, r21, r22, pz,
-            )  # fmt: skip
-            k += REC
-        r00, r01, r02, px, r10, r11, r12, py, r20, r21, r22, pz = _mul_fixed(
-            model[k + 19], model[k], model[k + 1], model[k + 2], model[k + 3],
-            model[k + 4], model[k + 5], model[k + 6], model[k + 7],
-            model[k + 8], model[k + 9], model[k + 10], model[k + 11],
-            r00, r01, r02, px, r10, r11, r12, py, r20, r21, r22, pz,
-        )  # fmt: skip
-        out[i, 0, 0] = r00
-        out[i, 0, 1] = r01
-        out[i, 0, 2] = r02
-        out[i, 0, 3] = px
-        out[i, 1, 0] = r10
-        out[i, 1, 1] = r11
-        out[i, 1, 2] = r12
-        out[i, 1, 3] = py
-        out[i, 2, 0] = r20
-        out[i, 2, 1] = r21
-        out[i, 2, 2] = r22
-        out[i, 2, 3] = pz
-        out[i, 3, 0] = 0.0
-        out[i, 3, 1] = 0.0
-        out[i, 3, 2] = 0.0
-        out[i, 3, 3] = 1.0
+    R = np.zeros((12, _BLOCK))
+    V = np.empty(_BLOCK)
+    C = np.empty(_BLOCK)
+    S = np.empty(_BLOCK)
+    for i in range(m):
+        R[0, i] = 1.0
+        R[5, i] = 1.0
+        R[10, i] = 1.0
+    k = HEAD
+    for j in range(n + 1):
+        a00, a01, a02, a03 = model[k], model[k + 1], model[k + 2], model[k + 3]
+        a10, a11, a12, a13 = model[k + 4], model[k + 5], model[k + 6], model[k + 7]
+        a20, a21, a22, a23 = model[k + 8], model[k + 9], model[k + 10], model[k + 11]
+        if model[k + 19] == 1.0:
+            for i in range(m):
+                R[3, i] = R[0, i] * a03 + R[1, i] * a13 + R[2, i] * a23 + R[3, i]
+                R[7, i] = R[4, i] * a03 + R[5, i] * a13 + R[6, i] * a23 + R[7, i]
+                R[11, i] = R[8, i] * a03 + R[9, i] * a13 + R[10, i] * a23 + R[11, i]
+        else:
+            for i in range(m):
+                for r in range(0, 12, 4):
+                    x0 = R[r, i]
+                    x1 = R[r + 1, i]
+                    x2 = R[r + 2, i]
+                    R[r + 3, i] = x0 * a03 + x1 * a13 + x2 * a23 + R[r + 3, i]
+                    R[r, i] = x0 * a00 + x1 * a10 + x2 * a20
+                    R[r + 1, i] = x0 * a01 + x1 * a11 + x2 * a21
+                    R[r + 2, i] = x0 * a02 + x1 * a12 + x2 * a22
+        if j == n:
+            break
+        code = model[k + 15]
+        qi = int(model[k + 16])
+        mu = model[k + 17]
+        of = model[k + 18]
+        ux, uy, uz = model[k + 12], model[k + 13], model[k + 14]
+        big = 0.0
+        for i in range(m):
+            V[i] = mu * Q[i0 + i, qi] + of
+            big = max(big, abs(V[i]))
+        if code <= 5.0:  # revolute: cosines and sines of the block
+            if big < _SINCOS_MAX:
+                for i in range(m):
+                    C[i], S[i] = _sincos_in_range(V[i])
+            else:
+                for i in range(m):
+                    C[i], S[i] = _sincos(V[i])
+        if code == 5.0:
+            for i in range(m):
+                c, s = C[i], S[i]
+                for r in range(0, 12, 4):
+                    x0, x1 = R[r, i], R[r + 1, i]
+                    R[r, i] = x0 * c + x1 * s
+                    R[r + 1, i] = x1 * c - x0 * s
+        elif code == 3.0:
+            for i in range(m):
+                c, s = C[i], S[i]
+                for r in range(0, 12, 4):
+                    x1, x2 = R[r + 1, i], R[r + 2, i]
+                    R[r + 1, i] = x1 * c + x2 * s
+                    R[r + 2, i] = x2 * c - x1 * s
+        elif code == 4.0:
+            for i in range(m):
+                c, s = C[i], S[i]
+                for r in range(0, 12, 4):
+                    x0, x2 = R[r, i], R[r + 2, i]
+                    R[r, i] = x0 * c - x2 * s
+                    R[r + 2, i] = x0 * s + x2 * c
+        elif code == 1.0:
+            for i in range(m):
+                c, s = C[i], S[i]
+                t = 1.0 - c
+                c00 = t * ux * ux + c
+                c01 = t * ux * uy - s * uz
+                c02 = t * ux * uz + s * uy
+                c10 = t * ux * uy + s * uz
+                c11 = t * uy * uy + c
+                c12 = t * uy * uz - s * ux
+                c20 = t * ux * uz - s * uy
+                c21 = t * uy * uz + s * ux
+                c22 = t * uz * uz + c
+                for r in range(0, 12, 4):
+                    x0, x1, x2 = R[r, i], R[r + 1, i], R[r + 2, i]
+                    R[r, i] = x0 * c00 + x1 * c10 + x2 * c20
+                    R[r + 1, i] = x0 * c01 + x1 * c11 + x2 * c21
+                    R[r + 2, i] = x0 * c02 + x1 * c12 + x2 * c22
+        else:  # prismatic: along column (6: x, 7: y, 8: z) or a general axis (2)
+            col = 0 if code == 6.0 else (1 if code == 7.0 else 2)
+            for i in range(m):
+                v = V[i]
+                for r in range(0, 12, 4):
+                    if code == 2.0:
+                        d = R[r, i] * ux + R[r + 1, i] * uy + R[r + 2, i] * uz
+                    else:
+                        d = R[r + col, i]
+                    R[r + 3, i] = R[r + 3, i] + v * d
+        k += REC
+    for i in range(m):
+        o = out[i0 + i]
+        for r in range(3):
+            o[r, 0] = R[4 * r, i]
+            o[r, 1] = R[4 * r + 1, i]
+            o[r, 2] = R[4 * r + 2, i]
+            o[r, 3] = R[4 * r + 3, i]
+        o[3, 0] = 0.0
+        o[3, 1] = 0.0
+        o[3, 2] = 0.0
+        o[3, 3] = 1.0
+
+
+@njit(void(_M, _QQ, float64[:, :, ::1]), parallel=True, **_opts)
+def fk_batch(model, Q, out):
+    """Tip poses for every row of Q (N, dof) into out (N, 4, 4), blocks in parallel."""
+    N = Q.shape[0]
+    for blk in prange((N + _BLOCK - 1) // _BLOCK):
+        i0 = blk * _BLOCK
+        _fk_block(model, Q, out, i0, min(_BLOCK, N - i0))
 
 
 @njit(void(_M, _QQ, float64[:, :, ::1]), **_opts)
 def fk_batch_serial(model, Q, out):
     """Serial twin of :func:`fk_batch` for small batches (no thread-pool wake-up)."""
-    for i in range(Q.shape[0]):
-        fk_into(model, Q[i], out[i])
+    N = Q.shape[0]
+    for i0 in range(0, N, _BLOCK):
+        _fk_block(model, Q, out, i0, min(_BLOCK, N - i0))
 
 
 @njit(void(_M, _QQ, float64[:, :, ::1], float64[:, :, ::1]), parallel=True, **_opts)
