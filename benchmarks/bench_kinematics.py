@@ -487,7 +487,8 @@ def report(cases, tasks, args, n_batch, repeats, batch_repeats, elapsed) -> str:
         f"µs per call; {repeats} repeats, each the mean of many calls (`timeit`, about "
         f"{args.target * 1e3:.0f} ms per repeat); min and median over the repeats.",
         f"- Batch FK: N = {n_batch:,} random configurations, µs per pose. armature: one "
-        f"`robot.fk(Q)` call with Q of shape (N, dof) (parallel numba kernel); peers: a Python "
+        f"`robot.fk(Q)` call with Q of shape (N, dof) (compiled block kernel, one thread); "
+        f"peers: a Python "
         f"loop over the rows, returning a 4x4 each (they have no batch FK). "
         f"{batch_repeats} repeats.",
         "- Outputs are the tip pose as a 4x4 `ndarray` (Pinocchio also: the `SE3` object, without "
