@@ -200,10 +200,12 @@ def _compile_time() -> str:
         code = ("import time; t = time.perf_counter(); import armature.trajectory._kernels;"
                 " print(time.perf_counter() - t)")  # fmt: skip
         env = dict(os.environ, NUMBA_CACHE_DIR=d)
-        cold = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True,
-                              text=True, check=True).stdout.strip()  # fmt: skip
-        warm = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True,
-                              text=True, check=True).stdout.strip()  # fmt: skip
+        try:
+            cold, warm = (subprocess.run([sys.executable, "-c", code], env=env,
+                                         capture_output=True, text=True, check=True
+                                         ).stdout.strip() for _ in range(2))  # fmt: skip
+        except subprocess.CalledProcessError:
+            return "n/a (this armature has no trajectory kernels)"
     return f"{float(cold):.2f} s clean cache, {float(warm):.2f} s cached (includes numba import)"
 
 
