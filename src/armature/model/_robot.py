@@ -262,6 +262,20 @@ class Robot:
         return cls.from_description(parse_urdf(text), tip=tip, base=base)
 
     @classmethod
+    def from_config(cls, path: str | Path) -> Robot:
+        """Load a robot configuration file (TOML): model, tool, base, named positions, limits.
+
+        The format is in :mod:`armature.model._config`.
+
+        Raises:
+            ConfigError: A missing, unknown or malformed key (names the file and key).
+            URDFError: The URDF it names is malformed.
+        """
+        from armature.model._config import load_config
+
+        return load_config(path)
+
+    @classmethod
     def from_dh(cls, table: DH, *, name: str | None = None) -> Robot:
         """Build a serial robot from a DH table (standard or modified).
 
