@@ -15,7 +15,9 @@ __all__ = ["add_robot_args", "emit_json", "load_robot", "parse_q"]
 
 def add_robot_args(p: argparse.ArgumentParser) -> None:
     """ROBOT plus --tip / --base / --package-root."""
-    p.add_argument("robot", metavar="ROBOT", help="a URDF/xacro file or a built-in model name")
+    p.add_argument(
+        "robot", metavar="ROBOT", help="a URDF/xacro file, a .toml robot config or a built-in model"
+    )
     p.add_argument("--tip", default=None, help="tip link (default: the only leaf)")
     p.add_argument("--base", default=None, help="base link (default: the root link)")
     p.add_argument(
@@ -33,6 +35,8 @@ def load_robot(args: argparse.Namespace):  # type: ignore[no-untyped-def]
 
     spec = args.robot
     path = Path(spec)
+    if path.suffix.lower() == ".toml":
+        return am.Robot.from_config(path)
     if path.suffix.lower() in (".urdf", ".xacro", ".xml") or path.is_file():
         return am.Robot.from_urdf(
             path, tip=args.tip, base=args.base, package_roots=args.package_root
