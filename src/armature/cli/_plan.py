@@ -4,7 +4,8 @@ from __future__ import annotations
 
 import argparse
 import sys
-from pathlib import Path
+
+from armature.cli._common import add_robot_args, load_robot
 
 __all__ = ["register", "run"]
 
@@ -24,7 +25,7 @@ def register(subparsers: argparse._SubParsersAction) -> argparse.ArgumentParser:
         description="Plan a synchronised joint motion of ROBOT (a built-in model name or a"
         " URDF file) from one configuration to another, checked against every limit.",
     )
-    p.add_argument("robot", metavar="ROBOT", help="built-in model name or URDF path")
+    add_robot_args(p)
     p.add_argument("--from", dest="q_from", type=float, nargs="+", required=True,
                    metavar="Q", help="start configuration [rad | m], dof values")  # fmt: skip
     p.add_argument("--to", dest="q_to", type=float, nargs="+", required=True, metavar="Q",
@@ -33,7 +34,6 @@ def register(subparsers: argparse._SubParsersAction) -> argparse.ArgumentParser:
                    help="a via point (repeatable), dof values")  # fmt: skip
     p.add_argument("--profile", default="jerk",
                    choices=["quintic", "cubic", "trapezoid", "jerk"])  # fmt: skip
-    p.add_argument("--tip", default=None, help="tip link (URDF robots)")
     p.add_argument("--duration", type=float, default=None, help="duration [s]")
     p.add_argument("--speed-scale", type=float, default=1.0, help="global speed scale")
     p.add_argument("--v-max", type=float, default=None, help="velocity limit for every joint")
@@ -45,14 +45,6 @@ def register(subparsers: argparse._SubParsersAction) -> argparse.ArgumentParser:
     p.add_argument("--csv", metavar="FILE", default=None, help="write samples as CSV")
     p.set_defaults(func=run)
     return p
-
-
-def _robot(spec: str, tip: str | None):
-    import armature as am
-
-    if Path(spec).suffix.lower() in (".urdf", ".xacro", ".xml") or Path(spec).is_file():
-        return am.Robot.from_urdf(spec, tip=tip)
-    return am.models.get(spec)
 
 
 def run(args: argparse.Namespace) -> int:
@@ -68,7 +60,7 @@ def run(args: argparse.Namespace) -> int:
     from armature.trajectory import plan_joint
 
     try:
-        robot = _robot(args.robot, args.tip)
+        robot = load_robot(args)
         pts = [args.q_from, *args.via, args.q_to]
         for k, q in enumerate(pts):
             if len(q) != robot.dof:
