@@ -15,7 +15,8 @@ Packed chain layout (``model``, float64, 1-D), built by ``armature.model._compil
         16      index into q of the driving (source) joint
         17, 18  multiplier, offset: joint value = multiplier * q[index] + offset
         19      1.0 when T_fixed's rotation is exactly the identity (translation only)
-    model[2 + REC*n ...] T_tip (3x4): tip frame in the last joint frame
+    model[2 + REC*n ...] T_tip (3x4): tip frame in the last joint frame; its slot 15 is 1.0
+                         when every entry of q drives exactly one record (no mimic sharing)
 
 Joint codes: 1 revolute about a general axis, 2 prismatic along a general axis,
 3/4/5 revolute about x/y/z, 6/7/8 prismatic along x/y/z. A negative principal axis is
@@ -274,7 +275,10 @@ def _jac_core(model, q, J):
     forward pass suffices and mimic joints add into their source's column.
     """
     n = int(model[0])
-    J[:, :] = 0.0
+    # every column written exactly once (no mimic sharing): store instead of accumulating
+    once = model[HEAD + REC * n + 15] == 1.0
+    if not once:
+        J[:, :] = 0.0
     r00, r01, r02, px = 1.0, 0.0, 0.0, 0.0
     r10, r11, r12, py = 0.0, 1.0, 0.0, 0.0
     r20, r21, r22, pz = 0.0, 0.0, 1.0, 0.0
@@ -296,7 +300,22 @@ def _jac_core(model, q, J):
         zy *= m
         zz *= m
         code = model[k + 15]
-        if code == 1.0 or code == 3.0 or code == 4.0 or code == 5.0:
+        rev = code == 1.0 or code == 3.0 or code == 4.0 or code == 5.0
+        if once and rev:
+            J[0, col] = 0.0 - (zy * pz - zz * py)
+            J[1, col] = 0.0 - (zz * px - zx * pz)
+            J[2, col] = 0.0 - (zx * py - zy * px)
+            J[3, col] = zx
+            J[4, col] = zy
+            J[5, col] = zz
+        elif once:
+            J[0, col] = zx
+            J[1, col] = zy
+            J[2, col] = zz
+            J[3, col] = 0.0
+            J[4, col] = 0.0
+            J[5, col] = 0.0
+        elif rev:
             J[0, col] -= zy * pz - zz * py
             J[1, col] -= zz * px - zx * pz
             J[2, col] -= zx * py - zy * px

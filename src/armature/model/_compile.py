@@ -396,6 +396,9 @@ def pack_chain(
         k += REC
     model[k : k + 12] = acc[:3].ravel()
     model[k + 19] = 1.0 if np.array_equal(acc[:3, :3], np.eye(3)) else 0.0
+    # the Jacobian kernel may store columns instead of accumulating them
+    cols = [r[3] for r in records]
+    model[k + 15] = 1.0 if (len(cols) == dof and len(set(cols)) == dof) else 0.0
     model.setflags(write=False)
     return model
 
