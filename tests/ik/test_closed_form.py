@@ -265,3 +265,31 @@ def test_cad_rounded_urdf(models):
     S = ik_all(r, T, q)
     assert np.abs(fk(r, np.asarray(S.q)) - T).max() < 1e-9
     assert _wrapdiff(np.asarray(S.q), q).max(1).min() < 1e-8
+
+
+def test_inline_atan2_matches_libm():
+    """The closed forms' inlined arctan2 (fdlibm's atan) agrees with libm to a few ulp."""
+    from armature.ik._kernels import _atan2
+
+    rng = np.random.default_rng(11)
+    pts = [(0.0, 0.0), (0.0, -1.0), (0.0, 1.0), (1.0, 0.0), (-1.0, 0.0), (-1.0, -1.0)]
+    pts += [tuple(v) for v in rng.normal(size=(500, 2)) * rng.choice([1e-8, 1.0, 1e8], (500, 1))]
+    for y, x in pts:
+        ref = math.atan2(y, x)
+        assert abs(_atan2(y, x) - ref) <= 5e-16 * max(1.0, abs(ref)), (y, x)
+
+
+def test_six_r_unreachable_result(models):
+    robot = models("puma560")
+    T = np.eye(4)
+    T[0, 3] = 5.0
+    S = ik_all(robot, T)
+    assert len(S) == 0 and S.raw_count == 0 and not S.singular
+    assert "outside the workspace" in S.reason
+    assert S.q.shape == (0, 6) and S.position_error.shape == (0,) and S.config == ()
+    with pytest.raises(AttributeError):
+        S.q = np.zeros((0, 6))  # read-only
+    q = np.array([0.2, 0.5, -0.9, 0.4, 0.6, -0.3])
+    S = ik_all(robot, fk(robot, q), q, equivalents=False)
+    assert S.raw_count == 8 and len(S.config) == len(S) == S.rotation_error.shape[0]
+    assert "IKSolutions(n=" in repr(S)

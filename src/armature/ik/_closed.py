@@ -12,9 +12,16 @@ from armature._errors import InputError, UnreachableError
 from armature.ik import _kernels as K
 from armature.ik._analysis import Analysis, analyze, chain_geometry
 from armature.ik._result import IKSolutions
+from armature.kinematics._fk import _entry as _entry_point
 from armature.model._robot import Robot
 
 __all__ = ["ik_all", "planar3r_ik", "solve_trig"]
+
+_ndarray = np.ndarray
+_empty = np.empty
+_F64 = np.dtype(np.float64)
+_cf_solve = _entry_point(K.cf_solve)
+_packed = IKSolutions._packed
 
 _CACHE: OrderedDict[tuple[int, int | None, float], tuple[Robot, Analysis, Solver | None]] = (
     OrderedDict()
@@ -291,38 +298,31 @@ def input_error(status: int, robot: Robot) -> InputError:
 def solve_all(  # noqa: PLR0913
     sv: Solver, T: ArrayLike, q0: ArrayLike, equivalents: bool | int, tol: float, robot: Robot
 ) -> IKSolutions:
-    """The kernel call behind :func:`ik_all` (inputs are checked by the kernel)."""
+    """The kernel call behind :func:`ik_all` (inputs are checked by the kernel).
+
+    One output block per call (the result's arrays are views of it); float64 arrays go
+    straight to the compiled entry point, anything else is converted first.
+    """
     eq = 1 if (equivalents is True or equivalents == 1) else 0
-    dof = sv.dof
     cap = sv.cap_all if eq else 8
-    buf = np.empty(cap * (dof + 3) + 4)
-    try:
-        n = K.cf_solve(sv.blob, T, q0, tol, eq, buf)
-    except TypeError:  # lists, integer arrays, ...: convert once
+    dof = sv.dof
+    buf = _empty(cap * (dof + 3) + 4)
+    if (
+        T.__class__ is _ndarray
+        and q0.__class__ is _ndarray
+        and T.dtype is _F64  # type: ignore[union-attr]
+        and q0.dtype is _F64  # type: ignore[union-attr]
+        and T.ndim == 2  # type: ignore[union-attr]
+        and q0.ndim == 1  # type: ignore[union-attr]
+        and tol.__class__ is float
+    ):
+        n = _cf_solve(sv.blob, T, q0, tol, eq, buf)
+    else:  # lists, integer arrays, ...: convert once
         n = K.cf_solve(sv.blob, _check_target(T), _as_q0(robot, q0), float(tol), eq, buf)
     if n < 0:
         raise input_error(n, robot)
     buf.setflags(write=False)
-    o = cap * dof
-    info = buf[-4:]
-    reason = ""
-    if n == 0:
-        if info[0] == 0:
-            reason = "outside the workspace: the subproblems have no solution"
-        elif info[2] == 0:
-            reason = f"all {int(info[0])} solutions are outside the joint limits"
-        else:
-            reason = f"{int(info[2])} of {int(info[0])} solutions failed the FK check"
-    return IKSolutions(
-        buf[: n * dof].reshape(n, dof),
-        tuple(map(sv.words.__getitem__, buf[o : o + n].tolist())),
-        buf[o + cap : o + cap + n],
-        buf[o + 2 * cap : o + 2 * cap + n],
-        bool(info[1]),
-        int(info[0]),
-        sv.name,
-        reason,
-    )
+    return _packed(buf, n, cap, dof, sv.words, sv.name)
 
 
 _WORDS: dict[tuple, tuple[tuple[str, ...], ...]] = {}

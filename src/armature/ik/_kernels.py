@@ -196,6 +196,136 @@ def _sp3(k, p, q, dist, tol):
 
 
 # ------------------------------------------------------------------ closed-form 6R
+#
+# The subproblems below return (cos θ, sin θ) pairs rather than angles: a joint's motion is
+# then applied with its cosine and sine as they come out of the algebra, and each angle
+# costs one arctan2, when it is written out. (An angle, then its sine and cosine back,
+# costs ~40 ns per joint and branch; the 8 solutions of a 6R arm need ~60 of them.)
+
+
+# fdlibm's atan kernel (|x| <= 1 after the octant reduction): inlined, no libm call
+_ATANHI0 = 4.63647609000806093515e-01  # atan(0.5)
+_ATANHI1 = 7.85398163397448278999e-01  # atan(1)
+_ATANLO0 = 2.26987774529616870924e-17
+_ATANLO1 = 3.06161699786838301793e-17
+_AT0 = 3.33333333333329318027e-01
+_AT1 = -1.99999999998764832476e-01
+_AT2 = 1.42857142725034663711e-01
+_AT3 = -1.11111104054623557880e-01
+_AT4 = 9.09088713343650656196e-02
+_AT5 = -7.69187620504482999495e-02
+_AT6 = 6.66107313738753120669e-02
+_AT7 = -5.83357013379057348645e-02
+_AT8 = 4.97687799461593236017e-02
+_AT9 = -3.65315727442169155270e-02
+_AT10 = 1.62858201153657823623e-02
+_PI = 3.14159265358979311600e00
+_PI_LO = 1.2246467991473531772e-16
+_PIO2_HI = 1.57079632679489655800e00
+_PIO2_LO = 6.12323399573676603587e-17
+
+
+@njit(inline="always")
+def _atan2(y, x):
+    """arctan2(y, x) for finite y, x to ~1 ulp (fdlibm's atan on the octant), inlined.
+
+    A libm call per angle stops the compiler from overlapping independent angles; the
+    closed forms need ~30 of them per target. (0, 0) gives 0, (0, x < 0) gives π.
+    """
+    ax = abs(x)
+    ay = abs(y)
+    swap = ay > ax
+    num = ax if swap else ay
+    den = ay if swap else ax
+    t = 0.0 if den == 0.0 else num / den  # in [0, 1]
+    if t < 0.4375:
+        u = t
+        hi = 0.0
+        lo = 0.0
+    elif t < 0.6875:
+        u = (2.0 * t - 1.0) / (2.0 + t)
+        hi = _ATANHI0
+        lo = _ATANLO0
+    else:
+        u = (t - 1.0) / (t + 1.0)
+        hi = _ATANHI1
+        lo = _ATANLO1
+    z = u * u
+    w = z * z
+    s1 = z * (_AT0 + w * (_AT2 + w * (_AT4 + w * (_AT6 + w * (_AT8 + w * _AT10)))))
+    s2 = w * (_AT1 + w * (_AT3 + w * (_AT5 + w * (_AT7 + w * _AT9))))
+    a = hi - ((u * (s1 + s2) - lo) - u)
+    if swap:
+        a = _PIO2_HI - (a - _PIO2_LO)
+    if x < 0.0:
+        a = _PI - (a - _PI_LO)
+    return -a if y < 0.0 else a
+
+
+@njit(**_opts)
+def trig_cs(a, b, c, tol):
+    """:func:`trig_solve` as (cos, sin) pairs: ``(n, c_a, s_a, c_b, s_b)``.
+
+    With r = √(a² + b²), (a, b) = r (cos φ, sin φ) and x = c / r, the roots are φ ± arccos x:
+    their cosines and sines follow from cos φ, sin φ, x and √(1 − x²) without any trig call.
+    n = 3 ("every θ") and n = 0 return (1, 0) pairs.
+    """
+    r = np.sqrt(a * a + b * b)
+    if r <= tol:
+        if abs(c) <= tol:
+            return 3, 1.0, 0.0, 1.0, 0.0
+        return 0, 1.0, 0.0, 1.0, 0.0
+    cp = a / r
+    sp = b / r
+    x = c / r
+    if x > 1.0:
+        if x - 1.0 > tol:
+            return 0, 1.0, 0.0, 1.0, 0.0
+        return 1, cp, sp, cp, sp
+    if x < -1.0:
+        if -1.0 - x > tol:
+            return 0, 1.0, 0.0, 1.0, 0.0
+        return 1, -cp, -sp, -cp, -sp
+    sd = np.sqrt((1.0 - x) * (1.0 + x))
+    if x > 0.0 and sd < 1e-12:
+        return 1, cp, sp, cp, sp
+    return 2, cp * x - sp * sd, sp * x + cp * sd, cp * x + sp * sd, sp * x - cp * sd
+
+
+@njit(**_opts)
+def _sp1cs(k, p, q):
+    """Subproblem 1 as (cos θ, sin θ, |p⊥|·|q⊥|); (1, 0, 0) when either is on the axis."""
+    pp = _perp(k, p)
+    qp = _perp(k, q)
+    x = _dot(pp, qp)
+    y = _dot(k, _cross(pp, qp))
+    r = np.sqrt(x * x + y * y)
+    if r == 0.0:
+        return 1.0, 0.0, 0.0
+    return x / r, y / r, r
+
+
+@njit(**_opts)
+def _sp4cs(h, k, p, d, tol):
+    """Subproblem 4 (hᵀ R(k, θ) p = d) as :func:`trig_cs` pairs."""
+    a = _dot(h, _perp(k, p))
+    b = _dot(h, _cross(k, p))
+    return trig_cs(a, b, d - _dot(k, p) * _dot(k, h), tol)
+
+
+@njit(**_opts)
+def _sp3cs(k, p, q, dist, tol):
+    """Subproblem 3 (|R(k, θ) p − q| = dist, k through the origin) as :func:`trig_cs` pairs."""
+    a = _dot(q, _perp(k, p))
+    b = _dot(q, _cross(k, p))
+    c = 0.5 * (_dot(p, p) + _dot(q, q) - dist * dist) - _dot(k, p) * _dot(k, q)
+    return trig_cs(a, b, c, tol)
+
+
+@njit(**_opts)
+def _expcs(h, p, c, s, x):
+    """exp(ξ θ) x for the revolute axis h through p, θ given by (cos, sin)."""
+    return _add(p, _rot(h, c, s, _sub(x, p)))
 
 
 @njit(**_opts)
@@ -206,56 +336,276 @@ def _exp_point(H, P, i, th, x):
 
 
 @njit(**_opts)
-def _wrist(H, G, t, sols, ns, branch, singular, rep4, tol):
-    """Axes 4, 5, 6 (rotation only): R4 R5 R6 = R1..3ᵀ G; append to sols.
+def _arm_bits(h1, p1, h2, p2, p3, w):
+    """Configuration bits 0 (arm) and 1 (elbow), in the frame before joint 1 moves.
 
-    ``t`` holds θ1..θ3. A wrist singularity (h6 ∥ h4 after the motion) is a one-parameter
-    family; its representative keeps θ4 = rep4.
+    ``p3`` and ``w`` are a point on axis 3 and the wrist point (wrist centre, or the point
+    on axis 4 for the UR family) moved by joint 2 and 3 only: rotating everything back
+    about axis 1 leaves the sign tests below unchanged. bit 0: right (shoulder offset
+    along axis 2, arm to the right of the reach) or front (wrist on the side of the
+    shoulder offset); bit 1: elbow above the shoulder–wrist line (along axis 1).
     """
+    d = _sub(w, p1)
+    o = _scale(_dot(d, h2), h2)
+    f = _perp(h2, _perp(h1, d))
+    code = 0
+    if _dot(o, o) > 1e-12:
+        if _dot(_cross(o, f), h1) > 0.0:
+            code |= 1
+    else:
+        s = _perp(h2, _perp(h1, _sub(p2, p1)))
+        if _dot(f, s) >= 0.0:
+            code |= 1
+    a = _perp(h2, _sub(p3, p2))
+    b = _perp(h2, _sub(w, p2))
+    bb = _dot(b, b)
+    if bb > 0.0:
+        oe = _sub(a, _scale(_dot(a, b) / bb, b))
+        if _dot(oe, h1) > 0.0:
+            code |= 2
+    return code
+
+
+@njit(**_opts)
+def _wrist_cs(H, G, c1, s1, c2, s2, c3, s3, t1, t2, t3, br, lab, rep4, tol, out, k):  # noqa: PLR0913
+    """Axes 4, 5, 6 (rotation only): R4 R5 R6 = (R1 R2 R3)ᵀ G; rows k.. of out.
+
+    Joints 1..3 come as (cos, sin) and as angles t1..t3. A wrist singularity (h6 ∥ h4 after
+    the motion) is a one-parameter family; its representative keeps θ4 = rep4. Returns
+    (next row, singular).
+    """
+    h1 = _row(H, 0)
+    h2 = _row(H, 1)
+    h3 = _row(H, 2)
     h4 = _row(H, 3)
     h5 = _row(H, 4)
     h6 = _row(H, 5)
-    # target directions of h6 and of a vector u ⟂ h6, in the frame after joints 1..3
-    g6 = (G[0, 0] * h6[0] + G[0, 1] * h6[1] + G[0, 2] * h6[2],
-          G[1, 0] * h6[0] + G[1, 1] * h6[1] + G[1, 2] * h6[2],
-          G[2, 0] * h6[0] + G[2, 1] * h6[1] + G[2, 2] * h6[2])  # fmt: skip
     # u: a unit vector perpendicular to h6
     if abs(h6[0]) < 0.9:
         u = _perp(h6, (1.0, 0.0, 0.0))
     else:
         u = _perp(h6, (0.0, 1.0, 0.0))
     u = _scale(1.0 / np.sqrt(_dot(u, u)), u)
+    # target directions of h6 and u in the frame after joints 1..3: (R1 R2 R3)ᵀ G
+    v = _matvec(G, h6)
     w = _matvec(G, u)
-    v = g6
-    for i in range(3):  # (R1 R2 R3)ᵀ applied to both, one sincos per joint
-        c, s = _sc(-t[i])
-        hi = _row(H, i)
-        v = _rot(hi, c, s, v)
-        w = _rot(hi, c, s, w)
+    v = _rot(h1, c1, -s1, v)
+    w = _rot(h1, c1, -s1, w)
+    v = _rot(h2, c2, -s2, v)
+    w = _rot(h2, c2, -s2, w)
+    v = _rot(h3, c3, -s3, v)
+    w = _rot(h3, c3, -s3, w)
     # R(h5, θ5) h6 = R(h4, −θ4) v  → SP4 on φ = −θ4: h5ᵀ R(h4, φ) v = h5·h6
-    n, pa, pb = _sp4(h5, h4, v, _dot(h5, h6), tol)
+    n, ca, sa, cb, sb = _sp4cs(h5, h4, v, _dot(h5, h6), tol)
+    sing = 0
     if n == 3:
-        singular[0] = 1
+        sing = 1
         n = 1
-        pa = -rep4
+        cr, sr = _sc(rep4)
+        ca = cr
+        sa = -sr
     for j in range(n):
-        phi = pa if j == 0 else pb
-        t4 = -phi
-        r = _rota(h4, phi, v)
-        t5, _ = _sp1(h5, h6, r)
+        cphi = ca if j == 0 else cb
+        sphi = sa if j == 0 else sb
+        r = _rot(h4, cphi, sphi, v)
+        c5, s5, _ = _sp1cs(h5, h6, r)
         # R6 u = (R4 R5)ᵀ w
-        wt = _rota(h5, -t5, _rota(h4, -t4, w))
-        t6, _ = _sp1(h6, u, wt)
-        k = ns[0]
-        if k < sols.shape[0]:
-            sols[k, 0] = t[0]
-            sols[k, 1] = t[1]
-            sols[k, 2] = t[2]
-            sols[k, 3] = t4
-            sols[k, 4] = t5
-            sols[k, 5] = t6
-            branch[k] = j
-            ns[0] = k + 1
+        wt = _rot(h5, c5, -s5, _rot(h4, cphi, sphi, w))
+        c6, s6, _ = _sp1cs(h6, u, wt)
+        if k < out.shape[0]:
+            out[k, 0] = t1
+            out[k, 1] = t2
+            out[k, 2] = t3
+            out[k, 3] = _atan2(-sphi, cphi)
+            out[k, 4] = _atan2(s5, c5)
+            out[k, 5] = _atan2(s6, c6)
+            out[k, 6] = br + 4 * j
+            out[k, 7] = lab
+            k += 1
+    return k, sing
+
+
+@njit(**_opts)
+def _cf6(kind, H, P, X, G, rep4, tol, out):  # noqa: PLR0912, PLR0915
+    """Raw joint values θ (up to 8 x 6) of a 6R closed form from G = T M⁻¹.
+
+    Rows of ``out`` (8, 8): θ1..θ6 [rad], the branch code (bit 0 shoulder, bit 1 elbow,
+    bit 2 wrist) and the configuration bits 0, 1 of :func:`_arm_bits`. Returns
+    (count, singular family met).
+    """
+    k = 0
+    sing = 0
+    h1 = _row(H, 0)
+    h2 = _row(H, 1)
+    h3 = _row(H, 2)
+    p1 = _row(P, 0)
+    p2 = _row(P, 1)
+    p3 = _row(P, 2)
+    x = (X[0], X[1], X[2])
+    if kind == KIND_SW_PARALLEL:
+        w = _apply(G, x)  # wrist centre in the world
+        n1, ca1, sa1, cb1, sb1 = _sp4cs(h2, h1, _sub(w, p1), _dot(h2, _sub(x, p1)), tol)
+        if n1 == 3:  # wrist centre on axis 1 (shoulder singularity): representative
+            sing = 1
+            n1 = 1
+        xp = _perp(h3, _sub(x, p3))
+        qp = _perp(h3, _sub(p2, p3))
+        for i1 in range(n1):
+            cphi = ca1 if i1 == 0 else cb1
+            sphi = sa1 if i1 == 0 else sb1
+            t1 = _atan2(-sphi, cphi)
+            y = _expcs(h1, p1, cphi, sphi, w)
+            dy = _perp(h3, _sub(y, p2))
+            n3, ca3, sa3, cb3, sb3 = _sp3cs(h3, xp, qp, np.sqrt(_dot(dy, dy)), tol)
+            if n3 == 3:
+                n3 = 1
+                sing = 1
+            for i3 in range(n3):
+                c3 = ca3 if i3 == 0 else cb3
+                s3 = sa3 if i3 == 0 else sb3
+                z = _expcs(h3, p3, c3, s3, x)
+                c2, s2, _ = _sp1cs(h2, _sub(z, p2), _sub(y, p2))
+                lab = _arm_bits(h1, p1, h2, p2, _expcs(h2, p2, c2, s2, p3),
+                                _expcs(h2, p2, c2, s2, z))  # fmt: skip
+                t2 = _atan2(s2, c2)
+                t3 = _atan2(s3, c3)
+                k, sg = _wrist_cs(H, G, cphi, -sphi, c2, s2, c3, s3, t1, t2, t3, i1 + 2 * i3, lab,
+                                  rep4, tol, out, k)  # fmt: skip
+                sing |= sg
+        return k, sing
+    if kind == KIND_SW_INTERSECT:
+        w = _apply(G, x)
+        c = (X[3], X[4], X[5])
+        dw = _sub(w, c)
+        n3, ca3, sa3, cb3, sb3 = _sp3cs(h3, _sub(x, p3), _sub(c, p3), np.sqrt(_dot(dw, dw)), tol)
+        if n3 == 3:
+            n3 = 1
+            sing = 1
+        for i3 in range(n3):
+            c3 = ca3 if i3 == 0 else cb3
+            s3 = sa3 if i3 == 0 else sb3
+            z3 = _expcs(h3, p3, c3, s3, x)
+            z = _sub(z3, c)
+            # R(h2, θ2) z = R(h1, −θ1) dw: SP4 on φ = −θ1
+            n1, ca1, sa1, cb1, sb1 = _sp4cs(h2, h1, dw, _dot(h2, z), tol)
+            if n1 == 3:
+                sing = 1
+                n1 = 1
+            for i1 in range(n1):
+                cphi = ca1 if i1 == 0 else cb1
+                sphi = sa1 if i1 == 0 else sb1
+                r = _rot(h1, cphi, sphi, dw)
+                c2, s2, _ = _sp1cs(h2, z, r)
+                lab = _arm_bits(h1, p1, h2, p2, _expcs(h2, p2, c2, s2, p3),
+                                _expcs(h2, p2, c2, s2, z3))  # fmt: skip
+                k, sg = _wrist_cs(H, G, cphi, -sphi, c2, s2, c3, s3, _atan2(-sphi, cphi),
+                                  _atan2(s2, c2), _atan2(s3, c3), i1 + 2 * i3, lab,
+                                  rep4, tol, out, k)  # fmt: skip
+                sing |= sg
+        return k, sing
+    if kind == KIND_THREE_PARALLEL:
+        h4 = _row(H, 3)
+        h5 = _row(H, 4)
+        h6 = _row(H, 5)
+        p4 = _row(P, 3)
+        p5 = _row(P, 4)
+        p6 = _row(P, 5)
+        w = _apply(G, x)
+        # h2·(exp1⁻¹ w) = h2·x : SP4 on φ = −θ1
+        n1, ca1, sa1, cb1, sb1 = _sp4cs(h2, h1, _sub(w, p1), _dot(h2, _sub(x, p1)), tol)
+        if n1 == 3:
+            sing = 1
+            n1 = 1
+        g6 = _matvec(G, h6)
+        xp = _perp(h3, _sub(p4, p3))
+        qp = _perp(h3, _sub(p2, p3))
+        a5 = _dot(h2, _perp(h5, h6))
+        b5 = _dot(h2, _cross(h5, h6))
+        d5 = _dot(h5, h6) * _dot(h5, h2)
+        if abs(h4[0]) < 0.9:
+            e = _perp(h4, (1.0, 0.0, 0.0))
+        else:
+            e = _perp(h4, (0.0, 1.0, 0.0))
+        for i1 in range(n1):
+            cphi = ca1 if i1 == 0 else cb1
+            sphi = sa1 if i1 == 0 else sb1
+            c1 = cphi
+            s1 = -sphi
+            t1 = _atan2(s1, c1)
+            # h2ᵀ R5 h6 = h2ᵀ R1ᵀ g6
+            n5, ca5, sa5, cb5, sb5 = trig_cs(a5, b5, _dot(h2, _rot(h1, cphi, sphi, g6)) - d5, tol)
+            if n5 == 3:
+                sing = 1
+                n5 = 1
+            gh = _matTvec(G, _rot(h1, c1, s1, h2))
+            for i5 in range(n5):
+                c5 = ca5 if i5 == 0 else cb5
+                s5 = sa5 if i5 == 0 else sb5
+                # R6ᵀ R5ᵀ h2 = Gᵀ R1 h2  → θ6 by SP1 on −θ6
+                cm, sm, nrm = _sp1cs(h6, _rot(h5, c5, -s5, h2), gh)
+                c6 = cm
+                s6 = -sm
+                if nrm < 1e-9:  # h2 ∥ h6 after θ5: wrist singularity, keep θ6 = 0
+                    sing = 1
+                    c6 = 1.0
+                    s6 = 0.0
+                t5 = _atan2(s5, c5)
+                t6 = _atan2(s6, c6)
+                # exp1⁻¹ g exp6⁻¹ exp5⁻¹ applied to p4 equals exp2 exp3 p4
+                y = _expcs(h5, p5, c5, -s5, p4)
+                y = _expcs(h6, p6, c6, -s6, y)
+                y = _apply(G, y)
+                y = _expcs(h1, p1, c1, -s1, y)
+                dy = _perp(h2, _sub(y, p2))
+                n3, ca3, sa3, cb3, sb3 = _sp3cs(h3, xp, qp, np.sqrt(_dot(dy, dy)), tol)
+                if n3 == 3:
+                    n3 = 1
+                    sing = 1
+                # (R5 R6)ᵀ e, then G, then R1ᵀ: shared by both elbows
+                v1 = _rot(h6, c6, -s6, _rot(h5, c5, -s5, e))
+                v1 = _rot(h1, c1, -s1, _matvec(G, v1))
+                for i3 in range(n3):
+                    c3 = ca3 if i3 == 0 else cb3
+                    s3 = sa3 if i3 == 0 else sb3
+                    z = _expcs(h3, p3, c3, s3, p4)
+                    c2, s2, _ = _sp1cs(h2, _sub(z, p2), _sub(y, p2))
+                    # θ4 from R4 = (R1R2R3)ᵀ G R6ᵀ R5ᵀ applied to e ⟂ h4
+                    v = _rot(h3, c3, -s3, _rot(h2, c2, -s2, v1))
+                    c4, s4, _ = _sp1cs(h4, e, v)
+                    if k < out.shape[0]:
+                        out[k, 0] = t1
+                        out[k, 1] = _atan2(s2, c2)
+                        out[k, 2] = _atan2(s3, c3)
+                        out[k, 3] = _atan2(s4, c4)
+                        out[k, 4] = t5
+                        out[k, 5] = t6
+                        out[k, 6] = i1 + 2 * i3 + 4 * i5
+                        out[k, 7] = _arm_bits(h1, p1, h2, p2, _expcs(h2, p2, c2, s2, p3),
+                                              _expcs(h2, p2, c2, s2, z))  # fmt: skip
+                        k += 1
+        return k, sing
+    return 0, 0
+
+
+@njit(**_opts)
+def _target_g(T, Minv, rev, G):
+    """G = T M⁻¹ (rev 0), or T⁻¹ M⁻¹ for a reversed chain (rev 1), into G (4, 4)."""
+    if rev == 1:
+        # T⁻¹ for a rigid T: (Rᵀ, −Rᵀ p)
+        for i in range(3):
+            pi = -(T[0, i] * T[0, 3] + T[1, i] * T[1, 3] + T[2, i] * T[2, 3])
+            for j in range(4):
+                G[i, j] = (T[0, i] * Minv[0, j] + T[1, i] * Minv[1, j] + T[2, i] * Minv[2, j]
+                           + pi * Minv[3, j])  # fmt: skip
+    else:
+        for i in range(3):
+            for j in range(4):
+                G[i, j] = (T[i, 0] * Minv[0, j] + T[i, 1] * Minv[1, j] + T[i, 2] * Minv[2, j]
+                           + T[i, 3] * Minv[3, j])  # fmt: skip
+    G[3, 0] = 0.0
+    G[3, 1] = 0.0
+    G[3, 2] = 0.0
+    G[3, 3] = 1.0
 
 
 @njit(**_opts)
@@ -276,161 +626,16 @@ def cf_raw(kind, H, P, X, Minv, T, rep4, tol, sols, branch, singular):  # noqa: 
         branch: (8,) output branch codes (bit 0 shoulder, bit 1 elbow, bit 2 wrist).
         singular: (1,) set to 1 on a singular family.
     """
-    # g = T M⁻¹ : the product of exponentials
     G = np.empty((4, 4))
-    for i in range(4):
-        for j in range(4):
-            acc = 0.0
-            for m in range(4):
-                acc += T[i, m] * Minv[m, j]
-            G[i, j] = acc
-    ns = np.zeros(1, dtype=np.int64)
-    t = np.zeros(6)
-    singular[0] = 0
-    h1 = _row(H, 0)
-    h2 = _row(H, 1)
-    h3 = _row(H, 2)
-    p1 = _row(P, 0)
-    p2 = _row(P, 1)
-    p3 = _row(P, 2)
-    x = (X[0], X[1], X[2])
-    wbr = np.zeros(8, dtype=np.int64)
-    if kind == KIND_SW_PARALLEL or kind == KIND_SW_INTERSECT:
-        w = _apply(G, x)  # wrist centre in the world
-        if kind == KIND_SW_PARALLEL:
-            n1, a1, b1 = _sp4(h2, h1, _sub(w, p1), _dot(h2, _sub(x, p1)), tol)
-            if n1 == 3:  # wrist centre on axis 1 (shoulder singularity): representative
-                singular[0] = 1
-                n1 = 1
-                a1 = 0.0
-            for i1 in range(n1):
-                phi = a1 if i1 == 0 else b1
-                t1 = -phi
-                y = _add(p1, _rota(h1, phi, _sub(w, p1)))
-                xp = _perp(h3, _sub(x, p3))
-                qp = _perp(h3, _sub(p2, p3))
-                dy = _perp(h3, _sub(y, p2))
-                n3, a3, b3 = _sp3(h3, xp, qp, np.sqrt(_dot(dy, dy)), tol)
-                if n3 == 3:
-                    n3 = 1
-                    singular[0] = 1
-                for i3 in range(n3):
-                    t3 = a3 if i3 == 0 else b3
-                    z = _exp_point(H, P, 2, t3, x)
-                    t2, _ = _sp1(h2, _sub(z, p2), _sub(y, p2))
-                    t[0] = t1
-                    t[1] = t2
-                    t[2] = t3
-                    k0 = ns[0]
-                    _wrist(H, G, t, sols, ns, wbr, singular, rep4, tol)
-                    for k in range(k0, ns[0]):
-                        branch[k] = i1 + 2 * i3 + 4 * wbr[k]
-        else:
-            c = (X[3], X[4], X[5])
-            dw = _sub(w, c)
-            n3, a3, b3 = _sp3(h3, _sub(x, p3), _sub(c, p3), np.sqrt(_dot(dw, dw)), tol)
-            if n3 == 3:
-                n3 = 1
-                singular[0] = 1
-            for i3 in range(n3):
-                t3 = a3 if i3 == 0 else b3
-                z = _sub(_exp_point(H, P, 2, t3, x), c)
-                # R(h2, θ2) z = R(h1, −θ1) dw: SP4 on φ = −θ1
-                n1, a1, b1 = _sp4(h2, h1, dw, _dot(h2, z), tol)
-                if n1 == 3:
-                    singular[0] = 1
-                    n1 = 1
-                    a1 = 0.0
-                for i1 in range(n1):
-                    phi = a1 if i1 == 0 else b1
-                    r = _rota(h1, phi, dw)
-                    t2, _ = _sp1(h2, z, r)
-                    t[0] = -phi
-                    t[1] = t2
-                    t[2] = t3
-                    k0 = ns[0]
-                    _wrist(H, G, t, sols, ns, wbr, singular, rep4, tol)
-                    for k in range(k0, ns[0]):
-                        branch[k] = i1 + 2 * i3 + 4 * wbr[k]
-        return ns[0]
-    if kind == KIND_THREE_PARALLEL:
-        h5 = _row(H, 4)
-        h6 = _row(H, 5)
-        p4 = _row(P, 3)
-        w = _apply(G, x)
-        # h2·(exp1⁻¹ w) = h2·x : SP4 on φ = −θ1
-        n1, a1, b1 = _sp4(h2, h1, _sub(w, p1), _dot(h2, _sub(x, p1)), tol)
-        if n1 == 3:
-            singular[0] = 1
-            n1 = 1
-            a1 = 0.0
-        g6 = _matvec(G, h6)
-        for i1 in range(n1):
-            phi = a1 if i1 == 0 else b1
-            t1 = -phi
-            # h2ᵀ R5 h6 = h2ᵀ R1ᵀ g6
-            r1g6 = _rota(h1, phi, g6)
-            n5, a5, b5 = trig_solve(
-                _dot(h2, _perp(h5, h6)),
-                _dot(h2, _cross(h5, h6)),
-                _dot(h2, r1g6) - _dot(h5, h6) * _dot(h5, h2),
-                tol,
-            )
-            if n5 == 3:
-                singular[0] = 1
-                n5 = 1
-                a5 = 0.0
-            for i5 in range(n5):
-                t5 = a5 if i5 == 0 else b5
-                # R6ᵀ R5ᵀ h2 = Gᵀ R1 h2  → θ6 by SP1 on −θ6
-                u = _rota(h5, -t5, h2)
-                gh = _matTvec(G, _rota(h1, t1, h2))
-                m6, nrm = _sp1(h6, u, gh)
-                t6 = -m6
-                if nrm < 1e-9:  # h2 ∥ h6 after θ5: wrist singularity, keep θ6 = 0
-                    singular[0] = 1
-                    t6 = 0.0
-                # Gp = exp1⁻¹ g exp6⁻¹ exp5⁻¹ applied to p4 equals exp2 exp3 p4
-                y = _exp_point(H, P, 4, -t5, p4)
-                y = _exp_point(H, P, 5, -t6, y)
-                y = _apply(G, y)
-                y = _exp_point(H, P, 0, -t1, y)
-                dy = _perp(h2, _sub(y, p2))
-                xp = _perp(h3, _sub(p4, p3))
-                qp = _perp(h3, _sub(p2, p3))
-                n3, a3, b3 = _sp3(h3, xp, qp, np.sqrt(_dot(dy, dy)), tol)
-                if n3 == 3:
-                    n3 = 1
-                    singular[0] = 1
-                for i3 in range(n3):
-                    t3 = a3 if i3 == 0 else b3
-                    z = _exp_point(H, P, 2, t3, p4)
-                    t2, _ = _sp1(h2, _sub(z, p2), _sub(y, p2))
-                    # θ4 from the rotation about the common axis: R4 = (R1R2R3)ᵀ G R6ᵀ R5ᵀ
-                    h4 = _row(H, 3)
-                    if abs(h4[0]) < 0.9:
-                        e = _perp(h4, (1.0, 0.0, 0.0))
-                    else:
-                        e = _perp(h4, (0.0, 1.0, 0.0))
-                    # (R5 R6)ᵀ e, then G, then (R1 R2 R3)ᵀ
-                    v = _rota(h6, -t6, _rota(h5, -t5, e))
-                    v = _matvec(G, v)
-                    v = _rota(h1, -t1, v)
-                    v = _rota(h2, -t2, v)
-                    v = _rota(h3, -t3, v)
-                    t4, _ = _sp1(h4, e, v)
-                    k = ns[0]
-                    if k < sols.shape[0]:
-                        sols[k, 0] = t1
-                        sols[k, 1] = t2
-                        sols[k, 2] = t3
-                        sols[k, 3] = t4
-                        sols[k, 4] = t5
-                        sols[k, 5] = t6
-                        branch[k] = i1 + 2 * i3 + 4 * i5
-                        ns[0] = k + 1
-        return ns[0]
-    return 0
+    _target_g(T, Minv, 0, G)
+    out = np.empty((8, 8))
+    n, sing = _cf6(kind, H, P, X, G, rep4, tol, out)
+    for s in range(n):
+        for i in range(6):
+            sols[s, i] = out[s, i]
+        branch[s] = int(out[s, 6])
+    singular[0] = sing
+    return n
 
 
 # ------------------------------------------------------------------ shared numeric pieces
@@ -794,72 +999,6 @@ def lm_batch(  # noqa: PLR0913
 
 
 @njit(**_opts)
-def _inv_rigid(T, out):
-    for i in range(3):
-        for j in range(3):
-            out[i, j] = T[j, i]
-    for i in range(3):
-        out[i, 3] = -(T[0, i] * T[0, 3] + T[1, i] * T[1, 3] + T[2, i] * T[2, 3])
-    out[3, 0] = 0.0
-    out[3, 1] = 0.0
-    out[3, 2] = 0.0
-    out[3, 3] = 1.0
-
-
-@njit(**_opts)
-def _fk_error(model, q, Tt, T, w):
-    fk_into(model, q, T)
-    dx = Tt[0, 3] - T[0, 3]
-    dy = Tt[1, 3] - T[1, 3]
-    dz = Tt[2, 3] - T[2, 3]
-    return np.sqrt(dx * dx + dy * dy + dz * dz), _rot_error(Tt, T, w)
-
-
-@njit(**_opts)
-def _labels(kind, H, P, X, t):
-    """Geometric configuration bits 0 and 1 of a solution θ (6,): arm, elbow.
-
-    bit 0: arm — right (shoulder offset along the axis-2 direction, arm to the right of
-    the reach) or front (wrist on the side of the shoulder offset); bit 1: elbow above the
-    shoulder–wrist line (along axis 1). (Bit 2, wrist "down", is θ5 wrapped ≥ 0.)
-    """
-    h1 = _row(H, 0)
-    p1 = _row(P, 0)
-    # moved axis 2, points on axes 2, 3 (and 4 for the UR family)
-    h2 = _rota(h1, t[0], _row(H, 1))
-    p2 = _add(p1, _rota(h1, t[0], _sub(_row(P, 1), p1)))
-    p3 = _exp_point(H, P, 1, t[1], _row(P, 2))
-    p3 = _exp_point(H, P, 0, t[0], p3)
-    if kind == KIND_THREE_PARALLEL:
-        w = _exp_point(H, P, 2, t[2], _row(P, 3))
-        w = _exp_point(H, P, 1, t[1], w)
-        w = _exp_point(H, P, 0, t[0], w)
-    else:
-        w = _exp_point(H, P, 2, t[2], (X[0], X[1], X[2]))
-        w = _exp_point(H, P, 1, t[1], w)
-        w = _exp_point(H, P, 0, t[0], w)
-    d = _sub(w, p1)
-    o = _scale(_dot(d, h2), h2)
-    f = _perp(h2, _perp(h1, d))
-    code = 0
-    if np.sqrt(_dot(o, o)) > 1e-6:
-        if _dot(_cross(o, f), h1) > 0.0:
-            code |= 1
-    else:
-        s = _perp(h2, _perp(h1, _sub(p2, p1)))
-        if _dot(f, s) >= 0.0:
-            code |= 1
-    a = _perp(h2, _sub(p3, p2))
-    b = _perp(h2, _sub(w, p2))
-    bb = _dot(b, b)
-    if bb > 0.0:
-        oe = _sub(a, _scale(_dot(a, b) / bb, b))
-        if _dot(oe, h1) > 0.0:
-            code |= 2
-    return code
-
-
-@njit(**_opts)
 def _polish(model, q, Tt, T, n, iters):
     """A few Gauss–Newton steps on an analytic solution (recovers digits lost near tangency)."""
     J = np.empty((6, n))
@@ -940,68 +1079,76 @@ def _check_inputs(blob, Tt, q0):
 
 
 @njit(**_opts)
-def _raw_q(blob, Tt, rep4, Q, code, info):
-    """Raw closed-form solutions as q, with their configuration bits; returns the count.
-
-    Rows of Q (8, dof), joints wrapped to [−π, π); info[0] = count, info[1] = singular.
-    """
-    kind = int(blob[0])
-    rev = int(blob[1])
-    dof = int(blob[2])
-    H = blob[CF_H : CF_H + 18].reshape((6, 3))
-    P = blob[CF_P : CF_P + 18].reshape((6, 3))
-    X = blob[CF_X : CF_X + 6]
-    Minv = blob[CF_MINV : CF_MINV + 16].reshape((4, 4))
-    qt = blob[CF_LO + 2 * dof : CF_LO + 3 * dof]
-    raw = np.empty((8, 6))
-    br = np.zeros(8, dtype=np.int64)
-    sing = np.zeros(1, dtype=np.int64)
-    if rev == 1:
-        Tin = np.empty((4, 4))
-        _inv_rigid(Tt, Tin)
-        nraw = cf_raw(kind, H, P, X, Minv, Tin, rep4, 1e-9, raw, br, sing)
+def _pose_err(Tt, T):
+    """(|p_t − p|, angle of R_t Rᵀ) without a rotation-vector log (no arctan2 when small)."""
+    dx = Tt[0, 3] - T[0, 3]
+    dy = Tt[1, 3] - T[1, 3]
+    dz = Tt[2, 3] - T[2, 3]
+    tr = 0.0
+    for i in range(3):
+        for j in range(3):
+            tr += Tt[i, j] * T[i, j]
+    # skew part of Re = Rt Rᵀ: Re[i, j] = Rt[i, :] · R[j, :]
+    r21 = Tt[2, 0] * T[1, 0] + Tt[2, 1] * T[1, 1] + Tt[2, 2] * T[1, 2]
+    r12 = Tt[1, 0] * T[2, 0] + Tt[1, 1] * T[2, 1] + Tt[1, 2] * T[2, 2]
+    r02 = Tt[0, 0] * T[2, 0] + Tt[0, 1] * T[2, 1] + Tt[0, 2] * T[2, 2]
+    r20 = Tt[2, 0] * T[0, 0] + Tt[2, 1] * T[0, 1] + Tt[2, 2] * T[0, 2]
+    r10 = Tt[1, 0] * T[0, 0] + Tt[1, 1] * T[0, 1] + Tt[1, 2] * T[0, 2]
+    r01 = Tt[0, 0] * T[1, 0] + Tt[0, 1] * T[1, 1] + Tt[0, 2] * T[1, 2]
+    vx = r21 - r12
+    vy = r02 - r20
+    vz = r10 - r01
+    s2 = np.sqrt(vx * vx + vy * vy + vz * vz)  # 2 sin θ
+    c = 0.5 * (tr - 1.0)
+    if c > 0.0 and s2 < 1e-4:  # θ = asin(s2 / 2) to ~1e-20
+        er = 0.5 * s2 * (1.0 + s2 * s2 * (1.0 / 24.0))
     else:
-        nraw = cf_raw(kind, H, P, X, Minv, Tt, rep4, 1e-9, raw, br, sing)
-    info[0] = nraw
-    info[1] = sing[0]
-    t = np.empty(6)
-    arm = 0
-    for s in range(nraw):
-        for i in range(6):
-            t[i] = raw[s, 5 - i] if rev == 1 else raw[s, i]
-        for i in range(dof):
-            Q[s, i] = qt[i]
-        for i in range(6):
-            j = int(blob[CF_QMAP + i])
-            Q[s, j] = _wrap((t[i] - blob[CF_OFF + i]) / blob[CF_MULT + i])
-        if rev == 1:
-            code[s] = br[s]
-        else:
-            # arm and elbow depend on θ1..θ3 only, which the wrist pairs share
-            if (
-                s == 0
-                or raw[s, 0] != raw[s - 1, 0]
-                or raw[s, 1] != raw[s - 1, 1]
-                or (raw[s, 2] != raw[s - 1, 2])
-            ):
-                arm = _labels(kind, H, P, X, t)
-            code[s] = arm | (4 if _wrap(t[4]) >= 0.0 else 0)
-    return nraw
+        er = np.arctan2(0.5 * s2, c)
+    return np.sqrt(dx * dx + dy * dy + dz * dz), er
 
 
 @njit(**_opts)
-def _verify(model, q, Tt, tol):
-    """FK check of q (polished by Gauss–Newton when not exact); returns (ok, ep, er)."""
-    T = np.empty((4, 4))
-    w = np.empty(3)
-    ep, er = _fk_error(model, q, Tt, T, w)
+def _verify(model, q, Tt, T, tol):
+    """FK check of q (polished by Gauss–Newton when not exact); returns (ok, ep, er).
+
+    ``T`` (4, 4) is scratch.
+    """
+    fk_into(model, q, T)
+    ep, er = _pose_err(Tt, T)
     if ep > 1e-13 or er > 1e-13:
         n = q.shape[0]
         _polish(model, q, Tt, T, n, 3)
         for i in range(n):
             q[i] = _wrap(q[i])
-        ep, er = _fk_error(model, q, Tt, T, w)
+        fk_into(model, q, T)
+        ep, er = _pose_err(Tt, T)
     return ep <= tol and er <= tol, ep, er
+
+
+@njit(**_opts)
+def _solve_raw(blob, Tt, rep4, raw, G):
+    """Raw closed-form solutions of Tt into raw (8, 8) (see :func:`_cf6`); G is scratch."""
+    H = blob[CF_H : CF_H + 18].reshape((6, 3))
+    P = blob[CF_P : CF_P + 18].reshape((6, 3))
+    X = blob[CF_X : CF_X + 6]
+    Minv = blob[CF_MINV : CF_MINV + 16].reshape((4, 4))
+    _target_g(Tt, Minv, int(blob[1]), G)
+    return _cf6(int(blob[0]), H, P, X, G, rep4, 1e-9, raw)
+
+
+@njit(**_opts)
+def _q_of(blob, raw, s, q):
+    """Raw solution s as q (dof,), joints wrapped to [−π, π); returns its configuration bits."""
+    rev = int(blob[1])
+    dof = int(blob[2])
+    for i in range(dof):
+        q[i] = blob[CF_LO + 2 * dof + i]
+    for i in range(6):
+        t = raw[s, 5 - i] if rev == 1 else raw[s, i]
+        q[int(blob[CF_QMAP + i])] = _wrap((t - blob[CF_OFF + i]) / blob[CF_MULT + i])
+    if rev == 1:  # reversed chains are labelled by branch
+        return int(raw[s, 6])
+    return int(raw[s, 7]) | (4 if _wrap(raw[s, 4]) >= 0.0 else 0)
 
 
 @njit(**_opts)
@@ -1020,13 +1167,11 @@ def _nearest_equiv(v, lo, hi, ref):
     return best
 
 
-@njit(void(_B, _T, _V, float64, float64[::1]), **_opts)
-def cf_nearest(blob, Tt, q0, tol, out):
-    """The FK-verified closed-form solution nearest q0 (2π-equivalents included).
+@njit(**_opts)
+def _nearest_into(blob, Tt, q0, tol, out, raw, G, T, Q, dist):  # noqa: PLR0913
+    """:func:`cf_nearest` with caller scratch: raw (8, 8), G, T (4, 4), Q (8, dof), dist (8,).
 
-    ``out`` (dof + NEAREST_EXTRA,): q, then |e_pos|, |e_rot|, configuration bits, found
-    (1/0, or a negative CF_* status for bad inputs), raw solution count, singular family.
-    Without a solution q is q0 and the errors are inf.
+    Solves every branch, verifies only the nearest (then the next, on failure).
     """
     dof = int(blob[2])
     model = blob[int(blob[3]) :]
@@ -1036,16 +1181,14 @@ def cf_nearest(blob, Tt, q0, tol, out):
     if bad != 0:
         out[dof + 3] = bad
         return
-    Q = np.empty((8, dof))
-    code = np.empty(8, dtype=np.int64)
-    info = np.zeros(2, dtype=np.int64)
-    n = _raw_q(blob, Tt, q0[int(blob[CF_QMAP + 3])], Q, code, info)
-    dist = np.empty(max(n, 1))
+    n, sing = _solve_raw(blob, Tt, q0[int(blob[CF_QMAP + 3])], raw, G)
     for s in range(n):
+        q = Q[s]
+        raw[s, 6] = _q_of(blob, raw, s, q)
         d2 = 0.0
         for i in range(dof):
-            v = _nearest_equiv(Q[s, i], lo[i], hi[i], q0[i])
-            Q[s, i] = v
+            v = _nearest_equiv(q[i], lo[i], hi[i], q0[i])
+            q[i] = v
             d2 += (v - q0[i]) * (v - q0[i])
         dist[s] = d2 if np.isfinite(d2) else np.inf
     found = 0
@@ -1058,7 +1201,7 @@ def cf_nearest(blob, Tt, q0, tol, out):
             break
         dist[best] = np.inf
         q = Q[best]
-        ok, ep, er = _verify(model, q, Tt, tol)
+        ok, ep, er = _verify(model, q, Tt, T, tol)
         if ok:
             for i in range(dof):
                 q[i] = _nearest_equiv(q[i], lo[i], hi[i], q0[i])
@@ -1068,7 +1211,7 @@ def cf_nearest(blob, Tt, q0, tol, out):
                 out[i] = q[i]
             out[dof] = ep
             out[dof + 1] = er
-            out[dof + 2] = code[best]
+            out[dof + 2] = raw[best, 6]
             found = 1
             break
     if found == 0:
@@ -1078,8 +1221,23 @@ def cf_nearest(blob, Tt, q0, tol, out):
         out[dof + 1] = np.inf
         out[dof + 2] = -1
     out[dof + 3] = found
-    out[dof + 4] = info[0]
-    out[dof + 5] = info[1]
+    out[dof + 4] = n
+    out[dof + 5] = sing
+
+
+@njit(void(_B, _T, _V, float64, float64[::1]), **_opts)
+def cf_nearest(blob, Tt, q0, tol, out):
+    """The FK-verified closed-form solution nearest q0 (2π-equivalents included).
+
+    ``out`` (dof + NEAREST_EXTRA,): q, then |e_pos|, |e_rot|, configuration bits, found
+    (1/0, or a negative CF_* status for bad inputs), raw solution count, singular family.
+    Without a solution q is q0 and the errors are inf.
+    """
+    dof = int(blob[2])
+    W = np.empty(96 + 9 * dof)
+    _nearest_into(blob, Tt, q0, tol, out, W[:64].reshape((8, 8)), W[64:80].reshape((4, 4)),
+                  W[80:96].reshape((4, 4)), W[96 : 96 + 8 * dof].reshape((8, dof)),
+                  W[96 + 8 * dof :])  # fmt: skip
 
 
 CF_BATCH_SIG = void(_B, _TT, _VV, float64, float64[:, ::1])
@@ -1087,13 +1245,26 @@ CF_BATCH_SIG = void(_B, _TT, _VV, float64, float64[:, ::1])
 
 @njit(parallel=True, **_opts)
 def cf_batch(blob, Ts, Q0, tol, out):
-    """:func:`cf_nearest` for every target Ts[i] from Q0[i] (prange); out (N, dof + 6)."""
-    for i in prange(Ts.shape[0]):
-        cf_nearest(blob, Ts[i], Q0[i], tol, out[i])
+    """:func:`cf_nearest` for every target Ts[i] from Q0[i] (prange); out (N, dof + 6).
+
+    Targets go in chunks, each with its own scratch: no allocation per target.
+    """
+    N = Ts.shape[0]
+    dof = int(blob[2])
+    nch = min(N, 64)
+    for c in prange(nch):
+        W = np.empty(96 + 9 * dof)
+        raw = W[:64].reshape((8, 8))
+        G = W[64:80].reshape((4, 4))
+        T = W[80:96].reshape((4, 4))
+        Q = W[96 : 96 + 8 * dof].reshape((8, dof))
+        dist = W[96 + 8 * dof :]
+        for i in range(c * N // nch, (c + 1) * N // nch):
+            _nearest_into(blob, Ts[i], Q0[i], tol, out[i], raw, G, T, Q, dist)
 
 
 @njit(int64(_B, _T, _V, float64, int64, float64[::1]), **_opts)
-def cf_solve(blob, Tt, q0, tol, equivalents, buf):
+def cf_solve(blob, Tt, q0, tol, equivalents, buf):  # noqa: PLR0912, PLR0915
     """Every closed-form solution of Tt, in limits, FK-verified, sorted by |q − q0|.
 
     ``equivalents`` 1 adds every 2π-equivalent inside the limits (joints whose range
@@ -1114,21 +1285,28 @@ def cf_solve(blob, Tt, q0, tol, equivalents, buf):
     o_ep = o_code + cap
     o_er = o_ep + cap
     o_info = buf.shape[0] - 4
-    Q = np.empty((8, dof))
-    code = np.empty(8, dtype=np.int64)
-    info = np.zeros(2, dtype=np.int64)
-    n = _raw_q(blob, Tt, q0[int(blob[CF_QMAP + 3])], Q, code, info)
-    cand = np.empty((dof, 8))
+    # one scratch block: raw (8, 8), G, T (4, 4), q, candidates (dof, 8), then the unsorted
+    # results: q (cap, dof), code, ep, er, |q − q0|² (cap each)
+    W = np.empty(96 + 9 * dof + cap * (dof + 4))
+    raw = W[:64].reshape((8, 8))
+    G = W[64:80].reshape((4, 4))
+    T = W[80:96].reshape((4, 4))
+    q = W[96 : 96 + dof]
+    cand = W[96 + dof : 96 + 9 * dof].reshape((dof, 8))
+    u0 = 96 + 9 * dof
+    outq = W[u0 : u0 + cap * dof].reshape((cap, dof))
+    u1 = u0 + cap * dof
+    oc = W[u1 : u1 + cap]
+    oep = W[u1 + cap : u1 + 2 * cap]
+    oer = W[u1 + 2 * cap : u1 + 3 * cap]
+    dist = W[u1 + 3 * cap : u1 + 4 * cap]
     ncand = np.empty(dof, dtype=np.int64)
-    outq = np.empty((cap, dof))
-    oc = np.empty(cap)
-    oe = np.empty((cap, 2))
-    dist = np.empty(cap)
+    n, sing = _solve_raw(blob, Tt, q0[int(blob[CF_QMAP + 3])], raw, G)
     n_fk = 0
     n_lim = 0
     count = 0
     for s in range(n):
-        q = Q[s]
+        code = _q_of(blob, raw, s, q)
         inside = True
         for i in range(dof):
             if np.isnan(_nearest_equiv(q[i], lo[i], hi[i], q[i])):
@@ -1136,7 +1314,7 @@ def cf_solve(blob, Tt, q0, tol, equivalents, buf):
         if not inside:
             n_lim += 1
             continue
-        ok, ep, er = _verify(model, q, Tt, tol)
+        ok, ep, er = _verify(model, q, Tt, T, tol)
         if not ok:
             n_fk += 1
             continue
@@ -1168,20 +1346,29 @@ def cf_solve(blob, Tt, q0, tol, equivalents, buf):
                 outq[count, i] = v
                 d2 += (v - q0[i]) * (v - q0[i])
             dist[count] = d2
-            oc[count] = code[s]
-            oe[count, 0] = ep
-            oe[count, 1] = er
+            oc[count] = code
+            oep[count] = ep
+            oer[count] = er
             count += 1
-    order = np.argsort(dist[:count], kind="mergesort")
+    if count <= 16:  # stable insertion sort
+        order = np.empty(count, dtype=np.int64)
+        for k in range(count):
+            j = k
+            while j > 0 and dist[order[j - 1]] > dist[k]:
+                order[j] = order[j - 1]
+                j -= 1
+            order[j] = k
+    else:
+        order = np.argsort(dist[:count], kind="mergesort")
     for k in range(count):
         j = order[k]
         for i in range(dof):
             buf[k * dof + i] = outq[j, i]
         buf[o_code + k] = oc[j]
-        buf[o_ep + k] = oe[j, 0]
-        buf[o_er + k] = oe[j, 1]
-    buf[o_info] = info[0]
-    buf[o_info + 1] = info[1]
+        buf[o_ep + k] = oep[j]
+        buf[o_er + k] = oer[j]
+    buf[o_info] = n
+    buf[o_info + 1] = sing
     buf[o_info + 2] = n_fk
     buf[o_info + 3] = n_lim
     return count

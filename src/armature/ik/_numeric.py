@@ -16,6 +16,7 @@ from armature.ik._closed import (
     solve_all,
 )
 from armature.ik._result import IKBatchResult, IKResult
+from armature.kinematics._fk import _entry as _entry_point
 from armature.model._robot import Robot
 
 __all__ = ["ik"]
@@ -31,6 +32,10 @@ _MARGIN = 1e-9
 
 
 _BOUNDS: dict[int, tuple[Robot, NDArray, NDArray, NDArray, NDArray]] = {}
+_ndarray = np.ndarray
+_F64 = np.dtype(np.float64)
+_SHAPE_T = (4, 4)
+_cf_nearest = _entry_point(K.cf_nearest)
 _ONES = np.ones(6)
 _ONES.setflags(write=False)
 
@@ -160,6 +165,28 @@ def ik(  # noqa: PLR0913
         InputError: Bad shapes, non-finite inputs, bad tolerances or mask.
         UnreachableError: ``solver="closed-form"`` on a robot without one.
     """
+    if (  # fast path: one float64 target, closed form, no mask / config (checks in the kernel)
+        T_target.__class__ is _ndarray
+        and mask is None
+        and config is None
+        and T_target.dtype is _F64  # type: ignore[union-attr]
+        and T_target.shape == _SHAPE_T  # type: ignore[union-attr]
+        and (solver == "auto" or solver == "closed-form")
+        and tol_pos > 0
+        and tol_rot > 0
+        and max_iter >= 1
+        and max_restarts >= 0
+    ):
+        hit = _CACHE.get((id(robot), None, 0.0))
+        if hit is not None and hit[0] is robot and hit[2] is not None and hit[2].dof == 6:
+            if q0 is None:
+                q = _numeric_setup(robot)[4]
+            elif q0.__class__ is _ndarray and q0.dtype is _F64 and q0.shape == robot._qshape:  # type: ignore[union-attr]
+                q = q0  # type: ignore[assignment]
+            else:
+                q = None
+            if q is not None:
+                return _cf_one(robot, hit[2], T_target, q, None, tol_pos, tol_rot)
     Tt = np.asarray(T_target, dtype=np.float64)
     batch = Tt.ndim == 3
     if Tt.shape[-2:] != (4, 4) or Tt.ndim not in (2, 3):
@@ -278,7 +305,7 @@ def _cf_one(robot, sv, T, q0, config, tol_pos, tol_rot):  # type: ignore[no-unty
     if want is None:
         dof = sv.dof
         out = np.empty(dof + K.NEAREST_EXTRA)
-        K.cf_nearest(sv.blob, T, q0, 1e-9, out)
+        _cf_nearest(sv.blob, T, q0, 1e-9, out)  # float64 arrays (checked by the caller)
         found = out[dof + 3]
         if found < 0:
             raise input_error(int(found), robot)

@@ -116,9 +116,12 @@ class IKBatchResult:
         return self
 
 
-@dataclass(frozen=True, slots=True)
+_new = object.__new__
+_REASON_NONE = "outside the workspace: the subproblems have no solution"
+
+
 class IKSolutions:
-    """Every closed-form solution of one target, nearest to q0 first.
+    """Every closed-form solution of one target, nearest to q0 first (read-only).
 
     Attributes:
         q: Shape (K, dof), read-only; K may be 0.
@@ -130,22 +133,145 @@ class IKSolutions:
         raw_count: Solutions of the geometry before the limit and FK checks.
         solver: The closed form used.
         reason: Empty, or why there are no solutions (outside the workspace, limits).
+
+    A result of the compiled solver keeps the kernel's one output block: ``q`` and the
+    errors are views of it, the labels are decoded on first access.
     """
 
-    q: NDArray[np.float64]
-    config: tuple[tuple[str, ...], ...]
-    position_error: NDArray[np.float64]
-    rotation_error: NDArray[np.float64]
-    singular: bool
-    raw_count: int
-    solver: str
-    reason: str = ""
+    __slots__ = ("_buf", "_config", "_cap", "_ep", "_er", "_n", "_q", "_reason", "_singular",
+                 "_raw", "_solver", "_words")  # fmt: skip
+    _buf: NDArray[np.float64] | None
+    _config: tuple[tuple[str, ...], ...] | None
+    _cap: int
+    _ep: NDArray[np.float64] | None
+    _er: NDArray[np.float64]
+    _n: int
+    _q: NDArray[np.float64]
+    _reason: str | None
+    _singular: bool
+    _raw: int
+    _solver: str
+    _words: dict[float, tuple[str, ...]]
+
+    def __init__(  # noqa: PLR0913
+        self,
+        q: NDArray[np.float64],
+        config: tuple[tuple[str, ...], ...],
+        position_error: NDArray[np.float64],
+        rotation_error: NDArray[np.float64],
+        singular: bool,
+        raw_count: int,
+        solver: str,
+        reason: str = "",
+    ) -> None:
+        self._buf = None
+        self._q = q
+        self._config = config
+        self._ep = position_error
+        self._er = rotation_error
+        self._singular = singular
+        self._raw = raw_count
+        self._solver = solver
+        self._reason = reason
+
+    @classmethod
+    def _packed(  # noqa: PLR0913
+        cls,
+        buf: NDArray[np.float64],
+        n: int,
+        cap: int,
+        dof: int,
+        words: dict[float, tuple[str, ...]],
+        solver: str,
+    ) -> IKSolutions:
+        """From ``cf_solve``'s output block (read-only): q (cap, dof), codes, ep, er, info."""
+        self = _new(cls)
+        self._buf = buf
+        self._n = n
+        self._cap = cap
+        self._q = buf[: n * dof].reshape(n, dof)
+        self._config = None
+        self._ep = None
+        self._words = words
+        self._solver = solver
+        self._reason = None
+        return self
+
+    @property
+    def q(self) -> NDArray[np.float64]:
+        return self._q
+
+    @property
+    def config(self) -> tuple[tuple[str, ...], ...]:
+        c = self._config
+        if c is None:
+            o = self._cap * self._q.shape[1]
+            buf = self._buf
+            assert buf is not None
+            c = tuple(map(self._words.__getitem__, buf[o : o + self._n].tolist()))
+            self._config = c
+        return c
+
+    def _errors(self) -> None:
+        n, cap, buf = self._n, self._cap, self._buf
+        assert buf is not None
+        o = cap * self._q.shape[1] + cap
+        self._ep = buf[o : o + n]
+        self._er = buf[o + cap : o + cap + n]
+
+    @property
+    def position_error(self) -> NDArray[np.float64]:
+        if self._ep is None:
+            self._errors()
+        return self._ep  # type: ignore[return-value]
+
+    @property
+    def rotation_error(self) -> NDArray[np.float64]:
+        if self._ep is None:
+            self._errors()
+        return self._er
+
+    @property
+    def singular(self) -> bool:
+        if self._buf is not None:
+            return bool(self._buf[-3])
+        return bool(self._singular)
+
+    @property
+    def raw_count(self) -> int:
+        if self._buf is not None:
+            return int(self._buf[-4])
+        return int(self._raw)
+
+    @property
+    def solver(self) -> str:
+        return self._solver
+
+    @property
+    def reason(self) -> str:
+        r = self._reason
+        if r is None:
+            r = ""
+            if self._n == 0:
+                info = self._buf[-4:]  # type: ignore[index]
+                if info[0] == 0:
+                    r = _REASON_NONE
+                elif info[2] == 0:
+                    r = f"all {int(info[0])} solutions are outside the joint limits"
+                else:
+                    r = f"{int(info[2])} of {int(info[0])} solutions failed the FK check"
+            self._reason = r
+        return r
 
     def __len__(self) -> int:
-        return int(self.q.shape[0])
+        return int(self._q.shape[0])
 
     def __iter__(self):  # type: ignore[no-untyped-def]
-        return iter(self.q)
+        return iter(self._q)
 
     def __getitem__(self, i: int) -> NDArray[np.float64]:
-        return self.q[i]
+        return self._q[i]
+
+    def __repr__(self) -> str:
+        return (f"IKSolutions(n={len(self)}, solver={self.solver!r}, singular={self.singular},"
+                f" raw_count={self.raw_count}, reason={self.reason!r})")  # fmt: skip
