@@ -11,6 +11,5 @@ from tests._shared import ROBOTS
 
 @pytest.fixture(scope="session")
 def robots_dir() -> Path:
-    if not ROBOTS.is_dir():
-        pytest.skip(f"shared robot files not found at {ROBOTS} (set ARMATURE_ROBOTS)")
+    """The real robot files (tests/robots, a verbatim copy of the shared set)."""
     return ROBOTS

@@ -18,8 +18,6 @@ PACKAGES = ROBOTS / "packages"
 TUTORIAL = ROBOTS / "r2d2_urdf_tutorial.urdf"
 PYBULLET = ROBOTS / "r2d2_pybullet/r2d2.urdf"
 
-pytestmark = pytest.mark.skipif(not ROBOTS.is_dir(), reason="shared robots not present")
-
 
 def _meshes(d):
     return [

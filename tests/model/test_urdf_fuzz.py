@@ -30,7 +30,6 @@ SOURCES = sorted(
     if p.stat().st_size < 50_000
 )
 
-pytestmark = pytest.mark.skipif(not ROBOTS.is_dir(), reason="shared robots not present")
 
 _ELEM = re.compile(rb"<[A-Za-z_][^<>]*?/>|<([A-Za-z_]+)[^<>]*>.*?</\1>", re.S)
 _ATTR = re.compile(rb'\s[A-Za-z_:]+="[^"]*"')

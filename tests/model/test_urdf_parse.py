@@ -22,8 +22,6 @@ ALL_URDFS = sorted(
 )
 INVALID = sorted(ROBOTS.glob("urdfdom/invalid/*.urdf"))
 
-pytestmark = pytest.mark.skipif(not ROBOTS.is_dir(), reason="shared robots not present")
-
 
 def assert_same(a, b, path="desc"):
     """Field-by-field equality; arrays numerically; ``line`` and ``source`` ignored."""

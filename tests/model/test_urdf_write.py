@@ -57,7 +57,6 @@ def assert_same(a, b, path="desc"):
         assert a == b, (path, a, b)
 
 
-@pytest.mark.skipif(not ROBOTS.is_dir(), reason="shared robots not present")
 @pytest.mark.parametrize("path", ALL_URDFS, ids=lambda p: str(p.relative_to(ROBOTS)))
 def test_shared_robot_round_trip(path):
     d = load_urdf(path)
