@@ -5,14 +5,12 @@ from __future__ import annotations
 import json
 
 import numpy as np
+import pinocchio as pin
 import pytest
 
 import armature as am
 from armature.spatial import rotation_to_quat, rpy_to_rotation
-
-pin = pytest.importorskip("pinocchio")
-
-from tests._shared import ROBOTS  # noqa: E402
+from tests._shared import ROBOTS
 
 URDFS = [
     "abb_irb2400.urdf",

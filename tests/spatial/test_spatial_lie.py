@@ -6,15 +6,13 @@ import os
 
 import hypothesis.extra.numpy as hnp
 import numpy as np
-import pytest
+import pinocchio as pin
 import scipy.linalg
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 from scipy.spatial.transform import Rotation
 
 import armature.spatial as sp
-
-pin = pytest.importorskip("pinocchio")
 
 SETTINGS = settings(
     derandomize=True,
