@@ -248,3 +248,16 @@ def test_mimic_joint_limits_count(make_chain):
     lim, mim = resolve_limits(r)
     assert lim.velocity[0] == pytest.approx(min(1.0, 0.2 / 0.02))
     assert mim.names == ("finger",)
+
+
+def test_regression_cubic_narrow_feasible_window(make_chain):
+    """Found by hypothesis in CI: with a goal velocity, the feasible cubic durations form a
+    narrow window (≈ 5.6–6.0 s here) that a 25% geometric scan stepped over."""
+    tr = plan_joint(make_chain(3), np.zeros(3), np.array([2.0, 0, 0]), "cubic",
+                    v_start=np.zeros(3), v_goal=np.array([-0.875, 0, 0]),
+                    v_max=np.full(3, 3.0), a_max=np.ones(3))  # fmt: skip
+    q, qd, qdd = tr.sample(np.linspace(0, tr.duration, 2001))
+    assert np.abs(q).max() <= 2.5 + 1e-9
+    assert np.abs(qd).max() <= 3.0 * (1 + 1e-9)
+    assert np.abs(qdd).max() <= 1.0 * (1 + 1e-9)
+    np.testing.assert_allclose(qd[-1], [-0.875, 0, 0], atol=1e-12)

@@ -371,11 +371,14 @@ def _min_poly_time(profile, q0, q1, v0, v1, a0, a1, lim: Limits, names) -> float
         )
     T = max(float(lb.max()), 1e-4)
     bad = T
-    for _ in range(120):
+    # With boundary velocities the feasible durations can be a narrow window (too short
+    # breaks acceleration, too long overshoots the position range), so the scan is fine:
+    # 2% steps, over 12 decades.
+    for _ in range(1400):
         if _feasible(_poly(profile, q0, q1, v0, v1, a0, a1, T, names), lim, order):
             break
         bad = T
-        T *= 1.25
+        T *= 1.02
     else:
         # nothing fits; report what the slowest timing tried still breaks (an overshoot of
         # the position range, typically): check_trajectory names joint, quantity and value
