@@ -92,9 +92,10 @@ def fk(robot: Robot, q: ArrayLike, link: str | None = None) -> NDArray[np.float6
     if model is None:
         model = robot.require_chain()
     # fast path: a float64 (dof,) array goes straight to the compiled kernel
-    if q.__class__ is _ndarray and q.dtype is _F64 and q.shape == robot._qshape:  # type: ignore[union-attr]
+    # (the kernel checks the length and finiteness and returns -1 when q is fine)
+    if q.__class__ is _ndarray and q.dtype is _F64 and q.ndim == 1:  # type: ignore[union-attr]
         out = _empty((4, 4))
-        if _fk_single(model, q, out) < 0:
+        if _fk_single(model, q, out) == -1:
             return out
     arr = as_q(robot, q)
     if arr.ndim == 1:

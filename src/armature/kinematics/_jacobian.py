@@ -61,10 +61,10 @@ def jacobian_and_pose(
     if model is None:
         model = robot.require_chain()
     dof = robot._qshape[0]
-    if q.__class__ is _ndarray and q.dtype is _F64 and q.shape == robot._qshape:  # type: ignore[union-attr]
+    if q.__class__ is _ndarray and q.dtype is _F64 and q.ndim == 1:  # type: ignore[union-attr]
         J = _empty((6, dof))
         T = _empty((4, 4))
-        if _jac_single(model, q, T, J) < 0:
+        if _jac_single(model, q, T, J) == -1:
             return J, T
     arr = as_q(robot, q)
     if arr.ndim == 1:
@@ -103,9 +103,9 @@ def jacobian(robot: Robot, q: ArrayLike, link: str | None = None) -> NDArray[np.
     model = robot._chain if link is None else robot.link_chain(link)
     if model is None:
         model = robot.require_chain()
-    if q.__class__ is _ndarray and q.dtype is _F64 and q.shape == robot._qshape:  # type: ignore[union-attr]
+    if q.__class__ is _ndarray and q.dtype is _F64 and q.ndim == 1:  # type: ignore[union-attr]
         J = _empty(robot._jshape)
-        if _jac_only(model, q, J) < 0:
+        if _jac_only(model, q, J) == -1:
             return J
     return jacobian_and_pose(robot, q, link)[0]
 

@@ -259,7 +259,12 @@ def fk_into(model, q, out):
 
 @njit(int64(_M, _Q, float64[:, ::1]), **_opts)
 def fk_single(model, q, out):
-    """Tip pose at q (dof,) into out (4, 4). Returns -1, or the index of a non-finite q."""
+    """Tip pose at q (dof,) into out (4, 4).
+
+    Returns -1; -2 when q is not of length dof; or the index of a non-finite entry of q.
+    """
+    if q.shape[0] != int(model[1]):
+        return -2
     for i in range(q.shape[0]):
         if not np.isfinite(q[i]):
             return i
@@ -359,6 +364,8 @@ def jac_into(model, q, T, J):
 @njit(int64(_M, _Q, float64[:, ::1], float64[:, ::1]), **_opts)
 def jac_single(model, q, T, J):
     """Jacobian (6, dof) and tip pose (4, 4) at q. Returns -1 or the index of a non-finite q."""
+    if q.shape[0] != int(model[1]):
+        return -2
     for i in range(q.shape[0]):
         if not np.isfinite(q[i]):
             return i
@@ -369,6 +376,8 @@ def jac_single(model, q, T, J):
 @njit(int64(_M, _Q, float64[:, ::1]), **_opts)
 def jac_only(model, q, J):
     """Jacobian (6, dof) at q, without the pose. Returns -1 or the index of a non-finite q."""
+    if q.shape[0] != int(model[1]):
+        return -2
     for i in range(q.shape[0]):
         if not np.isfinite(q[i]):
             return i
