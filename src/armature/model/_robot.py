@@ -15,6 +15,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from armature._checks import as_pose
 from armature._errors import FrameError, InputError
 from armature.model._compile import (
     ActiveJoint,
@@ -52,16 +53,7 @@ class MimicJoint:
 
 
 def _check_pose(T: ArrayLike, argument: str) -> NDArray[np.float64]:
-    arr = np.array(T, dtype=np.float64)
-    if arr.shape != (4, 4):
-        raise InputError(argument, f"expected a (4, 4) homogeneous transform, got {arr.shape}")
-    if not np.all(np.isfinite(arr)):
-        raise InputError(argument, "non-finite entries")
-    R = arr[:3, :3]
-    if np.abs(R.T @ R - np.eye(3)).max() > 1e-9 or np.linalg.det(R) < 0:
-        raise InputError(argument, "rotation part is not orthonormal with det +1")
-    if np.abs(arr[3] - [0, 0, 0, 1]).max() > 0:
-        raise InputError(argument, "last row must be [0, 0, 0, 1]")
+    arr = as_pose(T, argument)
     arr.setflags(write=False)
     return arr
 

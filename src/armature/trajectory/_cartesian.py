@@ -36,6 +36,7 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from armature._checks import as_pose
 from armature._errors import (
     ArmatureError,
     InputError,
@@ -502,16 +503,6 @@ def slowdown_factor(traj: Trajectory, lim: Limits) -> float:
     return f
 
 
-def _pose(T: ArrayLike, name: str) -> FloatArray:
-    arr = np.asarray(T, dtype=np.float64)
-    if arr.shape != (4, 4) or not np.all(np.isfinite(arr)):
-        raise InputError(name, f"expected a finite (4, 4) transform, got shape {arr.shape}")
-    R = arr[:3, :3]
-    if np.abs(R.T @ R - np.eye(3)).max() > 1e-9 or np.linalg.det(R) < 0:
-        raise InputError(name, "rotation part is not orthonormal with det +1")
-    return arr
-
-
 def plan_cartesian(
     robot,
     T_start: ArrayLike,
@@ -568,8 +559,8 @@ def plan_cartesian(
         SingularityError: The path passes near a singularity (``fraction`` set).
         LimitError: The joint motion breaks a joint limit (names joint, quantity, value).
     """
-    T0 = _pose(T_start, "T_start")
-    T1 = _pose(T_goal, "T_goal")
+    T0 = as_pose(T_start, "T_start")
+    T1 = as_pose(T_goal, "T_goal")
     return _plan(robot, _line_path(T0, T1), T0, q_start, v_max=v_max, a_max=a_max,
                  omega_max=omega_max, alpha_max=alpha_max, rate=rate, profile=profile,
                  duration=duration, singular_tol=singular_tol, jump_tol=jump_tol,
@@ -633,8 +624,8 @@ def plan_arc(
         SingularityError: The arc passes near a singularity (``fraction`` set).
         LimitError: A joint limit would be broken.
     """
-    T0 = _pose(T_start, "T_start")
-    T1 = _pose(T_goal, "T_goal")
+    T0 = as_pose(T_start, "T_start")
+    T1 = as_pose(T_goal, "T_goal")
     pv = np.asarray(p_via, dtype=np.float64)
     if pv.shape != (3,):
         raise InputError("p_via", f"expected shape (3,), got {pv.shape}")
@@ -708,7 +699,7 @@ def plan_cartesian_waypoints(
     if P.ndim != 3 or P.shape[1:] != (4, 4) or P.shape[0] < 2:
         raise InputError("poses", f"expected shape (M >= 2, 4, 4), got {P.shape}")
     for k in range(len(P)):
-        _pose(P[k], f"poses[{k}]")
+        as_pose(P[k], f"poses[{k}]")
     if not (blend_radius >= 0 and np.isfinite(blend_radius)):
         raise InputError("blend_radius", f"must be >= 0 m, got {blend_radius!r}")
     if blend_radius == 0 and len(P) > 2:
