@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import dataclasses
 import json
 import math
 from collections import Counter
@@ -13,7 +12,7 @@ import pytest
 from armature._errors import URDFError
 from armature.model._description import Box, Capsule, Cylinder, Material, Mesh, Sphere
 from armature.model._urdf_parse import load_urdf, parse_urdf
-from tests._shared import ROBOTS  # noqa: E402
+from tests._shared import ROBOTS, assert_same  # noqa: E402
 
 MANIFEST = json.loads((ROBOTS / "MANIFEST.json").read_text())["files"]
 ALL_URDFS = sorted(
@@ -21,23 +20,6 @@ ALL_URDFS = sorted(
     + [ROBOTS / "xacro/r2d2_macroed.expanded.urdf", *ROBOTS.glob("urdfdom/valid/*.urdf")]
 )
 INVALID = sorted(ROBOTS.glob("urdfdom/invalid/*.urdf"))
-
-
-def assert_same(a, b, path="desc"):
-    """Field-by-field equality; arrays numerically; ``line`` and ``source`` ignored."""
-    if dataclasses.is_dataclass(a):
-        assert type(a) is type(b), path
-        for f in dataclasses.fields(a):
-            if f.name not in ("line", "source"):
-                assert_same(getattr(a, f.name), getattr(b, f.name), f"{path}.{f.name}")
-    elif isinstance(a, np.ndarray):
-        np.testing.assert_allclose(a, b, rtol=0, atol=1e-12, err_msg=path)
-    elif isinstance(a, tuple | list):
-        assert len(a) == len(b), path
-        for i, (x, y) in enumerate(zip(a, b, strict=True)):
-            assert_same(x, y, f"{path}[{i}]")
-    else:
-        assert a == b, (path, a, b)
 
 
 def _facts(d):

@@ -32,29 +32,12 @@ from armature.model._description import (
 )
 from armature.model._urdf_parse import load_urdf, parse_urdf, rpy_to_matrix
 from armature.model._urdf_write import matrix_to_rpy, write_urdf
-from tests._shared import ROBOTS  # noqa: E402
+from tests._shared import ROBOTS, assert_same  # noqa: E402
 
 ALL_URDFS = sorted(
     [*ROBOTS.glob("*.urdf"), ROBOTS / "r2d2_pybullet/r2d2.urdf"]
     + [ROBOTS / "xacro/r2d2_macroed.expanded.urdf", *ROBOTS.glob("urdfdom/valid/*.urdf")]
 )
-
-
-def assert_same(a, b, path="desc"):
-    """Field-by-field equality; arrays numerically; ``line`` and ``source`` ignored."""
-    if dataclasses.is_dataclass(a):
-        assert type(a) is type(b), path
-        for f in dataclasses.fields(a):
-            if f.name not in ("line", "source"):
-                assert_same(getattr(a, f.name), getattr(b, f.name), f"{path}.{f.name}")
-    elif isinstance(a, np.ndarray):
-        np.testing.assert_allclose(a, b, rtol=0, atol=1e-12, err_msg=path)
-    elif isinstance(a, tuple | list):
-        assert len(a) == len(b), path
-        for i, (x, y) in enumerate(zip(a, b, strict=True)):
-            assert_same(x, y, f"{path}[{i}]")
-    else:
-        assert a == b, (path, a, b)
 
 
 @pytest.mark.parametrize("path", ALL_URDFS, ids=lambda p: str(p.relative_to(ROBOTS)))
