@@ -21,10 +21,11 @@ from pathlib import Path
 import numpy as np
 
 import armature as am
-from armature.ik import _kernels as K
+from armature.ik import _cf_kernels as CK
+from armature.ik import _layout as L
 from armature.ik import ik, ik_all
 from armature.ik._analysis import chain_geometry
-from armature.ik._closed import cached_analysis
+from armature.ik._closed import cached_analysis, cached_solver
 from armature.kinematics import fk
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
@@ -94,12 +95,14 @@ def bench_closed(name: str, n: int) -> list[Row]:
                                       lambda r, T: _success(robot, r.q, T), 3)))  # fmt: skip
     cf = cached_analysis(robot)._closed
     assert cf is not None
+    sv = cached_solver(robot)
+    assert sv is not None
     sols = np.empty((8, 6))
     br = np.empty(8, dtype=np.int64)
-    sg = np.empty(1, dtype=np.int64)
+    sg = np.empty(2, dtype=np.int64)
     rows.append((name, "armature raw kernel (8 raw solutions, no checks)",
-                 *_timed(lambda T: K.cf_raw(cf.kind, cf.H, cf.P, cf.X, cf.Minv, T, 0.0, 1e-9,
-                                            sols, br, sg), Ts, lambda o, T: True, 3)))  # fmt: skip
+                 *_timed(lambda T: CK.cf_raw(sv.blob, T, sols, br, sg), Ts,
+                         lambda o, T: True, 3)))  # fmt: skip
     big = fk(robot, robot.random_q(20 * n, seed=3))
     ik(robot, big[:8])
     dts = []
@@ -141,7 +144,7 @@ def bench_closed(name: str, n: int) -> list[Row]:
             from ik_geo import Robot as IGRobot
 
             R6T = g.M[:3, :3]
-            make = (IGRobot.three_parallel_two_intersecting if cf.kind == K.KIND_THREE_PARALLEL
+            make = (IGRobot.three_parallel_two_intersecting if cf.kind == L.KIND_THREE_PARALLEL
                     else IGRobot.spherical_two_parallel)  # fmt: skip
             igb = make(g.H.tolist(), Pv.tolist())
 

@@ -46,16 +46,25 @@ Robot.is_singular = kinematics.is_singular  # type: ignore[method-assign,assignm
 
 
 def _robot_ik(self: Robot, T_target: Any, q0: Any = None, **kw: Any) -> Any:
-    """``armature.ik.ik(robot, T_target, q0, **kw)``: an IKResult (or a batch result)."""
+    """``armature.ik.ik(robot, T_target, q0, **kw)``: an IKResult (or a batch result).
+
+    The first call imports :mod:`armature.ik` and binds its ``ik`` as the method itself,
+    as for FK: no extra Python frame on later calls.
+    """
     from armature.ik import ik
 
+    Robot.ik = ik  # type: ignore[method-assign,assignment]
     return ik(self, T_target, q0, **kw)
 
 
 def _robot_ik_all(self: Robot, T_target: Any, q0: Any = None, **kw: Any) -> Any:
-    """``armature.ik.ik_all(robot, T_target, q0, **kw)``: every closed-form solution."""
+    """``armature.ik.ik_all(robot, T_target, q0, **kw)``: every closed-form solution.
+
+    The first call binds :func:`armature.ik.ik_all` as the method itself.
+    """
     from armature.ik import ik_all
 
+    Robot.ik_all = ik_all  # type: ignore[method-assign,assignment]
     return ik_all(self, T_target, q0, **kw)
 
 

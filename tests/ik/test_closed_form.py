@@ -269,7 +269,7 @@ def test_cad_rounded_urdf(models):
 
 def test_inline_atan2_matches_libm():
     """The closed forms' inlined arctan2 (fdlibm's atan) agrees with libm to a few ulp."""
-    from armature.ik._kernels import _atan2
+    from armature.ik._lanes import _atan2
 
     rng = np.random.default_rng(11)
     pts = [(0.0, 0.0), (0.0, -1.0), (0.0, 1.0), (1.0, 0.0), (-1.0, 0.0), (-1.0, -1.0)]
@@ -293,3 +293,23 @@ def test_six_r_unreachable_result(models):
     S = ik_all(robot, fk(robot, q), q, equivalents=False)
     assert S.raw_count == 8 and len(S.config) == len(S) == S.rotation_error.shape[0]
     assert "IKSolutions(n=" in repr(S)
+
+
+@pytest.mark.parametrize("name", ["puma560", "ur5_urdf", "abb_irb2400"])
+def test_closed_form_batch_equals_single_calls(models, name):
+    """A batch (SIMD blocks of 8 targets, in parallel) gives each target exactly what a
+    single call gives: same q, errors, labels and reasons, unreachable targets included."""
+    robot = models(name)
+    N = 203  # not a multiple of the 8-target block
+    Q = robot.random_q(N, seed=21)
+    Ts = np.array(fk(robot, Q))
+    Ts[::17, :3, 3] *= 40.0  # far outside the workspace
+    Q0 = robot.random_q(N, seed=22)
+    B = ik(robot, Ts, Q0)
+    for i in range(N):
+        r = ik(robot, Ts[i], Q0[i])
+        assert r.success == B.success[i] and r.reason == B.reason[i], i
+        np.testing.assert_array_equal(r.q, B.q[i])
+        if r.success:
+            assert r.position_error == B.position_error[i]
+    assert not B.success[::17].any() and B.success.sum() >= N - N // 17 - 1

@@ -16,7 +16,7 @@ from dataclasses import dataclass, field
 import numpy as np
 from numpy.typing import NDArray
 
-from armature.ik import _kernels as K
+from armature.ik import _layout as L
 from armature.kinematics._kernels import HEAD, REC
 from armature.model._robot import Robot
 
@@ -27,9 +27,9 @@ TOL_LENGTH = 1e-6
 TOL_ANGLE = 1e-6
 
 _KIND_NAMES = {
-    K.KIND_SW_PARALLEL: "spherical wrist, axes 2 ∥ 3 (wrist centre, then subproblems 4, 3, 1)",
-    K.KIND_SW_INTERSECT: "spherical wrist, axes 1 and 2 intersect (subproblems 3, 2, 1)",
-    K.KIND_THREE_PARALLEL: "axes 2 ∥ 3 ∥ 4 and axes 5, 6 intersect (subproblems 4, 4, 1, 3, 1)",
+    L.KIND_SW_PARALLEL: "spherical wrist, axes 2 ∥ 3 (wrist centre, then subproblems 4, 3, 1)",
+    L.KIND_SW_INTERSECT: "spherical wrist, axes 1 and 2 intersect (subproblems 3, 2, 1)",
+    L.KIND_THREE_PARALLEL: "axes 2 ∥ 3 ∥ 4 and axes 5, 6 intersect (subproblems 4, 4, 1, 3, 1)",
 }
 
 
@@ -209,16 +209,16 @@ def _try_kinds(H, P, tol_l, tol_a):  # type: ignore[no-untyped-def]
     wrist, dw = _lines_point(H[3:6], P[3:6])
     if dw <= tol_l and not _parallel(H[3], H[4], tol_a) and not _parallel(H[4], H[5], tol_a):
         if _parallel(H[1], H[2], tol_a) and not _parallel(H[0], H[1], tol_a):
-            return K.KIND_SW_PARALLEL, np.r_[wrist, 0, 0, 0]
+            return L.KIND_SW_PARALLEL, np.r_[wrist, 0, 0, 0]
         c12, d12 = _lines_point(H[0:2], P[0:2])
         if d12 <= tol_l and not _parallel(H[0], H[1], tol_a):
-            return K.KIND_SW_INTERSECT, np.r_[wrist, c12]
+            return L.KIND_SW_INTERSECT, np.r_[wrist, c12]
         return None, "axes 4, 5, 6 intersect, but axes 2, 3 are not parallel and 1, 2 do not meet"
     par = _parallel(H[1], H[2], tol_a) and _parallel(H[2], H[3], tol_a)
     x56, d56 = _lines_point(H[4:6], P[4:6])
     if par and d56 <= tol_l and not _parallel(H[0], H[1], tol_a):
         if not _parallel(H[4], H[1], tol_a):
-            return K.KIND_THREE_PARALLEL, np.r_[x56, 0, 0, 0]
+            return L.KIND_THREE_PARALLEL, np.r_[x56, 0, 0, 0]
     if par:
         return None, "axes 2, 3, 4 are parallel but axes 5 and 6 do not intersect"
     return None, "no three consecutive axes meet in a point or are parallel"
@@ -354,7 +354,7 @@ def analyze(
         solver += f"; joint {locked + 1} ({robot.joint_names[locked]}) locked at {locked_value:g}"
     reason = "Pieper: " + (
         "three consecutive axes intersect"
-        if kind != K.KIND_THREE_PARALLEL
+        if kind != L.KIND_THREE_PARALLEL
         else "three consecutive axes are parallel"
     )
     return result(True, solver, reason, cf)
@@ -367,7 +367,7 @@ _BRANCH_WORDS = (("a1", "a0"), ("e1", "e0"), ("w1", "w0"))
 def _vocabulary(kind, H, P, X):  # type: ignore[no-untyped-def]
     """Label words: (arm, elbow, wrist) pairs for bit set / bit clear."""
     # a shoulder offset along axis 2 (PUMA, UR) makes the arm right/left; else front/back
-    d = X[:3] - P[0] if kind != K.KIND_THREE_PARALLEL else P[3] - P[0]
+    d = X[:3] - P[0] if kind != L.KIND_THREE_PARALLEL else P[3] - P[0]
     offset = abs(float(np.dot(d, H[1])))
     arm = ("right", "left") if offset > 1e-6 else ("front", "back")
     return (arm, ("above", "below"), ("down", "up"))

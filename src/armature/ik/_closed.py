@@ -9,7 +9,8 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from armature._errors import InputError, UnreachableError
-from armature.ik import _kernels as K
+from armature.ik import _cf_kernels as CK
+from armature.ik import _layout as L
 from armature.ik._analysis import Analysis, analyze, chain_geometry
 from armature.ik._result import IKSolutions
 from armature.kinematics._fk import _entry as _entry_point
@@ -20,7 +21,7 @@ __all__ = ["ik_all", "planar3r_ik", "solve_trig"]
 _ndarray = np.ndarray
 _empty = np.empty
 _F64 = np.dtype(np.float64)
-_cf_solve = _entry_point(K.cf_solve)
+_cf_solve = _entry_point(CK.cf_solve)
 _packed = IKSolutions._packed
 
 _CACHE: OrderedDict[tuple[int, int | None, float], tuple[Robot, Analysis, Solver | None]] = (
@@ -29,7 +30,7 @@ _CACHE: OrderedDict[tuple[int, int | None, float], tuple[Robot, Analysis, Solver
 
 
 class Solver:
-    """A robot's closed-form solver, packed for the kernels (see ``_kernels.CF_*``)."""
+    """A robot's closed-form solver, packed for the kernels (see :mod:`armature.ik._layout`)."""
 
     __slots__ = ("blob", "cap_all", "dof", "name", "words", "zeros")
 
@@ -37,19 +38,19 @@ class Solver:
         cf = a._closed
         assert cf is not None
         dof = robot.dof
-        head = np.zeros(K.CF_LO)
+        head = np.zeros(L.CF_LO)
         model = robot.require_chain()
         head[0] = cf.kind
         head[1] = cf.rev
         head[2] = dof
-        head[3] = K.CF_LO + 3 * dof
-        head[K.CF_H : K.CF_H + 18] = cf.H.ravel()
-        head[K.CF_P : K.CF_P + 18] = cf.P.ravel()
-        head[K.CF_X : K.CF_X + 6] = cf.X
-        head[K.CF_MINV : K.CF_MINV + 16] = cf.Minv.ravel()
-        head[K.CF_QMAP : K.CF_QMAP + 6] = cf.qmap
-        head[K.CF_MULT : K.CF_MULT + 6] = cf.mult
-        head[K.CF_OFF : K.CF_OFF + 6] = cf.off
+        head[3] = L.CF_LO + 3 * dof
+        head[L.CF_H : L.CF_H + 18] = cf.H.ravel()
+        head[L.CF_P : L.CF_P + 18] = cf.P.ravel()
+        head[L.CF_X : L.CF_X + 6] = cf.X
+        head[L.CF_MINV : L.CF_MINV + 16] = cf.Minv.ravel()
+        head[L.CF_QMAP : L.CF_QMAP + 6] = cf.qmap
+        head[L.CF_MULT : L.CF_MULT + 6] = cf.mult
+        head[L.CF_OFF : L.CF_OFF + 6] = cf.off
         blob = np.concatenate([head, robot._lower, robot._upper, cf.qtemplate, model])
         blob.setflags(write=False)
         self.blob = blob
@@ -280,17 +281,17 @@ def ik_all(
 
 
 _INPUT_ERRORS = {
-    K.CF_BAD_T: ("T_target", "expected shape (4, 4)"),
-    K.CF_NONFINITE_T: ("T_target", "non-finite entries"),
-    K.CF_BAD_Q0: ("q0", "expected shape (dof,)"),
-    K.CF_NONFINITE_Q0: ("q0", "non-finite entries"),
+    L.CF_BAD_T: ("T_target", "expected shape (4, 4)"),
+    L.CF_NONFINITE_T: ("T_target", "non-finite entries"),
+    L.CF_BAD_Q0: ("q0", "expected shape (dof,)"),
+    L.CF_NONFINITE_Q0: ("q0", "non-finite entries"),
 }
 
 
 def input_error(status: int, robot: Robot) -> InputError:
     """The InputError of a negative kernel status."""
     what, why = _INPUT_ERRORS[status]
-    if status == K.CF_BAD_Q0:
+    if status == L.CF_BAD_Q0:
         why = f"expected shape ({robot.dof},)"
     return InputError(what, why)
 
@@ -318,7 +319,7 @@ def solve_all(  # noqa: PLR0913
     ):
         n = _cf_solve(sv.blob, T, q0, tol, eq, buf)
     else:  # lists, integer arrays, ...: convert once
-        n = K.cf_solve(sv.blob, _check_target(T), _as_q0(robot, q0), float(tol), eq, buf)
+        n = CK.cf_solve(sv.blob, _check_target(T), _as_q0(robot, q0), float(tol), eq, buf)
     if n < 0:
         raise input_error(n, robot)
     buf.setflags(write=False)
@@ -374,7 +375,7 @@ def _planar_all(robot: Robot, T, q0, tol):  # type: ignore[no-untyped-def]
         return IKSolutions(np.empty((0, 3)), (), np.empty(0), np.empty(0), False, 0,
                            "planar 3R", why)  # fmt: skip
     c = 0.5 * (r1 * r1 + r2 * r2 - dist * dist)
-    roots = K.trig_solve(float(np.dot(b, a)), float(np.dot(b, np.cross(h, a))), c, 1e-9)
+    roots = CK.trig_solve(float(np.dot(b, a)), float(np.dot(b, np.cross(h, a))), c, 1e-9)
     t2s = [roots[1]] if roots[0] == 1 else [roots[1], roots[2]][: roots[0]]
     sols, labels, errs = [], [], []
     for t2 in t2s:

@@ -8,6 +8,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from armature._errors import InputError
+from armature.ik import _cf_kernels as CK
 from armature.ik import _kernels as K
 from armature.ik._closed import (
     _CACHE,
@@ -15,6 +16,7 @@ from armature.ik._closed import (
     input_error,
     solve_all,
 )
+from armature.ik._layout import NEAREST_EXTRA
 from armature.ik._result import IKBatchResult, IKResult
 from armature.kinematics._fk import _entry as _entry_point
 from armature.model._robot import Robot
@@ -35,7 +37,7 @@ _BOUNDS: dict[int, tuple[Robot, NDArray, NDArray, NDArray, NDArray]] = {}
 _ndarray = np.ndarray
 _F64 = np.dtype(np.float64)
 _SHAPE_T = (4, 4)
-_cf_nearest = _entry_point(K.cf_nearest)
+_cf_nearest = _entry_point(CK.cf_nearest)
 _ONES = np.ones(6)
 _ONES.setflags(write=False)
 
@@ -301,32 +303,28 @@ def ik(  # noqa: PLR0913
 
 
 def _cf_one(robot, sv, T, q0, config, tol_pos, tol_rot):  # type: ignore[no-untyped-def]
-    want = _parse_config(config)
-    if want is None:
+    if config is None:
         dof = sv.dof
-        out = np.empty(dof + K.NEAREST_EXTRA)
+        out = _empty(dof + NEAREST_EXTRA)
         _cf_nearest(sv.blob, T, q0, 1e-9, out)  # float64 arrays (checked by the caller)
-        found = out[dof + 3]
+        ep, er, code, found, nraw, sing = out[dof:].tolist()
         if found < 0:
             raise input_error(int(found), robot)
-        out.setflags(write=False)
         q = out[:dof]
-        ep = float(out[dof])
-        er = float(out[dof + 1])
+        q.flags.writeable = False
         if found:
-            ok = ep <= tol_pos and er <= tol_rot
-            reason = "closed form" + (
-                " (singular: one of a one-parameter family)" if out[dof + 5] else ""
-            )
-            return IKResult(q, bool(ok), ep, er, 0, "closed-form",
-                            reason if ok else "closed form above tolerance",
-                            sv.words[out[dof + 2]])  # fmt: skip
+            if ep <= tol_pos and er <= tol_rot:
+                reason = _REASON_SINGULAR if sing else "closed form"
+                return _closed_result(q, True, ep, er, reason, sv.words[code])
+            return _closed_result(q, False, ep, er, "closed form above tolerance",
+                                  sv.words[code])  # fmt: skip
         reason = (
             "outside the workspace: the subproblems have no solution"
-            if out[dof + 4] == 0
+            if nraw == 0
             else "no FK-verified closed-form solution inside the joint limits"
         )
         return _cf_fail(robot, q, T, reason)
+    want = _parse_config(config)
     S = solve_all(sv, T, q0, 1, 1e-9, robot)
     pick = -1
     for i in range(len(S)):
@@ -348,6 +346,18 @@ def _cf_one(robot, sv, T, q0, config, tol_pos, tol_rot):  # type: ignore[no-unty
     return IKResult(q, bool(ok), float(S.position_error[pick]), float(S.rotation_error[pick]), 0,
                     "closed-form", reason if ok else "closed form above tolerance",
                     S.config[pick])  # fmt: skip
+
+
+_BATCH_REASONS = (
+    "closed form",
+    "closed form (singular: one of a one-parameter family)",
+    "closed form above tolerance",
+    "outside the workspace: the subproblems have no solution",
+    "no FK-verified closed-form solution inside the joint limits",
+)
+_REASON_SINGULAR = _BATCH_REASONS[1]
+_empty = np.empty
+_closed_result = IKResult._closed
 
 
 def _cf_fail(robot, q, T, reason):  # type: ignore[no-untyped-def]
@@ -372,13 +382,15 @@ def _cf_batch(robot, sv, Ts, Q0, config, tol_pos, tol_rot):  # type: ignore[no-u
             np.array([r.position_error for r in rs]), np.array([r.rotation_error for r in rs]),
             z, "closed-form", tuple(r.reason for r in rs), z + 1,
         )  # fmt: skip
-    out = np.empty((N, dof + K.NEAREST_EXTRA))
-    K.ready(K.cf_batch, K.CF_BATCH_SIG)(sv.blob, Ts, Q0, 1e-9, out)
+    out = np.empty((N, dof + NEAREST_EXTRA))
+    K.ready(CK.cf_batch, CK.CF_BATCH_SIG)(sv.blob, Ts, Q0, 1e-9, out)
     found = out[:, dof + 3] > 0
-    succ = found & (out[:, dof] <= tol_pos) & (out[:, dof + 1] <= tol_rot)
-    ok_reason = "closed form"
-    bad_reason = "no closed-form solution inside the workspace and limits"
-    reasons = tuple(ok_reason if s else bad_reason for s in succ.tolist())
+    within = (out[:, dof] <= tol_pos) & (out[:, dof + 1] <= tol_rot)
+    succ = found & within
+    # the reasons of single calls (see _cf_one), by index into _BATCH_REASONS
+    why = np.where(out[:, dof + 4] == 0, 3, 4)
+    why = np.where(found, np.where(within, np.where(out[:, dof + 5] != 0, 1, 0), 2), why)
+    reasons = tuple(map(_BATCH_REASONS.__getitem__, why.tolist()))
     out.setflags(write=False)
     z = np.zeros(N, dtype=np.int64)
     return IKBatchResult(out[:, :dof], succ, out[:, dof], out[:, dof + 1], z, "closed-form",

@@ -58,6 +58,46 @@ class IKResult:
     def __bool__(self) -> bool:
         return self.success
 
+    @classmethod
+    def _closed(  # noqa: PLR0913
+        cls,
+        q: NDArray[np.float64],
+        success: bool,
+        position_error: float,
+        rotation_error: float,
+        reason: str,
+        config: tuple[str, ...] | None,
+    ) -> IKResult:
+        """A closed-form result without the frozen dataclass ``__init__``.
+
+        That ``__init__`` costs ~1.5 µs of a ~5 µs call; the slots are set through their
+        descriptors instead.
+        """
+        self = _new(cls)
+        _set_q(self, q)
+        _set_success(self, success)
+        _set_pe(self, position_error)
+        _set_re(self, rotation_error)
+        _set_it(self, 0)
+        _set_solver(self, "closed-form")
+        _set_reason(self, reason)
+        _set_config(self, config)
+        _set_attempts(self, 1)
+        return self
+
+
+_new = object.__new__
+_slot = vars(IKResult)  # the slot descriptors
+_set_q = _slot["q"].__set__
+_set_success = _slot["success"].__set__
+_set_pe = _slot["position_error"].__set__
+_set_re = _slot["rotation_error"].__set__
+_set_it = _slot["iterations"].__set__
+_set_solver = _slot["solver"].__set__
+_set_reason = _slot["reason"].__set__
+_set_config = _slot["config"].__set__
+_set_attempts = _slot["attempts"].__set__
+
 
 @dataclass(frozen=True, slots=True)
 class IKBatchResult:
@@ -116,7 +156,6 @@ class IKBatchResult:
         return self
 
 
-_new = object.__new__
 _REASON_NONE = "outside the workspace: the subproblems have no solution"
 
 

@@ -1,0 +1,431 @@
+"""Compiled closed-form IK on a packed solver: every solution, the nearest one, batches.
+
+The branches of each target are solved as SIMD lanes (:mod:`armature.ik._lanes`); this
+module turns raw joint values into configurations (joint map, offsets, 2π-equivalents
+inside the limits), verifies them by FK (a block FK kernel for all candidates at once;
+Gauss–Newton polish only where FK disagrees by more than 1e-13) and sorts or picks them.
+The solver layout is in :mod:`armature.ik._layout`.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numba import float64, int64, njit, prange, types, void
+
+from armature.ik._kernels import TWO_PI, _polish, _wrap
+from armature.ik._lanes import LANES, R_CODE, R_DIST, R_LAB, R_OK, R_Q, R_SING, R_TH, solve_block
+from armature.ik._layout import (
+    CF_BAD_Q0,
+    CF_BAD_T,
+    CF_LO,
+    CF_MULT,
+    CF_NONFINITE_Q0,
+    CF_NONFINITE_T,
+    CF_OFF,
+    CF_QMAP,
+)
+from armature.kinematics._kernels import _fk_block, fk_into
+
+_opts = {"cache": True, "nogil": True, "error_model": "numpy"}
+
+_B = types.Array(float64, 1, "C", readonly=True)
+_T = types.Array(float64, 2, "A", readonly=True)
+_TT = types.Array(float64, 3, "A", readonly=True)
+_V = types.Array(float64, 1, "A", readonly=True)
+_VV = types.Array(float64, 2, "A", readonly=True)
+
+
+@njit(**_opts)
+def trig_solve(a, b, c, tol):
+    """Solutions of a·cos θ + b·sin θ = c.
+
+    Returns ``(n, θ_a, θ_b)`` with n = 0, 1, 2, or 3 for "every θ" (a = b = c = 0). A
+    right-hand side just outside the reachable range (|c| ≤ (1 + tol)·√(a² + b²)) is
+    treated as tangent: the single nearest solution.
+    """
+    r = np.hypot(a, b)
+    if r <= tol:
+        if abs(c) <= tol:
+            return 3, 0.0, 0.0
+        return 0, 0.0, 0.0
+    phi = np.arctan2(b, a)
+    x = c / r
+    if x > 1.0:
+        if x - 1.0 > tol:
+            return 0, 0.0, 0.0
+        return 1, phi, phi
+    if x < -1.0:
+        if -1.0 - x > tol:
+            return 0, 0.0, 0.0
+        return 1, phi + np.pi, phi + np.pi
+    d = np.arccos(x)
+    if d < 1e-12:
+        return 1, phi, phi
+    return 2, phi + d, phi - d
+
+
+@njit(**_opts)
+def _check_inputs(blob, Tt, q0):
+    """0, or a CF_* status code for a bad target / q0."""
+    if Tt.shape[0] != 4 or Tt.shape[1] != 4:
+        return CF_BAD_T
+    for i in range(4):
+        for j in range(4):
+            if not np.isfinite(Tt[i, j]):
+                return CF_NONFINITE_T
+    if q0.shape[0] != int(blob[2]):
+        return CF_BAD_Q0
+    for i in range(q0.shape[0]):
+        if not np.isfinite(q0[i]):
+            return CF_NONFINITE_Q0
+    return 0
+
+
+@njit(**_opts)
+def _pose_err(Tt, T):
+    """(|p_t − p|, angle of R_t Rᵀ) without a rotation-vector log (no arctan2 when small)."""
+    dx = Tt[0, 3] - T[0, 3]
+    dy = Tt[1, 3] - T[1, 3]
+    dz = Tt[2, 3] - T[2, 3]
+    tr = 0.0
+    for i in range(3):
+        for j in range(3):
+            tr += Tt[i, j] * T[i, j]
+    # skew part of Re = Rt Rᵀ: Re[i, j] = Rt[i, :] · R[j, :]
+    r21 = Tt[2, 0] * T[1, 0] + Tt[2, 1] * T[1, 1] + Tt[2, 2] * T[1, 2]
+    r12 = Tt[1, 0] * T[2, 0] + Tt[1, 1] * T[2, 1] + Tt[1, 2] * T[2, 2]
+    r02 = Tt[0, 0] * T[2, 0] + Tt[0, 1] * T[2, 1] + Tt[0, 2] * T[2, 2]
+    r20 = Tt[2, 0] * T[0, 0] + Tt[2, 1] * T[0, 1] + Tt[2, 2] * T[0, 2]
+    r10 = Tt[1, 0] * T[0, 0] + Tt[1, 1] * T[0, 1] + Tt[1, 2] * T[0, 2]
+    r01 = Tt[0, 0] * T[1, 0] + Tt[0, 1] * T[1, 1] + Tt[0, 2] * T[1, 2]
+    vx = r21 - r12
+    vy = r02 - r20
+    vz = r10 - r01
+    s2 = np.sqrt(vx * vx + vy * vy + vz * vz)  # 2 sin θ
+    c = 0.5 * (tr - 1.0)
+    if c > 0.0 and s2 < 1e-4:  # θ = asin(s2 / 2) to ~1e-20
+        er = 0.5 * s2 * (1.0 + s2 * s2 * (1.0 / 24.0))
+    else:
+        er = np.arctan2(0.5 * s2, c)
+    return np.sqrt(dx * dx + dy * dy + dz * dz), er
+
+
+@njit(**_opts)
+def _polished(model, q, Tt, T, tol):
+    """Q polished by Gauss–Newton (its FK was off by > 1e-13); returns (ok, ep, er)."""
+    n = q.shape[0]
+    _polish(model, q, Tt, T, n, 3)
+    for i in range(n):
+        q[i] = _wrap(q[i])
+    fk_into(model, q, T)
+    ep, er = _pose_err(Tt, T)
+    return ep <= tol and er <= tol, ep, er
+
+
+@njit(**_opts)
+def _verify(model, q, Tt, T, tol):
+    """FK check of q (polished when not exact); returns (ok, ep, er). T (4, 4) is scratch."""
+    fk_into(model, q, T)
+    ep, er = _pose_err(Tt, T)
+    if ep > 1e-13 or er > 1e-13:
+        return _polished(model, q, Tt, T, tol)
+    return ep <= tol and er <= tol, ep, er
+
+
+@njit(**_opts)
+def _lane_q(blob, W, lane, q):
+    """Lane ``lane`` of a block as q (dof,), joints wrapped to [−π, π); returns its bits.
+
+    The bits are the configuration (arm, elbow, wrist = θ5 ≥ 0), or the branch code for
+    a reversed chain.
+    """
+    rev = int(blob[1])
+    dof = int(blob[2])
+    for i in range(dof):
+        q[i] = blob[CF_LO + 2 * dof + i]
+    for i in range(6):
+        t = W[R_TH + 5 - i, lane] if rev == 1 else W[R_TH + i, lane]
+        q[int(blob[CF_QMAP + i])] = _wrap((t - blob[CF_OFF + i]) / blob[CF_MULT + i])
+    return _code(blob, W, lane)
+
+
+@njit(**_opts)
+def _code(blob, W, lane):
+    if int(blob[1]) == 1:  # reversed chains are labelled by branch
+        return int(W[R_CODE, lane])
+    return int(W[R_LAB, lane]) | (4 if _wrap(W[R_TH + 4, lane]) >= 0.0 else 0)
+
+
+@njit(**_opts)
+def _nearest_equiv(v, lo, hi, ref):
+    """The 2π-equivalent of v inside [lo, hi] nearest ref, or NaN when none is inside.
+
+    Unbounded joints keep v.
+    """
+    if not (np.isfinite(lo) and np.isfinite(hi)):
+        return v
+    x = v + TWO_PI * np.floor((ref - v) / TWO_PI + 0.5)
+    if x > hi:
+        x -= TWO_PI * np.ceil((x - hi) / TWO_PI)
+    elif x < lo:
+        x += TWO_PI * np.ceil((lo - x) / TWO_PI)
+    return x if (x >= lo and x <= hi) else np.nan
+
+
+@njit(**_opts)
+def _one(Tt, q0):
+    """One target and q0 as the (1, 4, 4), (1, dof) batch arrays of :func:`solve_block`."""
+    T1 = np.empty((1, 4, 4))
+    Q1 = np.empty((1, q0.shape[0]))
+    for i in range(4):
+        for j in range(4):
+            T1[0, i, j] = Tt[i, j]
+    for i in range(q0.shape[0]):
+        Q1[0, i] = q0[i]
+    return T1, Q1
+
+
+@njit(**_opts)
+def _nearest_of(blob, model, Tt, q0, tol, W, l0, out, q, T):  # noqa: PLR0913
+    """The FK-verified solution of lanes l0..l0+7 nearest q0 into out (see cf_nearest).
+
+    q (dof,), T (4, 4) are scratch. Verifies the nearest candidate, then the next on
+    failure.
+    """
+    dof = int(blob[2])
+    lo = blob[CF_LO : CF_LO + dof]
+    hi = blob[CF_LO + dof : CF_LO + 2 * dof]
+    rd = R_DIST
+    n = 0
+    sing = 0.0
+    for s in range(8):
+        sing = max(sing, W[R_SING, l0 + s])
+        n += int(W[R_OK, l0 + s])
+    done = 0  # bit s: lane tried
+    found = 0
+    for _k in range(8):
+        best = -1
+        for s in range(8):
+            d = W[rd, l0 + s]
+            if d < np.inf and not (done >> s) & 1 and (best < 0 or d < W[rd, l0 + best]):
+                best = s
+        if best < 0:
+            break
+        done |= 1 << best
+        lane = l0 + best
+        for i in range(dof):
+            q[i] = W[R_Q + i, lane]
+        ok, ep, er = _verify(model, q, Tt, T, tol)
+        if ok:
+            for i in range(dof):
+                q[i] = _nearest_equiv(q[i], lo[i], hi[i], q0[i])
+            ok = np.isfinite(q.sum())
+        if ok:
+            for i in range(dof):
+                out[i] = q[i]
+            out[dof] = ep
+            out[dof + 1] = er
+            out[dof + 2] = _code(blob, W, lane)
+            found = 1
+            break
+    if found == 0:
+        for i in range(dof):
+            out[i] = q0[i]
+        out[dof] = np.inf
+        out[dof + 1] = np.inf
+        out[dof + 2] = -1
+    out[dof + 3] = found
+    out[dof + 4] = n
+    out[dof + 5] = sing
+
+
+@njit(void(_B, _T, _V, float64, float64[::1]), **_opts)
+def cf_nearest(blob, Tt, q0, tol, out):
+    """The FK-verified closed-form solution nearest q0 (2π-equivalents included).
+
+    ``out`` (dof + NEAREST_EXTRA,): q, then |e_pos|, |e_rot|, configuration bits, found
+    (1/0, or a negative CF_* status for bad inputs), raw solution count, singular family.
+    Without a solution q is q0 and the errors are inf.
+    """
+    dof = int(blob[2])
+    bad = _check_inputs(blob, Tt, q0)
+    if bad != 0:
+        out[dof + 3] = bad
+        return
+    W = solve_block(blob, *_one(Tt, q0), 0, 8)
+    S = np.empty(16 + dof)
+    _nearest_of(blob, blob[int(blob[3]) :], Tt, q0, tol, W, 0, out, S[16:],
+                S[:16].reshape((4, 4)))  # fmt: skip
+
+
+CF_BATCH_SIG = void(_B, _TT, _VV, float64, float64[:, ::1])
+
+
+@njit(parallel=True, **_opts)
+def cf_batch(blob, Ts, Q0, tol, out):
+    """:func:`cf_nearest` for every target Ts[i] from Q0[i]; out (N, dof + NEAREST_EXTRA).
+
+    Blocks of LANES / 8 targets are solved together (one SIMD pass over their branches),
+    blocks in parallel.
+    """
+    N = Ts.shape[0]
+    dof = int(blob[2])
+    model = blob[int(blob[3]) :]
+    per = LANES // 8
+    for blk in prange((N + per - 1) // per):
+        t0 = blk * per
+        nt = min(per, N - t0)
+        W = solve_block(blob, Ts, Q0, t0, 8 * nt)
+        S = np.empty(16 + dof)
+        T = S[:16].reshape((4, 4))
+        q = S[16:]
+        for k in range(nt):
+            _nearest_of(blob, model, Ts[t0 + k], Q0[t0 + k], tol, W, 8 * k, out[t0 + k], q, T)
+
+
+@njit(void(_B, _T, float64[:, ::1], int64[::1], int64[::1]), **_opts)
+def cf_raw(blob, Tt, sols, branch, singular):
+    """Raw joint values θ (up to 8 x 6) of the closed form of Tt, no checks (benchmarks).
+
+    ``sols`` (8, 6) θ [rad] of the valid branches first, ``branch`` (8,) their branch
+    codes, ``singular`` (2,): [number of valid branches, singular family met].
+    """
+    dof = int(blob[2])
+    W = solve_block(blob, *_one(Tt, np.zeros(dof)), 0, 8)
+    n = 0
+    sing = 0
+    for s in range(8):
+        if W[R_SING, s] != 0.0:
+            sing = 1
+        if W[R_OK, s] != 0.0:
+            for i in range(6):
+                sols[n, i] = W[R_TH + i, s]
+            branch[n] = int(W[R_CODE, s])
+            n += 1
+    singular[0] = n
+    singular[1] = sing
+
+
+@njit(int64(_B, _T, _V, float64, int64, float64[::1]), **_opts)
+def cf_solve(blob, Tt, q0, tol, equivalents, buf):  # noqa: PLR0912, PLR0915
+    """Every closed-form solution of Tt, in limits, FK-verified, sorted by |q − q0|.
+
+    ``equivalents`` 1 adds every 2π-equivalent inside the limits (joints whose range
+    exceeds 2π); 0 keeps one value per joint. ``buf`` holds, for a capacity K =
+    (len − 4) // (dof + 3): q (K·dof, row-major), configuration bits (K), |e_pos| (K),
+    |e_rot| (K), then [raw solutions, singular family, rejected by FK, outside limits].
+    Returns the number of solutions, or a negative CF_* status for bad inputs.
+    """
+    dof = int(blob[2])
+    model = blob[int(blob[3]) :]
+    lo = blob[CF_LO : CF_LO + dof]
+    hi = blob[CF_LO + dof : CF_LO + 2 * dof]
+    bad = _check_inputs(blob, Tt, q0)
+    if bad != 0:
+        return bad
+    cap = (buf.shape[0] - 4) // (dof + 3)
+    o_code = cap * dof
+    o_ep = o_code + cap
+    o_er = o_ep + cap
+    o_info = buf.shape[0] - 4
+    W = solve_block(blob, *_one(Tt, q0), 0, 8)
+    # the candidates inside the limits, then FK of all of them in one block
+    Qc = np.empty((8, dof))
+    Tc = np.empty((8, 4, 4))
+    cc = np.empty(8, dtype=np.int64)
+    n = 0
+    nc = 0
+    n_lim = 0
+    sing = 0
+    for s in range(8):
+        if W[R_SING, s] != 0.0:
+            sing = 1
+        if W[R_OK, s] == 0.0:
+            continue
+        n += 1
+        q = Qc[nc]
+        code = _lane_q(blob, W, s, q)
+        inside = True
+        for i in range(dof):
+            if np.isnan(_nearest_equiv(q[i], lo[i], hi[i], q[i])):
+                inside = False
+        if inside:
+            cc[nc] = code
+            nc += 1
+        else:
+            n_lim += 1
+    _fk_block(model, Qc, Tc, 0, nc)
+    # unsorted results: q (cap, dof), code, ep, er, |q − q0|² (cap each)
+    outq = np.empty((cap, dof))
+    oc = np.empty(cap)
+    oep = np.empty(cap)
+    oer = np.empty(cap)
+    dist = np.empty(cap)
+    cand = np.empty((dof, 8))
+    ncand = np.empty(dof, dtype=np.int64)
+    n_fk = 0
+    count = 0
+    for s in range(nc):
+        q = Qc[s]
+        ep, er = _pose_err(Tt, Tc[s])
+        if ep > 1e-13 or er > 1e-13:
+            ok, ep, er = _polished(model, q, Tt, Tc[s], tol)
+        else:
+            ok = ep <= tol and er <= tol
+        if not ok:
+            n_fk += 1
+            continue
+        total = 1
+        for i in range(dof):
+            m = 0
+            if not (np.isfinite(lo[i]) and np.isfinite(hi[i])):
+                cand[i, 0] = q[i]
+                m = 1
+            else:
+                for kk in range(-3, 4):
+                    v = q[i] + TWO_PI * kk
+                    if v >= lo[i] and v <= hi[i] and m < 8 and (equivalents == 1 or m == 0):
+                        cand[i, m] = v
+                        m += 1
+            ncand[i] = m
+            total *= m
+        if total == 0:  # polishing moved it across a limit
+            n_lim += 1
+            continue
+        for c in range(total):
+            if count >= cap:
+                break
+            r = c
+            d2 = 0.0
+            for i in range(dof):
+                v = cand[i, r % ncand[i]]
+                r //= ncand[i]
+                outq[count, i] = v
+                d2 += (v - q0[i]) * (v - q0[i])
+            dist[count] = d2
+            oc[count] = cc[s]
+            oep[count] = ep
+            oer[count] = er
+            count += 1
+    if count <= 16:  # stable insertion sort
+        order = np.empty(count, dtype=np.int64)
+        for k in range(count):
+            j = k
+            while j > 0 and dist[order[j - 1]] > dist[k]:
+                order[j] = order[j - 1]
+                j -= 1
+            order[j] = k
+    else:
+        order = np.argsort(dist[:count], kind="mergesort")
+    for k in range(count):
+        j = order[k]
+        for i in range(dof):
+            buf[k * dof + i] = outq[j, i]
+        buf[o_code + k] = oc[j]
+        buf[o_ep + k] = oep[j]
+        buf[o_er + k] = oer[j]
+    buf[o_info] = n
+    buf[o_info + 1] = sing
+    buf[o_info + 2] = n_fk
+    buf[o_info + 3] = n_lim
+    return count
