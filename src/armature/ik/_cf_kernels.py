@@ -18,13 +18,10 @@ from armature.ik._layout import (
     CF_BAD_Q0,
     CF_BAD_T,
     CF_LO,
-    CF_MULT,
     CF_NONFINITE_Q0,
     CF_NONFINITE_T,
-    CF_OFF,
-    CF_QMAP,
 )
-from armature.kinematics._kernels import _fk_block, fk_into
+from armature.kinematics._kernels import fk_into
 
 _opts = {"cache": True, "nogil": True, "error_model": "numpy"}
 
@@ -133,24 +130,8 @@ def _verify(model, q, Tt, T, tol):
 
 
 @njit(**_opts)
-def _lane_q(blob, W, lane, q):
-    """Lane ``lane`` of a block as q (dof,), joints wrapped to [−π, π); returns its bits.
-
-    The bits are the configuration (arm, elbow, wrist = θ5 ≥ 0), or the branch code for
-    a reversed chain.
-    """
-    rev = int(blob[1])
-    dof = int(blob[2])
-    for i in range(dof):
-        q[i] = blob[CF_LO + 2 * dof + i]
-    for i in range(6):
-        t = W[R_TH + 5 - i, lane] if rev == 1 else W[R_TH + i, lane]
-        q[int(blob[CF_QMAP + i])] = _wrap((t - blob[CF_OFF + i]) / blob[CF_MULT + i])
-    return _code(blob, W, lane)
-
-
-@njit(**_opts)
 def _code(blob, W, lane):
+    """Configuration bits of a lane: arm, elbow, wrist (θ5 ≥ 0); reversed chains: branch."""
     if int(blob[1]) == 1:  # reversed chains are labelled by branch
         return int(W[R_CODE, lane])
     return int(W[R_LAB, lane]) | (4 if _wrap(W[R_TH + 4, lane]) >= 0.0 else 0)
@@ -175,8 +156,10 @@ def _nearest_equiv(v, lo, hi, ref):
 @njit(**_opts)
 def _one(Tt, q0):
     """One target and q0 as the (1, 4, 4), (1, dof) batch arrays of :func:`solve_block`."""
-    T1 = np.empty((1, 4, 4))
-    Q1 = np.empty((1, q0.shape[0]))
+    n = q0.shape[0]
+    S = np.empty(16 + n)
+    T1 = S[:16].reshape((1, 4, 4))
+    Q1 = S[16:].reshape((1, n))
     for i in range(4):
         for j in range(4):
             T1[0, i, j] = Tt[i, j]
@@ -311,9 +294,10 @@ def cf_solve(blob, Tt, q0, tol, equivalents, buf):  # noqa: PLR0912, PLR0915
     """Every closed-form solution of Tt, in limits, FK-verified, sorted by |q − q0|.
 
     ``equivalents`` 1 adds every 2π-equivalent inside the limits (joints whose range
-    exceeds 2π); 0 keeps one value per joint. ``buf`` holds, for a capacity K =
-    (len − 4) // (dof + 3): q (K·dof, row-major), configuration bits (K), |e_pos| (K),
-    |e_rot| (K), then [raw solutions, singular family, rejected by FK, outside limits].
+    exceeds 2π); 0 keeps one value per joint, the in-limit equivalent nearest q0.
+    ``buf`` holds, for a capacity K = (len − 4) // (dof + 3): q (K·dof, row-major),
+    configuration bits (K), |e_pos| (K), |e_rot| (K), then [raw solutions, singular
+    family, rejected by FK, outside limits].
     Returns the number of solutions, or a negative CF_* status for bad inputs.
     """
     dof = int(blob[2])
@@ -329,67 +313,63 @@ def cf_solve(blob, Tt, q0, tol, equivalents, buf):  # noqa: PLR0912, PLR0915
     o_er = o_ep + cap
     o_info = buf.shape[0] - 4
     W = solve_block(blob, *_one(Tt, q0), 0, 8)
-    # the candidates inside the limits, then FK of all of them in one block
-    Qc = np.empty((8, dof))
-    Tc = np.empty((8, 4, 4))
-    cc = np.empty(8, dtype=np.int64)
+    # one scratch block: q, its FK (4, 4), the unsorted results q (cap, dof), code, ep,
+    # er, |q − q0|² (cap each), 2π-equivalents (dof, 8) and their counts (dof)
+    u0 = dof + 16
+    u1 = u0 + cap * (dof + 4)
+    S = np.empty(u1 + 9 * dof)
+    q = S[:dof]
+    T = S[dof:u0].reshape((4, 4))
+    outq = S[u0 : u0 + cap * dof].reshape((cap, dof))
+    oc = S[u0 + cap * dof : u0 + cap * (dof + 1)]
+    oep = S[u0 + cap * (dof + 1) : u0 + cap * (dof + 2)]
+    oer = S[u0 + cap * (dof + 2) : u0 + cap * (dof + 3)]
+    dist = S[u0 + cap * (dof + 3) : u1]
+    cand = S[u1 : u1 + 8 * dof].reshape((dof, 8))
+    ncand = S[u1 + 8 * dof : u1 + 9 * dof]
     n = 0
-    nc = 0
     n_lim = 0
+    n_fk = 0
     sing = 0
+    count = 0
     for s in range(8):
         if W[R_SING, s] != 0.0:
             sing = 1
         if W[R_OK, s] == 0.0:
             continue
         n += 1
-        q = Qc[nc]
-        code = _lane_q(blob, W, s, q)
-        inside = True
-        for i in range(dof):
-            if np.isnan(_nearest_equiv(q[i], lo[i], hi[i], q[i])):
-                inside = False
-        if inside:
-            cc[nc] = code
-            nc += 1
-        else:
+        if not W[R_DIST, s] < np.inf:  # some joint has no equivalent inside its limits
             n_lim += 1
-    _fk_block(model, Qc, Tc, 0, nc)
-    # unsorted results: q (cap, dof), code, ep, er, |q − q0|² (cap each)
-    outq = np.empty((cap, dof))
-    oc = np.empty(cap)
-    oep = np.empty(cap)
-    oer = np.empty(cap)
-    dist = np.empty(cap)
-    cand = np.empty((dof, 8))
-    ncand = np.empty(dof, dtype=np.int64)
-    n_fk = 0
-    count = 0
-    for s in range(nc):
-        q = Qc[s]
-        ep, er = _pose_err(Tt, Tc[s])
+            continue
+        for i in range(dof):  # each joint its in-limit equivalent nearest q0
+            q[i] = W[R_Q + i, s]
+        fk_into(model, q, T)
+        ep, er = _pose_err(Tt, T)
         if ep > 1e-13 or er > 1e-13:
-            ok, ep, er = _polished(model, q, Tt, Tc[s], tol)
+            ok, ep, er = _polished(model, q, Tt, T, tol)
+            for i in range(dof):
+                q[i] = _nearest_equiv(q[i], lo[i], hi[i], q0[i])
         else:
             ok = ep <= tol and er <= tol
         if not ok:
             n_fk += 1
             continue
+        code = float(_code(blob, W, s))
         total = 1
         for i in range(dof):
             m = 0
-            if not (np.isfinite(lo[i]) and np.isfinite(hi[i])):
+            if not (np.isfinite(lo[i]) and np.isfinite(hi[i])) or equivalents == 0:
                 cand[i, 0] = q[i]
-                m = 1
+                m = 1 if q[i] == q[i] else 0  # NaN: polishing moved it across a limit
             else:
                 for kk in range(-3, 4):
                     v = q[i] + TWO_PI * kk
-                    if v >= lo[i] and v <= hi[i] and m < 8 and (equivalents == 1 or m == 0):
+                    if v >= lo[i] and v <= hi[i] and m < 8:
                         cand[i, m] = v
                         m += 1
             ncand[i] = m
             total *= m
-        if total == 0:  # polishing moved it across a limit
+        if total == 0:
             n_lim += 1
             continue
         for c in range(total):
@@ -398,12 +378,13 @@ def cf_solve(blob, Tt, q0, tol, equivalents, buf):  # noqa: PLR0912, PLR0915
             r = c
             d2 = 0.0
             for i in range(dof):
-                v = cand[i, r % ncand[i]]
-                r //= ncand[i]
+                ni = int(ncand[i])
+                v = cand[i, r % ni]
+                r //= ni
                 outq[count, i] = v
                 d2 += (v - q0[i]) * (v - q0[i])
             dist[count] = d2
-            oc[count] = cc[s]
+            oc[count] = code
             oep[count] = ep
             oer[count] = er
             count += 1

@@ -254,8 +254,8 @@ def ik_all(
         robot: A robot for which :func:`analyze` finds a closed form.
         T_target: Target pose ``T_world_tool``, shape (4, 4).
         q0: Reference configuration for the sort [rad], shape (dof,); default zeros.
-        equivalents: Include the 2π-equivalents (False: one value per joint, in [−π, π)
-            when inside the limits).
+        equivalents: Include the 2π-equivalents (False: one value per joint, the one
+            inside the limits nearest q0).
         locked: For a 7-DOF arm: the joint held fixed (0-based), e.g. 6 for the Panda's q7.
         locked_value: Its value [rad].
         tol: FK verification tolerance [m and rad].

@@ -23,7 +23,7 @@ KUKA KR): θ1 by subproblem 4 on the wrist centre, θ3 by 3, θ2 by 1, then the 
 from __future__ import annotations
 
 import numpy as np
-from numba import njit
+from numba import float64, int64, njit, types
 
 from armature.ik._layout import (
     CF_H,
@@ -429,82 +429,6 @@ def _lane_three_parallel(h, p, x, g, ln, tol):  # noqa: PLR0913
             _atan2(s6, c6), code, lab, ok, sing)  # fmt: skip
 
 
-@njit(**_opts)
-def solve_block(blob, Ts, Q0, t0, m):
-    """Every branch of targets Ts[t0 .. t0+m/8−1] (m ≤ LANES, 8 lanes a target).
-
-    Returns the block W (ROWS, LANES); lane 8k + l is branch l of target t0 + k:
-    ``W[R_TH:R_TH+6]`` θ1..θ6 [rad], ``W[R_CODE]`` branch code, ``W[R_LAB]`` configuration
-    bits 0, 1, ``W[R_OK]`` valid (1/0), ``W[R_SING]`` singular family met (1/0);
-    ``W[R_Q:R_Q+dof]`` the configuration q of the branch, each joint the 2π-equivalent
-    inside its limits nearest Q0 (NaN when none is), ``W[R_DIST]`` |q − q0|² (inf for an
-    invalid branch or one outside the limits), ``W[R_Q0:R_Q0+dof]`` q0.
-
-    W is allocated here with a constant shape: the compiler then sees that rows
-    cannot overlap and turns the lane loops into SIMD code (with runtime strides it would
-    need an overlap check per pair of rows, more than it allows, and gives up).
-    """
-    kind = int(blob[0])
-    # m is the caller's lane count, not 8·nt computed here: a loop count the compiler knows
-    # to be a multiple of 8 gets unrolled by 8 (i & 7 then folds) and is no longer SIMD
-    nt = m >> 3
-    dof = int(blob[2])
-    Gt = np.empty((R_TH, LANES // 8))
-    for k in range(nt):
-        _target_g(blob, Ts[t0 + k], Q0[t0 + k], Gt, k)
-    # W is filled by plain loops here: filling it in a helper (even an inlined one) left
-    # the lane loops below scalar
-    W = np.empty((ROWS, LANES))
-    for r in range(R_TH):
-        for i in range(m):
-            W[r, i] = Gt[r, i >> 3]
-    for j in range(dof):
-        for i in range(m):
-            W[R_Q0 + j, i] = Q0[t0 + (i >> 3), j]
-    b = CF_H
-    h1 = (blob[b], blob[b + 1], blob[b + 2])
-    h2 = (blob[b + 3], blob[b + 4], blob[b + 5])
-    h3 = (blob[b + 6], blob[b + 7], blob[b + 8])
-    h4 = (blob[b + 9], blob[b + 10], blob[b + 11])
-    h5 = (blob[b + 12], blob[b + 13], blob[b + 14])
-    h6 = (blob[b + 15], blob[b + 16], blob[b + 17])
-    b = CF_P
-    p = (
-        (blob[b], blob[b + 1], blob[b + 2]),
-        (blob[b + 3], blob[b + 4], blob[b + 5]),
-        (blob[b + 6], blob[b + 7], blob[b + 8]),
-        (blob[b + 9], blob[b + 10], blob[b + 11]),
-        (blob[b + 12], blob[b + 13], blob[b + 14]),
-        (blob[b + 15], blob[b + 16], blob[b + 17]),
-    )
-    x6 = (blob[CF_X], blob[CF_X + 1], blob[CF_X + 2], blob[CF_X + 3], blob[CF_X + 4],
-          blob[CF_X + 5])  # fmt: skip
-    tol = 1e-9
-    if kind == KIND_THREE_PARALLEL:
-        h = (h1, h2, h3, h4, h5, h6, _any_perp(h4))
-        for i in range(m):
-            r = _lane_three_parallel(h, p, x6, _g_of(W, i), i & 7, tol)
-            _store(W, i, r)
-    elif kind == KIND_SW_PARALLEL:
-        h = (h1, h2, h3, h4, h5, h6, _unit(_any_perp(h6)))
-        for i in range(m):
-            r = _lane_sw_parallel(h, p, x6, _g_of(W, i), W[R_REP, i], W[R_REP + 1, i], i & 7,
-                                  tol)  # fmt: skip
-            _store(W, i, r)
-    elif kind == KIND_SW_INTERSECT:
-        h = (h1, h2, h3, h4, h5, h6, _unit(_any_perp(h6)))
-        for i in range(m):
-            r = _lane_sw_intersect(h, p, x6, _g_of(W, i), W[R_REP, i], W[R_REP + 1, i], i & 7,
-                                   tol)  # fmt: skip
-            _store(W, i, r)
-    else:
-        for i in range(m):
-            W[R_OK, i] = 0.0
-            W[R_SING, i] = 0.0
-    _joint_rows(blob, W, m)
-    return W
-
-
 @_inl
 def _joint_rows(blob, W, m):
     """Q rows of the lanes: joint map, offsets, wrap, nearest in-limit 2π-equivalent."""
@@ -611,3 +535,89 @@ def _store(W, i, r):
     W[R_LAB, i] = r[7]
     W[R_OK, i] = 1.0 if r[8] else 0.0
     W[R_SING, i] = 1.0 if r[9] else 0.0
+
+
+# one signature for single targets and batches: the lane code compiles once (~30 s)
+_SOLVE_SIG = types.Array(float64, 2, "C")(
+    types.Array(float64, 1, "C", readonly=True),
+    types.Array(float64, 3, "A", readonly=True),
+    types.Array(float64, 2, "A", readonly=True),
+    int64,
+    int64,
+)
+
+
+@njit(_SOLVE_SIG, **_opts)
+def solve_block(blob, Ts, Q0, t0, m):
+    """Every branch of targets Ts[t0 .. t0+m/8−1] (m ≤ LANES, 8 lanes a target).
+
+    Returns the block W (ROWS, LANES); lane 8k + l is branch l of target t0 + k:
+    ``W[R_TH:R_TH+6]`` θ1..θ6 [rad], ``W[R_CODE]`` branch code, ``W[R_LAB]`` configuration
+    bits 0, 1, ``W[R_OK]`` valid (1/0), ``W[R_SING]`` singular family met (1/0);
+    ``W[R_Q:R_Q+dof]`` the configuration q of the branch, each joint the 2π-equivalent
+    inside its limits nearest Q0 (NaN when none is), ``W[R_DIST]`` |q − q0|² (inf for an
+    invalid branch or one outside the limits), ``W[R_Q0:R_Q0+dof]`` q0.
+
+    W is allocated here with a constant shape: the compiler then sees that rows
+    cannot overlap and turns the lane loops into SIMD code (with runtime strides it would
+    need an overlap check per pair of rows, more than it allows, and gives up).
+    """
+    kind = int(blob[0])
+    # m is the caller's lane count, not 8·nt computed here: a loop count the compiler knows
+    # to be a multiple of 8 gets unrolled by 8 (i & 7 then folds) and is no longer SIMD
+    nt = m >> 3
+    dof = int(blob[2])
+    Gt = np.empty((R_TH, LANES // 8))
+    for k in range(nt):
+        _target_g(blob, Ts[t0 + k], Q0[t0 + k], Gt, k)
+    # W is filled by plain loops here: filling it in a helper (even an inlined one) left
+    # the lane loops below scalar
+    W = np.empty((ROWS, LANES))
+    for r in range(R_TH):
+        for i in range(m):
+            W[r, i] = Gt[r, i >> 3]
+    for j in range(dof):
+        for i in range(m):
+            W[R_Q0 + j, i] = Q0[t0 + (i >> 3), j]
+    b = CF_H
+    h1 = (blob[b], blob[b + 1], blob[b + 2])
+    h2 = (blob[b + 3], blob[b + 4], blob[b + 5])
+    h3 = (blob[b + 6], blob[b + 7], blob[b + 8])
+    h4 = (blob[b + 9], blob[b + 10], blob[b + 11])
+    h5 = (blob[b + 12], blob[b + 13], blob[b + 14])
+    h6 = (blob[b + 15], blob[b + 16], blob[b + 17])
+    b = CF_P
+    p = (
+        (blob[b], blob[b + 1], blob[b + 2]),
+        (blob[b + 3], blob[b + 4], blob[b + 5]),
+        (blob[b + 6], blob[b + 7], blob[b + 8]),
+        (blob[b + 9], blob[b + 10], blob[b + 11]),
+        (blob[b + 12], blob[b + 13], blob[b + 14]),
+        (blob[b + 15], blob[b + 16], blob[b + 17]),
+    )
+    x6 = (blob[CF_X], blob[CF_X + 1], blob[CF_X + 2], blob[CF_X + 3], blob[CF_X + 4],
+          blob[CF_X + 5])  # fmt: skip
+    tol = 1e-9
+    if kind == KIND_THREE_PARALLEL:
+        h = (h1, h2, h3, h4, h5, h6, _any_perp(h4))
+        for i in range(m):
+            r = _lane_three_parallel(h, p, x6, _g_of(W, i), i & 7, tol)
+            _store(W, i, r)
+    elif kind == KIND_SW_PARALLEL:
+        h = (h1, h2, h3, h4, h5, h6, _unit(_any_perp(h6)))
+        for i in range(m):
+            r = _lane_sw_parallel(h, p, x6, _g_of(W, i), W[R_REP, i], W[R_REP + 1, i], i & 7,
+                                  tol)  # fmt: skip
+            _store(W, i, r)
+    elif kind == KIND_SW_INTERSECT:
+        h = (h1, h2, h3, h4, h5, h6, _unit(_any_perp(h6)))
+        for i in range(m):
+            r = _lane_sw_intersect(h, p, x6, _g_of(W, i), W[R_REP, i], W[R_REP + 1, i], i & 7,
+                                   tol)  # fmt: skip
+            _store(W, i, r)
+    else:
+        for i in range(m):
+            W[R_OK, i] = 0.0
+            W[R_SING, i] = 0.0
+    _joint_rows(blob, W, m)
+    return W
