@@ -17,7 +17,7 @@ from armature.ik._closed import (
     solve_all,
 )
 from armature.ik._layout import NEAREST_EXTRA
-from armature.ik._result import IKBatchResult, IKResult
+from armature.ik._result import IKBatchResult, IKResult, _closed_result
 from armature.kinematics._fk import _entry as _entry_point
 from armature.model._robot import Robot
 
@@ -310,8 +310,8 @@ def _cf_one(robot, sv, T, q0, config, tol_pos, tol_rot):  # type: ignore[no-unty
         ep, er, code, found, nraw, sing = out[dof:].tolist()
         if found < 0:
             raise input_error(int(found), robot)
+        out.setflags(write=False)
         q = out[:dof]
-        q.flags.writeable = False
         if found:
             if ep <= tol_pos and er <= tol_rot:
                 reason = _REASON_SINGULAR if sing else "closed form"
@@ -357,7 +357,6 @@ _BATCH_REASONS = (
 )
 _REASON_SINGULAR = _BATCH_REASONS[1]
 _empty = np.empty
-_closed_result = IKResult._closed
 
 
 def _cf_fail(robot, q, T, reason):  # type: ignore[no-untyped-def]

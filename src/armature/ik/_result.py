@@ -58,33 +58,6 @@ class IKResult:
     def __bool__(self) -> bool:
         return self.success
 
-    @classmethod
-    def _closed(  # noqa: PLR0913
-        cls,
-        q: NDArray[np.float64],
-        success: bool,
-        position_error: float,
-        rotation_error: float,
-        reason: str,
-        config: tuple[str, ...] | None,
-    ) -> IKResult:
-        """A closed-form result without the frozen dataclass ``__init__``.
-
-        That ``__init__`` costs ~1.5 µs of a ~5 µs call; the slots are set through their
-        descriptors instead.
-        """
-        self = _new(cls)
-        _set_q(self, q)
-        _set_success(self, success)
-        _set_pe(self, position_error)
-        _set_re(self, rotation_error)
-        _set_it(self, 0)
-        _set_solver(self, "closed-form")
-        _set_reason(self, reason)
-        _set_config(self, config)
-        _set_attempts(self, 1)
-        return self
-
 
 _new = object.__new__
 _slot = vars(IKResult)  # the slot descriptors
@@ -97,6 +70,32 @@ _set_solver = _slot["solver"].__set__
 _set_reason = _slot["reason"].__set__
 _set_config = _slot["config"].__set__
 _set_attempts = _slot["attempts"].__set__
+
+
+def _closed_result(  # noqa: PLR0913
+    q: NDArray[np.float64],
+    success: bool,
+    position_error: float,
+    rotation_error: float,
+    reason: str,
+    config: tuple[str, ...] | None,
+) -> IKResult:
+    """A closed-form :class:`IKResult` without the frozen dataclass ``__init__``.
+
+    That ``__init__`` costs ~2 µs of a ~6 µs call; the slots are set through their
+    descriptors instead.
+    """
+    self: IKResult = _new(IKResult)
+    _set_q(self, q)
+    _set_success(self, success)
+    _set_pe(self, position_error)
+    _set_re(self, rotation_error)
+    _set_it(self, 0)
+    _set_solver(self, "closed-form")
+    _set_reason(self, reason)
+    _set_config(self, config)
+    _set_attempts(self, 1)
+    return self
 
 
 @dataclass(frozen=True, slots=True)
