@@ -120,16 +120,6 @@ def _polished(model, q, Tt, T, tol):
 
 
 @njit(**_opts)
-def _verify(model, q, Tt, T, tol):
-    """FK check of q (polished when not exact); returns (ok, ep, er). T (4, 4) is scratch."""
-    fk_into(model, q, T)
-    ep, er = _pose_err(Tt, T)
-    if ep > 1e-13 or er > 1e-13:
-        return _polished(model, q, Tt, T, tol)
-    return ep <= tol and er <= tol, ep, er
-
-
-@njit(**_opts)
 def _code(blob, W, lane):
     """Configuration bits of a lane: arm, elbow, wrist (θ5 ≥ 0); reversed chains: branch."""
     if int(blob[1]) == 1:  # reversed chains are labelled by branch
@@ -198,11 +188,16 @@ def _nearest_of(blob, model, Tt, q0, tol, W, l0, out, q, T):  # noqa: PLR0913
         lane = l0 + best
         for i in range(dof):
             q[i] = W[R_Q + i, lane]
-        ok, ep, er = _verify(model, q, Tt, T, tol)
-        if ok:
-            for i in range(dof):
-                q[i] = _nearest_equiv(q[i], lo[i], hi[i], q0[i])
-            ok = np.isfinite(q.sum())
+        fk_into(model, q, T)
+        ep, er = _pose_err(Tt, T)
+        if ep <= 1e-13 and er <= 1e-13:
+            ok = ep <= tol and er <= tol  # q is as the lanes wrote it: in limits
+        else:
+            ok, ep, er = _polished(model, q, Tt, T, tol)
+            if ok:
+                for i in range(dof):
+                    q[i] = _nearest_equiv(q[i], lo[i], hi[i], q0[i])
+                ok = np.isfinite(q.sum())
         if ok:
             for i in range(dof):
                 out[i] = q[i]

@@ -355,6 +355,7 @@ _BATCH_REASONS = (
     "outside the workspace: the subproblems have no solution",
     "no FK-verified closed-form solution inside the joint limits",
 )
+_BATCH_REASON_OBJ = np.array(_BATCH_REASONS, dtype=object)
 _REASON_SINGULAR = _BATCH_REASONS[1]
 _empty = np.empty
 
@@ -389,7 +390,7 @@ def _cf_batch(robot, sv, Ts, Q0, config, tol_pos, tol_rot):  # type: ignore[no-u
     # the reasons of single calls (see _cf_one), by index into _BATCH_REASONS
     why = np.where(out[:, dof + 4] == 0, 3, 4)
     why = np.where(found, np.where(within, np.where(out[:, dof + 5] != 0, 1, 0), 2), why)
-    reasons = tuple(map(_BATCH_REASONS.__getitem__, why.tolist()))
+    reasons = tuple(_BATCH_REASON_OBJ[why].tolist())  # object-array take: ~25 ns a target
     out.setflags(write=False)
     z = np.zeros(N, dtype=np.int64)
     return IKBatchResult(out[:, :dof], succ, out[:, dof], out[:, dof + 1], z, "closed-form",
