@@ -12,8 +12,21 @@ from __future__ import annotations
 import numpy as np
 from numba import float64, int64, njit, prange, types, void
 
-from armature.ik._kernels import TWO_PI, _polish, _wrap
-from armature.ik._lanes import LANES, R_CODE, R_DIST, R_LAB, R_OK, R_Q, R_SING, R_TH, solve_block
+from armature.ik._kernels import _polish
+from armature.ik._lanes import (
+    LANES,
+    R_CODE,
+    R_DIST,
+    R_LAB,
+    R_OK,
+    R_Q,
+    R_SING,
+    R_TH,
+    TWO_PI,
+    _wrap,
+    solve_block,
+)
+from armature.ik._lanes import _nearest_equiv as _bounded_equiv
 from armature.ik._layout import (
     CF_BAD_Q0,
     CF_BAD_T,
@@ -135,12 +148,7 @@ def _nearest_equiv(v, lo, hi, ref):
     """
     if not (np.isfinite(lo) and np.isfinite(hi)):
         return v
-    x = v + TWO_PI * np.floor((ref - v) / TWO_PI + 0.5)
-    if x > hi:
-        x -= TWO_PI * np.ceil((x - hi) / TWO_PI)
-    elif x < lo:
-        x += TWO_PI * np.ceil((lo - x) / TWO_PI)
-    return x if (x >= lo and x <= hi) else np.nan
+    return _bounded_equiv(v, lo, hi, ref)
 
 
 @njit(**_opts)

@@ -13,11 +13,10 @@ from __future__ import annotations
 import numpy as np
 from numba import float64, int64, njit, prange, types, void
 
+from armature.ik._lanes import _wrap
 from armature.kinematics._kernels import fk_into, jac_into
 
 _opts = {"cache": True, "nogil": True, "error_model": "numpy"}
-
-TWO_PI = 2.0 * np.pi
 
 
 def ready(kernel, sig):  # type: ignore[no-untyped-def]
@@ -148,12 +147,6 @@ def _rand(state):
     z = (z ^ (z >> np.uint64(27))) * np.uint64(0x94D049BB133111EB)
     z = z ^ (z >> np.uint64(31))
     return state, float(z >> np.uint64(11)) * (1.0 / 9007199254740992.0)
-
-
-@njit(**_opts)
-def _wrap(x):
-    """Wrap x into [−π, π)."""
-    return x - TWO_PI * np.floor((x + np.pi) / TWO_PI)
 
 
 # ------------------------------------------------------------------ numeric IK (LM / DLS)

@@ -154,7 +154,7 @@ def _rot(k, c, s, v):
 _opts = {"cache": True, "nogil": True, "error_model": "numpy"}
 
 LANES = 64  # lanes per block: 8 targets
-_TWO_PI = 2.0 * np.pi
+TWO_PI = 2.0 * np.pi
 # rows of a block (see solve_block): per lane, G = T M⁻¹ (rows 0..2 of the 4x4, row-major),
 # cos/sin of rep4, then θ1..θ6, branch code, configuration bits, valid, singular; then
 # q (dof rows), |q − q0|² and q0 (dof rows)
@@ -292,6 +292,19 @@ def _elbow_bit(h1, h2, p2, p3, w):
     return 2.0 if (bb > 0.0) & (_dot(oe, h1) > 0.0) else 0.0
 
 
+@_il
+def _kept(solvable, single, bit):
+    """A root's lane is valid: solvable, and for the second root (bit 1) not a duplicate."""
+    return solvable & ((bit == 0) | (not single))
+
+
+@_inl
+def _labels(h1, p1, h2, p2, p3, c2, s2, x):
+    """Configuration bits 0, 1 with joint 2 at (c2, s2) moving p3 and the wrist point x."""
+    pw = _exp(h2, p2, c2, s2, x)
+    return _arm_bit(h1, p1, h2, p2, pw) + _elbow_bit(h1, h2, p2, _exp(h2, p2, c2, s2, p3), pw)
+
+
 @_inl
 def _wrist(h, g, c1, s1, c2, s2, c3, s3, cr, sr, sg, tol):  # noqa: PLR0913
     """Axes 4, 5, 6 (rotation only), R4 R5 R6 = (R1 R2 R3)ᵀ G, for root sg.
@@ -336,13 +349,12 @@ def _lane_sw_parallel(h, p, x, g, cr, sr, ln, tol):  # noqa: PLR0913
     c3, s3, ok3, one3, deg3 = _sp3(h3, xp, qp, np.sqrt(_dot(dy, dy)), tol, 1.0 - 2.0 * i3)
     z = _exp(h3, p3, c3, s3, x)
     c2, s2, _ = _sp1(h2, _sub(z, p2), _sub(y, p2))
-    pw = _exp(h2, p2, c2, s2, z)
-    lab = _arm_bit(h1, p1, h2, p2, pw) + _elbow_bit(h1, h2, p2, _exp(h2, p2, c2, s2, p3), pw)
+    lab = _labels(h1, p1, h2, p2, p3, c2, s2, z)
     t4, t5, t6, ok4, one4, deg4 = _wrist(h, g, cphi, -sphi, c2, s2, c3, s3, cr, sr,
                                          1.0 - 2.0 * j, tol)  # fmt: skip
-    v1 = ok1 & ((i1 == 0) | (not one1))
-    v3 = v1 & ok3 & ((i3 == 0) | (not one3))
-    ok = v3 & ok4 & ((j == 0) | (not one4))
+    v1 = _kept(ok1, one1, i1)
+    v3 = v1 & _kept(ok3, one3, i3)
+    ok = v3 & _kept(ok4, one4, j)
     sing = deg1 | (v1 & deg3) | (v3 & deg4)
     code = i1 + 2 * i3 + 4 * j
     return (_atan2(-sphi, cphi), _atan2(s2, c2), _atan2(s3, c3), t4, t5, t6, code, lab, ok,
@@ -368,13 +380,12 @@ def _lane_sw_intersect(h, p, x, g, cr, sr, ln, tol):  # noqa: PLR0913
     cphi, sphi, ok1, one1, deg1 = _sp4(h2, h1, dw, _dot(h2, z), tol, 1.0 - 2.0 * i1)
     r = _rot(h1, cphi, sphi, dw)
     c2, s2, _ = _sp1(h2, z, r)
-    pw = _exp(h2, p2, c2, s2, z3)
-    lab = _arm_bit(h1, p1, h2, p2, pw) + _elbow_bit(h1, h2, p2, _exp(h2, p2, c2, s2, p3), pw)
+    lab = _labels(h1, p1, h2, p2, p3, c2, s2, z3)
     t4, t5, t6, ok4, one4, deg4 = _wrist(h, g, cphi, -sphi, c2, s2, c3, s3, cr, sr,
                                          1.0 - 2.0 * j, tol)  # fmt: skip
-    v3 = ok3 & ((i3 == 0) | (not one3))
-    v1 = v3 & ok1 & ((i1 == 0) | (not one1))
-    ok = v1 & ok4 & ((j == 0) | (not one4))
+    v3 = _kept(ok3, one3, i3)
+    v1 = v3 & _kept(ok1, one1, i1)
+    ok = v1 & _kept(ok4, one4, j)
     sing = deg3 | (v3 & deg1) | (v1 & deg4)
     code = i1 + 2 * i3 + 4 * j
     return (_atan2(-sphi, cphi), _atan2(s2, c2), _atan2(s3, c3), t4, t5, t6, code, lab, ok,
@@ -418,11 +429,10 @@ def _lane_three_parallel(h, p, x, g, ln, tol):  # noqa: PLR0913
     c2, s2, _ = _sp1(h2, _sub(z, p2), _sub(y, p2))
     v = _rot(h3, c3, -s3, _rot(h2, c2, -s2, v1))
     c4, s4, _ = _sp1(h4, e, v)
-    pw = _exp(h2, p2, c2, s2, z)
-    lab = _arm_bit(h1, p1, h2, p2, pw) + _elbow_bit(h1, h2, p2, _exp(h2, p2, c2, s2, p3), pw)
-    va = ok1 & ((i1 == 0) | (not one1))
-    vb = va & ok5 & ((i5 == 0) | (not one5))
-    ok = vb & ok3 & ((i3 == 0) | (not one3))
+    lab = _labels(h1, p1, h2, p2, p3, c2, s2, z)
+    va = _kept(ok1, one1, i1)
+    vb = va & _kept(ok5, one5, i5)
+    ok = vb & _kept(ok3, one3, i3)
     sing = deg1 | (va & (deg5 | flat)) | (vb & deg3)
     code = i1 + 2 * i3 + 4 * i5
     return (_atan2(s1, c1), _atan2(s2, c2), _atan2(s3, c3), _atan2(s4, c4), _atan2(s5, c5),
@@ -471,15 +481,15 @@ def _joint_rows(blob, W, m):
 @_il
 def _wrap(x):
     """X wrapped into [−π, π)."""
-    return x - _TWO_PI * np.floor((x + np.pi) / _TWO_PI)
+    return x - TWO_PI * np.floor((x + np.pi) / TWO_PI)
 
 
 @_il
 def _nearest_equiv(v, lo, hi, ref):
     """The 2π-equivalent of v inside [lo, hi] (finite) nearest ref; NaN when none is."""
-    x = v + _TWO_PI * np.floor((ref - v) / _TWO_PI + 0.5)
-    x = x - _TWO_PI * np.ceil((x - hi) / _TWO_PI) if x > hi else x
-    x = x + _TWO_PI * np.ceil((lo - x) / _TWO_PI) if x < lo else x
+    x = v + TWO_PI * np.floor((ref - v) / TWO_PI + 0.5)
+    x = x - TWO_PI * np.ceil((x - hi) / TWO_PI) if x > hi else x
+    x = x + TWO_PI * np.ceil((lo - x) / TWO_PI) if x < lo else x
     return x if (x >= lo) & (x <= hi) else np.nan
 
 

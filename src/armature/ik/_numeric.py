@@ -17,7 +17,7 @@ from armature.ik._closed import (
     solve_all,
 )
 from armature.ik._layout import NEAREST_EXTRA
-from armature.ik._result import IKBatchResult, IKResult, _closed_result
+from armature.ik._result import _REASON_NONE, IKBatchResult, IKResult, _closed_result
 from armature.kinematics._fk import _entry as _entry_point
 from armature.model._robot import Robot
 
@@ -302,6 +302,18 @@ def ik(  # noqa: PLR0913
     )
 
 
+# closed-form reasons, single and batch: converged, singular, above tolerance, no subproblem
+# solution, none verified inside the limits
+_CF_REASONS = (
+    "closed form",
+    "closed form (singular: one of a one-parameter family)",
+    "closed form above tolerance",
+    _REASON_NONE,
+    "no FK-verified closed-form solution inside the joint limits",
+)
+_CF_REASON_OBJ = np.array(_CF_REASONS, dtype=object)
+
+
 def _cf_one(robot, sv, T, q0, config, tol_pos, tol_rot):  # type: ignore[no-untyped-def]
     if config is None:
         dof = sv.dof
@@ -314,16 +326,10 @@ def _cf_one(robot, sv, T, q0, config, tol_pos, tol_rot):  # type: ignore[no-unty
         q = out[:dof]
         if found:
             if ep <= tol_pos and er <= tol_rot:
-                reason = _REASON_SINGULAR if sing else "closed form"
+                reason = _CF_REASONS[1 if sing else 0]
                 return _closed_result(q, True, ep, er, reason, sv.words[code])
-            return _closed_result(q, False, ep, er, "closed form above tolerance",
-                                  sv.words[code])  # fmt: skip
-        reason = (
-            "outside the workspace: the subproblems have no solution"
-            if nraw == 0
-            else "no FK-verified closed-form solution inside the joint limits"
-        )
-        return _cf_fail(robot, q, T, reason)
+            return _closed_result(q, False, ep, er, _CF_REASONS[2], sv.words[code])
+        return _cf_fail(robot, q, T, _CF_REASONS[3 if nraw == 0 else 4])
     want = _parse_config(config)
     S = solve_all(sv, T, q0, 1, 1e-9, robot)
     pick = -1
@@ -342,21 +348,11 @@ def _cf_one(robot, sv, T, q0, config, tol_pos, tol_rot):  # type: ignore[no-unty
     q = np.array(S.q[pick])
     q.setflags(write=False)
     ok = S.position_error[pick] <= tol_pos and S.rotation_error[pick] <= tol_rot
-    reason = "closed form" + (" (singular: one of a one-parameter family)" if S.singular else "")
+    reason = _CF_REASONS[(1 if S.singular else 0) if ok else 2]
     return IKResult(q, bool(ok), float(S.position_error[pick]), float(S.rotation_error[pick]), 0,
-                    "closed-form", reason if ok else "closed form above tolerance",
-                    S.config[pick])  # fmt: skip
+                    "closed-form", reason, S.config[pick])  # fmt: skip
 
 
-_BATCH_REASONS = (
-    "closed form",
-    "closed form (singular: one of a one-parameter family)",
-    "closed form above tolerance",
-    "outside the workspace: the subproblems have no solution",
-    "no FK-verified closed-form solution inside the joint limits",
-)
-_BATCH_REASON_OBJ = np.array(_BATCH_REASONS, dtype=object)
-_REASON_SINGULAR = _BATCH_REASONS[1]
 _empty = np.empty
 
 
@@ -387,10 +383,10 @@ def _cf_batch(robot, sv, Ts, Q0, config, tol_pos, tol_rot):  # type: ignore[no-u
     found = out[:, dof + 3] > 0
     within = (out[:, dof] <= tol_pos) & (out[:, dof + 1] <= tol_rot)
     succ = found & within
-    # the reasons of single calls (see _cf_one), by index into _BATCH_REASONS
+    # the reasons of single calls (see _cf_one), by index into _CF_REASONS
     why = np.where(out[:, dof + 4] == 0, 3, 4)
     why = np.where(found, np.where(within, np.where(out[:, dof + 5] != 0, 1, 0), 2), why)
-    reasons = tuple(_BATCH_REASON_OBJ[why].tolist())  # object-array take: ~25 ns a target
+    reasons = tuple(_CF_REASON_OBJ[why].tolist())  # object-array take: ~25 ns a target
     out.setflags(write=False)
     z = np.zeros(N, dtype=np.int64)
     return IKBatchResult(out[:, :dof], succ, out[:, dof], out[:, dof + 1], z, "closed-form",
