@@ -302,8 +302,12 @@ def test_closed_form_batch_equals_single_calls(models, name):
     robot = models(name)
     N = 203  # not a multiple of the 8-target block
     Q = robot.random_q(N, seed=21)
+    Q[3::29, 4] = 0.0  # wrist singular
     Ts = np.array(fk(robot, Q))
     Ts[::17, :3, 3] *= 40.0  # far outside the workspace
+    # not quite a rotation: the lanes' FK is off by more than 1e-13, so the batch takes
+    # its scalar path (polish, next candidates)
+    Ts[5::23, 0, 1] += 1e-10
     Q0 = robot.random_q(N, seed=22)
     B = ik(robot, Ts, Q0)
     for i in range(N):

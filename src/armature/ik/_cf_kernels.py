@@ -34,7 +34,7 @@ from armature.ik._layout import (
     CF_NONFINITE_Q0,
     CF_NONFINITE_T,
 )
-from armature.kinematics._kernels import fk_into
+from armature.kinematics._kernels import _fk_block, fk_into
 
 _opts = {"cache": True, "nogil": True, "error_model": "numpy"}
 
@@ -244,29 +244,87 @@ def cf_nearest(blob, Tt, q0, tol, out):
                 S[:16].reshape((4, 4)))  # fmt: skip
 
 
+@njit(**_opts)
+def _pick(blob, W, l0, qrow, orow):
+    """Lane (0..7, or -1) of lanes l0..l0+7 nearest q0; its q into qrow, info into orow.
+
+    orow (dof + NEAREST_EXTRA,) gets the configuration bits, raw solution count and
+    singular flag of :func:`cf_nearest`; the lane is the first candidate of
+    :func:`_nearest_of` (lowest |q − q0|, first on ties).
+    """
+    dof = int(blob[2])
+    n = 0
+    sing = 0.0
+    best = -1
+    for s in range(8):
+        sing = max(sing, W[R_SING, l0 + s])
+        n += int(W[R_OK, l0 + s])
+        d = W[R_DIST, l0 + s]
+        if d < np.inf and (best < 0 or d < W[R_DIST, l0 + best]):
+            best = s
+    orow[dof + 4] = n
+    orow[dof + 5] = sing
+    if best >= 0:
+        for i in range(dof):
+            qrow[i] = W[R_Q + i, l0 + best]
+        orow[dof + 2] = _code(blob, W, l0 + best)
+    return best
+
+
 CF_BATCH_SIG = void(_B, _TT, _VV, float64, float64[:, ::1])
+_CHUNK = 64  # targets a parallel task: one block FK checks their nearest candidates
 
 
 @njit(parallel=True, **_opts)
 def cf_batch(blob, Ts, Q0, tol, out):
     """:func:`cf_nearest` for every target Ts[i] from Q0[i]; out (N, dof + NEAREST_EXTRA).
 
-    Blocks of LANES / 8 targets are solved together (one SIMD pass over their branches),
-    blocks in parallel.
+    Blocks of LANES / 8 targets are solved together (one SIMD pass over their branches);
+    the nearest candidate of every target of a chunk is checked by one block FK (SIMD over
+    the chunk), and only a target whose candidate is off by more than 1e-13 goes through
+    the scalar path of :func:`cf_nearest` (polish, next candidates). Chunks run in
+    parallel. Results are those of :func:`cf_nearest`, bit for bit.
     """
     N = Ts.shape[0]
     dof = int(blob[2])
     model = blob[int(blob[3]) :]
     per = LANES // 8
-    for blk in prange((N + per - 1) // per):
-        t0 = blk * per
-        nt = min(per, N - t0)
-        W = solve_block(blob, Ts, Q0, t0, 8 * nt)
+    for c in prange((N + _CHUNK - 1) // _CHUNK):
+        c0 = c * _CHUNK
+        nc = min(_CHUNK, N - c0)
+        Qc = np.zeros((_CHUNK, dof))
+        Tc = np.empty((_CHUNK, 4, 4))
+        lane = np.empty(_CHUNK, np.int64)
+        for b0 in range(0, nc, per):
+            nt = min(per, nc - b0)
+            W = solve_block(blob, Ts, Q0, c0 + b0, 8 * nt)
+            for k in range(nt):
+                t = b0 + k
+                lane[t] = _pick(blob, W, 8 * k, Qc[t], out[c0 + t])
+        _fk_block(model, Qc, Tc, 0, nc)
         S = np.empty(16 + dof)
         T = S[:16].reshape((4, 4))
         q = S[16:]
-        for k in range(nt):
-            _nearest_of(blob, model, Ts[t0 + k], Q0[t0 + k], tol, W, 8 * k, out[t0 + k], q, T)
+        for t in range(nc):
+            o = out[c0 + t]
+            if lane[t] < 0:  # no candidate: as cf_nearest reports it
+                for i in range(dof):
+                    o[i] = Q0[c0 + t, i]
+                o[dof] = np.inf
+                o[dof + 1] = np.inf
+                o[dof + 2] = -1
+                o[dof + 3] = 0
+                continue
+            ep, er = _pose_err(Ts[c0 + t], Tc[t])
+            if ep <= 1e-13 and er <= 1e-13 and ep <= tol and er <= tol:
+                for i in range(dof):
+                    o[i] = Qc[t, i]
+                o[dof] = ep
+                o[dof + 1] = er
+                o[dof + 3] = 1
+            else:  # the scalar path from the start: polish, then the next candidates
+                W = solve_block(blob, Ts, Q0, c0 + t, 8)
+                _nearest_of(blob, model, Ts[c0 + t], Q0[c0 + t], tol, W, 0, o, q, T)
 
 
 @njit(void(_B, _T, float64[:, ::1], int64[::1], int64[::1]), **_opts)

@@ -155,6 +155,7 @@ _opts = {"cache": True, "nogil": True, "error_model": "numpy"}
 
 LANES = 64  # lanes per block: 8 targets
 TWO_PI = 2.0 * np.pi
+_INV_TWO_PI = 1.0 / TWO_PI
 # rows of a block (see solve_block): per lane, G = T M⁻¹ (rows 0..2 of the 4x4, row-major),
 # cos/sin of rep4, then θ1..θ6, branch code, configuration bits, valid, singular; then
 # q (dof rows), |q − q0|² and q0 (dof rows)
@@ -445,33 +446,41 @@ def _joint_rows(blob, W, m):
     rev = int(blob[1])
     dof = int(blob[2])
     rd = R_DIST
-    rq0 = R_Q0
-    for i in range(dof):  # joints outside the 6 (a locked joint) keep the template
-        v = blob[CF_LO + 2 * dof + i]
-        for ln in range(m):
-            W[R_Q + i, ln] = v
+    src = np.full(MAX_DOF, -1, np.int64)  # the θ row of each joint; -1: locked, template
     for j in range(6):
-        src = R_TH + (5 - j if rev == 1 else j)
-        qi = int(blob[CF_QMAP + j])
-        mu = blob[CF_MULT + j]
-        of = blob[CF_OFF + j]
-        for ln in range(m):
-            W[R_Q + qi, ln] = _wrap((W[src, ln] - of) / mu)
+        src[int(blob[CF_QMAP + j])] = j
     for ln in range(m):
         W[rd, ln] = 0.0 if W[R_OK, ln] != 0.0 else np.inf
+    # one pass a joint, in q order (so that |q − q0|² sums in a fixed order)
     for i in range(dof):
         lo = blob[CF_LO + i]
         hi = blob[CF_LO + dof + i]
         r = R_Q + i
-        if np.isfinite(lo) and np.isfinite(hi):
+        r0 = R_Q0 + i
+        j = src[i]
+        bounded = np.isfinite(lo) and np.isfinite(hi)
+        if j < 0:
+            v = blob[CF_LO + 2 * dof + i]
             for ln in range(m):
-                x = _nearest_equiv(W[r, ln], lo, hi, W[rq0 + i, ln])
+                x = _nearest_equiv(v, lo, hi, W[r0, ln]) if bounded else v
                 W[r, ln] = x
-                e = x - W[rq0 + i, ln]
+                e = x - W[r0, ln]
+                W[rd, ln] += e * e
+            continue
+        row = R_TH + (5 - j if rev == 1 else j)
+        inv = 1.0 / blob[CF_MULT + j]
+        of = blob[CF_OFF + j]
+        if bounded:
+            for ln in range(m):
+                x = _nearest_equiv(_wrap((W[row, ln] - of) * inv), lo, hi, W[r0, ln])
+                W[r, ln] = x
+                e = x - W[r0, ln]
                 W[rd, ln] += e * e
         else:
             for ln in range(m):
-                e = W[r, ln] - W[rq0 + i, ln]
+                x = _wrap((W[row, ln] - of) * inv)
+                W[r, ln] = x
+                e = x - W[r0, ln]
                 W[rd, ln] += e * e
     for ln in range(m):
         d = W[rd, ln]
@@ -481,15 +490,15 @@ def _joint_rows(blob, W, m):
 @_il
 def _wrap(x):
     """X wrapped into [−π, π)."""
-    return x - TWO_PI * np.floor((x + np.pi) / TWO_PI)
+    return x - TWO_PI * np.floor((x + np.pi) * _INV_TWO_PI)
 
 
 @_il
 def _nearest_equiv(v, lo, hi, ref):
     """The 2π-equivalent of v inside [lo, hi] (finite) nearest ref; NaN when none is."""
-    x = v + TWO_PI * np.floor((ref - v) / TWO_PI + 0.5)
-    x = x - TWO_PI * np.ceil((x - hi) / TWO_PI) if x > hi else x
-    x = x + TWO_PI * np.ceil((lo - x) / TWO_PI) if x < lo else x
+    x = v + TWO_PI * np.floor((ref - v) * _INV_TWO_PI + 0.5)
+    x = x - TWO_PI * np.ceil((x - hi) * _INV_TWO_PI) if x > hi else x
+    x = x + TWO_PI * np.ceil((lo - x) * _INV_TWO_PI) if x < lo else x
     return x if (x >= lo) & (x <= hi) else np.nan
 
 
