@@ -61,8 +61,9 @@ def _stats(times, ok):  # type: ignore[no-untyped-def]
     return float(np.mean(ok)), float(np.median(t)), float(np.percentile(t, 95))
 
 
-def _timed(fn, Ts, check, repeats=1):  # type: ignore[no-untyped-def]
-    """Per-target times (min over repeats) and success of fn(T)."""
+def _timed(fn, Ts, check, repeats=1, means=None):  # type: ignore[no-untyped-def]
+    """Per-target times (min over repeats) and success of fn(T); the mean time [µs] is
+    appended to ``means`` when given."""
     fn(Ts[0])
     best = np.full(len(Ts), np.inf)
     ok = []
@@ -73,6 +74,8 @@ def _timed(fn, Ts, check, repeats=1):  # type: ignore[no-untyped-def]
             best[i] = min(best[i], time.perf_counter() - t0)
             if r == 0:
                 ok.append(check(out, T))
+    if means is not None:
+        means.append(float(np.mean(best)) * 1e6)
     return _stats(best, ok)
 
 
@@ -187,15 +190,22 @@ def bench_rtb_ikine_a(n: int) -> list[Row]:
 def bench_numeric(name: str, n: int) -> list[Row]:
     robot = am.models.get(name)
     Ts = fk(robot, robot.random_q(n, seed=2))
+    means: list[float] = []
     rows: list[Row] = [(name, "armature ik numeric (LM, limits, restarts)",
                         *_timed(lambda T: ik(robot, T, solver="numeric"), Ts,
-                                lambda r, T: _success(robot, r.q, T)))]  # fmt: skip
+                                lambda r, T: _success(robot, r.q, T), means=means))]  # fmt: skip
     ik(robot, Ts[:4], solver="numeric")
-    t0 = time.perf_counter()
-    B = ik(robot, Ts, solver="numeric")
-    dt = (time.perf_counter() - t0) / n * 1e6
+    dts = []
+    for _ in range(3):
+        t0 = time.perf_counter()
+        B = ik(robot, Ts, solver="numeric")
+        dts.append((time.perf_counter() - t0) / n * 1e6)
     ok = np.mean([_success(robot, B.q[i], Ts[i]) for i in range(n)])
-    rows.append((name, "armature ik numeric batch, per target", float(ok), dt, dt))
+    # a batch time is a mean over its targets (restarts included): compare it with the
+    # single calls' mean, not their median
+    label = (f"armature ik numeric batch (2 threads), mean per target; single calls' mean"
+             f" {means[0]:.1f}")  # fmt: skip
+    rows.append((name, label, float(ok), min(dts), max(dts)))
     return rows
 
 
@@ -320,7 +330,10 @@ def main() -> None:
     lines += [
         f"{args.n} random reachable targets per robot (FK of random q inside the limits;"
         f" {args.n_slow} for Pinocchio, ikpy and ikine_a, up to 300 for ik_LM); warm-up"
-        " excluded; closed-form rows take the minimum over 3 passes per target.",
+        " excluded; closed-form rows take the minimum over 3 passes per target. Batch rows"
+        " time whole batches (the per-target figure is a mean over the batch): their median"
+        " and p95 columns are the median (closed form, 5 runs) or minimum (numeric, 3 runs)"
+        " and the maximum over the runs.",
         "Success: FK within 1e-6 m and 1e-6 rad of the target and inside the joint limits"
         " (for ik_all: every returned solution). Ratio: median / armature's first row for"
         " that robot and kind (closed form or numeric); ikine_a is compared with the PUMA's"
