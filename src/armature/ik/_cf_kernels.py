@@ -271,13 +271,16 @@ def _pick(blob, W, l0, qrow, orow):
     return best
 
 
-CF_BATCH_SIG = void(_B, _TT, _VV, float64, float64[:, ::1])
+CF_BATCH_SIG = void(_B, _TT, _VV, float64, int64, float64[:, ::1])
 _CHUNK = 64  # targets a parallel task: one block FK checks their nearest candidates
 
 
 @njit(parallel=True, **_opts)
-def cf_batch(blob, Ts, Q0, tol, out):
+def cf_batch(blob, Ts, Q0, tol, threads, out):
     """:func:`cf_nearest` for every target Ts[i] from Q0[i]; out (N, dof + NEAREST_EXTRA).
+
+    ``threads``: numba's thread count (a chunk is smaller when that keeps them all busy;
+    asked here, numba's count would make the kernel uncacheable).
 
     Blocks of LANES / 8 targets are solved together (one SIMD pass over their branches);
     the nearest candidate of every target of a chunk is checked by one block FK (SIMD over
@@ -289,10 +292,12 @@ def cf_batch(blob, Ts, Q0, tol, out):
     dof = int(blob[2])
     model = blob[int(blob[3]) :]
     per = LANES // 8
-    for c in prange((N + _CHUNK - 1) // _CHUNK):
-        c0 = c * _CHUNK
-        nc = min(_CHUNK, N - c0)
-        Qc = np.zeros((_CHUNK, dof))
+    # chunks of up to _CHUNK targets, smaller when that leaves a thread idle
+    ch = per * max(1, min(_CHUNK // per, -(-N // (per * max(1, threads)))))
+    for c in prange((N + ch - 1) // ch):
+        c0 = c * ch
+        nc = min(ch, N - c0)
+        Qc = np.zeros((_CHUNK, dof))  # zeros: a target without a candidate gets a finite FK
         Tc = np.empty((_CHUNK, 4, 4))
         lane = np.empty(_CHUNK, np.int64)
         for b0 in range(0, nc, per):

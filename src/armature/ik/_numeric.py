@@ -5,6 +5,7 @@ from __future__ import annotations
 import time
 
 import numpy as np
+from numba import get_num_threads
 from numpy.typing import ArrayLike, NDArray
 
 from armature._errors import InputError
@@ -379,7 +380,7 @@ def _cf_batch(robot, sv, Ts, Q0, config, tol_pos, tol_rot):  # type: ignore[no-u
             z, "closed-form", tuple(r.reason for r in rs), z + 1,
         )  # fmt: skip
     out = np.empty((N, dof + NEAREST_EXTRA))
-    K.ready(CK.cf_batch, CK.CF_BATCH_SIG)(sv.blob, Ts, Q0, 1e-9, out)
+    K.ready(CK.cf_batch, CK.CF_BATCH_SIG)(sv.blob, Ts, Q0, 1e-9, get_num_threads(), out)
     found = out[:, dof + 3] > 0
     within = (out[:, dof] <= tol_pos) & (out[:, dof + 1] <= tol_rot)
     succ = found & within
