@@ -13,12 +13,22 @@ from .conftest import n_samples
 NUMERIC = ["panda", "ur5", "iiwa14_urdf"]
 
 
+def _rot_angle(Ra, Rb):
+    c = (np.einsum("nij,nij->n", Ra, Rb) - 1.0) / 2.0
+    return np.arccos(np.clip(c, -1.0, 1.0))
+
+
 def _check_successes(robot, res, Ts, tol=1e-6):
+    """Every reported success is one: FK within tol in position and rotation, strictly
+    inside the limits, and its reported errors are what FK gives."""
     ok = res.success
     assert np.isfinite(res.q).all()
     Q = res.q[ok]
     E = fk(robot, Q)
-    assert np.linalg.norm(E[:, :3, 3] - Ts[ok, :3, 3], axis=1).max(initial=0) <= tol
+    ep = np.linalg.norm(E[:, :3, 3] - Ts[ok, :3, 3], axis=1)
+    er = _rot_angle(E[:, :3, :3], Ts[ok, :3, :3])
+    assert ep.max(initial=0) <= tol and er.max(initial=0) <= tol + 1e-8  # arccos near 1
+    assert np.allclose(res.position_error[ok], ep, atol=1e-12)
     assert ((Q > robot.lower) & (Q < robot.upper)).all()  # strictly inside
 
 
@@ -38,11 +48,22 @@ def test_success_rate_random_reachable(models, name):
 @pytest.mark.parametrize("name", NUMERIC)
 def test_fixed_start(models, name):
     robot = models(name)
-    N = n_samples(300)
+    N = n_samples(1000)
     Ts = fk(robot, robot.random_q(N, seed=3))
     q0 = robot.random_q(seed=9)
     res = ik(robot, Ts, q0, solver="numeric")
-    assert res.success_rate >= 0.99
+    assert res.success_rate >= 0.999
+    _check_successes(robot, res, Ts)
+
+
+@pytest.mark.parametrize("name", NUMERIC)
+def test_random_start_per_target(models, name):
+    robot = models(name)
+    N = n_samples(1000)
+    Ts = fk(robot, robot.random_q(N, seed=13))
+    Q0 = robot.random_q(N, seed=14)
+    res = ik(robot, Ts, Q0, solver="numeric")
+    assert res.success_rate >= 0.999
     _check_successes(robot, res, Ts)
 
 
@@ -59,6 +80,7 @@ def test_unreachable_is_a_result(models, name):
     res = ik(robot, Ts, q0, solver="numeric", max_restarts=5)
     assert not res.success.any()
     assert np.isfinite(res.q).all() and np.isfinite(res.position_error).all()
+    assert np.isfinite(res.rotation_error).all()
     assert all(r and r != "converged" for r in res.reason)
     assert np.array_equal(q0, keep)
     assert robot.within_limits(res.q).all()
@@ -102,6 +124,31 @@ def test_bounded_step_at_singularity(models):
     assert np.abs(r.q - q_sing).max() <= 0.2 + 1e-12
 
 
+@pytest.mark.parametrize("dz", [0.05, 1e-3])
+def test_damping_bounds_the_step_at_singularity(models, dz):
+    """With the step clamp out of the way, the damping alone keeps the first step
+    bounded at a singular pose (an undamped pseudo-inverse step would blow up)."""
+    robot = models("ur5")
+    q_sing = np.zeros(6)
+    T = fk(robot, q_sing)
+    T[:3, 3] += [0.0, dz, dz]  # partly along a direction the singular arm cannot move
+    r = ik(robot, T, q_sing, solver="numeric", max_iter=1, max_restarts=0, max_step=1e6)
+    assert np.isfinite(r.q).all()
+    assert np.abs(r.q - q_sing).max() <= 2.0
+
+
+@pytest.mark.parametrize("name", ["panda", "ur5"])
+def test_iterates_stay_inside_the_limits(models, name):
+    """Stopped after k iterations, the solver's q is strictly inside the limits: the limits
+    are respected on the way (active set), not clipped at the end."""
+    robot = models(name)
+    q0 = robot.lower + 0.02 * (robot.upper - robot.lower)  # start near the lower limits
+    Ts = fk(robot, robot.random_q(30, seed=31))
+    for k in (1, 2, 3, 5, 8):
+        res = ik(robot, Ts, q0, solver="numeric", max_iter=k, max_restarts=0)
+        assert ((res.q > robot.lower) & (res.q < robot.upper)).all(), k
+
+
 def test_position_only_mask(models):
     robot = models("panda")
     q = robot.random_q(seed=11)
@@ -113,11 +160,44 @@ def test_position_only_mask(models):
     assert np.linalg.norm(fk(robot, r.q)[:3, 3] - T[:3, 3]) <= 1e-6
 
 
+def _yaw_free_error(E, T):
+    """(position error, rotation error about world x and y) of pose E against T."""
+    w = am.spatial.so3_log(T[:3, :3] @ E[:3, :3].T)  # world-frame rotation vector
+    return np.linalg.norm(E[:3, 3] - T[:3, 3]), np.hypot(w[0], w[1])
+
+
 def test_free_yaw_mask(models):
     robot = models("ur5")
     T = fk(robot, robot.random_q(seed=12))
-    r = ik(robot, T, mask=[1, 1, 1, 1, 1, 0])
-    assert r.success and r.solver == "numeric"
+    c, s = np.cos(0.7), np.sin(0.7)
+    T2 = T.copy()
+    T2[:3, :3] = np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]]) @ T[:3, :3]
+    for target in (T, T2):  # the same target, and one yawed about world z
+        r = ik(robot, target, mask=[1, 1, 1, 1, 1, 0])
+        assert r.success and r.solver == "numeric"
+        ep, exy = _yaw_free_error(fk(robot, r.q), target)
+        assert ep <= 1e-6 and exy <= 1e-5
+
+
+def test_five_dof_arm_with_a_mask():
+    """A 5-DOF arm (the PUMA without its last joint) meets position and the rotation about
+    world x and y; the full 6-DOF target of a yawed pose is reported as a failure."""
+    tab = am.models.puma560_dh()
+    arm = am.Robot.from_dh(am.DH.modified(tab.rows[:5], name="puma5"))
+    assert arm.dof == 5
+    q = np.array([0.3, -0.4, 0.5, 0.2, 0.7])
+    T = fk(arm, q)
+    r = ik(arm, T, np.zeros(5), mask=[1, 1, 1, 1, 1, 0])
+    assert r.success
+    ep, exy = _yaw_free_error(fk(arm, r.q), T)
+    assert ep <= 1e-6 and exy <= 1e-5
+    c, s = np.cos(0.7), np.sin(0.7)
+    T2 = T.copy()
+    T2[:3, :3] = np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]]) @ T[:3, :3]
+    full = ik(arm, T2, np.zeros(5), max_restarts=5)  # 6 constraints, 5 joints
+    assert not full.success and full.reason and np.isfinite(full.q).all()
+    yaw_free = ik(arm, T2, np.zeros(5), mask=[1, 1, 1, 1, 1, 0])
+    assert yaw_free.success
 
 
 def test_continuous_joints_wrapped():
@@ -135,12 +215,35 @@ def test_time_budget(models):
     assert not r.success and r.attempts >= 4
 
 
-def test_nullspace_stays_near_q0(models):
-    robot = models("panda")
-    q0 = np.array([0.1, 0.3, -0.2, -1.8, 0.4, 1.9, 0.6])
-    T = fk(robot, q0 + 0.02)
-    with_ns = ik(robot, T, q0, nullspace=0.5)
-    assert with_ns.success and np.linalg.norm(with_ns.q - q0) < 0.5
+@pytest.mark.parametrize("name", ["panda_urdf", "iiwa14_urdf"])
+def test_nullspace_goals(models, name):
+    """Redundancy resolution: the self-motion toward q0 ends nearer q0, the one away from
+    the limits farther from them, and neither costs a solution or the tolerance."""
+    robot = models(name)
+    N = n_samples(200)
+    lo, hi = robot.lower, robot.upper
+    Ts = fk(robot, robot.random_q(N, seed=41))
+    q0 = robot.random_q(seed=42)
+    base = ik(robot, Ts, q0, solver="numeric")
+    near = ik(robot, Ts, q0, solver="numeric", nullspace=0.5)
+    away = ik(robot, Ts, q0, solver="numeric", nullspace=0.5, nullspace_goal="limits")
+    for res in (base, near, away):
+        assert res.success_rate >= 0.995
+        _check_successes(robot, res, Ts)
+    both = base.success & near.success & away.success
+
+    def dist(res):
+        return np.linalg.norm(res.q[both] - q0, axis=1)
+
+    def margin(res):
+        Q = res.q[both]
+        return (np.minimum(Q - lo, hi - Q) / (hi - lo)).min(axis=1)
+
+    assert dist(near).mean() < 0.97 * dist(base).mean()
+    assert (dist(near) <= dist(base) + 1e-9).mean() >= 0.95  # each step is kept only if nearer
+    assert margin(away).mean() > 1.2 * margin(base).mean()
+    with pytest.raises(am.InputError):
+        ik(robot, Ts[0], q0, nullspace=0.5, nullspace_goal="middle")
 
 
 def test_closed_form_path(models):

@@ -13,7 +13,7 @@ from __future__ import annotations
 import numpy as np
 from numba import float64, int64, njit, prange, types, void
 
-from armature.ik._lanes import _wrap
+from armature.ik._lanes import TWO_PI, _wrap
 from armature.kinematics._kernels import fk_into, jac_into
 
 _opts = {"cache": True, "nogil": True, "error_model": "numpy"}
@@ -173,18 +173,161 @@ _LQQ = types.Array(float64, 2, "A", readonly=True)
 _LI = types.Array(int64, 1, "C", readonly=True)
 _LM_SIG = void(
     _LB, _LB, _LB, _LB, _LT, _LQ, _LB, float64, float64, int64, int64, int64, int64,
-    float64, float64, float64[::1], float64[::1],
+    float64, int64, float64, float64[::1], float64[::1],
 )  # fmt: skip
 _LM_BATCH_SIG = void(
     _LB, _LB, _LB, _LB, _LTT, _LQQ, _LI, _LB, float64, float64, int64, int64, int64, int64,
-    float64, float64, float64[:, ::1], float64[:, ::1],
+    float64, int64, float64, float64[:, ::1], float64[:, ::1],
 )  # fmt: skip
+
+
+@njit(**_opts)
+def _dls(J, e, mask, q, lo, hi, mu, A, g, dq, free, n):
+    """Damped least-squares step dq (n,) for the masked error e, limits as an active set.
+
+    Solves (Jᵀ W J + μ I) dq = Jᵀ W e (W: the mask, squared); joints that the step would
+    push through a limit they are pressed against leave the system (free[i] = 0) and the
+    step is solved again for the others. Returns False when the system is not positive
+    definite.
+    """
+    for i in range(n):
+        free[i] = 1.0
+    for _pass in range(3):
+        for i in range(n):
+            s = 0.0
+            for r in range(6):
+                s += J[r, i] * mask[r] * e[r]
+            g[i] = s * free[i]
+            for j in range(i + 1):
+                s = 0.0
+                if free[i] != 0.0 and free[j] != 0.0:
+                    for r in range(6):
+                        s += J[r, i] * J[r, j] * mask[r] * mask[r]
+                A[i, j] = s
+            A[i, i] += mu if free[i] != 0.0 else 1.0
+        for i in range(n):
+            dq[i] = g[i]
+        if not _chol_solve(A, dq, n):
+            return False
+        changed = False
+        for i in range(n):
+            if free[i] != 0.0 and (
+                (q[i] <= lo[i] + 1e-12 and dq[i] < 0.0) or (q[i] >= hi[i] - 1e-12 and dq[i] > 0.0)
+            ):
+                free[i] = 0.0
+                changed = True
+        if not changed:
+            break
+    return True
+
+
+@njit(**_opts)
+def _ns_goal(lo, hi, q0, ns_limits, i):
+    """(goal, weight) of joint i for the self-motion: q0, or the middle of its range."""
+    if ns_limits == 0:
+        return q0[i], 1.0
+    r = hi[i] - lo[i]
+    return 0.5 * (lo[i] + hi[i]), ((TWO_PI / r) ** 2 if r < np.inf else 0.0)
+
+
+@njit(**_opts)
+def _ns_cost(lo, hi, q0, ns_limits, q, n):
+    f = 0.0
+    for i in range(n):
+        c, w = _ns_goal(lo, hi, q0, ns_limits, i)
+        f += w * (q[i] - c) * (q[i] - c)
+    return f
+
+
+_NS_ITERS = 20  # self-motion steps after convergence
+
+
+@njit(**_opts)
+def _self_motion(  # noqa: PLR0913, PLR0912
+    model, lo, hi, wrapmask, Tt, q0, mask, tol_pos, tol_rot, gain, ns_limits, max_step, q,
+    T, J, e, A, g, dq, free, qn, z, y, JJ,
+):  # fmt: skip
+    """Move a converged q (J, T at q) along the self-motion toward the null-space goal.
+
+    Each step takes gain · (I − J⁺J) ∇ toward the goal (q0, or the middle of the ranges
+    weighted by (2π / range)², Liégeois' joint-range criterion), pulls the pose back by
+    two damped Gauss–Newton steps, and is kept only if the pose is still within the
+    tolerances, inside the limits, and the goal is nearer; a refused step quarters the
+    gain. So redundancy resolution never costs a solution. Returns (iterations, ep, er).
+    """
+    n = q.shape[0]
+    f = _ns_cost(lo, hi, q0, ns_limits, q, n)
+    it = 0
+    fk_into(model, q, T)
+    ep, er, _ = _pose_error(Tt, T, mask, e)
+    for _k in range(_NS_ITERS):
+        if gain < 1e-3 or f < 1e-14:  # a few refusals, or at the goal
+            break
+        jac_into(model, q, T, J)
+        for i in range(n):
+            c, w = _ns_goal(lo, hi, q0, ns_limits, i)
+            z[i] = w * (c - q[i])
+        # (I − J⁺J) z with J⁺ = Jᵀ (J Jᵀ + εI)⁻¹, the masked rows of J
+        for r in range(6):
+            s = 0.0
+            for i in range(n):
+                s += J[r, i] * mask[r] * z[i]
+            y[r] = s
+            for c2 in range(r + 1):
+                s = 0.0
+                for i in range(n):
+                    s += J[r, i] * J[c2, i] * mask[r] * mask[c2]
+                JJ[r, c2] = s
+            JJ[r, r] += 1e-9
+        if not _chol_solve(JJ, y, 6):
+            break
+        big = 0.0
+        for i in range(n):
+            s = z[i]
+            for r in range(6):
+                s -= J[r, i] * mask[r] * y[r]
+            dq[i] = gain * s
+            big = max(big, abs(dq[i]))
+        if big < 1e-9:  # the goal's gradient is (nearly) normal to the self-motion
+            break
+        sc = 1.0 if big <= max_step else max_step / big
+        for i in range(n):
+            v = q[i] + sc * dq[i]
+            qn[i] = min(max(_wrap(v) if wrapmask[i] != 0.0 else v, lo[i]), hi[i])
+        ok = False
+        epn = np.inf
+        ern = np.inf
+        for _c in range(3):  # pull back onto the target (up to two corrections)
+            jac_into(model, qn, T, J)
+            epn, ern, _ = _pose_error(Tt, T, mask, e)
+            if epn <= tol_pos and ern <= tol_rot:
+                ok = True
+                break
+            if _c == 2 or not _dls(J, e, mask, qn, lo, hi, 1e-12, A, g, dq, free, n):
+                break
+            for i in range(n):
+                v = qn[i] + dq[i]
+                qn[i] = min(max(_wrap(v) if wrapmask[i] != 0.0 else v, lo[i]), hi[i])
+        it += 1
+        fn = _ns_cost(lo, hi, q0, ns_limits, qn, n) if ok else np.inf
+        if fn < f:
+            for i in range(n):
+                q[i] = qn[i]
+            done = fn > f * (1.0 - 1e-4)  # converged: less than 0.01 % gained
+            f = fn
+            ep = epn
+            er = ern
+            if done:
+                break
+        else:
+            gain *= 0.25
+    return it, ep, er
 
 
 @njit(_LM_SIG, **_opts)
 def lm_solve(  # noqa: PLR0913, PLR0912, PLR0915
     model, lo, hi, wrapmask, Tt, q0, mask, tol_pos, tol_rot, max_iter, attempts_from,
-    attempts_to, seed, nullspace, max_step, q_out, info,
+    attempts_to, seed, nullspace, ns_limits, max_step, q_out, info,
 ):  # fmt: skip
     """Damped least squares with adaptive damping, limits and random restarts.
 
@@ -200,7 +343,7 @@ def lm_solve(  # noqa: PLR0913, PLR0912, PLR0915
         hi: (dof,) strict upper bounds.
         wrapmask: (dof,) 1.0 for continuous joints (wrapped to [−π, π)).
         Tt: (4, 4) target.
-        q0: (dof,) start and null-space goal.
+        q0: (dof,) start, and the null-space goal unless ns_limits.
         mask: (6,) error row weights.
         tol_pos: position tolerance [m].
         tol_rot: rotation tolerance [rad].
@@ -208,7 +351,9 @@ def lm_solve(  # noqa: PLR0913, PLR0912, PLR0915
         attempts_from: first attempt index to run.
         attempts_to: one past the last attempt index.
         seed: seed of the restarts.
-        nullspace: gain of the null-space motion toward q0 (0 disables).
+        nullspace: gain of the self-motion after convergence (0 disables; see
+            :func:`_self_motion`).
+        ns_limits: 0, the self-motion goes toward q0; 1, away from the limits.
         max_step: bound on max |Δq_i| per iteration [rad | m].
         q_out: (dof,) output q.
         info: (6,) output info.
@@ -232,7 +377,10 @@ def lm_solve(  # noqa: PLR0913, PLR0912, PLR0915
     z = np.empty(n)
     free = np.empty(n)
     total = 0
-    use_ns = nullspace > 0.0 and n > 6
+    rows = 0
+    for r in range(6):
+        rows += 1 if mask[r] != 0.0 else 0
+    use_ns = nullspace > 0.0 and n > rows  # redundant for this (masked) task
     for ai in range(attempts_from, attempts_to):
         state = np.uint64(seed) * np.uint64(0x100000001B3) + np.uint64(ai) * np.uint64(0x9E3779B1)
         if ai == 0:
@@ -256,6 +404,12 @@ def lm_solve(  # noqa: PLR0913, PLR0912, PLR0915
                 for i in range(n):
                     best_q[i] = q[i]
             if ep <= tol_pos and er <= tol_rot:
+                if use_ns:
+                    k, ep, er = _self_motion(
+                        model, lo, hi, wrapmask, Tt, q0, mask, tol_pos, tol_rot, nullspace,
+                        ns_limits, max_step, q, T, J, en, A, g, dq, free, qn, z, y, JJ,
+                    )  # fmt: skip
+                    total += k
                 for i in range(n):
                     q_out[i] = q[i]
                 info[INFO_SUCCESS] = 1.0
@@ -267,68 +421,13 @@ def lm_solve(  # noqa: PLR0913, PLR0912, PLR0915
                 return
             if it >= max_iter or lam > 1e8:
                 break
-            # normal equations with the masked error (J rows scaled by the mask); joints
-            # pressed against a limit by the step leave the system (active set), then
-            # the step is solved again for the others
-            for i in range(n):
-                free[i] = 1.0
             mu = lam * E + 1e-12
-            solved = True
-            for _pass in range(3):
-                for i in range(n):
-                    s = 0.0
-                    for r in range(6):
-                        s += J[r, i] * mask[r] * e[r]
-                    g[i] = s * free[i]
-                    for j in range(i + 1):
-                        s = 0.0
-                        if free[i] != 0.0 and free[j] != 0.0:
-                            for r in range(6):
-                                s += J[r, i] * J[r, j] * mask[r] * mask[r]
-                        A[i, j] = s
-                    A[i, i] += mu if free[i] != 0.0 else 1.0
-                for i in range(n):
-                    dq[i] = g[i]
-                if not _chol_solve(A, dq, n):
-                    solved = False
-                    break
-                changed = False
-                for i in range(n):
-                    if free[i] != 0.0 and (
-                        (q[i] <= lo[i] + 1e-12 and dq[i] < 0.0)
-                        or (q[i] >= hi[i] - 1e-12 and dq[i] > 0.0)
-                    ):
-                        free[i] = 0.0
-                        changed = True
-                if not changed:
-                    break
+            solved = _dls(J, e, mask, q, lo, hi, mu, A, g, dq, free, n)
             if not solved:
                 lam *= 10.0
                 it += 1
                 total += 1
                 continue
-            if use_ns and ai == 0 and E > 1e-8:
-                # dq += (I − J⁺J) k (q0 − q), with J⁺ = Jᵀ (J Jᵀ + εI)⁻¹; only while far
-                # from the target, so that the last iterations are pure Gauss–Newton
-                for i in range(n):
-                    z[i] = nullspace * (q0[i] - q[i]) * free[i]
-                for r in range(6):
-                    s = 0.0
-                    for i in range(n):
-                        s += J[r, i] * z[i]
-                    y[r] = s
-                    for c in range(r + 1):
-                        s = 0.0
-                        for i in range(n):
-                            s += J[r, i] * J[c, i]
-                        JJ[r, c] = s
-                    JJ[r, r] += 1e-9
-                if _chol_solve(JJ, y, 6):
-                    for i in range(n):
-                        s = z[i]
-                        for r in range(6):
-                            s -= J[r, i] * y[r]
-                        dq[i] += s
             big = 0.0
             for i in range(n):
                 big = max(big, abs(dq[i]))
@@ -367,7 +466,7 @@ def lm_solve(  # noqa: PLR0913, PLR0912, PLR0915
 @njit(parallel=True, **_opts)
 def lm_batch(  # noqa: PLR0913
     model, lo, hi, wrapmask, Tts, Q0, todo, mask, tol_pos, tol_rot, max_iter, attempts_from,
-    attempts_to, seed, nullspace, max_step, Q_out, infos,
+    attempts_to, seed, nullspace, ns_limits, max_step, Q_out, infos,
 ):  # fmt: skip
     """:func:`lm_solve` for the targets ``Tts[todo[k]]`` (prange), seeded by (seed, index).
 
@@ -377,7 +476,7 @@ def lm_batch(  # noqa: PLR0913
         i = todo[k]
         lm_solve(
             model, lo, hi, wrapmask, Tts[i], Q0[i], mask, tol_pos, tol_rot, max_iter,
-            attempts_from, attempts_to, seed + 7919 * i, nullspace, max_step, Q_out[i],
+            attempts_from, attempts_to, seed + 7919 * i, nullspace, ns_limits, max_step, Q_out[i],
             infos[i],
         )  # fmt: skip
 

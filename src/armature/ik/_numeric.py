@@ -125,7 +125,8 @@ def ik(  # noqa: PLR0913
     max_restarts: int = 100,
     time_budget: float | None = None,
     seed: int = 0,
-    nullspace: float = 0.1,
+    nullspace: float = 0.0,
+    nullspace_goal: str = "q0",
     solver: str = "auto",
     max_step: float = 1.0,
 ) -> IKResult | IKBatchResult:
@@ -137,9 +138,10 @@ def ik(  # noqa: PLR0913
     (masks, 7-DOF arms, other geometries) uses the numeric solver: Levenberg–Marquardt /
     damped least squares with the damping scaled by the error, iterates kept strictly
     inside the joint limits, continuous joints wrapped to [−π, π), random restarts inside
-    the limits until ``max_restarts`` or ``time_budget`` is spent, and for 7+ DOF a
-    null-space motion toward ``q0``. Results are deterministic for a given ``seed``;
-    ``q0`` is never modified. Failure is a result with a ``reason``, never an exception.
+    the limits until ``max_restarts`` or ``time_budget`` is spent, and for redundant arms
+    an optional self-motion toward ``q0`` or away from the limits. Results are deterministic
+    for a given ``seed``; ``q0`` is never modified. Failure is a result with a
+    ``reason``, never an exception.
 
     Args:
         robot: A serial robot.
@@ -157,7 +159,12 @@ def ik(  # noqa: PLR0913
         time_budget: Wall-clock budget [s]; when given, restarts continue until it is
             spent (at least one start is always made).
         seed: Seed of the restarts.
-        nullspace: Gain of the null-space motion toward q0 for 7+ DOF (0 disables).
+        nullspace: Redundancy resolution for arms with more joints than the (masked) task
+            has rows: after convergence, steps of this gain (0..1, e.g. 0.5) along the
+            self-motion toward ``nullspace_goal``, each kept only if the pose stays within
+            the tolerances (so it never costs a solution; it costs time). 0 disables.
+        nullspace_goal: ``"q0"`` (the solution nearest q0 on its self-motion) or
+            ``"limits"`` (away from the joint limits, toward the middle of each range).
         solver: ``"auto"``, ``"closed-form"`` or ``"numeric"``.
         max_step: Largest change of one joint per iteration [rad | m].
 
@@ -179,6 +186,7 @@ def ik(  # noqa: PLR0913
         and tol_rot > 0
         and max_iter >= 1
         and max_restarts >= 0
+        and nullspace_goal == "q0"
     ):
         hit = _CACHE.get((id(robot), None, 0.0))
         if hit is not None and hit[0] is robot and hit[2] is not None and hit[2].dof == 6:
@@ -198,6 +206,9 @@ def ik(  # noqa: PLR0913
         raise InputError("tol_pos, tol_rot", "tolerances must be positive")
     if max_iter < 1 or max_restarts < 0:
         raise InputError("max_iter, max_restarts", "need max_iter >= 1, max_restarts >= 0")
+    if nullspace_goal not in ("q0", "limits"):
+        raise InputError("nullspace_goal", f"must be 'q0' or 'limits', not {nullspace_goal!r}")
+    ns_limits = 1 if nullspace_goal == "limits" else 0
     if solver not in ("auto", "closed-form", "numeric"):
         raise InputError("solver", f"must be 'auto', 'closed-form' or 'numeric', not {solver!r}")
     m = _as_mask(mask)
@@ -242,14 +253,14 @@ def ik(  # noqa: PLR0913
         info = buf[dof:]
         if time_budget is None:
             K.lm_solve(*args, Tt, Q0, m, tol_pos, tol_rot, max_iter, 0, 1 + max_restarts,
-                       seed, nullspace, max_step, q_out, info)  # fmt: skip
+                       seed, nullspace, ns_limits, max_step, q_out, info)  # fmt: skip
         else:
             t_end = time.perf_counter() + time_budget
             start, iters = 0, 0
             chunk = 4
             while True:
-                K.lm_solve(*args, Tt, Q0, m, tol_pos, tol_rot, max_iter, start,
-                           start + chunk, seed, nullspace, max_step, q_out, info)  # fmt: skip
+                K.lm_solve(*args, Tt, Q0, m, tol_pos, tol_rot, max_iter, start, start + chunk,
+                           seed, nullspace, ns_limits, max_step, q_out, info)  # fmt: skip
                 iters += int(info[K.INFO_ITERS])
                 start += chunk
                 if info[K.INFO_SUCCESS] or time.perf_counter() >= t_end:
@@ -276,14 +287,14 @@ def ik(  # noqa: PLR0913
     todo = np.arange(N, dtype=np.int64)
     if time_budget is None:
         lm_batch(*args, Ts, Q0c, todo, m, tol_pos, tol_rot, max_iter, 0, 1 + max_restarts,
-                   seed, nullspace, max_step, Q, infos)  # fmt: skip
+                   seed, nullspace, ns_limits, max_step, Q, infos)  # fmt: skip
     else:
         t_end = time.perf_counter() + time_budget
         start, chunk = 0, 4
         total_it = np.zeros(N)
         while todo.size:
             lm_batch(*args, Ts, Q0c, todo, m, tol_pos, tol_rot, max_iter, start,
-                       start + chunk, seed, nullspace, max_step, Q, infos)  # fmt: skip
+                       start + chunk, seed, nullspace, ns_limits, max_step, Q, infos)  # fmt: skip
             total_it[todo] += infos[todo, K.INFO_ITERS]
             start += chunk
             todo = todo[infos[todo, K.INFO_SUCCESS] == 0]
