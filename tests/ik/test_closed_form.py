@@ -1,4 +1,5 @@
 import math
+import re
 
 import numpy as np
 import pytest
@@ -86,7 +87,28 @@ def _craig_position(p, a2, a3, d3, d4):
     return out
 
 
+def _craig_wrist(R, t1, t2, t3):
+    """Craig (§4.7, eqs. 4.80-4.88): θ4, θ5, θ6 of the PUMA 560 for a given arm, and the
+    wrist flip (θ4 + π, −θ5, θ6 + π)."""
+    (r11, _, r13), (r21, _, r23), (r31, _, r33) = R
+    s1, c1 = math.sin(t1), math.cos(t1)
+    s23, c23 = math.sin(t2 + t3), math.cos(t2 + t3)
+    t4 = math.atan2(-r13 * s1 + r23 * c1, -r13 * c1 * c23 - r23 * s1 * c23 + r33 * s23)
+    s4, c4 = math.sin(t4), math.cos(t4)
+    s5 = -(r13 * (c1 * c23 * c4 + s1 * s4) + r23 * (s1 * c23 * c4 - c1 * s4) - r33 * s23 * c4)
+    c5 = -r13 * c1 * s23 - r23 * s1 * s23 - r33 * c23
+    t5 = math.atan2(s5, c5)
+    s6 = -r11 * (c1 * c23 * s4 - s1 * c4) - r21 * (s1 * c23 * s4 + c1 * c4) + r31 * s23 * s4
+    c6 = (r11 * ((c1 * c23 * c4 + s1 * s4) * c5 - c1 * s23 * s5)
+          + r21 * ((s1 * c23 * c4 - c1 * s4) * c5 - s1 * s23 * s5)
+          - r31 * (s23 * c4 * c5 + c23 * s5))  # fmt: skip
+    t6 = math.atan2(s6, c6)
+    return [(t4, t5, t6), (t4 + math.pi, -t5, t6 + math.pi)]
+
+
 def test_puma_craig_lecture_formulas(models):
+    """Every solution of the PUMA 560 with Craig's parameters is one of the lecture's
+    formulas: θ1..θ3 from the wrist position, θ4..θ6 (and the flip) from the rotation."""
     robot = models("puma560")
     dh = am.models.puma560_dh("craig")
     a2, a3 = dh.rows[2].a, dh.rows[3].a
@@ -102,6 +124,9 @@ def test_puma_craig_lecture_formulas(models):
         assert any(_wrapdiff(np.array(c), q[:3]).max() < 1e-8 for c in craig)
         for s in S.q:
             assert any(_wrapdiff(np.array(c), s[:3]).max() < 1e-8 for c in craig)
+            # and its wrist is one of the two that Craig's formulas give for that arm
+            wrists = _craig_wrist(T[:3, :3], *s[:3])
+            assert any(_wrapdiff(np.array(w), s[3:]).max() < 1e-7 for w in wrists), s
         checked += 1
     assert checked > 150
     del rng
@@ -253,8 +278,6 @@ def test_no_closed_form_says_why(models):
 def test_cad_rounded_urdf(models):
     """rpy written as 1.570796325 (CAD export) still gets the closed form, exact by FK."""
     text = models("ur5").to_urdf()
-    import re
-
     rounded = re.sub(r"1\.5707963267948\d*", "1.570796325", text)
     assert rounded != text
     r = am.Robot.from_urdf_string(rounded)
@@ -265,6 +288,27 @@ def test_cad_rounded_urdf(models):
     S = ik_all(r, T, q)
     assert np.abs(fk(r, np.asarray(S.q)) - T).max() < 1e-9
     assert _wrapdiff(np.asarray(S.q), q).max(1).min() < 1e-8
+
+
+def test_cad_axes_missing_by_a_nanometre(models):
+    """Wrist axes that miss each other by 1e-9 m (a CAD export) still get the closed form:
+    the analysis says which deviation and tolerance it used, and every solution is exact by
+    FK (the closed form's 1e-9 m error is polished away) with the original among them."""
+    text = models("abb_irb2400").to_urdf()
+    moved = text.replace('<origin xyz="0.497 0.0 0.0"', '<origin xyz="0.497 0.0 1e-09"')
+    assert moved != text
+    r = am.Robot.from_urdf_string(moved, tip="tool0")
+    a = analyze(r)
+    assert a.solvable, str(a)
+    report = str(a)
+    devs = [float(x) for x in re.findall(r"deviation ([0-9.e+-]+)", report)]
+    assert 5e-10 <= max(devs) <= 2e-9 and "tolerances: 1e-06 m" in report
+    for q in r.random_q(50, seed=5):
+        T = fk(r, q)
+        S = ik_all(r, T, q)
+        assert len(S) >= 1
+        assert np.abs(fk(r, np.asarray(S.q)) - T).max() < 1e-9
+        assert _wrapdiff(np.asarray(S.q), q).max(1).min() < 1e-6
 
 
 def test_inline_atan2_matches_libm():
@@ -316,4 +360,28 @@ def test_closed_form_batch_equals_single_calls(models, name):
         np.testing.assert_array_equal(r.q, B.q[i])
         if r.success:
             assert r.position_error == B.position_error[i]
+        else:  # failures: the errors of q0, as single calls give them
+            assert np.isclose(r.position_error, B.position_error[i], rtol=1e-12, atol=1e-15)
+            assert np.isclose(r.rotation_error, B.rotation_error[i], rtol=1e-12, atol=1e-15)
     assert not B.success[::17].any() and B.success.sum() >= N - N // 17 - 1
+
+
+@pytest.mark.parametrize("name", ["puma560", "ur5_urdf", "abb_irb2400"])
+def test_closed_form_unreachable_is_a_result(models, name):
+    """1,000 targets beyond reach: every one a failure with a reason, no NaN, q0 kept."""
+    robot = models(name)
+    N = n_samples(1000)
+    Ts = np.array(fk(robot, robot.random_q(N, seed=51)))
+    p = Ts[:, :3, 3]
+    Ts[:, :3, 3] = 3.0 * p / np.linalg.norm(p, axis=1, keepdims=True)
+    Q0 = robot.random_q(N, seed=52)
+    keep = Q0.copy()
+    B = ik(robot, Ts, Q0)
+    assert B.solver == "closed-form" and not B.success.any()
+    assert np.isfinite(B.q).all() and np.isfinite(B.position_error).all()
+    assert np.isfinite(B.rotation_error).all()
+    assert all(r and r != "converged" for r in B.reason)
+    assert np.array_equal(Q0, keep) and np.array_equal(B.q, Q0)  # failures report q0
+    for i in range(0, N, 97):
+        S = ik_all(robot, Ts[i], Q0[i])
+        assert len(S) == 0 and S.reason

@@ -368,13 +368,19 @@ def _cf_one(robot, sv, T, q0, config, tol_pos, tol_rot):  # type: ignore[no-unty
 _empty = np.empty
 
 
-def _cf_fail(robot, q, T, reason):  # type: ignore[no-untyped-def]
+def _pose_errors(robot, Q, Ts):  # type: ignore[no-untyped-def]
+    """(|p − p_t|, rotation angle) [m, rad] of FK(Q) against Ts, shapes (N,) or scalars."""
     from armature.kinematics import fk
 
-    Tq = fk(robot, q)
-    ep = float(np.linalg.norm(Tq[:3, 3] - T[:3, 3]))
-    c = float(np.clip(0.5 * (np.trace(Tq[:3, :3].T @ T[:3, :3]) - 1.0), -1.0, 1.0))
-    return IKResult(q, False, ep, float(np.arccos(c)), 0, "closed-form", reason, None)
+    Tq = fk(robot, Q)
+    ep = np.linalg.norm(Tq[..., :3, 3] - Ts[..., :3, 3], axis=-1)
+    tr = np.einsum("...ij,...ij->...", Tq[..., :3, :3], Ts[..., :3, :3])
+    return ep, np.arccos(np.clip(0.5 * (tr - 1.0), -1.0, 1.0))
+
+
+def _cf_fail(robot, q, T, reason):  # type: ignore[no-untyped-def]
+    ep, er = _pose_errors(robot, q, T)
+    return IKResult(q, False, float(ep), float(er), 0, "closed-form", reason, None)
 
 
 def _cf_batch(robot, sv, Ts, Q0, config, tol_pos, tol_rot):  # type: ignore[no-untyped-def]
@@ -399,6 +405,9 @@ def _cf_batch(robot, sv, Ts, Q0, config, tol_pos, tol_rot):  # type: ignore[no-u
     why = np.where(out[:, dof + 4] == 0, 3, 4)
     why = np.where(found, np.where(within, np.where(out[:, dof + 5] != 0, 1, 0), 2), why)
     reasons = tuple(_CF_REASON_OBJ[why].tolist())  # object-array take: ~25 ns a target
+    miss = np.flatnonzero(~found)
+    if miss.size:  # as single calls report them: the errors of q0 (returned as q)
+        out[miss, dof], out[miss, dof + 1] = _pose_errors(robot, out[miss, :dof], Ts[miss])
     out.setflags(write=False)
     z = np.zeros(N, dtype=np.int64)
     return IKBatchResult(out[:, :dof], succ, out[:, dof], out[:, dof + 1], z, "closed-form",
