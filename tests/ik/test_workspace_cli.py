@@ -2,6 +2,7 @@ import argparse
 import json
 
 import numpy as np
+import pytest
 
 import armature as am
 from armature.cli import _ik
@@ -9,11 +10,41 @@ from armature.ik import workspace
 
 
 def test_workspace_planar():
+    """The lecture's planar 3R (1, 0.8, 0.3): reachable within 2.1 m; dexterous (every
+    in-plane orientation) exactly the annulus 0.2 + 0.3 ≤ |p| ≤ 1.8 − 0.3."""
     robot = am.models.planar3r(1.0, 0.8, 0.3)
     ws = workspace(robot, n=20_000, seed=0)
     r = np.linalg.norm(ws.points[:, :2], axis=1)
     assert r.max() <= 2.1 + 1e-9 and np.abs(ws.points[:, 2]).max() < 1e-12
     assert ws.coverage.shape[0] == ws.voxel_centres.shape[0]
+    assert ws.orientations.shape == (24, 3, 3)
+    rd = np.linalg.norm(ws.dexterous[:, :2], axis=1)
+    assert len(rd) > 50 and rd.min() >= 0.5 - 1e-6 and rd.max() <= 1.5 + 1e-6
+    rc = np.linalg.norm(ws.voxel_centres[:, :2], axis=1)
+    inside = (rc > 0.55) & (rc < 1.45)
+    assert (ws.coverage[inside] == 1.0).mean() >= 0.95  # a few restarts a probe: an estimate
+    assert (ws.coverage[rc > 1.5 + 1e-6] < 1.0).all()
+
+
+def test_workspace_spatial_and_plot(tmp_path):
+    import matplotlib
+
+    matplotlib.use("Agg")
+    from armature.ik import plot_workspace
+
+    robot = am.models.ur5()
+    ws = workspace(robot, n=20_000, seed=1)
+    R = ws.orientations
+    assert np.allclose(R @ R.transpose(0, 2, 1), np.eye(3), atol=1e-12)
+    assert ((ws.coverage >= 0) & (ws.coverage <= 1)).all() and len(ws.dexterous) > 0
+    reach = np.linalg.norm(ws.points, axis=1).max()
+    assert np.linalg.norm(ws.dexterous, axis=1).max() < reach
+    assert len(ws.dexterous) < len(ws.voxel_centres)  # the rim is reachable, not dexterous
+    ax = plot_workspace(ws)
+    ax.figure.savefig(tmp_path / "ws.png")
+    assert (tmp_path / "ws.png").stat().st_size > 1000
+    with pytest.raises(am.InputError):
+        workspace(robot, n=10, threshold=0.0)
 
 
 def test_workspace_deterministic():

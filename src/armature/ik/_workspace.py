@@ -20,12 +20,13 @@ class Workspace:
 
     Attributes:
         points: Reachable tip positions [m], shape (n, 3) (FK of random q in limits).
-        voxel: Edge of the voxels used for the dexterous estimate [m].
-        dexterous: Centres of voxels reached with orientations covering every probed
-            direction [m], shape (m, 3).
-        coverage: For each dexterous-candidate voxel centre, the fraction of probed tool
-            directions reached, shape (k,), aligned with ``voxel_centres``.
-        voxel_centres: Occupied voxel centres [m], shape (k, 3).
+        voxel: Edge of the voxels the reachable points are binned into [m].
+        dexterous: Probed voxel centres reached in every probe orientation (at least
+            ``threshold`` of them) [m], shape (m, 3).
+        coverage: Fraction of the probe orientations that IK reaches at each probed
+            centre, shape (k,), aligned with ``voxel_centres``.
+        voxel_centres: The probed centres of occupied voxels [m], shape (k, 3).
+        orientations: The probe rotations, shape (r, 3, 3).
     """
 
     points: NDArray[np.float64]
@@ -33,68 +34,112 @@ class Workspace:
     dexterous: NDArray[np.float64]
     coverage: NDArray[np.float64]
     voxel_centres: NDArray[np.float64]
+    orientations: NDArray[np.float64]
 
 
-def _fibonacci(n: int) -> NDArray[np.float64]:
-    i = np.arange(n) + 0.5
-    phi = np.arccos(1 - 2 * i / n)
-    th = np.pi * (1 + 5**0.5) * i
-    return np.stack([np.cos(th) * np.sin(phi), np.sin(th) * np.sin(phi), np.cos(phi)], 1)
+def _so3_spread(n: int) -> NDArray[np.float64]:
+    """Rotations, (n, 3, 3), spread evenly over SO(3) (Alexa's super-Fibonacci spiral)."""
+    s = np.arange(n) + 0.5
+    r, R = np.sqrt(s / n), np.sqrt(1.0 - s / n)
+    a = 2.0 * np.pi * s / np.sqrt(2.0)
+    b = 2.0 * np.pi * s / 1.533751168755204288118041
+    x, y, z, w = r * np.sin(a), r * np.cos(a), R * np.sin(b), R * np.cos(b)
+    return np.stack([
+        np.stack([1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)], -1),
+        np.stack([2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)], -1),
+        np.stack([2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)], -1),
+    ], 1)  # fmt: skip
 
 
-def workspace(
+_Plane = tuple[NDArray[np.float64], NDArray[np.float64]]
+
+
+def _plane(pts: NDArray[np.float64]) -> _Plane | None:
+    """(a point, the unit normal) of the plane that holds every point, or None."""
+    m = pts.mean(0)
+    c = pts - m
+    normal = np.linalg.svd(c[:: max(1, len(c) // 5000)], full_matrices=False)[2][-1]
+    ext = float(np.ptp(pts, axis=0).max()) or 1.0
+    return (m, normal) if np.abs(c @ normal).max() <= 1e-9 * ext else None
+
+
+def _probes(Ts: NDArray[np.float64], plane: _Plane | None, n: int) -> NDArray[np.float64]:
+    """Probe rotations: spread over SO(3), or about the normal of a planar arm's plane."""
+    if plane is None:
+        return _so3_spread(n)
+    normal = plane[1]
+    # a planar arm turns its tool only about the plane's normal: every orientation it can
+    # have is its sampled tool frame turned about that normal
+    if np.abs(Ts[:, :3, :3].transpose(0, 2, 1) @ normal).max(axis=1).min() < 1.0 - 1e-9:
+        return _so3_spread(n)
+    from armature.spatial import axis_angle_to_rotation
+
+    ang = 2.0 * np.pi * np.arange(n) / n
+    return axis_angle_to_rotation(np.broadcast_to(normal, (n, 3)), ang) @ Ts[0, :3, :3]
+
+
+def workspace(  # noqa: PLR0913
     robot: Robot,
     n: int = 100_000,
     *,
     seed: int = 0,
     voxel: float | None = None,
-    directions: int = 14,
+    orientations: int = 24,
     threshold: float = 1.0,
+    max_centres: int = 1500,
 ) -> Workspace:
     """Sample the reachable workspace and estimate the dexterous one.
 
-    The reachable set is FK of ``n`` uniform random configurations inside the limits. A
-    voxel counts as dexterous when the tool z axes of the samples that land in it cover at
-    least ``threshold`` of ``directions`` probe directions (each within the probe's cone):
-    a sampling estimate of "reachable in every orientation".
+    The reachable set is FK of ``n`` uniform random configurations inside the limits,
+    binned into voxels. The dexterous set (points reachable in every orientation) is
+    estimated at the occupied voxels' centres: a centre counts when IK reaches it in at
+    least ``threshold`` of ``orientations`` probe rotations, spread evenly over SO(3) (for
+    a planar arm: every in-plane orientation). Closed-form robots probe in milliseconds;
+    numeric IK (a few restarts a probe, so an estimate from below) takes seconds.
 
     Args:
         robot: A serial robot.
         n: Number of samples.
         seed: Seed of the samples.
         voxel: Voxel edge [m]; default 1/25 of the reachable extent.
-        directions: Number of probe directions (Fibonacci sphere).
-        threshold: Fraction of probe directions a voxel must reach to be dexterous.
+        orientations: Number of probe rotations.
+        threshold: Fraction of probe rotations a centre must reach to be dexterous.
+        max_centres: Most voxel centres probed (an even subsample beyond that).
 
     Returns:
         A :class:`Workspace`.
 
     Raises:
-        InputError: ``n`` < 1 or bad ``threshold``.
+        InputError: ``n``, ``orientations`` or ``max_centres`` < 1, or bad ``threshold``.
     """
+    from armature.ik._numeric import ik
     from armature.kinematics import fk
 
-    if n < 1:
-        raise InputError("n", "need at least one sample")
+    if n < 1 or orientations < 1 or max_centres < 1:
+        raise InputError("n, orientations, max_centres", "need at least 1")
     if not 0 < threshold <= 1:
         raise InputError("threshold", "must be in (0, 1]")
     Q = robot.random_q(n, seed=seed)
     Ts = fk(robot, Q)
     pts = Ts[:, :3, 3].copy()
-    zs = Ts[:, :3, 2]
     ext = float(np.ptp(pts, axis=0).max()) or 1.0
     h = voxel if voxel is not None else ext / 25.0
-    keys = np.floor(pts / h).astype(np.int64)
-    uniq, inv = np.unique(keys, axis=0, return_inverse=True)
-    inv = inv.ravel()
-    D = _fibonacci(directions)
-    cone = np.cos(np.arccos(np.clip(1 - 2.0 / directions, -1, 1)) * 1.5)
-    hit = (zs @ D.T) >= cone  # (n, directions)
-    cover = np.zeros((uniq.shape[0], directions), dtype=bool)
-    np.logical_or.at(cover, inv, hit)
-    frac = cover.mean(1).astype(np.float64)
+    uniq = np.unique(np.floor(pts / h).astype(np.int64), axis=0)
+    uniq = uniq[:: -(-uniq.shape[0] // max_centres)]
     centres = np.asarray((uniq + 0.5) * h, dtype=np.float64)
-    return Workspace(pts, h, centres[frac >= threshold], frac, centres)
+    plane = _plane(pts)
+    if plane is not None:  # a planar arm: its centres in its plane
+        m, normal = plane
+        centres = centres - np.outer((centres - m) @ normal, normal)
+    R = _probes(Ts, plane, orientations)
+    k, r = centres.shape[0], R.shape[0]
+    T = np.zeros((k, r, 4, 4))
+    T[:, :, :3, :3] = R[None]
+    T[:, :, :3, 3] = centres[:, None]
+    T[:, :, 3, 3] = 1.0
+    res = ik(robot, T.reshape(-1, 4, 4), max_restarts=3, max_iter=40, seed=seed)
+    frac = np.asarray(res.success, dtype=bool).reshape(k, r).mean(1).astype(np.float64)
+    return Workspace(pts, h, centres[frac >= threshold - 1e-12], frac, centres, R)
 
 
 def plot_workspace(ws: Workspace, ax: Any = None, *, max_points: int = 20_000) -> Any:
@@ -114,7 +159,7 @@ def plot_workspace(ws: Workspace, ax: Any = None, *, max_points: int = 20_000) -
     try:
         import matplotlib.pyplot as plt
     except ImportError as exc:  # optional extra
-        raise InputError("matplotlib", "install armature[viz] to plot") from exc
+        raise InputError("matplotlib", "install armature[plot] to plot") from exc
     if ax is None:
         fig = plt.figure()
         ax = fig.add_subplot(projection="3d")
