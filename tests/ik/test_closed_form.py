@@ -258,14 +258,22 @@ def test_seven_dof_locked_joint(models, name, locked):
 
 
 def test_seven_dof_grid_sweep(models):
+    """A grid of locked values in one call: each value's solutions, merged and sorted."""
     robot = models("panda")
     q = np.array([0.1, 0.3, -0.2, -1.8, 0.4, 1.9, 0.6])
     T = fk(robot, q)
-    sols = []
-    for v in np.linspace(-2.8, 2.8, 29):
-        sols.extend(ik_all(robot, T, q, locked=6, locked_value=float(v)).q)
-    assert len(sols) > 10
-    assert np.abs(fk(robot, np.array(sols)) - T).max() < 1e-9
+    grid = np.linspace(-2.8, 2.8, 29)
+    S = ik_all(robot, T, q, locked=6, locked_value=grid)
+    one = [ik_all(robot, T, q, locked=6, locked_value=float(v)) for v in grid]
+    assert len(S) == sum(len(s) for s in one) > 10 and len(S.config) == len(S)
+    assert np.abs(fk(robot, np.asarray(S.q)) - T).max() < 1e-9
+    assert set(np.round(np.asarray(S.q)[:, 6], 12)) <= set(np.round(grid, 12))
+    d = np.linalg.norm(np.asarray(S.q) - q, axis=1)
+    assert np.all(np.diff(d) >= 0)
+    near = ik_all(robot, T, q, locked=6, locked_value=np.array([0.6, 2.0]))
+    assert np.allclose(near.q[0], q, atol=1e-9)  # the original, at q7 = 0.6, comes first
+    with pytest.raises(am.InputError):
+        ik_all(robot, T, q, locked=6, locked_value=np.array([]))
 
 
 def test_no_closed_form_says_why(models):

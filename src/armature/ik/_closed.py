@@ -240,7 +240,7 @@ def ik_all(
     *,
     equivalents: bool = True,
     locked: int | None = None,
-    locked_value: float = 0.0,
+    locked_value: float | ArrayLike = 0.0,
     tol: float = 1e-9,
 ) -> IKSolutions:
     """Every closed-form solution of a target, inside the joint limits, nearest q0 first.
@@ -257,7 +257,8 @@ def ik_all(
         equivalents: Include the 2π-equivalents (False: one value per joint, the one
             inside the limits nearest q0).
         locked: For a 7-DOF arm: the joint held fixed (0-based), e.g. 6 for the Panda's q7.
-        locked_value: Its value [rad].
+        locked_value: Its value [rad], or a 1-D grid of values swept: the solutions of
+            every value together, nearest q0 first.
         tol: FK verification tolerance [m and rad].
 
     Returns:
@@ -267,10 +268,12 @@ def ik_all(
         UnreachableError: The robot has no closed form (the message gives analyze's reason).
         InputError: Bad target or q0 shape.
     """
+    if locked is not None and np.ndim(locked_value) > 0:
+        return _swept(robot, T_target, q0, equivalents, locked, locked_value, tol)
     key = (id(robot), locked, locked_value)
-    hit = _CACHE.get(key)
+    hit = _CACHE.get(key)  # type: ignore[arg-type]  # a float here (grids went above)
     if hit is None or hit[0] is not robot:
-        hit = _entry(robot, locked, locked_value)
+        hit = _entry(robot, locked, float(locked_value))  # type: ignore[arg-type]
     sv = hit[2]
     if sv is None:
         a = hit[1]
@@ -278,6 +281,37 @@ def ik_all(
             raise UnreachableError(f"{robot.name}: no closed form ({a.reason})")
         return _planar_all(robot, _check_target(T_target), _as_q0(robot, q0), tol)
     return solve_all(sv, T_target, sv.zeros if q0 is None else q0, equivalents, tol, robot)
+
+
+def _swept(  # noqa: PLR0913
+    robot: Robot,
+    T: ArrayLike,
+    q0: ArrayLike | None,
+    equivalents: bool,
+    locked: int,
+    values: ArrayLike,
+    tol: float,
+) -> IKSolutions:
+    """:func:`ik_all` over a grid of locked values, merged and sorted by |q − q0|."""
+    grid = np.asarray(values, dtype=np.float64)
+    if grid.ndim != 1 or grid.size == 0 or not np.isfinite(grid).all():
+        raise InputError("locked_value", "a grid must be a non-empty 1-D array of finite values")
+    parts = [ik_all(robot, T, q0, equivalents=equivalents, locked=locked,
+                    locked_value=float(v), tol=tol) for v in grid]  # fmt: skip
+    dof = robot.dof
+    q = np.concatenate([np.asarray(p.q).reshape(-1, dof) for p in parts])
+    ref = np.zeros(dof) if q0 is None else np.asarray(q0, dtype=np.float64)
+    order = np.argsort(np.linalg.norm(q - ref, axis=1), kind="stable")
+    config = tuple(c for p in parts for c in p.config)
+    ep = np.concatenate([p.position_error for p in parts])[order]
+    er = np.concatenate([p.rotation_error for p in parts])[order]
+    q = q[order]
+    for a in (q, ep, er):
+        a.setflags(write=False)
+    why = "" if len(q) else f"no solution at any of the {grid.size} locked values"
+    return IKSolutions(q, tuple(config[i] for i in order), ep, er,
+                       any(p.singular for p in parts), sum(p.raw_count for p in parts),
+                       parts[0].solver, why)  # fmt: skip
 
 
 _INPUT_ERRORS = {
