@@ -13,6 +13,7 @@ from armature.ik import _cf_kernels as CK
 from armature.ik import _kernels as K
 from armature.ik._closed import (
     _CACHE,
+    Solver,
     _entry,
     input_error,
     solve_all,
@@ -188,16 +189,24 @@ def ik(  # noqa: PLR0913
         and max_restarts >= 0
         and nullspace_goal == "q0"
     ):
-        hit = _CACHE.get((id(robot), None, 0.0))
-        if hit is not None and hit[0] is robot and hit[2] is not None and hit[2].dof == 6:
+        last = _LAST
+        if last[0] is robot:
+            sv, mid = last[1], last[2]
+        else:
+            hit = _CACHE.get((id(robot), None, 0.0))
+            sv, mid = None, None
+            if hit is not None and hit[0] is robot and hit[2] is not None and hit[2].dof == 6:
+                sv, mid = hit[2], _numeric_setup(robot)[4]
+                _remember(robot, sv, mid)
+        if sv is not None:
             if q0 is None:
-                q = _numeric_setup(robot)[4]
+                q = mid
             elif q0.__class__ is _ndarray and q0.dtype is _F64 and q0.shape == robot._qshape:  # type: ignore[union-attr]
                 q = q0  # type: ignore[assignment]
             else:
                 q = None
             if q is not None:
-                return _cf_one(robot, hit[2], T_target, q, None, tol_pos, tol_rot)
+                return _cf_one(robot, sv, T_target, q, None, tol_pos, tol_rot)
     Tt = np.asarray(T_target, dtype=np.float64)
     batch = Tt.ndim == 3
     if Tt.shape[-2:] != (4, 4) or Tt.ndim not in (2, 3):
@@ -324,6 +333,16 @@ _CF_REASONS = (
     "no FK-verified closed-form solution inside the joint limits",
 )
 _CF_REASON_OBJ = np.array(_CF_REASONS, dtype=object)
+
+
+# the last robot solved by a closed form, its solver and default q0: a repeated call skips
+# two cache lookups (~1 µs of a ~5 µs call)
+_LAST: tuple[Robot | None, Solver | None, NDArray | None] = (None, None, None)
+
+
+def _remember(robot: Robot, sv: Solver, mid: NDArray) -> None:
+    global _LAST  # noqa: PLW0603
+    _LAST = (robot, sv, mid)
 
 
 def _cf_one(robot, sv, T, q0, config, tol_pos, tol_rot):  # type: ignore[no-untyped-def]

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from dataclasses import dataclass
+from operator import itemgetter
 
 import numpy as np
 from numpy.typing import NDArray
@@ -18,9 +19,12 @@ def _ro(a: NDArray) -> NDArray:
     return a
 
 
-@dataclass(frozen=True, slots=True)
-class IKResult:
-    """The outcome of one IK solve.
+_new = object.__new__
+_tnew = tuple.__new__
+
+
+class IKResult(tuple):  # type: ignore[type-arg]
+    """The outcome of one IK solve (immutable).
 
     Attributes:
         q: Joint positions [rad | m], shape (dof,) (read-only). On failure, the best
@@ -33,17 +37,43 @@ class IKResult:
         reason: ``"converged"``, ``"closed form"`` or why it failed.
         config: The configuration labels (closed form), e.g. ``("right", "above", "down")``.
         attempts: Starts tried by the numeric solver (1 + restarts).
+
+    A tuple underneath: building one costs ~0.3 µs, where a frozen dataclass's
+    ``__init__`` costs ~2 µs of a ~6 µs closed-form call.
     """
 
-    q: NDArray[np.float64]
-    success: bool
-    position_error: float
-    rotation_error: float
-    iterations: int
-    solver: str
-    reason: str
-    config: tuple[str, ...] | None = None
-    attempts: int = 1
+    __slots__ = ()
+    _fields = ("q", "success", "position_error", "rotation_error", "iterations", "solver",
+               "reason", "config", "attempts")  # fmt: skip
+
+    def __new__(  # noqa: PLR0913
+        cls,
+        q: NDArray[np.float64],
+        success: bool,
+        position_error: float,
+        rotation_error: float,
+        iterations: int,
+        solver: str,
+        reason: str,
+        config: tuple[str, ...] | None = None,
+        attempts: int = 1,
+    ) -> IKResult:
+        return _tnew(cls, (q, success, position_error, rotation_error, iterations, solver,
+                           reason, config, attempts))  # fmt: skip
+
+    q: NDArray[np.float64] = property(itemgetter(0))  # type: ignore[assignment]
+    success: bool = property(itemgetter(1))  # type: ignore[assignment]
+    position_error: float = property(itemgetter(2))  # type: ignore[assignment]
+    rotation_error: float = property(itemgetter(3))  # type: ignore[assignment]
+    iterations: int = property(itemgetter(4))  # type: ignore[assignment]
+    solver: str = property(itemgetter(5))  # type: ignore[assignment]
+    reason: str = property(itemgetter(6))  # type: ignore[assignment]
+    config: tuple[str, ...] | None = property(itemgetter(7))  # type: ignore[assignment]
+    attempts: int = property(itemgetter(8))  # type: ignore[assignment]
+
+    def __repr__(self) -> str:
+        body = ", ".join(f"{k}={v!r}" for k, v in zip(self._fields, self, strict=True))
+        return f"IKResult({body})"
 
     def raise_if_failed(self) -> IKResult:
         """Return self, or raise :class:`UnreachableError` carrying this result.
@@ -56,20 +86,7 @@ class IKResult:
         return self
 
     def __bool__(self) -> bool:
-        return self.success
-
-
-_new = object.__new__
-_slot = vars(IKResult)  # the slot descriptors
-_set_q = _slot["q"].__set__
-_set_success = _slot["success"].__set__
-_set_pe = _slot["position_error"].__set__
-_set_re = _slot["rotation_error"].__set__
-_set_it = _slot["iterations"].__set__
-_set_solver = _slot["solver"].__set__
-_set_reason = _slot["reason"].__set__
-_set_config = _slot["config"].__set__
-_set_attempts = _slot["attempts"].__set__
+        return bool(self[1])
 
 
 def _closed_result(  # noqa: PLR0913
@@ -80,22 +97,9 @@ def _closed_result(  # noqa: PLR0913
     reason: str,
     config: tuple[str, ...] | None,
 ) -> IKResult:
-    """A closed-form :class:`IKResult` without the frozen dataclass ``__init__``.
-
-    That ``__init__`` costs ~2 µs of a ~6 µs call; the slots are set through their
-    descriptors instead.
-    """
-    self: IKResult = _new(IKResult)
-    _set_q(self, q)
-    _set_success(self, success)
-    _set_pe(self, position_error)
-    _set_re(self, rotation_error)
-    _set_it(self, 0)
-    _set_solver(self, "closed-form")
-    _set_reason(self, reason)
-    _set_config(self, config)
-    _set_attempts(self, 1)
-    return self
+    """A closed-form :class:`IKResult`, built without the keyword-argument handling."""
+    return _tnew(IKResult, (q, success, position_error, rotation_error, 0, "closed-form",  # type: ignore[no-any-return]
+                            reason, config, 1))  # fmt: skip
 
 
 @dataclass(frozen=True, slots=True)
