@@ -393,3 +393,21 @@ def test_closed_form_unreachable_is_a_result(models, name):
     for i in range(0, N, 97):
         S = ik_all(robot, Ts[i], Q0[i])
         assert len(S) == 0 and S.reason
+
+
+@pytest.mark.parametrize(("dh", "urdf"), [("ur5", "ur5_urdf")])
+def test_labels_do_not_depend_on_the_model_source(models, dh, urdf):
+    """The same arm from a DH table and from a URDF (other frames, a base turned by π)
+    gives each configuration the same arm / elbow / wrist words. (The bundled PUMA URDF
+    has other joint zeros than Craig's table: the same q is another posture there.)"""
+    a, b = models(dh), models(urdf)
+    lo, hi = np.maximum(a.lower, b.lower), np.minimum(a.upper, b.upper)
+    rng = np.random.default_rng(61)
+    for _ in range(n_samples(200)):
+        q = lo + rng.random(6) * (hi - lo)
+        Sa = ik_all(a, fk(a, q), q, equivalents=False)
+        Sb = ik_all(b, fk(b, q), q, equivalents=False)
+        ia = int(np.argmin(np.abs(np.asarray(Sa.q) - q).max(1)))
+        ib = int(np.argmin(np.abs(np.asarray(Sb.q) - q).max(1)))
+        assert np.abs(Sa.q[ia] - q).max() < 1e-6 and np.abs(Sb.q[ib] - q).max() < 1e-6
+        assert Sa.config[ia] == Sb.config[ib], q.tolist()

@@ -366,8 +366,10 @@ _BRANCH_WORDS = (("a1", "a0"), ("e1", "e0"), ("w1", "w0"))
 
 def _vocabulary(kind, H, P, X):  # type: ignore[no-untyped-def]
     """Label words: (arm, elbow, wrist) pairs for bit set / bit clear."""
-    # a shoulder offset along axis 2 (PUMA, UR) makes the arm right/left; else front/back
-    d = X[:3] - P[0] if kind != L.KIND_THREE_PARALLEL else P[3] - P[0]
+    # a shoulder offset along axis 2 (PUMA, UR) makes the arm right/left; else front/back.
+    # X: the wrist centre, or for the UR family the point where axes 5 and 6 meet (a point
+    # of axis 4 would do for neither: it may lie anywhere along the parallel axes)
+    d = X[:3] - P[0]
     offset = abs(float(np.dot(d, H[1])))
     arm = ("right", "left") if offset > 1e-6 else ("front", "back")
     return (arm, ("above", "below"), ("down", "up"))

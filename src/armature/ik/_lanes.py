@@ -430,7 +430,11 @@ def _lane_three_parallel(h, p, x, g, ln, tol):  # noqa: PLR0913
     c2, s2, _ = _sp1(h2, _sub(z, p2), _sub(y, p2))
     v = _rot(h3, c3, -s3, _rot(h2, c2, -s2, v1))
     c4, s4, _ = _sp1(h4, e, v)
-    lab = _labels(h1, p1, h2, p2, p3, c2, s2, z)
+    # labels from the point of axis 4 level with X along the parallel axes: any point of
+    # axis 4 gives the same elbow, but only X's shoulder offset is the model's, whatever
+    # point of axis 4 its frames (DH or URDF) happened to give
+    zl = _add(z, _scale(_dot(_sub(x, p4), h2), h2))
+    lab = _labels(h1, p1, h2, p2, p3, c2, s2, zl)
     va = _kept(ok1, one1, i1)
     vb = va & _kept(ok5, one5, i5)
     ok = vb & _kept(ok3, one3, i3)
