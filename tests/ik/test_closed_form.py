@@ -411,3 +411,23 @@ def test_labels_do_not_depend_on_the_model_source(models, dh, urdf):
         ib = int(np.argmin(np.abs(np.asarray(Sb.q) - q).max(1)))
         assert np.abs(Sa.q[ia] - q).max() < 1e-6 and np.abs(Sb.q[ib] - q).max() < 1e-6
         assert Sa.config[ia] == Sb.config[ib], q.tolist()
+
+
+@pytest.mark.parametrize("name", ["puma560", "ur5_urdf", "abb_irb2400"])
+def test_config_batch_equals_single_calls(models, name):
+    """A batch with ``config`` (one compiled call) picks for each target what a single
+    call with that config picks, and fails with the same reason where none matches."""
+    robot = models(name)
+    N = 61
+    Ts = np.array(fk(robot, robot.random_q(N, seed=71)))
+    Ts[::13, :3, 3] *= 40.0  # unreachable
+    Q0 = robot.random_q(N, seed=72)
+    words = ik_all(robot, Ts[1], Q0[1]).config[0]
+    for config in (",".join(words), f"{words[0]},*,{words[2]}"):
+        B = ik(robot, Ts, Q0, config=config)
+        assert B.solver == "closed-form"
+        for i in range(N):
+            r = ik(robot, Ts[i], Q0[i], config=config)
+            assert r.success == B.success[i] and r.reason == B.reason[i], (config, i)
+            np.testing.assert_array_equal(r.q, B.q[i])
+        assert B.success.sum() > N // 4 and not B.success[::13].any()

@@ -37,6 +37,7 @@ from armature.ik._layout import (
 from armature.kinematics._kernels import _fk_block, fk_into
 
 _opts = {"cache": True, "nogil": True, "error_model": "numpy"}
+ALL_CONFIGS = 255  # every configuration bit pattern 0..7 allowed
 
 _B = types.Array(float64, 1, "C", readonly=True)
 _T = types.Array(float64, 2, "A", readonly=True)
@@ -167,11 +168,11 @@ def _one(Tt, q0):
 
 
 @njit(**_opts)
-def _nearest_of(blob, model, Tt, q0, tol, W, l0, out, q, T):  # noqa: PLR0913
+def _nearest_of(blob, model, Tt, q0, tol, W, l0, out, q, T, allowed):  # noqa: PLR0913
     """The FK-verified solution of lanes l0..l0+7 nearest q0 into out (see cf_nearest).
 
     q (dof,), T (4, 4) are scratch. Verifies the nearest candidate, then the next on
-    failure.
+    failure. Only lanes whose configuration bits c have bit c of ``allowed`` set count.
     """
     dof = int(blob[2])
     lo = blob[CF_LO : CF_LO + dof]
@@ -189,7 +190,8 @@ def _nearest_of(blob, model, Tt, q0, tol, W, l0, out, q, T):  # noqa: PLR0913
         for s in range(8):
             d = W[rd, l0 + s]
             if d < np.inf and not (done >> s) & 1 and (best < 0 or d < W[rd, l0 + best]):
-                best = s
+                if allowed == ALL_CONFIGS or (allowed >> _code(blob, W, l0 + s)) & 1:
+                    best = s
         if best < 0:
             break
         done |= 1 << best
@@ -241,16 +243,17 @@ def cf_nearest(blob, Tt, q0, tol, out):
     W = solve_block(blob, *_one(Tt, q0), 0, 8)
     S = np.empty(16 + dof)
     _nearest_of(blob, blob[int(blob[3]) :], Tt, q0, tol, W, 0, out, S[16:],
-                S[:16].reshape((4, 4)))  # fmt: skip
+                S[:16].reshape((4, 4)), ALL_CONFIGS)  # fmt: skip
 
 
 @njit(**_opts)
-def _pick(blob, W, l0, qrow, orow):
+def _pick(blob, W, l0, qrow, orow, allowed):
     """Lane (0..7, or -1) of lanes l0..l0+7 nearest q0; its q into qrow, info into orow.
 
     orow (dof + NEAREST_EXTRA,) gets the configuration bits, raw solution count and
     singular flag of :func:`cf_nearest`; the lane is the first candidate of
-    :func:`_nearest_of` (lowest |q − q0|, first on ties).
+    :func:`_nearest_of` (lowest |q − q0| among the ``allowed`` configurations, first on
+    ties).
     """
     dof = int(blob[2])
     n = 0
@@ -261,7 +264,8 @@ def _pick(blob, W, l0, qrow, orow):
         n += int(W[R_OK, l0 + s])
         d = W[R_DIST, l0 + s]
         if d < np.inf and (best < 0 or d < W[R_DIST, l0 + best]):
-            best = s
+            if allowed == ALL_CONFIGS or (allowed >> _code(blob, W, l0 + s)) & 1:
+                best = s
     orow[dof + 4] = n
     orow[dof + 5] = sing
     if best >= 0:
@@ -271,16 +275,17 @@ def _pick(blob, W, l0, qrow, orow):
     return best
 
 
-CF_BATCH_SIG = void(_B, _TT, _VV, float64, int64, float64[:, ::1])
+CF_BATCH_SIG = void(_B, _TT, _VV, float64, int64, int64, float64[:, ::1])
 _CHUNK = 64  # targets a parallel task: one block FK checks their nearest candidates
 
 
 @njit(parallel=True, **_opts)
-def cf_batch(blob, Ts, Q0, tol, threads, out):
+def cf_batch(blob, Ts, Q0, tol, threads, allowed, out):
     """:func:`cf_nearest` for every target Ts[i] from Q0[i]; out (N, dof + NEAREST_EXTRA).
 
-    ``threads``: numba's thread count (a chunk is smaller when that keeps them all busy;
-    asked here, numba's count would make the kernel uncacheable).
+    ``allowed``: bit c set for every configuration c (bits of :func:`_code`) that may be
+    chosen (ALL_CONFIGS: any). ``threads``: numba's thread count (a chunk is smaller when
+    that keeps them all busy; asked here, numba's count would make the kernel uncacheable).
 
     Blocks of LANES / 8 targets are solved together (one SIMD pass over their branches);
     the nearest candidate of every target of a chunk is checked by one block FK (SIMD over
@@ -305,7 +310,7 @@ def cf_batch(blob, Ts, Q0, tol, threads, out):
             W = solve_block(blob, Ts, Q0, c0 + b0, 8 * nt)
             for k in range(nt):
                 t = b0 + k
-                lane[t] = _pick(blob, W, 8 * k, Qc[t], out[c0 + t])
+                lane[t] = _pick(blob, W, 8 * k, Qc[t], out[c0 + t], allowed)
         _fk_block(model, Qc, Tc, 0, nc)
         S = np.empty(16 + dof)
         T = S[:16].reshape((4, 4))
@@ -329,7 +334,7 @@ def cf_batch(blob, Ts, Q0, tol, threads, out):
                 o[dof + 3] = 1
             else:  # the scalar path from the start: polish, then the next candidates
                 W = solve_block(blob, Ts, Q0, c0 + t, 8)
-                _nearest_of(blob, model, Ts[c0 + t], Q0[c0 + t], tol, W, 0, o, q, T)
+                _nearest_of(blob, model, Ts[c0 + t], Q0[c0 + t], tol, W, 0, o, q, T, allowed)
 
 
 @njit(void(_B, _T, float64[:, ::1], int64[::1], int64[::1]), **_opts)

@@ -405,18 +405,13 @@ def _cf_fail(robot, q, T, reason):  # type: ignore[no-untyped-def]
 def _cf_batch(robot, sv, Ts, Q0, config, tol_pos, tol_rot):  # type: ignore[no-untyped-def]
     N = Ts.shape[0]
     dof = robot.dof
-    if config is not None:  # configuration selection: one target at a time
-        rs = [_cf_one(robot, sv, Ts[i], Q0[i], config, tol_pos, tol_rot) for i in range(N)]
-        Q = np.array([r.q for r in rs]).reshape(N, dof)
-        Q.setflags(write=False)
-        z = np.zeros(N, dtype=np.int64)
-        return IKBatchResult(
-            Q, np.array([r.success for r in rs], dtype=bool),
-            np.array([r.position_error for r in rs]), np.array([r.rotation_error for r in rs]),
-            z, "closed-form", tuple(r.reason for r in rs), z + 1,
-        )  # fmt: skip
+    allowed = CK.ALL_CONFIGS
+    if config is not None:  # the configurations whose words match, as a bit set
+        want = _parse_config(config)
+        allowed = sum(1 << int(c) for c, w in sv.words.items() if _matches(w, want))
     out = np.empty((N, dof + NEAREST_EXTRA))
-    K.ready(CK.cf_batch, CK.CF_BATCH_SIG)(sv.blob, Ts, Q0, 1e-9, get_num_threads(), out)
+    K.ready(CK.cf_batch, CK.CF_BATCH_SIG)(sv.blob, Ts, Q0, 1e-9, get_num_threads(), allowed,
+                                          out)  # fmt: skip
     found = out[:, dof + 3] > 0
     within = (out[:, dof] <= tol_pos) & (out[:, dof + 1] <= tol_rot)
     succ = found & within
@@ -427,6 +422,11 @@ def _cf_batch(robot, sv, Ts, Q0, config, tol_pos, tol_rot):  # type: ignore[no-u
     miss = np.flatnonzero(~found)
     if miss.size:  # as single calls report them: the errors of q0 (returned as q)
         out[miss, dof], out[miss, dof + 1] = _pose_errors(robot, out[miss, :dof], Ts[miss])
+    if config is not None and miss.size:  # their reasons name the configurations there are
+        rs = list(reasons)
+        for i in miss:
+            rs[i] = _cf_one(robot, sv, Ts[i], Q0[i], config, tol_pos, tol_rot).reason
+        reasons = tuple(rs)
     out.setflags(write=False)
     z = np.zeros(N, dtype=np.int64)
     return IKBatchResult(out[:, :dof], succ, out[:, dof], out[:, dof + 1], z, "closed-form",
