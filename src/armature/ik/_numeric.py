@@ -369,10 +369,7 @@ def _cf_one(robot, sv, T, q0, config, tol_pos, tol_rot):  # type: ignore[no-unty
             pick = i
             break
     if pick < 0:
-        reason = S.reason or f"no solution with configuration {','.join(want or ())}"
-        if S.reason == "" and len(S):
-            have = sorted({",".join(c) for c in S.config})
-            reason += f" (available: {'; '.join(have)})"
+        reason = _no_config_reason(S, want)
         q = np.array(q0, dtype=np.float64)
         q.setflags(write=False)
         return _cf_fail(robot, q, T, reason)
@@ -382,6 +379,15 @@ def _cf_one(robot, sv, T, q0, config, tol_pos, tol_rot):  # type: ignore[no-unty
     reason = _CF_REASONS[(1 if S.singular else 0) if ok else 2]
     return IKResult(q, bool(ok), float(S.position_error[pick]), float(S.rotation_error[pick]), 0,
                     "closed-form", reason, S.config[pick])  # fmt: skip
+
+
+def _no_config_reason(S, want):  # type: ignore[no-untyped-def]
+    """Why no solution of S has the configuration want (and which ones there are)."""
+    reason = S.reason or f"no solution with configuration {','.join(want or ())}"
+    if S.reason == "" and len(S):
+        have = sorted({",".join(c) for c in S.config})
+        reason += f" (available: {'; '.join(have)})"
+    return reason
 
 
 _empty = np.empty
@@ -425,7 +431,7 @@ def _cf_batch(robot, sv, Ts, Q0, config, tol_pos, tol_rot):  # type: ignore[no-u
     if config is not None and miss.size:  # their reasons name the configurations there are
         rs = list(reasons)
         for i in miss:
-            rs[i] = _cf_one(robot, sv, Ts[i], Q0[i], config, tol_pos, tol_rot).reason
+            rs[i] = _no_config_reason(solve_all(sv, Ts[i], Q0[i], 1, 1e-9, robot), want)
         reasons = tuple(rs)
     out.setflags(write=False)
     z = np.zeros(N, dtype=np.int64)
