@@ -45,24 +45,14 @@ def test_success_rate_random_reachable(models, name):
     _check_successes(robot, res, Ts)
 
 
+@pytest.mark.parametrize("start", ["fixed", "random per target"])
 @pytest.mark.parametrize("name", NUMERIC)
-def test_fixed_start(models, name):
+def test_success_from_a_given_start(models, name, start):
     robot = models(name)
     N = n_samples(1000)
     Ts = fk(robot, robot.random_q(N, seed=3))
-    q0 = robot.random_q(seed=9)
+    q0 = robot.random_q(seed=9) if start == "fixed" else robot.random_q(N, seed=14)
     res = ik(robot, Ts, q0, solver="numeric")
-    assert res.success_rate >= 0.999
-    _check_successes(robot, res, Ts)
-
-
-@pytest.mark.parametrize("name", NUMERIC)
-def test_random_start_per_target(models, name):
-    robot = models(name)
-    N = n_samples(1000)
-    Ts = fk(robot, robot.random_q(N, seed=13))
-    Q0 = robot.random_q(N, seed=14)
-    res = ik(robot, Ts, Q0, solver="numeric")
     assert res.success_rate >= 0.999
     _check_successes(robot, res, Ts)
 
