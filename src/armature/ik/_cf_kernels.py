@@ -33,6 +33,7 @@ from armature.ik._layout import (
     CF_LO,
     CF_NONFINITE_Q0,
     CF_NONFINITE_T,
+    NEAREST_EXTRA,
 )
 from armature.kinematics._kernels import _fk_block, fk_into
 
@@ -227,23 +228,25 @@ def _nearest_of(blob, model, Tt, q0, tol, W, l0, out, q, T, allowed):  # noqa: P
     out[dof + 5] = sing
 
 
-@njit(void(_B, _T, _V, float64, float64[::1]), **_opts)
+@njit(types.UniTuple(float64, NEAREST_EXTRA)(_B, _T, _V, float64, float64[::1]), **_opts)
 def cf_nearest(blob, Tt, q0, tol, out):
     """The FK-verified closed-form solution nearest q0 (2π-equivalents included).
 
     ``out`` (dof + NEAREST_EXTRA,): q, then |e_pos|, |e_rot|, configuration bits, found
     (1/0, or a negative CF_* status for bad inputs), raw solution count, singular family.
-    Without a solution q is q0 and the errors are inf.
+    Without a solution q is q0 and the errors are inf. Returns out[dof:] as a tuple (from
+    Python, cheaper than reading them back from the array).
     """
     dof = int(blob[2])
     bad = _check_inputs(blob, Tt, q0)
     if bad != 0:
         out[dof + 3] = bad
-        return
+        return (np.inf, np.inf, -1.0, float(bad), 0.0, 0.0)
     W = solve_block(blob, *_one(Tt, q0), 0, 8)
     S = np.empty(16 + dof)
     _nearest_of(blob, blob[int(blob[3]) :], Tt, q0, tol, W, 0, out, S[16:],
                 S[:16].reshape((4, 4)), ALL_CONFIGS)  # fmt: skip
+    return (out[dof], out[dof + 1], out[dof + 2], out[dof + 3], out[dof + 4], out[dof + 5])
 
 
 @njit(**_opts)

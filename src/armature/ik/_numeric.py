@@ -349,8 +349,8 @@ def _cf_one(robot, sv, T, q0, config, tol_pos, tol_rot):  # type: ignore[no-unty
     if config is None:
         dof = sv.dof
         out = _empty(dof + NEAREST_EXTRA)
-        _cf_nearest(sv.blob, T, q0, 1e-9, out)  # float64 arrays (checked by the caller)
-        ep, er, code, found, nraw, sing = out[dof:].tolist()
+        # float64 arrays (checked by the caller)
+        ep, er, code, found, nraw, sing = _cf_nearest(sv.blob, T, q0, 1e-9, out)
         if found < 0:
             raise input_error(int(found), robot)
         out.setflags(write=False)
