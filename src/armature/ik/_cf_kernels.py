@@ -12,7 +12,7 @@ from __future__ import annotations
 import numpy as np
 from numba import float64, int64, njit, prange, types, void
 
-from armature.ik._kernels import _polish
+from armature.ik._kernels import _polish, _rel_rot
 from armature.ik._lanes import (
     LANES,
     R_CODE,
@@ -99,22 +99,12 @@ def _pose_err(Tt, T):
     dx = Tt[0, 3] - T[0, 3]
     dy = Tt[1, 3] - T[1, 3]
     dz = Tt[2, 3] - T[2, 3]
-    tr = 0.0
-    for i in range(3):
-        for j in range(3):
-            tr += Tt[i, j] * T[i, j]
-    # skew part of Re = Rt Rᵀ: Re[i, j] = Rt[i, :] · R[j, :]
-    r21 = Tt[2, 0] * T[1, 0] + Tt[2, 1] * T[1, 1] + Tt[2, 2] * T[1, 2]
-    r12 = Tt[1, 0] * T[2, 0] + Tt[1, 1] * T[2, 1] + Tt[1, 2] * T[2, 2]
-    r02 = Tt[0, 0] * T[2, 0] + Tt[0, 1] * T[2, 1] + Tt[0, 2] * T[2, 2]
-    r20 = Tt[2, 0] * T[0, 0] + Tt[2, 1] * T[0, 1] + Tt[2, 2] * T[0, 2]
-    r10 = Tt[1, 0] * T[0, 0] + Tt[1, 1] * T[0, 1] + Tt[1, 2] * T[0, 2]
-    r01 = Tt[0, 0] * T[1, 0] + Tt[0, 1] * T[1, 1] + Tt[0, 2] * T[1, 2]
+    r00, r01, r02, r10, r11, r12, r20, r21, r22 = _rel_rot(Tt, T)
     vx = r21 - r12
     vy = r02 - r20
     vz = r10 - r01
     s2 = np.sqrt(vx * vx + vy * vy + vz * vz)  # 2 sin θ
-    c = 0.5 * (tr - 1.0)
+    c = 0.5 * (r00 + r11 + r22 - 1.0)
     if c > 0.0 and s2 < 1e-4:  # θ = asin(s2 / 2) to ~1e-20
         er = 0.5 * s2 * (1.0 + s2 * s2 * (1.0 / 24.0))
     else:

@@ -332,6 +332,23 @@ def _wrist(h, g, c1, s1, c2, s2, c3, s3, cr, sr, sg, tol):  # noqa: PLR0913
 
 
 @_inl
+def _sw_finish(h, g, cr, sr, tol, cphi, sphi, c2, s2, c3, s3, lab, code, first, second, j):  # noqa: PLR0913
+    """A spherical-wrist lane's outputs, joints 1..3 known: the wrist (root j) and flags.
+
+    Validity and singularity follow the subproblems in the order they were solved:
+    ``first``, ``second``, each (solvable, single, degenerate, root bit).
+    """
+    t4, t5, t6, ok4, one4, deg4 = _wrist(h, g, cphi, -sphi, c2, s2, c3, s3, cr, sr,
+                                         1.0 - 2.0 * j, tol)  # fmt: skip
+    va = _kept(first[0], first[1], first[3])
+    vb = va & _kept(second[0], second[1], second[3])
+    ok = vb & _kept(ok4, one4, j)
+    sing = first[2] | (va & second[2]) | (vb & deg4)
+    return (_atan2(-sphi, cphi), _atan2(s2, c2), _atan2(s3, c3), t4, t5, t6, code + 4 * j, lab,
+            ok, sing)  # fmt: skip
+
+
+@_inl
 def _lane_sw_parallel(h, p, x, g, cr, sr, ln, tol):  # noqa: PLR0913
     """Kind 1 (axes 4, 5, 6 intersect, 2 ∥ 3): lane ln = 4 i1 + 2 i3 + j."""
     x = (x[0], x[1], x[2])
@@ -351,15 +368,8 @@ def _lane_sw_parallel(h, p, x, g, cr, sr, ln, tol):  # noqa: PLR0913
     z = _exp(h3, p3, c3, s3, x)
     c2, s2, _ = _sp1(h2, _sub(z, p2), _sub(y, p2))
     lab = _labels(h1, p1, h2, p2, p3, c2, s2, z)
-    t4, t5, t6, ok4, one4, deg4 = _wrist(h, g, cphi, -sphi, c2, s2, c3, s3, cr, sr,
-                                         1.0 - 2.0 * j, tol)  # fmt: skip
-    v1 = _kept(ok1, one1, i1)
-    v3 = v1 & _kept(ok3, one3, i3)
-    ok = v3 & _kept(ok4, one4, j)
-    sing = deg1 | (v1 & deg3) | (v3 & deg4)
-    code = i1 + 2 * i3 + 4 * j
-    return (_atan2(-sphi, cphi), _atan2(s2, c2), _atan2(s3, c3), t4, t5, t6, code, lab, ok,
-            sing)  # fmt: skip
+    return _sw_finish(h, g, cr, sr, tol, cphi, sphi, c2, s2, c3, s3, lab, i1 + 2 * i3,
+                      (ok1, one1, deg1, i1), (ok3, one3, deg3, i3), j)  # fmt: skip
 
 
 @_inl
@@ -382,15 +392,8 @@ def _lane_sw_intersect(h, p, x, g, cr, sr, ln, tol):  # noqa: PLR0913
     r = _rot(h1, cphi, sphi, dw)
     c2, s2, _ = _sp1(h2, z, r)
     lab = _labels(h1, p1, h2, p2, p3, c2, s2, z3)
-    t4, t5, t6, ok4, one4, deg4 = _wrist(h, g, cphi, -sphi, c2, s2, c3, s3, cr, sr,
-                                         1.0 - 2.0 * j, tol)  # fmt: skip
-    v3 = _kept(ok3, one3, i3)
-    v1 = v3 & _kept(ok1, one1, i1)
-    ok = v1 & _kept(ok4, one4, j)
-    sing = deg3 | (v3 & deg1) | (v1 & deg4)
-    code = i1 + 2 * i3 + 4 * j
-    return (_atan2(-sphi, cphi), _atan2(s2, c2), _atan2(s3, c3), t4, t5, t6, code, lab, ok,
-            sing)  # fmt: skip
+    return _sw_finish(h, g, cr, sr, tol, cphi, sphi, c2, s2, c3, s3, lab, i1 + 2 * i3,
+                      (ok3, one3, deg3, i3), (ok1, one1, deg1, i1), j)  # fmt: skip
 
 
 @_inl
