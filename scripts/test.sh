@@ -7,6 +7,12 @@ VENV="${ARMATURE_VENV:-.venv}"
 python3 -m venv "$VENV"
 "$VENV/bin/python" -m pip install -q --upgrade pip
 "$VENV/bin/python" -m pip install -q -e '.[test]'
+# the viewer's tests drive Debian's Chromium through Playwright (Playwright's own browser
+# download cannot reach its host from CI machines); ARMATURE_CHROMIUM names another binary
+if [ -z "${ARMATURE_CHROMIUM:-}" ] && ! command -v chromium >/dev/null 2>&1; then
+  SUDO=""; [ "$(id -u)" -ne 0 ] && SUDO="sudo"
+  $SUDO apt-get update -qq && $SUDO apt-get install -y -qq chromium >/dev/null
+fi
 "$VENV/bin/ruff" check src tests benchmarks examples
 "$VENV/bin/ruff" format --check src tests benchmarks examples
 "$VENV/bin/mypy"

@@ -60,6 +60,11 @@ _LAZY = {
     "Manipulator": ("armature.control", "Manipulator"),
     "Position": ("armature.control", "Position"),
     "Transform": ("armature.control", "Transform"),
+    # the web viewer and the reachability maps: optional extras, loaded on first use
+    "viz": ("armature.viz", None),
+    "reach": ("armature.reach", None),
+    "reachability": ("armature.reach", "reachability"),
+    "ReachabilityMap": ("armature.reach", "ReachabilityMap"),
 }
 
 
@@ -76,6 +81,10 @@ def __getattr__(name: str) -> Any:
 
 
 __all__ = [
+    "ReachabilityMap",
+    "reach",
+    "reachability",
+    "viz",
     "Controller",
     "Manipulator",
     "Position",
