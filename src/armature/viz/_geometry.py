@@ -59,6 +59,7 @@ DEFAULT_COLLISION_RGBA = (0.95, 0.55, 0.15, 0.55)
 #: Colours of the synthesised stick model: link segments and joint cylinders.
 SEGMENT_RGBA = (0.80, 0.82, 0.86, 1.0)
 JOINT_RGBA = (0.95, 0.55, 0.12, 1.0)
+BASE_RGBA = (0.35, 0.37, 0.42, 1.0)
 #: Largest mesh file read [bytes]; a bigger one is refused with a GeometryWarning.
 MAX_MESH_BYTES = 256 * 1024 * 1024
 
@@ -157,8 +158,9 @@ def robot_parts(
     that kind at all (a DH model, a kinematics-only URDF) gets the synthesised stick
     model instead: a cylinder per link segment (parent frame origin to child frame origin)
     and one along each movable joint's axis, sized from the robot's reach (radius 3.5% of
-    the sum of segment lengths, at least 5 mm). A link whose geometry all failed to load
-    gets the segments that leave it, so the arm is still drawn whole.
+    the sum of segment lengths, at least 5 mm), on a base plate under the root frame. A
+    link whose geometry all failed to load gets the segments that leave it, so the arm is
+    still drawn whole.
 
     The result is kept with the robot (``robot.derived``), so warnings come on the first
     call for each ``(kind, package_roots)`` only.
@@ -486,6 +488,14 @@ def _stick_model(robot: Robot, links: set[str]) -> list[Part]:
             T_end[:3, 3] = j.origin[:3, 3]
             parts.append(_part(j.parent, "frame-model", ball.vertices, ball.faces, T_end,
                                SEGMENT_RGBA, "dh-link"))  # fmt: skip
+    root = robot.links[0] if robot.links else None
+    if root in links:
+        # a flat plate under the root frame says where the robot stands
+        plate = tm.creation.cylinder(radius=3.0 * r, height=0.8 * r, sections=32)
+        T = np.eye(4)
+        T[2, 3] = -0.4 * r
+        parts.append(_part(root, "frame-model", plate.vertices, plate.faces, T, BASE_RGBA,
+                           "dh-link"))  # fmt: skip
     for j in robot.description.joints:
         if j.child not in links or j.type in ("fixed", "floating", "planar"):
             continue
