@@ -258,7 +258,7 @@ def _build_parts(robot: Robot, kind: str, roots: tuple[str, ...]) -> list[Part]:
             for col in lk.collisions:
                 if not isinstance(col.geometry, Mesh):
                     part = _element_part(
-                        lk.name, "collision", col.geometry, col.origin, DEFAULT_RGBA, loader
+                        lk.name, kind, col.geometry, col.origin, DEFAULT_RGBA, loader
                     )
                     if part is not None:
                         got.append(part)
@@ -477,17 +477,14 @@ def _stick_model(robot: Robot, links: set[str]) -> list[Part]:
         if j.parent not in links:
             continue
         if length > 1e-9:
-            # a cylinder along z of the right length, turned onto the segment direction
+            # a cylinder along z of the right length, turned onto the segment direction, with
+            # a ball at the far end that rounds off the elbow to the next segment
             cyl = tm.creation.cylinder(radius=r, height=length, sections=16)
+            V = np.concatenate([cyl.vertices, ball.vertices + [0.0, 0.0, 0.5 * length]])
+            F = np.concatenate([cyl.faces, ball.faces + len(cyl.vertices)])
             T = _z_onto(j.origin[:3, 3] / length)
             T[:3, 3] = 0.5 * j.origin[:3, 3]
-            parts.append(_part(j.parent, "frame-model", cyl.vertices, cyl.faces, T,
-                               SEGMENT_RGBA, "dh-link"))  # fmt: skip
-            # a ball at the far end rounds off the elbow between two segments
-            T_end = np.eye(4)
-            T_end[:3, 3] = j.origin[:3, 3]
-            parts.append(_part(j.parent, "frame-model", ball.vertices, ball.faces, T_end,
-                               SEGMENT_RGBA, "dh-link"))  # fmt: skip
+            parts.append(_part(j.parent, "frame-model", V, F, T, SEGMENT_RGBA, "dh-link"))
     root = robot.links[0] if robot.links else None
     if root in links:
         # a flat plate under the root frame says where the robot stands
