@@ -1,0 +1,508 @@
+"""The live web viewer: robots in a browser, joint sliders, drag-to-solve IK, playback.
+
+Built on viser (a three.js client served over a local websocket). Every robot shown sits
+under its own root node, named after it (or after the manipulator it follows), placed at
+its base in the world. See ``docs/viewer.md``.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import io
+import re
+import threading
+from collections.abc import Iterator, Sequence
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from armature._errors import ArmatureError, InputError
+from armature.viz._follow import Follower
+from armature.viz._ikdrag import IKDrag
+from armature.viz._panel import JointPanel, Toggles
+from armature.viz._playback import Playback
+from armature.viz._samples import samples_of
+from armature.viz._scene import RobotScene, robot_reach
+
+if TYPE_CHECKING:
+    from armature.model import Robot
+
+__all__ = ["Viewer"]
+
+
+def _viser() -> Any:
+    try:
+        import viser
+    except ImportError:
+        raise ArmatureError("the web viewer needs viser: pip install 'armature[viz]'") from None
+    return viser
+
+
+@contextlib.contextmanager
+def _quiet() -> Iterator[None]:
+    # viser prints a banner with its address on start and a line on stop; the viewer
+    # reports its own address (Viewer.url), and a library should not write to stdout
+    with contextlib.redirect_stdout(io.StringIO()):
+        yield
+
+
+@dataclass
+class _Shown:
+    """One robot in the viewer."""
+
+    name: str
+    robot: Robot
+    base: NDArray[np.float64]
+    q: NDArray[np.float64]
+    scene: RobotScene
+    panel: JointPanel
+    drag: IKDrag
+    followed: bool = False
+    lock: threading.Lock = field(default_factory=threading.Lock)
+
+
+class Viewer:
+    """A web page showing robots live, served on this machine.
+
+    ::
+
+        viewer = am.viz.Viewer(am.models.puma560(), port=0)
+        print(viewer.url)              # open it in a browser
+        viewer.show(q); viewer.play(traj); viewer.follow(arm)
+        viewer.close()                 # or use it as a context manager
+
+    The page has one slider per joint (moving the robot by FK), toggles for collision
+    geometry, link frames and joint axes, and a draggable target at the tool: dragging it
+    solves IK live (the closed form's other solutions drawn as translucent ghosts), with
+    the residual and the manipulability shown.
+
+    Args:
+        robot: The robot to show (more with :meth:`add_robot` or :meth:`follow`), or
+            ``None`` for an empty viewer.
+        host: Address to serve on; the default serves this machine only.
+        port: TCP port; 0 picks a free one. A port in use moves on to the next free one
+            (read :attr:`url`).
+        collision: Show the collision geometry at start.
+        frames: Show the link frames and joint axes at start.
+        q: Initial joint positions [rad | m], shape (dof,); default ``robot.q_zero``
+            clipped into the limits.
+        package_roots: Folders for ``package://`` mesh URIs (as for ``Robot.from_urdf``).
+
+    Raises:
+        ArmatureError: viser is not installed (names the extra to install).
+    """
+
+    def __init__(
+        self,
+        robot: Robot | None = None,
+        *,
+        host: str = "127.0.0.1",
+        port: int = 8080,
+        collision: bool = False,
+        frames: bool = False,
+        q: ArrayLike | None = None,
+        package_roots: Sequence[str | Path] = (),
+    ) -> None:
+        viser = _viser()
+        if not isinstance(port, int) or not 0 <= port <= 65535:
+            raise InputError("port", f"must be a TCP port in [0, 65535], got {port!r}")
+        with _quiet():
+            self.server = viser.ViserServer(host=host, port=port, verbose=False)
+        self._host = host
+        self._closed = False
+        self._lock = threading.RLock()
+        self._shown: dict[str, _Shown] = {}
+        self._followers: list[Follower] = []
+        self._playbacks: list[Playback] = []
+        self._package_roots = tuple(str(p) for p in package_roots)
+        self._show_collision = bool(collision)
+        self._show_frames = bool(frames)
+        self._show_joint_axes = bool(frames)
+        self.server.scene.set_up_direction("+z")
+        self.server.gui.configure_theme(control_width="large")
+        self.toggles = Toggles(self.server, collision=collision, frames=frames,
+                               on_change=self._toggled)  # fmt: skip
+        if robot is not None:
+            self.add_robot(robot, q=q)
+
+    # ------------------------------------------------------------------ lifecycle
+    @property
+    def url(self) -> str:
+        """The page's address, e.g. ``"http://127.0.0.1:8080"``."""
+        host = "localhost" if self._host in ("0.0.0.0", "::") else self._host
+        if ":" in host:
+            host = f"[{host}]"
+        return f"http://{host}:{self.server.get_port()}"
+
+    @property
+    def port(self) -> int:
+        """The TCP port served on."""
+        return int(self.server.get_port())
+
+    @property
+    def robots(self) -> tuple[str, ...]:
+        """Names of the robots shown, in the order they were added."""
+        return tuple(self._shown)
+
+    @property
+    def closed(self) -> bool:
+        """True after :meth:`close`."""
+        return self._closed
+
+    def close(self) -> None:
+        """Stop following and playback and stop serving; safe to call twice."""
+        with self._lock:
+            if self._closed:
+                return
+            self._closed = True
+        for f in self._followers:
+            f.stop()
+        for p in self._playbacks:
+            p.stop()
+        with _quiet():
+            self.server.stop()
+
+    def __enter__(self) -> Viewer:
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.close()
+
+    def __repr__(self) -> str:
+        state = "closed" if self._closed else self.url
+        return f"Viewer({', '.join(self._shown) or 'no robots'}; {state})"
+
+    def _check_open(self) -> None:
+        if self._closed:
+            raise ArmatureError("the viewer is closed")
+
+    # ------------------------------------------------------------------ robots
+    def add_robot(
+        self,
+        robot: Robot,
+        *,
+        name: str | None = None,
+        base: ArrayLike | None = None,
+        q: ArrayLike | None = None,
+    ) -> str:
+        """Show another robot (its own root node, sliders and IK target).
+
+        Args:
+            robot: The robot.
+            name: Its name in the viewer (default the robot's name).
+            base: ``T_world_base``, shape (4, 4) [m]: where its root node sits in the
+                world; default identity.
+            q: Initial joint positions [rad | m], shape (dof,).
+
+        Returns:
+            The name it is shown under.
+
+        Raises:
+            InputError: The name is taken or malformed, or base / q is malformed.
+        """
+        from armature.model import Robot as _Robot
+
+        self._check_open()
+        if not isinstance(robot, _Robot):
+            raise InputError("robot", f"expected an armature Robot, got {type(robot).__name__}")
+        name = robot.name if name is None else name
+        if not isinstance(name, str) or not re.fullmatch(r"[A-Za-z0-9_.\-]+", name):
+            raise InputError("name", f"must be letters, digits, '_', '.' or '-', got {name!r}")
+        if name in self._shown:
+            raise InputError("name", f"a robot named {name!r} is already shown")
+        T = np.eye(4) if base is None else _pose(base, "base")
+        q0 = self._initial_q(robot, q)
+        with self._lock:
+            scene = RobotScene(self.server, robot, f"/{name}", T, q0,
+                               package_roots=self._package_roots)  # fmt: skip
+            scene.show_collision(self._show_collision)
+            scene.show_frames(self._show_frames)
+            scene.show_joint_axes(self._show_joint_axes)
+
+            def slid(qs: NDArray[np.float64], _n: str = name) -> None:
+                self._apply(_n, qs, source="slider")
+
+            def solved(qs: NDArray[np.float64], _n: str = name) -> None:
+                self._apply(_n, qs, source="ik")
+
+            panel = JointPanel(self.server, name, robot, q0, slid)
+            entry = _Shown(name, robot, T, q0, scene, panel, None)  # type: ignore[arg-type]
+            entry.drag = IKDrag(self.server, scene, lambda: entry.q.copy(), solved,
+                                panel.set_status)  # fmt: skip
+            self._shown[name] = entry
+            self._status(entry)
+            if len(self._shown) == 1:
+                self._aim_camera(robot, T)
+        return name
+
+    def _initial_q(self, robot: Robot, q: ArrayLike | None) -> NDArray[np.float64]:
+        if q is None:
+            lo = np.where(np.isfinite(robot.lower), robot.lower, -np.inf)
+            hi = np.where(np.isfinite(robot.upper), robot.upper, np.inf)
+            return np.clip(robot.q_zero, lo, hi)
+        return _q(robot, q)
+
+    def _aim_camera(self, robot: Robot, T_world_base: NDArray[np.float64]) -> None:
+        r = robot_reach(robot)
+        centre = T_world_base[:3, 3] + np.array([0.0, 0.0, 0.35 * r])
+        cam = self.server.initial_camera
+        cam.look_at = tuple(centre)
+        cam.position = tuple(centre + np.array([1.4, -1.6, 0.7]) * r)
+        self.server.scene.add_grid("/grid", width=4 * r, height=4 * r,
+                                   cell_size=max(0.05, round(r / 10, 2)))  # fmt: skip
+
+    def _entry(self, robot: str | None) -> _Shown:
+        self._check_open()
+        if robot is None:
+            if not self._shown:
+                raise InputError("robot", "the viewer shows no robot yet (add_robot)")
+            if len(self._shown) > 1:
+                raise InputError("robot", f"name the robot: one of {sorted(self._shown)}")
+            return next(iter(self._shown.values()))
+        if robot not in self._shown:
+            raise InputError("robot", f"no robot {robot!r} in the viewer; shown: "
+                                      f"{sorted(self._shown)}")  # fmt: skip
+        return self._shown[robot]
+
+    # ------------------------------------------------------------------ state
+    def q(self, robot: str | None = None) -> NDArray[np.float64]:
+        """The joint positions shown [rad | m], shape (dof,) (a copy).
+
+        Args:
+            robot: Which robot (needed when several are shown).
+        """
+        return self._entry(robot).q.copy()
+
+    def show(self, q: ArrayLike, *, robot: str | None = None) -> None:
+        """Draw a robot at q; the sliders and the IK target follow.
+
+        Args:
+            q: Joint positions [rad | m], shape (dof,).
+            robot: Which robot (needed when several are shown).
+
+        Raises:
+            InputError: q has the wrong shape or a non-finite entry, or no such robot.
+        """
+        e = self._entry(robot)
+        self._apply(e.name, _q(e.robot, q), source="show")
+
+    def _apply(self, name: str, q: NDArray[np.float64], *, source: str) -> None:
+        if self._closed:
+            raise ArmatureError("the viewer is closed")
+        e = self._shown[name]
+        with e.lock:
+            e.q = np.array(q, dtype=np.float64)
+            e.scene.set_q(e.q)
+            if source != "slider":
+                e.panel.set_q(e.q)
+            if source != "ik":
+                e.drag.place_at(e.q)
+                e.drag.hide_ghosts()
+                self._status(e)
+
+    def _status(self, e: _Shown) -> None:
+        w = float(e.robot.manipulability(e.q))
+        e.panel.set_status(f"manipulability {w:.4g}")
+
+    def _toggled(self, collision: bool, frames: bool, joint_axes: bool) -> None:
+        self._show_collision, self._show_frames = collision, frames
+        self._show_joint_axes = joint_axes
+        with self._lock:
+            for e in self._shown.values():
+                e.scene.show_collision(collision)
+                e.scene.show_frames(frames)
+                e.scene.show_joint_axes(joint_axes)
+
+    def set_display(
+        self,
+        *,
+        collision: bool | None = None,
+        frames: bool | None = None,
+        joint_axes: bool | None = None,
+    ) -> None:
+        """Set the display toggles (as the panel's check boxes do); ``None`` keeps one."""
+        self._check_open()
+        if collision is not None:
+            self.toggles.collision.value = bool(collision)
+        if frames is not None:
+            self.toggles.frames.value = bool(frames)
+        if joint_axes is not None:
+            self.toggles.joint_axes.value = bool(joint_axes)
+
+    # ------------------------------------------------------------------ IK
+    def solve_ik(self, T_target: ArrayLike, *, robot: str | None = None) -> Any:
+        """Move the IK target to a pose and solve, as dragging it in the page does.
+
+        Args:
+            T_target: Tool pose in the robot's base frame, shape (4, 4) [m].
+            robot: Which robot (needed when several are shown).
+
+        Returns:
+            The IKResult. On failure the robot keeps its last good configuration.
+        """
+        e = self._entry(robot)
+        T = _pose(T_target, "T_target")
+        from armature.viz._scene import pose_args
+
+        wxyz, pos = pose_args(T)
+        e.drag.handle.wxyz = wxyz
+        e.drag.handle.position = pos
+        e.drag.solve(T)
+        return e.drag.last
+
+    def ik_ghosts(self, robot: str | None = None) -> list[NDArray[np.float64]]:
+        """The configurations drawn as ghosts (other closed-form solutions), each (dof,)."""
+        e = self._entry(robot)
+        return [g_q for g_q in _visible_ghost_qs(e.drag)]
+
+    # ------------------------------------------------------------------ motion
+    def play(
+        self,
+        traj: Any,
+        *,
+        speed: float = 1.0,
+        loop: bool = False,
+        robot: str | None = None,
+    ) -> Playback:
+        """Play a motion on a robot, with play/pause/scrub controls and the tool path drawn.
+
+        Returns at once; the motion plays in the background (``.wait()`` blocks to the end).
+
+        Args:
+            traj: An ``am.Trajectory``, a controller ``Log`` (``arm.log()``: its measured
+                positions) or :class:`Samples` (``read_trajectory_json``).
+            speed: Playback speed, a factor of real time (> 0).
+            loop: Start again at the end.
+            robot: Which robot (needed when several are shown).
+
+        Returns:
+            The playback (``pause``, ``resume``, ``seek``, ``wait``, ``stop``).
+
+        Raises:
+            InputError: An unknown motion type, joints that do not match the robot's, or a
+                bad speed.
+        """
+        e = self._entry(robot)
+        samples = samples_of(traj)
+        if samples.q.shape[1] != e.robot.dof:
+            joints = ", ".join(e.robot.joint_names)
+            raise InputError(
+                "traj",
+                f"{samples.q.shape[1]} joints per sample, but {e.name} has {e.robot.dof}"
+                f" ({joints})",
+            )
+        if samples.joint_names is not None and tuple(samples.joint_names) != e.robot.joint_names:
+            raise InputError("traj", f"joints {list(samples.joint_names)} do not match {e.name}'s"
+                                     f" {list(e.robot.joint_names)}")  # fmt: skip
+        for p in self._playbacks:
+            p.stop()
+        self._playbacks.clear()
+        tool = np.asarray(e.robot.fk(samples.q))[:, :3, 3]
+
+        def frame(qs: NDArray[np.float64], _n: str = e.name) -> None:
+            self._apply(_n, qs, source="play")
+
+        pb = Playback(self.server, samples, e.scene.root, tool, frame, speed=speed, loop=loop,
+                      reach=robot_reach(e.robot))  # fmt: skip
+        self._playbacks.append(pb)
+        return pb
+
+    def follow(self, arm_or_controller: Any, *, fps: float = 30.0) -> Follower:
+        """Follow a running controller live: all its arms, or one manipulator.
+
+        Each arm is shown under its manipulator's name at its base in the world (a robot
+        the viewer already shows under that name, or the viewer's only robot when it is
+        the arm's model, is reused). A background thread reads the measured joint
+        positions at up to ``fps``; the control loop never waits for it, and a closed
+        viewer or browser tab changes nothing in the loop.
+
+        Args:
+            arm_or_controller: An ``am.Controller`` (every attached arm) or an
+                ``am.Manipulator``.
+            fps: Highest update rate [Hz].
+
+        Returns:
+            The follower (``stop()``, ``running``, ``frames``).
+
+        Raises:
+            InputError: Neither a controller nor a manipulator, or no arms attached.
+        """
+        from armature.control import Controller, Manipulator
+
+        self._check_open()
+        if isinstance(arm_or_controller, Controller):
+            arms = list(arm_or_controller.arms)
+        elif isinstance(arm_or_controller, Manipulator):
+            arms = [arm_or_controller]
+        else:
+            got = type(arm_or_controller).__name__
+            raise InputError(
+                "arm_or_controller", f"expected an am.Controller or am.Manipulator, got {got}"
+            )
+        if not arms:
+            raise InputError("arm_or_controller", "the controller has no arms attached")
+        names = [self._bind_arm(arm) for arm in arms]
+
+        def frame(name: str, qs: NDArray[np.float64]) -> None:
+            self._apply(name, qs, source="follow")
+
+        f = Follower(arms, names, frame, fps)
+        self._followers.append(f)
+        return f
+
+    def _bind_arm(self, arm: Any) -> str:
+        # the arm's base in the world: Manipulator keeps Z (pose = Z · T6 · E) privately
+        T_world_base = np.asarray(arm._Z, dtype=np.float64)
+        e = self._shown.get(arm.name)
+        if e is None:
+            alone = list(self._shown.values())
+            if len(alone) == 1 and alone[0].robot is arm.robot and not alone[0].followed:
+                e = alone[0]
+        if e is None:
+            name = self.add_robot(arm.robot, name=arm.name, base=T_world_base, q=arm.q)
+            e = self._shown[name]
+        elif e.robot.dof != arm.robot.dof:
+            raise InputError(
+                "arm_or_controller",
+                f"{arm.name} has {arm.robot.dof} joints but the viewer's {e.name} has"
+                f" {e.robot.dof}",
+            )
+        else:
+            e.base = T_world_base
+            e.scene.set_base(T_world_base)
+        e.followed = True
+        return e.name
+
+
+def _visible_ghost_qs(drag: IKDrag) -> list[NDArray[np.float64]]:
+    sols = drag.solutions
+    if sols is None or drag.last is None or not drag.last.success:
+        return []
+    chosen = np.asarray(drag.last.q, dtype=np.float64)
+    return [np.array(q) for q in np.asarray(sols.q) if np.max(np.abs(q - chosen)) > 1e-6][:7]
+
+
+def _q(robot: Robot, q: ArrayLike) -> NDArray[np.float64]:
+    try:
+        a = np.asarray(q, dtype=np.float64)
+    except (TypeError, ValueError):
+        raise InputError("q", f"expected {robot.dof} numbers, got {q!r}") from None
+    if a.shape != (robot.dof,):
+        raise InputError("q", f"expected shape ({robot.dof},) for {list(robot.joint_names)},"
+                              f" got {a.shape}")  # fmt: skip
+    if not np.all(np.isfinite(a)):
+        raise InputError("q", "must be finite")
+    return a
+
+
+def _pose(T: ArrayLike, argument: str) -> NDArray[np.float64]:
+    try:
+        a = np.asarray(T, dtype=np.float64)
+    except (TypeError, ValueError):
+        raise InputError(argument, "expected a (4, 4) pose") from None
+    if a.shape != (4, 4) or not np.all(np.isfinite(a)):
+        raise InputError(argument, f"expected a finite (4, 4) pose, got shape {a.shape}")
+    return a
