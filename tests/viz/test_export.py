@@ -1,0 +1,208 @@
+"""Static export: render_png (matplotlib, no browser) and export_html (viser's embed page)."""
+
+from __future__ import annotations
+
+import io
+import os
+import re
+import sys
+import time
+import warnings
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import armature as am
+from armature._errors import ArmatureError, InputError
+from armature.viz._export import default_q, export_html, render_png
+from armature.viz._geometry import GeometryWarning
+from tests._shared import ROBOTS
+
+CHROMIUM = os.environ.get("ARMATURE_CHROMIUM", "/usr/bin/chromium")
+# software WebGL (SwiftShader): what a headless machine without a GPU can draw with
+CHROMIUM_ARGS = [
+    "--no-sandbox",
+    "--use-gl=swiftshader",
+    "--enable-unsafe-swiftshader",
+    "--ignore-gpu-blocklist",
+]
+PATH_RGB = np.array([0.85, 0.12, 0.45])
+
+
+def _read_png(data: bytes | Path) -> np.ndarray:
+    import matplotlib.image as mpimg
+
+    src = io.BytesIO(data) if isinstance(data, bytes) else str(data)
+    img = np.asarray(mpimg.imread(src, format="png"), dtype=np.float64)
+    return img[..., :3]
+
+
+def _ink(img: np.ndarray) -> float:
+    """Fraction of pixels that are not the white background."""
+    return float(np.mean(np.any(img < 0.97, axis=-1)))
+
+
+def _colourful(img: np.ndarray) -> float:
+    """Fraction of saturated pixels (the robot's colours; the floor grid is grey)."""
+    return float(np.mean(img.max(axis=-1) - img.min(axis=-1) > 0.25))
+
+
+@pytest.fixture(scope="module")
+def puma():
+    return am.models.puma560()
+
+
+@pytest.fixture(scope="module")
+def puma_traj(puma):
+    q0 = np.array([0.3, -0.5, 0.3, 0.0, 0.6, 0.0])
+    return am.plan_joint(puma, [q0, q0 + [1.2, -0.4, 0.3, 0.5, 0.5, 0.3]], duration=2.0)
+
+
+# ---------------------------------------------------------------------- PNG
+def test_render_png_size_not_blank_and_differs_with_q(tmp_path, puma):
+    a = render_png(puma, [0.3, -0.5, 0.3, 0.0, 0.6, 0.0], tmp_path / "a.png")
+    b = render_png(puma, [1.5, -1.2, 1.0, 0.5, -0.6, 0.0], tmp_path / "b.png", size=(320, 240))
+    c = render_png(puma, [1.5, -1.2, 1.0, 0.5, -0.6, 0.0], tmp_path / "c.png")
+    assert a == tmp_path / "a.png"
+    img_a, img_b, img_c = _read_png(a), _read_png(b), _read_png(c)
+    assert img_a.shape == (720, 960, 3) and img_b.shape == (240, 320, 3)
+    assert _ink(img_a) > 0.05 and _colourful(img_a) > 0.01
+    assert _ink(img_b) > 0.05
+    changed = np.mean(np.any(np.abs(img_a - img_c) > 0.1, axis=-1))
+    assert changed > 0.02
+
+
+def test_render_png_meshes_and_default_q(tmp_path):
+    robot = am.Robot.from_urdf(ROBOTS / "r2d2_pybullet" / "r2d2.urdf")
+    out = render_png(robot, path=tmp_path / "r2d2.png", size=(400, 300), kind="collision")
+    img = _read_png(out)
+    assert img.shape == (300, 400, 3) and _colourful(img) > 0.05  # the orange overlay
+    q = default_q(robot)
+    assert np.all(q >= robot.lower) and np.all(q <= robot.upper)
+    assert np.all((q == 0.0) | (q == robot.lower) | (q == robot.upper))
+
+
+def test_render_png_draws_the_tool_path_and_frames(tmp_path, puma, puma_traj):
+    q0 = puma_traj.position(0.0)
+    plain = _read_png(render_png(puma, q0, tmp_path / "plain.png"))
+    with_path = _read_png(render_png(puma, q0, tmp_path / "path.png", traj=puma_traj))
+    with_frames = _read_png(render_png(puma, q0, tmp_path / "frames.png", frames=True))
+
+    def path_pixels(img: np.ndarray) -> int:
+        return int(np.sum(np.all(np.abs(img - PATH_RGB) < 0.12, axis=-1)))
+
+    assert path_pixels(with_path) > 200 + path_pixels(plain)
+    green = np.array([0.17, 0.63, 0.17])  # the y axes
+    assert np.sum(np.all(np.abs(with_frames - green) < 0.12, axis=-1)) > 30
+    assert np.sum(np.all(np.abs(plain - green) < 0.12, axis=-1)) < 5
+
+
+def test_render_png_bad_input(tmp_path, puma, puma_traj):
+    with pytest.raises(InputError, match="q"):
+        render_png(puma, [0.0, 0.0], tmp_path / "x.png")
+    with pytest.raises(InputError, match="non-finite"):
+        render_png(puma, [0.0, np.nan, 0, 0, 0, 0], tmp_path / "x.png")
+    with pytest.raises(InputError, match="one configuration"):
+        render_png(puma, np.zeros((2, 6)), tmp_path / "x.png")
+    with pytest.raises(InputError, match="size"):
+        render_png(puma, None, tmp_path / "x.png", size=(5, 5))
+    with pytest.raises(InputError, match="kind"):
+        render_png(puma, None, tmp_path / "x.png", kind="ghost")
+    with pytest.raises(InputError, match="does not exist"):
+        render_png(puma, None, tmp_path / "no" / "x.png")
+    ur5 = am.models.ur5()
+    with pytest.raises(InputError, match="traj"):
+        render_png(ur5, None, tmp_path / "x.png", traj=puma_traj)
+    assert not (tmp_path / "x.png").exists()
+
+
+def test_missing_extras_name_the_install(tmp_path, puma, monkeypatch):
+    monkeypatch.setitem(sys.modules, "matplotlib", None)
+    monkeypatch.setitem(sys.modules, "matplotlib.figure", None)
+    monkeypatch.setitem(sys.modules, "matplotlib.backends.backend_agg", None)
+    with pytest.raises(ArmatureError, match=r"matplotlib.*armature\[viz\]"):
+        render_png(puma, None, tmp_path / "x.png")
+    monkeypatch.setitem(sys.modules, "viser", None)
+    with pytest.raises(ArmatureError, match=r"viser.*armature\[viz\]"):
+        export_html(puma, None, tmp_path / "x.html")
+
+
+# ---------------------------------------------------------------------- HTML
+_REMOTE = re.compile(
+    r"""(?:src|href|action)\s*=\s*["']?\s*(?:https?:)?//|url\(\s*["']?\s*(?:https?:)?//"""
+    r"""|@import\s+["']?(?:https?:)?//|fetch\(\s*["']https?://""",
+    re.IGNORECASE,
+)
+
+
+def test_export_html_is_self_contained(tmp_path, puma, puma_traj):
+    out = export_html(puma, None, tmp_path / "puma.html", traj=puma_traj, frames=True)
+    text = out.read_text(encoding="utf-8")
+    assert "__VISER_EMBED_DATA__" in text and len(text) > 100_000
+    assert not _REMOTE.search(text), _REMOTE.search(text)
+    with pytest.raises(InputError, match="fps"):
+        export_html(puma, None, tmp_path / "bad.html", traj=puma_traj, fps=0.0)
+    with pytest.raises(InputError, match="q"):
+        export_html(puma, [1.0], tmp_path / "bad.html")
+
+
+@pytest.fixture(scope="module")
+def browser():
+    from playwright.sync_api import sync_playwright
+
+    if not Path(CHROMIUM).is_file():
+        pytest.fail(f"Chromium not found at {CHROMIUM} (set ARMATURE_CHROMIUM)")
+    with sync_playwright() as p:
+        b = p.chromium.launch(executable_path=CHROMIUM, headless=True, args=CHROMIUM_ARGS)
+        yield b
+        b.close()
+
+
+def _settled_canvas(page, tries: int = 60) -> np.ndarray:
+    """The canvas picture once two shots in a row agree (the scene fades in first)."""
+    page.wait_for_selector("canvas", state="visible", timeout=60_000)
+    canvas = page.locator("canvas").first
+    last = None
+    for _ in range(tries):
+        img = _read_png(canvas.screenshot())
+        if last is not None and img.shape == last.shape and np.abs(img - last).max() < 0.02:
+            if _colourful(img) > 0.0:
+                return img
+        last = img
+        time.sleep(0.5)
+    assert last is not None
+    return last
+
+
+def test_export_html_opens_offline_in_chromium(tmp_path, puma, browser):
+    pages = {}
+    for name, q in (("a", [0.3, -0.5, 0.3, 0.0, 0.6, 0.0]), ("b", [1.8, -1.4, 1.2, 0, 0, 0])):
+        with warnings.catch_warnings():
+            warnings.simplefilter("error", GeometryWarning)
+            pages[name] = export_html(puma, q, tmp_path / f"{name}.html")
+    remote: list[str] = []
+    shots = {}
+    context = browser.new_context(viewport={"width": 640, "height": 480})
+    try:
+
+        def only_local(route):
+            url = route.request.url
+            if url.startswith(("file:", "data:", "blob:")):
+                route.continue_()
+            else:
+                remote.append(url)
+                route.abort()
+
+        context.route("**/*", only_local)
+        for name, path in pages.items():
+            page = context.new_page()
+            page.goto(path.resolve().as_uri())
+            shots[name] = _settled_canvas(page)
+            page.close()
+    finally:
+        context.close()
+    assert remote == []
+    a, b = shots["a"], shots["b"]
+    assert a.std() > 0.03 and _colourful(a) > 0.005  # the orange joints are drawn
+    assert np.mean(np.any(np.abs(a - b) > 0.1, axis=-1)) > 0.005
