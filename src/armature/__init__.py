@@ -65,6 +65,7 @@ _LAZY = {
     "reach": ("armature.reach", None),
     "reachability": ("armature.reach", "reachability"),
     "ReachabilityMap": ("armature.reach", "ReachabilityMap"),
+    "ClusterError": ("armature.reach", "ClusterError"),
 }
 
 
@@ -81,6 +82,7 @@ def __getattr__(name: str) -> Any:
 
 
 __all__ = [
+    "ClusterError",
     "ReachabilityMap",
     "reach",
     "reachability",
