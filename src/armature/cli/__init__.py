@@ -1,8 +1,8 @@
 """The ``armature`` command: a thin face over the public API.
 
 Subcommands: ``info``, ``fk``, ``jacobian``, ``ik``, ``analyze``, ``plan``, ``demo``,
-``reach``. Armature errors print one line (``armature: error: ...``) and exit with status 2; a
-failed solve (or no closed form, for ``analyze``) exits 1.
+``view``, ``reach``. Armature errors print one line (``armature: error: ...``) and exit
+with status 2; a failed solve (or no closed form, for ``analyze``) exits 1.
 """
 
 from __future__ import annotations
@@ -17,7 +17,7 @@ __all__ = ["main"]
 
 def _parser() -> argparse.ArgumentParser:
     from armature import __version__
-    from armature.cli import _analyze, _demo, _ik, _info, _kin, _plan, _reach, _run
+    from armature.cli import _analyze, _demo, _ik, _info, _kin, _plan, _reach, _run, _view
 
     p = argparse.ArgumentParser(
         prog="armature",
@@ -25,7 +25,7 @@ def _parser() -> argparse.ArgumentParser:
     )
     p.add_argument("--version", action="version", version=f"armature {__version__}")
     sub = p.add_subparsers(dest="command", required=True, metavar="COMMAND")
-    for mod in (_info, _kin, _ik, _analyze, _plan, _demo, _run, _reach):
+    for mod in (_info, _kin, _ik, _analyze, _plan, _demo, _run, _view, _reach):
         mod.register(sub)
     return p
 

@@ -185,6 +185,10 @@ class Playback:
 
 def _add_path(server: Any, name: str, points: NDArray[np.float64], reach: float) -> Any:
     pts = np.asarray(points, dtype=np.float64)
+    if pts.shape[0] == 0:
+        return server.scene.add_line_segments(
+            name, points=np.zeros((0, 2, 3), np.float32), colors=_PATH_RGB, visible=False
+        )
     if pts.shape[0] > _PATH_POINTS:
         idx = np.unique(np.linspace(0, pts.shape[0] - 1, _PATH_POINTS).round().astype(int))
         pts = pts[idx]

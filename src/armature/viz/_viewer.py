@@ -59,7 +59,7 @@ class _Shown:
     q: NDArray[np.float64]
     scene: RobotScene
     panel: JointPanel
-    drag: IKDrag
+    drag: IKDrag | None  # None for a tree without a tip: no single tool pose to drag
     followed: bool = False
     lock: threading.Lock = field(default_factory=threading.Lock)
 
@@ -164,6 +164,10 @@ class Viewer:
             p.stop()
         with _quiet():
             self.server.stop()
+            # viser's server thread prints a line as it ends; stop() waits for it only 1 s
+            thread = getattr(self.server._websock_server, "_server_thread", None)
+            if thread is not None:
+                thread.join(timeout=5.0)
 
     def __enter__(self) -> Viewer:
         return self
@@ -229,9 +233,10 @@ class Viewer:
                 self._apply(_n, qs, source="ik")
 
             panel = JointPanel(self.server, name, robot, q0, slid)
-            entry = _Shown(name, robot, T, q0, scene, panel, None)  # type: ignore[arg-type]
-            entry.drag = IKDrag(self.server, scene, lambda: entry.q.copy(), solved,
-                                panel.set_status)  # fmt: skip
+            entry = _Shown(name, robot, T, q0, scene, panel, None)
+            if robot.tip_link is not None:
+                entry.drag = IKDrag(self.server, scene, lambda: entry.q.copy(), solved,
+                                    panel.set_status)  # fmt: skip
             self._shown[name] = entry
             self._status(entry)
             if len(self._shown) == 1:
@@ -298,12 +303,16 @@ class Viewer:
             e.scene.set_q(e.q)
             if source != "slider":
                 e.panel.set_q(e.q)
-            if source != "ik":
+            if source != "ik" and e.drag is not None:
                 e.drag.place_at(e.q)
                 e.drag.hide_ghosts()
                 self._status(e)
 
     def _status(self, e: _Shown) -> None:
+        if e.robot.tip_link is None:
+            leaves = ", ".join(e.robot.leaves)
+            e.panel.set_status(f"a tree ({leaves}): view it with a tip for IK")
+            return
         w = float(e.robot.manipulability(e.q))
         e.panel.set_status(f"manipulability {w:.4g}")
 
@@ -345,6 +354,8 @@ class Viewer:
         """
         e = self._entry(robot)
         T = _pose(T_target, "T_target")
+        if e.drag is None:
+            raise InputError("robot", f"{e.name} is a tree without a tip: no tool pose to solve")
         from armature.viz._scene import pose_args
 
         wxyz, pos = pose_args(T)
@@ -356,7 +367,7 @@ class Viewer:
     def ik_ghosts(self, robot: str | None = None) -> list[NDArray[np.float64]]:
         """The configurations drawn as ghosts (other closed-form solutions), each (dof,)."""
         e = self._entry(robot)
-        return [g_q for g_q in _visible_ghost_qs(e.drag)]
+        return [] if e.drag is None else _visible_ghost_qs(e.drag)
 
     # ------------------------------------------------------------------ motion
     def play(
@@ -400,7 +411,8 @@ class Viewer:
         for p in self._playbacks:
             p.stop()
         self._playbacks.clear()
-        tool = np.asarray(e.robot.fk(samples.q))[:, :3, 3]
+        # a tree has no single tool: no path line
+        tool = np.zeros((0, 3)) if e.drag is None else np.asarray(e.robot.fk(samples.q))[:, :3, 3]
 
         def frame(qs: NDArray[np.float64], _n: str = e.name) -> None:
             self._apply(_n, qs, source="play")
