@@ -20,6 +20,7 @@ _BACKGROUND = "white"
 _AMBIENT = 0.38
 _PATH_RGB = (0.85, 0.12, 0.45)
 _DPI = 100
+_SUPERSAMPLE = 2
 
 
 def _matplotlib() -> tuple[Any, Any, Any]:
@@ -103,8 +104,11 @@ def render(
     centre = 0.5 * (lo + hi)
     half = 0.5 * float(np.max(hi - lo)) * 1.04 + 1e-3
 
-    fig = Figure(figsize=(width / _DPI, height / _DPI), dpi=_DPI, facecolor=_BACKGROUND)
-    FigureCanvasAgg(fig)
+    # drawn at _SUPERSAMPLE times the size without antialiasing (antialiased triangles
+    # leave hairline seams between neighbours), then averaged down: smooth edges, no seams
+    dpi = _DPI * _SUPERSAMPLE
+    fig = Figure(figsize=(width / _DPI, height / _DPI), dpi=dpi, facecolor=_BACKGROUND)
+    canvas = FigureCanvasAgg(fig)
     ax = fig.add_axes((0.0, 0.0, 1.0, 1.0), projection="3d", facecolor=_BACKGROUND)
     ax.view_init(elev=elev, azim=azim)
     ax.set_proj_type("persp", focal_length=1.6)
@@ -113,6 +117,9 @@ def render(
     ax.set_zlim(centre[2] - half, centre[2] + half)
     ax.set_box_aspect((1.0, 1.0, 1.0), zoom=1.25)
     ax.set_axis_off()
+    # one painter's order for the whole picture: floor, robot (its triangles depth-sorted
+    # among themselves), then path and frames as an overlay that the robot cannot hide
+    ax.computed_zorder = False
 
     _floor_grid(ax, centre, half, floor)
     eye = _eye(elev, azim)
@@ -120,10 +127,17 @@ def render(
     light = eye + np.array([0.0, 0.0, 0.9]) + 0.6 * np.cross([0.0, 0.0, 1.0], eye)
     light /= np.linalg.norm(light)
     if len(tris):
-        # edges in the face colour close the hairline seams Agg leaves between triangles
+        # edges in the face colour close the pixel gaps between unsmoothed triangles
         shaded = shade(tris, cols, light)
-        coll = Poly3DCollection(tris, facecolors=shaded, edgecolors=shaded, linewidths=0.25)
+        coll = Poly3DCollection(
+            tris,
+            facecolors=shaded,
+            edgecolors=shaded,
+            linewidths=0.5,
+            antialiased=False,
+        )
         coll.set_zsort("average")
+        coll.set_zorder(1)
         ax.add_collection3d(coll)
     if frames:
         _frames(ax, all_links, 0.09 * half)
@@ -132,7 +146,18 @@ def render(
         ax.scatter(*path_xyz[0], color=_PATH_RGB, s=28, marker="o", zorder=11, depthshade=False)
         ax.scatter(*path_xyz[-1], color=_PATH_RGB, s=40, marker="D", zorder=11,
                    depthshade=False)  # fmt: skip
-    fig.savefig(path, dpi=_DPI, facecolor=_BACKGROUND, format="png")
+    canvas.draw()
+    big = np.asarray(canvas.buffer_rgba(), dtype=np.float64)[..., :3] / 255.0
+    k = _SUPERSAMPLE
+    big = big[: height * k, : width * k]
+    small = big.reshape(height, k, width, k, 3).mean(axis=(1, 3))
+    _write_png(path, small)
+
+
+def _write_png(path: Path, rgb: NDArray[np.float64]) -> None:
+    import matplotlib.image as mpimg
+
+    mpimg.imsave(path, np.clip(rgb, 0.0, 1.0), format="png")
 
 
 def _span(parts: list[Any], poses: dict[str, NDArray[np.float64]]) -> float:

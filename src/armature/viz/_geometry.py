@@ -500,7 +500,7 @@ def _stick_model(robot: Robot, links: set[str]) -> list[Part]:
         n = float(np.linalg.norm(axis))
         if n < 1e-12:
             continue
-        joint_cyl = tm.creation.cylinder(radius=1.45 * r, height=4.0 * r, sections=24)
+        joint_cyl = tm.creation.cylinder(radius=1.3 * r, height=3.2 * r, sections=24)
         T = _z_onto(axis / n)
         parts.append(_part(j.child, "frame-model", joint_cyl.vertices, joint_cyl.faces, T,
                            JOINT_RGBA, "dh-joint"))  # fmt: skip
