@@ -98,6 +98,35 @@ def test_render_png_draws_the_tool_path_and_frames(tmp_path, puma, puma_traj):
     assert np.sum(np.all(np.abs(plain - green) < 0.12, axis=-1)) < 5
 
 
+class _Recorded:
+    """A recorded run as a viewer holds one: samples, no joint names (a controller log)."""
+
+    def __init__(self, t, q):
+        self.t, self.q, self.joint_names = np.asarray(t), np.asarray(q), None
+
+    @property
+    def duration(self):
+        return float(self.t[-1] - self.t[0])
+
+    def position(self, t):
+        ts = self.t[0] + np.asarray(t, dtype=float)
+        return np.stack([np.interp(ts, self.t, c) for c in self.q.T], axis=-1)
+
+
+def test_render_png_takes_recorded_samples(tmp_path, puma, puma_traj):
+    t = np.linspace(5.0, 7.0, 40)  # a log starts wherever the run did
+    rec = _Recorded(t, puma_traj.position(t - 5.0))
+    q0 = puma_traj.position(0.0)
+    from_samples = _read_png(render_png(puma, q0, tmp_path / "s.png", traj=rec))
+    from_traj = _read_png(render_png(puma, q0, tmp_path / "t.png", traj=puma_traj))
+    on = np.all(np.abs(from_samples - PATH_RGB) < 0.12, axis=-1)
+    ref = np.all(np.abs(from_traj - PATH_RGB) < 0.12, axis=-1)
+    assert on.sum() > 200 and np.mean(on != ref) < 0.01  # the same path, sampled apart
+    bad = _Recorded(t, np.zeros((40, 3)))
+    with pytest.raises(InputError, match="robot has 6"):
+        render_png(puma, q0, tmp_path / "x.png", traj=bad)
+
+
 def test_render_png_bad_input(tmp_path, puma, puma_traj):
     with pytest.raises(InputError, match="q"):
         render_png(puma, [0.0, 0.0], tmp_path / "x.png")

@@ -14,7 +14,7 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 from pathlib import Path
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING, Any, Protocol
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -23,9 +23,23 @@ from armature._errors import InputError
 
 if TYPE_CHECKING:
     from armature.model._robot import Robot
-    from armature.trajectory._trajectory import Trajectory
 
-__all__ = ["default_q", "export_html", "render_png", "tool_path"]
+__all__ = ["Motion", "default_q", "export_html", "render_png", "tool_path"]
+
+
+class Motion(Protocol):
+    """What the exports take as a motion: an ``am.Trajectory`` or ``viz.Samples``."""
+
+    @property
+    def joint_names(self) -> tuple[str, ...] | None:
+        """The joints it drives, in q order."""
+
+    @property
+    def duration(self) -> float:
+        """Length [s]."""
+
+    def position(self, t: ArrayLike) -> NDArray[np.float64]:
+        """Joint positions at times t [s] from the start, shape ``shape(t) + (dof,)``."""
 
 
 def default_q(robot: Robot) -> NDArray[np.float64]:
@@ -49,7 +63,7 @@ def check_q(robot: Robot, q: ArrayLike | None) -> NDArray[np.float64]:
     return arr
 
 
-def tool_path(robot: Robot, traj: Trajectory, samples: int = 200) -> NDArray[np.float64]:
+def tool_path(robot: Robot, traj: Motion, samples: int = 200) -> NDArray[np.float64]:
     """Tool positions [m] along a trajectory, shape (samples, 3), evenly spaced in time.
 
     Raises:
@@ -61,16 +75,24 @@ def tool_path(robot: Robot, traj: Trajectory, samples: int = 200) -> NDArray[np.
     return np.asarray(robot.fk(Q))[:, :3, 3]
 
 
-def check_traj(robot: Robot, traj: Trajectory) -> None:
-    """Raise InputError unless ``traj`` drives exactly this robot's joints."""
+def check_traj(robot: Robot, traj: Motion) -> None:
+    """Raise InputError unless ``traj`` is a motion of exactly this robot's joints."""
+    if not (hasattr(traj, "position") and hasattr(traj, "duration")):
+        raise InputError(
+            "traj", f"expected an am.Trajectory or viz.Samples, got {type(traj).__name__}"
+        )
     names = getattr(traj, "joint_names", None)
-    if names is None or not hasattr(traj, "position"):
-        raise InputError("traj", f"expected an armature Trajectory, got {type(traj).__name__}")
-    if tuple(names) != robot.joint_names:
+    if names is not None and tuple(names) != robot.joint_names:
         raise InputError(
             "traj",
             f"its joints {list(names)} are not the robot's {list(robot.joint_names)}",
         )
+    duration = float(traj.duration)
+    if not (np.isfinite(duration) and duration >= 0.0):
+        raise InputError("traj", f"duration must be finite and >= 0, got {duration!r}")
+    shape = np.shape(traj.position(0.0))
+    if shape != (robot.dof,):
+        raise InputError("traj", f"gives {shape} joint values, the robot has {robot.dof}")
 
 
 def writable_path(path: str | Path, suffix: str) -> Path:
@@ -93,7 +115,7 @@ def render_png(
     size: tuple[int, int] = (960, 720),
     kind: str = "visual",
     frames: bool = False,
-    traj: Trajectory | None = None,
+    traj: Motion | None = None,
     elev: float = 20.0,
     azim: float = -60.0,
     package_roots: Sequence[str | Path] = (),
@@ -110,7 +132,8 @@ def render_png(
         size: Picture size (width, height) [px], each 16 to 8192.
         kind: ``"visual"`` or ``"collision"`` geometry (see :func:`robot_parts`).
         frames: Draw each link's frame as RGB (x, y, z) axes.
-        traj: A trajectory of this robot: its tool path is drawn (start and end marked).
+        traj: A motion of this robot (an ``am.Trajectory``, or ``viz.Samples``): its tool
+            path is drawn, the start a dot and the end a diamond.
         elev: Camera elevation [deg].
         azim: Camera azimuth [deg].
         package_roots: Folders for ``package://`` mesh URIs.
@@ -145,7 +168,7 @@ def export_html(
     path: str | Path = "out.html",
     *,
     kind: str = "visual",
-    traj: Trajectory | None = None,
+    traj: Motion | None = None,
     frames: bool = False,
     package_roots: Sequence[str | Path] = (),
     fps: float = 30.0,
@@ -163,7 +186,8 @@ def export_html(
             of ``traj`` when one is given).
         path: Output file.
         kind: ``"visual"`` or ``"collision"`` geometry.
-        traj: A trajectory of this robot to play back.
+        traj: A motion of this robot to play back (an ``am.Trajectory`` or
+            ``viz.Samples``).
         frames: Show each link's frame as axes.
         package_roots: Folders for ``package://`` mesh URIs.
         fps: Playback frames per second of trajectory time, > 0.

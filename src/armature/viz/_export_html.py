@@ -25,7 +25,7 @@ from armature.viz._geometry import link_poses, robot_parts
 
 if TYPE_CHECKING:
     from armature.model._robot import Robot
-    from armature.trajectory._trajectory import Trajectory
+    from armature.viz._export import Motion
 
 __all__ = ["MAX_FRAMES", "write_html"]
 
@@ -66,7 +66,7 @@ def write_html(
     q: NDArray[np.float64],
     path: Path,
     kind: str,
-    traj: Trajectory | None,
+    traj: Motion | None,
     frames: bool,
     package_roots: tuple[Any, ...],
     fps: float,
@@ -92,7 +92,7 @@ def _scene_html(
     robot: Robot,
     parts: list[Any],
     poses: dict[str, NDArray[np.float64]],
-    traj: Trajectory | None,
+    traj: Motion | None,
     frames: bool,
     fps: float,
 ) -> str:
@@ -159,7 +159,7 @@ def _scene_html(
 
 
 def _record_motion(
-    serializer: Any, robot: Robot, traj: Trajectory, handles: dict[str, Any], fps: float
+    serializer: Any, robot: Robot, traj: Motion, handles: dict[str, Any], fps: float
 ) -> None:
     """Append one pose update of every link per frame, ``1/fps`` s of playback apart."""
     n = max(2, min(MAX_FRAMES, int(np.ceil(traj.duration * fps)) + 1))
