@@ -162,6 +162,30 @@ def test_obj_mesh_with_origin(tmp_path):
     assert got == expect
 
 
+def _outward(part: Part) -> bool:
+    v = part.vertices.astype(np.float64)
+    f = part.faces.astype(np.int64)
+    centre = v.mean(axis=0)
+    n = np.cross(v[f[:, 1]] - v[f[:, 0]], v[f[:, 2]] - v[f[:, 0]])
+    faces_out = np.einsum("ij,ij->i", n, v[f].mean(axis=1) - centre) > 0
+    vertex_out = np.einsum("ij,ij->i", part.normals, v - centre) > 0
+    return bool(faces_out.all() and vertex_out.all())
+
+
+def test_mirroring_scale_keeps_faces_and_normals_outward(tmp_path):
+    (tmp_path / "tet.obj").write_text(
+        "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 0 1\nf 1 3 2\nf 1 2 4\nf 1 4 3\nf 2 3 4\n"
+    )
+    path = _urdf(
+        tmp_path,
+        """<visual><geometry><mesh filename="tet.obj"/></geometry></visual>
+           <visual><geometry><mesh filename="tet.obj" scale="-1 1 1"/></geometry></visual>""",
+    )
+    plain, mirrored = robot_parts(am.Robot.from_urdf(path))
+    assert mirrored.vertices[:, 0].min() == pytest.approx(-1.0)
+    assert _outward(plain) and _outward(mirrored)
+
+
 def test_dae_unit_is_applied(tmp_path):
     text = (PACKAGES / "urdf_tutorial" / "meshes" / "l_finger.dae").read_text()
     assert '<unit name="meter" meter="1"/>' in text

@@ -331,8 +331,8 @@ def _part(
     tm = _trimesh()
     v = np.asarray(vertices, dtype=np.float64) @ T_link_geom[:3, :3].T + T_link_geom[:3, 3]
     f = np.asarray(faces, dtype=np.int64)
-    # normals from the transformed mesh: a mirroring scale flips the winding, and trimesh
-    # fixes the sign on construction
+    # normals follow the face winding; a mirroring mesh scale was applied with trimesh's
+    # apply_transform, which reverses the winding, so faces still wind outwards here
     mesh = tm.Trimesh(vertices=v, faces=f, process=False)
     normals = np.asarray(mesh.vertex_normals, dtype=np.float32)
     v32 = np.ascontiguousarray(v, dtype=np.float32)
