@@ -176,6 +176,41 @@ def test_export_html_is_self_contained(tmp_path, puma, puma_traj):
         export_html(puma, [1.0], tmp_path / "bad.html")
 
 
+def _embedded_recording(text: str) -> dict:
+    """The scene recording a page holds (viser's format: zstd over msgpack + buffers)."""
+    import base64
+
+    import msgspec
+    import zstandard
+
+    data = base64.b64decode(re.search(r'__VISER_EMBED_DATA__="([^"]+)"', text)[1])
+    size = int.from_bytes(data[:8], "little")
+    inner = zstandard.ZstdDecompressor().decompress(data[8:], max_output_size=size)
+    n = int.from_bytes(inner[:8], "little")
+    return msgspec.msgpack.decode(inner[8 : 8 + n])
+
+
+def test_export_html_plays_the_motion(tmp_path, puma, puma_traj):
+    from armature.viz._export_html import _node
+
+    out = export_html(puma, None, tmp_path / "motion.html", traj=puma_traj, fps=20.0)
+    rec = _embedded_recording(out.read_text(encoding="utf-8"))
+    assert rec["durationSeconds"] == pytest.approx(puma_traj.duration)
+    tip = _node(puma.tip_link)
+    moves = [(t, m) for t, m in rec["messages"] if m.get("name") == tip]
+    positions = [(t, m["position"]) for t, m in moves if m["type"] == "SetPositionMessage"]
+    # the start pose is in the recording at t = 0 (a looping playback restarts from it),
+    # and the last update is the end pose, 20 frames per second of trajectory time
+    T0 = puma.fk_all(puma_traj.position(0.0))[puma.tip_link]
+    T1 = puma.fk_all(puma_traj.position(puma_traj.duration))[puma.tip_link]
+    assert positions[0][0] == 0.0
+    at_zero = [p for t, p in positions if t == 0.0]
+    np.testing.assert_allclose(at_zero[-1], T0[:3, 3], atol=1e-6)
+    assert positions[-1][0] == pytest.approx(puma_traj.duration)
+    np.testing.assert_allclose(positions[-1][1], T1[:3, 3], atol=1e-6)
+    assert len({t for t, _ in positions}) == int(np.ceil(puma_traj.duration * 20.0)) + 1
+
+
 @pytest.fixture(scope="module")
 def browser():
     from playwright.sync_api import sync_playwright

@@ -95,6 +95,15 @@ def check_traj(robot: Robot, traj: Motion) -> None:
         raise InputError("traj", f"gives {shape} joint values, the robot has {robot.dof}")
 
 
+def grid_step(raw: float) -> float:
+    """A floor grid's cell [m]: 1, 2 or 5 times a power of ten, at least ``raw`` [m] > 0."""
+    mag = 10.0 ** np.floor(np.log10(raw))
+    for m in (1.0, 2.0, 5.0):
+        if m * mag >= raw:
+            return float(m * mag)
+    return float(10.0 * mag)
+
+
 def writable_path(path: str | Path, suffix: str) -> Path:
     """The output path, its folder checked to exist.
 

@@ -21,6 +21,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from armature._errors import ArmatureError
+from armature.viz._export import grid_step
 from armature.viz._geometry import link_poses, robot_parts
 
 if TYPE_CHECKING:
@@ -131,13 +132,13 @@ def _scene_html(
             side="double",
         )
     floor = min(float(lo[2]), 0.0)
-    cell = 10.0 ** np.floor(np.log10(span / 4.0))
+    cell = grid_step(span / 8.0)
     scene.add_grid(
         "/floor",
         width=2.0 * span,
         height=2.0 * span,
-        cell_size=float(cell),
-        section_size=float(10 * cell),
+        cell_size=cell,
+        section_size=5.0 * cell,
         position=(float(centre[0]), float(centre[1]), floor),
     )
     if path_xyz is not None and len(path_xyz) > 1:
@@ -167,6 +168,14 @@ def _record_motion(
     Q = traj.position(ts)
     dt = traj.duration / (n - 1) if n > 1 else 0.0
     names = list(handles)
+    # The start poses equal the snapshot's, and a handle sends nothing for an unchanged
+    # value, so the recording would not hold them and a looping playback would start
+    # from the end pose. Each is sent at t = 0 through a same-time detour: the opposite
+    # quaternion (the same rotation) and a shifted position put back at once.
+    for h in handles.values():
+        wxyz, position = np.array(h.wxyz), np.array(h.position)
+        h.wxyz, h.position = -wxyz, position + 1.0
+        h.wxyz, h.position = wxyz, position
     for k in range(n):
         poses = link_poses(robot, Q[k], links=names)
         for link, h in handles.items():

@@ -9,6 +9,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from armature._errors import ArmatureError
+from armature.viz._export import grid_step
 from armature.viz._geometry import link_poses, robot_parts
 
 if TYPE_CHECKING:
@@ -187,22 +188,13 @@ def _fine(
 
 
 def _floor_grid(ax: Any, centre: NDArray[np.float64], half: float, z: float) -> None:
-    step = _nice_step(2.0 * half / 8.0)
+    step = grid_step(2.0 * half / 8.0)
     lo_x, hi_x = centre[0] - half, centre[0] + half
     lo_y, hi_y = centre[1] - half, centre[1] + half
     for x in np.arange(np.ceil(lo_x / step) * step, hi_x + 1e-9, step):
         ax.plot([x, x], [lo_y, hi_y], [z, z], color="0.88", linewidth=0.7, zorder=0)
     for y in np.arange(np.ceil(lo_y / step) * step, hi_y + 1e-9, step):
         ax.plot([lo_x, hi_x], [y, y], [z, z], color="0.88", linewidth=0.7, zorder=0)
-
-
-def _nice_step(raw: float) -> float:
-    """1, 2 or 5 times a power of ten, at least ``raw`` [m]."""
-    mag = 10.0 ** np.floor(np.log10(raw))
-    for m in (1.0, 2.0, 5.0, 10.0):
-        if m * mag >= raw:
-            return float(m * mag)
-    return float(10.0 * mag)
 
 
 def _frames(ax: Any, poses: dict[str, NDArray[np.float64]], length: float) -> None:
