@@ -100,7 +100,7 @@ def run_chunks(  # noqa: PLR0913
     if client is None:
         n = n_workers or os.cpu_count() or 1
         with distributed.LocalCluster(n_workers=n, threads_per_worker=1, processes=True,
-                                      dashboard_address=None,
+                                      dashboard_address=":0",
                                       silence_logs=logging.ERROR) as cluster:  # fmt: skip
             with distributed.Client(cluster) as c:
                 _dask(c, robot, spec, todo, on_done)

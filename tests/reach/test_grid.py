@@ -1,0 +1,70 @@
+"""The grid, the orientation sets and the plane of a planar arm."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+import armature as am
+from armature.reach._grid import (
+    grid_from_bounds,
+    planar_orientations,
+    plane_of,
+    so3_orientations,
+)
+
+
+def _angle(A, B):
+    tr = np.einsum("...ij,...ij->...", A, B)
+    return np.arccos(np.clip(0.5 * (tr - 1.0), -1.0, 1.0))
+
+
+def test_so3_set_is_rotations_deterministic_and_covers_so3():
+    R = so3_orientations(64)
+    assert R.shape == (64, 3, 3)
+    np.testing.assert_allclose(R @ np.swapaxes(R, 1, 2), np.broadcast_to(np.eye(3), R.shape),
+                               atol=1e-12)  # fmt: skip
+    np.testing.assert_allclose(np.linalg.det(R), 1.0, atol=1e-12)
+    assert np.array_equal(R, so3_orientations(64))
+    # covering: every rotation is near one of the set; 64 uniform cells of SO(3) (volume
+    # pi^2) have radius ~ (3 pi / 64)^(1/3) ~ 0.53 rad, so a 3x-poorer spread would fail
+    rng = np.random.default_rng(0)
+    q = rng.normal(size=(2000, 4))
+    q /= np.linalg.norm(q, axis=1, keepdims=True)
+    w, x, y, z = q.T
+    probe = np.stack([
+        np.stack([1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)], -1),
+        np.stack([2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)], -1),
+        np.stack([2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)], -1),
+    ], axis=-2)  # fmt: skip
+    nearest = _angle(R[None], probe[:, None]).min(axis=1)
+    assert nearest.max() < 1.0
+    # and no two members almost coincide
+    pair = _angle(R[:, None], R[None])
+    assert pair[~np.eye(64, dtype=bool)].min() > 0.15
+
+
+def test_planar_set_turns_about_z():
+    R0 = am.models.planar3r().fk(np.zeros(3))[:3, :3]
+    R = planar_orientations(8, R0)
+    np.testing.assert_allclose(_angle(R[1:], R[:-1]), 2 * np.pi / 8, atol=1e-12)
+    np.testing.assert_allclose(R[:, 2, 2], 1.0)
+
+
+def test_plane_of_planar_and_spatial_arms():
+    p = plane_of(am.models.planar3r())
+    assert p is not None and p.z == pytest.approx(0.0, abs=1e-12)
+    assert plane_of(am.models.ur5()) is None
+    assert plane_of(am.models.panda()) is None
+
+
+def test_grid_from_bounds_and_bad_bounds():
+    g = grid_from_bounds([[0, 0, 0], [1.0, 0.5, 0]], 0.25)
+    assert g.shape == (5, 3, 1)
+    c = g.centres()
+    assert c.shape == (15, 3)
+    np.testing.assert_allclose(c[-1], [1.0, 0.5, 0.0])
+    with pytest.raises(am.InputError, match="bounds"):
+        grid_from_bounds([[0, 0, 0], [-1, 1, 1]], 0.1)
+    with pytest.raises(am.InputError, match="shape"):
+        grid_from_bounds([0, 0, 0], 0.1)
