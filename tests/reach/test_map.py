@@ -96,8 +96,8 @@ def test_pose_reached_at_the_nearest_orientation(planar):
     Rz[:, 0, 0], Rz[:, 0, 1], Rz[:, 1, 0], Rz[:, 1, 1], Rz[:, 2, 2] = c, -s, s, c, 1
     Ts = np.tile(np.eye(4), (300, 1, 1))
     Ts[:, :3, :3] = Rz @ m.orientations[k]
-    Ts[:, :3, 3] = m.centres().reshape(-1, 3)[flat] + rng.uniform(-0.4, 0.4, (300, 3)) * [
-        m.voxel, m.voxel, 0]
+    shift = rng.uniform(-0.4, 0.4, (300, 3)) * [m.voxel, m.voxel, 0.0]
+    Ts[:, :3, 3] = m.centres().reshape(-1, 3)[flat] + shift
     want = m.reached().reshape(-1, K)[flat, k]
     assert want.any() and not want.all()
     np.testing.assert_array_equal(m.pose_reached(Ts), want)
