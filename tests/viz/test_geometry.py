@@ -368,3 +368,22 @@ def test_r2d2_gripper_parts_follow_the_prismatic_joint():
     step = moved[1] - moved[0]
     # a prismatic joint: the tip's parts slide by exactly the joint travel along its axis
     np.testing.assert_allclose(step, (q1[i] - q0[i]) * axis_world, atol=1e-6)
+
+
+def test_xacro_robot_meshes_resolve_from_its_packages():
+    robot = am.Robot.from_urdf(
+        ROBOTS / "xacro" / "r2d2_macroed.urdf.xacro", package_roots=[PACKAGES]
+    )
+    parts = robot_parts(robot, package_roots=[PACKAGES])
+    written = [v for lk in robot.description.links for v in lk.visuals
+               if isinstance(v.geometry, Mesh)]  # fmt: skip
+    assert written and len([p for p in parts if p.source.endswith(".dae")]) == len(written)
+
+
+def test_geometry_warning_keeps_its_fields_through_pickle():
+    import pickle
+
+    w = GeometryWarning("mesh file not found", file="r.urdf", link="l1", uri="package://p/m.stl")
+    back = pickle.loads(pickle.dumps(w))
+    assert isinstance(back, GeometryWarning) and isinstance(back, am.ArmatureWarning)
+    assert (back.file, back.link, back.uri, str(back)) == (w.file, w.link, w.uri, str(w))
