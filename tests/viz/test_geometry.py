@@ -387,3 +387,14 @@ def test_geometry_warning_keeps_its_fields_through_pickle():
     back = pickle.loads(pickle.dumps(w))
     assert isinstance(back, GeometryWarning) and isinstance(back, am.ArmatureWarning)
     assert (back.file, back.link, back.uri, str(back)) == (w.file, w.link, w.uri, str(w))
+
+
+def test_a_kind_the_urdf_lacks_gets_the_stick_model(tmp_path):
+    path = _urdf(tmp_path, "<collision><geometry><box size='0.1 0.1 0.1'/></geometry></collision>")
+    robot = am.Robot.from_urdf(path)
+    visual, collision = robot_parts(robot, "visual"), robot_parts(robot, "collision")
+    assert [p.source for p in collision] == ["box"]
+    assert {p.kind for p in visual} == {"frame-model"}
+    assert {p.link for p in visual} == {"base", "child"}  # segment base -> child, joint on child
+    poses = link_poses(robot, robot.q_zero)
+    assert {p.link for p in visual + collision} <= set(poses)

@@ -191,15 +191,17 @@ def robot_parts(
 def link_poses(
     robot: Robot, q: ArrayLike, *, links: Sequence[str] | None = None
 ) -> dict[str, NDArray[np.float64]]:
-    """World (base-frame) pose of every link that carries parts, for joint vector q.
+    """World (base-frame) pose of the links that carry parts, for joint vector q.
 
-    One ``robot.fk_all`` call (compiled): this is what the viewer calls every frame.
+    One ``robot.fk_all`` call (compiled): this is what the viewer calls every frame. A
+    part's world vertices are ``T_world_link @ vertices`` (:meth:`Part.world_vertices`).
 
     Args:
         robot: The robot.
         q: Joint positions [rad | m], shape (dof,).
-        links: The links wanted; default every link that can carry parts (those with
-            visual or collision elements, or every link for a robot with none).
+        links: The links wanted (e.g. ``{p.link for p in parts}``); default every link,
+            since either kind of parts, or the stick model standing in for geometry that
+            failed to load, may sit on any of them.
 
     Returns:
         Link name -> ``T_world_link``, shape (4, 4), root first.
@@ -212,18 +214,11 @@ def link_poses(
 
     poses = robot.fk_all(q)
     if links is None:
-        wanted = robot.derived("viz.drawn_links", _drawn_links)
-    else:
-        for name in links:
-            if name not in poses:
-                raise FrameError(name, poses, argument="links")
-        wanted = tuple(links)
-    return {name: poses[name] for name in wanted}
-
-
-def _drawn_links(robot: Robot) -> tuple[str, ...]:
-    links = [lk.name for lk in robot.description.links if lk.visuals or lk.collisions]
-    return tuple(robot.links) if not links else tuple(n for n in robot.links if n in links)
+        return poses
+    for name in links:
+        if name not in poses:
+            raise FrameError(name, poses, argument="links")
+    return {name: poses[name] for name in links}
 
 
 # ---------------------------------------------------------------------- building
