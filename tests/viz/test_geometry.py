@@ -23,9 +23,9 @@ PACKAGES = ROBOTS / "packages"
 PANDA = ROBOTS / "franka_panda.urdf"
 
 
-def _urdf(tmp_path: Path, body: str, name: str = "robot.urdf") -> Path:
+def _urdf(tmp_path: Path, body: str, name: str = "robot.urdf", version: str = "1.0") -> Path:
     """A one-link-plus-child URDF file around ``body`` (the base link's elements)."""
-    text = f"""<robot name="t">
+    text = f"""<robot name="t" version="{version}">
   <material name="red"><color rgba="0.9 0.1 0.1 1"/></material>
   <link name="base">{body}</link>
   <link name="child"/>
@@ -123,9 +123,17 @@ def test_cylinder_sphere_capsule_sizes(tmp_path):
     path = _urdf(
         tmp_path,
         """<visual><geometry><cylinder radius="0.05" length="0.3"/></geometry></visual>
-           <visual><origin xyz="1 0 0"/><geometry><sphere radius="0.1"/></geometry></visual>""",
+           <visual><origin xyz="1 0 0"/><geometry><sphere radius="0.1"/></geometry></visual>
+           <visual><origin xyz="0 0 -1" rpy="1.5707963267948966 0 0"/>
+             <geometry><capsule radius="0.05" length="0.3"/></geometry></visual>""",
+        version="1.1",
     )
-    cyl, sph = robot_parts(am.Robot.from_urdf(path))
+    cyl, sph, cap = robot_parts(am.Robot.from_urdf(path))
+    assert (cyl.source, sph.source, cap.source) == ("cylinder", "sphere", "capsule")
+    # a capsule's length is its cylinder's; turned about x, it lies along y
+    lo, hi = _bounds(cap)
+    np.testing.assert_allclose(hi - lo, [0.1, 0.4, 0.1], atol=1e-6)
+    np.testing.assert_allclose(0.5 * (lo + hi), [0.0, 0.0, -1.0], atol=1e-6)
     lo, hi = _bounds(cyl)
     np.testing.assert_allclose(hi - lo, [0.1, 0.1, 0.3], atol=1e-6)
     r = np.linalg.norm(sph.vertices - np.array([1.0, 0.0, 0.0], np.float32), axis=1)
