@@ -194,6 +194,23 @@ def test_mirroring_scale_keeps_faces_and_normals_outward(tmp_path):
     assert _outward(plain) and _outward(mirrored)
 
 
+def test_mesh_file_colour_unless_the_urdf_gives_one(tmp_path):
+    (tmp_path / "tet.mtl").write_text("newmtl green\nKd 0.2 0.6 0.3\n")
+    (tmp_path / "tet.obj").write_text(
+        "mtllib tet.mtl\nusemtl green\nv 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 0 1\n"
+        "f 1 3 2\nf 1 2 4\nf 1 4 3\nf 2 3 4\n"
+    )
+    path = _urdf(
+        tmp_path,
+        """<visual><geometry><mesh filename="tet.obj"/></geometry></visual>
+           <visual><geometry><mesh filename="tet.obj"/></geometry>
+             <material name="red"/></visual>""",
+    )
+    own, red = robot_parts(am.Robot.from_urdf(path))
+    np.testing.assert_allclose(own.rgba[:3], [0.2, 0.6, 0.3], atol=1 / 255)
+    assert red.rgba == (0.9, 0.1, 0.1, 1.0)
+
+
 def test_dae_unit_is_applied(tmp_path):
     text = (PACKAGES / "urdf_tutorial" / "meshes" / "l_finger.dae").read_text()
     assert '<unit name="meter" meter="1"/>' in text

@@ -242,7 +242,7 @@ def _build_parts(robot: Robot, kind: str, roots: tuple[str, ...]) -> list[Part]:
                 _rgba(getattr(el, "material", None), materials)
                 if kind == "visual"
                 else DEFAULT_COLLISION_RGBA
-            )
+            )  # None: the URDF gives no colour (the mesh file's own, else the default)
             part = _element_part(lk.name, kind, el.geometry, el.origin, rgba, loader)
             if part is None:
                 failed = True
@@ -267,15 +267,16 @@ def _build_parts(robot: Robot, kind: str, roots: tuple[str, ...]) -> list[Part]:
 
 def _rgba(
     material: Material | None, registry: dict[str, Material]
-) -> tuple[float, float, float, float]:
+) -> tuple[float, float, float, float] | None:
+    """The material's colour, its robot-level namesake's, or None."""
     if material is None:
-        return DEFAULT_RGBA
+        return None
     if material.color is not None:
         return tuple(float(c) for c in material.color)  # type: ignore[return-value]
     named = registry.get(material.name or "")
     if named is not None and named.color is not None:
         return tuple(float(c) for c in named.color)  # type: ignore[return-value]
-    return DEFAULT_RGBA
+    return None
 
 
 def _element_part(
@@ -283,7 +284,7 @@ def _element_part(
     kind: str,
     geom: Geometry,
     origin: NDArray[np.float64],
-    rgba: tuple[float, float, float, float],
+    rgba: tuple[float, float, float, float] | None,
     loader: _MeshLoader,
 ) -> Part | None:
     tm = _trimesh()
@@ -292,7 +293,7 @@ def _element_part(
         if got is None:
             return None
         mesh, path, mesh_rgba = got
-        if rgba == DEFAULT_RGBA and mesh_rgba is not None and kind == "visual":
+        if rgba is None:
             rgba = mesh_rgba
         source = f"mesh:{path}"
     elif isinstance(geom, Box):
@@ -311,7 +312,8 @@ def _element_part(
         source = "capsule"
     else:  # the parser yields only the five geometry types
         return None
-    return _part(link, kind, mesh.vertices, mesh.faces, origin, rgba, source)
+    colour = DEFAULT_RGBA if rgba is None else rgba
+    return _part(link, kind, mesh.vertices, mesh.faces, origin, colour, source)
 
 
 def _part(
