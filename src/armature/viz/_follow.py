@@ -31,6 +31,8 @@ class Follower:
         names: The viewer's name for each arm's robot.
         apply_q: Called as ``apply_q(name, q)`` with each arm's q, shape (dof,).
         fps: Highest update rate [Hz], > 0.
+        flush: Called as ``flush(name)`` when an arm is at rest, to bring the panel up to
+            date after throttled frames.
     """
 
     def __init__(
@@ -39,6 +41,7 @@ class Follower:
         names: Sequence[str],
         apply_q: Callable[[str, NDArray[np.float64]], None],
         fps: float,
+        flush: Callable[[str], None] = lambda name: None,
     ) -> None:
         if not (np.isfinite(fps) and fps > 0):
             raise InputError("fps", f"must be a positive rate in Hz, got {fps!r}")
@@ -46,6 +49,7 @@ class Follower:
         self.names = tuple(names)
         self.period = 1.0 / float(fps)
         self._apply_q = apply_q
+        self._flush = flush
         self._stop = threading.Event()
         #: Frames pushed so far (every arm once per frame).
         self.frames = 0
@@ -78,13 +82,15 @@ class Follower:
             for k, (name, q) in enumerate(zip(self.names, qs, strict=True)):
                 prev = last[k]
                 # an arm at rest sends nothing: the browser has the pose already
-                if prev is None or not np.array_equal(prev, q):
-                    try:
+                try:
+                    if prev is None or not np.array_equal(prev, q):
                         self._apply_q(name, q)
-                    except Exception as exc:  # the viewer closed under us
-                        self.ended = f"the viewer stopped: {exc}"
-                        return
-                    last[k] = q
+                        last[k] = q
+                    else:
+                        self._flush(name)
+                except Exception as exc:  # the viewer closed under us
+                    self.ended = f"the viewer stopped: {exc}"
+                    return
             self.frames += 1
             next_t += self.period
             delay = next_t - time.monotonic()

@@ -75,6 +75,7 @@ class IKDrag:
         self._pending_lock = threading.Lock()
         self._closed_form: bool | None = None  # unknown until the first solve
         self.ghosts: list[RobotScene] = []
+        self._ghosts_shown = 0
         self.last: Any = None  # the last IKResult
         self.solutions: Any = None  # the last IKSolutions (closed form only)
         T = self.robot.fk(current_q())
@@ -187,10 +188,12 @@ class IKDrag:
             if k < len(others):
                 g.set_q(others[k])
                 g.set_visible(True)
-            else:
+            elif k < self._ghosts_shown:
                 g.set_visible(False)
+        self._ghosts_shown = len(others)
 
     def hide_ghosts(self) -> None:
         """Hide every ghost (the robot was moved another way)."""
-        for g in self.ghosts:
+        for g in self.ghosts[: self._ghosts_shown]:
             g.set_visible(False)
+        self._ghosts_shown = 0

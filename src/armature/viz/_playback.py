@@ -21,6 +21,8 @@ from armature.viz._samples import Samples
 __all__ = ["Playback"]
 
 _FPS = 30.0
+# the time slider follows the playback at most this often [s]
+_SLIDER_PERIOD = 0.2
 _PATH_RGB = (0.95, 0.45, 0.10)
 # the tool path line is drawn through at most this many points
 _PATH_POINTS = 600
@@ -38,6 +40,8 @@ class Playback:
         speed: Playback speed (1 = real time), > 0.
         loop: Start again at the end.
         reach: The robot's length scale [m] (line thickness).
+        flush: Called when the motion comes to rest (paused, sought, ended), to bring the
+            panel up to date.
     """
 
     def __init__(
@@ -51,12 +55,14 @@ class Playback:
         speed: float,
         loop: bool,
         reach: float,
+        flush: Callable[[], None] = lambda: None,
     ) -> None:
         if not (np.isfinite(speed) and speed > 0):
             raise InputError("speed", f"must be a positive factor of real time, got {speed!r}")
         self.samples = samples
         self.speed = float(speed)
         self._apply_q = apply_q
+        self._flush = flush
         self._lock = threading.Lock()
         self._time = 0.0
         self._playing = True
@@ -64,6 +70,7 @@ class Playback:
         self._done = threading.Event()
         self._wake = threading.Event()
         self._scrubbing = threading.local()
+        self._slider_time = -np.inf
         self.path = _add_path(server, f"{root}/tool_path", tool_positions, reach)
         dur = max(samples.duration, 1e-6)
         self.folder = server.gui.add_folder("Playback")
@@ -98,6 +105,7 @@ class Playback:
         """Stop the clock where it is."""
         self._playing = False
         self.button.label = "Play"
+        self._flush()
 
     def resume(self) -> None:
         """Run the clock again (from the start if it had finished)."""
@@ -115,6 +123,7 @@ class Playback:
         with self._lock:
             self._time = float(np.clip(t, 0.0, self.samples.duration))
         self._show(self._time)
+        self._flush()
 
     def wait(self, timeout: float | None = None) -> bool:
         """Block until playback ends (never, while looping); True when it has ended."""
@@ -145,8 +154,13 @@ class Playback:
         self.pause()
         self.seek(float(self.slider.value))
 
-    def _show(self, t: float) -> None:
+    def _show(self, t: float, *, panel: bool = True) -> None:
         self._apply_q(self.samples.at(t))
+        now = time.monotonic()
+        # the time slider is a panel element: a few updates a second (see _viewer)
+        if not panel and now - self._slider_time < _SLIDER_PERIOD:
+            return
+        self._slider_time = now
         self._scrubbing.on = True
         try:
             self.slider.value = round(t, 3)
@@ -154,6 +168,13 @@ class Playback:
             self._scrubbing.on = False
 
     def _run(self) -> None:
+        try:
+            self._loop()
+        except Exception:  # the viewer closed under the thread: playback is over
+            pass
+        self._done.set()
+
+    def _loop(self) -> None:
         period = 1.0 / _FPS
         last = time.monotonic()
         self._show(0.0)
@@ -176,11 +197,12 @@ class Playback:
                         self._time = end
                         self._playing = False
                 t = self._time
-            self._show(t)
-            if not self._playing and t >= end:
+            finished = not self._playing and t >= end
+            self._show(t, panel=finished)
+            if finished:
                 self.button.label = "Play"
+                self._flush()
                 self._done.set()
-        self._done.set()
 
 
 def _add_path(server: Any, name: str, points: NDArray[np.float64], reach: float) -> Any:

@@ -11,6 +11,7 @@ import contextlib
 import io
 import re
 import threading
+import time
 from collections.abc import Iterator, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -31,6 +32,9 @@ if TYPE_CHECKING:
     from armature.model import Robot
 
 __all__ = ["Viewer"]
+
+# the panel (sliders, gizmo, status) follows a stream at most this often [s]
+_PANEL_PERIOD = 0.2
 
 
 def _viser() -> Any:
@@ -62,6 +66,8 @@ class _Shown:
     drag: IKDrag | None  # None for a tree without a tip: no single tool pose to drag
     followed: bool = False
     lock: threading.Lock = field(default_factory=threading.Lock)
+    panel_time: float = -np.inf  # when the panel was last brought up to date (monotonic)
+    panel_dirty: bool = False  # q moved since then (a throttled stream frame)
 
 
 class Viewer:
@@ -252,12 +258,19 @@ class Viewer:
 
     def _aim_camera(self, robot: Robot, T_world_base: NDArray[np.float64]) -> None:
         r = robot_reach(robot)
-        centre = T_world_base[:3, 3] + np.array([0.0, 0.0, 0.35 * r])
+        centre = T_world_base[:3, 3] + np.array([0.0, 0.0, 0.3 * r])
+        away = np.array([1.0, -1.2, 0.55])  # from the robot towards the camera
+        # aim a little right of the robot, so that it sits left of the panel on the right
+        right = np.cross(-away, [0.0, 0.0, 1.0])
+        look = centre + 0.3 * r * right / np.linalg.norm(right)
         cam = self.server.initial_camera
-        cam.look_at = tuple(centre)
-        cam.position = tuple(centre + np.array([1.4, -1.6, 0.7]) * r)
-        self.server.scene.add_grid("/grid", width=4 * r, height=4 * r,
-                                   cell_size=max(0.05, round(r / 10, 2)))  # fmt: skip
+        cam.look_at = tuple(look)
+        cam.position = tuple(look + away * r)
+        # a modest floor without the shadow pass: a CPU-rendered browser (no GPU) spends
+        # more on a screen-filling shadowed grid than on the robot
+        self.server.scene.add_grid("/grid", width=2.5 * r, height=2.5 * r,
+                                   cell_size=max(0.05, round(r / 10, 2)), shadow_opacity=0.0,
+                                   position=tuple(T_world_base[:3, 3]))  # fmt: skip
 
     def _entry(self, robot: str | None) -> _Shown:
         self._check_open()
@@ -301,12 +314,32 @@ class Viewer:
         with e.lock:
             e.q = np.array(q, dtype=np.float64)
             e.scene.set_q(e.q)
-            if source != "slider":
-                e.panel.set_q(e.q)
-            if source != "ik" and e.drag is not None:
-                e.drag.place_at(e.q)
-                e.drag.hide_ghosts()
-                self._status(e)
+            now = time.monotonic()
+            # a stream (playback, following) moves the robot every frame but the panel
+            # only a few times a second: each slider write re-renders the page's panel,
+            # which costs a CPU-rendered browser more than the whole 3D scene
+            if source in ("play", "follow") and now - e.panel_time < _PANEL_PERIOD:
+                e.panel_dirty = True
+                return
+            self._update_panel(e, source, now)
+
+    def _update_panel(self, e: _Shown, source: str, now: float) -> None:
+        e.panel_time, e.panel_dirty = now, False
+        if source != "slider":
+            e.panel.set_q(e.q)
+        if source != "ik" and e.drag is not None:
+            e.drag.place_at(e.q)
+            e.drag.hide_ghosts()
+            self._status(e)
+
+    def _flush(self, name: str) -> None:
+        """Bring the panel up to the robot's q after throttled stream frames."""
+        if self._closed:
+            return
+        e = self._shown[name]
+        with e.lock:
+            if e.panel_dirty:
+                self._update_panel(e, "show", time.monotonic())
 
     def _status(self, e: _Shown) -> None:
         if e.robot.tip_link is None:
@@ -418,7 +451,7 @@ class Viewer:
             self._apply(_n, qs, source="play")
 
         pb = Playback(self.server, samples, e.scene.root, tool, frame, speed=speed, loop=loop,
-                      reach=robot_reach(e.robot))  # fmt: skip
+                      reach=robot_reach(e.robot), flush=lambda: self._flush(e.name))  # fmt: skip
         self._playbacks.append(pb)
         return pb
 
@@ -461,7 +494,7 @@ class Viewer:
         def frame(name: str, qs: NDArray[np.float64]) -> None:
             self._apply(name, qs, source="follow")
 
-        f = Follower(arms, names, frame, fps)
+        f = Follower(arms, names, frame, fps, flush=self._flush)
         self._followers.append(f)
         return f
 

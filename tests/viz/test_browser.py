@@ -1,0 +1,187 @@
+"""The viewer in a real headless Chromium: the page loads, the robot is drawn, it moves.
+
+What the page holds is read from viser's client itself (``window.__viserMutable``, which
+viser exposes for its own end-to-end tests: scene node name -> three.js object), and what
+it shows from screenshots: the robot's pixels must be there, and must change when a joint
+slider (the real one in the page) moves.
+"""
+
+from __future__ import annotations
+
+import io
+import json
+import re
+import time
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pytest
+
+import armature as am
+from armature.viz._geometry import robot_parts
+from armature.viz._panel import slider_range
+
+from .conftest import VIEWPORT
+
+pytestmark = pytest.mark.filterwarnings("ignore::armature.ArmatureWarning")
+
+# a pixel counts as changed when a channel moves by more than this (of 255): well above
+# the rasteriser's anti-aliasing noise between two frames of the same scene
+_LEVEL = 40
+
+
+def _node_js(name: str) -> str:
+    return f"(window.__viserMutable && window.__viserMutable.nodeRefFromName[{json.dumps(name)}])"
+
+
+def _open(browser: Any, url: str, last_node: str) -> Any:
+    page = browser.new_page(viewport=VIEWPORT)
+    page.goto(url)
+    page.wait_for_function(f"() => !!({_node_js(last_node)})", timeout=90_000)
+    # the "software WebGL" notice would sit over the scene in every screenshot
+    page.add_style_tag(content=".mantine-Notifications-root { display: none !important; }")
+    return page
+
+
+def _panel_left(page: Any) -> int:
+    """x [px] where the control panel starts: the scene is compared left of it."""
+    box = page.locator(".mantine-Paper-root").first.bounding_box()
+    return int(box["x"]) if box else VIEWPORT["width"]
+
+
+def _shot(page: Any, path: Path | None = None) -> np.ndarray:
+    from PIL import Image
+
+    raw = page.screenshot(path=None if path is None else str(path))
+    return np.asarray(Image.open(io.BytesIO(raw)).convert("RGB"), dtype=np.int16)
+
+
+def _changed(a: np.ndarray, b: np.ndarray, x_max: int) -> int:
+    """Pixels left of x_max whose colour differs by more than _LEVEL in some channel."""
+    d = np.abs(a[:, :x_max] - b[:, :x_max]).max(axis=2)
+    return int(np.count_nonzero(d > _LEVEL))
+
+
+def _position(page: Any, name: str) -> list[float]:
+    return page.evaluate(f"() => {_node_js(name)}.position.toArray()")
+
+
+def _wait_moved(page: Any, name: str, before: list[float]) -> None:
+    page.wait_for_function(
+        f"(b) => {{ const p = {_node_js(name)}.position;"
+        " return Math.abs(p.x - b[0]) + Math.abs(p.y - b[1]) + Math.abs(p.z - b[2]) > 1e-6; }",
+        arg=before,
+        timeout=30_000,
+    )
+    # two animation frames: the new poses are drawn, not just received
+    page.evaluate("() => new Promise(r => requestAnimationFrame(() => requestAnimationFrame(r)))")
+
+
+@pytest.fixture(scope="module")
+def puma_view(browser: Any) -> Any:
+    robot = am.models.puma560()
+    q0 = np.array([0.0, -0.6, 0.9, 0.0, 0.5, 0.0])
+    with am.viz.Viewer(robot, port=0, q=q0) as viewer:
+        page = _open(browser, viewer.url, "/puma560/link6")
+        yield viewer, page
+        page.close()
+
+
+def test_page_holds_one_node_per_link_with_the_robots_meshes(puma_view: Any) -> None:
+    viewer, page = puma_view
+    robot = am.models.puma560()
+    names = page.evaluate("() => Object.keys(window.__viserMutable.nodeRefFromName)")
+    link_nodes = {n for n in names if re.fullmatch(r"/puma560/[^/]+", n)} - {"/puma560/ik_target"}
+    assert link_nodes == {f"/puma560/{lk}" for lk in robot.links}
+    # every part is a three.js mesh under its link's node
+    parts = robot_parts(robot, "visual")
+    meshes = page.evaluate(
+        "(links) => links.map(l => { let n = 0;"
+        " window.__viserMutable.nodeRefFromName['/puma560/' + l].traverse("
+        "   o => { if (o.isMesh && o.geometry.attributes.position.count > 0) n++; });"
+        " return n; })",
+        list(robot.links),
+    )
+    for link, n in zip(robot.links, meshes, strict=True):
+        assert n >= sum(p.link == link for p in parts), link
+    assert sum(meshes) >= len(parts) > 0
+
+
+def test_robot_is_drawn_and_a_slider_moves_it(puma_view: Any, artifacts: Path) -> None:
+    viewer, page = puma_view
+    x_max = _panel_left(page)
+    shown = _shot(page, artifacts / "viewer_browser_puma.png")
+    root = viewer._shown["puma560"].scene
+    root.set_visible(False)
+    page.wait_for_function(f"() => !{_node_js('/puma560')}.visible", timeout=30_000)
+    page.evaluate("() => new Promise(r => requestAnimationFrame(() => requestAnimationFrame(r)))")
+    hidden = _shot(page)
+    root.set_visible(True)
+    page.wait_for_function(f"() => {_node_js('/puma560')}.visible", timeout=30_000)
+    # the robot covers a good patch of the picture: it is drawn, not just listed
+    drawn = _changed(shown, hidden, x_max)
+    assert drawn > 0.002 * x_max * VIEWPORT["height"], drawn
+
+    # drive the first joint's slider in the page (keyboard: End = its upper limit)
+    before = _position(page, "/puma560/link6")
+    q_before = viewer.q()
+    thumb = page.locator(".mantine-Slider-thumb").first
+    thumb.focus()
+    thumb.press("End")
+    _wait_moved(page, "/puma560/link6", before)
+    moved = _shot(page, artifacts / "viewer_browser_puma_moved.png")
+    q_after = viewer.q()
+    lo, hi = slider_range(am.models.puma560())
+    assert q_after[0] == pytest.approx(hi[0], abs=1e-3)
+    assert np.array_equal(q_after[1:], q_before[1:])
+    # the picture changed by about as much as the robot covers
+    assert _changed(shown, moved, x_max) > 0.2 * drawn
+
+
+def test_ik_target_moves_the_robot_and_draws_ghosts_in_the_page(puma_view: Any) -> None:
+    viewer, page = puma_view
+    robot = am.models.puma560()
+    T = robot.fk(np.array([0.3, -0.4, 0.7, 0.2, 0.6, -0.3]))
+    before = _position(page, "/puma560/link6")
+    res = viewer.solve_ik(T)
+    assert res.success
+    ghosts = viewer.ik_ghosts()
+    assert len(ghosts) == len(robot.ik_all(T).q) - 1 > 0
+    _wait_moved(page, "/puma560/link6", before)
+    visible = page.evaluate(
+        "() => Object.entries(window.__viserMutable.nodeRefFromName)"
+        ".filter(([k, o]) => /^\\/puma560\\/ghost_\\d+$/.test(k) && o.visible).length"
+    )
+    assert visible == len(ghosts)
+
+
+def test_panda_frame_rate_while_it_moves(browser: Any, artifacts: Path) -> None:
+    robot = am.models.panda()
+    q0 = np.array([0.0, -0.4, 0.0, -2.0, 0.0, 1.7, 0.8])
+    traj = am.plan_joint(robot, q0, q0 + np.array([0.8, 0.3, -0.5, 0.4, 0.6, -0.4, 0.5]),
+                         "quintic", duration=2.0)  # fmt: skip
+    with am.viz.Viewer(robot, port=0, q=q0, frames=True) as viewer:
+        page = _open(browser, viewer.url, "/panda/link7")
+        viewer.play(traj, loop=True)
+        time.sleep(1.0)  # shaders compiled, playback running
+        stats = page.evaluate(
+            """() => new Promise(resolve => {
+                const info = window.__viserTestpoints.rendererInfo.render;
+                const f0 = info.frame; let raf = 0; const t0 = performance.now();
+                function tick() {
+                    raf++;
+                    const dt = performance.now() - t0;
+                    if (dt < 2000) requestAnimationFrame(tick);
+                    else resolve({raf: raf * 1000 / dt, renders: (info.frame - f0) * 1000 / dt});
+                }
+                requestAnimationFrame(tick);
+            })"""
+        )
+        _shot(page, artifacts / "viewer_browser_panda.png")
+        page.close()
+    (artifacts / "viewer_browser_fps.json").write_text(json.dumps(stats))
+    print(f"\npanda in headless Chromium (SwiftShader): {stats}")
+    # frames are being drawn while the robot moves; the rate itself is a figure of this
+    # machine's CPU rasteriser, recorded above, not a property to assert
+    assert stats["raf"] > 0 and stats["renders"] > 0
