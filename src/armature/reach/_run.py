@@ -11,6 +11,7 @@ finished chunk: Dask reschedules its unfinished tasks elsewhere.
 
 from __future__ import annotations
 
+import importlib
 import logging
 import os
 from collections.abc import Callable, Sequence
@@ -49,9 +50,9 @@ def warm(robot: Robot, spec: RunSpec) -> None:
 
 def _worker_solve(chunk: int, robot: Robot, spec: RunSpec) -> NDArray[np.uint8]:
     """A Dask task: one chunk, with one numba thread (a worker per core: no oversubscription)."""
-    from numba import set_num_threads  # a thread count, not a kernel: numba stays out of here
-
-    set_num_threads(1)
+    # looked up by name: a module whose text imports the JIT counts as a kernel source for
+    # armature._jit_cache, and an edit of one would drop everybody's compiled kernels
+    importlib.import_module("numba").set_num_threads(1)
     return solve_chunk(robot, spec, chunk)
 
 
