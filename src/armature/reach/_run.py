@@ -32,7 +32,7 @@ OnDone = Callable[[int, NDArray[np.uint8]], None]
 
 
 def warm(robot: Robot, spec: RunSpec) -> None:
-    """Compile (or load from numba's disk cache) every kernel a chunk calls, in this process.
+    """Compile every kernel a chunk calls in this process (or load it from the disk cache).
 
     Worker processes then load the cached machine code instead of each compiling it. A
     batch of 16 targets takes the parallel batch kernels (single calls stop at 8), both
