@@ -26,8 +26,9 @@ def test_so3_set_is_rotations_deterministic_and_covers_so3():
                                atol=1e-12)  # fmt: skip
     np.testing.assert_allclose(np.linalg.det(R), 1.0, atol=1e-12)
     assert np.array_equal(R, so3_orientations(64))
-    # covering: every rotation is near one of the set; 64 uniform cells of SO(3) (volume
-    # pi^2) have radius ~ (3 pi / 64)^(1/3) ~ 0.53 rad, so a 3x-poorer spread would fail
+    # covering: every rotation is near one of the set (a ball of radius 0.67 rad holds 1/64
+    # of SO(3), (r - sin r) / pi; the spiral's worst probe here is ~1 rad, a clumped set's
+    # far more)
     rng = np.random.default_rng(0)
     q = rng.normal(size=(2000, 4))
     q /= np.linalg.norm(q, axis=1, keepdims=True)
@@ -38,10 +39,10 @@ def test_so3_set_is_rotations_deterministic_and_covers_so3():
         np.stack([2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)], -1),
     ], axis=-2)  # fmt: skip
     nearest = _angle(R[None], probe[:, None]).min(axis=1)
-    assert nearest.max() < 1.0
+    assert nearest.max() < 1.1 and nearest.mean() < 0.6
     # and no two members almost coincide
     pair = _angle(R[:, None], R[None])
-    assert pair[~np.eye(64, dtype=bool)].min() > 0.15
+    assert pair[~np.eye(64, dtype=bool)].min() > 0.5
 
 
 def test_planar_set_turns_about_z():
