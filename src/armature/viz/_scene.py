@@ -30,7 +30,7 @@ if TYPE_CHECKING:
 __all__ = ["GHOST_RGBA", "RobotScene", "pose_args", "robot_reach"]
 
 #: Colour and opacity of a ghost robot (another IK solution).
-GHOST_RGBA = (0.35, 0.60, 0.95, 0.28)
+GHOST_RGBA = (0.30, 0.55, 0.95, 0.18)
 _JOINT_AXIS_RGB = (0.95, 0.25, 0.60)
 
 
@@ -123,7 +123,7 @@ class RobotScene:
         return handles
 
     def _add_axes(self) -> list[Any]:
-        length = float(np.clip(0.08 * robot_reach(self.robot), 0.03, 0.25))
+        length = float(np.clip(0.12 * robot_reach(self.robot), 0.04, 0.3))
         return [
             self.server.scene.add_frame(
                 f"{self.root}/{link}/axes", axes_length=length, axes_radius=0.06 * length

@@ -246,7 +246,7 @@ class Viewer:
             self._shown[name] = entry
             self._status(entry)
             if len(self._shown) == 1:
-                self._aim_camera(robot, T)
+                self._aim_camera(robot, T, q0)
         return name
 
     def _initial_q(self, robot: Robot, q: ArrayLike | None) -> NDArray[np.float64]:
@@ -256,19 +256,30 @@ class Viewer:
             return np.clip(robot.q_zero, lo, hi)
         return _q(robot, q)
 
-    def _aim_camera(self, robot: Robot, T_world_base: NDArray[np.float64]) -> None:
-        r = robot_reach(robot)
-        centre = T_world_base[:3, 3] + np.array([0.0, 0.0, 0.3 * r])
-        away = np.array([1.0, -1.2, 0.55])  # from the robot towards the camera
-        # aim a little right of the robot, so that it sits left of the panel on the right
+    def _aim_camera(
+        self, robot: Robot, T_world_base: NDArray[np.float64], q: NDArray[np.float64]
+    ) -> None:
+        # frame the robot as it stands: the box around its link origins, seen from the
+        # front right and a little above
+        poses = robot.fk_all(q)
+        pts = np.array(
+            [T_world_base[:3, :3] @ T[:3, 3] + T_world_base[:3, 3] for T in poses.values()]
+        )
+        lo, hi = pts.min(axis=0), pts.max(axis=0)
+        size = max(float(np.max(hi - lo)), 0.2)
+        centre = 0.5 * (lo + hi)
+        away = np.array([1.0, -1.25, 0.6])
+        away /= np.linalg.norm(away)
+        # aim right of the robot, so that it sits left of the panel on the right
         right = np.cross(-away, [0.0, 0.0, 1.0])
-        look = centre + 0.3 * r * right / np.linalg.norm(right)
+        look = centre + 0.28 * size * right / np.linalg.norm(right)
         cam = self.server.initial_camera
         cam.look_at = tuple(look)
-        cam.position = tuple(look + away * r)
+        cam.position = tuple(look + away * 2.2 * size)
         # a modest floor without the shadow pass: a CPU-rendered browser (no GPU) spends
         # more on a screen-filling shadowed grid than on the robot
-        self.server.scene.add_grid("/grid", width=2.5 * r, height=2.5 * r,
+        r = robot_reach(robot)
+        self.server.scene.add_grid("/grid", width=2.0 * r, height=2.0 * r,
                                    cell_size=max(0.05, round(r / 10, 2)), shadow_opacity=0.0,
                                    position=tuple(T_world_base[:3, 3]))  # fmt: skip
 
