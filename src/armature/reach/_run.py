@@ -135,9 +135,12 @@ def _dask(client: Any, robot: Robot, spec: RunSpec, todo: Sequence[int], on_done
     futures = client.map(_worker_solve, list(todo), robot=r_f, spec=s_f, pure=False)
     chunk_of = {f.key: c for f, c in zip(futures, todo, strict=True)}
     try:
-        for fut, bits in distributed.as_completed(futures, with_results=True):
-            on_done(chunk_of[fut.key], bits)
-            fut.release()
+        # finished futures in batches, each fetched by one gather from this thread (an error
+        # there is raised here, not lost in the client's event loop)
+        for batch in distributed.as_completed(futures).batches():
+            for fut, bits in zip(batch, client.gather(batch), strict=True):
+                on_done(chunk_of[fut.key], bits)
+                fut.release()
     finally:
         client.cancel(futures)
         client.cancel([r_f, s_f])
