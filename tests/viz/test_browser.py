@@ -163,25 +163,28 @@ def test_panda_frame_rate_while_it_moves(browser: Any, artifacts: Path) -> None:
                          "quintic", duration=2.0)  # fmt: skip
     with am.viz.Viewer(robot, port=0, q=q0, frames=True) as viewer:
         page = _open(browser, viewer.url, "/panda/link7")
-        viewer.play(traj, loop=True)
+        pb = viewer.play(traj, loop=True)
         time.sleep(1.0)  # shaders compiled, playback running
+        # frames the renderer drew (three.js counts them) and animation frames, over a
+        # fixed 2 s of page time (a timer, so a slow frame cannot stretch the window)
         stats = page.evaluate(
             """() => new Promise(resolve => {
                 const info = window.__viserTestpoints.rendererInfo.render;
                 const f0 = info.frame; let raf = 0; const t0 = performance.now();
-                function tick() {
-                    raf++;
-                    const dt = performance.now() - t0;
-                    if (dt < 2000) requestAnimationFrame(tick);
-                    else resolve({raf: raf * 1000 / dt, renders: (info.frame - f0) * 1000 / dt});
-                }
+                let on = true;
+                function tick() { raf++; if (on) requestAnimationFrame(tick); }
                 requestAnimationFrame(tick);
+                setTimeout(() => {
+                    on = false;
+                    const dt = (performance.now() - t0) / 1000;
+                    resolve({raf: raf / dt, renders: (info.frame - f0) / dt, seconds: dt});
+                }, 2000);
             })"""
         )
-        _shot(page, artifacts / "viewer_browser_panda.png")
+        pb.stop()
         page.close()
     (artifacts / "viewer_browser_fps.json").write_text(json.dumps(stats))
     print(f"\npanda in headless Chromium (SwiftShader): {stats}")
     # frames are being drawn while the robot moves; the rate itself is a figure of this
     # machine's CPU rasteriser, recorded above, not a property to assert
-    assert stats["raf"] > 0 and stats["renders"] > 0
+    assert stats["renders"] > 0

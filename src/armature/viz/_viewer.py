@@ -276,12 +276,21 @@ class Viewer:
         cam = self.server.initial_camera
         cam.look_at = tuple(look)
         cam.position = tuple(look + away * 2.2 * size)
-        # a modest floor without the shadow pass: a CPU-rendered browser (no GPU) spends
-        # more on a screen-filling shadowed grid than on the robot
-        r = robot_reach(robot)
-        self.server.scene.add_grid("/grid", width=2.0 * r, height=2.0 * r,
-                                   cell_size=max(0.05, round(r / 10, 2)), shadow_opacity=0.0,
-                                   position=tuple(T_world_base[:3, 3]))  # fmt: skip
+        self._add_floor(T_world_base[:3, 3], robot_reach(robot))
+
+    def _add_floor(self, origin: NDArray[np.float64], reach: float) -> None:
+        # a floor of plain line segments: viser's grid is a screen-filling shader plane,
+        # which costs a browser without a GPU (a CPU rasteriser) more than the robot
+        half = reach
+        step = max(0.05, round(reach / 8, 2))
+        ticks = np.arange(-np.floor(half / step), np.floor(half / step) + 1) * step
+        segs = []
+        for x in ticks:
+            segs.append([[x, -half, 0.0], [x, half, 0.0]])
+            segs.append([[-half, x, 0.0], [half, x, 0.0]])
+        pts = np.asarray(segs, dtype=np.float32) + np.asarray(origin, dtype=np.float32)
+        self.server.scene.add_line_segments("/floor", points=pts, colors=(0.78, 0.78, 0.80),
+                                            thickness=1.0, thickness_units="screen")  # fmt: skip
 
     def _entry(self, robot: str | None) -> _Shown:
         self._check_open()
