@@ -276,6 +276,7 @@ class ReachabilityMap:
         if ax is None:
             fig = plt.figure(figsize=(7, 6))
             ax = fig.add_subplot(projection="3d")
+            ax.set_box_aspect(None, zoom=0.85)  # room for the z label
         s = self.scores
         keep = s >= min_score
         p = self.centres()[keep]
