@@ -198,3 +198,11 @@ def test_bad_arguments():
         am.reachability(r, orientations=np.ones((2, 3, 3)), client="local-process")
     with pytest.raises(am.InputError, match="chunk_size"):
         am.reachability(r, chunk_size=0, client="local-process")
+
+
+def test_progress_bar_on_stderr(capsys):
+    m = am.reachability(am.models.planar3r(), voxel=0.5, orientations=4, chunk_size=10,
+                        client="local-process", progress=True)  # fmt: skip
+    err = capsys.readouterr().err
+    n = -(-int(np.prod(m.shape)) // 10)
+    assert "planar3r" in err and f"{n}/{n}" in err and "chunks" in err
