@@ -161,10 +161,10 @@ def test_panda_frame_rate_while_it_moves(browser: Any, artifacts: Path) -> None:
     q0 = np.array([0.0, -0.4, 0.0, -2.0, 0.0, 1.7, 0.8])
     traj = am.plan_joint(robot, q0, q0 + np.array([0.8, 0.3, -0.5, 0.4, 0.6, -0.4, 0.5]),
                          "quintic", duration=2.0)  # fmt: skip
-    with am.viz.Viewer(robot, port=0, q=q0, frames=True) as viewer:
+    with am.viz.Viewer(robot, port=0, q=q0) as viewer:
         page = _open(browser, viewer.url, "/panda/link7")
         pb = viewer.play(traj, loop=True)
-        time.sleep(1.0)  # shaders compiled, playback running
+        time.sleep(2.0)  # shaders compiled, playback running
         # frames the renderer drew (three.js counts them) and animation frames, over a
         # fixed 2 s of page time (a timer, so a slow frame cannot stretch the window)
         stats = page.evaluate(
@@ -188,3 +188,34 @@ def test_panda_frame_rate_while_it_moves(browser: Any, artifacts: Path) -> None:
     # frames are being drawn while the robot moves; the rate itself is a figure of this
     # machine's CPU rasteriser, recorded above, not a property to assert
     assert stats["renders"] > 0
+
+
+def _two_moves(ctl: Any, arm: Any, on_mid_run: Any = None) -> Any:
+    q0 = arm.q
+    arm.movej(q0 + 0.3)
+    arm.wait()
+    if on_mid_run is not None:
+        on_mid_run()
+    arm.movej(q0 - 0.2)
+    arm.wait()
+    return arm.log(), ctl.timing()
+
+
+def test_closing_the_tab_mid_run_changes_nothing_in_the_loop(browser: Any) -> None:
+    park = np.array([0.0, -0.6, 0.9, 0.0, 0.5, 0.0])
+    with am.Controller(rate=500, clock="sim", response_timeout=5.0) as ctl:
+        log0, timing0 = _two_moves(ctl, ctl.attach(am.models.puma560(), name="puma", q0=park))
+    with am.viz.Viewer(port=0) as viewer:
+        with am.Controller(rate=500, clock="sim", response_timeout=5.0) as ctl:
+            arm = ctl.attach(am.models.puma560(), name="puma", q0=park)
+            follower = viewer.follow(ctl)
+            page = _open(browser, viewer.url, "/puma/link6")
+            log, timing = _two_moves(ctl, arm, on_mid_run=page.close)
+            assert follower.running  # a closed tab does not stop the viewer either
+    for f in ("t", "q", "qd", "qdd", "q_measured"):
+        assert np.array_equal(getattr(log, f), getattr(log0, f)), f
+    assert (timing.late, timing.missed, timing.cycles) == (
+        timing0.late,
+        timing0.missed,
+        timing0.cycles,
+    )

@@ -130,7 +130,9 @@ class Playback:
         return self._done.wait(timeout)
 
     def stop(self) -> None:
-        """End playback and remove its controls and tool path."""
+        """End playback and remove its controls and tool path (once; later calls do nothing)."""
+        if self._stop.is_set():
+            return
         self._stop.set()
         self._wake.set()
         if self._thread is not threading.current_thread():
