@@ -18,6 +18,7 @@ from armature.reach._grid import (
     grid_from_bounds,
     planar_orientations,
     plane_of,
+    reach_ball,
     so3_orientations,
 )
 from armature.reach._map import ReachabilityMap, kinematics_hash
@@ -57,7 +58,10 @@ def reachability(  # noqa: PLR0913
     of one orientation set. Each target is solved by the batch IK (the closed form where
     the robot has one, else damped least squares with ``max_restarts`` restarts) and counts
     as reached when FK of the answer is within ``tol_pos`` / ``tol_rot`` of it and inside
-    the joint limits. A planar arm (every tool pose in one plane z = const, turning about
+    the joint limits. Targets farther than ``tol_pos`` outside a ball that provably holds
+    every tool position (centred where the first joint acts, with the sum of the link
+    offsets, prismatic travel and tool as its radius) are counted unreachable without IK.
+    A planar arm (every tool pose in one plane z = const, turning about
     z) gets a flat grid in its plane and the planar angles ``2 pi k / K`` as its set.
 
     The targets are split into chunks of ``chunk_size`` voxels; the numeric restarts of a
@@ -121,7 +125,7 @@ def reachability(  # noqa: PLR0913
     elif not isinstance(chunk_size, int | np.integer) or chunk_size < 1:
         raise InputError("chunk_size", f"must be a positive integer, not {chunk_size!r}")
     spec = RunSpec(grid, R, int(chunk_size), solver, float(tol_pos), float(tol_rot), int(seed),
-                   int(max_restarts), int(max_iter))  # fmt: skip
+                   int(max_restarts), int(max_iter), reach_ball(robot))  # fmt: skip
     r_hash = kinematics_hash(robot)
     meta = {"robot": robot.name, "robot_hash": r_hash, "solver": solver, "version": __version__,
             "tol_pos": float(tol_pos), "tol_rot": float(tol_rot), "seed": int(seed),

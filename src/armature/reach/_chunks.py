@@ -35,6 +35,9 @@ class RunSpec:
         seed: Seed of the numeric restarts.
         max_restarts: Restarts of the numeric solver per target.
         max_iter: Iterations per start of the numeric solver.
+        ball: (centre [m] (3,), radius [m]) holding every tool position of the robot (see
+            :func:`armature.reach._grid.reach_ball`): targets outside it by more than
+            ``tol_pos`` are unreachable and not solved; None solves every target.
     """
 
     grid: Grid
@@ -46,6 +49,7 @@ class RunSpec:
     seed: int
     max_restarts: int
     max_iter: int
+    ball: tuple[NDArray[np.float64], float] | None = None
 
     @property
     def n_chunks(self) -> int:
@@ -66,6 +70,8 @@ class RunSpec:
                        self.max_iter)).encode())  # fmt: skip
         h.update(np.ascontiguousarray(g.origin).tobytes())
         h.update(np.ascontiguousarray(self.orientations).tobytes())
+        if self.ball is not None:
+            h.update(np.append(self.ball[0], self.ball[1]).tobytes())
         return h.hexdigest()
 
 
@@ -99,20 +105,29 @@ def pose_errors(
 def solve_chunk(robot: Robot, spec: RunSpec, chunk: int) -> NDArray[np.uint8]:
     """The reached bits of one chunk, packed along the orientations: (n_voxels, ceil(K/8)).
 
-    Every IK answer is checked by FK (the solver's own success flag is not trusted alone):
-    a target is reached when the solver says so and FK of its q is within the tolerances
-    and q within the joint limits.
+    Targets outside the spec's reach ball are unreachable without IK. Every IK answer is
+    checked by FK (the solver's own success flag is not trusted alone): a target is reached
+    when the solver says so and FK of its q is within the tolerances and q within the
+    joint limits.
     """
     Ts = targets(spec, chunk)
-    kw: dict[str, float | int | str] = {"solver": spec.solver, "tol_pos": spec.tol_pos,
-                                        "tol_rot": spec.tol_rot}  # fmt: skip
-    if spec.solver != "closed":
-        kw.update(seed=chunk_seed(spec.seed, chunk), max_restarts=spec.max_restarts,
-                  max_iter=spec.max_iter)  # fmt: skip
-    res = robot.ik(Ts, **kw)
-    Q = np.asarray(res.q)
-    ep, er = pose_errors(robot, Q, Ts)
-    ok = np.asarray(res.success) & (ep <= spec.tol_pos) & (er <= spec.tol_rot)
-    ok &= np.asarray(robot.within_limits(Q))
     K = spec.orientations.shape[0]
+    ok = np.zeros(Ts.shape[0], dtype=bool)
+    solve = np.ones(Ts.shape[0], dtype=bool)
+    if spec.ball is not None:  # exact: no tool position lies outside the ball
+        centre, radius = spec.ball
+        d = np.linalg.norm(Ts[::K, :3, 3] - centre, axis=-1)
+        solve = np.repeat(d <= radius + spec.tol_pos, K)
+    if solve.any():
+        Tin = Ts[solve]
+        kw: dict[str, float | int | str] = {"solver": spec.solver, "tol_pos": spec.tol_pos,
+                                            "tol_rot": spec.tol_rot}  # fmt: skip
+        if spec.solver != "closed":
+            kw.update(seed=chunk_seed(spec.seed, chunk), max_restarts=spec.max_restarts,
+                      max_iter=spec.max_iter)  # fmt: skip
+        res = robot.ik(Tin, **kw)
+        Q = np.asarray(res.q)
+        ep, er = pose_errors(robot, Q, Tin)
+        good = np.asarray(res.success) & (ep <= spec.tol_pos) & (er <= spec.tol_rot)
+        ok[solve] = good & np.asarray(robot.within_limits(Q))
     return np.packbits(ok.reshape(-1, K), axis=1)

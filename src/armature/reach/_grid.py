@@ -161,3 +161,50 @@ def grid_from_bounds(bounds: ArrayLike, voxel: float) -> Grid:
     origin = b[0].copy()
     origin.setflags(write=False)
     return Grid(origin, float(voxel), (int(n[0]), int(n[1]), int(n[2])))
+
+
+def reach_ball(robot: Robot) -> tuple[NDArray[np.float64], float] | None:
+    """A ball (centre [m], radius [m]) that holds the tool position for every q; None if unbounded.
+
+    Exact, not sampled: the centre is the frame where the first moving joint acts; a
+    revolute joint turns about an axis through its frame's origin and every fixed transform
+    after it is a rigid motion, so the tool's distance from the centre is at most the sum of
+    the translations that follow (fixed transforms, the tool) plus the largest travel of each
+    prismatic joint. A target farther than radius + tol_pos from the centre is out of reach.
+    """
+    from armature.model._compile import JointCode
+
+    tree = robot._tree
+    if robot.tip_link is None:
+        return None
+    acc = np.array(robot._base, dtype=np.float64)
+    centre = None
+    radius = 0.0
+    for s in tree.path(robot.base_link, robot.tip_link):
+        T = np.asarray(tree.T_fixed[s], dtype=np.float64)
+        if centre is None:
+            acc = acc @ T
+        else:
+            radius += float(np.linalg.norm(T[:3, 3]))
+        code = JointCode(int(tree.code[s]))
+        if code == JointCode.FIXED:
+            continue
+        i = int(robot._qidx[s])
+        if code == JointCode.PRISMATIC:
+            if i < 0:
+                travel = abs(float(robot._offset[s]))
+            else:
+                lo, hi = robot._lower[i], robot._upper[i]
+                m, o = float(robot._mult[s]), float(robot._offset[s])
+                travel = max(abs(m * lo + o), abs(m * hi + o))
+            if not np.isfinite(travel):
+                return None
+            if centre is None:
+                centre = acc[:3, 3].copy()
+            radius += travel * float(np.linalg.norm(tree.axis[s]))
+        elif centre is None:
+            centre = acc[:3, 3].copy()
+    if centre is None:
+        return None
+    radius += float(np.linalg.norm(np.asarray(robot._tool)[:3, 3]))
+    return centre, radius
