@@ -10,6 +10,7 @@ from armature.reach._grid import (
     grid_from_bounds,
     planar_orientations,
     plane_of,
+    reach_ball,
     so3_orientations,
 )
 
@@ -69,3 +70,33 @@ def test_grid_from_bounds_and_bad_bounds():
         grid_from_bounds([[0, 0, 0], [-1, 1, 1]], 0.1)
     with pytest.raises(am.InputError, match="shape"):
         grid_from_bounds([0, 0, 0], 0.1)
+
+
+@pytest.mark.parametrize("name", ["planar3r", "puma560", "ur5", "panda", "iiwa14_urdf",
+                                  "kuka_kr6", "stanford"])  # fmt: skip
+def test_reach_ball_holds_every_tool_position(name):
+    """The ball is a bound, not a sample: 20,000 random configurations (and the stretched
+    planar arm, which touches it) stay inside."""
+    robot = am.models.get(name)
+    centre, radius = reach_ball(robot)
+    p = robot.fk(robot.random_q(20000, seed=7))[:, :3, 3]
+    d = np.linalg.norm(p - centre, axis=1)
+    assert d.max() <= radius * (1 + 1e-12)
+    if name == "planar3r":  # all links in a line: the bound is met
+        assert np.linalg.norm(robot.fk(np.zeros(3))[:3, 3] - centre) == pytest.approx(radius)
+
+
+def test_pruning_changes_no_closed_form_bit(monkeypatch):
+    """Pruned targets are ones IK cannot reach: the closed-form UR5's map is the same with
+    the ball as without it (the closed form has no seeds to shift)."""
+    import armature.reach._api as api
+
+    robot = am.models.ur5()
+    kw = {"voxel": 0.2, "orientations": 8, "client": "local-process", "progress": False}
+    pruned = am.reachability(robot, **kw)
+    monkeypatch.setattr(api, "reach_ball", lambda robot: None)
+    full = am.reachability(robot, **kw)
+    assert np.array_equal(pruned.bits, full.bits) and pruned.scores.max() == 1.0
+    centre, radius = reach_ball(robot)
+    far = np.linalg.norm(pruned.centres() - centre, axis=-1) > radius
+    assert far.sum() > 100  # the default box's corners are pruned
