@@ -76,6 +76,8 @@ class IKDrag:
         self._closed_form: bool | None = None  # unknown until the first solve
         self.ghosts: list[RobotScene] = []
         self._ghosts_shown = 0
+        #: The configurations drawn as ghosts now, each shape (dof,).
+        self.ghost_qs: list[NDArray[np.float64]] = []
         self.last: Any = None  # the last IKResult
         self.solutions: Any = None  # the last IKSolutions (closed form only)
         T = self.robot.fk(current_q())
@@ -191,9 +193,13 @@ class IKDrag:
             elif k < self._ghosts_shown:
                 g.set_visible(False)
         self._ghosts_shown = len(others)
+        self.ghost_qs = others
 
     def hide_ghosts(self) -> None:
         """Hide every ghost (the robot was moved another way)."""
         for g in self.ghosts[: self._ghosts_shown]:
             g.set_visible(False)
         self._ghosts_shown = 0
+        self.ghost_qs = []
+        #: The configurations drawn as ghosts now, each shape (dof,).
+        self.ghost_qs: list[NDArray[np.float64]] = []

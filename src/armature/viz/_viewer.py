@@ -420,7 +420,7 @@ class Viewer:
     def ik_ghosts(self, robot: str | None = None) -> list[NDArray[np.float64]]:
         """The configurations drawn as ghosts (other closed-form solutions), each (dof,)."""
         e = self._entry(robot)
-        return [] if e.drag is None else _visible_ghost_qs(e.drag)
+        return [] if e.drag is None else [q.copy() for q in e.drag.ghost_qs]
 
     # ------------------------------------------------------------------ motion
     def play(
@@ -540,14 +540,6 @@ class Viewer:
             e.scene.set_base(T_world_base)
         e.followed = True
         return e.name
-
-
-def _visible_ghost_qs(drag: IKDrag) -> list[NDArray[np.float64]]:
-    sols = drag.solutions
-    if sols is None or drag.last is None or not drag.last.success:
-        return []
-    chosen = np.asarray(drag.last.q, dtype=np.float64)
-    return [np.array(q) for q in np.asarray(sols.q) if np.max(np.abs(q - chosen)) > 1e-6][:7]
 
 
 def _q(robot: Robot, q: ArrayLike) -> NDArray[np.float64]:
