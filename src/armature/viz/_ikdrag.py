@@ -201,5 +201,3 @@ class IKDrag:
             g.set_visible(False)
         self._ghosts_shown = 0
         self.ghost_qs = []
-        #: The configurations drawn as ghosts now, each shape (dof,).
-        self.ghost_qs: list[NDArray[np.float64]] = []
