@@ -9,7 +9,9 @@ by :func:`armature.reachability` in these ways:
   started before the timing (its start-up is timed separately), for n = 1, 2.
 
 Rates are targets (voxel x orientation IK queries, each checked by FK) per second of the
-whole call: grid, chunks, solves, FK checks, results back, merge. Repeats are interleaved
+whole call: grid, chunks, solves, FK checks, results back, merge. Every target of the
+default box counts, also those outside the robot's reach ball (unreachable by a bound,
+not solved: the box's corners). Repeats are interleaved
 (each repeat runs every way once); the table gives the best and the median. JIT warm-up is
 excluded (a first map is built before the timing). The report ends with an estimate of the
 cluster for a 2 cm, 256-orientation Panda map from the measured per-core rate.
@@ -105,7 +107,9 @@ def main(argv: list[str] | None = None) -> int:  # noqa: PLR0915
 
     lines = [f"# Reachability maps: IK queries per second ({datetime.now(UTC):%Y-%m-%d %H:%M} UTC)",
              "", "Targets per second of the whole `am.reachability` call (grid, chunks, batch IK,"
-             " FK check of every answer, merge); best / median of the interleaved repeats. "
+             " FK check of every answer, merge; every target of the default box counts, also"
+             " the corners outside the reach ball, which are not solved); best / median of "
+             "the interleaved repeats. "
              "LocalCluster rows: the cluster started before the timing.", "",
              "| robot | grid x orientations | targets | way | targets/s (best) | targets/s "
              "(median) | s (best) |", "|---|---|---:|---|---:|---:|---:|"]  # fmt: skip
