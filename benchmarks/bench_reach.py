@@ -143,7 +143,11 @@ def main(argv: list[str] | None = None) -> int:  # noqa: PLR0915
     lines += ["", "Chunks are independent and only their results (ceil(K / 8) bytes a voxel) "
               "travel back, so the time scales with 1 / cores until the scheduler's task rate "
               "(thousands of tasks a second) matters: at 4096 targets a chunk (16 voxels x 256 "
-              f"orientations) that is {n // 4096:,} tasks.", "", "## Environment", "",
+              f"orientations) that is {n // 4096:,} tasks; use a larger `chunk_size` on "
+              "a thousand cores.", "", "The estimate assumes that the 2 cm map has the same "
+              "shares of pruned, unreachable and reachable targets as the map measured here "
+              "(the same box, so about the same; the cost of a target depends mostly on which "
+              "of the three it is).", "", "## Environment", "",
               markdown_env(environment(["dask", "distributed"]))]  # fmt: skip
     text = "\n".join(lines) + "\n"
     print(text)
