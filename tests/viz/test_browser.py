@@ -156,6 +156,44 @@ def test_ik_target_moves_the_robot_and_draws_ghosts_in_the_page(puma_view: Any) 
     assert visible == len(ghosts)
 
 
+_PROJECT = """([name, offset]) => {
+    const m = window.__viserMutable, n = m.nodeRefFromName[name];
+    const V = n.position.constructor, at = new V(), off = new V(...offset);
+    n.getWorldPosition(at);
+    n.localToWorld(off);
+    const r = document.querySelector("canvas").getBoundingClientRect();
+    const px = (v) => { const s = v.clone().project(m.camera);
+        return [r.left + (s.x + 1) / 2 * r.width, r.top + (1 - s.y) / 2 * r.height]; };
+    return [px(at), px(off)];
+}"""
+
+
+def test_dragging_the_target_with_the_mouse_solves_ik_live(puma_view: Any) -> None:
+    viewer, page = puma_view
+    robot = am.models.puma560()
+    e = viewer._shown["puma560"]
+    before = viewer.q()
+    # the gizmo's z arrow, projected to the page through the client's own camera
+    _, arrow = page.evaluate(_PROJECT, ["/puma560/ik_target", [0.0, 0.0, 0.75 * e.drag.scale]])
+    x, y = arrow
+    page.mouse.move(x, y)
+    page.mouse.down()
+    for k in range(1, 11):
+        page.mouse.move(x, y - 4 * k)
+    page.mouse.up()
+    # the page sends the gizmo's moves over the websocket: wait for the server to solve
+    deadline = time.monotonic() + 30.0
+    while np.array_equal(viewer.q(), before) and time.monotonic() < deadline:
+        time.sleep(0.05)
+    page.wait_for_timeout(300)  # the last of the drag's events
+    res = e.drag.last
+    assert res is not None and res.success and res.solver == "closed-form"
+    q = viewer.q()
+    assert np.max(np.abs(q - before)) > 1e-3  # the drag moved the robot ...
+    assert np.allclose(robot.fk(q), e.drag.target(), atol=1e-9)  # ... onto the target
+    assert "solved" in e.panel.status.content
+
+
 def test_panda_frame_rate_while_it_moves(browser: Any, artifacts: Path) -> None:
     robot = am.models.panda()
     q0 = np.array([0.0, -0.4, 0.0, -2.0, 0.0, 1.7, 0.8])

@@ -82,9 +82,10 @@ class IKDrag:
         self.solutions: Any = None  # the last IKSolutions (closed form only)
         T = self.robot.fk(current_q())
         wxyz, pos = pose_args(T)
-        scale = float(np.clip(0.25 * robot_reach(self.robot), 0.1, 0.4))
+        #: Size of the gizmo [m].
+        self.scale = float(np.clip(0.25 * robot_reach(self.robot), 0.1, 0.4))
         self.handle = server.scene.add_transform_controls(
-            f"{scene.root}/ik_target", scale=scale, wxyz=wxyz, position=pos
+            f"{scene.root}/ik_target", scale=self.scale, wxyz=wxyz, position=pos
         )
         self.handle.on_update(self._dragged)
 
