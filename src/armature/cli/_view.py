@@ -68,8 +68,7 @@ def _traj(args: argparse.Namespace, robot: Any) -> Any:
         joints = ", ".join(robot.joint_names)
         raise InputError(
             args.traj,
-            f"{s.q.shape[1]} joint values per sample, but {robot.name} has {robot.dof}"
-            f" ({joints})",
+            f"{s.q.shape[1]} joint values per sample, but {robot.name} has {robot.dof} ({joints})",
         )
     if s.joint_names is None:
         s = Samples(s.t, s.q, tuple(robot.joint_names))
