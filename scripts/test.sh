@@ -19,4 +19,6 @@ fi
 # the demo is the main job's smoke test, and it compiles the numba kernels once into their
 # on-disk cache before two pytest workers would each compile them
 "$VENV/bin/armature" demo
+# screenshots the browser tests take are kept here (a CI artifact)
+export ARMATURE_TEST_ARTIFACTS="${ARMATURE_TEST_ARTIFACTS:-$PWD/test-artifacts}"
 "$VENV/bin/python" -m pytest -n 2
