@@ -24,6 +24,9 @@ from armature.viz._panel import slider_range
 
 from .conftest import VIEWPORT
 
+# the page of the docs' screenshots [px]: wide enough for the robot left of the panel
+DOCS_VIEWPORT = {"width": 1100, "height": 700}
+
 pytestmark = pytest.mark.filterwarnings("ignore::armature.ArmatureWarning")
 
 # a pixel counts as changed when a channel moves by more than this (of 255): well above
@@ -61,6 +64,28 @@ def _changed(a: np.ndarray, b: np.ndarray, x_max: int) -> int:
     """Pixels left of x_max whose colour differs by more than _LEVEL in some channel."""
     d = np.abs(a[:, :x_max] - b[:, :x_max]).max(axis=2)
     return int(np.count_nonzero(d > _LEVEL))
+
+
+def _contrast(a: np.ndarray, b: np.ndarray, x_max: int) -> float:
+    """Median colour change (of 255, largest channel) over the pixels left of x_max that
+    change visibly (more than anti-aliasing noise) between two pictures; 0 if none do."""
+    d = np.abs(a[:, :x_max] - b[:, :x_max]).max(axis=2)
+    moved = d[d > 8]
+    return float(np.median(moved)) if moved.size else 0.0
+
+
+def _next_frames(page: Any) -> None:
+    """Wait two animation frames: what the page received is drawn."""
+    page.evaluate("() => new Promise(r => requestAnimationFrame(() => requestAnimationFrame(r)))")
+
+
+def _with_hidden(page: Any, handles: list[Any], node: str) -> np.ndarray:
+    """A screenshot after hiding these scene nodes (node: one of them by name)."""
+    for h in handles:
+        h.visible = False
+    page.wait_for_function(f"() => !{_node_js(node)}.visible", timeout=30_000)
+    _next_frames(page)
+    return _shot(page)
 
 
 def _position(page: Any, name: str) -> list[float]:
@@ -139,7 +164,9 @@ def test_robot_is_drawn_and_a_slider_moves_it(puma_view: Any, artifacts: Path) -
     assert _changed(shown, moved, x_max) > 0.2 * drawn
 
 
-def test_ik_target_moves_the_robot_and_draws_ghosts_in_the_page(puma_view: Any) -> None:
+def test_ik_target_moves_the_robot_and_draws_ghosts_in_the_page(
+    puma_view: Any, artifacts: Path
+) -> None:
     viewer, page = puma_view
     robot = am.models.puma560()
     T = robot.fk(np.array([0.3, -0.4, 0.7, 0.2, 0.6, -0.3]))
@@ -154,6 +181,30 @@ def test_ik_target_moves_the_robot_and_draws_ghosts_in_the_page(puma_view: Any) 
         ".filter(([k, o]) => /^\\/puma560\\/ghost_\\d+$/.test(k) && o.visible).length"
     )
     assert visible == len(ghosts)
+    _next_frames(page)
+    # the chosen solution is solid, the others faint (docs/img/viewer_browser.png): the
+    # ghosts change the pixels they cover by much less than the robot changes its own
+    # on a wider page, so that the panel leaves the robot clear (the docs' picture), and
+    # without the first slider's focus (its value tooltip) from the slider test
+    page.evaluate("() => document.activeElement && document.activeElement.blur()")
+    page.set_viewport_size(DOCS_VIEWPORT)
+    _next_frames(page)
+    x_max = _panel_left(page)
+    e = viewer._shown["puma560"]
+    shown = _shot(page, artifacts / "viewer_browser_ik.png")
+    ghosts = [g.root_node for g in e.drag.ghosts]
+    # the robot's own meshes (hiding its root would hide the ghosts under it too)
+    meshes = e.scene.visual
+    without_ghosts = _with_hidden(page, ghosts, "/puma560/ghost_0")
+    background = _with_hidden(page, meshes, meshes[0].name)
+    for h in ghosts + meshes:
+        h.visible = True
+    page.wait_for_function(f"() => {_node_js('/puma560/ghost_0')}.visible", timeout=30_000)
+    page.set_viewport_size(VIEWPORT)
+    ghost_contrast = _contrast(shown, without_ghosts, x_max)
+    robot_contrast = _contrast(without_ghosts, background, x_max)
+    print(f"\nmedian colour change: ghosts {ghost_contrast}, robot {robot_contrast} (of 255)")
+    assert 0 < ghost_contrast < 0.5 * robot_contrast, (ghost_contrast, robot_contrast)
 
 
 _PROJECT = """([name, offset]) => {

@@ -29,8 +29,9 @@ if TYPE_CHECKING:
 
 __all__ = ["GHOST_RGBA", "RobotScene", "pose_args", "robot_reach"]
 
-#: Colour and opacity of a ghost robot (another IK solution).
-GHOST_RGBA = (0.30, 0.55, 0.95, 0.18)
+#: Colour and opacity of a ghost robot (another IK solution): a faint cold tint, far from
+#: the chosen robot's own solid colours, so seven overlapping ghosts still read as ghosts.
+GHOST_RGBA = (0.45, 0.62, 0.95, 0.10)
 _JOINT_AXIS_RGB = (0.95, 0.25, 0.60)
 
 
@@ -114,9 +115,15 @@ class RobotScene:
                     faces=part.faces,
                     color=tuple(float(c) for c in rgba[:3]),
                     opacity=None if rgba[3] >= 1.0 else float(rgba[3]),
-                    side="double" if rgba[3] < 1.0 else "front",
-                    cast_shadow=not self.ghost,
-                    receive_shadow=not self.ghost,
+                    # a ghost shows its front faces only (its inner faces would double
+                    # its density) and is flat-lit in two tones: no highlights, no depth
+                    # cues to compete with the chosen robot's shading
+                    side="front" if self.ghost or rgba[3] >= 1.0 else "double",
+                    material="toon3" if self.ghost else "standard",
+                    # no light casts shadows in the viewer (see Viewer._light): a shadow
+                    # pass would render the scene again per cascade, every frame
+                    cast_shadow=False,
+                    receive_shadow=False,
                     visible=visible,
                 )
             )

@@ -128,11 +128,28 @@ class Viewer:
         self._show_frames = bool(frames)
         self._show_joint_axes = bool(frames)
         self.server.scene.set_up_direction("+z")
+        self._light()
         self.server.gui.configure_theme(control_width="large")
         self.toggles = Toggles(self.server, collision=collision, frames=frames,
                                on_change=self._toggled)  # fmt: skip
         if robot is not None:
             self.add_robot(robot, q=q)
+
+    def _light(self) -> None:
+        # viser's defaults are an HDRI environment map (image-based PBR lighting, whose
+        # prefiltering stalls a CPU-rendered page for seconds) and a directional light
+        # with three shadow cascades (three more passes over the scene every frame).
+        # Two plain lights without shadows cost a browser without a GPU little
+        # (measured in docs/viewer.md), and lit less brightly than viser's, the light
+        # grey of a robot stays grey against the white page.
+        scene = self.server.scene
+        scene.configure_environment_map(None)
+        scene.configure_default_lights(enabled=False, cast_shadow=False)
+        # a light's direction runs from its node's position to the origin
+        scene.add_light_directional("/lights/key", intensity=2.2, position=(1.0, -1.5, 3.0))
+        scene.add_light_hemisphere("/lights/sky", sky_color=(255, 255, 255),
+                                   ground_color=(110, 110, 120), intensity=1.3,
+                                   position=(0.0, 0.0, 10.0))  # fmt: skip
 
     # ------------------------------------------------------------------ lifecycle
     @property
