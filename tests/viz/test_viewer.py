@@ -9,6 +9,7 @@ from __future__ import annotations
 import builtins
 import json
 import sys
+import time
 from pathlib import Path
 from typing import Any
 
@@ -158,6 +159,28 @@ def test_play_runs_to_the_end_and_draws_the_tool_path(viewer: Viewer, puma: am.R
     assert np.allclose(segs[-1, 1], tool[-1], atol=1e-6)
     pb.seek(0.25)
     assert np.allclose(viewer.q(), s.at(0.25), atol=1e-12)
+
+
+def _until(condition: Any, what: str) -> None:
+    deadline = time.monotonic() + 30.0
+    while not condition():
+        if time.monotonic() > deadline:
+            raise AssertionError(f"never happened: {what}")
+        time.sleep(0.01)
+
+
+def test_the_ik_target_hides_while_a_motion_plays(viewer: Viewer, puma: am.Robot) -> None:
+    handle = viewer._shown["puma560"].drag.handle
+    assert handle.visible
+    pb = viewer.play(_samples(puma), loop=True)
+    _until(lambda: not handle.visible, "hidden while playing")
+    pb.pause()
+    assert handle.visible  # at rest: draggable again, at the tool
+    assert np.allclose(_node_pose(handle), puma.fk(viewer.q()), atol=1e-9)
+    pb.resume()
+    _until(lambda: not handle.visible, "hidden again once resumed")
+    pb.stop()
+    assert handle.visible
 
 
 def test_play_takes_a_trajectory_and_a_controller_log(viewer: Viewer, puma: am.Robot) -> None:

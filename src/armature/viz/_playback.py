@@ -142,6 +142,7 @@ class Playback:
                 h.remove()
             except Exception:  # the server may already be gone
                 pass
+        self._flush()  # the robot rests where the playback left it
 
     # ------------------------------------------------------------------ thread
     def _clicked(self, _event: Any) -> None:
@@ -205,6 +206,9 @@ class Playback:
                 self.button.label = "Play"
                 self._flush()
                 self._done.set()
+            elif not self._playing:
+                # paused while this frame was drawn: pause() may have flushed before it
+                self._flush()
 
 
 def _add_path(server: Any, name: str, points: NDArray[np.float64], reach: float) -> Any:

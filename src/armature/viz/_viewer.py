@@ -68,6 +68,7 @@ class _Shown:
     lock: threading.Lock = field(default_factory=threading.Lock)
     panel_time: float = -np.inf  # when the panel was last brought up to date (monotonic)
     panel_dirty: bool = False  # q moved since then (a throttled stream frame)
+    streaming: bool = False  # a playback or a follower moves it: the IK target is hidden
 
 
 class Viewer:
@@ -352,6 +353,13 @@ class Viewer:
             e.q = np.array(q, dtype=np.float64)
             e.scene.set_q(e.q)
             now = time.monotonic()
+            if source in ("play", "follow") and not e.streaming:
+                # the next frame would overwrite a drag anyway, and the gizmo (arrows,
+                # rings, planes) costs a CPU-rendered page more than the robot: it
+                # comes back when the motion rests (_flush)
+                e.streaming = True
+                if e.drag is not None:
+                    e.drag.handle.visible = False
             # a stream (playback, following) moves the robot every frame but the panel
             # only a few times a second: each slider write re-renders the page's panel,
             # which costs a CPU-rendered browser more than the whole 3D scene
@@ -362,6 +370,11 @@ class Viewer:
 
     def _update_panel(self, e: _Shown, source: str, now: float) -> None:
         e.panel_time, e.panel_dirty = now, False
+        if source not in ("play", "follow") and e.streaming:
+            # moved by hand (show, slider) during a stream: the target is usable again
+            e.streaming = False
+            if e.drag is not None:
+                e.drag.handle.visible = True
         if source != "slider":
             e.panel.set_q(e.q)
         if source != "ik" and e.drag is not None:
@@ -377,6 +390,10 @@ class Viewer:
         with e.lock:
             if e.panel_dirty:
                 self._update_panel(e, "show", time.monotonic())
+            if e.streaming:
+                e.streaming = False
+                if e.drag is not None:
+                    e.drag.handle.visible = True
 
     def _status(self, e: _Shown) -> None:
         if e.robot.tip_link is None:
