@@ -22,7 +22,7 @@ __all__ = ["Playback"]
 
 _FPS = 30.0
 # the time slider follows the playback at most this often [s]
-_SLIDER_PERIOD = 0.2
+_SLIDER_PERIOD = 0.5
 _PATH_RGB = (0.95, 0.45, 0.10)
 # the tool path line is drawn through at most this many points
 _PATH_POINTS = 600

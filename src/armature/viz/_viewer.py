@@ -33,8 +33,10 @@ if TYPE_CHECKING:
 
 __all__ = ["Viewer"]
 
-# the panel (sliders, gizmo, status) follows a stream at most this often [s]
-_PANEL_PERIOD = 0.2
+# the panel (sliders, status) follows a stream at most this often [s]: each update
+# re-renders the page's panel, which costs a CPU-rendered page about as much as the robot
+# (measured in docs/viewer.md: 5 updates a second cost 2 of ~16 frames a second)
+_PANEL_PERIOD = 0.5
 
 
 def _viser() -> Any:
