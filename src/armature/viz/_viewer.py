@@ -132,7 +132,11 @@ class Viewer:
         self._show_joint_axes = bool(frames)
         self.server.scene.set_up_direction("+z")
         self._light()
+        # the panel beside the 3D canvas, not floating over it: a CPU-rendered page then
+        # composites no overlay over a moving scene every frame (about 15 -> 19 frames a
+        # second for the panda; docs/viewer.md)
         self.server.gui.configure_theme(control_width="large")
+        self.server.gui.main_panel.dock_right()
         self.toggles = Toggles(self.server, collision=collision, frames=frames,
                                on_change=self._toggled)  # fmt: skip
         if robot is not None:
@@ -290,12 +294,9 @@ class Viewer:
         centre = 0.5 * (lo + hi)
         away = np.array([1.0, -1.25, 0.6])
         away /= np.linalg.norm(away)
-        # aim right of the robot, so that it sits left of the panel on the right
-        right = np.cross(-away, [0.0, 0.0, 1.0])
-        look = centre + 0.28 * size * right / np.linalg.norm(right)
         cam = self.server.initial_camera
-        cam.look_at = tuple(look)
-        cam.position = tuple(look + away * 2.2 * size)
+        cam.look_at = tuple(centre)
+        cam.position = tuple(centre + away * 2.2 * size)
         self._add_floor(T_world_base[:3, 3], robot_reach(robot))
 
     def _add_floor(self, origin: NDArray[np.float64], reach: float) -> None:
