@@ -31,6 +31,10 @@ def test_two_arms_move_at_once_and_independently(ctl):
     check_stream(la, a.limits, a.robot)
     check_stream(lb, b.limits, b.robot)
     assert np.allclose(b.pose, transl(1.0, 0, 0) @ b.robot.fk(b.q))
+    # the base and tool given to attach, as copies (the arm's own stay as attached)
+    assert np.array_equal(b.base, transl(1.0, 0, 0)) and np.array_equal(b.tool, np.eye(4))
+    b.base[0, 3] = 9.0
+    assert b.base[0, 3] == 1.0
 
 
 def test_sync_starts_and_ends_in_the_same_cycle(ctl):

@@ -132,6 +132,16 @@ class Manipulator:
         return self._Z @ self.robot.fk(self.q) @ self._E
 
     @property
+    def base(self) -> FloatArray:
+        """The robot's base in the world ``Z`` (the ``base`` given to ``attach``), shape (4, 4)."""
+        return self._Z.copy()
+
+    @property
+    def tool(self) -> FloatArray:
+        """The tool transform ``E`` (the ``tool`` given to ``attach``), shape (4, 4)."""
+        return self._E.copy()
+
+    @property
     def busy(self) -> bool:
         """True while motions are queued or running."""
         return bool(self._row()[S.ARM_BUSY])

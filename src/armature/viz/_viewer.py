@@ -556,8 +556,7 @@ class Viewer:
         return f
 
     def _bind_arm(self, arm: Any) -> str:
-        # the arm's base in the world: Manipulator keeps Z (pose = Z · T6 · E) privately
-        T_world_base = np.asarray(arm._Z, dtype=np.float64)
+        T_world_base = np.asarray(arm.base, dtype=np.float64)
         e = self._shown.get(arm.name)
         if e is None:
             alone = list(self._shown.values())
