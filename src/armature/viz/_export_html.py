@@ -20,7 +20,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 from numpy.typing import NDArray
 
-from armature._errors import ArmatureError
+from armature._extras import require
 from armature.viz._export import grid_step
 from armature.viz._geometry import link_poses, robot_parts
 
@@ -36,13 +36,7 @@ _PATH_RGB = (217, 31, 115)
 
 
 def _viser() -> Any:
-    try:
-        import viser
-    except ImportError:
-        raise ArmatureError(
-            "writing an HTML page needs viser: pip install 'armature[viz]'"
-        ) from None
-    return viser
+    return require("viser", "viz", "writing an HTML page")
 
 
 def _free_port() -> int:

@@ -8,7 +8,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 from numpy.typing import NDArray
 
-from armature._errors import ArmatureError
+from armature._extras import require
 from armature.viz._export import grid_step
 from armature.viz._geometry import link_poses, robot_parts
 
@@ -25,15 +25,10 @@ _SUPERSAMPLE = 2
 
 
 def _matplotlib() -> tuple[Any, Any, Any]:
-    try:
-        from matplotlib.backends.backend_agg import FigureCanvasAgg
-        from matplotlib.figure import Figure
-        from mpl_toolkits.mplot3d.art3d import Poly3DCollection
-    except ImportError:
-        raise ArmatureError(
-            "rendering a PNG needs matplotlib: pip install 'armature[viz]'"
-        ) from None
-    return Figure, FigureCanvasAgg, Poly3DCollection
+    Figure = require("matplotlib.figure", "viz", "rendering a PNG").Figure
+    FigureCanvasAgg = require("matplotlib.backends.backend_agg", "viz", "rendering a PNG")
+    art3d = require("mpl_toolkits.mplot3d.art3d", "viz", "rendering a PNG")
+    return Figure, FigureCanvasAgg.FigureCanvasAgg, art3d.Poly3DCollection
 
 
 def _eye(elev: float, azim: float) -> NDArray[np.float64]:

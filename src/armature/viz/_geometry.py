@@ -28,7 +28,8 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from armature._errors import ArmatureError, ArmatureWarning, InputError, URDFError
+from armature._errors import ArmatureWarning, InputError, URDFError
+from armature._extras import require
 from armature.model._description import (
     Box,
     Capsule,
@@ -139,13 +140,7 @@ class Part:
 
 
 def _trimesh() -> Any:
-    try:
-        import trimesh
-    except ImportError:
-        raise ArmatureError(
-            "drawing robot geometry needs trimesh: pip install 'armature[viz]'"
-        ) from None
-    return trimesh
+    return require("trimesh", "viz", "drawing robot geometry")
 
 
 # ---------------------------------------------------------------------- public API

@@ -21,6 +21,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from armature._errors import ArmatureError, InputError
+from armature._extras import require
 from armature.viz._follow import Follower
 from armature.viz._ikdrag import IKDrag
 from armature.viz._panel import JointPanel, Toggles
@@ -40,11 +41,7 @@ _PANEL_PERIOD = 0.5
 
 
 def _viser() -> Any:
-    try:
-        import viser
-    except ImportError:
-        raise ArmatureError("the web viewer needs viser: pip install 'armature[viz]'") from None
-    return viser
+    return require("viser", "viz", "the web viewer")
 
 
 @contextlib.contextmanager
