@@ -79,11 +79,16 @@ def _next_frames(page: Any) -> None:
     page.evaluate("() => new Promise(r => requestAnimationFrame(() => requestAnimationFrame(r)))")
 
 
-def _with_hidden(page: Any, handles: list[Any], node: str) -> np.ndarray:
-    """A screenshot after hiding these scene nodes (node: one of them by name)."""
+def _with_hidden(page: Any, handles: list[Any]) -> np.ndarray:
+    """A screenshot after hiding these scene nodes, once the page has hidden every one
+    (each is a message of its own: waiting for one left the others drawn under load)."""
+    frames = "window.__viserTestpoints.rendererInfo.render.frame"
+    f0 = page.evaluate(f"() => {frames}")
     for h in handles:
         h.visible = False
-    page.wait_for_function(f"() => !{_node_js(node)}.visible", timeout=30_000)
+    hidden = " && ".join(f"!{_node_js(h.name)}.visible" for h in handles)
+    # the client renders on demand: the flags can be set before a frame has drawn them
+    page.wait_for_function(f"() => {hidden} && {frames} >= {f0 + 2}", timeout=30_000)
     _next_frames(page)
     return _shot(page)
 
@@ -195,8 +200,8 @@ def test_ik_target_moves_the_robot_and_draws_ghosts_in_the_page(
     ghosts = [g.root_node for g in e.drag.ghosts]
     # the robot's own meshes (hiding its root would hide the ghosts under it too)
     meshes = e.scene.visual
-    without_ghosts = _with_hidden(page, ghosts, "/puma560/ghost_0")
-    background = _with_hidden(page, meshes, meshes[0].name)
+    without_ghosts = _with_hidden(page, ghosts)
+    background = _with_hidden(page, meshes)
     for h in ghosts + meshes:
         h.visible = True
     page.wait_for_function(f"() => {_node_js('/puma560/ghost_0')}.visible", timeout=30_000)
@@ -236,7 +241,13 @@ def test_dragging_the_target_with_the_mouse_solves_ik_live(puma_view: Any) -> No
     deadline = time.monotonic() + 30.0
     while np.array_equal(viewer.q(), before) and time.monotonic() < deadline:
         time.sleep(0.05)
-    page.wait_for_timeout(300)  # the last of the drag's events
+    # the last of the drag's events: under load they reach the server after the first
+    # solve, and each is solved in turn; wait until the latest target has been solved
+    deadline = time.monotonic() + 30.0
+    while time.monotonic() < deadline:
+        page.wait_for_timeout(300)
+        if np.allclose(robot.fk(viewer.q()), e.drag.target(), atol=1e-9):
+            break
     res = e.drag.last
     assert res is not None and res.success and res.solver == "closed-form"
     q = viewer.q()
