@@ -1,5 +1,6 @@
 """Robot models: descriptions (URDF, DH, SRDF), the compiled Robot, URDF reading and writing."""
 
+from armature.model._compile import JointCode, Segment
 from armature.model._description import (
     Box,
     Calibration,
@@ -43,6 +44,7 @@ __all__ = [
     "GroupState",
     "Inertial",
     "Joint",
+    "JointCode",
     "JointLimits",
     "JointState",
     "Link",
@@ -55,6 +57,7 @@ __all__ = [
     "RayScan",
     "Robot",
     "SafetyController",
+    "Segment",
     "Sensor",
     "Sphere",
     "Transmission",

@@ -27,7 +27,16 @@ from armature.kinematics._layout import ChainRecord, JointCode, PackedChain, pac
 from armature.model._description import Description, Joint, JointLimits, Mimic
 from armature.spatial import so3_exp
 
-__all__ = ["ActiveJoint", "Tree", "build_tree", "pack_chain", "plane_basis"]
+__all__ = [
+    "ActiveJoint",
+    "JointCode",
+    "Segment",
+    "Tree",
+    "build_segments",
+    "build_tree",
+    "pack_chain",
+    "plane_basis",
+]
 
 _CODE_FIXED, _CODE_REV, _CODE_PRISM = JointCode.FIXED, JointCode.REVOLUTE, JointCode.PRISMATIC
 
@@ -120,6 +129,109 @@ class Tree:
             out.append(lk)
             stack.extend(reversed(self.children.get(lk, ())))
         return out
+
+
+@dataclass(frozen=True, slots=True)
+class Segment:
+    """One elementary joint of a compiled robot, as ``robot.segments`` lists them.
+
+    Every URDF joint is one segment (a floating joint six, a planar joint three): the fixed
+    transform from the parent segment's frame, then a rotation about ``axis`` (REVOLUTE), a
+    translation along it (PRISMATIC) or nothing (FIXED). The value of the motion is
+    ``multiplier * q[q_index] + offset``, or ``offset`` when no entry of q drives the
+    segment (joints off the chain, mimics of inactive joints; 0 for an ordinary joint).
+
+    Attributes:
+        name: The segment's name: the joint's, ``"<joint>/<component>"`` for a component
+            of a floating or planar joint (as in ``robot.joint_names``).
+        joint: The URDF joint the segment comes from.
+        component: Index of the component within a multi-DOF joint (0 otherwise), in
+            ``(x, y, z, roll, pitch, yaw)`` or ``(x, y, theta)`` order.
+        parent: Index in ``robot.segments`` of the parent segment, -1 below the root link.
+        link: The link whose frame is this segment's frame, or ``None`` for the
+            intermediate frames of a multi-DOF joint.
+        code: :class:`JointCode` FIXED, REVOLUTE or PRISMATIC.
+        q_index: Entry of q that drives the motion, or -1 when none does.
+        multiplier: Gain from ``q[q_index]`` to the motion value (1, or a mimic's).
+        offset: Offset of the motion value [rad | m] (0, or a mimic's).
+        mimic: Whether the joint follows another (URDF ``<mimic>``).
+        T_fixed: ``T_parent_segment`` before the motion, shape (4, 4), read-only.
+        axis: Unit axis of the motion in the segment frame, shape (3,), read-only.
+    """
+
+    name: str
+    joint: str
+    component: int
+    parent: int
+    link: str | None
+    code: JointCode
+    q_index: int
+    multiplier: float
+    offset: float
+    mimic: bool
+    T_fixed: NDArray[np.float64]
+    axis: NDArray[np.float64]
+
+    @property
+    def moves(self) -> bool:
+        """Whether the segment has a motion (REVOLUTE or PRISMATIC) driven by an entry of q."""
+        return self.code != JointCode.FIXED and self.q_index >= 0
+
+    def value(self, q: NDArray[np.float64]) -> float:
+        """The motion value [rad | m] at joint positions q, shape (dof,) (0 when FIXED)."""
+        if self.code == JointCode.FIXED:
+            return 0.0
+        if self.q_index < 0:
+            return self.offset
+        return self.multiplier * float(q[self.q_index]) + self.offset
+
+    def motion(self, value: float) -> NDArray[np.float64]:
+        """The motion's transform at ``value`` [rad | m], shape (4, 4) (identity when FIXED)."""
+        if self.code == JointCode.FIXED:
+            return np.eye(4)
+        return joint_motion(self.code, self.axis, value)
+
+    def transform(self, q: NDArray[np.float64]) -> NDArray[np.float64]:
+        """``T_parent_segment`` at joint positions q, shape (dof,): ``T_fixed @ motion``."""
+        return self.T_fixed @ self.motion(self.value(q))
+
+
+def build_segments(
+    desc: Description,
+    tree: Tree,
+    qidx: NDArray[np.int64],
+    mult: NDArray[np.float64],
+    offset: NDArray[np.float64],
+) -> tuple[Segment, ...]:
+    """The read-only :class:`Segment` view of a compiled tree, one per segment, in order."""
+    types = {j.name: j.type for j in desc.joints}
+    seg_link = {s: lk for lk, s in tree.link_segment.items() if s >= 0}
+    out = []
+    for s in range(len(tree.joint)):
+        jn, comp = tree.joint[s], tree.component[s]
+        names = _COMPONENT_NAMES.get(types[jn])
+        T = np.array(tree.T_fixed[s], dtype=np.float64)
+        T.setflags(write=False)
+        ax = np.array(tree.axis[s], dtype=np.float64)
+        ax.setflags(write=False)
+        code = JointCode(int(tree.code[s]))
+        out.append(
+            Segment(
+                name=jn if names is None else f"{jn}/{names[comp]}",
+                joint=jn,
+                component=comp,
+                parent=int(tree.parent[s]),
+                link=seg_link.get(s),
+                code=code,
+                q_index=-1 if code == JointCode.FIXED else int(qidx[s]),
+                multiplier=float(mult[s]),
+                offset=float(offset[s]),
+                mimic=tree.mimic[s] is not None,
+                T_fixed=T,
+                axis=ax,
+            )
+        )
+    return tuple(out)
 
 
 def _axis_of(j: Joint) -> NDArray[np.float64]:

@@ -20,9 +20,11 @@ from armature._checks import as_pose
 from armature._errors import FrameError, InputError
 from armature.model._compile import (
     ActiveJoint,
+    Segment,
     Tree,
     _unbounded_max,
     active_joints,
+    build_segments,
     build_tree,
     describe_active,
     joint_motion,
@@ -463,6 +465,40 @@ class Robot:
     def leaves(self) -> tuple[str, ...]:
         """Links with no children."""
         return self._tree.leaves()
+
+    @property
+    def segments(self) -> tuple[Segment, ...]:
+        """The compiled tree, read-only: one :class:`Segment` per elementary joint.
+
+        Every joint of the description (on the chain or not), parents before children;
+        ``segments[i].parent`` indexes this tuple. What the kinematics computes is this:
+        a link's pose is ``root_pose`` times ``segments[s].transform(q)`` along the
+        parents from the root to the link's segment.
+        """
+        return self.derived(
+            "model.segments",
+            lambda r: build_segments(r.description, r._tree, r._qidx, r._mult, r._offset),
+        )
+
+    @property
+    def chain_segments(self) -> tuple[int, ...]:
+        """Indices into :attr:`segments` from just below ``base_link`` down to ``tip_link``.
+
+        For a tree (no tip): every segment below ``base_link``, parents first.
+        """
+        t = self._tree
+        if self.tip_link is not None:
+            return tuple(t.path(self.base_link, self.tip_link))
+        stop = t.link_segment[self.base_link]
+        return tuple(s for s in range(len(t.joint)) if _below(t, s, stop))
+
+    @property
+    def root_pose(self) -> NDArray[np.float64]:
+        """``T_world_root``: the root link's pose, shape (4, 4) (a copy).
+
+        The base transform applied; joints above ``base_link`` held at rest.
+        """
+        return self._base @ np.linalg.inv(self._T_root_base)
 
     @property
     def named_positions(self) -> dict[str, NDArray[np.float64]]:
