@@ -1,53 +1,138 @@
-"""A kernel whose inlined helper changed is recompiled, not loaded stale from numba's cache."""
+"""numba's cache and armature's kernel keys: an edit recompiles what it touches, only that.
+
+Each test builds a small tree of modules, imports a kernel in a fresh process (numba's
+cache beside the sources, as in a checkout) and reads which cached kernels survived an edit:
+a real change to a helper a kernel inlines, or to a constant it freezes, recompiles it
+(issue: numba alone would load stale machine code); a comment, a docstring, or an edit of a
+module that only mentions numba in prose recompiles nothing (issue 18: a comment in
+``control/_controller.py`` cost the next FK 170 s).
+"""
 
 from __future__ import annotations
 
 import subprocess
 import sys
 import textwrap
+from pathlib import Path
 
 RUN = textwrap.dedent(
     """
-    import sys
+    import importlib, sys
     from pathlib import Path
     sys.path.insert(0, sys.argv[1])
     from armature import _jit_cache
     _jit_cache._ROOT = Path(sys.argv[1])
-    if sys.argv[2] == "refresh":
-        _jit_cache.refresh()
-    import kern
-    print(kern.f())
+    _jit_cache.refresh()
+    for name in sys.argv[2:]:
+        print(importlib.import_module(name).f())
     """
 )
 
+HELPER = "from numba import njit\n\n\n@njit(inline='always')\ndef k():\n    return {value}\n"
+KERN = (
+    "from numba import njit\nfrom helper import k\n\n\n@njit(cache=True)\ndef f():\n"
+    "    return k()\n"
+)
+# a plain module: a constant that a kernel freezes, and a function no kernel uses
+CONSTS = "SCALE = {scale}\n\n\ndef unrelated():\n    return {other}\n"
+KERN2 = (
+    "from numba import njit\nfrom consts import SCALE\n\n\n@njit(cache=True)\ndef f():\n"
+    "    return 3.0 * SCALE\n"
+)
+# prose about numba, as control/_controller.py's docstrings have it, and no numba import
+PROSE = '"""Loads kernels; see ``from numba import njit`` in the kernel modules."""\n\nX = 1\n'
 
-def _run(pkg, mode: str) -> str:
+
+def _run(pkg: Path, *modules: str) -> list[str]:
     out = subprocess.run(
-        [sys.executable, "-c", RUN, str(pkg), mode], capture_output=True, text=True, check=True
+        [sys.executable, "-c", RUN, str(pkg), *modules],
+        capture_output=True,
+        text=True,
+        check=True,
     )
-    return out.stdout.strip()
+    return out.stdout.split()
+
+
+def _tree(tmp_path: Path) -> Path:
+    pkg = tmp_path / "pkg"
+    pkg.mkdir()
+    (pkg / "helper.py").write_text(HELPER.format(value="1.0"))
+    (pkg / "kern.py").write_text(KERN)
+    (pkg / "consts.py").write_text(CONSTS.format(scale="2.0", other="0"))
+    (pkg / "kern2.py").write_text(KERN2)
+    (pkg / "prose.py").write_text(PROSE)
+    return pkg
+
+
+def _index(pkg: Path, module: str) -> int:
+    """The modification time of the module's cached kernel index (0: none)."""
+    found = list((pkg / "__pycache__").glob(f"{module}.f-*.nbi"))
+    return found[0].stat().st_mtime_ns if found else 0
 
 
 def test_an_edited_helper_invalidates_its_dependants(tmp_path):
-    pkg = tmp_path / "pkg"
-    pkg.mkdir()
-    (pkg / "helper.py").write_text(
-        "from numba import njit\n\n@njit(inline='always')\ndef k():\n    return 1.0\n"
-    )
-    (pkg / "kern.py").write_text(
-        "from numba import njit\nfrom helper import k\n\n@njit(cache=True)\ndef f():\n"
-        "    return k()\n"
-    )
-    assert _run(pkg, "refresh") == "1.0"
-    assert any((pkg / "__pycache__").glob("kern.f-*.nbi")), "numba cached nothing"
-    (pkg / "helper.py").write_text(
-        "from numba import njit\n\n@njit(inline='always')\ndef k():\n    return 2.0\n"
-    )
+    pkg = _tree(tmp_path)
+    assert _run(pkg, "kern") == ["1.0"]
+    assert _index(pkg, "kern"), "numba cached nothing"
+    (pkg / "helper.py").write_text(HELPER.format(value="2.0"))
     # kern.py itself did not change: numba alone would load f's stale machine code
-    assert _run(pkg, "refresh") == "2.0"
-    assert (pkg / "__pycache__" / "armature-kernels.sha256").is_file()
+    assert _run(pkg, "kern") == ["2.0"]
+    assert (pkg / "__pycache__" / "kern.armature-deps.json").is_file()
     # and an unchanged tree keeps its cache
-    index = next((pkg / "__pycache__").glob("kern.f-*.nbi"))
-    stamp = index.stat().st_mtime_ns
-    assert _run(pkg, "refresh") == "2.0"
-    assert index.stat().st_mtime_ns == stamp
+    stamp = _index(pkg, "kern")
+    assert _run(pkg, "kern") == ["2.0"]
+    assert _index(pkg, "kern") == stamp
+
+
+def test_a_frozen_constant_invalidates_but_its_neighbours_do_not(tmp_path):
+    pkg = _tree(tmp_path)
+    assert _run(pkg, "kern2") == ["6.0"]
+    stamp = _index(pkg, "kern2")
+    # a function beside the constant, that no kernel uses: the cache stays
+    (pkg / "consts.py").write_text(CONSTS.format(scale="2.0", other="41"))
+    assert _run(pkg, "kern2") == ["6.0"]
+    assert _index(pkg, "kern2") == stamp
+    # the constant itself: numba froze it into f's machine code, f must recompile
+    (pkg / "consts.py").write_text(CONSTS.format(scale="5.0", other="41"))
+    assert _run(pkg, "kern2") == ["15.0"]
+    assert _index(pkg, "kern2") != stamp
+
+
+def test_comments_docstrings_and_prose_recompile_nothing(tmp_path):
+    pkg = _tree(tmp_path)
+    assert _run(pkg, "kern", "kern2") == ["1.0", "6.0"]
+    before = (_index(pkg, "kern"), _index(pkg, "kern2"))
+    # a comment and a docstring in the inlined helper: same code, same key
+    (pkg / "helper.py").write_text(
+        '"""Helpers."""\n' + HELPER.format(value="1.0  # one") + "# the end\n"
+    )
+    # a module that names numba in prose only (not a kernel module), edited for real
+    (pkg / "prose.py").write_text(PROSE + "Y = 2  # more\n")
+    assert _run(pkg, "kern", "kern2") == ["1.0", "6.0"]
+    assert (_index(pkg, "kern"), _index(pkg, "kern2")) == before
+
+
+def test_an_edit_recompiles_only_the_modules_built_from_it(tmp_path):
+    pkg = _tree(tmp_path)
+    assert _run(pkg, "kern", "kern2") == ["1.0", "6.0"]
+    kern2 = _index(pkg, "kern2")
+    (pkg / "helper.py").write_text(HELPER.format(value="4.0"))
+    assert _run(pkg, "kern", "kern2") == ["4.0", "6.0"]
+    assert _index(pkg, "kern2") == kern2  # kern2 does not use helper
+
+
+def test_the_real_tree_keys_kernel_modules_on_what_they_import():
+    """armature's own modules: prose is no kernel; the IK lanes are built from the FK trig."""
+    from armature import _jit_cache as J
+
+    mods = J._Modules(J._ROOT)
+    root = J._ROOT
+    for plain in ("control/_controller.py", "control/_arm.py", "kinematics/_fk.py"):
+        if (root / plain).is_file():
+            assert not mods.is_kernel(root / plain), plain
+    lanes = root / "ik" / "_lanes.py"
+    assert mods.is_kernel(lanes)
+    mods.key(lanes)
+    used = {mods._rel(p) for p in mods.files[lanes]}
+    assert "kinematics/_kernels/_trig.py" in used
+    assert not any(p.startswith(("control/", "trajectory/")) for p in used), used

@@ -1,49 +1,260 @@
-"""numba's on-disk cache, kept in step with every kernel source a kernel depends on.
+"""numba's on-disk cache, kept in step with the code each kernel module is really built from.
 
 numba keys a cached kernel on the stamp of the one file that defines it. armature's kernels
-inline helpers from other files (the IK lanes use the FK kernels' sincos and frames), so an
-edit of a helper — or an upgrade that replaces it — would leave the dependants' stale
-machine code in the cache, silently. :func:`refresh` hashes every kernel source together
-and, when the hash differs from the one stored beside the cache, drops armature's cache
-index files, so each kernel recompiles once from the sources it is now built from.
+inline helpers and freeze constants from other files (the IK lanes use the FK kernels'
+sincos, the closed form the pose rule's tolerances), so an edit of such a helper — or an
+upgrade that replaces it — would leave the dependants' stale machine code in the cache,
+silently. :func:`refresh` keys each kernel module on what it is built from, and drops that
+module's cached kernels (its numba index files) when the key changed:
+
+* a *kernel module* is one whose syntax tree imports numba (``import numba``, ``from numba
+  import …``); the word in a docstring or a comment does not make one;
+* its key hashes its own syntax tree and, for each armature module it imports, the
+  imported kernel module's whole key (its helpers may be inlined), or of a plain module
+  only the top-level statements that bind the names it imports (followed through
+  re-exports, and through the module-level names those statements use): the value of
+  ``LAST_ROW_TOL``, not the functions beside it;
+* syntax trees are compared without docstrings, comments or layout, so a comment or a
+  docstring edit recompiles nothing numba would not recompile anyway (numba still
+  recompiles a kernel whose own file changed at all).
+
+So editing a comment of ``control/_controller.py`` drops nothing, and editing
+``kinematics/_kernels/_frames.py`` drops the FK kernels and the IK kernels that inline
+them, not the trajectory kernels.
 
 It runs once per process, before the first kernel module decorates anything (the kernel
-packages call it at import). It costs one read of armature's sources (a few ms). It relies on
-numba's cache locator (a private API, checked with numba 0.60-0.68); where that is not
-available it does nothing, which is numba's own behaviour.
+packages call it at import). Unchanged files are recognised by their stamps (kept beside
+each module's cache), so a warm start reads no source beyond a scan for the word numba
+(about a millisecond). It relies on numba's cache locator (a private API, checked with numba
+0.60-0.68); where that is not available it does nothing, which is numba's own behaviour.
 """
 
 from __future__ import annotations
 
+import ast
 import hashlib
+import json
 import os
+from collections.abc import Sequence
 from pathlib import Path
 
 __all__ = ["refresh"]
 
 _ROOT = Path(__file__).resolve().parent
-_STAMP = "armature-kernels.sha256"
+_STAMP = ".armature-deps.json"  # suffix of a kernel module's stamp file in its cache folder
 _done = False
 
 
-def _kernel_sources() -> dict[Path, bytes]:
-    """Every module of armature that uses numba (the kernels and what they inline)."""
-    found = {}
-    for p in sorted(_ROOT.rglob("*.py")):
-        if p.name == "_jit_cache.py":
-            continue
-        text = p.read_bytes()
-        if b"from numba" in text or b"import numba" in text:
-            found[p] = text
-    return found
+class _Modules:
+    """The modules under ``_ROOT``: their syntax trees and what they import, parsed once."""
+
+    def __init__(self, root: Path) -> None:
+        self.root = root
+        self.package = root.name
+        self._trees: dict[Path, ast.Module] = {}
+        self._kernel: dict[Path, bool] = {}
+        self._keys: dict[Path, str] = {}
+        # every file a kernel module's key read (the stamps that tell it is unchanged)
+        self.files: dict[Path, set[Path]] = {}
+
+    # ---------------------------------------------------------------- files and names
+    def path_of(self, name: str) -> Path | None:
+        """The file of module ``name`` (``armature.a.b`` or, under a test root, ``a.b``)."""
+        parts = name.split(".")
+        if parts[0] == self.package:
+            parts = parts[1:]
+        base = self.root.joinpath(*parts) if parts else self.root
+        for p in (base.with_suffix(".py"), base / "__init__.py"):
+            if p.is_file():
+                return p
+        return None
+
+    def name_of(self, path: Path) -> str:
+        rel = path.relative_to(self.root).with_suffix("")
+        parts = list(rel.parts)
+        if parts and parts[-1] == "__init__":
+            parts = parts[:-1]
+        return ".".join([self.package, *parts])
+
+    def tree(self, path: Path) -> ast.Module:
+        got = self._trees.get(path)
+        if got is None:
+            got = ast.parse(path.read_bytes(), str(path))
+            self._trees[path] = got
+        return got
+
+    def is_kernel(self, path: Path) -> bool:
+        """Whether the module's syntax tree imports numba (at any level)."""
+        got = self._kernel.get(path)
+        if got is None:
+            got = any(_imports_numba(n) for n in ast.walk(self.tree(path)))
+            self._kernel[path] = got
+        return got
+
+    def _absolute(self, path: Path, node: ast.ImportFrom) -> str:
+        if node.level == 0:
+            return node.module or ""
+        pkg = self.name_of(path).split(".")
+        if path.name != "__init__.py":
+            pkg = pkg[:-1]
+        pkg = pkg[: len(pkg) - (node.level - 1)]
+        return ".".join(pkg + ([node.module] if node.module else []))
+
+    def imports(self, path: Path, nodes: Sequence[ast.stmt] | None = None):  # type: ignore[no-untyped-def]
+        """(module file, names or None for the whole module) of every armature import."""
+        walk = (
+            ast.walk(self.tree(path)) if nodes is None else (n for s in nodes for n in ast.walk(s))
+        )
+        for node in walk:
+            if isinstance(node, ast.Import):
+                for a in node.names:
+                    p = self.path_of(a.name)
+                    if p is not None:
+                        yield p, None
+            elif isinstance(node, ast.ImportFrom):
+                mod = self._absolute(path, node)
+                if mod.split(".")[0] == "numba":
+                    continue
+                target = self.path_of(mod) if mod else None
+                names = []
+                for a in node.names:
+                    sub = self.path_of(f"{mod}.{a.name}") if mod else None
+                    if sub is not None:  # ``from pkg import module``
+                        yield sub, None
+                    else:
+                        names.append(a.name)
+                if target is not None and names:
+                    yield target, (None if "*" in names else frozenset(names))
+
+    # ---------------------------------------------------------------- digests
+    @staticmethod
+    def _dump(nodes: list[ast.stmt]) -> bytes:
+        """The statements' syntax without docstrings (comments and layout are not in it)."""
+        out = []
+        for node in nodes:
+            bare = _strip_docstrings(node)
+            if bare is not None:
+                out.append(ast.dump(bare, annotate_fields=False, include_attributes=False))
+        return "\n".join(out).encode()
+
+    def key(self, path: Path, _seen: frozenset[Path] = frozenset()) -> str:
+        """The key of kernel module ``path``: its own tree and what it is built from."""
+        got = self._keys.get(path)
+        if got is not None:
+            return got
+        seen = _seen | {path}
+        h = hashlib.sha256(self._dump(self.tree(path).body))
+        files = {path}
+        for dep, digest in sorted(self._deps(path, seen).items()):
+            h.update(self._rel(dep).encode())
+            h.update(digest.encode())
+            files |= self.files.get(dep, {dep})
+        got = h.hexdigest()
+        self._keys[path] = got
+        self.files[path] = files
+        return got
+
+    def _rel(self, path: Path) -> str:
+        return path.relative_to(self.root).as_posix()
+
+    def _deps(self, path: Path, seen: frozenset[Path]) -> dict[Path, str]:
+        """Digest of each module ``path`` imports, kernel modules whole, others as a slice."""
+        out: dict[Path, str] = {}
+        wanted: dict[Path, set[str] | None] = {}
+        for dep, names in self.imports(path):
+            if dep == path or dep.name == "_jit_cache.py" or dep in seen:
+                continue
+            if self.is_kernel(dep):
+                out[dep] = self.key(dep, seen)
+            elif names is None or wanted.get(dep, set()) is None:
+                wanted[dep] = None
+            else:
+                wanted.setdefault(dep, set()).update(names)  # type: ignore[union-attr]
+        for dep, names in wanted.items():
+            out.update(self._slice(dep, names, seen))
+        return out
+
+    def _slice(self, path: Path, names: set[str] | None, seen: frozenset[Path]) -> dict[Path, str]:
+        """Digests of the statements of a plain module that bind ``names`` (None: all)."""
+        body = self.tree(path).body
+        if names is None:
+            stmts = list(body)
+        else:
+            binds = {id(s): _bound(s) for s in body}
+            todo = set(names)
+            done: set[str] = set()
+            keep: list[ast.stmt] = []
+            while todo:
+                n = todo.pop()
+                done.add(n)
+                for s in body:
+                    if n in binds[id(s)] and s not in keep:
+                        keep.append(s)
+                        if not isinstance(s, ast.FunctionDef | ast.AsyncFunctionDef):
+                            # a constant computed from other module-level names
+                            used = {x.id for x in ast.walk(s) if isinstance(x, ast.Name)}
+                            todo |= (used - done) & set().union(*binds.values())
+            stmts = sorted(keep, key=body.index)
+        out = {path: hashlib.sha256(self._dump(stmts)).hexdigest()}
+        imported = [s for s in stmts if isinstance(s, ast.Import | ast.ImportFrom)]
+        for dep, sub in self.imports(path, imported):  # re-exports: where the value lives
+            if dep == path or dep in seen or dep.name == "_jit_cache.py":
+                continue
+            if self.is_kernel(dep):
+                out[dep] = self.key(dep, seen | {path})
+            else:
+                for p, d in self._slice(
+                    dep, None if sub is None else set(sub), seen | {path}
+                ).items():
+                    out[p] = (
+                        d if p not in out else hashlib.sha256((out[p] + d).encode()).hexdigest()
+                    )
+        return out
 
 
-def _digest(sources: dict[Path, bytes]) -> str:
-    h = hashlib.sha256()
-    for p, text in sources.items():
-        h.update(p.relative_to(_ROOT).as_posix().encode())
-        h.update(text)
-    return h.hexdigest()
+def _imports_numba(node: ast.AST) -> bool:
+    if isinstance(node, ast.Import):
+        return any(a.name.split(".")[0] == "numba" for a in node.names)
+    if isinstance(node, ast.ImportFrom):
+        return node.level == 0 and (node.module or "").split(".")[0] == "numba"
+    return False
+
+
+def _bound(stmt: ast.stmt) -> set[str]:
+    """The module-level names a top-level statement binds."""
+    if isinstance(stmt, ast.FunctionDef | ast.AsyncFunctionDef | ast.ClassDef):
+        return {stmt.name}
+    if isinstance(stmt, ast.Import | ast.ImportFrom):
+        return {(a.asname or a.name).split(".")[0] for a in stmt.names}
+    targets: list[ast.expr] = []
+    if isinstance(stmt, ast.Assign):
+        targets = list(stmt.targets)
+    elif isinstance(stmt, ast.AnnAssign | ast.AugAssign):
+        targets = [stmt.target]
+    return {n.id for t in targets for n in ast.walk(t) if isinstance(n, ast.Name)}
+
+
+class _NoStrings(ast.NodeTransformer):
+    """Drops statements that are a bare string (docstrings): they change no code."""
+
+    def visit_Expr(self, node: ast.Expr) -> ast.AST | None:
+        if isinstance(node.value, ast.Constant) and isinstance(node.value.value, str):
+            return None
+        return node
+
+    def generic_visit(self, node: ast.AST) -> ast.AST:
+        super().generic_visit(node)
+        body = getattr(node, "body", None)
+        if isinstance(body, list) and not body and not isinstance(node, ast.Module):
+            node.body = [ast.Pass()]  # type: ignore[attr-defined]
+        return node
+
+
+def _strip_docstrings(node: ast.AST) -> ast.AST | None:
+    """A copy of ``node`` without docstrings (None: it was one)."""
+    import copy
+
+    return _NoStrings().visit(copy.deepcopy(node))  # type: ignore[no-any-return]
 
 
 def _cache_dir(source: Path) -> Path | None:
@@ -58,34 +269,61 @@ def _cache_dir(source: Path) -> Path | None:
         return None
 
 
+def _stat(path: Path) -> list[int]:
+    st = path.stat()
+    return [st.st_mtime_ns, st.st_size]
+
+
 def refresh() -> None:
-    """Drop armature's cached kernels if any kernel source changed since they were built."""
+    """Drop the cached kernels of every kernel module whose code, or code it uses, changed."""
     global _done
     if _done or os.environ.get("NUMBA_DISABLE_JIT") == "1":
         return
     _done = True
     try:
-        sources = _kernel_sources()
-        files = list(sources)
-        digest = _digest(sources)
-        dirs = {d for d in map(_cache_dir, files) if d is not None}
-    except (ImportError, AttributeError, OSError):  # numba's internals moved: its own rules
-        return
-    if not dirs:
-        return
-    stamp = min(dirs) / _STAMP
-    try:
-        if stamp.read_text() == digest:
-            return
-    except OSError:
-        pass
-    stems = {p.stem for p in files}
-    for d in dirs:
-        for index in d.glob("*.nbi"):
-            if index.name.split(".", 1)[0] in stems:
+        _refresh(_ROOT)
+    except (ImportError, AttributeError, OSError, SyntaxError, ValueError):
+        return  # numba's internals moved, or a file vanished mid-scan: numba's own rules
+
+
+def _refresh(root: Path) -> list[Path]:
+    """The work of :func:`refresh` under ``root``; returns the modules whose kernels it dropped."""
+    mods = _Modules(root)
+    dropped = []
+    for path in sorted(root.rglob("*.py")):
+        if path.name == "_jit_cache.py" or b"numba" not in path.read_bytes():
+            continue
+        cache = _cache_dir(path)
+        if cache is None:
+            continue
+        stamp = cache / (path.stem + _STAMP)
+        try:
+            old = json.loads(stamp.read_text())
+            stats = old["stats"]
+            if all(_stat(root / rel) == st for rel, st in stats.items()):
+                continue  # nothing it is built from was touched since its key was taken
+        except (OSError, ValueError, KeyError, TypeError):
+            old = None
+        if not mods.is_kernel(path):
+            key = None
+            stats = {mods._rel(path): _stat(path)}
+        else:
+            key = mods.key(path)
+            stats = {mods._rel(p): _stat(p) for p in sorted(mods.files[path])}
+        if old is not None and old.get("key") != key:
+            # numba names a kernel's index ``<file stem>.<qualname>-<line>.pyXY.nbi``
+            for index in cache.glob(f"{path.stem}.*.nbi"):
                 index.unlink(missing_ok=True)
-    try:
-        stamp.parent.mkdir(parents=True, exist_ok=True)
-        stamp.write_text(digest)
-    except OSError:
-        pass
+            dropped.append(path)
+        elif old is None:
+            # no stamp yet: kernels cached before it are of unknown provenance
+            for index in cache.glob(f"{path.stem}.*.nbi"):
+                index.unlink(missing_ok=True)
+                if path not in dropped:
+                    dropped.append(path)
+        try:
+            cache.mkdir(parents=True, exist_ok=True)
+            stamp.write_text(json.dumps({"key": key, "stats": stats}))
+        except OSError:
+            pass
+    return dropped
