@@ -38,6 +38,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from armature._errors import InputError, ModelError, URDFError, URDFWarning
+from armature.model._compile import JointCode
 from armature.model._description import Box, Capsule, Cylinder, Link, Mesh, Sphere
 
 if TYPE_CHECKING:
@@ -118,26 +119,20 @@ def _set_pose(el: Any, T: NDArray[np.float64]) -> None:
     el.quat = _quat(T[:3, :3])
 
 
-def _segment_joint_name(robot: Robot, s: int) -> str:
-    """The MuJoCo joint name of segment s: the armature joint name (``joint/comp`` if split)."""
-    t = robot._tree
-    jn = t.joint[s]
-    n_comp = sum(1 for j in t.joint if j == jn)
-    if n_comp == 1:
-        return jn
-    q = int(robot._qidx[s])
-    if t.mimic[s] is None and q >= 0:
-        return robot.active_joint(q).name
-    return f"{jn}/{t.component[s]}"
+def _link_segments(robot: Robot) -> dict[str, int]:
+    """Link name -> index in ``robot.segments`` of the segment whose frame it is (-1: root)."""
+    out = {robot.links[0]: -1}
+    out.update({seg.link: i for i, seg in enumerate(robot.segments) if seg.link is not None})
+    return out
 
 
 def _reach(robot: Robot) -> float:
     """Sum of segment offsets on the robot's longest root-to-leaf path [m] (at least 0.1)."""
-    t = robot._tree
-    depth = np.zeros(len(t.joint))
-    for s in range(len(t.joint)):
-        p = int(t.parent[s])
-        depth[s] = (depth[p] if p >= 0 else 0.0) + float(np.linalg.norm(t.T_fixed[s][:3, 3]))
+    segs = robot.segments
+    depth = np.zeros(len(segs))
+    for i, seg in enumerate(segs):
+        p = seg.parent
+        depth[i] = (depth[p] if p >= 0 else 0.0) + float(np.linalg.norm(seg.T_fixed[:3, 3]))
     return max(float(depth.max()) if depth.size else 0.0, 0.1)
 
 
@@ -263,7 +258,7 @@ def build_spec(
     """
     import mujoco
 
-    t = robot._tree
+    segs = robot.segments
     desc = robot.description
     links = {lk.name: lk for lk in desc.links}
     by_name = {j.name: j for j in desc.joints}
@@ -282,13 +277,14 @@ def build_spec(
     # implicit in velocity: the servos' damping cannot destabilise the step
     spec.option.integrator = mujoco.mjtIntegrator.mjINT_IMPLICITFAST
 
-    seg_link = {s: lk for lk, s in t.link_segment.items()}
+    link_segment = _link_segments(robot)
+    seg_link = {s: lk for lk, s in link_segment.items()}
     derive = not any(lk.inertial is not None and lk.inertial.mass > 0 for lk in desc.links)
     radius = float(np.clip(_RADIUS_OF_REACH * _reach(robot), 0.005, 0.1))
     child_offsets: dict[int, list[NDArray[np.float64]]] = {-1: []}
-    for s in range(len(t.joint)):
-        child_offsets.setdefault(s, [])
-        child_offsets[int(t.parent[s])].append(t.T_fixed[s][:3, 3])
+    for i, seg in enumerate(segs):
+        child_offsets.setdefault(i, [])
+        child_offsets[seg.parent].append(seg.T_fixed[:3, 3])
 
     geometry = _Geometry(spec, robot, package_roots)
     fallback: list[str] = []
@@ -312,39 +308,36 @@ def build_spec(
             _bones(body, child_offsets[s], radius, density=_DENSITY, contype=0,
                    conaffinity=0, group=4)  # fmt: skip
 
-    T_world_root = robot._base @ np.linalg.inv(robot._T_root_base)
     root = spec.worldbody.add_body()
-    _set_pose(root, T_world_root)
+    _set_pose(root, robot.root_pose)
     dress(root, -1)
     bodies: dict[int, Any] = {-1: root}
     joint_of_q: dict[int, str] = {}
     mimic_joints: list[tuple[str, int, float, float]] = []  # name, source q, mult, offset
-    for s in range(len(t.joint)):
-        parent = bodies[int(t.parent[s])]
-        code = int(t.code[s])
-        q = int(robot._qidx[s])
-        driven = code != 0 and q >= 0
-        T = np.array(t.T_fixed[s])
-        if code != 0 and not driven:
+    for s, seg in enumerate(segs):
+        parent = bodies[seg.parent]
+        T = np.array(seg.T_fixed)
+        if seg.code != JointCode.FIXED and not seg.moves:
             # welded where armature holds it: at the segment's offset
-            from armature.model._compile import joint_motion
-
-            T = T @ joint_motion(code, t.axis[s], float(robot._offset[s]))
-        body = parent.add_body(name=f"{t.joint[s]}/{t.component[s]}")
+            T = T @ seg.motion(seg.offset)
+        body = parent.add_body(name=f"{seg.joint}/{seg.component}")
         _set_pose(body, T)
         bodies[s] = body
-        if driven:
-            name = _segment_joint_name(robot, s)
-            jtype = mujoco.mjtJoint.mjJNT_HINGE if code == 1 else mujoco.mjtJoint.mjJNT_SLIDE
-            joint = body.add_joint(name=name, type=jtype, axis=np.array(t.axis[s]))
-            urdf_joint = by_name[t.joint[s]]
+        if seg.moves:
+            jtype = (
+                mujoco.mjtJoint.mjJNT_HINGE
+                if seg.code == JointCode.REVOLUTE
+                else mujoco.mjtJoint.mjJNT_SLIDE
+            )
+            joint = body.add_joint(name=seg.name, type=jtype, axis=np.array(seg.axis))
+            urdf_joint = by_name[seg.joint]
             if urdf_joint.dynamics is not None:
                 joint.damping = [float(urdf_joint.dynamics.damping), 0.0, 0.0]
                 joint.frictionloss = float(urdf_joint.dynamics.friction)
-            if t.mimic[s] is not None:
-                mimic_joints.append((name, q, float(robot._mult[s]), float(robot._offset[s])))
+            if seg.mimic:
+                mimic_joints.append((seg.name, seg.q_index, seg.multiplier, seg.offset))
             else:
-                a = robot.active_joint(q)
+                a = robot.active_joint(seg.q_index)
                 if np.isfinite(a.lower) and np.isfinite(a.upper):
                     joint.limited = mujoco.mjtLimited.mjLIMITED_TRUE
                     joint.range = [a.lower, a.upper]
@@ -352,7 +345,7 @@ def build_spec(
                 if np.isfinite(a.effort) and a.effort > 0:
                     joint.actfrclimited = mujoco.mjtLimited.mjLIMITED_TRUE
                     joint.actfrcrange = [-a.effort, a.effort]
-                joint_of_q[q] = name
+                joint_of_q[seg.q_index] = seg.name
         dress(body, s)
 
     if len(joint_of_q) != robot.dof:
@@ -379,9 +372,9 @@ def build_spec(
         eq.data = coef
 
     if robot.tip_link is not None:
-        tip = bodies[t.link_segment[robot.tip_link]]
+        tip = bodies[link_segment[robot.tip_link]]
         site = tip.add_site(name=TOOL_SITE, size=[0.5 * radius, 0, 0], group=4)
-        _set_pose(site, robot._tool)
+        _set_pose(site, robot.tool)
         for name, kind in ((FORCE_SENSOR, mujoco.mjtSensor.mjSENS_FORCE),
                            (TORQUE_SENSOR, mujoco.mjtSensor.mjSENS_TORQUE)):  # fmt: skip
             spec.add_sensor(name=name, type=kind, objtype=mujoco.mjtObj.mjOBJ_SITE,
@@ -465,19 +458,17 @@ def compile_model(
              range(robot.dof)]  # fmt: skip
     ff = [mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_ACTUATOR, _FF_PREFIX + _mj_name(robot, i))
           for i in range(robot.dof)]  # fmt: skip
-    t = robot._tree
     mim_adr, mim_dof, mim_src, mim_mult, mim_off = [], [], [], [], []
-    for s in range(len(t.joint)):
-        if t.mimic[s] is not None and int(t.code[s]) != 0 and int(robot._qidx[s]) >= 0:
-            j = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_JOINT, _segment_joint_name(robot, s))
+    for seg in robot.segments:
+        if seg.mimic and seg.moves:
+            j = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_JOINT, seg.name)
             mim_adr.append(int(model.jnt_qposadr[j]))
             mim_dof.append(int(model.jnt_dofadr[j]))
-            mim_src.append(int(robot._qidx[s]))
-            mim_mult.append(float(robot._mult[s]))
-            mim_off.append(float(robot._offset[s]))
+            mim_src.append(seg.q_index)
+            mim_mult.append(seg.multiplier)
+            mim_off.append(seg.offset)
     link_bodies = {
-        lk: mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_BODY, body_names[lk])
-        for lk in t.link_segment
+        lk: mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_BODY, body_names[lk]) for lk in robot.links
     }
     site = force = torque = -1
     tool_bodies: list[int] = []
@@ -516,8 +507,7 @@ def compile_model(
 
 def _mj_name(robot: Robot, i: int) -> str:
     """MuJoCo joint (and servo) name of entry i of q."""
-    t = robot._tree
-    for s in range(len(t.joint)):
-        if int(robot._qidx[s]) == i and t.mimic[s] is None and int(t.code[s]) != 0:
-            return _segment_joint_name(robot, s)
+    for seg in robot.segments:
+        if seg.q_index == i and seg.moves and not seg.mimic:
+            return seg.name
     raise ModelError(f"robot {robot.name!r}: no segment drives q[{i}]")

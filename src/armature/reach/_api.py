@@ -10,7 +10,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from armature._errors import InputError
+from armature._errors import FrameError, InputError
 from armature.model._robot import Robot
 from armature.reach._chunks import RunSpec
 from armature.reach._grid import (
@@ -114,7 +114,10 @@ def reachability(  # noqa: PLR0913
     for name, v, least in (("max_restarts", max_restarts, 0), ("max_iter", max_iter, 1)):
         if not isinstance(v, int | np.integer) or v < least:
             raise InputError(name, f"must be an integer >= {least}, not {v!r}")
-    robot._require_chain()
+    if robot.tip_link is None:
+        raise FrameError(
+            "<no tip>", robot.leaves, argument="tip (this robot is a tree: name a link)"
+        )
     plane = plane_of(robot)
     R = _orientation_set(orientations, plane)
     K = R.shape[0]

@@ -14,6 +14,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from armature._errors import InputError
+from armature.model import JointCode
 from armature.model._robot import Robot
 
 __all__ = [
@@ -172,39 +173,35 @@ def reach_ball(robot: Robot) -> tuple[NDArray[np.float64], float] | None:
     the translations that follow (fixed transforms, the tool) plus the largest travel of each
     prismatic joint. A target farther than radius + tol_pos from the centre is out of reach.
     """
-    from armature.model._compile import JointCode
-
-    tree = robot._tree
     if robot.tip_link is None:
         return None
-    acc = np.array(robot._base, dtype=np.float64)
+    segs = robot.segments
+    lower, upper = robot.lower, robot.upper
+    acc = robot.base
     centre = None
     radius = 0.0
-    for s in tree.path(robot.base_link, robot.tip_link):
-        T = np.asarray(tree.T_fixed[s], dtype=np.float64)
+    for s in robot.chain_segments:
+        seg = segs[s]
         if centre is None:
-            acc = acc @ T
+            acc = acc @ seg.T_fixed
         else:
-            radius += float(np.linalg.norm(T[:3, 3]))
-        code = JointCode(int(tree.code[s]))
-        if code == JointCode.FIXED:
+            radius += float(np.linalg.norm(seg.T_fixed[:3, 3]))
+        if seg.code == JointCode.FIXED:
             continue
-        i = int(robot._qidx[s])
-        if code == JointCode.PRISMATIC:
-            if i < 0:
-                travel = abs(float(robot._offset[s]))
+        if seg.code == JointCode.PRISMATIC:
+            if not seg.moves:
+                travel = abs(seg.offset)
             else:
-                lo, hi = robot._lower[i], robot._upper[i]
-                m, o = float(robot._mult[s]), float(robot._offset[s])
-                travel = max(abs(m * lo + o), abs(m * hi + o))
+                i, m, o = seg.q_index, seg.multiplier, seg.offset
+                travel = max(abs(m * lower[i] + o), abs(m * upper[i] + o))
             if not np.isfinite(travel):
                 return None
             if centre is None:
                 centre = acc[:3, 3].copy()
-            radius += travel * float(np.linalg.norm(tree.axis[s]))
+            radius += travel * float(np.linalg.norm(seg.axis))
         elif centre is None:
             centre = acc[:3, 3].copy()
     if centre is None:
         return None
-    radius += float(np.linalg.norm(np.asarray(robot._tool)[:3, 3]))
+    radius += float(np.linalg.norm(robot.tool[:3, 3]))
     return centre, radius

@@ -449,10 +449,19 @@ def _from_arrays(name: str, d: dict[str, NDArray[Any]]) -> ReachabilityMap:
 
 
 def kinematics_hash(robot: Any) -> str:
-    """A hash [hex] of what fixes the robot's FK and IK: its packed chain and limits."""
+    """A hash [hex] of what fixes the robot's FK and IK: its chain, base, tool and limits.
+
+    The chain is read through the public view ``robot.segments`` (base link to tip).
+    """
     import hashlib
 
     h = hashlib.sha256()
-    for a in (robot._require_chain(), robot._lower, robot._upper):
+    segs = robot.segments
+    for s in robot.chain_segments:
+        seg = segs[s]
+        h.update(seg.T_fixed.tobytes())
+        h.update(seg.axis.tobytes())
+        h.update(np.array([seg.code, seg.q_index, seg.multiplier, seg.offset]).tobytes())
+    for a in (robot.base, robot.tool, robot.lower, robot.upper):
         h.update(np.ascontiguousarray(a, dtype=np.float64).tobytes())
     return h.hexdigest()
