@@ -6,7 +6,8 @@ import numpy as np
 import pytest
 
 import armature as am
-from armature._checks import LAST_ROW_TOL, ORTHONORMAL_TOL, as_pose, as_poses
+from armature._checks import LAST_ROW_TOL, ORTHONORMAL_TOL, as_pose, as_poses, pose_problem
+from armature.control._scalar import pose_problem as control_pose_problem
 from armature.ik import ik, ik_all
 from armature.ik._cf_kernels import pose_status
 from armature.trajectory import plan_arc, plan_cartesian, plan_cartesian_waypoints
@@ -80,6 +81,10 @@ def _calls():
         ("plan_arc goal", "T_goal",
          lambda B: plan_arc(UR5, Tu, Tu[:3, 3] + [0.01, 0.01, 0], B(Tu), qu)),
         ("waypoints", "poses[1]", lambda B: plan_cartesian_waypoints(UR5, [Tu, B(Tu)], qu)),
+        ("Transform.const", "Transform.const('T').T", lambda B: am.Transform.const("T", B(Tp))),
+        ("Transform.var", "Transform.var('V').T", lambda B: am.Transform.var("V", B(Tp))),
+        ("Transform.set", "Transform 'W'.set(T)",
+         lambda B: am.Transform.var("W", Tp).set(B(Tp))),
     ]  # fmt: skip
 
 
@@ -177,3 +182,99 @@ def test_as_poses_names_the_index():
     assert as_poses(np.zeros((0, 4, 4)), "Ts").shape == (0, 4, 4)
     with pytest.raises(am.InputError, match="not an array of numbers"):
         as_pose([[1, 2], [3]], "T")
+
+
+def _edge_cases():
+    """Poses just inside and just outside each tolerance, reflections, NaN, shapes."""
+    rng = np.random.default_rng(1)
+    out = []
+    for k, Rk in enumerate(am.spatial.so3_exp(rng.normal(size=(60, 3)))):
+        T = np.eye(4)
+        T[:3, :3] = Rk
+        T[:3, 3] = rng.normal(size=3)
+        f = [0.5, 0.99, 1.01, 2.0][k % 4]
+        kind = k % 5
+        if kind == 0:
+            T[:3, :3] = Rk @ np.diag([1.0 + 0.5 * f * ORTHONORMAL_TOL, 1.0, 1.0])
+        elif kind == 1:
+            T[3, k % 3] = f * LAST_ROW_TOL
+        elif kind == 2:
+            T[3, 3] = 1.0 + f * LAST_ROW_TOL
+        elif kind == 3:
+            T[:3, :3] = -Rk
+        else:
+            T[k % 4, (k + 1) % 4] = np.nan if f > 1 else T[k % 4, (k + 1) % 4]
+        out.append(T)
+    return [*out, np.eye(4)[:3], np.eye(3)]
+
+
+def test_one_rule_one_verdict_and_one_reason_everywhere():
+    """_checks.pose_problem, as_pose, the control layer's pose_problem and the viewer's
+    check give the same verdict and the same reason on every edge case (issue 18: a last
+    row off by 5e-7 passed robot.ik and was refused by Transform.const)."""
+    verdicts = set()
+    for T in _edge_cases():
+        why = pose_problem(T)
+        assert control_pose_problem(T) == why
+        try:
+            as_pose(T, "T")
+        except am.InputError as exc:
+            assert why is not None and exc.reason == why
+        else:
+            assert why is None
+        verdicts.add(why is None)
+    assert verdicts == {True, False}
+    T = PUMA.fk(Q_PUMA)
+    T[3, 3] = 1.0 + 5e-7
+    assert PUMA.ik(T, Q_PUMA).success
+    am.Transform.const("T", T)  # accepted too
+
+
+def test_reasons_name_the_broken_part_and_the_remedy():
+    T = np.eye(4)
+    assert pose_problem(T) is None
+    assert "normalize_rotation" in pose_problem(np.diag([1.0, 1.0, 1.01, 1.0]))
+    assert "reflection" in pose_problem(np.diag([1.0, 1.0, -1.0, 1.0]))
+    assert "last row" in pose_problem(np.diag([1.0, 1.0, 1.0, 1.1]))
+    assert "non-finite" in pose_problem(np.full((4, 4), np.nan))
+    assert "(4, 4)" in pose_problem(np.eye(3))
+
+
+def test_six_decimal_rounding_is_told_how_to_repair():
+    """The documented trade-off: 7 decimals always pass, 6 may not, and
+    normalize_rotation repairs a refused one."""
+    rng = np.random.default_rng(3)
+    refused = 0
+    for R in am.spatial.so3_exp(rng.normal(size=(200, 3))):
+        T = np.eye(4)
+        T[:3, :3] = R
+        assert pose_problem(np.round(T, 7)) is None
+        T6 = np.round(T, 6)
+        if pose_problem(T6) is not None:
+            refused += 1
+            T6[:3, :3] = am.spatial.normalize_rotation(T6[:3, :3])
+            assert pose_problem(T6) is None
+    assert refused > 0  # the bound is really this tight (see armature._checks)
+
+
+@pytest.fixture(scope="module")
+def viewer():
+    pytest.importorskip("viser")
+    from armature.viz import Viewer
+
+    v = Viewer(port=0)
+    yield v
+    v.close()
+
+
+@pytest.mark.parametrize("bad", list(BAD))
+def test_viewer_applies_the_rule(viewer, bad):
+    T = PUMA.fk(Q_PUMA)
+    with pytest.raises(am.InputError) as info:
+        viewer.add_robot(PUMA, name=f"p_{bad.replace(' ', '_')}", base=BAD[bad](np.eye(4)))
+    assert info.value.argument == "base"
+    if "ok" not in viewer.robots:
+        viewer.add_robot(PUMA, name="ok")
+    with pytest.raises(am.InputError) as info:
+        viewer.solve_ik(BAD[bad](T), robot="ok")
+    assert info.value.argument == "T_target"

@@ -26,6 +26,7 @@ from armature._errors import (
     ConfigError,
     DHError,
     FrameError,
+    GeometryWarning,
     InputError,
     JointLimitError,
     LimitError,
@@ -60,6 +61,14 @@ _LAZY = {
     "Manipulator": ("armature.control", "Manipulator"),
     "Position": ("armature.control", "Position"),
     "Transform": ("armature.control", "Transform"),
+    # the errors users catch from the control layer and the maps (defined beside their
+    # code, in the one tree of armature._errors; loading one loads its layer)
+    "ControlError": ("armature.control", "ControlError"),
+    "ControlTimeoutError": ("armature.control", "ControlTimeoutError"),
+    "DriverError": ("armature.control", "DriverError"),
+    "EStopError": ("armature.control", "EStopError"),
+    "TransformError": ("armature.control", "TransformError"),
+    "MapFileError": ("armature.reach", "MapFileError"),
     # the web viewer and the reachability maps: optional extras, loaded on first use
     "viz": ("armature.viz", None),
     "reach": ("armature.reach", None),
@@ -83,6 +92,13 @@ def __getattr__(name: str) -> Any:
 
 __all__ = [
     "ClusterError",
+    "ControlError",
+    "ControlTimeoutError",
+    "DriverError",
+    "EStopError",
+    "GeometryWarning",
+    "MapFileError",
+    "TransformError",
     "ReachabilityMap",
     "reach",
     "reachability",

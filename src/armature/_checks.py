@@ -2,11 +2,29 @@
 
 A pose (rigid transform) is a ``(4, 4)`` array of finite numbers whose rotation block R
 satisfies ``max |RᵀR − I| ≤ ORTHONORMAL_TOL`` and ``det R > 0``, and whose last row is
-``[0, 0, 0, 1]`` to within ``LAST_ROW_TOL``. Every public function that takes a pose
-(``Robot.with_tool`` / ``with_base``, ``ik``, ``ik_all``, the Cartesian planners, ...)
-applies it through :func:`as_pose` / :func:`as_poses`; the closed-form IK kernel applies
-its compiled twin (:func:`armature.ik._cf_kernels.pose_status`), held to the same
-verdicts by the tests. The tolerance is that of :mod:`armature.spatial`.
+``[0, 0, 0, 1]`` to within ``LAST_ROW_TOL`` (each entry, max-abs). Both tolerances are
+``1e-6``, the one of :mod:`armature.spatial` (``am.spatial.ORTHONORMAL_TOL``).
+
+Why 1e-6. A pose computed in float64 — FK, products, inverses, exp — is orthonormal to
+about ``1e-16 · n`` after ``n`` products (a thousand random rotations multiplied: 1e-14),
+and its last row is exact (``0·x + 1·1`` rounds to nothing), so computed poses pass with
+eight orders of margin. A pose stored as float32 (errors ~6e-8) passes, and so does any
+pose typed or pasted to 7 decimals (error ≤ 1.7e-7). The bound is no looser because the
+IK's default rotation tolerance is also 1e-6 rad: no rotation is closer than about half
+the orthonormality error to a matrix that is not one, so a looser rule would accept
+targets the solvers then report as unreachable. A pose rounded to 6 decimals (error up to
+1.7e-6; about one in five random rotations over 1e-6) is refused with the measured error;
+:func:`armature.spatial.normalize_rotation` repairs it (the nearest rotation). A 1 %
+scale, a reflection, a transposed pose or a NaN are refused, each with its own reason.
+
+Every function that takes a pose applies this rule, through :func:`pose_problem` (the
+reason, or ``None``), :func:`as_pose` / :func:`as_poses` / :func:`check_pose` (an
+:class:`~armature._errors.InputError` naming the argument): ``Robot.with_tool`` /
+``with_base``, ``ik``, ``ik_all``, the Cartesian planners, the control layer's
+``Transform`` values and ``attach(base=, tool=)`` (``control._scalar.pose_problem``
+delegates here), and the viewer's ``add_robot(base=)`` and ``solve_ik``. The closed-form
+IK kernel applies its compiled twin (:func:`armature.ik._cf_kernels.pose_status`), held to
+the same verdicts by the tests.
 """
 
 from __future__ import annotations
@@ -17,7 +35,14 @@ from numpy.typing import ArrayLike, NDArray
 from armature._errors import InputError
 from armature.spatial._rotation import ORTHONORMAL_TOL
 
-__all__ = ["LAST_ROW_TOL", "ORTHONORMAL_TOL", "as_pose", "as_poses", "check_pose"]
+__all__ = [
+    "LAST_ROW_TOL",
+    "ORTHONORMAL_TOL",
+    "as_pose",
+    "as_poses",
+    "check_pose",
+    "pose_problem",
+]
 
 #: Largest deviation of the last row from ``[0, 0, 0, 1]`` accepted (as spatial's).
 LAST_ROW_TOL = ORTHONORMAL_TOL
@@ -64,6 +89,25 @@ def check_pose(arr: NDArray[np.float64], argument: str) -> None:
         raise InputError(argument, f"expected a (4, 4) homogeneous transform, got {arr.shape}")
     if not _is_pose(arr):
         _diagnose(arr[None], argument, 0)
+
+
+def pose_problem(T: NDArray[np.floating]) -> str | None:
+    """Why ``T`` is not a pose by the module's rule (a message), or ``None`` when it is one.
+
+    For callers that raise their own error type or report the reason elsewhere (the
+    control loop's functional transforms); the others use :func:`as_pose`.
+
+    Args:
+        T: Candidate pose, a numeric array of any shape (only (4, 4) can pass).
+
+    Returns:
+        ``None`` for a pose; else the reason, the text of :func:`as_pose`'s error.
+    """
+    if T.shape != (4, 4):
+        return f"expected a (4, 4) homogeneous transform, got {T.shape}"
+    if _is_pose(T):  # type: ignore[arg-type]
+        return None
+    return _reason(np.asarray(T, dtype=np.float64), "")
 
 
 def _is_pose(arr: NDArray[np.float64]) -> bool:
@@ -118,23 +162,30 @@ def as_poses(T: ArrayLike, argument: str) -> NDArray[np.float64]:
 
 def _diagnose(arr: NDArray[np.float64], argument: str, i: int, batch: bool = False) -> None:
     """Raise the InputError for pose ``arr[i]``, saying which part breaks the rule."""
-    T = arr[i]
-    where = f" at index {i}" if batch else ""
+    reason = _reason(arr[i], f" at index {i}" if batch else "")
+    if reason is not None:
+        raise InputError(argument, reason)
+
+
+def _reason(T: NDArray[np.float64], where: str) -> str | None:
+    """Which part of the (4, 4) ``T`` breaks the rule (``where`` names it in a batch)."""
     if not np.isfinite(T).all():
-        raise InputError(argument, f"non-finite entries{where}")
+        return f"non-finite entries{where}"
     R = T[:3, :3]
     err = float(np.abs(R.T @ R - _EYE3).max())
     if err > ORTHONORMAL_TOL:
-        raise InputError(
-            argument,
+        return (
             f"rotation part{where} is not orthonormal: max |RᵀR - I| = {err:.3g} > "
-            f"{ORTHONORMAL_TOL:g}",
+            f"{ORTHONORMAL_TOL:g} (armature.spatial.normalize_rotation gives the nearest "
+            "rotation)"
         )
     det = float(np.linalg.det(R))
     if det <= 0.0:
-        raise InputError(argument, f"rotation part{where} has det = {det:.3g} (a reflection)")
-    if float(np.abs(T[3] - _LAST).max()) > LAST_ROW_TOL:
-        raise InputError(
-            argument,
-            f"last row{where} must be [0, 0, 0, 1] (to {LAST_ROW_TOL:g}), got {T[3].tolist()}",
+        return (
+            f"rotation part{where} is orthonormal but not a rotation: det = {det:.3g} "
+            "(a reflection)"
         )
+    dev = float(np.abs(T[3] - _LAST).max())
+    if dev > LAST_ROW_TOL:
+        return f"last row{where} must be [0, 0, 0, 1] (to {LAST_ROW_TOL:g}), got {T[3].tolist()}"
+    return None

@@ -18,8 +18,15 @@ facts of the failure as attributes and builds its message from them::
 Warnings (Python's :mod:`warnings`, never raised unless asked)::
 
     ArmatureWarning (UserWarning)
-    └── URDFWarning             a URDF defect that does not change the kinematics;
-                                ``strict=True`` turns it into the same URDFError
+    ├── URDFWarning             a URDF defect that does not change the kinematics;
+    │                           ``strict=True`` turns it into the same URDFError
+    └── GeometryWarning         a visual / collision the viewer or an export cannot draw
+                                (a missing or unreadable mesh); the rest is drawn
+
+Errors of the other layers are in this tree too, defined beside their code and exported
+from ``armature`` (loaded on first use): ``ControlError`` (``EStopError``,
+``ControlTimeoutError``, ``DriverError``) and ``TransformError`` (an ``InputError``) in
+:mod:`armature.control`, ``ClusterError`` and ``MapFileError`` in :mod:`armature.reach`.
 """
 
 from __future__ import annotations
@@ -34,6 +41,7 @@ __all__ = [
     "ConfigError",
     "DHError",
     "FrameError",
+    "GeometryWarning",
     "InputError",
     "JointLimitError",
     "LimitError",
@@ -310,3 +318,42 @@ class SingularityError(ArmatureError):
         self.fraction = fraction
         msg = reason if fraction is None else f"{reason} (at path fraction {fraction:.4f})"
         super().__init__(msg)
+
+
+class GeometryWarning(ArmatureWarning):
+    """A piece of geometry could not be drawn; the rest of the robot still is.
+
+    Attributes:
+        reason: What is wrong, in words.
+        file: The URDF file, or ``None`` for a robot parsed from a string.
+        link: The link the geometry belongs to.
+        uri: The mesh URI as written in the URDF, when a mesh is at fault.
+        consequence: What is drawn instead.
+    """
+
+    def __init__(
+        self,
+        reason: str,
+        *,
+        file: str | None,
+        link: str,
+        uri: str | None = None,
+        consequence: str = "left out",
+    ) -> None:
+        self.reason = reason
+        self.file = file
+        self.link = link
+        self.uri = uri
+        self.consequence = consequence
+        where = file if file is not None else "<string>"
+        what = f"link '{link}'" + ("" if uri is None else f" mesh {uri!r}")
+        super().__init__(f"{where}: {what}: {reason}; {consequence}")
+
+    def __reduce__(self) -> tuple[Any, ...]:
+        return (_rebuild_warning, (self.reason, self.file, self.link, self.uri, self.consequence))
+
+
+def _rebuild_warning(
+    reason: str, file: str | None, link: str, uri: str | None, consequence: str
+) -> GeometryWarning:
+    return GeometryWarning(reason, file=file, link=link, uri=uri, consequence=consequence)

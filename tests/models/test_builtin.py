@@ -146,3 +146,30 @@ def test_dh_model_limits_equal_the_urdf(robots_dir, dh_name, urdf, tip, tol, eff
 def test_panda_ready_is_libfranka_start_pose():
     q = am.models.panda().named_positions["ready"]
     np.testing.assert_array_equal(q, [0, -np.pi / 4, 0, -3 * np.pi / 4, 0, np.pi / 2, np.pi / 4])
+
+
+_VARIANTS = {  # get() names that are a source of a multi-variant function
+    "puma560_corke": ("puma560", "rtb-matlab"),
+    "puma560_rtb": ("puma560", "rtb-python"),
+    "stanford_matlab": ("stanford", "rtb-matlab"),
+}
+
+
+@pytest.mark.parametrize("name", am.models.names())
+def test_every_model_name_is_a_function_giving_the_same_robot(name):
+    """One name per model: get(name) and am.models.<name>() (issue 18: the docs used
+    names that existed as one and not the other)."""
+    fn, args = _VARIANTS.get(name, (name, ()))
+    args = (args,) if isinstance(args, str) else args
+    assert fn in am.models.__all__
+    a, b = am.models.get(name), getattr(am.models, fn)(*args)
+    assert (a.name, a.joint_names) == (b.name, b.joint_names)
+    q = a.random_q(seed=0)
+    np.testing.assert_array_equal(a.fk(q), b.fk(q))
+
+
+@pytest.mark.parametrize(("alias", "name"), [("kuka_iiwa14", "iiwa14"), ("kuka_lwr4", "lwr4")])
+def test_older_spellings_are_the_same_models(alias, name):
+    assert getattr(am.models, alias) is getattr(am.models, name)
+    assert am.models.get(alias).joint_names == am.models.get(name).joint_names
+    assert alias not in am.models.names()

@@ -5,6 +5,14 @@ published variants take the source by name, and each variant has a name here too
 ``puma560`` (Craig, 3rd ed.), ``puma560_corke`` (Robotics Toolbox for MATLAB),
 ``puma560_rtb`` (Robotics Toolbox for Python 1.5.0, with its pedestal), ``stanford``
 (Robotics Toolbox for Python) and ``stanford_matlab`` (Robotics Toolbox for MATLAB).
+
+Each model is also a function of this module, named as :func:`get` names it (the variants
+take their source instead: ``get("puma560_corke")`` is ``puma560("rtb-matlab")``): the DH
+models ``planar3r()``, ``puma560(source)``, ``stanford(source)``, ``ur5()``,
+``iiwa14()``, ``lwr4()`` and ``panda()``; the bundled URDFs ``panda_urdf()``,
+``ur5_urdf()``, ``iiwa14_urdf()``, ``puma560_urdf()``, ``abb_irb2400()`` and ``kuka_kr6()``
+(each with an optional ``tip``). ``kuka_iiwa14`` / ``kuka_lwr4`` are older spellings of
+``iiwa14`` / ``lwr4``, accepted by :func:`get` too.
 """
 
 from __future__ import annotations
@@ -13,8 +21,18 @@ from collections.abc import Callable
 
 from armature._errors import InputError
 from armature.model._robot import Robot
-from armature.models._bundled import BUNDLED, bundled_path, load_bundled
-from armature.models._dh_models import kuka_iiwa14, kuka_lwr4, panda, planar3r, ur5
+from armature.models._bundled import (
+    BUNDLED,
+    abb_irb2400,
+    bundled_path,
+    iiwa14_urdf,
+    kuka_kr6,
+    load_bundled,
+    panda_urdf,
+    puma560_urdf,
+    ur5_urdf,
+)
+from armature.models._dh_models import iiwa14, kuka_iiwa14, kuka_lwr4, lwr4, panda, planar3r, ur5
 from armature.models._puma560 import PUMA560_SOURCES, puma560, puma560_dh
 from armature.models._stanford import STANFORD_SOURCES, stanford
 
@@ -22,18 +40,26 @@ __all__ = [
     "BUNDLED",
     "PUMA560_SOURCES",
     "STANFORD_SOURCES",
+    "abb_irb2400",
     "bundled_path",
     "get",
+    "iiwa14",
+    "iiwa14_urdf",
     "kuka_iiwa14",
+    "kuka_kr6",
     "kuka_lwr4",
     "load_bundled",
+    "lwr4",
     "names",
     "panda",
+    "panda_urdf",
     "planar3r",
     "puma560",
     "puma560_dh",
+    "puma560_urdf",
     "stanford",
     "ur5",
+    "ur5_urdf",
 ]
 
 _DH: dict[str, Callable[[], Robot]] = {
@@ -48,6 +74,8 @@ _DH: dict[str, Callable[[], Robot]] = {
     "lwr4": kuka_lwr4,
     "panda": panda,
 }
+# older spellings (the functions' first names), accepted but not listed by names()
+_ALIASES = {"kuka_iiwa14": "iiwa14", "kuka_lwr4": "lwr4"}
 
 
 def names() -> list[str]:
@@ -59,11 +87,12 @@ def get(name: str) -> Robot:
     """A built-in robot by name.
 
     Args:
-        name: One of :func:`names`.
+        name: One of :func:`names` (or an alias: ``"kuka_iiwa14"``, ``"kuka_lwr4"``).
 
     Raises:
         InputError: Unknown name (the message lists the valid ones).
     """
+    name = _ALIASES.get(name, name)
     if name in _DH:
         return _DH[name]()
     if name in BUNDLED:

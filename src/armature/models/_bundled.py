@@ -8,7 +8,17 @@ from pathlib import Path
 from armature._errors import InputError
 from armature.model._robot import Robot
 
-__all__ = ["BUNDLED", "bundled_path", "load_bundled"]
+__all__ = [
+    "BUNDLED",
+    "abb_irb2400",
+    "bundled_path",
+    "iiwa14_urdf",
+    "kuka_kr6",
+    "load_bundled",
+    "panda_urdf",
+    "puma560_urdf",
+    "ur5_urdf",
+]
 
 # name -> (file, default tip)
 BUNDLED: dict[str, tuple[str, str]] = {
@@ -32,3 +42,61 @@ def load_bundled(name: str, tip: str | None = None) -> Robot:
     """Load a bundled URDF robot, to its usual tip unless ``tip`` is given."""
     path = bundled_path(name)
     return Robot.from_urdf(path, tip=tip or BUNDLED[name][1])
+
+
+# One function per bundled file, named as in BUNDLED (``am.models.panda_urdf()`` is
+# ``am.models.get("panda_urdf")``); each loads a fresh Robot.
+
+
+def panda_urdf(tip: str | None = None) -> Robot:
+    """Franka Emika Panda (7R + fingers) from the bundled URDF, to ``panda_link8``.
+
+    Args:
+        tip: Another tip link (e.g. ``"panda_hand_tcp"``), or ``None`` for the default.
+    """
+    return load_bundled("panda_urdf", tip)
+
+
+def ur5_urdf(tip: str | None = None) -> Robot:
+    """Universal Robots UR5 (6R) from the bundled URDF, to ``tool0``.
+
+    Args:
+        tip: Another tip link, or ``None`` for the default.
+    """
+    return load_bundled("ur5_urdf", tip)
+
+
+def iiwa14_urdf(tip: str | None = None) -> Robot:
+    """KUKA LBR iiwa 14 R820 (7R) from the bundled URDF, to ``tool0``.
+
+    Args:
+        tip: Another tip link, or ``None`` for the default.
+    """
+    return load_bundled("iiwa14_urdf", tip)
+
+
+def puma560_urdf(tip: str | None = None) -> Robot:
+    """Unimation PUMA 560 (6R) from the bundled URDF (rtb-data), to ``link7``.
+
+    Args:
+        tip: Another tip link, or ``None`` for the default.
+    """
+    return load_bundled("puma560_urdf", tip)
+
+
+def abb_irb2400(tip: str | None = None) -> Robot:
+    """ABB IRB 2400 (6R) from the bundled URDF (ROS-Industrial), to ``tool0``.
+
+    Args:
+        tip: Another tip link, or ``None`` for the default.
+    """
+    return load_bundled("abb_irb2400", tip)
+
+
+def kuka_kr6(tip: str | None = None) -> Robot:
+    """KUKA KR6 R900 sixx (6R) from the bundled URDF (ROS-Industrial), to ``tool0``.
+
+    Args:
+        tip: Another tip link, or ``None`` for the default.
+    """
+    return load_bundled("kuka_kr6", tip)

@@ -15,8 +15,10 @@ from armature.model._dh import DH, DHRow
 from armature.model._robot import Robot
 
 __all__ = [
+    "iiwa14",
     "kuka_iiwa14",
     "kuka_lwr4",
+    "lwr4",
     "panda",
     "planar3r",
     "ur5",
@@ -99,6 +101,11 @@ def kuka_lwr4() -> Robot:
     lim = [170, 120, 170, 120, 170, 120, 170]
     vel = [110, 110, 128, 128, 204, 184, 184]
     return Robot.from_dh(DH.standard(_iiwa_rows(0.31, 0.40, 0.39, 0.078, lim, vel), name="lwr4"))
+
+
+#: The iiwa 14 and the LWR 4+ under the names :func:`armature.models.get` takes.
+iiwa14 = kuka_iiwa14
+lwr4 = kuka_lwr4
 
 
 def panda() -> Robot:

@@ -15,6 +15,12 @@
   Puma560.py``: the MATLAB table plus the 26.45 in (0.67183 m) pedestal as d1, same limits;
   named ``qz``, ``qr``, ``qs``, ``qn`` (θ3 = −π).
 
+No source gives joint speeds, accelerations or jerks (ARTE's PUMA 560 ``parameters.m``,
+which RTB cites for its limits, marks the joint speeds "not available"; only a 0.5 m/s tool
+speed is on the datasheet), so none is invented: the three models have unbounded velocity,
+acceleration and jerk, and a planner or the controller that needs one is given it
+(``plan_joint(..., v_max=, a_max=, j_max=)``, ``attach(..., limits=)``).
+
 ``"corke"`` is kept as another name for ``"rtb-matlab"`` (what it always meant).
 The Craig and toolbox arms differ by up to 1.3 mm in their lengths, and their frames differ
 (modified vs standard DH), so the same q gives different poses: compare like with like.

@@ -28,7 +28,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from armature._errors import ArmatureWarning, InputError, URDFError
+from armature._errors import GeometryWarning, InputError, URDFError
 from armature._extras import require
 from armature.model._description import (
     Box,
@@ -69,45 +69,6 @@ _KINDS = ("visual", "collision")
 _CYL_SECTIONS = 24
 _SPHERE_SUBDIV = 2
 _CAPSULE_COUNT = (16, 8)
-
-
-class GeometryWarning(ArmatureWarning):
-    """A piece of geometry could not be drawn; the rest of the robot still is.
-
-    Attributes:
-        reason: What is wrong, in words.
-        file: The URDF file, or ``None`` for a robot parsed from a string.
-        link: The link the geometry belongs to.
-        uri: The mesh URI as written in the URDF, when a mesh is at fault.
-        consequence: What is drawn instead.
-    """
-
-    def __init__(
-        self,
-        reason: str,
-        *,
-        file: str | None,
-        link: str,
-        uri: str | None = None,
-        consequence: str = "left out",
-    ) -> None:
-        self.reason = reason
-        self.file = file
-        self.link = link
-        self.uri = uri
-        self.consequence = consequence
-        where = file if file is not None else "<string>"
-        what = f"link '{link}'" + ("" if uri is None else f" mesh {uri!r}")
-        super().__init__(f"{where}: {what}: {reason}; {consequence}")
-
-    def __reduce__(self) -> tuple[Any, ...]:
-        return (_rebuild_warning, (self.reason, self.file, self.link, self.uri, self.consequence))
-
-
-def _rebuild_warning(
-    reason: str, file: str | None, link: str, uri: str | None, consequence: str
-) -> GeometryWarning:
-    return GeometryWarning(reason, file=file, link=link, uri=uri, consequence=consequence)
 
 
 @dataclass(frozen=True, eq=False)

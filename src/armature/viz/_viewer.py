@@ -20,6 +20,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from armature._checks import as_pose
 from armature._errors import ArmatureError, InputError
 from armature._extras import require
 from armature.viz._follow import Follower
@@ -589,10 +590,5 @@ def _q(robot: Robot, q: ArrayLike) -> NDArray[np.float64]:
 
 
 def _pose(T: ArrayLike, argument: str) -> NDArray[np.float64]:
-    try:
-        a = np.asarray(T, dtype=np.float64)
-    except (TypeError, ValueError):
-        raise InputError(argument, "expected a (4, 4) pose") from None
-    if a.shape != (4, 4) or not np.all(np.isfinite(a)):
-        raise InputError(argument, f"expected a finite (4, 4) pose, got shape {a.shape}")
-    return a
+    # the one pose rule (armature._checks), as robot.ik and the planners apply it
+    return as_pose(T, argument)
