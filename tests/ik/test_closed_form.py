@@ -441,5 +441,26 @@ def test_config_batch_equals_single_calls(models, name):
             r = ik(robot, Ts[i], Q0[i], config=config)
             assert r.success == B.success[i] and r.reason == B.reason[i], (config, i)
             assert r.status is B.status[i], (config, i)
+            assert B[i].config == r.config, (config, i)
             np.testing.assert_array_equal(r.q, B.q[i])
         assert B.success.sum() > N // 4 and not B.success[::13].any()
+
+
+@pytest.mark.parametrize("n", [3, 40])  # the single-call path (<= 8 targets) and the kernel
+def test_batch_items_carry_their_configuration(models, n):
+    """Issue 18: items of a batch came back with config=None, also under config="run"."""
+    robot = models("puma560")
+    Ts = np.array(fk(robot, robot.random_q(n, seed=5)))
+    Ts[0, :3, 3] *= 40.0  # unreachable: no configuration
+    for config in (None, "run"):
+        B = ik(robot, Ts, config=config)
+        assert B[0].config is None and not B.success[0]
+        for i in range(1, n):
+            r = ik(robot, Ts[i], config=config)
+            assert B[i].config == r.config, (config, i)
+            if B.success[i]:
+                assert len(B[i].config) == 3
+                if config == "run":
+                    assert B[i].config == ("right", "above", "noflip")
+        if config is None:  # FK of random q: every reachable target is solved, labelled
+            assert B.success[1:].all()

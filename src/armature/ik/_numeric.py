@@ -479,6 +479,7 @@ def _batch_fallback(robot, bounds, B, Ts, Q0, numeric):  # type: ignore[no-untyp
     reasons = list(B.reason)
     status = list(B.status)
     solvers = [B.solver] * len(B)
+    configs = list(B.configs) if B.configs is not None else [None] * len(B)
     for i in todo.tolist():
         ok = bool(infos[i, K.INFO_SUCCESS])
         code = int(infos[i, K.INFO_REASON])
@@ -493,10 +494,11 @@ def _batch_fallback(robot, bounds, B, Ts, Q0, numeric):  # type: ignore[no-untyp
         att[i] = int(infos[i, K.INFO_ATTEMPTS])
         reasons[i] = nr if ok else f"{nr} (closed form: {why})"
         solvers[i] = f"numeric (closed form: {why})"
+        configs[i] = None  # as a single call's fallback: the numeric solver has no labels
     for a in (q, succ, ep, er, it, att):
         a.setflags(write=False)
     return IKBatchResult(q, succ, ep, er, it, "closed-form, numeric fallback", tuple(reasons),
-                         tuple(status), att, tuple(solvers))  # fmt: skip
+                         tuple(status), att, tuple(solvers), tuple(configs))  # fmt: skip
 
 
 # closed-form reasons, single and batch, and their statuses: converged, singular, above
@@ -608,6 +610,7 @@ def _batch_of(rs, dof):  # type: ignore[no-untyped-def]
         tuple(r.reason for r in rs),
         tuple(r.status for r in rs),
         np.array([r.attempts for r in rs], dtype=i64),
+        configs=tuple(r.config for r in rs),
     )
 
 
@@ -653,7 +656,12 @@ def _cf_batch(robot, sv, Ts, Q0, config, tol_pos, tol_rot):  # type: ignore[no-u
             rs[i] = _no_config_reason(S, config)
             ss[i] = S.status if len(S) == 0 else IKStatus.CONFIG
         reasons, status = tuple(rs), tuple(ss)
+    # each solution's labels, as single calls give them (out[:, dof + 2]: its code)
+    words = sv.words
+    codes = out[:, dof + 2].tolist()
+    configs = tuple(words[c] if f else None
+                    for c, f in zip(codes, found.tolist(), strict=True))  # fmt: skip
     out.setflags(write=False)
     z = np.zeros(N, dtype=np.int64)
     return IKBatchResult(out[:, :dof], succ, out[:, dof], out[:, dof + 1], z, "closed-form",
-                         reasons, status, z + 1)  # fmt: skip
+                         reasons, status, z + 1, configs=configs)  # fmt: skip

@@ -197,6 +197,9 @@ class IKBatchResult:
         attempts: Shape (N,).
         solvers: One solver string per target (as :attr:`IKResult.solver`), or None when
             all are ``solver``.
+        configs: One configuration label tuple per target (as :attr:`IKResult.config`:
+            the closed form's solution, ``None`` for a target it did not solve), or None
+            when no target has one (the numeric solver).
     """
 
     q: NDArray[np.float64]
@@ -209,6 +212,7 @@ class IKBatchResult:
     status: tuple[IKStatus, ...]
     attempts: NDArray[np.int64]
     solvers: tuple[str, ...] | None = None
+    configs: tuple[tuple[str, ...] | None, ...] | None = None
 
     def __len__(self) -> int:
         return int(self.q.shape[0])
@@ -222,6 +226,7 @@ class IKBatchResult:
             iterations=int(self.iterations[i]),
             solver=self.solver if self.solvers is None else self.solvers[i],
             reason=self.reason[i],
+            config=None if self.configs is None else self.configs[i],
             attempts=int(self.attempts[i]),
         )
 
