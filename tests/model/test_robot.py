@@ -100,3 +100,28 @@ def test_urdf_robot_round_trip(robots_dir, rel):
     assert set(a) == set(b)
     for k in a:
         np.testing.assert_allclose(a[k], b[k], atol=1e-14)
+
+
+def test_repr_is_one_short_line_and_describe_is_the_long_form():
+    """Issue 18: print(robot) dumped the whole description (thousands of characters)."""
+    puma = am.models.puma560("rtb-python")
+    text = repr(puma)
+    assert text == str(puma) and "\n" not in text and len(text) < 200
+    assert text == (
+        "Robot('puma560', dof=6, joints=['joint1', 'joint2', 'joint3', 'joint4', 'joint5', "
+        "'joint6'], base='link0', tip='link6')"
+    )
+    long = puma.describe().splitlines()
+    assert long[0] == text and len(long) == 1 + 1 + 6 + 1 + 1
+    assert long[2].split() == ["0", "joint1", "revolute", "-160", "160", "-"]  # deg
+    assert long[-1] == "  named positions: qz, qr, qs, qn"
+    tooled = am.models.panda_urdf().with_tool(am.spatial.transl(0.0, 0.0, 0.1))
+    assert tooled.describe().splitlines()[2].split()[-1] == "124.6"  # 2.175 rad/s in deg/s
+    assert "tool =" in tooled.describe() and "base =" not in tooled.describe()
+
+
+def test_repr_of_a_tree_elides_its_joints(robots_dir):
+    pr2 = am.Robot.from_urdf(robots_dir / "pr2.urdf")
+    text = repr(pr2)
+    assert pr2.dof > 8 and text.count("'") == 2 * (1 + 7 + 1) and "..." in text
+    assert text.endswith("tip=None)") and len(text) < 300

@@ -31,7 +31,7 @@ from armature.model._compile import (
     pack_chain,
     segment_drive,
 )
-from armature.model._description import Description, Joint, JointLimits, readonly
+from armature.model._description import Description, Joint, readonly
 
 _T = TypeVar("_T")
 
@@ -510,6 +510,56 @@ class Robot:
         """All zeros, shape (dof,)."""
         return np.zeros(self.dof)
 
+    def __repr__(self) -> str:
+        """One line: name, dof, active joints (elided past eight), base and tip links.
+
+        The whole model is :meth:`describe` (a table) or ``robot.description``.
+        """
+        names = self.joint_names
+        shown = [*names[:5], "...", *names[-2:]] if len(names) > 8 else list(names)
+        joints = ", ".join(n if n == "..." else repr(n) for n in shown)
+        return (
+            f"Robot({self.name!r}, dof={self.dof}, joints=[{joints}], "
+            f"base={self.base_link!r}, tip={self.tip_link!r})"
+        )
+
+    def describe(self) -> str:
+        """The long form of ``print(robot)``: one row per active joint, then the rest.
+
+        Returns:
+            Lines of text: the :func:`repr`; a table of each active joint's type, position
+            limits [deg for revolute, m for prismatic] and velocity limit [deg/s | m/s]
+            (``-`` where unbounded); the mimic joints, the named positions and a base or
+            tool transform other than identity.
+        """
+
+        def num(x: float, scale: float) -> str:
+            return "-" if not np.isfinite(x) else f"{x * scale:.4g}"
+
+        lines = [repr(self)]
+        rows = [("#", "joint", "type", "lower", "upper", "velocity")]
+        vel = self.velocity_limits
+        for i, (n, t, p) in enumerate(zip(self.joint_names, self.joint_types,
+                                          self.is_prismatic, strict=True)):  # fmt: skip
+            k = 1.0 if p else 180.0 / np.pi
+            rows.append((str(i), n, t, num(self._lower[i], k), num(self._upper[i], k),
+                         num(vel[i], k)))  # fmt: skip
+        widths = [max(len(r[c]) for r in rows) for c in range(len(rows[0]))]
+        for r in rows:
+            lines.append("  " + "  ".join(v.ljust(w) for v, w in zip(r, widths, strict=True)))
+        lines[-len(rows) :] = [ln.rstrip() for ln in lines[-len(rows) :]]
+        lines.append("  (deg and deg/s for angles, m and m/s for lengths; - unbounded)")
+        for m in self._mimics:
+            src = self.joint_names[m.source]
+            lines.append(f"  mimic {m.name} = {m.multiplier:g} * {src} + {m.offset:g}")
+        if self._named:
+            lines.append(f"  named positions: {', '.join(self._named)}")
+        for label, T in (("base", self._base), ("tool", self._tool)):
+            if not np.array_equal(T, _EYE):
+                rows4 = np.array2string(T, precision=4, suppress_small=True, separator=", ")
+                lines.append(f"  {label} =\n    " + rows4.replace("\n", "\n    "))
+        return "\n".join(lines)
+
     def tree(self) -> dict[str, Any]:
         """The link/joint hierarchy as nested dicts.
 
@@ -682,22 +732,16 @@ class Robot:
         return replace(desc, links=tuple(links), joints=tuple(joints), source=None)
 
 
-_FMAX = float(np.finfo(np.float64).max)
-
-
 def _finite_limits(j: Joint) -> Joint:
-    """URDF cannot say "unbounded": write float max for it (read back as unbounded)."""
+    """A continuous joint's (meaningless) position bounds written as URDF's default 0.
+
+    Unbounded rates stay ``inf``: the writer omits those attributes (see
+    :mod:`armature.model._urdf_write`), so a round trip keeps "no limit given".
+    """
     lim = j.limits
-    if lim is None:
+    if lim is None or j.type != "continuous":
         return j
-    vals = {
-        k: (_FMAX if getattr(lim, k) == np.inf else getattr(lim, k))
-        for k in ("effort", "velocity", "acceleration", "jerk")
-    }
-    lo, hi = lim.lower, lim.upper
-    if j.type == "continuous" or not (np.isfinite(lo) and np.isfinite(hi)):
-        lo, hi = (0.0, 0.0) if j.type == "continuous" else (lo, hi)
-    return replace(j, limits=JointLimits(lower=lo, upper=hi, **vals))
+    return replace(j, limits=replace(lim, lower=0.0, upper=0.0))
 
 
 def _fresh_name(stem: str, taken: set[str]) -> str:
