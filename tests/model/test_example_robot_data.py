@@ -2,7 +2,8 @@
 
 Each loads (with the warnings that name its defects), its FK matches Pinocchio's to a bound
 derived from the chain (tests._shared.fk_tol), and ``strict=True`` refuses it. Files and
-licences: tests/robots/SOURCES.md ("example-robot-data").
+licences: tests/robots/SOURCES.md ("example-robot-data"). TIAGo and TALOS, whose files are
+CC BY-NC-ND, are tested from the installed package only: test_example_robot_data_sweep.py.
 """
 
 from __future__ import annotations
@@ -20,7 +21,7 @@ from armature._errors import URDFError, URDFWarning
 from tests._shared import ROBOTS, fk_tol
 
 ERD = Path(__file__).resolve().parents[1] / "robots" / "example_robot_data"
-TIAGO = ERD / "tiago.urdf"
+ROMEO = ERD / "romeo_laas_small.urdf"
 
 
 def _line_of(path: Path, pattern: str, after: str) -> int:
@@ -30,30 +31,49 @@ def _line_of(path: Path, pattern: str, after: str) -> int:
     return 1 + next(i for i in range(start, len(lines)) if re.search(pattern, lines[i]))
 
 
-def test_tiago_loads_with_the_antenna_inertia_warning():
+def test_non_psd_inertia_loads_with_a_warning_naming_the_link():
+    """Romeo's ``body`` inertia has eigenvalue −0.0213: urdfdom and Pinocchio load it, and so
+    do we, with a warning. (TIAGo's antenna, the case first seen, is in the opt-in sweep:
+    its file is CC BY-NC-ND and cannot ship here.)"""
     with pytest.warns(URDFWarning) as rec:
-        robot = am.Robot.from_urdf(TIAGO)
+        robot = am.Robot.from_urdf(ROMEO)
     ws = [w.message for w in rec if "positive semi-definite" in str(w.message)]
-    antenna = next(w for w in ws if w.name == "base_antenna_left_link")
-    assert antenna.file == str(TIAGO) and antenna.element == "link"
-    assert antenna.line == _line_of(TIAGO, "<inertia ", 'link name="base_antenna_left_link"')
-    assert antenna.attribute == "inertial/inertia"
-    assert "-3.53" in str(antenna) and "kept as written" in str(antenna)
+    body = next(w for w in ws if w.name == "body")
+    assert body.file == str(ROMEO) and body.element == "link"
+    assert body.line == _line_of(ROMEO, "<inertia ", 'link name="body"')
+    assert body.attribute == "inertial/inertia"
+    assert "-0.0213" in str(body) and "kept as written" in str(body)
     # the warning points at the caller's line, not into armature
     assert rec[0].filename == __file__
     # kept on the description too, and the inertia is the file's
-    assert antenna in robot.description.warnings or any(
-        str(w) == str(antenna) for w in robot.description.warnings
-    )
-    lk = next(lk for lk in robot.description.links if lk.name == "base_antenna_left_link")
-    assert lk.inertial is not None and lk.inertial.mass == 1e-6
+    assert any(str(w) == str(body) for w in robot.description.warnings)
+    lk = next(lk for lk in robot.description.links if lk.name == "body")
+    assert lk.inertial is not None and lk.inertial.mass == 5.11337
     assert np.linalg.eigvalsh(lk.inertial.inertia)[0] < 0
 
 
-def test_tiago_strict_refuses_it():
+#: A generated robot whose one defect is TIAGo's: a 1 µg link with a non-PSD inertia.
+NON_PSD = """<robot name="antenna">
+  <link name="base"/>
+  <link name="antenna">
+    <inertial>
+      <mass value="1e-06"/>
+      <inertia ixx="1e-06" ixy="0" ixz="0" iyy="1e-06" iyz="0" izz="-3.5e-08"/>
+    </inertial>
+  </link>
+  <joint name="j" type="fixed"><parent link="base"/><child link="antenna"/></joint>
+</robot>
+"""
+
+
+def test_non_psd_inertia_strict_refuses_it(tmp_path):
+    path = tmp_path / "antenna.urdf"
+    path.write_text(NON_PSD)
+    with pytest.warns(URDFWarning, match="not positive semi-definite"):
+        am.Robot.from_urdf(path)
     with pytest.raises(URDFError, match="not positive semi-definite") as ei:
-        am.Robot.from_urdf(TIAGO, strict=True)
-    assert ei.value.name == "base_antenna_left_link" and ei.value.file == str(TIAGO)
+        am.Robot.from_urdf(path, strict=True)
+    assert (ei.value.name, ei.value.file, ei.value.line) == ("antenna", str(path), 6)
 
 
 def _pin_q(model, robot: am.Robot, q: np.ndarray) -> np.ndarray:
@@ -67,9 +87,7 @@ def _pin_q(model, robot: am.Robot, q: np.ndarray) -> np.ndarray:
     return qp
 
 
-@pytest.mark.parametrize(
-    "name", ["tiago.urdf", "romeo_laas_small.urdf", "talos_reduced_corrected.urdf"]
-)
+@pytest.mark.parametrize("name", ["romeo_laas_small.urdf"])
 def test_fk_of_every_link_matches_pinocchio(name):
     path = ERD / name
     with warnings.catch_warnings():
@@ -97,7 +115,6 @@ def test_fk_of_every_link_matches_pinocchio(name):
     ("name", "link", "reason"),
     [
         ("romeo_laas_small.urdf", None, "missing required attribute 'filename'; the texture"),
-        ("talos_reduced_corrected.urdf", "wrist_right_ft_tool_link", "undefined material"),
     ],
 )
 def test_visual_defects_warn_and_strict_raises(name, link, reason):
@@ -110,21 +127,6 @@ def test_visual_defects_warn_and_strict_raises(name, link, reason):
         assert any(h.name == link and h.element == "link" for h in hits)
     with pytest.raises(URDFError, match=re.escape(reason.partition(";")[0])):
         am.Robot.from_urdf(path, strict=True)
-
-
-def test_tiago_transmissions_typed():
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore", URDFWarning)
-        d = am.Robot.from_urdf(TIAGO).description
-    assert len(d.transmissions) == 47
-    t = next(t for t in d.transmissions if t.name == "wheel_right_trans")
-    assert (t.type, t.legacy) == ("transmission_interface/SimpleTransmission", False)
-    assert [(a.name, a.mechanical_reduction) for a in t.actuators] == [("wheel_right_motor", 1.0)]
-    assert [(j.name, j.hardware_interfaces) for j in t.joints] == [
-        ("wheel_right_joint", ("hardware_interface/VelocityJointInterface",))
-    ]
-    joints = {j.name for j in d.joints}
-    assert all(tj.name in joints for tr in d.transmissions for tj in tr.joints)
 
 
 def test_file_without_links_is_refused_as_urdfdom_and_pinocchio_do():
@@ -151,16 +153,3 @@ def test_panda_srdf_default_is_a_named_position():
     )
     assert finger.joint_names[-1] == "panda_finger_joint1"
     np.testing.assert_array_equal(finger.named_positions["default"], [*PANDA_DEFAULT, 0.001])
-
-
-def test_srdf_joint_the_urdf_lacks_is_an_error_with_file_and_line():
-    # TALOS's SRDF names Pinocchio's free-flyer 'root_joint', which no URDF has
-    path = ERD / "talos.srdf"
-    with pytest.raises(URDFError) as ei:
-        with warnings.catch_warnings():
-            warnings.simplefilter("ignore", URDFWarning)
-            am.Robot.from_urdf(ERD / "talos_reduced_corrected.urdf", srdf=path)
-    e = ei.value
-    assert (e.file, e.element, e.name) == (str(path), "group_state", "half_sitting")
-    assert e.line == _line_of(path, 'name="root_joint"', 'group_state name="half_sitting"')
-    assert "root_joint" in str(e) and f"{path}:{e.line}" in str(e)

@@ -154,9 +154,9 @@ def test_config_strict_and_bad_srdf(files):
     (files / "arm.toml").write_text('[robot]\nurdf = "arm.urdf"\nstrict = "yes"\n')
     with pytest.raises(am.ConfigError, match="robot.strict"):
         am.Robot.from_config(files / "arm.toml")
-    shutil.copy(ERD / "tiago.urdf", files / "tiago.urdf")
-    (files / "t.toml").write_text('[robot]\nurdf = "tiago.urdf"\nstrict = true\n')
-    with pytest.raises(URDFError, match="positive semi-definite"):
+    shutil.copy(ERD / "romeo_laas_small.urdf", files / "romeo.urdf")
+    (files / "t.toml").write_text('[robot]\nurdf = "romeo.urdf"\nstrict = true\n')
+    with pytest.raises(URDFError, match="missing required attribute 'filename'"):
         am.Robot.from_config(files / "t.toml")
 
 
