@@ -197,12 +197,34 @@ def test_continuous_joints_wrapped():
     assert r.success and np.abs(r.q).max() <= np.pi
 
 
-def test_time_budget(models):
+class _Clock:
+    """A perf_counter that advances ``step`` seconds per reading (no real time involved)."""
+
+    def __init__(self, step: float) -> None:
+        self.t, self.step, self.reads = 0.0, step, 0
+
+    def perf_counter(self) -> float:
+        self.reads += 1
+        self.t += self.step
+        return self.t - self.step
+
+
+@pytest.mark.parametrize(("budget", "chunks"), [(0.0, 1), (0.015, 2), (0.035, 4), (0.5, 50)])
+def test_time_budget_restarts_until_the_clock_says_it_is_spent(models, monkeypatch, budget, chunks):
+    """The budget, not the machine's speed, decides (issue 18: this asserted ">= 4 attempts
+    within 20 ms"): restarts run in chunks of 4 until the clock passes the budget, at
+    least one chunk, and past max_restarts (100) when the budget allows."""
+    from armature.ik import _numeric
+
     robot = models("panda")
     T = fk(robot, robot.random_q(seed=2))
-    T[:3, 3] = [3.0, 0, 0]
-    r = ik(robot, T, time_budget=0.02)
-    assert not r.success and r.attempts >= 4
+    T[:3, 3] = [3.0, 0, 0]  # out of reach: every start fails
+    clock = _Clock(0.01)
+    monkeypatch.setattr(_numeric, "time", clock)
+    r = ik(robot, T, time_budget=budget)
+    assert not r.success
+    assert r.attempts == 4 * chunks and clock.reads == chunks + 1
+    assert r.attempts <= r.iterations <= 50 * r.attempts  # iterations of every chunk summed
 
 
 @pytest.mark.parametrize("name", ["panda_urdf", "iiwa14_urdf"])
