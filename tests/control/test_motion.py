@@ -81,7 +81,7 @@ def test_transform_function_errors_stop_the_segment(ctl):
     with pytest.raises(TransformError, match="belt.*sensor lost"):
         arm.wait()
     arm.move(am.Position("g", lhs=[arm.T6], rhs=[am.Transform.func("bad", lambda t: np.eye(3))]))
-    with pytest.raises(TransformError, match=r"'bad'.*shape \(4, 4\)"):
+    with pytest.raises(TransformError, match=r"'bad'.*\(4, 4\)"):
         arm.wait()
     log = arm.log()
     check_stream(log, arm.limits, arm.robot)

@@ -26,8 +26,8 @@ def test_const_is_read_only_copy():
 @pytest.mark.parametrize(
     "bad, why",
     [
-        (np.eye(3), "shape"),
-        (np.full((4, 4), np.nan), "NaN"),
+        (np.eye(3), r"\(4, 4\)"),
+        (np.full((4, 4), np.nan), "non-finite"),
         (np.diag([1.0, 1.0, 1.0, 2.0]), "last row"),
         (np.diag([2.0, 1.0, 1.0, 1.0]), "orthonormal"),
         (np.diag([-1.0, 1.0, 1.0, 1.0]), "orthonormal"),

@@ -12,7 +12,13 @@
 from __future__ import annotations
 
 from armature.control._controller import Controller
-from armature.control._errors import ControlError, ControlTimeoutError, EStopError, TransformError
+from armature.control._errors import (
+    ControlError,
+    ControlTimeoutError,
+    DriverError,
+    EStopError,
+    TransformError,
+)
 from armature.control._limits import Limits
 from armature.control._manipulator import Manipulator
 from armature.control._records import Log, Timing
@@ -24,13 +30,16 @@ from armature.control._segments import (
     until_predicate,
     until_torque,
 )
+from armature.control._state import ArmState
 from armature.control._transform import Position, Transform
 
 __all__ = [
+    "ArmState",
     "Condition",
     "ControlError",
     "ControlTimeoutError",
     "Controller",
+    "DriverError",
     "EStopError",
     "Limits",
     "Log",

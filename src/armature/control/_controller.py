@@ -2,21 +2,30 @@
 
 The loop runs in its own process (started by ``forkserver``, or ``spawn`` where there is
 none) so that the user's Python — a CPU-heavy thread included — does not share its
-interpreter lock. Commands go to it over a queue (cloudpickle: transform functions and
-guards may be lambdas and closures); state comes back in shared memory, read without a
-round trip; replies to requests (``wait``, ``log``) come back on a pipe, read by
-one thread that hands each to the caller waiting for it.
+interpreter lock. Commands go to it over a queue as typed records (``_commands``,
+cloudpickle: transform functions and guards may be lambdas and closures); state comes
+back in shared memory, read without a round trip; replies (``wait``, ``log``) and faults
+come back on a pipe, read by one thread that hands each to the caller waiting for it.
+
+Liveness is the loop's heartbeat (written every cycle, and while it idles), not one
+reply's latency: a loaded machine delays replies, a dead loop stops beating. Leaving the
+``with`` block — normally, by an exception, Ctrl-C or SIGTERM — brakes every arm to rest
+at its full limits, holds and closes each driver, within a bound.
 """
 
 from __future__ import annotations
 
+import atexit
 import contextlib
 import itertools
 import logging
 import multiprocessing as mp
+import signal
 import sys
 import threading
 import time
+import warnings
+import weakref
 from collections.abc import Iterator, Mapping, Sequence
 from multiprocessing import shared_memory
 from typing import TYPE_CHECKING, Any
@@ -25,16 +34,21 @@ import cloudpickle
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from armature._errors import InputError
+from armature._errors import ArmatureWarning, InputError
+from armature._frozen_attrs import StrictAttributes
+from armature.control import _commands as C
 from armature.control import _shm as S
 from armature.control._arm import warm_kernels
 from armature.control._errors import ControlError, ControlTimeoutError
-from armature.control._limits import default_limits
+from armature.control._limits import default_following_error, resolve_control_limits
 from armature.control._records import Timing
 from armature.control._transform import Transform, check_pose
+from armature.control._validate import check_duration, check_q
+from armature.control._wire import unpack_error
 
 if TYPE_CHECKING:
     from armature.control._manipulator import Manipulator
+    from armature.control._segments import Segment
     from armature.drivers import Driver
     from armature.model import Robot
 
@@ -43,6 +57,9 @@ __all__ = ["Controller"]
 FloatArray = NDArray[np.float64]
 _CLOCKS = ("real", "sim")
 DEFAULT_LOG_SECONDS = 60.0  # [s] of log kept per arm (a ring buffer)
+_CLOSE_SECONDS = 60.0  # [s, wall] bound on the loop's controlled shutdown while it beats
+_LOG = logging.getLogger(__name__)
+_OPEN: weakref.WeakSet[Controller] = weakref.WeakSet()
 
 
 class _Future:
@@ -54,7 +71,7 @@ class _Future:
         self.value: Any = None
 
 
-class Controller:
+class Controller(StrictAttributes, seal_after_init=True):
     """One fixed-rate control loop for every attached robot, in its own process.
 
     Use it as a context manager (RCCL's ``rcclStart() … rcclRelease()``)::
@@ -63,15 +80,18 @@ class Controller:
             arm = ctl.attach(am.models.puma560(), name="puma")
             arm.movej(q); arm.wait()
 
+    Leaving the block, however it is left (an exception, Ctrl-C, SIGTERM), brakes every
+    moving arm to rest at its full limits, tells each driver to hold, then closes it.
+
     Args:
         rate: Control rate [Hz] (default 500).
         clock: ``"real"`` — the loop runs on the wall clock, on absolute deadlines;
             ``"sim"`` — simulated time that advances only while the program waits
             (``wait``, ``sleep``, ``wait_all``), as fast as the machine allows and
             deterministic: the same program gives the same log bit for bit.
-        response_timeout: Wall-clock bound [s] on a loop that stops answering (a hung
-            driver): every call that needs the loop raises :class:`ControlTimeoutError`
-            after it. Default 0.1 s under the real clock, 1 s under the simulated one.
+        response_timeout: Wall-clock bound [s] on a loop whose heartbeat stopped (a dead
+            or stuck loop): a call that needs it raises :class:`ControlTimeoutError`.
+            Default 2 s. A hung *driver* is its arm's fault (``watchdog_timeout``), not this.
         start_timeout: Bound [s] on starting the loop and on attaching a robot (its
             kernels load and warm up in the loop's process before the first cycle).
 
@@ -91,26 +111,57 @@ class Controller:
             raise InputError("rate", f"must be a control rate in (0, 20000] Hz, not {rate!r}")
         if clock not in _CLOCKS:
             raise InputError("clock", f"unknown {clock!r}; valid: 'real', 'sim'")
-        self.rate = float(rate)
-        self.period = 1.0 / self.rate
-        self.clock = clock
+        self._rate = float(rate)
+        self._clock = clock
         if response_timeout is None:
-            response_timeout = 0.1 if clock == "real" else 1.0
+            response_timeout = 2.0
         if not (np.isfinite(response_timeout) and response_timeout > 0):
             raise InputError(
                 "response_timeout", f"must be a positive time [s], not {response_timeout!r}"
             )
-        self.response_timeout = float(response_timeout)
-        self.start_timeout = float(start_timeout)
-        self.arms: list[Manipulator] = []
+        self._response_timeout = float(response_timeout)
+        self._start_timeout = float(start_timeout)
+        self._arms: list[Manipulator] = []
         self._ids = itertools.count(1)
-        self._gids = itertools.count(1)
         self._futures: dict[int, _Future] = {}
         self._lock = threading.Lock()
-        self._sync: dict[int, tuple[int, int, list[int]]] = {}
+        self._sync_buf: dict[int, list[Segment]] | None = None
         self._proc: Any = None
         self._next_var = 0
         self._closed = False
+        self._state: FloatArray | None = None
+        self._sigterm: Any = None
+
+    # ------------------------------------------------------------------ settings
+    @property
+    def rate(self) -> float:
+        """Control rate [Hz]."""
+        return self._rate
+
+    @property
+    def period(self) -> float:
+        """Control period [s]."""
+        return 1.0 / self._rate
+
+    @property
+    def clock(self) -> str:
+        """``"real"`` or ``"sim"``."""
+        return self._clock
+
+    @property
+    def response_timeout(self) -> float:
+        """Bound [s] on a stopped heartbeat before :class:`ControlTimeoutError`."""
+        return self._response_timeout
+
+    @property
+    def start_timeout(self) -> float:
+        """Bound [s] on starting the loop and attaching a robot."""
+        return self._start_timeout
+
+    @property
+    def arms(self) -> list[Manipulator]:
+        """The attached manipulators, in attach order (a copy)."""
+        return list(self._arms)
 
     # ------------------------------------------------------------------ lifecycle
     def __enter__(self) -> Controller:
@@ -133,7 +184,6 @@ class Controller:
         ctx: Any
         try:
             ctx = mp.get_context("forkserver")
-            # the server imports armature once; every loop process is a fork of it
             ctx.set_forkserver_preload(["armature.control._loop"])
         except ValueError:  # pragma: no cover - platforms without forkserver
             ctx = mp.get_context("spawn")
@@ -148,6 +198,9 @@ class Controller:
         # replies travel on a plain pipe: a Queue would need a feeder thread in the loop's
         # process, which inherits its real-time priority and CPU and stalls its first send
         self._rep, rep_w = ctx.Pipe(duplex=False)
+        # the life pipe: its write end lives here only; when this process dies the loop
+        # reads EOF and brakes every arm to rest
+        life_r, self._life = ctx.Pipe(duplex=False)
         fut0 = self._futures[0] = _Future()
         self._proc = ctx.Process(
             target=_loop.main,
@@ -156,8 +209,9 @@ class Controller:
                 rep_w,
                 self._shm_state.name,
                 self._shm_vars.name,
-                self.rate,
-                self.clock,
+                self._rate,
+                self._clock,
+                life_r,
             ),
             daemon=True,
             name="armature-control-loop",
@@ -165,28 +219,68 @@ class Controller:
         with _main_not_reimported():
             self._proc.start()
         rep_w.close()  # the loop holds the write end: its exit ends the reader (EOF)
+        life_r.close()
         self._reader = threading.Thread(
             target=self._read_replies, name="armature-replies", daemon=True
         )
         self._reader.start()
+        _OPEN.add(self)
+        self._catch_sigterm()
         self._await(
-            0, self.start_timeout, liveness=False, what="starting the control loop", fut=fut0
+            0, self._start_timeout, liveness=False, what="starting the control loop", fut=fut0
         )
 
+    def _catch_sigterm(self) -> None:
+        """SIGTERM leaves the program's ``with`` block like an exception (a controlled stop)."""
+        if threading.current_thread() is not threading.main_thread():
+            return
+        with contextlib.suppress(ValueError, OSError):
+            if signal.getsignal(signal.SIGTERM) is signal.SIG_DFL:
+                self._sigterm = signal.SIG_DFL
+                signal.signal(signal.SIGTERM, _raise_on_sigterm)
+
     def close(self) -> None:
-        """Stop the loop, close the drivers and release the shared memory."""
+        """Brake every arm to rest, hold and close the drivers, end the loop (bounded).
+
+        Idempotent. When the loop's heartbeat stops (a hung driver called in the loop's
+        own thread), the process is terminated after ``response_timeout`` and a warning
+        says so.
+        """
         if self._proc is None or self._closed:
             return
         self._closed = True
-        with contextlib.suppress(Exception):
-            self._cmd.put(cloudpickle.dumps(("close", -1)))
-        self._proc.join(timeout=max(2.0, 20 * self.response_timeout))
-        if self._proc.is_alive():  # a hung driver: the loop cannot leave by itself
-            self._proc.terminate()
+        problems: Any = None
+        if self._proc.is_alive():
+            req = next(self._ids)
+            fut = _Future()
+            with self._lock:
+                self._futures[req] = fut
+            with contextlib.suppress(Exception):
+                self._cmd.put(cloudpickle.dumps((req, C.Close())))
+            t0 = time.monotonic()
+            while not fut.event.wait(0.02):
+                now = time.monotonic()
+                if not self._proc.is_alive():
+                    break
+                if now - self._alive_at() > self._response_timeout or now - t0 > _CLOSE_SECONDS:
+                    warnings.warn(
+                        f"armature: the control loop did not shut down (heartbeat stopped "
+                        f"or over {_CLOSE_SECONDS:g} s: a driver hung?); terminating it. "
+                        "Drivers' own watchdogs hold the robots.",
+                        ArmatureWarning,
+                        stacklevel=2,
+                    )
+                    self._proc.terminate()
+                    break
+            if fut.event.is_set() and fut.ok:
+                problems = fut.value
+        self._proc.join(timeout=5.0)
+        if self._proc.is_alive():  # pragma: no cover - terminate() ignored
+            self._proc.kill()
             self._proc.join(timeout=2.0)
         self._reader.join(timeout=2.0)
-        for tr_view in ("_state", "_vars"):
-            setattr(self, tr_view, None)
+        self._state = None
+        self._vars = None  # type: ignore[assignment]
         for shm in (self._shm_state, self._shm_vars):
             with contextlib.suppress(Exception):
                 shm.close()
@@ -194,46 +288,58 @@ class Controller:
         with contextlib.suppress(Exception):
             self._cmd.close()
             self._cmd.join_thread()
-        with contextlib.suppress(Exception):
-            self._rep.close()
+        for conn in (self._rep, self._life):
+            with contextlib.suppress(Exception):
+                conn.close()
         for f in self._futures.values():
             f.ok, f.value = False, ControlError("the controller was closed")
             f.event.set()
+        if self._sigterm is not None:
+            with contextlib.suppress(ValueError, OSError):
+                if signal.getsignal(signal.SIGTERM) is _raise_on_sigterm:
+                    signal.signal(signal.SIGTERM, self._sigterm)
+        _OPEN.discard(self)
+        if problems:
+            warnings.warn(
+                "armature: closing the controller: " + "; ".join(problems),
+                ArmatureWarning,
+                stacklevel=2,
+            )
 
     # ------------------------------------------------------------------ messaging
     def _read_replies(self) -> None:
-        from armature.control import _loop
-
         while True:
             try:
                 raw = self._rep.recv_bytes()
             except (EOFError, OSError):
                 return
-            req, ok, inner = cloudpickle.loads(raw)
             try:
-                payload = cloudpickle.loads(inner)
-                if not ok:
-                    payload = _loop.unpack_error(payload) or payload
+                msg = cloudpickle.loads(raw)
+            except Exception:  # pragma: no cover - the loop only sends what loads
+                continue
+            if isinstance(msg, C.FaultEvent):
+                self._notify(msg.rid, _load_error(msg.error))
+                continue
+            ok = msg.ok
+            try:
+                payload = cloudpickle.loads(msg.payload) if ok else _load_error(msg.payload)
             except Exception as exc:  # never let one bad reply kill the reader
                 ok, payload = False, ControlError(f"a reply from the loop did not load: {exc}")
-            if req < 0:  # an arm's fault, pushed as it happens
-                self._notify(-1 - req, payload)
-                continue
             with self._lock:
-                fut = self._futures.pop(req, None)
+                fut = self._futures.pop(msg.req, None)
             if fut is not None:
                 fut.ok, fut.value = ok, payload
                 fut.event.set()
 
     def _notify(self, rid: int, err: Any) -> None:
-        arm = self.arms[rid] if rid < len(self.arms) else None
+        arm = self._arms[rid] if rid < len(self._arms) else None
         cb = None if arm is None else arm.on_error
         if cb is None:
             return
         try:
             cb(err)
         except Exception:  # a callback's own error must not stop the replies
-            logging.getLogger(__name__).exception("on_error callback of arm %d raised", rid)
+            _LOG.exception("on_error callback of arm %d raised", rid)
 
     def _check_open(self) -> None:
         if self._proc is None:
@@ -241,14 +347,14 @@ class Controller:
         if self._closed:
             raise ControlError("the controller is closed")
 
-    def _send(self, op: str, *args: Any) -> None:
+    def _send(self, cmd: C.Command) -> None:
         self._check_open()
-        self._cmd.put(cloudpickle.dumps((op, -1, *args)))
+        self._cmd.put(cloudpickle.dumps((-1, cmd)))
 
     def _request(
         self,
-        op: str,
-        *args: Any,
+        cmd: C.Command,
+        *,
         timeout: float | None = None,
         liveness: bool = True,
         what: str = "",
@@ -258,8 +364,14 @@ class Controller:
         fut = _Future()
         with self._lock:
             self._futures[req] = fut
-        self._cmd.put(cloudpickle.dumps((op, req, *args)))
-        return self._await(req, timeout, liveness=liveness, what=what or op, fut=fut)
+        self._cmd.put(cloudpickle.dumps((req, cmd)))
+        return self._await(
+            req, timeout, liveness=liveness, what=what or type(cmd).__name__, fut=fut
+        )
+
+    def _alive_at(self) -> float:
+        st = self._state
+        return float(st[0, S.HDR_ALIVE]) if st is not None else 0.0
 
     def _await(
         self,
@@ -273,7 +385,7 @@ class Controller:
         if fut is None:
             fut = self._futures[req]
         sent = time.monotonic()
-        step = min(0.01, self.response_timeout / 4)
+        step = min(0.02, self._response_timeout / 4)
         while not fut.event.wait(step):
             now = time.monotonic()
             if not self._proc.is_alive():
@@ -281,14 +393,13 @@ class Controller:
                     f"{what}: the control loop's process died (exit code {self._proc.exitcode})"
                 )
             if liveness:
-                alive = float(self._state[0, S.HDR_ALIVE]) if self._state is not None else 0.0
-                if now - max(alive, sent) > self.response_timeout:
+                # the heartbeat, not this reply's latency: a loaded machine is slow, not dead
+                if now - max(self._alive_at(), sent) > self._response_timeout:
                     with self._lock:
                         self._futures.pop(req, None)
                     raise ControlTimeoutError(
-                        f"{what}: the control loop has not answered for "
-                        f"{self.response_timeout:g} s "
-                        "(a driver hung?)"
+                        f"{what}: the control loop's heartbeat stopped "
+                        f"{self._response_timeout:g} s ago (a driver hung inside the loop?)"
                     )
             elif timeout is not None and now - sent > timeout:
                 with self._lock:
@@ -305,6 +416,7 @@ class Controller:
         """A consistent copy of the shared state block (retries around the loop's writes)."""
         self._check_open()
         st = self._state
+        assert st is not None
         for _ in range(1000):
             s0 = st[0, S.HDR_SEQ]
             copy = st.copy()
@@ -326,8 +438,11 @@ class Controller:
         limits: Mapping[str, Any] | None = None,
         stop_group: str | None = None,
         log_seconds: float = DEFAULT_LOG_SECONDS,
+        following_error: float | ArrayLike | None = None,
     ) -> Manipulator:
         """Attach a robot to the loop (RCCL's ``rcclCreate``).
+
+        Under the real clock the arms already moving keep their deadlines while it opens.
 
         Args:
             robot: A serial robot (one chain).
@@ -342,8 +457,11 @@ class Controller:
             limits: Limit overrides (keys of :class:`~armature.control.Limits`).
             stop_group: Arms of one stop group stop together when one of them faults.
             log_seconds: How much of the past :meth:`Manipulator.log` keeps [s] (default
-                60): a ring buffer of ``ceil(log_seconds · rate)`` cycles, allocated at
-                attach (about 12 MB per arm at 1 kHz for 6 joints and 60 s).
+                60): a ring buffer of ``ceil(log_seconds · rate)`` cycles.
+            following_error: Bound [rad | m] on ``|measured − commanded|`` per joint
+                (a scalar or shape (dof,)); above it the arm faults (``DriverError``).
+                Default: 0.25 s of travel at the velocity limit, at least 0.05 rad
+                (0.01 m).
 
         Returns:
             The manipulator.
@@ -352,6 +470,8 @@ class Controller:
             InputError: A bad argument (duplicate name, too many arms or joints, bad pose,
                 ``log_seconds`` not positive and finite).
             JointLimitError: ``q0`` or a named position outside the joint limits.
+            LimitError: A limit the controller needs is missing and has no default.
+            DriverError: The driver's ``open`` or first ``read`` failed.
         """
         from armature.control._manipulator import Manipulator
         from armature.drivers import make_driver
@@ -364,13 +484,13 @@ class Controller:
         name = robot.name if name is None else name
         if not isinstance(name, str) or not name:
             raise InputError("name", "must be a non-empty string")
-        if any(a.name == name for a in self.arms):
+        if any(a.name == name for a in self._arms):
             raise InputError("name", f"a manipulator named {name!r} is already attached")
-        if len(self.arms) >= S.MAX_ARMS:
+        if len(self._arms) >= S.MAX_ARMS:
             raise InputError("robot", f"at most {S.MAX_ARMS} arms per controller")
         if robot.dof > S.MAX_DOF:
             raise InputError("robot", f"at most {S.MAX_DOF} joints per arm, not {robot.dof}")
-        keep = _duration(log_seconds, "log_seconds")
+        keep = check_duration(log_seconds, "log_seconds")
         if keep == 0.0:
             raise InputError("log_seconds", "must be positive: the log keeps at least one cycle")
         Z = np.eye(4) if base is None else check_pose(base, "base")
@@ -378,8 +498,6 @@ class Controller:
         named = dict(robot.named_positions)
         for k, v in (positions or {}).items():
             named[k] = np.asarray(v, np.float64)
-        from armature.control._manipulator import check_q
-
         for k in list(named):
             named[k] = check_q(robot, named[k], f"positions[{k!r}]")
         if q0 is not None:
@@ -390,22 +508,19 @@ class Controller:
             lo = np.where(np.isfinite(robot.lower), robot.lower, -1e300)
             hi = np.where(np.isfinite(robot.upper), robot.upper, 1e300)
             q_init = np.clip(np.zeros(robot.dof), lo, hi)
-        lim = default_limits(
-            robot.velocity_limits, robot.acceleration_limits, robot.jerk_limits, robot.is_prismatic
-        )
+        lim = resolve_control_limits(robot)
         if limits:
             lim = lim.updated(**dict(limits))
+        ferr = default_following_error(robot, lim, following_error)
         drv = make_driver(driver)
         # a first compile of the kernels happens here, in the user's process and without a
         # timeout; the loop's process then loads them from numba's cache within its own
         warm_kernels(robot, q_init)
-        rid = len(self.arms)
-        args = (rid, name, robot, drv, Z, E, q_init, lim, stop_group, keep)
-        self._request(
-            "attach", *args, liveness=False, timeout=self.start_timeout, what=f"attach({name!r})"
-        )
+        rid = len(self._arms)
+        cmd = C.Attach(rid, name, robot, drv, Z, E, q_init, lim, stop_group, keep, ferr)
+        self._request(cmd, liveness=False, timeout=self._start_timeout, what=f"attach({name!r})")
         arm = Manipulator(self, rid, name, robot, Z, E, named, lim, drv.name)
-        self.arms.append(arm)
+        self._arms.append(arm)
         return arm
 
     # ------------------------------------------------------------------ time
@@ -420,9 +535,9 @@ class Controller:
         Raises:
             InputError: ``seconds`` is negative or not finite.
         """
-        s = _duration(seconds, "seconds")
-        if self.clock == "sim":
-            self._request("sleep", s, what="sleep")
+        s = check_duration(seconds, "seconds")
+        if self._clock == "sim":
+            self._request(C.Sleep(s), what="sleep")
         else:
             self._check_open()
             time.sleep(s)
@@ -434,39 +549,38 @@ class Controller:
             timeout: Bound in controller time [s], or ``None``.
 
         Raises:
-            ControlTimeoutError: Still moving after ``timeout``, or the loop stopped answering.
-            ArmatureError: The error of a failed segment.
+            ControlTimeoutError: Still moving after ``timeout``, or the loop stopped beating.
+            ArmatureError: The error of a failed segment or a fault.
         """
-        self._wait([a._rid for a in self.arms], timeout)
+        self._wait([a._rid for a in self._arms], timeout)
 
     def _wait(self, rids: list[int], timeout: float | None) -> None:
-        t = None if timeout is None else _duration(timeout, "timeout")
-        self._request("wait", rids, t, what="wait")
+        t = None if timeout is None else check_duration(timeout, "timeout")
+        self._request(C.Wait(tuple(rids), t), what="wait")
 
     def timing(self, reset: bool = False) -> Timing:
         """The loop's timing figures (see :class:`~armature.control.Timing`).
 
         Args:
-            reset: Start a new measurement window after this reading (e.g. once every
-                robot is attached: attaching warms kernels inside the loop and stalls it).
+            reset: Start a new measurement window after this reading.
         """
-        return Timing(**self._request("timing", bool(reset), what="timing()"))
+        return Timing(**self._request(C.GetTiming(bool(reset)), what="timing()"))
 
     # ------------------------------------------------------------------ safety
     def estop(self) -> None:
-        """Emergency stop of every arm: a controlled stop, queues cleared, drivers holding.
+        """Emergency stop of every arm: a controlled stop at full limits, drivers holding.
 
         Nothing moves until :meth:`reset`; new motions are refused with ``EStopError``.
         """
-        self._request("estop", [a._rid for a in self.arms], what="estop()")
+        self._request(C.EStop(tuple(a._rid for a in self._arms)), what="estop()")
 
     def reset(self) -> None:
-        """Clear the emergency stop (nothing moves by itself after it)."""
-        self._request("reset", [a._rid for a in self.arms], what="reset()")
+        """Clear every arm's emergency stop and latched fault (nothing moves by itself)."""
+        self._request(C.Reset(tuple(a._rid for a in self._arms)), what="reset()")
 
     def halt(self) -> None:
-        """Halt every arm: a controlled stop, queues cleared."""
-        self._request("halt", [a._rid for a in self.arms], what="halt()")
+        """Halt every arm: a controlled stop at full limits, queues cleared."""
+        self._request(C.Halt(tuple(a._rid for a in self._arms)), what="halt()")
 
     @contextlib.contextmanager
     def sync(self, arms: Sequence[Manipulator]) -> Iterator[None]:
@@ -477,8 +591,12 @@ class Controller:
             with ctl.sync([a, b]):
                 a.movej(qa); b.movej(qb)
 
+        The block is atomic: its motions are sent together when it ends, or none is (an
+        exception inside propagates as itself; unequal motion counts queue nothing).
+
         Raises:
-            InputError: Fewer than two arms, an arm twice, or an arm of another controller.
+            InputError: Fewer than two arms, an arm twice, an arm of another controller,
+                a nested block, or arms with different numbers of motions in the block.
         """
         rids = [a._rid for a in arms]
         if len(rids) < 2 or len(set(rids)) != len(rids):
@@ -486,27 +604,36 @@ class Controller:
         for a in arms:
             if a._ctl is not self:
                 raise InputError("arms", f"{a.name!r} is attached to another controller")
-        base = next(self._gids) * 1000
-        counts = dict.fromkeys(rids, 0)
-        for r in rids:
-            self._sync[r] = (base, len(rids), [0])
+        if self._sync_buf is not None:
+            raise InputError("sync", "sync blocks do not nest")
+        buf: dict[int, list[Segment]] = {r: [] for r in rids}
+        self._sync_buf = buf
         try:
             yield
         finally:
+            self._sync_buf = None
+        counts = {self._arms[r].name: len(v) for r, v in buf.items()}
+        if len(set(counts.values())) != 1:
+            raise InputError(
+                "sync", f"each arm needs the same number of motions in the block, got {counts}"
+            )
+        gid = next(self._ids)
+        items: list[tuple[int, Segment]] = []
+        for k in range(len(buf[rids[0]])):
             for r in rids:
-                counts[r] = self._sync.pop(r)[2][0]
-            if len(set(counts.values())) != 1:
-                raise InputError(
-                    "sync", f"each arm needs the same number of motions in the block, got {counts}"
-                )
+                seg = buf[r][k]
+                seg.sync = (gid * 1000 + k, len(rids))
+                items.append((r, seg))
+        if items:
+            self._request(C.PushSync(tuple(items)), what="sync")
 
-    def _sync_tag(self, rid: int) -> tuple[int, int] | None:
-        entry = self._sync.get(rid)
-        if entry is None:
-            return None
-        base, n, k = entry
-        k[0] += 1
-        return (base + k[0], n)
+    def _buffered(self, rid: int, seg: Segment) -> bool:
+        """Keep a motion of a sync block for the block's end (True), or not (False)."""
+        buf = self._sync_buf
+        if buf is None or rid not in buf:
+            return False
+        buf[rid].append(seg)
+        return True
 
     def _bind(self, tr: Transform) -> None:
         """Give a variable transform its slot in this controller's shared memory."""
@@ -525,8 +652,28 @@ class Controller:
         tr._view[1:17] = tr._T.ravel()
 
     def __repr__(self) -> str:
-        names = ", ".join(a.name for a in self.arms)
-        return f"Controller({self.rate:g} Hz, clock={self.clock!r}, arms=[{names}])"
+        names = ", ".join(a.name for a in self._arms)
+        return f"Controller({self._rate:g} Hz, clock={self._clock!r}, arms=[{names}])"
+
+
+def _load_error(packed: bytes) -> BaseException:
+    obj = cloudpickle.loads(packed)
+    exc = unpack_error(obj)
+    if exc is None:
+        return ControlError(str(obj))
+    return exc
+
+
+def _raise_on_sigterm(signum: int, frame: Any) -> None:
+    raise SystemExit(128 + signum)
+
+
+@atexit.register
+def _close_all() -> None:
+    """A program that ends without leaving its ``with`` block still stops its arms."""
+    for ctl in list(_OPEN):
+        with contextlib.suppress(Exception):
+            ctl.close()
 
 
 @contextlib.contextmanager
@@ -551,13 +698,3 @@ def _main_not_reimported() -> Iterator[None]:
     finally:
         main.__dict__.pop("__spec__", None)
         main.__dict__.update(saved)
-
-
-def _duration(x: Any, argument: str) -> float:
-    try:
-        v = float(x)
-    except (TypeError, ValueError):
-        raise InputError(argument, f"must be a time [s], not {x!r}") from None
-    if not (np.isfinite(v) and v >= 0):
-        raise InputError(argument, f"must be a finite time >= 0 [s], not {x!r}")
-    return v

@@ -7,14 +7,15 @@ ArmatureError
 │   └── TransformError      a transform function raised or returned a non-pose
 └── ControlError            a motion failed or the controller refuses a command
     ├── EStopError          the emergency stop is active (reset first)
-    └── ControlTimeoutError the loop or a driver did not answer in time
+    ├── DriverError         a driver raised, hung or measured the impossible (latched)
+    └── ControlTimeoutError the loop did not answer in time
 """
 
 from __future__ import annotations
 
 from armature._errors import ArmatureError, InputError
 
-__all__ = ["ControlError", "ControlTimeoutError", "EStopError", "TransformError"]
+__all__ = ["ControlError", "ControlTimeoutError", "DriverError", "EStopError", "TransformError"]
 
 
 class ControlError(ArmatureError):
@@ -33,6 +34,17 @@ class ControlError(ArmatureError):
 
 class EStopError(ControlError):
     """The emergency stop is active: nothing moves until ``reset()``."""
+
+
+class DriverError(ControlError):
+    """A driver fault: its call raised or hung, or it measured the impossible.
+
+    A non-finite reading, a jump larger than the velocity limit allows in one cycle, or a
+    following error above its bound. The arm (and its stop group) stopped under control
+    and its driver was told to hold; the fault latches until ``arm.reset()``, as a
+    protective stop does on an industrial arm. The driver's own exception, when there is
+    one, is the ``__cause__``.
+    """
 
 
 class ControlTimeoutError(ControlError):

@@ -10,7 +10,7 @@ from numpy.typing import NDArray
 
 from armature._errors import InputError
 
-__all__ = ["Limits", "default_limits"]
+__all__ = ["Limits", "default_following_error", "default_limits", "resolve_control_limits"]
 
 FloatArray = NDArray[np.float64]
 
@@ -32,6 +32,9 @@ class Limits:
         angular: Cartesian tool ``(speed [rad/s], acceleration [rad/s²], jerk [rad/s³])``.
         tool_speed: Reduced-speed mode: the tool's speed bound [m/s] (ISO 10218: 0.25), or
             ``None`` when off.
+        lower, upper: Position limits [rad | m], shape (dof,): the robot's, tightened by
+            URDF soft limits and mimic joints (``trajectory.resolve_limits``); ``None``
+            means the robot's own.
     """
 
     velocity: FloatArray
@@ -40,6 +43,8 @@ class Limits:
     linear: tuple[float, float, float] = (0.25, 1.0, 10.0)
     angular: tuple[float, float, float] = (1.0, 4.0, 40.0)
     tool_speed: float | None = None
+    lower: FloatArray | None = None
+    upper: FloatArray | None = None
 
     def updated(self, **kw: Any) -> Limits:
         """A copy with some fields replaced (each checked: positive and finite).
@@ -98,3 +103,47 @@ def default_limits(
         a = np.asarray(arr, np.float64)
         out.append(np.where(np.isfinite(a) & (a > 0), a, d))
     return Limits(out[0], out[1], out[2])
+
+
+def resolve_control_limits(robot: Any) -> Limits:
+    """The limits a controller holds for ``robot``: the trajectory layer's, one set for both.
+
+    Position, velocity and acceleration limits come from
+    :func:`armature.trajectory.resolve_limits` (mimic joints' limits and URDF soft limits
+    folded in, as ``plan_joint`` enforces them); a velocity, acceleration or jerk the
+    model does not give takes the module's moderate default (a controller needs finite
+    limits to brake).
+    """
+    from armature.trajectory._limits import resolve_limits
+
+    lim, _ = resolve_limits(robot)
+    out = default_limits(lim.velocity, lim.acceleration, lim.jerk, robot.is_prismatic)
+    lo = np.array(lim.lower, np.float64)
+    hi = np.array(lim.upper, np.float64)
+    lo.setflags(write=False)
+    hi.setflags(write=False)
+    return replace(out, lower=lo, upper=hi)
+
+
+def default_following_error(robot: Any, lim: Limits, value: Any) -> FloatArray:
+    """The following-error bound per joint [rad | m]: ``value`` checked, or the default.
+
+    The default is 0.25 s of travel at the velocity limit, at least 0.05 rad (0.01 m): a
+    servo that lags more than that is not following.
+
+    Raises:
+        InputError: ``value`` is not positive, or has the wrong shape.
+    """
+    dof = robot.dof
+    if value is None:
+        floor = np.where(robot.is_prismatic, 0.01, 0.05)
+        return np.maximum(0.25 * lim.velocity, floor)
+    a = np.asarray(value, np.float64)
+    a = np.broadcast_to(a, (dof,)).copy() if a.ndim == 0 else a
+    if a.shape != (dof,):
+        raise InputError("following_error", f"expected a scalar or shape ({dof},), got {a.shape}")
+    bad = ~(a > 0)
+    if bad.any():
+        i = int(np.flatnonzero(bad)[0])
+        raise InputError(f"following_error[{i}]", f"must be positive, not {a[i]!r}")
+    return a

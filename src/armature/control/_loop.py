@@ -1,20 +1,33 @@
 """The control loop's process: every attached arm in one fixed-rate loop.
 
-Each cycle evaluates the functional transforms, solves the position equations, steps each
-arm's trajectory generator and writes the commands to its driver. Under the real clock it
-wakes on absolute deadlines (sleep to just before the tick, then spin) and skips cycles it
-missed (counted) instead of bursting; under the simulated clock it runs only while the
-user's program waits, as fast as the machine allows, so that a program's log is the same
-bit for bit on every run.
+Each cycle starts synchronised groups, lets every arm propose, gate and commit its
+command, hands the commands to the drivers (those that may block in their own threads,
+collected before the deadline), checks what they measured, and publishes the state.
+Under the real clock it wakes on absolute deadlines (sleep to just before the tick, then
+spin) and skips cycles it missed (counted) instead of bursting; under the simulated clock
+it runs only while the user's program waits, as fast as the machine allows, so that a
+program's log is the same bit for bit on every run.
+
+Commands arrive as typed records (``_commands``) and are dispatched by a handler table.
+Work that can miss a deadline never runs in a cycle: attaching an arm (driver open,
+kernel loading) and a Cartesian segment's pre-check run in threads of this process under
+the real clock. The loop ends only through :meth:`Loop.shutdown`: every arm brakes to rest
+at its full limits, each driver holds, then closes — on ``Close``, on SIGTERM, and when
+the user's process dies (its end of the life pipe closes).
 """
 
 from __future__ import annotations
 
+import contextlib
 import gc
 import os
 import queue
+import signal
+import sys
+import threading
 import time
-import traceback
+from collections.abc import Callable
+from concurrent.futures import ThreadPoolExecutor
 from multiprocessing import shared_memory
 from typing import Any
 
@@ -23,10 +36,13 @@ import numpy as np
 from numpy.typing import NDArray
 
 from armature._errors import ArmatureError, InputError
+from armature.control import _commands as C
 from armature.control import _shm as S
 from armature.control._arm import Arm
-from armature.control._errors import ControlError, ControlTimeoutError, EStopError, TransformError
+from armature.control._errors import ControlError, ControlTimeoutError, DriverError, EStopError
+from armature.control._state import ArmState
 from armature.control._transform import Transform, pose_problem
+from armature.control._wire import pack_error
 
 __all__ = ["Loop", "main"]
 
@@ -34,13 +50,22 @@ FloatArray = NDArray[np.float64]
 _RING = 1 << 17  # cycles of timing kept (over 2 min at 1 kHz)
 _MESSAGES_PER_CYCLE = 4
 _SPIN = 3e-4  # [s] spun before each deadline: sleep() wakes up to ~0.1 ms late
+_IDLE_BEAT = 0.05  # [s] heartbeat while the simulated clock waits for the program
+_SHUTDOWN_SECONDS = 30.0  # [s of controller time] bound on braking everything to rest
+_PENDING = object()
 
 
 class Loop:
     """The loop's state (in its own process)."""
 
     def __init__(
-        self, rate: float, clock: str, state: FloatArray, vars_: FloatArray, replies: Any
+        self,
+        rate: float,
+        clock: str,
+        state: FloatArray,
+        vars_: FloatArray,
+        replies: Any,
+        life: Any = None,
     ) -> None:
         self.rate = rate
         self.period = 1.0 / rate
@@ -48,21 +73,44 @@ class Loop:
         self.state = state
         self.vars = vars_
         self.replies = replies
+        self.life = life
         self.arms: list[Arm] = []
+        self.by_rid: dict[int, Arm] = {}
         self.cycle = 0
         self.t = 0.0
         self.waits: list[tuple[int, list[int], int]] = []  # (request, arm ids, deadline cycle)
         self.sleeps: list[tuple[int, int]] = []  # (request, cycle)
         self.running = True
+        self.closing = False
+        self.close_req: int | None = None
         self.lateness = np.zeros(_RING)
         self.wakes = np.zeros(_RING)
         self.late = 0
         self.missed = 0
-        self.window = 0  # first cycle of the timing window
-        self.missed_window = 0  # missed cycles before the window
+        self.window = 0
+        self.missed_window = 0
         self.realtime = "sim clock" if clock == "sim" else _realtime()
         self.cost = np.zeros(_RING)
         self._func_cache: dict[int, tuple[float, FloatArray]] = {}
+        self.planner: ThreadPoolExecutor | None = None
+        if clock == "real":
+            self.planner = ThreadPoolExecutor(1, thread_name_prefix="armature-planner")
+        self._joining: list[tuple[int, Arm, threading.Thread, list[BaseException | None]]] = []
+        self.handlers: dict[type, Callable[[int, Any], Any]] = {
+            C.Attach: self._on_attach,
+            C.Push: self._on_push,
+            C.PushSync: self._on_push_sync,
+            C.Halt: self._on_halt,
+            C.EStop: self._on_estop,
+            C.Reset: self._on_reset,
+            C.SetLimits: self._on_limits,
+            C.Wait: self._on_wait,
+            C.Sleep: self._on_sleep,
+            C.GetLog: self._on_log,
+            C.GetTiming: self._on_timing,
+            C.Close: self._on_close,
+            C.Ping: lambda req, cmd: self.cycle,
+        }
 
     # -------------------------------------------------------------- transforms
     def eval_term(self, tr: Transform, t: float) -> FloatArray:
@@ -73,24 +121,27 @@ class Loop:
         if k == "var":
             return self._read_var(tr)
         if k == "func":
-            key = id(tr)
+            key = tr._uid  # one evaluation a cycle, however many equations and arms use it
             hit = self._func_cache.get(key)
-            if hit is not None and hit[0] == t:  # several equations use it: once a cycle
+            if hit is not None and hit[0] == t:
                 return hit[1]
             try:
-                out = tr._f(t)  # type: ignore[misc]
-                A = np.asarray(out, dtype=np.float64)
+                A = np.asarray(tr._f(t), dtype=np.float64)  # type: ignore[misc]
             except Exception as exc:
+                from armature.control._errors import TransformError
+
                 raise TransformError(
                     tr.name, f"f({t:.6g}) raised {type(exc).__name__}: {exc}"
                 ) from None
             reason = pose_problem(A)
             if reason is not None:
+                from armature.control._errors import TransformError
+
                 raise TransformError(tr.name, f"f({t:.6g}) is not a pose: {reason}")
             self._func_cache[key] = (t, A)
             return A
         if k == "link":
-            arm = self.arms[tr._robot]
+            arm = self.by_rid[tr._robot]
             return arm.world_pose(arm.q_meas, tr._link)
         raise InputError(
             "transform", f"{tr.name!r}: a T6 term can only stand once in its own equation"
@@ -103,139 +154,208 @@ class Loop:
             vals = row[1:17].copy()
             if s0 == row[0] and int(s0) % 2 == 0:
                 return vals.reshape(4, 4)
+        from armature.control._errors import TransformError
+
         raise TransformError(tr.name, "could not read a consistent value")  # pragma: no cover
 
     # -------------------------------------------------------------- faults
-    def on_fault(self, arm: Arm) -> None:
-        """A fault stops the arms of its stop group too."""
+    def notify_fault(self, arm: Arm, err: BaseException) -> None:
+        """Push a fault to the user's process at once (the on_error callback)."""
+        with contextlib.suppress(Exception):
+            self.replies.send_bytes(cloudpickle.dumps(C.FaultEvent(arm.rid, pack_error(err))))
+
+    def stop_group_of(self, arm: Arm) -> None:
+        """A fault stops the other arms of its stop group too."""
         if arm.stop_group is None:
             return
         for other in self.arms:
-            if (
-                other is not arm
-                and other.stop_group == arm.stop_group
-                and other.brake_reason != "fault"
-            ):
+            if other is not arm and other.stop_group == arm.stop_group and other.error is None:
                 other.fault(
                     ControlError(
                         f"stopped: fault of {arm.name!r} in stop group {arm.stop_group!r}",
                         robot=other.name,
-                    )
+                    ),
+                    group=False,
                 )
 
     # -------------------------------------------------------------- messages
     def reply(self, req: int, ok: bool, payload: Any) -> None:
-        """Send a reply: (request, ok, payload pickled on its own)."""
-        if not ok:
-            inner = pack_error(payload)
-        else:
-            inner = cloudpickle.dumps(payload)
-        self.replies.send_bytes(cloudpickle.dumps((req, ok, inner)))
+        """Send a reply (the payload pickled on its own: a bad one cannot kill the reader)."""
+        inner = cloudpickle.dumps(payload) if ok else pack_error(payload)
+        self.replies.send_bytes(cloudpickle.dumps(C.Reply(req, ok, inner)))
 
     def handle(self, raw: bytes) -> None:
-        msg = cloudpickle.loads(raw)
-        op, req = msg[0], msg[1]
         try:
-            out = self._dispatch(op, req, msg[2:])
+            req, cmd = cloudpickle.loads(raw)
+        except Exception:  # pragma: no cover - the user's side only sends what loads
+            return
+        handler = self.handlers.get(type(cmd))
+        try:
+            if handler is None:
+                raise InputError("command", f"unknown loop command {type(cmd).__name__}")
+            out = handler(req, cmd)
         except ArmatureError as exc:
             self.reply(req, False, exc)
             return
         except Exception as exc:
             self.reply(
-                req,
-                False,
-                ControlError(f"{op}: {type(exc).__name__}: {exc}\n{traceback.format_exc()}"),
+                req, False, ControlError(f"{type(cmd).__name__}: {type(exc).__name__}: {exc}")
             )
             return
         if out is not _PENDING and req >= 0:
             self.reply(req, True, out)
 
-    def _dispatch(self, op: str, req: int, a: tuple[Any, ...]) -> Any:
-        if op == "attach":
-            rid, name, robot, driver, base, tool, q0, limits, group, keep = a
-            arm = Arm(self, rid, name, robot, driver, base, tool, q0, limits, group, keep)
-            arm.open()
-            self.arms.append(arm)
-            # what attaching imported and built (IK modules, kernels) is permanent: keep it
-            # out of the young generation, or the periodic gen-0 collection walks it (45 ms)
-            gc.collect()
-            gc.freeze()
-            self._publish()
+    def _arm(self, rid: int) -> Arm:
+        arm = self.by_rid.get(rid)
+        if arm is None:
+            raise InputError("robot", f"no arm {rid} is attached")
+        return arm
+
+    def _on_attach(self, req: int, cmd: C.Attach) -> Any:
+        arm = Arm(self, cmd)
+        if self.clock == "sim":
+            arm.open(timeout=max(60.0, 10 * arm.port.timeout))
+            self._add(arm)
             return None
-        if op == "seg":
-            rid, seg, replace = a
-            self.arms[rid].push(seg, replace)
-            self._publish()
-            return None
-        if op == "halt":
-            for rid in a[0]:
-                self.arms[rid].halt()
-            self._publish()
-            return None
-        if op == "estop":
-            for rid in a[0]:
-                arm = self.arms[rid]
-                arm.halt("estop")
-                arm.estopped = True
-                if arm.error is None:  # a wait() in progress learns why its motion ended
-                    arm.error = EStopError("emergency stop", robot=arm.name)
-            self._publish()
-            return None
-        if op == "reset":
-            for rid in a[0]:
-                arm = self.arms[rid]
-                arm.estopped = False
-                if isinstance(arm.error, EStopError):
-                    arm.error = None
-            self._publish()
-            return None
-        if op == "limits":
-            rid, limits = a
-            self.arms[rid].limits = limits
-            return None
-        if op == "wait":
-            rids, timeout = a
-            deadline = (
-                -1 if timeout is None else self.cycle + max(0, int(round(timeout / self.period)))
-            )
-            self.waits.append((req, list(rids), deadline))
-            self._check_waits()
-            return _PENDING
-        if op == "sleep":
-            n = max(0, int(round(a[0] / self.period)))
-            self.sleeps.append((req, self.cycle + n))
-            self._check_waits()
-            return _PENDING
-        if op == "log":
-            return self.arms[a[0]].log_rows()
-        if op == "timing":
-            out = self._timing()
-            if a and a[0]:  # a new measurement window from the next cycle
-                self.window = self.cycle
-                self.late = 0
-                self.missed_window = self.missed
-            return out
-        if op == "close":
-            self.running = False
-            return None
-        if op == "ping":
-            return self.cycle
-        raise InputError("op", f"unknown loop message {op!r}")
+        # under the real clock the driver opens and the kernels load in a thread: the arms
+        # already moving keep their deadlines meanwhile
+        box: list[BaseException | None] = [None]
+
+        def job() -> None:
+            try:
+                arm.open(timeout=max(60.0, 10 * arm.port.timeout))
+            except BaseException as exc:  # noqa: BLE001 - sent to attach()
+                box[0] = exc
+
+        th = threading.Thread(target=job, name=f"armature-attach-{cmd.name}", daemon=True)
+        th.start()
+        self._joining.append((req, arm, th, box))
+        return _PENDING
+
+    def _add(self, arm: Arm) -> None:
+        self.arms.append(arm)
+        self.by_rid[arm.rid] = arm
+        # what attaching imported and built is permanent: keep it out of the collector's way
+        gc.freeze()
+        self._publish()
+
+    def _join_attached(self) -> None:
+        keep = []
+        for req, arm, th, box in self._joining:
+            if th.is_alive():
+                keep.append((req, arm, th, box))
+                continue
+            if box[0] is not None:
+                exc = box[0]
+                self.reply(
+                    req, False, exc if isinstance(exc, ArmatureError) else ControlError(repr(exc))
+                )
+                continue
+            self._add(arm)
+            self.reply(req, True, None)
+        self._joining = keep
+
+    def _on_push(self, req: int, cmd: C.Push) -> None:
+        self._arm(cmd.rid).push(cmd.segment, cmd.replace)
+        self._publish()
+
+    def _on_push_sync(self, req: int, cmd: C.PushSync) -> None:
+        arms = [self._arm(rid) for rid, _ in cmd.segments]
+        for arm in arms:
+            if arm.state == ArmState.ESTOPPED:
+                raise EStopError("emergency stop active; reset() first", robot=arm.name)
+            if arm.latched is not None:
+                raise arm.latched
+        for (_rid, seg), arm in zip(cmd.segments, arms, strict=True):
+            arm.push(seg, False)
+        self._publish()
+
+    def _on_halt(self, req: int, cmd: C.Halt) -> None:
+        for rid in cmd.rids:
+            arm = self._arm(rid)
+            if arm.state in (ArmState.IDLE, ArmState.MOVING, ArmState.STOPPING):
+                arm.stop("halt")
+        self._publish()
+
+    def _on_estop(self, req: int, cmd: C.EStop) -> None:
+        for rid in cmd.rids:
+            self._arm(rid).estop()
+        self._publish()
+
+    def _on_reset(self, req: int, cmd: C.Reset) -> None:
+        for rid in cmd.rids:
+            self._arm(rid).reset()
+        self._publish()
+
+    def _on_limits(self, req: int, cmd: C.SetLimits) -> None:
+        self._arm(cmd.rid).set_limits(cmd.limits)
+
+    def _on_wait(self, req: int, cmd: C.Wait) -> Any:
+        for rid in cmd.rids:
+            self._arm(rid)
+        deadline = (
+            -1
+            if cmd.timeout is None
+            else self.cycle + max(0, int(round(cmd.timeout / self.period)))
+        )
+        self.waits.append((req, list(cmd.rids), deadline))
+        self._check_waits()
+        return _PENDING
+
+    def _on_sleep(self, req: int, cmd: C.Sleep) -> Any:
+        n = max(0, int(round(cmd.seconds / self.period)))
+        self.sleeps.append((req, self.cycle + n))
+        self._check_waits()
+        return _PENDING
+
+    def _on_log(self, req: int, cmd: C.GetLog) -> FloatArray:
+        return self._arm(cmd.rid).log_rows()
+
+    def _on_timing(self, req: int, cmd: C.GetTiming) -> dict[str, Any]:
+        out = self._timing()
+        if cmd.reset:
+            self.window = self.cycle
+            self.late = 0
+            self.missed_window = self.missed
+        return out
+
+    def _on_close(self, req: int, cmd: C.Close) -> Any:
+        self.closing = True
+        self.close_req = req
+        return _PENDING
 
     # -------------------------------------------------------------- the cycle
-    def run_cycle(self) -> None:
+    def run_cycle(self, deadline: float | None = None) -> None:
+        """One cycle of every arm (``deadline``: the wall-clock time I/O must be in by)."""
         t = self.t
-        for arm in self.arms:
-            arm.step(t)
+        if self._joining:
+            self._join_attached()
         self._start_sync_groups(t)
+        arms = self.arms
+        for arm in arms:
+            arm.command(t)
+        for arm in arms:
+            arm.post()
+        for arm in arms:
+            port = arm.port
+            if port.pending:
+                if deadline is None:  # simulated clock: wait for it, up to its watchdog
+                    until = time.monotonic() + port.timeout
+                    while not port.collect(min(0.01, port.timeout)):
+                        self._beat()
+                        if port.hung or time.monotonic() > until:
+                            port.hung = True
+                            break
+                else:
+                    port.collect(deadline - time.monotonic())
+            arm.measure()
+            arm.settle_check()
         self.cycle += 1
         self.t = (self.cycle + self.missed) * self.period
-        for arm in self.arms:
-            err = arm.settle_check() if arm.driver.settle_tolerance is not None else None
-            if err is not None and arm.error is None:
-                arm.error = err
         self._publish()
         self._check_waits()
+        if self.cycle % 64 == 0:
+            self._check_life()
 
     def _start_sync_groups(self, t: float) -> None:
         heads: dict[int, list[Arm]] = {}
@@ -246,24 +366,38 @@ class Loop:
             n = arms[0].queue[0].sync[1]  # type: ignore[index]
             if len(arms) < n:
                 continue
-            started: list[Arm] = []
             try:
+                fits = []
                 for arm in arms:
-                    arm.begin(arm.queue.popleft(), t)
-                    started.append(arm)
-                T = max(arm.tracker.duration() for arm in arms if arm.tracker is not None)
-                for arm in arms:
-                    if arm.tracker is not None:
-                        arm.tracker.inp.minimum_duration = T
+                    ok, fit = arm.ready(arm.queue[0], t)
+                    fits.append(fit)
+                    if not ok:
+                        break
+                else:
+                    for arm, fit in zip(arms, fits, strict=True):
+                        arm._begin(arm.queue.popleft(), t, fit)
+                    durations = [
+                        a.tracker.duration()
+                        for a in arms
+                        if a.tracker is not None and hasattr(a.tracker, "duration")
+                    ]
+                    if durations:
+                        T = max(durations)
+                        for a in arms:
+                            if a.tracker is not None and hasattr(a.tracker, "duration"):
+                                a.tracker.inp.minimum_duration = T
             except ArmatureError as exc:  # one cannot start: none starts
                 for arm in arms:
                     arm.current = None
                     arm.tracker = None
+                    arm.state = ArmState.IDLE
                     arm.fault(
-                        exc
-                        if arm in started[-1:]
-                        else ControlError(f"synchronised motion not started: {exc}", robot=arm.name)
+                        ControlError(f"synchronised motion not started: {exc}", robot=arm.name),
+                        group=False,
                     )
+
+    def _beat(self) -> None:
+        self.state[0, S.HDR_ALIVE] = time.monotonic()
 
     def _publish(self) -> None:
         st = self.state
@@ -276,10 +410,12 @@ class Loop:
             d = arm.dof
             row[S.ARM_BUSY] = 0.0 if arm.done() else 1.0
             row[S.ARM_ERROR] = 1.0 if arm.error is not None else 0.0
-            row[S.ARM_ESTOP] = 1.0 if arm.estopped else 0.0
+            row[S.ARM_ESTOP] = 1.0 if arm.state == ArmState.ESTOPPED else 0.0
             row[S.ARM_DOF] = d
+            row[S.ARM_STATE] = float(arm.state)
+            row[S.ARM_LATCHED] = 1.0 if arm.latched is not None else 0.0
             row[S.ARM_Q : S.ARM_Q + d] = arm.q_meas
-            row[S.ARM_QD : S.ARM_QD + d] = arm.state.qd
+            row[S.ARM_QD : S.ARM_QD + d] = arm.qd_meas
             row[S.ARM_QCMD : S.ARM_QCMD + d] = arm.q
         st[0, S.HDR_SEQ] += 1.0
 
@@ -287,11 +423,16 @@ class Loop:
         if self.waits:
             keep = []
             for req, rids, deadline in self.waits:
-                arms = [self.arms[i] for i in rids]
-                failed = [a for a in arms if a.error is not None and a.brake_reason is None]
+                arms = [self.by_rid[i] for i in rids]
+                failed = [
+                    a
+                    for a in arms
+                    if (a.error is not None or a.latched is not None) and a.brake is None
+                ]
                 if failed:
-                    err = failed[0].error
-                    failed[0].error = None
+                    a = failed[0]
+                    err = a.error if a.error is not None else a.latched
+                    a.error = None
                     self.reply(req, False, err)
                 elif all(a.done() for a in arms):
                     self.reply(req, True, self.t)
@@ -315,6 +456,48 @@ class Loop:
                 else:
                     keep2.append((req, c))
             self.sleeps = keep2
+
+    def _check_life(self) -> None:
+        """The user's process died (its end of the life pipe closed): shut down."""
+        if self.life is None:
+            return
+        try:
+            if self.life.poll():
+                self.life.recv_bytes()
+        except (EOFError, OSError):
+            self.closing = True
+            self.life = None
+
+    # -------------------------------------------------------------- shutdown
+    def shutdown(self, step: Callable[[], None]) -> list[str]:
+        """Brake every arm to rest at its full limits, hold each driver, close each.
+
+        ``step`` runs one cycle of the clock in use. Returns what could not be done cleanly
+        (a driver that raised or hung), for the close reply.
+        """
+        problems: list[str] = []
+        for arm in self.arms:
+            if arm.state in (ArmState.IDLE, ArmState.MOVING, ArmState.STOPPING):
+                arm.stop("halt")
+        limit = self.cycle + int(_SHUTDOWN_SECONDS / self.period)
+        while self.cycle < limit and any(a.brake is not None for a in self.arms):
+            step()
+        for arm in self.arms:
+            if arm.brake is not None:
+                problems.append(f"{arm.name}: not at rest after {_SHUTDOWN_SECONDS:g} s")
+            if arm.port.hung:
+                problems.append(f"{arm.name}: its driver hung; not closed")
+                continue
+            for method in ("hold", "close"):
+                if method == "hold" and arm.held:
+                    continue
+                err = arm.port.call(method, timeout=max(2.0, arm.port.timeout))
+                if err is not None:
+                    problems.append(f"{arm.name}: {method}() failed: {type(err).__name__}: {err}")
+            arm.port.stop_worker()
+        if self.planner is not None:
+            self.planner.shutdown(wait=False, cancel_futures=True)
+        return problems
 
     def _timing(self) -> dict[str, Any]:
         n = min(self.cycle - self.window, _RING)
@@ -344,40 +527,6 @@ class Loop:
         }
 
 
-_PENDING = object()
-
-
-def pack_error(exc: BaseException) -> bytes:
-    """An exception as bytes that load on the other side.
-
-    Armature's exceptions take keyword fields, which ``pickle`` (it calls the class with
-    ``args``) cannot rebuild: send the class, its args and its fields; post-mortem data
-    that does not pickle (a solver's result) is left out.
-    """
-    fields = {}
-    for k, v in vars(exc).items():
-        try:
-            cloudpickle.loads(cloudpickle.dumps(v))
-        except Exception:
-            v = None
-        fields[k] = v
-    try:
-        return cloudpickle.dumps(("__error__", type(exc), exc.args, fields))
-    except Exception:
-        return cloudpickle.dumps(("__error__", ControlError, (str(exc),), {"reason": str(exc)}))
-
-
-def unpack_error(packed: Any) -> BaseException | None:
-    """The exception of :func:`pack_error`'s tuple, or ``None`` for anything else."""
-    if not (isinstance(packed, tuple) and len(packed) == 4 and packed[0] == "__error__"):
-        return None
-    _, cls, args, fields = packed
-    exc = cls.__new__(cls)
-    exc.args = args
-    exc.__dict__.update(fields)
-    return exc  # type: ignore[no-any-return]
-
-
 def _realtime() -> str:
     """Ask for SCHED_FIFO and one CPU; say what the OS granted."""
     parts = []
@@ -397,28 +546,42 @@ def _realtime() -> str:
 
 
 def main(
-    commands: Any, replies: Any, state_name: str, vars_name: str, rate: float, clock: str
+    commands: Any,
+    replies: Any,
+    state_name: str,
+    vars_name: str,
+    rate: float,
+    clock: str,
+    life: Any = None,
 ) -> None:
     """The loop process's entry point."""
+    # Ctrl-C reaches the whole process group: the user's side turns it into a controlled
+    # stop (leaving its ``with`` block); SIGTERM here does the same from this side
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    holder: list[Loop] = []
+
+    def on_term(signum: int, frame: Any) -> None:
+        if holder:
+            holder[0].closing = True
+
+    signal.signal(signal.SIGTERM, on_term)
+    # the planner and attach threads hand the interpreter back within 0.2 ms, not 5 ms
+    sys.setswitchinterval(2e-4)
     shm_s = shared_memory.SharedMemory(name=state_name)
     shm_v = shared_memory.SharedMemory(name=vars_name)
     try:
         state = np.ndarray((1 + S.MAX_ARMS, S.ROW), np.float64, buffer=shm_s.buf)
         vars_ = np.ndarray((S.MAX_VARS, 17), np.float64, buffer=shm_v.buf)
-        loop = Loop(rate, clock, state, vars_, replies)
+        loop = Loop(rate, clock, state, vars_, replies, life)
+        holder.append(loop)
         loop._publish()
         loop._timing()  # np.percentile's first call imports and costs tens of ms: not in a cycle
-        pack_error(ControlError("warm-up"))
-        replies.send_bytes(cloudpickle.dumps((0, True, cloudpickle.dumps(os.getpid()))))
+        pack_error(DriverError("warm-up"))
+        replies.send_bytes(cloudpickle.dumps(C.Reply(0, True, cloudpickle.dumps(os.getpid()))))
         if clock == "sim":
             _run_sim(loop, commands)
         else:
             _run_real(loop, commands)
-        for arm in loop.arms:
-            try:
-                arm.driver.close()
-            except Exception:  # pragma: no cover - closing is best effort
-                pass
     finally:
         del state, vars_  # release the buffer views before closing
         shm_s.close()
@@ -434,14 +597,31 @@ def _drain(loop: Loop, commands: Any, limit: int = 1 << 30) -> None:
         loop.handle(raw)
 
 
+def _finish(loop: Loop, step: Callable[[], None]) -> None:
+    problems = loop.shutdown(step)
+    loop.running = False
+    if loop.close_req is not None:
+        with contextlib.suppress(Exception):
+            loop.reply(loop.close_req, True, problems)
+
+
 def _run_sim(loop: Loop, commands: Any) -> None:
     gc.freeze()
     while loop.running:
+        if loop.closing:
+            _finish(loop, loop.run_cycle)
+            return
         if not loop.waits and not loop.sleeps:
-            loop.handle(commands.get())
+            try:
+                raw = commands.get(timeout=_IDLE_BEAT)
+            except queue.Empty:
+                loop._beat()
+                loop._check_life()
+                continue
+            loop.handle(raw)
             continue
         _drain(loop, commands)
-        if loop.running and (loop.waits or loop.sleeps):
+        if loop.running and not loop.closing and (loop.waits or loop.sleeps):
             t0 = time.perf_counter()
             loop.run_cycle()
             loop.cost[(loop.cycle - 1) % _RING] = time.perf_counter() - t0
@@ -453,33 +633,40 @@ def _run_real(loop: Loop, commands: Any) -> None:
     period = loop.period
     clock = time.monotonic
     next_t = clock() + period
+
+    def tick() -> None:
+        nonlocal next_t
+        rest = next_t - clock() - _SPIN
+        if rest > 0:
+            time.sleep(rest)
+        while clock() < next_t:
+            pass
+        wake = clock()
+        lat = wake - next_t
+        i = loop.cycle % _RING
+        loop.lateness[i] = lat
+        loop.wakes[i] = wake
+        if lat > 0.5 * period:
+            loop.late += 1
+        # the drivers' answers are due before the next deadline (less a margin to publish)
+        loop.run_cycle(deadline=next_t + 0.8 * period)
+        loop.cost[i] = clock() - wake
+        next_t += period
+        now = clock()
+        if now > next_t + period:  # skip the cycles missed: no burst of catch-up cycles
+            skip = int((now - next_t) / period)
+            loop.missed += skip
+            next_t += skip * period
+        if loop.cycle % 1024 == 0:
+            gc.collect(0)  # young objects only: ruckig's outputs are lists
+
     try:
         while loop.running:
-            # a few messages a cycle: a burst of commands (a program queueing hundreds of
-            # motions) is spread over cycles instead of stalling one
+            if loop.closing:
+                _finish(loop, tick)
+                return
+            # a few messages a cycle: a burst of commands is spread over cycles
             _drain(loop, commands, _MESSAGES_PER_CYCLE)
-            # sleep to just before the deadline, then spin to it
-            rest = next_t - clock() - _SPIN
-            if rest > 0:
-                time.sleep(rest)
-            while clock() < next_t:
-                pass
-            wake = clock()
-            lat = wake - next_t
-            i = loop.cycle % _RING
-            loop.lateness[i] = lat
-            loop.wakes[i] = wake
-            if lat > 0.5 * period:
-                loop.late += 1
-            loop.run_cycle()
-            loop.cost[i] = clock() - wake
-            next_t += period
-            now = clock()
-            if now > next_t + period:  # skip the cycles missed: no burst of catch-up cycles
-                skip = int((now - next_t) / period)
-                loop.missed += skip
-                next_t += skip * period
-            if loop.cycle % 1024 == 0:
-                gc.collect(0)  # young objects only: ruckig's outputs are lists
+            tick()
     finally:
         gc.enable()

@@ -8,65 +8,29 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from armature._errors import FrameError, InputError, JointLimitError
+from armature._errors import FrameError, InputError
+from armature._frozen_attrs import StrictAttributes
+from armature.control import _commands as C
 from armature.control import _shm as S
-from armature.control._errors import EStopError
+from armature.control._errors import DriverError, EStopError
 from armature.control._limits import Limits
 from armature.control._records import Log
 from armature.control._segments import Condition, Segment
+from armature.control._state import ArmState
 from armature.control._transform import Position, Transform, _link, _t6
+from armature.control._validate import check_duration, check_q, check_speed
 
 if TYPE_CHECKING:
     from armature.control._controller import Controller
     from armature.model import Robot
 
-__all__ = ["Manipulator", "check_q"]
+__all__ = ["Manipulator"]
 
 FloatArray = NDArray[np.float64]
 _MODES = ("joint", "cartesian")
 
 
-def check_q(robot: Robot, q: Any, argument: str) -> FloatArray:
-    """``q`` as a float64 (dof,) array inside the joint limits, or an error naming it.
-
-    Raises:
-        InputError: Wrong shape, or NaN / infinite entries.
-        JointLimitError: A joint outside its limits.
-    """
-    try:
-        a = np.array(q, dtype=np.float64)
-    except (TypeError, ValueError):
-        raise InputError(argument, f"expected joint positions, got {type(q).__name__}") from None
-    if a.shape != (robot.dof,):
-        raise InputError(argument, f"expected shape ({robot.dof},), got {a.shape}")
-    if not np.isfinite(a).all():
-        i = int(np.flatnonzero(~np.isfinite(a))[0])
-        raise InputError(f"{argument}[{i}]", f"joint '{robot.joint_names[i]}' is {a[i]}")
-    for i in range(robot.dof):
-        lo, hi = robot.lower[i], robot.upper[i]
-        if not (lo - 1e-12 <= a[i] <= hi + 1e-12):
-            unit = "m" if robot.is_prismatic[i] else "rad"
-            raise JointLimitError(
-                joint=robot.joint_names[i],
-                value=float(a[i]),
-                lower=float(lo),
-                upper=float(hi),
-                unit=unit,
-            )
-    return a
-
-
-def _speed(speed: Any) -> float:
-    try:
-        s = float(speed)
-    except (TypeError, ValueError):
-        raise InputError("speed", f"must be a number in (0, 1], not {speed!r}") from None
-    if not (np.isfinite(s) and 0 < s <= 1):
-        raise InputError("speed", f"must be a fraction of the limits in (0, 1], not {speed!r}")
-    return s
-
-
-class Manipulator:
+class Manipulator(StrictAttributes, seal_after_init=True):
     """One robot attached to a :class:`~armature.Controller`.
 
     Motions are queued and run in order by the loop; ``wait()`` returns when the queue is
@@ -94,18 +58,39 @@ class Manipulator:
     ) -> None:
         self._ctl = ctl
         self._rid = rid
-        self.name = name
-        self.robot = robot
+        self._name = name
+        self._robot = robot
         self._Z = base
         self._E = tool
-        self.positions = positions
+        self._positions = positions
         self._limits = limits
-        self.driver = driver
+        self._driver = driver
         self._mode = "joint"
         self._T6 = _t6(f"{name}.T6", rid)
         #: Called as ``on_error(exc)`` (in a background thread) when a segment of this arm
         #: fails, as it happens; ``wait()`` raises the same error. ``None``: no callback.
         self.on_error: Callable[[BaseException], Any] | None = None
+
+    # ------------------------------------------------------------------ identity
+    @property
+    def name(self) -> str:
+        """The manipulator's name."""
+        return self._name
+
+    @property
+    def robot(self) -> Robot:
+        """The robot model."""
+        return self._robot
+
+    @property
+    def positions(self) -> dict[str, FloatArray]:
+        """Named positions, name -> q of shape (dof,)."""
+        return self._positions
+
+    @property
+    def driver(self) -> str:
+        """Name of its driver (``"sim"``, ``"mujoco"``, ...)."""
+        return self._driver
 
     # ------------------------------------------------------------------ state
     def _row(self) -> FloatArray:
@@ -143,8 +128,13 @@ class Manipulator:
 
     @property
     def busy(self) -> bool:
-        """True while motions are queued or running."""
+        """True while motions are queued, running or braking."""
         return bool(self._row()[S.ARM_BUSY])
+
+    @property
+    def state(self) -> ArmState:
+        """The arm's state in the loop: idle, moving, stopping, faulted or estopped."""
+        return ArmState(int(self._row()[S.ARM_STATE]))
 
     @property
     def T6(self) -> Transform:
@@ -177,7 +167,7 @@ class Manipulator:
             InputError: An unknown key or a value that is not positive and finite.
         """
         self._limits = self._limits.updated(**kw)
-        self._ctl._send("limits", self._rid, self._limits)
+        self._ctl._send(C.SetLimits(self._rid, self._limits))
 
     # ------------------------------------------------------------------ frames
     def frame(self, link: str) -> Transform:
@@ -240,11 +230,14 @@ class Manipulator:
         return pos
 
     def _push(self, seg: Segment, replace: bool) -> None:
-        if bool(self._row()[S.ARM_ESTOP]):
+        row = self._row()
+        if bool(row[S.ARM_ESTOP]):
             raise EStopError("emergency stop active; reset() first", robot=self.name)
-        if seg.kind != "stop":
-            seg.sync = self._ctl._sync_tag(self._rid)
-        self._ctl._send("seg", self._rid, seg, bool(replace))
+        if bool(row[S.ARM_LATCHED]):
+            raise DriverError("a driver fault is latched; reset() first", robot=self.name)
+        if seg.kind != "stop" and self._ctl._buffered(self._rid, seg):
+            return
+        self._ctl._send(C.Push(self._rid, seg, bool(replace)))
 
     def movej(
         self,
@@ -270,7 +263,7 @@ class Manipulator:
             JointLimitError: A joint target outside the limits.
             EStopError: The emergency stop is active.
         """
-        s = _speed(speed)
+        s = check_speed(speed)
         if isinstance(target, Position):
             seg = Segment(
                 "movej", position=self._target_position(target, "target"), config=config, speed=s
@@ -314,7 +307,9 @@ class Manipulator:
         if until is not None and not isinstance(until, Condition):
             raise InputError("until", "expected a Condition (am.control.until_force(...), ...)")
         pos = self._target_position(position, "position")
-        self._push(Segment("move", mode=m, position=pos, speed=_speed(speed), until=until), replace)
+        self._push(
+            Segment("move", mode=m, position=pos, speed=check_speed(speed), until=until), replace
+        )
 
     def stop(self, seconds: float) -> None:
         """Queue a stop: hold the last goal for ``seconds`` (tracking it if it moves).
@@ -322,9 +317,7 @@ class Manipulator:
         Raises:
             InputError: ``seconds`` is negative or not finite.
         """
-        from armature.control._controller import _duration
-
-        self._push(Segment("stop", duration=_duration(seconds, "seconds")), False)
+        self._push(Segment("stop", duration=check_duration(seconds, "seconds")), False)
 
     def wait(self, timeout: float | None = None) -> None:
         """Wait until this arm's queue is done (RCCL's ``waitForCompleted``).
@@ -341,15 +334,19 @@ class Manipulator:
 
     def halt(self) -> None:
         """A controlled stop now, on the path, within the limits; the queue is cleared."""
-        self._ctl._request("halt", [self._rid], what="halt()")
+        self._ctl._request(C.Halt((self._rid,)), what="halt()")
 
     def estop(self) -> None:
-        """Emergency stop of this arm: controlled stop, driver holding, until :meth:`reset`."""
-        self._ctl._request("estop", [self._rid], what="estop()")
+        """Emergency stop of this arm: a controlled stop at full limits, then hold until reset."""
+        self._ctl._request(C.EStop((self._rid,)), what="estop()")
 
     def reset(self) -> None:
-        """Clear this arm's emergency stop (it does not move by itself)."""
-        self._ctl._request("reset", [self._rid], what="reset()")
+        """Clear this arm's emergency stop or latched driver fault (it does not move by itself).
+
+        Raises:
+            DriverError: The driver hung and was abandoned: it cannot be reset.
+        """
+        self._ctl._request(C.Reset((self._rid,)), what="reset()")
 
     def log(self) -> Log:
         """The retained cycles, oldest first: commanded ``q, qd, qdd`` and measured q.
@@ -357,7 +354,7 @@ class Manipulator:
         The last ``log_seconds`` of attach (default 60 s) are kept; earlier cycles are
         overwritten.
         """
-        rows = self._ctl._request("log", self._rid, what=f"{self.name}.log()")
+        rows = self._ctl._request(C.GetLog(self._rid), what=f"{self.name}.log()")
         return Log.from_rows(rows, self.robot.dof)
 
     def __repr__(self) -> str:

@@ -22,6 +22,8 @@ class Log:
         qd: Commanded joint velocities, shape (N, dof).
         qdd: Commanded joint accelerations, shape (N, dof).
         q_measured: Measured joint positions after the cycle, shape (N, dof).
+        state: The arm's state in each cycle (an ``ArmState`` value: 0 idle, 1 moving,
+            2 stopping, 3 faulted, 4 estopped), shape (N,).
     """
 
     t: FloatArray
@@ -29,18 +31,20 @@ class Log:
     qd: FloatArray
     qdd: FloatArray
     q_measured: FloatArray
+    state: NDArray[np.int8]
 
     @classmethod
     def from_rows(cls, rows: FloatArray, dof: int) -> Log:
-        """Split the loop's rows ``[t, q, qd, qdd, q_measured]`` into read-only arrays."""
-        parts = (
+        """Split the loop's rows ``[t, q, qd, qdd, q_measured, state]`` into read-only arrays."""
+        parts = [
             rows[:, 0],
             rows[:, 1 : 1 + dof],
             rows[:, 1 + dof : 1 + 2 * dof],
             rows[:, 1 + 2 * dof : 1 + 3 * dof],
-            rows[:, 1 + 3 * dof :],
-        )
+            rows[:, 1 + 3 * dof : 1 + 4 * dof],
+        ]
         out = [np.ascontiguousarray(p) for p in parts]
+        out.append(rows[:, 1 + 4 * dof].astype(np.int8))
         for a in out:
             a.setflags(write=False)
         return cls(*out)

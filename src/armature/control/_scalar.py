@@ -15,47 +15,26 @@ from collections.abc import Sequence
 import numpy as np
 from numpy.typing import NDArray
 
+from armature._checks import pose_problem as _pose_problem
 from armature.spatial import so3_log
 
 __all__ = ["exp_pose", "log_rel", "pose_problem", "unwrap"]
 
 FloatArray = NDArray[np.float64]
 Mat3 = list[list[float]]
-# a pose's rotation is orthonormal to this (IK, FK and products of poses stay far below it)
-ORTHO_TOL = 1e-6
 _TWO_PI = 2.0 * math.pi
-_ISFINITE = math.isfinite
 
 
 def pose_problem(A: FloatArray) -> str | None:
     """Why ``A`` is not a pose (a message), or ``None`` when it is one.
 
+    The one pose rule of :func:`armature._checks.pose_problem` (its tolerances, its
+    messages), which runs on Python floats from one ``tolist()`` as this module does.
+
     Args:
         A: Candidate pose, any shape (only (4, 4) passes).
     """
-    if A.shape != (4, 4):
-        return f"expected shape (4, 4), got {A.shape}"
-    r0, r1, r2, r3 = A.tolist()
-    if not all(map(_ISFINITE, r0 + r1 + r2 + r3)):
-        return "has NaN or infinite entries"
-    if abs(r3[0]) + abs(r3[1]) + abs(r3[2]) + abs(r3[3] - 1.0) > 1e-9:
-        return "last row is not [0, 0, 0, 1]"
-    a, b, c = r0[0], r0[1], r0[2]
-    d, e, f = r1[0], r1[1], r1[2]
-    g, h, i = r2[0], r2[1], r2[2]
-    # RᵀR − I (symmetric: its six distinct entries)
-    worst = max(
-        abs(a * a + d * d + g * g - 1.0),
-        abs(b * b + e * e + h * h - 1.0),
-        abs(c * c + f * f + i * i - 1.0),
-        abs(a * b + d * e + g * h),
-        abs(a * c + d * f + g * i),
-        abs(b * c + e * f + h * i),
-    )
-    det = a * (e * i - f * h) - b * (d * i - f * g) + c * (d * h - e * g)
-    if worst > ORTHO_TOL or det < 0:
-        return "rotation part is not a proper orthonormal matrix"
-    return None
+    return _pose_problem(A)
 
 
 def exp3(x: float, y: float, z: float) -> Mat3:

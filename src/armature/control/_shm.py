@@ -13,9 +13,11 @@ __all__ = [
     "ARM_DOF",
     "ARM_ERROR",
     "ARM_ESTOP",
+    "ARM_LATCHED",
     "ARM_Q",
     "ARM_QCMD",
     "ARM_QD",
+    "ARM_STATE",
     "HDR_ALIVE",
     "HDR_CYCLE",
     "HDR_SEQ",
@@ -29,17 +31,19 @@ __all__ = [
 MAX_ARMS = 16
 MAX_DOF = 16
 MAX_VARS = 256
-ROW = 4 + 3 * MAX_DOF
+ROW = 6 + 3 * MAX_DOF
 
 HDR_SEQ = 0  # sequence counter of the whole block
 HDR_CYCLE = 1  # cycles run
 HDR_TIME = 2  # controller time [s]
-HDR_ALIVE = 3  # the loop's monotonic clock at its last cycle or message [s]
+HDR_ALIVE = 3  # the loop's heartbeat: its monotonic clock at its last cycle or wake-up [s]
 
-ARM_BUSY = 0  # 1 while the arm has work queued or running
+ARM_BUSY = 0  # 1 while the arm has work queued, running or braking
 ARM_ERROR = 1  # 1 while an error waits for wait()
 ARM_ESTOP = 2  # 1 while the emergency stop is active
 ARM_DOF = 3
-ARM_Q = 4  # measured q
-ARM_QD = 4 + MAX_DOF  # measured qd
-ARM_QCMD = 4 + 2 * MAX_DOF  # commanded q
+ARM_STATE = 4  # the arm's ArmState
+ARM_LATCHED = 5  # 1 while a driver fault is latched (until reset)
+ARM_Q = 6  # measured q
+ARM_QD = 6 + MAX_DOF  # measured qd
+ARM_QCMD = 6 + 2 * MAX_DOF  # commanded q

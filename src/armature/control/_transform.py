@@ -11,6 +11,8 @@ shared memory), functional (``f(t) -> (4, 4)`` evaluated each cycle at controlle
 
 from __future__ import annotations
 
+import itertools
+import os
 from collections.abc import Callable, Sequence
 from typing import Any
 
@@ -25,6 +27,7 @@ __all__ = ["Position", "Transform", "check_pose", "pose_problem"]
 FloatArray = NDArray[np.float64]
 
 _KINDS = ("const", "var", "func", "t6", "link")
+_UIDS = itertools.count(1)
 
 
 def check_pose(T: Any, argument: str) -> FloatArray:
@@ -58,7 +61,18 @@ class Transform:
         kind: ``"const"``, ``"var"``, ``"func"``, ``"t6"`` or ``"link"``.
     """
 
-    __slots__ = ("_T", "_f", "_link", "_owner", "_robot", "_slot", "_view", "kind", "name")
+    __slots__ = (
+        "_T",
+        "_f",
+        "_link",
+        "_owner",
+        "_robot",
+        "_slot",
+        "_uid",
+        "_view",
+        "kind",
+        "name",
+    )
 
     def __init__(self, name: str, kind: str) -> None:
         if not isinstance(name, str) or not name:
@@ -74,6 +88,9 @@ class Transform:
         self._slot: int = -1
         self._view: FloatArray | None = None
         self._owner: int = 0  # id of the controller whose shared memory holds a var
+        # one identity across processes: two arms' copies of one transform (each pickled
+        # with its own segment) are evaluated once a cycle
+        self._uid: int = (os.getpid() << 32) | next(_UIDS)
 
     @classmethod
     def const(cls, name: str, T: ArrayLike) -> Transform:

@@ -14,20 +14,100 @@ Adding a real robot means writing one :class:`Driver` subclass:
 
 None of these may allocate per cycle on a hot path: ``read`` refills one preallocated
 :class:`DriverState`.
+
+Faults: a driver raises only armature errors, and never hands out a NaN silently::
+
+    ArmatureError
+    ├── InputError     a bad command (wrong shape, NaN or infinite entry): the driver
+    │                  holds first, then raises; or a call on a driver that is not open
+    └── DriverFault    the driver cannot go on: its simulation diverged, a measurement
+                       is not finite (latched until the driver is opened again)
+
+:meth:`Driver.hold` and :meth:`Driver.close` never raise because of the driver's state:
+they may be called before :meth:`Driver.open`, after a failed call, after a fault, and
+any number of times.
 """
 
 from __future__ import annotations
 
 import abc
+import math
 from typing import TYPE_CHECKING
 
 import numpy as np
-from numpy.typing import NDArray
+from numpy.typing import ArrayLike, NDArray
+
+from armature._errors import ArmatureError, InputError
 
 if TYPE_CHECKING:
     from armature.model import Robot
 
-__all__ = ["Driver", "DriverState"]
+__all__ = ["Driver", "DriverFault", "DriverState", "take_command"]
+
+
+class DriverFault(ArmatureError):
+    """A driver cannot go on: its simulation diverged or it measured something not finite.
+
+    The fault latches: every later :meth:`Driver.read`, :meth:`Driver.write` and
+    :meth:`Driver.advance` raises it again until the driver is opened anew;
+    :meth:`Driver.hold` and :meth:`Driver.close` stay safe.
+
+    Attributes:
+        driver: The backend's name (``"mujoco"``, ``"sim"``).
+        reason: What went wrong, in words.
+        time: Driver time of the fault [s].
+    """
+
+    def __init__(self, driver: str, reason: str, time: float) -> None:
+        self.driver = driver
+        self.reason = reason
+        self.time = float(time)
+        super().__init__(f"{driver} driver fault at t = {self.time:.6g} s: {reason}")
+
+    def __reduce__(self) -> tuple[type[DriverFault], tuple[str, str, float]]:
+        # rebuilt from its fields when it crosses a process boundary (pickle)
+        return (DriverFault, (self.driver, self.reason, self.time))
+
+
+def take_command(
+    q: ArrayLike,
+    qd: ArrayLike,
+    qdd: ArrayLike,
+    out: tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]],
+) -> InputError | None:
+    """Copy a command into ``out`` (q, qd, qdd), or say why it is refused.
+
+    The one rule of what a driver accepts: one finite value per joint, no broadcasting.
+    No temporary arrays on the accepting path. A refused command may leave ``out``
+    partly written: pass scratch buffers, not the driver's live command.
+
+    Args:
+        q: Commanded positions [rad | m], shape (dof,).
+        qd: Velocity feed-forward [rad/s | m/s], shape (dof,).
+        qdd: Acceleration feed-forward [rad/s² | m/s²], shape (dof,).
+        out: Three float64 arrays of shape (dof,) to copy into.
+
+    Returns:
+        ``None`` when the command was taken, else the InputError (naming the argument
+        and the joint) for the caller to raise after it has made the robot safe.
+    """
+    for name, src, dst in zip(("q", "qd", "qdd"), (q, qd, qdd), out, strict=True):
+        if np.shape(src) != dst.shape:  # no broadcasting: one value per joint
+            return InputError(name, f"expected shape {dst.shape}, got {np.shape(src)}")
+        try:
+            dst[:] = src
+        except (TypeError, ValueError):
+            return InputError(name, f"expected {dst.shape[0]} numbers, got {src!r}")
+        # a sum is finite only if every entry is (no per-cycle temporary array)
+        if not math.isfinite(float(np.add.reduce(dst))):
+            bad = np.flatnonzero(~np.isfinite(dst))
+            if bad.size:
+                return InputError(
+                    name,
+                    f"NaN or infinite command at joint index {int(bad[0])} "
+                    f"({dst[bad[0]]}); the driver holds where it is",
+                )
+    return None
 
 
 class DriverState:
@@ -67,13 +147,18 @@ class Driver(abc.ABC):
         settle_timeout: Time [s] after the trajectory ends before ``wait()`` raises when the
             measured state has not settled.
         watchdog_timeout: Time [s] without :meth:`write` after which the driver holds the
-            robot by itself.
+            robot by itself; the loop also abandons a call that has not returned within it
+            (a hung driver faults its arm alone).
+        inline: True for in-process simulators whose calls cannot block: the loop calls
+            them in its own thread. False (the default, for hardware) runs each call in a
+            worker thread of the arm's own, watched by ``watchdog_timeout``.
     """
 
     name: str = "driver"
     settle_tolerance: float | None = None
     settle_timeout: float = 5.0
     watchdog_timeout: float = 0.1
+    inline: bool = False
 
     @abc.abstractmethod
     def open(self, robot: Robot, q0: NDArray[np.float64], period: float) -> None:

@@ -20,7 +20,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from armature._errors import ConfigError, InputError
-from armature.drivers._base import Driver, DriverState
+from armature.drivers._base import Driver, DriverFault, DriverState, take_command
 from armature.drivers._mujoco_config import (
     Gains,
     check_values,
@@ -117,6 +117,10 @@ class MujocoDriver(Driver):
     """
 
     name = "mujoco"
+    inline = True  # in-process physics: no worker thread
+    settle_tolerance: float
+    gravity_compensation: bool
+    friction_compensation: bool
 
     def __init__(
         self,
@@ -129,6 +133,7 @@ class MujocoDriver(Driver):
         watchdog_timeout: float | None = None,
         *,
         bandwidth: float | None = None,
+        friction_compensation: bool | None = None,
         config: str | Path | None = None,
         package_roots: Sequence[str | Path] = (),
         scene: Callable[[Any], object] | None = None,
@@ -163,12 +168,13 @@ class MujocoDriver(Driver):
         self.settle_timeout = vals["settle_timeout"]
         self.watchdog_timeout = vals["watchdog_timeout"]
         self.bandwidth: float = vals["bandwidth"]
-        gc = gravity_compensation
-        if gc is None:
-            gc = table.get("gravity_compensation", True)
-        if not isinstance(gc, bool | np.bool_):
-            raise InputError("gravity_compensation", f"expected True or False, got {gc!r}")
-        self.gravity_compensation = bool(gc)
+        for key, flag in (("gravity_compensation", gravity_compensation),
+                          ("friction_compensation", friction_compensation)):  # fmt: skip
+            if flag is None:
+                flag = table.get(key, True)
+            if not isinstance(flag, bool | np.bool_):
+                raise InputError(key, f"expected True or False, got {flag!r}")
+            setattr(self, key, bool(flag))
         self._kp_arg: Any = kp if kp is not None else table.get("kp")
         self._kv_arg: Any = kv if kv is not None else table.get("kv")
         self._kp_from_config = kp is None and "kp" in table
@@ -188,6 +194,8 @@ class MujocoDriver(Driver):
         self._scene = scene
         self.watchdog_trips = 0
         self._mm: MujocoModel | None = None
+        self._data: Any = None
+        self._fault: DriverFault | None = None
 
     @classmethod
     def from_config(cls, path: str | Path, **overrides: Any) -> MujocoDriver:
@@ -316,15 +324,28 @@ class MujocoDriver(Driver):
         self._data = d
         self._set_qpos(q_start)
         mujoco.mj_forward(m, d)
-        if kp is None or kv is None:
-            M = np.zeros((m.nv, m.nv))
-            mujoco.mj_fullM(m, d, M)
-            Mii = np.diag(M)[mm.dof_adr]
-            omega = 2.0 * np.pi * self.bandwidth
-            if kp is None:
-                kp = Mii * omega**2
+        # each active joint as MuJoCo sees it, its mimics moving with it through the
+        # coupling (E: dof x nv): the reflected inertia e^T M e at q0 (dof_armature
+        # included), the joint damping sum(e^2 b) and the dry friction sum(|e| f)
+        E = np.zeros((dof, m.nv))
+        E[np.arange(dof), mm.dof_adr] = 1.0
+        for k, src in enumerate(mm.mimic_source):
+            E[src, mm.mimic_dof_adr[k]] += mm.mimic_mult[k]
+        M = np.zeros((m.nv, m.nv))
+        mujoco.mj_fullM(m, d, M)
+        M_ref = np.einsum("iv,vw,iw->i", E, M, E)
+        self._inertia = M_ref
+        self._damping = (E * E) @ m.dof_damping
+        self._friction = np.abs(E) @ m.dof_frictionloss
+        omega = 2.0 * np.pi * self.bandwidth
+        if kp is None:
+            # M s² + (2Mω + b) s + ω(Mω + b) = (s + ω)(M s + Mω + b): both poles at or
+            # beyond -ω however heavy the joint damping b (without b: M ω², 2 M ω)
+            kp = omega * (M_ref * omega + self._damping)
             if kv is None:
-                kv = 2.0 * np.sqrt(kp * Mii)
+                kv = 2.0 * M_ref * omega
+        if kv is None:
+            kv = 2.0 * np.sqrt(kp * M_ref)
         self._kp, self._kv = kp, kv
         # a position servo is force = kp·ctrl - kp·q - kv·qd; feeding ctrl = q_ref + (kv/kp)·qd_ref
         # makes it kp (q_ref - q) + kv (qd_ref - qd): the velocity feed-forward for free
@@ -348,17 +369,38 @@ class MujocoDriver(Driver):
         self._acc_full = np.zeros(m.nv)
         self._Macc = np.zeros(m.nv)
         self._ff = np.zeros(dof)
+        self._q_now = np.zeros(dof)
+        self._fric = np.zeros(dof)
+        self._fric_v = np.zeros(dof)
+        # the dry-friction feed-forward f·clip(e/ε + qd_ref/v_ε, ±1): full while moving or
+        # off target by more than ε, proportional inside (where friction holds the joint)
+        self._fric_band = 0.25 * self.settle_tolerance
+        self._fric_speed = self._fric_band * omega
         self._mimic_dof = mm.mimic_dof_adr  # in the order of mimic_source and mimic_mult
         self._R_base_world = robot.base[:3, :3].T.copy()
         self._ext = np.zeros(6)
         self._r = np.zeros(3)
         self._tool_root = int(m.body_rootid[mm.tool_bodies[0]]) if mm.tool_bodies.size else 0
+        self._scratch = (np.zeros(dof), np.zeros(dof), np.zeros(dof))
+        W = mujoco.mjtWarning
+        self._divergence_warnings = (
+            int(W.mjWARN_BADQACC),
+            int(W.mjWARN_BADQVEL),
+            int(W.mjWARN_BADQPOS),
+        )
+        self._divergence_count = sum(int(d.warning[k].number) for k in self._divergence_warnings)
+        self._fault = None
+        self._last_time = float(d.time)
         self._last_write = float(d.time)
         self._held = False
         self.read()
 
     def read(self) -> DriverState:
         """The state after the last physics step (the same object every call).
+
+        Raises:
+            InputError: The driver is not open.
+            DriverFault: The driver has faulted (the physics diverged, a non-finite state).
 
         ``q``, ``qd`` come from ``qpos``/``qvel`` by joint name; ``tau`` is the total
         actuator torque of the last step (servo plus feed-forward, after the effort
@@ -367,10 +409,15 @@ class MujocoDriver(Driver):
         axes; ``time`` is MuJoCo's.
         """
         mm = self._opened()
+        self._raise_fault()
         d, st = self._data, self._state
         # (index-assign: cheaper than np.take(..., out=) on arrays this small)
         st.q[:] = d.qpos[mm.qpos_adr]
         st.qd[:] = d.qvel[mm.dof_adr]
+        # a sum is finite only if every entry is: never hand out a NaN
+        if not math.isfinite(float(np.add.reduce(st.q)) + float(np.add.reduce(st.qd))):
+            self._fault = DriverFault(self.name, "non-finite joint state", float(d.time))
+            self._raise_fault()
         if st.tau is not None:
             st.tau[:] = d.qfrc_actuator[mm.dof_adr]
         if st.wrench is not None:
@@ -402,20 +449,20 @@ class MujocoDriver(Driver):
             qdd: Acceleration feed-forward [rad/s² | m/s²], shape (dof,).
 
         Raises:
-            InputError: A command of the wrong shape, or a NaN or infinite entry (the
-                driver then holds the measured position).
+            InputError: A command of the wrong shape, or a NaN or infinite entry: the
+                command is refused whole and the driver holds the measured position; or
+                the driver is not open.
+            DriverFault: The driver has faulted (see :meth:`advance`).
         """
         self._opened()
-        for name, src, dst in (("q", q, self._cmd_q), ("qd", qd, self._cmd_qd),
-                               ("qdd", qdd, self._cmd_qdd)):  # fmt: skip
-            if np.shape(src) != dst.shape:  # no broadcasting: one value per joint
-                raise InputError(name, f"expected shape {dst.shape}, got {np.shape(src)}")
-            dst[:] = src
-        # a sum is finite only if every entry is (no per-cycle temporary arrays)
-        total = float(np.add.reduce(self._cmd_q) + np.add.reduce(self._cmd_qd))
-        if not math.isfinite(total + float(np.add.reduce(self._cmd_qdd))):
+        self._raise_fault()
+        refused = take_command(q, qd, qdd, self._scratch)
+        if refused is not None:
             self.hold()
-            raise InputError("q", "NaN or infinite command; the driver holds where it is")
+            raise refused
+        self._cmd_q[:] = self._scratch[0]
+        self._cmd_qd[:] = self._scratch[1]
+        self._cmd_qdd[:] = self._scratch[2]
         self._last_write = float(self._data.time)
         self._held = False
 
@@ -423,11 +470,15 @@ class MujocoDriver(Driver):
         """Step the physics by ``dt`` [s] (``dt / timestep`` substeps).
 
         Raises:
-            InputError: ``dt`` is not a whole multiple of ``timestep``.
+            InputError: ``dt`` is not a whole multiple of ``timestep``, or the driver is
+                not open.
+            DriverFault: The physics diverged: MuJoCo found a NaN, infinite or huge
+                acceleration and reset its state (the fault latches until :meth:`open`).
         """
         import mujoco
 
         mm = self._opened()
+        self._raise_fault()
         m, d = mm.model, self._data
         n = (
             self._period_steps
@@ -454,6 +505,7 @@ class MujocoDriver(Driver):
             d.ctrl[mm.servo_ids] = self._tmp
             d.ctrl[mm.ff_ids] = self._feedforward()
             mujoco.mj_step2(m, d)
+        self._check_physics()
 
     def _feedforward(self) -> FloatArray:
         """``[qfrc_bias + M qdd_ref]`` at the active joints, mimic loads moved to their sources."""
@@ -472,20 +524,62 @@ class MujocoDriver(Driver):
         if self._mimic_dof.size:
             # a mimic's load reaches its source through the coupling (virtual work: × mult)
             np.add.at(ff, mm.mimic_source, mm.mimic_mult * self._Macc[self._mimic_dof])
+        if self.friction_compensation:
+            # the model's own joint damping at the reference velocity...
+            np.multiply(self._damping, self._qd_ref, out=self._fric)
+            ff += self._fric
+            # ...and its dry friction (MuJoCo frictionloss): the servo alone would stall
+            # f / kp from the target, far beyond the settle tolerance on a light joint
+            np.take(d.qpos, mm.qpos_adr, out=self._q_now)
+            np.subtract(self._q_ref, self._q_now, out=self._fric)
+            self._fric /= self._fric_band
+            np.divide(self._qd_ref, self._fric_speed, out=self._fric_v)
+            self._fric += self._fric_v
+            np.clip(self._fric, -1.0, 1.0, out=self._fric)
+            self._fric *= self._friction
+            ff += self._fric
         return ff
 
     def hold(self) -> None:
-        """Servo to the current measured position at zero velocity until the next write."""
-        mm = self._opened()
+        """Servo to the current measured position at zero velocity until the next write.
+
+        Safe in any state and any number of times: before :meth:`open`, after
+        :meth:`close`, after a refused write or a fault (nothing to hold then).
+        """
+        mm = self._mm
+        if mm is None or self._fault is not None:
+            return
         np.take(self._data.qpos, mm.qpos_adr, out=self._cmd_q)
         self._cmd_qd[:] = 0.0
         self._cmd_qdd[:] = 0.0
         self._held = True
 
     def close(self) -> None:
-        """Drop the model and data."""
+        """Drop the model and data (safe in any state, any number of times)."""
         self._mm = None
         self._data = None
+        self._fault = None
+
+    # ------------------------------------------------------------------ faults
+    def _check_physics(self) -> None:
+        """Latch a fault when MuJoCo found the state diverged (it then resets the data)."""
+        w = self._data.warning
+        n = sum(int(w[k].number) for k in self._divergence_warnings)
+        if n != self._divergence_count:
+            self._divergence_count = n
+            self._fault = DriverFault(
+                self.name,
+                "the physics diverged (MuJoCo found NaN, infinite or huge accelerations "
+                "and reset the simulation); a smaller timestep or lower gains may help",
+                self._last_time,
+            )
+            self._raise_fault()
+        self._last_time = float(self._data.time)
+
+    def _raise_fault(self) -> None:
+        f = self._fault
+        if f is not None:
+            raise DriverFault(f.driver, f.reason, f.time)
 
     # ------------------------------------------------------------------ helpers
     def _set_qpos(self, q: FloatArray) -> None:
@@ -526,6 +620,7 @@ _SETTINGS = {
     "watchdog_timeout",
     "bandwidth",
     "gravity_compensation",
+    "friction_compensation",
     "_kp_arg",
     "_kv_arg",
     "_kp_from_config",

@@ -8,6 +8,7 @@ defaults::
     kv = { "*" = 40.0, panda_joint7 = 20.0 }          # "*" fills the joints not named
     timestep = 0.001
     gravity_compensation = true
+    friction_compensation = true                      # the URDF's damping and friction
     settle_tolerance = 1e-3
     settle_timeout = 5.0
     watchdog_timeout = 0.1
@@ -49,7 +50,8 @@ SCALAR_KEYS = (
     "bandwidth",
 )
 GAIN_KEYS = ("kp", "kv")
-_KEYS = (*GAIN_KEYS, *SCALAR_KEYS, "gravity_compensation")
+_FLAG_KEYS = ("gravity_compensation", "friction_compensation")
+_KEYS = (*GAIN_KEYS, *SCALAR_KEYS, *_FLAG_KEYS)
 _MAX_BYTES = 1_000_000
 
 
@@ -159,7 +161,7 @@ def read_table(path: str | Path) -> dict[str, Any]:
         key = f"driver.mujoco.{k}"
         if k not in _KEYS:
             raise ConfigError(f"unknown key; valid: {', '.join(_KEYS)}", file=file, key=key)
-        if k == "gravity_compensation":
+        if k in _FLAG_KEYS:
             if not isinstance(v, bool):
                 raise ConfigError(f"expected true or false, got {v!r}", file=file, key=key)
         elif k in SCALAR_KEYS:

@@ -37,6 +37,7 @@ class SimDriver(Driver):
     """
 
     name = "sim"
+    inline = True  # in-process and never blocks: no worker thread
     settle_tolerance = None
 
     def __init__(

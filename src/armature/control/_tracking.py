@@ -1,0 +1,399 @@
+"""Trajectory generators of one arm: a record in, a record out (Ruckig's own shape).
+
+Each cycle a generator takes the last *accepted* command ``(q, q̇, q̈)`` and proposes the
+next one as a :class:`TrackOut`; it changes its own state only in :meth:`accept`, once the
+safety gate has let the proposal through. Nothing here writes into the arm.
+
+* :class:`JointTracker` — one Ruckig over the joints (position interface, phase
+  synchronised: a straight joint line from rest), or, for a moving goal, Ruckig planning
+  the error to the goal in the goal's own frame;
+* :class:`CartTracker` — one Ruckig over ``(p, r)``, the tool position and the rotation
+  vector from the segment's start orientation (a straight line and a slerp), each sample
+  solved by IK seeded with the last command;
+* :class:`Brake` — the controlled stop: Ruckig's velocity interface to rest at the arm's
+  *full* limits (not a segment's scaled ones), phase synchronised so that it stays on the
+  joint path; time, then no synchronisation where Ruckig cannot phase-synchronise.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+import ruckig
+from numpy.typing import NDArray
+
+from armature._errors import LimitError
+from armature.control._scalar import exp_pose, log_rel
+from armature.control._stopping import plan_stop
+
+if TYPE_CHECKING:
+    from armature.control._arm import Arm
+from armature.control._segments import Segment
+
+__all__ = ["Brake", "CartTracker", "JointTracker", "TrackOut", "moves"]
+
+FloatArray = NDArray[np.float64]
+_RUCKIG_ERRORS = (RuntimeError, ruckig.RuckigError)
+_WORKING = ruckig.Result.Working
+_FINISHED = ruckig.Result.Finished
+# a moving goal is reached when the error is this small [rad | m] and its rate [per s]
+_REACH_POS = 1e-6
+_DELTA_MAX = 1e-5  # [rad | m] larger: another IK branch, not a tolerance (no offset)
+_REACH_VEL = 1e-4
+_SYNC_FALLBACK = (ruckig.Synchronization.Time, ruckig.Synchronization.No)
+
+
+@dataclass(slots=True)
+class TrackOut:
+    """One proposed command: joint positions, velocities, accelerations; goal reached."""
+
+    q: list[float]
+    qd: list[float]
+    qdd: list[float]
+    finished: bool
+
+
+def moves(seg: Segment) -> bool:
+    """Whether a segment's goal moves (variable, functional or link terms)."""
+    pos = seg.position
+    return pos is not None and any(t.kind in ("var", "func", "link") for t in pos.terms())
+
+
+def _update(otg: Any, inp: Any, out: Any, what: str) -> bool:
+    """One online step; True when finished. Falls back to weaker synchronisation."""
+    try:
+        res = otg.update(inp, out)
+    except _RUCKIG_ERRORS:
+        res = None
+    if res is not _WORKING and res is not _FINISHED and res != _WORKING and res != _FINISHED:
+        sync = inp.synchronization
+        for s in _SYNC_FALLBACK:
+            inp.synchronization = s
+            try:
+                res = otg.update(inp, out)
+            except _RUCKIG_ERRORS:
+                continue
+            if res == _WORKING or res == _FINISHED:
+                break
+        inp.synchronization = sync
+        if res != _WORKING and res != _FINISHED:
+            raise LimitError(f"no trajectory within the limits {what} (ruckig: {res})")
+    return bool(res == _FINISHED)
+
+
+class _Follower:
+    """The moving-goal law shared by joint and Cartesian trackers."""
+
+    otg: Any
+    inp: Any
+    out: Any
+    n: int
+    vmax: list[float]
+    vlim: list[float]
+    prev_goal: list[float]
+    zeros: list[float]
+    period: float
+
+    def follow(
+        self, g1: list[float], x: list[float], xd: list[float], xdd: list[float]
+    ) -> tuple[list[float], list[float], list[float], bool, list[float]]:
+        """One cycle toward a moving goal, planned in the goal's own frame.
+
+        Ruckig plans the error ``e = x − g`` to zero (it finishes there, exactly, for a goal
+        moving at constant speed, where planning toward the goal's current value would lag
+        it forever); the limits left to the error are the limits less the goal's speed.
+        Returns the absolute state at the end of the cycle, whether the goal is reached,
+        and the goal velocity estimate.
+        """
+        dt = self.period
+        prev = self.prev_goal
+        vg1 = [
+            min(max((g - p) / dt, -lim), lim) for g, p, lim in zip(g1, prev, self.vlim, strict=True)
+        ]
+        inp = self.inp
+        inp.current_position = [a - p for a, p in zip(x, prev, strict=True)]
+        inp.current_velocity = [a - v for a, v in zip(xd, vg1, strict=True)]
+        inp.current_acceleration = xdd
+        inp.target_position = self.zeros
+        inp.target_velocity = self.zeros
+        inp.max_velocity = [max(m - abs(v), 0.05 * m) for m, v in zip(self.vmax, vg1, strict=True)]
+        # time (not phase) synchronisation: the error is not a straight-line motion
+        inp.synchronization = ruckig.Synchronization.Time
+        _update(self.otg, inp, self.out, "to the moving goal")
+        out = self.out
+        e, ed = out.new_position, out.new_velocity
+        x1 = [a + b for a, b in zip(g1, e, strict=True)]
+        xd1 = [a + b for a, b in zip(vg1, ed, strict=True)]
+        near = max(map(abs, e)) < _REACH_POS and max(map(abs, ed)) < _REACH_VEL
+        return x1, xd1, list(out.new_acceleration), near, vg1
+
+
+class JointTracker(_Follower):
+    """A joint-space motion to a fixed q, or following a moving goal solved by IK."""
+
+    cartesian = False
+
+    def __init__(
+        self,
+        arm: Arm,
+        seg: Segment,
+        q_goal: FloatArray,
+        start: tuple[list[float], list[float], list[float]],
+    ) -> None:
+        self.arm = arm
+        self.seg = seg
+        self.moving = moves(seg)
+        self.n = n = arm.dof
+        self.period = arm.period
+        self.zeros = [0.0] * n
+        self.otg = ruckig.Ruckig(n, arm.period)
+        self.inp = inp = ruckig.InputParameter(n)
+        self.out = ruckig.OutputParameter(n)
+        inp.control_interface = ruckig.ControlInterface.Position
+        inp.synchronization = ruckig.Synchronization.Phase
+        inp.current_position, inp.current_velocity, inp.current_acceleration = start
+        s = seg.speed
+        lim = arm.limits
+        self.vmax = (lim.velocity * s).tolist()
+        self.vlim = (lim.velocity * s * 0.9).tolist()
+        inp.max_velocity = self.vmax
+        inp.max_acceleration = (lim.acceleration * s * s).tolist()
+        inp.max_jerk = (lim.jerk * s**3).tolist()
+        inp.target_position = q_goal.tolist()
+        inp.target_velocity = self.zeros
+        inp.target_acceleration = self.zeros
+        self.prev_goal = q_goal.tolist()
+        self._pending_goal: list[float] = self.prev_goal
+        if lim.tool_speed is not None and not self.moving:
+            arm.slow_for_tool_speed(self)
+
+    def duration(self) -> float:
+        """Duration [s] from now to the goal (offline calculation)."""
+        traj = ruckig.Trajectory(self.n)
+        res = ruckig.Ruckig(self.n).calculate(self.inp, traj)
+        if res not in (_WORKING, _FINISHED):
+            raise LimitError(f"no trajectory within the limits (ruckig: {res})")
+        return float(traj.duration)
+
+    def step(self, t: float, x: list[float], xd: list[float], xdd: list[float]) -> TrackOut:
+        if self.moving:
+            assert self.seg.position is not None
+            seed = np.array(self.prev_goal)
+            g = self.arm.solve_goal(self.seg.position, t + self.period, seed, self.seg.config)
+            self._pending_goal = g.tolist()
+            q, qd, qdd, done, _ = self.follow(self._pending_goal, x, xd, xdd)
+            return TrackOut(q, qd, qdd, done)
+        done = _update(self.otg, self.inp, self.out, f"to {self.seg.label or 'the goal'}")
+        out = self.out
+        return TrackOut(
+            list(out.new_position), list(out.new_velocity), list(out.new_acceleration), done
+        )
+
+    def accept(self, o: TrackOut) -> None:
+        if self.moving:
+            self.prev_goal = self._pending_goal
+        else:
+            self.out.pass_to_input(self.inp)
+
+
+class CartTracker(_Follower):
+    """A straight line and slerp of the tool, or following a moving goal in Cartesian space.
+
+    ``fit`` is the factor the segment's pre-check found (its limits times f, f², f³);
+    ``None`` runs the pre-check here.
+    """
+
+    cartesian = True
+
+    def __init__(
+        self,
+        arm: Arm,
+        seg: Segment,
+        t: float,
+        start: tuple[list[float], list[float], list[float]],
+        fit: float | None = None,
+    ) -> None:
+        from armature.control._cartesian_fit import fit_cartesian
+
+        self.arm = arm
+        self.seg = seg
+        self.moving = moves(seg)
+        self.n = 6
+        self.period = arm.period
+        self.zeros = [0.0] * 6
+        self.otg = ruckig.Ruckig(6, arm.period)
+        self.inp = inp = ruckig.InputParameter(6)
+        self.out = ruckig.OutputParameter(6)
+        q0, qd0, qdd0 = (np.array(v) for v in start)
+        T0, J = arm.pose_and_jacobian(q0)
+        self.R0 = T0[:3, :3].copy()
+        self.R0_rows: list[list[float]] = self.R0.tolist()
+        self.T = np.eye(4)  # the cycle's IK target, rewritten in place
+        v = J @ qd0
+        # the tool's acceleration J·q̈ + J̇·q̇ (J̇·q̇ by a finite difference along q̇): a
+        # Cartesian segment that starts while the joints accelerate has no jerk step
+        h = 1e-6
+        a = J @ qdd0 + (arm.robot.jacobian(q0 + h * qd0) @ qd0 - v) / h
+        R0T = self.R0.T
+        inp.control_interface = ruckig.ControlInterface.Position
+        inp.synchronization = ruckig.Synchronization.Phase
+        inp.current_position = [*T0[:3, 3], 0.0, 0.0, 0.0]
+        inp.current_velocity = [*v[:3], *(R0T @ v[3:])]
+        inp.current_acceleration = [*a[:3], *(R0T @ a[3:])]
+        lin, ang = arm.cartesian_limits()
+        s = seg.speed
+        inp.max_velocity = [lin[0] * s] * 3 + [ang[0] * s] * 3
+        inp.max_acceleration = [lin[1] * s * s] * 3 + [ang[1] * s * s] * 3
+        inp.max_jerk = [lin[2] * s**3] * 3 + [ang[2] * s**3] * 3
+        # the IK of the start pose differs from q0 by the solver's tolerance (~1e-7 rad):
+        # an offset that, unheeded, reads as a jerk of δ/dt³ in the first cycle. The
+        # path is solved relative to it (it stays constant, below any pose tolerance).
+        q_ik = np.array(arm.ik_list(T0, q0, "the start of the Cartesian path"))
+        d = q0 - q_ik
+        self.delta = d if float(np.abs(d).max()) < _DELTA_MAX else np.zeros(arm.dof)
+        self.delta_l: list[float] = self.delta.tolist()
+        self.x: list[float] = list(inp.current_position)
+        self.xd: list[float] = list(inp.current_velocity)
+        self.xdd: list[float] = list(inp.current_acceleration)
+        assert seg.position is not None
+        G = arm.goal_pose(seg.position, t + arm.period)
+        x = log_rel(self.R0_rows, G)
+        inp.target_position = x
+        inp.target_velocity = self.zeros
+        inp.target_acceleration = self.zeros
+        self.prev_goal = x
+        if fit is None:
+            fit = fit_cartesian(arm, self, q0, qd0, qdd0, seg.position.name)
+        self.fit = fit
+        self.scale(fit)
+        self._pending: tuple[list[float], list[float], list[float], list[float]] | None = None
+
+    def scale(self, f: float) -> None:
+        """Slow the segment: velocity limits times f, acceleration f², jerk f³."""
+        inp = self.inp
+        if f != 1.0:
+            inp.max_velocity = [v * f for v in inp.max_velocity]
+            inp.max_acceleration = [v * f * f for v in inp.max_acceleration]
+            inp.max_jerk = [v * f**3 for v in inp.max_jerk]
+        self.vmax = list(inp.max_velocity)
+        self.vlim = [v * 0.9 for v in self.vmax]
+
+    def step(self, t: float, q: list[float], qd: list[float], qdd: list[float]) -> TrackOut:
+        arm = self.arm
+        if self.moving:
+            assert self.seg.position is not None
+            g = log_rel(self.R0_rows, arm.goal_pose(self.seg.position, t + self.period))
+            x, xd, xdd, done, _ = self.follow(g, self.x, self.xd, self.xdd)
+            goal = g
+        else:
+            inp = self.inp
+            inp.current_position, inp.current_velocity = self.x, self.xd
+            inp.current_acceleration = self.xdd
+            done = _update(self.otg, inp, self.out, f"to position {self.seg.position.name!r}")  # type: ignore[union-attr]
+            out = self.out
+            x, xd, xdd = list(out.new_position), list(out.new_velocity), list(out.new_acceleration)
+            goal = self.prev_goal
+        T = exp_pose(self.R0_rows, x, self.T)
+        q_new = arm.ik_list(T, np.array(q), "the Cartesian path")
+        q_new = [a + b for a, b in zip(q_new, self.delta_l, strict=True)]
+        qd_new, qdd_new = joint_rates(arm.robot, np.array(q_new), self.R0, x, xd, xdd)
+        self._pending = (x, xd, xdd, goal)
+        return TrackOut(q_new, qd_new, qdd_new, done)
+
+    def accept(self, o: TrackOut) -> None:
+        # the Cartesian state moves on only once its joint command passed the gate
+        assert self._pending is not None
+        self.x, self.xd, self.xdd, self.prev_goal = self._pending
+
+
+def joint_rates(
+    robot: Any,
+    q: FloatArray,
+    R0: FloatArray,
+    x: list[float],
+    xd: list[float],
+    xdd: list[float],
+) -> tuple[list[float], list[float]]:
+    """The joint velocity and acceleration of a Cartesian state, from the Jacobian.
+
+    ``x = [p, φ]`` with the tool orientation ``R0·exp(φ)``: the tool's angular velocity is
+    ``R0·Jl(φ)·φ̇`` (``Jl`` the left Jacobian of SO(3)); ``q̇ = J⁺·[ṗ; ω]`` and
+    ``q̈ = J⁺·([p̈; α] − J̇·q̇)``, ``J̇·q̇`` by a finite difference along ``q̇`` (the term
+    ``J̇l·φ̇`` of α is left out: second order in the segment's rotation). Unlike finite
+    differences of IK solutions this is the profile's own state: exactly zero at rest.
+
+    Args:
+        robot: The robot (its base-frame Jacobian at T6, shape (6, dof)).
+        q: Joint positions [rad | m], shape (dof,).
+        R0: The segment's start orientation, shape (3, 3).
+        x: Cartesian position ``[p, φ]`` [m, rad], length 6.
+        xd: Its velocity [m/s, rad/s], length 6.
+        xdd: Its acceleration [m/s², rad/s²], length 6.
+
+    Returns:
+        ``(q̇, q̈)`` as lists of length dof.
+    """
+    J = robot.jacobian(q)
+    Jl = _left_jacobian(x[3], x[4], x[5])
+    RJ = R0 @ Jl
+    v = np.empty(6)
+    a = np.empty(6)
+    v[:3] = xd[:3]
+    v[3:] = RJ @ xd[3:]
+    a[:3] = xdd[:3]
+    a[3:] = RJ @ xdd[3:]
+    square = J.shape[1] == 6
+    qd = np.linalg.solve(J, v) if square else np.linalg.lstsq(J, v, rcond=None)[0]
+    sp = float(np.abs(qd).max())
+    if sp > 0.0:
+        h = 1e-7 / sp  # a step of 1e-7 rad along q̇
+        a -= (robot.jacobian(q + h * qd) @ qd - J @ qd) / h
+    qdd = np.linalg.solve(J, a) if square else np.linalg.lstsq(J, a, rcond=None)[0]
+    return qd.tolist(), qdd.tolist()
+
+
+def _left_jacobian(x: float, y: float, z: float) -> FloatArray:
+    """The left Jacobian of SO(3) at the rotation vector ``(x, y, z)``."""
+    th2 = x * x + y * y + z * z
+    K = np.array([[0.0, -z, y], [z, 0.0, -x], [-y, x, 0.0]])
+    if th2 < 1e-8:  # series: the closed form loses its digits
+        return np.eye(3) + 0.5 * K + K @ K / 6.0
+    th = math.sqrt(th2)
+    return np.eye(3) + (1.0 - math.cos(th)) / th2 * K + (th - math.sin(th)) / (th2 * th) * K @ K
+
+
+class Brake:
+    """A controlled stop at the arm's full limits, from the last accepted command.
+
+    The plan of ``_stopping`` — along the joint-space line when the state is on one,
+    else joint by joint — sampled at the control period: the very profile the safety gate
+    checked when it accepted that command.
+    """
+
+    cartesian = False
+    moving = False
+
+    def __init__(self, arm: Arm, reason: str) -> None:
+        self.reason = reason
+        lim = arm.limits
+        self.plan = plan_stop(
+            arm.q.tolist(),
+            arm.qd.tolist(),
+            arm.qdd.tolist(),
+            lim.velocity.tolist(),
+            lim.acceleration.tolist(),
+            lim.jerk.tolist(),
+        )
+        self.dt = arm.period
+        self.k = 0  # samples accepted
+
+    def step(self, t: float, q: list[float], qd: list[float], qdd: list[float]) -> TrackOut:
+        tk = (self.k + 1) * self.dt
+        qn, qdn, qddn = self.plan.at(tk)
+        return TrackOut(qn, qdn, qddn, tk >= self.plan.duration)
+
+    def accept(self, o: TrackOut) -> None:
+        self.k += 1
