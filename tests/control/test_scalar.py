@@ -42,7 +42,7 @@ def test_exp_pose_and_log_rel_match_so3_exp_and_log():
 @pytest.mark.parametrize(
     ("A", "why"),
     [
-        (np.eye(3), r"\(4, 4\)"),
+        (np.eye(3), "(4, 4)"),
         (np.where(np.eye(4) > 0, np.nan, 0.0), "non-finite"),
         (np.vstack([np.eye(4)[:3], [0, 0, 0.1, 1]]), "last row"),
         (np.diag([1.0, 1.0, 1.0 + 1e-5, 1.0]), "orthonormal"),
