@@ -799,17 +799,14 @@ def test_table_under_comma_decimal_locale(tmp_path):
     found = _comma_locale(tmp_path)
     env = dict(os.environ, LC_ALL="de_DE.UTF-8", LC_NUMERIC="de_DE.UTF-8")
     if found is None:
-        # No comma locale can be made here: the env vars alone are still set (Python's
-        # float() never reads them), and the subprocess reports the decimal point it saw.
-        setup = "import locale"
-    else:
-        name, extra = found
-        env.update(extra, LC_ALL=name, LC_NUMERIC=name)
-        setup = (
-            "import locale\n"
-            f"locale.setlocale(locale.LC_ALL, {name!r})\n"
-            "assert locale.localeconv()['decimal_point'] == ','"
-        )
+        # without a comma locale the run would be the plain table again: say so, not pass
+        pytest.skip("no comma-decimal locale installed, and none can be built here")
+    name, extra = found
+    env.update(extra, LC_ALL=name, LC_NUMERIC=name)
+    setup = (
+        "import locale\n"
+        f"locale.setlocale(locale.LC_ALL, {name!r})\n"
+        "assert locale.localeconv()['decimal_point'] == ','"
+    )
     out = _run([], setup, "repr(locale.localeconv()['decimal_point'])", env)
-    if found is not None:
-        assert out.split()[-1] == "','"
+    assert out.split()[-1] == "','"
