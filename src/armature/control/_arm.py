@@ -47,6 +47,11 @@ __all__ = ["Arm", "warm_kernels"]
 
 FloatArray = NDArray[np.float64]
 Tracker = JointTracker | CartTracker
+_RATES = frozenset(
+    ("velocity", "acceleration", "position step", "velocity step", "jerk", "velocity while braking")
+)
+_RETRIES = 4
+_SLOW = 0.7  # per retry: velocity x0.7, acceleration x0.49, jerk x0.34
 _JUMP = 4.0  # a reading may move this many times the velocity limit's one-cycle travel
 
 
@@ -110,6 +115,7 @@ class Arm:
         self.settle_time = 0.0
         self.held = True
         self.refused = 0  # commands the gate refused (each faulted its segment)
+        self.slowed = 0  # Cartesian commands the gate sent back to be slowed
         self.unsafe = 0  # brake commands sent although refused (never, by design)
         self._prep: tuple[Segment, Future[float], tuple[float, ...]] | None = None
         self.measured = Measured()
@@ -403,6 +409,20 @@ class Arm:
             out, source = self._brake_step(t), self.brake
         q0, qd0, qdd0 = self._commanded()
         verdict = self.gate.check(out.q, out.qd, out.qdd, q0, qd0, qdd0)
+        if verdict is not None and source is self.tracker and isinstance(source, CartTracker):
+            # a Cartesian tracker whose joint rates exceed a rate limit (its pre-check
+            # sampled a fixed goal; a moving one asks more) slows down and tries again
+            # from the same state: its state moves only once a command is accepted
+            tries = 0
+            while verdict is not None and verdict.quantity in _RATES and tries < _RETRIES:
+                tries += 1
+                self.slowed += 1
+                source.scale(_SLOW)
+                try:
+                    out = source.step(t, q0, qd0, qdd0)
+                except Exception:  # noqa: BLE001 - the first verdict stands
+                    break
+                verdict = self.gate.check(out.q, out.qd, out.qdd, q0, qd0, qdd0)
         if verdict is not None:
             self.refused += 1
             if source is not self.brake or source is None:

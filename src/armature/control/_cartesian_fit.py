@@ -92,8 +92,7 @@ def fit_cartesian(
             qd1, qdd1 = (np.array(u) for u in joint_rates(arm.robot, q1, tr.R0, x, xd, xdd))
             rv = max(rv, float(np.max(np.abs(qd1) / v)))
             ra = max(ra, float(np.max(np.abs(qdd1) / a)))
-            if k > 1:  # the first step's jerk is the start's (a joint state at rest)
-                rj = max(rj, float(np.max(np.abs(qdd1 - qdd) / h / j)))
+            rj = max(rj, float(np.max(np.abs(qdd1 - qdd) / h / j)))
             q, qdd = q1, qdd1
         worst = max(rv, math.sqrt(ra), math.cbrt(rj))
         if worst <= _FILL:
