@@ -15,14 +15,22 @@ Each repeat times the batch and the single calls back to back for every N (inter
 the table gives min over the repeats for the ratios, the median and the run-to-run range.
 JIT warm-up is excluded.
 
+A second table puts the batch FK and Jacobian of 10,000 UR5 poses under load: as the machine
+is found, then with one more core kept busy by a burner process. It times the public call
+(which picks one thread or numba's pool per call, measuring both:
+``armature.kinematics._fk.BatchDispatch``) against the one-thread kernel and the pool
+kernel called directly; the public call must never be much slower than one thread.
+
     python benchmarks/bench_batch.py                 # full, a few minutes
     python benchmarks/bench_batch.py --quick         # smoke test, < 60 s
     python benchmarks/bench_batch.py --out benchmarks/results/batch.md
+    python benchmarks/bench_batch.py --load-only     # only the table under load
 """
 
 from __future__ import annotations
 
 import argparse
+import multiprocessing
 import os
 import statistics
 import sys
@@ -156,7 +164,111 @@ def _layer() -> str:
         return "none started"
 
 
-def report(points: list[Point], args, elapsed: float) -> str:
+def _burn() -> None:  # pragma: no cover - runs in the burner process
+    """Keep one core busy (pinned to the last CPU this process may use) until killed."""
+    try:
+        os.sched_setaffinity(0, {max(os.sched_getaffinity(0))})
+    except (AttributeError, OSError):
+        pass
+    x = 0
+    while True:
+        x += 1
+
+
+def _loadavg() -> str:
+    try:
+        with open("/proc/loadavg") as f:
+            return " ".join(f.read().split()[:3])
+    except OSError:
+        return "n/a"
+
+
+class _Forced:
+    """A stand-in for a BatchDispatch that always takes one path (the baselines)."""
+
+    pooled = False
+
+    def __init__(self, use_pool: bool) -> None:
+        self.use_pool = use_pool
+
+    def run(self, serial, pool, model, Q, *outs) -> None:  # noqa: ANN001
+        (pool if self.use_pool else serial)(model, Q, *outs)
+
+
+def load_rows(repeats: int, n: int = 10_000, rounds: int = 3) -> list[str]:
+    """Rows of the table under load: the public call against one thread and the pool.
+
+    Each path is timed in blocks of its own calls (the baselines are the public call with
+    the dispatch forced), one thread first and the pool last, then a pause: a pool's
+    threads spin a while after a parallel region and would slow whatever runs next.
+    """
+    from armature.kinematics import _fk, _jacobian
+
+    ur5 = am.Robot.from_urdf(ROBOTS_DIR / "ur5.urdf", tip="tool0")
+    Q = ur5.random_q(n, seed=1)
+    calls = {"fk": (ur5.fk, _fk, "_FK_BATCH"), "jacobian": (ur5.jacobian, _jacobian, "_JAC_BATCH")}
+    rows = []
+    for condition in ("as found", "one more core busy"):
+        burner = None
+        if condition != "as found":
+            burner = multiprocessing.get_context("spawn").Process(target=_burn, daemon=True)
+            burner.start()
+            time.sleep(1.0)  # let it take its core
+        try:
+            load = _loadavg()
+            for name, (f, module, attr) in calls.items():
+                auto = getattr(module, attr)
+                times: dict[str, list[float]] = {"one": [], "public": [], "pool": []}
+                pooled = 0
+                for _ in range(rounds):
+                    for key in times:
+                        disp = auto if key == "public" else _Forced(key == "pool")
+                        setattr(module, attr, disp)
+                        try:
+                            f(Q)  # warm
+                            for _ in range(repeats):
+                                t0 = time.perf_counter()
+                                f(Q)
+                                times[key].append(time.perf_counter() - t0)
+                                pooled += key == "public" and auto.pooled
+                        finally:
+                            setattr(module, attr, auto)
+                        time.sleep(0.3)
+                med = {k: statistics.median(v) for k, v in times.items()}
+                mean = {k: statistics.fmean(v) for k, v in times.items()}
+                rows.append(
+                    f"| robot.{name}(Q), UR5 | {n:,} | {condition} (load {load}) |"
+                    f" {med['public'] * 1e3:.2f} / {mean['public'] * 1e3:.2f} |"
+                    f" {med['one'] * 1e3:.2f} / {mean['one'] * 1e3:.2f} |"
+                    f" {med['pool'] * 1e3:.2f} / {mean['pool'] * 1e3:.2f} |"
+                    f" {mean['public'] / mean['one']:.2f} |"
+                    f" {pooled}/{rounds * repeats} |"
+                )
+        finally:
+            if burner is not None:
+                burner.kill()
+                burner.join()
+    return rows
+
+
+def load_table(rows: list[str], repeats: int) -> list[str]:
+    return [
+        "## Under load: one thread or the pool",
+        "",
+        f"10,000 poses; 3 rounds of {repeats} calls per path, each path in blocks of its own;"
+        " ms per call, median / mean (the mean carries the public call's occasional probe of"
+        " the pool). *one thread* and *pool*: the public call with its choice forced."
+        " *public / one thread*: means. *pool used*: public calls whose rest ran on the pool"
+        " (probes included). A burner process pinned to one CPU makes the busy core.",
+        "",
+        "| call | N | machine | public ms | one thread ms | pool ms | public / one thread |"
+        " pool used |",
+        "|---|--:|---|--:|--:|--:|--:|--:|",
+        *rows,
+    ]
+
+
+def report(points: list[Point], args, elapsed: float, load: list[str]) -> str:
     import numba
 
     lines = [
@@ -187,6 +299,7 @@ def report(points: list[Point], args, elapsed: float) -> str:
             f" {max(p.t_batch) / lo:.2f} | {_us(s_lo)} | {lo / s_lo:.2f} |"
             f" {statistics.median(p.cores):.2f} | {_threads_busy(p.work)} |"
         )
+    lines += ["", *load_table(load, args.load_repeat)]
     lines += ["", "## Environment", "", markdown_env(environment())]
     return "\n".join(lines) + "\n"
 
@@ -196,7 +309,16 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--quick", action="store_true", help="fewer sizes and repeats (< 60 s)")
     ap.add_argument("--repeat", type=int, default=15)
     ap.add_argument("--out", type=Path, default=None, help=f"markdown output (e.g. {RESULTS})")
+    ap.add_argument("--load-only", action="store_true", help="only the table under load")
+    ap.add_argument("--load-repeat", type=int, default=300, help="calls per cell under load")
     args = ap.parse_args(argv)
+    if args.load_only:
+        text = "\n".join(load_table(load_rows(args.load_repeat), args.load_repeat))
+        text += "\n\n## Environment\n\n" + markdown_env(environment()) + "\n"
+        if args.out:
+            args.out.write_text(text, encoding="utf-8")
+        print(text)
+        return 0
     if args.quick:
         args.repeat = 3
         sizes = ([1, 100, 10_000], [1, 100, 1000], [1, 10])
@@ -207,7 +329,8 @@ def main(argv: list[str] | None = None) -> int:
     started = time.perf_counter()
     pts = _points(*sizes)
     run(pts, args.repeat, budget)
-    text = report(pts, args, time.perf_counter() - started)
+    load = load_rows(args.load_repeat // (5 if args.quick else 1))
+    text = report(pts, args, time.perf_counter() - started, load)
     if args.out:
         args.out.parent.mkdir(parents=True, exist_ok=True)
         args.out.write_text(text, encoding="utf-8")

@@ -3,7 +3,9 @@
 from __future__ import annotations
 
 import math
-from typing import TYPE_CHECKING
+import os
+import time
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -13,7 +15,7 @@ from armature._errors import InputError
 if TYPE_CHECKING:
     from armature.model._robot import Robot
 
-__all__ = ["as_q", "fk", "fk_all", "fk_link", "kernels"]
+__all__ = ["BatchDispatch", "as_q", "fk", "fk_all", "fk_link", "kernels"]
 
 _F64 = np.dtype(np.float64)
 _ndarray = np.ndarray
@@ -22,6 +24,104 @@ _empty = np.empty
 # call; from here on the work (a 7-DOF block FK is ~60 ns a pose) outweighs waking
 # numba's thread pool, and two threads halve the time.
 _SERIAL_BELOW = 1_000
+
+
+#: Serial seconds a slow pool probe must be repaid by, as a multiple of what it lost,
+#: before the pool is tried again (bounds the probes' cost to 1/10 of the serial time);
+#: doubled at each slow probe in a row, up to 2**_MAX_STRIKES times.
+_REPAY = 10.0
+_MAX_STRIKES = 7
+
+
+def _cores() -> int:
+    """CPUs this process may run on (its affinity mask), 1 if unknown."""
+    try:
+        return len(os.sched_getaffinity(0))
+    except (AttributeError, OSError):  # pragma: no cover - not Linux
+        return os.cpu_count() or 1
+
+
+class BatchDispatch:
+    """Runs a batch kernel on one thread or on numba's pool, whichever is faster now.
+
+    The pool wins on an idle machine (two cores: about twice as fast) and loses badly on a
+    busy one: a parallel region ends when its slowest thread does, and a thread whose core
+    runs another process waits for the scheduler (measured on this 2-core machine with the
+    other core busy: 16 ms for 10,000 UR5 poses on the pool against 0.5 ms on one thread).
+    So each call measures rather than guesses: the head of the batch (1/32, at least 256
+    rows) runs on the calling thread, which prices one thread now; the rest runs on the pool
+    while the pool was last measured faster per row, or when it has not been measured yet.
+    A pool slower than one thread is left alone until the serial work done since repays
+    ``_REPAY`` times what its probe lost (twice that after two slow probes in a row, and so
+    on up to 1280 times), then tried again: a machine that becomes idle gets its pool back,
+    and on one that stays busy the probes cost at most a tenth of the serial time, soon
+    well under 1 %. Nothing is shared between calls but a few numbers; concurrent calls
+    race harmlessly on them.
+
+    Attributes:
+        serial_s: Time per row on one thread [s]: the lowest measured lately.
+        pool_s: Last measured time per row on the pool [s] (NaN: never measured).
+        lost_s: What the last slow pool probe lost against one thread [s].
+        repaid_s: Serial time run since that probe [s].
+        strikes: Slow probes in a row.
+        pooled: Whether the last call used the pool for its rest.
+    """
+
+    __slots__ = ("lost_s", "pool_s", "pooled", "repaid_s", "serial_s", "strikes")
+
+    def __init__(self) -> None:
+        self.serial_s = math.nan
+        self.pool_s = math.nan
+        self.lost_s = 0.0
+        self.repaid_s = 0.0
+        self.strikes = 0
+        self.pooled = False
+
+    def run(self, serial: Any, pool: Any, model: Any, Q: Any, *outs: Any) -> None:
+        """``serial(model, Q, *outs)`` or ``pool(model, Q, *outs)``, split by rows as above.
+
+        Args:
+            serial: The one-thread kernel.
+            pool: The same kernel with ``prange`` (numba's thread pool).
+            model: The packed chain.
+            Q: Joint rows, shape (N, dof), C-contiguous.
+            outs: Output arrays with N leading rows, C-contiguous.
+        """
+        n = Q.shape[0]
+        head = max(256, n // 32)
+        if n < _SERIAL_BELOW or head >= n or _cores() < 2:
+            serial(model, Q, *outs)
+            self.pooled = False
+            return
+        t0 = time.perf_counter()
+        serial(model, Q[:head], *(o[:head] for o in outs))
+        t1 = time.perf_counter()
+        s = (t1 - t0) / head
+        # one thread's price: the lowest seen lately (a head preempted once must not make
+        # the pool look fast), allowed to rise 10 % a call when the machine slows down
+        grown = 1.1 * self.serial_s
+        ref = self.serial_s = grown if grown < s else s  # NaN (first call): s
+        rest = n - head
+        # NaN (never measured) compares False: the pool is probed
+        owed = _REPAY * 2.0 ** min(self.strikes - 1, _MAX_STRIKES) * self.lost_s
+        if self.pool_s >= ref and self.repaid_s < owed:
+            serial(model, Q[head:], *(o[head:] for o in outs))
+            self.repaid_s += time.perf_counter() - t1
+            self.pooled = False
+            return
+        pool(model, Q[head:], *(o[head:] for o in outs))
+        dt = time.perf_counter() - t1
+        self.pool_s = dt / rest
+        self.pooled = True
+        if self.pool_s >= ref:  # slower than one thread: serial until this is repaid
+            self.lost_s = dt - rest * ref
+            self.repaid_s = 0.0
+            self.strikes += 1
+        else:
+            self.strikes = 0
+
+
+_FK_BATCH = BatchDispatch()
 
 
 def _entry(dispatcher):  # type: ignore[no-untyped-def]
@@ -132,7 +232,7 @@ def fk(robot: Robot, q: ArrayLike, link: str | None = None) -> NDArray[np.float6
     flat = arr.reshape(math.prod(lead), arr.shape[-1])
     outs = _empty((flat.shape[0], 4, 4))
     K = kernels()
-    (K.fk_batch_serial if flat.shape[0] < _SERIAL_BELOW else K.fk_batch)(model, flat, outs)
+    _FK_BATCH.run(K.fk_batch_serial, K.fk_batch, model, flat, outs)
     return outs.reshape(*lead, 4, 4)
 
 

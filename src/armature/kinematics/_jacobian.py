@@ -8,7 +8,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from armature.kinematics._fk import _F64, _SERIAL_BELOW, _entry, as_q, kernels
+from armature.kinematics._fk import _F64, _SERIAL_BELOW, BatchDispatch, _entry, as_q, kernels
 
 if TYPE_CHECKING:
     from armature.model._robot import Robot
@@ -21,6 +21,9 @@ __all__ = [
     "jacobian_tool",
     "manipulability",
 ]
+
+# one thread or the pool, whichever is faster now (see BatchDispatch)
+_JAC_BATCH = BatchDispatch()
 
 
 def _load_jac_single(model, q, T, J):  # type: ignore[no-untyped-def]
@@ -97,7 +100,7 @@ def jacobian_and_pose(
     Js = _empty((n, 6, dof))
     Ts = _empty((n, 4, 4))
     K = kernels()
-    (K.jac_batch_serial if n < _SERIAL_BELOW else K.jac_batch)(model, flat, Ts, Js)
+    _JAC_BATCH.run(K.jac_batch_serial, K.jac_batch, model, flat, Ts, Js)
     return Js.reshape(*lead, 6, dof), Ts.reshape(*lead, 4, 4)
 
 
