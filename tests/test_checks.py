@@ -238,6 +238,10 @@ def test_reasons_name_the_broken_part_and_the_remedy():
     assert "last row" in pose_problem(np.diag([1.0, 1.0, 1.0, 1.1]))
     assert "non-finite" in pose_problem(np.full((4, 4), np.nan))
     assert "(4, 4)" in pose_problem(np.eye(3))
+    assert pose_problem(np.eye(4).tolist()) is None  # array-like, as a user callable returns
+    assert "not an array of numbers" in pose_problem([[1, 2], [3]])
+    assert "not an array of numbers" in pose_problem(np.full((4, 4), "x"))
+    assert "(4, 4)" in pose_problem(None)
 
 
 def test_six_decimal_rounding_is_told_how_to_repair():

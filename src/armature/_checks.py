@@ -91,23 +91,32 @@ def check_pose(arr: NDArray[np.float64], argument: str) -> None:
         _diagnose(arr[None], argument, 0)
 
 
-def pose_problem(T: NDArray[np.floating]) -> str | None:
+def pose_problem(T: ArrayLike) -> str | None:
     """Why ``T`` is not a pose by the module's rule (a message), or ``None`` when it is one.
 
     For callers that raise their own error type or report the reason elsewhere (the
     control loop's functional transforms); the others use :func:`as_pose`.
 
     Args:
-        T: Candidate pose, a numeric array of any shape (only (4, 4) can pass).
+        T: Candidate pose: anything array-like (only a (4, 4) array of numbers can pass).
 
     Returns:
         ``None`` for a pose; else the reason, the text of :func:`as_pose`'s error.
     """
-    if T.shape != (4, 4):
-        return f"expected a (4, 4) homogeneous transform, got {T.shape}"
-    if _is_pose(T):  # type: ignore[arg-type]
-        return None
-    return _reason(np.asarray(T, dtype=np.float64), "")
+    if T.__class__ is not _ndarray:
+        try:
+            T = np.asarray(T, dtype=np.float64)
+        except (TypeError, ValueError) as exc:
+            return f"not an array of numbers ({exc})"
+    if T.shape != (4, 4):  # type: ignore[union-attr]
+        return f"expected a (4, 4) homogeneous transform, got {T.shape}"  # type: ignore[union-attr]
+    try:
+        if _is_pose(T):  # type: ignore[arg-type]
+            return None
+        arr = np.asarray(T, dtype=np.float64)
+    except (TypeError, ValueError) as exc:  # an object or string array
+        return f"not an array of numbers ({exc})"
+    return _reason(arr, "")
 
 
 def _is_pose(arr: NDArray[np.float64]) -> bool:
