@@ -306,6 +306,13 @@ class Arm:
             )
         if self.state in (ArmState.ESTOPPED, ArmState.FAULTED):
             self.state = ArmState.STOPPING if self.brake is not None else ArmState.IDLE
+            if self.brake is None and np.isfinite(self.q_meas).all():
+                # resume from where the robot is held, not from where it was last told to
+                # be (a fault may have left the two apart): no motion, no jump
+                self.q[:] = np.clip(self.q_meas, self.lower, self.upper)
+                self.qd[:] = 0.0
+                self.qdd[:] = 0.0
+            self._q_prev_meas[:] = self.q_meas
         self.latched = None
         if isinstance(self.error, (EStopError, DriverError)):
             self.error = None
@@ -534,6 +541,7 @@ class Arm:
         if self.state == ArmState.FAULTED:
             self.q_meas[:] = q
             self.qd_meas[:] = port.qd
+            self._q_prev_meas[:] = q
             return
         if not (np.isfinite(q).all() and np.isfinite(port.qd).all()):
             bad = int(np.flatnonzero(~(np.isfinite(q) & np.isfinite(port.qd)))[0])
