@@ -190,7 +190,7 @@ def test_play_takes_a_trajectory_and_a_controller_log(viewer: Viewer, puma: am.R
     assert np.allclose(viewer.q(), traj.position(traj.duration), atol=1e-12)
     log = am.control.Log.from_rows(
         np.column_stack([np.linspace(0, 0.2, 11)] + [np.zeros((11, 6))] * 3
-                        + [np.tile(Q_PUMA, (11, 1))]),
+                        + [np.tile(Q_PUMA, (11, 1)), np.zeros(11)]),  # last: the arm state
         6,
     )  # fmt: skip
     pb = viewer.play(log, speed=2.0)
