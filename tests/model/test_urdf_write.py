@@ -77,6 +77,7 @@ def test_special_characters_escaped():
 # ---- random valid descriptions -----------------------------------------------------------
 finite = st.floats(-1e3, 1e3, allow_nan=False, allow_infinity=False)
 pos = st.floats(0, 1e3, allow_nan=False, allow_infinity=False)
+rate = st.floats(1e-6, 1e3, allow_nan=False, allow_infinity=False)
 angle = st.floats(-math.pi, math.pi, allow_nan=False)
 # XML-safe names, markup characters and non-ASCII included; not whitespace-only (refused).
 names = st.text("ab_-.<&\"' \u00e9\u4e2d", min_size=1, max_size=6).filter(str.strip)
@@ -176,8 +177,10 @@ def descriptions(draw):
             lo, hi = sorted([draw(finite), draw(finite)])
             if jtype == "continuous":
                 lo, hi = -math.inf, math.inf
-            acc = draw(pos) if version12 and draw(st.booleans()) else math.inf
-            lim = JointLimits(lo, hi, draw(pos), draw(st.one_of(pos, st.just(math.inf))), acc)
+            acc = draw(rate) if version12 and draw(st.booleans()) else math.inf
+            # a rate of 0 is URDF's "not given" and reads back as inf: draw > 0 or inf
+            lim = JointLimits(lo, hi, draw(st.one_of(rate, st.just(math.inf))),
+                              draw(st.one_of(rate, st.just(math.inf))), acc)  # fmt: skip
         mimic = None
         if joints and draw(st.booleans()):
             mimic = Mimic(

@@ -431,9 +431,15 @@ _FMAX = float(np.finfo(np.float64).max)
 
 
 def _unbounded_max(lim: JointLimits) -> JointLimits:
-    """Float max in a limit is how a written URDF says "unbounded" (see Robot.to_urdf)."""
+    """The one reading of a model's rate limits: ``inf`` wherever none is given.
+
+    A URDF must write ``effort`` and ``velocity``, and writes ``0`` where the limit is not
+    known (the ROS wiki's PUMA 560; ROS tools read ``0`` as "no limit" too); older
+    armature versions wrote float max. Both mean unbounded here, for the planners and the
+    controller alike.
+    """
     vals = {
-        k: (np.inf if getattr(lim, k) >= _FMAX else getattr(lim, k))
+        k: (np.inf if not (0.0 < getattr(lim, k) < _FMAX) else getattr(lim, k))
         for k in ("effort", "velocity", "acceleration", "jerk")
     }
     return JointLimits(lower=lim.lower, upper=lim.upper, **vals)

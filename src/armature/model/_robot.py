@@ -735,8 +735,9 @@ class Robot:
 def _finite_limits(j: Joint) -> Joint:
     """A continuous joint's (meaningless) position bounds written as URDF's default 0.
 
-    Unbounded rates stay ``inf``: the writer omits those attributes (see
-    :mod:`armature.model._urdf_write`), so a round trip keeps "no limit given".
+    Unbounded rates stay ``inf``: the writer says "not given" for them (effort and
+    velocity ``0``, no acceleration or jerk; see :mod:`armature.model._urdf_write`), so a
+    round trip keeps them unbounded.
     """
     lim = j.limits
     if lim is None or j.type != "continuous":

@@ -261,15 +261,30 @@ class _Parser(Reader):
         lo = self.num(node, "lower", 0.0, allow_inf=True)
         hi = self.num(node, "upper", 0.0, allow_inf=True)
 
-        def rate(k: str) -> float:
+        def given(k: str) -> float | None:
             # not kinematics: a bad or missing value is unbounded, with a warning
-            got = self.soft(
+            return self.soft(
                 lambda: self.nonneg(node, k, self.num(node, k, allow_inf=True)),
                 "taken as unbounded",
             )
-            return math.inf if got is None else got
 
-        effort, velocity = rate("effort"), rate("velocity")
+        def rate(k: str) -> float:
+            # 0 is how URDF files say "not known" (effort and velocity are required): the
+            # one reading of it is "no limit", for the planners and the controller alike
+            got = given(k)
+            return math.inf if not got else got
+
+        effort, velocity = given("effort"), given("velocity")
+        if velocity == 0.0 and effort not in (0.0, None):
+            # a 0 velocity beside a real effort (the ROS wiki's PUMA 560) may be meant or a
+            # slip: say how it is read, at load; never an error under strict (the file is
+            # legitimate). Both 0 state no rate at all (how the writer says unbounded).
+            self.warnings.append(URDFWarning(
+                self.err(node, "velocity limit 0", "velocity"),
+                "read as unspecified (no velocity limit; a planner that needs one asks for it)",
+            ))  # fmt: skip
+        effort = math.inf if not effort else effort
+        velocity = math.inf if not velocity else velocity
         extra = {}
         for k in ("acceleration", "jerk"):
             if node.get(k) is not None:

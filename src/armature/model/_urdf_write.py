@@ -8,7 +8,11 @@ format) and model states are written from their typed form; extras are raw XML, 
 The version written is the description's, raised where a feature needs it (``capsule`` and
 nothing else needs 1.1; finite ``acceleration`` / ``jerk`` limits need 1.2). A revolute or
 prismatic joint without limits gets an unbounded ``<limit>`` (``±inf``, which the reader
-accepts), since URDF requires the element.
+accepts), since URDF requires the element. An unbounded (infinite) ``effort`` or
+``velocity``, which URDF requires, is written ``0`` — how URDF says "not given", and how the
+reader (and ROS tools) read it back — and an unbounded ``acceleration`` or ``jerk`` is left
+out, so a round trip keeps "no limit" with no stand-in number (float max) that other readers
+would take for a real limit.
 """
 
 from __future__ import annotations
@@ -113,16 +117,20 @@ def _joint(j: Joint) -> str:
         out.append(f'    <axis xyz="{_fs(axis)}"/>\n')
     lim = j.limits
     if lim is None and j.type in ("revolute", "prismatic"):
-        out.append('    <limit lower="-inf" upper="inf" effort="inf" velocity="inf"/>\n')
+        out.append('    <limit lower="-inf" upper="inf" effort="0" velocity="0"/>\n')
     elif lim is not None:
         s = "    <limit"
         if j.type != "continuous":
             s += f' lower="{_f(lim.lower)}" upper="{_f(lim.upper)}"'
-        s += f' effort="{_f(lim.effort)}" velocity="{_f(lim.velocity)}"'
-        if not math.isinf(lim.acceleration):
-            s += f' acceleration="{_f(lim.acceleration)}"'
-        if not math.isinf(lim.jerk):
-            s += f' jerk="{_f(lim.jerk)}"'
+        # URDF requires effort and velocity and says "not given" with 0 (as ROS tools
+        # and armature read it); the optional acceleration and jerk are left out
+        for k in ("effort", "velocity"):
+            v = getattr(lim, k)
+            s += f' {k}="{"0" if math.isinf(v) else _f(v)}"'
+        for k in ("acceleration", "jerk"):
+            v = getattr(lim, k)
+            if not math.isinf(v):
+                s += f' {k}="{_f(v)}"'
         out.append(s + "/>\n")
     if j.dynamics is not None:
         d = j.dynamics
