@@ -21,8 +21,9 @@ import numpy as np
 import ruckig
 from numpy.typing import NDArray
 
-from armature._errors import InputError, LimitError
+from armature._errors import InputError
 from armature.trajectory._kernels import RUCKIG_ROW, merge_ruckig, merge_ruckig_rest
+from armature.trajectory._ruckig_safe import calculate_safe
 
 __all__ = ["ruckig_pieces", "ruckig_plan"]
 
@@ -78,7 +79,9 @@ def ruckig_plan(
         The ruckig trajectory.
 
     Raises:
-        LimitError: ruckig found no trajectory within the limits (e.g. the position limits).
+        LimitError: ruckig found no trajectory within the limits (e.g. the position limits),
+            also after :func:`~armature.trajectory._ruckig_safe.calculate_safe` moved the
+            input off ruckig's numerical boundary cases; never a raw ``RuckigError``.
         InputError: ``sync`` is unknown.
     """
     dof = q0.size
@@ -106,16 +109,8 @@ def ruckig_plan(
             inp.minimum_duration = float(min_duration)
         calc = _slot(dof, bounded).calc
     traj = ruckig.Trajectory(dof)
-    try:
-        res = calc.calculate(inp, traj)
-    except RuntimeError as exc:  # ruckig's own input validation
-        raise _ruckig_error(str(exc), names) from None
-    if res not in _OK:
-        raise _ruckig_error(str(res), names)
+    calculate_safe(calc, inp, traj, names=names)
     return traj
-
-
-_OK = (ruckig.Result.Working, ruckig.Result.Finished)
 
 
 class _Slot:
@@ -201,32 +196,13 @@ def _slot(dof: int, bounded: bool) -> _Slot:
     return slot  # type: ignore[no-any-return]
 
 
-def _ruckig_error(text: str, names: tuple[str, ...]) -> LimitError:
-    joint = None
-    for i, n in enumerate(names):
-        if f"DoF {i}" in text or f"dof {i}" in text.lower():
-            joint = n
-            break
-    quantity = None
-    for q in ("position", "velocity", "acceleration", "jerk"):
-        if q in text.lower():
-            quantity = q
-            break
-    if "Positional" in text:
-        quantity = "position"
-    return LimitError(
-        f"no jerk-limited trajectory within the limits (ruckig: {text.strip()})",
-        joint=joint,
-        quantity=quantity,
-    )
-
-
 def ruckig_pieces(
     traj: ruckig.Trajectory,
     target: tuple[FloatArray, FloatArray, FloatArray] | None = None,
     *,
     from_rest: bool = False,
     start: FloatArray | None = None,
+    jerk_limited: bool = False,
 ) -> tuple[FloatArray, FloatArray]:
     """The piecewise-cubic profile of a ruckig trajectory, all joints on common breaks.
 
@@ -242,8 +218,12 @@ def ruckig_pieces(
             to save reading them back; ``None`` reads them.
         from_rest: The start velocities and accelerations were zero: no brake segments
             (ruckig brakes only a start state beyond the velocity/acceleration limits).
-        start: The start positions given to ruckig, shape (dof,); with ``from_rest`` and
-            ``target``, only durations and jerks are read and the states integrated.
+        start: The start positions given to ruckig, shape (dof,).
+        jerk_limited: Every jerk limit given to ruckig was finite. With ``from_rest``,
+            ``target`` and ``start`` too, only durations and jerks are read and the states
+            integrated (the fast path). Under an infinite jerk limit ruckig plans steps of
+            acceleration (or, with an infinite acceleration limit too, of velocity) with
+            zero jerk, which no integration of jerks reproduces: the states are read.
 
     Returns:
         ``(breaks, coefs)``: shapes (K + 1,) from 0 to the duration and (K, 4, dof) with
@@ -252,7 +232,7 @@ def ruckig_pieces(
     T = traj.duration
     profs = traj.profiles[0]
     dof = len(profs)
-    if from_rest and target is not None and start is not None:
+    if jerk_limited and from_rest and target is not None and start is not None:
         return _pieces_from_rest(T, profs, start, target)
     flat: list[float] = []
     tq: list[float] | None = None
@@ -298,7 +278,8 @@ def _pieces_from_rest(
     """:func:`ruckig_pieces` of a motion from rest: read durations and jerks only.
 
     Without brake segments each joint's first segment starts at ruckig's input state
-    ``(q0, 0, 0)``; the kernel integrates the rest.
+    ``(q0, 0, 0)``; the kernel integrates the rest. Only for profiles ruckig planned under
+    finite jerk limits: every change of acceleration is then a jerk segment.
     """
     dof = len(profs)
     flat: list[float] = []

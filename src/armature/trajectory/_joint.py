@@ -33,7 +33,7 @@ from armature.trajectory._trajectory import (
     merge_joints,
     trusted,
 )
-from armature.trajectory._via import lspb_via, via_velocities
+from armature.trajectory._via import lspb_via, lspb_via_tolerance, via_velocities
 
 __all__ = ["PROFILES", "plan_joint"]
 
@@ -173,6 +173,14 @@ def plan_joint(
         raise InputError("v_start", "via-point motions start and end at rest")
     T_req = None if duration is None else duration / speed_scale
 
+    if profile in ("cubic", "quintic") and T_req is None and len(Q) > 2:
+        # a via chain's segment times come from the limits: a moving joint needs one
+        moving = np.any(Q[1:] != Q[:-1], axis=0)
+        free = moving & ~np.isfinite(lim.velocity) & ~np.isfinite(lim.acceleration)
+        if profile == "quintic":
+            free &= ~np.isfinite(lim.jerk)
+        if np.any(free):
+            _raise_no_rate_limit(names, int(np.flatnonzero(free)[0]))
     # limits are positive or inf (never nan): a finite max means all are finite
     if profile in ("jerk", "trapezoid") and not (
         max(lim.velocity.tolist()) < np.inf
@@ -185,6 +193,9 @@ def plan_joint(
         from_rest = not ((has_v or has_a) and (v0.any() or a0.any()))
         traj = _segment(profile, Q[0], Q[1], v0, v1, a0, a1, lim, T_req, sync, names,
                         at_rest=not (has_v or has_a), from_rest=from_rest)  # fmt: skip
+    elif not np.any(Q[1:] != Q[:-1]):
+        # via points that all coincide: no motion, whatever the limits (none may be given)
+        traj = _hold(Q[0], names, T_req or 0.0)
     elif profile == "trapezoid":
         br, cf = lspb_via(Q, lim.velocity, lim.acceleration, names)
         traj = Trajectory(br, cf, names, profile="trapezoid")
@@ -206,9 +217,18 @@ def plan_joint(
         object.__setattr__(traj, field, value)
     if has_soft_limits(lim):
         f = soft_band_factor(traj, lim)
-        if f > 1.0 and np.isfinite(f) and not has_v:
+        # slowing down scales boundary velocities and accelerations: only from rest to rest
+        if f > 1.0 and np.isfinite(f) and not (has_v or has_a):
             traj = traj.scaled(f * (1 + 1e-9))
-    check_trajectory(traj, lim, mim, check_jerk=profile in ("jerk", "quintic"))
+    # the boundary states too: a planner that returns a motion missing its goal is a bug
+    # that no limit check sees (a profile that never moves respects every limit)
+    check_trajectory(traj, lim, mim, check_jerk=profile in ("jerk", "quintic"),
+                     q_start=Q[0], q_goal=Q[-1], v_start=v0, v_goal=v1,
+                     a_start=a0 if profile in ("jerk", "quintic") else None,
+                     a_goal=a1 if profile in ("jerk", "quintic") else None,
+                     via=Q[1:-1] if len(Q) > 2 else None,
+                     via_tol=lspb_via_tolerance(lim.velocity, lim.acceleration)
+                     if profile == "trapezoid" else None)  # fmt: skip
     return traj
 
 
@@ -262,10 +282,22 @@ def _segment(
         rt = ruckig_plan(q0, q1, v0, v1, a0, a1, lim.velocity, lim.acceleration, lim.jerk,
                          lower=lim.lower, upper=lim.upper, sync=sync, min_duration=T_req,
                          names=names, at_rest=at_rest)  # fmt: skip
+        if T_req is not None and rt.duration > T_req * (1 + 1e-12):
+            # ruckig takes the duration as a minimum and plans longer when it must
+            # (the joint named: the slowest one from rest, the closed form's)
+            Ti = min_time_jerk(D, lim.velocity, lim.acceleration, lim.jerk)
+            _raise_duration(T_req, rt.duration, int(np.argmax(Ti)), names)
         if rt.duration <= 0.0:
-            # a move below ruckig's resolution (~1e-15): it is already there
+            # a move below ruckig's time resolution: from rest to rest, the shortest
+            # quintic (its peaks are far inside every limit at the 1 ns floor, and it starts
+            # at q0 and ends at q1 exactly, which a hold at either cannot)
+            if at_rest:
+                Ti = min_time_quintic(D, lim.velocity, lim.acceleration, lim.jerk)
+                T = _pick_duration(float(Ti.max()), T_req, Ti, names)
+                return _poly("quintic", q0, q1, v0, v1, a0, a1, T, names).replace(profile="jerk")
             return _hold(q1, names, T_req or 0.0)
-        br, cf = ruckig_pieces(rt, (q1, v1, a1), from_rest=from_rest, start=q0)
+        br, cf = ruckig_pieces(rt, (q1, v1, a1), from_rest=from_rest, start=q0,
+                               jerk_limited=all_finite(lim.jerk))  # fmt: skip
         return trusted(br, cf, names, profile="jerk")
     if profile == "trapezoid":
         Ti = min_time_trapezoid(D, lim.velocity, lim.acceleration)
@@ -275,7 +307,8 @@ def _segment(
         T = _pick_duration(T_min, T_req, Ti, names)
         if sync == "phase":
             # one scalar LSPB s(t) in [0, 1] shared by all joints
-            with np.errstate(divide="ignore"):
+            # a subnormal |D| overflows the ratio to inf: that joint sets no bound
+            with np.errstate(divide="ignore", over="ignore"):
                 vs = float(np.min(np.where(D != 0, lim.velocity / np.abs(D), np.inf)))
                 as_ = float(np.min(np.where(D != 0, lim.acceleration / np.abs(D), np.inf)))
             Ts = float(min_time_trapezoid(1.0, vs, as_))
@@ -302,12 +335,7 @@ def _segment(
         if profile == "quintic":
             free &= ~np.isfinite(lim.jerk)
         if T_req is None and np.any(free):
-            i = int(np.flatnonzero(free)[0])
-            raise LimitError(
-                f"joint {names[i]!r} has neither a velocity nor an acceleration limit: pass"
-                " v_max / a_max or a duration",
-                joint=names[i], quantity="velocity", value=float("inf"), limit=None,
-            )  # fmt: skip
+            _raise_no_rate_limit(names, int(np.flatnonzero(free)[0]))
         if T_req is not None and T_req < float(Ti.max()) * (1 - 1e-12):
             # too short: report the peak that breaks its limit (joint, quantity, value)
             check_trajectory(_poly(profile, q0, q1, v0, v1, a0, a1, T_req, names), lim,
@@ -318,6 +346,14 @@ def _segment(
         return _poly(profile, q0, q1, v0, v1, a0, a1, T_req, names)
     T = _min_poly_time(profile, q0, q1, v0, v1, a0, a1, lim, names)
     return _poly(profile, q0, q1, v0, v1, a0, a1, T, names)
+
+
+def _raise_no_rate_limit(names, i: int) -> None:
+    raise LimitError(
+        f"joint {names[i]!r} has neither a velocity nor an acceleration limit: pass"
+        " v_max / a_max or a duration",
+        joint=names[i], quantity="velocity", value=float("inf"), limit=None,
+    )  # fmt: skip
 
 
 def _poly(profile, q0, q1, v0, v1, a0, a1, T, names) -> Trajectory:

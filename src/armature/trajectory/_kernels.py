@@ -13,6 +13,7 @@ and scalars, writes into caller-allocated outputs and returns a count or nothing
   piecewise cubics in closed form (piece ends and the roots of the next derivative).
 * :func:`cubic_check` — :func:`cubic_peaks` and :func:`limit_violation` in one call.
 * :func:`poly_peaks` — the same for any degree (grid, then Newton on the next derivative).
+* :func:`boundary_violation` — the first start or end state a trajectory misses.
 * :func:`eval_pp` — a piecewise polynomial and its derivatives at many times (binary
   search of the piece, Horner with derivatives), the sampler behind ``Trajectory.sample``.
 """
@@ -34,6 +35,7 @@ from numba import float64, int64, njit, types, void  # noqa: E402
 
 __all__ = [
     "RUCKIG_ROW",
+    "boundary_violation",
     "cubic_peaks",
     "eval_pp",
     "limit_violation",
@@ -499,3 +501,85 @@ def cubic_check(
     """
     cubic_peaks(breaks, coefs, hi, lo)
     return limit_violation(hi[:orders], lo[:orders], lower, upper, vel, acc, jerk, rtol)
+
+
+@njit(int64(_F1, _F3, _F2, _F2, _F2, _F1, _F1, _F1, _F1, _F1, float64), **_opts)
+def boundary_violation(
+    breaks, coefs, hi, lo, want, lower, upper, vel, acc, jerk, rtol
+):  # pragma: no cover - compiled
+    """First boundary state a trajectory misses (the test of ``check_boundary``), or -1.
+
+    The states at ``t = 0`` (piece 0 at τ = 0) and at the end (the last piece at its
+    length) are compared with ``want`` to ``rtol`` times the per-joint scales of
+    ``armature.trajectory._limits.state_scales``. A velocity is not compared where the
+    acceleration and jerk limits are infinite, nor an acceleration where the jerk limit is
+    (it may step at the ends).
+
+    Args:
+        breaks: Breakpoints, shape (K + 1,).
+        coefs: Ascending coefficients, shape (K, n + 1, dof).
+        hi: Maxima of the derivatives 0 … R - 1, shape (R, dof), R = 3 or 4.
+        lo: Minima, shape (R, dof).
+        want: Wanted ``q, q̇, q̈`` at the start (rows 0-2) and at the end (rows 3-5), shape
+            (6, dof); ``nan`` where not checked.
+        lower: Lower position limits, shape (dof,).
+        upper: Upper position limits, shape (dof,).
+        vel: Velocity limits, shape (dof,).
+        acc: Acceleration limits, shape (dof,).
+        jerk: Jerk limits, shape (dof,).
+        rtol: Relative tolerance.
+
+    Returns:
+        ``row · dof + joint`` of the first state missed (row as in ``want``), or -1.
+    """
+    K = coefs.shape[0]
+    n = coefs.shape[1]
+    dof = coefs.shape[2]
+    R = hi.shape[0]
+    T = breaks[K]
+    tau = breaks[K] - breaks[K - 1]
+    tiny = 2.2250738585072014e-308
+    for i in range(dof):
+        # magnitudes per order: the larger of the trajectory's peak and the finite limit
+        m0 = max(abs(hi[0, i]), abs(lo[0, i]))
+        if math.isfinite(lower[i]):
+            m0 = max(m0, abs(lower[i]))
+        if math.isfinite(upper[i]):
+            m0 = max(m0, abs(upper[i]))
+        m1 = max(abs(hi[1, i]), abs(lo[1, i]))
+        if math.isfinite(vel[i]):
+            m1 = max(m1, vel[i])
+        m2 = max(abs(hi[2, i]), abs(lo[2, i]))
+        if math.isfinite(acc[i]):
+            m2 = max(m2, acc[i])
+        m3 = max(abs(hi[3, i]), abs(lo[3, i])) if R > 3 else 0.0
+        if math.isfinite(jerk[i]):
+            m3 = max(m3, jerk[i])
+        sc0 = m0 + m1 * T + m2 * T * T + m3 * T * T * T
+        sc1 = m1 + m2 * T + m3 * T * T
+        sc2 = m2 + m3 * T
+        for row in range(6):
+            w = want[row, i]
+            if math.isnan(w):
+                continue
+            o = row % 3
+            if o == 1 and not math.isfinite(acc[i]) and not math.isfinite(jerk[i]):
+                continue
+            if o == 2 and not math.isfinite(jerk[i]):
+                continue
+            if row < 3:
+                # derivative o at τ = 0 of piece 0: o! · c_o
+                got = coefs[0, o, i] * (1.0 if o < 2 else 2.0) if o < n else 0.0
+            else:
+                # Horner on the o-th derivative of the last piece at τ
+                got = 0.0
+                for m in range(n - 1, o - 1, -1):
+                    f = 1.0
+                    for r in range(o):
+                        f *= m - r
+                    got = got * tau + f * coefs[K - 1, m, i]
+            sc = sc0 if o == 0 else (sc1 if o == 1 else sc2)
+            tol = max(rtol * sc, tiny)
+            if not (abs(got - w) <= tol):  # a nan state never passes
+                return row * dof + i
+    return -1

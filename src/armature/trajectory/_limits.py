@@ -27,6 +27,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from armature._errors import InputError, JointLimitError, LimitError
 from armature.trajectory._kernels import (
+    boundary_violation,
     cubic_check,
     cubic_peaks,
     limit_violation,
@@ -39,6 +40,7 @@ __all__ = [
     "MimicLimits",
     "all_finite",
     "all_peaks",
+    "check_boundary",
     "check_states",
     "check_trajectory",
     "has_soft_limits",
@@ -49,6 +51,8 @@ __all__ = [
 FloatArray = NDArray[np.float64]
 UNITS = {0: "rad", 1: "rad/s", 2: "rad/s²", 3: "rad/s³"}
 QUANTITY = {0: "position", 1: "velocity", 2: "acceleration", 3: "jerk"}
+#: Default relative tolerance of :func:`check_trajectory`'s boundary states.
+STATE_RTOL = 1e-8
 
 
 @dataclass(frozen=True, slots=True)
@@ -138,6 +142,7 @@ def _derive_limits(robot) -> _RobotLimits:
         velocity=_frozen([m.velocity for m in mims]),
         acceleration=_frozen([m.acceleration for m in mims]),
     )
+    # rate limits as the model reads them: inf where none is given (a URDF's 0 included)
     base = _RobotLimits(
         names, _frozen(robot.velocity_limits), _frozen(robot.acceleration_limits),
         _frozen(robot.jerk_limits), _frozen(lo), _frozen(hi), _frozen(slo), _frozen(shi),
@@ -347,8 +352,32 @@ def check_trajectory(
     *,
     check_jerk: bool = True,
     rtol: float = 1e-9,
+    q_start: ArrayLike | None = None,
+    q_goal: ArrayLike | None = None,
+    v_start: ArrayLike | None = None,
+    v_goal: ArrayLike | None = None,
+    a_start: ArrayLike | None = None,
+    a_goal: ArrayLike | None = None,
+    via: ArrayLike | None = None,
+    via_tol: ArrayLike | None = None,
+    state_rtol: float = STATE_RTOL,
 ) -> None:
-    """Raise if a trajectory breaks a position, velocity, acceleration or jerk limit.
+    """Raise if a trajectory breaks a limit or misses its boundary states.
+
+    Boundary states are checked when given: the state at ``t = 0`` against ``q_start``,
+    ``v_start``, ``a_start`` and at ``t = duration`` against ``q_goal``, ``v_goal``,
+    ``a_goal`` (what is not given is not checked: pass zeros for a motion from or to
+    rest; a velocity is not checked where the acceleration and jerk limits are infinite,
+    nor an acceleration where the jerk limit is: it may step there). Via points must be
+    passed in order: exactly (to the state tolerance) at a breakpoint or inside a piece, or
+    within ``via_tol`` for profiles that blend near them (LSPB).
+
+    The state tolerance is relative to the scale of the motion, per joint and per order:
+    with ``M_k`` the larger of the trajectory's peak ``|d^k q/dt^k|`` and the finite limit
+    of that order, and ``T`` the duration, position ``state_rtol·(M_0 + M_1 T + M_2 T² +
+    M_3 T³)``, velocity ``state_rtol·(M_1 + M_2 T + M_3 T²)`` and acceleration
+    ``state_rtol·(M_2 + M_3 T)`` (:func:`state_scales`): the size of the terms whose
+    rounding makes up the error of an evaluated piece.
 
     Args:
         traj: The trajectory.
@@ -357,11 +386,26 @@ def check_trajectory(
         check_jerk: Also check finite jerk limits (only meaningful for profiles whose
             acceleration is continuous: ``"jerk"``, ``"quintic"``).
         rtol: Relative tolerance (absolute ``rtol`` for zero or for position limits near 0).
+        q_start: Start positions [rad | m], shape (dof,), or ``None``.
+        q_goal: Goal positions [rad | m], shape (dof,), or ``None``.
+        v_start: Start velocities [/s], shape (dof,), or ``None``.
+        v_goal: Goal velocities [/s], shape (dof,), or ``None``.
+        a_start: Start accelerations [/s²], shape (dof,), or ``None``.
+        a_goal: Goal accelerations [/s²], shape (dof,), or ``None``.
+        via: Via points to pass in order, shape (M, dof), or ``None``.
+        via_tol: Per-joint distance [rad | m] within which a via point counts as passed,
+            scalar or shape (dof,); ``None``: exactly (the state tolerance).
+        state_rtol: Relative tolerance of the boundary states (default 1e-8: the
+            precision ruckig's own profile check accepts for its end states, relative to
+            the scale above rather than absolute).
 
     Raises:
         JointLimitError: A position leaves its range (names the joint and the value).
         LimitError: A velocity, acceleration, jerk or soft-limit velocity band is broken
-            (``joint``, ``quantity``, ``value``, ``limit`` set).
+            (``joint``, ``quantity``, ``value``, ``limit`` set), or the trajectory misses a
+            boundary state or a via point (``quantity`` is e.g. ``"goal position"``,
+            ``"via point 2"``; ``value`` the trajectory's, ``limit`` the one asked for).
+        InputError: A boundary state has the wrong shape.
     """
     names = traj.joint_names
     n_orders = 4 if check_jerk else 3
@@ -383,6 +427,131 @@ def check_trajectory(
         _check_mimic(names, HI, LO, mimic, rtol)
     if has_soft_limits(limits):
         _check_soft_band(traj, limits, rtol)
+    if (
+        q_start is not None
+        or q_goal is not None
+        or via is not None
+        or not (v_start is None and v_goal is None and a_start is None and a_goal is None)
+    ):
+        check_boundary(traj, limits, HI, LO, q_start, q_goal, v_start, v_goal, a_start,
+                       a_goal, via, via_tol, state_rtol)  # fmt: skip
+
+
+def state_scales(traj: Trajectory, limits: Limits, HI: FloatArray, LO: FloatArray) -> FloatArray:
+    """Per-joint scales of position, velocity and acceleration errors, shape (3, dof).
+
+    With ``M_k`` the larger of the trajectory's peak ``|d^k q/dt^k|`` (from ``HI, LO``, the
+    extremes of :func:`all_peaks`) and the finite limit of that order, and ``T`` the
+    duration: ``M_0 + M_1 T + M_2 T² + M_3 T³``, ``M_1 + M_2 T + M_3 T²``, ``M_2 + M_3 T``
+    — the terms whose rounding, and whose change over a piece shorter than the breakpoint
+    resolution (merged away), make up the error of an end state.
+    """
+    pk = np.maximum(np.abs(HI), np.abs(LO))
+    T = traj.duration
+    lims = (np.maximum(np.where(np.isfinite(limits.lower), np.abs(limits.lower), 0.0),
+                       np.where(np.isfinite(limits.upper), np.abs(limits.upper), 0.0)),
+            limits.velocity, limits.acceleration, limits.jerk)  # fmt: skip
+    M = [np.maximum(pk[k] if k < pk.shape[0] else 0.0, np.where(np.isfinite(x), x, 0.0))
+         for k, x in enumerate(lims)]  # fmt: skip
+    with np.errstate(invalid="ignore", over="ignore"):
+        out = np.stack([M[0] + M[1] * T + M[2] * T**2 + M[3] * T**3,
+                        M[1] + M[2] * T + M[3] * T**2, M[2] + M[3] * T])  # fmt: skip
+    return np.nan_to_num(out, nan=np.inf)
+
+
+def check_boundary(
+    traj: Trajectory,
+    limits: Limits,
+    HI: FloatArray,
+    LO: FloatArray,
+    q_start: ArrayLike | None,
+    q_goal: ArrayLike | None,
+    v_start: ArrayLike | None,
+    v_goal: ArrayLike | None,
+    a_start: ArrayLike | None,
+    a_goal: ArrayLike | None,
+    via: ArrayLike | None = None,
+    via_tol: ArrayLike | None = None,
+    state_rtol: float = STATE_RTOL,
+) -> None:
+    """The boundary-state part of :func:`check_trajectory` (same arguments and errors).
+
+    ``HI, LO`` are the trajectory's extremes (:func:`all_peaks`, 3 or 4 orders).
+    """
+    dof = traj.dof
+    want = np.full((6, dof), np.nan)
+    args = (q_start, v_start, a_start, q_goal, v_goal, a_goal)
+    for row, x in enumerate(args):
+        if x is not None:
+            want[row] = _state(x, dof, _BOUNDARY_NAMES[row])
+    hit = boundary_violation(traj.breaks, traj.coefs, np.ascontiguousarray(HI),
+                             np.ascontiguousarray(LO), want, limits.lower, limits.upper,
+                             limits.velocity, limits.acceleration, limits.jerk,
+                             float(state_rtol))  # fmt: skip
+    if hit >= 0:
+        row, i = divmod(hit, dof)
+        order = row % 3
+        which = "start" if row < 3 else "goal"
+        got = float(traj._eval(0.0 if row < 3 else traj.duration, order)[0, i])
+        tol = state_rtol * state_scales(traj, limits, HI, LO)[order, i]
+        qn = f"{which} {QUANTITY[order]}"
+        w = float(want[row, i])
+        raise LimitError(
+            f"joint {traj.joint_names[i]!r}: the trajectory's {qn} is {got:.17g}"
+            f" {UNITS[order]}, not {w:.17g} (off by {abs(got - w):.3g}, tolerance {tol:.3g})",
+            joint=traj.joint_names[i],
+            quantity=qn,
+            value=got,
+            limit=w,
+        )
+    if via is not None:
+        tol_q = np.maximum(state_rtol * state_scales(traj, limits, HI, LO)[0], np.finfo(float).tiny)
+        _check_via(traj, np.asarray(via, dtype=np.float64), via_tol, tol_q)
+
+
+_BOUNDARY_NAMES = ("q_start", "v_start", "a_start", "q_goal", "v_goal", "a_goal")
+
+
+def _state(x: ArrayLike, dof: int, name: str) -> FloatArray:
+    arr = np.asarray(x, dtype=np.float64)
+    if arr.shape != (dof,):
+        raise InputError(name, f"expected shape ({dof},), got {arr.shape}")
+    return arr
+
+
+def _check_via(traj: Trajectory, P: FloatArray, via_tol: ArrayLike | None, tol_q: FloatArray):
+    """Raise unless the via points ``P`` are passed in order (see check_trajectory)."""
+    dof = traj.dof
+    if P.ndim != 2 or P.shape[1] != dof:
+        raise InputError("via", f"expected shape (M, {dof}), got {P.shape}")
+    if via_tol is None:
+        allowed = tol_q
+    else:
+        allowed = np.maximum(np.broadcast_to(np.asarray(via_tol, np.float64), (dof,)), tol_q)
+    # candidate times: every breakpoint and piece midpoint (a blend centred on a via point
+    # is symmetric about it, so its point of closest approach is a midpoint), and between
+    # them the exact closest approach inside each piece is bounded by a dense grid
+    b = traj.breaks
+    grid = np.linspace(0.0, traj.duration, 2001)
+    t = np.unique(np.concatenate([b, 0.5 * (b[1:] + b[:-1]), grid]))
+    q = traj.position(t)  # (N, dof)
+    k0 = 0
+    for m, p in enumerate(P):
+        r = np.max(np.abs(q[k0:] - p) / allowed, axis=1)  # ≤ 1 where passed
+        hit = np.flatnonzero(r <= 1.0)
+        if hit.size == 0:
+            w = int(np.argmin(r)) + k0
+            i = int(np.argmax(np.abs(q[w] - p) / allowed))
+            raise LimitError(
+                f"the trajectory does not pass via point {m} (closest at t = {t[w]:.6g} s:"
+                f" joint {traj.joint_names[i]!r} {q[w, i]:.6g}, not {p[i]:.6g}, allowed"
+                f" {allowed[i]:.3g})",
+                joint=traj.joint_names[i],
+                quantity=f"via point {m}",
+                value=float(q[w, i]),
+                limit=float(p[i]),
+            )
+        k0 += int(hit[0])
 
 
 def _report_violation(

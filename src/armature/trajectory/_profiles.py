@@ -131,9 +131,9 @@ def min_time_jerk(
 
     Args:
         distance: Displacements [rad | m], shape (dof,).
-        v_max: Velocity limits [/s], shape (dof,), > 0, finite.
-        a_max: Acceleration limits [/s²], shape (dof,), > 0, finite.
-        j_max: Jerk limits [/s³], shape (dof,), > 0, finite.
+        v_max: Velocity limits [/s], shape (dof,), > 0 (``inf``: no cruise phase).
+        a_max: Acceleration limits [/s²], shape (dof,), > 0 (``inf`` allowed).
+        j_max: Jerk limits [/s³], shape (dof,), > 0 (``inf``: the LSPB time).
 
     Returns:
         Minimum durations [s], shape (dof,).
@@ -143,12 +143,16 @@ def min_time_jerk(
     a = _f(a_max) * np.ones_like(D)
     j = _f(j_max) * np.ones_like(D)
     tv = _t_reach(v, a, j)
-    with np.errstate(divide="ignore", invalid="ignore"):
-        cruise = D / v + tv
-        vp = 0.5 * (-a * a / j + np.sqrt((a * a / j) ** 2 + 4.0 * a * D))
-        b = 2.0 * (vp / a + a / j)
-        c = 4.0 * np.cbrt(D / (2.0 * j))
-    T = np.where(D >= v * tv, cruise, np.where(D >= 2.0 * a**3 / j**2, b, c))
+    # Infinite limits give the limiting cases of the same formulas (j = inf: a² / j = 0, the
+    # LSPB times; a = inf: the threshold 2a³/j² is inf, the jerk-only branch; both: D / v).
+    # The branches not taken may hold inf/inf = nan: computed silently, never selected.
+    with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
+        cruise = _safe_div(D, v) + tv
+        r = _safe_div(a * a, j)
+        vp = 0.5 * (-r + np.sqrt(r * r + 4.0 * a * D))
+        b = 2.0 * (_safe_div(vp, a) + _safe_div(a, j))
+        c = 4.0 * np.cbrt(_safe_div(D, 2.0 * j))
+        T = np.where(D >= v * tv, cruise, np.where(D >= 2.0 * a**3 / j**2, b, c))
     return np.where(D == 0, 0.0, T)
 
 
@@ -249,7 +253,10 @@ def lspb_coefficients(
     else:
         vc = D / T
         tb = 0.0
-    if tb * 2.0 >= T * (1 - 1e-15):
+    # blends too short to be represented next to T (T - tb == T: a move of subnormal size
+    # over the 1 ns duration floor) would leave a velocity step: the triangle instead,
+    # whose acceleration 4D/T² is within a (T is at least the minimum 2·√(D/a))
+    if tb * 2.0 >= T * (1 - 1e-15) or (tb > 0.0 and T - tb == T and 2.0 * D / T <= v):
         tb = 0.5 * T
         a_eff = D / (tb * tb)
         vc = a_eff * tb

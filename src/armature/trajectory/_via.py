@@ -16,7 +16,7 @@ from numpy.typing import NDArray
 
 from armature._errors import LimitError
 
-__all__ = ["lspb_via", "via_velocities"]
+__all__ = ["lspb_via", "lspb_via_tolerance", "via_velocities"]
 
 FloatArray = NDArray[np.float64]
 
@@ -39,6 +39,24 @@ def via_velocities(Q: FloatArray, seg_times: FloatArray, v_max: FloatArray) -> F
     mag = np.minimum(np.abs(a), np.abs(b))
     V[1:-1] = np.where(same, np.sign(a) * np.minimum(mag, v_max), 0.0)
     return V
+
+
+def lspb_via_tolerance(v_max: FloatArray, a_max: FloatArray) -> FloatArray:
+    """How far :func:`lspb_via` may pass from a via point, per joint [rad | m].
+
+    ``Δv²/(8a)`` with ``|Δv| ≤ 2 v_max`` (module docstring); 0 where a limit is infinite
+    (no bound is promised there: the check then asks for the point itself).
+
+    Args:
+        v_max: Velocity limits, shape (dof,).
+        a_max: Acceleration limits, shape (dof,).
+
+    Returns:
+        Distances, shape (dof,).
+    """
+    with np.errstate(invalid="ignore"):
+        d = np.asarray(v_max, np.float64) ** 2 / (2.0 * np.asarray(a_max, np.float64))
+    return np.where(np.isfinite(d), d, 0.0)
 
 
 def lspb_via(
