@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import argparse
 import json
 
 import numpy as np
@@ -12,7 +11,6 @@ import toppra.algorithm as algo
 import toppra.constraint as constraint
 
 import armature as am
-from armature.cli._plan import register
 from armature.trajectory import plan_joint, plan_path
 
 PANDA = am.models.panda()
@@ -118,10 +116,9 @@ def test_plots(tmp_path):
 
 
 def _cli(argv):
-    ap = argparse.ArgumentParser()
-    register(ap.add_subparsers())
-    args = ap.parse_args(argv)
-    return args.func(args)
+    from armature.cli import main
+
+    return main(argv)
 
 
 def test_cli(tmp_path, capsys):
@@ -134,8 +131,11 @@ def test_cli(tmp_path, capsys):
                "0.2", "0", "-1.5", "0", "1.5", "0.3", "--plot", str(out), "--json",
                str(tmp_path / "o.json"), "--csv", str(tmp_path / "o.csv")])  # fmt: skip
     assert rc == 0 and out.exists() and (tmp_path / "o.csv").exists()
+    capsys.readouterr()
+    # a goal outside joint 4's range: bad input, one line naming the joint (tests/cli too)
     rc = _cli(["plan", "panda", "--from", "0", "0", "0", "-1", "0", "1", "0", "--to", "0", "0",
                "0", "1.5", "0", "1", "0"])  # fmt: skip
     err = capsys.readouterr().err
-    assert rc == 1 and "panda_joint4" in err and "Traceback" not in err
+    assert rc == 2 and "panda_joint4" in err and "Traceback" not in err
+    assert err.startswith("armature: error:") and err.count("\n") == 1
     assert _cli(["plan", "panda", "--from", "0", "--to", "1"]) == 2

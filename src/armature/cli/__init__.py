@@ -1,8 +1,9 @@
 """The ``armature`` command: a thin face over the public API.
 
 Subcommands: ``info``, ``fk``, ``jacobian``, ``ik``, ``analyze``, ``plan``, ``demo``,
-``view``, ``reach``. Armature errors print one line (``armature: error: ...``) and exit
-with status 2; a failed solve (or no closed form, for ``analyze``) exits 1.
+``view``, ``reach``, ``run``. Bad input — an armature error, a usage error, a file that
+cannot be read — prints one line (``armature: error: ...``, no traceback) and exits with
+status 2; a failed solve (or no closed form, for ``analyze``) exits 1.
 """
 
 from __future__ import annotations
@@ -11,15 +12,29 @@ import argparse
 import sys
 import warnings
 from collections.abc import Sequence
+from typing import NoReturn
 
 __all__ = ["main"]
+
+
+class _Parser(argparse.ArgumentParser):
+    """An ``ArgumentParser`` whose usage errors follow the command's rule: one line, exit 2.
+
+    argparse prints the whole usage text before its error; the line names the command
+    and points at its ``--help`` instead. Sub-parsers are of this class too
+    (``add_subparsers`` makes its parsers of the parent's class).
+    """
+
+    def error(self, message: str) -> NoReturn:
+        """Print ``armature: error: PROG: MESSAGE`` and exit with status 2."""
+        self.exit(2, f"armature: error: {self.prog}: {message} (see '{self.prog} --help')\n")
 
 
 def _parser() -> argparse.ArgumentParser:
     from armature import __version__
     from armature.cli import _analyze, _demo, _ik, _info, _kin, _plan, _reach, _run, _view
 
-    p = argparse.ArgumentParser(
+    p = _Parser(
         prog="armature",
         description="Robot kinematics and motion from a DH table or a URDF file.",
     )

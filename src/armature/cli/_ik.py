@@ -103,8 +103,6 @@ def run(args: argparse.Namespace) -> int:
                   f" error {r.position_error:.2e} m, {r.rotation_error:.2e} rad")  # fmt: skip
         return 0 if r.success else 1
     except UnreachableError as exc:
-        print(f"armature ik: {exc}", file=sys.stderr)
+        # a failed solve, not bad input: exit 1 (other armature errors reach main: 2)
+        print(f"armature: error: {exc}", file=sys.stderr)
         return 1
-    except ArmatureError as exc:
-        print(f"armature ik: {exc}", file=sys.stderr)
-        return 2

@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import argparse
-import sys
 
 from armature.cli._common import add_robot_args, load_robot
 
@@ -48,43 +47,37 @@ def register(subparsers: argparse._SubParsersAction) -> argparse.ArgumentParser:
 
 
 def run(args: argparse.Namespace) -> int:
-    """Run ``armature plan``; armature errors print one line.
+    """Run ``armature plan``.
 
     Returns:
-        0 on success, 1 when the request cannot be met (an armature error), 2 for bad
-        arguments.
+        0 on success. An armature error (bad input, a needed limit missing, no motion
+        within the limits) propagates to :func:`armature.cli.main`, which prints one
+        ``armature: error:`` line and exits 2.
     """
     import numpy as np
 
-    from armature._errors import ArmatureError
+    from armature._errors import InputError
     from armature.trajectory import plan_joint
 
-    try:
-        robot = load_robot(args)
-        pts = [args.q_from, *args.via, args.q_to]
-        for k, q in enumerate(pts):
-            if len(q) != robot.dof:
-                what = "--from" if k == 0 else ("--to" if k == len(pts) - 1 else "--via")
-                print(f"armature plan: {what}: expected {robot.dof} values for {robot.name}"
-                      f" ({', '.join(robot.joint_names)}), got {len(q)}",
-                      file=sys.stderr)  # fmt: skip
-                return 2
-        Q = np.array(pts, dtype=np.float64)
-        kw = dict(duration=args.duration, v_max=args.v_max, a_max=args.a_max,
-                  j_max=args.j_max, speed_scale=args.speed_scale)  # fmt: skip
-        if len(Q) == 2:
-            traj = plan_joint(robot, Q[0], Q[1], args.profile, **kw)
-        else:
-            traj = plan_joint(robot, Q, profile=args.profile, **kw)
-        if args.plot:
-            traj.plot(args.plot)
-        if args.json:
-            traj.to_json(args.json, hz=args.rate)
-        if args.csv:
-            traj.to_csv(args.csv, hz=args.rate)
-    except ArmatureError as exc:
-        print(f"armature plan: {type(exc).__name__}: {exc}", file=sys.stderr)
-        return 1
-    print(f"{robot.name}: {traj.profile} trajectory, {traj.duration:.6g} s,"
-          f" {robot.dof} joints")  # fmt: skip
+    robot = load_robot(args)
+    pts = [args.q_from, *args.via, args.q_to]
+    for k, q in enumerate(pts):
+        if len(q) != robot.dof:
+            what = "--from" if k == 0 else ("--to" if k == len(pts) - 1 else "--via")
+            raise InputError(what, f"expected {robot.dof} values for {robot.name}"
+                             f" ({', '.join(robot.joint_names)}), got {len(q)}")  # fmt: skip
+    Q = np.array(pts, dtype=np.float64)
+    kw = dict(duration=args.duration, v_max=args.v_max, a_max=args.a_max, j_max=args.j_max,
+              speed_scale=args.speed_scale)  # fmt: skip
+    if len(Q) == 2:
+        traj = plan_joint(robot, Q[0], Q[1], args.profile, **kw)
+    else:
+        traj = plan_joint(robot, Q, profile=args.profile, **kw)
+    if args.plot:
+        traj.plot(args.plot)
+    if args.json:
+        traj.to_json(args.json, hz=args.rate)
+    if args.csv:
+        traj.to_csv(args.csv, hz=args.rate)
+    print(f"{robot.name}: {traj.profile} trajectory, {traj.duration:.6g} s, {robot.dof} joints")
     return 0
