@@ -8,8 +8,9 @@ off the boundary. :func:`calculate_safe` tries the input as given, then with the
 acceleration and jerk limits lowered by those factors (lowered, so that the result is still
 within the limits given), and raises :class:`~armature.LimitError` when nothing works.
 
-Every ruckig ``calculate`` in armature goes through this function (the trajectory planners;
-the control layer's segment starts), so the boundary rule is written once.
+Every ruckig ``calculate`` of the trajectory planners goes through this function (through
+``_jerk.ruckig_plan``), so the boundary rule is written once; the control layer's own
+ruckig calls are meant to use it too.
 """
 
 from __future__ import annotations
