@@ -22,7 +22,7 @@ from armature.control._limits import _PRISMATIC, _REVOLUTE
 from armature.control._limits import Limits as ControlLimits
 from armature.trajectory import CartesianLimits, Trajectory, check_trajectory, plan_joint
 from armature.trajectory._limits import resolve_limits
-from armature.trajectory._ruckig_safe import NUDGES, calculate_safe
+from armature.trajectory._ruckig_safe import NUDGES, PRECISION, calculate_safe
 
 
 def _default_sets() -> dict[str, tuple[float, float, float]]:
@@ -156,3 +156,47 @@ def test_check_refuses_a_missed_via_point(make_chain):
     with pytest.raises(am.LimitError) as ei:
         check_trajectory(line, lim, mim, via=[[0.7]])
     assert ei.value.quantity == "via point 0"
+
+
+CONTINUOUS = (
+    '<robot name="c"><link name="a"/><link name="b"/><link name="c"/>'
+    '<joint name="j1" type="continuous"><parent link="a"/><child link="b"/><axis xyz="0 0 1"/>'
+    '<limit effort="1" velocity="2"/></joint>'
+    '<joint name="j2" type="continuous"><parent link="b"/><child link="c"/><axis xyz="0 1 0"/>'
+    '<limit effort="1" velocity="2"/></joint></robot>'
+)
+
+
+@pytest.mark.parametrize("D", [1e-9, 1e-8, 1e-7, 3e-7, 1e-6])
+def test_tiny_rest_to_rest_moves_end_exactly(D):
+    """ruckig reaches a time-synchronised joint's target only to its ~1e-8 precision: from
+    rest to rest the planner makes the end exact (to rounding), within every limit."""
+    r = am.Robot.from_urdf_string(CONTINUOUS)
+    q0 = np.full(2, 0.01)
+    q1 = q0 + np.array([D, -D / 2])
+    tr = plan_joint(r, q0, q1, "jerk", a_max=5.0, j_max=50.0)
+    np.testing.assert_allclose(tr.position(tr.duration), q1, rtol=0, atol=4e-16 * np.abs(q1).max())
+    np.testing.assert_allclose(tr.velocity(tr.duration), 0.0, atol=1e-15)
+    t = np.linspace(0, tr.duration, 501)
+    assert np.all(np.abs(tr.velocity(t)) <= 2.0) and np.all(np.abs(tr.acceleration(t)) <= 5.0)
+
+
+@pytest.mark.parametrize("D", [1e-8, 1e-7, 1e-6])
+def test_tiny_moves_with_boundary_velocities_are_planned(D):
+    """Not refused by the boundary check: ruckig's own precision is allowed for "jerk"."""
+    r = am.Robot.from_urdf_string(CONTINUOUS)
+    q0 = np.full(2, 0.01)
+    q1 = q0 + np.array([D, -D / 2])
+    tr = plan_joint(r, q0, q1, "jerk", a_max=5.0, j_max=50.0, v_start=[1e-6, 0], v_goal=[0, 1e-6])
+    assert np.abs(tr.position(tr.duration) - q1).max() <= PRECISION[0]
+
+
+def test_via_chain_under_infinite_jerk_reaches_its_goal():
+    """The issue's via case: chains under an infinite jerk limit ended 2.7 rad off."""
+    r = am.models.get("ur5")
+    Q = np.array([np.zeros(6), np.full(6, 0.8), np.full(6, -0.4), np.full(6, 1.2)])
+    tr = plan_joint(r, Q, profile="jerk", a_max=10.0)
+    np.testing.assert_allclose(tr.position(tr.duration), Q[-1], atol=1e-9)
+    at_breaks = tr.position(tr.breaks)
+    for p in Q[1:-1]:  # passed exactly, at a segment join
+        assert np.min(np.max(np.abs(at_breaks - p), axis=1)) <= 1e-9

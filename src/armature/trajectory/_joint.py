@@ -10,6 +10,7 @@ from armature.trajectory._jerk import ruckig_pieces, ruckig_plan
 from armature.trajectory._limits import (
     MimicLimits,
     all_finite,
+    all_peaks,
     check_states,
     check_trajectory,
     has_soft_limits,
@@ -26,6 +27,7 @@ from armature.trajectory._profiles import (
     min_time_trapezoid,
     quintic_coefficients,
 )
+from armature.trajectory._ruckig_safe import PRECISION
 from armature.trajectory._trajectory import (
     Limits,
     Trajectory,
@@ -228,7 +230,8 @@ def plan_joint(
                      a_goal=a1 if profile in ("jerk", "quintic") else None,
                      via=Q[1:-1] if len(Q) > 2 else None,
                      via_tol=lspb_via_tolerance(lim.velocity, lim.acceleration)
-                     if profile == "trapezoid" else None)  # fmt: skip
+                     if profile == "trapezoid" else None,
+                     state_atol=PRECISION if profile == "jerk" else 0.0)  # fmt: skip
     return traj
 
 
@@ -298,6 +301,8 @@ def _segment(
             return _hold(q1, names, T_req or 0.0)
         br, cf = ruckig_pieces(rt, (q1, v1, a1), from_rest=from_rest, start=q0,
                                jerk_limited=all_finite(lim.jerk))  # fmt: skip
+        if at_rest:
+            cf = _exact_rest_ends(br, cf, q0, q1, lim)
         return trusted(br, cf, names, profile="jerk")
     if profile == "trapezoid":
         Ti = min_time_trapezoid(D, lim.velocity, lim.acceleration)
@@ -346,6 +351,56 @@ def _segment(
         return _poly(profile, q0, q1, v0, v1, a0, a1, T_req, names)
     T = _min_poly_time(profile, q0, q1, v0, v1, a0, a1, lim, names)
     return _poly(profile, q0, q1, v0, v1, a0, a1, T, names)
+
+
+def _exact_rest_ends(
+    br: FloatArray, cf: FloatArray, q0: FloatArray, q1: FloatArray, lim: Limits
+) -> FloatArray:
+    """A rest-to-rest ruckig profile made to end at ``q1`` to rounding.
+
+    ruckig meets a target position to its own absolute precision (~1e-8): a time-synchronised
+    joint of a move below ~1e-6 ends that far off, which is most of such a move. Scaling
+    the joint's motion about ``q0`` by ``s = (q1 - q0) / (q(T) - q0)`` ends it exactly and
+    keeps rest at both ends; its velocity, acceleration and jerk scale by ``|s|``, so a
+    joint with ``|s| > 1`` is scaled only where its peaks stay within the limits.
+
+    Args:
+        br: Breakpoints, shape (K + 1,).
+        cf: Ascending cubic coefficients, shape (K, 4, dof).
+        q0: Start positions, shape (dof,).
+        q1: Goal positions, shape (dof,).
+        lim: The limits.
+
+    Returns:
+        ``cf``, or a corrected copy.
+    """
+    tau = float(br[-1] - br[-2])
+    last = cf[-1]
+    end = ((last[3] * tau + last[2]) * tau + last[1]) * tau + last[0]
+    moved = end - q0
+    D = q1 - q0
+    with np.errstate(divide="ignore", invalid="ignore"):
+        s = np.where(moved != 0.0, D / moved, 1.0)
+    fix = (end != q1) & (moved != 0.0) & np.isfinite(s) & (s > 0)
+    if not fix.any():
+        return cf
+    if np.any(fix & (s > 1.0)):
+        traj = Trajectory(br, cf, tuple(f"j{i}" for i in range(q0.size)))
+        hi, lo = all_peaks(traj, 4)
+        pk = np.maximum(np.abs(hi), np.abs(lo))
+        ok = (
+            (s * pk[1] <= lim.velocity)
+            & (s * pk[2] <= lim.acceleration)
+            & (s * pk[3] <= lim.jerk)
+            & (q0 + s * (hi[0] - q0) <= lim.upper)
+            & (q0 + s * (lo[0] - q0) >= lim.lower)
+        )
+        fix &= (s <= 1.0) | ok
+    out = cf.copy()
+    i = np.flatnonzero(fix)
+    out[:, 0, i] = q0[i] + s[i] * (cf[:, 0, i] - q0[i])
+    out[:, 1:, i] *= s[i]
+    return out
 
 
 def _raise_no_rate_limit(names, i: int) -> None:

@@ -503,9 +503,9 @@ def cubic_check(
     return limit_violation(hi[:orders], lo[:orders], lower, upper, vel, acc, jerk, rtol)
 
 
-@njit(int64(_F1, _F3, _F2, _F2, _F2, _F1, _F1, _F1, _F1, _F1, float64), **_opts)
+@njit(int64(_F1, _F3, _F2, _F2, _F2, _F1, _F1, _F1, _F1, _F1, float64, _F1), **_opts)
 def boundary_violation(
-    breaks, coefs, hi, lo, want, lower, upper, vel, acc, jerk, rtol
+    breaks, coefs, hi, lo, want, lower, upper, vel, acc, jerk, rtol, atol
 ):  # pragma: no cover - compiled
     """First boundary state a trajectory misses (the test of ``check_boundary``), or -1.
 
@@ -528,6 +528,8 @@ def boundary_violation(
         acc: Acceleration limits, shape (dof,).
         jerk: Jerk limits, shape (dof,).
         rtol: Relative tolerance.
+        atol: Absolute floors of the position, velocity and acceleration tolerances,
+            shape (3,).
 
     Returns:
         ``row · dof + joint`` of the first state missed (row as in ``want``), or -1.
@@ -579,7 +581,7 @@ def boundary_violation(
                         f *= m - r
                     got = got * tau + f * coefs[K - 1, m, i]
             sc = sc0 if o == 0 else (sc1 if o == 1 else sc2)
-            tol = max(rtol * sc, tiny)
+            tol = max(rtol * sc, atol[o], tiny)
             if not (abs(got - w) <= tol):  # a nan state never passes
                 return row * dof + i
     return -1

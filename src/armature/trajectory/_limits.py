@@ -361,6 +361,7 @@ def check_trajectory(
     via: ArrayLike | None = None,
     via_tol: ArrayLike | None = None,
     state_rtol: float = STATE_RTOL,
+    state_atol: ArrayLike = (0.0, 0.0, 0.0),
 ) -> None:
     """Raise if a trajectory breaks a limit or misses its boundary states.
 
@@ -398,6 +399,10 @@ def check_trajectory(
         state_rtol: Relative tolerance of the boundary states (default 1e-8: the
             precision ruckig's own profile check accepts for its end states, relative to
             the scale above rather than absolute).
+        state_atol: Absolute floors of the position, velocity and acceleration
+            tolerances [rad, rad/s, rad/s²]: the precision of the solver that planned the
+            trajectory where it is absolute (ruckig's, for ``"jerk"``: see
+            :data:`armature.trajectory._ruckig_safe.PRECISION`).
 
     Raises:
         JointLimitError: A position leaves its range (names the joint and the value).
@@ -434,7 +439,7 @@ def check_trajectory(
         or not (v_start is None and v_goal is None and a_start is None and a_goal is None)
     ):
         check_boundary(traj, limits, HI, LO, q_start, q_goal, v_start, v_goal, a_start,
-                       a_goal, via, via_tol, state_rtol)  # fmt: skip
+                       a_goal, via, via_tol, state_rtol, state_atol)  # fmt: skip
 
 
 def state_scales(traj: Trajectory, limits: Limits, HI: FloatArray, LO: FloatArray) -> FloatArray:
@@ -473,6 +478,7 @@ def check_boundary(
     via: ArrayLike | None = None,
     via_tol: ArrayLike | None = None,
     state_rtol: float = STATE_RTOL,
+    state_atol: ArrayLike = (0.0, 0.0, 0.0),
 ) -> None:
     """The boundary-state part of :func:`check_trajectory` (same arguments and errors).
 
@@ -484,16 +490,17 @@ def check_boundary(
     for row, x in enumerate(args):
         if x is not None:
             want[row] = _state(x, dof, _BOUNDARY_NAMES[row])
+    atol = np.ascontiguousarray(np.broadcast_to(np.asarray(state_atol, np.float64), (3,)))
     hit = boundary_violation(traj.breaks, traj.coefs, np.ascontiguousarray(HI),
                              np.ascontiguousarray(LO), want, limits.lower, limits.upper,
                              limits.velocity, limits.acceleration, limits.jerk,
-                             float(state_rtol))  # fmt: skip
+                             float(state_rtol), atol)  # fmt: skip
     if hit >= 0:
         row, i = divmod(hit, dof)
         order = row % 3
         which = "start" if row < 3 else "goal"
         got = float(traj._eval(0.0 if row < 3 else traj.duration, order)[0, i])
-        tol = state_rtol * state_scales(traj, limits, HI, LO)[order, i]
+        tol = max(state_rtol * state_scales(traj, limits, HI, LO)[order, i], atol[order])
         qn = f"{which} {QUANTITY[order]}"
         w = float(want[row, i])
         raise LimitError(
@@ -505,7 +512,8 @@ def check_boundary(
             limit=w,
         )
     if via is not None:
-        tol_q = np.maximum(state_rtol * state_scales(traj, limits, HI, LO)[0], np.finfo(float).tiny)
+        tol_q = np.maximum(state_rtol * state_scales(traj, limits, HI, LO)[0],
+                           max(float(atol[0]), np.finfo(float).tiny))  # fmt: skip
         _check_via(traj, np.asarray(via, dtype=np.float64), via_tol, tol_q)
 
 

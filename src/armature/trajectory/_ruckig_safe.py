@@ -22,7 +22,13 @@ import ruckig
 
 from armature._errors import LimitError
 
-__all__ = ["NUDGES", "calculate_safe", "ruckig_error"]
+__all__ = ["NUDGES", "PRECISION", "calculate_safe", "ruckig_error"]
+
+#: ruckig's absolute precision of a profile's end position, velocity and acceleration
+#: (``p_precision``, ``v_precision``, ``a_precision`` of its ``Profile::check``): a
+#: target within these counts as reached, so the end of a jerk-limited move is only known
+#: to them (what ``check_trajectory`` allows the ``"jerk"`` profile at least).
+PRECISION = (1e-8, 1e-8, 1e-10)
 
 #: Relative reductions of the velocity, acceleration and jerk limits tried in turn after the
 #: input as given fails.
