@@ -236,3 +236,33 @@ def test_puma560_urdf_velocity_zero_is_a_clear_limit_error():
         with pytest.raises(am.LimitError) as ei:
             _plan(r, np.stack([np.zeros(6), np.full(6, 0.3)]), (None, None, None), None, profile)
         assert ei.value.joint == r.joint_names[0] and "limit" in str(ei.value)
+
+
+@pytest.mark.parametrize("sync", ["time", "phase"])
+@pytest.mark.parametrize("profile", PROFILES)
+def test_extreme_distances_every_limit_mix(profile, sync):
+    """Subnormal to large moves under every limit mix: the goal, or a LimitError; no warning."""
+    r = robot("ur5.urdf")
+    for D, flags in itertools.product([5e-324, 1e-300, 1e-200, 1e-15, 1e-9, 1.0, 6.0], FLAGS):
+        v, a, j = (
+            np.full(6, x if f else np.inf) for x, f in zip((2.0, 5.0, 50.0), flags, strict=True)
+        )
+        q0 = np.full(6, 0.1)
+        q1 = q0.copy()
+        q1[0] += D
+        q1[2] -= D / 2
+        kw = dict(v_max=v, a_max=a, j_max=j)
+        if profile in ("trapezoid", "jerk"):
+            kw["sync"] = sync
+        with warnings.catch_warnings():
+            warnings.simplefilter("error", RuntimeWarning)
+            try:
+                tr = plan_joint(r, q0, q1, profile, **kw)
+            except am.LimitError as exc:
+                assert not _needs_met(profile, *flags), (D, flags, exc)
+                continue
+        assert np.isfinite(tr.duration), (D, flags)
+        # the end to rounding: a few ulp of the positions (Horner over a handful of terms)
+        tol = 8 * np.finfo(float).eps * (1.0 + np.abs(q1).max())
+        np.testing.assert_allclose(tr.position(tr.duration), q1, rtol=0, atol=tol,
+                                   err_msg=f"{D} {flags}")  # fmt: skip
