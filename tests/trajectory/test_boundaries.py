@@ -200,3 +200,26 @@ def test_via_chain_under_infinite_jerk_reaches_its_goal():
     at_breaks = tr.position(tr.breaks)
     for p in Q[1:-1]:  # passed exactly, at a segment join
         assert np.min(np.max(np.abs(at_breaks - p), axis=1)) <= 1e-9
+
+
+def test_calculate_safe_on_the_controllers_cartesian_input():
+    """The control layer's Cartesian segment: 6 dof (xyz, rotation), phase-synchronised,
+    its default linear and angular limits, a 2 cm step from poses that are not 0 (raw
+    ruckig 0.19.4 fails about three in four of these)."""
+    lim = ControlLimits(velocity=np.ones(1), acceleration=np.ones(1), jerk=np.ones(1))
+    (lv, la, lj), (av, aa, aj) = lim.linear, lim.angular
+    rng = np.random.default_rng(42)
+    for _ in range(300):
+        x0 = rng.uniform(-1, 1, 6)
+        x1 = x0.copy()
+        x1[rng.integers(0, 3)] += 0.02 * rng.choice([-1.0, 1.0])
+        inp = ruckig.InputParameter(6)
+        inp.current_position, inp.target_position = list(x0), list(x1)
+        inp.max_velocity = [lv] * 3 + [av] * 3
+        inp.max_acceleration = [la] * 3 + [aa] * 3
+        inp.max_jerk = [lj] * 3 + [aj] * 3
+        inp.synchronization = ruckig.Synchronization.Phase
+        traj = ruckig.Trajectory(6)
+        calculate_safe(ruckig.Ruckig(6), inp, traj, names=("x", "y", "z", "rx", "ry", "rz"))
+        end = np.array(traj.at_time(traj.duration)[0])
+        assert np.abs(end - x1).max() <= PRECISION[0]
