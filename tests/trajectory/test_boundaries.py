@@ -22,7 +22,7 @@ from armature.control._limits import _PRISMATIC, _REVOLUTE
 from armature.control._limits import Limits as ControlLimits
 from armature.trajectory import CartesianLimits, Trajectory, check_trajectory, plan_joint
 from armature.trajectory._limits import resolve_limits
-from armature.trajectory._ruckig_safe import NUDGES, PRECISION, calculate_safe
+from armature.trajectory._ruckig_safe import NUDGES, PRECISION, calculate_safe, ruckig_error
 
 
 def _default_sets() -> dict[str, tuple[float, float, float]]:
@@ -223,3 +223,13 @@ def test_calculate_safe_on_the_controllers_cartesian_input():
         calculate_safe(ruckig.Ruckig(6), inp, traj, names=("x", "y", "z", "rx", "ry", "rz"))
         end = np.array(traj.at_time(traj.duration)[0])
         assert np.abs(end - x1).max() <= PRECISION[0]
+
+
+def test_ruckig_error_message_is_one_line_naming_the_joint():
+    text = "[ruckig] error in step 1, dof: 1 input: \ninp.current_position = [0, 1]\n"
+    exc = ruckig_error(text, ("shoulder", "elbow"))
+    assert exc.joint == "elbow"
+    assert str(exc) == (
+        "no jerk-limited trajectory within the limits for 'elbow'"
+        " (ruckig: [ruckig] error in step 1, dof: 1)"
+    )

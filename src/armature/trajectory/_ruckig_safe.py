@@ -106,6 +106,7 @@ def ruckig_error(text: str, names: Sequence[str]) -> LimitError:
     """
     # ruckig's message repeats the whole input after its first line: read only that
     reason = text.strip().splitlines()[0].strip() if text.strip() else "no result"
+    reason = re.sub(r"\s*input:\s*$", "", reason)  # the input it would print next
     low = reason.lower()
     joint = None
     m = re.search(r"dof:? *(\d+)", low)
