@@ -31,6 +31,7 @@ from numpy.typing import NDArray
 from armature._errors import ArmatureError, LimitError, UnreachableError
 from armature.control._driver_io import DriverPort
 from armature.control._errors import ControlError, DriverError, EStopError
+from armature.control._gate_kernel import check_reading
 from armature.control._safety import Gate, Verdict
 from armature.control._scalar import unwrap
 from armature.control._segments import Measured, Segment
@@ -52,7 +53,6 @@ _RATES = frozenset(
 )
 _RETRIES = 4
 _SLOW = 0.7  # per retry: velocity x0.7, acceleration x0.49, jerk x0.34
-_JUMP = 4.0  # a reading may move this many times the velocity limit's one-cycle travel
 
 
 class Arm:
@@ -77,7 +77,6 @@ class Arm:
         self.limits: Limits = cmd.limits
         self._next_limits: Limits | None = None
         self.stop_group = cmd.stop_group
-        self.following = cmd.following_error
         lim = cmd.limits
         # the gate's position limits: the resolved ones (soft, mimic), widened to hold a
         # start outside them (it may only move back in)
@@ -90,17 +89,25 @@ class Arm:
         self.lower_l: list[float] = np.asarray(self.lower, np.float64).tolist()
         self.upper_l: list[float] = np.asarray(self.upper, np.float64).tolist()
         self.gate = Gate(
-            self.lower_l,
-            self.upper_l,
-            cmd.limits.velocity.tolist(),
-            cmd.limits.acceleration.tolist(),
-            cmd.limits.jerk.tolist(),
+            self.lower,
+            self.upper,
+            cmd.limits.velocity,
+            cmd.limits.acceleration,
+            cmd.limits.jerk,
             loop.period,
         )
+        # the candidate command, checked before it becomes the arm's (q, qd, qdd)
+        d = self.dof
+        self._cand = np.zeros(3 * d)  # one block: committed in one copy
+        self._cq, self._cqd, self._cqdd = self._cand[:d], self._cand[d : 2 * d], self._cand[2 * d :]
+        self._rd = np.zeros(3)  # the reading check's joint, value, bound
+        self.following = np.ascontiguousarray(cmd.following_error, np.float64)
         # the last accepted command, and the measured state
-        self.q = np.array(cmd.q0, np.float64)
-        self.qd = np.zeros(self.dof)
-        self.qdd = np.zeros(self.dof)
+        self._cmd = np.zeros(3 * d)  # q, qd, qdd: views of one block (one copy to log)
+        self.q, self.qd, self.qdd = self._cmd[:d], self._cmd[d : 2 * d], self._cmd[2 * d :]
+        self.q[:] = cmd.q0
+        self._cur = self._lists()
+        self._at_rest = True
         self.q_meas = self.q.copy()
         self.qd_meas = np.zeros(self.dof)
         self._q_prev_meas = self.q.copy()
@@ -143,6 +150,7 @@ class Arm:
         self.q_meas[:] = self.port.q
         self._q_prev_meas[:] = self.port.q
         self.q[:] = self.port.q
+        self._cur = self._lists()
         warm_kernels(self.robot, self.q)
 
     # ---------------------------------------------------------------- kinematics
@@ -229,8 +237,12 @@ class Arm:
             tr.inp.minimum_duration = traj.duration * peak / (0.95 * ts)
 
     # ---------------------------------------------------------------- transitions
-    def _commanded(self) -> tuple[list[float], list[float], list[float]]:
+    def _lists(self) -> tuple[list[float], list[float], list[float]]:
         return self.q.tolist(), self.qd.tolist(), self.qdd.tolist()
+
+    def _commanded(self) -> tuple[list[float], list[float], list[float]]:
+        """The last accepted command as lists (taken once per cycle, in :meth:`command`)."""
+        return self._cur
 
     def make_tracker(self, seg: Segment, t: float, fit: float | None = None) -> Tracker:
         """The generator of a segment from the last accepted command (errors: nothing moves)."""
@@ -312,6 +324,8 @@ class Arm:
                 self.q[:] = np.clip(self.q_meas, self.lower, self.upper)
                 self.qd[:] = 0.0
                 self.qdd[:] = 0.0
+                self._cur = self._lists()
+                self._at_rest = True
             self._q_prev_meas[:] = self.q_meas
         self.latched = None
         if isinstance(self.error, (EStopError, DriverError)):
@@ -322,6 +336,7 @@ class Arm:
         self.brake = None
         self.qd[:] = 0.0
         self.qdd[:] = 0.0
+        self._at_rest = True
         if reason != "until":
             self._hold()
         if self.state == ArmState.STOPPING:
@@ -406,6 +421,18 @@ class Arm:
 
     def command(self, t: float) -> None:
         """Steps 1-3 of the cycle: propose, gate, commit and log."""
+        if (
+            self._at_rest
+            and self.brake is None
+            and self.current is None
+            and not self.queue
+            and (self.tracker is None or not self.tracker.moving)
+        ):
+            # holding still with nothing to do: the command is the last one, which the
+            # gate passed (at rest, no step); no tracker to ask
+            self._log(t)
+            return
+        self._cur = self._lists()
         try:
             out, source = self._propose(t)
         except ArmatureError as exc:
@@ -415,7 +442,7 @@ class Arm:
             self.fault(ControlError(f"{type(exc).__name__}: {exc}", robot=self.name))
             out, source = self._brake_step(t), self.brake
         q0, qd0, qdd0 = self._commanded()
-        verdict = self.gate.check(out.q, out.qd, out.qdd, q0, qd0, qdd0)
+        verdict = self._check(out)
         if verdict is not None and source is self.tracker and isinstance(source, CartTracker):
             # a Cartesian tracker whose joint rates exceed a rate limit (its pre-check
             # sampled a fixed goal; a moving one asks more) slows down and tries again
@@ -429,23 +456,29 @@ class Arm:
                     out = source.step(t, q0, qd0, qdd0)
                 except Exception:  # noqa: BLE001 - the first verdict stands
                     break
-                verdict = self.gate.check(out.q, out.qd, out.qdd, q0, qd0, qdd0)
+                verdict = self._check(out)
         if verdict is not None:
             self.refused += 1
             if source is not self.brake or source is None:
                 self.fault(self._limit_error(verdict))
                 out, source = self._brake_step(t), self.brake
-                verdict = self.gate.check(out.q, out.qd, out.qdd, q0, qd0, qdd0)
+                verdict = self._check(out)
             if verdict is not None:  # the brake itself refused: cannot happen from a gated state
                 self.unsafe += 1
         if source is not None:
             source.accept(out)
-        self.q[:] = out.q
-        self.qd[:] = out.qd
-        self.qdd[:] = out.qdd
+        self._cmd[:] = self._cand
+        self._at_rest = not (any(out.qd) or any(out.qdd))
         if source is self.brake and self.brake is not None and out.finished:
             self._rest(self.brake.reason)
         self._log(t)
+
+    def _check(self, out: TrackOut) -> Verdict | None:
+        """The gate's verdict on ``out`` (copied into the candidate arrays)."""
+        self._cq[:] = out.q
+        self._cqd[:] = out.qd
+        self._cqdd[:] = out.qdd
+        return self.gate.check(self._cq, self._cqd, self._cqdd, self.q, self.qd, self.qdd)
 
     def _brake_step(self, t: float) -> TrackOut:
         if self.brake is None:
@@ -543,38 +576,24 @@ class Arm:
             self.qd_meas[:] = port.qd
             self._q_prev_meas[:] = q
             return
-        if not (np.isfinite(q).all() and np.isfinite(port.qd).all()):
-            bad = int(np.flatnonzero(~(np.isfinite(q) & np.isfinite(port.qd)))[0])
-            self._driver_fault(
-                DriverError(
-                    f"the driver measured joint '{self.robot.joint_names[bad]}' as "
-                    f"q = {q[bad]}, qd = {port.qd[bad]}",
-                    robot=self.name,
+        rd = self._rd
+        code = check_reading(
+            q, port.qd, self._q_prev_meas, self.q, self.gate.v, self.period, self.following, rd
+        )
+        if code:
+            name = self.robot.joint_names[int(rd[0])]
+            if code == 1:
+                what = f"the driver measured joint '{name}' as q = {rd[1]}, qd = {rd[2]}"
+            elif code == 2:
+                what = (
+                    f"the driver measured joint '{name}' jumping {rd[1]:.4g} in one cycle; "
+                    f"its velocity limit allows {rd[2]:.4g}"
                 )
-            )
-            return
-        step = np.abs(q - self._q_prev_meas)
-        bound = _JUMP * self.limits.velocity * self.period + 1e-6
-        if (step > bound).any():
-            j = int(np.argmax(step - bound))
-            self._driver_fault(
-                DriverError(
-                    f"the driver measured joint '{self.robot.joint_names[j]}' jumping "
-                    f"{step[j]:.4g} in one cycle; its velocity limit allows {bound[j]:.4g}",
-                    robot=self.name,
+            else:
+                what = (
+                    f"following error of joint '{name}' is {rd[1]:.4g}, above its bound {rd[2]:.4g}"
                 )
-            )
-            return
-        follow = np.abs(q - self.q)
-        if (follow > self.following).any():
-            j = int(np.argmax(follow - self.following))
-            self._driver_fault(
-                DriverError(
-                    f"following error of joint '{self.robot.joint_names[j]}' is "
-                    f"{follow[j]:.4g}, above its bound {self.following[j]:.4g}",
-                    robot=self.name,
-                )
-            )
+            self._driver_fault(DriverError(what, robot=self.name))
             return
         self._q_prev_meas[:] = q
         self.q_meas[:] = q
@@ -618,9 +637,7 @@ class Arm:
         r = ring[self._rows % ring.shape[0]]
         d = self.dof
         r[0] = t + self.period  # the command is the state at the end of this cycle
-        r[1 : 1 + d] = self.q
-        r[1 + d : 1 + 2 * d] = self.qd
-        r[1 + 2 * d : 1 + 3 * d] = self.qdd
+        r[1 : 1 + 3 * d] = self._cmd
         r[1 + 3 * d : 1 + 4 * d] = self.q_meas
         r[1 + 4 * d] = float(self.state)
         self._rows += 1

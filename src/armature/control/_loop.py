@@ -408,12 +408,16 @@ class Loop:
         for arm in self.arms:
             row = st[1 + arm.rid]
             d = arm.dof
-            row[S.ARM_BUSY] = 0.0 if arm.done() else 1.0
-            row[S.ARM_ERROR] = 1.0 if arm.error is not None else 0.0
-            row[S.ARM_ESTOP] = 1.0 if arm.state == ArmState.ESTOPPED else 0.0
-            row[S.ARM_DOF] = d
-            row[S.ARM_STATE] = float(arm.state)
-            row[S.ARM_LATCHED] = 1.0 if arm.latched is not None else 0.0
+            state = arm.state
+            # ARM_BUSY, ARM_ERROR, ARM_ESTOP, ARM_DOF, ARM_STATE, ARM_LATCHED: one write
+            row[: S.ARM_Q] = (
+                0.0 if arm.done() else 1.0,
+                0.0 if arm.error is None else 1.0,
+                1.0 if state == ArmState.ESTOPPED else 0.0,
+                d,
+                state,
+                0.0 if arm.latched is None else 1.0,
+            )
             row[S.ARM_Q : S.ARM_Q + d] = arm.q_meas
             row[S.ARM_QD : S.ARM_QD + d] = arm.qd_meas
             row[S.ARM_QCMD : S.ARM_QCMD + d] = arm.q

@@ -12,22 +12,35 @@ reaches the driver only if, joint by joint,
 
 A command that fails is refused and the arm brakes from the last one that passed, which
 by the same rule can stop inside the limits: by induction no command ever leaves them.
-The checks run on Python floats: six or seven numbers, where NumPy's dispatch costs more
-than the arithmetic (see ``_scalar``).
+The per-joint checks are compiled (``_gate_kernel``); the exact stop check, needed only
+near a limit, runs on Python floats.
 """
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 
+import numpy as np
+from numpy.typing import NDArray
+
+from armature.control._gate_kernel import REL, check_command
 from armature.control._stopping import plan_stop
+
+FloatArray = NDArray[np.float64]
 
 __all__ = ["Gate", "Verdict"]
 
-_QUANTITY = ("position", "velocity", "acceleration", "position step", "velocity step", "jerk")
-_REL = 1e-9  # relative slack of a bound: rounding of a profile evaluated in float64
-_STEP_REL = 1e-6  # the step checks compare differences of nearly equal numbers
+# the kernel's codes, 1-7
+_QUANTITY = (
+    "",
+    "a finite value",
+    "position",
+    "velocity",
+    "acceleration",
+    "position step",
+    "velocity step",
+    "jerk",
+)
 
 
 @dataclass(frozen=True, slots=True)
@@ -41,94 +54,69 @@ class Verdict:
 
 
 class Gate:
-    """The limit checks of one arm (its limits as lists, and a brake planner for the exact check).
+    """The limit checks of one arm.
 
     Args:
-        lower, upper: Joint position limits [rad | m] (may be infinite).
-        velocity, acceleration, jerk: The arm's full limits (finite, positive).
+        lower, upper: Joint position limits [rad | m] (may be infinite), shape (dof,).
+        velocity, acceleration, jerk: The arm's full limits (finite, positive), (dof,).
         period: Control period [s].
     """
 
     def __init__(
         self,
-        lower: list[float],
-        upper: list[float],
-        velocity: list[float],
-        acceleration: list[float],
-        jerk: list[float],
+        lower: FloatArray,
+        upper: FloatArray,
+        velocity: FloatArray,
+        acceleration: FloatArray,
+        jerk: FloatArray,
         period: float,
     ) -> None:
         self.n = len(lower)
-        self.lower, self.upper = lower, upper
+        self.lower = np.array(lower, np.float64)
+        self.upper = np.array(upper, np.float64)
         self.set_limits(velocity, acceleration, jerk)
-        self.dt = period
+        self.dt = float(period)
+        self._out = np.zeros(3)
         self.exact_checks = 0  # how often the cheap bound was not enough (a figure)
 
-    def set_limits(
-        self, velocity: list[float], acceleration: list[float], jerk: list[float]
-    ) -> None:
+    def set_limits(self, velocity: FloatArray, acceleration: FloatArray, jerk: FloatArray) -> None:
         """New full limits (``set_limits`` of the user)."""
-        self.v, self.a, self.j = velocity, acceleration, jerk
+        self.v = np.array(velocity, np.float64)
+        self.a = np.array(acceleration, np.float64)
+        self.j = np.array(jerk, np.float64)
+        self._lists = (self.v.tolist(), self.a.tolist(), self.j.tolist())
 
     def check(
         self,
-        q: list[float],
-        qd: list[float],
-        qdd: list[float],
-        q0: list[float],
-        qd0: list[float],
-        qdd0: list[float],
+        q: FloatArray,
+        qd: FloatArray,
+        qdd: FloatArray,
+        q0: FloatArray,
+        qd0: FloatArray,
+        qdd0: FloatArray,
     ) -> Verdict | None:
-        """``None`` when the command ``(q, qd, qdd)`` after ``(q0, qd0, qdd0)`` may go out."""
-        dt = self.dt
-        isfinite = math.isfinite
-        moving = fast = False
-        t_rest = 0.0
-        for i in range(self.n):
-            x, v, a = q[i], qd[i], qdd[i]
-            if not (isfinite(x) and isfinite(v) and isfinite(a)):
-                return Verdict(i, "a finite value", math.nan, math.nan)
-            lo, hi = self.lower[i], self.upper[i]
-            span = 1.0 + abs(x)
-            if x < lo - _REL * span or x > hi + _REL * span:
-                return Verdict(i, "position", x, lo if x < lo else hi)
-            vm, am, jm = self.v[i], self.a[i], self.j[i]
-            if abs(v) > vm * (1 + _REL) + 1e-12:
-                return Verdict(i, "velocity", v, vm)
-            if abs(a) > am * (1 + _REL) + 1e-12:
-                return Verdict(i, "acceleration", a, am)
-            if abs(x - q0[i]) > vm * dt * (1 + _STEP_REL) + 1e-12 * span:
-                return Verdict(i, "position step", (x - q0[i]) / dt, vm)
-            if abs(v - qd0[i]) > am * dt * (1 + _STEP_REL) + 1e-9:
-                return Verdict(i, "velocity step", (v - qd0[i]) / dt, am)
-            if abs(a - qdd0[i]) > jm * dt * (1 + _STEP_REL) + 1e-6:
-                return Verdict(i, "jerk", (a - qdd0[i]) / dt, jm)
-            if v != 0.0 or a != 0.0:
-                # the peak speed (after the acceleration is ramped out) and a bound on
-                # the time to rest from it
-                vp = max(abs(v), abs(v + a * abs(a) / (2.0 * jm)))
-                moving = True
-                fast = fast or vp > vm
-                t_rest = max(t_rest, abs(a) / jm + vp / am + am / jm)
-        if not moving:
+        """``None`` when the command ``(q, qd, qdd)`` after ``(q0, qd0, qdd0)`` may go out.
+
+        All arguments are float64 arrays of shape (dof,).
+        """
+        out = self._out
+        code = check_command(
+            q, qd, qdd, q0, qd0, qdd0, self.lower, self.upper, self.v, self.a, self.j, self.dt, out
+        )
+        if code == 0:
             return None
-        if not fast:
-            # a stop moves each joint at most its velocity limit for t_rest (both kinds of
-            # stop respect it); only a state that may reach a limit needs the exact plan
-            for i in range(self.n):
-                reach = self.v[i] * t_rest * (1.0 + 1e-6) + 1e-9
-                if q[i] + reach > self.upper[i] or q[i] - reach < self.lower[i]:
-                    break
-            else:
-                return None
+        if code < 8:
+            return Verdict(int(out[0]), _QUANTITY[code], float(out[1]), float(out[2]))
         self.exact_checks += 1
-        plan = plan_stop(q, qd, qdd, self.v, self.a, self.j)
+        V, A, J = self._lists
+        plan = plan_stop(q.tolist(), qd.tolist(), qdd.tolist(), V, A, J)
+        lower, upper = self.lower, self.upper
         for i in range(self.n):
-            lo, hi, span = self.lower[i], self.upper[i], 1.0 + abs(q[i])
-            if plan.v_peak[i] > self.v[i] * (1 + _REL) + 1e-12:
-                return Verdict(i, "velocity while braking", plan.v_peak[i], self.v[i])
-            if plan.lo[i] < lo - _REL * span:
+            lo, hi, span = float(lower[i]), float(upper[i]), 1.0 + abs(float(q[i]))
+            if plan.v_peak[i] > V[i] * (1 + REL) + 1e-12:
+                return Verdict(i, "velocity while braking", plan.v_peak[i], V[i])
+            if plan.lo[i] < lo - REL * span:
                 return Verdict(i, "position while braking", plan.lo[i], lo)
-            if plan.hi[i] > hi + _REL * span:
+            if plan.hi[i] > hi + REL * span:
                 return Verdict(i, "position while braking", plan.hi[i], hi)
         return None

@@ -26,6 +26,7 @@ import ruckig
 from numpy.typing import NDArray
 
 from armature._errors import LimitError
+from armature.control._rates_kernel import jdot_correct, solve_min_norm, twist
 from armature.control._scalar import exp_pose, log_rel
 from armature.control._stopping import plan_stop
 
@@ -324,11 +325,13 @@ def joint_rates(
     ``q̈ = J⁺·([p̈; α] − J̇·q̇)``, ``J̇·q̇`` by a finite difference along ``q̇`` (the term
     ``J̇l·φ̇`` of α is left out: second order in the segment's rotation). Unlike finite
     differences of IK solutions this is the profile's own state: exactly zero at rest.
+    ``J⁺`` is the inverse (6 joints) or the least-norm solution (more); a singular ``J``
+    gives NaN, which the safety gate refuses.
 
     Args:
         robot: The robot (its base-frame Jacobian at T6, shape (6, dof)).
         q: Joint positions [rad | m], shape (dof,).
-        R0: The segment's start orientation, shape (3, 3).
+        R0: The segment's start orientation, shape (3, 3), C-contiguous.
         x: Cartesian position ``[p, φ]`` [m, rad], length 6.
         xd: Its velocity [m/s, rad/s], length 6.
         xdd: Its acceleration [m/s², rad/s²], length 6.
@@ -336,33 +339,20 @@ def joint_rates(
     Returns:
         ``(q̇, q̈)`` as lists of length dof.
     """
-    J = robot.jacobian(q)
-    Jl = _left_jacobian(x[3], x[4], x[5])
-    RJ = R0 @ Jl
+    J = np.ascontiguousarray(robot.jacobian(q))
     v = np.empty(6)
     a = np.empty(6)
-    v[:3] = xd[:3]
-    v[3:] = RJ @ xd[3:]
-    a[:3] = xdd[:3]
-    a[3:] = RJ @ xdd[3:]
-    square = J.shape[1] == 6
-    qd = np.linalg.solve(J, v) if square else np.linalg.lstsq(J, v, rcond=None)[0]
+    twist(R0, np.array(x), np.array(xd), np.array(xdd), v, a)
+    n = q.shape[0]
+    qd = np.empty(n)
+    qdd = np.empty(n)
+    solve_min_norm(J, v, qd)
     sp = float(np.abs(qd).max())
-    if sp > 0.0:
+    if sp > 0.0 and math.isfinite(sp):
         h = 1e-7 / sp  # a step of 1e-7 rad along q̇
-        a -= (robot.jacobian(q + h * qd) @ qd - J @ qd) / h
-    qdd = np.linalg.solve(J, a) if square else np.linalg.lstsq(J, a, rcond=None)[0]
+        jdot_correct(J, np.ascontiguousarray(robot.jacobian(q + h * qd)), qd, h, a)
+    solve_min_norm(J, a, qdd)
     return qd.tolist(), qdd.tolist()
-
-
-def _left_jacobian(x: float, y: float, z: float) -> FloatArray:
-    """The left Jacobian of SO(3) at the rotation vector ``(x, y, z)``."""
-    th2 = x * x + y * y + z * z
-    K = np.array([[0.0, -z, y], [z, 0.0, -x], [-y, x, 0.0]])
-    if th2 < 1e-8:  # series: the closed form loses its digits
-        return np.eye(3) + 0.5 * K + K @ K / 6.0
-    th = math.sqrt(th2)
-    return np.eye(3) + (1.0 - math.cos(th)) / th2 * K + (th - math.sin(th)) / (th2 * th) * K @ K
 
 
 class Brake:

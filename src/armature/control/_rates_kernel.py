@@ -1,0 +1,118 @@
+"""Joint rates of a Cartesian state, compiled: the per-cycle linear algebra of tracking.
+
+NumPy's ``linalg.solve`` costs ~10-20 µs for a 6×6 system, its dispatch more than the
+arithmetic; compiled, the whole of it is ~1 µs. ``_tracking.joint_rates`` calls these.
+"""
+
+# numba's decorators are untyped for mypy; the kernels are typed by their signatures
+# mypy: ignore-errors
+
+from __future__ import annotations
+
+import math
+
+from armature import _jit_cache
+
+_jit_cache.refresh()  # before the kernels below load from numba's cache
+
+import numpy as np  # noqa: E402
+from numba import float64, njit, types, void  # noqa: E402
+
+__all__ = ["jdot_correct", "solve_min_norm", "twist"]
+
+_A1 = types.Array(float64, 1, "C")
+_A2 = types.Array(float64, 2, "C")
+_opts = {"cache": True, "boundscheck": False, "nogil": True}
+
+
+@njit(void(_A2, _A1, _A1, _A1, _A1, _A1), **_opts)
+def twist(R0, x, xd, xdd, v, a):
+    """``v = [ṗ; R0·Jl(φ)·φ̇]`` and ``a = [p̈; R0·Jl(φ)·φ̈]`` for ``x = [p, φ]``."""
+    px, py, pz = x[3], x[4], x[5]
+    th2 = px * px + py * py + pz * pz
+    if th2 < 1e-8:  # series: the closed form loses its digits
+        c1 = 0.5 - th2 / 24.0
+        c2 = 1.0 / 6.0 - th2 / 120.0
+    else:
+        th = math.sqrt(th2)
+        c1 = (1.0 - math.cos(th)) / th2
+        c2 = (th - math.sin(th)) / (th2 * th)
+    for src, dst in ((xd, v), (xdd, a)):
+        wx, wy, wz = src[3], src[4], src[5]
+        # Jl·w = w + c1·(φ×w) + c2·(φ×(φ×w))
+        cx, cy, cz = py * wz - pz * wy, pz * wx - px * wz, px * wy - py * wx
+        dx, dy, dz = py * cz - pz * cy, pz * cx - px * cz, px * cy - py * cx
+        jx, jy, jz = wx + c1 * cx + c2 * dx, wy + c1 * cy + c2 * dy, wz + c1 * cz + c2 * dz
+        for k in range(3):
+            dst[k] = src[k]
+            dst[3 + k] = R0[k, 0] * jx + R0[k, 1] * jy + R0[k, 2] * jz
+
+
+@njit(void(_A2, _A2, _A1, float64, _A1), **_opts)
+def jdot_correct(J, J2, qd, h, a):
+    """``a −= (J2 − J)·q̇ / h``: the ``J̇·q̇`` term by a finite difference along q̇."""
+    m, n = J.shape
+    for r in range(m):
+        s = 0.0
+        for c in range(n):
+            s += (J2[r, c] - J[r, c]) * qd[c]
+        a[r] -= s / h
+
+
+@njit(void(_A2, _A1, _A1), **_opts)
+def solve_min_norm(J, b, out):
+    """``out = J⁺·b``: the solution of ``J·x = b`` (m = n), or of least norm (m < n).
+
+    Gaussian elimination with partial pivoting on ``J`` (square) or on ``J·Jᵀ``; a
+    singular system gives NaN (the safety gate refuses it), never an exception.
+    """
+    m, n = J.shape
+    M = np.empty((m, m))
+    y = np.empty(m)
+    square = m == n
+    for r in range(m):
+        y[r] = b[r]
+        for c in range(m):
+            if square:
+                M[r, c] = J[r, c]
+            else:
+                s = 0.0
+                for k in range(n):
+                    s += J[r, k] * J[c, k]
+                M[r, c] = s
+    scale = 0.0
+    for r in range(m):
+        for c in range(m):
+            scale = max(scale, abs(M[r, c]))
+    for col in range(m):
+        p = col
+        for r in range(col + 1, m):
+            if abs(M[r, col]) > abs(M[p, col]):
+                p = r
+        if abs(M[p, col]) <= 1e-14 * scale:
+            for k in range(n):
+                out[k] = math.nan
+            return
+        if p != col:
+            for c in range(m):
+                M[col, c], M[p, c] = M[p, c], M[col, c]
+            y[col], y[p] = y[p], y[col]
+        for r in range(col + 1, m):
+            f = M[r, col] / M[col, col]
+            for c in range(col, m):
+                M[r, c] -= f * M[col, c]
+            y[r] -= f * y[col]
+    for r in range(m - 1, -1, -1):
+        s = y[r]
+        for c in range(r + 1, m):
+            s -= M[r, c] * y[c]
+        y[r] = s / M[r, r]
+    if square:
+        for k in range(n):
+            out[k] = y[k]
+    else:
+        for k in range(n):
+            s = 0.0
+            for r in range(m):
+                s += J[r, k] * y[r]
+            out[k] = s
