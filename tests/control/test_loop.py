@@ -58,6 +58,50 @@ def test_sync_starts_and_ends_in_the_same_cycle(ctl):
             pass
 
 
+def test_sync_is_atomic_whatever_happens_inside_the_block(ctl):
+    a = puma(ctl, "a")
+    b = ctl.attach(am.models.ur5(), name="b", base=transl(1.0, 0, 0))
+    qa, qb = a.q.copy(), b.q.copy()
+    # unequal counts: nothing is queued, nothing is left busy
+    with pytest.raises(am.InputError, match="same number of motions"):
+        with ctl.sync([a, b]):
+            a.movej(qa + 0.2)
+            a.movej(qa + 0.1)
+            b.movej(qb + 0.2)
+    ctl.sleep(0.5)
+    assert not a.busy and not b.busy
+    assert np.array_equal(a.q, qa) and np.array_equal(b.q, qb)
+    # an exception inside the block propagates as itself, and queues nothing
+    with pytest.raises(ZeroDivisionError):
+        with ctl.sync([a, b]):
+            a.movej(qa + 0.2)
+            b.movej(qb + 0.2)
+            1 / 0  # noqa: B018
+    ctl.sleep(0.5)
+    assert np.array_equal(a.q, qa) and np.array_equal(b.q, qb)
+    # and the arms still take motions afterwards
+    a.movej(qa + 0.1)
+    b.movej(qb + 0.1)
+    ctl.wait_all(timeout=30.0)
+    assert np.abs(a.q - qa - 0.1).max() < 1e-12 and np.abs(b.q - qb - 0.1).max() < 1e-12
+
+
+def test_attaching_under_the_real_clock_does_not_stall_the_arms_already_moving():
+    with am.Controller(rate=500, clock="real", response_timeout=5.0) as ctl:
+        a = ctl.attach(am.models.ur5(), name="a")
+        for k in range(20):
+            a.movej(np.full(6, 0.3 if k % 2 == 0 else -0.3))
+        ctl.timing(reset=True)
+        ctl.attach(am.models.panda(), name="b", base=transl(1.0, 0, 0))
+        tm = ctl.timing()
+        a.halt()
+    # the old attach opened the driver and loaded the kernels inside the cycle: 380-500
+    # cycles missed (~0.9 s). Now it runs beside the loop, which keeps its deadlines: what
+    # is left is the machine's own jitter, well under a tenth of that on a loaded machine
+    assert tm.cycles > 0
+    assert tm.missed < 40, tm
+
+
 def test_link_frame_of_another_arm_is_a_goal(ctl):
     leader = puma(ctl, "leader")
     follower = puma(ctl, "follower", base=transl(0.0, 0.05, 0.0))
