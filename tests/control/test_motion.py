@@ -339,3 +339,28 @@ def test_on_error_callback_hears_a_failed_segment_at_once(ctl):
             break
         time.sleep(0.01)
     assert len(heard) == 1 and isinstance(heard[0], am.UnreachableError)
+
+
+_SOFT = """<robot name="soft"><link name="b"/><link name="l1"/><link name="l2"/>
+<joint name="j1" type="revolute"><parent link="b"/><child link="l1"/><axis xyz="0 0 1"/>
+  <limit lower="-2" upper="2" effort="1" velocity="1"/>
+  <safety_controller soft_lower_limit="-1" soft_upper_limit="1" k_position="10" k_velocity="1"/>
+</joint>
+<joint name="j2" type="revolute"><parent link="l1"/><child link="l2"/><origin xyz="0.3 0 0"/>
+  <axis xyz="0 1 0"/><limit lower="-2" upper="2" effort="1" velocity="1"/></joint></robot>"""
+
+
+def test_movej_holds_the_limits_plan_joint_holds_soft_limits_included(ctl):
+    robot = am.Robot.from_urdf_string(_SOFT)
+    plan_lim, _ = am.trajectory._limits.resolve_limits(robot)
+    arm = ctl.attach(robot, name="soft", q0=np.zeros(2))
+    # one set of limits: the controller's are the trajectory layer's
+    assert np.array_equal(arm.limits.lower, plan_lim.lower)
+    assert np.array_equal(arm.limits.upper, plan_lim.upper)
+    assert arm.limits.upper[0] == 1.0  # the soft limit, inside the hard 2.0
+    with pytest.raises(am.JointLimitError, match="j1"):
+        arm.movej([1.5, 0.0])  # inside the hard limit, beyond the soft one
+    arm.movej([0.99, 1.5])
+    arm.wait()
+    log = arm.log()
+    assert np.all(log.q[:, 0] <= 1.0 + 1e-12) and np.abs(arm.q - [0.99, 1.5]).max() < 1e-12

@@ -272,10 +272,16 @@ class Manipulator(StrictAttributes, seal_after_init=True):
             if target not in self.positions:
                 valid = ", ".join(map(repr, sorted(self.positions))) or "none"
                 raise InputError("target", f"unknown named position {target!r}; valid: {valid}")
-            seg = Segment("movej", q=self.positions[target].copy(), speed=s, label=target)
+            q = self._within(self.positions[target], f"positions[{target!r}]")
+            seg = Segment("movej", q=q, speed=s, label=target)
         else:
-            seg = Segment("movej", q=check_q(self.robot, target, "target"), speed=s)
+            seg = Segment("movej", q=self._within(target, "target"), speed=s)
         self._push(seg, replace)
+
+    def _within(self, q: ArrayLike, argument: str) -> FloatArray:
+        """A joint goal inside the limits the controller holds (soft and mimic included)."""
+        lim = self._limits
+        return check_q(self.robot, q, argument, lim.lower, lim.upper).copy()
 
     def move(
         self,

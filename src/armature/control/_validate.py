@@ -21,8 +21,21 @@ __all__ = ["check_duration", "check_q", "check_speed"]
 FloatArray = NDArray[np.float64]
 
 
-def check_q(robot: Robot, q: Any, argument: str) -> FloatArray:
+def check_q(
+    robot: Robot,
+    q: Any,
+    argument: str,
+    lower: FloatArray | None = None,
+    upper: FloatArray | None = None,
+) -> FloatArray:
     """``q`` as a float64 (dof,) array inside the joint limits, or an error naming it.
+
+    Args:
+        robot: The robot (its joint names, and its limits by default).
+        q: The candidate, shape (dof,) [rad | m].
+        argument: The argument's name, for the error.
+        lower, upper: The limits to hold it to (default the robot's): a controller's
+            resolved ones, soft and mimic limits included.
 
     Raises:
         InputError: Wrong shape, or NaN / infinite entries.
@@ -37,14 +50,16 @@ def check_q(robot: Robot, q: Any, argument: str) -> FloatArray:
     if not np.isfinite(a).all():
         i = int(np.flatnonzero(~np.isfinite(a))[0])
         raise InputError(f"{argument}[{i}]", f"joint '{robot.joint_names[i]}' is {a[i]}")
-    bad = np.flatnonzero((a < robot.lower - 1e-12) | (a > robot.upper + 1e-12))
+    lo = robot.lower if lower is None else lower
+    hi = robot.upper if upper is None else upper
+    bad = np.flatnonzero((a < lo - 1e-12) | (a > hi + 1e-12))
     if bad.size:
         i = int(bad[0])
         raise JointLimitError(
             joint=robot.joint_names[i],
             value=float(a[i]),
-            lower=float(robot.lower[i]),
-            upper=float(robot.upper[i]),
+            lower=float(lo[i]),
+            upper=float(hi[i]),
             unit="m" if robot.is_prismatic[i] else "rad",
         )
     return a
