@@ -34,8 +34,9 @@ def check_q(
         robot: The robot (its joint names, and its limits by default).
         q: The candidate, shape (dof,) [rad | m].
         argument: The argument's name, for the error.
-        lower, upper: The limits to hold it to (default the robot's): a controller's
+        lower: Lower limits to hold it to (default the robot's): a controller's
             resolved ones, soft and mimic limits included.
+        upper: Upper limits, likewise.
 
     Raises:
         InputError: Wrong shape, or NaN / infinite entries.
