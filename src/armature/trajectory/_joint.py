@@ -447,14 +447,14 @@ def _raise_duration(T: float, T_min: float, i: int, names) -> None:
 
 
 def _feasible(traj: Trajectory, lim: Limits, order: int) -> bool:
+    # every order's extremes in one compiled call (the scan below calls this ~10³ times)
+    hi, lo = all_peaks(traj, order + 1)
     for k, bound in ((1, lim.velocity), (2, lim.acceleration), (3, lim.jerk)):
         if k > order:
             break
-        hi, lo = peaks(traj, k)
-        if np.any(np.maximum(np.abs(hi), np.abs(lo)) > bound * (1 + 1e-10)):
+        if np.any(np.maximum(np.abs(hi[k]), np.abs(lo[k])) > bound * (1 + 1e-10)):
             return False
-    hi, lo = peaks(traj, 0)
-    return bool(np.all(hi <= lim.upper + 1e-12) and np.all(lo >= lim.lower - 1e-12))
+    return bool(np.all(hi[0] <= lim.upper + 1e-12) and np.all(lo[0] >= lim.lower - 1e-12))
 
 
 def _min_poly_time(profile, q0, q1, v0, v1, a0, a1, lim: Limits, names) -> float:
