@@ -364,3 +364,26 @@ def test_movej_holds_the_limits_plan_joint_holds_soft_limits_included(ctl):
     arm.wait()
     log = arm.log()
     assert np.all(log.q[:, 0] <= 1.0 + 1e-12) and np.abs(arm.q - [0.99, 1.5]).max() < 1e-12
+
+
+def test_moves_of_exactly_ruckigs_boundary_distance_succeed(ctl):
+    # 2·a³/j² for the default limits: ruckig 0.19.4 fails on its own at this distance
+    arm = puma(ctl)
+    lim = arm.limits
+    lin_a, lin_j = lim.linear[1], lim.linear[2]
+    ang_a, ang_j = lim.angular[1], lim.angular[2]
+    d_lin = 2 * lin_a**3 / lin_j**2
+    d_ang = 2 * ang_a**3 / ang_j**2
+    d_joint = 2 * lim.acceleration[0] ** 3 / lim.jerk[0] ** 2
+    T0 = arm.pose
+    for G in (transl(d_lin, 0, 0) @ T0, T0 @ am.spatial.trotz(d_ang)):
+        arm.move(am.Position("b", lhs=[arm.T6], rhs=[am.Transform.const("G", G)]), mode="cartesian")
+        arm.wait()
+        assert np.abs(arm.pose - G).max() < 1e-9
+        arm.movej("park")
+        arm.wait()
+    q1 = arm.q.copy()
+    q1[0] += d_joint
+    arm.movej(q1)
+    arm.wait()
+    assert np.abs(arm.q - q1).max() < 1e-9

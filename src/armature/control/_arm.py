@@ -37,6 +37,7 @@ from armature.control._scalar import unwrap
 from armature.control._segments import Measured, Segment
 from armature.control._state import ArmState
 from armature.control._tracking import Brake, CartTracker, JointTracker, TrackOut
+from armature.trajectory._ruckig_safe import calculate_safe
 
 if TYPE_CHECKING:
     from armature.control._commands import Attach
@@ -221,8 +222,11 @@ class Arm:
         assert ts is not None
         for _ in range(6):
             traj = ruckig.Trajectory(self.dof)
-            res = ruckig.Ruckig(self.dof).calculate(tr.inp, traj)
-            if res not in (ruckig.Result.Working, ruckig.Result.Finished) or traj.duration <= 0:
+            try:
+                calculate_safe(ruckig.Ruckig(self.dof), tr.inp, traj)
+            except LimitError:
+                return  # the online step says why, with its own fallbacks
+            if traj.duration <= 0:
                 return
             peak = 0.0
             for k in range(1, 65):

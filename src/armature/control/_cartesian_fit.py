@@ -1,8 +1,8 @@
 """The pre-check of a Cartesian segment: reachable all along, and slow enough for the joints.
 
 The planned Cartesian profile is sampled at the control period and solved by IK along
-the line exactly as the cycle will (seeded with the previous sample, q̇ and q̈ from the
-Jacobian, ``_tracking.joint_rates``): a sample out of reach rejects the segment before any motion,
+the line as the cycle will (seeded with the previous sample, q̇ and q̈ from the Jacobian,
+``_tracking.joint_rates``): a sample out of reach rejects the segment before any motion,
 with the path fraction; joint speeds, accelerations or jerks above the limits scale the
 Cartesian limits down (velocity by f, acceleration by f², jerk by f³: the same path,
 slower) until they fit. Long segments are sampled at most ``_MAX_SAMPLES`` times (the
@@ -21,6 +21,7 @@ from numpy.typing import NDArray
 from armature._errors import LimitError, UnreachableError
 from armature.control._scalar import exp_pose
 from armature.control._tracking import joint_rates
+from armature.trajectory._ruckig_safe import calculate_safe
 
 if TYPE_CHECKING:
     from armature.control._arm import Arm
@@ -30,7 +31,7 @@ __all__ = ["fit_cartesian"]
 
 FloatArray = NDArray[np.float64]
 _FILL = 0.85  # the sampled peak, of the limit: the cycle's own samples differ slightly
-_MAX_SAMPLES = 3000
+_MAX_SAMPLES = 600  # analytic joint rates: a coarser grid still sees the peaks
 _ROUNDS = 6
 
 
@@ -60,11 +61,9 @@ def fit_cartesian(
         inp.max_jerk = [x * f**3 for x in base[2]]
         traj = ruckig.Trajectory(6)
         try:
-            res = ruckig.Ruckig(6).calculate(inp, traj)
-        except (RuntimeError, ruckig.RuckigError) as exc:
+            calculate_safe(ruckig.Ruckig(6), inp, traj, names=("x", "y", "z", "rx", "ry", "rz"))
+        except LimitError as exc:
             raise LimitError(f"{arm.name}: no Cartesian trajectory to {name!r} ({exc})") from None
-        if res != ruckig.Result.Working and res != ruckig.Result.Finished:
-            raise LimitError(f"{arm.name}: no Cartesian trajectory to {name!r} ({res})")
         T_end = float(traj.duration)
         if T_end <= 0:
             return f

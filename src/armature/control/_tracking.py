@@ -9,10 +9,11 @@ safety gate has let the proposal through. Nothing here writes into the arm.
   the error to the goal in the goal's own frame;
 * :class:`CartTracker` — one Ruckig over ``(p, r)``, the tool position and the rotation
   vector from the segment's start orientation (a straight line and a slerp), each sample
-  solved by IK seeded with the last command;
-* :class:`Brake` — the controlled stop: Ruckig's velocity interface to rest at the arm's
-  *full* limits (not a segment's scaled ones), phase synchronised so that it stays on the
-  joint path; time, then no synchronisation where Ruckig cannot phase-synchronise.
+  solved by IK seeded with the last command, its joint rates from the Jacobian
+  (:func:`joint_rates`);
+* :class:`Brake` — the controlled stop to rest at the arm's *full* limits (not a
+  segment's scaled ones): the closed-form plan of ``_stopping``, along the joint line
+  when the state is on one, else each joint its own shortest stop.
 """
 
 from __future__ import annotations
@@ -29,6 +30,7 @@ from armature._errors import LimitError
 from armature.control._rates_kernel import jdot_correct, solve_min_norm, twist
 from armature.control._scalar import exp_pose, log_rel
 from armature.control._stopping import plan_stop
+from armature.trajectory._ruckig_safe import NUDGES, calculate_safe
 
 if TYPE_CHECKING:
     from armature.control._arm import Arm
@@ -45,6 +47,7 @@ _REACH_POS = 1e-6
 _DELTA_MAX = 1e-5  # [rad | m] larger: another IK branch, not a tolerance (no offset)
 _REACH_VEL = 1e-4
 _SYNC_FALLBACK = (ruckig.Synchronization.Time, ruckig.Synchronization.No)
+_LIMIT_FIELDS = ("max_velocity", "max_acceleration", "max_jerk")
 
 
 @dataclass(slots=True)
@@ -64,25 +67,41 @@ def moves(seg: Segment) -> bool:
 
 
 def _update(otg: Any, inp: Any, out: Any, what: str) -> bool:
-    """One online step; True when finished. Falls back to weaker synchronisation."""
-    try:
-        res = otg.update(inp, out)
-    except _RUCKIG_ERRORS:
-        res = None
-    if res is not _WORKING and res is not _FINISHED and res != _WORKING and res != _FINISHED:
-        sync = inp.synchronization
-        for s in _SYNC_FALLBACK:
+    """One online step; True when finished.
+
+    Where Ruckig fails (a state on one of its numerical boundaries, a 2·a³/j² move, or
+    no phase-synchronised profile), the step is retried with weaker synchronisation,
+    then with the limits lowered by the nudges of ``trajectory._ruckig_safe`` (lowered:
+    still within the limits), which then stay for the rest of the segment.
+    """
+    res = _step(otg, inp, out)
+    if res == _WORKING or res == _FINISHED:
+        return bool(res == _FINISHED)
+    first = res
+    sync = inp.synchronization
+    saved = [list(getattr(inp, f)) for f in _LIMIT_FIELDS]
+    for eps in (0.0, *NUDGES):
+        if eps:
+            for name, vals in zip(_LIMIT_FIELDS, saved, strict=True):
+                setattr(inp, name, [x * (1.0 - eps) for x in vals])
+        for s in (sync, *_SYNC_FALLBACK):
             inp.synchronization = s
-            try:
-                res = otg.update(inp, out)
-            except _RUCKIG_ERRORS:
-                continue
+            res = _step(otg, inp, out)
             if res == _WORKING or res == _FINISHED:
-                break
-        inp.synchronization = sync
-        if res != _WORKING and res != _FINISHED:
-            raise LimitError(f"no trajectory within the limits {what} (ruckig: {res})")
-    return bool(res == _FINISHED)
+                inp.synchronization = sync
+                return bool(res == _FINISHED)
+    inp.synchronization = sync
+    for name, vals in zip(_LIMIT_FIELDS, saved, strict=True):
+        setattr(inp, name, vals)
+    raise LimitError(f"no trajectory within the limits {what} (ruckig: {first})")
+
+
+def _step(otg: Any, inp: Any, out: Any) -> Any:
+    """``otg.update``'s result, or Ruckig's reason (the first line) when it raised."""
+    try:
+        return otg.update(inp, out)
+    except _RUCKIG_ERRORS as exc:
+        return str(exc).strip().splitlines()[0] if str(exc).strip() else "error"
 
 
 class _Follower:
@@ -174,9 +193,7 @@ class JointTracker(_Follower):
     def duration(self) -> float:
         """Duration [s] from now to the goal (offline calculation)."""
         traj = ruckig.Trajectory(self.n)
-        res = ruckig.Ruckig(self.n).calculate(self.inp, traj)
-        if res not in (_WORKING, _FINISHED):
-            raise LimitError(f"no trajectory within the limits (ruckig: {res})")
+        calculate_safe(ruckig.Ruckig(self.n), self.inp, traj, names=self.arm.robot.joint_names)
         return float(traj.duration)
 
     def step(self, t: float, x: list[float], xd: list[float], xdd: list[float]) -> TrackOut:
