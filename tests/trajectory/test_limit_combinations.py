@@ -26,8 +26,8 @@ import armature as am
 from armature.trajectory import PROFILES, plan_joint, resolve_limits
 from tests._shared import ROBOTS, stress_n
 
-# examples per combination: a handful locally (93 combinations), ARMATURE_STRESS_N in CI
-SET = settings(max_examples=stress_n(5), deadline=None, derandomize=True, database=None,
+# examples per combination: 10 locally (93 combinations), ARMATURE_STRESS_N in CI
+SET = settings(max_examples=stress_n(10), deadline=None, derandomize=True, database=None,
                suppress_health_check=[HealthCheck.too_slow])  # fmt: skip
 URDFS = ("ur5.urdf", "franka_panda.urdf", "kuka_lbr_iiwa_14_r820.urdf", "abb_irb2400.urdf",
          "puma560.urdf")  # fmt: skip
