@@ -47,8 +47,8 @@ def fit_cartesian(
     lim = arm.limits
     v, a, j = lim.velocity, lim.acceleration, lim.jerk
     inp = ruckig.InputParameter(6)
-    for k in ("current_position", "current_velocity", "current_acceleration"):
-        setattr(inp, k, getattr(tr.inp, k))
+    for field in ("current_position", "current_velocity", "current_acceleration"):
+        setattr(inp, field, getattr(tr.inp, field))
     inp.target_position = tr.inp.target_position
     inp.target_velocity = tr.inp.target_velocity
     inp.target_acceleration = tr.inp.target_acceleration

@@ -44,10 +44,11 @@ class Log:
             rows[:, 1 + 3 * dof : 1 + 4 * dof],
         ]
         out = [np.ascontiguousarray(p) for p in parts]
-        out.append(rows[:, 1 + 4 * dof].astype(np.int8))
+        state = rows[:, 1 + 4 * dof].astype(np.int8)
         for a in out:
             a.setflags(write=False)
-        return cls(*out)
+        state.setflags(write=False)
+        return cls(out[0], out[1], out[2], out[3], out[4], state)
 
 
 @dataclass(frozen=True, slots=True)

@@ -44,7 +44,7 @@ def _packable(exc: BaseException) -> tuple[Any, ...]:
 
 def pack_error(exc: BaseException) -> bytes:
     """``exc`` (and its ``__cause__`` chain, 4 deep) as bytes that load on the other side."""
-    chain = []
+    chain: list[Any] = []
     e: BaseException | None = exc
     while e is not None and len(chain) < 4:
         rec = _packable(e)
