@@ -2,8 +2,9 @@
 
 For each robot (bundled URDFs of the Panda, UR5 and PUMA 560, and the DH tables of the
 same three, whose inertias are derived from link lengths), with the driver's defaults
-(gains from the joint-space inertia at the start, 10 Hz bandwidth, critically damped;
-inverse-dynamics feed-forward; MuJoCo time step 2 ms, gravity on):
+(gains from each joint's reflected inertia and damping at the start, 10 Hz bandwidth;
+inverse-dynamics feed-forward, the URDF's joint damping and friction compensated; MuJoCo
+time step 2 ms, gravity on):
 
 * **jerk** — a rest-to-rest ``plan_joint(..., profile="jerk")`` from the ready pose by
   ``linspace(0.5, -0.3, dof)`` rad under v ≤ 1 rad/s, a ≤ 4 rad/s², j ≤ 40 rad/s³,
@@ -23,6 +24,12 @@ inverse-dynamics feed-forward; MuJoCo time step 2 ms, gravity on):
   Cartesian move to ``P·T``, stop 1 s, movej park, stop 1 s) on the DH PUMA 560, UR5 and
   Panda with ``driver="mujoco"``: tracking errors from its log, and the errors at the goal
   [m] and at park [rad].
+* **settle sweep** — every robot of ``tests/drivers/test_mujoco_settle.py``: the bundled
+  models, the URDFs under ``tests/robots`` and, when installed (or
+  ``ARMATURE_EXAMPLE_ROBOT_DATA`` names its ``robots`` folder), example-robot-data's; two
+  short ``movej`` moves about a pose inside the limits, each with ``wait()``: the worst
+  joint error when ``wait()`` returned and the longest time from the trajectory's end to
+  that return; robots the test skips, with its reason.
 
     .venv/bin/python benchmarks/bench_mujoco.py --out benchmarks/results/mujoco.md
 """
@@ -43,7 +50,10 @@ from armature._errors import URDFWarning
 from armature.drivers._mujoco import MujocoDriver
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 from _env import environment, markdown_env  # noqa: E402
+
+from tests.drivers import test_mujoco_settle as settle  # noqa: E402
 
 PERIOD = 0.002
 READY = [0.0, -0.785, 0.0, -2.356, 0.0, 1.571, 0.785]
@@ -181,6 +191,14 @@ def main() -> None:
         rows.append((name, robot, jr, sr, sag, cr))
         print(name, jr, sr, sag, cr, flush=True)
 
+    sweep = []
+    for rid, src in settle.sources():
+        case = settle.prepare(src)
+        res = None if case.skip is not None else settle.run(case)
+        sweep.append((rid, case, res))
+        shown = case.skip if res is None else (max(res.errors), max(res.settle_times))
+        print(rid, shown, flush=True)
+
     programs = {}
     for name in ("puma560", "ur5", "panda"):
         programs[name] = rccl_case(name)
@@ -193,8 +211,10 @@ def main() -> None:
         f"in {time.perf_counter() - started:.0f} s.",
         "",
         "Driver defaults: MuJoCo time step 2 ms (one substep per 500 Hz cycle), gravity on, "
-        "gains kp = M_ii (2π·10 Hz)², kv = 2 M_ii (2π·10 Hz) from the joint-space inertia at "
-        "the start pose, inverse-dynamics feed-forward (MuJoCo's bias forces + M·qdd). "
+        "gains kp = ω (M_i ω + b_i), kv = 2 M_i ω with ω = 2π·10 Hz, M_i the joint's reflected "
+        "inertia at the start pose and b_i its URDF damping (critically damped when b_i = 0), "
+        "inverse-dynamics feed-forward (MuJoCo's bias forces + M·qdd), the URDF's joint "
+        "damping and dry friction fed forward. "
         "Joint errors are max over joints of |setpoint − measured| [rad]; the setpoint of "
         "cycle k is the trajectory sample at the end of cycle k. DH robots have no inertias: "
         "the driver derives them from link lengths (solid capsules). Effort limits (URDF) "
@@ -246,6 +266,45 @@ def main() -> None:
         "",
         "The program ends each target with `stop(1.0)`: the servos settle well below the "
         "tolerance in that second, hence goal and park errors at rounding level.",
+        "",
+        "### Settle sweep: movej + wait() on every robot we ship or test",
+        "",
+        "`tests/drivers/test_mujoco_settle.py`, one row per robot: a tree is cut at the leaf "
+        "with the longest chain (named in brackets); start at 0 clipped into the inner 80 % "
+        "of each joint's range (the controller's limits, soft and mimic limits included), two "
+        f"moves of ±min({settle.STEP} rad, 10 % of the range) (alternating signs along the "
+        "chain), each followed by `wait()`, driver defaults. Worst error: the largest "
+        "|target − measured| over joints and moves when `wait()` returned (the test asserts "
+        "≤ 1e-3 rad). Settle: the longest time from the cycle whose command reached the "
+        "target to `wait()`'s return (0.000: under the tolerance in that very cycle). Max "
+        "tracking error: the largest |command − measured| of any cycle, moving or not.",
+        "",
+        "| robot | dof | worst settle error [rad] | settle after trajectory end [s] "
+        "| max tracking error [rad] |",
+        "|---|--:|--:|--:|--:|",
+    ]
+    skipped = []
+    for rid, case, res in sweep:
+        if res is None:
+            skipped.append((rid, case))
+            continue
+        assert case.robot is not None
+        tip = f" [{case.robot.tip_link}]" if case.robot.tip_link else ""
+        lines.append(
+            f"| {rid}{tip} | {case.robot.dof} | {max(res.errors):.2e} "
+            f"| {max(res.settle_times):.3f} | {res.tracking:.2e} |"
+        )
+    lines += [
+        "",
+        f"{len(sweep) - len(skipped)} robots settle; skipped by the test, with the reason it "
+        "computes:",
+        "",
+        "| robot | why |",
+        "|---|---|",
+    ]
+    for rid, case in skipped:
+        lines.append(f"| {rid} | {(case.skip or '').replace('|', '/')} |")
+    lines += [
         "",
         "## Environment",
         "",

@@ -567,3 +567,57 @@ def test_scene_objects_collide_with_the_robot():
     w = drv.read().wrench
     assert w[2] > 1.0  # pushed up by the table
     assert abs(w[2]) > 10 * np.abs(w[:2]).max()  # a frictional contact straight down
+
+
+def _arm_urdf(joint_extra: str = "", geometry: str = "", limit: str = 'lower="-1" upper="1"'):
+    """One revolute joint carrying a 0.3 m, 1 kg link (its inertia about the joint ~0.09)."""
+    return f"""<robot name="one">
+ <link name="base"/>
+ <link name="arm"><inertial><origin xyz="0.3 0 0"/><mass value="1"/>
+  <inertia ixx="1e-4" iyy="1e-4" izz="1e-4" ixy="0" ixz="0" iyz="0"/></inertial>{geometry}</link>
+ <joint name="j" type="revolute"><parent link="base"/><child link="arm"/><axis xyz="0 0 1"/>
+  <limit {limit} effort="50" velocity="2"/>{joint_extra}</joint>
+</robot>"""
+
+
+def test_a_zero_width_urdf_range_compiles_unlimited():
+    """A <limit> without bounds reads as [0, 0]: MuJoCo refuses that range, so none is set."""
+    robot = am.Robot.from_urdf_string(_arm_urdf(limit=""), tip="arm")
+    assert robot.lower[0] == robot.upper[0] == 0.0
+    drv = _open(robot)
+    j = drv.model.joint("j")
+    assert not drv.model.jnt_limited[j.id]
+
+
+def test_a_mesh_mujoco_refuses_falls_back_to_capsules(tmp_path):
+    """An STL without faces: MuJoCo refuses it at compile; capsules replace it, with a warning."""
+    (tmp_path / "empty.stl").write_bytes(b"\0" * 80 + (0).to_bytes(4, "little"))
+    text = _arm_urdf(geometry='<visual><geometry><mesh filename="empty.stl"/></geometry></visual>')
+    (tmp_path / "one.urdf").write_text(text)
+    robot = am.Robot.from_urdf(tmp_path / "one.urdf", tip="arm")
+    drv = MujocoDriver()
+    with pytest.warns(URDFWarning, match="MuJoCo refused it"):
+        drv.open(robot, [0.0], PERIOD)
+    assert drv.mapping.fallback_links == ("arm",)
+
+
+@pytest.mark.parametrize("compensate", [True, False])
+def test_dry_friction_is_compensated(compensate):
+    """URDF friction 2 N·m on a light joint: compensated, a step settles fast and holds."""
+    robot = am.Robot.from_urdf_string(
+        _arm_urdf(joint_extra='<dynamics damping="0.5" friction="2"/>'), tip="arm"
+    )
+    drv = _open(robot, [0.0], friction_compensation=compensate)
+    assert drv.model.dof_frictionloss[0] == 2.0
+    traj = am.plan_joint(robot, [0.0], [0.3], profile="jerk", v_max=[1.0], a_max=[4.0],
+                         j_max=[40.0])  # fmt: skip
+    t = np.arange(1, int(np.ceil(traj.duration / PERIOD)) + 51) * PERIOD  # then 0.1 s at rest
+    Q, V, A = traj.sample(np.minimum(t, traj.duration))
+    for k in range(len(t)):
+        drv.write(Q[k], V[k], A[k])
+        drv.advance(PERIOD)
+    err = abs(float(drv.read().q[0]) - 0.3)
+    if compensate:
+        assert err <= drv.settle_tolerance
+    else:  # the servo must build 2 N·m from position error alone: kp is ~400 N·m/rad
+        assert err > drv.settle_tolerance

@@ -66,17 +66,31 @@ class MujocoDriver(Driver):
     Per substep of length ``timestep``, joint i receives the torque::
 
         kp_i (q_ref - q) + kv_i (qd_ref - qd) + [qfrc_bias + M(q) qdd_ref]_i
+            + b_i qd_ref_i + f_i clip((q_ref - q)_i / ε + qd_ref_i / (ε ω), -1, 1)
 
     clipped to the joint's URDF effort limit, where ``(q_ref, qd_ref, qdd_ref)`` is the
     written command extrapolated back to the substep's start (the command of
     :meth:`write` is the setpoint for the end of the next :meth:`advance`, as with the
     kinematic simulator), and the bracket is the feed-forward of MuJoCo's own inverse
-    dynamics (with ``gravity_compensation=False``, only ``M qdd_ref``).
+    dynamics (with ``gravity_compensation=False``, only ``M qdd_ref``). The last two terms
+    (``friction_compensation``) cancel the URDF's ``<dynamics damping friction>``, which
+    the model carries as MuJoCo joint damping ``b_i`` and dry friction (``frictionloss``)
+    ``f_i``: the full friction force while the joint moves or is more than
+    ``ε = settle_tolerance / 4`` from its setpoint, proportionally less inside that band
+    (where dry friction holds the joint anyway). Without it the servo must build ``f_i``
+    from position error alone (``f_i / kp_i``: 8 mrad on the xArm7's last joint, f = 1 N·m,
+    kp ≈ 126 N·m/rad) and gets under the tolerance only as fast as MuJoCo's soft friction
+    constraint lets the joint creep.
 
     Gains: the arguments, else the ``[driver.mujoco]`` table of ``config`` (a robot config
-    file), else derived at :meth:`open` from the joint-space inertia at ``q0``:
-    ``kp_i = M_ii ω²``, ``kv_i = 2 M_ii ω`` with ``ω = 2π · bandwidth`` (every joint
-    critically damped at the same bandwidth).
+    file), else derived at :meth:`open` from each joint's reflected inertia ``M_i`` at
+    ``q0`` (``e_i^T M e_i``, its mimic joints moving with it, MuJoCo's armature included)
+    and its joint damping ``b_i``: ``kp_i = ω (M_i ω + b_i)``, ``kv_i = 2 M_i ω`` with
+    ``ω = 2π · bandwidth``, which puts both poles of every joint at or beyond ``-ω``
+    however heavy its damping (``M_i ω²``, ``2 M_i ω`` without damping: critically damped
+    at the same bandwidth). The effort limit clips the servo's torque; a URDF whose effort
+    limit is below the torque that gravity takes at a pose cannot hold that pose, with
+    any gains.
 
     The model (:mod:`armature.drivers._mujoco_model`): gravity on, MuJoCo's implicit-fast
     integrator, one body per link, URDF inertias, meshes when their files are on disk and
@@ -104,6 +118,7 @@ class MujocoDriver(Driver):
         watchdog_timeout: Driver time [s] without :meth:`write` after which the driver
             holds the measured position by itself.
         bandwidth: Servo bandwidth [Hz] of derived gains.
+        friction_compensation: Feed the URDF's joint damping and dry friction forward.
         config: A robot config file whose ``[driver.mujoco]`` table gives defaults.
         package_roots: Folders to resolve ``package://`` mesh URIs in.
         scene: Called with the ``mujoco.MjSpec`` after the robot is added (obstacles, a

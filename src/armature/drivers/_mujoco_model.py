@@ -17,7 +17,11 @@ tables.
   torque; the joint's actuator force range (URDF effort limit) clips their sum.
 * Geometry: URDF primitives as they are; meshes when the file resolves and MuJoCo reads
   its format (STL, OBJ, MSH), otherwise capsules along the link (one ``URDFWarning``
-  lists them). Robot geoms do not collide with each other, only with scene objects.
+  lists them); a mesh file MuJoCo refuses to compile (no faces, too many) is replaced the
+  same way. Robot geoms do not collide with each other, only with scene objects.
+* Joint limits: a URDF range of zero width (``lower == upper``, what a ``<limit>`` without
+  bounds reads as) leaves the MuJoCo joint unlimited: MuJoCo refuses an empty range, and
+  armature's own limits keep such a joint where it is.
 * Inertia: a link's ``<inertial>`` when it has one. A description with no inertial at
   all (DH tables, most industrial URDFs) gets solid capsules along every link (radius 4 %
   of the arm's reach, density 1000 kg/m³, a sphere on zero-length links) so the physics is
@@ -29,7 +33,7 @@ tables.
 from __future__ import annotations
 
 import warnings
-from collections.abc import Callable, Container, Sequence
+from collections.abc import Callable, Container, Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
@@ -156,14 +160,24 @@ def _bones(body: Any, child_offsets: list[NDArray[np.float64]], radius: float, *
 class _Geometry:
     """Adds a link's URDF visuals and collisions to its body, loading meshes once."""
 
-    def __init__(self, spec: Any, robot: Robot, package_roots: Sequence[str | Path]) -> None:
+    def __init__(
+        self,
+        spec: Any,
+        robot: Robot,
+        package_roots: Sequence[str | Path],
+        refused: Mapping[str, str] | None = None,
+    ) -> None:
         self.spec = spec
+        self.refused = dict(refused or {})  # mesh file -> why MuJoCo refused it
+        self.files: dict[str, str] = {}  # MuJoCo mesh name -> file
         self.source = robot.description.source
         self.roots = tuple(package_roots)
         self.meshes: dict[tuple[str, tuple[float, ...]], str | None] = {}
         self.missing: list[tuple[str, str, str]] = []  # (link, uri, why)
 
     def mesh(self, link: str, m: Mesh) -> str | None:
+        import mujoco
+
         from armature.model._resolve import resolve_uri
 
         key = (m.filename, tuple(m.scale))
@@ -182,8 +196,16 @@ class _Geometry:
             self.missing.append((link, m.filename, f"MuJoCo does not read {path.suffix} files"))
             self.meshes[key] = None
             return None
+        if str(path) in self.refused:
+            self.missing.append((link, m.filename, self.refused[str(path)]))
+            self.meshes[key] = None
+            return None
         name = f"mesh{len(self.meshes)}"
-        self.spec.add_mesh(name=name, file=str(path), scale=list(m.scale))
+        mesh = self.spec.add_mesh(name=name, file=str(path), scale=list(m.scale))
+        # the geoms are massless (density 0): a shell inertia never fails on a flat or
+        # open mesh ("mesh volume is too small"), and it is not used
+        mesh.inertia = mujoco.mjtMeshInertia.mjMESH_INERTIA_SHELL
+        self.files[name] = str(path)
         self.meshes[key] = name
         return name
 
@@ -238,6 +260,8 @@ def build_spec(
     timestep: float,
     package_roots: Sequence[str | Path] = (),
     scene: Callable[[Any], object] | None = None,
+    refused_meshes: Mapping[str, str] | None = None,
+    mesh_files: dict[str, str] | None = None,
 ) -> tuple[mujoco.MjSpec, tuple[str, ...], dict[str, str]]:
     """The ``MjSpec`` of a robot with its servos, before compilation.
 
@@ -248,6 +272,8 @@ def build_spec(
         timestep: Physics time step [s].
         package_roots: Folders to resolve ``package://`` mesh URIs in.
         scene: Called with the spec after the robot is added, to add scene bodies.
+        refused_meshes: Mesh files (resolved paths) to replace by capsules, with why.
+        mesh_files: Filled with the file of each MuJoCo mesh, by mesh name.
 
     Returns:
         The spec, the links whose meshes were replaced by capsules, and the MuJoCo body
@@ -286,7 +312,9 @@ def build_spec(
         child_offsets.setdefault(i, [])
         child_offsets[seg.parent].append(seg.T_fixed[:3, 3])
 
-    geometry = _Geometry(spec, robot, package_roots)
+    geometry = _Geometry(spec, robot, package_roots, refused_meshes)
+    if mesh_files is not None:
+        geometry.files = mesh_files
     fallback: list[str] = []
     body_names: dict[str, str] = {}
 
@@ -338,7 +366,7 @@ def build_spec(
                 mimic_joints.append((seg.name, seg.q_index, seg.multiplier, seg.offset))
             else:
                 a = robot.active_joint(seg.q_index)
-                if np.isfinite(a.lower) and np.isfinite(a.upper):
+                if np.isfinite(a.lower) and np.isfinite(a.upper) and a.upper > a.lower:
                     joint.limited = mujoco.mjtLimited.mjLIMITED_TRUE
                     joint.range = [a.lower, a.upper]
                 # effort="0" is how ROS-Industrial URDFs say "not given"
@@ -443,13 +471,35 @@ def compile_model(
     for name, v in (("kp", kp), ("kv", kv)):
         if v.shape != (robot.dof,) or not np.all(np.isfinite(v)) or np.any(v <= 0):
             raise InputError(name, f"expected {robot.dof} positive finite gains, got {v}")
-    spec, fallback, body_names = build_spec(
-        robot, kp=kp, kv=kv, timestep=timestep, package_roots=package_roots, scene=scene
-    )
-    try:
-        model = spec.compile()
-    except ValueError as exc:
-        raise ModelError(f"MuJoCo refused the model of robot {robot.name!r}: {exc}") from None
+    refused: dict[str, str] = {}
+    while True:
+        files: dict[str, str] = {}
+        # a rebuild warns again: only the warnings of the build that compiles are shown
+        with warnings.catch_warnings(record=True) as caught:
+            warnings.simplefilter("always")
+            spec, fallback, body_names = build_spec(
+                robot,
+                kp=kp,
+                kv=kv,
+                timestep=timestep,
+                package_roots=package_roots,
+                scene=scene,
+                refused_meshes=refused,
+                mesh_files=files,
+            )
+        try:
+            model = spec.compile()
+            for w in caught:
+                warnings.warn_explicit(w.message, w.category, w.filename, w.lineno)
+            break
+        except ValueError as exc:
+            bad = _refused_mesh(str(exc), files)
+            if bad is None or bad in refused:
+                raise ModelError(
+                    f"MuJoCo refused the model of robot {robot.name!r}: {exc}"
+                ) from None
+            # a mesh file MuJoCo cannot read (no faces, too many): capsules instead
+            refused[bad] = "MuJoCo refused it: " + str(exc).splitlines()[0]
     names = robot.joint_names
     # by name, never by position: qpos/qvel addresses and actuator ids from MuJoCo's tables
     jid = [mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_JOINT, _mj_name(robot, i)) for i in
@@ -503,6 +553,14 @@ def compile_model(
         torque_adr=torque,
         fallback_links=fallback,
     )
+
+
+def _refused_mesh(message: str, files: Mapping[str, str]) -> str | None:
+    """The mesh file a MuJoCo compile error names (by file or by mesh name), if any."""
+    for name, path in files.items():
+        if path in message or f"Element name '{name}'" in message:
+            return path
+    return None
 
 
 def _mj_name(robot: Robot, i: int) -> str:
