@@ -548,12 +548,6 @@ def test_a_stop_takes_the_full_limits_and_keeps_the_path(rig, which, mag, sign, 
 PANDA_OFF_LINE = (1, [0.5, 0.375, 0.5, 0.5, 0.5, 0.5, 0.5], [False] * 7, 1.0)
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="movej is documented as phase-synchronised (a straight joint line from rest), but "
-    "Ruckig falls back to time synchronisation without saying so where the phase-synchronised "
-    "profile is infeasible: the Panda at speed=1 leaves its line by 0.027 rad (issue 17)",
-)
 @SET(max_examples=6, phases=[Phase.explicit, Phase.generate])
 @example(*PANDA_OFF_LINE)
 @given(

@@ -245,7 +245,7 @@ class Arm:
         return self.q.tolist(), self.qd.tolist(), self.qdd.tolist()
 
     def _commanded(self) -> tuple[list[float], list[float], list[float]]:
-        """The last accepted command as lists (taken once per cycle, in :meth:`command`)."""
+        """The last accepted command as lists (taken once per commit, in :meth:`command`)."""
         return self._cur
 
     def make_tracker(self, seg: Segment, t: float, fit: float | None = None) -> Tracker:
@@ -436,7 +436,6 @@ class Arm:
             # gate passed (at rest, no step); no tracker to ask
             self._log(t)
             return
-        self._cur = self._lists()
         try:
             out, source = self._propose(t)
         except ArmatureError as exc:
@@ -472,6 +471,7 @@ class Arm:
         if source is not None:
             source.accept(out)
         self._cmd[:] = self._cand
+        self._cur = self._lists()
         self._at_rest = not (any(out.qd) or any(out.qdd))
         if source is self.brake and self.brake is not None and out.finished:
             self._rest(self.brake.reason)

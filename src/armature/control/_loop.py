@@ -41,6 +41,7 @@ from armature.control import _shm as S
 from armature.control._arm import Arm
 from armature.control._errors import ControlError, ControlTimeoutError, DriverError, EStopError
 from armature.control._state import ArmState
+from armature.control._tracking import JointTracker
 from armature.control._transform import Transform, pose_problem
 from armature.control._wire import pack_error
 
@@ -376,16 +377,11 @@ class Loop:
                 else:
                     for arm, fit in zip(arms, fits, strict=True):
                         arm._begin(arm.queue.popleft(), t, fit)
-                    durations = [
-                        a.tracker.duration()
-                        for a in arms
-                        if a.tracker is not None and hasattr(a.tracker, "duration")
-                    ]
-                    if durations:
-                        T = max(durations)
-                        for a in arms:
-                            if a.tracker is not None and hasattr(a.tracker, "duration"):
-                                a.tracker.inp.minimum_duration = T
+                    joint = [a.tracker for a in arms if isinstance(a.tracker, JointTracker)]
+                    if joint:
+                        T = max(tr.duration() for tr in joint)
+                        for tr in joint:
+                            tr.set_minimum_duration(T)
             except ArmatureError as exc:  # one cannot start: none starts
                 for arm in arms:
                     arm.current = None

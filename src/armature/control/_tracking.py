@@ -189,12 +189,23 @@ class JointTracker(_Follower):
         self._pending_goal: list[float] = self.prev_goal
         if lim.tool_speed is not None and not self.moving:
             arm.slow_for_tool_speed(self)
+        self.line = None if self.moving else _line_input(self, start, q_goal)
 
     def duration(self) -> float:
         """Duration [s] from now to the goal (offline calculation)."""
+        if self.line is not None:
+            traj = ruckig.Trajectory(1)
+            calculate_safe(ruckig.Ruckig(1), self.line[1], traj, names=("path",))
+            return float(traj.duration)
         traj = ruckig.Trajectory(self.n)
         calculate_safe(ruckig.Ruckig(self.n), self.inp, traj, names=self.arm.robot.joint_names)
         return float(traj.duration)
+
+    def set_minimum_duration(self, T: float) -> None:
+        """Stretch the motion to last at least ``T`` [s] (a synchronised group's longest)."""
+        self.inp.minimum_duration = T
+        if self.line is not None:
+            self.line[1].minimum_duration = T
 
     def step(self, t: float, x: list[float], xd: list[float], xdd: list[float]) -> TrackOut:
         if self.moving:
@@ -204,7 +215,20 @@ class JointTracker(_Follower):
             self._pending_goal = g.tolist()
             q, qd, qdd, done, _ = self.follow(self._pending_goal, x, xd, xdd)
             return TrackOut(q, qd, qdd, done)
-        done = _update(self.otg, self.inp, self.out, f"to {self.seg.label or 'the goal'}")
+        what = f"to {self.seg.label or 'the goal'}"
+        if self.line is not None:
+            otg, inp, out, q0, d, goal = self.line
+            done = _update(otg, inp, out, what)
+            if done:  # exactly the goal, at rest
+                return TrackOut(list(goal), list(self.zeros), list(self.zeros), True)
+            sp, sv, sa = out.new_position[0], out.new_velocity[0], out.new_acceleration[0]
+            return TrackOut(
+                [a + b * sp for a, b in zip(q0, d, strict=True)],
+                [b * sv for b in d],
+                [b * sa for b in d],
+                False,
+            )
+        done = _update(self.otg, self.inp, self.out, what)
         out = self.out
         return TrackOut(
             list(out.new_position), list(out.new_velocity), list(out.new_acceleration), done
@@ -213,8 +237,49 @@ class JointTracker(_Follower):
     def accept(self, o: TrackOut) -> None:
         if self.moving:
             self.prev_goal = self._pending_goal
+        elif self.line is not None:
+            self.line[2].pass_to_input(self.line[1])
         else:
             self.out.pass_to_input(self.inp)
+
+
+def _line_input(
+    tr: JointTracker, start: tuple[list[float], list[float], list[float]], q_goal: FloatArray
+) -> tuple[Any, Any, Any, list[float], list[float], list[float]] | None:
+    """A motion from rest along the joint line ``q0 + s·(q1 − q0)``, s from 0 to 1.
+
+    Ruckig's phase synchronisation keeps a multi-joint motion on its line only when one
+    joint limits velocity, acceleration and jerk alike; otherwise it quietly falls back to
+    time synchronisation, off the line. One profile of the path parameter under the
+    tightest joint's limits (``V_s = min V_i / |Δq_i|``, likewise A, J) keeps it exactly
+    straight. ``None`` when the motion does not start at rest (then the joints are
+    planned together from their state).
+    """
+    q0, qd0, qdd0 = start
+    inp0 = tr.inp
+    V, A, J = inp0.max_velocity, inp0.max_acceleration, inp0.max_jerk
+    if any(abs(v) > 1e-9 * m for v, m in zip(qd0, V, strict=True)) or any(
+        abs(a) > 1e-9 * m for a, m in zip(qdd0, A, strict=True)
+    ):
+        return None
+    goal = q_goal.tolist()
+    d = [g - a for g, a in zip(goal, q0, strict=True)]
+    moving = [i for i, x in enumerate(d) if x != 0.0]
+    if not moving:
+        return None
+    vs = min(V[i] / abs(d[i]) for i in moving)
+    as_ = min(A[i] / abs(d[i]) for i in moving)
+    js = min(J[i] / abs(d[i]) for i in moving)
+    otg = ruckig.Ruckig(1, tr.period)
+    inp = ruckig.InputParameter(1)
+    out = ruckig.OutputParameter(1)
+    inp.current_position, inp.current_velocity, inp.current_acceleration = [0.0], [0.0], [0.0]
+    inp.target_position, inp.target_velocity, inp.target_acceleration = [1.0], [0.0], [0.0]
+    inp.max_velocity, inp.max_acceleration, inp.max_jerk = [vs], [as_], [js]
+    md = getattr(inp0, "minimum_duration", None)
+    if md is not None:
+        inp.minimum_duration = md
+    return otg, inp, out, list(q0), d, goal
 
 
 class CartTracker(_Follower):
