@@ -149,7 +149,7 @@ def controller_case(robot, q0):
             arm.wait()
             duration = ctl.time - t0
             log = arm.log()
-    err = np.abs(log.q - log.q_measured).max(axis=1)
+    err = settle.tracking_errors(log)
     return {"duration": duration, "max_err": float(err.max()), "end_err": float(err[-1])}
 
 
@@ -160,7 +160,7 @@ def rccl_case(name):
         warnings.simplefilter("ignore", URDFWarning)
         out = rccl_program(name, driver="mujoco", say=lambda line: None)
     log = out["log"]
-    err = np.abs(log.q - log.q_measured).max(axis=1)
+    err = settle.tracking_errors(log)
     return {
         "duration": float(log.t[-1] - log.t[0]),
         "max_err": float(err.max()),
@@ -242,6 +242,11 @@ def main() -> None:
         "",
         "### Through the Controller (movej, same start and goal, controller limits)",
         "",
+        "Errors from `arm.log()`: row k holds the command for the end of cycle k and the "
+        "position measured at its start (at time t_k − period), so the command of row k is "
+        "compared with the measurement of row k + 1, the same instant (compared row by row, "
+        "a joint at 1 rad/s shows a 2e-3 rad error that is only the 2 ms between them).",
+        "",
         "| robot | movej + settle [s] | max error in motion [rad] | final error [rad] |",
         "|---|--:|--:|--:|",
     ]
@@ -277,7 +282,8 @@ def main() -> None:
         "|target − measured| over joints and moves when `wait()` returned (the test asserts "
         "≤ 1e-3 rad). Settle: the longest time from the cycle whose command reached the "
         "target to `wait()`'s return (0.000: under the tolerance in that very cycle). Max "
-        "tracking error: the largest |command − measured| of any cycle, moving or not.",
+        "tracking error: the largest |command − measured| of any cycle, moving or not, at the "
+        "same instant (as above).",
         "",
         "| robot | dof | worst settle error [rad] | settle after trajectory end [s] "
         "| max tracking error [rad] |",
@@ -305,6 +311,29 @@ def main() -> None:
     for rid, case in skipped:
         lines.append(f"| {rid} | {(case.skip or '').replace('|', '/')} |")
     lines += [
+        "",
+        "Why the skipped ones cannot settle, from their files: the simple humanoid's waist "
+        "joints (30 N·m) carry its whole upper body, 37 N·m of gravity upright on `WAIST_P`; "
+        "the Robotiq 2F-85 gives its mimic `left_inner_finger_joint` (multiplier −1) the "
+        "range [0, 0.8757], so its source `finger_joint` may only be at 0; the double "
+        "pendulums' `<limit>` has no bounds, which URDF reads as [0, 0]; `ur3.urdf` (and its "
+        "copy `ur3_no_links.urdf`) is a xacro macro file without links; the rest have no "
+        "movable joint on any chain. The PR2 and Baxter hold their arms only away from the "
+        "zero pose (at 0 the PR2's shoulder lift, 30 N·m, needs 51 N·m; Baxter's `left_s1`, "
+        "50 N·m, needs 56 N·m): the test starts them at the first of its seeded poses where the "
+        "effort limits hold.",
+        "",
+        "The largest tracking error, iCub's, is an effort limit saturating, not the gains: "
+        "`l_wrist_prosup` has 0.45 N·m of effort against 1 N·m·s/rad of URDF damping, so above "
+        "0.45 rad/s it cannot follow (the move peaks at 0.9 rad/s) and catches up after the "
+        "trajectory ends. TIAGo Pro's gripper and the Allegro hand also lag by 1-3e-2 rad "
+        "while moving (not analysed here; both settle). "
+        'The xArm7 (`<dynamics damping friction="1">` on every joint) '
+        "never settled with gains kp = M ω², kv = 2 M ω and nothing fed forward for friction: "
+        "its last joint (reflected inertia 1e-4 kg·m²) gets 0.4 N·m/rad against 1 N·m of dry "
+        "friction (on this test's moves: 0.039 rad off after 5 s). With the friction fed "
+        "forward it settles even with those gains; the derived kp = ω (M ω + b) is "
+        "126 N·m/rad there.",
         "",
         "## Environment",
         "",

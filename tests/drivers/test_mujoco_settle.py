@@ -10,8 +10,9 @@ leaf with the longest chain (the controller drives chains).
 
 What is skipped is skipped for a reason computed here, never by name: a file armature
 refuses (the parser's tests cover it), a robot without a joint that can move within its
-limits, or a URDF whose effort limit cannot hold its own links against gravity at a pose
-of the test (no servo can settle there: the robot's description, not the driver).
+limits, or a URDF whose effort limits cannot hold its own links against gravity at any of
+the start poses tried (0 inside the limits, then seeded poses; no servo can settle there:
+the robot's description, not the driver).
 ``benchmarks/bench_mujoco.py`` reports the same runs per robot
 (``benchmarks/results/mujoco.md``).
 """
@@ -204,6 +205,15 @@ class Result:
     tracking: float  # the largest |command - measured| of any cycle [rad | m]
 
 
+def tracking_errors(log: am.control.Log) -> np.ndarray:
+    """Per cycle ``max_i |command - measured|`` at the same instant, shape (N - 1,).
+
+    A log row holds the command for the end of its cycle and the position measured at the
+    cycle's start: row k's command is the instant of row k + 1's measurement.
+    """
+    return np.asarray(np.abs(log.q[:-1] - log.q_measured[1:]).max(axis=1))
+
+
 def run(case: Case) -> Result:
     """movej + wait() to each target through the controller; the errors and settle times."""
     assert case.robot is not None and case.q0 is not None
@@ -227,7 +237,7 @@ def run(case: Case) -> Result:
         at = np.flatnonzero(this & (np.abs(log.q - q).max(axis=1) <= 1e-9))
         settle.append(float(t_wait - t[at[0]]) if at.size else float("nan"))
         t_prev = t_wait
-    tracking = float(np.abs(log.q - log.q_measured).max())
+    tracking = float(tracking_errors(log).max())
     return Result(errors, settle, drv.settle_tolerance, tracking)
 
 
@@ -241,7 +251,7 @@ def test_movej_settles_within_the_tolerance(src):
 
 
 def test_a_robot_whose_effort_cannot_hold_gravity_is_found_so():
-    """The skip reason is computed: the simple humanoid's waist (30 N·m) holds ~37 N·m."""
+    """The skip reason is computed: the simple humanoid's waist (30 N·m) carries ~37 N·m."""
     case = prepare(ROBOTS / "simple_humanoid.urdf")
     assert case.skip is not None and "cannot hold its links against gravity" in case.skip
     assert case.robot is not None
