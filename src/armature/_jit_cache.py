@@ -79,7 +79,9 @@ class _Modules:
     def tree(self, path: Path) -> ast.Module:
         got = self._trees.get(path)
         if got is None:
-            got = ast.parse(path.read_bytes(), str(path))
+            # docstrings dropped once, in place (a deep copy per statement cost a second
+            # on a cold cache): the keys never see them, nothing else reads the text
+            got = _NoStrings().visit(ast.parse(path.read_bytes(), str(path)))
             self._trees[path] = got
         return got
 
@@ -130,11 +132,7 @@ class _Modules:
     @staticmethod
     def _dump(nodes: list[ast.stmt]) -> bytes:
         """The statements' syntax without docstrings (comments and layout are not in it)."""
-        out = []
-        for node in nodes:
-            bare = _strip_docstrings(node)
-            if bare is not None:
-                out.append(ast.dump(bare, annotate_fields=False, include_attributes=False))
+        out = [ast.dump(n, annotate_fields=False, include_attributes=False) for n in nodes]
         return "\n".join(out).encode()
 
     def key(self, path: Path, _seen: frozenset[Path] = frozenset()) -> str:
@@ -248,13 +246,6 @@ class _NoStrings(ast.NodeTransformer):
         if isinstance(body, list) and not body and not isinstance(node, ast.Module):
             node.body = [ast.Pass()]  # type: ignore[attr-defined]
         return node
-
-
-def _strip_docstrings(node: ast.AST) -> ast.AST | None:
-    """A copy of ``node`` without docstrings (None: it was one)."""
-    import copy
-
-    return _NoStrings().visit(copy.deepcopy(node))  # type: ignore[no-any-return]
 
 
 def _cache_dir(source: Path) -> Path | None:

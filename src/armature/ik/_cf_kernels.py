@@ -9,12 +9,15 @@ The solver layout is in :mod:`armature.ik._layout`.
 
 from __future__ import annotations
 
+from typing import Any, NamedTuple
+
 import numpy as np
 from numba import float64, int64, njit, prange, types, void
 
 from armature._checks import LAST_ROW_TOL, ORTHONORMAL_TOL
 from armature.ik._kernels import _polish, _rel_rot
 from armature.ik._lanes import (
+    BLOCK_SOLVERS,
     LANES,
     R_CODE,
     R_DIST,
@@ -28,7 +31,7 @@ from armature.ik._lanes import (
     TWO_PI,
     _wrap,
     bounded_equiv,
-    solve_block,
+    solve_kind,
 )
 from armature.ik._layout import (
     CF_BAD_LAST_ROW,
@@ -38,9 +41,13 @@ from armature.ik._layout import (
     CF_NONFINITE_Q0,
     CF_NONFINITE_T,
     CF_NOT_RIGID,
+    KIND_SW_INTERSECT,
+    KIND_SW_PARALLEL,
+    KIND_THREE_PARALLEL,
     NEAREST_EXTRA,
 )
-from armature.kinematics._kernels import _fk_block, fk_into
+from armature.kinematics._kernels import _fk_block, entry, fk_into, ready
+from armature.kinematics._kernels._sig import cached, lazy
 
 _opts = {"cache": True, "nogil": True, "error_model": "numpy"}
 ALL_CONFIGS = 255  # every configuration bit pattern 0..7 allowed
@@ -190,7 +197,14 @@ def _one(Tt, q0):
     return T1, Q1
 
 
-@njit(**_opts)
+# typed in advance (and compiled by kernels() before the entry points that call it), so
+# that a helper process can compile it while this one compiles a family's lanes
+# (armature.ik._warmup): the verification is independent of the family
+NEAREST_OF_SIG = void(_B, _B, _T, _V, float64, float64[:, ::1], int64, float64[::1],
+                      float64[::1], float64[:, ::1], int64)  # fmt: skip
+
+
+@lazy(NEAREST_OF_SIG, nogil=True)
 def _nearest_of(blob, model, Tt, q0, tol, W, l0, out, q, T, allowed):  # noqa: PLR0913
     """The FK-verified solution of lanes l0..l0+7 nearest q0 into out (see cf_nearest).
 
@@ -259,29 +273,6 @@ def _nearest_of(blob, model, Tt, q0, tol, W, l0, out, q, T, allowed):  # noqa: P
     out[dof + 5] = sing
 
 
-@njit(types.UniTuple(float64, NEAREST_EXTRA)(_B, _T, _V, float64, float64[::1]), **_opts)
-def cf_nearest(blob, Tt, q0, tol, out):
-    """The FK-verified closed-form solution nearest q0 (2π-equivalents included).
-
-    ``out`` (dof + NEAREST_EXTRA,): q, then |e_pos|, |e_rot|, configuration bits, found
-    (1/0, or a negative CF_* status for bad inputs), raw solution count, singular family,
-    proof (1: no solution exists, so a numeric solver need not be tried; see _nearest_of).
-    Without a solution q is q0 and the errors are inf. Returns out[dof:] as a tuple (from
-    Python, cheaper than reading them back from the array).
-    """
-    dof = int(blob[2])
-    bad = _check_inputs(blob, Tt, q0)
-    if bad != 0:
-        out[dof + 3] = bad
-        return (np.inf, np.inf, -1.0, float(bad), 0.0, 0.0, 0.0)
-    W = solve_block(blob, *_one(Tt, q0), 0, 8)
-    S = np.empty(16 + dof)
-    _nearest_of(blob, blob[int(blob[3]) :], Tt, q0, tol, W, 0, out, S[16:],
-                S[:16].reshape((4, 4)), ALL_CONFIGS)  # fmt: skip
-    return (out[dof], out[dof + 1], out[dof + 2], out[dof + 3], out[dof + 4], out[dof + 5],
-            out[dof + 6])  # fmt: skip
-
-
 @njit(**_opts)
 def _pick(blob, W, l0, qrow, orow, allowed):
     """Lane (0..7, or -1) of lanes l0..l0+7 nearest q0; its q into qrow, info into orow.
@@ -317,217 +308,315 @@ def _pick(blob, W, l0, qrow, orow, allowed):
     return best
 
 
+NEAREST_SIG = types.UniTuple(float64, NEAREST_EXTRA)(_B, _T, _V, float64, float64[::1])
+RAW_SIG = void(_B, _T, float64[:, ::1], int64[::1], int64[::1])
+SOLVE_SIG = int64(_B, _T, _V, float64, int64, float64[::1])
 CF_BATCH_SIG = void(_B, _TT, _VV, float64, int64, int64, float64[:, ::1])
 _CHUNK = 64  # targets a parallel task: one block FK checks their nearest candidates
 
 
-@njit(parallel=True, **_opts)
-def cf_batch(blob, Ts, Q0, tol, threads, allowed, out):
-    """:func:`cf_nearest` for every target Ts[i] from Q0[i]; out (N, dof + NEAREST_EXTRA).
+class Family(NamedTuple):
+    """The closed-form entry points of one family (:mod:`armature.ik._lanes`' kinds).
 
-    ``allowed``: bit c set for every configuration c (bits of :func:`_code`) that may be
-    chosen (ALL_CONFIGS: any). ``threads``: numba's thread count (a chunk is smaller when
-    that keeps them all busy; asked here, numba's count would make the kernel uncacheable).
-
-    Blocks of LANES / 8 targets are solved together (one SIMD pass over their branches);
-    the nearest candidate of every target of a chunk is checked by one block FK (SIMD over
-    the chunk), and only a target whose candidate is off by more than 1e-13 goes through
-    the scalar path of :func:`cf_nearest` (polish, next candidates). Chunks run in
-    parallel. Results are those of :func:`cf_nearest`, bit for bit.
+    Each compiles (or loads from numba's cache) when first asked for, through
+    :func:`kernels`: a PUMA never compiles the UR family's lanes, an ``ik`` call never the
+    batch kernel.
     """
-    N = Ts.shape[0]
-    dof = int(blob[2])
-    model = blob[int(blob[3]) :]
-    per = LANES // 8
-    # chunks of up to _CHUNK targets, smaller when that leaves a thread idle
-    ch = per * max(1, min(_CHUNK // per, -(-N // (per * max(1, threads)))))
-    for c in prange((N + ch - 1) // ch):
-        c0 = c * ch
-        nc = min(ch, N - c0)
-        Qc = np.zeros((_CHUNK, dof))  # zeros: a target without a candidate gets a finite FK
-        Tc = np.empty((_CHUNK, 4, 4))
-        lane = np.empty(_CHUNK, np.int64)
-        for b0 in range(0, nc, per):
-            nt = min(per, nc - b0)
-            W = solve_block(blob, Ts, Q0, c0 + b0, 8 * nt)
-            for k in range(nt):
-                t = b0 + k
-                lane[t] = _pick(blob, W, 8 * k, Qc[t], out[c0 + t], allowed)
-        _fk_block(model, Qc, Tc, 0, nc)
+
+    nearest: Any
+    batch: Any
+    raw: Any
+    solve: Any
+
+
+def _family(kind: int) -> Family:  # noqa: PLR0915
+    """The entry points of family ``kind`` (a closure constant: only its lanes compile)."""
+
+    @lazy(NEAREST_SIG, nogil=True)
+    def cf_nearest(blob, Tt, q0, tol, out):
+        """The FK-verified closed-form solution nearest q0 (2π-equivalents included).
+
+        ``out`` (dof + NEAREST_EXTRA,): q, then |e_pos|, |e_rot|, configuration bits, found
+        (1/0, or a negative CF_* status for bad inputs), raw solution count, singular family,
+        proof (1: no solution exists, so a numeric solver need not be tried; see _nearest_of).
+        Without a solution q is q0 and the errors are inf. Returns out[dof:] as a tuple (from
+        Python, cheaper than reading them back from the array).
+        """
+        dof = int(blob[2])
+        bad = _check_inputs(blob, Tt, q0)
+        if bad != 0:
+            out[dof + 3] = bad
+            return (np.inf, np.inf, -1.0, float(bad), 0.0, 0.0, 0.0)
+        T1, Q1 = _one(Tt, q0)
+        W = solve_kind(kind, blob, T1, Q1, 0, 8)
         S = np.empty(16 + dof)
-        T = S[:16].reshape((4, 4))
-        q = S[16:]
-        for t in range(nc):
-            o = out[c0 + t]
-            if lane[t] < 0:  # no candidate: as cf_nearest reports it
-                for i in range(dof):
-                    o[i] = Q0[c0 + t, i]
-                o[dof] = np.inf
-                o[dof + 1] = np.inf
-                o[dof + 2] = -1
-                o[dof + 3] = 0
+        _nearest_of(blob, blob[int(blob[3]) :], Tt, q0, tol, W, 0, out, S[16:],
+                    S[:16].reshape((4, 4)), ALL_CONFIGS)  # fmt: skip
+        return (out[dof], out[dof + 1], out[dof + 2], out[dof + 3], out[dof + 4], out[dof + 5],
+                out[dof + 6])  # fmt: skip
+
+    @lazy(CF_BATCH_SIG, parallel=True, nogil=True)
+    def cf_batch(blob, Ts, Q0, tol, threads, allowed, out):
+        """:func:`cf_nearest` for every target Ts[i] from Q0[i]; out (N, dof + NEAREST_EXTRA).
+
+        ``allowed``: bit c set for every configuration c (bits of :func:`_code`) that may be
+        chosen (ALL_CONFIGS: any). ``threads``: numba's thread count (a chunk is smaller when
+        that keeps them all busy; asked here, numba's count would make the kernel uncacheable).
+
+        Blocks of LANES / 8 targets are solved together (one SIMD pass over their branches);
+        the nearest candidate of every target of a chunk is checked by one block FK (SIMD over
+        the chunk), and only a target whose candidate is off by more than 1e-13 goes through
+        the scalar path of :func:`cf_nearest` (polish, next candidates). Chunks run in
+        parallel. Results are those of :func:`cf_nearest`, bit for bit.
+        """
+        N = Ts.shape[0]
+        dof = int(blob[2])
+        model = blob[int(blob[3]) :]
+        per = LANES // 8
+        # chunks of up to _CHUNK targets, smaller when that leaves a thread idle
+        ch = per * max(1, min(_CHUNK // per, -(-N // (per * max(1, threads)))))
+        for c in prange((N + ch - 1) // ch):
+            c0 = c * ch
+            nc = min(ch, N - c0)
+            Qc = np.zeros((_CHUNK, dof))  # zeros: a target without a candidate gets a finite FK
+            Tc = np.empty((_CHUNK, 4, 4))
+            lane = np.empty(_CHUNK, np.int64)
+            for b0 in range(0, nc, per):
+                nt = min(per, nc - b0)
+                W = solve_kind(kind, blob, Ts, Q0, c0 + b0, 8 * nt)
+                for k in range(nt):
+                    t = b0 + k
+                    lane[t] = _pick(blob, W, 8 * k, Qc[t], out[c0 + t], allowed)
+            _fk_block(model, Qc, Tc, 0, nc)
+            S = np.empty(16 + dof)
+            T = S[:16].reshape((4, 4))
+            q = S[16:]
+            for t in range(nc):
+                o = out[c0 + t]
+                if lane[t] < 0:  # no candidate: as cf_nearest reports it
+                    for i in range(dof):
+                        o[i] = Q0[c0 + t, i]
+                    o[dof] = np.inf
+                    o[dof + 1] = np.inf
+                    o[dof + 2] = -1
+                    o[dof + 3] = 0
+                    continue
+                ep, er = _pose_err(Ts[c0 + t], Tc[t])
+                if ep <= 1e-13 and er <= 1e-13 and ep <= tol and er <= tol:
+                    for i in range(dof):
+                        o[i] = Qc[t, i]
+                    o[dof] = ep
+                    o[dof + 1] = er
+                    o[dof + 3] = 1
+                    o[dof + 6] = 0.0
+                else:  # the scalar path from the start: polish, then the next candidates
+                    W = solve_kind(kind, blob, Ts, Q0, c0 + t, 8)
+                    _nearest_of(blob, model, Ts[c0 + t], Q0[c0 + t], tol, W, 0, o, q, T, allowed)
+
+    @lazy(RAW_SIG, nogil=True)
+    def cf_raw(blob, Tt, sols, branch, singular):
+        """Raw joint values θ (up to 8 x 6) of the closed form of Tt, no checks (benchmarks).
+
+        ``sols`` (8, 6) θ [rad] of the valid branches first, ``branch`` (8,) their branch
+        codes, ``singular`` (2,): [number of valid branches, singular family met].
+        """
+        dof = int(blob[2])
+        T1, Q1 = _one(Tt, np.zeros(dof))
+        W = solve_kind(kind, blob, T1, Q1, 0, 8)
+        n = 0
+        sing = 0
+        for s in range(8):
+            if W[R_SING, s] != 0.0:
+                sing = 1
+            if W[R_OK, s] != 0.0:
+                for i in range(6):
+                    sols[n, i] = W[R_TH + i, s]
+                branch[n] = int(W[R_CODE, s])
+                n += 1
+        singular[0] = n
+        singular[1] = sing
+
+    @lazy(SOLVE_SIG, nogil=True)
+    def cf_solve(blob, Tt, q0, tol, equivalents, buf):  # noqa: PLR0912, PLR0915
+        """Every closed-form solution of Tt, in limits, FK-verified, sorted by |q − q0|.
+
+        ``equivalents`` 1 adds every 2π-equivalent inside the limits (joints whose range
+        exceeds 2π); 0 keeps one value per joint, the in-limit equivalent nearest q0.
+        ``buf`` holds, for a capacity K = (len − 6) // (dof + 3): q (K·dof, row-major),
+        configuration bits (K), |e_pos| (K), |e_rot| (K), then [raw solutions, singular
+        family, rejected by FK, outside limits, near misses (branches valid or missing by
+        at most the proof margin of armature.ik._lanes), near a family (1/0)].
+        Returns the number of solutions, or a negative CF_* status for bad inputs.
+        """
+        dof = int(blob[2])
+        model = blob[int(blob[3]) :]
+        lo = blob[CF_LO : CF_LO + dof]
+        hi = blob[CF_LO + dof : CF_LO + 2 * dof]
+        bad = _check_inputs(blob, Tt, q0)
+        if bad != 0:
+            return bad
+        cap = (buf.shape[0] - 6) // (dof + 3)
+        o_code = cap * dof
+        o_ep = o_code + cap
+        o_er = o_ep + cap
+        o_info = buf.shape[0] - 6
+        T1, Q1 = _one(Tt, q0)
+        W = solve_kind(kind, blob, T1, Q1, 0, 8)
+        # one scratch block: q, its FK (4, 4), the unsorted results q (cap, dof), code, ep,
+        # er, |q − q0|² (cap each), 2π-equivalents (dof, 8) and their counts (dof)
+        u0 = dof + 16
+        u1 = u0 + cap * (dof + 4)
+        S = np.empty(u1 + 9 * dof)
+        q = S[:dof]
+        T = S[dof:u0].reshape((4, 4))
+        outq = S[u0 : u0 + cap * dof].reshape((cap, dof))
+        oc = S[u0 + cap * dof : u0 + cap * (dof + 1)]
+        oep = S[u0 + cap * (dof + 1) : u0 + cap * (dof + 2)]
+        oer = S[u0 + cap * (dof + 2) : u0 + cap * (dof + 3)]
+        dist = S[u0 + cap * (dof + 3) : u1]
+        cand = S[u1 : u1 + 8 * dof].reshape((dof, 8))
+        ncand = S[u1 + 8 * dof : u1 + 9 * dof]
+        n = 0
+        n_lim = 0
+        n_fk = 0
+        sing = 0
+        count = 0
+        nnear = 0
+        ill = 0.0
+        for s in range(8):
+            nnear += int(W[R_NEAR, s])
+            ill = max(ill, W[R_ILL, s])
+            if W[R_SING, s] != 0.0:
+                sing = 1
+            if W[R_OK, s] == 0.0:
                 continue
-            ep, er = _pose_err(Ts[c0 + t], Tc[t])
-            if ep <= 1e-13 and er <= 1e-13 and ep <= tol and er <= tol:
-                for i in range(dof):
-                    o[i] = Qc[t, i]
-                o[dof] = ep
-                o[dof + 1] = er
-                o[dof + 3] = 1
-                o[dof + 6] = 0.0
-            else:  # the scalar path from the start: polish, then the next candidates
-                W = solve_block(blob, Ts, Q0, c0 + t, 8)
-                _nearest_of(blob, model, Ts[c0 + t], Q0[c0 + t], tol, W, 0, o, q, T, allowed)
-
-
-@njit(void(_B, _T, float64[:, ::1], int64[::1], int64[::1]), **_opts)
-def cf_raw(blob, Tt, sols, branch, singular):
-    """Raw joint values θ (up to 8 x 6) of the closed form of Tt, no checks (benchmarks).
-
-    ``sols`` (8, 6) θ [rad] of the valid branches first, ``branch`` (8,) their branch
-    codes, ``singular`` (2,): [number of valid branches, singular family met].
-    """
-    dof = int(blob[2])
-    W = solve_block(blob, *_one(Tt, np.zeros(dof)), 0, 8)
-    n = 0
-    sing = 0
-    for s in range(8):
-        if W[R_SING, s] != 0.0:
-            sing = 1
-        if W[R_OK, s] != 0.0:
-            for i in range(6):
-                sols[n, i] = W[R_TH + i, s]
-            branch[n] = int(W[R_CODE, s])
             n += 1
-    singular[0] = n
-    singular[1] = sing
-
-
-@njit(int64(_B, _T, _V, float64, int64, float64[::1]), **_opts)
-def cf_solve(blob, Tt, q0, tol, equivalents, buf):  # noqa: PLR0912, PLR0915
-    """Every closed-form solution of Tt, in limits, FK-verified, sorted by |q − q0|.
-
-    ``equivalents`` 1 adds every 2π-equivalent inside the limits (joints whose range
-    exceeds 2π); 0 keeps one value per joint, the in-limit equivalent nearest q0.
-    ``buf`` holds, for a capacity K = (len − 6) // (dof + 3): q (K·dof, row-major),
-    configuration bits (K), |e_pos| (K), |e_rot| (K), then [raw solutions, singular
-    family, rejected by FK, outside limits, near misses (branches valid or missing by
-    at most the proof margin of armature.ik._lanes), near a family (1/0)].
-    Returns the number of solutions, or a negative CF_* status for bad inputs.
-    """
-    dof = int(blob[2])
-    model = blob[int(blob[3]) :]
-    lo = blob[CF_LO : CF_LO + dof]
-    hi = blob[CF_LO + dof : CF_LO + 2 * dof]
-    bad = _check_inputs(blob, Tt, q0)
-    if bad != 0:
-        return bad
-    cap = (buf.shape[0] - 6) // (dof + 3)
-    o_code = cap * dof
-    o_ep = o_code + cap
-    o_er = o_ep + cap
-    o_info = buf.shape[0] - 6
-    W = solve_block(blob, *_one(Tt, q0), 0, 8)
-    # one scratch block: q, its FK (4, 4), the unsorted results q (cap, dof), code, ep,
-    # er, |q − q0|² (cap each), 2π-equivalents (dof, 8) and their counts (dof)
-    u0 = dof + 16
-    u1 = u0 + cap * (dof + 4)
-    S = np.empty(u1 + 9 * dof)
-    q = S[:dof]
-    T = S[dof:u0].reshape((4, 4))
-    outq = S[u0 : u0 + cap * dof].reshape((cap, dof))
-    oc = S[u0 + cap * dof : u0 + cap * (dof + 1)]
-    oep = S[u0 + cap * (dof + 1) : u0 + cap * (dof + 2)]
-    oer = S[u0 + cap * (dof + 2) : u0 + cap * (dof + 3)]
-    dist = S[u0 + cap * (dof + 3) : u1]
-    cand = S[u1 : u1 + 8 * dof].reshape((dof, 8))
-    ncand = S[u1 + 8 * dof : u1 + 9 * dof]
-    n = 0
-    n_lim = 0
-    n_fk = 0
-    sing = 0
-    count = 0
-    nnear = 0
-    ill = 0.0
-    for s in range(8):
-        nnear += int(W[R_NEAR, s])
-        ill = max(ill, W[R_ILL, s])
-        if W[R_SING, s] != 0.0:
-            sing = 1
-        if W[R_OK, s] == 0.0:
-            continue
-        n += 1
-        if not W[R_DIST, s] < np.inf:  # some joint has no equivalent inside its limits
-            n_lim += 1
-            continue
-        for i in range(dof):  # each joint its in-limit equivalent nearest q0
-            q[i] = W[R_Q + i, s]
-        fk_into(model, q, T)
-        ep, er = _pose_err(Tt, T)
-        if ep > 1e-13 or er > 1e-13:
-            ok, ep, er = _polished(model, q, Tt, T, tol)
-            for i in range(dof):
-                q[i] = _nearest_equiv(q[i], lo[i], hi[i], q0[i])
-        else:
-            ok = ep <= tol and er <= tol
-        if not ok:
-            n_fk += 1
-            continue
-        code = float(_code(blob, W, s))
-        total = 1
-        for i in range(dof):
-            m = 0
-            if not (np.isfinite(lo[i]) and np.isfinite(hi[i])) or equivalents == 0:
-                cand[i, 0] = q[i]
-                m = 1 if q[i] == q[i] else 0  # NaN: polishing moved it across a limit
+            if not W[R_DIST, s] < np.inf:  # some joint has no equivalent inside its limits
+                n_lim += 1
+                continue
+            for i in range(dof):  # each joint its in-limit equivalent nearest q0
+                q[i] = W[R_Q + i, s]
+            fk_into(model, q, T)
+            ep, er = _pose_err(Tt, T)
+            if ep > 1e-13 or er > 1e-13:
+                ok, ep, er = _polished(model, q, Tt, T, tol)
+                for i in range(dof):
+                    q[i] = _nearest_equiv(q[i], lo[i], hi[i], q0[i])
             else:
-                for kk in range(-3, 4):
-                    v = q[i] + TWO_PI * kk
-                    if v >= lo[i] and v <= hi[i] and m < 8:
-                        cand[i, m] = v
-                        m += 1
-            ncand[i] = m
-            total *= m
-        if total == 0:
-            n_lim += 1
-            continue
-        for c in range(total):
-            if count >= cap:
-                break
-            r = c
-            d2 = 0.0
+                ok = ep <= tol and er <= tol
+            if not ok:
+                n_fk += 1
+                continue
+            code = float(_code(blob, W, s))
+            total = 1
             for i in range(dof):
-                ni = int(ncand[i])
-                v = cand[i, r % ni]
-                r //= ni
-                outq[count, i] = v
-                d2 += (v - q0[i]) * (v - q0[i])
-            dist[count] = d2
-            oc[count] = code
-            oep[count] = ep
-            oer[count] = er
-            count += 1
-    if count <= 16:  # stable insertion sort
-        order = np.empty(count, dtype=np.int64)
+                m = 0
+                if not (np.isfinite(lo[i]) and np.isfinite(hi[i])) or equivalents == 0:
+                    cand[i, 0] = q[i]
+                    m = 1 if q[i] == q[i] else 0  # NaN: polishing moved it across a limit
+                else:
+                    for kk in range(-3, 4):
+                        v = q[i] + TWO_PI * kk
+                        if v >= lo[i] and v <= hi[i] and m < 8:
+                            cand[i, m] = v
+                            m += 1
+                ncand[i] = m
+                total *= m
+            if total == 0:
+                n_lim += 1
+                continue
+            for c in range(total):
+                if count >= cap:
+                    break
+                r = c
+                d2 = 0.0
+                for i in range(dof):
+                    ni = int(ncand[i])
+                    v = cand[i, r % ni]
+                    r //= ni
+                    outq[count, i] = v
+                    d2 += (v - q0[i]) * (v - q0[i])
+                dist[count] = d2
+                oc[count] = code
+                oep[count] = ep
+                oer[count] = er
+                count += 1
+        if count <= 16:  # stable insertion sort
+            order = np.empty(count, dtype=np.int64)
+            for k in range(count):
+                j = k
+                while j > 0 and dist[order[j - 1]] > dist[k]:
+                    order[j] = order[j - 1]
+                    j -= 1
+                order[j] = k
+        else:  # stable bottom-up merge sort (np.argsort's mergesort: 7 s more to compile)
+            order = np.empty(count, dtype=np.int64)
+            tmp = np.empty(count, dtype=np.int64)
+            for k in range(count):
+                order[k] = k
+            width = 1
+            while width < count:
+                for lo_ in range(0, count, 2 * width):
+                    mid = min(lo_ + width, count)
+                    end = min(lo_ + 2 * width, count)
+                    a, b, k = lo_, mid, lo_
+                    while a < mid and b < end:
+                        if dist[order[b]] < dist[order[a]]:
+                            tmp[k] = order[b]
+                            b += 1
+                        else:
+                            tmp[k] = order[a]
+                            a += 1
+                        k += 1
+                    while a < mid:
+                        tmp[k] = order[a]
+                        a += 1
+                        k += 1
+                    while b < end:
+                        tmp[k] = order[b]
+                        b += 1
+                        k += 1
+                order, tmp = tmp, order
+                width *= 2
         for k in range(count):
-            j = k
-            while j > 0 and dist[order[j - 1]] > dist[k]:
-                order[j] = order[j - 1]
-                j -= 1
-            order[j] = k
-    else:
-        order = np.argsort(dist[:count], kind="mergesort")
-    for k in range(count):
-        j = order[k]
-        for i in range(dof):
-            buf[k * dof + i] = outq[j, i]
-        buf[o_code + k] = oc[j]
-        buf[o_ep + k] = oep[j]
-        buf[o_er + k] = oer[j]
-    buf[o_info] = n
-    buf[o_info + 1] = sing
-    buf[o_info + 2] = n_fk
-    buf[o_info + 3] = n_lim
-    buf[o_info + 4] = nnear
-    buf[o_info + 5] = ill
-    return count
+            j = order[k]
+            for i in range(dof):
+                buf[k * dof + i] = outq[j, i]
+            buf[o_code + k] = oc[j]
+            buf[o_ep + k] = oep[j]
+            buf[o_er + k] = oer[j]
+        buf[o_info] = n
+        buf[o_info + 1] = sing
+        buf[o_info + 2] = n_fk
+        buf[o_info + 3] = n_lim
+        buf[o_info + 4] = nnear
+        buf[o_info + 5] = ill
+        return count
+
+    return Family(cf_nearest, cf_batch, cf_raw, cf_solve)
+
+
+FAMILIES = {k: _family(k) for k in (KIND_SW_PARALLEL, KIND_SW_INTERSECT, KIND_THREE_PARALLEL)}
+
+
+def kernels(kind: int, which: str) -> Any:
+    """Entry point ``which`` (a :class:`Family` field) of family ``kind``, compiled.
+
+    The family's block solver is compiled first, for its one signature, so that every
+    entry point links that one specialisation.
+    """
+    ready(BLOCK_SOLVERS[kind])
+    if which in ("nearest", "batch"):
+        ready(_nearest_of)
+    return ready(getattr(FAMILIES[kind], which))
+
+
+def entry_point(kind: int, which: str) -> Any:
+    """:func:`kernels`' compiled entry point (no type dispatch)."""
+    kernels(kind, which)
+    return entry(getattr(FAMILIES[kind], which))
+
+
+def is_cached(kind: int, which: str) -> bool:
+    """Whether entry point ``which`` of family ``kind`` is in numba's on-disk cache."""
+    return cached(getattr(FAMILIES[kind], which))

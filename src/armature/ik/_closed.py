@@ -14,7 +14,6 @@ from armature.ik import _cf_kernels as CK
 from armature.ik import _layout as L
 from armature.ik._analysis import Analysis, analyze, chain_geometry
 from armature.ik._result import IKSolutions, IKStatus
-from armature.kinematics._fk import _entry as _entry_point
 from armature.model._robot import Robot
 from armature.spatial import so3_exp
 
@@ -23,7 +22,6 @@ __all__ = ["ClosedForm", "ClosedFormSolver", "closed_form", "ik_all", "planar3r_
 _ndarray = np.ndarray
 _empty = np.empty
 _F64 = np.dtype(np.float64)
-_cf_solve = _entry_point(CK.cf_solve)
 _packed = IKSolutions._packed
 
 
@@ -36,6 +34,8 @@ class ClosedFormSolver:
 
     Attributes:
         blob: The packed solver, read-only float64, layout in :mod:`armature.ik._layout`.
+        kind: Its closed-form family (``blob[0]``, ``armature.ik._layout.KIND_*``): which
+            family's compiled kernels solve it.
         dof: Joints of the robot.
         cap_all: Most solutions of one target, 2π-equivalents included.
         name: The closed form's name (``analyze``'s ``solver``).
@@ -44,6 +44,7 @@ class ClosedFormSolver:
     """
 
     blob: NDArray[np.float64]
+    kind: int
     dof: int
     cap_all: int
     name: str
@@ -79,7 +80,7 @@ class ClosedFormSolver:
         zeros = np.zeros(dof)
         zeros.setflags(write=False)
         words = {float(c): w for c, w in enumerate(_words(cf.vocabulary))}
-        return cls(blob, dof, cf.max_solutions, a.solver or "", words, zeros)
+        return cls(blob, int(cf.kind), dof, cf.max_solutions, a.solver or "", words, zeros)
 
 
 @dataclass(frozen=True, slots=True)
@@ -388,13 +389,32 @@ def solve_all(  # noqa: PLR0913
         and q0.ndim == 1  # type: ignore[union-attr]
         and tol.__class__ is float
     ):
-        n = _cf_solve(sv.blob, T, q0, tol, eq, buf)
+        n = entry_of(sv.kind, "solve")(sv.blob, T, q0, tol, eq, buf)
     else:  # lists, integer arrays, ...: convert once
-        n = CK.cf_solve(sv.blob, _check_target(T), _as_q0(robot, q0), float(tol), eq, buf)
+        n = CK.kernels(sv.kind, "solve")(
+            sv.blob, _check_target(T), _as_q0(robot, q0), float(tol), eq, buf
+        )
     if n < 0:
         raise input_error(n, robot, T)
     buf.setflags(write=False)
     return _packed(buf, n, cap, dof, sv.words, sv.name)
+
+
+# compiled entry points by (family, Family field), filled on first use
+_ENTRIES: dict[tuple[int, str], object] = {}
+
+
+def entry_of(kind: int, which: str):  # type: ignore[no-untyped-def]
+    """The compiled entry point ``which`` of closed-form family ``kind`` (compiled once)."""
+    got = _ENTRIES.get((kind, which))
+    if got is None:
+        if which == "nearest" and not CK.is_cached(kind, which):
+            # a cold cache: what such a program asks for next compiles beside this one
+            from armature.ik._warmup import background
+
+            background(["cf-verify", "numeric", f"cf:{kind}:solve", "fk-batch"])
+        got = _ENTRIES[(kind, which)] = CK.entry_point(kind, which)
+    return got
 
 
 _WORDS: dict[tuple, tuple[tuple[str, ...], ...]] = {}

@@ -15,20 +15,9 @@ from numba import float64, get_num_threads, int64, njit, prange, types, void
 
 from armature.ik._lanes import TWO_PI, _wrap
 from armature.kinematics._kernels import fk_into, jac_into
+from armature.kinematics._kernels._sig import lazy
 
 _opts = {"cache": True, "nogil": True, "error_model": "numpy"}
-
-
-def ready(kernel, sig):  # type: ignore[no-untyped-def]
-    """Compile a lazily typed kernel for its one signature on first use, then freeze it.
-
-    The parallel batch kernels are compiled only when a batch is first solved (not at
-    import), and, like the kernels with a signature in the decorator, exactly once.
-    """
-    if not kernel.signatures:
-        kernel.compile(sig)
-        kernel.disable_compile()
-    return kernel
 
 
 def threads() -> int:
@@ -348,146 +337,162 @@ def _self_motion(  # noqa: PLR0913, PLR0912
     return it, ep, er
 
 
-@njit(**_opts)
-def _lm(  # noqa: PLR0913, PLR0912, PLR0915
-    model, lo, hi, wrapmask, Tt, q0, mask, tol_pos, tol_rot, max_iter, attempts_from,
-    attempts_to, seed, nullspace, ns_limits, max_step, q_out, info,
-):  # fmt: skip
-    """:func:`lm_solve`'s body, on the unpacked options (kernels only).
+def _lm_of(with_ns: bool):  # type: ignore[no-untyped-def]
+    """:func:`_lm`, with (``with_ns``) or without the self-motion compiled in.
 
-    Attempt 0 starts from q0 (moved strictly inside the limits); attempt k > 0 from a
-    random q inside the limits drawn from a generator seeded by (seed, k), so that results
-    do not depend on threads or call order. Writes the converged q, or the best q found,
-    into ``q_out`` (dof,) and ``[success, |e_pos|, |e_rot|, iterations, attempts, reason]``
-    into ``info`` (6,).
-
-    Args:
-        model: packed chain.
-        lo: (dof,) strict lower bounds (already inside the limits).
-        hi: (dof,) strict upper bounds.
-        wrapmask: (dof,) 1.0 for continuous joints (wrapped to [−π, π)).
-        Tt: (4, 4) target.
-        q0: (dof,) start, and the null-space goal unless ns_limits.
-        mask: (6,) error row weights.
-        tol_pos: position tolerance [m].
-        tol_rot: rotation tolerance [rad].
-        max_iter: iterations per attempt.
-        attempts_from: first attempt index to run.
-        attempts_to: one past the last attempt index.
-        seed: seed of the restarts.
-        nullspace: gain of the self-motion after convergence (0 disables; see
-            :func:`_self_motion`).
-        ns_limits: 0, the self-motion goes toward q0; 1, away from the limits.
-        max_step: bound on max |Δq_i| per iteration [rad | m].
-        q_out: (dof,) output q.
-        info: (6,) output info.
+    ``with_ns`` is a constant of the closure, so numba prunes the self-motion's branch
+    before typing: the default solve (no null-space gain) does not compile
+    :func:`_self_motion`, nearly half of the numeric solver's compile time.
     """
-    n = q0.shape[0]
-    T = np.empty((4, 4))
-    J = np.empty((6, n))
-    A = np.empty((n, n))
-    g = np.empty(n)
-    dq = np.empty(n)
-    q = np.empty(n)
-    qn = np.empty(n)
-    e = np.empty(6)
-    en = np.empty(6)
-    best_q = np.empty(n)
-    best_E = np.inf
-    best_ep = np.inf
-    best_er = np.inf
-    JJ = np.empty((6, 6))
-    y = np.empty(6)
-    z = np.empty(n)
-    free = np.empty(n)
-    total = 0
-    rows = 0
-    for r in range(6):
-        rows += 1 if mask[r] != 0.0 else 0
-    use_ns = nullspace > 0.0 and n > rows  # redundant for this (masked) task
-    for ai in range(attempts_from, attempts_to):
-        state = np.uint64(seed) * np.uint64(0x100000001B3) + np.uint64(ai) * np.uint64(0x9E3779B1)
-        if ai == 0:
-            for i in range(n):
-                q[i] = min(max(q0[i], lo[i]), hi[i])
-        else:
-            for i in range(n):
-                state, u = _rand(state)
-                a = lo[i] if np.isfinite(lo[i]) else -np.pi
-                b = hi[i] if np.isfinite(hi[i]) else np.pi
-                q[i] = a + (b - a) * u
-        jac_into(model, q, T, J)
-        ep, er, E = _pose_error(Tt, T, mask, e)
-        lam = 1e-2
-        it = 0
-        while True:
-            if E < best_E:
-                best_E = E
-                best_ep = ep
-                best_er = er
+
+    @njit(**_opts)
+    def _lm(  # noqa: PLR0913, PLR0912, PLR0915
+        model, lo, hi, wrapmask, Tt, q0, mask, tol_pos, tol_rot, max_iter, attempts_from,
+        attempts_to, seed, nullspace, ns_limits, max_step, q_out, info,
+    ):  # fmt: skip
+        """:func:`lm_solve`'s body, on the unpacked options (kernels only).
+
+        Attempt 0 starts from q0 (moved strictly inside the limits); attempt k > 0 from a
+        random q inside the limits drawn from a generator seeded by (seed, k), so that results
+        do not depend on threads or call order. Writes the converged q, or the best q found,
+        into ``q_out`` (dof,) and ``[success, |e_pos|, |e_rot|, iterations, attempts, reason]``
+        into ``info`` (6,).
+
+        Args:
+            model: packed chain.
+            lo: (dof,) strict lower bounds (already inside the limits).
+            hi: (dof,) strict upper bounds.
+            wrapmask: (dof,) 1.0 for continuous joints (wrapped to [−π, π)).
+            Tt: (4, 4) target.
+            q0: (dof,) start, and the null-space goal unless ns_limits.
+            mask: (6,) error row weights.
+            tol_pos: position tolerance [m].
+            tol_rot: rotation tolerance [rad].
+            max_iter: iterations per attempt.
+            attempts_from: first attempt index to run.
+            attempts_to: one past the last attempt index.
+            seed: seed of the restarts.
+            nullspace: gain of the self-motion after convergence (0 disables; see
+                :func:`_self_motion`).
+            ns_limits: 0, the self-motion goes toward q0; 1, away from the limits.
+            max_step: bound on max |Δq_i| per iteration [rad | m].
+            q_out: (dof,) output q.
+            info: (6,) output info.
+        """
+        n = q0.shape[0]
+        T = np.empty((4, 4))
+        J = np.empty((6, n))
+        A = np.empty((n, n))
+        g = np.empty(n)
+        dq = np.empty(n)
+        q = np.empty(n)
+        qn = np.empty(n)
+        e = np.empty(6)
+        en = np.empty(6)
+        best_q = np.empty(n)
+        best_E = np.inf
+        best_ep = np.inf
+        best_er = np.inf
+        JJ = np.empty((6, 6))
+        y = np.empty(6)
+        z = np.empty(n)
+        free = np.empty(n)
+        total = 0
+        rows = 0
+        for r in range(6):
+            rows += 1 if mask[r] != 0.0 else 0
+        use_ns = nullspace > 0.0 and n > rows  # redundant for this (masked) task
+        for ai in range(attempts_from, attempts_to):
+            state = np.uint64(seed) * np.uint64(0x100000001B3) + np.uint64(ai) * np.uint64(
+                0x9E3779B1
+            )
+            if ai == 0:
                 for i in range(n):
-                    best_q[i] = q[i]
-            if ep <= tol_pos and er <= tol_rot:
-                if use_ns:
-                    k, ep, er = _self_motion(
-                        model, lo, hi, wrapmask, Tt, q0, mask, tol_pos, tol_rot, nullspace,
-                        ns_limits, max_step, q, T, J, en, A, g, dq, free, qn, z, y, JJ,
-                    )  # fmt: skip
-                    total += k
+                    q[i] = min(max(q0[i], lo[i]), hi[i])
+            else:
                 for i in range(n):
-                    q_out[i] = q[i]
-                info[INFO_SUCCESS] = 1.0
-                info[INFO_POS] = ep
-                info[INFO_ROT] = er
-                info[INFO_ITERS] = total
-                info[INFO_ATTEMPTS] = ai + 1
-                info[INFO_REASON] = REASON_OK
-                return
-            if it >= max_iter or lam > 1e8:
-                break
-            mu = lam * E + 1e-12
-            solved = _dls(J, e, mask, q, lo, hi, mu, A, g, dq, free, n)
-            if not solved:
-                lam *= 10.0
+                    state, u = _rand(state)
+                    a = lo[i] if np.isfinite(lo[i]) else -np.pi
+                    b = hi[i] if np.isfinite(hi[i]) else np.pi
+                    q[i] = a + (b - a) * u
+            jac_into(model, q, T, J)
+            ep, er, E = _pose_error(Tt, T, mask, e)
+            lam = 1e-2
+            it = 0
+            while True:
+                if E < best_E:
+                    best_E = E
+                    best_ep = ep
+                    best_er = er
+                    for i in range(n):
+                        best_q[i] = q[i]
+                if ep <= tol_pos and er <= tol_rot:
+                    if with_ns and use_ns:  # with_ns False: not compiled at all
+                        k, ep, er = _self_motion(
+                            model, lo, hi, wrapmask, Tt, q0, mask, tol_pos, tol_rot, nullspace,
+                            ns_limits, max_step, q, T, J, en, A, g, dq, free, qn, z, y, JJ,
+                        )  # fmt: skip
+                        total += k
+                    for i in range(n):
+                        q_out[i] = q[i]
+                    info[INFO_SUCCESS] = 1.0
+                    info[INFO_POS] = ep
+                    info[INFO_ROT] = er
+                    info[INFO_ITERS] = total
+                    info[INFO_ATTEMPTS] = ai + 1
+                    info[INFO_REASON] = REASON_OK
+                    return
+                if it >= max_iter or lam > 1e8:
+                    break
+                mu = lam * E + 1e-12
+                solved = _dls(J, e, mask, q, lo, hi, mu, A, g, dq, free, n)
+                if not solved:
+                    lam *= 10.0
+                    it += 1
+                    total += 1
+                    continue
+                big = 0.0
+                for i in range(n):
+                    big = max(big, abs(dq[i]))
+                sc = 1.0 if big <= max_step else max_step / big
+                for i in range(n):
+                    v = q[i] + sc * dq[i]
+                    if wrapmask[i] != 0.0:
+                        v = _wrap(v)
+                    qn[i] = min(max(v, lo[i]), hi[i])
+                fk_into(model, qn, T)
+                epn, ern, En = _pose_error(Tt, T, mask, en)
                 it += 1
                 total += 1
-                continue
-            big = 0.0
-            for i in range(n):
-                big = max(big, abs(dq[i]))
-            sc = 1.0 if big <= max_step else max_step / big
-            for i in range(n):
-                v = q[i] + sc * dq[i]
-                if wrapmask[i] != 0.0:
-                    v = _wrap(v)
-                qn[i] = min(max(v, lo[i]), hi[i])
-            fk_into(model, qn, T)
-            epn, ern, En = _pose_error(Tt, T, mask, en)
-            it += 1
-            total += 1
-            if En < E:
-                for i in range(n):
-                    q[i] = qn[i]
-                lam = max(lam * 0.3, 1e-9)
-                jac_into(model, q, T, J)
-                ep, er, E = _pose_error(Tt, T, mask, e)
-            else:
-                lam *= 8.0
-    for i in range(n):
-        q_out[i] = best_q[i]
-    info[INFO_SUCCESS] = 0.0
-    info[INFO_POS] = best_ep
-    info[INFO_ROT] = best_er
-    info[INFO_ITERS] = total
-    info[INFO_ATTEMPTS] = attempts_to
-    pressed = False
-    for i in range(n):
-        if best_q[i] <= lo[i] + 1e-9 or best_q[i] >= hi[i] - 1e-9:
-            pressed = True
-    info[INFO_REASON] = REASON_LIMITS if pressed else REASON_BUDGET
+                if En < E:
+                    for i in range(n):
+                        q[i] = qn[i]
+                    lam = max(lam * 0.3, 1e-9)
+                    jac_into(model, q, T, J)
+                    ep, er, E = _pose_error(Tt, T, mask, e)
+                else:
+                    lam *= 8.0
+        for i in range(n):
+            q_out[i] = best_q[i]
+        info[INFO_SUCCESS] = 0.0
+        info[INFO_POS] = best_ep
+        info[INFO_ROT] = best_er
+        info[INFO_ITERS] = total
+        info[INFO_ATTEMPTS] = attempts_to
+        pressed = False
+        for i in range(n):
+            if best_q[i] <= lo[i] + 1e-9 or best_q[i] >= hi[i] - 1e-9:
+                pressed = True
+        info[INFO_REASON] = REASON_LIMITS if pressed else REASON_BUDGET
+
+    return _lm
 
 
-@njit(_LM_SIG, **_opts)
+_lm = _lm_of(True)
+_lm_plain = _lm_of(False)
+
+
+@lazy(_LM_SIG, nogil=True)
 def lm_solve(model, bounds, Tt, q0, mask, opts, q_out, info):  # noqa: PLR0913
     """Damped least squares with adaptive damping, limits and random restarts.
 
@@ -506,6 +511,16 @@ def lm_solve(model, bounds, Tt, q0, mask, opts, q_out, info):  # noqa: PLR0913
         info: (INFO_WIDTH,) output: [success, |e_pos|, |e_rot|, iterations, attempts,
             reason].
     """
+    _lm_plain(model, bounds[BOUND_LO], bounds[BOUND_HI], bounds[BOUND_WRAP], Tt, q0, mask,
+        opts[OPT_TOL_POS], opts[OPT_TOL_ROT], np.int64(opts[OPT_MAX_ITER]),
+        np.int64(opts[OPT_FROM]), np.int64(opts[OPT_TO]), np.int64(opts[OPT_SEED]),
+        opts[OPT_NULLSPACE], np.int64(opts[OPT_NS_LIMITS]), opts[OPT_MAX_STEP], q_out,
+        info)  # fmt: skip
+
+
+@lazy(_LM_SIG, nogil=True)
+def lm_solve_ns(model, bounds, Tt, q0, mask, opts, q_out, info):  # noqa: PLR0913
+    """As :func:`lm_solve`, with the self-motion toward the null-space goal compiled in."""
     _lm(model, bounds[BOUND_LO], bounds[BOUND_HI], bounds[BOUND_WRAP], Tt, q0, mask,
         opts[OPT_TOL_POS], opts[OPT_TOL_ROT], np.int64(opts[OPT_MAX_ITER]),
         np.int64(opts[OPT_FROM]), np.int64(opts[OPT_TO]), np.int64(opts[OPT_SEED]),
@@ -513,12 +528,9 @@ def lm_solve(model, bounds, Tt, q0, mask, opts, q_out, info):  # noqa: PLR0913
         info)  # fmt: skip
 
 
-@njit(parallel=True, **_opts)
+@lazy(_LM_BATCH_SIG, parallel=True, nogil=True)
 def lm_batch(model, bounds, Tts, Q0, todo, mask, opts, Q_out, infos):  # noqa: PLR0913
-    """:func:`lm_solve` for the targets ``Tts[todo[k]]`` (prange), seeded by (seed, index).
-
-    Compiled on first use (:func:`ready`).
-    """
+    """:func:`lm_solve` for the targets ``Tts[todo[k]]`` (prange), seeded by (seed, index)."""
     lo, hi, wrapmask = bounds[BOUND_LO], bounds[BOUND_HI], bounds[BOUND_WRAP]
     tol_pos, tol_rot = opts[OPT_TOL_POS], opts[OPT_TOL_ROT]
     max_iter, seed = np.int64(opts[OPT_MAX_ITER]), np.int64(opts[OPT_SEED])

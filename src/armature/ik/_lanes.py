@@ -39,14 +39,18 @@ from armature.ik._layout import (
     KIND_THREE_PARALLEL,
 )
 from armature.kinematics._kernels import _sincos
+from armature.kinematics._kernels._sig import helper, lazy, ready
 
 # A lane loop becomes SIMD code only when nothing in its body is left as a call. So no
 # helper here is cached (a helper loaded from numba's cache is object code, which LLVM
-# cannot inline): small ones (_il) are inlined by LLVM, and the ones LLVM finds too big
-# (_inl) by numba itself, which costs compile time (~25 s for the three kinds, once:
-# the entry points are cached).
-_il = njit(nogil=True, error_model="numpy")
-_inl = njit(inline="always")
+# cannot inline), and every helper is inlined by LLVM whatever its size (``helper``:
+# forceinline, see armature.kinematics._kernels._sig), compiled once, not copied and
+# retyped at each call site as numba's own inlining did (most of the ~80 s the three
+# families took). The few that take arrays (_inl_arr) are inlined by numba: a call with an
+# array argument would add reference counting inside the lane loop.
+_il = helper
+_inl = helper
+_inl_arr = njit(inline="always")
 
 
 # fdlibm's atan kernel (|x| <= 1 after the octant reduction): inlined, no libm call
@@ -71,7 +75,7 @@ _PIO2_HI = 1.57079632679489655800e00
 _PIO2_LO = 6.12323399573676603587e-17
 
 
-@njit(inline="always")
+@helper
 def _atan2(y, x):
     """arctan2(y, x) for finite y, x to ~1 ulp (fdlibm's atan on the octant), branch-free.
 
@@ -542,7 +546,7 @@ def _lane_three_parallel(h, p, x, g, c1r, s1r, cr, sr, ln, tol):  # noqa: PLR091
             _atan2(s6, c6), code, lab, ok, sing, near, ill)  # fmt: skip
 
 
-@_inl
+@_inl_arr
 def _joint_rows(blob, W, m):
     """Q rows of the lanes: joint map, offsets, wrap, nearest in-limit 2π-equivalent."""
     rev = int(blob[1])
@@ -640,7 +644,7 @@ def _theta_of(blob, q, k):
     return blob[CF_MULT + j] * q[int(blob[CF_QMAP + j])] + blob[CF_OFF + j]
 
 
-@_inl
+@_inl_arr
 def _g_of(W, i):
     return (W[0, i], W[1, i], W[2, i], W[3, i], W[4, i], W[5, i], W[6, i], W[7, i], W[8, i],
             W[9, i], W[10, i], W[11, i])  # fmt: skip
@@ -657,7 +661,7 @@ def _unit(v):
     return _scale(1.0 / np.sqrt(_dot(v, v)), v)
 
 
-@_inl
+@_inl_arr
 def _store(W, i, r):
     W[R_TH, i] = r[0]
     W[R_TH + 1, i] = r[1]
@@ -673,7 +677,7 @@ def _store(W, i, r):
     W[R_ILL, i] = 1.0 if r[11] else 0.0
 
 
-# one signature for single targets and batches: the lane code compiles once (~30 s)
+# one signature for single targets and batches: each family's lane code compiles once
 _SOLVE_SIG = types.Array(float64, 2, "C")(
     types.Array(float64, 1, "C", readonly=True),
     types.Array(float64, 3, "A", readonly=True),
@@ -683,82 +687,115 @@ _SOLVE_SIG = types.Array(float64, 2, "C")(
 )
 
 
-@njit(_SOLVE_SIG, **_opts)
-def solve_block(blob, Ts, Q0, t0, m):
-    """Every branch of targets Ts[t0 .. t0+m/8−1] (m ≤ LANES, 8 lanes a target).
+def _block_solver(kind: int):  # type: ignore[no-untyped-def]
+    """The block solver of one closed-form family: only that family's lanes are compiled.
 
-    Returns the block W (ROWS, LANES); lane 8k + l is branch l of target t0 + k:
-    ``W[R_TH:R_TH+6]`` θ1..θ6 [rad], ``W[R_CODE]`` branch code, ``W[R_LAB]`` configuration
-    bits 0, 1, ``W[R_OK]`` valid (1/0), ``W[R_SING]`` singular family met (1/0),
-    ``W[R_NEAR]`` valid or missing by at most :data:`_PROOF` (1/0), ``W[R_ILL]`` a
-    subproblem on the lane's way was near a family (see :func:`_tcs`; 1/0);
-    ``W[R_Q:R_Q+dof]`` the configuration q of the branch, each joint the 2π-equivalent
-    inside its limits nearest Q0 (NaN when none is), ``W[R_DIST]`` |q − q0|² (inf for an
-    invalid branch or one outside the limits), ``W[R_Q0:R_Q0+dof]`` q0.
-
-    W is allocated here with a constant shape: the compiler then sees that rows
-    cannot overlap and turns the lane loops into SIMD code (with runtime strides it would
-    need an overlap check per pair of rows, more than it allows, and gives up).
+    ``kind`` is a constant of the closure, so numba prunes the other families' branches
+    before typing: one kernel per family (about a third of the lane code each), compiled
+    when a robot of that family first needs it, instead of one kernel holding all three.
     """
-    kind = int(blob[0])
-    # m is the caller's lane count, not 8·nt computed here: a loop count the compiler knows
-    # to be a multiple of 8 gets unrolled by 8 (i & 7 then folds) and is no longer SIMD
-    nt = m >> 3
-    dof = int(blob[2])
-    Gt = np.empty((R_TH, LANES // 8))
-    for k in range(nt):
-        _target_g(blob, Ts[t0 + k], Q0[t0 + k], Gt, k)
-    # W is filled by plain loops here: filling it in a helper (even an inlined one) left
-    # the lane loops below scalar
-    W = np.empty((ROWS, LANES))
-    for r in range(R_TH):
-        for i in range(m):
-            W[r, i] = Gt[r, i >> 3]
-    for j in range(dof):
-        for i in range(m):
-            W[R_Q0 + j, i] = Q0[t0 + (i >> 3), j]
-    b = CF_H
-    h1 = (blob[b], blob[b + 1], blob[b + 2])
-    h2 = (blob[b + 3], blob[b + 4], blob[b + 5])
-    h3 = (blob[b + 6], blob[b + 7], blob[b + 8])
-    h4 = (blob[b + 9], blob[b + 10], blob[b + 11])
-    h5 = (blob[b + 12], blob[b + 13], blob[b + 14])
-    h6 = (blob[b + 15], blob[b + 16], blob[b + 17])
-    b = CF_P
-    p = (
-        (blob[b], blob[b + 1], blob[b + 2]),
-        (blob[b + 3], blob[b + 4], blob[b + 5]),
-        (blob[b + 6], blob[b + 7], blob[b + 8]),
-        (blob[b + 9], blob[b + 10], blob[b + 11]),
-        (blob[b + 12], blob[b + 13], blob[b + 14]),
-        (blob[b + 15], blob[b + 16], blob[b + 17]),
-    )
-    x6 = (blob[CF_X], blob[CF_X + 1], blob[CF_X + 2], blob[CF_X + 3], blob[CF_X + 4],
-          blob[CF_X + 5])  # fmt: skip
-    tol = 1e-9
+
+    @lazy(_SOLVE_SIG, nogil=True)
+    def solve_block(blob, Ts, Q0, t0, m):  # type: ignore[no-untyped-def]
+        """Every branch of targets Ts[t0 .. t0+m/8−1] (m ≤ LANES, 8 lanes a target).
+
+        Returns the block W (ROWS, LANES); lane 8k + l is branch l of target t0 + k:
+        ``W[R_TH:R_TH+6]`` θ1..θ6 [rad], ``W[R_CODE]`` branch code, ``W[R_LAB]``
+        configuration bits 0, 1, ``W[R_OK]`` valid (1/0), ``W[R_SING]`` singular family met
+        (1/0), ``W[R_NEAR]`` valid or missing by at most :data:`_PROOF` (1/0), ``W[R_ILL]``
+        a subproblem on the lane's way was near a family (see :func:`_tcs`; 1/0);
+        ``W[R_Q:R_Q+dof]`` the configuration q of the branch, each joint the 2π-equivalent
+        inside its limits nearest Q0 (NaN when none is), ``W[R_DIST]`` |q − q0|² (inf for
+        an invalid branch or one outside the limits), ``W[R_Q0:R_Q0+dof]`` q0.
+
+        W is allocated here with a constant shape: the compiler then sees that rows
+        cannot overlap and turns the lane loops into SIMD code (with runtime strides it
+        would need an overlap check per pair of rows, more than it allows, and gives up).
+        """
+        # m is the caller's lane count, not 8·nt computed here: a loop count the compiler
+        # knows to be a multiple of 8 gets unrolled by 8 (i & 7 then folds) and is no
+        # longer SIMD
+        nt = m >> 3
+        dof = int(blob[2])
+        Gt = np.empty((R_TH, LANES // 8))
+        for k in range(nt):
+            _target_g(blob, Ts[t0 + k], Q0[t0 + k], Gt, k)
+        # W is filled by plain loops here: filling it in a helper (even an inlined one)
+        # left the lane loops below scalar
+        W = np.empty((ROWS, LANES))
+        for r in range(R_TH):
+            for i in range(m):
+                W[r, i] = Gt[r, i >> 3]
+        for j in range(dof):
+            for i in range(m):
+                W[R_Q0 + j, i] = Q0[t0 + (i >> 3), j]
+        b = CF_H
+        h1 = (blob[b], blob[b + 1], blob[b + 2])
+        h2 = (blob[b + 3], blob[b + 4], blob[b + 5])
+        h3 = (blob[b + 6], blob[b + 7], blob[b + 8])
+        h4 = (blob[b + 9], blob[b + 10], blob[b + 11])
+        h5 = (blob[b + 12], blob[b + 13], blob[b + 14])
+        h6 = (blob[b + 15], blob[b + 16], blob[b + 17])
+        b = CF_P
+        p = (
+            (blob[b], blob[b + 1], blob[b + 2]),
+            (blob[b + 3], blob[b + 4], blob[b + 5]),
+            (blob[b + 6], blob[b + 7], blob[b + 8]),
+            (blob[b + 9], blob[b + 10], blob[b + 11]),
+            (blob[b + 12], blob[b + 13], blob[b + 14]),
+            (blob[b + 15], blob[b + 16], blob[b + 17]),
+        )
+        x6 = (blob[CF_X], blob[CF_X + 1], blob[CF_X + 2], blob[CF_X + 3], blob[CF_X + 4],
+              blob[CF_X + 5])  # fmt: skip
+        tol = 1e-9
+        if kind == KIND_THREE_PARALLEL:
+            h = (h1, h2, h3, h4, h5, h6, _any_perp(h4))
+            for i in range(m):
+                r = _lane_three_parallel(h, p, x6, _g_of(W, i), W[R_REP, i], W[R_REP + 1, i],
+                                         W[R_REP + 2, i], W[R_REP + 3, i], i & 7, tol)  # fmt: skip
+                _store(W, i, r)
+        elif kind == KIND_SW_PARALLEL:
+            h = (h1, h2, h3, h4, h5, h6, _unit(_any_perp(h6)))
+            for i in range(m):
+                r = _lane_sw_parallel(h, p, x6, _g_of(W, i), W[R_REP, i], W[R_REP + 1, i],
+                                      W[R_REP + 2, i], W[R_REP + 3, i], i & 7, tol)  # fmt: skip
+                _store(W, i, r)
+        else:
+            h = (h1, h2, h3, h4, h5, h6, _unit(_any_perp(h6)))
+            for i in range(m):
+                r = _lane_sw_intersect(h, p, x6, _g_of(W, i), W[R_REP, i], W[R_REP + 1, i],
+                                       W[R_REP + 2, i], W[R_REP + 3, i], i & 7, tol)  # fmt: skip
+                _store(W, i, r)
+        _joint_rows(blob, W, m)
+        return W
+
+    return solve_block
+
+
+solve_sw_parallel = _block_solver(KIND_SW_PARALLEL)
+solve_sw_intersect = _block_solver(KIND_SW_INTERSECT)
+solve_three_parallel = _block_solver(KIND_THREE_PARALLEL)
+BLOCK_SOLVERS = {
+    KIND_SW_PARALLEL: solve_sw_parallel,
+    KIND_SW_INTERSECT: solve_sw_intersect,
+    KIND_THREE_PARALLEL: solve_three_parallel,
+}
+
+
+@njit(inline="always")
+def solve_kind(kind, blob, Ts, Q0, t0, m):  # noqa: PLR0913
+    """The block solver of family ``kind``, a compile-time constant of the caller.
+
+    Inlined, so that with ``kind`` a closure constant (:mod:`armature.ik._cf_kernels`'
+    per-family kernels) numba prunes the call to the other families' solvers.
+    """
     if kind == KIND_THREE_PARALLEL:
-        h = (h1, h2, h3, h4, h5, h6, _any_perp(h4))
-        for i in range(m):
-            r = _lane_three_parallel(h, p, x6, _g_of(W, i), W[R_REP, i], W[R_REP + 1, i],
-                                     W[R_REP + 2, i], W[R_REP + 3, i], i & 7, tol)  # fmt: skip
-            _store(W, i, r)
-    elif kind == KIND_SW_PARALLEL:
-        h = (h1, h2, h3, h4, h5, h6, _unit(_any_perp(h6)))
-        for i in range(m):
-            r = _lane_sw_parallel(h, p, x6, _g_of(W, i), W[R_REP, i], W[R_REP + 1, i],
-                                  W[R_REP + 2, i], W[R_REP + 3, i], i & 7, tol)  # fmt: skip
-            _store(W, i, r)
-    elif kind == KIND_SW_INTERSECT:
-        h = (h1, h2, h3, h4, h5, h6, _unit(_any_perp(h6)))
-        for i in range(m):
-            r = _lane_sw_intersect(h, p, x6, _g_of(W, i), W[R_REP, i], W[R_REP + 1, i],
-                                   W[R_REP + 2, i], W[R_REP + 3, i], i & 7, tol)  # fmt: skip
-            _store(W, i, r)
-    else:
-        for i in range(m):
-            W[R_OK, i] = 0.0
-            W[R_SING, i] = 0.0
-            W[R_NEAR, i] = 0.0
-            W[R_ILL, i] = 0.0
-    _joint_rows(blob, W, m)
-    return W
+        return solve_three_parallel(blob, Ts, Q0, t0, m)
+    if kind == KIND_SW_PARALLEL:
+        return solve_sw_parallel(blob, Ts, Q0, t0, m)
+    return solve_sw_intersect(blob, Ts, Q0, t0, m)
+
+
+def solve_block(blob, Ts, Q0, t0, m):  # type: ignore[no-untyped-def]
+    """The block solver of ``blob``'s family, from Python (tests; see :func:`_block_solver`)."""
+    return ready(BLOCK_SOLVERS[int(blob[0])])(blob, Ts, Q0, t0, m)

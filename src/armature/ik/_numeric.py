@@ -12,7 +12,14 @@ from armature._checks import as_poses, check_pose
 from armature._errors import InputError, UnreachableError
 from armature.ik import _cf_kernels as CK
 from armature.ik import _kernels as K
-from armature.ik._closed import ClosedFormSolver, closed_form, input_error, solve_all
+from armature.ik._closed import (
+    _ENTRIES,
+    ClosedFormSolver,
+    closed_form,
+    entry_of,
+    input_error,
+    solve_all,
+)
 from armature.ik._config import matches, parse_config
 from armature.ik._layout import NEAREST_EXTRA
 from armature.ik._result import (
@@ -24,7 +31,7 @@ from armature.ik._result import (
     IKStatus,
     _result,
 )
-from armature.kinematics._fk import _entry as _entry_point
+from armature.kinematics._kernels import entry, ready
 from armature.model._robot import Robot
 
 __all__ = ["ik"]
@@ -52,7 +59,6 @@ _MARGIN = 1e-9
 _ndarray = np.ndarray
 _F64 = np.dtype(np.float64)
 _SHAPE_T = (4, 4)
-_cf_nearest = _entry_point(CK.cf_nearest)
 _ONES = np.ones(6)
 _ONES.setflags(write=False)
 # defaults of the numeric solver's options (None in the signature: "not given")
@@ -373,6 +379,24 @@ def _numeric_options(  # noqa: PLR0913
     return o
 
 
+_lm_entry = None
+_lm_ns_entry = None
+
+
+def _load_lm():  # type: ignore[no-untyped-def]
+    """The numeric solver's compiled entry point (compiled on the first numeric solve)."""
+    global _lm_entry
+    _lm_entry = entry(K.lm_solve)
+    return _lm_entry
+
+
+def _load_lm_ns():  # type: ignore[no-untyped-def]
+    """The solver with the self-motion compiled in (the first solve with ``nullspace`` > 0)."""
+    global _lm_ns_entry
+    _lm_ns_entry = entry(K.lm_solve_ns)
+    return _lm_ns_entry
+
+
 def _lm_one(  # noqa: PLR0913
     robot: Robot,
     bounds: NumericBounds,
@@ -388,8 +412,12 @@ def _lm_one(  # noqa: PLR0913
     buf = np.empty(dof + K.INFO_WIDTH)
     q_out = buf[:dof]
     info = buf[dof:]
+    if opts[K.OPT_NULLSPACE] > 0.0:
+        lm_solve = _lm_ns_entry or _load_lm_ns()
+    else:
+        lm_solve = _lm_entry or _load_lm()
     if time_budget is None:
-        K.lm_solve(model, bounds.packed, Tt, Q0, m, opts, q_out, info)
+        lm_solve(model, bounds.packed, Tt, Q0, m, opts, q_out, info)
     else:
         o = opts.copy()
         t_end = time.perf_counter() + time_budget
@@ -397,7 +425,7 @@ def _lm_one(  # noqa: PLR0913
         chunk = 4
         while True:
             o[K.OPT_FROM], o[K.OPT_TO] = start, start + chunk
-            K.lm_solve(model, bounds.packed, Tt, Q0, m, o, q_out, info)
+            lm_solve(model, bounds.packed, Tt, Q0, m, o, q_out, info)
             iters += int(info[K.INFO_ITERS])
             start += chunk
             if info[K.INFO_SUCCESS] or time.perf_counter() >= t_end:
@@ -432,9 +460,23 @@ def _lm_many(  # noqa: PLR0913
     N = Ts.shape[0]
     dof = robot.dof
     model = robot._require_chain()
-    lm_batch = K.ready(K.lm_batch, K._LM_BATCH_SIG)
     Q = np.zeros((N, dof))
     infos = np.zeros((N, K.INFO_WIDTH))
+    seed = int(opts[K.OPT_SEED])
+    if time_budget is None and todo.shape[0] <= _FEW_TARGETS and seed + 7919 * N < 2**53:
+        # a few targets: single calls on this thread, no wait for numba's thread pool
+        # (it cost 10-180x one call), each seeded as lm_batch seeds it: the same results
+        if opts[K.OPT_NULLSPACE] > 0.0:
+            lm_solve = _lm_ns_entry or _load_lm_ns()
+        else:
+            lm_solve = _lm_entry or _load_lm()
+        o = opts.copy()
+        packed = bounds.packed
+        for i in todo:
+            o[K.OPT_SEED] = seed + 7919 * int(i)
+            lm_solve(model, packed, Ts[i], Q0c[i], m, o, Q[i], infos[i])
+        return Q, infos
+    lm_batch = ready(K.lm_batch)
     if time_budget is None:
         lm_batch(model, bounds.packed, Ts, Q0c, todo, m, opts, Q, infos)
     else:
@@ -533,7 +575,10 @@ def _cf_one(robot, sv, T, q0, config, tol_pos, tol_rot):  # type: ignore[no-unty
         dof = sv.dof
         out = _empty(dof + NEAREST_EXTRA)
         # float64 arrays (checked by the caller)
-        ep, er, code, found, nraw, sing, proof = _cf_nearest(sv.blob, T, q0, 1e-9, out)
+        f = _ENTRIES.get((sv.kind, "nearest"))
+        if f is None:
+            f = entry_of(sv.kind, "nearest")
+        ep, er, code, found, nraw, sing, proof = f(sv.blob, T, q0, 1e-9, out)
         if found < 0:
             raise input_error(int(found), robot, T)
         out.setflags(write=False)
@@ -619,9 +664,9 @@ def _cf_fail(robot, q, T, reason, status):  # type: ignore[no-untyped-def]
     return _result(q, status, float(ep), float(er), 0, "closed-form", reason, None, 1)
 
 
-# Up to this many targets a closed-form batch is single calls: the parallel kernel would
-# wait for numba's thread pool (milliseconds on a busy machine) to solve them.
-_FEW_TARGETS = 8
+# Up to this many targets a batch (closed form or numeric) is single calls: the parallel
+# kernel would wait for numba's thread pool (milliseconds on a busy machine) to solve them.
+_FEW_TARGETS = 10
 
 
 def _cf_batch(robot, sv, Ts, Q0, config, tol_pos, tol_rot):  # type: ignore[no-untyped-def]
@@ -635,8 +680,7 @@ def _cf_batch(robot, sv, Ts, Q0, config, tol_pos, tol_rot):  # type: ignore[no-u
         want = parse_config(config)
         allowed = sum(1 << int(c) for c, w in sv.words.items() if matches(w, want))
     out = np.empty((N, dof + NEAREST_EXTRA))
-    K.ready(CK.cf_batch, CK.CF_BATCH_SIG)(sv.blob, Ts, Q0, 1e-9, K.threads(), allowed,
-                                          out)  # fmt: skip
+    CK.kernels(sv.kind, "batch")(sv.blob, Ts, Q0, 1e-9, K.threads(), allowed, out)
     found = out[:, dof + 3] > 0
     within = (out[:, dof] <= tol_pos) & (out[:, dof + 1] <= tol_rot)
     succ = found & within

@@ -125,11 +125,8 @@ _FK_BATCH = BatchDispatch()
 
 
 def _entry(dispatcher):  # type: ignore[no-untyped-def]
-    """The compiled entry point of an eagerly typed kernel: skips the type dispatch (~0.1 µs)."""
-    try:
-        return dispatcher.overloads[dispatcher.signatures[0]].entry_point
-    except (AttributeError, IndexError, KeyError):  # pragma: no cover - numba internals moved
-        return dispatcher
+    """The compiled entry point of a kernel (compiled on first use): no type dispatch (~0.1 µs)."""
+    return kernels().entry(dispatcher)
 
 
 def kernels():  # type: ignore[no-untyped-def]
@@ -232,7 +229,8 @@ def fk(robot: Robot, q: ArrayLike, link: str | None = None) -> NDArray[np.float6
     flat = arr.reshape(math.prod(lead), arr.shape[-1])
     outs = _empty((flat.shape[0], 4, 4))
     K = kernels()
-    _FK_BATCH.run(K.fk_batch_serial, K.fk_batch, model, flat, outs)
+    # the pool kernel compiles only when a batch first goes to the pool
+    _FK_BATCH.run(K.ready(K.fk_batch_serial), lambda *a: K.ready(K.fk_batch)(*a), model, flat, outs)
     return outs.reshape(*lead, 4, 4)
 
 
@@ -263,7 +261,8 @@ def fk_all(robot: Robot, q: ArrayLike) -> dict[str, NDArray[np.float64]]:
     S = len(t.joint)
     out = _empty((S, 4, 4))
     if S:
-        kernels().tree_fk(
+        K = kernels()
+        K.ready(K.tree_fk)(
             t.parent, t.T_fixed, t.code, t.axis, robot._qidx, robot._mult, robot._offset,
             np.ascontiguousarray(arr), out,
         )  # fmt: skip

@@ -100,7 +100,10 @@ def jacobian_and_pose(
     Js = _empty((n, 6, dof))
     Ts = _empty((n, 4, 4))
     K = kernels()
-    _JAC_BATCH.run(K.jac_batch_serial, K.jac_batch, model, flat, Ts, Js)
+    # the pool kernel compiles only when a batch first goes to the pool
+    _JAC_BATCH.run(
+        K.ready(K.jac_batch_serial), lambda *a: K.ready(K.jac_batch)(*a), model, flat, Ts, Js
+    )
     return Js.reshape(*lead, 6, dof), Ts.reshape(*lead, 4, 4)
 
 

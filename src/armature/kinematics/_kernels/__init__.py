@@ -13,11 +13,14 @@ Modules, one concept each:
 * ``_chain``: tip pose and geometric Jacobian of a chain at one q (and Jacobians row by row);
 * ``_block``: batch FK, a block of poses at a time in SIMD;
 * ``_tree``: the pose of every segment of a tree;
-* ``_sig``: argument types and compile options shared by all.
+* ``_sig``: argument types and compile options shared by all, and :func:`._sig.lazy`:
+  entry points keep their one signature but compile (or load from numba's cache) only when
+  a caller first asks for them (:func:`ready`, :func:`entry`), so the first FK compiles the
+  single-pose FK kernel, not every batch and tree kernel beside it.
 
 numba's on-disk cache keys each kernel on its own file only; :mod:`armature._jit_cache`
-drops every cached kernel of armature when any numba-using source changed, so editing
-``_trig`` or ``_frames`` recompiles the kernels that inline them.
+keys each kernel module on what it imports, so editing ``_trig`` or ``_frames``
+recompiles the kernels that inline them (and a comment edit nothing).
 """
 
 # before any kernel below is decorated (and loaded from numba's cache): drop cached kernels
@@ -44,6 +47,7 @@ from armature.kinematics._kernels._chain import (
     jac_rows,
     jac_single,
 )
+from armature.kinematics._kernels._sig import entry, ready
 from armature.kinematics._kernels._tree import tree_fk
 from armature.kinematics._kernels._trig import sincos
 from armature.kinematics._layout import HEAD, REC
@@ -56,6 +60,7 @@ __all__ = [
     "HEAD",
     "REC",
     "check_finite",
+    "entry",
     "first_bad_row",
     "fk_batch",
     "fk_batch_serial",
@@ -69,6 +74,7 @@ __all__ = [
     "jac_only",
     "jac_rows",
     "jac_single",
+    "ready",
     "sincos",
     "tree_fk",
 ]

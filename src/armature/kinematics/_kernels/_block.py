@@ -22,7 +22,7 @@ from armature.kinematics._kernels._frames import (
     is_revolute,
     rodrigues,
 )
-from armature.kinematics._kernels._sig import MODEL_T, OPTS, QQ_T
+from armature.kinematics._kernels._sig import MODEL_T, OPTS, QQ_T, lazy
 from armature.kinematics._kernels._trig import SINCOS_MAX, sincos, sincos_in_range
 from armature.kinematics._layout import (
     AXIS,
@@ -148,7 +148,7 @@ def fk_block(model, Q, out, i0, m):
         o[3, 3] = 1.0
 
 
-@njit(void(MODEL_T, QQ_T, float64[:, :, ::1]), parallel=True, **OPTS)
+@lazy(void(MODEL_T, QQ_T, float64[:, :, ::1]), parallel=True)
 def fk_batch(model, Q, out):
     """Tip poses for every row of Q (N, dof) into out (N, 4, 4), blocks in parallel."""
     N = Q.shape[0]
@@ -157,7 +157,7 @@ def fk_batch(model, Q, out):
         fk_block(model, Q, out, i0, min(BLOCK, N - i0))
 
 
-@njit(void(MODEL_T, QQ_T, float64[:, :, ::1]), **OPTS)
+@lazy(void(MODEL_T, QQ_T, float64[:, :, ::1]))
 def fk_batch_serial(model, Q, out):
     """Serial twin of :func:`fk_batch` for small batches (no thread-pool wake-up)."""
     N = Q.shape[0]
@@ -165,7 +165,7 @@ def fk_batch_serial(model, Q, out):
         fk_block(model, Q, out, i0, min(BLOCK, N - i0))
 
 
-@njit(int64(MODEL_T, QQ_T), **OPTS)
+@lazy(int64(MODEL_T, QQ_T))
 def first_bad_row(model, Q):
     """-2 when Q is not (N, dof); the index of the first row with a non-finite entry; or -1."""
     if Q.shape[1] != int(model[DOF]):
@@ -177,7 +177,7 @@ def first_bad_row(model, Q):
     return -1
 
 
-@njit(int64(MODEL_T, QQ_T, float64[:, :, ::1]), **OPTS)
+@lazy(int64(MODEL_T, QQ_T, float64[:, :, ::1]))
 def fk_rows(model, Q, out):
     """Checked serial batch FK: :func:`first_bad_row`'s code, and the poses when it is -1.
 

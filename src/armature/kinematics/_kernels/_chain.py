@@ -16,7 +16,7 @@ from armature.kinematics._kernels._frames import (
     store,
     world_axis,
 )
-from armature.kinematics._kernels._sig import MODEL_T, OPTS, Q_T, QQ_T
+from armature.kinematics._kernels._sig import MODEL_T, OPTS, Q_T, QQ_T, lazy
 from armature.kinematics._kernels._trig import sincos
 from armature.kinematics._layout import (
     AXIS,
@@ -52,7 +52,7 @@ _F10, _F11, _F12, _F13 = T_FIXED + 4, T_FIXED + 5, T_FIXED + 6, T_FIXED + 7
 _F20, _F21, _F22, _F23 = T_FIXED + 8, T_FIXED + 9, T_FIXED + 10, T_FIXED + 11
 
 
-@njit(int64(MODEL_T, Q_T), **OPTS)
+@lazy(int64(MODEL_T, Q_T))
 def check_finite(model, q):
     """Index of the first non-finite entry of q, or -1."""
     for i in range(q.shape[0]):
@@ -92,7 +92,7 @@ def fk_into(model, q, out):
     store(out, r00, r01, r02, px, r10, r11, r12, py, r20, r21, r22, pz)
 
 
-@njit(int64(MODEL_T, Q_T, float64[:, ::1]), **OPTS)
+@lazy(int64(MODEL_T, Q_T, float64[:, ::1]))
 def fk_single(model, q, out):
     """Tip pose at q (dof,) into out (4, 4).
 
@@ -195,7 +195,7 @@ def jac_into(model, q, T, J):
     store(T, r00, r01, r02, px, r10, r11, r12, py, r20, r21, r22, pz)
 
 
-@njit(int64(MODEL_T, Q_T, float64[:, ::1], float64[:, ::1]), **OPTS)
+@lazy(int64(MODEL_T, Q_T, float64[:, ::1], float64[:, ::1]))
 def jac_single(model, q, T, J):
     """Jacobian (6, dof) and tip pose (4, 4) at q. Returns -1 or the index of a non-finite q."""
     if q.shape[0] != int(model[DOF]):
@@ -207,7 +207,7 @@ def jac_single(model, q, T, J):
     return -1
 
 
-@njit(int64(MODEL_T, Q_T, float64[:, ::1]), **OPTS)
+@lazy(int64(MODEL_T, Q_T, float64[:, ::1]))
 def jac_only(model, q, J):
     """Jacobian (6, dof) at q, without the pose. Returns -1 or the index of a non-finite q."""
     if q.shape[0] != int(model[DOF]):
@@ -219,21 +219,21 @@ def jac_only(model, q, J):
     return -1
 
 
-@njit(void(MODEL_T, QQ_T, float64[:, :, ::1], float64[:, :, ::1]), parallel=True, **OPTS)
+@lazy(void(MODEL_T, QQ_T, float64[:, :, ::1], float64[:, :, ::1]), parallel=True)
 def jac_batch(model, Q, Ts, Js):
     """Jacobians (N, 6, dof) and tip poses (N, 4, 4) for every row of Q (N, dof)."""
     for i in prange(Q.shape[0]):
         jac_into(model, Q[i], Ts[i], Js[i])
 
 
-@njit(void(MODEL_T, QQ_T, float64[:, :, ::1], float64[:, :, ::1]), **OPTS)
+@lazy(void(MODEL_T, QQ_T, float64[:, :, ::1], float64[:, :, ::1]))
 def jac_batch_serial(model, Q, Ts, Js):
     """Serial twin of :func:`jac_batch` for small batches."""
     for i in range(Q.shape[0]):
         jac_into(model, Q[i], Ts[i], Js[i])
 
 
-@njit(int64(MODEL_T, QQ_T, float64[:, :, ::1], float64[:, :, ::1]), **OPTS)
+@lazy(int64(MODEL_T, QQ_T, float64[:, :, ::1], float64[:, :, ::1]))
 def jac_rows(model, Q, Ts, Js):
     """Checked serial batch Jacobian (see :func:`._block.fk_rows`); -1 when Q was fine."""
     if Q.shape[1] != int(model[DOF]):

@@ -3,11 +3,13 @@
 Every helper takes and returns scalars (a pose is the 12-tuple ``r00, r01, r02, px, r10, …,
 pz``, row-major): an array argument costs an atomic reference-count increment and decrement
 at every call, even inlined, which is more than the arithmetic. All are inlined into the
-kernels, so the kernels compile to straight-line code on registers.
+kernels (by LLVM, see :data:`._sig.INLINE`; ``store``, which takes an array, by numba), so
+the kernels compile to straight-line code on registers.
 """
 
 from numba import njit
 
+from armature.kinematics._kernels._sig import helper
 from armature.kinematics._layout import JointCode
 
 __all__ = [
@@ -39,13 +41,13 @@ PRISMATIC_Y = float(JointCode.PRISMATIC_Y)
 PRISMATIC_Z = float(JointCode.PRISMATIC_Z)
 
 
-@njit(inline="always")
+@helper
 def is_revolute(code):
     """Whether a chain code rotates."""
     return code == REVOLUTE or code == REVOLUTE_X or code == REVOLUTE_Y or code == REVOLUTE_Z
 
 
-@njit(inline="always")
+@helper
 def rodrigues(ux, uy, uz, c, s):
     """Rotation by angle θ about the unit axis u (c = cos θ, s = sin θ), row-major 9-tuple.
 
@@ -59,7 +61,7 @@ def rodrigues(ux, uy, uz, c, s):
     )  # fmt: skip
 
 
-@njit(inline="always")
+@helper
 def mul_fixed(
     ident, a00, a01, a02, a03, a10, a11, a12, a13, a20, a21, a22, a23,
     r00, r01, r02, px, r10, r11, r12, py, r20, r21, r22, pz,
@@ -86,7 +88,7 @@ def mul_fixed(
     )
 
 
-@njit(inline="always")
+@helper
 def apply_joint(
     code, ux, uy, uz, v, c, s, r00, r01, r02, px, r10, r11, r12, py, r20, r21, r22, pz
 ):  # fmt: skip
@@ -139,7 +141,7 @@ def apply_joint(
     )  # fmt: skip
 
 
-@njit(inline="always")
+@helper
 def world_axis(code, ux, uy, uz, r00, r01, r02, r10, r11, r12, r20, r21, r22):
     """The joint axis u in world axes: R @ u."""
     if code == REVOLUTE_Z or code == PRISMATIC_Z:

@@ -1,8 +1,26 @@
-"""Argument types and compile options shared by every kernel of ``armature.kinematics``."""
+"""Argument types and compile options shared by every kernel, and their compile on first use."""
 
-from numba import float64, int64, types
+import os
+from collections.abc import Callable
+from typing import Any
 
-__all__ = ["F1_T", "F2_T", "F3_T", "I1_T", "MODEL_T", "OPTS", "Q_T", "QQ_T"]
+from numba import float64, int64, njit, types
+
+__all__ = [
+    "F1_T",
+    "F2_T",
+    "F3_T",
+    "I1_T",
+    "MODEL_T",
+    "OPTS",
+    "Q_T",
+    "QQ_T",
+    "cached",
+    "compiling",
+    "entry",
+    "lazy",
+    "ready",
+]
 
 # inputs are typed read-only so that the Robot's frozen arrays (and a caller's read-only q)
 # pass without copies; writable arrays convert implicitly
@@ -16,3 +34,189 @@ F3_T = types.Array(float64, 3, "C", readonly=True)
 
 # IEEE semantics (no fastmath): single and batch results are compared bit for bit
 OPTS = {"cache": True, "boundscheck": False, "error_model": "numpy"}
+
+# Helpers (sincos, the frame algebra, the IK subproblems) are compiled once per signature and
+# inlined by LLVM (``forceinline``: its alwaysinline attribute), not by numba: numba's own
+# inlining (``inline="always"``) copies and retypes a helper's IR at every call site, and
+# that was most of a cold start (the Jacobian kernel: 4.6 s of inlining and 7 s typing and
+# lowering the copies, against 1 s in LLVM). The machine code is the same: LLVM inlines
+# before it vectorises or allocates registers. Not cached: a helper loaded from numba's
+# cache is object code, which LLVM cannot inline. Helpers that take arrays stay inlined by
+# numba (``inline="always"``): a call with an array argument adds reference counting.
+INLINE = {"forceinline": True, "boundscheck": False, "error_model": "numpy"}
+helper = njit(**INLINE)
+
+# the one signature of each entry-point kernel, compiled by ready() on first use
+_SIGNATURES: dict[int, Any] = {}
+
+
+def lazy(sig: Any, **options: Any) -> Callable[[Callable[..., Any]], Any]:
+    """``njit(sig, **OPTS, **options)``, but compiled (or loaded from the cache) on first use.
+
+    An entry point typed in its decorator compiles when its module is imported: importing
+    the FK kernels then compiled every batch and tree kernel too (a minute on a cold cache
+    for the first FK). Here the signature is kept and :func:`ready` compiles it, exactly
+    once, when a caller first asks for the kernel; a kernel no call needs never compiles.
+    """
+
+    def wrap(fn: Callable[..., Any]) -> Any:
+        d = njit(**{**OPTS, **options})(fn)
+        _SIGNATURES[id(d)] = sig
+        return d
+
+    return wrap
+
+
+_READY: set[int] = set()
+
+
+def ready(kernel: Any) -> Any:
+    """The kernel compiled (or loaded from the cache) for its one signature, then frozen.
+
+    Returns the dispatcher; calls with other argument types convert to that signature or
+    fail, as for a kernel typed in its decorator. While it compiles, other processes that
+    ask for the same kernel wait for it and then load it from the cache (see
+    :func:`compiling`), and a compile that lasts says so once on stderr.
+    """
+    if id(kernel) not in _READY:
+        with compiling(kernel):
+            kernel.compile(_SIGNATURES[id(kernel)])
+            kernel.disable_compile()
+        _READY.add(id(kernel))
+    return kernel
+
+
+# what a kernel module compiles, in the words of the notice
+_WHAT = {
+    "armature.kinematics": "forward kinematics and Jacobian",
+    "armature.ik._kernels": "numeric IK",
+    "armature.ik._cf_kernels": "closed-form IK",
+    "armature.ik._lanes": "closed-form IK",
+}
+NOTICE_AFTER = 2.0  # [s] a compile still running then is announced on stderr
+_noticed = False
+
+
+def _notice(what: str) -> None:
+    """Say that kernels compile, once per process.
+
+    Not from a second process of the same program (the control loop, a helper) within
+    :data:`_NOTICE_QUIET` of the first notice.
+    """
+    global _noticed
+    if _noticed:
+        return
+    _noticed = True
+    import sys
+    import time
+
+    mark = _notice_mark()
+    try:
+        if mark is not None and time.time() - os.path.getmtime(mark) < _NOTICE_QUIET:
+            return
+    except OSError:
+        pass
+    print(
+        f"armature: compiling the {what} kernels for this machine (numba; once per machine "
+        "and armature version, cached afterwards; `armature warmup` does it ahead)...",
+        file=sys.stderr,
+        flush=True,
+    )
+    try:
+        if mark is not None:
+            with open(mark, "w"):
+                pass
+    except OSError:
+        pass
+
+
+_NOTICE_QUIET = 600.0  # [s] after a notice, other processes compiling stay quiet
+
+
+def _notice_mark() -> str | None:
+    """The file whose age says a notice was just shown: numba's cache root, else ours."""
+    from numba.core import config
+
+    root = config.CACHE_DIR or os.path.join(os.path.dirname(__file__), "__pycache__")
+    return os.path.join(root, "armature-compile-notice") if os.path.isdir(root) else None
+
+
+class compiling:  # noqa: N801 - a context manager read as a verb
+    """Around the compile of ``kernel``: an inter-process lock and the once-only notice.
+
+    The lock (an ``flock`` beside the kernel in numba's cache folder) makes a second
+    process that needs the same kernel at the same time (``armature warmup``'s helper, a
+    pytest-xdist worker, the control loop) wait and then load the first one's result from
+    the cache instead of compiling it again on the same cores. A kernel loaded from the
+    cache holds it for microseconds. The notice is a timer: nothing is printed when the
+    kernel is loaded, or compiles in less than :data:`NOTICE_AFTER`.
+    """
+
+    def __init__(self, kernel: Any) -> None:
+        self.kernel = kernel
+        self._fd: int | None = None
+        self._timer: Any = None
+
+    def __enter__(self) -> "compiling":
+        import threading
+
+        mod = getattr(getattr(self.kernel, "py_func", None), "__module__", "") or ""
+        what = next((w for m, w in _WHAT.items() if mod.startswith(m)), "armature")
+        if not _noticed:
+            self._timer = threading.Timer(NOTICE_AFTER, _notice, (what,))
+            self._timer.daemon = True
+            self._timer.start()
+        self._fd = _lock(self.kernel)
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        if self._timer is not None:
+            self._timer.cancel()
+        if self._fd is not None:
+            os.close(self._fd)  # closing the file releases the flock
+
+
+def _lock(kernel: Any) -> int | None:
+    """An exclusive ``flock`` on the kernel's lock file (None where none can be had)."""
+    try:
+        import fcntl
+
+        cache = kernel._cache
+        folder = cache._cache_path
+        fn = kernel.py_func
+        # a closure per family (armature.ik._cf_kernels) shares its qualname: add the family
+        cells = [c.cell_contents for c in fn.__closure__ or () if type(c.cell_contents) is int]
+        tag = "".join(f"-{c}" for c in cells)
+        name = f"{fn.__module__}.{fn.__qualname__}{tag}.armature-lock"
+        os.makedirs(folder, exist_ok=True)
+        fd = os.open(os.path.join(folder, name), os.O_RDWR | os.O_CREAT, 0o644)
+    except (ImportError, AttributeError, OSError):  # no fcntl, no cache, numba moved
+        return None
+    try:
+        fcntl.flock(fd, fcntl.LOCK_EX)
+    except OSError:
+        os.close(fd)
+        return None
+    return fd
+
+
+def entry(kernel: Any) -> Any:
+    """The compiled entry point of a :func:`lazy` kernel: no type dispatch (~0.1 µs less)."""
+    from numba.core import sigutils
+
+    ready(kernel)
+    args, _ = sigutils.normalize_signature(_SIGNATURES[id(kernel)])
+    try:
+        return kernel.overloads[tuple(args)].entry_point
+    except (AttributeError, KeyError):  # pragma: no cover - numba internals moved
+        return kernel
+
+
+def cached(kernel: Any) -> bool:
+    """Whether a :func:`lazy` kernel is compiled here or in numba's on-disk cache (an index)."""
+    if id(kernel) in _READY:
+        return True
+    try:
+        return os.path.exists(kernel._cache._cache_file._index_path)
+    except AttributeError:  # pragma: no cover - numba internals moved: assume it is
+        return True

@@ -1,10 +1,10 @@
 """Tree FK: the world pose of every segment of a whole description (``fk_all``)."""
 
 import numpy as np
-from numba import float64, njit, void
+from numba import float64, void
 
 from armature.kinematics._kernels._frames import rodrigues
-from armature.kinematics._kernels._sig import F1_T, F2_T, F3_T, I1_T, OPTS, Q_T
+from armature.kinematics._kernels._sig import F1_T, F2_T, F3_T, I1_T, Q_T, lazy
 from armature.kinematics._layout import JointCode
 
 __all__ = ["tree_fk"]
@@ -13,7 +13,7 @@ _FIXED = int(JointCode.FIXED)
 _REVOLUTE = int(JointCode.REVOLUTE)
 
 
-@njit(void(I1_T, F3_T, I1_T, F2_T, I1_T, F1_T, F1_T, Q_T, float64[:, :, ::1]), **OPTS)
+@lazy(void(I1_T, F3_T, I1_T, F2_T, I1_T, F1_T, F1_T, Q_T, float64[:, :, ::1]))
 def tree_fk(parent, T_fixed, code, axis, qidx, mult, offset, q, out):
     """World pose of every segment of a tree (topological order) into out (n, 4, 4).
 

@@ -7,7 +7,8 @@ absolute |x|·5.4e-32 from the 99 bits of π/2 (visible only next to a zero of s
 """
 
 import numpy as np
-from numba import njit
+
+from armature.kinematics._kernels._sig import helper
 
 __all__ = ["SINCOS_MAX", "sincos", "sincos_in_range"]
 
@@ -24,7 +25,7 @@ SINCOS_MAX = 8.0e5  # |x| from which the three-part reduction loses bits: libm t
 _ROUND = 6755399441055744.0  # 1.5·2^52: adding and subtracting it rounds to nearest
 
 
-@njit(inline="always")
+@helper
 def _reduced(x):
     """(n, cos r, sin r) with x = n·π/2 + r, |r| <= π/4: the polynomial part, shared."""
     n = (x * _INVPIO2 + _ROUND) - _ROUND
@@ -41,7 +42,7 @@ def _reduced(x):
     return n, cr, sr
 
 
-@njit(inline="always")
+@helper
 def sincos_in_range(x):
     """(cos x, sin x) for |x| < SINCOS_MAX: branch-free, so batch loops vectorise."""
     n, cr, sr = _reduced(x)
@@ -52,7 +53,7 @@ def sincos_in_range(x):
     return (-c if (quad == 1 or quad == 2) else c), (-s if quad >= 2 else s)
 
 
-@njit(inline="always")
+@helper
 def sincos(x):
     """(cos x, sin x) for any x: libm when huge or non-finite.
 
