@@ -1,0 +1,54 @@
+"""``armature warmup [ROBOT]``: compile ahead of time the kernels a robot needs.
+
+Every kernel compiles on its first use (numba, once per machine and armature version,
+then loaded from the on-disk cache); this runs those first uses now, two processes at a
+time where there are two CPUs, so that the first real call answers at once.
+"""
+
+from __future__ import annotations
+
+import argparse
+import time
+
+from armature.cli._common import load_robot
+
+__all__ = ["register", "run"]
+
+
+def register(sub: argparse._SubParsersAction) -> None:
+    """Add ``warmup``."""
+    p = sub.add_parser(
+        "warmup",
+        help="compile a robot's kernels ahead of time (once per machine and version)",
+    )
+    p.add_argument(
+        "robot",
+        metavar="ROBOT",
+        nargs="?",
+        default="puma560",
+        help="a URDF/xacro file, a .toml robot config or a built-in model (default: puma560, "
+        "the demo's robot)",
+    )
+    p.add_argument("--tip", default=None, help="tip link (default: the only leaf)")
+    p.add_argument("--base", default=None, help="base link (default: the root link)")
+    p.add_argument(
+        "--package-root",
+        action="append",
+        default=[],
+        metavar="DIR",
+        help="folder to resolve package:// and $(find pkg) in (repeatable)",
+    )
+    p.add_argument("--batch", action="store_true", help="also the batch IK kernels")
+    p.add_argument("--serial", action="store_true", help="one process (no helper on a second CPU)")
+    p.set_defaults(func=run)
+
+
+def run(args: argparse.Namespace) -> int:
+    """Compile, and say what and how long."""
+    from armature.ik._warmup import warmup
+
+    robot = load_robot(args)
+    t0 = time.perf_counter()
+    parts = warmup(robot, batch=args.batch, parallel=not args.serial)
+    print(f"warmup: {robot.name}: {', '.join(parts)} ready in {time.perf_counter() - t0:.1f} s")
+    return 0

@@ -1,0 +1,99 @@
+"""``armature warmup`` and the compile-on-first-use machinery behind it (issue 19)."""
+
+from __future__ import annotations
+
+import threading
+import time
+
+import pytest
+
+import armature as am
+from armature.cli import main
+from armature.ik import _warmup
+from armature.ik._layout import KIND_SW_PARALLEL
+from armature.kinematics._kernels import _sig
+
+
+def test_warmup_compiles_the_robots_parts(capsys):
+    rc = main(["warmup", "puma560", "--serial"])
+    out = capsys.readouterr().out
+    assert rc == 0
+    assert "puma560" in out and f"cf:{KIND_SW_PARALLEL}:nearest" in out and "numeric" in out
+
+
+def test_parts_follow_the_family():
+    puma = _warmup.parts_for(am.models.puma560())
+    assert f"cf:{KIND_SW_PARALLEL}:nearest" in puma and "numeric" in puma
+    panda = _warmup.parts_for(am.models.get("panda"))
+    assert not any(p.startswith("cf:") for p in panda)
+    assert "numeric" in panda and "kinematics" in panda
+    assert "numeric-batch" in _warmup.parts_for(am.models.get("panda"), batch=True)
+
+
+def test_unknown_part_is_refused():
+    with pytest.raises(ValueError, match="unknown warm-up part"):
+        _warmup.compile_parts(["nope"])
+
+
+class _Slow:
+    """Stands in for a dispatcher whose compile takes ``seconds``."""
+
+    def __init__(self, seconds: float) -> None:
+        self.seconds = seconds
+
+        def py_func() -> None:  # its module names the notice's words
+            pass
+
+        py_func.__module__ = "armature.ik._kernels"
+        self.py_func = py_func
+
+
+@pytest.fixture
+def fresh_notice(monkeypatch, tmp_path):
+    monkeypatch.setattr(_sig, "_noticed", False)
+    monkeypatch.setattr(_sig, "NOTICE_AFTER", 0.05)
+    monkeypatch.setattr(_sig, "_notice_mark", lambda: str(tmp_path / "mark"))
+
+
+def test_a_long_compile_says_so_once(fresh_notice, capsys):
+    for _ in range(2):
+        with _sig.compiling(_Slow(0.3)):
+            time.sleep(0.3)
+    err = capsys.readouterr().err
+    assert err.count("armature: compiling the numeric IK kernels") == 1
+    assert "once per machine" in err
+
+
+def test_a_quick_load_says_nothing(fresh_notice, capsys):
+    with _sig.compiling(_Slow(0.0)):
+        pass
+    time.sleep(0.1)
+    assert capsys.readouterr().err == ""
+
+
+def test_a_sibling_process_notice_keeps_this_one_quiet(fresh_notice, capsys, tmp_path):
+    (tmp_path / "mark").write_text("")  # another process of this program just said it
+    with _sig.compiling(_Slow(0.3)):
+        time.sleep(0.3)
+    assert capsys.readouterr().err == ""
+
+
+def test_the_lock_serialises_compiles_of_one_kernel():
+    from armature.ik import _kernels as K
+
+    order = []
+
+    def hold(tag: str) -> None:
+        with _sig.compiling(K.lm_solve):
+            order.append(tag + "+")
+            time.sleep(0.2)
+            order.append(tag + "-")
+
+    # flock locks are per open file description: two threads with two opens exclude
+    # each other as two processes would
+    ts = [threading.Thread(target=hold, args=(t,)) for t in "ab"]
+    for t in ts:
+        t.start()
+    for t in ts:
+        t.join()
+    assert order in (["a+", "a-", "b+", "b-"], ["b+", "b-", "a+", "a-"])
