@@ -35,6 +35,7 @@ import ast
 import hashlib
 import json
 import os
+import re
 from collections.abc import Sequence
 from pathlib import Path
 
@@ -81,7 +82,8 @@ class _Modules:
         if got is None:
             # docstrings dropped once, in place (a deep copy per statement cost a second
             # on a cold cache): the keys never see them, nothing else reads the text
-            got = _NoStrings().visit(ast.parse(path.read_bytes(), str(path)))
+            got = ast.parse(path.read_bytes(), str(path))
+            _strip_docstrings(got.body)
             self._trees[path] = got
         return got
 
@@ -89,7 +91,10 @@ class _Modules:
         """Whether the module's syntax tree imports numba (at any level)."""
         got = self._kernel.get(path)
         if got is None:
-            got = any(_imports_numba(n) for n in ast.walk(self.tree(path)))
+            # most modules never write an import of numba: no parse for them
+            got = _NUMBA_IMPORT.search(path.read_bytes()) is not None and any(
+                _imports_numba(n) for n in _statements(self.tree(path).body)
+            )
             self._kernel[path] = got
         return got
 
@@ -104,9 +109,7 @@ class _Modules:
 
     def imports(self, path: Path, nodes: Sequence[ast.stmt] | None = None):  # type: ignore[no-untyped-def]
         """(module file, names or None for the whole module) of every armature import."""
-        walk = (
-            ast.walk(self.tree(path)) if nodes is None else (n for s in nodes for n in ast.walk(s))
-        )
+        walk = _statements(self.tree(path).body if nodes is None else nodes)
         for node in walk:
             if isinstance(node, ast.Import):
                 for a in node.names:
@@ -232,20 +235,43 @@ def _bound(stmt: ast.stmt) -> set[str]:
     return {n.id for t in targets for n in ast.walk(t) if isinstance(n, ast.Name)}
 
 
-class _NoStrings(ast.NodeTransformer):
-    """Drops statements that are a bare string (docstrings): they change no code."""
+# a line that imports numba, at any indentation (a superset: the syntax tree decides)
+_NUMBA_IMPORT = re.compile(rb"^[ \t]*(?:from[ \t]+numba\b|import[ \t][^\n]*\bnumba\b)", re.M)
+_BODIES = ("body", "orelse", "finalbody", "handlers", "cases")
 
-    def visit_Expr(self, node: ast.Expr) -> ast.AST | None:
-        if isinstance(node.value, ast.Constant) and isinstance(node.value.value, str):
-            return None
-        return node
 
-    def generic_visit(self, node: ast.AST) -> ast.AST:
-        super().generic_visit(node)
-        body = getattr(node, "body", None)
-        if isinstance(body, list) and not body and not isinstance(node, ast.Module):
-            node.body = [ast.Pass()]  # type: ignore[attr-defined]
-        return node
+def _statements(body: Sequence[ast.AST]):  # type: ignore[no-untyped-def]
+    """Every statement of ``body``, nested ones included.
+
+    Imports are statements: no expression needs visiting, which is where a full
+    ``ast.walk`` spends most of its time.
+    """
+    for node in body:
+        yield node
+        for field in _BODIES:
+            sub = getattr(node, field, None)
+            if isinstance(sub, list):
+                yield from _statements(sub)
+
+
+def _strip_docstrings(body: list[ast.stmt]) -> None:
+    """Drop, in place, the statements that are a bare string (docstrings): no code."""
+    body[:] = [
+        n
+        for n in body
+        if not (
+            isinstance(n, ast.Expr)
+            and isinstance(n.value, ast.Constant)
+            and isinstance(n.value.value, str)
+        )
+    ]
+    for node in body:
+        for field in _BODIES:
+            sub = getattr(node, field, None)
+            if isinstance(sub, list) and sub:
+                _strip_docstrings(sub)
+                if not sub and field == "body":
+                    sub.append(ast.Pass())
 
 
 def _cache_dir(source: Path) -> Path | None:

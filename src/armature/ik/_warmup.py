@@ -94,54 +94,77 @@ def _helper(parts: Sequence[str], *, quiet: bool) -> subprocess.Popen[bytes]:
     )
 
 
+def _split(parts: Sequence[str]) -> tuple[list[str], list[list[str]]]:
+    """(parts for this process, two helpers' parts): about a third of the work each.
+
+    This process keeps single-pose FK and the family's ``nearest`` (what ``ik`` needs
+    first). One helper compiles the FK verification (which ``nearest`` links: it waits
+    for it on the lock rather than compiling it too) and then ``ik_all``'s kernel; the
+    other the numeric solver and batch FK, which share nothing with the lanes.
+    """
+    here: list[str] = []
+    verify: list[str] = []
+    other: list[str] = []
+    for p in parts:
+        if p == "kinematics" or p.endswith(":nearest"):
+            here.append(p)
+        elif p.startswith("cf"):
+            verify.append(p)
+        else:
+            other.append(p)
+    return here, [g for g in (verify, other) if g]
+
+
 def warmup(robot: Robot, *, batch: bool = False, parallel: bool = True) -> list[str]:
     """Compile every kernel ``robot`` uses now, so that no later call compiles.
 
-    With ``parallel`` and two or more CPUs, the numeric solver and the closed forms' FK
-    verification compile in a helper process while this one compiles the rest (nearly
-    half the wall time on two idle cores).
+    With ``parallel`` and two or more CPUs, two helper processes compile the FK
+    verification with ``ik_all``'s kernel, and the numeric solver with batch FK, while
+    this one compiles FK and the closed form (about half the wall time on two idle cores).
 
     Args:
         robot: The robot.
         batch: Also the batch IK kernels.
-        parallel: Use a helper process where there is a second CPU.
+        parallel: Use helper processes where there is a second CPU.
 
     Returns:
         The parts compiled (see the module docstring).
     """
     parts = parts_for(robot, batch=batch)
-    # the helper: what does not wait for the family's lanes (compiled here meanwhile)
-    helper_parts = [p for p in parts if p.startswith("numeric") or p == "cf-verify"]
-    here = [p for p in parts if p not in helper_parts]
-    proc = None
-    if parallel and (os.cpu_count() or 1) >= 2 and helper_parts:
-        proc = _helper(helper_parts, quiet=True)
+    here, groups = _split(parts)
+    procs = []
+    if parallel and (os.cpu_count() or 1) >= 2:
+        procs = [_helper(g, quiet=True) for g in groups]
     else:
-        here += helper_parts
+        here = list(parts)
     compile_parts(here)
-    if proc is not None:
+    for proc in procs:
         proc.wait()
-        # whatever the helper did, this process now has them too (from the cache, or
-        # compiled here if the helper failed)
-        compile_parts(helper_parts)
+    # whatever the helpers did, this process has them now too (loaded from the cache, or
+    # compiled here if a helper failed)
+    compile_parts([p for g in groups for p in g] if procs else [])
     return parts
 
 
 def background(parts: Sequence[str]) -> None:
-    """On a cold cache: compile ``parts`` in a helper process while this one goes on.
+    """On a cold cache: compile ``parts`` in helper processes while this one goes on.
 
-    Called by the first closed-form ``ik`` of a family that found nothing cached: the
-    numeric solver (its fallback) and ``ik_all``'s kernel are what such a program asks for
-    next (the controller warms both). Once per part and process; never with one CPU, in a
-    helper, or with ``ARMATURE_JIT_BACKGROUND=0``. A part this process needs before the
-    helper is done is waited for, not compiled twice.
+    Called by the first closed-form ``ik`` of a family that found nothing cached: the FK
+    verification it links, the numeric solver (its fallback), ``ik_all``'s kernel and
+    batch FK are what such a program asks for next (the controller warms all of them).
+    Two helpers (see :func:`_split`); once per part and process; never with one CPU, in a
+    helper, or with ``ARMATURE_JIT_BACKGROUND=0``. A part this process needs before a
+    helper is done is waited for, not compiled twice; a helper outlives a short program
+    and leaves its kernels in the cache for the next.
     """
     todo = [p for p in parts if p not in _started]
     if not todo or os.environ.get(_ENV_BACKGROUND, "1") == "0" or (os.cpu_count() or 1) < 2:
         return
     _started.update(todo)
+    here, groups = _split(todo)
     try:
-        _helper(todo, quiet=True)
+        for g in [*groups, *([here] if here else [])]:
+            _helper(g, quiet=True)
     except OSError:  # no interpreter to start: this process compiles them when asked
         pass
 
