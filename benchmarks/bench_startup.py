@@ -18,6 +18,14 @@ when it is the largest, never summed).
 
 * **cached first use** — the same two runs again on the folder the cold run filled: what
   every later start costs.
+* **issue 19's first calls**, each a fresh process on its own empty cache: the first FK +
+  Jacobian of a URDF robot (``panda_urdf``), the first closed-form IK of a 6R (``puma560``,
+  its FK not counted), the first numeric IK of a 7R (``panda``), and ``armature warmup``
+  (what compiling ahead costs), each against its target.
+
+Besides the wall time the wrapper reports the CPU time of the run (user + system of every
+process it waited for; a background compile helper that outlives its parent is not in it):
+on a loaded shared machine the wall time scales with the load, the CPU time much less.
 
 Each repeat runs every measurement once, in turn, so load on a shared machine hits them
 alike; the report gives min, median and max over the repeats (``--repeat``, default 3).
@@ -53,8 +61,10 @@ import json, resource, subprocess, sys, time
 t0 = time.perf_counter()
 rc = subprocess.run(sys.argv[1:]).returncode
 wall = time.perf_counter() - t0
-rss = resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss / 1024.0
-print(json.dumps({"wall_s": wall, "peak_rss_mib": rss, "rc": rc}))
+ru = resource.getrusage(resource.RUSAGE_CHILDREN)
+rss = ru.ru_maxrss / 1024.0
+cpu = ru.ru_utime + ru.ru_stime
+print(json.dumps({"wall_s": wall, "cpu_s": cpu, "peak_rss_mib": rss, "rc": rc}))
 """
 
 _IMPORT = """
@@ -102,6 +112,34 @@ print(json.dumps(phases))
 """
 
 
+# the first call of one kind on a fresh cache (issue 19's targets); argv: robot, what
+_FIRST_CALL = """
+import json, sys, time
+import numpy as np
+import armature as am
+phases = {}
+robot = am.models.get(sys.argv[1])
+q = robot.random_q(seed=1)
+t = time.perf_counter(); T = robot.fk(q); robot.jacobian(q)
+phases["fk+jacobian"] = time.perf_counter() - t
+if sys.argv[2] == "ik":
+    t = time.perf_counter(); r = robot.ik(T, q0=np.clip(q + 0.1, robot.lower, robot.upper))
+    phases[f"ik ({r.solver})"] = time.perf_counter() - t
+    if not r.success:
+        raise SystemExit(f"ik failed on a reachable target: {r.reason}")
+print(json.dumps(phases))
+"""
+
+# issue 19's targets [s, wall, on an idle 2-core machine]
+TARGETS = {
+    "demo cold": 20.0,
+    "demo cached": 1.5,
+    "fk urdf": 5.0,
+    "ik 6R": 15.0,
+    "ik 7R": 15.0,
+}
+
+
 def measure(cmd: list[str], cache_dir: str | None, timeout: float) -> dict:
     """Run ``cmd`` under the wrapper; its wall time, peak RSS and the last JSON it printed.
 
@@ -136,8 +174,41 @@ def measure(cmd: list[str], cache_dir: str | None, timeout: float) -> dict:
     return out
 
 
+def _wait_for_helpers(limit: float = 300.0) -> None:
+    """Wait until no background compile helper (``armature.ik._warmup``) of an earlier run
+    is left: it would load the machine under the next measurement."""
+    t_end = time.perf_counter() + limit
+    while time.perf_counter() < t_end:
+        busy = False
+        for cmdline in Path("/proc").glob("[0-9]*/cmdline"):
+            try:
+                if b"armature.ik._warmup" in cmdline.read_bytes():
+                    busy = True
+                    break
+            except OSError:
+                continue
+        if not busy:
+            return
+        time.sleep(0.5)
+
+
 def _stats(xs: list[float]) -> str:
     return f"{min(xs):.2f} | {statistics.median(xs):.2f} | {max(xs):.2f}"
+
+
+def _target(name: str) -> str:
+    """Issue 19's wall-time target of a measurement (its phase, for the first calls)."""
+    key = (
+        "demo cold" if "demo" in name and "cold" in name
+        else "demo cached" if "demo" in name and "cached" in name
+        else "fk urdf" if "URDF" in name
+        else "ik 6R" if "(6R)" in name
+        else "ik 7R" if "(7R)" in name
+        else None
+    )  # fmt: skip
+    if key is None:
+        return "-"
+    return f"≤ {TARGETS[key]:g}" + ("" if key.startswith("demo") else " (its phase)")
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -159,9 +230,14 @@ def main(argv: list[str] | None = None) -> int:
     if not args.quick:
         plans.append((f"{what}, {args.robot}: cached", [py, "-c", script, args.robot], "cached"))
         demo = [py, "-m", "armature", "demo", "--no-plot"]
+        first = [py, "-c", _FIRST_CALL]
         plans += [
             ("`armature demo --no-plot`: cold (empty numba cache)", demo, "cold"),
             ("`armature demo --no-plot`: cached", demo, "cached"),
+            ("first FK + Jacobian, panda_urdf (URDF): cold", [*first, "panda_urdf", "fk"], "cold"),
+            ("first closed-form IK, puma560 (6R): cold", [*first, "puma560", "ik"], "cold"),
+            ("first numeric IK, panda (7R): cold", [*first, "panda", "ik"], "cold"),
+            ("`armature warmup puma560`: cold", [py, "-m", "armature", "warmup"], "cold"),
         ]
     repeat = 1 if args.quick else args.repeat
     results: dict[str, list[dict]] = {name: [] for name, _, _ in plans}
@@ -173,6 +249,7 @@ def main(argv: list[str] | None = None) -> int:
                     cold_dir = tempfile.mkdtemp(dir=root)
                 # import compiles nothing: it runs on the user's own cache
                 d = None if kind == "warm" else cold_dir
+                _wait_for_helpers()
                 results[name].append(measure(cmd, d, 900))
                 last = results[name][-1]
                 print(f"  [{rep + 1}/{repeat}] {name}: {last['wall_s']:.2f} s,"
@@ -203,16 +280,18 @@ def report(args, plans, results, repeat, env0, started) -> str:  # type: ignore[
         " loaded by other work: compile times scale with that load.",
         f"- Load average (1/5/15 min) at the start: {env0['load average (1/5/15 min)']}.",
         "",
-        "| measurement | wall s min | median | max | peak RSS MiB (max) |",
-        "|---|--:|--:|--:|--:|",
+        "| measurement | wall s min | median | max | CPU s median | target s (wall) |"
+        " peak RSS MiB (max) |",
+        "|---|--:|--:|--:|--:|--:|--:|",
     ]
     for name, _, _ in plans:
         rs = results[name]
         failed = [r for r in rs if "error" in r]
         errors = "; ".join(sorted({r["error"] for r in failed}))
         note = f" **failed {len(failed)}/{len(rs)}:** {errors}" if failed else ""
-        lines.append(f"| {name}{note} | {_stats([r['wall_s'] for r in rs])} |"
-                     f" {max(r['peak_rss_mib'] for r in rs):.0f} |")  # fmt: skip
+        cpu = statistics.median(r.get("cpu_s", float("nan")) for r in rs)
+        lines.append(f"| {name}{note} | {_stats([r['wall_s'] for r in rs])} | {cpu:.1f} |"
+                     f" {_target(name)} | {max(r['peak_rss_mib'] for r in rs):.0f} |")  # fmt: skip
     lines += ["", "Phases inside the process (first call of each, s; min / median / max):", ""]
     lines += ["| measurement | phase | min | median | max |", "|---|---|--:|--:|--:|"]
     for name, _, _ in plans:
