@@ -97,3 +97,27 @@ def test_the_lock_serialises_compiles_of_one_kernel():
     for t in ts:
         t.join()
     assert order in (["a+", "a-", "b+", "b-"], ["b+", "b-", "a+", "a-"])
+
+
+def _plus_one(x):  # a kernel body for the test below
+    return x + 1
+
+
+def test_ready_from_several_threads_compiles_once():
+    from numba import int64
+
+    k = _sig.lazy(int64(int64))(_plus_one)
+    errors: list[BaseException] = []
+
+    def go() -> None:
+        try:
+            assert _sig.ready(k)(1) == 2
+        except BaseException as exc:  # noqa: BLE001 - reported below
+            errors.append(exc)
+
+    ts = [threading.Thread(target=go) for _ in range(4)]
+    for t in ts:
+        t.start()
+    for t in ts:
+        t.join()
+    assert not errors and len(k.signatures) == 1

@@ -1,6 +1,7 @@
 """Argument types and compile options shared by every kernel, and their compile on first use."""
 
 import os
+import threading
 from collections.abc import Callable
 from typing import Any
 
@@ -79,11 +80,17 @@ def ready(kernel: Any) -> Any:
     :func:`compiling`), and a compile that lasts says so once on stderr.
     """
     if id(kernel) not in _READY:
-        with compiling(kernel):
-            kernel.compile(_SIGNATURES[id(kernel)])
-            kernel.disable_compile()
-        _READY.add(id(kernel))
+        # one thread of this process at a time (numba compiles one at a time anyway), and
+        # checked again inside: a second thread must not compile a frozen kernel
+        with _THREADS, compiling(kernel):
+            if id(kernel) not in _READY:
+                kernel.compile(_SIGNATURES[id(kernel)])
+                kernel.disable_compile()
+                _READY.add(id(kernel))
     return kernel
+
+
+_THREADS = threading.RLock()
 
 
 # what a kernel module compiles, in the words of the notice
@@ -158,8 +165,6 @@ class compiling:  # noqa: N801 - a context manager read as a verb
         self._timer: Any = None
 
     def __enter__(self) -> "compiling":
-        import threading
-
         mod = getattr(getattr(self.kernel, "py_func", None), "__module__", "") or ""
         what = next((w for m, w in _WHAT.items() if mod.startswith(m)), "armature")
         if not _noticed:
