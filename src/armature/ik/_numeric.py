@@ -13,7 +13,6 @@ from armature._errors import InputError, UnreachableError
 from armature.ik import _cf_kernels as CK
 from armature.ik import _kernels as K
 from armature.ik._closed import (
-    _ENTRIES,
     ClosedFormSolver,
     closed_form,
     entry_of,
@@ -59,6 +58,8 @@ _MARGIN = 1e-9
 _ndarray = np.ndarray
 _F64 = np.dtype(np.float64)
 _SHAPE_T = (4, 4)
+# each closed-form family's compiled ``nearest`` entry point (index: KIND_*), on first use
+_NEAREST: list = [None, None, None, None]  # type: ignore[type-arg]
 _ONES = np.ones(6)
 _ONES.setflags(write=False)
 # defaults of the numeric solver's options (None in the signature: "not given")
@@ -575,9 +576,9 @@ def _cf_one(robot, sv, T, q0, config, tol_pos, tol_rot):  # type: ignore[no-unty
         dof = sv.dof
         out = _empty(dof + NEAREST_EXTRA)
         # float64 arrays (checked by the caller)
-        f = _ENTRIES.get((sv.kind, "nearest"))
+        f = _NEAREST[sv.kind]  # a list by family: the cheapest lookup on this hot path
         if f is None:
-            f = entry_of(sv.kind, "nearest")
+            f = _NEAREST[sv.kind] = entry_of(sv.kind, "nearest")
         ep, er, code, found, nraw, sing, proof = f(sv.blob, T, q0, 1e-9, out)
         if found < 0:
             raise input_error(int(found), robot, T)
