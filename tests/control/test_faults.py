@@ -144,3 +144,13 @@ def test_a_runaway_goal_stops_under_control():
         log = arm.log()
         check_stream(log, arm.limits, arm.robot)
         assert np.all(log.qd[-1] == 0)
+
+
+def test_attaching_a_robot_without_joints_is_an_input_error(ctl):
+    robot = am.Robot.from_urdf_string(
+        '<robot name="rigid"><link name="a"/><link name="b"/>'
+        '<joint name="f" type="fixed"><parent link="a"/><child link="b"/></joint></robot>'
+    )
+    with pytest.raises(am.InputError, match="no joints"):
+        ctl.attach(robot)
+    puma(ctl).movej("park")  # the loop is unharmed

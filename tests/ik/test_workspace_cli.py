@@ -85,5 +85,10 @@ def test_cli_unreachable_exit_code(capsys):
 
 
 def test_cli_bad_robot(capsys):
-    rc, out = _run(["ik", "no_such_robot", "--pose", "0", "0", "0", "0", "0", "0"], capsys)
-    assert rc == 2 and "no_such_robot" in out.err
+    # bad input is turned into one line and exit 2 by the command line's main()
+    from armature.cli import main
+
+    rc = main(["ik", "no_such_robot", "--pose", "0", "0", "0", "0", "0", "0"])
+    err = capsys.readouterr().err
+    assert rc == 2 and "no_such_robot" in err and err.startswith("armature: error:")
+    assert len(err.strip().splitlines()) == 1

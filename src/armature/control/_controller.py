@@ -488,6 +488,8 @@ class Controller(StrictAttributes, seal_after_init=True):
             raise InputError("name", f"a manipulator named {name!r} is already attached")
         if len(self._arms) >= S.MAX_ARMS:
             raise InputError("robot", f"at most {S.MAX_ARMS} arms per controller")
+        if robot.dof == 0:
+            raise InputError("robot", f"{robot.name!r} has no joints to control")
         if robot.dof > S.MAX_DOF:
             raise InputError("robot", f"at most {S.MAX_DOF} joints per arm, not {robot.dof}")
         keep = check_duration(log_seconds, "log_seconds")
@@ -515,7 +517,7 @@ class Controller(StrictAttributes, seal_after_init=True):
         drv = make_driver(driver)
         # a first compile of the kernels happens here, in the user's process and without a
         # timeout; the loop's process then loads them from numba's cache within its own
-        warm_kernels(robot, q_init)
+        warm_kernels(robot, q_init, ahead=True)
         rid = len(self._arms)
         cmd = C.Attach(rid, name, robot, drv, Z, E, q_init, lim, stop_group, keep, ferr)
         self._request(cmd, liveness=False, timeout=self._start_timeout, what=f"attach({name!r})")

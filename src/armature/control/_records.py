@@ -17,11 +17,13 @@ class Log:
     """The retained cycles of one manipulator (the last ``log_seconds``), in time order.
 
     Attributes:
-        t: Controller time of each sample [s], shape (N,).
+        t: Controller time of each sample [s], shape (N,): the end of its cycle, when the
+            commanded state is due.
         q: Commanded joint positions [rad | m], shape (N, dof).
         qd: Commanded joint velocities, shape (N, dof).
         qdd: Commanded joint accelerations, shape (N, dof).
-        q_measured: Measured joint positions after the cycle, shape (N, dof).
+        q_measured: Measured joint positions at the start of the cycle (the reading the
+            command was computed from; one period before ``t``), shape (N, dof).
         state: The arm's state in each cycle (an ``ArmState`` value: 0 idle, 1 moving,
             2 stopping, 3 faulted, 4 estopped), shape (N,).
     """
