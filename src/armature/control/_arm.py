@@ -131,6 +131,7 @@ class Arm:
         n = max(1, math.ceil(cmd.log_seconds * loop.rate - 1e-9))
         self._ring = np.empty((n, 2 + 4 * self.dof))
         self._rows = 0
+        self.published: tuple[float, ...] = ()  # the status the loop last wrote for it
 
     # ---------------------------------------------------------------- setup
     def open(self, timeout: float) -> None:

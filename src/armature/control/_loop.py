@@ -405,8 +405,9 @@ class Loop:
             row = st[1 + arm.rid]
             d = arm.dof
             state = arm.state
-            # ARM_BUSY, ARM_ERROR, ARM_ESTOP, ARM_DOF, ARM_STATE, ARM_LATCHED: one write
-            row[: S.ARM_Q] = (
+            # ARM_BUSY, ARM_ERROR, ARM_ESTOP, ARM_DOF, ARM_STATE, ARM_LATCHED: written when
+            # they change (a tuple compare costs less than the array write)
+            status = (
                 0.0 if arm.done() else 1.0,
                 0.0 if arm.error is None else 1.0,
                 1.0 if state == ArmState.ESTOPPED else 0.0,
@@ -414,6 +415,9 @@ class Loop:
                 state,
                 0.0 if arm.latched is None else 1.0,
             )
+            if status != arm.published:
+                row[: S.ARM_Q] = status
+                arm.published = status
             row[S.ARM_Q : S.ARM_Q + d] = arm.q_meas
             row[S.ARM_QD : S.ARM_QD + d] = arm.qd_meas
             row[S.ARM_QCMD : S.ARM_QCMD + d] = arm.q
