@@ -123,13 +123,21 @@ def test_statuses(models):
     assert ik(puma, Tq, q).status is IKStatus.SINGULAR
     # a configuration the target has no solution for (the PUMA's left and right arms
     # both reach it; ask for a word of the other slot vocabulary's pair that S lacks)
-    S = ik_all(puma, fk(puma, Q_PUMA), Q_PUMA)
-    have = {c for c in S.config}
-    missing = [c for c in ((a, e, w) for a in ("left", "right") for e in ("above", "below")
-                           for w in ("noflip", "flip")) if c not in have]  # fmt: skip
-    if missing:
-        c = ik(puma, fk(puma, Q_PUMA), Q_PUMA, config=",".join(missing[0]))
-        assert c.status is IKStatus.CONFIG and "available" in c.reason
+    # a target whose solutions do not cover every configuration (the joint limits drop
+    # some): found among seeded samples, so the branch is always exercised
+    every = [(a, e, w) for a in ("left", "right") for e in ("above", "below")
+             for w in ("noflip", "flip")]  # fmt: skip
+    limited = models("puma560_urdf")  # the URDF's position limits
+    rng = np.random.default_rng(0)
+    for _ in range(200):
+        qs = rng.uniform(np.maximum(limited.lower, -np.pi), np.minimum(limited.upper, np.pi))
+        S = ik_all(limited, fk(limited, qs), qs)
+        missing = [c for c in every if c not in set(S.config)]
+        if len(S.config) and missing:
+            break
+    assert missing, "no seeded target lacked a configuration"
+    c = ik(limited, fk(limited, qs), qs, config=",".join(missing[0]))
+    assert c.status is IKStatus.CONFIG and "available" in c.reason
     assert ik(puma, far, config="run").status is IKStatus.UNREACHABLE
     B = ik(puma, np.stack([far, Tq]), q)
     assert B.status == (IKStatus.UNREACHABLE, IKStatus.SINGULAR)
@@ -159,7 +167,7 @@ def test_solvers_live_with_their_robot():
     garbage collection) the solver of a dead one.
     """
     q = np.array([0.1, 0.2, 0.3])
-    seen = []
+    solvers = []
     for k in range(6):
         robot = am.models.planar3r(1.0 + 0.1 * k, 0.8, 0.3)
         T = fk(robot, q)
@@ -167,7 +175,10 @@ def test_solvers_live_with_their_robot():
         assert np.abs(fk(robot, np.asarray(S.q)) - T).max() < 1e-9, k
         r = ik(robot, T, q)
         assert r.success and np.abs(fk(robot, r.q) - T).max() < 1e-6, k
-        seen.append(id(robot))
+        # the solver is the robot's own (no cache keyed by id), built for its lengths
+        solver = robot.derived("ik.closed", lambda r: None)
+        assert solver is not None and all(solver is not s for s in solvers)
+        solvers.append(solver)
         del robot, S, r
         gc.collect()
     puma = am.models.puma560()
