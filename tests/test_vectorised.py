@@ -31,9 +31,22 @@ _SCALAR = re.compile(rf"\s(?:v)?{_OPS}sd\s")
 # (module, kernel, least share of packed among double-precision arithmetic instructions):
 # today about 0.44 for the IK lanes and 0.4 or more for the block FK; scalar code is ~0.
 SIMD_KERNELS = [
-    ("armature.ik._lanes", "solve_block", 0.2),
+    # the PUMA's family (spherical wrist, parallel axes); each family has its own kernel
+    ("armature.ik._lanes", "solve_sw_parallel", 0.2),
     ("armature.kinematics._kernels", "fk_batch_serial", 0.2),
 ]
+
+
+def _load_overloads() -> None:
+    """Make this process load (from numba's cache, or compile) the kernels measured."""
+    import numpy as np
+
+    import armature as am
+
+    puma = am.models.puma560()
+    q = np.array([0.3, -0.5, 0.7, 0.2, 0.4, 0.1])
+    puma.ik_all(puma.fk(q), q0=q)
+    puma.fk(np.tile(q, (10_000, 1)))  # large enough for the batch kernels
 
 
 def _elf(value):
@@ -81,6 +94,7 @@ def _share_packed(module: str, kernel: str, tmp_path) -> float:
 
 @pytest.mark.parametrize(("module", "kernel", "least"), SIMD_KERNELS)
 def test_simd_kernel_is_vectorised(module, kernel, least, tmp_path):
+    _load_overloads()
     share = _share_packed(module, kernel, tmp_path)
     assert share >= least, f"{kernel}: {share:.2f} of its FP arithmetic packed (< {least})"
 
