@@ -678,21 +678,17 @@ def _product(Ts: list[FloatArray]) -> FloatArray:
     return out
 
 
-def warm_kernels(robot: Any, q: FloatArray, *, ahead: bool = False) -> None:
+def warm_kernels(robot: Any, q: FloatArray) -> None:
     """Compile, or load from numba's on-disk cache, every kernel an arm may call in a cycle.
 
     FK, Jacobian, the closed form (nearest and all solutions, for ``config=``) and the
     numeric solver (the closed form's fallback, and the only solver of other arms): none of
     them may compile inside a cycle. The controller calls this in the user's process before
     it asks the loop to attach, so that a first compile happens there, with no timeout, and
-    the loop's process only loads the cached code. ``ahead`` (the user's process)
-    compiles the parts in parallel first, where there is a second CPU
-    (:func:`armature.ik._warmup.warmup`).
+    the loop's process only loads the cached code. On a cold cache the first closed-form
+    ``ik`` starts helper processes for the rest (:func:`armature.ik._warmup.background`);
+    on a warm one this loads the kernels in milliseconds.
     """
-    if ahead:
-        from armature.ik._warmup import warmup
-
-        warmup(robot)
     T = robot.fk(q)
     robot.jacobian(q)
     robot.ik(T, q0=q)

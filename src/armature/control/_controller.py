@@ -517,7 +517,7 @@ class Controller(StrictAttributes, seal_after_init=True):
         drv = make_driver(driver)
         # a first compile of the kernels happens here, in the user's process and without a
         # timeout; the loop's process then loads them from numba's cache within its own
-        warm_kernels(robot, q_init, ahead=True)
+        warm_kernels(robot, q_init)
         rid = len(self._arms)
         cmd = C.Attach(rid, name, robot, drv, Z, E, q_init, lim, stop_group, keep, ferr)
         self._request(cmd, liveness=False, timeout=self._start_timeout, what=f"attach({name!r})")
