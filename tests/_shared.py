@@ -19,6 +19,19 @@ ROOT = Path(__file__).resolve().parents[1]
 ROBOTS = Path(os.environ.get("ARMATURE_ROBOTS", ROOT / "tests" / "robots"))
 
 
+def example_robot_data_dir() -> Path | None:
+    """example-robot-data's ``robots`` folder: $ARMATURE_EXAMPLE_ROBOT_DATA, else installed."""
+    env = os.environ.get("ARMATURE_EXAMPLE_ROBOT_DATA")
+    if env:
+        return Path(env)
+    try:
+        import example_robot_data.robots_loader as loader  # type: ignore[import-not-found]
+    except ImportError:
+        return None
+    found = getattr(loader, "EXAMPLE_ROBOT_DATA_MODEL_DIR", None)
+    return Path(found) if found and Path(found).is_dir() else None
+
+
 def stress_n(default: int) -> int:
     """Stress-test case count: ``ARMATURE_STRESS_N`` when set, else ``default``."""
     return int(os.environ.get("ARMATURE_STRESS_N", default))

@@ -52,24 +52,35 @@ with am.Controller(rate=500, clock="{clock}", response_timeout=5.0) as ctl:
 """
 
 
-def _run(tmp_path: Path, clock: str, ending: str, signal_after: int | None = None) -> Path:
-    rec = tmp_path / "record.txt"
+def _start(rec: Path, clock: str, ending: str) -> subprocess.Popen[str]:
+    """The user's program, in its own session, recording to ``rec``."""
     code = textwrap.dedent(_PROGRAM).format(clock=clock, ending=ending)
-    p = subprocess.Popen(
+    return subprocess.Popen(
         [sys.executable, "-c", code, str(rec)],
         stdout=subprocess.PIPE,
         stderr=subprocess.PIPE,
         text=True,
         start_new_session=True,
     )
+
+
+def _moving(p: subprocess.Popen[str]) -> None:
+    """Wait until the program says its arm is moving."""
+    assert p.stdout is not None
+    assert p.stdout.readline().strip() == "moving"
+
+
+def _run(
+    tmp_path: Path, clock: str, ending: str, signal_after: int | None = None
+) -> tuple[Path, int, str]:
+    """Run the program to its end (signalled once it moves): the record, exit code, stderr."""
+    rec = tmp_path / "record.txt"
+    p = _start(rec, clock, ending)
     if signal_after is not None:
-        assert p.stdout is not None
-        assert p.stdout.readline().strip() == "moving"
+        _moving(p)
         os.kill(p.pid, signal_after)
-    out, err = p.communicate(timeout=240)
-    p.stderr_text = err  # type: ignore[attr-defined]
-    _run.last = (p.returncode, err)  # type: ignore[attr-defined]
-    return rec
+    _, err = p.communicate(timeout=240)
+    return rec, p.returncode, err
 
 
 def _check_record(rec: Path) -> None:
@@ -93,22 +104,20 @@ def _check_record(rec: Path) -> None:
 
 @pytest.mark.parametrize("clock", ["sim", "real"])
 def test_an_exception_in_the_with_block_brakes_then_holds_then_closes(tmp_path, clock):
-    rec = _run(tmp_path, clock, 'raise RuntimeError("the user\'s bug")')
-    code, err = _run.last  # type: ignore[attr-defined]
+    rec, code, err = _run(tmp_path, clock, 'raise RuntimeError("the user\'s bug")')
     assert code == 1 and "the user's bug" in err
     _check_record(rec)
 
 
 def test_a_forgotten_wait_brakes_at_the_end_of_the_block(tmp_path):
-    rec = _run(tmp_path, "real", "pass")
-    assert _run.last[0] == 0  # type: ignore[attr-defined]
+    rec, code, _ = _run(tmp_path, "real", "pass")
+    assert code == 0
     _check_record(rec)
 
 
 @pytest.mark.parametrize(("sig", "code"), [(signal.SIGINT, 1), (signal.SIGTERM, 1)])
 def test_ctrl_c_and_sigterm_stop_the_robot_under_control(tmp_path, sig, code):
-    rec = _run(tmp_path, "real", "time.sleep(60)", signal_after=sig)
-    rc, err = _run.last  # type: ignore[attr-defined]
+    rec, rc, err = _run(tmp_path, "real", "time.sleep(60)", signal_after=sig)
     assert rc != 0 and rc != -signal.SIGKILL
     # one traceback at most, the user's; none from the loop's process
     assert err.count("Traceback") <= 1, err
@@ -122,16 +131,8 @@ def test_the_loop_brakes_when_its_parent_dies(tmp_path):
 
 def _run_and_kill_parent(tmp_path: Path) -> Path:
     rec = tmp_path / "record.txt"
-    code = textwrap.dedent(_PROGRAM).format(clock="real", ending="time.sleep(60)")
-    p = subprocess.Popen(
-        [sys.executable, "-c", code, str(rec)],
-        stdout=subprocess.PIPE,
-        stderr=subprocess.DEVNULL,
-        text=True,
-        start_new_session=True,
-    )
-    assert p.stdout is not None
-    assert p.stdout.readline().strip() == "moving"
+    p = _start(rec, "real", "time.sleep(60)")
+    _moving(p)
     p.kill()  # SIGKILL: no handler, no atexit, no with-block exit
     p.wait(timeout=30)
     deadline = time.monotonic() + 60

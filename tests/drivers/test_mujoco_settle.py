@@ -19,7 +19,6 @@ the robot's description, not the driver).
 
 from __future__ import annotations
 
-import os
 import warnings
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -33,25 +32,13 @@ import armature as am  # noqa: E402
 from armature._errors import URDFError  # noqa: E402
 from armature.drivers._mujoco import MujocoDriver  # noqa: E402
 from armature.trajectory import resolve_limits  # noqa: E402
+from tests._shared import example_robot_data_dir  # noqa: E402
 
 ROBOTS = Path(__file__).resolve().parents[1] / "robots"
 PERIOD = 0.002
 STEP = 0.15  # [rad | m] of a move, at most; 10 % of a joint's range when that is less
 GRAVITY_MARGIN = 0.95  # of the effort limit that holding the links against gravity may use
 POSES = 25  # start poses tried, at most, for one whose gravity load the effort limits hold
-
-
-def _erd_dir() -> Path | None:
-    """example-robot-data's ``robots`` folder: $ARMATURE_EXAMPLE_ROBOT_DATA, else installed."""
-    env = os.environ.get("ARMATURE_EXAMPLE_ROBOT_DATA")
-    if env:
-        return Path(env)
-    try:
-        import example_robot_data.robots_loader as loader  # type: ignore[import-not-found]
-    except ImportError:
-        return None
-    found = getattr(loader, "EXAMPLE_ROBOT_DATA_MODEL_DIR", None)
-    return Path(found) if found and Path(found).is_dir() else None
 
 
 def sources(erd: bool = True) -> list[tuple[str, str | Path]]:
@@ -62,7 +49,7 @@ def sources(erd: bool = True) -> list[tuple[str, str | Path]]:
         for p in sorted(ROBOTS.rglob("*.urdf"))
         if "invalid" not in p.parts  # urdfdom's malformed files: the parser's negatives
     ]
-    root = _erd_dir() if erd else None
+    root = example_robot_data_dir() if erd else None
     if root is not None:
         out += [(f"erd/{p.relative_to(root)}", p) for p in sorted(root.rglob("*.urdf"))]
     return out
@@ -143,7 +130,9 @@ def prepare(src: str | Path) -> Case:
     try:
         robot = _load(src)
     except URDFError as exc:
-        return Case(skip=f"armature refuses the file: {exc}")
+        # the file by its name only: the reason reads the same from any checkout
+        reason = str(exc).replace(str(src), Path(src).name) if isinstance(src, Path) else exc
+        return Case(skip=f"armature refuses the file: {reason}")
     if robot.dof == 0:
         return Case(skip="no joint to move (the chain to every leaf is fixed)")
     lim = resolve_limits(robot)[0]  # the controller's limits: soft and mimic limits included

@@ -13,7 +13,6 @@ CC BY-NC-ND 3.0 header, so no copy ships with armature (BSD-3-Clause).
 
 from __future__ import annotations
 
-import os
 import re
 import warnings
 from pathlib import Path
@@ -24,24 +23,10 @@ import pytest
 
 import armature as am
 from armature._errors import URDFError, URDFWarning
-from tests._shared import fk_tol
+from tests._shared import example_robot_data_dir, fk_tol
 from tests.model.test_example_robot_data import _line_of, _pin_q
 
-
-def _robots_dir() -> Path | None:
-    """The package's ``robots`` folder: $ARMATURE_EXAMPLE_ROBOT_DATA, else the installed one."""
-    env = os.environ.get("ARMATURE_EXAMPLE_ROBOT_DATA")
-    if env:
-        return Path(env)
-    try:
-        import example_robot_data.robots_loader as loader  # type: ignore[import-not-found]
-    except ImportError:
-        return None
-    found = getattr(loader, "EXAMPLE_ROBOT_DATA_MODEL_DIR", None)
-    return Path(found) if found and Path(found).is_dir() else None
-
-
-ROOT = _robots_dir()
+ROOT = example_robot_data_dir()
 FILES = sorted(ROOT.rglob("*.urdf")) if ROOT else []
 # Not a robot: a xacro macro file expanded without a call (urdfdom and Pinocchio refuse it)
 NO_LINKS = {"ur_description/urdf/ur3.urdf"}

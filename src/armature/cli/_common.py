@@ -13,11 +13,19 @@ import numpy as np
 __all__ = ["add_robot_args", "emit_json", "load_robot", "parse_q"]
 
 
-def add_robot_args(p: argparse.ArgumentParser) -> None:
-    """ROBOT plus --tip / --base / --package-root."""
-    p.add_argument(
-        "robot", metavar="ROBOT", help="a URDF/xacro file, a .toml robot config or a built-in model"
-    )
+def add_robot_args(p: argparse.ArgumentParser, default: str | None = None) -> None:
+    """ROBOT plus --tip / --base / --package-root (ROBOT optional when ``default`` is given)."""
+    what = "a URDF/xacro file, a .toml robot config or a built-in model"
+    if default is None:
+        p.add_argument("robot", metavar="ROBOT", help=what)
+    else:
+        p.add_argument(
+            "robot",
+            metavar="ROBOT",
+            nargs="?",
+            default=default,
+            help=f"{what} (default: %(default)s)",
+        )
     p.add_argument("--tip", default=None, help="tip link (default: the only leaf)")
     p.add_argument("--base", default=None, help="base link (default: the root link)")
     p.add_argument(

@@ -10,7 +10,7 @@ from __future__ import annotations
 import argparse
 import time
 
-from armature.cli._common import load_robot
+from armature.cli._common import add_robot_args, load_robot
 
 __all__ = ["register", "run"]
 
@@ -21,23 +21,7 @@ def register(sub: argparse._SubParsersAction) -> None:
         "warmup",
         help="compile a robot's kernels ahead of time (once per machine and version)",
     )
-    p.add_argument(
-        "robot",
-        metavar="ROBOT",
-        nargs="?",
-        default="puma560",
-        help="a URDF/xacro file, a .toml robot config or a built-in model (default: puma560, "
-        "the demo's robot)",
-    )
-    p.add_argument("--tip", default=None, help="tip link (default: the only leaf)")
-    p.add_argument("--base", default=None, help="base link (default: the root link)")
-    p.add_argument(
-        "--package-root",
-        action="append",
-        default=[],
-        metavar="DIR",
-        help="folder to resolve package:// and $(find pkg) in (repeatable)",
-    )
+    add_robot_args(p, default="puma560")  # the demo's robot
     p.add_argument("--batch", action="store_true", help="also the batch IK kernels")
     p.add_argument("--serial", action="store_true", help="one process (no helper on a second CPU)")
     p.set_defaults(func=run)

@@ -122,9 +122,6 @@ class Arm:
         self.latched: DriverError | None = None
         self.settle_time = 0.0
         self.held = True
-        self.refused = 0  # commands the gate refused (each faulted its segment)
-        self.slowed = 0  # Cartesian commands the gate sent back to be slowed
-        self.unsafe = 0  # brake commands sent although refused (never, by design)
         self._prep: tuple[Segment, Future[float], tuple[float, ...]] | None = None
         self.measured = Measured()
         self.measured._eval = lambda tr: loop.eval_term(tr, self.measured.t)
@@ -454,21 +451,18 @@ class Arm:
             tries = 0
             while verdict is not None and verdict.quantity in _RATES and tries < _RETRIES:
                 tries += 1
-                self.slowed += 1
                 source.scale(_SLOW)
                 try:
                     out = source.step(t, q0, qd0, qdd0)
                 except Exception:  # noqa: BLE001 - the first verdict stands
                     break
                 verdict = self._check(out)
-        if verdict is not None:
-            self.refused += 1
-            if source is not self.brake or source is None:
-                self.fault(self._limit_error(verdict))
-                out, source = self._brake_step(t), self.brake
-                verdict = self._check(out)
-            if verdict is not None:  # the brake itself refused: cannot happen from a gated state
-                self.unsafe += 1
+        if verdict is not None and (source is None or source is not self.brake):
+            # the brake's own commands pass by construction: it starts from a command the
+            # gate accepted, whose stop the gate checked exactly (``_stopping``)
+            self.fault(self._limit_error(verdict))
+            out, source = self._brake_step(t), self.brake
+            self._check(out)  # into the candidate arrays: the brake's command goes out
         if source is not None:
             source.accept(out)
         self._cmd[:] = self._cand
@@ -489,12 +483,7 @@ class Arm:
         if self.brake is None:
             self.stop("fault")
         assert self.brake is not None
-        q, qd, qdd = self._commanded()
-        try:
-            return self.brake.step(t, q, qd, qdd)
-        except ArmatureError:  # pragma: no cover - Ruckig always stops a gated state
-            self.unsafe += 1
-            return TrackOut(q, [0.0] * self.dof, [0.0] * self.dof, True)
+        return self.brake.step(t, *self._commanded())
 
     def _propose(self, t: float) -> tuple[TrackOut, Any]:
         if self.brake is not None:

@@ -77,7 +77,6 @@ class Gate:
         self.set_limits(velocity, acceleration, jerk)
         self.dt = float(period)
         self._out = np.zeros(3)
-        self.exact_checks = 0  # how often the cheap bound was not enough (a figure)
 
     def set_limits(self, velocity: FloatArray, acceleration: FloatArray, jerk: FloatArray) -> None:
         """New full limits (``set_limits`` of the user)."""
@@ -107,7 +106,6 @@ class Gate:
             return None
         if code < 8:
             return Verdict(int(out[0]), _QUANTITY[code], float(out[1]), float(out[2]))
-        self.exact_checks += 1
         V, A, J = self._lists
         plan = plan_stop(q.tolist(), qd.tolist(), qdd.tolist(), V, A, J)
         lower, upper = self.lower, self.upper
