@@ -230,8 +230,12 @@ class JointTracker(_Follower):
             )
         done = _update(self.otg, self.inp, self.out, what)
         out = self.out
+        if done:  # exactly the goal, at rest (Ruckig ends within its 1e-8 precision of it)
+            return TrackOut(
+                list(self.inp.target_position), list(self.zeros), list(self.zeros), True
+            )
         return TrackOut(
-            list(out.new_position), list(out.new_velocity), list(out.new_acceleration), done
+            list(out.new_position), list(out.new_velocity), list(out.new_acceleration), False
         )
 
     def accept(self, o: TrackOut) -> None:
