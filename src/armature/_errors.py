@@ -38,6 +38,7 @@ from typing import Any
 __all__ = [
     "ArmatureError",
     "ArmatureWarning",
+    "CollisionError",
     "ConfigError",
     "DHError",
     "FrameError",
@@ -318,6 +319,42 @@ class SingularityError(ArmatureError):
         self.fraction = fraction
         msg = reason if fraction is None else f"{reason} (at path fraction {fraction:.4f})"
         super().__init__(msg)
+
+
+class CollisionError(ArmatureError):
+    """A motion would bring two bodies into contact (or inside a protective clearance).
+
+    Attributes:
+        a, b: The pair: two links, or a link and a scene object (``"<arm>/<link>"`` for
+            another arm's link).
+        fraction: Path fraction in [0, 1] where it first happens, when known.
+        q: The first colliding configuration (dof,), when known.
+        reason: What was detected, in words.
+    """
+
+    def __init__(
+        self,
+        reason: str,
+        *,
+        a: str,
+        b: str,
+        fraction: float | None = None,
+        q: Any = None,
+    ) -> None:
+        self.reason = reason
+        self.a = a
+        self.b = b
+        self.fraction = fraction
+        self.q = q
+        where = "" if fraction is None else f" at path fraction {fraction:.4f}"
+        super().__init__(f"{reason}: {a} - {b}{where}")
+
+    def __reduce__(self) -> tuple[Any, ...]:
+        return (_rebuild_collision, (self.reason, self.a, self.b, self.fraction, self.q))
+
+
+def _rebuild_collision(reason: str, a: str, b: str, fraction: Any, q: Any) -> CollisionError:
+    return CollisionError(reason, a=a, b=b, fraction=fraction, q=q)
 
 
 class GeometryWarning(ArmatureWarning):

@@ -261,6 +261,8 @@ class Description:
         sensors: Top-level ``<sensor>`` elements, typed.
         model_states: ``<model_state>`` elements, typed (also named configurations).
         warnings: The defects the parser let through (see ``URDFWarning``); not compared.
+        package_roots: The folders ``package://`` URIs were resolved in when it was read
+            (its meshes are found there later); not compared.
     """
 
     name: str
@@ -274,3 +276,4 @@ class Description:
     sensors: tuple[Sensor, ...] = ()
     model_states: tuple[ModelState, ...] = ()
     warnings: tuple[URDFWarning, ...] = field(default=(), compare=False)
+    package_roots: tuple[str, ...] = field(default=(), compare=False)

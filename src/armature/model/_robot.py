@@ -102,6 +102,7 @@ class Robot:
     _jshape: tuple[int, int] = field(repr=False)
     _named: Mapping[str, NDArray[np.float64]] = field(repr=False)
     _T_root_base: NDArray[np.float64] = field(repr=False)
+    _disabled: tuple[tuple[str, str], ...] = field(default=(), repr=False)
 
     # ------------------------------------------------------------------ construction
     @classmethod
@@ -284,6 +285,9 @@ class Robot:
     def with_srdf(self, srdf: str | Path) -> Robot:
         """A copy whose named positions add the ``group_state`` elements of an SRDF file.
 
+        Its ``disable_collisions`` pairs become :attr:`disabled_collisions`, the link pairs
+        an :class:`armature.Scene` of the robot skips.
+
         Raises:
             URDFError: The SRDF is malformed or names a joint the robot's description
                 lacks (names the SRDF file and line).
@@ -291,8 +295,14 @@ class Robot:
         from armature.model._named import merged, srdf_positions
         from armature.model._srdf import load_srdf
 
-        found = srdf_positions(load_srdf(srdf), self.description, self._active)
-        return self._rebuild(named_positions=merged(self._named, found))
+        doc = load_srdf(srdf)
+        found = srdf_positions(doc, self.description, self._active)
+        doc.check_links(self.description)
+        new = ((a, b) for a, b, _, _ in doc.disabled_collisions)
+        pairs = tuple(dict.fromkeys([*self._disabled, *new]))
+        return replace(
+            self._rebuild(named_positions=merged(self._named, found)), _disabled=pairs
+        )
 
     def sensor_pose(self, name: str, q: ArrayLike) -> NDArray[np.float64]:
         """Pose of a URDF ``<sensor>`` in the base frame: its link's pose times its origin.
@@ -387,13 +397,19 @@ class Robot:
             "named_positions": dict(self._named),
         }
         args.update(kw)
-        return Robot.from_description(self.description, **args)
+        robot = Robot.from_description(self.description, **args)
+        return replace(robot, _disabled=self._disabled) if self._disabled else robot
 
     # ------------------------------------------------------------------ properties
     @property
     def dof(self) -> int:
         """Number of entries of q."""
         return self._qshape[0]
+
+    @property
+    def disabled_collisions(self) -> tuple[tuple[str, str], ...]:
+        """Link pairs an SRDF's ``disable_collisions`` names (see :meth:`with_srdf`)."""
+        return self._disabled
 
     @property
     def joint_names(self) -> tuple[str, ...]:

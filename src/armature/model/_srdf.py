@@ -10,8 +10,9 @@ Real robots ship their ``home`` / ``ready`` poses as SRDF ``group_state`` elemen
       </group_state>
     </robot>
 
-Only ``group_state`` (and ``virtual_joint``, whose names a state may use) is read; groups,
-end effectors and collision pairs are MoveIt's business. The file is read with the same safe,
+``group_state`` (and ``virtual_joint``, whose names a state may use) and
+``disable_collisions`` (the pairs a collision scene skips) are read; groups and end
+effectors are MoveIt's business. The file is read with the same safe,
 bounded XML parser as URDF files. A joint that neither the URDF nor a ``virtual_joint`` has
 is an error naming the SRDF file and line.
 """
@@ -68,6 +69,25 @@ class SRDF:
     group_states: tuple[GroupState, ...] = ()
     virtual_joints: tuple[str, ...] = ()
     source: str | None = None
+    disabled_collisions: tuple[tuple[str, str, str, int], ...] = ()
+
+    def check_links(self, desc: Description) -> None:
+        """Check that every ``disable_collisions`` link is a link of ``desc``.
+
+        Raises:
+            URDFError: A pair names an unknown link (names the SRDF file and line).
+        """
+        known = {lk.name for lk in desc.links}
+        for a, b, _, line in self.disabled_collisions:
+            for attr, name in (("link1", a), ("link2", b)):
+                if name not in known:
+                    raise URDFError(
+                        f"unknown link '{name}': robot '{desc.name}' has no such link",
+                        file=self.source,
+                        line=line,
+                        element="disable_collisions",
+                        attribute=attr,
+                    )
 
     def check_joints(self, desc: Description) -> None:
         """Check that every joint a state names is in ``desc`` (or is a virtual joint).
@@ -135,9 +155,20 @@ def parse_srdf(text: str | bytes, *, file: str | None = None) -> SRDF:
         raise URDFError(f"root element is <{root.qname[:40]}>, not <robot>", file=file, line=1)
     states = []
     virtual = []
+    disabled: list[tuple[str, str, str, int]] = []
     for c in root.children:
         if c.tag == "virtual_joint" and c.get("name"):
             virtual.append(c.get("name") or "")
+        if c.tag == "disable_collisions":
+            a, b = c.get("link1"), c.get("link2")
+            if not a or not b:
+                raise URDFError(
+                    f"<disable_collisions> needs '{'link1' if not a else 'link2'}'",
+                    file=file,
+                    line=c.line,
+                    element="disable_collisions",
+                )
+            disabled.append((a, b, c.get("reason") or "", c.line))
         if c.tag != "group_state":
             continue
         name = c.get("name")
@@ -171,7 +202,7 @@ def parse_srdf(text: str | bytes, *, file: str | None = None) -> SRDF:
             joints.append((jn, _number_list(value, file, j.line, name)))
             lines.append(j.line)
         states.append(GroupState(name, c.get("group") or "", tuple(joints), tuple(lines), c.line))
-    return SRDF(root.get("name") or "", tuple(states), tuple(virtual), file)
+    return SRDF(root.get("name") or "", tuple(states), tuple(virtual), file, tuple(disabled))
 
 
 def load_srdf(path: str | os.PathLike[str]) -> SRDF:

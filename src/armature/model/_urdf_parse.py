@@ -697,6 +697,7 @@ def load_urdf(
                 text = f.read(max_bytes + 1)
     except OSError as e:
         raise URDFError(f"cannot read file: {e.strerror or e}", file=name) from None
-    d = replace(_parse(text, name, max_bytes, max_depth, strict), source=name)
+    roots = tuple(str(Path(r)) for r in package_roots)
+    d = replace(_parse(text, name, max_bytes, max_depth, strict), source=name, package_roots=roots)
     _emit(d.warnings)
     return d

@@ -1,0 +1,19 @@
+"""Collision-aware motion: a robot's URDF collision geometry, obstacles, exact checks, planning.
+
+::
+
+    scene = am.Scene(robot)                       # the links' <collision> geometry, SRDF pairs
+    scene.add_box("table", size=(1.0, 0.8, 0.04), pose=T)
+    scene.in_collision(q); scene.distance(q); scene.contacts(q); scene.check_path(Q)
+    res = am.plan_path(scene, q_start, q_goal)    # RRT-Connect + shortcutting, compiled
+
+Checks run GJK (compiled) on sphere-swept convex cores: boxes, cylinders, spheres,
+capsules and convex meshes are exact; a non-convex mesh is culled by its hull and decided
+by its triangles (coal) and a containment test.
+"""
+
+from armature.collision._result import Contact, PathHit, PathResult
+from armature.collision._scene import Scene
+from armature.collision._shapes import Shape
+
+__all__ = ["Contact", "PathHit", "PathResult", "Scene", "Shape"]

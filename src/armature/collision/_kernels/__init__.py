@@ -1,0 +1,14 @@
+"""Compiled collision kernels: GJK on sphere-swept convex shapes, whole-scene checks, RRT.
+
+Every module of :mod:`armature.collision` that imports numba lives here:
+
+* ``_gjk``: distance, witness points and an early-exit overlap test of two convex shapes;
+* ``_scene``: a robot's shapes posed by FK of the whole tree, and the checked pairs of a
+  scene (robot-self and robot-obstacle) culled by bounding spheres, then GJK;
+* ``_plan``: RRT-Connect over joint space and path shortening, on the same checks.
+"""
+
+# before any kernel below is decorated: drop cached kernels whose sources changed
+from armature import _jit_cache
+
+_jit_cache.refresh()

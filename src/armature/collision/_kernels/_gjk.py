@@ -1,0 +1,417 @@
+"""GJK on sphere-swept convex shapes: exact distance, witness points and a fast overlap test.
+
+A shape is a convex *core* swept by a sphere of radius ``r`` (``Shape.radius``): a sphere is
+a point core, a capsule a segment, a box, a cylinder and a convex mesh have ``r = 0``. GJK
+runs on the cores; the swept radii are subtracted at the end, which is exact (the distance
+between two swept shapes is the cores' distance minus both radii, while positive, and so
+is the penetration depth while the cores stay apart).
+
+Shapes are described by one row of ``ints`` ``(kind, first vertex, vertex count)`` and one
+of ``floats`` ``(radius, p0, p1, p2)``; a shape's world pose is a 3x4 ``[R | t]``. Kinds:
+
+* ``POINT``: the origin;
+* ``SEGMENT``: from ``-p0`` to ``+p0`` along z;
+* ``BOX``: half extents ``(p0, p1, p2)``;
+* ``CYLINDER``: radius ``p0``, half height ``p1``, along z;
+* ``HULL``: the convex hull of ``verts[first : first + count]``.
+
+The simplex step is the closest point of a point, segment, triangle or tetrahedron to the
+origin by Voronoi regions (Ericson, *Real-Time Collision Detection*, 5.1), keeping the
+barycentric weights, so the witness points on both shapes come with the distance.
+"""
+
+import math
+
+import numpy as np
+from numba import njit
+
+__all__ = [
+    "BOX",
+    "CYLINDER",
+    "HULL",
+    "POINT",
+    "SEGMENT",
+    "gjk",
+]
+
+POINT = 0
+SEGMENT = 1
+BOX = 2
+CYLINDER = 3
+HULL = 4
+
+_OPTS = {"cache": True, "boundscheck": False, "error_model": "numpy"}
+_MAX_ITER = 96
+# [m] distances are exact to this: GJK stops when its upper and lower bounds are this close
+TOL = 1e-9
+_TINY = 1e-30
+
+
+@njit(**_OPTS)
+def support(kind, first, count, p, verts, T, dx, dy, dz, out):
+    """World point of the core of one shape farthest along (dx, dy, dz) into out (3,)."""
+    # the direction in the shape's frame: R^T d
+    lx = T[0, 0] * dx + T[1, 0] * dy + T[2, 0] * dz
+    ly = T[0, 1] * dx + T[1, 1] * dy + T[2, 1] * dz
+    lz = T[0, 2] * dx + T[1, 2] * dy + T[2, 2] * dz
+    sx = 0.0
+    sy = 0.0
+    sz = 0.0
+    if kind == SEGMENT:
+        sz = p[1] if lz >= 0.0 else -p[1]
+    elif kind == BOX:
+        sx = p[1] if lx >= 0.0 else -p[1]
+        sy = p[2] if ly >= 0.0 else -p[2]
+        sz = p[3] if lz >= 0.0 else -p[3]
+    elif kind == CYLINDER:
+        n = math.sqrt(lx * lx + ly * ly)
+        if n > 0.0:
+            sx = p[1] * lx / n
+            sy = p[1] * ly / n
+        sz = p[2] if lz >= 0.0 else -p[2]
+    elif kind == HULL:
+        best = -np.inf
+        for i in range(first, first + count):
+            d = verts[i, 0] * lx + verts[i, 1] * ly + verts[i, 2] * lz
+            if d > best:
+                best = d
+                sx = verts[i, 0]
+                sy = verts[i, 1]
+                sz = verts[i, 2]
+    out[0] = T[0, 0] * sx + T[0, 1] * sy + T[0, 2] * sz + T[0, 3]
+    out[1] = T[1, 0] * sx + T[1, 1] * sy + T[1, 2] * sz + T[1, 3]
+    out[2] = T[2, 0] * sx + T[2, 1] * sy + T[2, 2] * sz + T[2, 3]
+
+
+@njit(**_OPTS)
+def _dot(a, i, b, j):
+    return a[i, 0] * b[j, 0] + a[i, 1] * b[j, 1] + a[i, 2] * b[j, 2]
+
+
+@njit(**_OPTS)
+def _closest(W, n, lam):
+    """Closest point of the simplex W[:n] to the origin: weights into lam, returns new n.
+
+    The simplex is reduced to the vertices with non-zero weight (moved to the front, with
+    lam). Returns 0 when the origin is inside a tetrahedron (the cores intersect).
+    """
+    if n == 1:
+        lam[0] = 1.0
+        return 1
+    if n == 2:
+        # segment AB, A = W[0]
+        abx = W[1, 0] - W[0, 0]
+        aby = W[1, 1] - W[0, 1]
+        abz = W[1, 2] - W[0, 2]
+        t = -(W[0, 0] * abx + W[0, 1] * aby + W[0, 2] * abz)
+        dd = abx * abx + aby * aby + abz * abz
+        if t <= 0.0 or dd <= _TINY:
+            lam[0] = 1.0
+            return 1
+        if t >= dd:
+            _move(W, 1, 0)
+            lam[0] = 1.0
+            return 1
+        lam[1] = t / dd
+        lam[0] = 1.0 - lam[1]
+        return 2
+    if n == 3:
+        return _triangle(W, lam)
+    return _tetra(W, lam)
+
+
+@njit(**_OPTS)
+def _move(W, src, dst):
+    for k in range(9):
+        W[dst, k] = W[src, k]
+
+
+@njit(**_OPTS)
+def _triangle(W, lam):
+    # Ericson 5.1.5 with P = origin; A, B, C = W[0], W[1], W[2]
+    ax, ay, az = W[0, 0], W[0, 1], W[0, 2]
+    abx, aby, abz = W[1, 0] - ax, W[1, 1] - ay, W[1, 2] - az
+    acx, acy, acz = W[2, 0] - ax, W[2, 1] - ay, W[2, 2] - az
+    d1 = -(abx * ax + aby * ay + abz * az)
+    d2 = -(acx * ax + acy * ay + acz * az)
+    if d1 <= 0.0 and d2 <= 0.0:
+        lam[0] = 1.0
+        return 1
+    bx, by, bz = W[1, 0], W[1, 1], W[1, 2]
+    d3 = -(abx * bx + aby * by + abz * bz)
+    d4 = -(acx * bx + acy * by + acz * bz)
+    if d3 >= 0.0 and d4 <= d3:
+        _move(W, 1, 0)
+        lam[0] = 1.0
+        return 1
+    vc = d1 * d4 - d3 * d2
+    if vc <= 0.0 and d1 >= 0.0 and d3 <= 0.0:
+        v = d1 / (d1 - d3)
+        lam[0] = 1.0 - v
+        lam[1] = v
+        return 2
+    cx, cy, cz = W[2, 0], W[2, 1], W[2, 2]
+    d5 = -(abx * cx + aby * cy + abz * cz)
+    d6 = -(acx * cx + acy * cy + acz * cz)
+    if d6 >= 0.0 and d5 <= d6:
+        _move(W, 2, 0)
+        lam[0] = 1.0
+        return 1
+    vb = d5 * d2 - d1 * d6
+    if vb <= 0.0 and d2 >= 0.0 and d6 <= 0.0:
+        w = d2 / (d2 - d6)
+        _move(W, 2, 1)
+        lam[0] = 1.0 - w
+        lam[1] = w
+        return 2
+    va = d3 * d6 - d5 * d4
+    if va <= 0.0 and (d4 - d3) >= 0.0 and (d5 - d6) >= 0.0:
+        w = (d4 - d3) / ((d4 - d3) + (d5 - d6))
+        _move(W, 1, 0)
+        _move(W, 2, 1)
+        lam[0] = 1.0 - w
+        lam[1] = w
+        return 2
+    den = va + vb + vc
+    if not den > _TINY:
+        # degenerate (collinear) triangle: keep its best edge
+        return _best_edge(W, lam)
+    v = vb / den
+    w = vc / den
+    lam[0] = 1.0 - v - w
+    lam[1] = v
+    lam[2] = w
+    return 3
+
+
+@njit(**_OPTS)
+def _best_edge(W, lam):
+    # the closest of the three edges of a degenerate triangle
+    best = np.inf
+    bi = 0
+    bj = 1
+    bt = 0.0
+    for e in range(3):
+        i = e
+        j = (e + 1) % 3
+        dx = W[j, 0] - W[i, 0]
+        dy = W[j, 1] - W[i, 1]
+        dz = W[j, 2] - W[i, 2]
+        dd = dx * dx + dy * dy + dz * dz
+        t = 0.0
+        if dd > _TINY:
+            t = -(W[i, 0] * dx + W[i, 1] * dy + W[i, 2] * dz) / dd
+            t = min(max(t, 0.0), 1.0)
+        px = W[i, 0] + t * dx
+        py = W[i, 1] + t * dy
+        pz = W[i, 2] + t * dz
+        d = px * px + py * py + pz * pz
+        if d < best:
+            best = d
+            bi = i
+            bj = j
+            bt = t
+    tmp = np.empty((2, 9))
+    for k in range(9):
+        tmp[0, k] = W[bi, k]
+        tmp[1, k] = W[bj, k]
+    for k in range(9):
+        W[0, k] = tmp[0, k]
+        W[1, k] = tmp[1, k]
+    lam[0] = 1.0 - bt
+    lam[1] = bt
+    return 2
+
+
+@njit(**_OPTS)
+def _side(W, a, b, c, d):
+    # sign of the origin's side of plane (a, b, c) times that of d: > 0 when on d's side
+    abx = W[b, 0] - W[a, 0]
+    aby = W[b, 1] - W[a, 1]
+    abz = W[b, 2] - W[a, 2]
+    acx = W[c, 0] - W[a, 0]
+    acy = W[c, 1] - W[a, 1]
+    acz = W[c, 2] - W[a, 2]
+    nx = aby * acz - abz * acy
+    ny = abz * acx - abx * acz
+    nz = abx * acy - aby * acx
+    so = -(nx * W[a, 0] + ny * W[a, 1] + nz * W[a, 2])
+    sd = nx * (W[d, 0] - W[a, 0]) + ny * (W[d, 1] - W[a, 1]) + nz * (W[d, 2] - W[a, 2])
+    return so * sd
+
+
+@njit(**_OPTS)
+def _volume(W):
+    # six times the signed volume of the tetrahedron W[0:4]
+    abx = W[1, 0] - W[0, 0]
+    aby = W[1, 1] - W[0, 1]
+    abz = W[1, 2] - W[0, 2]
+    acx = W[2, 0] - W[0, 0]
+    acy = W[2, 1] - W[0, 1]
+    acz = W[2, 2] - W[0, 2]
+    adx = W[3, 0] - W[0, 0]
+    ady = W[3, 1] - W[0, 1]
+    adz = W[3, 2] - W[0, 2]
+    return (
+        adx * (aby * acz - abz * acy) + ady * (abz * acx - abx * acz) + adz * (abx * acy - aby * acx)
+    )
+
+
+@njit(**_OPTS)
+def _tetra(W, lam):
+    # Ericson 5.1.6: the origin is inside unless it lies outside some face; then the closest
+    # point is on one of the faces it lies outside of
+    faces = ((0, 1, 2, 3), (0, 2, 3, 1), (0, 3, 1, 2), (1, 3, 2, 0))
+    best = np.inf
+    bn = -1
+    bw = np.empty((3, 9))
+    bl = np.zeros(3)
+    tw = np.empty((3, 9))
+    tl = np.zeros(3)
+    inside = True
+    # a flat tetrahedron (the new point in the plane of the triangle) says nothing of
+    # inside: then every face is a candidate
+    scale = 0.0
+    for i in range(1, 4):
+        for k in range(3):
+            scale = max(scale, abs(W[i, k] - W[0, k]))
+    flat = abs(_volume(W)) <= 1e-12 * scale * scale * scale
+    for f in faces:
+        a, b, c, d = f
+        if flat or _side(W, a, b, c, d) < 0.0:
+            inside = False
+            for k in range(9):
+                tw[0, k] = W[a, k]
+                tw[1, k] = W[b, k]
+                tw[2, k] = W[c, k]
+            m = _triangle(tw, tl)
+            px = 0.0
+            py = 0.0
+            pz = 0.0
+            for i in range(m):
+                px += tl[i] * tw[i, 0]
+                py += tl[i] * tw[i, 1]
+                pz += tl[i] * tw[i, 2]
+            dist = px * px + py * py + pz * pz
+            if dist < best:
+                best = dist
+                bn = m
+                for i in range(m):
+                    bl[i] = tl[i]
+                    for k in range(9):
+                        bw[i, k] = tw[i, k]
+    if (inside and not flat) or bn < 0:
+        return 0
+    for i in range(bn):
+        lam[i] = bl[i]
+        for k in range(9):
+            W[i, k] = bw[i, k]
+    return bn
+
+
+@njit(**_OPTS)
+def gjk(ia, fa, Ta, ib, fb, Tb, verts, margin, want_distance, W, lam, out):
+    """Distance between two sphere-swept convex shapes (see the module doc).
+
+    Args:
+        ia, ib: int rows ``(kind, first, count)`` of shapes a and b.
+        fa, fb: float rows ``(radius, p0, p1, p2)``.
+        Ta, Tb: (3, 4) world poses.
+        verts: (V, 3) hull vertices of every shape.
+        margin: [m] with ``want_distance`` false, stop as soon as the distance is known to
+            be above ``margin`` (returns a lower bound above it) or at most ``margin``.
+        want_distance: iterate to the exact distance.
+        W: (4, 9) work simplex (Minkowski point, point on a, point on b); lam: (4,) work.
+        out: (6,) the witness points on a and b (world), written when the distance is.
+
+    Returns:
+        The distance [m] (cores' distance minus both radii); ``<= 0`` in contact. While
+        the cores overlap it is ``-(ra + rb)`` (no penetration depth for them).
+    """
+    r = fa[0] + fb[0]
+    ka, kb = ia[0], ib[0]
+    # start from the centres' difference: a point of the Minkowski difference
+    vx = Ta[0, 3] - Tb[0, 3]
+    vy = Ta[1, 3] - Tb[1, 3]
+    vz = Ta[2, 3] - Tb[2, 3]
+    if vx * vx + vy * vy + vz * vz <= _TINY:
+        vx = 1.0
+    sa = np.empty(3)
+    sb = np.empty(3)
+    n = 0
+    upper = np.inf
+    for _ in range(_MAX_ITER):
+        support(ka, ia[1], ia[2], fa, verts, Ta, -vx, -vy, -vz, sa)
+        support(kb, ib[1], ib[2], fb, verts, Tb, vx, vy, vz, sb)
+        wx = sa[0] - sb[0]
+        wy = sa[1] - sb[1]
+        wz = sa[2] - sb[2]
+        vv = vx * vx + vy * vy + vz * vz
+        vw = vx * wx + vy * wy + vz * wz
+        nv = math.sqrt(vv)
+        if n > 0:
+            upper = nv
+            # vw / |v| is a lower bound of the cores' distance
+            if not want_distance and vw > 0.0 and vw / nv - r > margin:
+                return vw / nv - r
+            if vv - vw <= TOL * nv:
+                break
+        W[n, 0] = wx
+        W[n, 1] = wy
+        W[n, 2] = wz
+        W[n, 3] = sa[0]
+        W[n, 4] = sa[1]
+        W[n, 5] = sa[2]
+        W[n, 6] = sb[0]
+        W[n, 7] = sb[1]
+        W[n, 8] = sb[2]
+        n = _closest(W, n + 1, lam)
+        if n == 0:
+            return -r
+        vx = 0.0
+        vy = 0.0
+        vz = 0.0
+        for i in range(n):
+            vx += lam[i] * W[i, 0]
+            vy += lam[i] * W[i, 1]
+            vz += lam[i] * W[i, 2]
+        nn = vx * vx + vy * vy + vz * vz
+        if nn <= 1e-24:
+            return -r
+        if not want_distance and math.sqrt(nn) - r <= margin:
+            return math.sqrt(nn) - r
+        if nn >= vv and n > 0 and upper < np.inf:
+            # no progress (round-off at convergence)
+            break
+    d = math.sqrt(vx * vx + vy * vy + vz * vz)
+    # witness points: the weighted support points, moved out to the swept surfaces
+    pax = 0.0
+    pay = 0.0
+    paz = 0.0
+    pbx = 0.0
+    pby = 0.0
+    pbz = 0.0
+    for i in range(n):
+        pax += lam[i] * W[i, 3]
+        pay += lam[i] * W[i, 4]
+        paz += lam[i] * W[i, 5]
+        pbx += lam[i] * W[i, 6]
+        pby += lam[i] * W[i, 7]
+        pbz += lam[i] * W[i, 8]
+    if d > 0.0:
+        ux = vx / d
+        uy = vy / d
+        uz = vz / d
+        pax -= fa[0] * ux
+        pay -= fa[0] * uy
+        paz -= fa[0] * uz
+        pbx += fb[0] * ux
+        pby += fb[0] * uy
+        pbz += fb[0] * uz
+    out[0] = pax
+    out[1] = pay
+    out[2] = paz
+    out[3] = pbx
+    out[4] = pby
+    out[5] = pbz
+    return d - r

@@ -1,0 +1,223 @@
+"""Whole-scene checks: the robot's shapes posed by FK, the checked pairs culled, then GJK.
+
+A packed scene (built by :mod:`armature.collision._pack`) is a handful of arrays:
+
+* ``sh_i`` (S, 3) int: ``(kind, first vertex, vertex count)`` of each shape (see ``_gjk``);
+  ``sh_f`` (S, 4): ``(radius, p0, p1, p2)``; ``sh_T`` (S, 3, 4): the shape's pose in its
+  object's frame; ``sh_b`` (S, 4): its bounding sphere (centre in that frame, radius);
+  ``sh_x`` (S,) int: 1 where the shape is the convex hull of a non-convex mesh (a
+  conservative stand-in whose contacts the exact mesh check must confirm);
+* ``ob_i`` (O, 3) int: ``(segment, first shape, shape count)`` of each object, segment
+  ``>= 0`` a link frame of the robot's tree, ``-1`` the root link, ``-2`` the world;
+  ``ob_b`` (O, 4): its bounding sphere;
+* ``pairs`` (P, 2) int: the object pairs checked (the allowed-collision matrix applied);
+* the tree's arrays and ``T_wr``, the root's pose in the world (base frame).
+
+Poses are written into caller-allocated work arrays (``frames``, ``W_sh``, ``c_sh``,
+``c_ob``); world objects' poses are written once by :func:`pose_world`.
+
+Status codes: ``FREE`` 0, ``HIT`` 1 (a contact of exact geometry), ``MAYBE`` 2 (only hulls
+of non-convex meshes touch: the caller decides with the mesh itself).
+"""
+
+import math
+
+import numpy as np
+from numba import njit
+
+from armature.collision._kernels._gjk import gjk
+
+__all__ = ["FREE", "HIT", "MAYBE", "check", "check_batch", "distances", "pose_robot"]
+
+FREE = 0
+HIT = 1
+MAYBE = 2
+
+_OPTS = {"cache": True, "boundscheck": False, "error_model": "numpy"}
+
+
+@njit(**_OPTS)
+def _tree_fk(parent, T_fixed, code, axis, qidx, mult, offset, q, out):
+    # the pose of every segment of the tree (root frame), as kinematics' tree_fk
+    for i in range(parent.shape[0]):
+        p = parent[i]
+        if p < 0:
+            for a in range(3):
+                for b in range(4):
+                    out[i, a, b] = T_fixed[i, a, b]
+        else:
+            for a in range(3):
+                for b in range(4):
+                    acc = out[p, a, 3] if b == 3 else 0.0
+                    for c in range(3):
+                        acc += out[p, a, c] * T_fixed[i, c, b]
+                    out[i, a, b] = acc
+        cd = code[i]
+        if cd == 0:
+            continue
+        v = offset[i]
+        if qidx[i] >= 0:
+            v += mult[i] * q[qidx[i]]
+        ux = axis[i, 0]
+        uy = axis[i, 1]
+        uz = axis[i, 2]
+        if cd == 1:
+            c = math.cos(v)
+            s = math.sin(v)
+            t = 1.0 - c
+            m00 = c + ux * ux * t
+            m01 = ux * uy * t - uz * s
+            m02 = ux * uz * t + uy * s
+            m10 = uy * ux * t + uz * s
+            m11 = c + uy * uy * t
+            m12 = uy * uz * t - ux * s
+            m20 = uz * ux * t - uy * s
+            m21 = uz * uy * t + ux * s
+            m22 = c + uz * uz * t
+            for a in range(3):
+                x0 = out[i, a, 0]
+                x1 = out[i, a, 1]
+                x2 = out[i, a, 2]
+                out[i, a, 0] = x0 * m00 + x1 * m10 + x2 * m20
+                out[i, a, 1] = x0 * m01 + x1 * m11 + x2 * m21
+                out[i, a, 2] = x0 * m02 + x1 * m12 + x2 * m22
+        else:
+            for a in range(3):
+                out[i, a, 3] += v * (out[i, a, 0] * ux + out[i, a, 1] * uy + out[i, a, 2] * uz)
+
+
+@njit(**_OPTS)
+def _compose(A, B, out):
+    # out (3, 4) = A (3, 4) * B (3, 4), both as rigid transforms
+    for a in range(3):
+        for b in range(4):
+            acc = A[a, 3] if b == 3 else 0.0
+            for c in range(3):
+                acc += A[a, c] * B[c, b]
+            out[a, b] = acc
+
+
+@njit(**_OPTS)
+def _centre(T, b, out):
+    out[0] = T[0, 0] * b[0] + T[0, 1] * b[1] + T[0, 2] * b[2] + T[0, 3]
+    out[1] = T[1, 0] * b[0] + T[1, 1] * b[1] + T[1, 2] * b[2] + T[1, 3]
+    out[2] = T[2, 0] * b[0] + T[2, 1] * b[1] + T[2, 2] * b[2] + T[2, 3]
+
+
+@njit(**_OPTS)
+def pose_robot(tree_p, tree_T, tree_c, tree_a, qidx, mult, offset, T_wr, q,
+               ob_i, ob_b, sh_T, sh_b, n_robot, frames, W_ob, W_sh, c_sh, c_ob):  # fmt: skip
+    """World poses of the first ``n_robot`` objects (the robot's links) and their shapes."""
+    if tree_p.shape[0]:
+        _tree_fk(tree_p, tree_T, tree_c, tree_a, qidx, mult, offset, q, frames)
+    for o in range(n_robot):
+        seg = ob_i[o, 0]
+        if seg >= 0:
+            _compose(T_wr, frames[seg], W_ob[o])
+        else:
+            for a in range(3):
+                for b in range(4):
+                    W_ob[o, a, b] = T_wr[a, b]
+        _centre(W_ob[o], ob_b[o], c_ob[o])
+        for s in range(ob_i[o, 1], ob_i[o, 1] + ob_i[o, 2]):
+            _compose(W_ob[o], sh_T[s], W_sh[s])
+            _centre(W_sh[s], sh_b[s], c_sh[s])
+
+
+@njit(**_OPTS)
+def _far(c, i, j, ri, rj, margin):
+    dx = c[i, 0] - c[j, 0]
+    dy = c[i, 1] - c[j, 1]
+    dz = c[i, 2] - c[j, 2]
+    r = ri + rj + margin
+    return dx * dx + dy * dy + dz * dz > r * r
+
+
+@njit(**_OPTS)
+def check(ob_i, ob_b, sh_i, sh_f, sh_b, sh_x, verts, pairs, margin, W_sh, c_sh, c_ob,
+          maybe, hit):  # fmt: skip
+    """Whether any checked pair is within ``margin`` [m] at the posed configuration.
+
+    Returns ``FREE``, ``HIT`` (``hit`` = (pair, shape a, shape b) of the first contact of
+    exact geometry) or ``MAYBE``: only hulls of non-convex meshes are within the margin;
+    their (pair, shape, shape) rows fill ``maybe`` (the count is ``hit[0]``, capped at its
+    length) for the exact mesh check.
+    """
+    W = np.empty((4, 9))
+    lam = np.empty(4)
+    wit = np.empty(6)
+    n_maybe = 0
+    for p in range(pairs.shape[0]):
+        oa = pairs[p, 0]
+        ob = pairs[p, 1]
+        if _far(c_ob, oa, ob, ob_b[oa, 3], ob_b[ob, 3], margin):
+            continue
+        for sa in range(ob_i[oa, 1], ob_i[oa, 1] + ob_i[oa, 2]):
+            for sb in range(ob_i[ob, 1], ob_i[ob, 1] + ob_i[ob, 2]):
+                if _far(c_sh, sa, sb, sh_b[sa, 3], sh_b[sb, 3], margin):
+                    continue
+                d = gjk(sh_i[sa], sh_f[sa], W_sh[sa], sh_i[sb], sh_f[sb], W_sh[sb], verts,
+                        margin, False, W, lam, wit)  # fmt: skip
+                if d > margin:
+                    continue
+                if sh_x[sa] == 0 and sh_x[sb] == 0:
+                    hit[0] = p
+                    hit[1] = sa
+                    hit[2] = sb
+                    return HIT
+                if n_maybe < maybe.shape[0]:
+                    maybe[n_maybe, 0] = p
+                    maybe[n_maybe, 1] = sa
+                    maybe[n_maybe, 2] = sb
+                n_maybe += 1
+    hit[0] = min(n_maybe, maybe.shape[0])
+    return MAYBE if n_maybe else FREE
+
+
+@njit(**_OPTS)
+def check_batch(tree_p, tree_T, tree_c, tree_a, qidx, mult, offset, T_wr, Q, ob_i, ob_b,
+                sh_i, sh_f, sh_T, sh_b, sh_x, verts, pairs, n_robot, margin, frames, W_ob,
+                W_sh, c_sh, c_ob, status):  # fmt: skip
+    """:func:`check` of every row of Q (N, dof) into status (N,)."""
+    maybe = np.empty((1, 3), dtype=np.int64)
+    hit = np.empty(3, dtype=np.int64)
+    for k in range(Q.shape[0]):
+        pose_robot(tree_p, tree_T, tree_c, tree_a, qidx, mult, offset, T_wr, Q[k], ob_i, ob_b,
+                   sh_T, sh_b, n_robot, frames, W_ob, W_sh, c_sh, c_ob)  # fmt: skip
+        status[k] = check(ob_i, ob_b, sh_i, sh_f, sh_b, sh_x, verts, pairs, margin, W_sh,
+                          c_sh, c_ob, maybe, hit)  # fmt: skip
+
+
+@njit(**_OPTS)
+def distances(ob_i, ob_b, sh_i, sh_f, sh_b, verts, pairs, cutoff, W_sh, c_sh, c_ob, out,
+              wit):  # fmt: skip
+    """Distance of every shape pair of the checked pairs whose spheres are within cutoff.
+
+    Writes rows ``(pair, shape a, shape b, distance)`` into out (K, 4) and their witness
+    points into wit (K, 6); returns the number of rows (capped at K, counted beyond).
+    Pairs whose bounding spheres are farther apart than ``cutoff`` [m] are skipped.
+    """
+    W = np.empty((4, 9))
+    lam = np.empty(4)
+    w6 = np.empty(6)
+    n = 0
+    for p in range(pairs.shape[0]):
+        oa = pairs[p, 0]
+        ob = pairs[p, 1]
+        if _far(c_ob, oa, ob, ob_b[oa, 3], ob_b[ob, 3], cutoff):
+            continue
+        for sa in range(ob_i[oa, 1], ob_i[oa, 1] + ob_i[oa, 2]):
+            for sb in range(ob_i[ob, 1], ob_i[ob, 1] + ob_i[ob, 2]):
+                if _far(c_sh, sa, sb, sh_b[sa, 3], sh_b[sb, 3], cutoff):
+                    continue
+                d = gjk(sh_i[sa], sh_f[sa], W_sh[sa], sh_i[sb], sh_f[sb], W_sh[sb], verts,
+                        0.0, True, W, lam, w6)  # fmt: skip
+                if n < out.shape[0]:
+                    out[n, 0] = p
+                    out[n, 1] = sa
+                    out[n, 2] = sb
+                    out[n, 3] = d
+                    for k in range(6):
+                        wit[n, k] = w6[k]
+                n += 1
+    return n

@@ -1,0 +1,141 @@
+"""A scene packed into the flat arrays its compiled checks read, with their work arrays."""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+from armature.collision._shapes import Shape
+
+if TYPE_CHECKING:
+    from armature.model import Robot
+
+__all__ = ["Pack", "pack"]
+
+
+@dataclass(eq=False)
+class Pack:
+    """The arrays of :mod:`armature.collision._kernels._scene` for one scene state.
+
+    ``names[o]`` is object o's name (a link, or a scene object), ``shapes[s]`` the
+    :class:`Shape` of row s; ``pair_names[p]`` the two names of checked pair p.
+    """
+
+    tree: tuple[NDArray[Any], ...]
+    T_wr: NDArray[np.float64]
+    ob_i: NDArray[np.int64]
+    ob_b: NDArray[np.float64]
+    sh_i: NDArray[np.int64]
+    sh_f: NDArray[np.float64]
+    sh_T: NDArray[np.float64]
+    sh_b: NDArray[np.float64]
+    sh_x: NDArray[np.int64]
+    verts: NDArray[np.float64]
+    pairs: NDArray[np.int64]
+    n_robot: int
+    names: tuple[str, ...]
+    shapes: tuple[Shape, ...]
+    # work arrays: poses of the tree's segments, objects and shapes; world sphere centres
+    frames: NDArray[np.float64]
+    W_ob: NDArray[np.float64]
+    W_sh: NDArray[np.float64]
+    c_sh: NDArray[np.float64]
+    c_ob: NDArray[np.float64]
+
+    @property
+    def any_inexact(self) -> bool:
+        """Whether some shape is a hull standing in for a non-convex mesh."""
+        return bool(self.sh_x.any())
+
+    def pair_names(self, p: int) -> tuple[str, str]:
+        """The names of checked pair p."""
+        return self.names[int(self.pairs[p, 0])], self.names[int(self.pairs[p, 1])]
+
+    def args(self) -> tuple[Any, ...]:
+        """The robot's tree arrays and root pose, as the kernels take them first."""
+        return (*self.tree, self.T_wr)
+
+
+def _bounding(shapes: Sequence[Shape]) -> tuple[NDArray[np.float64], float]:
+    cs = [s.bounding_sphere() for s in shapes]
+    if len(cs) == 1:
+        return cs[0]
+    pts = np.array([c for c, _ in cs])
+    centre = (pts.min(axis=0) + pts.max(axis=0)) / 2
+    r = max(float(np.linalg.norm(c - centre)) + rad for c, rad in cs)
+    return centre, r * (1 + 1e-12)
+
+
+def pack(
+    robot: Robot,
+    links: dict[str, list[Shape]],
+    objects: dict[str, list[Shape]],
+    pairs: Sequence[tuple[str, str]],
+) -> Pack:
+    """Pack a robot's link shapes (link frames) and scene objects (world) with checked pairs."""
+    t = robot._tree
+    tree = (
+        t.parent, t.T_fixed, t.code, t.axis, robot._qidx, robot._mult, robot._offset,
+    )  # fmt: skip
+    T_wr = np.ascontiguousarray((robot._base @ np.linalg.inv(robot._T_root_base))[:3])
+    names = [*links, *objects]
+    index = {n: i for i, n in enumerate(names)}
+    ob_i, ob_b, rows, verts = [], [], [], []
+    nv = 0
+    for n, shapes in [*links.items(), *objects.items()]:
+        seg = t.link_segment.get(n, -1) if n in links else -2
+        ob_i.append((seg, len(rows), len(shapes)))
+        c, r = _bounding(shapes)
+        ob_b.append((*c, r))
+        for s in shapes:
+            first, count = 0, 0
+            if s.hull is not None:
+                first, count = nv, len(s.hull)
+                verts.append(s.hull)
+                nv += count
+            rows.append((s, first, count))
+    S = len(rows)
+    sh_i = np.array([(s.kind, f, c) for s, f, c in rows], dtype=np.int64).reshape(S, 3)
+    sh_f = np.array([(s.radius, *s.params) for s, _, _ in rows], dtype=np.float64).reshape(S, 4)
+    sh_T = np.ascontiguousarray(np.array([s.T[:3] for s, _, _ in rows]).reshape(S, 3, 4))
+    sh_b = np.array([(*c, r) for c, r in (s.bounding_sphere() for s, _, _ in rows)])
+    sh_x = np.array([0 if s.exact else 1 for s, _, _ in rows], dtype=np.int64)
+    P = np.array([(index[a], index[b]) for a, b in pairs], dtype=np.int64).reshape(-1, 2)
+    O = len(names)
+    W_sh = np.zeros((S, 3, 4))
+    c_sh = np.zeros((S, 3))
+    W_ob = np.zeros((O, 3, 4))
+    c_ob = np.zeros((O, 3))
+    # world objects are posed once: their shapes' poses are already world poses
+    for o in range(len(links), O):
+        W_ob[o, :, :3] = np.eye(3)
+        c_ob[o] = ob_b[o][:3]
+        f, c = ob_i[o][1], ob_i[o][2]
+        for s in range(f, f + c):
+            W_sh[s] = sh_T[s]
+            c_sh[s] = sh_b[s, :3]
+    return Pack(
+        tree=tree,
+        T_wr=T_wr,
+        ob_i=np.array(ob_i, dtype=np.int64).reshape(O, 3),
+        ob_b=np.array(ob_b, dtype=np.float64).reshape(O, 4),
+        sh_i=sh_i,
+        sh_f=sh_f,
+        sh_T=sh_T,
+        sh_b=np.ascontiguousarray(sh_b.reshape(S, 4)),
+        sh_x=sh_x,
+        verts=np.ascontiguousarray(np.concatenate(verts) if verts else np.zeros((1, 3))),
+        pairs=P,
+        n_robot=len(links),
+        names=tuple(names),
+        shapes=tuple(s for s, _, _ in rows),
+        frames=np.zeros((max(len(t.parent), 1), 3, 4)),
+        W_ob=W_ob,
+        W_sh=W_sh,
+        c_sh=c_sh,
+        c_ob=c_ob,
+    )

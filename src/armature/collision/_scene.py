@@ -1,0 +1,521 @@
+"""``Scene``: a robot's collision geometry, the obstacles around it, and the exact checks."""
+
+from __future__ import annotations
+
+import os
+import warnings
+from collections.abc import Iterable, Sequence
+from pathlib import Path
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from armature._errors import FrameError, GeometryWarning, InputError
+from armature._frozen_attrs import StrictAttributes
+from armature.collision._pack import Pack, pack
+from armature.collision._result import Contact, PathHit
+from armature.collision._robot_shapes import adjacent_pairs, robot_shapes
+from armature.collision._shapes import Shape, box, capsule, cylinder, mesh_shape, sphere
+
+if TYPE_CHECKING:
+    from armature.model import Robot
+
+__all__ = ["Scene"]
+
+_MAYBE_ROWS = 64  # hull contacts of non-convex meshes handed to the exact check per query
+
+
+def _kernels() -> Any:
+    from armature.collision._kernels import _scene
+
+    return _scene
+
+
+class Scene(StrictAttributes, seal_after_init=True):
+    """A robot's URDF collision geometry and the obstacles of its cell; exact checks.
+
+    The world frame is the frame ``robot.fk`` reports poses in (the robot's base frame,
+    base transform applied). Every link's ``<collision>`` elements are checked: boxes,
+    cylinders, spheres and capsules exactly; meshes (STL, OBJ, DAE, scaled) as their
+    convex hull when the mesh is convex, else by their triangles (the hull first, as a
+    conservative cull). Skipped pairs: links one joint apart (through links without
+    geometry), the robot's SRDF ``disable_collisions`` pairs, and :meth:`allow`-ed ones.
+
+    Args:
+        robot: The robot (``Robot.from_urdf(..., srdf=...)`` brings the SRDF's pairs).
+        srdf: An SRDF file whose ``disable_collisions`` pairs to skip as well.
+        package_roots: Folders for ``package://`` mesh URIs, besides those the URDF was
+            read with.
+        self_collision: Check the robot's links against each other.
+
+    Raises:
+        URDFError: The SRDF is malformed or names a link the robot lacks.
+
+    Warns:
+        GeometryWarning: Per mesh that cannot be read (as the viewer), and once when no
+            SRDF names a pair and some non-adjacent links touch at the zero configuration
+            (those pairs are skipped, as MoveIt's setup assistant would).
+    """
+
+    def __init__(
+        self,
+        robot: Robot,
+        *,
+        srdf: str | os.PathLike[str] | None = None,
+        package_roots: Sequence[str | os.PathLike[str]] = (),
+        self_collision: bool = True,
+    ) -> None:
+        from armature.model import Robot
+
+        if not isinstance(robot, Robot):
+            raise InputError("robot", f"expected an armature Robot, got {type(robot).__name__}")
+        if srdf is not None:
+            robot = robot.with_srdf(srdf)
+        self._robot = robot
+        self._links = robot_shapes(robot, tuple(str(Path(p)) for p in package_roots))
+        self._objects: dict[str, list[Shape]] = {}
+        self._allowed: set[frozenset[str]] = set()
+        self._self = bool(self_collision)
+        self._adjacent = adjacent_pairs(robot, set(self._links))
+        self._disabled = {frozenset(p) for p in robot.disabled_collisions}
+        self._pack: Pack | None = None
+        if not self._disabled and self._self:
+            self._skip_touching_at_zero()
+
+    # ------------------------------------------------------------------ contents
+    @property
+    def robot(self) -> Robot:
+        """The robot whose links are checked."""
+        return self._robot
+
+    @property
+    def links(self) -> tuple[str, ...]:
+        """Links that carry collision geometry, root first."""
+        return tuple(self._links)
+
+    @property
+    def objects(self) -> tuple[str, ...]:
+        """Names of the scene's obstacles, in the order they were added."""
+        return tuple(self._objects)
+
+    @property
+    def allowed(self) -> tuple[tuple[str, str], ...]:
+        """Pairs skipped by :meth:`allow` (not counting adjacent or SRDF pairs)."""
+        return tuple(tuple(sorted(p)) for p in self._allowed)  # type: ignore[misc]
+
+    @property
+    def pairs(self) -> tuple[tuple[str, str], ...]:
+        """Every pair checked: link-link (self) and link-object, in check order."""
+        P = self._packed()
+        return tuple(P.pair_names(p) for p in range(len(P.pairs)))
+
+    def shapes(self, name: str) -> tuple[Shape, ...]:
+        """The shapes of a link (link frame) or a scene object (world frame)."""
+        if name in self._links:
+            return tuple(self._links[name])
+        if name in self._objects:
+            return tuple(self._objects[name])
+        raise FrameError(name, [*self._links, *self._objects], argument="name")
+
+    def _add(self, name: str, shapes: list[Shape]) -> None:
+        if not isinstance(name, str) or not name:
+            raise InputError("name", f"expected a non-empty string, got {name!r}")
+        if name in self._links or name in self._objects:
+            raise InputError("name", f"{name!r} is already a link or object of the scene")
+        self._objects[name] = shapes
+        self._pack = None
+
+    def add_box(self, name: str, size: ArrayLike, pose: ArrayLike | None = None) -> None:
+        """Add a box of edge lengths ``size`` (x, y, z) [m], centred on ``pose`` (4, 4)."""
+        self._add(name, [box(size, pose)])
+
+    def add_sphere(self, name: str, radius: float, pose: ArrayLike | None = None) -> None:
+        """Add a sphere of ``radius`` [m] centred on ``pose``'s origin."""
+        self._add(name, [sphere(radius, pose)])
+
+    def add_cylinder(
+        self, name: str, radius: float, length: float, pose: ArrayLike | None = None
+    ) -> None:
+        """Add a cylinder [m] along ``pose``'s z axis, centred on it (as URDF)."""
+        self._add(name, [cylinder(radius, length, pose)])
+
+    def add_capsule(
+        self, name: str, radius: float, length: float, pose: ArrayLike | None = None
+    ) -> None:
+        """Add a capsule: a ``length`` [m] segment along ``pose``'s z, swept by ``radius``."""
+        self._add(name, [capsule(radius, length, pose)])
+
+    def add_mesh(
+        self,
+        name: str,
+        path: str | os.PathLike[str],
+        pose: ArrayLike | None = None,
+        scale: float | ArrayLike = 1.0,
+    ) -> None:
+        """Add a mesh file (STL, OBJ, DAE, PLY) posed at ``pose``, scaled per axis.
+
+        Raises:
+            InputError: The file cannot be read or holds no triangles (names the file).
+        """
+        from armature._extras import require
+
+        tm = require("trimesh", "collision", "reading mesh files")
+        s = np.broadcast_to(np.asarray(scale, dtype=np.float64), (3,))
+        if not np.all(np.isfinite(s)) or np.any(s == 0):
+            raise InputError("scale", f"expected finite non-zero scales, got {scale!r}")
+        try:
+            mesh = tm.load(str(path), force="mesh")
+        except Exception as e:  # trimesh raises anything from a bad file
+            raise InputError("path", f"cannot read mesh {str(path)!r}: {e}") from None
+        if not isinstance(mesh, tm.Trimesh) or len(mesh.faces) == 0:
+            raise InputError("path", f"mesh {str(path)!r} holds no triangles")
+        v = np.asarray(mesh.vertices, dtype=np.float64) * s
+        f = np.asarray(mesh.faces, dtype=np.int64)
+        if np.prod(np.sign(s)) < 0:
+            f = f[:, ::-1]  # a mirroring scale turns the faces inside out
+        self._add(name, [mesh_shape(v, f, pose, source=f"mesh:{path}")])
+
+    def add_points(self, name: str, xyz: ArrayLike, radius: float = 0.005) -> None:
+        """Add a point cloud (N, 3) [m], each point a sphere of ``radius`` [m]."""
+        try:
+            p = np.asarray(xyz, dtype=np.float64)
+        except (TypeError, ValueError):
+            raise InputError("xyz", "expected points of shape (N, 3)") from None
+        if p.ndim != 2 or p.shape[1] != 3 or len(p) == 0 or not np.all(np.isfinite(p)):
+            raise InputError("xyz", f"expected finite points of shape (N, 3), got {p.shape}")
+        base = sphere(radius)
+        shapes = []
+        for x in p:
+            T = np.eye(4)
+            T[:3, 3] = x
+            shapes.append(base.moved(T))
+        self._add(name, shapes)
+
+    def add_shapes(self, name: str, shapes: Iterable[Shape]) -> None:
+        """Add an object made of several :class:`Shape` (world frame)."""
+        got = list(shapes)
+        if not got or not all(isinstance(s, Shape) for s in got):
+            raise InputError("shapes", "expected one or more armature.collision.Shape")
+        self._add(name, got)
+
+    def set_pose(self, name: str, pose: ArrayLike) -> None:
+        """Move object ``name``: its shapes keep their offsets to the object's first pose."""
+        if name not in self._objects:
+            raise FrameError(name, self._objects, argument="name")
+        from armature._checks import as_pose
+
+        T = as_pose(pose, "pose")
+        shapes = self._objects[name]
+        T0 = shapes[0].T
+        rel = T @ np.linalg.inv(T0)
+        self._objects[name] = [s.moved(rel) for s in shapes]
+        self._pack = None
+
+    def remove(self, name: str) -> None:
+        """Remove object ``name`` (and the allowed pairs that name it)."""
+        if name not in self._objects:
+            raise FrameError(name, self._objects, argument="name")
+        del self._objects[name]
+        self._allowed = {p for p in self._allowed if name not in p}
+        self._pack = None
+
+    def allow(self, a: str, b: str) -> None:
+        """Skip the pair (a, b): two links, or a link and an object (an allowed contact)."""
+        self._allowed.add(self._pair(a, b))
+        self._pack = None
+
+    def disallow(self, a: str, b: str) -> None:
+        """Check the pair (a, b) again after :meth:`allow` (adjacent and SRDF pairs too)."""
+        p = self._pair(a, b)
+        self._allowed.discard(p)
+        self._adjacent.discard(p)
+        self._disabled.discard(p)
+        self._pack = None
+
+    def _pair(self, a: str, b: str) -> frozenset[str]:
+        names = [*self._robot.links, *self._objects]
+        for n, arg in ((a, "a"), (b, "b")):
+            if n not in self._robot.links and n not in self._objects:
+                raise FrameError(n, names, argument=arg)
+        if a == b:
+            raise InputError("b", f"a pair needs two names, got {a!r} twice")
+        if a in self._objects and b in self._objects:
+            raise InputError("b", f"{a!r} and {b!r} are both objects: they are never checked")
+        return frozenset((a, b))
+
+    # ------------------------------------------------------------------ packing
+    def _checked(self) -> list[tuple[str, str]]:
+        links = list(self._links)
+        skip = self._allowed | self._adjacent | self._disabled
+        out = []
+        if self._self:
+            for i, a in enumerate(links):
+                for b in links[i + 1 :]:
+                    if frozenset((a, b)) not in skip:
+                        out.append((a, b))
+        for o in self._objects:
+            for a in links:
+                if frozenset((a, o)) not in skip:
+                    out.append((a, o))
+        return out
+
+    def _packed(self) -> Pack:
+        if self._pack is None:
+            self._pack = pack(self._robot, self._links, self._objects, self._checked())
+        return self._pack
+
+    def _skip_touching_at_zero(self) -> None:
+        # no SRDF: pairs that touch at the reference configuration are part of the design
+        # (a wrist whose links share a joint), not collisions; MoveIt's assistant skips them
+        q0 = np.clip(np.zeros(self._robot.dof), self._robot.lower, self._robot.upper)
+        touching = sorted(
+            tuple(sorted((c.a, c.b)))
+            for c in self.contacts(q0)
+            if c.a in self._links and c.b in self._links
+        )
+        if touching:
+            self._disabled |= {frozenset(p) for p in touching}
+            self._pack = None
+            names = ", ".join(f"{a}-{b}" for a, b in touching)
+            warnings.warn(
+                GeometryWarning(
+                    f"links touch at the zero configuration and no SRDF says whether they may: "
+                    f"{names}",
+                    file=self._robot.description.source,
+                    link=touching[0][0],
+                    consequence="those pairs are not checked (give an SRDF to decide)",
+                ),
+                stacklevel=3,
+            )
+
+    # ------------------------------------------------------------------ queries
+    def _q(self, q: ArrayLike, argument: str = "q") -> NDArray[np.float64]:
+        from armature.kinematics._fk import as_q
+
+        return as_q(self._robot, q, argument)
+
+    def _pose(self, P: Pack, q: NDArray[np.float64]) -> None:
+        K = _kernels()
+        K.pose_robot(*P.args(), q, P.ob_i, P.ob_b, P.sh_T, P.sh_b, P.n_robot, P.frames,
+                     P.W_ob, P.W_sh, P.c_sh, P.c_ob)  # fmt: skip
+
+    def _first_hit(self, P: Pack, margin: float) -> tuple[int, int, int] | None:
+        """(pair, shape, shape) of a contact within margin at the posed configuration."""
+        K = _kernels()
+        maybe = np.empty((_MAYBE_ROWS, 3), dtype=np.int64)
+        hit = np.empty(3, dtype=np.int64)
+        st = K.check(P.ob_i, P.ob_b, P.sh_i, P.sh_f, P.sh_b, P.sh_x, P.verts, P.pairs,
+                     float(margin), P.W_sh, P.c_sh, P.c_ob, maybe, hit)  # fmt: skip
+        if st == K.HIT:
+            return int(hit[0]), int(hit[1]), int(hit[2])
+        if st == K.FREE:
+            return None
+        n = int(hit[0])
+        rows = maybe[:n]
+        if n == _MAYBE_ROWS:
+            # more hull contacts than the buffer: list them all with the distance kernel
+            rows = self._candidates(P, margin)
+        for p, sa, sb in rows:
+            d = self._exact(P, int(sa), int(sb))[0]
+            if d <= margin:
+                return int(p), int(sa), int(sb)
+        return None
+
+    def _candidates(self, P: Pack, margin: float) -> NDArray[np.int64]:
+        out, wit = self._distance_rows(P, margin)
+        keep = out[:, 3] <= margin
+        return out[keep, :3].astype(np.int64)
+
+    def _distance_rows(
+        self, P: Pack, cutoff: float
+    ) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+        K = _kernels()
+        cap = 256
+        while True:
+            out = np.empty((cap, 4))
+            wit = np.empty((cap, 6))
+            n = K.distances(P.ob_i, P.ob_b, P.sh_i, P.sh_f, P.sh_b, P.verts, P.pairs,
+                            float(cutoff), P.W_sh, P.c_sh, P.c_ob, out, wit)  # fmt: skip
+            if n <= cap:
+                return out[:n], wit[:n]
+            cap = n
+
+    def _exact(
+        self, P: Pack, sa: int, sb: int
+    ) -> tuple[float, NDArray[np.float64], NDArray[np.float64]]:
+        from armature.collision._exact import exact_distance
+
+        Ta = np.vstack([P.W_sh[sa], [0.0, 0.0, 0.0, 1.0]])
+        Tb = np.vstack([P.W_sh[sb], [0.0, 0.0, 0.0, 1.0]])
+        return exact_distance(P.shapes[sa], Ta, P.shapes[sb], Tb)
+
+    def in_collision(self, q: ArrayLike, margin: float = 0.0) -> Any:
+        """Whether any checked pair is within ``margin`` [m] (touching counts).
+
+        Args:
+            q: (dof,) one configuration, or (N, dof) a batch.
+            margin: Padding [m]: pairs closer than this count as colliding.
+
+        Returns:
+            bool, or (N,) bool for a batch.
+        """
+        margin = _margin(margin)
+        P = self._packed()
+        arr = self._q(q)
+        if arr.ndim == 1:
+            self._pose(P, arr)
+            return self._first_hit(P, margin) is not None
+        K = _kernels()
+        status = np.empty(len(arr), dtype=np.int64)
+        if len(arr):
+            K.check_batch(*P.args(), np.ascontiguousarray(arr), P.ob_i, P.ob_b, P.sh_i,
+                          P.sh_f, P.sh_T, P.sh_b, P.sh_x, P.verts, P.pairs, P.n_robot,
+                          margin, P.frames, P.W_ob, P.W_sh, P.c_sh, P.c_ob,
+                          status)  # fmt: skip
+        out = status == K.HIT
+        for k in np.flatnonzero(status == K.MAYBE):
+            self._pose(P, arr[k])
+            out[k] = self._first_hit(P, margin) is not None
+        return out
+
+    def distance(self, q: ArrayLike) -> Any:
+        """Minimum distance [m] over the checked pairs; ``<= 0`` in contact.
+
+        Exact for the URDF's geometry while apart. In contact the value is 0 or a
+        penetration estimate (negative), not a penetration depth.
+
+        Args:
+            q: (dof,) or (N, dof).
+
+        Returns:
+            float, or (N,) for a batch; ``inf`` when nothing is checked.
+        """
+        arr = self._q(q)
+        if arr.ndim == 2:
+            return np.array([self.distance(x) for x in arr])
+        P = self._packed()
+        self._pose(P, arr)
+        rows, _ = self._distance_rows(P, np.inf)
+        if not len(rows):
+            return float("inf")
+        inexact = P.sh_x[rows[:, 1].astype(np.int64)] | P.sh_x[rows[:, 2].astype(np.int64)]
+        exact_rows = inexact == 0
+        best = float(rows[exact_rows, 3].min()) if exact_rows.any() else np.inf
+        # a hull's distance is a lower bound of its mesh's: only those below the best count
+        for k in np.argsort(rows[:, 3]):
+            if exact_rows[k]:
+                continue
+            if rows[k, 3] >= best:
+                break
+            best = min(best, self._exact(P, int(rows[k, 1]), int(rows[k, 2]))[0])
+        return best
+
+    def contacts(self, q: ArrayLike, margin: float = 0.0) -> list[Contact]:
+        """The pairs in contact or within ``margin`` [m] at one configuration, closest first.
+
+        Returns:
+            One :class:`Contact` per pair of names (its closest shapes), sorted by distance.
+        """
+        margin = _margin(margin)
+        arr = self._q(q)
+        if arr.ndim != 1:
+            raise InputError("q", "contacts takes one configuration")
+        P = self._packed()
+        self._pose(P, arr)
+        rows, wit = self._distance_rows(P, margin)
+        best: dict[int, Contact] = {}
+        for (p, sa, sb, d), w in zip(rows, wit, strict=True):
+            pa, pb = w[:3], w[3:]
+            if P.sh_x[int(sa)] or P.sh_x[int(sb)]:
+                if d > margin:
+                    continue
+                d, pa, pb = self._exact(P, int(sa), int(sb))
+            if d > margin:
+                continue
+            a, b = P.pair_names(int(p))
+            c = Contact(a, b, float(d), np.array(pa), np.array(pb))
+            if int(p) not in best or d < best[int(p)].distance:
+                best[int(p)] = c
+        return sorted(best.values(), key=lambda c: c.distance)
+
+    def check_path(
+        self, Q: ArrayLike, resolution: float = 0.01, margin: float = 0.0
+    ) -> PathHit | None:
+        """The first colliding configuration along a joint path, or ``None`` if it is free.
+
+        Each segment between consecutive waypoints is checked at steps of at most
+        ``resolution`` [rad | m] in every joint, waypoints included.
+
+        Args:
+            Q: (M, dof) waypoints (M >= 1).
+            resolution: Largest joint step between checked configurations.
+            margin: Padding [m], as for :meth:`in_collision`.
+
+        Returns:
+            A :class:`PathHit` (configuration, segment, fraction of the path, pair) or None.
+        """
+        resolution = _resolution(resolution)
+        margin = _margin(margin)
+        arr = self._q(Q, "Q")
+        if arr.ndim == 1:
+            arr = arr[None]
+        steps = self.path_samples(arr, resolution)
+        hits = self.in_collision(steps[:, 1:], margin)
+        if not np.any(hits):
+            return None
+        k = int(np.argmax(hits))
+        q = steps[k, 1:]
+        P = self._packed()
+        self._pose(P, q)
+        got = self._first_hit(P, margin)
+        pair = P.pair_names(got[0]) if got is not None else ("", "")
+        seg_len = np.abs(np.diff(arr, axis=0)).max(axis=1) if len(arr) > 1 else np.zeros(0)
+        total = float(seg_len.sum())
+        seg = int(steps[k, 0])
+        done = float(seg_len[:seg].sum()) if seg else 0.0
+        if seg < len(seg_len) and seg_len[seg] > 0:
+            done += float(np.abs(q - arr[seg]).max())
+        fraction = done / total if total > 0 else 0.0
+        return PathHit(q=q.copy(), segment=seg, fraction=fraction, a=pair[0], b=pair[1])
+
+    @staticmethod
+    def path_samples(Q: NDArray[np.float64], resolution: float) -> NDArray[np.float64]:
+        """Configurations along the polyline Q at joint steps <= resolution.
+
+        Returns (K, 1 + dof): the segment index, then the configuration.
+        """
+        rows = []
+        for i in range(len(Q) - 1):
+            n = max(1, int(np.ceil(np.abs(Q[i + 1] - Q[i]).max() / resolution)))
+            s = np.arange(n)[:, None] / n
+            pts = Q[i] + s * (Q[i + 1] - Q[i])
+            rows.append(np.hstack([np.full((n, 1), float(i)), pts]))
+        rows.append(np.hstack([[max(len(Q) - 2, 0)], Q[-1]])[None])
+        return np.vstack(rows)
+
+    def __repr__(self) -> str:
+        return (
+            f"Scene({self._robot.name!r}: {len(self._links)} links with geometry, "
+            f"{len(self._objects)} objects, {len(self._checked())} pairs checked)"
+        )
+
+
+def _margin(margin: Any) -> float:
+    try:
+        m = float(margin)
+    except (TypeError, ValueError):
+        raise InputError("margin", f"expected a distance [m], got {margin!r}") from None
+    if not np.isfinite(m) or m < 0:
+        raise InputError("margin", f"expected a finite distance >= 0 [m], got {margin!r}")
+    return m
+
+
+def _resolution(resolution: Any) -> float:
+    try:
+        r = float(resolution)
+    except (TypeError, ValueError):
+        raise InputError("resolution", f"expected a joint step, got {resolution!r}") from None
+    if not np.isfinite(r) or r <= 0:
+        raise InputError("resolution", f"expected a finite step > 0, got {resolution!r}")
+    return r
