@@ -12,8 +12,9 @@ capsules and convex meshes are exact; a non-convex mesh is culled by its hull an
 by its triangles (coal) and a containment test.
 """
 
+from armature.collision._planning import plan_motion, plan_path
 from armature.collision._result import Contact, PathHit, PathResult
 from armature.collision._scene import Scene
 from armature.collision._shapes import Shape
 
-__all__ = ["Contact", "PathHit", "PathResult", "Scene", "Shape"]
+__all__ = ["Contact", "PathHit", "PathResult", "Scene", "Shape", "plan_motion", "plan_path"]

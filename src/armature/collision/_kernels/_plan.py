@@ -1,0 +1,209 @@
+"""RRT-Connect over joint space on the compiled scene checks, and path shortcutting.
+
+The planner's trees live in caller-allocated arrays, so a plan runs in chunks of
+iterations between which the caller watches its clock (numba has no cheap clock), and a
+chunk resumes exactly where the last stopped. A configuration is valid when the scene
+check says ``FREE``: a hull of a non-convex mesh that touches counts as a contact, so every
+path the planner returns is free for the exact geometry too (conservative where the
+hull is larger than the mesh). Edges are checked at joint steps of at most ``resolution``,
+in bisection order, so a blocked edge is usually found in a few checks.
+"""
+
+import math
+
+import numpy as np
+from numba import njit
+
+from armature.collision._kernels._scene import FREE, check, pose_robot
+
+__all__ = ["edge_free", "rrt_connect", "shortcut", "valid"]
+
+_OPTS = {"cache": True, "boundscheck": False, "error_model": "numpy"}
+
+TRAPPED = 0
+ADVANCED = 1
+REACHED = 2
+
+
+@njit(**_OPTS)
+def valid(tp, tT, tc, ta, qi, mu, of, T_wr, q, ob_i, ob_b, sh_i, sh_f, sh_T, sh_b, sh_x,
+          verts, pairs, n_robot, margin, frames, W_ob, W_sh, c_sh, c_ob, maybe, hit):  # fmt: skip
+    """True when configuration q is free of contact within ``margin`` [m]."""
+    pose_robot(tp, tT, tc, ta, qi, mu, of, T_wr, q, ob_i, ob_b, sh_T, sh_b, n_robot, frames,
+               W_ob, W_sh, c_sh, c_ob)  # fmt: skip
+    return check(ob_i, ob_b, sh_i, sh_f, sh_b, sh_x, verts, pairs, margin, W_sh, c_sh, c_ob,
+                 maybe, hit) == FREE  # fmt: skip
+
+
+@njit(**_OPTS)
+def edge_free(tp, tT, tc, ta, qi, mu, of, T_wr, qa, qb, ob_i, ob_b, sh_i, sh_f, sh_T, sh_b,
+              sh_x, verts, pairs, n_robot, margin, resolution, frames, W_ob, W_sh, c_sh, c_ob,
+              maybe, hit, q, counter):  # fmt: skip
+    """Whether the straight joint-space edge qa -> qb (ends excluded) is free.
+
+    Checked at ``n = ceil(max |qb - qa| / resolution)`` steps, in bisection order (the
+    middle first). ``counter[0]`` counts the configurations checked.
+    """
+    dof = qa.shape[0]
+    span = 0.0
+    for j in range(dof):
+        span = max(span, abs(qb[j] - qa[j]))
+    n = int(math.ceil(span / resolution))
+    if n <= 1:
+        return True
+    # bisection order over the inner points 1..n-1: levels of halving step
+    step = 1
+    while step < n:
+        step *= 2
+    while step > 1:
+        half = step // 2
+        k = half
+        while k < n:
+            if k % step != 0:
+                s = k / n
+                for j in range(dof):
+                    q[j] = qa[j] + s * (qb[j] - qa[j])
+                counter[0] += 1
+                if not valid(tp, tT, tc, ta, qi, mu, of, T_wr, q, ob_i, ob_b, sh_i, sh_f,
+                             sh_T, sh_b, sh_x, verts, pairs, n_robot, margin, frames, W_ob,
+                             W_sh, c_sh, c_ob, maybe, hit):  # fmt: skip
+                    return False
+            k += half
+        step = half
+    return True
+
+
+@njit(**_OPTS)
+def _nearest(nodes, n, q):
+    best = np.inf
+    bi = 0
+    for i in range(n):
+        d = 0.0
+        for j in range(q.shape[0]):
+            e = nodes[i, j] - q[j]
+            d += e * e
+        if d < best:
+            best = d
+            bi = i
+    return bi
+
+
+@njit(**_OPTS)
+def _extend(tree, parent, count, t, target, rng_step, args, q_new, q_tmp, counter):
+    # one step of tree t toward target: TRAPPED, ADVANCED or REACHED (q_new is added)
+    (tp, tT, tc, ta, qi, mu, of, T_wr, ob_i, ob_b, sh_i, sh_f, sh_T, sh_b, sh_x, verts,
+     pairs, n_robot, margin, resolution, frames, W_ob, W_sh, c_sh, c_ob, maybe, hit) = args  # fmt: skip
+    n = count[t]
+    if n >= tree.shape[1]:
+        return TRAPPED
+    i = _nearest(tree[t], n, target)
+    near = tree[t, i]
+    d = 0.0
+    for j in range(target.shape[0]):
+        e = target[j] - near[j]
+        d += e * e
+    d = math.sqrt(d)
+    reached = d <= rng_step
+    s = 1.0 if reached else rng_step / d
+    for j in range(target.shape[0]):
+        q_new[j] = near[j] + s * (target[j] - near[j])
+    counter[0] += 1
+    if not valid(tp, tT, tc, ta, qi, mu, of, T_wr, q_new, ob_i, ob_b, sh_i, sh_f, sh_T, sh_b,
+                 sh_x, verts, pairs, n_robot, margin, frames, W_ob, W_sh, c_sh, c_ob, maybe,
+                 hit):  # fmt: skip
+        return TRAPPED
+    if not edge_free(tp, tT, tc, ta, qi, mu, of, T_wr, near, q_new, ob_i, ob_b, sh_i, sh_f,
+                     sh_T, sh_b, sh_x, verts, pairs, n_robot, margin, resolution, frames,
+                     W_ob, W_sh, c_sh, c_ob, maybe, hit, q_tmp, counter):  # fmt: skip
+        return TRAPPED
+    for j in range(target.shape[0]):
+        tree[t, n, j] = q_new[j]
+    parent[t, n] = i
+    count[t] = n + 1
+    return REACHED if reached else ADVANCED
+
+
+@njit(**_OPTS)
+def rrt_connect(lo, hi, rng_step, iterations, seed, tree, parent, count, state, args,
+                counter):  # fmt: skip
+    """Run up to ``iterations`` RRT-Connect iterations; True when the trees have met.
+
+    ``tree`` (2, cap, dof) holds the start tree (0, root = start) and the goal tree (1);
+    ``parent`` (2, cap), ``count`` (2,). ``state`` (4,) int carries, between chunks, which
+    tree grows next and, once met, the two node indices that join. Samples are uniform in
+    ``[lo, hi]``; ``seed`` >= 0 reseeds numba's generator (the first chunk).
+    """
+    if seed >= 0:
+        np.random.seed(seed)
+    dof = lo.shape[0]
+    q_rand = np.empty(dof)
+    q_new = np.empty(dof)
+    q_tmp = np.empty(dof)
+    for _ in range(iterations):
+        a = state[0]
+        b = 1 - a
+        for j in range(dof):
+            q_rand[j] = lo[j] + np.random.random() * (hi[j] - lo[j])
+        if _extend(tree, parent, count, a, q_rand, rng_step, args, q_new, q_tmp, counter) != TRAPPED:
+            # connect: grow the other tree toward the new node until it arrives or is stuck
+            target = q_new.copy()
+            while True:
+                r = _extend(tree, parent, count, b, target, rng_step, args, q_new, q_tmp,
+                            counter)  # fmt: skip
+                if r != ADVANCED:
+                    break
+            if r == REACHED:
+                state[1] = 1
+                # the join: last node of a, and the node of b that reached it
+                state[2 + a] = count[a] - 1
+                state[2 + b] = count[b] - 1
+                return True
+        state[0] = b
+    return False
+
+
+@njit(**_OPTS)
+def shortcut(path, n, attempts, seed, args, counter):
+    """Random shortcutting of path[:n] (n, dof) in place; returns the new length n.
+
+    Each attempt picks two waypoints and, when the straight edge between them is free,
+    drops the ones between. Then one greedy pass joins each kept waypoint to the farthest
+    one it sees.
+    """
+    (tp, tT, tc, ta, qi, mu, of, T_wr, ob_i, ob_b, sh_i, sh_f, sh_T, sh_b, sh_x, verts,
+     pairs, n_robot, margin, resolution, frames, W_ob, W_sh, c_sh, c_ob, maybe, hit) = args  # fmt: skip
+    if seed >= 0:
+        np.random.seed(seed)
+    q_tmp = np.empty(path.shape[1])
+    for _ in range(attempts):
+        if n <= 2:
+            break
+        i = np.random.randint(0, n)
+        k = np.random.randint(0, n)
+        if i > k:
+            i, k = k, i
+        if k - i < 2:
+            continue
+        if edge_free(tp, tT, tc, ta, qi, mu, of, T_wr, path[i], path[k], ob_i, ob_b, sh_i,
+                     sh_f, sh_T, sh_b, sh_x, verts, pairs, n_robot, margin, resolution,
+                     frames, W_ob, W_sh, c_sh, c_ob, maybe, hit, q_tmp, counter):  # fmt: skip
+            drop = k - i - 1
+            for m in range(k, n):
+                path[m - drop] = path[m]
+            n -= drop
+    # greedy: from each kept waypoint, the farthest one it reaches directly
+    out = 0
+    i = 0
+    while i < n - 1:
+        k = n - 1
+        while k > i + 1:
+            if edge_free(tp, tT, tc, ta, qi, mu, of, T_wr, path[i], path[k], ob_i, ob_b, sh_i,
+                         sh_f, sh_T, sh_b, sh_x, verts, pairs, n_robot, margin, resolution,
+                         frames, W_ob, W_sh, c_sh, c_ob, maybe, hit, q_tmp, counter):  # fmt: skip
+                break
+            k -= 1
+        path[out] = path[i]
+        out += 1
+        i = k
+    path[out] = path[n - 1]
+    return out + 1

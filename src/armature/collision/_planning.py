@@ -1,0 +1,239 @@
+"""Collision-free motion: ``plan_path`` (RRT-Connect + shortcutting) and ``plan_motion``."""
+
+from __future__ import annotations
+
+import time
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from armature._errors import CollisionError, InputError
+from armature.collision._result import PathResult
+from armature.collision._scene import Scene, _margin, _resolution
+
+if TYPE_CHECKING:
+    from armature.trajectory import Trajectory
+
+__all__ = ["plan_motion", "plan_path"]
+
+_CHUNK = 256  # RRT iterations between looks at the clock
+_CAP = 20000  # nodes per tree
+
+
+def _kernels() -> Any:
+    from armature.collision._kernels import _plan
+
+    return _plan
+
+
+def _args(scene: Scene, margin: float, resolution: float) -> tuple[Any, ...]:
+    P = scene._packed()
+    maybe = np.empty((1, 3), dtype=np.int64)
+    hit = np.empty(3, dtype=np.int64)
+    return (*P.args(), P.ob_i, P.ob_b, P.sh_i, P.sh_f, P.sh_T, P.sh_b, P.sh_x, P.verts,
+            P.pairs, P.n_robot, margin, resolution, P.frames, P.W_ob, P.W_sh, P.c_sh, P.c_ob,
+            maybe, hit)  # fmt: skip
+
+
+def _bounds(scene: Scene, q0: NDArray[np.float64]) -> tuple[NDArray[np.float64], ...]:
+    robot = scene.robot
+    lo, hi = robot.lower, robot.upper
+    # an unbounded (continuous) joint: one turn either side of the start
+    lo = np.where(np.isfinite(lo), lo, q0 - np.pi)
+    hi = np.where(np.isfinite(hi), hi, q0 + np.pi)
+    return np.ascontiguousarray(lo), np.ascontiguousarray(hi)
+
+
+def plan_path(
+    scene: Scene,
+    q_start: ArrayLike,
+    q_goal: ArrayLike,
+    *,
+    timeout: float = 1.0,
+    seed: int | None = 0,
+    resolution: float = 0.01,
+    margin: float = 0.0,
+    step: float | None = None,
+    shortcut: int = 200,
+) -> PathResult:
+    """A collision-free joint path from ``q_start`` to ``q_goal`` (RRT-Connect).
+
+    The straight line is tried first; else two trees grow from the ends until they meet
+    (within the joint limits), and the path is shortcut. Edges are checked at joint steps
+    of at most ``resolution``. Non-convex meshes count as their convex hulls here
+    (conservative: a path found is free for the exact geometry too). The answer is a
+    :class:`PathResult` whether or not a path was found, as IK answers.
+
+    Args:
+        scene: The scene.
+        q_start, q_goal: (dof,) configurations within the limits.
+        timeout: [s] wall-clock budget.
+        seed: Random seed (``None``: a fresh one); the same seed gives the same path.
+        resolution: Largest joint step [rad | m] between checked configurations.
+        margin: Clearance [m] every configuration keeps from contact.
+        step: RRT extension length (Euclidean in joint space); default 0.2 of the
+            limits' diagonal, as OMPL's ``range``.
+        shortcut: Shortcutting attempts.
+
+    Returns:
+        The :class:`PathResult`: ``q`` (M, dof), first ``q_start``, last ``q_goal``.
+
+    Raises:
+        InputError: A configuration has the wrong shape, is not finite, or leaves the
+            joint limits; a non-positive timeout, resolution or step.
+    """
+    t0 = time.perf_counter()
+    robot = scene.robot
+    qs = _in_limits(scene, q_start, "q_start")
+    qg = _in_limits(scene, q_goal, "q_goal")
+    resolution = _resolution(resolution)
+    margin = _margin(margin)
+    if not (float(timeout) > 0):
+        raise InputError("timeout", f"expected a positive time [s], got {timeout!r}")
+    K = _kernels()
+    args = _args(scene, margin, resolution)
+    counter = np.zeros(1, dtype=np.int64)
+    empty = np.zeros((0, robot.dof))
+    for q, what in ((qs, "start"), (qg, "goal")):
+        if scene.in_collision(q, margin):
+            hit = scene.contacts(q, margin)
+            pair = f"{hit[0].a} - {hit[0].b}" if hit else "a non-convex mesh's hull"
+            return PathResult(False, empty, f"{what} in collision: {pair}",
+                              time.perf_counter() - t0)  # fmt: skip
+    q_tmp = np.empty(robot.dof)
+    if K.edge_free(*args[:8], qs, qg, *args[8:19], resolution, *args[20:], q_tmp, counter):
+        path = np.vstack([qs, qg])
+        return _done(path, 0, counter, t0)
+    lo, hi = _bounds(scene, qs)
+    if step is None:
+        step = 0.2 * float(np.linalg.norm(hi - lo))
+    if not (float(step) > 0) or not np.isfinite(step):
+        raise InputError("step", f"expected a positive length, got {step!r}")
+    tree = np.zeros((2, _CAP, robot.dof))
+    parent = np.full((2, _CAP), -1, dtype=np.int64)
+    tree[0, 0], tree[1, 0] = qs, qg
+    count = np.ones(2, dtype=np.int64)
+    state = np.zeros(4, dtype=np.int64)
+    rng_seed = int(np.random.SeedSequence(seed).generate_state(1)[0] % (2**31))
+    chunk_seed = rng_seed
+    iterations = 0
+    found = False
+    while time.perf_counter() - t0 < timeout:
+        found = K.rrt_connect(lo, hi, float(step), _CHUNK, chunk_seed, tree, parent, count,
+                              state, args, counter)  # fmt: skip
+        chunk_seed = -1
+        iterations += _CHUNK
+        if found or count.max() >= _CAP:
+            break
+    if not found:
+        reason = "timeout" if count.max() < _CAP else "iterations"
+        return PathResult(False, empty, reason, time.perf_counter() - t0, iterations,
+                          int(counter[0]))  # fmt: skip
+    path = _join(tree, parent, state)
+    n = K.shortcut(path, len(path), int(shortcut), rng_seed, args, counter)
+    return _done(np.ascontiguousarray(path[:n]), iterations, counter, t0)
+
+
+def _join(tree: NDArray[np.float64], parent: NDArray[np.int64], state: NDArray[np.int64]):
+    def chain(t: int, i: int) -> list[NDArray[np.float64]]:
+        out = []
+        while i >= 0:
+            out.append(tree[t, i])
+            i = int(parent[t, i])
+        return out
+
+    a = chain(0, int(state[2]))[::-1]
+    b = chain(1, int(state[3]))
+    # the join: both trees hold the meeting configuration
+    return np.ascontiguousarray(np.vstack(a + b[1:]))
+
+
+def _done(path: NDArray[np.float64], iterations: int, counter: NDArray[np.int64], t0: float):
+    length = float(np.linalg.norm(np.diff(path, axis=0), axis=1).sum())
+    return PathResult(True, path, "", time.perf_counter() - t0, iterations, int(counter[0]),
+                      length)  # fmt: skip
+
+
+def _in_limits(scene: Scene, q: ArrayLike, argument: str) -> NDArray[np.float64]:
+    arr = np.ascontiguousarray(scene._q(q, argument), dtype=np.float64)
+    if arr.ndim != 1:
+        raise InputError(argument, f"expected one configuration of shape ({scene.robot.dof},)")
+    robot = scene.robot
+    bad = np.flatnonzero((arr < robot.lower) | (arr > robot.upper))
+    if len(bad):
+        j = int(bad[0])
+        raise InputError(argument, f"joint {robot.joint_names[j]!r} = {arr[j]:.6g} is outside "
+                         f"[{robot.lower[j]:.6g}, {robot.upper[j]:.6g}]")  # fmt: skip
+    return arr
+
+
+def plan_motion(
+    scene: Scene,
+    q_start: ArrayLike,
+    q_goal: ArrayLike,
+    *,
+    profile: str = "jerk",
+    timeout: float = 1.0,
+    seed: int | None = 0,
+    resolution: float = 0.01,
+    margin: float = 0.0,
+    speed_scale: float = 1.0,
+) -> Trajectory:
+    """A collision-free, time-parameterised motion: planned, shortcut, timed, re-checked.
+
+    Each path segment is timed from rest to rest with ``plan_joint(profile=...)`` within
+    the robot's limits; the *timed* trajectory is then sampled at joint steps of at most
+    ``resolution`` and checked again. A segment whose timed motion leaves its checked
+    straight line and touches (a jerk-limited profile whose joints do not keep one phase)
+    is re-timed as a quintic, which stays exactly on the line.
+
+    Args:
+        scene, q_start, q_goal, timeout, seed, resolution, margin: As :func:`plan_path`.
+        profile: A :func:`~armature.plan_joint` profile (``"jerk"``, ``"quintic"``, ...).
+        speed_scale: Scales the velocity limits (accelerations by its square).
+
+    Returns:
+        The trajectory from ``q_start`` to ``q_goal``.
+
+    Raises:
+        CollisionError: No path was found in time (the reason says why); for a start or goal
+            in collision it names the pair.
+        InputError: As :func:`plan_path`.
+    """
+    from armature.trajectory import concatenate, plan_joint
+
+    res = plan_path(scene, q_start, q_goal, timeout=timeout, seed=seed,
+                    resolution=resolution, margin=margin)  # fmt: skip
+    if not res.success:
+        a, b = _pair_of(res.reason)
+        raise CollisionError(f"no collision-free path ({res.reason})", a=a, b=b)
+    robot = scene.robot
+    kw = {"speed_scale": speed_scale} if speed_scale != 1.0 else {}
+    parts = []
+    for k in range(len(res.q) - 1):
+        seg = plan_joint(robot, res.q[k], res.q[k + 1], profile=profile, **kw)
+        if profile != "quintic" and _timed_hit(scene, seg, resolution, margin):
+            seg = plan_joint(robot, res.q[k], res.q[k + 1], profile="quintic", **kw)
+        parts.append(seg)
+    traj = parts[0] if len(parts) == 1 else concatenate(parts)
+    if _timed_hit(scene, traj, resolution, margin):  # pragma: no cover - a line is checked
+        raise CollisionError("the timed trajectory touches", a="", b="")
+    return traj
+
+
+def _timed_hit(scene: Scene, traj: Any, resolution: float, margin: float) -> bool:
+    # samples at joint steps <= resolution: from a coarse sampling's largest step
+    t = np.linspace(0.0, traj.duration, 64)
+    q, _, _ = traj.sample(t)
+    worst = float(np.abs(np.diff(q, axis=0)).max()) if len(q) > 1 else 0.0
+    n = max(64, int(np.ceil(64 * worst / resolution)) + 1)
+    t = np.linspace(0.0, traj.duration, n)
+    q, _, _ = traj.sample(t)
+    return bool(np.any(scene.in_collision(q, margin)))
+
+
+def _pair_of(reason: str) -> tuple[str, str]:
+    _, _, pair = reason.partition(": ")
+    a, _, b = pair.partition(" - ")
+    return a, b
