@@ -23,6 +23,7 @@ __all__ = ["exact_distance", "point_in_mesh"]
 # an irrational-ish ray direction: a ray along it through a mesh vertex or edge is unlikely
 _RAY = np.array([0.5773502691896258, 0.5773472691896258, 0.5773532691896258])
 _RAY /= np.linalg.norm(_RAY)
+_GJK_TOLERANCE = 1e-9  # [m] as the compiled GJK's (``_gjk.TOL``)
 
 
 def _coal() -> Any:
@@ -42,7 +43,9 @@ def _geometry(s: Shape) -> Any:
         v, f = s.mesh
         g = coal.BVHModelOBBRSS()
         g.beginModel(len(f), len(v))
-        g.addSubModel(np.asarray(v, dtype=np.float64), np.asarray(f, dtype=np.int64))
+        # coal's addSubModel takes std::vectors only; addVertices/addTriangles take arrays
+        g.addVertices(np.ascontiguousarray(v, dtype=np.float64))
+        g.addTriangles(np.ascontiguousarray(f, dtype=np.int64))
         g.endModel()
     elif s.kind == POINT:
         g = coal.Sphere(s.radius)
@@ -123,6 +126,10 @@ def exact_distance(
         pb = np.asarray(c.getNearestPoint2(), dtype=np.float64)
         return min(0.0, float(cres.distance_lower_bound)), pa, pb
     req, res = coal.DistanceRequest(), coal.DistanceResult()
+    # coal's default GJK stop is relative (1e-6 of the squared distance: ~1e-6 m at a
+    # metre); the compiled GJK's is 1e-9 m absolute, and so is this one's
+    req.gjk_tolerance = _GJK_TOLERANCE
+    req.gjk_convergence_criterion_type = coal.GJKConvergenceCriterionType.Absolute
     d = float(coal.distance(ga, ta, gb, tb, req, res))
     pa = np.asarray(res.getNearestPoint1(), dtype=np.float64)
     pb = np.asarray(res.getNearestPoint2(), dtype=np.float64)
