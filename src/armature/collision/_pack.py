@@ -9,6 +9,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 from numpy.typing import NDArray
 
+from armature.collision._kernels._gjk import HULL, SEGMENT
 from armature.collision._shapes import Shape
 
 if TYPE_CHECKING:
@@ -34,6 +35,9 @@ class Pack:
     sh_T: NDArray[np.float64]
     sh_b: NDArray[np.float64]
     sh_x: NDArray[np.int64]
+    px_i: NDArray[np.int64]
+    px_f: NDArray[np.float64]
+    px_T: NDArray[np.float64]
     verts: NDArray[np.float64]
     pairs: NDArray[np.int64]
     n_robot: int
@@ -43,8 +47,10 @@ class Pack:
     frames: NDArray[np.float64]
     W_ob: NDArray[np.float64]
     W_sh: NDArray[np.float64]
+    W_px: NDArray[np.float64]
     c_sh: NDArray[np.float64]
     c_ob: NDArray[np.float64]
+    _S: tuple[Any, ...] | None = None
 
     @property
     def any_inexact(self) -> bool:
@@ -55,9 +61,53 @@ class Pack:
         """The names of checked pair p."""
         return self.names[int(self.pairs[p, 0])], self.names[int(self.pairs[p, 1])]
 
-    def args(self) -> tuple[Any, ...]:
-        """The robot's tree arrays and root pose, as the kernels take them first."""
-        return (*self.tree, self.T_wr)
+    def kernel_args(self) -> tuple[Any, ...]:
+        """The packed scene as the kernels' one tuple argument (see ``_kernels._scene``)."""
+        if self._S is None:
+            self._S = (
+                *self.tree, self.T_wr, self.ob_i, self.ob_b, self.sh_i, self.sh_f, self.sh_T,
+                self.sh_b, self.sh_x, self.px_i, self.px_f, self.px_T, self.verts, self.pairs,
+                self.n_robot, self.frames, self.W_ob, self.W_sh, self.W_px, self.c_sh,
+                self.c_ob,
+            )  # fmt: skip
+        return self._S
+
+
+def proxy(s: Shape) -> tuple[int, float, tuple[float, float, float], NDArray[np.float64]]:
+    """A cheap convex shape holding s: a hull's bounding capsule, else s itself.
+
+    Returns ``(kind, radius, params, T)`` with T the proxy's pose in the owner's frame. The
+    capsule's axis is the hull's principal axis; its radius the farthest vertex from that
+    axis; its segment as short as still holds every vertex. A capsule is convex, so holding
+    the vertices it holds the hull.
+    """
+    if s.kind != HULL or s.hull is None or len(s.hull) < 2:
+        return s.kind, s.radius, s.params, s.T
+    v = s.hull
+    c = v.mean(axis=0)
+    _, _, Vt = np.linalg.svd(v - c, full_matrices=False)
+    ax = Vt[0]
+    t = (v - c) @ ax
+    perp = np.linalg.norm((v - c) - np.outer(t, ax), axis=1)
+    r = float(perp.max()) * (1 + 1e-9) + 1e-12
+    reach = np.sqrt(np.maximum(r * r - perp * perp, 0.0))
+    # vertex i is within r of the segment [a, b] when a <= t_i + reach_i and b >= t_i - reach_i
+    a, b = float(np.min(t + reach)), float(np.max(t - reach))
+    if a > b:  # a single point does: the capsule is a sphere
+        a = b = 0.5 * (a + b)
+    mid, half = 0.5 * (a + b), 0.5 * (b - a)
+    T = np.eye(4)
+    T[:3, :3] = _frame_z(ax)
+    T[:3, 3] = c + mid * ax
+    return SEGMENT, r + s.radius, (half, 0.0, 0.0), s.T @ T
+
+
+def _frame_z(z: NDArray[np.float64]) -> NDArray[np.float64]:
+    # a rotation whose third column is the unit vector z
+    x = np.array([1.0, 0.0, 0.0]) if abs(z[0]) < 0.9 else np.array([0.0, 1.0, 0.0])
+    x = x - z * float(x @ z)
+    x /= np.linalg.norm(x)
+    return np.column_stack([x, np.cross(z, x), z])
 
 
 def _bounding(shapes: Sequence[Shape]) -> tuple[NDArray[np.float64], float]:
@@ -104,30 +154,39 @@ def pack(
     sh_T = np.ascontiguousarray(np.array([s.T[:3] for s, _, _ in rows]).reshape(S, 3, 4))
     sh_b = np.array([(*c, r) for c, r in (s.bounding_sphere() for s, _, _ in rows)])
     sh_x = np.array([0 if s.exact else 1 for s, _, _ in rows], dtype=np.int64)
+    pxs = [proxy(s) for s, _, _ in rows]
+    px_i = np.array([(k, 0, 0) for k, _, _, _ in pxs], dtype=np.int64).reshape(S, 3)
+    px_f = np.array([(r, *p) for _, r, p, _ in pxs], dtype=np.float64).reshape(S, 4)
+    px_T = np.ascontiguousarray(np.array([T[:3] for _, _, _, T in pxs]).reshape(S, 3, 4))
     P = np.array([(index[a], index[b]) for a, b in pairs], dtype=np.int64).reshape(-1, 2)
-    O = len(names)
+    n_obj = len(names)
     W_sh = np.zeros((S, 3, 4))
+    W_px = np.zeros((S, 3, 4))
     c_sh = np.zeros((S, 3))
-    W_ob = np.zeros((O, 3, 4))
-    c_ob = np.zeros((O, 3))
+    W_ob = np.zeros((n_obj, 3, 4))
+    c_ob = np.zeros((n_obj, 3))
     # world objects are posed once: their shapes' poses are already world poses
-    for o in range(len(links), O):
+    for o in range(len(links), n_obj):
         W_ob[o, :, :3] = np.eye(3)
         c_ob[o] = ob_b[o][:3]
         f, c = ob_i[o][1], ob_i[o][2]
         for s in range(f, f + c):
             W_sh[s] = sh_T[s]
+            W_px[s] = px_T[s]
             c_sh[s] = sh_b[s, :3]
     return Pack(
         tree=tree,
         T_wr=T_wr,
-        ob_i=np.array(ob_i, dtype=np.int64).reshape(O, 3),
-        ob_b=np.array(ob_b, dtype=np.float64).reshape(O, 4),
+        ob_i=np.array(ob_i, dtype=np.int64).reshape(n_obj, 3),
+        ob_b=np.array(ob_b, dtype=np.float64).reshape(n_obj, 4),
         sh_i=sh_i,
         sh_f=sh_f,
         sh_T=sh_T,
         sh_b=np.ascontiguousarray(sh_b.reshape(S, 4)),
         sh_x=sh_x,
+        px_i=px_i,
+        px_f=px_f,
+        px_T=px_T,
         verts=np.ascontiguousarray(np.concatenate(verts) if verts else np.zeros((1, 3))),
         pairs=P,
         n_robot=len(links),
@@ -136,6 +195,7 @@ def pack(
         frames=np.zeros((max(len(t.parent), 1), 3, 4)),
         W_ob=W_ob,
         W_sh=W_sh,
+        W_px=W_px,
         c_sh=c_sh,
         c_ob=c_ob,
     )

@@ -27,15 +27,6 @@ def _kernels() -> Any:
     return _plan
 
 
-def _args(scene: Scene, margin: float, resolution: float) -> tuple[Any, ...]:
-    P = scene._packed()
-    maybe = np.empty((1, 3), dtype=np.int64)
-    hit = np.empty(3, dtype=np.int64)
-    return (*P.args(), P.ob_i, P.ob_b, P.sh_i, P.sh_f, P.sh_T, P.sh_b, P.sh_x, P.verts,
-            P.pairs, P.n_robot, margin, resolution, P.frames, P.W_ob, P.W_sh, P.c_sh, P.c_ob,
-            maybe, hit)  # fmt: skip
-
-
 def _bounds(scene: Scene, q0: NDArray[np.float64]) -> tuple[NDArray[np.float64], ...]:
     robot = scene.robot
     lo, hi = robot.lower, robot.upper
@@ -67,7 +58,8 @@ def plan_path(
 
     Args:
         scene: The scene.
-        q_start, q_goal: (dof,) configurations within the limits.
+        q_start: (dof,) start configuration, within the limits.
+        q_goal: (dof,) goal configuration, within the limits.
         timeout: [s] wall-clock budget.
         seed: Random seed (``None``: a fresh one); the same seed gives the same path.
         resolution: Largest joint step [rad | m] between checked configurations.
@@ -92,7 +84,9 @@ def plan_path(
     if not (float(timeout) > 0):
         raise InputError("timeout", f"expected a positive time [s], got {timeout!r}")
     K = _kernels()
-    args = _args(scene, margin, resolution)
+    S = scene._packed().kernel_args()
+    maybe = np.empty((1, 3), dtype=np.int64)
+    hit = np.empty(3, dtype=np.int64)
     counter = np.zeros(1, dtype=np.int64)
     empty = np.zeros((0, robot.dof))
     for q, what in ((qs, "start"), (qg, "goal")):
@@ -102,7 +96,7 @@ def plan_path(
             return PathResult(False, empty, f"{what} in collision: {pair}",
                               time.perf_counter() - t0)  # fmt: skip
     q_tmp = np.empty(robot.dof)
-    if K.edge_free(*args[:8], qs, qg, *args[8:19], resolution, *args[20:], q_tmp, counter):
+    if K.edge_free(S, qs, qg, margin, resolution, maybe, hit, q_tmp, counter):
         path = np.vstack([qs, qg])
         return _done(path, 0, counter, t0)
     lo, hi = _bounds(scene, qs)
@@ -114,24 +108,23 @@ def plan_path(
     parent = np.full((2, _CAP), -1, dtype=np.int64)
     tree[0, 0], tree[1, 0] = qs, qg
     count = np.ones(2, dtype=np.int64)
-    state = np.zeros(4, dtype=np.int64)
+    state = np.zeros(5, dtype=np.int64)
     rng_seed = int(np.random.SeedSequence(seed).generate_state(1)[0] % (2**31))
     chunk_seed = rng_seed
-    iterations = 0
     found = False
     while time.perf_counter() - t0 < timeout:
-        found = K.rrt_connect(lo, hi, float(step), _CHUNK, chunk_seed, tree, parent, count,
-                              state, args, counter)  # fmt: skip
+        found = K.rrt_connect(S, lo, hi, float(step), margin, resolution, _CHUNK, chunk_seed,
+                              tree, parent, count, state, counter)  # fmt: skip
         chunk_seed = -1
-        iterations += _CHUNK
         if found or count.max() >= _CAP:
             break
+    iterations = int(state[1])
     if not found:
         reason = "timeout" if count.max() < _CAP else "iterations"
         return PathResult(False, empty, reason, time.perf_counter() - t0, iterations,
                           int(counter[0]))  # fmt: skip
     path = _join(tree, parent, state)
-    n = K.shortcut(path, len(path), int(shortcut), rng_seed, args, counter)
+    n = K.shortcut(S, path, len(path), int(shortcut), rng_seed, margin, resolution, counter)
     return _done(np.ascontiguousarray(path[:n]), iterations, counter, t0)
 
 
@@ -189,7 +182,14 @@ def plan_motion(
     is re-timed as a quintic, which stays exactly on the line.
 
     Args:
-        scene, q_start, q_goal, timeout, seed, resolution, margin: As :func:`plan_path`.
+        scene: The scene.
+        q_start: (dof,) start configuration, within the limits.
+        q_goal: (dof,) goal configuration, within the limits.
+        timeout: [s] planning budget (as :func:`plan_path`).
+        seed: Random seed (as :func:`plan_path`).
+        resolution: Largest joint step between checked configurations, for the path and
+            for the timed trajectory.
+        margin: Clearance [m] kept from contact.
         profile: A :func:`~armature.plan_joint` profile (``"jerk"``, ``"quintic"``, ...).
         speed_scale: Scales the velocity limits (accelerations by its square).
 

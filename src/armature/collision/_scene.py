@@ -296,17 +296,14 @@ class Scene(StrictAttributes, seal_after_init=True):
         return as_q(self._robot, q, argument)
 
     def _pose(self, P: Pack, q: NDArray[np.float64]) -> None:
-        K = _kernels()
-        K.pose_robot(*P.args(), q, P.ob_i, P.ob_b, P.sh_T, P.sh_b, P.n_robot, P.frames,
-                     P.W_ob, P.W_sh, P.c_sh, P.c_ob)  # fmt: skip
+        _kernels().pose_robot(P.kernel_args(), q)
 
     def _first_hit(self, P: Pack, margin: float) -> tuple[int, int, int] | None:
         """(pair, shape, shape) of a contact within margin at the posed configuration."""
         K = _kernels()
         maybe = np.empty((_MAYBE_ROWS, 3), dtype=np.int64)
         hit = np.empty(3, dtype=np.int64)
-        st = K.check(P.ob_i, P.ob_b, P.sh_i, P.sh_f, P.sh_b, P.sh_x, P.verts, P.pairs,
-                     float(margin), P.W_sh, P.c_sh, P.c_ob, maybe, hit)  # fmt: skip
+        st = K.check(P.kernel_args(), float(margin), maybe, hit)
         if st == K.HIT:
             return int(hit[0]), int(hit[1]), int(hit[2])
         if st == K.FREE:
@@ -335,8 +332,7 @@ class Scene(StrictAttributes, seal_after_init=True):
         while True:
             out = np.empty((cap, 4))
             wit = np.empty((cap, 6))
-            n = K.distances(P.ob_i, P.ob_b, P.sh_i, P.sh_f, P.sh_b, P.verts, P.pairs,
-                            float(cutoff), P.W_sh, P.c_sh, P.c_ob, out, wit)  # fmt: skip
+            n = K.distances(P.kernel_args(), float(cutoff), out, wit)
             if n <= cap:
                 return out[:n], wit[:n]
             cap = n
@@ -369,10 +365,7 @@ class Scene(StrictAttributes, seal_after_init=True):
         K = _kernels()
         status = np.empty(len(arr), dtype=np.int64)
         if len(arr):
-            K.check_batch(*P.args(), np.ascontiguousarray(arr), P.ob_i, P.ob_b, P.sh_i,
-                          P.sh_f, P.sh_T, P.sh_b, P.sh_x, P.verts, P.pairs, P.n_robot,
-                          margin, P.frames, P.W_ob, P.W_sh, P.c_sh, P.c_ob,
-                          status)  # fmt: skip
+            K.check_batch(P.kernel_args(), np.ascontiguousarray(arr), margin, status)
         out = status == K.HIT
         for k in np.flatnonzero(status == K.MAYBE):
             self._pose(P, arr[k])

@@ -32,6 +32,7 @@ __all__ = [
     "POINT",
     "SEGMENT",
     "gjk",
+    "work",
 ]
 
 POINT = 0
@@ -47,40 +48,46 @@ TOL = 1e-9
 _TINY = 1e-30
 
 
+def work() -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The work arrays :func:`gjk` takes: ``W`` (12, 9), ``lam`` (10,), ``out`` (6,)."""
+    return np.empty((12, 9)), np.empty(10), np.empty(6)
+
+
 @njit(**_OPTS)
-def support(kind, first, count, p, verts, T, dx, dy, dz, out):
-    """World point of the core of one shape farthest along (dx, dy, dz) into out (3,)."""
+def support(Ik, F, T, r, verts, dx, dy, dz, out, o):
+    """World point of the core of shape r (rows of Ik, F, T) farthest along d into out[o]."""
+    kind = Ik[r, 0]
     # the direction in the shape's frame: R^T d
-    lx = T[0, 0] * dx + T[1, 0] * dy + T[2, 0] * dz
-    ly = T[0, 1] * dx + T[1, 1] * dy + T[2, 1] * dz
-    lz = T[0, 2] * dx + T[1, 2] * dy + T[2, 2] * dz
+    lx = T[r, 0, 0] * dx + T[r, 1, 0] * dy + T[r, 2, 0] * dz
+    ly = T[r, 0, 1] * dx + T[r, 1, 1] * dy + T[r, 2, 1] * dz
+    lz = T[r, 0, 2] * dx + T[r, 1, 2] * dy + T[r, 2, 2] * dz
     sx = 0.0
     sy = 0.0
     sz = 0.0
     if kind == SEGMENT:
-        sz = p[1] if lz >= 0.0 else -p[1]
+        sz = F[r, 1] if lz >= 0.0 else -F[r, 1]
     elif kind == BOX:
-        sx = p[1] if lx >= 0.0 else -p[1]
-        sy = p[2] if ly >= 0.0 else -p[2]
-        sz = p[3] if lz >= 0.0 else -p[3]
+        sx = F[r, 1] if lx >= 0.0 else -F[r, 1]
+        sy = F[r, 2] if ly >= 0.0 else -F[r, 2]
+        sz = F[r, 3] if lz >= 0.0 else -F[r, 3]
     elif kind == CYLINDER:
         n = math.sqrt(lx * lx + ly * ly)
         if n > 0.0:
-            sx = p[1] * lx / n
-            sy = p[1] * ly / n
-        sz = p[2] if lz >= 0.0 else -p[2]
+            sx = F[r, 1] * lx / n
+            sy = F[r, 1] * ly / n
+        sz = F[r, 2] if lz >= 0.0 else -F[r, 2]
     elif kind == HULL:
         best = -np.inf
-        for i in range(first, first + count):
+        for i in range(Ik[r, 1], Ik[r, 1] + Ik[r, 2]):
             d = verts[i, 0] * lx + verts[i, 1] * ly + verts[i, 2] * lz
             if d > best:
                 best = d
                 sx = verts[i, 0]
                 sy = verts[i, 1]
                 sz = verts[i, 2]
-    out[0] = T[0, 0] * sx + T[0, 1] * sy + T[0, 2] * sz + T[0, 3]
-    out[1] = T[1, 0] * sx + T[1, 1] * sy + T[1, 2] * sz + T[1, 3]
-    out[2] = T[2, 0] * sx + T[2, 1] * sy + T[2, 2] * sz + T[2, 3]
+    out[o, 0] = T[r, 0, 0] * sx + T[r, 0, 1] * sy + T[r, 0, 2] * sz + T[r, 0, 3]
+    out[o, 1] = T[r, 1, 0] * sx + T[r, 1, 1] * sy + T[r, 1, 2] * sz + T[r, 1, 3]
+    out[o, 2] = T[r, 2, 0] * sx + T[r, 2, 1] * sy + T[r, 2, 2] * sz + T[r, 2, 3]
 
 
 @njit(**_OPTS)
@@ -211,13 +218,11 @@ def _best_edge(W, lam):
             bi = i
             bj = j
             bt = t
-    tmp = np.empty((2, 9))
     for k in range(9):
-        tmp[0, k] = W[bi, k]
-        tmp[1, k] = W[bj, k]
-    for k in range(9):
-        W[0, k] = tmp[0, k]
-        W[1, k] = tmp[1, k]
+        a = W[bi, k]
+        b = W[bj, k]
+        W[0, k] = a
+        W[1, k] = b
     lam[0] = 1.0 - bt
     lam[1] = bt
     return 2
@@ -253,21 +258,24 @@ def _volume(W):
     ady = W[3, 1] - W[0, 1]
     adz = W[3, 2] - W[0, 2]
     return (
-        adx * (aby * acz - abz * acy) + ady * (abz * acx - abx * acz) + adz * (abx * acy - aby * acx)
+        adx * (aby * acz - abz * acy)
+        + ady * (abz * acx - abx * acz)
+        + adz * (abx * acy - aby * acx)
     )
 
 
 @njit(**_OPTS)
 def _tetra(W, lam):
     # Ericson 5.1.6: the origin is inside unless it lies outside some face; then the closest
-    # point is on one of the faces it lies outside of
+    # point is on one of the faces it lies outside of. W (10, 9) and lam (10,) hold the
+    # simplex in rows 0-3 and scratch for a face (4-6) and the best face (7-9)
     faces = ((0, 1, 2, 3), (0, 2, 3, 1), (0, 3, 1, 2), (1, 3, 2, 0))
     best = np.inf
     bn = -1
-    bw = np.empty((3, 9))
-    bl = np.zeros(3)
-    tw = np.empty((3, 9))
-    tl = np.zeros(3)
+    tw = W[4:7]
+    tl = lam[4:7]
+    bw = W[7:10]
+    bl = lam[7:10]
     inside = True
     # a flat tetrahedron (the new point in the plane of the triangle) says nothing of
     # inside: then every face is a candidate
@@ -310,42 +318,50 @@ def _tetra(W, lam):
 
 
 @njit(**_OPTS)
-def gjk(ia, fa, Ta, ib, fb, Tb, verts, margin, want_distance, W, lam, out):
-    """Distance between two sphere-swept convex shapes (see the module doc).
+def gjk(Ia, Fa, Ta, a, Ib, Fb, Tb, b, verts, margin, want_distance, W, lam, out):
+    """Distance between shape a (row a of Ia, Fa, Ta) and shape b (see the module doc).
 
     Args:
-        ia, ib: int rows ``(kind, first, count)`` of shapes a and b.
-        fa, fb: float rows ``(radius, p0, p1, p2)``.
-        Ta, Tb: (3, 4) world poses.
+        Ia: (S, 3) int rows ``(kind, first, count)``; shape a is row ``a``.
+        Fa: (S, 4) float rows ``(radius, p0, p1, p2)``.
+        Ta: (S, 3, 4) world poses.
+        a: Shape a's row.
+        Ib: As Ia, for shape b.
+        Fb: As Fa, for shape b.
+        Tb: As Ta, for shape b.
+        b: Shape b's row.
         verts: (V, 3) hull vertices of every shape.
         margin: [m] with ``want_distance`` false, stop as soon as the distance is known to
             be above ``margin`` (returns a lower bound above it) or at most ``margin``.
         want_distance: iterate to the exact distance.
-        W: (4, 9) work simplex (Minkowski point, point on a, point on b); lam: (4,) work.
+        W: (12, 9) work: the simplex (Minkowski point, point on a, point on b) and scratch
+            (see :func:`work`).
+        lam: (10,) work: barycentric weights.
         out: (6,) the witness points on a and b (world), written when the distance is.
 
     Returns:
         The distance [m] (cores' distance minus both radii); ``<= 0`` in contact. While
         the cores overlap it is ``-(ra + rb)`` (no penetration depth for them).
     """
-    r = fa[0] + fb[0]
-    ka, kb = ia[0], ib[0]
-    # start from the centres' difference: a point of the Minkowski difference
-    vx = Ta[0, 3] - Tb[0, 3]
-    vy = Ta[1, 3] - Tb[1, 3]
-    vz = Ta[2, 3] - Tb[2, 3]
+    ra = Fa[a, 0]
+    rb = Fb[b, 0]
+    r = ra + rb
+    if Ia[a, 0] <= SEGMENT and Ib[b, 0] <= SEGMENT:
+        return _segments(Fa, Ta, a, Fb, Tb, b, out) - r
+    # start from the centres' difference: a direction into the Minkowski difference
+    vx = Ta[a, 0, 3] - Tb[b, 0, 3]
+    vy = Ta[a, 1, 3] - Tb[b, 1, 3]
+    vz = Ta[a, 2, 3] - Tb[b, 2, 3]
     if vx * vx + vy * vy + vz * vz <= _TINY:
         vx = 1.0
-    sa = np.empty(3)
-    sb = np.empty(3)
     n = 0
     upper = np.inf
     for _ in range(_MAX_ITER):
-        support(ka, ia[1], ia[2], fa, verts, Ta, -vx, -vy, -vz, sa)
-        support(kb, ib[1], ib[2], fb, verts, Tb, vx, vy, vz, sb)
-        wx = sa[0] - sb[0]
-        wy = sa[1] - sb[1]
-        wz = sa[2] - sb[2]
+        support(Ia, Fa, Ta, a, verts, -vx, -vy, -vz, W, 10)
+        support(Ib, Fb, Tb, b, verts, vx, vy, vz, W, 11)
+        wx = W[10, 0] - W[11, 0]
+        wy = W[10, 1] - W[11, 1]
+        wz = W[10, 2] - W[11, 2]
         vv = vx * vx + vy * vy + vz * vz
         vw = vx * wx + vy * wy + vz * wz
         nv = math.sqrt(vv)
@@ -359,12 +375,12 @@ def gjk(ia, fa, Ta, ib, fb, Tb, verts, margin, want_distance, W, lam, out):
         W[n, 0] = wx
         W[n, 1] = wy
         W[n, 2] = wz
-        W[n, 3] = sa[0]
-        W[n, 4] = sa[1]
-        W[n, 5] = sa[2]
-        W[n, 6] = sb[0]
-        W[n, 7] = sb[1]
-        W[n, 8] = sb[2]
+        W[n, 3] = W[10, 0]
+        W[n, 4] = W[10, 1]
+        W[n, 5] = W[10, 2]
+        W[n, 6] = W[11, 0]
+        W[n, 7] = W[11, 1]
+        W[n, 8] = W[11, 2]
         n = _closest(W, n + 1, lam)
         if n == 0:
             return -r
@@ -402,12 +418,12 @@ def gjk(ia, fa, Ta, ib, fb, Tb, verts, margin, want_distance, W, lam, out):
         ux = vx / d
         uy = vy / d
         uz = vz / d
-        pax -= fa[0] * ux
-        pay -= fa[0] * uy
-        paz -= fa[0] * uz
-        pbx += fb[0] * ux
-        pby += fb[0] * uy
-        pbz += fb[0] * uz
+        pax -= ra * ux
+        pay -= ra * uy
+        paz -= ra * uz
+        pbx += rb * ux
+        pby += rb * uy
+        pbz += rb * uz
     out[0] = pax
     out[1] = pay
     out[2] = paz
@@ -415,3 +431,80 @@ def gjk(ia, fa, Ta, ib, fb, Tb, verts, margin, want_distance, W, lam, out):
     out[4] = pby
     out[5] = pbz
     return d - r
+
+
+@njit(**_OPTS)
+def _segments(Fa, Ta, a, Fb, Tb, b, out):
+    # closest points of two segments (a point is a segment of length 0): Ericson 5.1.9
+    ha = Fa[a, 1]
+    hb = Fb[b, 1]
+    # a's segment: p1 + s d1, s in [0, 1]; the z axis of its pose, centred
+    d1x = 2 * ha * Ta[a, 0, 2]
+    d1y = 2 * ha * Ta[a, 1, 2]
+    d1z = 2 * ha * Ta[a, 2, 2]
+    p1x = Ta[a, 0, 3] - 0.5 * d1x
+    p1y = Ta[a, 1, 3] - 0.5 * d1y
+    p1z = Ta[a, 2, 3] - 0.5 * d1z
+    d2x = 2 * hb * Tb[b, 0, 2]
+    d2y = 2 * hb * Tb[b, 1, 2]
+    d2z = 2 * hb * Tb[b, 2, 2]
+    p2x = Tb[b, 0, 3] - 0.5 * d2x
+    p2y = Tb[b, 1, 3] - 0.5 * d2y
+    p2z = Tb[b, 2, 3] - 0.5 * d2z
+    rx = p1x - p2x
+    ry = p1y - p2y
+    rz = p1z - p2z
+    A = d1x * d1x + d1y * d1y + d1z * d1z
+    E = d2x * d2x + d2y * d2y + d2z * d2z
+    f = d2x * rx + d2y * ry + d2z * rz
+    s = 0.0
+    t = 0.0
+    if A <= _TINY and E <= _TINY:
+        pass
+    elif A <= _TINY:
+        t = min(max(f / E, 0.0), 1.0)
+    else:
+        c = d1x * rx + d1y * ry + d1z * rz
+        if E <= _TINY:
+            s = min(max(-c / A, 0.0), 1.0)
+        else:
+            bb = d1x * d2x + d1y * d2y + d1z * d2z
+            den = A * E - bb * bb
+            if den > 1e-300:
+                s = min(max((bb * f - c * E) / den, 0.0), 1.0)
+            t = (bb * s + f) / E
+            if t < 0.0:
+                t = 0.0
+                s = min(max(-c / A, 0.0), 1.0)
+            elif t > 1.0:
+                t = 1.0
+                s = min(max((bb - c) / A, 0.0), 1.0)
+    cax = p1x + s * d1x
+    cay = p1y + s * d1y
+    caz = p1z + s * d1z
+    cbx = p2x + t * d2x
+    cby = p2y + t * d2y
+    cbz = p2z + t * d2z
+    dx = cax - cbx
+    dy = cay - cby
+    dz = caz - cbz
+    d = math.sqrt(dx * dx + dy * dy + dz * dz)
+    ra = Fa[a, 0]
+    rb = Fb[b, 0]
+    if d > 0.0:
+        ux = dx / d
+        uy = dy / d
+        uz = dz / d
+        cax -= ra * ux
+        cay -= ra * uy
+        caz -= ra * uz
+        cbx += rb * ux
+        cby += rb * uy
+        cbz += rb * uz
+    out[0] = cax
+    out[1] = cay
+    out[2] = caz
+    out[3] = cbx
+    out[4] = cby
+    out[5] = cbz
+    return d

@@ -26,19 +26,14 @@ REACHED = 2
 
 
 @njit(**_OPTS)
-def valid(tp, tT, tc, ta, qi, mu, of, T_wr, q, ob_i, ob_b, sh_i, sh_f, sh_T, sh_b, sh_x,
-          verts, pairs, n_robot, margin, frames, W_ob, W_sh, c_sh, c_ob, maybe, hit):  # fmt: skip
+def valid(S, q, margin, maybe, hit):
     """True when configuration q is free of contact within ``margin`` [m]."""
-    pose_robot(tp, tT, tc, ta, qi, mu, of, T_wr, q, ob_i, ob_b, sh_T, sh_b, n_robot, frames,
-               W_ob, W_sh, c_sh, c_ob)  # fmt: skip
-    return check(ob_i, ob_b, sh_i, sh_f, sh_b, sh_x, verts, pairs, margin, W_sh, c_sh, c_ob,
-                 maybe, hit) == FREE  # fmt: skip
+    pose_robot(S, q)
+    return check(S, margin, maybe, hit) == FREE
 
 
 @njit(**_OPTS)
-def edge_free(tp, tT, tc, ta, qi, mu, of, T_wr, qa, qb, ob_i, ob_b, sh_i, sh_f, sh_T, sh_b,
-              sh_x, verts, pairs, n_robot, margin, resolution, frames, W_ob, W_sh, c_sh, c_ob,
-              maybe, hit, q, counter):  # fmt: skip
+def edge_free(S, qa, qb, margin, resolution, maybe, hit, q, counter):
     """Whether the straight joint-space edge qa -> qb (ends excluded) is free.
 
     Checked at ``n = ceil(max |qb - qa| / resolution)`` steps, in bisection order (the
@@ -51,7 +46,7 @@ def edge_free(tp, tT, tc, ta, qi, mu, of, T_wr, qa, qb, ob_i, ob_b, sh_i, sh_f, 
     n = int(math.ceil(span / resolution))
     if n <= 1:
         return True
-    # bisection order over the inner points 1..n-1: levels of halving step
+    # bisection order over the inner points 1..n-1: odd multiples of each halving step
     step = 1
     while step < n:
         step *= 2
@@ -64,9 +59,7 @@ def edge_free(tp, tT, tc, ta, qi, mu, of, T_wr, qa, qb, ob_i, ob_b, sh_i, sh_f, 
                 for j in range(dof):
                     q[j] = qa[j] + s * (qb[j] - qa[j])
                 counter[0] += 1
-                if not valid(tp, tT, tc, ta, qi, mu, of, T_wr, q, ob_i, ob_b, sh_i, sh_f,
-                             sh_T, sh_b, sh_x, verts, pairs, n_robot, margin, frames, W_ob,
-                             W_sh, c_sh, c_ob, maybe, hit):  # fmt: skip
+                if not valid(S, q, margin, maybe, hit):
                     return False
             k += half
         step = half
@@ -89,10 +82,9 @@ def _nearest(nodes, n, q):
 
 
 @njit(**_OPTS)
-def _extend(tree, parent, count, t, target, rng_step, args, q_new, q_tmp, counter):
+def _extend(S, tree, parent, count, t, target, rng_step, margin, resolution, maybe, hit,
+            q_new, q_tmp, counter):  # fmt: skip
     # one step of tree t toward target: TRAPPED, ADVANCED or REACHED (q_new is added)
-    (tp, tT, tc, ta, qi, mu, of, T_wr, ob_i, ob_b, sh_i, sh_f, sh_T, sh_b, sh_x, verts,
-     pairs, n_robot, margin, resolution, frames, W_ob, W_sh, c_sh, c_ob, maybe, hit) = args  # fmt: skip
     n = count[t]
     if n >= tree.shape[1]:
         return TRAPPED
@@ -108,13 +100,9 @@ def _extend(tree, parent, count, t, target, rng_step, args, q_new, q_tmp, counte
     for j in range(target.shape[0]):
         q_new[j] = near[j] + s * (target[j] - near[j])
     counter[0] += 1
-    if not valid(tp, tT, tc, ta, qi, mu, of, T_wr, q_new, ob_i, ob_b, sh_i, sh_f, sh_T, sh_b,
-                 sh_x, verts, pairs, n_robot, margin, frames, W_ob, W_sh, c_sh, c_ob, maybe,
-                 hit):  # fmt: skip
+    if not valid(S, q_new, margin, maybe, hit):
         return TRAPPED
-    if not edge_free(tp, tT, tc, ta, qi, mu, of, T_wr, near, q_new, ob_i, ob_b, sh_i, sh_f,
-                     sh_T, sh_b, sh_x, verts, pairs, n_robot, margin, resolution, frames,
-                     W_ob, W_sh, c_sh, c_ob, maybe, hit, q_tmp, counter):  # fmt: skip
+    if not edge_free(S, near, q_new, margin, resolution, maybe, hit, q_tmp, counter):
         return TRAPPED
     for j in range(target.shape[0]):
         tree[t, n, j] = q_new[j]
@@ -124,14 +112,14 @@ def _extend(tree, parent, count, t, target, rng_step, args, q_new, q_tmp, counte
 
 
 @njit(**_OPTS)
-def rrt_connect(lo, hi, rng_step, iterations, seed, tree, parent, count, state, args,
-                counter):  # fmt: skip
+def rrt_connect(S, lo, hi, rng_step, margin, resolution, iterations, seed, tree, parent,
+                count, state, counter):  # fmt: skip
     """Run up to ``iterations`` RRT-Connect iterations; True when the trees have met.
 
     ``tree`` (2, cap, dof) holds the start tree (0, root = start) and the goal tree (1);
-    ``parent`` (2, cap), ``count`` (2,). ``state`` (4,) int carries, between chunks, which
-    tree grows next and, once met, the two node indices that join. Samples are uniform in
-    ``[lo, hi]``; ``seed`` >= 0 reseeds numba's generator (the first chunk).
+    ``parent`` (2, cap), ``count`` (2,). ``state`` (5,) int carries, between chunks, which
+    tree grows next, the iterations run, and once met the two node indices that join.
+    Samples are uniform in ``[lo, hi]``; ``seed`` >= 0 reseeds numba's generator.
     """
     if seed >= 0:
         np.random.seed(seed)
@@ -139,42 +127,49 @@ def rrt_connect(lo, hi, rng_step, iterations, seed, tree, parent, count, state, 
     q_rand = np.empty(dof)
     q_new = np.empty(dof)
     q_tmp = np.empty(dof)
+    target = np.empty(dof)
+    maybe = np.empty((1, 3), dtype=np.int64)
+    hit = np.empty(3, dtype=np.int64)
     for _ in range(iterations):
+        state[1] += 1
         a = state[0]
         b = 1 - a
         for j in range(dof):
             q_rand[j] = lo[j] + np.random.random() * (hi[j] - lo[j])
-        if _extend(tree, parent, count, a, q_rand, rng_step, args, q_new, q_tmp, counter) != TRAPPED:
+        r = _extend(S, tree, parent, count, a, q_rand, rng_step, margin, resolution, maybe,
+                    hit, q_new, q_tmp, counter)  # fmt: skip
+        if r != TRAPPED:
             # connect: grow the other tree toward the new node until it arrives or is stuck
-            target = q_new.copy()
+            for j in range(dof):
+                target[j] = q_new[j]
             while True:
-                r = _extend(tree, parent, count, b, target, rng_step, args, q_new, q_tmp,
-                            counter)  # fmt: skip
+                r = _extend(S, tree, parent, count, b, target, rng_step, margin, resolution,
+                            maybe, hit, q_new, q_tmp, counter)  # fmt: skip
                 if r != ADVANCED:
                     break
             if r == REACHED:
-                state[1] = 1
-                # the join: last node of a, and the node of b that reached it
+                # the join: the last node of a, and the node of b that reached it
                 state[2 + a] = count[a] - 1
                 state[2 + b] = count[b] - 1
+                state[4] = 1
                 return True
         state[0] = b
     return False
 
 
 @njit(**_OPTS)
-def shortcut(path, n, attempts, seed, args, counter):
+def shortcut(S, path, n, attempts, seed, margin, resolution, counter):
     """Random shortcutting of path[:n] (n, dof) in place; returns the new length n.
 
     Each attempt picks two waypoints and, when the straight edge between them is free,
     drops the ones between. Then one greedy pass joins each kept waypoint to the farthest
     one it sees.
     """
-    (tp, tT, tc, ta, qi, mu, of, T_wr, ob_i, ob_b, sh_i, sh_f, sh_T, sh_b, sh_x, verts,
-     pairs, n_robot, margin, resolution, frames, W_ob, W_sh, c_sh, c_ob, maybe, hit) = args  # fmt: skip
     if seed >= 0:
         np.random.seed(seed)
     q_tmp = np.empty(path.shape[1])
+    maybe = np.empty((1, 3), dtype=np.int64)
+    hit = np.empty(3, dtype=np.int64)
     for _ in range(attempts):
         if n <= 2:
             break
@@ -184,9 +179,7 @@ def shortcut(path, n, attempts, seed, args, counter):
             i, k = k, i
         if k - i < 2:
             continue
-        if edge_free(tp, tT, tc, ta, qi, mu, of, T_wr, path[i], path[k], ob_i, ob_b, sh_i,
-                     sh_f, sh_T, sh_b, sh_x, verts, pairs, n_robot, margin, resolution,
-                     frames, W_ob, W_sh, c_sh, c_ob, maybe, hit, q_tmp, counter):  # fmt: skip
+        if edge_free(S, path[i], path[k], margin, resolution, maybe, hit, q_tmp, counter):
             drop = k - i - 1
             for m in range(k, n):
                 path[m - drop] = path[m]
@@ -197,9 +190,7 @@ def shortcut(path, n, attempts, seed, args, counter):
     while i < n - 1:
         k = n - 1
         while k > i + 1:
-            if edge_free(tp, tT, tc, ta, qi, mu, of, T_wr, path[i], path[k], ob_i, ob_b, sh_i,
-                         sh_f, sh_T, sh_b, sh_x, verts, pairs, n_robot, margin, resolution,
-                         frames, W_ob, W_sh, c_sh, c_ob, maybe, hit, q_tmp, counter):  # fmt: skip
+            if edge_free(S, path[i], path[k], margin, resolution, maybe, hit, q_tmp, counter):
                 break
             k -= 1
         path[out] = path[i]

@@ -25,7 +25,7 @@ import math
 import numpy as np
 from numba import njit
 
-from armature.collision._kernels._gjk import gjk
+from armature.collision._kernels._gjk import HULL, gjk
 
 __all__ = ["FREE", "HIT", "MAYBE", "check", "check_batch", "distances", "pose_robot"]
 
@@ -87,41 +87,55 @@ def _tree_fk(parent, T_fixed, code, axis, qidx, mult, offset, q, out):
 
 
 @njit(**_OPTS)
-def _compose(A, B, out):
-    # out (3, 4) = A (3, 4) * B (3, 4), both as rigid transforms
+def _compose(A, i, B, j, out, k):
+    # out[k] (3, 4) = A[i] (3, 4) * B[j] (3, 4), as rigid transforms; rows, not views: a
+    # view costs reference counting, more than the product
     for a in range(3):
         for b in range(4):
-            acc = A[a, 3] if b == 3 else 0.0
+            acc = A[i, a, 3] if b == 3 else 0.0
             for c in range(3):
-                acc += A[a, c] * B[c, b]
-            out[a, b] = acc
+                acc += A[i, a, c] * B[j, c, b]
+            out[k, a, b] = acc
 
 
 @njit(**_OPTS)
-def _centre(T, b, out):
-    out[0] = T[0, 0] * b[0] + T[0, 1] * b[1] + T[0, 2] * b[2] + T[0, 3]
-    out[1] = T[1, 0] * b[0] + T[1, 1] * b[1] + T[1, 2] * b[2] + T[1, 3]
-    out[2] = T[2, 0] * b[0] + T[2, 1] * b[1] + T[2, 2] * b[2] + T[2, 3]
+def _centre(T, i, bs, j, out, k):
+    for a in range(3):
+        out[k, a] = (
+            T[i, a, 0] * bs[j, 0] + T[i, a, 1] * bs[j, 1] + T[i, a, 2] * bs[j, 2] + T[i, a, 3]
+        )
+
+
+# the packed scene, as one tuple argument (see Pack.kernel_args):
+# (tree_p, tree_T, tree_c, tree_a, qidx, mult, offset, T_wr, ob_i, ob_b, sh_i, sh_f, sh_T,
+#  sh_b, sh_x, px_i, px_f, px_T, verts, pairs, n_robot, frames, W_ob, W_sh, W_px, c_sh, c_ob)
 
 
 @njit(**_OPTS)
-def pose_robot(tree_p, tree_T, tree_c, tree_a, qidx, mult, offset, T_wr, q,
-               ob_i, ob_b, sh_T, sh_b, n_robot, frames, W_ob, W_sh, c_sh, c_ob):  # fmt: skip
-    """World poses of the first ``n_robot`` objects (the robot's links) and their shapes."""
+def pose_robot(S, q):
+    """World poses of the robot's objects (the first ``n_robot``), shapes and proxies."""
+    (tree_p, tree_T, tree_c, tree_a, qidx, mult, offset, T_wr, ob_i, ob_b, _, _, sh_T, sh_b,
+     _, _, _, px_T, _, _, n_robot, frames, W_ob, W_sh, W_px, c_sh, c_ob) = S  # fmt: skip
     if tree_p.shape[0]:
         _tree_fk(tree_p, tree_T, tree_c, tree_a, qidx, mult, offset, q, frames)
     for o in range(n_robot):
         seg = ob_i[o, 0]
         if seg >= 0:
-            _compose(T_wr, frames[seg], W_ob[o])
+            for a in range(3):
+                for b in range(4):
+                    acc = T_wr[a, 3] if b == 3 else 0.0
+                    for c in range(3):
+                        acc += T_wr[a, c] * frames[seg, c, b]
+                    W_ob[o, a, b] = acc
         else:
             for a in range(3):
                 for b in range(4):
                     W_ob[o, a, b] = T_wr[a, b]
-        _centre(W_ob[o], ob_b[o], c_ob[o])
+        _centre(W_ob, o, ob_b, o, c_ob, o)
         for s in range(ob_i[o, 1], ob_i[o, 1] + ob_i[o, 2]):
-            _compose(W_ob[o], sh_T[s], W_sh[s])
-            _centre(W_sh[s], sh_b[s], c_sh[s])
+            _compose(W_ob, o, sh_T, s, W_sh, s)
+            _compose(W_ob, o, px_T, s, W_px, s)
+            _centre(W_sh, s, sh_b, s, c_sh, s)
 
 
 @njit(**_OPTS)
@@ -134,8 +148,7 @@ def _far(c, i, j, ri, rj, margin):
 
 
 @njit(**_OPTS)
-def check(ob_i, ob_b, sh_i, sh_f, sh_b, sh_x, verts, pairs, margin, W_sh, c_sh, c_ob,
-          maybe, hit):  # fmt: skip
+def check(S, margin, maybe, hit):
     """Whether any checked pair is within ``margin`` [m] at the posed configuration.
 
     Returns ``FREE``, ``HIT`` (``hit`` = (pair, shape a, shape b) of the first contact of
@@ -143,8 +156,10 @@ def check(ob_i, ob_b, sh_i, sh_f, sh_b, sh_x, verts, pairs, margin, W_sh, c_sh, 
     their (pair, shape, shape) rows fill ``maybe`` (the count is ``hit[0]``, capped at its
     length) for the exact mesh check.
     """
-    W = np.empty((4, 9))
-    lam = np.empty(4)
+    (_, _, _, _, _, _, _, _, ob_i, ob_b, sh_i, sh_f, _, sh_b, sh_x, px_i, px_f, _, verts,
+     pairs, _, _, _, W_sh, W_px, c_sh, c_ob) = S  # fmt: skip
+    W = np.empty((12, 9))
+    lam = np.empty(10)
     wit = np.empty(6)
     n_maybe = 0
     for p in range(pairs.shape[0]):
@@ -156,8 +171,14 @@ def check(ob_i, ob_b, sh_i, sh_f, sh_b, sh_x, verts, pairs, margin, W_sh, c_sh, 
             for sb in range(ob_i[ob, 1], ob_i[ob, 1] + ob_i[ob, 2]):
                 if _far(c_sh, sa, sb, sh_b[sa, 3], sh_b[sb, 3], margin):
                     continue
-                d = gjk(sh_i[sa], sh_f[sa], W_sh[sa], sh_i[sb], sh_f[sb], W_sh[sb], verts,
-                        margin, False, W, lam, wit)  # fmt: skip
+                # the proxies (a hull's bounding capsule) first: cheap, and they hold the shape
+                if sh_i[sa, 0] == HULL or sh_i[sb, 0] == HULL:
+                    d = gjk(px_i, px_f, W_px, sa, px_i, px_f, W_px, sb, verts, margin, False, W,
+                            lam, wit)  # fmt: skip
+                    if d > margin:
+                        continue
+                d = gjk(sh_i, sh_f, W_sh, sa, sh_i, sh_f, W_sh, sb, verts, margin, False, W,
+                        lam, wit)  # fmt: skip
                 if d > margin:
                     continue
                 if sh_x[sa] == 0 and sh_x[sb] == 0:
@@ -175,30 +196,27 @@ def check(ob_i, ob_b, sh_i, sh_f, sh_b, sh_x, verts, pairs, margin, W_sh, c_sh, 
 
 
 @njit(**_OPTS)
-def check_batch(tree_p, tree_T, tree_c, tree_a, qidx, mult, offset, T_wr, Q, ob_i, ob_b,
-                sh_i, sh_f, sh_T, sh_b, sh_x, verts, pairs, n_robot, margin, frames, W_ob,
-                W_sh, c_sh, c_ob, status):  # fmt: skip
+def check_batch(S, Q, margin, status):
     """:func:`check` of every row of Q (N, dof) into status (N,)."""
     maybe = np.empty((1, 3), dtype=np.int64)
     hit = np.empty(3, dtype=np.int64)
     for k in range(Q.shape[0]):
-        pose_robot(tree_p, tree_T, tree_c, tree_a, qidx, mult, offset, T_wr, Q[k], ob_i, ob_b,
-                   sh_T, sh_b, n_robot, frames, W_ob, W_sh, c_sh, c_ob)  # fmt: skip
-        status[k] = check(ob_i, ob_b, sh_i, sh_f, sh_b, sh_x, verts, pairs, margin, W_sh,
-                          c_sh, c_ob, maybe, hit)  # fmt: skip
+        pose_robot(S, Q[k])
+        status[k] = check(S, margin, maybe, hit)
 
 
 @njit(**_OPTS)
-def distances(ob_i, ob_b, sh_i, sh_f, sh_b, verts, pairs, cutoff, W_sh, c_sh, c_ob, out,
-              wit):  # fmt: skip
+def distances(S, cutoff, out, wit):
     """Distance of every shape pair of the checked pairs whose spheres are within cutoff.
 
     Writes rows ``(pair, shape a, shape b, distance)`` into out (K, 4) and their witness
     points into wit (K, 6); returns the number of rows (capped at K, counted beyond).
     Pairs whose bounding spheres are farther apart than ``cutoff`` [m] are skipped.
     """
-    W = np.empty((4, 9))
-    lam = np.empty(4)
+    (_, _, _, _, _, _, _, _, ob_i, ob_b, sh_i, sh_f, _, sh_b, _, _, _, _, verts, pairs, _, _,
+     _, W_sh, _, c_sh, c_ob) = S  # fmt: skip
+    W = np.empty((12, 9))
+    lam = np.empty(10)
     w6 = np.empty(6)
     n = 0
     for p in range(pairs.shape[0]):
@@ -210,8 +228,8 @@ def distances(ob_i, ob_b, sh_i, sh_f, sh_b, verts, pairs, cutoff, W_sh, c_sh, c_
             for sb in range(ob_i[ob, 1], ob_i[ob, 1] + ob_i[ob, 2]):
                 if _far(c_sh, sa, sb, sh_b[sa, 3], sh_b[sb, 3], cutoff):
                     continue
-                d = gjk(sh_i[sa], sh_f[sa], W_sh[sa], sh_i[sb], sh_f[sb], W_sh[sb], verts,
-                        0.0, True, W, lam, w6)  # fmt: skip
+                d = gjk(sh_i, sh_f, W_sh, sa, sh_i, sh_f, W_sh, sb, verts, 0.0, True, W, lam,
+                        w6)  # fmt: skip
                 if n < out.shape[0]:
                     out[n, 0] = p
                     out[n, 1] = sa
