@@ -1,9 +1,10 @@
 """The ``armature`` command: a thin face over the public API.
 
-Subcommands: ``info``, ``fk``, ``jacobian``, ``ik``, ``analyze``, ``plan``, ``demo``,
-``view``, ``reach``, ``run``, ``warmup``. Bad input — an armature error, a usage error, a
-file that cannot be read — prints one line (``armature: error: ...``, no traceback) and
-exits with status 2; a failed solve (or no closed form, for ``analyze``) exits 1.
+Subcommands: ``info``, ``fk``, ``jacobian``, ``ik``, ``analyze``, ``plan``, ``check``,
+``demo``, ``view``, ``reach``, ``run``, ``warmup``. Bad input — an armature error, a usage
+error, a file that cannot be read — prints one line (``armature: error: ...``, no
+traceback) and exits with status 2; a failed solve (or no closed form, for ``analyze``; a
+configuration in collision, for ``check``; no collision-free motion, for ``plan``) exits 1.
 """
 
 from __future__ import annotations
@@ -34,6 +35,7 @@ def _parser() -> argparse.ArgumentParser:
     from armature import __version__
     from armature.cli import (
         _analyze,
+        _check,
         _demo,
         _ik,
         _info,
@@ -51,7 +53,7 @@ def _parser() -> argparse.ArgumentParser:
     )
     p.add_argument("--version", action="version", version=f"armature {__version__}")
     sub = p.add_subparsers(dest="command", required=True, metavar="COMMAND")
-    for mod in (_info, _kin, _ik, _analyze, _plan, _demo, _run, _view, _reach, _warmup):
+    for mod in (_info, _kin, _ik, _analyze, _plan, _check, _demo, _run, _view, _reach, _warmup):
         mod.register(sub)
     return p
 
