@@ -11,12 +11,17 @@ Node layout, for a robot shown under the root ``/puma``::
     /puma/link3/collision_0    collision mesh (hidden until the toggle)
     /puma/link3/axes           link frame axes (toggle)
     /puma/link3/joint_axis     the axis of the joint that moves link3 (toggle)
+    /puma/__scene__/table_0    a collision scene's obstacle (Viewer.show_scene), in the
+                               frame robot.fk reports poses in, as the scene checks it
+
+Links and obstacles in contact are drawn in :data:`CONTACT_RGB` (:meth:`RobotScene.highlight`,
+:meth:`ObstacleNodes.highlight`): only the meshes whose state changed are sent.
 """
 
 from __future__ import annotations
 
 import warnings
-from collections.abc import Sequence
+from collections.abc import Iterable, Sequence
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
@@ -27,12 +32,24 @@ from armature.spatial import rotation_to_quat
 if TYPE_CHECKING:
     from armature.model import Robot
 
-__all__ = ["GHOST_RGBA", "RobotScene", "pose_args", "robot_reach"]
+__all__ = [
+    "CONTACT_RGB",
+    "GHOST_RGBA",
+    "OBSTACLE_RGB",
+    "ObstacleNodes",
+    "RobotScene",
+    "pose_args",
+    "robot_reach",
+]
 
 #: Colour and opacity of a ghost robot (another IK solution): a faint cold tint, far from
 #: the chosen robot's own solid colours, so seven overlapping ghosts still read as ghosts.
 GHOST_RGBA = (0.45, 0.62, 0.95, 0.10)
 _JOINT_AXIS_RGB = (0.95, 0.25, 0.60)
+#: Colour of a link or an obstacle in contact (0-255).
+CONTACT_RGB = (230, 30, 30)
+#: Colour of a collision scene's obstacles (0-255): a cool grey, apart from the robot's.
+OBSTACLE_RGB = (140, 155, 175)
 
 
 def pose_args(T: NDArray[np.float64]) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
@@ -81,6 +98,9 @@ class RobotScene:
         wxyz, pos = pose_args(T_world_base)
         self.root_node = server.scene.add_frame(root, show_axes=False, wxyz=wxyz, position=pos)
         self.nodes: dict[str, Any] = {}
+        self._by_link: dict[str, list[Any]] = {}  # link -> its mesh handles (both kinds)
+        self._colour: dict[int, Any] = {}  # id(handle) -> its own colour
+        self.highlighted: frozenset[str] = frozenset()
         poses = self._poses(q)
         for link in self.links:
             wxyz, pos = pose_args(poses[link])
@@ -108,25 +128,28 @@ class RobotScene:
             k = counts.get(part.link, 0)
             counts[part.link] = k + 1
             rgba = GHOST_RGBA if self.ghost else part.rgba
-            handles.append(
-                self.server.scene.add_mesh_simple(
-                    f"{self.root}/{part.link}/{kind}_{k}",
-                    vertices=part.vertices,
-                    faces=part.faces,
-                    color=tuple(float(c) for c in rgba[:3]),
-                    opacity=None if rgba[3] >= 1.0 else float(rgba[3]),
-                    # a ghost shows its front faces only (its inner faces would double
-                    # its density) and is flat-lit in two tones: no highlights, no depth
-                    # cues to compete with the chosen robot's shading
-                    side="front" if self.ghost or rgba[3] >= 1.0 else "double",
-                    material="toon3" if self.ghost else "standard",
-                    # no light casts shadows in the viewer (see Viewer._light): a shadow
-                    # pass would render the scene again per cascade, every frame
-                    cast_shadow=False,
-                    receive_shadow=False,
-                    visible=visible,
-                )
+            h = self.server.scene.add_mesh_simple(
+                f"{self.root}/{part.link}/{kind}_{k}",
+                vertices=part.vertices,
+                faces=part.faces,
+                color=tuple(float(c) for c in rgba[:3]),
+                opacity=None if rgba[3] >= 1.0 else float(rgba[3]),
+                # a ghost shows its front faces only (its inner faces would double
+                # its density) and is flat-lit in two tones: no highlights, no depth
+                # cues to compete with the chosen robot's shading
+                side="front" if self.ghost or rgba[3] >= 1.0 else "double",
+                material="toon3" if self.ghost else "standard",
+                # no light casts shadows in the viewer (see Viewer._light): a shadow
+                # pass would render the scene again per cascade, every frame
+                cast_shadow=False,
+                receive_shadow=False,
+                visible=visible,
             )
+            handles.append(h)
+            self._by_link.setdefault(part.link, []).append(h)
+            self._colour[id(h)] = h.color
+            if part.link in self.highlighted:
+                h.color = CONTACT_RGB
         return handles
 
     def _add_axes(self) -> list[Any]:
@@ -199,6 +222,20 @@ class RobotScene:
         for h in self.joint_axes:
             h.visible = on
 
+    def highlight(self, links: Iterable[str]) -> None:
+        """Draw ``links`` in :data:`CONTACT_RGB`, the others in their own colours.
+
+        Visual and collision meshes alike; only the links whose state changes are sent.
+        """
+        new = frozenset(links)
+        if new == self.highlighted:
+            return
+        old, self.highlighted = self.highlighted, new
+        with self.server.atomic():
+            for link in old ^ new:
+                for h in self._by_link.get(link, ()):
+                    h.color = CONTACT_RGB if link in new else self._colour[id(h)]
+
     def set_visible(self, on: bool) -> None:
         """Show or hide the whole robot (its root node)."""
         self.root_node.visible = on
@@ -222,3 +259,107 @@ class RobotScene:
     def remove(self) -> None:
         """Remove the robot's nodes from the scene."""
         self.root_node.remove()
+
+
+class ObstacleNodes:
+    """The obstacles of a collision scene, drawn under a robot's root node.
+
+    One mesh per shape (boxes, spheres, cylinders, capsules, meshes: a non-convex mesh as
+    its triangles, a convex one as its hull), one point cloud per point-cloud object, all
+    placed once: a scene's objects do not move with q.
+
+    Args:
+        server: The viser server.
+        scene: The :class:`armature.collision.Scene`.
+        root: The robot's root node name, e.g. ``"/panda"``.
+    """
+
+    def __init__(self, server: Any, scene: Any, root: str) -> None:
+        self.server = server
+        self.root = f"{root}/__scene__"
+        self.handles: dict[str, list[Any]] = {}
+        self._colour: dict[int, Any] = {}
+        self.highlighted: frozenset[str] = frozenset()
+        with server.atomic():
+            for name in scene.objects:
+                self.handles[name] = self._add(name, scene.shapes(name))
+
+    def _add(self, name: str, shapes: Sequence[Any]) -> list[Any]:
+        from armature.collision._kernels._gjk import POINT
+
+        safe = "".join(c if c.isalnum() or c in "_.-" else "_" for c in name)
+        if len(shapes) > 1 and all(sh.kind == POINT for sh in shapes):
+            pts = np.array([sh.T[:3, 3] for sh in shapes], dtype=np.float32)
+            h = self.server.scene.add_point_cloud(
+                f"{self.root}/{safe}", points=pts, colors=OBSTACLE_RGB,
+                point_size=2.0 * float(shapes[0].radius), point_shape="circle",
+            )  # fmt: skip
+            self._colour[id(h)] = OBSTACLE_RGB
+            return [h]
+        out = []
+        for k, sh in enumerate(shapes):
+            v, f = shape_mesh(sh)
+            h = self.server.scene.add_mesh_simple(
+                f"{self.root}/{safe}_{k}", vertices=v, faces=f, color=OBSTACLE_RGB,
+                side="double", cast_shadow=False, receive_shadow=False,
+            )  # fmt: skip
+            self._colour[id(h)] = h.color
+            out.append(h)
+        return out
+
+    def highlight(self, names: Iterable[str]) -> None:
+        """Draw the objects ``names`` in :data:`CONTACT_RGB` (others in their colour)."""
+        new = frozenset(n for n in names if n in self.handles)
+        if new == self.highlighted:
+            return
+        old, self.highlighted = self.highlighted, new
+        with self.server.atomic():
+            for name in old ^ new:
+                for h in self.handles[name]:
+                    rgb = CONTACT_RGB if name in new else self._colour[id(h)]
+                    if hasattr(h, "point_size"):  # a point cloud: one colour per point
+                        h.colors = np.tile(np.array(rgb, dtype=np.uint8), (len(h.points), 1))
+                    else:
+                        h.color = rgb
+
+    def remove(self) -> None:
+        """Remove the obstacles' nodes."""
+        with self.server.atomic():
+            for hs in self.handles.values():
+                for h in hs:
+                    h.remove()
+        self.handles.clear()
+
+
+def shape_mesh(shape: Any) -> tuple[NDArray[np.float32], NDArray[np.uint32]]:
+    """A triangle mesh of one collision :class:`~armature.collision.Shape`, world frame.
+
+    Returns:
+        ``(vertices (V, 3), faces (F, 3))``: the shape at its pose ``shape.T``. A swept
+        radius on a box, cylinder or hull is drawn as the core grown by it (no rounding).
+    """
+    from armature.collision._kernels._gjk import BOX, CYLINDER, POINT, SEGMENT
+
+    tm = _trimesh()
+    p0, p1, p2 = shape.params
+    r = float(shape.radius)
+    if shape.kind == POINT:
+        m = tm.creation.icosphere(subdivisions=2, radius=r)
+    elif shape.kind == SEGMENT:
+        m = tm.creation.capsule(height=2 * p0, radius=r, count=[24, 12])
+    elif shape.kind == BOX:
+        m = tm.creation.box(extents=2 * (np.array([p0, p1, p2]) + r))
+    elif shape.kind == CYLINDER:
+        m = tm.creation.cylinder(radius=p0 + r, height=2 * (p1 + r), sections=32)
+    elif shape.mesh is not None:
+        m = tm.Trimesh(vertices=shape.mesh[0], faces=shape.mesh[1], process=False)
+    else:
+        m = tm.convex.convex_hull(np.asarray(shape.hull, dtype=np.float64))
+    v = np.asarray(m.vertices, dtype=np.float64) @ shape.T[:3, :3].T + shape.T[:3, 3]
+    return v.astype(np.float32), np.asarray(m.faces, dtype=np.uint32)
+
+
+def _trimesh() -> Any:
+    from armature._extras import require
+
+    return require("trimesh", "viz", "drawing collision scenes")

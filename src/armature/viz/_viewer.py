@@ -28,7 +28,7 @@ from armature.viz._ikdrag import IKDrag
 from armature.viz._panel import JointPanel, Toggles
 from armature.viz._playback import Playback
 from armature.viz._samples import samples_of
-from armature.viz._scene import RobotScene, robot_reach
+from armature.viz._scene import ObstacleNodes, RobotScene, robot_reach
 
 if TYPE_CHECKING:
     from armature.model import Robot
@@ -69,6 +69,9 @@ class _Shown:
     panel_time: float = -np.inf  # when the panel was last brought up to date (monotonic)
     panel_dirty: bool = False  # q moved since then (a throttled stream frame)
     streaming: bool = False  # a playback or a follower moves it: the IK target is hidden
+    collision_scene: Any = None  # an armature.collision.Scene checked at every q shown
+    obstacles: ObstacleNodes | None = None
+    contacts: list[Any] = field(default_factory=list)  # its contacts at q
 
 
 class Viewer:
@@ -79,6 +82,7 @@ class Viewer:
         viewer = am.viz.Viewer(am.models.puma560(), port=0)
         print(viewer.url)              # open it in a browser
         viewer.show(q); viewer.play(traj); viewer.follow(arm)
+        viewer.show_scene(scene)       # a collision scene: obstacles, links in contact red
         viewer.close()                 # or use it as a context manager
 
     The page has one slider per joint (moving the robot by FK), toggles for collision
@@ -97,6 +101,8 @@ class Viewer:
         q: Initial joint positions [rad | m], shape (dof,); default ``robot.q_zero``
             clipped into the limits.
         package_roots: Folders for ``package://`` mesh URIs (as for ``Robot.from_urdf``).
+        scene: An :class:`armature.collision.Scene` of ``robot`` to draw and check, as
+            :meth:`show_scene` (with ``robot=None``, its robot is shown).
 
     Raises:
         ArmatureError: viser is not installed (names the extra to install).
@@ -112,6 +118,7 @@ class Viewer:
         frames: bool = False,
         q: ArrayLike | None = None,
         package_roots: Sequence[str | Path] = (),
+        scene: Any = None,
     ) -> None:
         viser = _viser()
         if not isinstance(port, int) or not 0 <= port <= 65535:
@@ -137,8 +144,10 @@ class Viewer:
         self.server.gui.main_panel.dock_right()
         self.toggles = Toggles(self.server, collision=collision, frames=frames,
                                on_change=self._toggled)  # fmt: skip
+        if robot is None and scene is not None:
+            robot = getattr(scene, "robot", None)
         if robot is not None:
-            self.add_robot(robot, q=q)
+            self.add_robot(robot, q=q, scene=scene)
 
     def _light(self) -> None:
         # viser's defaults are an HDRI environment map (image-based PBR lighting, whose
@@ -219,6 +228,7 @@ class Viewer:
         name: str | None = None,
         base: ArrayLike | None = None,
         q: ArrayLike | None = None,
+        scene: Any = None,
     ) -> str:
         """Show another robot (its own root node, sliders and IK target).
 
@@ -228,12 +238,13 @@ class Viewer:
             base: ``T_world_base``, shape (4, 4) [m]: where its root node sits in the
                 world; default identity.
             q: Initial joint positions [rad | m], shape (dof,).
+            scene: A collision scene of this robot to draw and check (:meth:`show_scene`).
 
         Returns:
             The name it is shown under.
 
         Raises:
-            InputError: The name is taken or malformed, or base / q is malformed.
+            InputError: The name is taken or malformed, or base / q / scene is malformed.
         """
         from armature.model import Robot as _Robot
 
@@ -247,12 +258,14 @@ class Viewer:
             raise InputError("name", f"a robot named {name!r} is already shown")
         T = np.eye(4) if base is None else _pose(base, "base")
         q0 = self._initial_q(robot, q)
+        if scene is not None:
+            _check_scene(scene, robot, name)
         with self._lock:
-            scene = RobotScene(self.server, robot, f"/{name}", T, q0,
+            nodes = RobotScene(self.server, robot, f"/{name}", T, q0,
                                package_roots=self._package_roots)  # fmt: skip
-            scene.show_collision(self._show_collision)
-            scene.show_frames(self._show_frames)
-            scene.show_joint_axes(self._show_joint_axes)
+            nodes.show_collision(self._show_collision)
+            nodes.show_frames(self._show_frames)
+            nodes.show_joint_axes(self._show_joint_axes)
 
             def slid(qs: NDArray[np.float64], _n: str = name) -> None:
                 self._apply(_n, qs, source="slider")
@@ -261,11 +274,13 @@ class Viewer:
                 self._apply(_n, qs, source="ik")
 
             panel = JointPanel(self.server, name, robot, q0, slid)
-            entry = _Shown(name, robot, T, q0, scene, panel, None)
+            entry = _Shown(name, robot, T, q0, nodes, panel, None)
             if robot.tip_link is not None:
-                entry.drag = IKDrag(self.server, scene, lambda: entry.q.copy(), solved,
+                entry.drag = IKDrag(self.server, nodes, lambda: entry.q.copy(), solved,
                                     panel.set_status)  # fmt: skip
             self._shown[name] = entry
+            if scene is not None:
+                self._attach_scene(entry, scene)
             self._status(entry)
             if len(self._shown) == 1:
                 self._aim_camera(robot, T, q0)
@@ -353,6 +368,8 @@ class Viewer:
         with e.lock:
             e.q = np.array(q, dtype=np.float64)
             e.scene.set_q(e.q)
+            if e.collision_scene is not None:
+                self._check_contacts(e)
             now = time.monotonic()
             if source in ("play", "follow") and not e.streaming:
                 # the next frame would overwrite a drag anyway, and the gizmo (arrows,
@@ -382,6 +399,8 @@ class Viewer:
             e.drag.place_at(e.q)
             e.drag.hide_ghosts()
             self._status(e)
+        elif e.drag is None and e.collision_scene is not None:
+            self._status(e)  # a tree: its status line only lists the contacts
 
     def _flush(self, name: str) -> None:
         """Bring the panel up to the robot's q after throttled stream frames."""
@@ -399,10 +418,14 @@ class Viewer:
     def _status(self, e: _Shown) -> None:
         if e.robot.tip_link is None:
             leaves = ", ".join(e.robot.leaves)
-            e.panel.set_status(f"a tree ({leaves}): view it with a tip for IK")
-            return
-        w = float(e.robot.manipulability(e.q))
-        e.panel.set_status(f"manipulability {w:.4g}")
+            text = f"a tree ({leaves}): view it with a tip for IK"
+        else:
+            text = f"manipulability {float(e.robot.manipulability(e.q)):.4g}"
+        if e.contacts:
+            pairs = ", ".join(f"{c.a} - {c.b}" for c in e.contacts[:3])
+            more = f" (+{len(e.contacts) - 3})" if len(e.contacts) > 3 else ""
+            text += f"; in contact: {pairs}{more}"
+        e.panel.set_status(text)
 
     def _toggled(self, collision: bool, frames: bool, joint_axes: bool) -> None:
         self._show_collision, self._show_frames = collision, frames
@@ -428,6 +451,63 @@ class Viewer:
             self.toggles.frames.value = bool(frames)
         if joint_axes is not None:
             self.toggles.joint_axes.value = bool(joint_axes)
+
+    # ------------------------------------------------------------------ collisions
+    def show_scene(self, scene: Any, *, robot: str | None = None) -> None:
+        """Draw a collision scene's obstacles with a robot and highlight contacts.
+
+        The obstacles are drawn in the robot's base frame (as the scene checks them), under
+        its root node. At every configuration shown from then on (``show``, sliders, IK,
+        playback, following) the scene is checked and the links and obstacles in contact
+        (:meth:`Scene.contacts <armature.collision.Scene.contacts>`) are drawn red. The
+        check costs one compiled ``in_collision`` per frame; contacts are listed, and
+        meshes recoloured, only when it finds one. Call again after changing the scene
+        (objects added, moved or removed); ``scene=None`` takes it away.
+
+        Args:
+            scene: An :class:`armature.collision.Scene` of the robot, or ``None``.
+            robot: Which robot (needed when several are shown).
+
+        Raises:
+            InputError: Not a Scene, or a scene of another robot (other joints or links).
+        """
+        e = self._entry(robot)
+        if scene is not None:
+            _check_scene(scene, e.robot, e.name)
+        with self._lock, e.lock:
+            if e.obstacles is not None:
+                e.obstacles.remove()
+                e.obstacles = None
+            if scene is None:
+                e.collision_scene, e.contacts = None, []
+                e.scene.highlight(())
+            else:
+                self._attach_scene(e, scene)
+            self._status(e)
+
+    def _attach_scene(self, e: _Shown, scene: Any) -> None:
+        e.collision_scene = scene
+        e.obstacles = ObstacleNodes(self.server, scene, e.scene.root)
+        self._check_contacts(e)
+
+    def _check_contacts(self, e: _Shown) -> None:
+        sc = e.collision_scene
+        # the compiled yes/no check is a few microseconds; the contact list (every pair's
+        # distance) only when it says yes
+        e.contacts = sc.contacts(e.q) if sc.in_collision(e.q) else []
+        names = {n for c in e.contacts for n in (c.a, c.b)}
+        e.scene.highlight(n for n in names if n in e.scene.nodes)
+        if e.obstacles is not None:
+            e.obstacles.highlight(names)
+
+    def contacts(self, robot: str | None = None) -> list[Any]:
+        """The contacts of the robot's collision scene at the configuration shown.
+
+        Returns:
+            :class:`armature.collision.Contact` items, closest first; ``[]`` when free or
+            without a scene.
+        """
+        return list(self._entry(robot).contacts)
 
     # ------------------------------------------------------------------ IK
     def solve_ik(self, T_target: ArrayLike, *, robot: str | None = None) -> Any:
@@ -587,6 +667,20 @@ def _q(robot: Robot, q: ArrayLike) -> NDArray[np.float64]:
     if not np.all(np.isfinite(a)):
         raise InputError("q", "must be finite")
     return a
+
+
+def _check_scene(scene: Any, robot: Robot, name: str) -> None:
+    from armature.collision import Scene
+
+    if not isinstance(scene, Scene):
+        raise InputError("scene", f"expected an armature.collision.Scene, got "
+                                  f"{type(scene).__name__}")  # fmt: skip
+    other = scene.robot
+    if other is robot:
+        return
+    if other.joint_names != robot.joint_names or tuple(other.links) != tuple(robot.links):
+        raise InputError("scene", f"a scene of {other.name} ({list(other.joint_names)}), not of"
+                                  f" {name} ({list(robot.joint_names)})")  # fmt: skip
 
 
 def _pose(T: ArrayLike, argument: str) -> NDArray[np.float64]:
