@@ -1,0 +1,262 @@
+"""Collision benchmark: armature's Scene vs Pinocchio + coal and python-fcl, one run.
+
+Same URDF collision meshes (Panda: convex, checked as hulls; UR5: non-convex, hull-culled
+then decided by coal's triangles), the same five primitives (a table, a ball, a post, a
+shelf, a pipe), the same checked pairs (``scene.pairs``), the same random configurations
+within the limits. For each robot it measures
+
+* check throughput, configurations per second, self + scene, answer "any contact?":
+  armature ``scene.in_collision(Q)`` on an (N, dof) batch and ``scene.in_collision(q)``
+  one call at a time; Pinocchio ``updateGeometryPlacements`` + ``computeCollisions`` (stop
+  at the first contact) per configuration; python-fcl ``fcl.collide`` per pair, its
+  placements from ``robot.fk_all`` (python-fcl has no kinematics);
+* agreement: configurations where coal finds a contact we do not (missed), where we find
+  one coal does not (extra: a hull's reach, under 0.4 mm on the Panda, or one shape inside
+  another, which coal's surface checks do not see), and the largest |distance - coal's| on
+  the free configurations.
+
+Timing: each repeat runs every method once on the same configurations, order rotated; the
+table gives the best repeat (the least disturbed) and ratios to armature's batch.
+
+    python benchmarks/bench_collision.py                 # a minute or two
+    python benchmarks/bench_collision.py --quick         # smoke
+    python benchmarks/bench_collision.py --out benchmarks/results/collision.md
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+import time
+import warnings
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+sys.path.insert(0, str(ROOT))
+from _env import environment, markdown_env  # noqa: E402
+
+import armature as am  # noqa: E402
+from tests.collision._reference import (  # noqa: E402  (the tests' Pinocchio twin)
+    PANDA,
+    PANDA_SRDF,
+    UR5,
+    UR5_SRDF,
+    PinReference,
+    tabletop,
+)
+
+RESULTS = Path(__file__).resolve().parent / "results" / "collision.md"
+
+
+def _fcl_side(scene: Any, ref: PinReference) -> Any:
+    """A python-fcl check of the same geometry (the meshes from Pinocchio's coal models)."""
+    try:
+        import fcl  # type: ignore[import-not-found]
+    except ImportError:
+        return None
+    import coal
+
+    geoms: list[tuple[str, Any, np.ndarray, bool]] = []
+    for i, g in enumerate(ref.gmodel.geometryObjects):
+        c = g.geometry
+        if isinstance(c, coal.BVHModelBase):
+            import trimesh
+
+            mesh = trimesh.load(g.meshPath, force="mesh")
+            v = np.asarray(mesh.vertices, dtype=np.float64) * np.asarray(g.meshScale)
+            t = np.asarray(mesh.faces, dtype=np.int32)
+            m = fcl.BVHModel()
+            m.beginModel(len(v), len(t))
+            m.addSubModel(v, t)
+            m.endModel()
+            f = m
+        elif isinstance(c, coal.Box):
+            f = fcl.Box(*(2 * np.asarray(c.halfSide)))
+        elif isinstance(c, coal.Sphere):
+            f = fcl.Sphere(c.radius)
+        elif isinstance(c, coal.Cylinder):
+            f = fcl.Cylinder(c.radius, 2 * c.halfLength)
+        elif isinstance(c, coal.Capsule):
+            f = fcl.Capsule(c.radius, 2 * c.halfLength)
+        else:
+            raise TypeError(type(c))
+        owner = ref.owner[i]
+        world = owner in scene.objects
+        # the geometry's pose in its link's frame (Pinocchio's placement is in the joint's)
+        geoms.append(
+            (owner, fcl.CollisionObject(f, fcl.Transform()), g.placement.homogeneous, world)
+        )
+    frame_of_joint = {}
+    for i, g in enumerate(ref.gmodel.geometryObjects):
+        if not geoms[i][3]:
+            fr = ref.model.frames[g.parentFrame]
+            frame_of_joint[i] = np.linalg.inv(fr.placement.homogeneous) @ g.placement.homogeneous
+    for _, obj, T, world in geoms:
+        if world:
+            obj.setTransform(fcl.Transform(T[:3, :3], T[:3, 3]))
+    pairs = [(p.first, p.second) for p in ref.gmodel.collisionPairs]
+    robot = scene.robot
+
+    def check(q: np.ndarray) -> bool:
+        frames = robot.fk_all(q)
+        for i, (owner, obj, _, world) in enumerate(geoms):
+            if not world:
+                T = frames[owner] @ frame_of_joint[i]
+                obj.setTransform(fcl.Transform(T[:3, :3], T[:3, 3]))
+        req, res = fcl.CollisionRequest(), fcl.CollisionResult()
+        for i, j in pairs:
+            if fcl.collide(geoms[i][1], geoms[j][1], req, res):
+                return True
+        return False
+
+    return check
+
+
+def run(name: str, urdf: Path, srdf: Path, base: str, n: int, repeats: int) -> dict[str, Any]:
+    robot = am.Robot.from_urdf(urdf, srdf=srdf, package_roots=[ROOT / "tests/robots/packages"])
+    scene = am.Scene(robot)
+    obstacles = tabletop(0.85)
+    for ob in obstacles:
+        ob.add_to(scene)
+    scene.allow(base, "table")
+    ref = PinReference(urdf, scene, obstacles)
+    pin = ref.pin
+    Q = np.random.default_rng(0).uniform(robot.lower, robot.upper, (n, robot.dof))
+    Qp = [ref.q(q) for q in Q]
+    fcl_check = _fcl_side(scene, ref)
+
+    def ours_batch() -> Any:
+        return scene.in_collision(Q)
+
+    def ours_single() -> Any:
+        return np.array([scene.in_collision(q) for q in Q])
+
+    def pinocchio() -> Any:
+        out = np.empty(n, dtype=bool)
+        for k, qp in enumerate(Qp):
+            pin.updateGeometryPlacements(ref.model, ref.data, ref.gmodel, ref.gdata, qp)
+            out[k] = pin.computeCollisions(ref.gmodel, ref.gdata, True)
+        return out
+
+    def fcl_loop() -> Any:
+        return np.array([fcl_check(q) for q in Q])
+
+    methods = {
+        "armature batch": ours_batch,
+        "armature single": ours_single,
+        "pinocchio+coal": pinocchio,
+    }
+    if fcl_check is not None:
+        methods["python-fcl"] = fcl_loop
+    answers = {k: f() for k, f in methods.items()}  # warm-up and answers
+    best = {k: np.inf for k in methods}
+    names = list(methods)
+    for r in range(repeats):
+        for k in names[r % len(names) :] + names[: r % len(names)]:
+            t = time.perf_counter()
+            methods[k]()
+            best[k] = min(best[k], time.perf_counter() - t)
+    # agreement with coal, pair by pair
+    missed = extra = 0
+    for q in Q:
+        mine = {(c.a, c.b) for c in scene.contacts(q)}
+        theirs = ref.collisions(q)
+        missed += bool(theirs - mine)
+        extra += bool(mine - theirs)
+    free = Q[~answers["armature batch"]][:100]
+    err = max(abs(scene.distance(q) - min(ref.distances(q).values())) for q in free)
+    return {
+        "robot": name,
+        "n": n,
+        "pairs": len(scene.pairs),
+        "colliding": int(answers["armature batch"].sum()),
+        "rate": {k: n / best[k] for k in methods},
+        "same": {k: bool(np.array_equal(answers[k], answers["armature batch"])) for k in methods},
+        "missed": missed,
+        "extra": extra,
+        "dist_err": err,
+        "n_free": len(free),
+        "fcl": fcl_check is not None,
+    }
+
+
+def markdown(rows: list[dict[str, Any]], env: dict[str, Any]) -> str:
+    out = [
+        "# Collision checking: armature vs Pinocchio + coal, python-fcl",
+        "",
+        markdown_env(env),
+        "",
+    ]
+    out += [
+        "Same URDF collision meshes, the same 5 primitives, the same checked pairs, the same",
+        "random configurations within limits. Throughput: configurations per second, self +",
+        "scene, best of the repeats; ratio = armature batch / peer. `same`: the same boolean",
+        "answer as armature's batch on every configuration.",
+        "",
+        "| robot | pairs | configs (colliding) | method | configs/s | armature batch / this "
+        "| same |",
+        "|---|---|---|---|---|---|---|",
+    ]
+    for r in rows:
+        base = r["rate"]["armature batch"]
+        for k, v in r["rate"].items():
+            out.append(
+                f"| {r['robot']} | {r['pairs']} | {r['n']} ({r['colliding']}) | {k} | {v:,.0f} "
+                f"| {base / v:.1f}x | {'yes' if r['same'][k] else 'NO'} |"
+            )
+    out += [
+        "",
+        "## Agreement with coal",
+        "",
+        "| robot | configs with a missed contact | configs with an extra contact "
+        "| max abs distance error (free configs) |",
+        "|---|---|---|---|",
+    ]
+    for r in rows:
+        out.append(
+            f"| {r['robot']} | {r['missed']} | {r['extra']} "
+            f"| {r['dist_err']:.2e} m ({r['n_free']} configs) |"
+        )
+    out += [
+        "",
+        "An extra contact is one coal does not report: the Panda's convex meshes are checked as",
+        "their hulls (which reach at most 0.38 mm beyond the mesh), and coal's triangle checks",
+        "do not see one shape wholly inside a mesh (the UR5's wrist box inside its arm links),",
+        "which armature's parity test does. Known kernel bug (see tests/collision/test_scene.py",
+        "`test_offset_collision_origin_is_not_culled`): shapes with an offset collision origin",
+        "can be culled wrongly; the figures above carry it.",
+        "",
+        "## Planning vs OMPL",
+        "",
+        "(to come: RRT-Connect on tabletop problems for the Panda and UR5 vs OMPL's RRT-Connect",
+        "with a coal validity checker, same problems, same edge resolution)",
+        "",
+    ]
+    if not all(r["fcl"] for r in rows):
+        out.insert(5, "python-fcl is not installed: its column is missing.\n")
+    return "\n".join(out)
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    ap.add_argument("--quick", action="store_true")
+    ap.add_argument("--out", type=Path)
+    a = ap.parse_args()
+    n, repeats = (100, 2) if a.quick else (1000, 5)
+    warnings.simplefilter("ignore")
+    rows = [
+        run("panda", PANDA, PANDA_SRDF, "panda_link0", n, repeats),
+        run("ur5", UR5, UR5_SRDF, "base_link", n, repeats),
+    ]
+    text = markdown(rows, environment(["pin", "coal", "python-fcl", "numba", "numpy"]))
+    print(text)
+    if a.out:
+        a.out.write_text(text)
+
+
+if __name__ == "__main__":
+    main()
