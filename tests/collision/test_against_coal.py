@@ -214,12 +214,6 @@ def iiwa() -> tuple[Any, PinReference]:
     return scene, ref
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="kernel bug: pose_robot poses a shape's bounding-sphere centre by the shape's pose "
-    "although it is already in the link frame, so shapes with an offset <origin> (the stick "
-    "capsules here) are culled wrongly (test_scene::test_offset_collision_origin_is_not_culled)",
-)
 def test_7r_sticks_and_primitives_agree_with_coal(iiwa: tuple[Any, PinReference]) -> None:
     scene, ref = iiwa
     r = scene.robot

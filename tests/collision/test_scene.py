@@ -103,11 +103,6 @@ def test_missing_urdf_mesh_warns_and_falls_back_to_capsules() -> None:
     )
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="kernel bug: pose_robot applies a shape's own pose to its bounding-sphere centre, "
-    "which is already in the link frame: a shape with an offset <origin> is culled wrongly",
-)
 def test_offset_collision_origin_is_not_culled() -> None:
     urdf = """<robot name="r"><link name="a"/><link name="b"><collision>
       <origin xyz="0 0 0.5"/><geometry><sphere radius="0.05"/></geometry></collision></link>

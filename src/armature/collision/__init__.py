@@ -15,6 +15,16 @@ by its triangles (coal) and a containment test.
 from armature.collision._planning import plan_motion, plan_path
 from armature.collision._result import Contact, PathHit, PathResult
 from armature.collision._scene import Scene
+from armature.collision._scene_file import load_scene
 from armature.collision._shapes import Shape
 
-__all__ = ["Contact", "PathHit", "PathResult", "Scene", "Shape", "plan_motion", "plan_path"]
+__all__ = [
+    "Contact",
+    "PathHit",
+    "PathResult",
+    "Scene",
+    "Shape",
+    "load_scene",
+    "plan_motion",
+    "plan_path",
+]

@@ -9,6 +9,7 @@ each shape against the other's closed mesh (or, for a convex partner, GJK).
 
 from __future__ import annotations
 
+import weakref
 from typing import Any
 
 import numpy as np
@@ -30,23 +31,60 @@ def _coal() -> Any:
     return require("coal", "collision", "checking non-convex meshes exactly")
 
 
-_GEOMS: dict[int, tuple[Shape, Any]] = {}
+# coal's geometry of each shape, built once and dropped with the shape
+_GEOMS: weakref.WeakKeyDictionary[Shape, Any] = weakref.WeakKeyDictionary()
 
 
-def _geometry(s: Shape) -> Any:
-    got = _GEOMS.get(id(s))
-    if got is not None and got[0] is s:
-        return got[1]
+def _bvh(coal: Any, v: NDArray[np.float64], f: NDArray[np.int64]) -> Any:
+    g = coal.BVHModelOBBRSS()
+    g.beginModel(len(f), len(v))
+    # coal's addSubModel takes std::vectors only; addVertices/addTriangles take arrays
+    g.addVertices(np.ascontiguousarray(v, dtype=np.float64))
+    g.addTriangles(np.ascontiguousarray(f, dtype=np.int64))
+    g.endModel()
+    return g
+
+
+def _flat_triangles(v: NDArray[np.float64]) -> NDArray[np.int64] | None:
+    """A fan over the boundary of coplanar points (None when they span a volume)."""
+    c = v - v.mean(axis=0)
+    _, sv, Vt = np.linalg.svd(c, full_matrices=False)
+    if len(v) >= 4 and sv[-1] > 1e-9 * max(sv[0], 1e-300):
+        return None
+    if len(v) < 3 or sv[1] <= 1e-9 * max(sv[0], 1e-300):
+        return np.zeros((0, 3), dtype=np.int64)  # collinear: see _segment
+    from scipy.spatial import ConvexHull
+
+    ring = ConvexHull(c @ Vt[:2].T).vertices  # counter-clockwise in the plane
+    return np.array([[ring[0], ring[k], ring[k + 1]] for k in range(1, len(ring) - 1)],
+                    dtype=np.int64)  # fmt: skip
+
+
+def _segment(coal: Any, v: NDArray[np.float64]) -> tuple[Any, NDArray[np.float64]]:
+    # collinear points (or one): a capsule of radius 0 between the extremes, and its pose
+    c = v.mean(axis=0)
+    _, _, Vt = np.linalg.svd(v - c, full_matrices=False)
+    t = (v - c) @ Vt[0]
+    T = np.eye(4)
+    z = Vt[0]
+    x = np.array([1.0, 0.0, 0.0]) if abs(z[0]) < 0.9 else np.array([0.0, 1.0, 0.0])
+    x = x - z * float(x @ z)
+    x /= np.linalg.norm(x)
+    T[:3, :3] = np.column_stack([x, np.cross(z, x), z])
+    T[:3, 3] = c + 0.5 * (t.min() + t.max()) * z
+    return coal.Capsule(0.0, float(t.max() - t.min())), T
+
+
+def _geometry(s: Shape) -> tuple[Any, NDArray[np.float64] | None]:
+    """The coal geometry of s and its pose in the shape's frame (None: the identity)."""
+    got = _GEOMS.get(s)
+    if got is not None:
+        return got  # type: ignore[no-any-return]
     coal = _coal()
+    local = None
     p0, p1, p2 = s.params
     if s.mesh is not None:
-        v, f = s.mesh
-        g = coal.BVHModelOBBRSS()
-        g.beginModel(len(f), len(v))
-        # coal's addSubModel takes std::vectors only; addVertices/addTriangles take arrays
-        g.addVertices(np.ascontiguousarray(v, dtype=np.float64))
-        g.addTriangles(np.ascontiguousarray(f, dtype=np.int64))
-        g.endModel()
+        g = _bvh(coal, *s.mesh)
     elif s.kind == POINT:
         g = coal.Sphere(s.radius)
     elif s.kind == SEGMENT:
@@ -57,11 +95,18 @@ def _geometry(s: Shape) -> Any:
         g = coal.Cylinder(p0, 2 * p1)
     else:
         assert s.kind == HULL and s.hull is not None
-        pts = coal.StdVec_Vec3s()
-        pts.extend([np.array(x) for x in s.hull])
-        g = coal.Convex.convexHull(pts, False, "")
-    _GEOMS[id(s)] = (s, g)
-    return g
+        flat = _flat_triangles(s.hull)
+        if flat is not None and not len(flat):
+            g, local = _segment(coal, s.hull)
+        elif flat is not None:
+            # qhull (inside coal's convexHull) aborts the process on flat points
+            g = _bvh(coal, s.hull, flat)
+        else:
+            pts = coal.StdVec_Vec3s()
+            pts.extend([np.array(x) for x in s.hull])
+            g = coal.Convex.convexHull(pts, False, "")
+    _GEOMS[s] = (g, local)
+    return g, local
 
 
 def point_in_mesh(p: NDArray[np.float64], v: NDArray[np.float64], f: NDArray[np.int64]) -> bool:
@@ -87,13 +132,17 @@ def _inside(p_world: NDArray[np.float64], s: Shape, T: NDArray[np.float64]) -> b
     if s.mesh is not None:
         v, f = s.mesh
         return point_in_mesh(local, v, f)
-    g = _geometry(s)
+    g, gT = _geometry(s)
     coal = _coal()
     probe = coal.Sphere(1e-9)
     req, res = coal.DistanceRequest(), coal.DistanceResult()
-    d = coal.distance(g, coal.Transform3s(np.eye(3), np.zeros(3)), probe,
+    d = coal.distance(g, _transform(coal, np.eye(4) if gT is None else gT), probe,
                       coal.Transform3s(np.eye(3), local), req, res)  # fmt: skip
     return bool(d <= 0)
+
+
+def _transform(coal: Any, T: NDArray[np.float64]) -> Any:
+    return coal.Transform3s(np.ascontiguousarray(T[:3, :3]), np.ascontiguousarray(T[:3, 3]))
 
 
 def _a_point(s: Shape, T: NDArray[np.float64]) -> NDArray[np.float64]:
@@ -116,9 +165,9 @@ def exact_distance(
     coal's (negative) estimate and the witness points are where the surfaces meet.
     """
     coal = _coal()
-    ga, gb = _geometry(a), _geometry(b)
-    ta = coal.Transform3s(np.ascontiguousarray(Ta[:3, :3]), np.ascontiguousarray(Ta[:3, 3]))
-    tb = coal.Transform3s(np.ascontiguousarray(Tb[:3, :3]), np.ascontiguousarray(Tb[:3, 3]))
+    (ga, la), (gb, lb) = _geometry(a), _geometry(b)
+    ta = _transform(coal, Ta if la is None else Ta @ la)
+    tb = _transform(coal, Tb if lb is None else Tb @ lb)
     creq, cres = coal.CollisionRequest(), coal.CollisionResult()
     if coal.collide(ga, ta, gb, tb, creq, cres) > 0:
         c = cres.getContact(0)

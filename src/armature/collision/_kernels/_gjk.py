@@ -42,6 +42,9 @@ CYLINDER = 3
 HULL = 4
 
 _OPTS = {"cache": True, "boundscheck": False, "error_model": "numpy"}
+# helpers that take arrays are inlined by numba: a call with array arguments costs reference
+# counting (atomic operations), which was most of a GJK iteration
+_INLINE = {"inline": "always", "boundscheck": False, "error_model": "numpy"}
 _MAX_ITER = 96
 # [m] distances are exact to this: GJK stops when its upper and lower bounds are this close
 TOL = 1e-9
@@ -53,7 +56,7 @@ def work() -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     return np.empty((12, 9)), np.empty(10), np.empty(6)
 
 
-@njit(**_OPTS)
+@njit(**_INLINE)
 def support(Ik, F, T, r, verts, dx, dy, dz, out, o):
     """World point of the core of shape r (rows of Ik, F, T) farthest along d into out[o]."""
     kind = Ik[r, 0]
@@ -90,12 +93,12 @@ def support(Ik, F, T, r, verts, dx, dy, dz, out, o):
     out[o, 2] = T[r, 2, 0] * sx + T[r, 2, 1] * sy + T[r, 2, 2] * sz + T[r, 2, 3]
 
 
-@njit(**_OPTS)
+@njit(**_INLINE)
 def _dot(a, i, b, j):
     return a[i, 0] * b[j, 0] + a[i, 1] * b[j, 1] + a[i, 2] * b[j, 2]
 
 
-@njit(**_OPTS)
+@njit(**_INLINE)
 def _closest(W, n, lam):
     """Closest point of the simplex W[:n] to the origin: weights into lam, returns new n.
 
@@ -127,13 +130,13 @@ def _closest(W, n, lam):
     return _tetra(W, lam)
 
 
-@njit(**_OPTS)
+@njit(**_INLINE)
 def _move(W, src, dst):
     for k in range(9):
         W[dst, k] = W[src, k]
 
 
-@njit(**_OPTS)
+@njit(**_INLINE)
 def _triangle(W, lam):
     # Ericson 5.1.5 with P = origin; A, B, C = W[0], W[1], W[2]
     ax, ay, az = W[0, 0], W[0, 1], W[0, 2]
@@ -191,7 +194,7 @@ def _triangle(W, lam):
     return 3
 
 
-@njit(**_OPTS)
+@njit(**_INLINE)
 def _best_edge(W, lam):
     # the closest of the three edges of a degenerate triangle
     best = np.inf
@@ -228,7 +231,7 @@ def _best_edge(W, lam):
     return 2
 
 
-@njit(**_OPTS)
+@njit(**_INLINE)
 def _side(W, a, b, c, d):
     # sign of the origin's side of plane (a, b, c) times that of d: > 0 when on d's side
     abx = W[b, 0] - W[a, 0]
@@ -245,7 +248,7 @@ def _side(W, a, b, c, d):
     return so * sd
 
 
-@njit(**_OPTS)
+@njit(**_INLINE)
 def _volume(W):
     # six times the signed volume of the tetrahedron W[0:4]
     abx = W[1, 0] - W[0, 0]
@@ -264,7 +267,7 @@ def _volume(W):
     )
 
 
-@njit(**_OPTS)
+@njit(**_INLINE)
 def _tetra(W, lam):
     # Ericson 5.1.6: the origin is inside unless it lies outside some face; then the closest
     # point is on one of the faces it lies outside of. W (10, 9) and lam (10,) hold the
@@ -433,7 +436,7 @@ def gjk(Ia, Fa, Ta, a, Ib, Fb, Tb, b, verts, margin, want_distance, W, lam, out)
     return d - r
 
 
-@njit(**_OPTS)
+@njit(**_INLINE)
 def _segments(Fa, Ta, a, Fb, Tb, b, out):
     # closest points of two segments (a point is a segment of length 0): Ericson 5.1.9
     ha = Fa[a, 1]

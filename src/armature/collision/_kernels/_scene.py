@@ -25,7 +25,7 @@ import math
 import numpy as np
 from numba import njit
 
-from armature.collision._kernels._gjk import HULL, gjk
+from armature.collision._kernels._gjk import BOX, HULL, SEGMENT, gjk
 
 __all__ = ["FREE", "HIT", "MAYBE", "check", "check_batch", "distances", "pose_robot"]
 
@@ -34,9 +34,10 @@ HIT = 1
 MAYBE = 2
 
 _OPTS = {"cache": True, "boundscheck": False, "error_model": "numpy"}
+_INLINE = {"inline": "always", "boundscheck": False, "error_model": "numpy"}  # see _gjk
 
 
-@njit(**_OPTS)
+@njit(**_INLINE)
 def _tree_fk(parent, T_fixed, code, axis, qidx, mult, offset, q, out):
     # the pose of every segment of the tree (root frame), as kinematics' tree_fk
     for i in range(parent.shape[0]):
@@ -86,7 +87,7 @@ def _tree_fk(parent, T_fixed, code, axis, qidx, mult, offset, q, out):
                 out[i, a, 3] += v * (out[i, a, 0] * ux + out[i, a, 1] * uy + out[i, a, 2] * uz)
 
 
-@njit(**_OPTS)
+@njit(**_INLINE)
 def _compose(A, i, B, j, out, k):
     # out[k] (3, 4) = A[i] (3, 4) * B[j] (3, 4), as rigid transforms; rows, not views: a
     # view costs reference counting, more than the product
@@ -98,7 +99,7 @@ def _compose(A, i, B, j, out, k):
             out[k, a, b] = acc
 
 
-@njit(**_OPTS)
+@njit(**_INLINE)
 def _centre(T, i, bs, j, out, k):
     for a in range(3):
         out[k, a] = (
@@ -135,16 +136,35 @@ def pose_robot(S, q):
         for s in range(ob_i[o, 1], ob_i[o, 1] + ob_i[o, 2]):
             _compose(W_ob, o, sh_T, s, W_sh, s)
             _compose(W_ob, o, px_T, s, W_px, s)
-            _centre(W_sh, s, sh_b, s, c_sh, s)
+            _centre(W_ob, o, sh_b, s, c_sh, s)  # sh_b is in the object's frame
 
 
-@njit(**_OPTS)
+@njit(**_INLINE)
 def _far(c, i, j, ri, rj, margin):
     dx = c[i, 0] - c[j, 0]
     dy = c[i, 1] - c[j, 1]
     dz = c[i, 2] - c[j, 2]
     r = ri + rj + margin
     return dx * dx + dy * dy + dz * dz > r * r
+
+
+@njit(**_INLINE)
+def _box_apart(Ik, F, T, a, b, margin):
+    # shape a a point or segment (swept), shape b a box: apart along one of the box's axes?
+    if Ik[b, 0] != BOX or Ik[a, 0] > SEGMENT:
+        return False
+    h = F[a, 1]
+    r = F[a, 0] + margin
+    for k in range(3):
+        # the segment's centre and half extent along box axis k
+        c = 0.0
+        e = 0.0
+        for m in range(3):
+            c += (T[a, m, 3] - T[b, m, 3]) * T[b, m, k]
+            e += T[a, m, 2] * T[b, m, k]
+        if abs(c) - abs(e) * h - r > F[b, 1 + k]:
+            return True
+    return False
 
 
 @njit(**_OPTS)
@@ -172,6 +192,10 @@ def check(S, margin, maybe, hit):
                 if _far(c_sh, sa, sb, sh_b[sa, 3], sh_b[sb, 3], margin):
                     continue
                 # the proxies (a hull's bounding capsule) first: cheap, and they hold the shape
+                if _box_apart(px_i, px_f, W_px, sa, sb, margin) or _box_apart(
+                    px_i, px_f, W_px, sb, sa, margin
+                ):
+                    continue
                 if sh_i[sa, 0] == HULL or sh_i[sb, 0] == HULL:
                     d = gjk(px_i, px_f, W_px, sa, px_i, px_f, W_px, sb, verts, margin, False, W,
                             lam, wit)  # fmt: skip
