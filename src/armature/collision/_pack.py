@@ -134,7 +134,10 @@ def pack(
     T_wr = np.ascontiguousarray((robot._base @ np.linalg.inv(robot._T_root_base))[:3])
     names = [*links, *objects]
     index = {n: i for i, n in enumerate(names)}
-    ob_i, ob_b, rows, verts = [], [], [], []
+    ob_i: list[tuple[int, int, int]] = []
+    ob_b: list[tuple[float, ...]] = []
+    rows: list[tuple[Shape, int, int]] = []
+    verts: list[NDArray[np.float64]] = []
     nv = 0
     for n, shapes in [*links.items(), *objects.items()]:
         seg = t.link_segment.get(n, -1) if n in links else -2
@@ -169,11 +172,11 @@ def pack(
     for o in range(len(links), n_obj):
         W_ob[o, :, :3] = np.eye(3)
         c_ob[o] = ob_b[o][:3]
-        f, c = ob_i[o][1], ob_i[o][2]
-        for s in range(f, f + c):
-            W_sh[s] = sh_T[s]
-            W_px[s] = px_T[s]
-            c_sh[s] = sh_b[s, :3]
+        lo, count = ob_i[o][1], ob_i[o][2]
+        for k in range(lo, lo + count):
+            W_sh[k] = sh_T[k]
+            W_px[k] = px_T[k]
+            c_sh[k] = sh_b[k, :3]
     return Pack(
         tree=tree,
         T_wr=T_wr,

@@ -10,7 +10,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from armature._errors import CollisionError, InputError
 from armature.collision._result import PathResult
-from armature.collision._scene import Scene, _margin, _resolution
+from armature.collision._scene import Scene, _locked, _margin, _resolution
 
 if TYPE_CHECKING:
     from armature.trajectory import Trajectory
@@ -18,6 +18,9 @@ if TYPE_CHECKING:
 __all__ = ["plan_motion", "plan_path"]
 
 _CHUNK = 256  # RRT iterations between looks at the clock
+# [m] clearance plan_motion keeps at the path's checked samples beyond the caller's margin,
+# so that the timed motion, sampled anywhere between them, keeps the margin
+SLACK = 0.005
 _CAP = 20000  # nodes per tree
 
 
@@ -27,15 +30,41 @@ def _kernels() -> Any:
     return _plan
 
 
-def _bounds(scene: Scene, q0: NDArray[np.float64]) -> tuple[NDArray[np.float64], ...]:
+def _bounds(
+    scene: Scene, q0: NDArray[np.float64], bounds: Any
+) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
     robot = scene.robot
     lo, hi = robot.lower, robot.upper
+    if bounds is not None:
+        try:
+            blo, bhi = (np.broadcast_to(np.asarray(b, dtype=np.float64), (robot.dof,))
+                        for b in bounds)  # fmt: skip
+        except (TypeError, ValueError):
+            raise InputError("bounds", f"expected (lower, upper), each ({robot.dof},)") from None
+        if np.any(np.isnan(blo) | np.isnan(bhi)) or np.any(blo > bhi):
+            raise InputError("bounds", "expected lower <= upper, no NaN")
+        lo, hi = np.maximum(lo, blo), np.minimum(hi, bhi)
     # an unbounded (continuous) joint: one turn either side of the start
     lo = np.where(np.isfinite(lo), lo, q0 - np.pi)
     hi = np.where(np.isfinite(hi), hi, q0 + np.pi)
     return np.ascontiguousarray(lo), np.ascontiguousarray(hi)
 
 
+def _compile(K: Any, S: Any, lo: Any, hi: Any, margin: float, resolution: float, tree: Any,
+             parent: Any, count: Any, state: Any, counter: Any) -> None:  # fmt: skip
+    # the planner's kernels compile (or load) before the clock starts: a first plan must not
+    # spend its budget in the compiler. Zero iterations, a two-point path: nothing is done.
+    from armature.collision._compile import first_call
+
+    first_call(K.rrt_connect, S, lo, hi, 1.0, margin, resolution, 0, -1, tree, parent, count,
+               state, counter)  # fmt: skip
+    first_call(K.shortcut, S, np.zeros((2, len(lo))), 2, 0, -1, margin, resolution,
+               counter)  # fmt: skip
+    first_call(K.edge_free, S, lo, lo, margin, resolution, np.empty((1, 3), dtype=np.int64),
+               np.empty(3, dtype=np.int64), np.empty(len(lo)), counter)  # fmt: skip
+
+
+@_locked
 def plan_path(
     scene: Scene,
     q_start: ArrayLike,
@@ -47,8 +76,11 @@ def plan_path(
     margin: float = 0.0,
     step: float | None = None,
     shortcut: int = 200,
+    bounds: tuple[ArrayLike, ArrayLike] | None = None,
 ) -> PathResult:
     """A collision-free joint path from ``q_start`` to ``q_goal`` (RRT-Connect).
+
+    Thread-safe per scene: plans and queries of one scene run one at a time.
 
     The straight line is tried first; else two trees grow from the ends until they meet
     (within the joint limits), and the path is shortcut. Edges are checked at joint steps
@@ -67,6 +99,8 @@ def plan_path(
         step: RRT extension length (Euclidean in joint space); default 0.2 of the
             limits' diagonal, as OMPL's ``range``.
         shortcut: Shortcutting attempts.
+        bounds: ``(lower, upper)`` (dof,) to plan within, inside the joint limits (a UR
+            arm's ±2π joints are a large space to search; ±π is MoveIt's usual choice).
 
     Returns:
         The :class:`PathResult`: ``q`` (M, dof), first ``q_start``, last ``q_goal``.
@@ -75,7 +109,6 @@ def plan_path(
         InputError: A configuration has the wrong shape, is not finite, or leaves the
             joint limits; a non-positive timeout, resolution or step.
     """
-    t0 = time.perf_counter()
     robot = scene.robot
     qs = _in_limits(scene, q_start, "q_start")
     qg = _in_limits(scene, q_goal, "q_goal")
@@ -88,27 +121,29 @@ def plan_path(
     maybe = np.empty((1, 3), dtype=np.int64)
     hit = np.empty(3, dtype=np.int64)
     counter = np.zeros(1, dtype=np.int64)
+    lo, hi = _bounds(scene, qs, bounds)
+    tree = np.zeros((2, _CAP, robot.dof))
+    parent = np.full((2, _CAP), -1, dtype=np.int64)
+    count = np.ones(2, dtype=np.int64)
+    state = np.zeros(5, dtype=np.int64)
+    _compile(K, S, lo, hi, margin, resolution, tree, parent, count, state, counter)
+    t0 = time.perf_counter()
     empty = np.zeros((0, robot.dof))
     for q, what in ((qs, "start"), (qg, "goal")):
         if scene.in_collision(q, margin):
-            hit = scene.contacts(q, margin)
-            pair = f"{hit[0].a} - {hit[0].b}" if hit else "a non-convex mesh's hull"
+            near = scene.contacts(q, margin)
+            pair = f"{near[0].a} - {near[0].b}" if near else "a non-convex mesh's hull"
             return PathResult(False, empty, f"{what} in collision: {pair}",
                               time.perf_counter() - t0)  # fmt: skip
     q_tmp = np.empty(robot.dof)
     if K.edge_free(S, qs, qg, margin, resolution, maybe, hit, q_tmp, counter):
         path = np.vstack([qs, qg])
         return _done(path, 0, counter, t0)
-    lo, hi = _bounds(scene, qs)
     if step is None:
         step = 0.2 * float(np.linalg.norm(hi - lo))
     if not (float(step) > 0) or not np.isfinite(step):
         raise InputError("step", f"expected a positive length, got {step!r}")
-    tree = np.zeros((2, _CAP, robot.dof))
-    parent = np.full((2, _CAP), -1, dtype=np.int64)
     tree[0, 0], tree[1, 0] = qs, qg
-    count = np.ones(2, dtype=np.int64)
-    state = np.zeros(5, dtype=np.int64)
     rng_seed = int(np.random.SeedSequence(seed).generate_state(1)[0] % (2**31))
     chunk_seed = rng_seed
     found = False
@@ -123,8 +158,10 @@ def plan_path(
         reason = "timeout" if count.max() < _CAP else "iterations"
         return PathResult(False, empty, reason, time.perf_counter() - t0, iterations,
                           int(counter[0]))  # fmt: skip
-    path = _join(tree, parent, state)
-    n = K.shortcut(S, path, len(path), int(shortcut), rng_seed, margin, resolution, counter)
+    joined = _join(tree, parent, state)
+    path = np.zeros((len(joined) + int(shortcut) + 2, robot.dof))
+    path[: len(joined)] = joined
+    n = K.shortcut(S, path, len(joined), int(shortcut), rng_seed, margin, resolution, counter)
     return _done(np.ascontiguousarray(path[:n]), iterations, counter, t0)
 
 
@@ -175,7 +212,10 @@ def plan_motion(
 ) -> Trajectory:
     """A collision-free, time-parameterised motion: planned, shortcut, timed, re-checked.
 
-    Each path segment is timed from rest to rest with ``plan_joint(profile=...)`` within
+    The path keeps ``margin`` + :data:`SLACK` (5 mm) from contact at its checked samples,
+    so that the timed motion keeps ``margin`` between them (it is planned again with more
+    if a timed sample comes nearer). Each path segment is timed from rest to rest with
+    ``plan_joint(profile=...)`` within
     the robot's limits; the *timed* trajectory is then sampled at joint steps of at most
     ``resolution`` and checked again. A segment whose timed motion leaves its checked
     straight line and touches (a jerk-limited profile whose joints do not keep one phase)
@@ -203,23 +243,41 @@ def plan_motion(
     """
     from armature.trajectory import concatenate, plan_joint
 
-    res = plan_path(scene, q_start, q_goal, timeout=timeout, seed=seed,
-                    resolution=resolution, margin=margin)  # fmt: skip
-    if not res.success:
-        a, b = _pair_of(res.reason)
-        raise CollisionError(f"no collision-free path ({res.reason})", a=a, b=b)
     robot = scene.robot
-    kw = {"speed_scale": speed_scale} if speed_scale != 1.0 else {}
-    parts = []
-    for k in range(len(res.q) - 1):
-        seg = plan_joint(robot, res.q[k], res.q[k + 1], profile=profile, **kw)
-        if profile != "quintic" and _timed_hit(scene, seg, resolution, margin):
-            seg = plan_joint(robot, res.q[k], res.q[k + 1], profile="quintic", **kw)
-        parts.append(seg)
-    traj = parts[0] if len(parts) == 1 else concatenate(parts)
-    if _timed_hit(scene, traj, resolution, margin):  # pragma: no cover - a line is checked
-        raise CollisionError("the timed trajectory touches", a="", b="")
-    return traj
+    kw: dict[str, Any] = {"speed_scale": speed_scale} if speed_scale != 1.0 else {}
+    t0 = time.perf_counter()
+    slack = SLACK
+    for _ in range(3):
+        budget = max(timeout - (time.perf_counter() - t0), 1e-3)
+        res = plan_path(scene, q_start, q_goal, timeout=budget, seed=seed,
+                        resolution=resolution, margin=margin + slack)  # fmt: skip
+        if not res.success and slack > 0 and "collision" in res.reason:
+            # the start or goal is within the slack, not in contact: plan without it
+            slack = 0.0
+            continue
+        if not res.success:
+            a, b = _pair_of(res.reason)
+            raise CollisionError(f"no collision-free path ({res.reason})", a=a, b=b)
+        parts = []
+        for k in range(len(res.q) - 1):
+            seg = plan_joint(robot, res.q[k], res.q[k + 1], profile=profile, **kw)
+            if profile != "quintic" and _timed_hit(scene, seg, resolution, margin):
+                seg = plan_joint(robot, res.q[k], res.q[k + 1], profile="quintic", **kw)
+            parts.append(seg)
+        traj = parts[0] if len(parts) == 1 else concatenate(parts)
+        if not _timed_hit(scene, traj, resolution, margin):
+            return traj
+        # a sample of the timed motion fell between the path's checked samples, nearer
+        # than they were: keep more clearance at the samples and plan again
+        slack = 2 * slack if slack > 0 else SLACK
+    hit = scene.check_path(traj.sample(np.linspace(0, traj.duration, 512))[0], resolution,
+                           margin)  # fmt: skip
+    raise CollisionError(
+        "the timed trajectory touches",
+        a=hit.a if hit else "",
+        b=hit.b if hit else "",
+        fraction=hit.fraction if hit else None,
+    )
 
 
 def _timed_hit(scene: Scene, traj: Any, resolution: float, margin: float) -> bool:

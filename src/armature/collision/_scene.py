@@ -2,17 +2,20 @@
 
 from __future__ import annotations
 
+import functools
 import os
+import threading
 import warnings
-from collections.abc import Iterable, Sequence
+from collections.abc import Callable, Iterable, Sequence
 from pathlib import Path
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING, Any, TypeVar
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from armature._errors import FrameError, GeometryWarning, InputError
 from armature._frozen_attrs import StrictAttributes
+from armature.collision._compile import first_call
 from armature.collision._pack import Pack, pack
 from armature.collision._result import Contact, PathHit
 from armature.collision._robot_shapes import adjacent_pairs, robot_shapes
@@ -23,7 +26,18 @@ if TYPE_CHECKING:
 
 __all__ = ["Scene"]
 
+_F = TypeVar("_F", bound=Callable[..., Any])
+
 _MAYBE_ROWS = 64  # hull contacts of non-convex meshes handed to the exact check per query
+
+
+def _locked(fn: _F) -> _F:
+    @functools.wraps(fn)
+    def run(self: Scene, *args: Any, **kw: Any) -> Any:
+        with self._lock:
+            return fn(self, *args, **kw)
+
+    return run  # type: ignore[return-value]
 
 
 def _kernels() -> Any:
@@ -71,7 +85,7 @@ class Scene(StrictAttributes, seal_after_init=True):
         if not isinstance(robot, Robot):
             raise InputError("robot", f"expected an armature Robot, got {type(robot).__name__}")
         if srdf is not None:
-            robot = robot.with_srdf(srdf)
+            robot = robot.with_srdf(Path(srdf))
         self._robot = robot
         self._links = robot_shapes(robot, tuple(str(Path(p)) for p in package_roots))
         self._objects: dict[str, list[Shape]] = {}
@@ -80,6 +94,9 @@ class Scene(StrictAttributes, seal_after_init=True):
         self._adjacent = adjacent_pairs(robot, set(self._links))
         self._disabled = {frozenset(p) for p in robot.disabled_collisions}
         self._pack: Pack | None = None
+        # the queries pose the scene into shared work arrays: one at a time (a viewer's
+        # thread and the user's program may ask together)
+        self._lock = threading.RLock()
         if not self._disabled and self._self:
             self._skip_touching_at_zero()
 
@@ -244,6 +261,16 @@ class Scene(StrictAttributes, seal_after_init=True):
             raise InputError("b", f"{a!r} and {b!r} are both objects: they are never checked")
         return frozenset((a, b))
 
+    def __getstate__(self) -> dict[str, Any]:
+        state = dict(self.__dict__)
+        state["_lock"] = None
+        state["_pack"] = None  # rebuilt on first use: the work arrays are not shared
+        return state
+
+    def __setstate__(self, state: dict[str, Any]) -> None:
+        self.__dict__.update(state)
+        self.__dict__["_lock"] = threading.RLock()
+
     # ------------------------------------------------------------------ packing
     def _checked(self) -> list[tuple[str, str]]:
         links = list(self._links)
@@ -296,14 +323,14 @@ class Scene(StrictAttributes, seal_after_init=True):
         return as_q(self._robot, q, argument)
 
     def _pose(self, P: Pack, q: NDArray[np.float64]) -> None:
-        _kernels().pose_robot(P.kernel_args(), q)
+        first_call(_kernels().pose_robot, P.kernel_args(), q)
 
     def _first_hit(self, P: Pack, margin: float) -> tuple[int, int, int] | None:
         """(pair, shape, shape) of a contact within margin at the posed configuration."""
         K = _kernels()
         maybe = np.empty((_MAYBE_ROWS, 3), dtype=np.int64)
         hit = np.empty(3, dtype=np.int64)
-        st = K.check(P.kernel_args(), float(margin), maybe, hit)
+        st = first_call(K.check, P.kernel_args(), float(margin), maybe, hit)
         if st == K.HIT:
             return int(hit[0]), int(hit[1]), int(hit[2])
         if st == K.FREE:
@@ -332,7 +359,7 @@ class Scene(StrictAttributes, seal_after_init=True):
         while True:
             out = np.empty((cap, 4))
             wit = np.empty((cap, 6))
-            n = K.distances(P.kernel_args(), float(cutoff), out, wit)
+            n = first_call(K.distances, P.kernel_args(), float(cutoff), out, wit)
             if n <= cap:
                 return out[:n], wit[:n]
             cap = n
@@ -346,6 +373,7 @@ class Scene(StrictAttributes, seal_after_init=True):
         Tb = np.vstack([P.W_sh[sb], [0.0, 0.0, 0.0, 1.0]])
         return exact_distance(P.shapes[sa], Ta, P.shapes[sb], Tb)
 
+    @_locked
     def in_collision(self, q: ArrayLike, margin: float = 0.0) -> Any:
         """Whether any checked pair is within ``margin`` [m] (touching counts).
 
@@ -365,13 +393,14 @@ class Scene(StrictAttributes, seal_after_init=True):
         K = _kernels()
         status = np.empty(len(arr), dtype=np.int64)
         if len(arr):
-            K.check_batch(P.kernel_args(), np.ascontiguousarray(arr), margin, status)
+            first_call(K.check_batch, P.kernel_args(), np.ascontiguousarray(arr), margin, status)
         out = status == K.HIT
         for k in np.flatnonzero(status == K.MAYBE):
             self._pose(P, arr[k])
             out[k] = self._first_hit(P, margin) is not None
         return out
 
+    @_locked
     def distance(self, q: ArrayLike) -> Any:
         """Minimum distance [m] over the checked pairs; ``<= 0`` in contact.
 
@@ -404,6 +433,7 @@ class Scene(StrictAttributes, seal_after_init=True):
             best = min(best, self._exact(P, int(rows[k, 1]), int(rows[k, 2]))[0])
         return best
 
+    @_locked
     def contacts(self, q: ArrayLike, margin: float = 0.0) -> list[Contact]:
         """The pairs in contact or within ``margin`` [m] at one configuration, closest first.
 
@@ -432,6 +462,7 @@ class Scene(StrictAttributes, seal_after_init=True):
                 best[int(p)] = c
         return sorted(best.values(), key=lambda c: c.distance)
 
+    @_locked
     def check_path(
         self, Q: ArrayLike, resolution: float = 0.01, margin: float = 0.0
     ) -> PathHit | None:

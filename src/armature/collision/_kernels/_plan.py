@@ -20,6 +20,8 @@ __all__ = ["edge_free", "rrt_connect", "shortcut", "valid"]
 
 _OPTS = {"cache": True, "boundscheck": False, "error_model": "numpy"}
 
+_PATIENCE = 60  # shortcut attempts in a row that find nothing before shortcutting stops
+
 TRAPPED = 0
 ADVANCED = 1
 REACHED = 2
@@ -158,32 +160,83 @@ def rrt_connect(S, lo, hi, rng_step, margin, resolution, iterations, seed, tree,
 
 
 @njit(**_OPTS)
-def shortcut(S, path, n, attempts, seed, margin, resolution, counter):
-    """Random shortcutting of path[:n] (n, dof) in place; returns the new length n.
+def _point_at(path, n, cum, t, out):
+    # the point at arc length t along path[:n] into out; returns its segment
+    i = 0
+    while i < n - 2 and cum[i + 1] < t:
+        i += 1
+    seg = cum[i + 1] - cum[i]
+    s = (t - cum[i]) / seg if seg > 0.0 else 0.0
+    for j in range(path.shape[1]):
+        out[j] = path[i, j] + s * (path[i + 1, j] - path[i, j])
+    return i
 
-    Each attempt picks two waypoints and, when the straight edge between them is free,
-    drops the ones between. Then one greedy pass joins each kept waypoint to the farthest
-    one it sees.
+
+@njit(**_OPTS)
+def shortcut(S, path, n, attempts, seed, margin, resolution, counter):
+    """Shortcut path[:n] (n, dof) in place; returns the new length n.
+
+    Each attempt picks two points anywhere along the path (uniform in arc length, so a
+    corner can be cut, not only waypoints dropped) and, when the straight edge between
+    them is free, replaces what lies between. Then one greedy pass joins each kept waypoint
+    to the farthest one it sees. ``path`` needs ``n + attempts`` rows of room.
     """
     if seed >= 0:
         np.random.seed(seed)
-    q_tmp = np.empty(path.shape[1])
+    dof = path.shape[1]
+    q_tmp = np.empty(dof)
+    p1 = np.empty(dof)
+    p2 = np.empty(dof)
+    cum = np.empty(path.shape[0])
     maybe = np.empty((1, 3), dtype=np.int64)
     hit = np.empty(3, dtype=np.int64)
+    misses = 0
     for _ in range(attempts):
-        if n <= 2:
+        if n < 3 or n + 1 > path.shape[0] or misses >= _PATIENCE:
             break
-        i = np.random.randint(0, n)
-        k = np.random.randint(0, n)
-        if i > k:
-            i, k = k, i
-        if k - i < 2:
+        misses += 1
+        cum[0] = 0.0
+        for i in range(n - 1):
+            d = 0.0
+            for j in range(dof):
+                e = path[i + 1, j] - path[i, j]
+                d += e * e
+            cum[i + 1] = cum[i] + math.sqrt(d)
+        total = cum[n - 1]
+        if total <= 0.0:
+            break
+        t1 = np.random.random() * total
+        t2 = np.random.random() * total
+        if t1 > t2:
+            t1, t2 = t2, t1
+        i = _point_at(path, n, cum, t1, p1)
+        k = _point_at(path, n, cum, t2, p2)
+        if k <= i:
             continue
-        if edge_free(S, path[i], path[k], margin, resolution, maybe, hit, q_tmp, counter):
-            drop = k - i - 1
-            for m in range(k, n):
-                path[m - drop] = path[m]
-            n -= drop
+        if not edge_free(S, p1, p2, margin, resolution, maybe, hit, q_tmp, counter):
+            continue
+        # the new waypoints and the pieces of the old edges they cut are checked too, at
+        # the sampling a later check of this path uses (the old edges were sampled elsewhere)
+        counter[0] += 2
+        if not (valid(S, p1, margin, maybe, hit) and valid(S, p2, margin, maybe, hit)):
+            continue
+        if not edge_free(S, path[i], p1, margin, resolution, maybe, hit, q_tmp, counter):
+            continue
+        if not edge_free(S, p2, path[k + 1], margin, resolution, maybe, hit, q_tmp, counter):
+            continue
+        # path[:i+1], p1, p2, path[k+1:n]
+        new_n = n - (k - i) + 2
+        shift = (i + 3) - (k + 1)
+        if shift > 0:
+            for m in range(n - 1, k, -1):
+                path[m + shift] = path[m]
+        elif shift < 0:
+            for m in range(k + 1, n):
+                path[m + shift] = path[m]
+        path[i + 1] = p1
+        path[i + 2] = p2
+        n = new_n
+        misses = 0
     # greedy: from each kept waypoint, the farthest one it reaches directly
     out = 0
     i = 0

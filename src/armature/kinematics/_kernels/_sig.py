@@ -99,6 +99,7 @@ _WHAT = {
     "armature.ik._kernels": "numeric IK",
     "armature.ik._cf_kernels": "closed-form IK",
     "armature.ik._lanes": "closed-form IK",
+    "armature.collision": "collision checking and planning",
 }
 NOTICE_AFTER = 2.0  # [s] a compile still running then is announced on stderr
 _noticed = False

@@ -1,0 +1,304 @@
+"""Collision-free planning: ``am.plan_path`` against OMPL's RRT-Connect on Pinocchio + coal.
+
+Run: ``python benchmarks/bench_planning.py [--problems 30] [--out benchmarks/results/planning.md]``
+
+Tabletop problems for the Panda (7R, its URDF collision meshes and SRDF) and the UR5 (6R,
+its non-convex collision meshes): a table under the base, a wall in front, a post and a
+ball. Each problem is a start and a goal drawn uniformly within the joint limits (seeded),
+both free, whose straight joint line is blocked. Both planners get the same problems, the
+same collision geometry (the URDF's meshes plus the same primitives, the same checked
+pairs: the scene's, so the SRDF's and the adjacent pairs are skipped by both), a 1 s
+budget and the same edge resolution: ours checks edges at joint steps of at most 0.01 rad
+(max norm), OMPL at a Euclidean step of 0.01 rad (``setStateValidityCheckingResolution``
+as a fraction of the space's extent), which is at least as fine.
+
+* *ours*: ``am.plan_path(scene, q0, q1, timeout=1, seed=k)``, RRT-Connect and shortcutting
+  compiled, non-convex meshes as their hulls (conservative). Timed by ``PathResult.time``
+  (the whole call, shortcutting included).
+* *OMPL*: ``og.SimpleSetup`` with ``og.RRTConnect`` (default range), validity by
+  ``pin.computeCollisions(..., stop_at_first_collision=True)`` on the same pairs; timed by
+  ``getLastPlanComputationTime()`` (solve only), and ``simplifySolution()`` separately.
+* *success*: a path was returned whose every configuration, sampled at joint steps of
+  0.005 rad, Pinocchio + coal find free (one rule for both).
+
+VAMP's published figure (Thomason et al., 2024: RRT-Connect on the Panda's MotionBenchMaker
+problems, median 35 µs on one CPU core, SIMD sphere models) is quoted, not rerun.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from _env import environment, markdown_env  # noqa: E402
+
+import armature as am  # noqa: E402
+
+ROOT = Path(__file__).resolve().parents[1]
+ROBOTS = ROOT / "tests" / "robots"
+PKG = ROBOTS / "packages"
+ERD = PKG / "example-robot-data" / "robots"
+
+
+def _T(xyz, rpy=(0.0, 0.0, 0.0)):
+    from armature.spatial import rpy_to_rotation
+
+    T = np.eye(4)
+    T[:3, :3] = rpy_to_rotation(rpy)
+    T[:3, 3] = xyz
+    return T
+
+
+def cell(name: str):
+    """(robot, scene, obstacles) for 'panda' or 'ur5'; obstacles as (name, kind, dims, T)."""
+    if name == "panda":
+        robot = am.Robot.from_urdf(ROBOTS / "franka_panda.urdf", package_roots=[PKG],
+                                   srdf=ERD / "panda_description" / "srdf" / "panda.srdf",
+                                   tip="panda_link8")  # fmt: skip
+        base = "panda_link0"
+        obs = [
+            ("table", "box", (1.6, 1.6, 0.04), _T((0.0, 0.0, -0.021))),
+            ("wall", "box", (0.25, 0.04, 0.55), _T((0.5, 0.0, 0.3))),
+            ("post", "cylinder", (0.04, 0.8), _T((0.3, 0.45, 0.4))),
+            ("ball", "sphere", (0.08,), _T((0.35, -0.4, 0.55))),
+            ("shelf", "box", (0.3, 0.6, 0.02), _T((-0.45, 0.0, 0.6))),
+        ]
+    else:
+        robot = am.Robot.from_urdf(ROBOTS / "ur5.urdf", package_roots=[PKG], tip="tool0")
+        base = "base_link"
+        obs = [
+            ("table", "box", (1.8, 1.8, 0.04), _T((0.0, 0.0, -0.021))),
+            ("wall", "box", (0.3, 0.04, 0.6), _T((0.55, 0.0, 0.3))),
+            ("post", "cylinder", (0.05, 0.9), _T((0.35, 0.5, 0.45))),
+            ("ball", "sphere", (0.09,), _T((0.4, -0.45, 0.6))),
+            ("shelf", "box", (0.3, 0.6, 0.02), _T((-0.5, 0.0, 0.7))),
+        ]
+    scene = am.Scene(robot)
+    for n, kind, dims, T in obs:
+        if kind == "box":
+            scene.add_box(n, dims, T)
+        elif kind == "cylinder":
+            scene.add_cylinder(n, dims[0], dims[1], T)
+        else:
+            scene.add_sphere(n, dims[0], T)
+    scene.allow(base, "table")
+    return robot, scene, obs
+
+
+def problems(robot, scene, n: int, seed: int) -> list[tuple[np.ndarray, np.ndarray]]:
+    rng = np.random.default_rng(seed)
+    lo, hi = robot.lower, robot.upper
+    free: list[np.ndarray] = []
+    out = []
+    while len(out) < n:
+        Q = rng.uniform(lo, hi, size=(256, robot.dof))
+        free += list(Q[~scene.in_collision(Q)])
+        while len(free) >= 2 and len(out) < n:
+            a, b = free.pop(), free.pop()
+            if scene.check_path(np.vstack([a, b]), 0.01) is not None:
+                out.append((a, b))
+    return out
+
+
+class PinChecker:
+    """Pinocchio + coal validity on the scene's geometry and pairs."""
+
+    def __init__(self, robot, scene, obs):
+        import coal
+        import pinocchio as pin
+
+        self.pin = pin
+        urdf = str(robot.description.source)
+        self.model = pin.buildModelFromUrdf(urdf)
+        self.gmodel = pin.buildGeomFromUrdf(self.model, urdf, pin.GeometryType.COLLISION,
+                                            package_dirs=[str(PKG)])  # fmt: skip
+        for n, kind, dims, T in obs:
+            if kind == "box":
+                g = coal.Box(*dims)
+            elif kind == "cylinder":
+                g = coal.Cylinder(dims[0], dims[1])
+            else:
+                g = coal.Sphere(dims[0])
+            go = pin.GeometryObject(n, 0, pin.SE3(T[:3, :3], T[:3, 3]), g)
+            self.gmodel.addGeometryObject(go)
+        link_of = {}
+        for i, go in enumerate(self.gmodel.geometryObjects):
+            fr = (
+                self.model.frames[go.parentFrame].name
+                if go.parentFrame < len(self.model.frames) and go.name not in [o[0] for o in obs]
+                else go.name
+            )
+            link_of.setdefault(fr, []).append(i)
+        for a, b in scene.pairs:
+            for i in link_of.get(a, []):
+                for j in link_of.get(b, []):
+                    self.gmodel.addCollisionPair(pin.CollisionPair(i, j))
+        self.data = self.model.createData()
+        self.gdata = pin.GeometryData(self.gmodel)
+        self.idx = [self.model.idx_qs[self.model.getJointId(j)] for j in robot.joint_names]
+        self.q = pin.neutral(self.model)
+
+    def to_pin(self, q):
+        x = self.q.copy()
+        x[self.idx] = q
+        return x
+
+    def free(self, q) -> bool:
+        return not self.pin.computeCollisions(self.model, self.data, self.gmodel, self.gdata,
+                                              self.to_pin(q), True)  # fmt: skip
+
+
+def dense(path: np.ndarray, step: float) -> np.ndarray:
+    rows = [path[0][None]]
+    for a, b in zip(path[:-1], path[1:], strict=True):
+        n = max(1, int(np.ceil(np.abs(b - a).max() / step)))
+        rows.append(a + (np.arange(1, n + 1)[:, None] / n) * (b - a))
+    return np.vstack(rows)
+
+
+def ompl_plan(robot, checker: PinChecker, q0, q1, timeout: float, resolution: float):
+    from ompl import base as ob
+    from ompl import geometric as og
+
+    dof = robot.dof
+    sp = ob.RealVectorStateSpace(dof)
+    bounds = ob.RealVectorBounds(dof)
+    for j in range(dof):
+        bounds.setLow(j, float(robot.lower[j]))
+        bounds.setHigh(j, float(robot.upper[j]))
+    sp.setBounds(bounds)
+    ss = og.SimpleSetup(sp)
+    free = checker.free
+    ss.setStateValidityChecker(lambda s: free(np.fromiter((s[i] for i in range(dof)), float)))
+    si = ss.getSpaceInformation()
+    si.setStateValidityCheckingResolution(resolution / sp.getMaximumExtent())
+    a, b = sp.allocState(), sp.allocState()
+    for j in range(dof):
+        a[j], b[j] = float(q0[j]), float(q1[j])
+    ss.setStartAndGoalStates(a, b)
+    ss.setPlanner(og.RRTConnect(si))
+    solved = ss.solve(timeout)
+    t_plan = ss.getLastPlanComputationTime()
+    if not solved or not ss.haveExactSolutionPath():
+        return None, t_plan, 0.0
+    t = time.perf_counter()
+    ss.simplifySolution(timeout)
+    t_simp = time.perf_counter() - t
+    p = ss.getSolutionPath()
+    path = np.array([[p.getState(i)[j] for j in range(dof)] for i in range(p.getStateCount())])
+    return path, t_plan, t_simp
+
+
+def length(path: np.ndarray) -> float:
+    return float(np.linalg.norm(np.diff(path, axis=0), axis=1).sum())
+
+
+def run(name: str, n: int, timeout: float, use_ompl: bool) -> dict:
+    robot, scene, obs = cell(name)
+    probs = problems(robot, scene, n, seed=7)
+    checker = PinChecker(robot, scene, obs)
+    t = time.perf_counter()
+    am.plan_path(scene, *probs[0], timeout=timeout, seed=0)  # compile (or load) the kernels
+    first = time.perf_counter() - t
+    rows = []
+    for k, (q0, q1) in enumerate(probs):
+        r = am.plan_path(scene, q0, q1, timeout=timeout, seed=k)
+        ok = r.success and all(checker.free(q) for q in dense(r.q, 0.005))
+        row = {"ours_ok": ok, "ours_t": r.time, "ours_len": r.length if ok else np.nan,
+               "checks": r.checks}  # fmt: skip
+        if use_ompl:
+            path, tp, ts = ompl_plan(robot, checker, q0, q1, timeout, 0.01)
+            good = path is not None and all(checker.free(q) for q in dense(path, 0.005))
+            row.update(ompl_ok=good, ompl_t=tp, ompl_simp=ts,
+                       ompl_len=length(path) if good else np.nan)  # fmt: skip
+        rows.append(row)
+    return {"robot": name, "rows": rows, "first": first, "pairs": len(scene.pairs)}
+
+
+def _fmt(res: dict, use_ompl: bool) -> list[str]:
+    rows = res["rows"]
+    col = {k: np.array([r[k] for r in rows], dtype=float) for k in rows[0]}
+    ours_t = col["ours_t"] * 1e3
+    out = [
+        f"| {res['robot']} | ours | {len(rows)} | {100 * col['ours_ok'].mean():.0f}% "
+        f"| {np.median(ours_t):.2f} | {np.percentile(ours_t, 95):.2f} | - "
+        f"| {np.nanmedian(col['ours_len']):.3f} | {np.median(col['checks']):.0f} |"
+    ]
+    if use_ompl:
+        ot = col["ompl_t"] * 1e3
+        st = col["ompl_simp"] * 1e3
+        out.append(
+            f"| {res['robot']} | OMPL RRTConnect + pin/coal | {len(rows)} "
+            f"| {100 * col['ompl_ok'].mean():.0f}% | {np.median(ot):.2f} "
+            f"| {np.percentile(ot, 95):.2f} | {np.median(st):.1f} "
+            f"| {np.nanmedian(col['ompl_len']):.3f} | - |"
+        )
+        both = col["ours_ok"].astype(bool) & col["ompl_ok"].astype(bool)
+        ratio_t = np.median(ot) / np.median(ours_t)
+        ratio_ts = np.median(ot + st) / np.median(ours_t)
+        lr = np.median(col["ours_len"][both] / col["ompl_len"][both]) if both.any() else np.nan
+        out.append(
+            f"| {res['robot']} | ratio | | | OMPL/ours median: **{ratio_t:.0f}×** (solve), "
+            f"**{ratio_ts:.0f}×** (solve + simplify) | | | ours/OMPL length median "
+            f"{lr:.2f} (simplified) | |"
+        )
+    return out
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--problems", type=int, default=30)
+    ap.add_argument("--timeout", type=float, default=1.0)
+    ap.add_argument("--no-ompl", action="store_true")
+    ap.add_argument("--out", type=Path, default=ROOT / "benchmarks" / "results" / "planning.md")
+    args = ap.parse_args()
+    use_ompl = not args.no_ompl
+    if use_ompl:
+        try:
+            from ompl import util as ou
+
+            ou.setLogLevel(ou.LogLevel.LOG_WARN)
+        except ImportError:
+            use_ompl = False
+    t0 = time.perf_counter()
+    env = environment(["ompl", "pin", "coal"])
+    results = [run(r, args.problems, args.timeout, use_ompl) for r in ("panda", "ur5")]
+    lines = [
+        "# Collision-free planning: am.plan_path vs OMPL RRT-Connect (Pinocchio + coal checks)",
+        "",
+        f"Generated by `benchmarks/bench_planning.py` in {time.perf_counter() - t0:.0f} s; "
+        f"{args.problems} problems per robot, {args.timeout:g} s budget each. See the "
+        "script's docstring for the problems and the rules.",
+        "",
+        "| robot | planner | problems | success | median ms | p95 ms | simplify ms "
+        "| median path length [rad] | median checks |",
+        "|---|---|--:|--:|--:|--:|--:|--:|--:|",
+    ]
+    for res in results:
+        lines += _fmt(res, use_ompl)
+    lines += [
+        "",
+        "First call (compiling or loading the planner's kernels): "
+        + ", ".join(f"{r['robot']} {r['first']:.1f} s" for r in results)
+        + ". Checked pairs: "
+        + ", ".join(f"{r['robot']} {r['pairs']}" for r in results)
+        + ".",
+        "",
+        "VAMP (Thomason et al., 2024), published, not rerun: RRT-Connect on the Panda's "
+        "MotionBenchMaker problems, median 35 µs on one CPU core (SIMD sphere models).",
+        "",
+        "## Environment",
+        "",
+        markdown_env(env),
+    ]
+    args.out.write_text("\n".join(lines) + "\n")
+    print("\n".join(lines))
+
+
+if __name__ == "__main__":
+    main()

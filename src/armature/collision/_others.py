@@ -1,0 +1,166 @@
+"""A scene's checks with other robots' links as obstacles that move (a controller's cell).
+
+:class:`CellChecker` packs one robot's scene (its links, its objects, its checked pairs)
+together with the links of other robots, each placed by a fixed transform from that
+robot's scene frame into this one's. Before a check, :meth:`CellChecker.set_other` poses
+another robot's links at its configuration in place (one compiled FK, no repacking), so
+a control loop can check each arm against the others every cycle. Another robot's link
+is named ``"<name>/<link>"``; it is checked against this robot's links only (the other
+robot's own pairs are its own checker's business).
+"""
+
+from __future__ import annotations
+
+import copy
+import dataclasses
+from collections.abc import Sequence
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from armature._errors import InputError
+from armature.collision._pack import Pack, pack
+from armature.collision._result import PathHit
+
+if TYPE_CHECKING:
+    from armature.collision._scene import Scene
+
+__all__ = ["CellChecker"]
+
+FloatArray = NDArray[np.float64]
+
+
+def _kernels() -> Any:
+    from armature.collision._kernels import _scene
+
+    return _scene
+
+
+class _Other:
+    """Another robot's links inside a checker's pack: its own tree, our pose rows."""
+
+    def __init__(self, name: str, scene: Scene, T: FloatArray, P: Pack, o0: int) -> None:
+        self.name = name
+        self.scene = scene
+        shadow = pack(scene.robot, scene._links, {}, [])
+        n_ob, n_sh = len(shadow.names), len(shadow.shapes)
+        s0 = int(P.ob_i[o0, 1]) if n_ob else 0
+        self.rows = (o0, o0 + n_ob)
+        T_wr = np.asarray(shadow.T_wr, np.float64).reshape(3, 4)
+        T_wr = np.ascontiguousarray((T @ np.vstack([T_wr, [0.0, 0.0, 0.0, 1.0]]))[:3])
+        # its links posed by its own tree straight into our rows (views: no copy, no repack)
+        self.shadow = dataclasses.replace(
+            shadow,
+            T_wr=T_wr.reshape(np.shape(shadow.T_wr)),
+            W_ob=P.W_ob[o0 : o0 + n_ob],
+            W_sh=P.W_sh[s0 : s0 + n_sh],
+            W_px=P.W_px[s0 : s0 + n_sh],
+            c_sh=P.c_sh[s0 : s0 + n_sh],
+            c_ob=P.c_ob[o0 : o0 + n_ob],
+            _S=None,
+        )
+        self.q: FloatArray | None = None
+
+
+class CellChecker:
+    """A scene's checks plus other robots' links, posed at their configurations.
+
+    Args:
+        scene: This robot's scene (its links, objects and checked pairs, as they are now).
+        others: ``(name, scene, T)`` per other robot: its scene (its links' geometry),
+            and ``T`` (4, 4), its scene frame in this scene's frame.
+
+    Raises:
+        InputError: A name that is not a non-empty string without ``/``, or that is taken.
+    """
+
+    def __init__(self, scene: Scene, others: Sequence[tuple[str, Scene, ArrayLike]] = ()) -> None:
+        self.scene = scene
+        objects: dict[str, list[Any]] = dict(scene._objects)
+        pairs = list(scene._checked())
+        links = list(scene._links)
+        plan: list[tuple[str, Scene, FloatArray, int]] = []
+        n_ob = len(links) + len(objects)
+        for name, other, T in others:
+            if not isinstance(name, str) or not name or "/" in name:
+                raise InputError("name", f"expected a name without '/', got {name!r}")
+            plan.append((name, other, np.asarray(T, np.float64), n_ob))
+            for link, shapes in other._links.items():
+                key = f"{name}/{link}"
+                if key in objects or key in scene._links:
+                    raise InputError("name", f"{key!r} is already a link or object of the scene")
+                objects[key] = list(shapes)
+                pairs.extend((a, key) for a in links)
+                n_ob += 1
+        self.pack: Pack = pack(scene.robot, scene._links, objects, pairs)
+        self.others = [_Other(name, o, T, self.pack, o0) for name, o, T, o0 in plan]
+
+    # ------------------------------------------------------------------ posing
+    def set_other(self, k: int, q: FloatArray) -> None:
+        """Pose other robot ``k``'s links at its configuration ``q`` (dof,) [rad | m]."""
+        o = self.others[k]
+        if o.q is not None and np.array_equal(o.q, q):
+            return
+        _kernels().pose_robot(o.shadow.kernel_args(), np.ascontiguousarray(q, np.float64))
+        o.q = np.array(q, np.float64)
+
+    # ------------------------------------------------------------------ checks
+    def first_hit(self, q: FloatArray, margin: float) -> tuple[str, str] | None:
+        """The pair within ``margin`` [m] at ``q`` (this robot's dof,), or ``None``.
+
+        ``q`` must be a float64 array of the robot's dof (not validated: the per-cycle form).
+        """
+        P = self.pack
+        sc = self.scene
+        sc._pose(P, q)
+        got = sc._first_hit(P, margin)
+        return None if got is None else P.pair_names(got[0])
+
+    def path_hit(self, Q: ArrayLike, resolution: float, margin: float) -> PathHit | None:
+        """The first configuration along the joint polyline Q within ``margin``, or None.
+
+        As :meth:`Scene.check_path` (steps of at most ``resolution`` in every joint,
+        waypoints included; the fraction by the largest joint travel).
+        """
+        from armature.collision._scene import Scene
+
+        arr = np.ascontiguousarray(np.atleast_2d(np.asarray(Q, np.float64)))
+        steps = Scene.path_samples(arr, float(resolution))
+        X = np.ascontiguousarray(steps[:, 1:])
+        P = self.pack
+        K = _kernels()
+        status = np.empty(len(X), dtype=np.int64)
+        K.check_batch(P.kernel_args(), X, float(margin), status)
+        k_hit, pair = -1, None
+        for k in range(len(X)):
+            if status[k] == K.FREE:
+                continue
+            pair = self.first_hit(X[k], margin)
+            if pair is not None:
+                k_hit = k
+                break
+        if pair is None:
+            return None
+        q = X[k_hit]
+        seg_len = np.abs(np.diff(arr, axis=0)).max(axis=1) if len(arr) > 1 else np.zeros(0)
+        total = float(seg_len.sum())
+        seg = int(steps[k_hit, 0])
+        done = float(seg_len[:seg].sum()) if seg else 0.0
+        if seg < len(seg_len) and seg_len[seg] > 0:
+            done += float(np.abs(q - arr[seg]).max())
+        fraction = min(1.0, done / total) if total > 0 else 0.0
+        return PathHit(q=q.copy(), segment=seg, fraction=fraction, a=pair[0], b=pair[1])
+
+    def planning_scene(self) -> Scene:
+        """A copy of the scene with each other robot's links as fixed objects where posed."""
+        sc = copy.deepcopy(self.scene)
+        P = self.pack
+        for o in self.others:
+            if o.q is None:
+                continue
+            a0 = o.rows[0]
+            for i, link in enumerate(o.shadow.names):
+                W = np.vstack([P.W_ob[a0 + i], [0.0, 0.0, 0.0, 1.0]])
+                sc.add_shapes(f"{o.name}/{link}", [s.moved(W) for s in o.scene._links[link]])
+        return sc
