@@ -14,6 +14,10 @@ Run: ``python benchmarks/bench_control.py [--seconds 10] [--out benchmarks/resul
   the position equation solved and IK run every cycle), Ruckig's online step included. The
   first cycle of a segment (planning, the Cartesian path check) is reported apart: it is the
   p99 column.
+* Per-cycle collision check (``--only collision``): the Panda (URDF collision meshes, SRDF
+  pairs) with a 5-object scene; the check the loop runs on each accepted command
+  (``control._collide.ArmCollision.breach``) timed in one process over the configurations
+  of a motion, and the loop's per-cycle cost of the same motions with and without the scene.
 
 JIT warm-up is excluded: every kernel is warmed in the loop's process before its first cycle.
 """
@@ -37,6 +41,8 @@ from armature.drivers import SimDriver  # noqa: E402
 from armature.spatial import transl  # noqa: E402
 
 _COST = "## Per-cycle cost"
+_COLL = "## Per-cycle collision check"
+ROBOTS = Path(__file__).resolve().parent.parent / "tests" / "robots"
 PARK = np.array([0.0, -np.pi / 4, -np.pi / 4, 0.0, np.pi / 4, 0.0])
 
 
@@ -117,14 +123,97 @@ def cost(kind, n_arms=1):
     return tm.cost_mean * us, tm.cost_p50 * us, tm.cost_p99 * us, tm.cycles
 
 
+def _panda_scene():
+    erd = ROBOTS / "packages" / "example-robot-data" / "robots" / "panda_description"
+    robot = am.Robot.from_urdf(ROBOTS / "franka_panda.urdf", tip="panda_hand",
+                               srdf=erd / "srdf" / "panda.srdf",
+                               package_roots=[ROBOTS / "packages"])  # fmt: skip
+    scene = am.Scene(robot)
+    scene.add_box("table", size=(1.2, 1.2, 0.04), pose=transl(0.3, 0.0, -0.03))
+    scene.add_box("wall", size=(0.04, 1.2, 1.0), pose=transl(-0.45, 0.0, 0.5))
+    scene.add_sphere("ball", radius=0.06, pose=transl(0.55, 0.45, 0.3))
+    scene.add_cylinder("post", radius=0.04, length=0.9, pose=transl(0.5, -0.5, 0.45))
+    scene.add_box("shelf", size=(0.3, 0.3, 0.02), pose=transl(0.65, 0.0, 1.05))
+    q = np.array([0.0, -0.785, 0.0, -2.356, 0.0, 1.571, 0.785])
+    return robot, scene, q
+
+
+def collision_cost(n_arms=1):
+    """The per-cycle check [µs]: in one process, and the loop's cycle with and without it."""
+    from types import SimpleNamespace
+
+    from armature.control._collide import ArmCollision
+
+    robot, scene, q0 = _panda_scene()
+    goals = [q0 + d for d in (np.array([0.6, 0.2, 0.3, 0.3, 0.2, -0.3, 0.4]),
+                              np.array([-0.6, -0.1, -0.3, 0.2, -0.2, 0.2, -0.4]))]  # fmt: skip
+    loop_cost = {}
+    for with_scene in (False, True):
+        with am.Controller(rate=500, clock="sim", response_timeout=30.0) as ctl:
+            arms = [ctl.attach(robot, name=f"panda{i}", q0=q0, base=transl(0, 1.5 * i, 0),
+                               scene=scene if with_scene else None)
+                    for i in range(n_arms)]  # fmt: skip
+            for arm in arms:
+                for k in range(6):
+                    arm.movej(goals[k % 2] if k % 3 else q0)
+            ctl.timing(reset=True)
+            ctl.wait_all()
+            tm = ctl.timing()
+            Q = arms[0].log().q
+        loop_cost[with_scene] = (tm.cost_p50 * 1e6 / n_arms, tm.cost_mean * 1e6 / n_arms)
+    arm = SimpleNamespace(name="panda", Z=np.eye(4))
+    col = ArmCollision(arm, scene, 0.0, [])  # type: ignore[arg-type]
+    Q = np.ascontiguousarray(Q)
+    for q in Q[:200]:
+        col.breach(q)  # warm
+    ts = []
+    for q in Q:
+        t0 = time.perf_counter()
+        col.breach(q)
+        ts.append(time.perf_counter() - t0)
+    ts = np.array(ts) * 1e6
+    return (float(np.median(ts)), float(np.mean(ts)), float(np.percentile(ts, 99)), len(ts),
+            loop_cost, len(scene._checked()))  # fmt: skip
+
+
+def collision_section(env):
+    lines = [_COLL, "",
+             "The Panda (`tests/robots/franka_panda.urdf`, collision meshes as convex hulls, "
+             "SRDF pairs skipped) with a table, a wall, a ball, a post and a shelf; joint "
+             "moves among them, clear of contact. *check*: `ArmCollision.breach(q)` on each "
+             "logged command in one process (pose by FK, cull, GJK); *loop*: the loop's "
+             "per-cycle cost per arm under the simulated clock without and with the scene.",
+             "", f"load average {env.get('load average (1/5/15 min)', '?')}, armature "
+             f"commit {env.get('armature commit', '?')}.", "",
+             "| arms | pairs | check median | check mean | check p99 | loop median without / "
+             "with | loop mean without / with |",
+             "|---:|---:|---:|---:|---:|---:|---:|"]  # fmt: skip
+    for n in (1, 2):
+        p50, mean, p99, _, loop, pairs = collision_cost(n)
+        lines.append(
+            f"| {n} | {pairs} | {p50:.1f} µs | {mean:.1f} µs | {p99:.1f} µs | "
+            f"{loop[False][0]:.0f} / {loop[True][0]:.0f} µs | "
+            f"{loop[False][1]:.0f} / {loop[True][1]:.0f} µs |"
+        )
+        print(lines[-1], flush=True)
+    return lines
+
+
 def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--seconds", type=float, default=10.0)
     ap.add_argument("--out", default=str(Path(__file__).parent / "results" / "control.md"))
-    ap.add_argument("--only", choices=("all", "cost"), default="all",
+    ap.add_argument("--only", choices=("all", "cost", "collision"), default="all",
                     help="cost: the per-cycle cost rows alone (no real-clock rows)")  # fmt: skip
     args = ap.parse_args()
     env = environment(packages=("ruckig", "cloudpickle"))
+    if args.only == "collision":
+        out = Path(args.out)
+        text = out.read_text() if out.exists() else "# Control loop\n"
+        head = text.split(_COLL)[0].rstrip("\n")
+        out.write_text(head + "\n\n" + "\n".join(collision_section(env)) + "\n")
+        print(f"written to {args.out}")
+        return
     lines = ["# Control loop", "", "Generated by `benchmarks/bench_control.py`.", "",
              "## Environment", "", markdown_env(env), ""]  # fmt: skip
     real = ["## Real clock", "",

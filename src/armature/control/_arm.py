@@ -28,7 +28,7 @@ import numpy as np
 import ruckig
 from numpy.typing import NDArray
 
-from armature._errors import ArmatureError, LimitError, UnreachableError
+from armature._errors import ArmatureError, CollisionError, LimitError, UnreachableError
 from armature.control._driver_io import DriverPort
 from armature.control._errors import ControlError, DriverError, EStopError
 from armature.control._gate_kernel import check_reading
@@ -36,10 +36,19 @@ from armature.control._safety import Gate, Verdict
 from armature.control._scalar import unwrap
 from armature.control._segments import Measured, Segment
 from armature.control._state import ArmState
-from armature.control._tracking import Brake, CartTracker, JointTracker, TrackOut
+from armature.control._tracking import (
+    Brake,
+    CartTracker,
+    JointTracker,
+    PlayTracker,
+    TrackOut,
+    moves,
+)
 from armature.trajectory._ruckig_safe import calculate_safe
 
 if TYPE_CHECKING:
+    from armature.collision import Scene
+    from armature.control._collide import ArmCollision
     from armature.control._commands import Attach
     from armature.control._limits import Limits
     from armature.control._loop import Loop
@@ -48,7 +57,8 @@ if TYPE_CHECKING:
 __all__ = ["Arm", "warm_kernels"]
 
 FloatArray = NDArray[np.float64]
-Tracker = JointTracker | CartTracker
+Tracker = JointTracker | CartTracker | PlayTracker
+_CHECKED = "collision-checked"  # a joint segment's pre-check ran off the cycle
 _RATES = frozenset(
     ("velocity", "acceleration", "position step", "velocity step", "jerk", "velocity while braking")
 )
@@ -129,6 +139,10 @@ class Arm:
         self._ring = np.empty((n, 2 + 4 * self.dof))
         self._rows = 0
         self.published: tuple[float, ...] = ()  # the status the loop last wrote for it
+        # collision checks (``_collide``): the scene, the clearance; built by the loop
+        self.collision_scene: Scene | None = cmd.scene
+        self.clearance = float(cmd.clearance)
+        self.collision: ArmCollision | None = None
 
     # ---------------------------------------------------------------- setup
     def open(self, timeout: float) -> None:
@@ -246,18 +260,93 @@ class Arm:
         """The last accepted command as lists (taken once per commit, in :meth:`command`)."""
         return self._cur
 
-    def make_tracker(self, seg: Segment, t: float, fit: float | None = None) -> Tracker:
-        """The generator of a segment from the last accepted command (errors: nothing moves)."""
+    def make_tracker(self, seg: Segment, t: float, fit: Any = None) -> Tracker:
+        """The generator of a segment from the last accepted command (errors: nothing moves).
+
+        ``fit`` is what :meth:`ready` prepared off the cycle (a Cartesian fit, a planned
+        trajectory, or a joint segment's passed collision pre-check), or ``None``: then
+        the preparation — the collision pre-check included — runs here.
+
+        Raises:
+            CollisionError: The segment's path comes within the clearance of something.
+        """
         start = self._commanded()
+        col = self.collision
+        if seg.avoid:
+            path = fit if fit is not None else self.plan_avoiding(seg)
+            pt = PlayTracker(self, seg, path, start)
+            if fit is None and col is not None:
+                col.check_path(pt.path, f"planned to {seg.label or 'the goal'}")
+            return pt
         if seg.kind == "movej" or seg.mode == "joint":
             q_goal = seg.q
             if q_goal is None:
                 assert seg.position is not None
                 q_goal = self.solve_goal(seg.position, t + self.period, self.q, seg.config)
-            return JointTracker(self, seg, q_goal, start)
-        return CartTracker(self, seg, t, start, fit)
+            jt = JointTracker(self, seg, q_goal, start)
+            if fit is None and col is not None and not jt.moving:
+                col.check_path(self.joint_path(jt, q_goal), f"to {seg.label or 'the goal'}")
+            return jt
+        ct = CartTracker(self, seg, t, start, fit)
+        if fit is None and col is not None and ct.fit_path is not None:
+            assert seg.position is not None
+            col.check_path(ct.fit_path, f"to position {seg.position.name!r}")
+        return ct
 
-    def _begin(self, seg: Segment, t: float, fit: float | None = None) -> None:
+    def joint_path(self, tr: JointTracker, q_goal: FloatArray) -> FloatArray:
+        """The joint path a joint tracker will follow: its line, or its sampled profile."""
+        from armature.control._collide import sampled_profile
+
+        if tr.line is not None:
+            return np.vstack([self.q, q_goal])
+        return sampled_profile(tr.inp, self.dof, self.period, self.robot.joint_names)
+
+    def plan_avoiding(self, seg: Segment) -> FloatArray:
+        """``movej(..., avoid=True)``: a path around the scene and the other arms, from here.
+
+        ``armature.plan_path`` (RRT-Connect and shortcutting) from the last accepted
+        command to the goal, with the other arms' links where they are now, at joint steps
+        of :data:`~armature.control._collide.RESOLUTION` and a margin of the clearance
+        plus :data:`~armature.control._collide.PLAN_PAD`.
+
+        Raises:
+            CollisionError: No collision-free path was found (the planner's reason).
+            ControlError: No scene, or the planner is not available.
+        """
+        from armature.control._collide import PLAN_PAD, RESOLUTION
+
+        col = self.collision
+        if col is None:
+            raise ControlError("movej(avoid=True) needs a scene (arm.scene = ...)", robot=self.name)
+        try:
+            from armature.collision import plan_path
+        except ImportError as exc:  # pragma: no cover - the planner is part of the package
+            raise ControlError(
+                f"movej(avoid=True) needs armature.collision.plan_path ({exc})", robot=self.name
+            ) from None
+        assert seg.q is not None
+        scene = col.planning_scene(col.others_now())
+        q0, q1 = self.q.copy(), seg.q
+        margin = self.clearance + PLAN_PAD
+
+        def plan() -> Any:
+            return plan_path(
+                scene, q0, q1, timeout=seg.timeout, seed=0, resolution=RESOLUTION, margin=margin
+            )
+
+        res = self.loop.blocking(plan)
+        if not res.success:
+            _, _, pair = res.reason.partition(": ")
+            a, _, b = pair.partition(" - ")
+            raise CollisionError(
+                f"{self.name}: no collision-free path to {seg.label or 'the goal'} "
+                f"({res.reason}); not started",
+                a=a,
+                b=b,
+            )
+        return np.asarray(res.q, np.float64)
+
+    def _begin(self, seg: Segment, t: float, fit: Any = None) -> None:
         """IDLE -> MOVING: ``seg`` becomes the current segment."""
         if self._next_limits is not None:
             self._apply_limits()
@@ -389,15 +478,20 @@ class Arm:
             and bool(self.queue)
         )
 
-    def ready(self, seg: Segment, t: float) -> tuple[bool, float | None]:
-        """Whether ``seg`` can begin this cycle, and its Cartesian fit when prepared.
+    def ready(self, seg: Segment, t: float) -> tuple[bool, Any]:
+        """Whether ``seg`` can begin this cycle, and what was prepared for it off the cycle.
 
-        Under the real clock a Cartesian segment's pre-check (milliseconds of IK) runs in
-        the loop's planner thread, from the state the arm rests in; the segment begins once
-        it is in. Under the simulated clock it runs in the cycle (time does not pass).
+        Under the real clock a Cartesian segment's pre-check (milliseconds of IK), a
+        planned motion (``avoid=True``) and a joint segment's collision pre-check starting
+        at rest run in the loop's planner thread, from the state the arm rests in; the
+        segment begins once it is in. Under the simulated clock they run in the cycle
+        (time does not pass).
         """
-        if seg.kind == "stop" or seg.kind == "movej" or seg.mode == "joint":
+        if seg.kind == "stop":
             return True, None
+        if not seg.avoid and (seg.kind == "movej" or seg.mode == "joint"):
+            if self.collision is None or moves(seg) or not self._at_rest:
+                return True, None
         planner = self.loop.planner
         if planner is None:
             return True, None
@@ -416,10 +510,13 @@ class Arm:
         self._prep = (seg, planner.submit(self._fit_off_cycle, seg, t_start), key)
         return False, None
 
-    def _fit_off_cycle(self, seg: Segment, t: float) -> float:
+    def _fit_off_cycle(self, seg: Segment, t: float) -> Any:
         tr = self.make_tracker(seg, t)
-        assert isinstance(tr, CartTracker)
-        return tr.fit
+        if isinstance(tr, CartTracker):
+            return tr.fit
+        if isinstance(tr, PlayTracker):
+            return tr.path
+        return _CHECKED
 
     def command(self, t: float) -> None:
         """Steps 1-3 of the cycle: propose, gate, commit and log."""
@@ -463,6 +560,14 @@ class Arm:
             self.fault(self._limit_error(verdict))
             out, source = self._brake_step(t), self.brake
             self._check(out)  # into the candidate arrays: the brake's command goes out
+        elif self.collision is not None and source is not None and source is not self.brake:
+            # a command that comes within the clearance is refused like a limit: brake
+            # from the last accepted one (a brake is never stopped by this check)
+            hit = self.collision.breach(self._cq)
+            if hit is not None:
+                self.fault(hit)
+                out, source = self._brake_step(t), self.brake
+                self._check(out)
         if source is not None:
             source.accept(out)
         self._cmd[:] = self._cand

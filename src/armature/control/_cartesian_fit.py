@@ -66,6 +66,7 @@ def fit_cartesian(
             raise LimitError(f"{arm.name}: no Cartesian trajectory to {name!r} ({exc})") from None
         T_end = float(traj.duration)
         if T_end <= 0:
+            tr.fit_path = q0[None].copy()
             return f
         dt = arm.period
         n = max(1, math.ceil(T_end / dt - 1e-9))
@@ -75,6 +76,7 @@ def fit_cartesian(
         q, qdd = q0.copy(), qdd0.copy()
         rv = ra = rj = 0.0
         T = np.eye(4)
+        samples = [q0.copy()]
         for k in range(1, n + 1):
             s = min(T_end, k * h)
             exp_pose(tr.R0_rows, traj.at_time(s)[0], T)  # the cycle's own target
@@ -93,8 +95,10 @@ def fit_cartesian(
             ra = max(ra, float(np.max(np.abs(qdd1) / a)))
             rj = max(rj, float(np.max(np.abs(qdd1 - qdd) / h / j)))
             q, qdd = q1, qdd1
+            samples.append(q1)
         worst = max(rv, math.sqrt(ra), math.cbrt(rj))
         if worst <= _FILL:
+            tr.fit_path = np.array(samples)  # the joint path the collision pre-check checks
             return f
         f *= 0.95 * _FILL / worst
     raise LimitError(

@@ -35,6 +35,7 @@ __all__ = [
     "Reply",
     "Reset",
     "SetLimits",
+    "SetScene",
     "Sleep",
     "Wait",
 ]
@@ -63,6 +64,8 @@ class Attach(Command):
     stop_group: str | None
     log_seconds: float
     following_error: FloatArray
+    scene: Any = None  # an armature.collision.Scene, or None
+    clearance: float = 0.0
 
 
 @dataclass(frozen=True, slots=True)
@@ -100,6 +103,15 @@ class Reset(Command):
 class SetLimits(Command):
     rid: int
     limits: Limits
+
+
+@dataclass(frozen=True, slots=True)
+class SetScene(Command):
+    """An arm's collision scene (or None) and clearance, from the next cycle."""
+
+    rid: int
+    scene: Any
+    clearance: float
 
 
 @dataclass(frozen=True, slots=True)

@@ -439,6 +439,8 @@ class Controller(StrictAttributes, seal_after_init=True):
         stop_group: str | None = None,
         log_seconds: float = DEFAULT_LOG_SECONDS,
         following_error: float | ArrayLike | None = None,
+        scene: Any = None,
+        clearance: float = 0.0,
     ) -> Manipulator:
         """Attach a robot to the loop (RCCL's ``rcclCreate``).
 
@@ -462,6 +464,10 @@ class Controller(StrictAttributes, seal_after_init=True):
                 (a scalar or shape (dof,)); above it the arm faults (``DriverError``).
                 Default: 0.25 s of travel at the velocity limit, at least 0.05 rad
                 (0.01 m).
+            scene: An :class:`armature.Scene` of this robot (its world frame is the
+                robot's base frame): every segment is checked along its path before it
+                starts, and every command each cycle (see :attr:`Manipulator.scene`).
+            clearance: Protective margin [m] of those checks (default 0: contact).
 
         Returns:
             The manipulator.
@@ -514,14 +520,19 @@ class Controller(StrictAttributes, seal_after_init=True):
         if limits:
             lim = lim.updated(**dict(limits))
         ferr = default_following_error(robot, lim, following_error)
+        from armature.control._collide import check_scene
+
+        scene, clear = check_scene(robot, scene, clearance)
         drv = make_driver(driver)
         # a first compile of the kernels happens here, in the user's process and without a
         # timeout; the loop's process then loads them from numba's cache within its own
         warm_kernels(robot, q_init)
         rid = len(self._arms)
-        cmd = C.Attach(rid, name, robot, drv, Z, E, q_init, lim, stop_group, keep, ferr)
+        cmd = C.Attach(
+            rid, name, robot, drv, Z, E, q_init, lim, stop_group, keep, ferr, scene, clear
+        )
         self._request(cmd, liveness=False, timeout=self._start_timeout, what=f"attach({name!r})")
-        arm = Manipulator(self, rid, name, robot, Z, E, named, lim, drv.name)
+        arm = Manipulator(self, rid, name, robot, Z, E, named, lim, drv.name, scene, clear)
         self._arms.append(arm)
         return arm
 

@@ -105,6 +105,7 @@ class Loop:
             C.EStop: self._on_estop,
             C.Reset: self._on_reset,
             C.SetLimits: self._on_limits,
+            C.SetScene: self._on_scene,
             C.Wait: self._on_wait,
             C.Sleep: self._on_sleep,
             C.GetLog: self._on_log,
@@ -236,6 +237,7 @@ class Loop:
     def _add(self, arm: Arm) -> None:
         self.arms.append(arm)
         self.by_rid[arm.rid] = arm
+        self.rebuild_collisions()
         # what attaching imported and built is permanent: keep it out of the collector's way
         gc.freeze()
         self._publish()
@@ -290,6 +292,47 @@ class Loop:
 
     def _on_limits(self, req: int, cmd: C.SetLimits) -> None:
         self._arm(cmd.rid).set_limits(cmd.limits)
+
+    def _on_scene(self, req: int, cmd: C.SetScene) -> None:
+        arm = self._arm(cmd.rid)
+        arm.collision_scene = cmd.scene
+        arm.clearance = float(cmd.clearance)
+        self.rebuild_collisions()
+
+    def blocking(self, fn: Callable[[], Any]) -> Any:
+        """``fn()`` for long work (a planned motion) with the heartbeat kept going.
+
+        Under the simulated clock it runs in the cycle (time does not pass) but in a
+        thread, so that the loop keeps beating while it plans; under the real clock it
+        is already called off the cycle (the planner thread) and runs as it is.
+        """
+        if self.clock != "sim" or threading.current_thread() is not threading.main_thread():
+            return fn()
+        box: list[Any] = [None, None]
+
+        def job() -> None:
+            try:
+                box[0] = fn()
+            except BaseException as exc:  # noqa: BLE001 - raised in the loop's thread
+                box[1] = exc
+
+        th = threading.Thread(target=job, name="armature-plan", daemon=True)
+        th.start()
+        while th.is_alive():
+            th.join(0.02)
+            self._beat()
+        if box[1] is not None:
+            raise box[1]
+        return box[0]
+
+    def rebuild_collisions(self) -> None:
+        """Each arm's checks against its scene and the other arms' links (``_collide``)."""
+        from armature.control._collide import ArmCollision
+
+        for arm in self.arms:
+            sc = arm.collision_scene
+            others = [o for o in self.arms if o is not arm]
+            arm.collision = None if sc is None else ArmCollision(arm, sc, arm.clearance, others)
 
     def _on_wait(self, req: int, cmd: C.Wait) -> Any:
         for rid in cmd.rids:

@@ -55,6 +55,8 @@ class Manipulator(StrictAttributes, seal_after_init=True):
         positions: dict[str, FloatArray],
         limits: Limits,
         driver: str,
+        scene: Any = None,
+        clearance: float = 0.0,
     ) -> None:
         self._ctl = ctl
         self._rid = rid
@@ -67,6 +69,8 @@ class Manipulator(StrictAttributes, seal_after_init=True):
         self._driver = driver
         self._mode = "joint"
         self._T6 = _t6(f"{name}.T6", rid)
+        self._scene = scene
+        self._clearance = float(clearance)
         #: Called as ``on_error(exc)`` (in a background thread) when a segment of this arm
         #: fails, as it happens; ``wait()`` raises the same error. ``None``: no callback.
         self.on_error: Callable[[BaseException], Any] | None = None
@@ -169,6 +173,34 @@ class Manipulator(StrictAttributes, seal_after_init=True):
         self._limits = self._limits.updated(**kw)
         self._ctl._send(C.SetLimits(self._rid, self._limits))
 
+    # ------------------------------------------------------------------ collisions
+    @property
+    def scene(self) -> Any:
+        """The :class:`armature.Scene` this arm is checked against, or ``None``.
+
+        Its world frame is the robot's base frame. Assigning sends the scene *as it is
+        now* to the loop (from its next cycle): after ``scene.add_box(...)`` or
+        ``scene.set_pose(...)``, assign it again (``arm.scene = scene``) for the loop to
+        see the change. ``None`` turns the checks off.
+
+        Raises:
+            InputError: Not a Scene of this robot.
+        """
+        return self._scene
+
+    @scene.setter
+    def scene(self, value: Any) -> None:
+        from armature.control._collide import check_scene
+
+        sc, c = check_scene(self.robot, value, self._clearance)
+        self._ctl._request(C.SetScene(self._rid, sc, c), what=f"{self.name}.scene")
+        self._scene = sc
+
+    @property
+    def clearance(self) -> float:
+        """Protective margin [m] of the collision checks (``attach(..., clearance=)``)."""
+        return self._clearance
+
     # ------------------------------------------------------------------ frames
     def frame(self, link: str) -> Transform:
         """The fixed transform from T6 to a URDF sensor or a link rigidly after the last joint.
@@ -246,6 +278,8 @@ class Manipulator(StrictAttributes, seal_after_init=True):
         config: str | None = None,
         *,
         replace: bool = False,
+        avoid: bool = False,
+        timeout: float = 1.0,
     ) -> None:
         """Queue a joint-space motion (jerk-limited, all joints arriving together).
 
@@ -257,6 +291,13 @@ class Manipulator(StrictAttributes, seal_after_init=True):
             config: Closed-form IK configuration for a Position target.
             replace: Preempt: drop the queue and the running motion, and start this one
                 in the next cycle from the current state (no velocity jump).
+            avoid: Plan around the scene and the other arms when the motion starts
+                (``armature.plan_motion`` from the arm's configuration then, within the
+                clearance plus a pad) and play the planned trajectory; no path found is
+                a ``CollisionError`` from :meth:`wait`, and nothing moves. Needs a
+                scene and a joint goal (an array or a named position); not with
+                ``replace`` or inside ``sync``.
+            timeout: The planner's budget [s of wall time] (``avoid=True``).
 
         Raises:
             InputError: Wrong shape, NaN or infinite values, unknown name, bad speed.
@@ -264,6 +305,8 @@ class Manipulator(StrictAttributes, seal_after_init=True):
             EStopError: The emergency stop is active.
         """
         s = check_speed(speed)
+        if avoid:
+            self._check_avoid(target, replace, timeout)
         if isinstance(target, Position):
             seg = Segment(
                 "movej", position=self._target_position(target, "target"), config=config, speed=s
@@ -273,10 +316,24 @@ class Manipulator(StrictAttributes, seal_after_init=True):
                 valid = ", ".join(map(repr, sorted(self.positions))) or "none"
                 raise InputError("target", f"unknown named position {target!r}; valid: {valid}")
             q = self._within(self.positions[target], f"positions[{target!r}]")
-            seg = Segment("movej", q=q, speed=s, label=target)
+            seg = Segment("movej", q=q, speed=s, label=target, avoid=bool(avoid))
         else:
-            seg = Segment("movej", q=self._within(target, "target"), speed=s)
+            seg = Segment("movej", q=self._within(target, "target"), speed=s, avoid=bool(avoid))
+        if avoid:
+            seg.timeout = float(timeout)
         self._push(seg, replace)
+
+    def _check_avoid(self, target: Any, replace: bool, timeout: float) -> None:
+        if self._scene is None:
+            raise InputError("avoid", f"{self.name} has no scene to avoid (arm.scene = ...)")
+        if isinstance(target, Position):
+            raise InputError("avoid", "plans to a joint goal: give q or a named position")
+        if replace:
+            raise InputError("avoid", "a planned motion starts at rest: not with replace=True")
+        if self._ctl._sync_buf is not None:
+            raise InputError("avoid", "a planned motion cannot be synchronised (sync block)")
+        if not (isinstance(timeout, int | float) and np.isfinite(timeout) and timeout > 0):
+            raise InputError("timeout", f"must be a positive time [s], not {timeout!r}")
 
     def _within(self, q: ArrayLike, argument: str) -> FloatArray:
         """A joint goal inside the limits the controller holds (soft and mimic included)."""

@@ -45,6 +45,8 @@ class Segment:
     until: Condition | None = None
     sync: tuple[int, int] | None = None  # (group id, number of arms)
     label: str = ""
+    avoid: bool = False  # movej(avoid=True): planned around the scene at the start
+    timeout: float = 1.0  # [s, wall] the planner's budget (avoid=True)
 
 
 class Measured:

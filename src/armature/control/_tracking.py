@@ -36,7 +36,7 @@ if TYPE_CHECKING:
     from armature.control._arm import Arm
 from armature.control._segments import Segment
 
-__all__ = ["Brake", "CartTracker", "JointTracker", "TrackOut", "moves"]
+__all__ = ["Brake", "CartTracker", "JointTracker", "PlayTracker", "TrackOut", "moves"]
 
 FloatArray = NDArray[np.float64]
 _RUCKIG_ERRORS = (RuntimeError, ruckig.RuckigError)
@@ -352,6 +352,7 @@ class CartTracker(_Follower):
         inp.target_velocity = self.zeros
         inp.target_acceleration = self.zeros
         self.prev_goal = x
+        self.fit_path: FloatArray | None = None  # the pre-check's joint samples (fit None)
         if fit is None:
             fit = fit_cartesian(arm, self, q0, qd0, qdd0, seg.position.name)
         self.fit = fit
@@ -439,6 +440,65 @@ def joint_rates(
         jdot_correct(J, np.ascontiguousarray(robot.jacobian(q + h * qd)), qd, h, a)
     solve_min_norm(J, a, qdd)
     return qd.tolist(), qdd.tolist()
+
+
+class PlayTracker:
+    """A planned path (``movej(..., avoid=True)``): its waypoints, one joint line each.
+
+    Each leg is a :class:`JointTracker` from rest to rest along the straight joint line
+    to the next waypoint, within the segment's limits (the arm's, times ``speed``): the
+    executed path is exactly the polyline the planner checked, whatever limits the robot
+    model gives (a URDF gives no accelerations). The gate still checks every command.
+
+    Raises:
+        ControlError: It does not start at rest at the path's first waypoint.
+    """
+
+    cartesian = False
+    moving = False
+
+    def __init__(
+        self,
+        arm: Arm,
+        seg: Segment,
+        path: FloatArray,
+        start: tuple[list[float], list[float], list[float]],
+    ) -> None:
+        from armature.control._errors import ControlError
+
+        self.arm = arm
+        self.seg = seg
+        q0 = np.array(start[0])
+        if any(start[1]) or any(start[2]):
+            raise ControlError("a planned motion (avoid=True) starts at rest", robot=arm.name)
+        if path.ndim != 2 or path.shape[1] != arm.dof or float(np.abs(path[0] - q0).max()) > 0:
+            raise ControlError("the planned path does not start at the arm's configuration")
+        self.path = np.array(path, np.float64)
+        self.path[0] = q0
+        self.i = 1
+        self.leg = self._leg(1, start)
+        self._leg_done = False
+
+    def _leg(self, i: int, start: tuple[list[float], list[float], list[float]]) -> JointTracker:
+        seg = self.seg
+        label = f"{seg.label or 'the goal'} (waypoint {i} of {len(self.path) - 1})"
+        sub = Segment("movej", q=self.path[i], speed=seg.speed, label=label)
+        return JointTracker(self.arm, sub, self.path[i], start)
+
+    def step(self, t: float, q: list[float], qd: list[float], qdd: list[float]) -> TrackOut:
+        out = self.leg.step(t, q, qd, qdd)
+        self._leg_done = out.finished
+        if out.finished and self.i + 1 < len(self.path):
+            out = TrackOut(out.q, out.qd, out.qdd, False)
+        return out
+
+    def accept(self, o: TrackOut) -> None:
+        self.leg.accept(o)
+        if self._leg_done and self.i + 1 < len(self.path):
+            self.i += 1
+            z = [0.0] * len(o.q)
+            self.leg = self._leg(self.i, (list(o.q), z, list(z)))
+            self._leg_done = False
 
 
 class Brake:

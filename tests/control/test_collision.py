@@ -1,0 +1,170 @@
+"""Collision-aware motion in the controller (issue 20): pre-checks, per-cycle checks, avoid=True.
+
+The Panda from its URDF (collision meshes, SRDF pairs), simulated clock: every figure is
+the same bit for bit on a rerun.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+import armature as am
+from armature.spatial import transl
+from tests._shared import ROBOTS
+from tests.control.conftest import RESPONSE, check_stream
+
+SRDF = ROBOTS / "packages" / "example-robot-data" / "robots" / "panda_description" / "srdf"
+Q0 = np.array([0.0, -0.785, 0.0, -2.356, 0.0, 1.571, 0.785])  # "ready": hand at (0.31, 0, 0.59)
+
+
+@pytest.fixture(scope="module")
+def panda():
+    return am.Robot.from_urdf(
+        ROBOTS / "franka_panda.urdf",
+        tip="panda_hand",
+        srdf=SRDF / "panda.srdf",
+        package_roots=[ROBOTS / "packages"],
+    )
+
+
+@pytest.fixture
+def ctl():
+    with am.Controller(rate=500, clock="sim", response_timeout=RESPONSE) as c:
+        yield c
+
+
+def _scene(robot, wall=True):
+    sc = am.Scene(robot)
+    sc.add_box("table", size=(1.0, 1.0, 0.04), pose=transl(0.3, 0.0, -0.1))
+    if wall:  # in the hand's way when joint 1 turns to +1.5 rad
+        sc.add_box("wall", size=(0.12, 0.04, 0.3), pose=transl(0.25, 0.22, 0.45))
+    return sc
+
+
+def _turn(angle):
+    q = Q0.copy()
+    q[0] = angle
+    return q
+
+
+def test_movej_into_a_box_is_refused_before_anything_moves(ctl, panda):
+    sc = _scene(panda)
+    arm = ctl.attach(panda, name="panda", q0=Q0, scene=sc)
+    arm.movej(_turn(1.5))
+    with pytest.raises(am.CollisionError) as ei:
+        arm.wait()
+    e = ei.value
+    assert {e.a, e.b} == {"panda_hand", "wall"}
+    assert 0.0 < e.fraction < 1.0
+    assert sc.in_collision(e.q)
+    assert "fraction" in str(e)
+    log = arm.log()
+    assert (log.q == Q0).all() and (log.qd == 0).all()  # nothing moved
+    assert arm.state == am.control.ArmState.IDLE
+    # the arm is not latched: a free motion runs next
+    arm.movej(_turn(-0.5))
+    arm.wait()
+    assert np.array_equal(arm.q_commanded, _turn(-0.5))
+
+
+def test_a_free_move_passes_and_the_scene_can_be_swapped(ctl, panda):
+    arm = ctl.attach(panda, name="panda", q0=Q0, scene=_scene(panda, wall=False))
+    arm.movej(_turn(1.5))
+    arm.wait()
+    assert np.array_equal(arm.q_commanded, _turn(1.5))
+    arm.scene = _scene(panda)  # the wall is now between the hand and Q0
+    arm.movej(Q0)
+    with pytest.raises(am.CollisionError):
+        arm.wait()
+    arm.scene = None  # checks off
+    arm.movej(Q0)
+    arm.wait()
+    assert np.array_equal(arm.q_commanded, Q0)
+
+
+def test_a_breach_while_moving_is_a_controlled_stop_before_contact(ctl, panda):
+    clearance = 0.05
+    sc = _scene(panda, wall=False)
+    arm = ctl.attach(panda, name="panda", q0=Q0, scene=sc, clearance=clearance)
+    arm.movej(_turn(1.5), speed=0.3)  # the pre-check passes: no wall yet
+    ctl.sleep(0.4)
+    assert arm.state == am.control.ArmState.MOVING
+    sc.add_box("wall", size=(0.12, 0.04, 0.3), pose=transl(0.25, 0.22, 0.45))
+    arm.scene = sc  # an obstacle appears on the way (a person, a part placed)
+    with pytest.raises(am.CollisionError) as ei:
+        arm.wait()
+    assert {ei.value.a, ei.value.b} == {"panda_hand", "wall"}
+    assert "clearance" in str(ei.value)
+    log = arm.log()
+    check_stream(log, arm.limits, panda)
+    assert (log.qd[-1] == 0).all() and arm.state == am.control.ArmState.IDLE
+    assert not sc.in_collision(log.q).any()  # stopped inside the clearance, before contact
+    assert sc.in_collision(log.q[-1], margin=clearance)
+    assert 0.1 < log.q[-1, 0] < 1.0  # stopped on the way, not at the goal
+
+
+def test_two_arms_see_each_other(ctl, panda):
+    from armature.collision._others import CellChecker
+
+    # b stands 0.6 m along y from a, turned to face it
+    Tb = transl(0.0, 0.6, 0.0) @ np.diag([-1.0, -1.0, 1.0, 1.0])
+    kw = {"scene": am.Scene(panda), "clearance": 0.05}
+    a = ctl.attach(panda, name="a", q0=Q0, **kw)
+    b = ctl.attach(panda, name="b", q0=_turn(1.3), base=Tb, **kw)
+    a.movej(_turn(1.3))  # into b's hand, which stands there: refused before it starts
+    with pytest.raises(am.CollisionError) as ei:
+        a.wait()
+    assert ei.value.a.startswith("panda_") and ei.value.b.startswith("b/panda_")
+    assert (a.log().q == Q0).all()
+    b.movej(Q0)
+    b.wait()
+    n0 = len(a.log().q)
+    # both turn toward each other at once: each pre-check sees the other at rest, clear;
+    # the per-cycle checks stop them under control, inside the clearance
+    a.movej(_turn(1.3), speed=0.5)
+    b.movej(_turn(1.3), speed=0.5)
+    errors = []
+    for arm in (a, b):
+        try:
+            arm.wait()
+        except am.CollisionError as e:
+            errors.append(e)
+    assert errors and all("clearance" in str(e) for e in errors)
+    la, lb = a.log(), b.log()
+    check_stream(la, a.limits, panda)
+    check_stream(lb, b.limits, panda)
+    ck = CellChecker(am.Scene(panda), [("b", am.Scene(panda), Tb)])
+    for qa, qb in zip(la.q[n0:], lb.q[n0:], strict=True):
+        ck.set_other(0, qb)
+        assert ck.first_hit(np.ascontiguousarray(qa), 0.0) is None  # never in contact
+    assert la.q[-1, 0] < 1.3 and lb.q[-1, 0] < 1.3
+
+
+def test_avoid_reaches_the_goal_without_contact(ctl, panda):
+    pytest.importorskip("armature.collision._planning", reason="plan_path not yet importable")
+    sc = _scene(panda)
+    arm = ctl.attach(panda, name="panda", q0=Q0, scene=sc)
+    goal = _turn(1.5)
+    arm.movej(goal, avoid=True, timeout=20.0)  # the first plan may load the planner's kernels
+    arm.wait()
+    log = arm.log()
+    assert np.array_equal(log.q[-1], goal)
+    assert not sc.in_collision(log.q).any()
+    check_stream(log, arm.limits, panda)
+
+
+def test_bad_collision_input_is_refused(ctl, panda):
+    with pytest.raises(am.InputError, match="scene"):
+        with pytest.warns(am.GeometryWarning):
+            ctl.attach(panda, name="x", q0=Q0, scene=am.Scene(am.models.ur5()))
+    with pytest.raises(am.InputError, match="clearance"):
+        ctl.attach(panda, name="x", q0=Q0, scene=am.Scene(panda), clearance=-1.0)
+    arm = ctl.attach(panda, name="panda", q0=Q0)
+    with pytest.raises(am.InputError, match="avoid"):
+        arm.movej(_turn(0.3), avoid=True)  # no scene
+    arm.scene = am.Scene(panda)
+    with pytest.raises(am.InputError, match="avoid"):
+        arm.movej(_turn(0.3), avoid=True, replace=True)
+    with pytest.raises(am.InputError):
+        arm.scene = "table"
