@@ -38,11 +38,12 @@ def stress_n(default: int) -> int:
 
 
 def assert_same(a, b, path="desc"):
-    """Field-by-field equality; arrays numerically; ``line`` and ``source`` ignored."""
+    """Field-by-field equality; arrays numerically; ``line``, ``source`` and
+    ``package_roots`` (where a file was read from) ignored."""
     if dataclasses.is_dataclass(a):
         assert type(a) is type(b), path
         for f in dataclasses.fields(a):
-            if f.name not in ("line", "source"):
+            if f.name not in ("line", "source", "package_roots"):
                 assert_same(getattr(a, f.name), getattr(b, f.name), f"{path}.{f.name}")
     elif isinstance(a, np.ndarray):
         np.testing.assert_allclose(a, b, rtol=0, atol=1e-12, err_msg=path)

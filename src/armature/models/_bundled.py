@@ -38,10 +38,26 @@ def bundled_path(name: str) -> Path:
     return Path(str(resources.files("armature.models") / "data" / BUNDLED[name][0]))
 
 
+# the collision meshes and SRDFs that ship with two of them (example-robot-data 6.0.0)
+_PACKAGES = "packages"
+_SRDF = {
+    "panda_urdf": "example-robot-data/robots/panda_description/srdf/panda.srdf",
+    "ur5_urdf": "example-robot-data/robots/ur_description/srdf/ur5.srdf",
+}
+
+
 def load_bundled(name: str, tip: str | None = None) -> Robot:
-    """Load a bundled URDF robot, to its usual tip unless ``tip`` is given."""
+    """Load a bundled URDF robot, to its usual tip unless ``tip`` is given.
+
+    The Panda and the UR5 come with their collision meshes (``package://`` resolves to the
+    bundled copies) and their SRDF's disabled collision pairs, so ``am.Scene`` checks them
+    exactly out of the box.
+    """
     path = bundled_path(name)
-    return Robot.from_urdf(path, tip=tip or BUNDLED[name][1])
+    packages = path.parent / _PACKAGES
+    srdf = packages / _SRDF[name] if name in _SRDF else None
+    return Robot.from_urdf(path, tip=tip or BUNDLED[name][1], package_roots=[packages],
+                           srdf=srdf)  # fmt: skip
 
 
 # One function per bundled file, named as in BUNDLED (``am.models.panda_urdf()`` is
