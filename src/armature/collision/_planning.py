@@ -209,6 +209,9 @@ def plan_motion(
     resolution: float = 0.01,
     margin: float = 0.0,
     speed_scale: float = 1.0,
+    v_max: ArrayLike | None = None,
+    a_max: ArrayLike | None = None,
+    j_max: ArrayLike | None = None,
 ) -> Trajectory:
     """A collision-free, time-parameterised motion: planned, shortcut, timed, re-checked.
 
@@ -232,6 +235,10 @@ def plan_motion(
         margin: Clearance [m] kept from contact.
         profile: A :func:`~armature.plan_joint` profile (``"jerk"``, ``"quintic"``, ...).
         speed_scale: Scales the velocity limits (accelerations by its square).
+        v_max: Velocity limits [/s] (scalar or (dof,)) over the robot's, as ``plan_joint``
+            takes them (e.g. a controller arm's limits, for a model without them).
+        a_max: Acceleration limits [/s²], likewise.
+        j_max: Jerk limits [/s³], likewise.
 
     Returns:
         The trajectory from ``q_start`` to ``q_goal``.
@@ -245,6 +252,9 @@ def plan_motion(
 
     robot = scene.robot
     kw: dict[str, Any] = {"speed_scale": speed_scale} if speed_scale != 1.0 else {}
+    for name, lim in (("v_max", v_max), ("a_max", a_max), ("j_max", j_max)):
+        if lim is not None:
+            kw[name] = lim
     t0 = time.perf_counter()
     slack = SLACK
     for _ in range(3):
