@@ -9,7 +9,7 @@
 
 Checks run GJK (compiled) on sphere-swept convex cores: boxes, cylinders, spheres,
 capsules and convex meshes are exact; a non-convex mesh is culled by its hull and decided
-by its triangles (coal) and a containment test.
+by its triangles and a containment test (compiled too).
 """
 
 from armature.collision._planning import plan_motion, plan_path

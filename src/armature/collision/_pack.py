@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 from collections.abc import Sequence
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any
@@ -50,6 +51,13 @@ class Pack:
     W_px: NDArray[np.float64]
     c_sh: NDArray[np.float64]
     c_ob: NDArray[np.float64]
+    # the non-convex meshes' triangles (see _kernels._mesh)
+    tri_i: NDArray[np.int64] = dataclasses.field(default_factory=lambda: np.zeros((1, 3), np.int64))
+    tri_f: NDArray[np.float64] = dataclasses.field(default_factory=lambda: np.zeros((1, 4)))
+    tri_b: NDArray[np.float64] = dataclasses.field(default_factory=lambda: np.zeros((1, 4)))
+    grp: NDArray[np.int64] = dataclasses.field(default_factory=lambda: np.zeros((1, 2), np.int64))
+    grp_b: NDArray[np.float64] = dataclasses.field(default_factory=lambda: np.zeros((1, 4)))
+    sh_m: NDArray[np.int64] = dataclasses.field(default_factory=lambda: np.zeros((1, 2), np.int64))
     _S: tuple[Any, ...] | None = None
 
     @property
@@ -68,7 +76,7 @@ class Pack:
                 *self.tree, self.T_wr, self.ob_i, self.ob_b, self.sh_i, self.sh_f, self.sh_T,
                 self.sh_b, self.sh_x, self.px_i, self.px_f, self.px_T, self.verts, self.pairs,
                 self.n_robot, self.frames, self.W_ob, self.W_sh, self.W_px, self.c_sh,
-                self.c_ob,
+                self.c_ob, self.tri_i, self.tri_f, self.tri_b, self.grp, self.grp_b, self.sh_m,
             )  # fmt: skip
         return self._S
 
@@ -108,6 +116,74 @@ def _frame_z(z: NDArray[np.float64]) -> NDArray[np.float64]:
     x = x - z * float(x @ z)
     x /= np.linalg.norm(x)
     return np.column_stack([x, np.cross(z, x), z])
+
+
+_GROUP = 16  # triangles per leaf group of a mesh's sphere tree
+
+
+def _spheres(P: NDArray[np.float64]) -> NDArray[np.float64]:
+    # bounding spheres (K, 4) of point sets P (K, n, 3): centroid and farthest point
+    c = P.mean(axis=1)
+    r = np.linalg.norm(P - c[:, None, :], axis=2).max(axis=1)
+    return np.hstack([c, (r * (1 + 1e-9) + 1e-12)[:, None]])
+
+
+def _groups(cent: NDArray[np.float64], idx: NDArray[np.int64], out: list[NDArray[np.int64]]):
+    # split triangles (by centroid) along their widest axis until groups are small
+    if len(idx) <= _GROUP:
+        out.append(idx)
+        return
+    c = cent[idx]
+    axis = int(np.argmax(c.max(axis=0) - c.min(axis=0)))
+    order = idx[np.argsort(c[:, axis], kind="stable")]
+    half = len(order) // 2
+    _groups(cent, order[:half], out)
+    _groups(cent, order[half:], out)
+
+
+def _triangles(rows: list[tuple[Shape, int, int]], nv: int):
+    """The meshes' triangle arrays, groups and per-shape ranges; their vertices to append."""
+    tri_i: list[tuple[int, int, int]] = []
+    tri_b: list[NDArray[np.float64]] = []
+    grp: list[tuple[int, int]] = []
+    grp_b: list[tuple[float, ...]] = []
+    sh_m: list[tuple[int, int]] = []
+    verts: list[NDArray[np.float64]] = []
+    n_tri = 0
+    for s, _, _ in rows:
+        if s.mesh is None:
+            sh_m.append((0, 0))
+            continue
+        v, f = s.mesh
+        P = v[f]  # (F, 3, 3)
+        tb = _spheres(P)
+        groups: list[NDArray[np.int64]] = []
+        _groups(tb[:, :3], np.arange(len(f)), groups)
+        sh_m.append((len(grp), len(groups)))
+        for g in groups:
+            first = n_tri
+            for t in g:
+                tri_i.append((HULL, nv, 3))
+                verts.append(P[t])
+                tri_b.append(tb[t])
+                nv += 3
+                n_tri += 1
+            sph = tb[g]
+            c = (sph[:, :3].min(axis=0) + sph[:, :3].max(axis=0)) / 2
+            r = float(np.max(np.linalg.norm(sph[:, :3] - c, axis=1) + sph[:, 3]))
+            grp.append((first, len(g)))
+            grp_b.append((*c, r * (1 + 1e-9) + 1e-12))
+    if not tri_i:
+        return None
+    return (
+        np.array(tri_i, dtype=np.int64),
+        np.zeros((len(tri_i), 4)),
+        np.ascontiguousarray(np.array(tri_b)),
+        np.array(grp, dtype=np.int64),
+        np.ascontiguousarray(np.array(grp_b)),
+        np.array(sh_m, dtype=np.int64),
+        verts,
+    )
 
 
 def _bounding(shapes: Sequence[Shape]) -> tuple[NDArray[np.float64], float]:
@@ -151,6 +227,9 @@ def pack(
                 verts.append(s.hull)
                 nv += count
             rows.append((s, first, count))
+    tris = _triangles(rows, nv)
+    if tris is not None:
+        verts += tris[6]
     S = len(rows)
     sh_i = np.array([(s.kind, f, c) for s, f, c in rows], dtype=np.int64).reshape(S, 3)
     sh_f = np.array([(s.radius, *s.params) for s, _, _ in rows], dtype=np.float64).reshape(S, 4)
@@ -177,7 +256,14 @@ def pack(
             W_sh[k] = sh_T[k]
             W_px[k] = px_T[k]
             c_sh[k] = sh_b[k, :3]
+    mesh: dict[str, Any] = {}
+    if tris is not None:
+        keys = ("tri_i", "tri_f", "tri_b", "grp", "grp_b", "sh_m")
+        mesh = dict(zip(keys, tris[:6], strict=True))
+    else:
+        mesh = {"sh_m": np.zeros((max(S, 1), 2), dtype=np.int64)}
     return Pack(
+        **mesh,
         tree=tree,
         T_wr=T_wr,
         ob_i=np.array(ob_i, dtype=np.int64).reshape(n_obj, 3),

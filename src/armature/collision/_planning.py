@@ -84,8 +84,8 @@ def plan_path(
 
     The straight line is tried first; else two trees grow from the ends until they meet
     (within the joint limits), and the path is shortcut. Edges are checked at joint steps
-    of at most ``resolution``. Non-convex meshes count as their convex hulls here
-    (conservative: a path found is free for the exact geometry too). The answer is a
+    of at most ``resolution``, with the scene's own checks (non-convex meshes by their
+    triangles, or as hulls for ``Scene(meshes="hull")``). The answer is a
     :class:`PathResult` whether or not a path was found, as IK answers.
 
     Args:

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import functools
 import os
 import threading
@@ -28,7 +29,7 @@ __all__ = ["Scene"]
 
 _F = TypeVar("_F", bound=Callable[..., Any])
 
-_MAYBE_ROWS = 64  # hull contacts of non-convex meshes handed to the exact check per query
+_NO_ROWS = np.empty((1, 3), dtype=np.int64)  # the check kernel's unused row buffer
 
 
 def _locked(fn: _F) -> _F:
@@ -53,7 +54,7 @@ class Scene(StrictAttributes, seal_after_init=True):
     base transform applied). Every link's ``<collision>`` elements are checked: boxes,
     cylinders, spheres and capsules exactly; meshes (STL, OBJ, DAE, scaled) as their
     convex hull when the mesh is convex, else by their triangles (the hull first, as a
-    conservative cull). Skipped pairs: links one joint apart (through links without
+    conservative cull; all compiled). Skipped pairs: links one joint apart (through links without
     geometry), the robot's SRDF ``disable_collisions`` pairs, and :meth:`allow`-ed ones.
 
     Args:
@@ -62,6 +63,11 @@ class Scene(StrictAttributes, seal_after_init=True):
         package_roots: Folders for ``package://`` mesh URIs, besides those the URDF was
             read with.
         self_collision: Check the robot's links against each other.
+        meshes: ``"exact"`` (default): a non-convex mesh is checked by its triangles where
+            its hull is within reach. ``"hull"``: every mesh counts as its convex hull, a
+            conservative approximation (never misses a contact; may report one up to the
+            hull's excess away) that checks much faster — an explicit choice, e.g. for
+            planning with the UR5's meshes.
 
     Raises:
         URDFError: The SRDF is malformed or names a link the robot lacks.
@@ -79,6 +85,7 @@ class Scene(StrictAttributes, seal_after_init=True):
         srdf: str | os.PathLike[str] | None = None,
         package_roots: Sequence[str | os.PathLike[str]] = (),
         self_collision: bool = True,
+        meshes: str = "exact",
     ) -> None:
         from armature.model import Robot
 
@@ -86,8 +93,16 @@ class Scene(StrictAttributes, seal_after_init=True):
             raise InputError("robot", f"expected an armature Robot, got {type(robot).__name__}")
         if srdf is not None:
             robot = robot.with_srdf(Path(srdf))
+        if meshes not in ("exact", "hull"):
+            raise InputError("meshes", f"expected 'exact' or 'hull', got {meshes!r}")
+        self._meshes = meshes
         self._robot = robot
-        self._links = robot_shapes(robot, tuple(str(Path(p)) for p in package_roots))
+        self._links = {
+            name: [self._as_configured(s) for s in shapes]
+            for name, shapes in robot_shapes(
+                robot, tuple(str(Path(p)) for p in package_roots)
+            ).items()
+        }
         self._objects: dict[str, list[Shape]] = {}
         self._allowed: set[frozenset[str]] = set()
         self._self = bool(self_collision)
@@ -135,12 +150,22 @@ class Scene(StrictAttributes, seal_after_init=True):
             return tuple(self._objects[name])
         raise FrameError(name, [*self._links, *self._objects], argument="name")
 
+    @property
+    def meshes(self) -> str:
+        """``"exact"`` or ``"hull"``: how non-convex meshes are checked (see the class)."""
+        return self._meshes
+
+    def _as_configured(self, s: Shape) -> Shape:
+        if self._meshes == "hull" and s.mesh is not None:
+            return dataclasses.replace(s, mesh=None, source=s.source + " (hull)")
+        return s
+
     def _add(self, name: str, shapes: list[Shape]) -> None:
         if not isinstance(name, str) or not name:
             raise InputError("name", f"expected a non-empty string, got {name!r}")
         if name in self._links or name in self._objects:
             raise InputError("name", f"{name!r} is already a link or object of the scene")
-        self._objects[name] = shapes
+        self._objects[name] = [self._as_configured(s) for s in shapes]
         self._pack = None
 
     def add_box(self, name: str, size: ArrayLike, pose: ArrayLike | None = None) -> None:
@@ -328,28 +353,9 @@ class Scene(StrictAttributes, seal_after_init=True):
     def _first_hit(self, P: Pack, margin: float) -> tuple[int, int, int] | None:
         """(pair, shape, shape) of a contact within margin at the posed configuration."""
         K = _kernels()
-        maybe = np.empty((_MAYBE_ROWS, 3), dtype=np.int64)
         hit = np.empty(3, dtype=np.int64)
-        st = first_call(K.check, P.kernel_args(), float(margin), maybe, hit)
-        if st == K.HIT:
-            return int(hit[0]), int(hit[1]), int(hit[2])
-        if st == K.FREE:
-            return None
-        n = int(hit[0])
-        rows = maybe[:n]
-        if n == _MAYBE_ROWS:
-            # more hull contacts than the buffer: list them all with the distance kernel
-            rows = self._candidates(P, margin)
-        for p, sa, sb in rows:
-            d = self._exact(P, int(sa), int(sb))[0]
-            if d <= margin:
-                return int(p), int(sa), int(sb)
-        return None
-
-    def _candidates(self, P: Pack, margin: float) -> NDArray[np.int64]:
-        out, wit = self._distance_rows(P, margin)
-        keep = out[:, 3] <= margin
-        return out[keep, :3].astype(np.int64)
+        st = first_call(K.check, P.kernel_args(), float(margin), _NO_ROWS, hit)
+        return (int(hit[0]), int(hit[1]), int(hit[2])) if st == K.HIT else None
 
     def _distance_rows(
         self, P: Pack, cutoff: float
@@ -363,15 +369,6 @@ class Scene(StrictAttributes, seal_after_init=True):
             if n <= cap:
                 return out[:n], wit[:n]
             cap = n
-
-    def _exact(
-        self, P: Pack, sa: int, sb: int
-    ) -> tuple[float, NDArray[np.float64], NDArray[np.float64]]:
-        from armature.collision._exact import exact_distance
-
-        Ta = np.vstack([P.W_sh[sa], [0.0, 0.0, 0.0, 1.0]])
-        Tb = np.vstack([P.W_sh[sb], [0.0, 0.0, 0.0, 1.0]])
-        return exact_distance(P.shapes[sa], Ta, P.shapes[sb], Tb)
 
     @_locked
     def in_collision(self, q: ArrayLike, margin: float = 0.0) -> Any:
@@ -394,18 +391,15 @@ class Scene(StrictAttributes, seal_after_init=True):
         status = np.empty(len(arr), dtype=np.int64)
         if len(arr):
             first_call(K.check_batch, P.kernel_args(), np.ascontiguousarray(arr), margin, status)
-        out = status == K.HIT
-        for k in np.flatnonzero(status == K.MAYBE):
-            self._pose(P, arr[k])
-            out[k] = self._first_hit(P, margin) is not None
-        return out
+        return status == K.HIT
 
     @_locked
     def distance(self, q: ArrayLike) -> Any:
         """Minimum distance [m] over the checked pairs; ``<= 0`` in contact.
 
-        Exact for the URDF's geometry while apart. In contact the value is 0 or a
-        penetration estimate (negative), not a penetration depth.
+        Exact for the URDF's geometry while apart. In contact the value is <= 0: the
+        swept radii's overlap for spheres and capsules whose cores stay apart, else 0
+        (no penetration depth is computed).
 
         Args:
             q: (dof,) or (N, dof).
@@ -418,20 +412,9 @@ class Scene(StrictAttributes, seal_after_init=True):
             return np.array([self.distance(x) for x in arr])
         P = self._packed()
         self._pose(P, arr)
-        rows, _ = self._distance_rows(P, np.inf)
-        if not len(rows):
-            return float("inf")
-        inexact = P.sh_x[rows[:, 1].astype(np.int64)] | P.sh_x[rows[:, 2].astype(np.int64)]
-        exact_rows = inexact == 0
-        best = float(rows[exact_rows, 3].min()) if exact_rows.any() else np.inf
-        # a hull's distance is a lower bound of its mesh's: only those below the best count
-        for k in np.argsort(rows[:, 3]):
-            if exact_rows[k]:
-                continue
-            if rows[k, 3] >= best:
-                break
-            best = min(best, self._exact(P, int(rows[k, 1]), int(rows[k, 2]))[0])
-        return best
+        row = np.empty(3, dtype=np.int64)
+        wit = np.empty(6)
+        return float(first_call(_kernels().min_distance, P.kernel_args(), row, wit))
 
     @_locked
     def contacts(self, q: ArrayLike, margin: float = 0.0) -> list[Contact]:
@@ -448,12 +431,8 @@ class Scene(StrictAttributes, seal_after_init=True):
         self._pose(P, arr)
         rows, wit = self._distance_rows(P, margin)
         best: dict[int, Contact] = {}
-        for (p, sa, sb, d), w in zip(rows, wit, strict=True):
+        for (p, _, _, d), w in zip(rows, wit, strict=True):
             pa, pb = w[:3], w[3:]
-            if P.sh_x[int(sa)] or P.sh_x[int(sb)]:
-                if d > margin:
-                    continue
-                d, pa, pb = self._exact(P, int(sa), int(sb))
             if d > margin:
                 continue
             a, b = P.pair_names(int(p))

@@ -2,10 +2,10 @@
 
 Each :class:`Shape` is what the compiled checks see (a kind of core, its parameters, its
 pose in its owner's frame, a bounding sphere) plus, for a mesh that is not convex, the mesh
-itself for the exact check (:mod:`armature.collision._exact`). A mesh counts as convex when
-its convex hull adds at most :data:`CONVEX_GAP` of average thickness (hull volume minus
-mesh volume, over the hull's area): the Panda's collision meshes are convex in that sense,
-the UR5's are not (the upper arm's hull is 46% larger than the arm).
+itself for the exact check (its triangles, :mod:`armature.collision._kernels._mesh`). A
+mesh counts as convex when its convex hull adds at most :data:`CONVEX_GAP` of average
+thickness (hull volume minus mesh volume, over the hull's area): the Panda's collision
+meshes are convex in that sense, the UR5's are not (the upper arm's hull is 46% larger).
 """
 
 from __future__ import annotations

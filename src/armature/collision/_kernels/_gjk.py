@@ -32,6 +32,7 @@ __all__ = [
     "POINT",
     "SEGMENT",
     "gjk",
+    "gjk2",
     "work",
 ]
 
@@ -57,13 +58,13 @@ def work() -> tuple[np.ndarray, np.ndarray, np.ndarray]:
 
 
 @njit(**_INLINE)
-def support(Ik, F, T, r, verts, dx, dy, dz, out, o):
-    """World point of the core of shape r (rows of Ik, F, T) farthest along d into out[o]."""
+def support(Ik, F, r, T, t, verts, dx, dy, dz, out, o):
+    """World point of the core of shape r (rows of Ik, F; pose T[t]) farthest along d, in out[o]."""
     kind = Ik[r, 0]
     # the direction in the shape's frame: R^T d
-    lx = T[r, 0, 0] * dx + T[r, 1, 0] * dy + T[r, 2, 0] * dz
-    ly = T[r, 0, 1] * dx + T[r, 1, 1] * dy + T[r, 2, 1] * dz
-    lz = T[r, 0, 2] * dx + T[r, 1, 2] * dy + T[r, 2, 2] * dz
+    lx = T[t, 0, 0] * dx + T[t, 1, 0] * dy + T[t, 2, 0] * dz
+    ly = T[t, 0, 1] * dx + T[t, 1, 1] * dy + T[t, 2, 1] * dz
+    lz = T[t, 0, 2] * dx + T[t, 1, 2] * dy + T[t, 2, 2] * dz
     sx = 0.0
     sy = 0.0
     sz = 0.0
@@ -88,9 +89,9 @@ def support(Ik, F, T, r, verts, dx, dy, dz, out, o):
                 sx = verts[i, 0]
                 sy = verts[i, 1]
                 sz = verts[i, 2]
-    out[o, 0] = T[r, 0, 0] * sx + T[r, 0, 1] * sy + T[r, 0, 2] * sz + T[r, 0, 3]
-    out[o, 1] = T[r, 1, 0] * sx + T[r, 1, 1] * sy + T[r, 1, 2] * sz + T[r, 1, 3]
-    out[o, 2] = T[r, 2, 0] * sx + T[r, 2, 1] * sy + T[r, 2, 2] * sz + T[r, 2, 3]
+    out[o, 0] = T[t, 0, 0] * sx + T[t, 0, 1] * sy + T[t, 0, 2] * sz + T[t, 0, 3]
+    out[o, 1] = T[t, 1, 0] * sx + T[t, 1, 1] * sy + T[t, 1, 2] * sz + T[t, 1, 3]
+    out[o, 2] = T[t, 2, 0] * sx + T[t, 2, 1] * sy + T[t, 2, 2] * sz + T[t, 2, 3]
 
 
 @njit(**_INLINE)
@@ -320,19 +321,27 @@ def _tetra(W, lam):
     return bn
 
 
-@njit(**_OPTS)
+@njit(**_INLINE)
 def gjk(Ia, Fa, Ta, a, Ib, Fb, Tb, b, verts, margin, want_distance, W, lam, out):
+    """:func:`gjk2` of shapes a and b posed by their own rows of Ta and Tb."""
+    return gjk2(Ia, Fa, a, Ta, a, Ib, Fb, b, Tb, b, verts, margin, want_distance, W, lam, out)
+
+
+@njit(**_OPTS)
+def gjk2(Ia, Fa, a, Ta, ta, Ib, Fb, b, Tb, tb, verts, margin, want_distance, W, lam, out):
     """Distance between shape a (row a of Ia, Fa, Ta) and shape b (see the module doc).
 
     Args:
         Ia: (S, 3) int rows ``(kind, first, count)``; shape a is row ``a``.
         Fa: (S, 4) float rows ``(radius, p0, p1, p2)``.
-        Ta: (S, 3, 4) world poses.
-        a: Shape a's row.
+        a: Shape a's row of Ia and Fa.
+        Ta: (K, 3, 4) world poses.
+        ta: Shape a's row of Ta (a triangle of a mesh is posed by its mesh's row).
         Ib: As Ia, for shape b.
         Fb: As Fa, for shape b.
-        Tb: As Ta, for shape b.
         b: Shape b's row.
+        Tb: As Ta, for shape b.
+        tb: Shape b's row of Tb.
         verts: (V, 3) hull vertices of every shape.
         margin: [m] with ``want_distance`` false, stop as soon as the distance is known to
             be above ``margin`` (returns a lower bound above it) or at most ``margin``.
@@ -350,18 +359,18 @@ def gjk(Ia, Fa, Ta, a, Ib, Fb, Tb, b, verts, margin, want_distance, W, lam, out)
     rb = Fb[b, 0]
     r = ra + rb
     if Ia[a, 0] <= SEGMENT and Ib[b, 0] <= SEGMENT:
-        return _segments(Fa, Ta, a, Fb, Tb, b, out) - r
+        return _segments(Fa, a, Ta, ta, Fb, b, Tb, tb, out) - r
     # start from the centres' difference: a direction into the Minkowski difference
-    vx = Ta[a, 0, 3] - Tb[b, 0, 3]
-    vy = Ta[a, 1, 3] - Tb[b, 1, 3]
-    vz = Ta[a, 2, 3] - Tb[b, 2, 3]
+    vx = Ta[ta, 0, 3] - Tb[tb, 0, 3]
+    vy = Ta[ta, 1, 3] - Tb[tb, 1, 3]
+    vz = Ta[ta, 2, 3] - Tb[tb, 2, 3]
     if vx * vx + vy * vy + vz * vz <= _TINY:
         vx = 1.0
     n = 0
     upper = np.inf
     for _ in range(_MAX_ITER):
-        support(Ia, Fa, Ta, a, verts, -vx, -vy, -vz, W, 10)
-        support(Ib, Fb, Tb, b, verts, vx, vy, vz, W, 11)
+        support(Ia, Fa, a, Ta, ta, verts, -vx, -vy, -vz, W, 10)
+        support(Ib, Fb, b, Tb, tb, verts, vx, vy, vz, W, 11)
         wx = W[10, 0] - W[11, 0]
         wy = W[10, 1] - W[11, 1]
         wz = W[10, 2] - W[11, 2]
@@ -437,23 +446,23 @@ def gjk(Ia, Fa, Ta, a, Ib, Fb, Tb, b, verts, margin, want_distance, W, lam, out)
 
 
 @njit(**_INLINE)
-def _segments(Fa, Ta, a, Fb, Tb, b, out):
+def _segments(Fa, a, Ta, ta, Fb, b, Tb, tb, out):
     # closest points of two segments (a point is a segment of length 0): Ericson 5.1.9
     ha = Fa[a, 1]
     hb = Fb[b, 1]
     # a's segment: p1 + s d1, s in [0, 1]; the z axis of its pose, centred
-    d1x = 2 * ha * Ta[a, 0, 2]
-    d1y = 2 * ha * Ta[a, 1, 2]
-    d1z = 2 * ha * Ta[a, 2, 2]
-    p1x = Ta[a, 0, 3] - 0.5 * d1x
-    p1y = Ta[a, 1, 3] - 0.5 * d1y
-    p1z = Ta[a, 2, 3] - 0.5 * d1z
-    d2x = 2 * hb * Tb[b, 0, 2]
-    d2y = 2 * hb * Tb[b, 1, 2]
-    d2z = 2 * hb * Tb[b, 2, 2]
-    p2x = Tb[b, 0, 3] - 0.5 * d2x
-    p2y = Tb[b, 1, 3] - 0.5 * d2y
-    p2z = Tb[b, 2, 3] - 0.5 * d2z
+    d1x = 2 * ha * Ta[ta, 0, 2]
+    d1y = 2 * ha * Ta[ta, 1, 2]
+    d1z = 2 * ha * Ta[ta, 2, 2]
+    p1x = Ta[ta, 0, 3] - 0.5 * d1x
+    p1y = Ta[ta, 1, 3] - 0.5 * d1y
+    p1z = Ta[ta, 2, 3] - 0.5 * d1z
+    d2x = 2 * hb * Tb[tb, 0, 2]
+    d2y = 2 * hb * Tb[tb, 1, 2]
+    d2z = 2 * hb * Tb[tb, 2, 2]
+    p2x = Tb[tb, 0, 3] - 0.5 * d2x
+    p2y = Tb[tb, 1, 3] - 0.5 * d2y
+    p2z = Tb[tb, 2, 3] - 0.5 * d2z
     rx = p1x - p2x
     ry = p1y - p2y
     rz = p1z - p2z

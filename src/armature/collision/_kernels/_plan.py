@@ -3,9 +3,8 @@
 The planner's trees live in caller-allocated arrays, so a plan runs in chunks of
 iterations between which the caller watches its clock (numba has no cheap clock), and a
 chunk resumes exactly where the last stopped. A configuration is valid when the scene
-check says ``FREE``: a hull of a non-convex mesh that touches counts as a contact, so every
-path the planner returns is free for the exact geometry too (conservative where the
-hull is larger than the mesh). Edges are checked at joint steps of at most ``resolution``,
+check says ``FREE`` (non-convex meshes decided by their triangles). Edges are checked at
+joint steps of at most ``resolution``,
 in bisection order, so a blocked edge is usually found in a few checks.
 """
 

@@ -16,8 +16,8 @@ A packed scene (built by :mod:`armature.collision._pack`) is a handful of arrays
 Poses are written into caller-allocated work arrays (``frames``, ``W_sh``, ``c_sh``,
 ``c_ob``); world objects' poses are written once by :func:`pose_world`.
 
-Status codes: ``FREE`` 0, ``HIT`` 1 (a contact of exact geometry), ``MAYBE`` 2 (only hulls
-of non-convex meshes touch: the caller decides with the mesh itself).
+Status codes: ``FREE`` 0, ``HIT`` 1; ``MAYBE`` 2 is no longer returned (non-convex meshes
+are decided here, by their triangles: ``_mesh``).
 """
 
 import math
@@ -26,8 +26,18 @@ import numpy as np
 from numba import njit
 
 from armature.collision._kernels._gjk import BOX, HULL, SEGMENT, gjk
+from armature.collision._kernels._mesh import mesh_distance
 
-__all__ = ["FREE", "HIT", "MAYBE", "check", "check_batch", "distances", "pose_robot"]
+__all__ = [
+    "FREE",
+    "HIT",
+    "MAYBE",
+    "check",
+    "check_batch",
+    "distances",
+    "min_distance",
+    "pose_robot",
+]
 
 FREE = 0
 HIT = 1
@@ -109,14 +119,16 @@ def _centre(T, i, bs, j, out, k):
 
 # the packed scene, as one tuple argument (see Pack.kernel_args):
 # (tree_p, tree_T, tree_c, tree_a, qidx, mult, offset, T_wr, ob_i, ob_b, sh_i, sh_f, sh_T,
-#  sh_b, sh_x, px_i, px_f, px_T, verts, pairs, n_robot, frames, W_ob, W_sh, W_px, c_sh, c_ob)
+#  sh_b, sh_x, px_i, px_f, px_T, verts, pairs, n_robot, frames, W_ob, W_sh, W_px, c_sh, c_ob,
+#  tri_i, tri_f, tri_b, grp, grp_b, sh_m)  -- the last six: the meshes' triangles (see _mesh)
 
 
 @njit(**_OPTS)
 def pose_robot(S, q):
     """World poses of the robot's objects (the first ``n_robot``), shapes and proxies."""
     (tree_p, tree_T, tree_c, tree_a, qidx, mult, offset, T_wr, ob_i, ob_b, _, _, sh_T, sh_b,
-     _, _, _, px_T, _, _, n_robot, frames, W_ob, W_sh, W_px, c_sh, c_ob) = S  # fmt: skip
+     _, _, _, px_T, _, _, n_robot, frames, W_ob, W_sh, W_px, c_sh, c_ob, _, _, _, _, _,
+     _) = S  # fmt: skip
     if tree_p.shape[0]:
         _tree_fk(tree_p, tree_T, tree_c, tree_a, qidx, mult, offset, q, frames)
     for o in range(n_robot):
@@ -171,17 +183,15 @@ def _box_apart(Ik, F, T, a, b, margin):
 def check(S, margin, maybe, hit):
     """Whether any checked pair is within ``margin`` [m] at the posed configuration.
 
-    Returns ``FREE``, ``HIT`` (``hit`` = (pair, shape a, shape b) of the first contact of
-    exact geometry) or ``MAYBE``: only hulls of non-convex meshes are within the margin;
-    their (pair, shape, shape) rows fill ``maybe`` (the count is ``hit[0]``, capped at its
-    length) for the exact mesh check.
+    Returns ``FREE`` or ``HIT`` (``hit`` = (pair, shape a, shape b) of the first contact).
+    A non-convex mesh is decided by its triangles (:mod:`._mesh`) where its hull is within
+    the margin. ``maybe`` is unused (kept for the callers' signature).
     """
     (_, _, _, _, _, _, _, _, ob_i, ob_b, sh_i, sh_f, _, sh_b, sh_x, px_i, px_f, _, verts,
-     pairs, _, _, _, W_sh, W_px, c_sh, c_ob) = S  # fmt: skip
+     pairs, _, _, _, W_sh, W_px, c_sh, c_ob, tri_i, tri_f, tri_b, grp, grp_b, sh_m) = S  # fmt: skip
     W = np.empty((12, 9))
     lam = np.empty(10)
     wit = np.empty(6)
-    n_maybe = 0
     for p in range(pairs.shape[0]):
         oa = pairs[p, 0]
         ob = pairs[p, 1]
@@ -205,18 +215,19 @@ def check(S, margin, maybe, hit):
                         lam, wit)  # fmt: skip
                 if d > margin:
                     continue
-                if sh_x[sa] == 0 and sh_x[sb] == 0:
-                    hit[0] = p
-                    hit[1] = sa
-                    hit[2] = sb
-                    return HIT
-                if n_maybe < maybe.shape[0]:
-                    maybe[n_maybe, 0] = p
-                    maybe[n_maybe, 1] = sa
-                    maybe[n_maybe, 2] = sb
-                n_maybe += 1
-    hit[0] = min(n_maybe, maybe.shape[0])
-    return MAYBE if n_maybe else FREE
+                if sh_x[sa] != 0 or sh_x[sb] != 0:
+                    # a hull of a non-convex mesh is within reach: decide with its triangles
+                    m, x = (sa, sb) if sh_x[sa] != 0 else (sb, sa)
+                    d = mesh_distance(m, x, sh_i, sh_f, W_sh, c_sh, sh_b, verts, tri_i, tri_f,
+                                      tri_b, grp, grp_b, sh_m, margin, False, np.inf, W, lam,
+                                      wit)  # fmt: skip
+                    if d > margin:
+                        continue
+                hit[0] = p
+                hit[1] = sa
+                hit[2] = sb
+                return HIT
+    return FREE
 
 
 @njit(**_OPTS)
@@ -235,10 +246,12 @@ def distances(S, cutoff, out, wit):
 
     Writes rows ``(pair, shape a, shape b, distance)`` into out (K, 4) and their witness
     points into wit (K, 6); returns the number of rows (capped at K, counted beyond).
-    Pairs whose bounding spheres are farther apart than ``cutoff`` [m] are skipped.
+    Pairs whose bounding spheres are farther apart than ``cutoff`` [m] are skipped. A pair
+    with a non-convex mesh has its exact distance where that is at most ``cutoff``, else
+    a lower bound above it (its hull's, or the triangles' spheres').
     """
-    (_, _, _, _, _, _, _, _, ob_i, ob_b, sh_i, sh_f, _, sh_b, _, _, _, _, verts, pairs, _, _,
-     _, W_sh, _, c_sh, c_ob) = S  # fmt: skip
+    (_, _, _, _, _, _, _, _, ob_i, ob_b, sh_i, sh_f, _, sh_b, sh_x, _, _, _, verts, pairs, _,
+     _, _, W_sh, _, c_sh, c_ob, tri_i, tri_f, tri_b, grp, grp_b, sh_m) = S  # fmt: skip
     W = np.empty((12, 9))
     lam = np.empty(10)
     w6 = np.empty(6)
@@ -254,6 +267,15 @@ def distances(S, cutoff, out, wit):
                     continue
                 d = gjk(sh_i, sh_f, W_sh, sa, sh_i, sh_f, W_sh, sb, verts, 0.0, True, W, lam,
                         w6)  # fmt: skip
+                if (sh_x[sa] != 0 or sh_x[sb] != 0) and d <= cutoff:
+                    # the hull's distance is a lower bound: the triangles give the distance
+                    m, x = (sa, sb) if sh_x[sa] != 0 else (sb, sa)
+                    d = mesh_distance(m, x, sh_i, sh_f, W_sh, c_sh, sh_b, verts, tri_i, tri_f,
+                                      tri_b, grp, grp_b, sh_m, 0.0, True, cutoff, W, lam,
+                                      w6)  # fmt: skip
+                    if m != sa:  # witness points in the pair's order
+                        for k in range(3):
+                            w6[k], w6[k + 3] = w6[k + 3], w6[k]
                 if n < out.shape[0]:
                     out[n, 0] = p
                     out[n, 1] = sa
@@ -263,3 +285,59 @@ def distances(S, cutoff, out, wit):
                         wit[n, k] = w6[k]
                 n += 1
     return n
+
+
+@njit(**_OPTS)
+def min_distance(S, row, wit):
+    """Minimum distance [m] over the checked pairs at the posed configuration.
+
+    Convex pairs first (exact GJK), then the pairs with a non-convex mesh, nearest hull
+    first, each by its triangles only while its hull's distance (a lower bound) is below
+    the best found. ``row`` (3,) gets (pair, shape a, shape b) of the minimum and ``wit``
+    its witness points; returns ``inf`` when nothing is checked.
+    """
+    (_, _, _, _, _, _, _, _, ob_i, ob_b, sh_i, sh_f, _, sh_b, sh_x, _, _, _, verts, pairs, _,
+     _, _, W_sh, _, c_sh, c_ob, tri_i, tri_f, tri_b, grp, grp_b, sh_m) = S  # fmt: skip
+    W = np.empty((12, 9))
+    lam = np.empty(10)
+    w6 = np.empty(6)
+    best = np.inf
+    row[0] = -1
+    cand = [(0.0, 0, 0, 0)]
+    cand.pop()
+    for p in range(pairs.shape[0]):
+        oa = pairs[p, 0]
+        ob = pairs[p, 1]
+        if _far(c_ob, oa, ob, ob_b[oa, 3], ob_b[ob, 3], best):
+            continue
+        for sa in range(ob_i[oa, 1], ob_i[oa, 1] + ob_i[oa, 2]):
+            for sb in range(ob_i[ob, 1], ob_i[ob, 1] + ob_i[ob, 2]):
+                if _far(c_sh, sa, sb, sh_b[sa, 3], sh_b[sb, 3], best):
+                    continue
+                d = gjk(sh_i, sh_f, W_sh, sa, sh_i, sh_f, W_sh, sb, verts, 0.0, True, W, lam,
+                        w6)  # fmt: skip
+                if sh_x[sa] != 0 or sh_x[sb] != 0:
+                    cand.append((d, p, sa, sb))
+                elif d < best:
+                    best = d
+                    row[0] = p
+                    row[1] = sa
+                    row[2] = sb
+                    for k in range(6):
+                        wit[k] = w6[k]
+    cand.sort()
+    for d0, p, sa, sb in cand:
+        if d0 >= best:
+            break
+        m, x = (sa, sb) if sh_x[sa] != 0 else (sb, sa)
+        d = mesh_distance(m, x, sh_i, sh_f, W_sh, c_sh, sh_b, verts, tri_i, tri_f, tri_b, grp,
+                          grp_b, sh_m, 0.0, True, best, W, lam, w6)  # fmt: skip
+        if d < best:
+            best = d
+            row[0] = p
+            row[1] = sa
+            row[2] = sb
+            swap = m != sa
+            for k in range(6):
+                wit[k] = w6[(k + 3) % 6] if swap else w6[k]
+    return best

@@ -1,0 +1,388 @@
+"""Exact checks of non-convex meshes: their triangles, culled by a two-level sphere tree.
+
+A non-convex mesh is its closed triangle surface and what it encloses. Its hull (a
+conservative stand-in) culls first, in ``_scene``; where the hull is within reach this
+module decides: the distance of the surface is the smallest over its triangles (each a
+three-vertex ``HULL`` for GJK, posed by the mesh's world pose), with groups of triangles
+and triangles skipped by bounding spheres; and, since two shapes whose surfaces stay apart
+may still be one inside the other, a point of each is tested against the other (by ray
+parity against a closed mesh, by GJK against a convex shape).
+
+Mesh arrays (part of the packed scene): ``tri_i`` (N, 3) int ``(HULL, first vertex, 3)``,
+``tri_f`` (N, 4) zeros, ``tri_b`` (N, 4) each triangle's bounding sphere in its mesh's
+frame, ``grp`` (G, 2) int ``(first triangle, count)``, ``grp_b`` (G, 4) each group's sphere,
+``sh_m`` (S, 2) int ``(first group, group count)`` per shape (count 0: convex).
+"""
+
+import math
+
+import numpy as np
+from numba import njit
+
+from armature.collision._kernels._gjk import BOX, HULL, POINT, SEGMENT, gjk2
+
+__all__ = ["mesh_distance"]
+
+_OPTS = {"cache": True, "boundscheck": False, "error_model": "numpy"}
+_MAX_GROUP = 16  # triangles per group at most (``_pack._GROUP``)
+_INLINE = {"inline": "always", "boundscheck": False, "error_model": "numpy"}
+
+# an irrational-ish ray direction for parity: unlikely to graze an edge or a vertex
+_RX = 0.5773502691896258
+_RY = 0.5773472691896258
+_RZ = 0.5773532691896258
+_RN = math.sqrt(_RX * _RX + _RY * _RY + _RZ * _RZ)
+RAY_X = _RX / _RN
+RAY_Y = _RY / _RN
+RAY_Z = _RZ / _RN
+
+
+@njit(**_INLINE)
+def _to_local(T, t, x, y, z):
+    # world point into the frame of pose T[t]: R^T (p - o)
+    dx = x - T[t, 0, 3]
+    dy = y - T[t, 1, 3]
+    dz = z - T[t, 2, 3]
+    return (
+        T[t, 0, 0] * dx + T[t, 1, 0] * dy + T[t, 2, 0] * dz,
+        T[t, 0, 1] * dx + T[t, 1, 1] * dy + T[t, 2, 1] * dz,
+        T[t, 0, 2] * dx + T[t, 1, 2] * dy + T[t, 2, 2] * dz,
+    )
+
+
+@njit(**_INLINE)
+def _to_world(T, t, x, y, z):
+    return (
+        T[t, 0, 0] * x + T[t, 0, 1] * y + T[t, 0, 2] * z + T[t, 0, 3],
+        T[t, 1, 0] * x + T[t, 1, 1] * y + T[t, 1, 2] * z + T[t, 1, 3],
+        T[t, 2, 0] * x + T[t, 2, 1] * y + T[t, 2, 2] * z + T[t, 2, 3],
+    )
+
+
+@njit(**_INLINE)
+def _sph(b, i, x, y, z):
+    # distance from a point to sphere b[i] (<0 inside)
+    dx = x - b[i, 0]
+    dy = y - b[i, 1]
+    dz = z - b[i, 2]
+    return math.sqrt(dx * dx + dy * dy + dz * dz) - b[i, 3]
+
+
+@njit(**_INLINE)
+def _gap(x, sh_i, sh_f, W_sh, c_sh, sh_b, wx, wy, wz, r):
+    """A lower bound of the distance from the sphere (w, r) (world) to shape x.
+
+    Exact for a box, a sphere or a capsule x (closed forms); x's bounding sphere otherwise.
+    """
+    kind = sh_i[x, 0]
+    if kind == BOX or kind <= SEGMENT:
+        lx, ly, lz = _to_local(W_sh, x, wx, wy, wz)
+        if kind == BOX:
+            ex = max(abs(lx) - sh_f[x, 1], 0.0)
+            ey = max(abs(ly) - sh_f[x, 2], 0.0)
+            ez = max(abs(lz) - sh_f[x, 3], 0.0)
+            return math.sqrt(ex * ex + ey * ey + ez * ez) - r
+        h = sh_f[x, 1] if kind == SEGMENT else 0.0
+        ez = max(abs(lz) - h, 0.0)
+        return math.sqrt(lx * lx + ly * ly + ez * ez) - sh_f[x, 0] - r
+    dx = wx - c_sh[x, 0]
+    dy = wy - c_sh[x, 1]
+    dz = wz - c_sh[x, 2]
+    return math.sqrt(dx * dx + dy * dy + dz * dz) - sh_b[x, 3] - r
+
+
+@njit(**_OPTS)
+def inside_mesh(m, W_sh, verts, tri_i, tri_b, grp, grp_b, sh_m, px, py, pz):
+    """Whether world point p is inside closed mesh shape m, by the parity of a ray's hits."""
+    lx, ly, lz = _to_local(W_sh, m, px, py, pz)
+    hits = 0
+    for g in range(sh_m[m, 0], sh_m[m, 0] + sh_m[m, 1]):
+        # the ray misses a group whose sphere it does not cross
+        cx = grp_b[g, 0] - lx
+        cy = grp_b[g, 1] - ly
+        cz = grp_b[g, 2] - lz
+        along = cx * RAY_X + cy * RAY_Y + cz * RAY_Z
+        r = grp_b[g, 3]
+        cc = cx * cx + cy * cy + cz * cz
+        if cc - along * along > r * r or (along < -r and cc > r * r):
+            continue
+        for t in range(grp[g, 0], grp[g, 0] + grp[g, 1]):
+            v0 = tri_i[t, 1]
+            ax, ay, az = verts[v0, 0], verts[v0, 1], verts[v0, 2]
+            e1x = verts[v0 + 1, 0] - ax
+            e1y = verts[v0 + 1, 1] - ay
+            e1z = verts[v0 + 1, 2] - az
+            e2x = verts[v0 + 2, 0] - ax
+            e2y = verts[v0 + 2, 1] - ay
+            e2z = verts[v0 + 2, 2] - az
+            hx = RAY_Y * e2z - RAY_Z * e2y
+            hy = RAY_Z * e2x - RAY_X * e2z
+            hz = RAY_X * e2y - RAY_Y * e2x
+            det = e1x * hx + e1y * hy + e1z * hz
+            if abs(det) < 1e-300:
+                continue
+            inv = 1.0 / det
+            sx = lx - ax
+            sy = ly - ay
+            sz = lz - az
+            u = inv * (sx * hx + sy * hy + sz * hz)
+            if u < 0.0 or u > 1.0:
+                continue
+            qx = sy * e1z - sz * e1y
+            qy = sz * e1x - sx * e1z
+            qz = sx * e1y - sy * e1x
+            w = inv * (RAY_X * qx + RAY_Y * qy + RAY_Z * qz)
+            if w < 0.0 or u + w > 1.0:
+                continue
+            if inv * (e2x * qx + e2y * qy + e2z * qz) > 0.0:
+                hits += 1
+    return hits % 2 == 1
+
+
+@njit(**_OPTS)
+def _a_point(x, sh_i, W_sh, verts, tri_i, sh_m, grp):
+    # one point of shape x, in the world: a vertex for a mesh or hull, else its centre
+    if sh_m[x, 1] > 0:
+        v = tri_i[grp[sh_m[x, 0], 0], 1]
+        return _to_world(W_sh, x, verts[v, 0], verts[v, 1], verts[v, 2])
+    if sh_i[x, 0] == HULL:
+        v = sh_i[x, 1]
+        return _to_world(W_sh, x, verts[v, 0], verts[v, 1], verts[v, 2])
+    return W_sh[x, 0, 3], W_sh[x, 1, 3], W_sh[x, 2, 3]
+
+
+@njit(**_OPTS)
+def _in_convex(x, sh_i, sh_f, W_sh, verts, px, py, pz, W, lam, wit):
+    # whether a world point is inside convex shape x (GJK of a point probe)
+    probe_i = np.zeros((1, 3), dtype=np.int64)
+    probe_i[0, 0] = POINT
+    probe_f = np.zeros((1, 4))
+    probe_T = np.zeros((1, 3, 4))
+    probe_T[0, 0, 0] = 1.0
+    probe_T[0, 1, 1] = 1.0
+    probe_T[0, 2, 2] = 1.0
+    probe_T[0, 0, 3] = px
+    probe_T[0, 1, 3] = py
+    probe_T[0, 2, 3] = pz
+    d = gjk2(probe_i, probe_f, 0, probe_T, 0, sh_i, sh_f, x, W_sh, x, verts, 0.0, False, W,
+             lam, wit)  # fmt: skip
+    return d <= 0.0
+
+
+@njit(**_OPTS)
+def mesh_distance(m, x, sh_i, sh_f, W_sh, c_sh, sh_b, verts, tri_i, tri_f, tri_b, grp, grp_b,
+                  sh_m, margin, want_distance, bound, W, lam, wit):  # fmt: skip
+    """Distance [m] between mesh shape m and shape x (convex or a mesh), exactly.
+
+    Without ``want_distance`` it stops at the first triangle within ``margin`` (returning
+    its distance) and otherwise returns a value above ``margin``. With it, triangles whose
+    spheres are farther than ``bound`` (the best distance known elsewhere) are skipped, so
+    the result is exact when below ``bound``. One inside the other is distance 0. The
+    witness points of the closest triangle are in ``wit``.
+    """
+    limit = margin if not want_distance else bound
+    best = np.inf
+    bw = np.empty(6)
+    xm = sh_m[x, 1] > 0
+    # x's bounding sphere in m's frame
+    cx, cy, cz = _to_local(W_sh, m, c_sh[x, 0], c_sh[x, 1], c_sh[x, 2])
+    rx = sh_b[x, 3]
+    if xm:
+        best = _mesh_mesh(m, x, tri_i, tri_f, tri_b, grp, grp_b, sh_m, W_sh, c_sh, sh_b, verts,
+                          margin, want_distance, limit, W, lam, wit)  # fmt: skip
+        for k in range(6):
+            bw[k] = wit[k]
+        if not want_distance and best <= margin:
+            return best
+    for g in range(sh_m[m, 0], sh_m[m, 0] + sh_m[m, 1] if not xm else sh_m[m, 0]):
+        if _sph(grp_b, g, cx, cy, cz) - rx > min(limit, best):
+            continue
+        gx, gy, gz = _to_world(W_sh, m, grp_b[g, 0], grp_b[g, 1], grp_b[g, 2])
+        if _gap(x, sh_i, sh_f, W_sh, c_sh, sh_b, gx, gy, gz, grp_b[g, 3]) > min(limit, best):
+            continue
+        for t in range(grp[g, 0], grp[g, 0] + grp[g, 1]):
+            if _sph(tri_b, t, cx, cy, cz) - rx > min(limit, best):
+                continue
+            tx, ty, tz = _to_world(W_sh, m, tri_b[t, 0], tri_b[t, 1], tri_b[t, 2])
+            if _gap(x, sh_i, sh_f, W_sh, c_sh, sh_b, tx, ty, tz, tri_b[t, 3]) > min(limit, best):
+                continue
+            d = gjk2(tri_i, tri_f, t, W_sh, m, sh_i, sh_f, x, W_sh, x, verts, margin,
+                     want_distance, W, lam, wit)  # fmt: skip
+            if not want_distance and d <= margin:
+                return d
+            if d < best:
+                best = d
+                for k in range(6):
+                    bw[k] = wit[k]
+    for k in range(6):
+        wit[k] = bw[k]
+    if best > 0.0:
+        # surfaces apart: one may still hold the other
+        px, py, pz = _a_point(x, sh_i, W_sh, verts, tri_i, sh_m, grp)
+        inner = inside_mesh(m, W_sh, verts, tri_i, tri_b, grp, grp_b, sh_m, px, py, pz)
+        if not inner:
+            qx, qy, qz = _a_point(m, sh_i, W_sh, verts, tri_i, sh_m, grp)
+            if xm:
+                inner = inside_mesh(x, W_sh, verts, tri_i, tri_b, grp, grp_b, sh_m, qx, qy, qz)
+            else:
+                inner = _in_convex(x, sh_i, sh_f, W_sh, verts, qx, qy, qz, W, lam, wit)
+        if inner:
+            wit[0] = px
+            wit[1] = py
+            wit[2] = pz
+            wit[3] = px
+            wit[4] = py
+            wit[5] = pz
+            return 0.0
+    return best
+
+
+@njit(**_INLINE)
+def _seg_tri(px, py, pz, qx, qy, qz, A):
+    # whether segment p-q crosses triangle A (3, 3) (Moller-Trumbore with t in [0, 1])
+    dx = qx - px
+    dy = qy - py
+    dz = qz - pz
+    e1x = A[1, 0] - A[0, 0]
+    e1y = A[1, 1] - A[0, 1]
+    e1z = A[1, 2] - A[0, 2]
+    e2x = A[2, 0] - A[0, 0]
+    e2y = A[2, 1] - A[0, 1]
+    e2z = A[2, 2] - A[0, 2]
+    hx = dy * e2z - dz * e2y
+    hy = dz * e2x - dx * e2z
+    hz = dx * e2y - dy * e2x
+    det = e1x * hx + e1y * hy + e1z * hz
+    if abs(det) < 1e-300:
+        return False
+    inv = 1.0 / det
+    sx = px - A[0, 0]
+    sy = py - A[0, 1]
+    sz = pz - A[0, 2]
+    u = inv * (sx * hx + sy * hy + sz * hz)
+    if u < 0.0 or u > 1.0:
+        return False
+    cx = sy * e1z - sz * e1y
+    cy = sz * e1x - sx * e1z
+    cz = sx * e1y - sy * e1x
+    v = inv * (dx * cx + dy * cy + dz * cz)
+    if v < 0.0 or u + v > 1.0:
+        return False
+    t = inv * (e2x * cx + e2y * cy + e2z * cz)
+    return 0.0 <= t <= 1.0
+
+
+@njit(**_OPTS)
+def _tri_tri(t, m, u, x, tri_i, W_sh, verts):
+    """1: triangles t (of m) and u (of x) touch; 0: they do not; -1: coplanar, undecided."""
+    A = np.empty((3, 3))
+    B = np.empty((3, 3))
+    a0 = tri_i[t, 1]
+    b0 = tri_i[u, 1]
+    for k in range(3):
+        A[k, 0], A[k, 1], A[k, 2] = _to_world(W_sh, m, verts[a0 + k, 0], verts[a0 + k, 1],
+                                              verts[a0 + k, 2])  # fmt: skip
+        B[k, 0], B[k, 1], B[k, 2] = _to_world(W_sh, x, verts[b0 + k, 0], verts[b0 + k, 1],
+                                              verts[b0 + k, 2])  # fmt: skip
+    # coplanar (or degenerate): leave it to GJK
+    nx = (A[1, 1] - A[0, 1]) * (A[2, 2] - A[0, 2]) - (A[1, 2] - A[0, 2]) * (A[2, 1] - A[0, 1])
+    ny = (A[1, 2] - A[0, 2]) * (A[2, 0] - A[0, 0]) - (A[1, 0] - A[0, 0]) * (A[2, 2] - A[0, 2])
+    nz = (A[1, 0] - A[0, 0]) * (A[2, 1] - A[0, 1]) - (A[1, 1] - A[0, 1]) * (A[2, 0] - A[0, 0])
+    nn = math.sqrt(nx * nx + ny * ny + nz * nz)
+    if nn <= 1e-300:
+        return -1
+    flat = True
+    for k in range(3):
+        dist = nx * (B[k, 0] - A[0, 0]) + ny * (B[k, 1] - A[0, 1]) + nz * (B[k, 2] - A[0, 2])
+        if abs(dist) > 1e-12 * nn:
+            flat = False
+    if flat:
+        return -1
+    for k in range(3):
+        j = (k + 1) % 3
+        if _seg_tri(B[k, 0], B[k, 1], B[k, 2], B[j, 0], B[j, 1], B[j, 2], A):
+            return 1
+        if _seg_tri(A[k, 0], A[k, 1], A[k, 2], A[j, 0], A[j, 1], A[j, 2], B):
+            return 1
+    return 0
+
+
+@njit(**_OPTS)
+def _mesh_mesh(m, x, tri_i, tri_f, tri_b, grp, grp_b, sh_m, W_sh, c_sh, sh_b, verts, margin,
+               want_distance, limit, W, lam, wit):  # fmt: skip
+    # surface distance of two meshes: the groups of each near the other's bounding sphere,
+    # then group pairs, then triangle pairs, culled by spheres
+    best = np.inf
+    bw = np.empty(6)
+    g0, ng = sh_m[m, 0], sh_m[m, 1]
+    h0, nh = sh_m[x, 0], sh_m[x, 1]
+    hc = np.empty((nh, 3))  # x's groups near m, their centres in the world
+    hi = np.empty(nh, dtype=np.int64)
+    n_h = 0
+    for h in range(nh):
+        wx, wy, wz = _to_world(W_sh, x, grp_b[h0 + h, 0], grp_b[h0 + h, 1], grp_b[h0 + h, 2])
+        dx = wx - c_sh[m, 0]
+        dy = wy - c_sh[m, 1]
+        dz = wz - c_sh[m, 2]
+        if math.sqrt(dx * dx + dy * dy + dz * dz) - grp_b[h0 + h, 3] - sh_b[m, 3] > limit:
+            continue
+        hc[n_h, 0] = wx
+        hc[n_h, 1] = wy
+        hc[n_h, 2] = wz
+        hi[n_h] = h
+        n_h += 1
+    uc = np.empty((_MAX_GROUP, 3))
+    for g in range(g0, g0 + ng):
+        gx, gy, gz = _to_world(W_sh, m, grp_b[g, 0], grp_b[g, 1], grp_b[g, 2])
+        rg = grp_b[g, 3]
+        ex = gx - c_sh[x, 0]
+        ey = gy - c_sh[x, 1]
+        ez = gz - c_sh[x, 2]
+        if math.sqrt(ex * ex + ey * ey + ez * ez) - rg - sh_b[x, 3] > min(limit, best):
+            continue
+        for j in range(n_h):
+            h = hi[j]
+            dx = gx - hc[j, 0]
+            dy = gy - hc[j, 1]
+            dz = gz - hc[j, 2]
+            rh = grp_b[h0 + h, 3]
+            if math.sqrt(dx * dx + dy * dy + dz * dz) - rg - rh > min(limit, best):
+                continue
+            u0, nu = grp[h0 + h, 0], grp[h0 + h, 1]
+            for k in range(nu):
+                ux, uy, uz = tri_b[u0 + k, 0], tri_b[u0 + k, 1], tri_b[u0 + k, 2]
+                uc[k, 0], uc[k, 1], uc[k, 2] = _to_world(W_sh, x, ux, uy, uz)
+            for t in range(grp[g, 0], grp[g, 0] + grp[g, 1]):
+                tx, ty, tz = _to_world(W_sh, m, tri_b[t, 0], tri_b[t, 1], tri_b[t, 2])
+                rt = tri_b[t, 3]
+                ex = tx - hc[j, 0]
+                ey = ty - hc[j, 1]
+                ez = tz - hc[j, 2]
+                if math.sqrt(ex * ex + ey * ey + ez * ez) - rt - rh > min(limit, best):
+                    continue
+                for k in range(nu):
+                    fx = tx - uc[k, 0]
+                    fy = ty - uc[k, 1]
+                    fz = tz - uc[k, 2]
+                    u = u0 + k
+                    if math.sqrt(fx * fx + fy * fy + fz * fz) - rt - tri_b[u, 3] > min(limit, best):
+                        continue
+                    if not want_distance and margin == 0.0:
+                        # contact only: two triangles touch iff an edge of one crosses the
+                        # other (or they are coplanar: GJK below decides those)
+                        c = _tri_tri(t, m, u, x, tri_i, W_sh, verts)
+                        if c == 1:
+                            return 0.0
+                        if c == 0:
+                            continue
+                    d = gjk2(tri_i, tri_f, t, W_sh, m, tri_i, tri_f, u, W_sh, x, verts, margin,
+                             want_distance, W, lam, wit)  # fmt: skip
+                    if not want_distance and d <= margin:
+                        return d
+                    if d < best:
+                        best = d
+                        for q in range(6):
+                            bw[q] = wit[q]
+    for q in range(6):
+        wit[q] = bw[q]
+    return best
