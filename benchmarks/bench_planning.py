@@ -54,8 +54,12 @@ def _T(xyz, rpy=(0.0, 0.0, 0.0)):
     return T
 
 
-def cell(name: str):
-    """(robot, scene, obstacles) for 'panda' or 'ur5'; obstacles as (name, kind, dims, T)."""
+def cell(name: str, meshes: str = "exact"):
+    """(robot, scene, obstacles, bounds) for 'panda' or 'ur5'; obstacles (name, kind, dims, T).
+
+    ``bounds`` is where both planners search (and problems are drawn): the joint limits,
+    except the UR5's ±2π, which are narrowed to ±π (MoveIt's usual choice for a UR).
+    """
     if name == "panda":
         robot = am.Robot.from_urdf(ROBOTS / "franka_panda.urdf", package_roots=[PKG],
                                    srdf=ERD / "panda_description" / "srdf" / "panda.srdf",
@@ -78,7 +82,7 @@ def cell(name: str):
             ("ball", "sphere", (0.09,), _T((0.4, -0.45, 0.6))),
             ("shelf", "box", (0.3, 0.6, 0.02), _T((-0.5, 0.0, 0.7))),
         ]
-    scene = am.Scene(robot)
+    scene = am.Scene(robot, meshes=meshes)
     for n, kind, dims, T in obs:
         if kind == "box":
             scene.add_box(n, dims, T)
@@ -87,12 +91,15 @@ def cell(name: str):
         else:
             scene.add_sphere(n, dims[0], T)
     scene.allow(base, "table")
-    return robot, scene, obs
-
-
-def problems(robot, scene, n: int, seed: int) -> list[tuple[np.ndarray, np.ndarray]]:
-    rng = np.random.default_rng(seed)
     lo, hi = robot.lower, robot.upper
+    if name == "ur5":
+        lo, hi = np.maximum(lo, -np.pi), np.minimum(hi, np.pi)
+    return robot, scene, obs, (lo, hi)
+
+
+def problems(robot, scene, bounds, n: int, seed: int) -> list[tuple[np.ndarray, np.ndarray]]:
+    rng = np.random.default_rng(seed)
+    lo, hi = bounds
     free: list[np.ndarray] = []
     out = []
     while len(out) < n:
@@ -161,17 +168,17 @@ def dense(path: np.ndarray, step: float) -> np.ndarray:
     return np.vstack(rows)
 
 
-def ompl_plan(robot, checker: PinChecker, q0, q1, timeout: float, resolution: float):
+def ompl_plan(robot, checker: PinChecker, q0, q1, timeout: float, resolution: float, bounds):
     from ompl import base as ob
     from ompl import geometric as og
 
     dof = robot.dof
     sp = ob.RealVectorStateSpace(dof)
-    bounds = ob.RealVectorBounds(dof)
+    box = ob.RealVectorBounds(dof)
     for j in range(dof):
-        bounds.setLow(j, float(robot.lower[j]))
-        bounds.setHigh(j, float(robot.upper[j]))
-    sp.setBounds(bounds)
+        box.setLow(j, float(bounds[0][j]))
+        box.setHigh(j, float(bounds[1][j]))
+    sp.setBounds(box)
     ss = og.SimpleSetup(sp)
     free = checker.free
     ss.setStateValidityChecker(lambda s: free(np.fromiter((s[i] for i in range(dof)), float)))
@@ -198,26 +205,27 @@ def length(path: np.ndarray) -> float:
     return float(np.linalg.norm(np.diff(path, axis=0), axis=1).sum())
 
 
-def run(name: str, n: int, timeout: float, use_ompl: bool) -> dict:
-    robot, scene, obs = cell(name)
-    probs = problems(robot, scene, n, seed=7)
+def run(name: str, n: int, timeout: float, use_ompl: bool, meshes: str = "exact") -> dict:
+    robot, scene, obs, bounds = cell(name, meshes)
+    probs = problems(robot, scene, bounds, n, seed=7)
     checker = PinChecker(robot, scene, obs)
     t = time.perf_counter()
-    am.plan_path(scene, *probs[0], timeout=timeout, seed=0)  # compile (or load) the kernels
+    am.plan_path(scene, *probs[0], timeout=timeout, seed=0, bounds=bounds)  # compile / load
     first = time.perf_counter() - t
     rows = []
     for k, (q0, q1) in enumerate(probs):
-        r = am.plan_path(scene, q0, q1, timeout=timeout, seed=k)
+        r = am.plan_path(scene, q0, q1, timeout=timeout, seed=k, bounds=bounds)
         ok = r.success and all(checker.free(q) for q in dense(r.q, 0.005))
         row = {"ours_ok": ok, "ours_t": r.time, "ours_len": r.length if ok else np.nan,
                "checks": r.checks}  # fmt: skip
         if use_ompl:
-            path, tp, ts = ompl_plan(robot, checker, q0, q1, timeout, 0.01)
+            path, tp, ts = ompl_plan(robot, checker, q0, q1, timeout, 0.01, bounds)
             good = path is not None and all(checker.free(q) for q in dense(path, 0.005))
             row.update(ompl_ok=good, ompl_t=tp, ompl_simp=ts,
                        ompl_len=length(path) if good else np.nan)  # fmt: skip
         rows.append(row)
-    return {"robot": name, "rows": rows, "first": first, "pairs": len(scene.pairs)}
+    label = name if meshes == "exact" else f"{name} (ours: meshes='hull')"
+    return {"robot": label, "rows": rows, "first": first, "pairs": len(scene.pairs)}
 
 
 def _fmt(res: dict, use_ompl: bool) -> list[str]:
@@ -268,6 +276,8 @@ def main() -> None:
     t0 = time.perf_counter()
     env = environment(["ompl", "pin", "coal"])
     results = [run(r, args.problems, args.timeout, use_ompl) for r in ("panda", "ur5")]
+    # the UR5's non-convex meshes as hulls on our side (conservative), OMPL unchanged
+    results.append(run("ur5", args.problems, args.timeout, use_ompl, meshes="hull"))
     lines = [
         "# Collision-free planning: am.plan_path vs OMPL RRT-Connect (Pinocchio + coal checks)",
         "",

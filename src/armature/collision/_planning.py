@@ -17,7 +17,8 @@ if TYPE_CHECKING:
 
 __all__ = ["plan_motion", "plan_path"]
 
-_CHUNK = 256  # RRT iterations between looks at the clock
+_CHUNK = 256  # RRT iterations between looks at the clock, at most
+_SLICE = 0.005  # [s] about this long between looks at the clock
 # [m] clearance plan_motion keeps at the path's checked samples beyond the caller's margin,
 # so that the timed motion, sampled anywhere between them, keeps the margin
 SLACK = 0.005
@@ -58,8 +59,8 @@ def _compile(K: Any, S: Any, lo: Any, hi: Any, margin: float, resolution: float,
 
     first_call(K.rrt_connect, S, lo, hi, 1.0, margin, resolution, 0, -1, tree, parent, count,
                state, counter)  # fmt: skip
-    first_call(K.shortcut, S, np.zeros((2, len(lo))), 2, 0, -1, margin, resolution,
-               counter)  # fmt: skip
+    first_call(K.shortcut, S, np.zeros((2, len(lo))), 2, 0, -1, margin, resolution, counter,
+               np.zeros(1, np.int64), True)  # fmt: skip
     first_call(K.edge_free, S, lo, lo, margin, resolution, np.empty((1, 3), dtype=np.int64),
                np.empty(3, dtype=np.int64), np.empty(len(lo)), counter)  # fmt: skip
 
@@ -92,7 +93,8 @@ def plan_path(
         scene: The scene.
         q_start: (dof,) start configuration, within the limits.
         q_goal: (dof,) goal configuration, within the limits.
-        timeout: [s] wall-clock budget.
+        timeout: [s] wall-clock budget, shortcutting included (the final greedy pass over
+            the waypoints, a few edge checks, may end past it).
         seed: Random seed (``None``: a fresh one); the same seed gives the same path.
         resolution: Largest joint step [rad | m] between checked configurations.
         margin: Clearance [m] every configuration keeps from contact.
@@ -147,12 +149,17 @@ def plan_path(
     rng_seed = int(np.random.SeedSequence(seed).generate_state(1)[0] % (2**31))
     chunk_seed = rng_seed
     found = False
+    chunk = 8
     while time.perf_counter() - t0 < timeout:
-        found = K.rrt_connect(S, lo, hi, float(step), margin, resolution, _CHUNK, chunk_seed,
+        t_chunk = time.perf_counter()
+        found = K.rrt_connect(S, lo, hi, float(step), margin, resolution, chunk, chunk_seed,
                               tree, parent, count, state, counter)  # fmt: skip
         chunk_seed = -1
         if found or count.max() >= _CAP:
             break
+        # chunks of about _SLICE seconds: the clock is watched often enough, cheaply
+        dt = time.perf_counter() - t_chunk
+        chunk = int(min(max(chunk * _SLICE / max(dt, 1e-6), 1), 4 * chunk, _CHUNK))
     iterations = int(state[1])
     if not found:
         reason = "timeout" if count.max() < _CAP else "iterations"
@@ -161,7 +168,15 @@ def plan_path(
     joined = _join(tree, parent, state)
     path = np.zeros((len(joined) + int(shortcut) + 2, robot.dof))
     path[: len(joined)] = joined
-    n = K.shortcut(S, path, len(joined), int(shortcut), rng_seed, margin, resolution, counter)
+    # shortcutting within what is left of the budget, in chunks; then the greedy pass
+    n, left, misses, sc_seed = len(joined), int(shortcut), np.zeros(1, np.int64), rng_seed
+    while left > 0 and time.perf_counter() - t0 < timeout:
+        take = min(left, 16)
+        n = K.shortcut(S, path, n, take, sc_seed, margin, resolution, counter, misses, False)
+        sc_seed, left = -1, left - take
+        if misses[0] >= K._PATIENCE:
+            break
+    n = K.shortcut(S, path, n, 0, -1, margin, resolution, counter, misses, True)
     return _done(np.ascontiguousarray(path[:n]), iterations, counter, t0)
 
 

@@ -172,13 +172,15 @@ def _point_at(path, n, cum, t, out):
 
 
 @njit(**_OPTS)
-def shortcut(S, path, n, attempts, seed, margin, resolution, counter):
+def shortcut(S, path, n, attempts, seed, margin, resolution, counter, misses, greedy):
     """Shortcut path[:n] (n, dof) in place; returns the new length n.
 
     Each attempt picks two points anywhere along the path (uniform in arc length, so a
     corner can be cut, not only waypoints dropped) and, when the straight edge between
-    them is free, replaces what lies between. Then one greedy pass joins each kept waypoint
-    to the farthest one it sees. ``path`` needs ``n + attempts`` rows of room.
+    them is free, replaces what lies between; ``misses[0]`` counts the attempts in a row
+    that found nothing (carried between calls, so shortcutting can run in chunks). With
+    ``greedy``, one pass then joins each kept waypoint to the farthest one it sees.
+    ``path`` needs ``n + attempts`` rows of room.
     """
     if seed >= 0:
         np.random.seed(seed)
@@ -189,11 +191,10 @@ def shortcut(S, path, n, attempts, seed, margin, resolution, counter):
     cum = np.empty(path.shape[0])
     maybe = np.empty((1, 3), dtype=np.int64)
     hit = np.empty(3, dtype=np.int64)
-    misses = 0
     for _ in range(attempts):
-        if n < 3 or n + 1 > path.shape[0] or misses >= _PATIENCE:
+        if n < 3 or n + 1 > path.shape[0] or misses[0] >= _PATIENCE:
             break
-        misses += 1
+        misses[0] += 1
         cum[0] = 0.0
         for i in range(n - 1):
             d = 0.0
@@ -235,7 +236,9 @@ def shortcut(S, path, n, attempts, seed, margin, resolution, counter):
         path[i + 1] = p1
         path[i + 2] = p2
         n = new_n
-        misses = 0
+        misses[0] = 0
+    if not greedy:
+        return n
     # greedy: from each kept waypoint, the farthest one it reaches directly
     out = 0
     i = 0
