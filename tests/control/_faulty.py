@@ -191,3 +191,17 @@ class FaultyDriver(SimDriver):
         if hasattr(self, "_b"):
             self._b[_CLOSES] += 1
         super().close()
+
+
+def stalled_stream(ctl, arm, q0, q1, n: int, every: float, *, wait: bool = True) -> None:
+    """Stream ``n`` servo targets from ``q0`` toward ``q1``, one each ``every`` [s], then stall.
+
+    The stream stops arriving: the arm's deadman (``servo_timeout``, 0.1 s) must stop it
+    under control; ``wait`` waits for that (a fault raised meanwhile propagates).
+    """
+    q0, q1 = np.asarray(q0, np.float64), np.asarray(q1, np.float64)
+    for k in range(1, n + 1):
+        arm.servo(q=q0 + (q1 - q0) * (k / n))
+        ctl.sleep(every)
+    if wait:
+        arm.wait()

@@ -48,7 +48,7 @@ from armature.control import (
 )
 from armature.spatial import transl
 from tests._shared import ROBOTS
-from tests.control._faulty import FaultPlan, FaultyDriver
+from tests.control._faulty import FaultPlan, FaultyDriver, stalled_stream
 
 RATE = 500.0
 DT = 1.0 / RATE
@@ -152,7 +152,9 @@ class Rig:
                     pass
         if any(r.plan.mode for r in self.arms):
             self.ctl.sleep(0.6)  # a lagging servo catches up
+        self.ctl.speed = 1.0
         for r in self.arms:
+            r.arm.speed_override = 1.0
             r.arm.reset()
             assert r.arm.state == ArmState.IDLE, r.spec.name
 
@@ -246,10 +248,29 @@ STEPS = st.one_of(
     st.tuples(st.just("runaway"), st.integers(0, 5), st.sampled_from(["cartesian", "joint"])),
     st.tuples(st.just("circle"), st.floats(0.005, 0.03), st.sampled_from(["cartesian", "joint"])),
     st.tuples(st.sampled_from(["halt", "estop", "replace"]), delta, speed, st.floats(0.0, 0.4)),
+    # issue 21: blended transitions, a servo stream that stalls, jogs, the speed slider,
+    # a trajectory played back (from wherever the arm is)
+    st.tuples(st.just("blend"), delta, delta, st.floats(0.0, 0.3), speed),
+    st.tuples(st.just("servo"), delta, st.integers(2, 40), st.sampled_from([1, 2, 5, 20])),
+    st.tuples(
+        st.just("jog"), delta, st.floats(0.0, 1.5), st.sampled_from(["halt", "zero", "next"])
+    ),
+    st.tuples(st.just("speed"), delta, st.floats(0.1, 1.0), st.floats(0.0, 0.5), speed),
+    st.tuples(st.just("play"), delta, delta),
 )
 FAULT_KINDS = ["raise", "nan", "jump", "lag"]
-FAULT = st.tuples(
-    st.just("fault"), st.sampled_from(FAULT_KINDS), st.integers(1, 40), st.floats(0.5, 1.0)
+FAULT = st.one_of(
+    st.tuples(
+        st.just("fault"), st.sampled_from(FAULT_KINDS), st.integers(1, 40), st.floats(0.5, 1.0)
+    ),
+    # the fault while the arm streams: a servo stream or a jog
+    st.tuples(
+        st.just("fault"),
+        st.sampled_from(FAULT_KINDS),
+        st.integers(1, 40),
+        st.floats(0.5, 1.0),
+        st.sampled_from(["servo", "jog"]),
+    ),
 )
 AXES = [np.array(v, float) for v in itertools.product((1, -1), (0,), (0,))]
 AXES += [np.array(v, float) for v in ((0, 1, 0), (0, -1, 0), (0, 0, 1), (0, 0, -1))]
@@ -333,14 +354,83 @@ def run_step(rig: Rig, r: Rigged, other: Rigged, step) -> None:
             arm.movej(back, speed=s, replace=True)
             arm.wait()
             reached(r, back)
+    elif kind == "blend":
+        _, d1, d2, b, s = step
+        via = clip_target(r, q + d1[: len(q)])
+        goal = clip_target(r, q + d2[: len(q)])
+        t0 = ctl.time
+        arm.movej(via, speed=s, blend=b)
+        arm.movej(goal, speed=s)
+        arm.wait()
+        reached(r, goal)
+        log = arm.log()
+        i = max(int(np.searchsorted(log.t, t0)) - 1, 0)
+        # it passed within the blend zone of the via target (or stopped there)
+        assert np.abs(log.q[i:] - via).max(axis=1).min() <= b + 1e-12
+    elif kind == "servo":
+        _, d, n, every = step
+        goal = clip_target(r, q + d[: len(q)])
+        stalled_stream(ctl, arm, q, goal, n, every * DT)
+        assert arm.state == ArmState.IDLE  # the deadman stopped it, under control
+        assert still(arm.qd, 0.0, arm.limits)
+    elif kind == "jog":
+        _, d, hold, end = step
+        v = np.asarray(arm.limits.velocity)
+        arm.jog(qd=np.clip(d[: len(q)], -1, 1) * v)  # up to the limits: it may hit one
+        ctl.sleep(hold)
+        if end == "halt":
+            arm.halt()
+        elif end == "zero":
+            arm.jog()
+        else:  # a queued motion takes over from the moving state
+            back = clip_target(r, q - 0.3 * d[: len(q)])
+            arm.movej(back)
+            arm.wait()
+            reached(r, back)
+        arm.wait()
+        assert arm.state == ArmState.IDLE
+    elif kind == "speed":
+        _, d, f, after, s = step
+        target = clip_target(r, q + d[: len(q)])
+        arm.movej(target, speed=s)
+        ctl.sleep(after)
+        arm.speed_override = f
+        back = clip_target(r, q - 0.5 * d[: len(q)])
+        arm.movej(back, speed=s)  # queued: planned at the slider's speed
+        ctl.sleep(after)
+        arm.speed_override = 1.0
+        arm.wait()
+        reached(r, back)
+    elif kind == "play":
+        _, d1, d2 = step
+        a = clip_target(r, q + 0.5 * d1[: len(q)])
+        b = clip_target(r, a + d2[: len(q)])
+        lim = arm.limits  # a model without acceleration limits: the arm's
+        try:  # a goal on a hard limit may be outside the planner's soft limits
+            traj = am.plan_joint(arm.robot, a, b, profile="jerk", v_max=lim.velocity,
+                                 a_max=lim.acceleration, j_max=lim.jerk)  # fmt: skip
+        except am.LimitError:
+            event("play: not planned")
+            return
+        arm.play(traj)  # an approach to a first, then the trajectory
+        err = expect(arm.wait, am.LimitError)
+        event(f"play: {type(err).__name__}")
+        if err is None:
+            reached(r, traj.position(traj.duration))
     elif kind == "fault":
-        _, fk, after, s = step
+        _, fk, after, s, *how = step
         target = fault_target(r, q)
         wq = other.arm.q_commanded
         witness = fault_target(other, wq, 0.2)
         r.plan.arm(fk, after)
         other.arm.movej(witness)
-        arm.movej(target, speed=s)
+        if how == ["servo"]:
+            # the stream goes on until the latched fault refuses it
+            expect(lambda: stalled_stream(ctl, arm, q, target, 60, 5 * DT, wait=False), DriverError)
+        elif how == ["jog"]:
+            arm.jog(qd=0.5 * s * np.sign(target - q) * np.asarray(arm.limits.velocity))
+        else:
+            arm.movej(target, speed=s)
         err = expect(arm.wait, DriverError)
         assert err is not None, f"{fk} fault not reported"
         event(f"fault {fk}")
@@ -412,6 +502,8 @@ def _d(*x):
     ("fault", "lag", 5, 0.8),
     2,
 )
+# a servo stream onto a position limit (iiwa joint 6): it stops before it, no fault
+@example(2, True, [("movej", _d(), 1.0), ("servo", _d(0, 0, 0, 0, 0, 0.25), 26, 5)], None, 0)
 @example(1, False, [("runaway", 0, "joint"), ("cart", [2.0, 0.0, 0.0], 0.5, "joint")],
          ("fault", "lag", 20, 1.0), 0)  # fmt: skip
 @given(

@@ -36,6 +36,7 @@ from armature.control._safety import Gate, Verdict
 from armature.control._scalar import unwrap
 from armature.control._segments import Measured, Segment
 from armature.control._state import ArmState
+from armature.control._streaming import JogTracker, ServoTracker, TrajTracker, check_samples
 from armature.control._tracking import (
     Brake,
     CartTracker,
@@ -57,7 +58,8 @@ if TYPE_CHECKING:
 __all__ = ["Arm", "warm_kernels"]
 
 FloatArray = NDArray[np.float64]
-Tracker = JointTracker | CartTracker | PlayTracker
+Tracker = JointTracker | CartTracker | PlayTracker | ServoTracker | JogTracker | TrajTracker
+_STREAMS = ("servo", "jog")  # segments that hand over to a queued motion at once
 _CHECKED = "collision-checked"  # a joint segment's pre-check ran off the cycle
 _RATES = frozenset(
     ("velocity", "acceleration", "position step", "velocity step", "jerk", "velocity while braking")
@@ -143,6 +145,7 @@ class Arm:
         self.collision_scene: Scene | None = cmd.scene
         self.clearance = float(cmd.clearance)
         self.collision: ArmCollision | None = None
+        self.override = 1.0  # the speed override (ctl.speed x arm.speed_override)
 
     # ---------------------------------------------------------------- setup
     def open(self, timeout: float) -> None:
@@ -272,6 +275,15 @@ class Arm:
         """
         start = self._commanded()
         col = self.collision
+        if seg.kind == "play":
+            assert seg.samples is not None
+            label = seg.label or "the trajectory"
+            check_samples(self, *seg.samples, label)
+            tt = TrajTracker(self, seg.samples, start, label)
+            if col is not None:
+                col.check_path(np.vstack([self.q, seg.samples[0]]), f"to the start of {label}")
+                col.check_path(seg.samples[0], label)
+            return tt
         if seg.avoid:
             path = fit if fit is not None else self.plan_avoiding(seg)
             pt = PlayTracker(self, seg, path, start)
@@ -617,13 +629,132 @@ class Arm:
                 self._finish()
             return out, tr
         assert tr is not None
+        if self.queue and (seg.blend > 0.0 or seg.kind in _STREAMS) and self._blend(seg, tr, t):
+            seg, tr = self.current, self.tracker  # flowed into the next motion
+            assert seg is not None and tr is not None
+        elif seg.kind == "servo" and tr.stale(t) and not tr.stopping:  # type: ignore[union-attr]
+            self.stop("servo timeout")  # the deadman: a controlled stop
+            return self._brake_step(t), self.brake
         out = tr.step(t, q, qd, qdd)
         if seg.until is not None and self._guard_trips(seg, t):
             self.stop("until")
             return self._brake_step(t), self.brake
         if out.finished:
             self._finish()
+            if seg.kind in ("play", "jog", "servo"):
+                self.tracker = None
         return out, tr
+
+    # ---------------------------------------------------------------- blending
+    def _blend(self, seg: Segment, tr: Any, t: float) -> bool:
+        """Flow into the queued motion now (True) when inside the blend zone and ready.
+
+        The next segment starts from the last accepted command, moving: its Ruckig plan is
+        continuous in velocity and acceleration, and the gate checks it like any other.
+        Not into a ``stop``, a synchronised or planned (``avoid``) motion, or across a
+        change of limits: those start from rest at the goal.
+        """
+        nxt = self.queue[0]
+        if nxt.kind == "stop" or nxt.sync is not None or nxt.avoid or self._next_limits:
+            return False
+        if seg.kind not in _STREAMS and not self._in_zone(seg, tr):
+            return False
+        fit = None
+        planner = self.loop.planner
+        if nxt.kind == "move" and nxt.mode == "cartesian" and planner is not None:
+            # its fit runs off the cycle from the state as the zone is entered; the gate
+            # (and the Cartesian tracker's slow-down) still checks every command
+            prep = self._prep
+            if prep is None or prep[0] is not nxt:
+                self._prep = (nxt, planner.submit(self._fit_off_cycle, nxt, t), ())
+                return False
+            if not prep[1].done():
+                return False
+            self._prep = None
+            exc = prep[1].exception()
+            if exc is not None:
+                raise exc
+            fit = prep[1].result()
+        self._finish()
+        self.tracker = None
+        self._begin(self.queue.popleft(), t, fit)
+        return True
+
+    def _in_zone(self, seg: Segment, tr: Any) -> bool:
+        """The last accepted command is within ``seg.blend`` of the segment's goal."""
+        if isinstance(tr, JointTracker):
+            goal = tr.prev_goal
+            q = self._cur[0]
+            return max(abs(a - b) for a, b in zip(q, goal, strict=True)) <= seg.blend
+        if isinstance(tr, CartTracker):
+            from armature.control._scalar import exp_pose
+
+            e = self.E[:3, 3]
+            G = exp_pose(tr.R0_rows, tr.prev_goal, np.eye(4))
+            X = exp_pose(tr.R0_rows, tr.x, np.eye(4))
+            d = (X[:3, :3] @ e + X[:3, 3]) - (G[:3, :3] @ e + G[:3, 3])
+            return float(np.linalg.norm(d)) <= seg.blend
+        return False
+
+    # ---------------------------------------------------------------- streaming
+    def _can_stream(self) -> bool:
+        if self.state in (ArmState.ESTOPPED, ArmState.FAULTED):
+            return False
+        # a fault's brake is not preempted; a halt's or a deadman's may be
+        return self.brake is None or self.brake.reason not in ("fault", "estop")
+
+    def _start_stream(self, kind: str, tracker: Any) -> None:
+        self.queue.clear()
+        self._prep = None
+        self.brake = None
+        if self._next_limits is not None and self._at_rest:
+            self._apply_limits()
+        self.current = Segment(kind, label=kind)
+        self.tracker = tracker
+        self.state = ArmState.MOVING
+        self.held = False
+
+    def servo(self, q: Any, pose: Any, timeout: float, t: float) -> None:
+        """A streamed target: the running servo's replaced, or a servo begins (preempting)."""
+        if not self._can_stream():
+            return
+        tr = self.tracker
+        active = isinstance(tr, ServoTracker) and self.current is not None
+        if pose is not None:
+            seed = np.array(tr.target) if active else self.q  # type: ignore[union-attr]
+            T = self.Zinv @ np.asarray(pose, np.float64) @ self.Einv
+            try:
+                q_l = self.ik_list(T, seed, "the servo pose")
+            except ArmatureError as exc:
+                self.fault(exc)
+                return
+        else:
+            q_l = np.asarray(q, np.float64).tolist()
+        if active:
+            tr.set_target(q_l, t, timeout)  # type: ignore[union-attr]
+        else:
+            self._start_stream("servo", ServoTracker(self, t, q_l, timeout))
+
+    def jog(self, qd: Any, twist: Any, frame: str) -> None:
+        """A held velocity: the running jog's replaced, or a jog begins (preempting)."""
+        if not self._can_stream():
+            return
+        tr = self.tracker
+        if isinstance(tr, JogTracker) and self.current is not None:
+            tr.set(qd, twist, frame)
+            return
+        if qd is None and twist is None:
+            return  # not jogging: nothing to stop
+        jt = JogTracker(self)
+        jt.set(qd, twist, frame)
+        self._start_stream("jog", jt)
+
+    def set_override(self, f: float) -> None:
+        """The speed override: the running motion's limits change online, the next plan with it."""
+        self.override = float(f)
+        tr = self.tracker
+        if tr is not None and hasattr(tr, "set_override"):
+            tr.set_override(self.override)
 
     def _guard_trips(self, seg: Segment, t: float) -> bool:
         m = self.measured

@@ -29,11 +29,14 @@ __all__ = [
     "GetLog",
     "GetTiming",
     "Halt",
+    "Jog",
     "Ping",
     "Push",
     "PushSync",
     "Reply",
     "Reset",
+    "Servo",
+    "SetSpeed",
     "SetLimits",
     "SetScene",
     "Sleep",
@@ -82,6 +85,33 @@ class PushSync(Command):
     """The motions of a ``sync`` block: queued together or not at all."""
 
     segments: tuple[tuple[int, Segment], ...]
+
+
+@dataclass(frozen=True, slots=True)
+class Servo(Command):
+    """A streamed target (joints ``q``, or a world ``pose`` of the tool), from the next cycle."""
+
+    rid: int
+    q: FloatArray | None
+    pose: FloatArray | None
+    timeout: float
+
+
+@dataclass(frozen=True, slots=True)
+class Jog(Command):
+    """A held joint velocity ``qd`` or tool ``twist`` (in ``frame``); both None: stop jogging."""
+
+    rid: int
+    qd: FloatArray | None
+    twist: FloatArray | None
+    frame: str
+
+
+@dataclass(frozen=True, slots=True)
+class SetSpeed(Command):
+    """Speed override factors in (0, 1] of arms, from the next cycle."""
+
+    factors: tuple[tuple[int, float], ...]
 
 
 @dataclass(frozen=True, slots=True)

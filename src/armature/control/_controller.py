@@ -131,6 +131,7 @@ class Controller(StrictAttributes, seal_after_init=True):
         self._closed = False
         self._state: FloatArray | None = None
         self._sigterm: Any = None
+        self._speed = 1.0
 
     # ------------------------------------------------------------------ settings
     @property
@@ -157,6 +158,28 @@ class Controller(StrictAttributes, seal_after_init=True):
     def start_timeout(self) -> float:
         """Bound [s] on starting the loop and attaching a robot."""
         return self._start_timeout
+
+    @property
+    def speed(self) -> float:
+        """The speed slider of every arm, in (0, 1] (the UR speed slider).
+
+        Running and queued motions slow down or speed up smoothly on the same path (an
+        arm's own :attr:`Manipulator.speed_override` multiplies it); stops keep the full
+        limits.
+
+        Raises:
+            InputError: Not in (0, 1].
+        """
+        return self._speed
+
+    @speed.setter
+    def speed(self, value: float) -> None:
+        from armature.control._manipulator import _check_factor
+
+        f = _check_factor(value, "speed")
+        self._speed = f
+        if self._arms:
+            self._send(C.SetSpeed(tuple((a._rid, f * a.speed_override) for a in self._arms)))
 
     @property
     def arms(self) -> list[Manipulator]:
@@ -534,6 +557,8 @@ class Controller(StrictAttributes, seal_after_init=True):
         self._request(cmd, liveness=False, timeout=self._start_timeout, what=f"attach({name!r})")
         arm = Manipulator(self, rid, name, robot, Z, E, named, lim, drv.name, scene, clear)
         self._arms.append(arm)
+        if self._speed != 1.0:
+            self._send(C.SetSpeed(((rid, self._speed),)))
         return arm
 
     # ------------------------------------------------------------------ time

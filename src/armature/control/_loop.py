@@ -102,6 +102,9 @@ class Loop:
             C.Push: self._on_push,
             C.PushSync: self._on_push_sync,
             C.Halt: self._on_halt,
+            C.Servo: self._on_servo,
+            C.Jog: self._on_jog,
+            C.SetSpeed: self._on_speed,
             C.EStop: self._on_estop,
             C.Reset: self._on_reset,
             C.SetLimits: self._on_limits,
@@ -333,6 +336,18 @@ class Loop:
             sc = arm.collision_scene
             others = [o for o in self.arms if o is not arm]
             arm.collision = None if sc is None else ArmCollision(arm, sc, arm.clearance, others)
+
+    def _on_servo(self, req: int, cmd: C.Servo) -> None:
+        self._arm(cmd.rid).servo(cmd.q, cmd.pose, cmd.timeout, self.t)
+        self._publish()
+
+    def _on_jog(self, req: int, cmd: C.Jog) -> None:
+        self._arm(cmd.rid).jog(cmd.qd, cmd.twist, cmd.frame)
+        self._publish()
+
+    def _on_speed(self, req: int, cmd: C.SetSpeed) -> None:
+        for rid, f in cmd.factors:
+            self._arm(rid).set_override(f)
 
     def _on_wait(self, req: int, cmd: C.Wait) -> Any:
         for rid in cmd.rids:

@@ -71,6 +71,8 @@ class Manipulator(StrictAttributes, seal_after_init=True):
         self._T6 = _t6(f"{name}.T6", rid)
         self._scene = scene
         self._clearance = float(clearance)
+        self._blend = 0.0
+        self._speed_override = 1.0
         #: Called as ``on_error(exc)`` (in a background thread) when a segment of this arm
         #: fails, as it happens; ``wait()`` raises the same error. ``None``: no callback.
         self.on_error: Callable[[BaseException], Any] | None = None
@@ -155,6 +157,42 @@ class Manipulator(StrictAttributes, seal_after_init=True):
         if value not in _MODES:
             raise InputError("mode", f"unknown {value!r}; valid: 'joint', 'cartesian'")
         self._mode = value
+
+    @property
+    def blend(self) -> float:
+        """The default ``blend`` of :meth:`movej` and :meth:`move` (0.0: stop at each goal).
+
+        Setting it above zero gives RCCL's rule — every motion transitions into the next
+        one queued, and only ``stop(d)`` comes to rest — with that blend zone [rad for
+        joint motions, m of the tool position for Cartesian ones].
+
+        Raises:
+            InputError: Negative or not finite.
+        """
+        return self._blend
+
+    @blend.setter
+    def blend(self, value: float) -> None:
+        self._blend = _check_blend(value)
+
+    @property
+    def speed_override(self) -> float:
+        """This arm's speed slider in (0, 1] (times the controller's ``speed``).
+
+        The running and queued motions slow down or speed up smoothly, on the same path:
+        their velocity limits times f, accelerations f², jerks f³, applied online. Stops
+        are never slowed: they take the full limits.
+
+        Raises:
+            InputError: Not in (0, 1].
+        """
+        return self._speed_override
+
+    @speed_override.setter
+    def speed_override(self, value: float) -> None:
+        f = _check_factor(value, "speed_override")
+        self._speed_override = f
+        self._ctl._send(C.SetSpeed(((self._rid, f * self._ctl.speed),)))
 
     @property
     def limits(self) -> Limits:
@@ -280,6 +318,7 @@ class Manipulator(StrictAttributes, seal_after_init=True):
         replace: bool = False,
         avoid: bool = False,
         timeout: float = 1.0,
+        blend: float | None = None,
     ) -> None:
         """Queue a joint-space motion (jerk-limited, all joints arriving together).
 
@@ -298,6 +337,12 @@ class Manipulator(StrictAttributes, seal_after_init=True):
                 scene and a joint goal (an array or a named position); not with
                 ``replace`` or inside ``sync``.
             timeout: The planner's budget [s of wall time] (``avoid=True``).
+            blend: Blend zone [rad, the largest joint error]: when another motion is
+                queued behind this one, the arm does not stop at this target but flows
+                into the next once every joint is within ``blend`` of it (continuous in
+                velocity and acceleration, within every limit). ``None``: :attr:`blend`
+                (0.0 unless set: stop at the target). A ``stop(d)`` behind it still
+                comes to rest.
 
         Raises:
             InputError: Wrong shape, NaN or infinite values, unknown name, bad speed.
@@ -321,6 +366,7 @@ class Manipulator(StrictAttributes, seal_after_init=True):
             seg = Segment("movej", q=self._within(target, "target"), speed=s, avoid=bool(avoid))
         if avoid:
             seg.timeout = float(timeout)
+        seg.blend = self._blend if blend is None else _check_blend(blend)
         self._push(seg, replace)
 
     def _check_avoid(self, target: Any, replace: bool, timeout: float) -> None:
@@ -348,6 +394,7 @@ class Manipulator(StrictAttributes, seal_after_init=True):
         *,
         until: Condition | None = None,
         replace: bool = False,
+        blend: float | None = None,
     ) -> None:
         """Queue a motion toward a position equation's current value (RCCL's ``move``).
 
@@ -359,6 +406,9 @@ class Manipulator(StrictAttributes, seal_after_init=True):
             until: A guard: when it holds on the measured state the segment stops (a
                 controlled stop) and the queue goes on.
             replace: Preempt the running motion (see :meth:`movej`).
+            blend: Blend zone (see :meth:`movej`): rad of the largest joint error in
+                joint mode, m of the tool position in Cartesian mode. A moving goal blends
+                too (the zone around its current value).
 
         Raises:
             InputError: Not a Position of this arm's T6, bad mode, speed or guard.
@@ -370,9 +420,124 @@ class Manipulator(StrictAttributes, seal_after_init=True):
         if until is not None and not isinstance(until, Condition):
             raise InputError("until", "expected a Condition (am.control.until_force(...), ...)")
         pos = self._target_position(position, "position")
-        self._push(
-            Segment("move", mode=m, position=pos, speed=check_speed(speed), until=until), replace
-        )
+        b = self._blend if blend is None else _check_blend(blend)
+        seg = Segment("move", mode=m, position=pos, speed=check_speed(speed), until=until, blend=b)
+        self._push(seg, replace)
+
+    # ------------------------------------------------------------------ streaming
+    def _stream_ok(self, what: str) -> None:
+        row = self._row()
+        if bool(row[S.ARM_ESTOP]):
+            raise EStopError("emergency stop active; reset() first", robot=self.name)
+        if bool(row[S.ARM_LATCHED]):
+            raise DriverError("a driver fault is latched; reset() first", robot=self.name)
+        if self._ctl._sync_buf is not None:
+            raise InputError(what, "streaming cannot be synchronised (sync block)")
+
+    def servo(
+        self,
+        q: ArrayLike | None = None,
+        pose: ArrayLike | None = None,
+        *,
+        servo_timeout: float = 0.1,
+    ) -> None:
+        """Stream a target (ur_rtde's ``servoJ``/``servoL``): tracked from the next cycle.
+
+        Each call replaces the last target. The arm tracks it with Ruckig's online
+        interface within its limits (times the speed override), extrapolating at the
+        stream's own velocity, so a steady stream is followed without lag. The first call
+        preempts what runs (its queue is dropped); a motion queued afterwards takes over
+        from the moving state. No call for longer than ``servo_timeout`` (controller time)
+        brings the arm to a controlled stop (the deadman).
+
+        Args:
+            q: Joint target [rad | m], shape (dof,), inside the limits.
+            pose: Or a world tool pose ``Z·T6·E``, shape (4, 4) (solved by IK in the
+                loop, seeded with the previous target; out of reach faults the arm).
+            servo_timeout: The deadman [s of controller time], > 0.
+
+        Raises:
+            InputError: Neither or both of ``q`` and ``pose``, a bad shape or timeout.
+            JointLimitError: ``q`` outside the limits.
+            EStopError, DriverError: The emergency stop is active, or a fault latched.
+        """
+        from armature.control._transform import check_pose
+
+        if (q is None) == (pose is None):
+            raise InputError("q", "give exactly one of q and pose")
+        to = check_duration(servo_timeout, "servo_timeout")
+        if to <= 0:
+            raise InputError("servo_timeout", "must be a positive time [s]")
+        self._stream_ok("servo")
+        qq = None if q is None else self._within(q, "q")
+        P = None if pose is None else check_pose(pose, "pose")
+        self._ctl._send(C.Servo(self._rid, qq, P, to))
+
+    def jog(
+        self, qd: ArrayLike | None = None, twist: ArrayLike | None = None, frame: str = "base"
+    ) -> None:
+        """Hold a velocity until the next call or :meth:`halt` (ur_rtde's ``speedJ``/``jogStart``).
+
+        A joint velocity ``qd`` (clipped to the velocity limits) or a tool ``twist``
+        ``[v, ω]`` [m/s, rad/s] of the tool point, in the robot's ``"base"`` frame or the
+        ``"tool"`` frame (mapped through the Jacobian every cycle, scaled down as a whole
+        to the velocity limits). Reached and changed within the acceleration and jerk
+        limits; a joint that would reach a position limit stops the jog before it.
+        ``jog()`` with neither comes to rest at the jog's limits.
+
+        Raises:
+            InputError: Both given, a bad shape, non-finite values, an unknown frame.
+            EStopError, DriverError: The emergency stop is active, or a fault latched.
+        """
+        if qd is not None and twist is not None:
+            raise InputError("qd", "give at most one of qd and twist")
+        if frame not in ("base", "tool"):
+            raise InputError("frame", f"unknown {frame!r}; valid: 'base', 'tool'")
+        self._stream_ok("jog")
+        a = None if qd is None else _vector(qd, self.robot.dof, "qd")
+        w = None if twist is None else _vector(twist, 6, "twist")
+        self._ctl._send(C.Jog(self._rid, a, w, frame))
+
+    def play(self, traj: Any, *, speed: float = 1.0) -> None:
+        """Queue a :class:`~armature.Trajectory` (planned, recorded, or read from a file).
+
+        It is sampled at the control period and played from wherever the arm then is: a
+        joint-space approach (Ruckig, within the limits times ``speed``) to its first
+        sample when the arm is not there, then its samples, each through the safety gate
+        (a sample the gate would refuse is a ``LimitError`` from :meth:`wait` before
+        anything moves); if it ends moving, a controlled stop. ``Trajectory.from_log``
+        of this arm's log, played from the logged start, reproduces the log.
+
+        Raises:
+            InputError: Not a Trajectory of this arm's joints.
+            JointLimitError: A sample outside the position limits.
+        """
+        from armature.trajectory import Trajectory
+
+        if not isinstance(traj, Trajectory):
+            raise InputError("traj", f"expected a Trajectory, got {type(traj).__name__}")
+        if traj.dof != self.robot.dof or tuple(traj.joint_names) != tuple(self.robot.joint_names):
+            raise InputError("traj", f"its joints {traj.joint_names} are not {self.name}'s")
+        check_speed(speed)
+        dt = self._ctl.period
+        n = int(np.floor(traj.duration / dt + 1e-9))
+        t = np.arange(n + 1) * dt
+        if t[-1] < traj.duration - 1e-12:
+            t = np.append(t, traj.duration)
+        q, qd, qdd = traj.sample(t)
+        K = traj.coefs.shape[0]
+        if t.size == K + 1 and np.array_equal(traj.breaks, t) and traj.coefs.shape[1] >= 3:
+            # pieces of one period (a log): each piece's own start state, exactly
+            c = traj.coefs
+            q[:K], qd[:K], qdd[:K] = c[:, 0], c[:, 1], 2.0 * c[:, 2]
+        lim = self._limits
+        from armature.control._validate import check_q as _cq
+
+        bad = ~np.asarray(self.robot.within_limits(q, tol=1e-9), bool)
+        if bad.any():
+            _cq(self.robot, q[int(np.argmax(bad))], "traj", lim.lower, lim.upper)
+        seg = Segment("play", samples=(q, qd, qdd), speed=check_speed(speed), label="trajectory")
+        self._push(seg, False)
 
     def stop(self, seconds: float) -> None:
         """Queue a stop: hold the last goal for ``seconds`` (tracking it if it moves).
@@ -418,7 +583,36 @@ class Manipulator(StrictAttributes, seal_after_init=True):
         overwritten.
         """
         rows = self._ctl._request(C.GetLog(self._rid), what=f"{self.name}.log()")
-        return Log.from_rows(rows, self.robot.dof)
+        return Log.from_rows(rows, self.robot.dof, tuple(self.robot.joint_names))
 
     def __repr__(self) -> str:
         return f"Manipulator({self.name!r}, {self.robot.name}, driver={self.driver!r})"
+
+
+def _check_blend(value: Any) -> float:
+    try:
+        b = float(value)
+    except (TypeError, ValueError):
+        raise InputError("blend", f"must be a distance >= 0, not {value!r}") from None
+    if not (np.isfinite(b) and b >= 0):
+        raise InputError("blend", f"must be a finite distance >= 0 [rad | m], not {value!r}")
+    return b
+
+
+def _check_factor(value: Any, argument: str) -> float:
+    try:
+        f = float(value)
+    except (TypeError, ValueError):
+        raise InputError(argument, f"must be a number in (0, 1], not {value!r}") from None
+    if not (np.isfinite(f) and 0 < f <= 1):
+        raise InputError(argument, f"must be a factor in (0, 1], not {value!r}")
+    return f
+
+
+def _vector(x: ArrayLike, n: int, argument: str) -> FloatArray:
+    a = np.asarray(x, dtype=np.float64)
+    if a.shape != (n,):
+        raise InputError(argument, f"expected shape ({n},), got {a.shape}")
+    if not np.isfinite(a).all():
+        raise InputError(argument, "must be finite")
+    return a.copy()

@@ -26,6 +26,7 @@ class Log:
             command was computed from; one period before ``t``), shape (N, dof).
         state: The arm's state in each cycle (an ``ArmState`` value: 0 idle, 1 moving,
             2 stopping, 3 faulted, 4 estopped), shape (N,).
+        joint_names: The arm's joint names (for ``Trajectory.from_log``).
     """
 
     t: FloatArray
@@ -34,9 +35,10 @@ class Log:
     qdd: FloatArray
     q_measured: FloatArray
     state: NDArray[np.int8]
+    joint_names: tuple[str, ...] = ()
 
     @classmethod
-    def from_rows(cls, rows: FloatArray, dof: int) -> Log:
+    def from_rows(cls, rows: FloatArray, dof: int, joint_names: tuple[str, ...] = ()) -> Log:
         """Split the loop's rows ``[t, q, qd, qdd, q_measured, state]`` into read-only arrays."""
         parts = [
             rows[:, 0],
@@ -50,7 +52,7 @@ class Log:
         for a in out:
             a.setflags(write=False)
         state.setflags(write=False)
-        return cls(out[0], out[1], out[2], out[3], out[4], state)
+        return cls(out[0], out[1], out[2], out[3], out[4], state, tuple(joint_names))
 
 
 @dataclass(frozen=True, slots=True)

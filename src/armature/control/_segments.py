@@ -35,7 +35,7 @@ FloatArray = NDArray[np.float64]
 class Segment:
     """One queued command of a manipulator (built by Manipulator, run by the loop)."""
 
-    kind: str  # "movej" | "move" | "stop"
+    kind: str  # "movej" | "move" | "stop" | "play" | "servo" | "jog"
     mode: str = "joint"  # "joint" | "cartesian" (how a "move" interpolates)
     q: FloatArray | None = None  # fixed joint goal
     position: Position | None = None  # a position equation goal
@@ -47,6 +47,8 @@ class Segment:
     label: str = ""
     avoid: bool = False  # movej(avoid=True): planned around the scene at the start
     timeout: float = 1.0  # [s, wall] the planner's budget (avoid=True)
+    blend: float = 0.0  # pass within this of the goal into a queued motion [rad | m]
+    samples: tuple[FloatArray, FloatArray, FloatArray] | None = None  # play(): at the period
 
 
 class Measured:

@@ -175,7 +175,8 @@ class JointTracker(_Follower):
         inp.control_interface = ruckig.ControlInterface.Position
         inp.synchronization = ruckig.Synchronization.Phase
         inp.current_position, inp.current_velocity, inp.current_acceleration = start
-        s = seg.speed
+        self.override = self.f0 = arm.override  # the speed override it was planned with
+        s = seg.speed * arm.override
         lim = arm.limits
         self.vmax = (lim.velocity * s).tolist()
         self.vlim = (lim.velocity * s * 0.9).tolist()
@@ -200,6 +201,19 @@ class JointTracker(_Follower):
         traj = ruckig.Trajectory(self.n)
         calculate_safe(ruckig.Ruckig(self.n), self.inp, traj, names=self.arm.robot.joint_names)
         return float(traj.duration)
+
+    def set_override(self, f: float) -> None:
+        """The speed override changed: the same path, its limits times f, f², f³ (online)."""
+        r = f / self.override
+        if r == 1.0:
+            return
+        jr = _jerk_ratio(self.f0, self.override, f)
+        self.override = f
+        _scale_input(self.inp, r, jr)
+        self.vmax = [v * r for v in self.vmax]
+        self.vlim = [v * r for v in self.vlim]
+        if self.line is not None:
+            _scale_input(self.line[1], r, jr)
 
     def set_minimum_duration(self, T: float) -> None:
         """Stretch the motion to last at least ``T`` [s] (a synchronised group's longest)."""
@@ -245,6 +259,24 @@ class JointTracker(_Follower):
             self.line[2].pass_to_input(self.line[1])
         else:
             self.out.pass_to_input(self.inp)
+
+
+def _jerk_ratio(f0: float, f_old: float, f_new: float) -> float:
+    """The jerk limits' factor of an override change: never below the segment's start.
+
+    Velocity and acceleration limits follow the override (f, f²) at once; lowering the
+    jerk limit of a motion already accelerating would leave Ruckig unable to bring its
+    acceleration down in time (the velocity would overshoot far before it fell), so the
+    jerk keeps the value the segment started with, rising with the override above it.
+    """
+    return (max(f_new, f0) / max(f_old, f0)) ** 3
+
+
+def _scale_input(inp: Any, r: float, jr: float) -> None:
+    inp.max_velocity = [v * r for v in inp.max_velocity]
+    inp.max_acceleration = [v * r * r for v in inp.max_acceleration]
+    if jr != 1.0:
+        inp.max_jerk = [v * jr for v in inp.max_jerk]
 
 
 def _line_input(
@@ -331,7 +363,8 @@ class CartTracker(_Follower):
         inp.current_velocity = [*v[:3], *(R0T @ v[3:])]
         inp.current_acceleration = [*a[:3], *(R0T @ a[3:])]
         lin, ang = arm.cartesian_limits()
-        s = seg.speed
+        self.override = self.f0 = arm.override
+        s = seg.speed * arm.override
         inp.max_velocity = [lin[0] * s] * 3 + [ang[0] * s] * 3
         inp.max_acceleration = [lin[1] * s * s] * 3 + [ang[1] * s * s] * 3
         inp.max_jerk = [lin[2] * s**3] * 3 + [ang[2] * s**3] * 3
@@ -368,6 +401,16 @@ class CartTracker(_Follower):
             inp.max_jerk = [v * f**3 for v in inp.max_jerk]
         self.vmax = list(inp.max_velocity)
         self.vlim = [v * 0.9 for v in self.vmax]
+
+    def set_override(self, f: float) -> None:
+        """The speed override changed: the same line and slerp, limits times f, f², f³."""
+        r = f / self.override
+        if r != 1.0:
+            jr = _jerk_ratio(self.f0, self.override, f)
+            self.override = f
+            _scale_input(self.inp, r, jr)
+            self.vmax = list(self.inp.max_velocity)
+            self.vlim = [v * 0.9 for v in self.vmax]
 
     def step(self, t: float, q: list[float], qd: list[float], qdd: list[float]) -> TrackOut:
         arm = self.arm
@@ -484,6 +527,9 @@ class PlayTracker:
         label = f"{seg.label or 'the goal'} (waypoint {i} of {len(self.path) - 1})"
         sub = Segment("movej", q=self.path[i], speed=seg.speed, label=label)
         return JointTracker(self.arm, sub, self.path[i], start)
+
+    def set_override(self, f: float) -> None:
+        self.leg.set_override(f)
 
     def step(self, t: float, q: list[float], qd: list[float], qdd: list[float]) -> TrackOut:
         out = self.leg.step(t, q, qd, qdd)

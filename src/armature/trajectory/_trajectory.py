@@ -255,6 +255,18 @@ class Trajectory:
         off = np.array([m[3] for m in self.mimic])
         return q[..., src] * mul + off
 
+    @classmethod
+    def from_log(cls, log: Any, joint_names: tuple[str, ...] | None = None) -> Trajectory:
+        """A trajectory through a controller log's commanded states (``arm.log()``).
+
+        One quintic per cycle through ``(q, q̇, q̈)`` at both ends: sampled at the log's
+        times it is the log; ``arm.play(traj)`` replays it (see
+        :func:`armature.trajectory._from_log.from_log`).
+        """
+        from armature.trajectory._from_log import from_log
+
+        return from_log(log, joint_names)
+
     def scaled(self, factor: float) -> Trajectory:
         """The same path, slowed down uniformly: ``q'(t) = q(t / factor)``.
 

@@ -1,0 +1,305 @@
+"""Motion programming (issue 21): blends, servo and jog, the speed slider, record and replay.
+
+Simulated clock throughout: every figure is the same bit for bit on every run. Each log is
+held to the limits with the whole-log check of the safety properties.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+import armature as am
+from armature.control import ArmState, EStopError, Position, Transform
+from armature.spatial import transl
+from tests.control.test_safety_properties import check_commands
+
+UR5_HOME = np.array([0.0, -1.57, 1.57, -1.57, -1.57, 0.0])
+RESPONSE = 10.0
+
+
+@pytest.fixture
+def ctl():
+    with am.Controller(rate=500, clock="sim", response_timeout=RESPONSE) as c:
+        yield c
+
+
+def ur5(ctl, **kw):
+    return ctl.attach(am.models.ur5(), name="ur5", q0=UR5_HOME, **kw)
+
+
+def rows_from(arm, t0):
+    log = arm.log()
+    i = max(int(np.searchsorted(log.t, t0)) - 1, 0)
+    return log, i
+
+
+def check_all(arm, t0=0.0):
+    log, i = rows_from(arm, t0)
+    lim = arm.limits
+    check_commands(log.q[i:], log.qd[i:], log.qdd[i:], lim, lim.lower, lim.upper, arm.name)
+    return log, i
+
+
+def three_moves(ctl, blend):
+    arm = ctl.arms[0]
+    t0 = ctl.time
+    arm.movej(UR5_HOME + 0.3, blend=blend)
+    arm.movej(UR5_HOME + 0.6, blend=blend)
+    arm.movej(UR5_HOME + 0.9)
+    arm.wait()
+    return ctl.time - t0, t0
+
+
+# ---------------------------------------------------------------------------- blends
+def test_a_blended_sequence_is_faster_continuous_and_within_the_limits(ctl):
+    arm = ur5(ctl)
+    t_stop, _ = three_moves(ctl, 0.0)
+    arm.movej(UR5_HOME)
+    arm.wait()
+    t_blend, t0 = three_moves(ctl, 0.05)
+    assert t_blend < t_stop - 0.3, (t_blend, t_stop)
+    log, i = check_all(arm, t0)  # |Δq̇| ≤ a·dt and |Δq̈| ≤ j·dt: continuous in v and a
+    q, qd = log.q[i:], log.qd[i:]
+    for via in (UR5_HOME + 0.3, UR5_HOME + 0.6):
+        assert np.abs(q - via).max(axis=1).min() <= 0.05  # passed within the blend zone
+    # it never stopped on the way
+    moving = np.abs(qd[1:]).max(axis=1) > 0  # the rows of this program
+    first, last = np.argmax(moving), len(moving) - 1 - np.argmax(moving[::-1])
+    assert moving[first : last + 1].all()
+    np.testing.assert_array_equal(arm.q_commanded, UR5_HOME + 0.9)  # exactly the last goal
+
+
+def test_blends_are_bit_for_bit():
+    logs = []
+    for _ in range(2):
+        with am.Controller(rate=500, clock="sim", response_timeout=RESPONSE) as c:
+            arm = ur5(c)
+            three_moves(c, 0.05)
+            logs.append(arm.log())
+    for k in ("q", "qd", "qdd"):
+        np.testing.assert_array_equal(getattr(logs[0], k), getattr(logs[1], k))
+
+
+def test_stop_still_comes_to_rest_and_arm_blend_is_rccl_style(ctl):
+    arm = ur5(ctl)
+    arm.blend = 0.05  # RCCL: every motion transitions, unless a stop says otherwise
+    t0 = ctl.time
+    arm.movej(UR5_HOME + 0.3)
+    arm.stop(0.1)
+    arm.movej(UR5_HOME + 0.6)
+    arm.movej(UR5_HOME + 0.9)
+    arm.wait()
+    log, i = check_all(arm, t0)
+    q, qd = log.q[i:], log.qd[i:]
+    at_via = np.flatnonzero((q == UR5_HOME + 0.3).all(axis=1))
+    assert at_via.size >= 0.1 * 500 - 1  # held at the first goal for the stop, at rest
+    assert np.all(qd[at_via] == 0.0)
+    never_at = np.abs(q - (UR5_HOME + 0.6)).max(axis=1).min()
+    assert 0 < never_at <= 0.05  # blended through the second
+    with pytest.raises(am.InputError):
+        arm.blend = -1.0
+
+
+def test_a_cartesian_blend_passes_within_blend_metres_of_the_via(ctl):
+    arm = ur5(ctl, tool=transl(0, 0, 0.1))
+    arm.mode = "cartesian"
+    T0 = arm.pose
+    via = transl(0.05, 0.0, 0.0) @ T0
+    goal = transl(0.05, 0.05, 0.0) @ T0
+    t0 = ctl.time
+    arm.move(Position("via", lhs=[arm.T6], rhs=[Transform.const("v", via)]), blend=0.01)
+    arm.move(Position("goal", lhs=[arm.T6], rhs=[Transform.const("g", goal)]))
+    arm.wait()
+    log, i = check_all(arm, t0)
+    r = arm.robot
+    E = arm.tool
+    p = np.array([(r.fk(q) @ E)[:3, 3] for q in log.q[i:]])
+    d = np.linalg.norm(p - via[:3, 3], axis=1)
+    assert 0 < d.min() <= 0.01 + 1e-9
+    np.testing.assert_allclose(arm.pose, goal, atol=1e-6)
+    assert np.abs(log.qd[i:]).max(axis=1)[1:-1].min() > 0  # no stop at the via
+
+
+def test_a_moving_goal_blends_into_the_next_motion(ctl):
+    arm = ur5(ctl)
+    T0 = arm.pose
+
+    def belt(t, T0=T0, t0=ctl.time):
+        return transl(0.05 * (t - t0), 0.0, 0.0) @ T0
+
+    pos = Position("belt", lhs=[arm.T6], rhs=[Transform.func("belt", belt)])
+    t0 = ctl.time
+    arm.move(pos, mode="joint", blend=0.002)
+    arm.movej(UR5_HOME)
+    arm.wait(timeout=5.0)
+    check_all(arm, t0)
+    np.testing.assert_array_equal(arm.q_commanded, UR5_HOME)
+
+
+# ---------------------------------------------------------------------------- servo
+def test_servo_tracks_a_steady_stream_without_lag_and_the_deadman_stops(ctl):
+    arm = ur5(ctl)
+    t0 = ctl.time
+    for _ in range(100):  # 100 Hz, 0.2 rad/s on every joint
+        arm.servo(q=UR5_HOME + 0.2 * (ctl.time - t0))
+        ctl.sleep(0.01)
+    log, i = check_all(arm, t0)
+    err = np.abs(log.q[i:] - (UR5_HOME + 0.2 * (log.t[i:, None] - t0))).max(axis=1)
+    assert err[-50:].max() < 1e-12
+    assert arm.state == ArmState.MOVING
+    arm.wait()  # the stream stopped: the deadman (0.1 s) brings it to rest
+    assert arm.state == ArmState.IDLE
+    np.testing.assert_array_equal(arm.qd, 0.0)
+    check_all(arm, t0)
+    log, _ = rows_from(arm, t0)
+    assert log.t[-1] - t0 < 1.0 + 0.1 + 0.5  # stopped soon after the stream did
+
+
+def test_servo_pose_a_queued_motion_takes_over_and_estop_refuses(ctl):
+    arm = ur5(ctl, tool=transl(0, 0, 0.1))
+    T0 = arm.pose
+    t0 = ctl.time
+    for k in range(30):
+        arm.servo(pose=transl(0.001 * k, 0.0, 0.0) @ T0)
+        ctl.sleep(0.01)
+    arm.movej(UR5_HOME)  # from the moving state, no stop first
+    arm.wait()
+    check_all(arm, t0)
+    np.testing.assert_array_equal(arm.q_commanded, UR5_HOME)
+    with pytest.raises(am.InputError):
+        arm.servo()
+    arm.estop()
+    with pytest.raises(EStopError):
+        arm.servo(q=UR5_HOME)
+    arm.reset()
+
+
+# ---------------------------------------------------------------------------- jog
+def test_jog_holds_a_velocity_a_twist_and_stops_before_a_limit(ctl):
+    arm = ur5(ctl, tool=transl(0, 0, 0.1))
+    t0 = ctl.time
+    arm.jog(qd=np.array([0.5, 0, 0, 0, 0, 0]))
+    ctl.sleep(1.0)
+    np.testing.assert_allclose(arm.log().qd[-1], [0.5, 0, 0, 0, 0, 0], atol=1e-12)
+    arm.jog(twist=np.array([0.0, 0.0, 0.05, 0.0, 0.0, 0.0]))  # up, in the base frame
+    ctl.sleep(0.6)
+    p0 = arm.pose[:3, 3]
+    ctl.sleep(0.2)
+    np.testing.assert_allclose((arm.pose[:3, 3] - p0) / 0.2, [0, 0, 0.05], atol=2e-3)
+    arm.jog()  # to rest at the jog's limits
+    arm.wait()
+    assert arm.state == ArmState.IDLE
+    arm.jog(qd=np.array([0, 0, 3.0, 0, 0, 0]))  # the elbow into its upper limit
+    ctl.sleep(3.0)
+    assert arm.state == ArmState.IDLE  # stopped before the limit by itself, no fault
+    up = arm.limits.upper[2]
+    assert up - 0.05 < arm.q_commanded[2] < up
+    arm.wait()
+    check_all(arm, t0)
+    arm.jog(qd=np.array([0, 0, -0.5, 0, 0, 0]))
+    ctl.sleep(0.3)
+    arm.halt()  # a controlled stop at the full limits
+    arm.wait()
+    check_all(arm, t0)
+
+
+# ---------------------------------------------------------------------------- speed
+def test_the_speed_slider_scales_time_and_keeps_the_path(ctl):
+    arm = ur5(ctl)
+    goal = UR5_HOME + np.array([0.5, -0.3, 0.4, 0.2, -0.1, 0.3])
+    arm.movej(goal)
+    arm.wait()
+    arm.movej(UR5_HOME)
+    arm.wait()
+    t0 = ctl.time
+    arm.movej(goal)
+    arm.wait()
+    full = ctl.time - t0
+    arm.movej(UR5_HOME)
+    arm.wait()
+    ctl.speed = 0.5
+    assert ctl.speed == 0.5
+    t0 = ctl.time
+    arm.movej(goal)
+    arm.wait()
+    half = ctl.time - t0
+    assert half == pytest.approx(2 * full, abs=0.01)
+    ctl.speed = 1.0
+    arm.movej(UR5_HOME)
+    arm.wait()
+    # changed mid-motion, down then up: smooth (the whole-log steps), on the joint line
+    t0 = ctl.time
+    arm.movej(goal)
+    ctl.sleep(0.2)
+    arm.speed_override = 0.3
+    ctl.sleep(0.5)
+    arm.speed_override = 1.0
+    arm.wait()
+    slowed = ctl.time - t0
+    assert slowed > full + 0.1
+    log, i = check_all(arm, t0)
+    e = log.q[i:] - UR5_HOME
+    u = (goal - UR5_HOME) / np.linalg.norm(goal - UR5_HOME)
+    off = np.abs(e - np.outer(e @ u, u)).max()
+    assert off < 1e-9  # the path is unchanged
+    np.testing.assert_array_equal(arm.q_commanded, goal)
+    with pytest.raises(am.InputError):
+        arm.speed_override = 0.0
+    with pytest.raises(am.InputError):
+        ctl.speed = 1.5
+
+
+# ---------------------------------------------------------------------------- replay
+def test_a_recorded_program_replayed_reproduces_its_log(ctl):
+    arm = ur5(ctl)
+    t0 = ctl.time
+    arm.movej(UR5_HOME + 0.3, blend=0.05)
+    arm.movej(UR5_HOME - 0.2)
+    arm.wait()
+    log, i = rows_from(arm, t0)
+    rec = am.control.Log(
+        log.t[i:], log.q[i:], log.qd[i:], log.qdd[i:], log.q_measured[i:], log.state[i:],
+        log.joint_names,
+    )  # fmt: skip
+    traj = am.Trajectory.from_log(rec)
+    assert traj.joint_names == tuple(arm.robot.joint_names)
+    arm.movej(UR5_HOME + 0.1)  # elsewhere: play approaches the start first
+    arm.wait()
+    t1 = ctl.time
+    arm.play(traj)
+    arm.wait()
+    log2, j = check_all(arm, t1)
+    start = np.flatnonzero((log2.q[j:] == rec.q[0]).all(axis=1))[0] + j
+    n = len(rec.t)
+    for k in ("q", "qd", "qdd"):
+        np.testing.assert_array_equal(getattr(log2, k)[start : start + n], getattr(rec, k))
+
+
+def test_play_refuses_a_trajectory_beyond_the_limits_before_moving(ctl):
+    arm = ur5(ctl)
+    coefs = np.stack([UR5_HOME, np.full(6, 10.0)])[None]  # 10 rad/s: beyond every joint's
+    fast = am.Trajectory(np.array([0.0, 0.05]), coefs, tuple(arm.robot.joint_names))
+    q0 = arm.q_commanded
+    arm.play(fast)
+    with pytest.raises(am.LimitError, match="not started"):
+        arm.wait()
+    np.testing.assert_array_equal(arm.q_commanded, q0)
+    with pytest.raises(am.InputError):
+        arm.play(am.Trajectory(np.array([0.0, 1.0]), coefs, tuple("abcdef")))  # not its joints
+
+
+def test_trajectory_from_log_is_exact_at_its_samples():
+    t = np.arange(5) * 0.002
+    q = np.array([[0.0], [0.001], [0.003], [0.004], [0.0045]])
+    qd = np.array([[0.0], [0.7], [0.8], [0.4], [0.0]])
+    qdd = np.array([[0.0], [10.0], [-5.0], [-20.0], [0.0]])
+    log = am.control.Log(t, q, qd, qdd, q, np.zeros(5, np.int8))
+    tr = am.Trajectory.from_log(log)
+    qs, vs, as_ = tr.sample(t)
+    np.testing.assert_allclose(qs, q, atol=1e-15)
+    np.testing.assert_allclose(vs, qd, atol=1e-12)
+    np.testing.assert_allclose(as_, qdd, atol=1e-9)
+    assert math.isclose(tr.duration, 0.008)
