@@ -374,6 +374,17 @@ def _exact_rest_ends(
     Returns:
         ``cf``, or a corrected copy.
     """
+    from armature.trajectory._kernels import rest_end_scale
+
+    if cf.shape[1] == 4 and cf.flags.c_contiguous:
+        # the usual case in one compiled pass (no joint needs a factor above 1)
+        sc, out = np.empty(q0.size), np.empty_like(cf)
+        code = rest_end_scale(br, cf, np.ascontiguousarray(q0, dtype=np.float64),
+                              np.ascontiguousarray(q1, dtype=np.float64), sc, out)  # fmt: skip
+        if code == 0:
+            return cf
+        if code == 1:
+            return out
     tau = float(br[-1] - br[-2])
     last = cf[-1]
     end = ((last[3] * tau + last[2]) * tau + last[1]) * tau + last[0]

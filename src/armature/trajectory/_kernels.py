@@ -43,6 +43,7 @@ __all__ = [
     "merge_ruckig",
     "merge_ruckig_rest",
     "poly_peaks",
+    "rest_end_scale",
     "state_violation",
 ]
 
@@ -585,3 +586,40 @@ def boundary_violation(
             if not (abs(got - w) <= tol):  # a nan state never passes
                 return row * dof + i
     return -1
+
+
+@njit(int64(_F1, _F3, _F1, _F1, _W1, _W3), **_opts)
+def rest_end_scale(br, cf, q0, q1, s, out):  # pragma: no cover - compiled
+    """Scale a rest-to-rest cubic profile's joints about q0 so each ends at q1 exactly.
+
+    ``s`` (dof,) gets each joint's factor ``(q1 - q0) / (q(T) - q0)`` (1 where nothing is
+    to fix). Returns 0 when no joint needs it (out untouched), 1 when every factor is at
+    most 1 (out = the scaled copy of cf: peaks only shrink), 2 when some factor exceeds 1
+    (out untouched: the caller checks that joint's peaks against its limits first).
+    """
+    K = cf.shape[0]
+    dof = cf.shape[2]
+    tau = br[K] - br[K - 1]
+    need = 0
+    for i in range(dof):
+        end = ((cf[K - 1, 3, i] * tau + cf[K - 1, 2, i]) * tau + cf[K - 1, 1, i]) * tau + cf[
+            K - 1, 0, i
+        ]
+        moved = end - q0[i]
+        s[i] = 1.0
+        if end != q1[i] and moved != 0.0:
+            f = (q1[i] - q0[i]) / moved
+            if math.isfinite(f) and f > 0.0:
+                s[i] = f
+                if f > 1.0:
+                    return 2
+                need = 1
+    if need == 0:
+        return 0
+    for k in range(K):
+        for i in range(dof):
+            f = s[i]
+            out[k, 0, i] = q0[i] + f * (cf[k, 0, i] - q0[i]) if f != 1.0 else cf[k, 0, i]
+            for c in range(1, 4):
+                out[k, c, i] = cf[k, c, i] * f
+    return 1
