@@ -33,6 +33,7 @@ alike; the report gives min, median and max over the repeats (``--repeat``, defa
     python benchmarks/bench_startup.py                    # full run, about 10 minutes
     python benchmarks/bench_startup.py --quick   # import + one cold FK/Jacobian, ~60 s
     python benchmarks/bench_startup.py --out benchmarks/results/startup.md
+    python benchmarks/bench_startup.py --only "(6R)" --only demo --repeat 2   # some rows
 """
 
 from __future__ import annotations
@@ -217,6 +218,14 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--repeat", type=int, default=3)
     ap.add_argument("--robot", default="puma560", help="built-in model for the first-use run")
     ap.add_argument("--out", type=Path, default=None, help=f"markdown output (e.g. {RESULTS})")
+    ap.add_argument(
+        "--only",
+        action="append",
+        default=[],
+        metavar="TEXT",
+        help="run only the rows whose name contains TEXT (repeatable; a cached row"
+        " keeps the cold row before it, which fills its cache)",
+    )
     args = ap.parse_args(argv)
     started = time.perf_counter()
     env0 = environment()
@@ -239,6 +248,13 @@ def main(argv: list[str] | None = None) -> int:
             ("first numeric IK, panda (7R): cold", [*first, "panda", "ik"], "cold"),
             ("`armature warmup puma560`: cold", [py, "-m", "armature", "warmup"], "cold"),
         ]
+    if args.only:
+        keep = [i for i, (name, _, _) in enumerate(plans) if any(t in name for t in args.only)]
+        # a cached row measures the cache its cold row filled: keep that row too
+        for i in list(keep):
+            if plans[i][2] == "cached" and i > 0 and plans[i - 1][2] == "cold":
+                keep.append(i - 1)
+        plans = [plans[i] for i in sorted(set(keep))]
     repeat = 1 if args.quick else args.repeat
     results: dict[str, list[dict]] = {name: [] for name, _, _ in plans}
     with tempfile.TemporaryDirectory(prefix="armature-bench-cache-") as root:

@@ -17,7 +17,6 @@ from numba import float64, int64, njit, prange, types, void
 from armature._checks import LAST_ROW_TOL, ORTHONORMAL_TOL
 from armature.ik._kernels import _polish, _rel_rot
 from armature.ik._lanes import (
-    BLOCK_SOLVERS,
     LANES,
     R_CODE,
     R_DIST,
@@ -28,6 +27,7 @@ from armature.ik._lanes import (
     R_Q,
     R_SING,
     R_TH,
+    SOLVE_EXTERNS,
     TWO_PI,
     _wrap,
     bounded_equiv,
@@ -47,7 +47,7 @@ from armature.ik._layout import (
     NEAREST_EXTRA,
 )
 from armature.kinematics._kernels import _fk_block, entry, fk_into, ready
-from armature.kinematics._kernels._sig import cached, lazy
+from armature.kinematics._kernels._sig import Extern, cached, lazy
 
 _opts = {"cache": True, "nogil": True, "error_model": "numpy"}
 ALL_CONFIGS = 255  # every configuration bit pattern 0..7 allowed
@@ -273,6 +273,11 @@ def _nearest_of(blob, model, Tt, q0, tol, W, l0, out, q, T, allowed):  # noqa: P
     out[dof + 5] = sing
 
 
+# the entry points call the verification by symbol (see Extern): compiled once
+NEAREST_OF = Extern(_nearest_of, "armature_cf_nearest_of")
+nearest_of = NEAREST_OF.call
+
+
 @njit(**_opts)
 def _pick(blob, W, l0, qrow, orow, allowed):
     """Lane (0..7, or -1) of lanes l0..l0+7 nearest q0; its q into qrow, info into orow.
@@ -331,8 +336,9 @@ class Family(NamedTuple):
 
 def _family(kind: int) -> Family:  # noqa: PLR0915
     """The entry points of family ``kind`` (a closure constant: only its lanes compile)."""
+    solve = SOLVE_EXTERNS[kind]
 
-    @lazy(NEAREST_SIG, nogil=True)
+    @lazy(NEAREST_SIG, calls=(solve, NEAREST_OF), nogil=True)
     def cf_nearest(blob, Tt, q0, tol, out):
         """The FK-verified closed-form solution nearest q0 (2π-equivalents included).
 
@@ -350,12 +356,12 @@ def _family(kind: int) -> Family:  # noqa: PLR0915
         T1, Q1 = _one(Tt, q0)
         W = solve_kind(kind, blob, T1, Q1, 0, 8)
         S = np.empty(16 + dof)
-        _nearest_of(blob, blob[int(blob[3]) :], Tt, q0, tol, W, 0, out, S[16:],
+        nearest_of(blob, blob[int(blob[3]) :], Tt, q0, tol, W, 0, out, S[16:],
                     S[:16].reshape((4, 4)), ALL_CONFIGS)  # fmt: skip
         return (out[dof], out[dof + 1], out[dof + 2], out[dof + 3], out[dof + 4], out[dof + 5],
                 out[dof + 6])  # fmt: skip
 
-    @lazy(CF_BATCH_SIG, parallel=True, nogil=True)
+    @lazy(CF_BATCH_SIG, calls=(solve, NEAREST_OF), parallel=True, nogil=True)
     def cf_batch(blob, Ts, Q0, tol, threads, allowed, out):
         """:func:`cf_nearest` for every target Ts[i] from Q0[i]; out (N, dof + NEAREST_EXTRA).
 
@@ -411,9 +417,9 @@ def _family(kind: int) -> Family:  # noqa: PLR0915
                     o[dof + 6] = 0.0
                 else:  # the scalar path from the start: polish, then the next candidates
                     W = solve_kind(kind, blob, Ts, Q0, c0 + t, 8)
-                    _nearest_of(blob, model, Ts[c0 + t], Q0[c0 + t], tol, W, 0, o, q, T, allowed)
+                    nearest_of(blob, model, Ts[c0 + t], Q0[c0 + t], tol, W, 0, o, q, T, allowed)
 
-    @lazy(RAW_SIG, nogil=True)
+    @lazy(RAW_SIG, calls=(solve,), nogil=True)
     def cf_raw(blob, Tt, sols, branch, singular):
         """Raw joint values θ (up to 8 x 6) of the closed form of Tt, no checks (benchmarks).
 
@@ -436,7 +442,7 @@ def _family(kind: int) -> Family:  # noqa: PLR0915
         singular[0] = n
         singular[1] = sing
 
-    @lazy(SOLVE_SIG, nogil=True)
+    @lazy(SOLVE_SIG, calls=(solve,), nogil=True)
     def cf_solve(blob, Tt, q0, tol, equivalents, buf):  # noqa: PLR0912, PLR0915
         """Every closed-form solution of Tt, in limits, FK-verified, sorted by |q − q0|.
 
@@ -602,12 +608,10 @@ FAMILIES = {k: _family(k) for k in (KIND_SW_PARALLEL, KIND_SW_INTERSECT, KIND_TH
 def kernels(kind: int, which: str) -> Any:
     """Entry point ``which`` (a :class:`Family` field) of family ``kind``, compiled.
 
-    The family's block solver is compiled first, for its one signature, so that every
-    entry point links that one specialisation.
+    The family's block solver (and for ``nearest``, ``batch`` the FK verification) are
+    compiled once, first, and every entry point calls them by symbol (see
+    :class:`~armature.kinematics._kernels._sig.Extern`; :func:`ready` sees to it).
     """
-    ready(BLOCK_SOLVERS[kind])
-    if which in ("nearest", "batch"):
-        ready(_nearest_of)
     return ready(getattr(FAMILIES[kind], which))
 
 

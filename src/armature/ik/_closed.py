@@ -408,12 +408,19 @@ def entry_of(kind: int, which: str):  # type: ignore[no-untyped-def]
     """The compiled entry point ``which`` of closed-form family ``kind`` (compiled once)."""
     got = _ENTRIES.get((kind, which))
     if got is None:
-        if which == "nearest" and not CK.is_cached(kind, which):
-            # a cold cache: what such a program asks for next compiles beside this one
+        cold = which == "nearest" and not CK.is_cached(kind, which)
+        if cold:
+            # a cold cache: the FK verification this kernel calls compiles beside it, then
+            # ik_all's kernel
             from armature.ik._warmup import background
 
-            background(["cf-verify", "numeric", f"cf:{kind}:solve", "fk-batch"])
+            background(["cf-verify", f"cf:{kind}:solve"])
         got = _ENTRIES[(kind, which)] = CK.entry_point(kind, which)
+        if cold:
+            # what such a program asks for next, once this ik no longer waits: a third
+            # process compiling beside the two took a third of the 2 cores from them (the
+            # first closed-form ik took 19-20 s instead of ~10 s)
+            background(["numeric", "fk-batch"])
     return got
 
 

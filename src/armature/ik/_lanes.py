@@ -39,7 +39,7 @@ from armature.ik._layout import (
     KIND_THREE_PARALLEL,
 )
 from armature.kinematics._kernels import _sincos
-from armature.kinematics._kernels._sig import helper, lazy, ready
+from armature.kinematics._kernels._sig import Extern, extern_by, helper, lazy, ready
 
 # A lane loop becomes SIMD code only when nothing in its body is left as a call. So no
 # helper here is cached (a helper loaded from numba's cache is object code, which LLVM
@@ -782,18 +782,12 @@ BLOCK_SOLVERS = {
 }
 
 
-@njit(inline="always")
-def solve_kind(kind, blob, Ts, Q0, t0, m):  # noqa: PLR0913
-    """The block solver of family ``kind``, a compile-time constant of the caller.
-
-    Inlined, so that with ``kind`` a closure constant (:mod:`armature.ik._cf_kernels`'
-    per-family kernels) numba prunes the call to the other families' solvers.
-    """
-    if kind == KIND_THREE_PARALLEL:
-        return solve_three_parallel(blob, Ts, Q0, t0, m)
-    if kind == KIND_SW_PARALLEL:
-        return solve_sw_parallel(blob, Ts, Q0, t0, m)
-    return solve_sw_intersect(blob, Ts, Q0, t0, m)
+# the entry points (armature.ik._cf_kernels) call their family's solver by symbol: compiled
+# once, not linked into (and optimised again in) each of them
+SOLVE_EXTERNS = {k: Extern(v, f"armature_cf_solve_block_{k}") for k, v in BLOCK_SOLVERS.items()}
+#: ``solve_kind(kind, blob, Ts, Q0, t0, m)``: the block solver of family ``kind``, a
+#: compile-time constant of the caller (a closure cell of a per-family kernel)
+solve_kind = extern_by(SOLVE_EXTERNS)
 
 
 def solve_block(blob, Ts, Q0, t0, m):  # type: ignore[no-untyped-def]

@@ -10,7 +10,7 @@ any robot data, and a helper process can compile one while this process compiles
 * ``"numeric"``: the damped-least-squares solver; ``"numeric-batch"``: its parallel batch;
 * ``"cf:<kind>:<which>"``: closed-form family ``kind`` (``armature.ik._layout.KIND_*``),
   ``which`` one of ``nearest`` (``ik``), ``solve`` (``ik_all``), ``batch``, ``raw``;
-  ``"cf-verify"``: the FK verification and polish every family's ``nearest`` links.
+  ``"cf-verify"``: the FK verification and polish every family's ``nearest`` calls.
 
 Two processes compiling the same kernel do not both compile it: the second waits on the
 kernel's lock and loads the first one's result (:class:`~armature.kinematics._kernels._sig.
@@ -98,7 +98,7 @@ def _split(parts: Sequence[str]) -> tuple[list[str], list[list[str]]]:
     """(parts for this process, two helpers' parts): about a third of the work each.
 
     This process keeps single-pose FK and the family's ``nearest`` (what ``ik`` needs
-    first). One helper compiles the FK verification (which ``nearest`` links: it waits
+    first). One helper compiles the FK verification (which ``nearest`` calls: it waits
     for it on the lock rather than compiling it too) and then ``ik_all``'s kernel; the
     other the numeric solver and batch FK, which share nothing with the lanes.
     """
@@ -150,8 +150,10 @@ def background(parts: Sequence[str]) -> None:
     """On a cold cache: compile ``parts`` in helper processes while this one goes on.
 
     Called by the first closed-form ``ik`` of a family that found nothing cached: the FK
-    verification it links, the numeric solver (its fallback), ``ik_all``'s kernel and
-    batch FK are what such a program asks for next (the controller warms all of them).
+    verification it calls and ``ik_all``'s kernel while it compiles, then (no longer
+    beside it: three processes on two cores slowed it by half) the numeric solver (its
+    fallback) and batch FK, what such a program asks for next (the controller warms all
+    of them).
     Two helpers (see :func:`_split`); once per part and process; never with one CPU, in a
     helper, or with ``ARMATURE_JIT_BACKGROUND=0``. A part this process needs before a
     helper is done is waited for, not compiled twice; a helper outlives a short program

@@ -1,5 +1,6 @@
 """Argument types and compile options shared by every kernel, and their compile on first use."""
 
+import functools
 import os
 import threading
 from collections.abc import Callable
@@ -19,6 +20,8 @@ __all__ = [
     "cached",
     "compiling",
     "entry",
+    "Extern",
+    "extern_by",
     "lazy",
     "ready",
 ]
@@ -51,21 +54,130 @@ helper = njit(**INLINE)
 _SIGNATURES: dict[int, Any] = {}
 
 
-def lazy(sig: Any, **options: Any) -> Callable[[Callable[..., Any]], Any]:
+def lazy(
+    sig: Any, *, calls: tuple[Any, ...] = (), **options: Any
+) -> Callable[[Callable[..., Any]], Any]:
     """``njit(sig, **OPTS, **options)``, but compiled (or loaded from the cache) on first use.
 
     An entry point typed in its decorator compiles when its module is imported: importing
     the FK kernels then compiled every batch and tree kernel too (a minute on a cold cache
     for the first FK). Here the signature is kept and :func:`ready` compiles it, exactly
     once, when a caller first asks for the kernel; a kernel no call needs never compiles.
+
+    ``calls``: the :class:`Extern` kernels it calls; :func:`ready` makes them ready (and
+    their symbols known) before this one compiles or loads.
     """
 
     def wrap(fn: Callable[..., Any]) -> Any:
         d = njit(**{**OPTS, **options})(fn)
         _SIGNATURES[id(d)] = sig
+        if calls:
+            _CALLS[id(d)] = tuple(calls)
         return d
 
     return wrap
+
+
+_CALLS: dict[int, tuple[Any, ...]] = {}  # a kernel's Extern callees, by id of the kernel
+_SYMBOLS: dict[str, int] = {}  # extern symbols registered in this process: their addresses
+
+
+class Extern:
+    """A :func:`lazy` kernel called from other kernels by a fixed symbol, not compiled in.
+
+    A kernel that calls another one (a dispatcher) links the callee's whole LLVM module
+    into its own and optimises and generates machine code for all of it again: every entry
+    point of the closed form paid once more for the lane solver it calls (1-2 s each on a
+    cold cache). A call through :meth:`call` (an intrinsic) instead calls ``kernel``'s
+    compiled code through the external ``symbol`` (numba's native calling convention, the
+    signature of ``kernel``), which this process maps to the callee's address
+    (``llvmlite.binding.add_symbol``) before any caller compiles or loads. The symbol is
+    the same in every process, so a caller's cached machine code stays valid; armature's
+    cache keys (:mod:`armature._jit_cache`) drop a caller whose callee's module changed.
+    A caller names its Externs in its :func:`lazy` ``calls``; the intrinsics must be
+    module globals of the caller, not closure cells (numba's cache keys pickle those).
+    """
+
+    def __init__(self, kernel: Any, symbol: str) -> None:
+        from numba.core import sigutils
+
+        self.kernel = kernel
+        self.symbol = symbol
+        args, restype = sigutils.normalize_signature(_SIGNATURES[id(kernel)])
+        self.args = tuple(args)
+        self.sig = restype(*args)
+
+    def codegen(self, context: Any, builder: Any, argv: Any) -> Any:
+        """The call, in a caller's code (its arguments already cast to the signature)."""
+        from numba.core import cgutils
+
+        conv = context.call_conv
+        fnty = conv.get_function_type(self.sig.return_type, self.sig.args)
+        fn = cgutils.get_or_insert_function(builder.module, fnty, self.symbol)
+        status, res = conv.call_function(builder, fn, self.sig.return_type, self.sig.args, argv)
+        with cgutils.if_unlikely(builder, status.is_error):
+            conv.return_status_propagate(builder, status)
+        return res
+
+    def register(self) -> None:
+        """The kernel ready, and the symbol mapped to its compiled code in this process."""
+        if self.symbol in _SYMBOLS:
+            return
+        import llvmlite.binding as ll
+
+        with _THREADS:
+            ready(self.kernel)
+            cres = self.kernel.overloads[self.args]
+            addr = cres.library.get_pointer_to_function(cres.fndesc.llvm_func_name)
+            ll.add_symbol(self.symbol, addr)
+            _SYMBOLS[self.symbol] = addr
+
+    @functools.cached_property
+    def call(self) -> Any:
+        """The intrinsic ``call(*args)`` that calls the kernel from compiled code."""
+        from numba.extending import intrinsic
+
+        def typing(tys: tuple[Any, ...]) -> Any:
+            self.register()  # a caller compiles now: the callee must be known
+            return self.sig, lambda context, builder, sig, argv: self.codegen(
+                context, builder, argv
+            )
+
+        return intrinsic(_typer(len(self.args), typing))
+
+
+def extern_by(table: dict[int, Extern]) -> Any:
+    """The intrinsic ``call(key, *args)``: the Extern ``table[key]``, ``key`` a constant.
+
+    ``key`` must be a compile-time constant of the caller (a global, or a closure cell of
+    a per-key kernel): only that Extern is called, registered or needed.
+    """
+    from numba.core import types
+    from numba.extending import intrinsic
+
+    (n,) = {len(e.args) for e in table.values()}
+
+    def typing(tys: tuple[Any, ...]) -> Any:
+        key = tys[0]
+        if not isinstance(key, types.IntegerLiteral) or key.literal_value not in table:
+            return None
+        ext = table[key.literal_value]
+        ext.register()
+
+        def codegen(context: Any, builder: Any, sig: Any, argv: Any) -> Any:
+            return ext.codegen(context, builder, argv[1:])
+
+        return ext.sig.return_type(key, *ext.sig.args), codegen
+
+    return intrinsic(prefer_literal=True)(_typer(n + 1, typing))
+
+
+def _typer(n: int, typing: Callable[[tuple[Any, ...]], Any]) -> Any:
+    """An intrinsic's typer of ``n`` arguments (numba folds no star arguments into one)."""
+    names = ", ".join(f"a{i}" for i in range(n))
+    ns: dict[str, Any] = {"typing": typing}
+    exec(f"def typer(typingctx, {names}):\n    return typing(({names},))\n", ns)  # noqa: S102
+    return ns["typer"]
 
 
 _READY: set[int] = set()
@@ -80,6 +192,8 @@ def ready(kernel: Any) -> Any:
     :func:`compiling`), and a compile that lasts says so once on stderr.
     """
     if id(kernel) not in _READY:
+        for ext in _CALLS.get(id(kernel), ()):  # before this kernel compiles or loads
+            ext.register()
         # one thread of this process at a time (numba compiles one at a time anyway), and
         # checked again inside: a second thread must not compile a frozen kernel
         with _THREADS, compiling(kernel):
