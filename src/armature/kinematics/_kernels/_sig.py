@@ -44,11 +44,103 @@ OPTS = {"cache": True, "boundscheck": False, "error_model": "numpy"}
 # inlining (``inline="always"``) copies and retypes a helper's IR at every call site, and
 # that was most of a cold start (the Jacobian kernel: 4.6 s of inlining and 7 s typing and
 # lowering the copies, against 1 s in LLVM). The machine code is the same: LLVM inlines
-# before it vectorises or allocates registers. Not cached: a helper loaded from numba's
-# cache is object code, which LLVM cannot inline. Helpers that take arrays stay inlined by
-# numba (``inline="always"``): a call with an array argument adds reference counting.
+# before it vectorises or allocates registers. Not cached (only the kernels that inline them
+# are). Helpers that take arrays stay inlined by numba (``inline="always"``): a call with an
+# array argument adds reference counting.
 INLINE = {"forceinline": True, "boundscheck": False, "error_model": "numpy"}
-helper = njit(**INLINE)
+
+
+def helper(fn: Callable[..., Any]) -> Any:
+    """``fn`` as a helper: typed and lowered once per signature, inlined by LLVM.
+
+    A helper compiled as an ``njit`` dispatcher is also optimised and turned into machine
+    code on its own (with a CPython wrapper), and so is every helper above it, each time
+    with all the helpers it inlines: the lane code of the closed form went through LLVM's
+    full pipeline once per level of its helper tree. Here a call from a kernel compiles
+    ``fn`` as numba compiles its own Python-written builtins (no wrappers, no machine code)
+    and links its IR, unoptimised, into the caller: LLVM optimises it once, in the entry
+    kernel (the closed form's block solver: 6.2-6.8 s -> 4.4-5.2 s to compile). Called
+    from Python (tests), ``fn`` runs as an ordinary ``njit`` function.
+    """
+    return _Helper(fn)
+
+
+def _helper_class() -> Any:
+    from numba.core.extending import _Intrinsic
+
+    class _Helper(_Intrinsic):  # type: ignore[misc]
+        def __init__(self, fn: Callable[..., Any]) -> None:
+            import inspect
+
+            self._fn = fn
+            self._py = njit(**INLINE)(fn)  # calls from Python
+            self._cres: dict[tuple[Any, ...], Any] = {}
+            n = len(inspect.signature(fn).parameters)
+            super().__init__(fn.__name__, _typer(n, self._typing))
+            self._register()
+
+        def __call__(self, *args: Any) -> Any:
+            return self._py(*args)
+
+        def __repr__(self) -> str:
+            return f"<helper {self._fn.__module__}.{self._fn.__qualname__}>"
+
+        def _typing(self, tys: tuple[Any, ...]) -> Any:
+            cres = self._cres.get(tys)
+            if cres is None:
+                cres = self._cres[tys] = _compile_helper(self._fn, tys)
+            lib = cres.library
+
+            def codegen(context: Any, builder: Any, sig: Any, argv: Any) -> Any:
+                # not add_linking_library: that would first finalise (optimise, generate
+                # machine code for) the helper's library on its own
+                context.active_code_library._linking_libraries.append(lib)
+                return context.call_internal(builder, cres.fndesc, sig, argv)
+
+            return cres.signature, codegen
+
+    return _Helper
+
+
+def _compile_helper(fn: Callable[..., Any], tys: tuple[Any, ...]) -> Any:
+    """``fn`` typed and lowered for ``tys``; its library is never finalised on its own.
+
+    Its module for linking is its IR (after numba's per-function passes) with the IR of
+    the helpers it calls, exported functions made ``linkonce_odr`` as numba makes them for
+    a finalised library (numba internals, checked with numba 0.60-0.68).
+    """
+    import llvmlite.binding as ll
+    from numba.core import compiler
+    from numba.core.registry import cpu_target
+
+    flags = compiler.Flags()
+    flags.nrt = True
+    flags.no_compile = True
+    flags.no_cpython_wrapper = True
+    flags.no_cfunc_wrapper = True
+    flags.forceinline = True
+    flags.boundscheck = False
+    flags.error_model = "numpy"
+    tctx = cpu_target.target_context
+    lib = tctx.codegen().create_library(fn.__qualname__)
+    cres = compiler.compile_internal(cpu_target.typing_context, tctx, lib, fn, tys, None, flags, {})
+
+    def for_linking() -> Any:
+        if lib._shared_module is None:
+            mod = lib._final_module.clone()
+            for child in lib._linking_libraries:
+                mod.link_in(child._get_module_for_linking(), preserve=True)
+            for f in mod.functions:
+                if not f.is_declaration and f.linkage == ll.Linkage.external:
+                    f.linkage = "linkonce_odr"
+            lib._shared_module = mod
+        return lib._shared_module
+
+    lib._get_module_for_linking = for_linking
+    return cres
+
+
+_Helper = _helper_class()
 
 # the one signature of each entry-point kernel, compiled by ready() on first use
 _SIGNATURES: dict[int, Any] = {}
