@@ -257,7 +257,9 @@ def main(argv: list[str] | None = None) -> int:
         plans = [plans[i] for i in sorted(set(keep))]
     repeat = 1 if args.quick else args.repeat
     results: dict[str, list[dict]] = {name: [] for name, _, _ in plans}
-    with tempfile.TemporaryDirectory(prefix="armature-bench-cache-") as root:
+    with tempfile.TemporaryDirectory(
+        prefix="armature-bench-cache-", ignore_cleanup_errors=True
+    ) as root:
         for rep in range(repeat):
             cold_dir = None
             for name, cmd, kind in plans:
@@ -276,6 +278,8 @@ def main(argv: list[str] | None = None) -> int:
             if args.out:
                 args.out.parent.mkdir(parents=True, exist_ok=True)
                 args.out.write_text(text, encoding="utf-8")
+        # a compile helper a short run left behind still writes into its cache folder
+        _wait_for_helpers()
     print(text)
     return 0
 
