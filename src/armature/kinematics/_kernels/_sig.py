@@ -165,6 +165,16 @@ def lazy(
         _SIGNATURES[id(d)] = sig
         if calls:
             _CALLS[id(d)] = tuple(calls)
+            # a direct call from Python compiles (or loads cached code) without ready():
+            # its callees' symbols must be known first, or LLVM aborts the process
+            compile_for_args = d._compile_for_args
+
+            def _compile_for_args(*args: Any, **kws: Any) -> Any:
+                for ext in calls:
+                    ext.register()
+                return compile_for_args(*args, **kws)
+
+            d._compile_for_args = _compile_for_args
         return d
 
     return wrap
