@@ -23,6 +23,7 @@ from armature import kinematics, model, models, spatial
 from armature._errors import (
     ArmatureError,
     ArmatureWarning,
+    BagError,
     CollisionError,
     ConfigError,
     DHError,
@@ -80,6 +81,8 @@ _LAZY = {
     # the web viewer and the reachability maps: optional extras, loaded on first use
     "viz": ("armature.viz", None),
     "reach": ("armature.reach", None),
+    # ROS 2 bags (the ros extra): recordings and trajectories, written and read back
+    "ros": ("armature.ros", None),
     "reachability": ("armature.reach", "reachability"),
     "ReachabilityMap": ("armature.reach", "ReachabilityMap"),
     "ClusterError": ("armature.reach", "ClusterError"),
@@ -120,6 +123,8 @@ __all__ = [
     "DH",
     "ArmatureError",
     "ArmatureWarning",
+    "BagError",
+    "ros",
     "IKResult",
     "IKStatus",
     "Trajectory",

@@ -13,7 +13,9 @@ facts of the failure as attributes and builds its message from them::
     ├── LimitError              a joint, velocity, acceleration or jerk limit is broken
     │   └── JointLimitError     one joint position outside its range
     ├── UnreachableError        no IK solution / a target outside the workspace
-    └── SingularityError        a motion passes through or too near a singular configuration
+    ├── SingularityError        a motion passes through or too near a singular configuration
+    ├── CollisionError          a motion would bring two bodies into contact
+    └── BagError                a ROS 2 bag cannot be read as asked: bag, topic, field
 
 Warnings (Python's :mod:`warnings`, never raised unless asked)::
 
@@ -38,6 +40,7 @@ from typing import Any
 __all__ = [
     "ArmatureError",
     "ArmatureWarning",
+    "BagError",
     "CollisionError",
     "ConfigError",
     "DHError",
@@ -355,6 +358,38 @@ class CollisionError(ArmatureError):
 
 def _rebuild_collision(reason: str, a: str, b: str, fraction: Any, q: Any) -> CollisionError:
     return CollisionError(reason, a=a, b=b, fraction=fraction, q=q)
+
+
+class BagError(ArmatureError):
+    """A ROS 2 bag cannot be read (or written) as asked (:mod:`armature.ros`).
+
+    Attributes:
+        bag: The bag's folder or file.
+        reason: What is wrong, in words.
+        topic: The topic at fault, when there is one.
+        field: The message field at fault (``"joint_names"``, ``"points"``), when there is one.
+    """
+
+    def __init__(
+        self, bag: str, reason: str, *, topic: str | None = None, field: str | None = None
+    ) -> None:
+        self.bag = str(bag)
+        self.reason = reason
+        self.topic = topic
+        self.field = field
+        where = self.bag
+        if topic is not None:
+            where += f": topic {topic!r}"
+        if field is not None:
+            where += f", field {field!r}"
+        super().__init__(f"{where}: {reason}")
+
+    def __reduce__(self) -> tuple[Any, ...]:
+        return (_rebuild_bag, (self.bag, self.reason, self.topic, self.field))
+
+
+def _rebuild_bag(bag: str, reason: str, topic: str | None, field: str | None) -> BagError:
+    return BagError(bag, reason, topic=topic, field=field)
 
 
 class GeometryWarning(ArmatureWarning):

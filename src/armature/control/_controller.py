@@ -20,6 +20,7 @@ import contextlib
 import itertools
 import logging
 import multiprocessing as mp
+import os
 import signal
 import sys
 import threading
@@ -94,9 +95,12 @@ class Controller(StrictAttributes, seal_after_init=True):
             Default 2 s. A hung *driver* is its arm's fault (``watchdog_timeout``), not this.
         start_timeout: Bound [s] on starting the loop and on attaching a robot (its
             kernels load and warm up in the loop's process before the first cycle).
+        record: A folder to record the whole run to, as a ROS 2 bag (rosbag2, MCAP;
+            see :mod:`armature.ros`), streamed as it runs; ``None``: no recording.
 
     Raises:
         InputError: ``rate`` is not a positive finite number or ``clock`` is unknown.
+        BagError: ``record`` exists already.
     """
 
     def __init__(
@@ -106,6 +110,7 @@ class Controller(StrictAttributes, seal_after_init=True):
         *,
         response_timeout: float | None = None,
         start_timeout: float = 300.0,
+        record: str | os.PathLike[str] | None = None,
     ) -> None:
         if not isinstance(rate, int | float) or not (np.isfinite(rate) and 0 < rate <= 20000):
             raise InputError("rate", f"must be a control rate in (0, 20000] Hz, not {rate!r}")
@@ -131,6 +136,8 @@ class Controller(StrictAttributes, seal_after_init=True):
         self._closed = False
         self._state: FloatArray | None = None
         self._sigterm: Any = None
+        self._recorder: Any = None  # armature.ros._recorder.Recorder, while recording
+        self._record = None if record is None else _ros_recorder().check_path(record)
         self._speed = 1.0
 
     # ------------------------------------------------------------------ settings
@@ -252,6 +259,7 @@ class Controller(StrictAttributes, seal_after_init=True):
         self._await(
             0, self._start_timeout, liveness=False, what="starting the control loop", fut=fut0
         )
+        self._recorder = _ros_recorder().open_recording(self, self._record)
 
     def _catch_sigterm(self) -> None:
         """SIGTERM leaves the program's ``with`` block like an exception (a controlled stop)."""
@@ -302,6 +310,8 @@ class Controller(StrictAttributes, seal_after_init=True):
             self._proc.kill()
             self._proc.join(timeout=2.0)
         self._reader.join(timeout=2.0)
+        if self._recorder is not None:
+            self._recorder.close()
         self._state = None
         self._vars = None  # type: ignore[assignment]
         for shm in (self._shm_state, self._shm_vars):
@@ -554,6 +564,8 @@ class Controller(StrictAttributes, seal_after_init=True):
         cmd = C.Attach(
             rid, name, robot, drv, Z, E, q_init, lim, stop_group, keep, ferr, scene, clear
         )
+        if self._recorder is not None:
+            self._recorder.add_arm(rid, name, robot, Z, E, scene)
         self._request(cmd, liveness=False, timeout=self._start_timeout, what=f"attach({name!r})")
         arm = Manipulator(self, rid, name, robot, Z, E, named, lim, drv.name, scene, clear)
         self._arms.append(arm)
@@ -700,6 +712,12 @@ def _load_error(packed: bytes) -> BaseException:
     if exc is None:
         return ControlError(str(obj))
     return exc
+
+
+def _ros_recorder() -> Any:
+    from armature.ros import _recorder
+
+    return _recorder
 
 
 def _raise_on_sigterm(signum: int, frame: Any) -> None:

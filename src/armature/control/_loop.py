@@ -44,6 +44,7 @@ from armature.control._state import ArmState
 from armature.control._tracking import JointTracker
 from armature.control._transform import Transform, pose_problem
 from armature.control._wire import pack_error
+from armature.ros._tap import TapCommand
 
 __all__ = ["Loop", "main"]
 
@@ -97,6 +98,7 @@ class Loop:
         if clock == "real":
             self.planner = ThreadPoolExecutor(1, thread_name_prefix="armature-planner")
         self._joining: list[tuple[int, Arm, threading.Thread, list[BaseException | None]]] = []
+        self.tap: Any = None  # a recording's per-cycle capture (armature.ros._tap), or None
         self.handlers: dict[type, Callable[[int, Any], Any]] = {
             C.Attach: self._on_attach,
             C.Push: self._on_push,
@@ -115,6 +117,7 @@ class Loop:
             C.GetTiming: self._on_timing,
             C.Close: self._on_close,
             C.Ping: lambda req, cmd: self.cycle,
+            TapCommand: lambda req, cmd: cmd.apply(self),
         }
 
     # -------------------------------------------------------------- transforms
@@ -393,6 +396,8 @@ class Loop:
         arms = self.arms
         for arm in arms:
             arm.command(t)
+        if self.tap is not None:
+            self.tap.capture(arms)
         for arm in arms:
             arm.post()
         for arm in arms:

@@ -338,6 +338,17 @@ class Trajectory:
 
         return to_joint_trajectory_msg(self, hz, include_mimic=include_mimic)
 
+    def to_rosbag(
+        self, path: Any, robot: Robot, *, topic: str | None = None, hz: float = 100.0
+    ) -> Any:
+        """Write a ROS 2 bag (rosbag2 folder, MCAP) of this trajectory; its path.
+
+        See :func:`armature.ros.write_trajectory`; needs the ``ros`` extra.
+        """
+        from armature.ros._write import write_trajectory
+
+        return write_trajectory(self, path, robot, topic=topic, hz=hz)
+
     def plot(self, path: str | None = None, **kw: Any) -> Any:
         """Per-joint position, velocity, acceleration and jerk with limits (matplotlib).
 
