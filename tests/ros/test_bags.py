@@ -428,3 +428,45 @@ def test_cli_record(tmp_path, monkeypatch):
     from armature.ros import _recorder
 
     assert _recorder._DEFAULT[0] is None
+
+
+def test_a_crash_loses_at_most_the_last_second(tmp_path):
+    """What is on disk mid-run, before the bag is closed, reads as far as the last flush."""
+    import shutil
+    import time
+
+    from mcap.records import Message
+    from mcap.stream_reader import StreamReader
+
+    path = tmp_path / "crash"
+    with am.Controller(rate=RATE, clock="sim", response_timeout=5.0, record=path) as ctl:
+        arm = ctl.attach(am.models.puma560(), name="p", q0=PARK)
+        arm.movej(PARK + 0.2)
+        arm.wait()
+        t_run = ctl.time
+        time.sleep(1.5)  # [wall] the recorder flushes every second
+        shutil.copytree(path, tmp_path / "copy")  # what a crash would leave
+    meta = yaml.safe_load((tmp_path / "copy" / "metadata.yaml").read_text())
+    assert meta["rosbag2_bagfile_information"]["message_count"] > 0
+    times = []
+    with open(tmp_path / "copy" / "crash.mcap", "rb") as fh:
+        try:
+            for rec in StreamReader(fh).records:
+                if isinstance(rec, Message):
+                    times.append(rec.log_time)
+        except Exception:  # noqa: BLE001 - the file ends without its summary
+            pass
+    # every cycle simulated before the copy is on disk (the simulated loop was waiting)
+    assert max(times) >= ns(t_run) - ns(1 / RATE)
+
+
+def test_a_read_back_plan_plays(tmp_path, run):
+    robot = run["robot"]
+    traj = am.ros.read_trajectory(run["path"], "/puma/planned_trajectory", robot)
+    with am.Controller(rate=RATE, clock="sim", response_timeout=5.0) as ctl:
+        arm = ctl.attach(robot, name="puma", q0=traj.position(0.0))
+        if not hasattr(arm, "play"):
+            pytest.skip("arm.play is not in this tree")
+        arm.play(traj)
+        arm.wait()
+        assert np.allclose(arm.q_commanded, run["q1"], atol=1e-9)

@@ -4,8 +4,9 @@
 ``metadata.yaml`` when the bag closes. :meth:`BagWriter.flush` closes the chunk early,
 flushes the file to the OS and rewrites ``metadata.yaml`` with the counts so far (the
 recorder calls it every second), so a crash loses at most the last second: the bag's
-data is on disk, in complete chunks, and ``armature.ros.repair`` rebuilds the index the
-MCAP file lacks.
+data is on disk in complete chunks (schemas and channels in the first), which a streaming
+MCAP reader reads as it is and ``mcap recover`` (the MCAP command-line tool) turns into an
+indexed file.
 """
 
 from __future__ import annotations
