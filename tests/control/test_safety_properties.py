@@ -428,7 +428,9 @@ def run_step(rig: Rig, r: Rigged, other: Rigged, step) -> None:
             # the stream goes on until the latched fault refuses it
             expect(lambda: stalled_stream(ctl, arm, q, target, 60, 5 * DT, wait=False), DriverError)
         elif how == ["jog"]:
-            arm.jog(qd=0.5 * s * np.sign(target - q) * np.asarray(arm.limits.velocity))
+            # a jog that moves (a zero velocity is "stop jogging": nothing to fault)
+            way = np.where(target != q, np.sign(target - q), 1.0)
+            arm.jog(qd=0.5 * s * way * np.asarray(arm.limits.velocity))
         else:
             arm.movej(target, speed=s)
         err = expect(arm.wait, DriverError)

@@ -203,7 +203,8 @@ class JointTracker(_Follower):
         return float(traj.duration)
 
     def set_override(self, f: float) -> None:
-        """The speed override changed: the same path, its limits times f, f², f³ (online)."""
+        """The speed override changed: the same path; velocity limits times f at once,
+        acceleration and jerk never below the segment's start (see ``_jerk_ratio``)."""
         r = f / self.override
         if r == 1.0:
             return
@@ -262,21 +263,24 @@ class JointTracker(_Follower):
 
 
 def _jerk_ratio(f0: float, f_old: float, f_new: float) -> float:
-    """The jerk limits' factor of an override change: never below the segment's start.
+    """The acceleration and jerk limits' factor of an override change, as a ratio of f.
 
-    Velocity and acceleration limits follow the override (f, f²) at once; lowering the
-    jerk limit of a motion already accelerating would leave Ruckig unable to bring its
-    acceleration down in time (the velocity would overshoot far before it fell), so the
-    jerk keeps the value the segment started with, rising with the override above it.
+    Velocity limits follow the override (f) at once. Acceleration (f²) and jerk (f³) never
+    drop below what the segment started with: lowering them for a motion already under
+    way would leave Ruckig unable to brake as its plan did — the velocity would overshoot,
+    or the motion would run past a goal its plan stopped at in time (on a position limit,
+    a refused command and a fault). They rise with the override above the start.
+    Returns the ratio ``max(f_new, f0) / max(f_old, f0)``: acceleration scales by its
+    square, jerk by its cube.
     """
-    return (max(f_new, f0) / max(f_old, f0)) ** 3
+    return max(f_new, f0) / max(f_old, f0)
 
 
 def _scale_input(inp: Any, r: float, jr: float) -> None:
     inp.max_velocity = [v * r for v in inp.max_velocity]
-    inp.max_acceleration = [v * r * r for v in inp.max_acceleration]
     if jr != 1.0:
-        inp.max_jerk = [v * jr for v in inp.max_jerk]
+        inp.max_acceleration = [v * jr * jr for v in inp.max_acceleration]
+        inp.max_jerk = [v * jr**3 for v in inp.max_jerk]
 
 
 def _line_input(
