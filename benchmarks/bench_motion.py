@@ -100,8 +100,8 @@ def main() -> None:
     lines += ["", "## Servo tracking error against the stream rate", "",
               "UR5, `servo(q)` of a 0.25 Hz sine, 0.2 rad amplitude on every joint (peak "
               "0.31 rad/s, 0.49 rad/s²; the UR5's limits 3.15 rad/s, 4 rad/s²), 4 s; error = "
-              "largest joint error of the command, after 1 s. *vs latest target*: against the last target sent (what a stream "
-              "without look-ahead can know).", "",
+              "largest joint error of the command, after 1 s. *vs latest target*: against the "
+              "last target sent (what a stream without look-ahead can know).", "",
               "| stream rate | error median | error max | vs latest target, max | within limits |",
               "|---:|---:|---:|---:|---|"]  # fmt: skip
     for hz in (10, 25, 50, 100, 250, 500):

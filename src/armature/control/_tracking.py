@@ -203,8 +203,10 @@ class JointTracker(_Follower):
         return float(traj.duration)
 
     def set_override(self, f: float) -> None:
-        """The speed override changed: the same path; velocity limits times f at once,
-        acceleration and jerk never below the segment's start (see ``_jerk_ratio``)."""
+        """The speed override changed: the same path, velocity limits times f at once.
+
+        Acceleration and jerk never go below the segment's start (see ``_jerk_ratio``).
+        """
         r = f / self.override
         if r == 1.0:
             return

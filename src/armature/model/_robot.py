@@ -300,9 +300,7 @@ class Robot:
         doc.check_links(self.description)
         new = ((a, b) for a, b, _, _ in doc.disabled_collisions)
         pairs = tuple(dict.fromkeys([*self._disabled, *new]))
-        return replace(
-            self._rebuild(named_positions=merged(self._named, found)), _disabled=pairs
-        )
+        return replace(self._rebuild(named_positions=merged(self._named, found)), _disabled=pairs)
 
     def sensor_pose(self, name: str, q: ArrayLike) -> NDArray[np.float64]:
         """Pose of a URDF ``<sensor>`` in the base frame: its link's pose times its origin.
