@@ -239,7 +239,10 @@ def test_the_speed_slider_scales_time_and_keeps_the_path(ctl):
     arm.speed_override = 1.0
     arm.wait()
     slowed = ctl.time - t0
-    assert slowed > full + 0.1
+    # slower, though less than 0.3 for 0.5 s would give: mid-motion, the acceleration
+    # limits come down only as far as the arm can still stop at its goal (an accelerating
+    # arm cannot have them cut to 0.3² at once without running past it)
+    assert slowed > full + 0.05
     log, i = check_all(arm, t0)
     e = log.q[i:] - UR5_HOME
     u = (goal - UR5_HOME) / np.linalg.norm(goal - UR5_HOME)

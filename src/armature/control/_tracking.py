@@ -176,8 +176,10 @@ class JointTracker(_Follower):
         inp.synchronization = ruckig.Synchronization.Phase
         inp.current_position, inp.current_velocity, inp.current_acceleration = start
         self.override = self.f0 = arm.override  # the speed override it was planned with
+        self.acc_f = arm.override  # the override its acceleration and jerk limits follow
         s = seg.speed * arm.override
         lim = arm.limits
+        self.vfull = lim.velocity.tolist()  # what the gate holds every command to
         self.vmax = (lim.velocity * s).tolist()
         self.vlim = (lim.velocity * s * 0.9).tolist()
         inp.max_velocity = self.vmax
@@ -191,6 +193,13 @@ class JointTracker(_Follower):
         if lim.tool_speed is not None and not self.moving:
             arm.slow_for_tool_speed(self)
         self.line = None if self.moving else _line_input(self, start, q_goal)
+        self.line_vfull = 0.0
+        if self.line is not None:
+            d = self.line[4]
+            self.line_vfull = min(
+                (v / abs(x) for v, x in zip(self.vfull, d, strict=True) if x != 0.0),
+                default=math.inf,
+            )
 
     def duration(self) -> float:
         """Duration [s] from now to the goal (offline calculation)."""
@@ -203,20 +212,29 @@ class JointTracker(_Follower):
         return float(traj.duration)
 
     def set_override(self, f: float) -> None:
-        """The speed override changed: the same path, velocity limits times f at once.
+        """The speed override changed: the same path, its limits times f, f², f³ (online).
 
-        Acceleration and jerk never go below the segment's start (see ``_jerk_ratio``).
+        Velocity limits follow at once. Acceleration and jerk follow as far as the motion
+        can still brake as its plan did: lowered only while a stop at the lowered limits
+        from the current state ends short of the goal and under the full velocity limit
+        (see :func:`_safe_ratio`), so a lowered slider never makes it run past its goal.
         """
         r = f / self.override
         if r == 1.0:
             return
-        jr = _jerk_ratio(self.f0, self.override, f)
         self.override = f
-        _scale_input(self.inp, r, jr)
+        want = f / self.acc_f  # the acceleration factor's change asked for
+        lam = want
+        if want < 1.0:
+            lam = _safe_ratio(self.inp, want, self.vfull)
+            if self.line is not None:
+                lam = max(lam, _safe_ratio(self.line[1], want, [self.line_vfull]))
+        self.acc_f *= lam
+        _scale_input(self.inp, r, lam)
         self.vmax = [v * r for v in self.vmax]
         self.vlim = [v * r for v in self.vlim]
         if self.line is not None:
-            _scale_input(self.line[1], r, jr)
+            _scale_input(self.line[1], r, lam)
 
     def set_minimum_duration(self, T: float) -> None:
         """Stretch the motion to last at least ``T`` [s] (a synchronised group's longest)."""
@@ -264,18 +282,50 @@ class JointTracker(_Follower):
             self.out.pass_to_input(self.inp)
 
 
-def _jerk_ratio(f0: float, f_old: float, f_new: float) -> float:
-    """The acceleration and jerk limits' factor of an override change, as a ratio of f.
+def _safe_ratio(inp: Any, want: float, vfull: list[float]) -> float:
+    """The smallest factor in [want, 1] for the acceleration (squared: jerk cubed) limits.
 
-    Velocity limits follow the override (f) at once. Acceleration (f²) and jerk (f³) never
-    drop below what the segment started with: lowering them for a motion already under
-    way would leave Ruckig unable to brake as its plan did — the velocity would overshoot,
-    or the motion would run past a goal its plan stopped at in time (on a position limit,
-    a refused command and a fault). They rise with the override above the start.
-    Returns the ratio ``max(f_new, f0) / max(f_old, f0)``: acceleration scales by its
-    square, jerk by its cube.
+    A factor is safe when, for every coordinate moving toward its target, the time-optimal
+    stop from its current state at the scaled limits (:class:`Stop1D`) ends short of the
+    target and never exceeds ``vfull``: lowering further would have Ruckig run past the
+    goal (off the path; on a position limit, a refused command) or overshoot the speed.
     """
-    return max(f_new, f0) / max(f_old, f0)
+    from armature.control._stopping import Stop1D
+
+    x = inp.current_position
+    xd = inp.current_velocity
+    xdd = inp.current_acceleration
+    goal = inp.target_position
+    A = inp.max_acceleration
+    J = inp.max_jerk
+
+    def ok(lam: float) -> bool:
+        for i in range(len(x)):
+            v, a = xd[i], xdd[i]
+            if v == 0.0 and a == 0.0:
+                continue
+            if not (math.isfinite(A[i]) and math.isfinite(J[i])):
+                continue
+            st = Stop1D(x[i], v, a, A[i] * lam * lam, J[i] * lam**3)
+            if st.v_peak > vfull[i] * (1 + 1e-12):
+                return False
+            ahead = goal[i] - x[i]
+            if ahead > 0 and st.hi > goal[i] + 1e-12 * max(1.0, abs(goal[i])):
+                return False
+            if ahead < 0 and st.lo < goal[i] - 1e-12 * max(1.0, abs(goal[i])):
+                return False
+        return True
+
+    if ok(want):
+        return want
+    lo, hi = want, 1.0  # ok(1.0): the current limits brake as the plan does
+    for _ in range(24):
+        mid = 0.5 * (lo + hi)
+        if ok(mid):
+            hi = mid
+        else:
+            lo = mid
+    return hi
 
 
 def _scale_input(inp: Any, r: float, jr: float) -> None:
@@ -283,6 +333,11 @@ def _scale_input(inp: Any, r: float, jr: float) -> None:
     if jr != 1.0:
         inp.max_acceleration = [v * jr * jr for v in inp.max_acceleration]
         inp.max_jerk = [v * jr**3 for v in inp.max_jerk]
+
+
+def _cart_ratio(f0: float, f_old: float, f_new: float) -> float:
+    """A Cartesian segment's acceleration-and-jerk ratio: never below its start's."""
+    return max(f_new, f0) / max(f_old, f0)
 
 
 def _line_input(
@@ -412,7 +467,7 @@ class CartTracker(_Follower):
         """The speed override changed: the same line and slerp, limits times f, f², f³."""
         r = f / self.override
         if r != 1.0:
-            jr = _jerk_ratio(self.f0, self.override, f)
+            jr = _cart_ratio(self.f0, self.override, f)
             self.override = f
             _scale_input(self.inp, r, jr)
             self.vmax = list(self.inp.max_velocity)
