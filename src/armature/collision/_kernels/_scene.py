@@ -192,6 +192,8 @@ def check(S, margin, maybe, hit):
     W = np.empty((12, 9))
     lam = np.empty(10)
     wit = np.empty(6)
+    later = np.empty((64, 3), dtype=np.int64)  # pairs whose triangles decide, deferred
+    n_later = 0
     for p in range(pairs.shape[0]):
         oa = pairs[p, 0]
         ob = pairs[p, 1]
@@ -216,18 +218,45 @@ def check(S, margin, maybe, hit):
                 if d > margin:
                     continue
                 if sh_x[sa] != 0 or sh_x[sb] != 0:
-                    # a hull of a non-convex mesh is within reach: decide with its triangles
-                    m, x = (sa, sb) if sh_x[sa] != 0 else (sb, sa)
-                    d = mesh_distance(m, x, sh_i, sh_f, W_sh, c_sh, sh_b, verts, tri_i, tri_f,
-                                      tri_b, grp, grp_b, sh_m, margin, False, np.inf, W, lam,
-                                      wit)  # fmt: skip
-                    if d > margin:
+                    # a hull of a non-convex mesh is within reach: its triangles decide,
+                    # after every cheaper pair (any contact ends the check)
+                    if n_later < later.shape[0]:
+                        later[n_later, 0] = p
+                        later[n_later, 1] = sa
+                        later[n_later, 2] = sb
+                        n_later += 1
+                        continue
+                    if not _mesh_within(S, sa, sb, margin, W, lam, wit):
                         continue
                 hit[0] = p
                 hit[1] = sa
                 hit[2] = sb
                 return HIT
+    # mesh against convex shapes first: a triangle search of two meshes is the dearest
+    for rnd in range(2):
+        for k in range(n_later):
+            sa = later[k, 1]
+            sb = later[k, 2]
+            both = sh_x[sa] != 0 and sh_x[sb] != 0
+            if both != (rnd == 1):
+                continue
+            if _mesh_within(S, sa, sb, margin, W, lam, wit):
+                hit[0] = later[k, 0]
+                hit[1] = sa
+                hit[2] = sb
+                return HIT
     return FREE
+
+
+@njit(**_OPTS)
+def _mesh_within(S, sa, sb, margin, W, lam, wit):
+    # whether the pair with a non-convex mesh is within margin, by the triangles
+    (_, _, _, _, _, _, _, _, _, _, sh_i, sh_f, _, sh_b, sh_x, _, _, _, verts, _, _, _, _, W_sh,
+     _, c_sh, _, tri_i, tri_f, tri_b, grp, grp_b, sh_m) = S  # fmt: skip
+    m, x = (sa, sb) if sh_x[sa] != 0 else (sb, sa)
+    d = mesh_distance(m, x, sh_i, sh_f, W_sh, c_sh, sh_b, verts, tri_i, tri_f, tri_b, grp,
+                      grp_b, sh_m, margin, False, np.inf, W, lam, wit)  # fmt: skip
+    return d <= margin
 
 
 @njit(**_OPTS)
