@@ -55,8 +55,10 @@ def robot_shapes(robot: Robot, package_roots: Sequence[str]) -> dict[str, list[S
                 shapes.append(capsule(g.radius, g.length, T))
             elif isinstance(g, Mesh):
                 if loader is None:
+                    from armature._extras import require
                     from armature.viz._geometry import _MeshLoader
 
+                    require("trimesh", "collision", "reading the URDF's collision meshes")
                     loader = _MeshLoader(desc.source, roots)
                 got = loader.load(lk.name, g)
                 if got is None:
