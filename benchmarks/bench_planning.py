@@ -8,8 +8,8 @@ ball. Each problem is a start and a goal drawn uniformly within the joint limits
 both free, whose straight joint line is blocked. Both planners get the same problems, the
 same collision geometry (the URDF's meshes plus the same primitives, the same checked
 pairs: the scene's, so the SRDF's and the adjacent pairs are skipped by both), a 1 s
-budget and the same edge resolution: ours checks edges at joint steps of at most 0.01 rad
-(max norm), OMPL at a Euclidean step of 0.01 rad (``setStateValidityCheckingResolution``
+budget and the same edge resolution: ours checks edges at joint steps of at most 0.005 rad
+(max norm), OMPL at a Euclidean step of 0.005 rad (``setStateValidityCheckingResolution``
 as a fraction of the space's extent), which is at least as fine.
 
 * *ours*: ``am.plan_path(scene, q0, q1, timeout=1, seed=k)``, RRT-Connect and shortcutting
@@ -19,7 +19,11 @@ as a fraction of the space's extent), which is at least as fine.
   ``pin.computeCollisions(..., stop_at_first_collision=True)`` on the same pairs; timed by
   ``getLastPlanComputationTime()`` (solve only), and ``simplifySolution()`` separately.
 * *success*: a path was returned whose every configuration, sampled at joint steps of
-  0.005 rad, Pinocchio + coal find free (one rule for both).
+  0.005 rad, Pinocchio + coal find free (one rule for both; each planner samples its
+  edges at least that finely — at a coarser resolution a path that grazes an obstacle
+  between its checked samples fails the rule, as 25% of ours did at 0.01 rad).
+* Our time includes shortcutting; OMPL's *solve* does not (its simplification is the
+  next column).
 
 VAMP's published figure (Thomason et al., 2024: RRT-Connect on the Panda's MotionBenchMaker
 problems, median 35 µs on one CPU core, SIMD sphere models) is quoted, not rerun.
@@ -40,6 +44,7 @@ from _env import environment, markdown_env  # noqa: E402
 import armature as am  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[1]
+RESOLUTION = 0.005  # [rad] both planners' edge step (ours max norm, OMPL's Euclidean)
 ROBOTS = ROOT / "tests" / "robots"
 PKG = ROBOTS / "packages"
 ERD = PKG / "example-robot-data" / "robots"
@@ -214,12 +219,13 @@ def run(name: str, n: int, timeout: float, use_ompl: bool, meshes: str = "exact"
     first = time.perf_counter() - t
     rows = []
     for k, (q0, q1) in enumerate(probs):
-        r = am.plan_path(scene, q0, q1, timeout=timeout, seed=k, bounds=bounds)
+        r = am.plan_path(scene, q0, q1, timeout=timeout, seed=k, bounds=bounds,
+                         resolution=RESOLUTION)  # fmt: skip
         ok = r.success and all(checker.free(q) for q in dense(r.q, 0.005))
         row = {"ours_ok": ok, "ours_t": r.time, "ours_len": r.length if ok else np.nan,
                "checks": r.checks}  # fmt: skip
         if use_ompl:
-            path, tp, ts = ompl_plan(robot, checker, q0, q1, timeout, 0.01, bounds)
+            path, tp, ts = ompl_plan(robot, checker, q0, q1, timeout, RESOLUTION, bounds)
             good = path is not None and all(checker.free(q) for q in dense(path, 0.005))
             row.update(ompl_ok=good, ompl_t=tp, ompl_simp=ts,
                        ompl_len=length(path) if good else np.nan)  # fmt: skip

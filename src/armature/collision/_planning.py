@@ -19,6 +19,7 @@ __all__ = ["plan_motion", "plan_path"]
 
 _CHUNK = 256  # RRT iterations between looks at the clock, at most
 _SLICE = 0.005  # [s] about this long between looks at the clock
+_CONNECT = 2000  # configurations one connect step may check (bounds an iteration's cost)
 # [m] clearance plan_motion keeps at the path's checked samples beyond the caller's margin,
 # so that the timed motion, sampled anywhere between them, keeps the margin
 SLACK = 0.005
@@ -58,7 +59,7 @@ def _compile(K: Any, S: Any, lo: Any, hi: Any, margin: float, resolution: float,
     from armature.collision._compile import first_call
 
     first_call(K.rrt_connect, S, lo, hi, 1.0, margin, resolution, 0, -1, tree, parent, count,
-               state, counter)  # fmt: skip
+               state, counter, 1)  # fmt: skip
     first_call(K.shortcut, S, np.zeros((2, len(lo))), 2, 0, -1, margin, resolution, counter,
                np.zeros(1, np.int64), True)  # fmt: skip
     first_call(K.edge_free, S, lo, lo, margin, resolution, np.empty((1, 3), dtype=np.int64),
@@ -153,13 +154,13 @@ def plan_path(
     while time.perf_counter() - t0 < timeout:
         t_chunk = time.perf_counter()
         found = K.rrt_connect(S, lo, hi, float(step), margin, resolution, chunk, chunk_seed,
-                              tree, parent, count, state, counter)  # fmt: skip
+                              tree, parent, count, state, counter, _CONNECT)  # fmt: skip
         chunk_seed = -1
         if found or count.max() >= _CAP:
             break
         # chunks of about _SLICE seconds: the clock is watched often enough, cheaply
-        dt = time.perf_counter() - t_chunk
-        chunk = int(min(max(chunk * _SLICE / max(dt, 1e-6), 1), 4 * chunk, _CHUNK))
+        dt = max(time.perf_counter() - t_chunk, 1e-6)
+        chunk = int(min(max(chunk * _SLICE / dt, 1), 4 * chunk, _CHUNK))
     iterations = int(state[1])
     if not found:
         reason = "timeout" if count.max() < _CAP else "iterations"

@@ -114,13 +114,16 @@ def _extend(S, tree, parent, count, t, target, rng_step, margin, resolution, may
 
 @njit(**_OPTS)
 def rrt_connect(S, lo, hi, rng_step, margin, resolution, iterations, seed, tree, parent,
-                count, state, counter):  # fmt: skip
+                count, state, counter, max_checks):  # fmt: skip
     """Run up to ``iterations`` RRT-Connect iterations; True when the trees have met.
 
     ``tree`` (2, cap, dof) holds the start tree (0, root = start) and the goal tree (1);
     ``parent`` (2, cap), ``count`` (2,). ``state`` (5,) int carries, between chunks, which
     tree grows next, the iterations run, and once met the two node indices that join.
-    Samples are uniform in ``[lo, hi]``; ``seed`` >= 0 reseeds numba's generator.
+    Samples are uniform in ``[lo, hi]``; ``seed`` >= 0 reseeds numba's generator. A connect
+    stops after ``max_checks`` configurations checked (keeping the nodes it added), so one
+    iteration's cost is bounded whatever a check costs — counted per iteration, so the
+    same seed gives the same trees however the caller chunks the iterations.
     """
     if seed >= 0:
         np.random.seed(seed)
@@ -141,12 +144,13 @@ def rrt_connect(S, lo, hi, rng_step, margin, resolution, iterations, seed, tree,
                     hit, q_new, q_tmp, counter)  # fmt: skip
         if r != TRAPPED:
             # connect: grow the other tree toward the new node until it arrives or is stuck
+            budget = counter[0] + max_checks
             for j in range(dof):
                 target[j] = q_new[j]
             while True:
                 r = _extend(S, tree, parent, count, b, target, rng_step, margin, resolution,
                             maybe, hit, q_new, q_tmp, counter)  # fmt: skip
-                if r != ADVANCED:
+                if r != ADVANCED or counter[0] >= budget:
                     break
             if r == REACHED:
                 # the join: the last node of a, and the node of b that reached it
