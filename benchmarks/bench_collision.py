@@ -229,7 +229,7 @@ def markdown(rows: list[dict[str, Any]], env: dict[str, Any]) -> str:
         "which armature's parity test does. The UR5's meshes are not convex: armature decides",
         "them by their triangles (compiled), where its hulls are within reach; most of its",
         "configurations here collide, and two near meshes cost a triangle search each.",
-        "`Scene(robot, meshes=\"hull\")` trades that for conservative hulls.",
+        '`Scene(robot, meshes="hull")` trades that for conservative hulls.',
         "",
         "Planning against OMPL's RRT-Connect (with a Pinocchio + coal validity checker) is",
         "`benchmarks/bench_planning.py`, in `benchmarks/results/planning.md`.",
