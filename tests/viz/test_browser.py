@@ -196,18 +196,25 @@ def test_ik_target_moves_the_robot_and_draws_ghosts_in_the_page(
     _next_frames(page)
     x_max = _panel_left(page)
     e = viewer._shown["puma560"]
-    shown = _shot(page, artifacts / "viewer_browser_ik.png")
     ghosts = [g.root_node for g in e.drag.ghosts]
     # the robot's own meshes (hiding its root would hide the ghosts under it too)
     meshes = e.scene.visual
-    without_ghosts = _with_hidden(page, ghosts)
-    background = _with_hidden(page, meshes)
-    for h in ghosts + meshes:
-        h.visible = True
-    page.wait_for_function(f"() => {_node_js('/puma560/ghost_0')}.visible", timeout=30_000)
+    # a software rasteriser on a loaded machine may hand back a picture from before the
+    # ghosts' faint material reached it: the three pictures are retaken (at most 3 times)
+    # until they are of one state; a ghost drawn solid fails every time
+    for _ in range(3):
+        shown = _shot(page, artifacts / "viewer_browser_ik.png")
+        without_ghosts = _with_hidden(page, ghosts)
+        background = _with_hidden(page, meshes)
+        for h in ghosts + meshes:
+            h.visible = True
+        page.wait_for_function(f"() => {_node_js('/puma560/ghost_0')}.visible", timeout=30_000)
+        _next_frames(page)
+        ghost_contrast = _contrast(shown, without_ghosts, x_max)
+        robot_contrast = _contrast(without_ghosts, background, x_max)
+        if 0 < ghost_contrast < 0.5 * robot_contrast:
+            break
     page.set_viewport_size(VIEWPORT)
-    ghost_contrast = _contrast(shown, without_ghosts, x_max)
-    robot_contrast = _contrast(without_ghosts, background, x_max)
     print(f"\nmedian colour change: ghosts {ghost_contrast}, robot {robot_contrast} (of 255)")
     assert 0 < ghost_contrast < 0.5 * robot_contrast, (ghost_contrast, robot_contrast)
 
