@@ -20,6 +20,8 @@ __all__ = ["plan_motion", "plan_path"]
 _CHUNK = 256  # RRT iterations between looks at the clock, at most
 _SLICE = 0.005  # [s] about this long between looks at the clock
 _CONNECT = 2000  # configurations one connect step may check (bounds an iteration's cost)
+_UNLIMITED = 2**62
+_GREEDY_FLOOR = 64  # checks the straight line and the final greedy pass may always spend
 # [m] clearance plan_motion keeps at the path's checked samples beyond the caller's margin,
 # so that the timed motion, sampled anywhere between them, keeps the margin
 SLACK = 0.005
@@ -58,12 +60,14 @@ def _compile(K: Any, S: Any, lo: Any, hi: Any, margin: float, resolution: float,
     # spend its budget in the compiler. Zero iterations, a two-point path: nothing is done.
     from armature.collision._compile import first_call
 
-    first_call(K.rrt_connect, S, lo, hi, 1.0, margin, resolution, 0, -1, tree, parent, count,
+    rng = np.ones(1, dtype=np.uint64)
+    first_call(K.rrt_connect, S, lo, hi, 1.0, margin, resolution, 0, rng, tree, parent, count,
                state, counter, 1)  # fmt: skip
-    first_call(K.shortcut, S, np.zeros((2, len(lo))), 2, 0, -1, margin, resolution, counter,
-               np.zeros(1, np.int64), True)  # fmt: skip
+    first_call(K.shortcut, S, np.zeros((2, len(lo))), 2, 0, rng, margin, resolution, counter,
+               np.zeros(2, np.int64), True)  # fmt: skip
     first_call(K.edge_free, S, lo, lo, margin, resolution, np.empty((1, 3), dtype=np.int64),
                np.empty(3, dtype=np.int64), np.empty(len(lo)), counter)  # fmt: skip
+    counter[0] = 0
 
 
 @_locked
@@ -94,8 +98,11 @@ def plan_path(
         scene: The scene.
         q_start: (dof,) start configuration, within the limits.
         q_goal: (dof,) goal configuration, within the limits.
-        timeout: [s] wall-clock budget, shortcutting included (the final greedy pass over
-            the waypoints, a few edge checks, may end past it).
+        timeout: [s] wall-clock budget, shortcutting included. The kernels are given a
+            budget of checks from the rate measured so far; a plan may end past the
+            timeout by about what its dearest checks cost (milliseconds each near the UR5's
+            non-convex meshes). An iteration the budget cuts short is undone, so the budget
+            never changes what a plan that finishes in time finds.
         seed: Random seed (``None``: a fresh one); the same seed gives the same path.
         resolution: Largest joint step [rad | m] between checked configurations.
         margin: Clearance [m] every configuration keeps from contact.
@@ -123,7 +130,8 @@ def plan_path(
     S = scene._packed().kernel_args()
     maybe = np.empty((1, 3), dtype=np.int64)
     hit = np.empty(3, dtype=np.int64)
-    counter = np.zeros(1, dtype=np.int64)
+    # configurations checked, and the budget of them (set from the time left, see _cap)
+    counter = np.array([0, _UNLIMITED], dtype=np.int64)
     lo, hi = _bounds(scene, qs, bounds)
     tree = np.zeros((2, _CAP, robot.dof))
     parent = np.full((2, _CAP), -1, dtype=np.int64)
@@ -131,6 +139,7 @@ def plan_path(
     state = np.zeros(5, dtype=np.int64)
     _compile(K, S, lo, hi, margin, resolution, tree, parent, count, state, counter)
     t0 = time.perf_counter()
+    rate0 = _check_rate(scene, lo, hi)
     empty = np.zeros((0, robot.dof))
     for q, what in ((qs, "start"), (qg, "goal")):
         if scene.in_collision(q, margin):
@@ -139,6 +148,7 @@ def plan_path(
             return PathResult(False, empty, f"{what} in collision: {pair}",
                               time.perf_counter() - t0)  # fmt: skip
     q_tmp = np.empty(robot.dof)
+    _cap(counter, t0, timeout, rate0, floor=_GREEDY_FLOOR)
     if K.edge_free(S, qs, qg, margin, resolution, maybe, hit, q_tmp, counter):
         path = np.vstack([qs, qg])
         return _done(path, 0, counter, t0)
@@ -147,15 +157,18 @@ def plan_path(
     if not (float(step) > 0) or not np.isfinite(step):
         raise InputError("step", f"expected a positive length, got {step!r}")
     tree[0, 0], tree[1, 0] = qs, qg
-    rng_seed = int(np.random.SeedSequence(seed).generate_state(1)[0] % (2**31))
-    chunk_seed = rng_seed
+    # the generator's whole state (xorshift64*, never 0): the kernels undo an iteration
+    # the budget cut short, so the same seed gives the same path
+    words = np.random.SeedSequence(seed).generate_state(2, dtype=np.uint64)
+    rng = np.array([int(words[0]) | 1], dtype=np.uint64)
     found = False
     chunk = 8
     while time.perf_counter() - t0 < timeout:
         t_chunk = time.perf_counter()
-        found = K.rrt_connect(S, lo, hi, float(step), margin, resolution, chunk, chunk_seed,
-                              tree, parent, count, state, counter, _CONNECT)  # fmt: skip
-        chunk_seed = -1
+        _cap(counter, t0, timeout, rate0)
+        code = K.rrt_connect(S, lo, hi, float(step), margin, resolution, chunk, rng, tree,
+                             parent, count, state, counter, _CONNECT)  # fmt: skip
+        found = code == 1
         if found or count.max() >= _CAP:
             break
         # chunks of about _SLICE seconds: the clock is watched often enough, cheaply
@@ -170,15 +183,49 @@ def plan_path(
     path = np.zeros((len(joined) + int(shortcut) + 2, robot.dof))
     path[: len(joined)] = joined
     # shortcutting within what is left of the budget, in chunks; then the greedy pass
-    n, left, misses, sc_seed = len(joined), int(shortcut), np.zeros(1, np.int64), rng_seed
+    n, left, misses = len(joined), int(shortcut), np.zeros(2, np.int64)
+    rng[0] = np.uint64(int(words[1]) | 1)
     while left > 0 and time.perf_counter() - t0 < timeout:
         take = min(left, 16)
-        n = K.shortcut(S, path, n, take, sc_seed, margin, resolution, counter, misses, False)
-        sc_seed, left = -1, left - take
+        _cap(counter, t0, timeout, rate0)
+        n0, m0 = n, int(misses[0])
+        n = K.shortcut(S, path, n, take, rng, margin, resolution, counter, misses, False)
+        # attempts made: those that changed the path or missed (an undone one is redone)
+        left -= (n != n0) + max(int(misses[0]) - m0, 0) if misses[1] else take
         if misses[0] >= K._PATIENCE:
             break
-    n = K.shortcut(S, path, n, 0, -1, margin, resolution, counter, misses, True)
+    # the greedy pass: whatever is left (an edge it cannot finish checking stays as it is)
+    _cap(counter, t0, timeout, rate0, floor=_GREEDY_FLOOR)
+    n = K.shortcut(S, path, n, 0, rng, margin, resolution, counter, misses, True)
+    counter[1] = _UNLIMITED
     return _done(np.ascontiguousarray(path[:n]), iterations, counter, t0)
+
+
+def _cap(
+    counter: NDArray[np.int64], t0: float, timeout: float, rate0: float, floor: int = 16
+) -> None:
+    """Budget the checks of the next kernel call by the time left and the rate so far.
+
+    The budget binds only near the deadline (given a fair rate), so it does not change
+    what a plan that finishes in time finds: the same seed still gives the same path.
+    """
+    elapsed = time.perf_counter() - t0
+    done = int(counter[0])
+    rate = done / elapsed if done >= 32 and elapsed > 0.0 else rate0  # checks per second
+    counter[1] = done + max(int(rate * max(timeout - elapsed, 0.0)), floor)
+
+
+def _check_rate(scene: Scene, lo: NDArray[np.float64], hi: NDArray[np.float64]) -> float:
+    """Checks per second of this scene, from 32 configurations spread over the bounds."""
+    u = (np.arange(32)[:, None] * np.array([0.618034, 0.414214, 0.732051, 0.236068, 0.645751,
+                                            0.162278, 0.872983])[None, : len(lo)] % 1.0
+         if len(lo) <= 7 else np.linspace(0, 1, 32)[:, None] * np.ones(len(lo)))  # fmt: skip
+    Q = np.ascontiguousarray(lo + u * (hi - lo))
+    t = time.perf_counter()
+    scene.in_collision(Q)
+    # configurations near obstacles, which a planner checks most, cost more than these:
+    # a quarter of the rate, until the plan's own checks measure it
+    return 0.25 * 32.0 / max(time.perf_counter() - t, 1e-6)
 
 
 def _join(tree: NDArray[np.float64], parent: NDArray[np.int64], state: NDArray[np.int64]):

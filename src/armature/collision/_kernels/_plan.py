@@ -18,6 +18,7 @@ from armature.collision._kernels._scene import FREE, check, pose_robot
 __all__ = ["edge_free", "rrt_connect", "shortcut", "valid"]
 
 _OPTS = {"cache": True, "boundscheck": False, "error_model": "numpy"}
+_INLINE = {"inline": "always", "boundscheck": False, "error_model": "numpy"}
 
 _PATIENCE = 60  # shortcut attempts in a row that find nothing before shortcutting stops
 
@@ -38,7 +39,8 @@ def edge_free(S, qa, qb, margin, resolution, maybe, hit, q, counter):
     """Whether the straight joint-space edge qa -> qb (ends excluded) is free.
 
     Checked at ``n = ceil(max |qb - qa| / resolution)`` steps, in bisection order (the
-    middle first). ``counter[0]`` counts the configurations checked.
+    middle first). ``counter[0]`` counts the configurations checked; once it reaches
+    ``counter[1]`` (the caller's budget) the edge counts as blocked, unfinished.
     """
     dof = qa.shape[0]
     span = 0.0
@@ -60,7 +62,7 @@ def edge_free(S, qa, qb, margin, resolution, maybe, hit, q, counter):
                 for j in range(dof):
                     q[j] = qa[j] + s * (qb[j] - qa[j])
                 counter[0] += 1
-                if not valid(S, q, margin, maybe, hit):
+                if counter[0] > counter[1] or not valid(S, q, margin, maybe, hit):
                     return False
             k += half
         step = half
@@ -112,21 +114,33 @@ def _extend(S, tree, parent, count, t, target, rng_step, margin, resolution, may
     return REACHED if reached else ADVANCED
 
 
+@njit(**_INLINE)
+def _uniform(rng):
+    # xorshift64*: a generator whose whole state is rng[0], so an iteration can be undone
+    x = rng[0]
+    x ^= x >> np.uint64(12)
+    x ^= x << np.uint64(25)
+    x ^= x >> np.uint64(27)
+    rng[0] = x
+    return float((x * np.uint64(2685821657736338717)) >> np.uint64(11)) * (1.0 / 9007199254740992.0)
+
+
 @njit(**_OPTS)
-def rrt_connect(S, lo, hi, rng_step, margin, resolution, iterations, seed, tree, parent,
+def rrt_connect(S, lo, hi, rng_step, margin, resolution, iterations, rng, tree, parent,
                 count, state, counter, max_checks):  # fmt: skip
-    """Run up to ``iterations`` RRT-Connect iterations; True when the trees have met.
+    """Run up to ``iterations`` RRT-Connect iterations.
+
+    Returns 1 when the trees have met, 0 when the iterations ran out, 2 when the caller's
+    budget of checks (``counter[1]``) ran out mid-iteration: that iteration is undone (its
+    nodes dropped, the generator rewound), so a later call redoes it exactly and the same
+    seed gives the same trees however the budget cut the calls.
 
     ``tree`` (2, cap, dof) holds the start tree (0, root = start) and the goal tree (1);
-    ``parent`` (2, cap), ``count`` (2,). ``state`` (5,) int carries, between chunks, which
+    ``parent`` (2, cap), ``count`` (2,). ``state`` (5,) int carries, between calls, which
     tree grows next, the iterations run, and once met the two node indices that join.
-    Samples are uniform in ``[lo, hi]``; ``seed`` >= 0 reseeds numba's generator. A connect
-    stops after ``max_checks`` configurations checked (keeping the nodes it added), so one
-    iteration's cost is bounded whatever a check costs — counted per iteration, so the
-    same seed gives the same trees however the caller chunks the iterations.
+    Samples are uniform in ``[lo, hi]`` from the generator ``rng`` (1,) uint64. A connect
+    stops after ``max_checks`` configurations checked (keeping the nodes it added).
     """
-    if seed >= 0:
-        np.random.seed(seed)
     dof = lo.shape[0]
     q_rand = np.empty(dof)
     q_new = np.empty(dof)
@@ -135,14 +149,14 @@ def rrt_connect(S, lo, hi, rng_step, margin, resolution, iterations, seed, tree,
     maybe = np.empty((1, 3), dtype=np.int64)
     hit = np.empty(3, dtype=np.int64)
     for _ in range(iterations):
-        state[1] += 1
+        saved = (count[0], count[1], rng[0])
         a = state[0]
         b = 1 - a
         for j in range(dof):
-            q_rand[j] = lo[j] + np.random.random() * (hi[j] - lo[j])
+            q_rand[j] = lo[j] + _uniform(rng) * (hi[j] - lo[j])
         r = _extend(S, tree, parent, count, a, q_rand, rng_step, margin, resolution, maybe,
                     hit, q_new, q_tmp, counter)  # fmt: skip
-        if r != TRAPPED:
+        if r != TRAPPED and counter[0] <= counter[1]:
             # connect: grow the other tree toward the new node until it arrives or is stuck
             budget = counter[0] + max_checks
             for j in range(dof):
@@ -150,16 +164,23 @@ def rrt_connect(S, lo, hi, rng_step, margin, resolution, iterations, seed, tree,
             while True:
                 r = _extend(S, tree, parent, count, b, target, rng_step, margin, resolution,
                             maybe, hit, q_new, q_tmp, counter)  # fmt: skip
-                if r != ADVANCED or counter[0] >= budget:
+                if r != ADVANCED or counter[0] >= budget or counter[0] > counter[1]:
                     break
-            if r == REACHED:
-                # the join: the last node of a, and the node of b that reached it
-                state[2 + a] = count[a] - 1
-                state[2 + b] = count[b] - 1
-                state[4] = 1
-                return True
+        if counter[0] > counter[1]:
+            # the budget ran out inside this iteration: undo it
+            count[0] = saved[0]
+            count[1] = saved[1]
+            rng[0] = saved[2]
+            return 2
+        state[1] += 1
+        if r == REACHED:
+            # the join: the last node of a, and the node of b that reached it
+            state[2 + a] = count[a] - 1
+            state[2 + b] = count[b] - 1
+            state[4] = 1
+            return 1
         state[0] = b
-    return False
+    return 0
 
 
 @njit(**_OPTS)
@@ -176,7 +197,7 @@ def _point_at(path, n, cum, t, out):
 
 
 @njit(**_OPTS)
-def shortcut(S, path, n, attempts, seed, margin, resolution, counter, misses, greedy):
+def shortcut(S, path, n, attempts, rng, margin, resolution, counter, misses, greedy):
     """Shortcut path[:n] (n, dof) in place; returns the new length n.
 
     Each attempt picks two points anywhere along the path (uniform in arc length, so a
@@ -184,10 +205,12 @@ def shortcut(S, path, n, attempts, seed, margin, resolution, counter, misses, gr
     them is free, replaces what lies between; ``misses[0]`` counts the attempts in a row
     that found nothing (carried between calls, so shortcutting can run in chunks). With
     ``greedy``, one pass then joins each kept waypoint to the farthest one it sees.
-    ``path`` needs ``n + attempts`` rows of room.
+    ``path`` needs ``n + attempts`` rows of room. Points are drawn from ``rng`` (1,)
+    uint64. When the caller's budget of checks (``counter[1]``) runs out, the attempt in
+    progress is undone and ``misses[1]`` set (a later call redoes it); the greedy pass
+    then keeps the waypoints it has not reached.
     """
-    if seed >= 0:
-        np.random.seed(seed)
+    misses[1] = 0
     dof = path.shape[1]
     q_tmp = np.empty(dof)
     p1 = np.empty(dof)
@@ -198,6 +221,7 @@ def shortcut(S, path, n, attempts, seed, margin, resolution, counter, misses, gr
     for _ in range(attempts):
         if n < 3 or n + 1 > path.shape[0] or misses[0] >= _PATIENCE:
             break
+        saved = rng[0]
         misses[0] += 1
         cum[0] = 0.0
         for i in range(n - 1):
@@ -209,8 +233,8 @@ def shortcut(S, path, n, attempts, seed, margin, resolution, counter, misses, gr
         total = cum[n - 1]
         if total <= 0.0:
             break
-        t1 = np.random.random() * total
-        t2 = np.random.random() * total
+        t1 = _uniform(rng) * total
+        t2 = _uniform(rng) * total
         if t1 > t2:
             t1, t2 = t2, t1
         i = _point_at(path, n, cum, t1, p1)
@@ -218,15 +242,26 @@ def shortcut(S, path, n, attempts, seed, margin, resolution, counter, misses, gr
         if k <= i:
             continue
         if not edge_free(S, p1, p2, margin, resolution, maybe, hit, q_tmp, counter):
+            if counter[0] > counter[1]:
+                rng[0] = saved
+                misses[0] -= 1
+                misses[1] = 1
+                return n
             continue
         # the new waypoints and the pieces of the old edges they cut are checked too, at
         # the sampling a later check of this path uses (the old edges were sampled elsewhere)
         counter[0] += 2
         if not (valid(S, p1, margin, maybe, hit) and valid(S, p2, margin, maybe, hit)):
             continue
-        if not edge_free(S, path[i], p1, margin, resolution, maybe, hit, q_tmp, counter):
-            continue
-        if not edge_free(S, p2, path[k + 1], margin, resolution, maybe, hit, q_tmp, counter):
+        if not (
+            edge_free(S, path[i], p1, margin, resolution, maybe, hit, q_tmp, counter)
+            and edge_free(S, p2, path[k + 1], margin, resolution, maybe, hit, q_tmp, counter)
+        ):
+            if counter[0] > counter[1]:
+                rng[0] = saved
+                misses[0] -= 1
+                misses[1] = 1
+                return n
             continue
         # path[:i+1], p1, p2, path[k+1:n]
         new_n = n - (k - i) + 2
