@@ -101,17 +101,9 @@ def test_plan_with_a_scene_reports_the_collision(
     assert rc == 0 and "trajectory" in out
 
 
-def _planner() -> None:
-    try:
-        from armature.collision import plan_motion, plan_path  # noqa: F401
-    except ImportError as exc:
-        pytest.skip(f"armature.collision.plan_motion is not importable yet ({exc})")
-
-
 def test_plan_avoid_plans_around_the_scene(
     capsys: pytest.CaptureFixture[str], tmp_path: Path
 ) -> None:
-    _planner()
     from armature.viz import read_trajectory_json
 
     out_json = tmp_path / "m.json"
@@ -124,7 +116,6 @@ def test_plan_avoid_plans_around_the_scene(
 
 
 def test_plan_avoid_refuses_what_it_cannot_honour(capsys: pytest.CaptureFixture[str]) -> None:
-    _planner()
     for extra, words in ((["--duration", "2"], "--duration"),
                          (["--via", *READY], "--via")):  # fmt: skip
         rc, _, err = run(capsys, "plan", *PANDA, *SCENE, "--avoid", "--from", *LEFT,
@@ -133,7 +124,6 @@ def test_plan_avoid_refuses_what_it_cannot_honour(capsys: pytest.CaptureFixture[
 
 
 def test_plan_avoid_from_a_colliding_start_exits_1(capsys: pytest.CaptureFixture[str]) -> None:
-    _planner()
     rc, out, _ = run(capsys, "plan", *PANDA, *SCENE, "--avoid", "--from", *INTO_BALL,
                      "--to", *RIGHT)  # fmt: skip
     assert rc == 1 and "no collision-free path" in out and "ball" in out

@@ -247,10 +247,6 @@ def test_every_type_is_documented() -> None:
 
 
 def test_the_collision_example_runs(tmp_path: Path) -> None:
-    import armature.collision
-
-    if not hasattr(armature.collision, "load_scene"):
-        pytest.skip("armature.collision does not export load_scene yet (collision/__init__.py)")
     p = subprocess.run([sys.executable, str(ROOT / "examples" / "collision_panda.py")],
                        cwd=tmp_path, capture_output=True, text=True, timeout=300)  # fmt: skip
     assert p.returncode == 0, p.stderr[-2000:]

@@ -465,8 +465,6 @@ def test_a_read_back_plan_plays(tmp_path, run):
     traj = am.ros.read_trajectory(run["path"], "/puma/planned_trajectory", robot)
     with am.Controller(rate=RATE, clock="sim", response_timeout=5.0) as ctl:
         arm = ctl.attach(robot, name="puma", q0=traj.position(0.0))
-        if not hasattr(arm, "play"):
-            pytest.skip("arm.play is not in this tree")
         arm.play(traj)
         arm.wait()
         assert np.allclose(arm.q_commanded, run["q1"], atol=1e-9)

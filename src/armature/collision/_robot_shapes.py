@@ -84,6 +84,8 @@ def desc_roots(robot: Robot) -> tuple[str, ...]:
 
 def _sticks(robot: Robot, links: set[str]) -> dict[str, list[Shape]]:
     # capsules from each link's frame to its children's, radius as the viewer's stick model
+    from armature.viz._geometry import _z_onto
+
     joints = [j for j in robot.description.joints if j.parent in robot.links]
     reach = sum(float(np.linalg.norm(j.origin[:3, 3])) for j in joints)
     r = max(0.035 * reach, 0.005)
@@ -115,22 +117,6 @@ def _sticks(robot: Robot, links: set[str]) -> dict[str, list[Shape]]:
             stacklevel=4,
         )
     return out
-
-
-def _z_onto(d: np.ndarray) -> np.ndarray:
-    z = np.array([0.0, 0.0, 1.0])
-    T = np.eye(4)
-    c = float(np.dot(z, d))
-    if c > 1.0 - 1e-12:
-        return T
-    if c < -1.0 + 1e-12:
-        T[:3, :3] = np.diag([1.0, -1.0, -1.0])
-        return T
-    v = np.cross(z, d)
-    s = float(np.linalg.norm(v))
-    K = np.array([[0, -v[2], v[1]], [v[2], 0, -v[0]], [-v[1], v[0], 0]]) / s
-    T[:3, :3] = np.eye(3) + s * K + (1 - c) * (K @ K)
-    return T
 
 
 def adjacent_pairs(robot: Robot, with_geometry: set[str]) -> set[frozenset[str]]:
