@@ -47,7 +47,7 @@ from armature.ik._layout import (
     NEAREST_EXTRA,
 )
 from armature.kinematics._kernels import _fk_block, entry, fk_into, ready
-from armature.kinematics._kernels._sig import Extern, cached, lazy
+from armature.kinematics._kernels._sig import Extern, cached, lazy, nested
 
 _opts = {"cache": True, "nogil": True, "error_model": "numpy"}
 ALL_CONFIGS = 255  # every configuration bit pattern 0..7 allowed
@@ -132,7 +132,7 @@ def _check_inputs(blob, Tt, q0):
     return 0
 
 
-@njit(**_opts)
+@nested(types.UniTuple(float64, 2)(_T, float64[:, ::1]), **_opts)
 def _pose_err(Tt, T):
     """(|p_t − p|, angle of R_t Rᵀ) without a rotation-vector log (no arctan2 when small)."""
     dx = Tt[0, 3] - T[0, 3]
@@ -151,7 +151,8 @@ def _pose_err(Tt, T):
     return np.sqrt(dx * dx + dy * dy + dz * dz), er
 
 
-@njit(**_opts)
+@nested(types.Tuple((types.boolean, float64, float64))(_B, float64[::1], _T, float64[:, ::1],
+                                                        float64), **_opts)  # fmt: skip
 def _polished(model, q, Tt, T, tol):
     """Q polished by Gauss–Newton (its FK was off by > 1e-13); returns (ok, ep, er)."""
     n = q.shape[0]
@@ -163,7 +164,7 @@ def _polished(model, q, Tt, T, tol):
     return ep <= tol and er <= tol, ep, er
 
 
-@njit(**_opts)
+@nested(int64(_B, float64[:, ::1], int64), **_opts)
 def _code(blob, W, lane):
     """Configuration bits of a lane: arm, elbow, wrist (θ5 ≥ 0); reversed chains: branch."""
     if int(blob[1]) == 1:  # reversed chains are labelled by branch

@@ -15,7 +15,7 @@ from numba import float64, get_num_threads, int64, njit, prange, types, void
 
 from armature.ik._lanes import TWO_PI, _wrap
 from armature.kinematics._kernels import fk_into, jac_into
-from armature.kinematics._kernels._sig import lazy
+from armature.kinematics._kernels._sig import lazy, nested
 
 _opts = {"cache": True, "nogil": True, "error_model": "numpy"}
 
@@ -44,7 +44,13 @@ def _rel_rot(Rt, T):
     )
 
 
-@njit(**_opts)
+# the helpers several kernels call, one signature each (see nested): read-only inputs of
+# any layout where callers differ, C-contiguous scratch and outputs
+_RO2 = types.Array(float64, 2, "A", readonly=True)
+_RO1C = types.Array(float64, 1, "C", readonly=True)
+
+
+@nested(float64(_RO2, float64[:, ::1], float64[::1]), **_opts)
 def _rot_error(Rt, T, w):
     """Write log(Rt Rᵀ) (rotation vector, world axes) into w (3,); return its angle."""
     r00, r01, r02, r10, r11, r12, r20, r21, r22 = _rel_rot(Rt, T)
@@ -86,7 +92,7 @@ def _rot_error(Rt, T, w):
     return th
 
 
-@njit(**_opts)
+@nested(types.UniTuple(float64, 3)(_RO2, float64[:, ::1], _RO1C, float64[::1]), **_opts)
 def _pose_error(Tt, T, mask, e):
     """Masked error e (6,) = [p_t − p; log(R_t Rᵀ)]; returns (|e_pos|, |e_rot|, ½ eᵀe)."""
     e[0] = (Tt[0, 3] - T[0, 3]) * mask[0]
@@ -107,7 +113,7 @@ def _pose_error(Tt, T, mask, e):
     return ep, er, 0.5 * (ep * ep + er * er)
 
 
-@njit(**_opts)
+@nested(types.boolean(float64[:, ::1], float64[::1], int64), **_opts)
 def _chol_solve(A, b, n):
     """Solve A x = b in place (b becomes x) for symmetric positive definite A (n x n).
 

@@ -8,7 +8,7 @@ single results are bit-identical.
 """
 
 import numpy as np
-from numba import float64, int64, njit, prange, void
+from numba import float64, int64, prange, void
 
 from armature.kinematics._kernels._chain import fk_into
 from armature.kinematics._kernels._frames import (
@@ -22,7 +22,7 @@ from armature.kinematics._kernels._frames import (
     is_revolute,
     rodrigues,
 )
-from armature.kinematics._kernels._sig import MODEL_T, OPTS, QQ_T, lazy
+from armature.kinematics._kernels._sig import MODEL_T, QQ_T, lazy, nested
 from armature.kinematics._kernels._trig import SINCOS_MAX, sincos, sincos_in_range
 from armature.kinematics._layout import (
     AXIS,
@@ -44,7 +44,8 @@ BLOCK = 128  # poses per block
 _FEW = 8  # below this many rows a block's set-up costs more than its SIMD saves
 
 
-@njit(**OPTS)
+# one signature for every caller (see nested): the batch FK's read-only Q of any layout
+@nested(void(MODEL_T, QQ_T, float64[:, :, ::1], int64, int64))
 def fk_block(model, Q, out, i0, m):
     """Tip poses of rows i0 .. i0+m-1 of Q (N, dof) into out (N, 4, 4); m <= BLOCK."""
     n = int(model[N_RECORDS])

@@ -16,7 +16,7 @@ from armature.kinematics._kernels._frames import (
     store,
     world_axis,
 )
-from armature.kinematics._kernels._sig import MODEL_T, OPTS, Q_T, QQ_T, lazy
+from armature.kinematics._kernels._sig import MODEL_T, Q_T, QQ_T, lazy, nested
 from armature.kinematics._kernels._trig import sincos
 from armature.kinematics._layout import (
     AXIS,
@@ -61,7 +61,12 @@ def check_finite(model, q):
     return -1
 
 
-@njit(**OPTS)
+# one signature for every caller (see nested): q read-only, any layout; outputs C-contiguous
+FK_INTO_SIG = void(MODEL_T, Q_T, float64[:, ::1])
+JAC_INTO_SIG = void(MODEL_T, Q_T, float64[:, ::1], float64[:, ::1])
+
+
+@nested(FK_INTO_SIG)
 def fk_into(model, q, out):
     """Tip pose of the chain at q into out (4, 4); callable from other kernels."""
     n = int(model[N_RECORDS])
@@ -188,7 +193,7 @@ def _jac_core(model, q, J):
     return r00, r01, r02, px, r10, r11, r12, py, r20, r21, r22, pz
 
 
-@njit(**OPTS)
+@nested(JAC_INTO_SIG)
 def jac_into(model, q, T, J):
     """Tip pose into T (4, 4) and the base-frame geometric Jacobian into J (6, dof)."""
     r00, r01, r02, px, r10, r11, r12, py, r20, r21, r22, pz = _jac_core(model, q, J)

@@ -23,6 +23,7 @@ __all__ = [
     "Extern",
     "extern_by",
     "lazy",
+    "nested",
     "ready",
 ]
 
@@ -175,6 +176,43 @@ def lazy(
                 return compile_for_args(*args, **kws)
 
             d._compile_for_args = _compile_for_args
+        return d
+
+    return wrap
+
+
+def nested(sig: Any, **options: Any) -> Callable[[Callable[..., Any]], Any]:
+    """``njit(**OPTS, **options)`` for a function other kernels call, compiled for ``sig`` only.
+
+    numba compiles a called dispatcher anew for every distinct set of argument types, each
+    time through the whole pipeline (typing, lowering, LLVM, machine code, the disk cache):
+    ``jac_into`` was compiled once for the Jacobian's read-only ``q`` and once more for the
+    numeric solver's writable scratch ``q``, ``fk_into`` likewise, and the pose error once
+    for a read-only mask and once for a writable one (about 5 s of a cold start). Here the
+    first call, from a kernel being compiled or from Python, compiles ``sig`` (or loads it
+    from numba's cache) through :func:`ready`, and the dispatcher is then frozen: every
+    caller's arguments convert to ``sig`` (a C-contiguous array to layout ``A``, writable
+    to read-only; no copy, and inlined by LLVM into the caller as before). A caller whose
+    types do not convert fails to compile, loudly.
+    """
+
+    def wrap(fn: Callable[..., Any]) -> Any:
+        d = njit(**{**OPTS, **options})(fn)
+        _SIGNATURES[id(d)] = sig
+        get_call_template = d.get_call_template
+
+        def _get_call_template(args: Any, kws: Any) -> Any:
+            ready(d)  # before numba picks (or compiles) an overload for ``args``
+            return get_call_template(args, kws)
+
+        d.get_call_template = _get_call_template
+        compile_for_args = d._compile_for_args
+
+        def _compile_for_args(*args: Any, **kws: Any) -> Any:
+            ready(d)
+            return compile_for_args(*args, **kws)
+
+        d._compile_for_args = _compile_for_args
         return d
 
     return wrap
