@@ -7,6 +7,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from armature._errors import InputError, LimitError
 from armature.trajectory._jerk import ruckig_pieces, ruckig_plan
+from armature.trajectory._kernels import jerk_rest_plan
 from armature.trajectory._limits import (
     MimicLimits,
     all_finite,
@@ -33,6 +34,7 @@ from armature.trajectory._trajectory import (
     Trajectory,
     concatenate,
     merge_joints,
+    planned,
     trusted,
 )
 from armature.trajectory._via import lspb_via, lspb_via_tolerance, via_velocities
@@ -91,7 +93,12 @@ def plan_joint(
           ``sync="phase"`` shares the blend times (a straight line in joint space). Rest to
           rest only; acceleration steps, so jerk limits do not apply.
         * ``"jerk"``: time-optimal seven-segment profiles under velocity, acceleration and
-          jerk limits, by ruckig (any boundary states).
+          jerk limits, by ruckig (any boundary states). From rest to rest under finite
+          limits (no mimic joints, no soft-limit band), ruckig's time-synchronised profile
+          is computed in closed form in one compiled call that also checks it; for joints
+          that move less than about 1e-4 it can differ from ruckig's own (whose root
+          finding drops to a lower-jerk profile there): same duration, within the limits,
+          at the goal.
 
     Via points (``q_start`` of shape (M, dof), ``q_goal`` None): ``"jerk"``, ``"cubic"``
     and ``"quintic"`` pass through every point without stopping, with via velocities from
@@ -127,6 +134,13 @@ def plan_joint(
             missing (infinite), or no motion within the limits fits the request; names the
             joint, the quantity and the value.
     """
+    at_rest = v_start is None and v_goal is None and a_start is None and a_goal is None
+    if profile == "jerk" and at_rest and q_goal is not None and duration is None and sync == "time":
+        # rest to rest: planned and checked in one compiled call, or None for the path below
+        fast = _jerk_rest_to_rest(robot, q_start, q_goal, v_max, a_max, j_max, speed_scale,
+                                  soft_limits)  # fmt: skip
+        if fast is not None:
+            return fast
     if profile not in PROFILES:
         raise InputError("profile", f"unknown {profile!r}; valid: {', '.join(PROFILES)}")
     dof = robot.dof
@@ -233,6 +247,67 @@ def plan_joint(
                      if profile == "trapezoid" else None,
                      state_atol=PRECISION if profile == "jerk" else 0.0)  # fmt: skip
     return traj
+
+
+# packed limits of the rest-to-rest jerk kernel, by the (immutable, kept) resolved limits
+_PACKS: dict[int, tuple[Limits, FloatArray | None, tuple[str, ...]]] = {}
+
+
+def _rest_pack(robot, lim: Limits, mim: MimicLimits) -> tuple[FloatArray | None, tuple[str, ...]]:
+    """The packed limits of :func:`jerk_rest_plan` (or None), and the robot's joint names.
+
+    The pack's rows are lower, upper, velocity, acceleration and jerk limits; ``lim`` is
+    the robot's own (resolved limits are kept per robot), so its names are kept with it.
+    None where the kernel's profile family does not cover the limits: a mimic joint (its
+    own limits are checked separately), a soft-limit velocity band, or an infinite
+    velocity, acceleration or jerk limit (ruckig then plans acceleration or velocity
+    steps: the general path).
+    """
+    hit = _PACKS.get(id(lim))
+    if hit is not None and hit[0] is lim:
+        return hit[1], hit[2]
+    pack: FloatArray | None = None
+    rates = (lim.velocity, lim.acceleration, lim.jerk)
+    if not mim.names and not has_soft_limits(lim) and all(all_finite(x) for x in rates):
+        pack = np.stack([lim.lower, lim.upper, *rates])
+        pack.setflags(write=False)
+    if len(_PACKS) >= 64:
+        _PACKS.clear()
+    names = robot.joint_names
+    _PACKS[id(lim)] = (lim, pack, names)  # the entry holds lim: its id is not reused meanwhile
+    return pack, names
+
+
+def _jerk_rest_to_rest(
+    robot, q_start, q_goal, v_max, a_max, j_max, speed_scale, soft_limits
+) -> Trajectory | None:
+    """A rest-to-rest ``"jerk"`` plan in one compiled call, or None for the general path.
+
+    :func:`~armature.trajectory._kernels.jerk_rest_plan` plans ruckig's time-synchronised
+    profile in closed form and checks it as :func:`plan_joint` checks every plan (every
+    limit, the start and the goal state). Anything it does not cover or does not pass —
+    bad input, a state outside the limits, infinite limits, a failed check — returns
+    None, and the general path (ruckig) plans again and reports.
+    """
+    dof = robot.dof
+    q0 = np.asarray(q_start, dtype=np.float64)
+    q1 = np.asarray(q_goal, dtype=np.float64)
+    if q0.shape != (dof,) or q1.shape != (dof,):
+        return None
+    try:
+        lim, mim = resolve_limits(robot, v_max=v_max, a_max=a_max, j_max=j_max,
+                                  speed_scale=speed_scale, soft_limits=soft_limits)  # fmt: skip
+    except InputError:
+        return None  # the general path raises it, after its own checks
+    pack, names = _rest_pack(robot, lim, mim)
+    if pack is None:
+        return None
+    out_b = np.empty(10 * dof + 1)
+    out_c = np.empty((10 * dof, 4, dof))
+    K = jerk_rest_plan(np.ascontiguousarray(q0), np.ascontiguousarray(q1), pack, out_b, out_c)
+    if K <= 0:
+        return None
+    return planned(out_b[: K + 1], out_c[:K], names, lim, robot, "jerk")
 
 
 def _check_mimic_states(mim: MimicLimits, Q: FloatArray, names: tuple[str, ...]) -> None:

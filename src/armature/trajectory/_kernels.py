@@ -14,6 +14,8 @@ and scalars, writes into caller-allocated outputs and returns a count or nothing
 * :func:`cubic_check` — :func:`cubic_peaks` and :func:`limit_violation` in one call.
 * :func:`poly_peaks` — the same for any degree (grid, then Newton on the next derivative).
 * :func:`boundary_violation` — the first start or end state a trajectory misses.
+* :func:`jerk_rest_plan` — ruckig's time-synchronised rest-to-rest profile in closed form,
+  merged, ended exactly on the goal and checked (every limit, both boundary states).
 * :func:`eval_pp` — a piecewise polynomial and its derivatives at many times (binary
   search of the piece, Horner with derivatives), the sampler behind ``Trajectory.sample``.
 """
@@ -38,6 +40,7 @@ __all__ = [
     "boundary_violation",
     "cubic_peaks",
     "eval_pp",
+    "jerk_rest_plan",
     "limit_violation",
     "cubic_check",
     "merge_ruckig",
@@ -168,65 +171,80 @@ def cubic_peaks(breaks, coefs, hi, lo):  # pragma: no cover - compiled
     """
     K = coefs.shape[0]
     dof = coefs.shape[2]
+    # joint by joint, the extremes kept in locals (each one still taken over the pieces in
+    # order, so the result is the same as piece by piece)
     for i in range(dof):
-        for o in range(4):
-            hi[o, i] = -math.inf
-            lo[o, i] = math.inf
-    for k in range(K):
-        h = breaks[k + 1] - breaks[k]
-        for i in range(dof):
+        hq = -math.inf
+        lq = math.inf
+        hv = -math.inf
+        lv = math.inf
+        ha = -math.inf
+        la = math.inf
+        hj = -math.inf
+        lj = math.inf
+        for k in range(K):
+            h = breaks[k + 1] - breaks[k]
             c0 = coefs[k, 0, i]
             c1 = coefs[k, 1, i]
             c2 = coefs[k, 2, i]
             c3 = coefs[k, 3, i]
-            # position: ends and the roots of c1 + 2 c2 τ + 3 c3 τ² in [0, h]
+            # velocity: ends and the vertex of the parabola (when inside the piece)
+            ve = c1 + h * (2.0 * c2 + 3.0 * h * c3)
+            vmax = max(c1, ve)
+            vmin = min(c1, ve)
+            if c3 * c2 < 0.0 and abs(c2) < 3.0 * abs(c3) * h:
+                r = -c2 / (3.0 * c3)
+                x = c1 + r * (2.0 * c2 + 3.0 * r * c3)
+                vmax = max(vmax, x)
+                vmin = min(vmin, x)
+            hv = max(hv, vmax)
+            lv = min(lv, vmin)
+            # position: ends, and the roots of c1 + 2 c2 τ + 3 c3 τ² in [0, h] where the
+            # velocity changes sign inside the piece (elsewhere it is monotone there)
             e = c0 + h * (c1 + h * (c2 + h * c3))
             pmax = max(c0, e)
             pmin = min(c0, e)
             b0, b1, b2 = c1, 2.0 * c2, 3.0 * c3
-            if b2 != 0.0:
-                disc = b1 * b1 - 4.0 * b0 * b2
-                sq = math.sqrt(disc) if disc > 0.0 else 0.0
-                qq = -0.5 * (b1 + sq) if b1 >= 0.0 else -0.5 * (b1 - sq)
-                for j in range(2):
-                    if j == 0:
-                        r = qq / b2
-                    elif qq != 0.0:
-                        r = b0 / qq
-                    else:
-                        r = 0.0
+            if vmin < 0.0 and vmax > 0.0:
+                if b2 != 0.0:
+                    disc = b1 * b1 - 4.0 * b0 * b2
+                    sq = math.sqrt(disc) if disc > 0.0 else 0.0
+                    qq = -0.5 * (b1 + sq) if b1 >= 0.0 else -0.5 * (b1 - sq)
+                    for j in range(2):
+                        if j == 0:
+                            r = qq / b2
+                        elif qq != 0.0:
+                            r = b0 / qq
+                        else:
+                            r = 0.0
+                        if r > 0.0 and r < h:
+                            x = c0 + r * (c1 + r * (c2 + r * c3))
+                            pmax = max(pmax, x)
+                            pmin = min(pmin, x)
+                elif b1 != 0.0:
+                    r = -b0 / b1
                     if r > 0.0 and r < h:
-                        x = c0 + r * (c1 + r * (c2 + r * c3))
+                        x = c0 + r * (c1 + r * c2)
                         pmax = max(pmax, x)
                         pmin = min(pmin, x)
-            elif b1 != 0.0:
-                r = -b0 / b1
-                if r > 0.0 and r < h:
-                    x = c0 + r * (c1 + r * c2)
-                    pmax = max(pmax, x)
-                    pmin = min(pmin, x)
-            hi[0, i] = max(hi[0, i], pmax)
-            lo[0, i] = min(lo[0, i], pmin)
-            # velocity: ends and the vertex of the parabola
-            ve = c1 + h * (2.0 * c2 + 3.0 * h * c3)
-            vmax = max(c1, ve)
-            vmin = min(c1, ve)
-            if c3 != 0.0:
-                r = -c2 / (3.0 * c3)
-                if r > 0.0 and r < h:
-                    x = c1 + r * (2.0 * c2 + 3.0 * r * c3)
-                    vmax = max(vmax, x)
-                    vmin = min(vmin, x)
-            hi[1, i] = max(hi[1, i], vmax)
-            lo[1, i] = min(lo[1, i], vmin)
+            hq = max(hq, pmax)
+            lq = min(lq, pmin)
             # acceleration: linear, its ends
             a0 = 2.0 * c2
             ae = 2.0 * c2 + 6.0 * c3 * h
-            hi[2, i] = max(hi[2, i], max(a0, ae))
-            lo[2, i] = min(lo[2, i], min(a0, ae))
+            ha = max(ha, max(a0, ae))
+            la = min(la, min(a0, ae))
             j6 = 6.0 * c3
-            hi[3, i] = max(hi[3, i], j6)
-            lo[3, i] = min(lo[3, i], j6)
+            hj = max(hj, j6)
+            lj = min(lj, j6)
+        hi[0, i] = hq
+        lo[0, i] = lq
+        hi[1, i] = hv
+        lo[1, i] = lv
+        hi[2, i] = ha
+        lo[2, i] = la
+        hi[3, i] = hj
+        lo[3, i] = lj
 
 
 @njit(void(_F1, _F3, _F1, int64, _W3), **_opts)
@@ -623,3 +641,214 @@ def rest_end_scale(br, cf, q0, q1, s, out):  # pragma: no cover - compiled
             for c in range(1, 4):
                 out[k, c, i] = cf[k, c, i] * f
     return 1
+
+
+@njit(int64(_F1, _F1, _F2, _W1, _W3), **_opts)
+def jerk_rest_plan(q0, q1, lim, out_b, out_c):  # pragma: no cover - compiled
+    """A time-synchronised jerk-limited motion from rest to rest, planned and checked.
+
+    The profile ruckig plans for the same input (``Synchronization.Time``), computed in
+    closed form: the slowest joint takes its time-optimal seven-segment profile (what
+    :func:`armature.trajectory.min_time_jerk` times); every other joint the first profile
+    of ruckig's ``PositionThirdOrderStep2::get_profile`` that fits that duration from
+    rest to rest — full acceleration and jerk with a lowered cruise speed
+    (``time_acc0_acc1_vel``), else full jerk with neither acceleration phase reaching its
+    limit (``time_vel``). The pieces are merged as :func:`merge_ruckig_rest`, each joint
+    scaled about ``q0`` to end at ``q1`` exactly (as ``_joint._exact_rest_ends``), and the
+    result checked as ``plan_joint`` checks a jerk plan: every limit (position, velocity,
+    acceleration, jerk; :func:`cubic_check`, relative tolerance 1e-9) and the boundary
+    states (:func:`boundary_violation`, 1e-8 relative with ruckig's absolute precision).
+
+    Every limit must be finite and positive (an infinite jerk or acceleration limit plans
+    steps that this profile family does not have: the caller takes ruckig's path).
+
+    Args:
+        q0: Start positions, shape (dof,) (velocity and acceleration zero).
+        q1: Goal positions, shape (dof,) (velocity and acceleration zero).
+        lim: Rows lower, upper, velocity, acceleration, jerk limits, shape (5, dof).
+        out_b: Output breakpoints, shape ≥ (10·dof + 1,).
+        out_c: Output coefficients ``q, q̇, q̈/2, j/6``, shape ≥ (10·dof, 4, dof).
+
+    Returns:
+        K > 0, the number of pieces (``out_b[:K + 1]``, ``out_c[:K]``), or a code ≤ 0 for
+        the caller's general path, which plans again and reports: 0 nothing moves, -1 bad
+        shapes, -2 a state outside the position limits or not finite, -3 a limit not
+        finite, -4 no profile of the family fits, -5 a limit check failed, -6 a boundary
+        state missed.
+    """
+    dof = q0.shape[0]
+    if q1.shape[0] != dof or lim.shape[0] != 5 or lim.shape[1] != dof:
+        return -1
+    if out_b.shape[0] < 10 * dof + 1 or out_c.shape[0] < 10 * dof or out_c.shape[2] != dof:
+        return -1
+    if out_c.shape[1] != 4:
+        return -1
+    T = 0.0
+    Ti = np.zeros(dof)
+    for i in range(dof):
+        lower = lim[0, i]
+        upper = lim[1, i]
+        v = lim[2, i]
+        a = lim[3, i]
+        j = lim[4, i]
+        if not (math.isfinite(v) and math.isfinite(a) and math.isfinite(j)):
+            return -3
+        if not (v > 0.0 and a > 0.0 and j > 0.0):
+            return -3
+        for e in range(2):
+            q = q0[i] if e == 0 else q1[i]
+            if not math.isfinite(q):
+                return -2
+            tol = 1e-12 * max(1.0, abs(q))
+            if q < lower - tol or q > upper + tol:
+                return -2
+        d = abs(q1[i] - q0[i])
+        if d == 0.0:
+            continue
+        # time-optimal rest-to-rest duration (min_time_jerk's closed form)
+        if v * j >= a * a:
+            tv = v / a + a / j
+        else:
+            tv = 2.0 * math.sqrt(v / j)
+        if d >= v * tv:
+            t = d / v + tv
+        elif d >= 2.0 * a * a * a / (j * j):
+            r = a * a / j
+            vp = 0.5 * (-r + math.sqrt(r * r + 4.0 * a * d))
+            t = 2.0 * (vp / a + a / j)
+        else:
+            t = 4.0 * np.cbrt(d / (2.0 * j))
+        Ti[i] = t
+        if t > T:
+            T = t
+    if T == 0.0:
+        return 0
+    tj = np.zeros((dof, 14))
+    for i in range(dof):
+        D = q1[i] - q0[i]
+        if D == 0.0:
+            continue
+        d = abs(D)
+        v = lim[2, i]
+        a = lim[3, i]
+        j = lim[4, i]
+        ta = a / j
+        ok = False
+        if Ti[i] == T:
+            # the slowest joint: its time-optimal profile (ruckig's step 1)
+            if d >= v * (v / a + a / j if v * j >= a * a else 2.0 * math.sqrt(v / j)):
+                if v * j >= a * a:
+                    t0 = ta
+                    t1 = v / a - ta
+                else:
+                    t0 = math.sqrt(v / j)
+                    t1 = 0.0
+                t3 = d / v - (t1 + 2.0 * t0)
+            elif d >= 2.0 * a * a * a / (j * j):
+                r = a * a / j
+                vp = 0.5 * (-r + math.sqrt(r * r + 4.0 * a * d))
+                t0 = ta
+                t1 = vp / a - ta
+                t3 = 0.0
+            else:
+                t0 = np.cbrt(d / (2.0 * j))
+                t1 = 0.0
+                t3 = 0.0
+            ok = True
+        else:
+            # time_acc0_acc1_vel: v (T - v/a - a/j) = d, the smaller root
+            B = T - ta
+            disc = B * B - 4.0 * d / a
+            if B > 0.0 and disc >= 0.0:
+                vc = 2.0 * d / (B + math.sqrt(disc))
+                t0 = ta
+                t1 = vc / a - ta
+                t3 = T - 2.0 * (t1 + 2.0 * t0)
+                if t1 >= 0.0 and t3 >= 0.0:
+                    ok = True
+            if not ok:
+                # time_vel: j t² (T - 2 t) = d for t in (0, T/4], increasing there
+                lo_ = 0.0
+                hi_ = 0.25 * T
+                if j * hi_ * hi_ * (T - 2.0 * hi_) >= d:
+                    x = hi_
+                    for _ in range(100):
+                        f = j * x * x * (T - 2.0 * x) - d
+                        if f > 0.0:
+                            hi_ = x
+                        elif f < 0.0:
+                            lo_ = x
+                        else:
+                            break
+                        df = 2.0 * j * x * (T - 3.0 * x)
+                        xn = x - f / df if df > 0.0 else 0.5 * (lo_ + hi_)
+                        if not (xn > lo_ and xn < hi_):
+                            xn = 0.5 * (lo_ + hi_)
+                        if abs(xn - x) <= 1e-16 * T:
+                            x = xn
+                            break
+                        x = xn
+                    t0 = x
+                    t1 = 0.0
+                    t3 = T - 4.0 * x
+                    if t3 >= 0.0 and j * x <= a:
+                        ok = True
+        if not ok:
+            return -4
+        s = 1.0 if D > 0.0 else -1.0
+        tj[i, 0] = t0
+        tj[i, 1] = t1
+        tj[i, 2] = t0
+        tj[i, 3] = t3
+        tj[i, 4] = t0
+        tj[i, 5] = t1
+        tj[i, 6] = t0
+        tj[i, 7] = s * j
+        tj[i, 9] = -s * j
+        tj[i, 11] = -s * j
+        tj[i, 13] = s * j
+    zero = np.zeros(dof)
+    K = merge_ruckig_rest(T, tj, q0, q1, zero, zero, 1e-13 * T, out_b, out_c)
+    br = out_b[: K + 1]
+    cf = out_c[:K]
+    # each joint scaled about q0 to end at q1 exactly (as _joint._exact_rest_ends); only by
+    # a factor up to 1: every moving joint runs at its full jerk, which a factor above 1
+    # would break
+    tau = br[K] - br[K - 1]
+    fs = np.ones(dof)
+    scaled = False
+    for i in range(dof):
+        end = ((cf[K - 1, 3, i] * tau + cf[K - 1, 2, i]) * tau + cf[K - 1, 1, i]) * tau
+        end += cf[K - 1, 0, i]
+        moved = end - q0[i]
+        if end == q1[i] or moved == 0.0:
+            continue
+        f = (q1[i] - q0[i]) / moved
+        if f > 0.0 and f < 1.0:
+            fs[i] = f
+            scaled = True
+    if scaled:
+        for k in range(K):
+            for i in range(dof):
+                f = fs[i]
+                if f != 1.0:
+                    cf[k, 0, i] = q0[i] + f * (cf[k, 0, i] - q0[i])
+                    cf[k, 1, i] *= f
+                    cf[k, 2, i] *= f
+                    cf[k, 3, i] *= f
+    hi = np.empty((4, dof))
+    lo = np.empty((4, dof))
+    if cubic_check(br, cf, lim[0], lim[1], lim[2], lim[3], lim[4], 1e-9, 4, hi, lo):
+        return -5
+    want = np.zeros((6, dof))
+    for i in range(dof):
+        want[0, i] = q0[i]
+        want[3, i] = q1[i]
+    atol = np.empty(3)  # ruckig's precision (_ruckig_safe.PRECISION)
+    atol[0] = 1e-8
+    atol[1] = 1e-8
+    atol[2] = 1e-10
+    if boundary_violation(br, cf, hi, lo, want, lim[0], lim[1], lim[2], lim[3], lim[4],
+                          1e-8, atol) >= 0:  # fmt: skip
+        return -6
+    return K

@@ -202,7 +202,9 @@ def _key(x: ArrayLike | None) -> object:
     if x is None:
         return None
     arr = np.asarray(x, dtype=np.float64)
-    return (arr.shape, tuple(arr.ravel().tolist()))
+    # the values' bytes: only valid limits are ever kept, so a nan that matched itself
+    # here would still find nothing
+    return (arr.shape, arr.tobytes())
 
 
 def _resolve(

@@ -379,17 +379,58 @@ def trusted(breaks: FloatArray, coefs: FloatArray, joint_names: tuple[str, ...],
     breaks.setflags(write=False)
     coefs.setflags(write=False)
     new = object.__new__(Trajectory)
-    for name in _FIELDS:
-        object.__setattr__(new, name, meta.get(name, _DEFAULTS.get(name)))
-    object.__setattr__(new, "breaks", breaks)
-    object.__setattr__(new, "coefs", coefs)
-    object.__setattr__(new, "joint_names", joint_names)
+    # the slots' own descriptors: a plan that replans every cycle builds one per call
+    for name, put, default in _SLOTS:
+        put(new, meta.get(name, default) if meta else default)
+    _put_breaks(new, breaks)
+    _put_coefs(new, coefs)
+    _put_names(new, joint_names)
     return new
 
 
 _DEFAULTS: dict[str, Any] = {
     f.name: f.default for f in fields(Trajectory) if f.default is not MISSING
 }
+_SLOTS = tuple(
+    (name, Trajectory.__dict__[name].__set__, _DEFAULTS.get(name)) for name in _FIELDS
+    if name not in ("breaks", "coefs", "joint_names")
+)  # fmt: skip
+_put_breaks = Trajectory.__dict__["breaks"].__set__
+_put_coefs = Trajectory.__dict__["coefs"].__set__
+_put_names = Trajectory.__dict__["joint_names"].__set__
+
+
+def planned(breaks: FloatArray, coefs: FloatArray, joint_names: tuple[str, ...],
+            limits: Limits, robot: Any, profile: str) -> Trajectory:  # fmt: skip
+    """:func:`trusted` with the metadata of a joint plan, each slot set directly.
+
+    For the planners that answer in a few microseconds (a rest-to-rest jerk plan), where
+    building the keyword dictionary and the loop over the slots are a noticeable part.
+    """
+    breaks.setflags(write=False)
+    coefs.setflags(write=False)
+    new = object.__new__(Trajectory)
+    _put_breaks(new, breaks)
+    _put_coefs(new, coefs)
+    _put_names(new, joint_names)
+    _put_limits(new, limits)
+    _put_mimic(new, ())
+    _put_profile(new, profile)
+    _put_robot(new, robot)
+    _put_poses(new, None)
+    _put_pose_times(new, None)
+    _put_d(new, ())
+    return new
+
+
+_put_limits = Trajectory.__dict__["limits"].__set__
+_put_mimic = Trajectory.__dict__["mimic"].__set__
+_put_profile = Trajectory.__dict__["profile"].__set__
+_put_robot = Trajectory.__dict__["robot"].__set__
+_put_poses = Trajectory.__dict__["poses"].__set__
+_put_pose_times = Trajectory.__dict__["pose_times"].__set__
+_put_d = Trajectory.__dict__["_d"].__set__
+# planned() sets every field: tests/trajectory/test_jerk_readout.py checks it sets them all
 
 
 def concatenate(parts: list[Trajectory]) -> Trajectory:
