@@ -121,3 +121,54 @@ def test_ready_from_several_threads_compiles_once():
     for t in ts:
         t.join()
     assert not errors and len(k.signatures) == 1
+
+
+def test_missing_names_the_parts_not_in_the_cache(monkeypatch):
+    parts = _warmup.parts_for(am.models.puma560())
+    _warmup.compile_parts(parts)
+    assert _warmup.missing(parts) == []
+    numeric = _warmup._kernels_of("numeric")
+    monkeypatch.setattr(_sig, "cached", lambda k: k not in numeric)
+    assert _warmup.missing(parts) == ["numeric"]
+
+
+@pytest.fixture
+def helpers(monkeypatch):
+    """The helper processes ahead/background would start, recorded instead of started."""
+    started: list[list[str]] = []
+    monkeypatch.setattr(_warmup, "_helper", lambda parts, quiet: started.append(list(parts)))
+    monkeypatch.setattr(_warmup, "_started", set())
+    monkeypatch.setattr(_warmup.os, "cpu_count", lambda: 2)
+    monkeypatch.delenv(_warmup._ENV_BACKGROUND, raising=False)
+    return started
+
+
+def test_ahead_starts_one_helper_in_order_once(helpers):
+    assert _warmup.ahead(["cf-verify", "numeric", "fk-batch"])
+    assert helpers == [["cf-verify", "numeric", "fk-batch"]]
+    assert not _warmup.ahead(["numeric"])  # started already
+    _warmup.background(["numeric", "fk-batch"])  # nor does background start them again
+    assert helpers == [["cf-verify", "numeric", "fk-batch"]]
+
+
+def test_ahead_respects_the_switch_and_one_cpu(helpers, monkeypatch):
+    monkeypatch.setenv(_warmup._ENV_BACKGROUND, "0")
+    assert not _warmup.ahead(["numeric"])
+    monkeypatch.delenv(_warmup._ENV_BACKGROUND)
+    monkeypatch.setattr(_warmup.os, "cpu_count", lambda: 1)
+    assert not _warmup.ahead(["numeric"])
+    assert helpers == []
+
+
+def test_the_demo_compiles_ahead_only_what_is_missing(helpers, monkeypatch):
+    from armature.cli import _demo
+
+    robot = am.models.puma560()
+    monkeypatch.setattr(_warmup, "missing", lambda parts: [])  # a warm cache
+    _demo._compile_ahead(robot)
+    assert helpers == []
+    monkeypatch.setattr(_warmup, "missing", lambda parts: list(parts))  # a cold one
+    _demo._compile_ahead(robot)
+    k = KIND_SW_PARALLEL
+    # what the controller's warm-up asks for after FK and the Jacobian, then the log's FK
+    assert helpers == [["cf-verify", f"cf:{k}:nearest", f"cf:{k}:solve", "numeric", "fk-batch"]]

@@ -74,6 +74,7 @@ def rccl_program(
     from armature.spatial import transl
 
     robot = am.models.get(robot_name)
+    _compile_ahead(robot)
     park = np.array(PARK[robot_name])
     T_park = robot.fk(park)
     goal = T_park.copy()
@@ -114,6 +115,28 @@ def rccl_program(
     poses = robot.fk(log.q)[:, :3, 3]
     return {"goal_error": goal_err, "park_error": park_err, "log": log, "poses": poses,
             "robot": robot, "limits": limits, "goal": goal}  # fmt: skip
+
+
+def _compile_ahead(robot: Any) -> None:
+    """On a cold cache, start compiling the robot's IK kernels in helper processes now.
+
+    The controller compiles (or loads) every kernel an arm may call before it attaches the
+    arm (FK, Jacobian, the closed form, the numeric solver), and the demo ends with a batch
+    FK of its log. Started here, on the second core, they compile while this process
+    compiles the controller's and the trajectory planner's kernels, instead of after them;
+    the controller then waits for each on its lock and loads it from the cache. Nothing
+    starts when they are all cached (:func:`armature.ik._warmup.missing`).
+    """
+    from armature.ik import _warmup
+
+    # this process compiles FK and the Jacobian (its first calls) and the control and
+    # trajectory kernels; the helper what the controller's warm-up asks for after them, in
+    # its order, then the batch FK of the log
+    parts = _warmup.parts_for(robot)
+    order = [p for p in parts if p not in ("kinematics", "fk-batch")] + ["fk-batch"]
+    todo = _warmup.missing(order)
+    if todo:
+        _warmup.ahead(todo)
 
 
 def _start_offset(robot: Any, park: np.ndarray) -> np.ndarray:

@@ -24,10 +24,11 @@ import subprocess
 import sys
 from collections.abc import Sequence
 from pathlib import Path
+from typing import Any
 
 from armature.model._robot import Robot
 
-__all__ = ["background", "compile_parts", "parts_for", "warmup"]
+__all__ = ["ahead", "background", "compile_parts", "missing", "parts_for", "warmup"]
 
 _ENV_BACKGROUND = "ARMATURE_JIT_BACKGROUND"  # "0": never start a helper process on a cold cache
 _started: set[str] = set()
@@ -52,30 +53,47 @@ def parts_for(robot: Robot, *, batch: bool = False) -> list[str]:
     return parts
 
 
-def compile_parts(parts: Sequence[str]) -> None:
-    """Compile (or load from the cache) the kernels of ``parts``, in this process."""
+def _kernels_of(part: str) -> tuple[Any, ...]:
+    """The :func:`~armature.kinematics._kernels._sig.lazy` kernels of ``part``, in compile order.
+
+    Raises:
+        ValueError: ``part`` is not a part (an internal error: parts come from
+            :func:`parts_for`).
+    """
     from armature.ik import _cf_kernels as CK
     from armature.ik import _kernels as K
     from armature.kinematics import _kernels as FK
 
+    if part == "kinematics":
+        return (FK.fk_single, FK.jac_only, FK.jac_single)
+    if part == "fk-batch":
+        return (FK.fk_batch_serial, FK.fk_batch)
+    if part == "numeric":
+        return (K.lm_solve,)
+    if part == "numeric-batch":
+        return (K.lm_batch,)
+    if part == "cf-verify":  # the closed forms' FK check and polish, any family
+        return (CK._nearest_of,)
+    if part.startswith("cf:"):
+        _, kind, which = part.split(":")
+        return (getattr(CK.FAMILIES[int(kind)], which),)
+    raise ValueError(f"unknown warm-up part {part!r}")  # noqa: TRY003 - internal
+
+
+def compile_parts(parts: Sequence[str]) -> None:
+    """Compile (or load from the cache) the kernels of ``parts``, in this process."""
+    from armature.kinematics._kernels import ready
+
     for part in parts:
-        if part == "kinematics":
-            for k in (FK.fk_single, FK.jac_only, FK.jac_single):
-                FK.ready(k)
-        elif part == "fk-batch":
-            for k in (FK.fk_batch_serial, FK.fk_batch):
-                FK.ready(k)
-        elif part == "numeric":
-            FK.ready(K.lm_solve)
-        elif part == "numeric-batch":
-            FK.ready(K.lm_batch)
-        elif part == "cf-verify":  # the closed forms' FK check and polish, any family
-            FK.ready(CK._nearest_of)
-        elif part.startswith("cf:"):
-            _, kind, which = part.split(":")
-            CK.kernels(int(kind), which)
-        else:
-            raise ValueError(f"unknown warm-up part {part!r}")  # noqa: TRY003 - internal
+        for k in _kernels_of(part):
+            ready(k)  # a closed form's block solver first: ready() sees to its callees
+
+
+def missing(parts: Sequence[str]) -> list[str]:
+    """The parts of which some kernel is neither compiled here nor in numba's disk cache."""
+    from armature.kinematics._kernels._sig import cached
+
+    return [p for p in parts if not all(cached(k) for k in _kernels_of(p))]
 
 
 def _helper(parts: Sequence[str], *, quiet: bool) -> subprocess.Popen[bytes]:
@@ -169,6 +187,28 @@ def background(parts: Sequence[str]) -> None:
             _helper(g, quiet=True)
     except OSError:  # no interpreter to start: this process compiles them when asked
         pass
+
+
+def ahead(parts: Sequence[str]) -> bool:
+    """Compile ``parts`` one after the other in one helper process, while this one goes on.
+
+    For a program that knows what it needs next but has other work first (the demo: the
+    controller's and the trajectory planner's kernels): one helper on the second core, in
+    the order given, and not several at once (four processes on two cores slowed the first
+    of each kernel by half). The parts count as started: a later :func:`background` does
+    not start them again, and a part this process needs before the helper is done is
+    waited for on its lock, or compiled here first if the helper has not reached it. Same
+    conditions as :func:`background`; returns whether a helper started.
+    """
+    todo = [p for p in parts if p not in _started]
+    if not todo or os.environ.get(_ENV_BACKGROUND, "1") == "0" or (os.cpu_count() or 1) < 2:
+        return False
+    _started.update(todo)
+    try:
+        _helper(todo, quiet=True)
+    except OSError:  # no interpreter to start: this process compiles them when asked
+        return False
+    return True
 
 
 def main(argv: Sequence[str] | None = None) -> int:
