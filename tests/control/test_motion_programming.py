@@ -306,3 +306,246 @@ def test_trajectory_from_log_is_exact_at_its_samples():
     np.testing.assert_allclose(vs, qd, atol=1e-12)
     np.testing.assert_allclose(as_, qdd, atol=1e-9)
     assert math.isclose(tr.duration, 0.008)
+
+
+# ---------------------------------------------------------------------------- replay, slowed
+def record(ctl, speed=1.0):
+    """A blended UR5 program (at full speed: its accelerations at the limits), as a trajectory."""
+    arm = ctl.arms[0]
+    t0 = ctl.time
+    arm.movej(UR5_HOME + 0.3, blend=0.05, speed=speed)
+    arm.movej(UR5_HOME - 0.2, speed=speed)
+    arm.wait()
+    log, i = rows_from(arm, t0)
+    rec = am.control.Log(
+        log.t[i:], log.q[i:], log.qd[i:], log.qdd[i:], log.q_measured[i:], log.state[i:],
+        log.joint_names,
+    )  # fmt: skip
+    return am.Trajectory.from_log(rec), rec
+
+
+def off_path(traj, q):
+    """The largest distance of the rows of q from the trajectory's path [rad]."""
+    t = np.linspace(0.0, traj.duration, int(traj.duration / 2e-5) + 1)
+    P = traj.sample(t)[0]
+    worst = 0.0
+    for row in q:
+        k = int(np.argmin(np.abs(P - row).max(axis=1)))
+        best = np.inf
+        for a, b in ((max(k - 1, 0), k), (k, min(k + 1, len(P) - 1))):
+            d = P[b] - P[a]
+            u = 0.0 if not d.any() else float(np.clip((row - P[a]) @ d / (d @ d), 0, 1))
+            best = min(best, float(np.abs(row - P[a] - u * d).max()))
+        worst = max(worst, best)
+    return worst
+
+
+def played(log, i, rec):
+    """The log row where the approach reached the recording's first state (its last rest
+    there too: the recording starts moving, so the approach leaves its first point and
+    comes back to it at the recording's velocity)."""
+    return int(np.flatnonzero((log.q[i:] == rec.q[0]).all(axis=1))[-1]) + i
+
+
+def play_slowed(ctl, traj, factor, change=None):
+    """Play ``traj`` from its start with the slider at ``factor`` (then ``change`` = (after, f))."""
+    arm = ctl.arms[0]
+    arm.movej(traj.sample(np.array([0.0]))[0][0])
+    arm.wait()
+    ctl.speed = factor
+    t0 = ctl.time
+    arm.play(traj)
+    if change is not None:
+        ctl.sleep(change[0])
+        ctl.speed = change[1]
+    arm.wait()
+    ctl.speed = 1.0
+    return t0
+
+
+def test_play_under_the_speed_slider_keeps_the_path_and_scales_time(ctl):
+    arm = ur5(ctl)
+    traj, rec = record(ctl)
+    t0 = play_slowed(ctl, traj, 0.5)
+    log, i = check_all(arm, t0)
+    # the approach ends in the trajectory's first state at half speed, exactly
+    start = played(log, i, rec)
+    np.testing.assert_array_equal(log.qd[start], 0.5 * rec.qd[0])
+    q, qd = log.q[start:], log.qd[start:]
+    # half speed all along: the trajectory's time advances half a period per cycle, so
+    # every second cycle is one of its samples, at half its velocity
+    n = len(rec.t)
+    np.testing.assert_allclose(q[: 2 * n - 1 : 2], rec.q, rtol=0, atol=1e-12)
+    np.testing.assert_allclose(qd[: 2 * n - 1 : 2], 0.5 * rec.qd, rtol=0, atol=1e-9)
+    assert len(q) == pytest.approx(2 * n, abs=2)
+    assert off_path(traj, q) < 1e-9
+    # the slider moved while it plays a motion at its limits (nothing to spare for the
+    # time scale to change): within the limits, on the path, at full speed where it must
+    t1 = play_slowed(ctl, traj, 1.0, change=(0.3, 0.4))
+    log, i = check_all(arm, t1)
+    assert off_path(traj, log.q[played(log, i, rec) :]) < 1e-9
+    np.testing.assert_array_equal(arm.q_commanded, rec.q[-1])
+
+
+def test_play_follows_the_slider_moved_while_it_plays(ctl):
+    arm = ur5(ctl)
+    traj, rec = record(ctl, speed=0.8)  # below the limits: room for the time scale
+    t0 = play_slowed(ctl, traj, 1.0)
+    nominal = ctl.time - t0
+    # down, and back up: within the limits, on the path
+    t1 = play_slowed(ctl, traj, 1.0, change=(0.3, 0.4))
+    log, i = check_all(arm, t1)
+    assert off_path(traj, log.q[played(log, i, rec) :]) < 1e-9
+    slowed = log.t[-1] - t1
+    assert nominal + 0.3 < slowed < (nominal - 0.3) / 0.4 + 0.3, (nominal, slowed)
+    t2 = play_slowed(ctl, traj, 0.3, change=(0.5, 1.0))
+    log, i = check_all(arm, t2)
+    assert off_path(traj, log.q[played(log, i, rec) :]) < 1e-9
+    quicker = log.t[-1] - t2
+    assert 0.5 + (nominal - 0.15) < quicker < nominal / 0.3, (nominal, quicker)
+    np.testing.assert_array_equal(arm.q_commanded, rec.q[-1])
+
+
+def test_play_under_the_slider_is_bit_for_bit():
+    logs = []
+    for _ in range(2):
+        with am.Controller(rate=500, clock="sim", response_timeout=RESPONSE) as c:
+            arm = ur5(c)
+            traj, _ = record(c, speed=0.8)
+            play_slowed(c, traj, 0.7, change=(0.2, 0.35))
+            logs.append(arm.log())
+    for k in ("t", "q", "qd", "qdd"):
+        np.testing.assert_array_equal(getattr(logs[0], k), getattr(logs[1], k))
+
+
+def test_play_speed_slows_the_playback_on_the_same_path(ctl):
+    arm = ur5(ctl)
+    traj, rec = record(ctl)
+    arm.movej(rec.q[0])
+    arm.wait()
+    t0 = ctl.time
+    arm.play(traj, speed=0.25)
+    arm.wait()
+    log, i = check_all(arm, t0)
+    start = played(log, i, rec)
+    assert log.t[-1] - log.t[start] == pytest.approx(traj.duration / 0.25, abs=0.01)
+    assert off_path(traj, log.q[start:]) < 1e-9
+
+
+# ---------------------------------------------------------------------------- tool, payload
+def test_set_tool_takes_effect_for_the_segments_queued_after_it(ctl):
+    arm = ur5(ctl)
+    E1 = transl(0, 0, 0.2)
+    arm.movej(UR5_HOME + 0.2)
+    T_goal = arm.robot.fk(UR5_HOME)  # the flange at home, as the goal of a tool frame
+    goal = am.Position("goal", lhs=[arm.T6], rhs=[Transform.const("G", T_goal)])
+    arm.move(goal, mode="joint")  # queued before set_tool: the old tool (identity)
+    arm.set_tool(E1)
+    np.testing.assert_array_equal(arm.tool, E1)
+    arm.move(goal, mode="joint")  # queued after: T6 · E1 = G, the flange 0.2 m back
+    arm.wait()
+    np.testing.assert_allclose(arm.pose, T_goal, atol=1e-9)  # measured tool at the goal
+    flange = arm.robot.fk(arm.q)
+    np.testing.assert_allclose(flange @ E1, T_goal, atol=1e-9)
+    log = arm.log()
+    # the first move ended with the flange at the goal (the old tool): it was at home
+    assert np.abs(log.q - UR5_HOME).max(axis=1).min() < 1e-9
+    for bad in (np.eye(3), np.full((4, 4), np.nan), np.diag([2.0, 1, 1, 1]), "x"):
+        with pytest.raises(am.InputError, match="tool"):
+            arm.set_tool(bad)
+    np.testing.assert_array_equal(arm.tool, E1)  # a refused tool changes nothing
+
+
+def test_set_tool_mid_motion_leaves_the_running_segment_alone(ctl):
+    arm = ur5(ctl)
+    T_goal = arm.robot.fk(UR5_HOME + 0.3)
+    goal = am.Position("goal", lhs=[arm.T6], rhs=[Transform.const("G", T_goal)])
+    arm.mode = "cartesian"
+    arm.move(goal)
+    ctl.sleep(0.2)
+    arm.set_tool(transl(0.05, 0, 0.1))
+    arm.wait()
+    check_all(arm)
+    np.testing.assert_allclose(arm.robot.fk(arm.q_commanded), T_goal, atol=1e-9)
+
+
+def test_set_payload_is_checked_recorded_and_refused_by_a_driver_without_one(ctl):
+    arm = ur5(ctl)
+    assert arm.payload.mass == 0.0 and arm.payload.inertia is None
+    I_box = np.diag([0.01, 0.012, 0.015])
+    arm.movej(UR5_HOME + 0.3)
+    ctl.sleep(0.1)
+    arm.set_payload(2.0, [0.0, 0.0, 0.05], I_box)  # mid-motion: at once
+    assert arm.payload.mass == 2.0
+    np.testing.assert_array_equal(arm.payload.com, [0.0, 0.0, 0.05])
+    np.testing.assert_array_equal(arm.payload.inertia, I_box)
+    arm.wait()
+    np.testing.assert_array_equal(arm.q_commanded, UR5_HOME + 0.3)  # the motion went on
+    bad = [
+        ((-1.0, [0, 0, 0]), "mass"),
+        ((np.inf, [0, 0, 0]), "mass"),
+        (("heavy", [0, 0, 0]), "mass"),
+        ((1.0, [0, 0]), "com"),
+        ((1.0, [0, np.nan, 0]), "com"),
+        ((1.0, [0, 0, 0], np.eye(2)), "inertia"),
+        ((1.0, [0, 0, 0], [[1, 0.5, 0], [0, 1, 0], [0, 0, 1]]), "symmetric"),
+        ((1.0, [0, 0, 0], np.diag([1.0, -0.1, 1.0])), "semi-definite"),
+        ((1.0, [0, 0, 0], np.diag([0.1, 0.1, 1.0])), "triangle"),
+    ]
+    for args, what in bad:
+        with pytest.raises(am.InputError, match=what):
+            arm.set_payload(*args)
+    assert arm.payload.mass == 2.0  # refused: unchanged
+    # a driver that does not take a payload says so, naming itself; nothing changes
+    other = ctl.attach(am.models.ur5(), name="other", q0=UR5_HOME, driver=NoPayloadDriver())
+    with pytest.raises(am.InputError, match="NoPayloadDriver.*does not take a payload"):
+        other.set_payload(1.0, [0, 0, 0])
+    assert other.payload.mass == 0.0
+    with pytest.raises(am.InputError, match="no attribute .paylod."):
+        arm.paylod = 3.0  # configured objects refuse unknown attributes
+
+
+class NoPayloadDriver(am.drivers.Driver):
+    """A driver that does not override set_payload (the base class refuses a payload)."""
+
+    name = "nopayload"
+    inline = True
+
+    def __init__(self):
+        self.sim = am.drivers.SimDriver()
+
+    def open(self, robot, q0, period):
+        self.sim.open(robot, q0, period)
+
+    def read(self):
+        return self.sim.read()
+
+    def write(self, q, qd, qdd):
+        self.sim.write(q, qd, qdd)
+
+    def advance(self, dt):
+        self.sim.advance(dt)
+
+    def hold(self):
+        self.sim.hold()
+
+    def close(self):
+        self.sim.close()
+
+
+def test_the_kinematic_simulator_records_the_payload():
+    from armature.drivers import SimDriver
+
+    d = SimDriver()
+    robot = am.models.ur5()
+    d.open(robot, UR5_HOME, 0.002)
+    for _ in range(5):
+        d.write(UR5_HOME, np.zeros(6), np.zeros(6))
+        d.advance(0.002)
+    d.set_payload(1.5, np.array([0.0, 0.01, 0.04]), None)
+    m, com, inertia = d.payload
+    assert m == 1.5 and inertia is None
+    np.testing.assert_array_equal(com, [0.0, 0.01, 0.04])
+    assert d.payloads[-1][0] == pytest.approx(0.01)
+    with pytest.raises(am.InputError, match="mass"):
+        d.set_payload(-1.0, np.zeros(3), None)

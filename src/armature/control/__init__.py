@@ -2,11 +2,12 @@
 
 * :class:`Controller` — one fixed-rate loop (its own process) for every attached robot;
 * :class:`Manipulator` — an attached robot: ``movej``, ``move``, ``stop``, ``wait``,
-  ``halt``, ``log``;
+  ``halt``, ``log``; ``servo``, ``jog``, ``play``, ``set_tool``, ``set_payload``;
 * :class:`Transform`, :class:`Position` — named transforms and position equations;
 * :func:`until_force`, :func:`until_torque`, :func:`until_distance`,
   :func:`until_predicate` — guards of ``move(..., until=...)``;
-* :class:`Log`, :class:`Timing`, :class:`Limits` — what it reports and respects.
+* :class:`Log`, :class:`Timing`, :class:`Limits`, :class:`Payload` — what it reports,
+  respects and carries.
 """
 
 from __future__ import annotations
@@ -21,7 +22,7 @@ from armature.control._errors import (
 )
 from armature.control._limits import Limits
 from armature.control._manipulator import Manipulator
-from armature.control._records import Log, Timing
+from armature.control._records import Log, Payload, Timing
 from armature.control._segments import (
     Condition,
     Measured,
@@ -45,6 +46,7 @@ __all__ = [
     "Log",
     "Manipulator",
     "Measured",
+    "Payload",
     "Position",
     "Timing",
     "Transform",

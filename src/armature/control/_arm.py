@@ -53,6 +53,7 @@ if TYPE_CHECKING:
     from armature.control._commands import Attach
     from armature.control._limits import Limits
     from armature.control._loop import Loop
+    from armature.control._records import Payload
     from armature.control._transform import Position
 
 __all__ = ["Arm", "warm_kernels"]
@@ -146,6 +147,10 @@ class Arm:
         self.clearance = float(cmd.clearance)
         self.collision: ArmCollision | None = None
         self.override = 1.0  # the speed override (ctl.speed x arm.speed_override)
+        # set_tool's latest E, in program order: each segment queued after it takes it
+        self.tool_latest: FloatArray = cmd.tool
+        self.payload: Payload | None = None  # the last payload the driver took
+        self.payload_requests: list[tuple[int, Payload]] = []  # (request id, payload)
 
     # ---------------------------------------------------------------- setup
     def open(self, timeout: float) -> None:
@@ -279,7 +284,7 @@ class Arm:
             assert seg.samples is not None
             label = seg.label or "the trajectory"
             check_samples(self, *seg.samples, label)
-            tt = TrajTracker(self, seg.samples, start, label)
+            tt = TrajTracker(self, seg.samples, start, label, seg.speed, seg.duration)
             if col is not None:
                 col.check_path(np.vstack([self.q, seg.samples[0]]), f"to the start of {label}")
                 col.check_path(seg.samples[0], label)
@@ -362,6 +367,8 @@ class Arm:
         """IDLE -> MOVING: ``seg`` becomes the current segment."""
         if self._next_limits is not None:
             self._apply_limits()
+        if seg.kind != "stop" and seg.tool is not None and seg.tool is not self.E:
+            self._use_tool(seg.tool)  # the tool it was queued under
         if seg.kind == "stop":
             self.stop_left = seg.duration
         else:
@@ -458,6 +465,40 @@ class Arm:
         if self.state == ArmState.IDLE and self.tracker is None:
             self._apply_limits()
 
+    def set_tool(self, E: FloatArray) -> None:
+        """A new tool transform E for the segments queued from now on.
+
+        The running segment (or a moving goal still ridden) keeps its own; with nothing
+        running or queued it is in use at once (the guards' and streams' tool).
+        """
+        self.tool_latest = E
+        if self.current is None and self.tracker is None and not self.queue:
+            self._use_tool(E)
+
+    def _use_tool(self, E: FloatArray) -> None:
+        self.E = E
+        self.Einv = np.linalg.inv(E)
+        self.E_is_identity = bool(np.array_equal(E, np.eye(4)))
+
+    def apply_payloads(self) -> None:
+        """Hand the requested payloads to the driver (not while it is inside an exchange).
+
+        Each request is answered: done, or the driver's error (the arm's state unchanged:
+        a payload the driver refused is not the arm's).
+        """
+        if self.port.pending:
+            return  # the real clock's exchange overran its cycle: after it is collected
+        reqs, self.payload_requests = self.payload_requests, []
+        for req, p in reqs:
+            err = self.port.call("set_payload", p.mass, p.com, p.inertia)
+            if err is None:
+                self.payload = p
+                self.loop.reply(req, True, None)
+            elif isinstance(err, ArmatureError):
+                self.loop.reply(req, False, err)
+            else:
+                self.loop.reply(req, False, _driver_error(self, "set_payload", err))
+
     def _apply_limits(self) -> None:
         lim = self._next_limits
         assert lim is not None
@@ -479,6 +520,7 @@ class Arm:
             self.tracker = None
             self.brake = None
             self.state = ArmState.IDLE
+        seg.tool = self.tool_latest
         self.queue.append(seg)
 
     # ---------------------------------------------------------------- the cycle
@@ -709,6 +751,8 @@ class Arm:
         self.brake = None
         if self._next_limits is not None and self._at_rest:
             self._apply_limits()
+        if self.tool_latest is not self.E:
+            self._use_tool(self.tool_latest)
         self.current = Segment(kind, label=kind)
         self.tracker = tracker
         self.state = ArmState.MOVING

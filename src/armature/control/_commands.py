@@ -16,6 +16,7 @@ from numpy.typing import NDArray
 
 if TYPE_CHECKING:
     from armature.control._limits import Limits
+    from armature.control._records import Payload
     from armature.control._segments import Segment
     from armature.drivers import Driver
     from armature.model import Robot
@@ -38,7 +39,9 @@ __all__ = [
     "Servo",
     "SetSpeed",
     "SetLimits",
+    "SetPayload",
     "SetScene",
+    "SetTool",
     "Sleep",
     "Wait",
 ]
@@ -133,6 +136,22 @@ class Reset(Command):
 class SetLimits(Command):
     rid: int
     limits: Limits
+
+
+@dataclass(frozen=True, slots=True)
+class SetTool(Command):
+    """An arm's tool transform E (T6 -> tool), from its next segment."""
+
+    rid: int
+    tool: FloatArray
+
+
+@dataclass(frozen=True, slots=True)
+class SetPayload(Command):
+    """An arm's payload, handed to its driver at once (answered when the driver took it)."""
+
+    rid: int
+    payload: Payload
 
 
 @dataclass(frozen=True, slots=True)

@@ -111,6 +111,8 @@ class Loop:
             C.Reset: self._on_reset,
             C.SetLimits: self._on_limits,
             C.SetScene: self._on_scene,
+            C.SetTool: self._on_tool,
+            C.SetPayload: self._on_payload,
             C.Wait: self._on_wait,
             C.Sleep: self._on_sleep,
             C.GetLog: self._on_log,
@@ -299,6 +301,15 @@ class Loop:
     def _on_limits(self, req: int, cmd: C.SetLimits) -> None:
         self._arm(cmd.rid).set_limits(cmd.limits)
 
+    def _on_tool(self, req: int, cmd: C.SetTool) -> None:
+        self._arm(cmd.rid).set_tool(cmd.tool)
+
+    def _on_payload(self, req: int, cmd: C.SetPayload) -> Any:
+        arm = self._arm(cmd.rid)
+        arm.payload_requests.append((req, cmd.payload))
+        arm.apply_payloads()  # now, unless the driver is inside an exchange
+        return _PENDING
+
     def _on_scene(self, req: int, cmd: C.SetScene) -> None:
         arm = self._arm(cmd.rid)
         arm.collision_scene = cmd.scene
@@ -414,6 +425,8 @@ class Loop:
                     port.collect(deadline - time.monotonic())
             arm.measure()
             arm.settle_check()
+            if arm.payload_requests:
+                arm.apply_payloads()
         self.cycle += 1
         self.t = (self.cycle + self.missed) * self.period
         self._publish()

@@ -14,7 +14,7 @@ from armature.control import _commands as C
 from armature.control import _shm as S
 from armature.control._errors import DriverError, EStopError
 from armature.control._limits import Limits
-from armature.control._records import Log
+from armature.control._records import Log, Payload
 from armature.control._segments import Condition, Segment
 from armature.control._state import ArmState
 from armature.control._transform import Position, Transform, _link, _t6
@@ -73,6 +73,7 @@ class Manipulator(StrictAttributes, seal_after_init=True):
         self._clearance = float(clearance)
         self._blend = 0.0
         self._speed_override = 1.0
+        self._payload = Payload(0.0, np.zeros(3), None)
         #: Called as ``on_error(exc)`` (in a background thread) when a segment of this arm
         #: fails, as it happens; ``wait()`` raises the same error. ``None``: no callback.
         self.on_error: Callable[[BaseException], Any] | None = None
@@ -129,8 +130,63 @@ class Manipulator(StrictAttributes, seal_after_init=True):
 
     @property
     def tool(self) -> FloatArray:
-        """The tool transform ``E`` (the ``tool`` given to ``attach``), shape (4, 4)."""
+        """The tool transform ``E`` (``attach(tool=)``, or the last ``set_tool``), shape (4, 4)."""
         return self._E.copy()
+
+    def set_tool(self, tool: ArrayLike) -> None:
+        """Change the tool transform ``E`` of this arm's position equations (UR's ``set_tcp``).
+
+        The motion running when it arrives keeps the tool it started with (its goal does
+        not jump); the next segment — a queued motion, a blend into one, a new servo or
+        jog stream — uses the new one, and at rest it applies at once. :attr:`tool` and
+        :attr:`pose` use the new tool from this call on.
+
+        Args:
+            tool: ``T_T6_tool``, shape (4, 4) [m]: a rigid transform.
+
+        Raises:
+            InputError: Not a pose (wrong shape, non-finite, not orthonormal, bad last row).
+        """
+        from armature.control._transform import check_pose
+
+        E = check_pose(tool, "tool")
+        self._ctl._send(C.SetTool(self._rid, E))
+        self._E = E
+
+    @property
+    def payload(self) -> Payload:
+        """What the arm carries (the last :meth:`set_payload`; none at attach)."""
+        return self._payload
+
+    def set_payload(
+        self, mass: float, com: ArrayLike = (0.0, 0.0, 0.0), inertia: ArrayLike | None = None
+    ) -> None:
+        """Declare the payload beyond the flange (ur_rtde's ``setPayload``), at once.
+
+        A payload is physical: it takes effect in the driver now, mid-motion included —
+        the MuJoCo driver's model (the mass, centre of mass and inertia of a body welded
+        to the flange) and with it the gravity and inertia feed-forward; the kinematic
+        simulator records it; a hardware driver forwards it to the robot's controller.
+        The trajectories do not change (the limits are the robot's, whatever it carries).
+
+        Args:
+            mass: Mass [kg], finite and >= 0 (0: nothing carried).
+            com: Centre of mass [m] in the flange frame (the tip link's own frame, before
+                any tool transform), shape (3,).
+            inertia: Inertia tensor about the centre of mass [kg·m²] in the flange's
+                axes, shape (3, 3), symmetric positive semi-definite with principal
+                moments that satisfy the triangle inequality; ``None``: a point mass.
+
+        Raises:
+            InputError: A bad mass, centre of mass or inertia; or a driver that cannot
+                take a payload (the driver's own error, naming it).
+            DriverError: The driver failed while taking it (the arm's state is unchanged).
+        """
+        from armature.drivers._base import check_payload
+
+        p = Payload(*check_payload(mass, com, inertia))
+        self._ctl._request(C.SetPayload(self._rid, p), what=f"{self.name}.set_payload()")
+        self._payload = p
 
     @property
     def busy(self) -> bool:
@@ -536,7 +592,13 @@ class Manipulator(StrictAttributes, seal_after_init=True):
         bad = ~np.asarray(self.robot.within_limits(q, tol=1e-9), bool)
         if bad.any():
             _cq(self.robot, q[int(np.argmax(bad))], "traj", lim.lower, lim.upper)
-        seg = Segment("play", samples=(q, qd, qdd), speed=check_speed(speed), label="trajectory")
+        seg = Segment(
+            "play",
+            samples=(q, qd, qdd),
+            speed=check_speed(speed),
+            label="trajectory",
+            duration=float(traj.duration),
+        )
         self._push(seg, False)
 
     def stop(self, seconds: float) -> None:

@@ -7,7 +7,7 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import NDArray
 
-__all__ = ["Log", "Timing"]
+__all__ = ["Log", "Payload", "Timing"]
 
 FloatArray = NDArray[np.float64]
 
@@ -53,6 +53,23 @@ class Log:
             a.setflags(write=False)
         state.setflags(write=False)
         return cls(out[0], out[1], out[2], out[3], out[4], state, tuple(joint_names))
+
+
+@dataclass(frozen=True, slots=True)
+class Payload:
+    """What the arm carries beyond its flange (``arm.set_payload``), as UR's ``setPayload``.
+
+    Attributes:
+        mass: Mass [kg], >= 0.
+        com: Its centre of mass [m] in the flange frame (the tip link's own frame, before
+            any tool transform), shape (3,).
+        inertia: Its inertia tensor about the centre of mass [kg·m²] in the flange's axes,
+            shape (3, 3), symmetric positive semi-definite; ``None``: a point mass.
+    """
+
+    mass: float
+    com: FloatArray
+    inertia: FloatArray | None = None
 
 
 @dataclass(frozen=True, slots=True)

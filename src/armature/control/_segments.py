@@ -49,6 +49,7 @@ class Segment:
     timeout: float = 1.0  # [s, wall] the planner's budget (avoid=True)
     blend: float = 0.0  # pass within this of the goal into a queued motion [rad | m]
     samples: tuple[FloatArray, FloatArray, FloatArray] | None = None  # play(): at the period
+    tool: FloatArray | None = None  # the tool E it was queued under (set by the loop)
 
 
 class Measured:

@@ -10,7 +10,9 @@ Adding a real robot means writing one :class:`Driver` subclass:
 * the driver's own watchdog holds the robot when ``write`` stops coming for
   ``watchdog_timeout`` seconds (a dead loop must not leave a robot moving);
 * :meth:`Driver.hold` holds the measured position (halt, emergency stop);
-* :meth:`Driver.close` releases the hardware.
+* :meth:`Driver.close` releases the hardware;
+* optionally, :meth:`Driver.set_payload` takes the payload at the flange (a driver that
+  does not override it refuses a payload with an ``InputError`` naming itself).
 
 None of these may allocate per cycle on a hot path: ``read`` refills one preallocated
 :class:`DriverState`.
@@ -32,7 +34,7 @@ from __future__ import annotations
 
 import abc
 import math
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -42,7 +44,9 @@ from armature._errors import ArmatureError, InputError
 if TYPE_CHECKING:
     from armature.model import Robot
 
-__all__ = ["Driver", "DriverFault", "DriverState", "take_command"]
+__all__ = ["Driver", "DriverFault", "DriverState", "check_payload", "take_command"]
+
+FloatArray = NDArray[np.float64]
 
 
 class DriverFault(ArmatureError):
@@ -108,6 +112,63 @@ def take_command(
                     f"({dst[bad[0]]}); the driver holds where it is",
                 )
     return None
+
+
+def check_payload(mass: Any, com: Any, inertia: Any) -> tuple[float, FloatArray, FloatArray | None]:
+    """A payload's ``(mass, com, inertia)`` checked, as read-only float64 arrays.
+
+    The one rule of ``arm.set_payload`` and :meth:`Driver.set_payload`: mass [kg]
+    finite and >= 0; com [m] shape (3,), finite; inertia [kg·m²] ``None`` (a point mass)
+    or shape (3, 3), finite, symmetric, positive semi-definite, its principal moments
+    within the triangle inequality.
+
+    Raises:
+        InputError: Naming the argument and the broken rule.
+    """
+    try:
+        m = float(mass)
+    except (TypeError, ValueError):
+        raise InputError("mass", f"must be a mass >= 0 [kg], not {mass!r}") from None
+    if not (math.isfinite(m) and m >= 0.0):
+        raise InputError("mass", f"must be a finite mass >= 0 [kg], not {mass!r}")
+    try:
+        c = np.array(com, dtype=np.float64)
+    except (TypeError, ValueError):
+        raise InputError("com", f"expected 3 numbers [m], got {com!r}") from None
+    if c.shape != (3,):
+        raise InputError("com", f"expected a centre of mass [m] of shape (3,), got {c.shape}")
+    if not np.isfinite(c).all():
+        raise InputError("com", "must be finite")
+    c.setflags(write=False)
+    if inertia is None:
+        return m, c, None
+    try:
+        I_com = np.array(inertia, dtype=np.float64)
+    except (TypeError, ValueError):
+        raise InputError("inertia", f"expected a (3, 3) tensor, got {inertia!r}") from None
+    if I_com.shape != (3, 3):
+        raise InputError("inertia", f"expected shape (3, 3), got {I_com.shape}")
+    if not np.isfinite(I_com).all():
+        raise InputError("inertia", "must be finite")
+    scale = float(np.abs(I_com).max())
+    tol = 1e-9 * max(scale, 1e-300)
+    asym = float(np.abs(I_com - I_com.T).max())
+    if asym > tol:
+        raise InputError("inertia", f"must be symmetric (|I - I^T| = {asym:.3g} kg·m²)")
+    I_com = 0.5 * (I_com + I_com.T)
+    w = np.linalg.eigvalsh(I_com)
+    if w[0] < -tol:
+        raise InputError(
+            "inertia", f"must be positive semi-definite (an eigenvalue is {w[0]:.3g} kg·m²)"
+        )
+    if w[0] + w[1] < w[2] - tol:
+        raise InputError(
+            "inertia",
+            f"principal moments {w[0]:.3g}, {w[1]:.3g}, {w[2]:.3g} kg·m² break the triangle "
+            "inequality I1 + I2 >= I3 that every rigid body's satisfy",
+        )
+    I_com.setflags(write=False)
+    return m, c, I_com
 
 
 class DriverState:
@@ -200,3 +261,26 @@ class Driver(abc.ABC):
     @abc.abstractmethod
     def close(self) -> None:
         """Release the robot or simulator."""
+
+    def set_payload(
+        self, mass: float, com: NDArray[np.float64], inertia: NDArray[np.float64] | None
+    ) -> None:
+        """Take the payload at the flange now, mid-motion included (``arm.set_payload``).
+
+        Called in the loop's process, between cycles, with values already checked. A
+        hardware driver forwards it to the robot's own controller (its gravity model);
+        a simulator changes its model. This default refuses: a driver that ignored a
+        payload would leave the robot's controller holding the wrong load.
+
+        Args:
+            mass: Mass [kg], >= 0.
+            com: Centre of mass [m] in the flange (tip link) frame, shape (3,).
+            inertia: Inertia about the centre of mass [kg·m²] in the flange's axes,
+                shape (3, 3), or ``None`` for a point mass.
+
+        Raises:
+            InputError: This driver does not take a payload.
+        """
+        raise InputError(
+            "payload", f"the {type(self).__name__} driver ({self.name!r}) does not take a payload"
+        )

@@ -20,7 +20,13 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from armature._errors import ConfigError, InputError
-from armature.drivers._base import Driver, DriverFault, DriverState, take_command
+from armature.drivers._base import (
+    Driver,
+    DriverFault,
+    DriverState,
+    check_payload,
+    take_command,
+)
 from armature.drivers._mujoco_config import (
     Gains,
     check_values,
@@ -208,6 +214,8 @@ class MujocoDriver(Driver):
         self._package_roots = tuple(package_roots)
         self._scene = scene
         self.watchdog_trips = 0
+        #: The payload carried: ``(mass [kg], com [m] (3,), inertia (3, 3) or None)``.
+        self.payload: tuple[float, FloatArray, FloatArray | None] = (0.0, np.zeros(3), None)
         self._mm: MujocoModel | None = None
         self._data: Any = None
         self._fault: DriverFault | None = None
@@ -568,6 +576,40 @@ class MujocoDriver(Driver):
         self._cmd_qd[:] = 0.0
         self._cmd_qdd[:] = 0.0
         self._held = True
+
+    def set_payload(self, mass: float, com: ArrayLike, inertia: ArrayLike | None) -> None:
+        """Carry a payload at the flange from the next physics step, mid-motion included.
+
+        The model's payload body (welded at the tip link's frame, on the tool side of the
+        wrist sensor) takes the mass, centre of mass and inertia; MuJoCo's bias forces and
+        mass matrix, and so the gravity and acceleration feed-forward, follow at once (the
+        gains stay: a real arm's do). The simulated arm is the declared one: what the
+        program says it carries is what it carries.
+
+        Args:
+            mass: Mass [kg], >= 0.
+            com: Centre of mass [m] in the tip link's frame, shape (3,).
+            inertia: Inertia about the centre of mass [kg·m²] in the tip link's axes,
+                shape (3, 3), or ``None`` for a point mass.
+
+        Raises:
+            InputError: The driver is not open, or the robot has no tip (a tree).
+            DriverFault: The driver has faulted.
+        """
+        from armature.drivers._mujoco_model import PAYLOAD_BODY, set_body_inertial
+
+        mm = self._opened()
+        self._raise_fault()
+        if mm.payload_body < 0:
+            raise InputError("payload", "a tree robot has no flange to carry it (give it a tip)")
+        m, c, I_com = check_payload(mass, com, inertia)
+        set_body_inertial(mm.model, mm.payload_body, m, c, I_com)
+        b = mm.spec.body(PAYLOAD_BODY)  # the spec too, so that to_xml() has it
+        b.mass = m
+        b.ipos = mm.model.body_ipos[mm.payload_body].copy()
+        b.iquat = mm.model.body_iquat[mm.payload_body].copy()
+        b.inertia = mm.model.body_inertia[mm.payload_body].copy()
+        self.payload = (m, c, I_com)
 
     def close(self) -> None:
         """Drop the model and data (safe in any state, any number of times)."""

@@ -53,6 +53,7 @@ if TYPE_CHECKING:
 __all__ = ["MujocoModel", "build_spec", "compile_model"]
 
 TOOL_SITE = "armature_tool"
+PAYLOAD_BODY = "armature_payload"
 FORCE_SENSOR = "armature_tool_force"
 TORQUE_SENSOR = "armature_tool_torque"
 _FF_PREFIX = "armature_ff:"
@@ -85,6 +86,8 @@ class MujocoModel:
         tool_site: Site id of the tool frame, or -1 when the robot has no tip.
         tool_bodies: Body ids on the tool side of the force/torque sensor (the tip link's
             body and every body welded below it), shape (k,).
+        payload_body: The body welded at the tip link's frame that carries the payload
+            (``MujocoDriver.set_payload``), or -1 when the robot has no tip.
         force_adr: ``sensordata`` address of the tool force sensor (3 values), or -1.
         torque_adr: ``sensordata`` address of the tool torque sensor (3 values), or -1.
         fallback_links: Links whose meshes were replaced by capsules.
@@ -108,6 +111,7 @@ class MujocoModel:
     force_adr: int
     torque_adr: int
     fallback_links: tuple[str, ...]
+    payload_body: int = -1
 
 
 def _quat(R: NDArray[np.float64]) -> NDArray[np.float64]:
@@ -403,6 +407,10 @@ def build_spec(
         tip = bodies[link_segment[robot.tip_link]]
         site = tip.add_site(name=TOOL_SITE, size=[0.5 * radius, 0, 0], group=4)
         _set_pose(site, robot.tool)
+        # what the arm carries (set_payload): a body welded at the flange, on the sensed
+        # side of the wrist sensor; massless until a payload is set (after compiling)
+        payload = tip.add_body(name=PAYLOAD_BODY)
+        payload.explicitinertial = True
         for name, kind in ((FORCE_SENSOR, mujoco.mjtSensor.mjSENS_FORCE),
                            (TORQUE_SENSOR, mujoco.mjtSensor.mjSENS_TORQUE)):  # fmt: skip
             spec.add_sensor(name=name, type=kind, objtype=mujoco.mjtObj.mjOBJ_SITE,
@@ -520,10 +528,13 @@ def compile_model(
     link_bodies = {
         lk: mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_BODY, body_names[lk]) for lk in robot.links
     }
-    site = force = torque = -1
+    site = force = torque = payload = -1
     tool_bodies: list[int] = []
     if robot.tip_link is not None:
         site = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_SITE, TOOL_SITE)
+        payload = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_BODY, PAYLOAD_BODY)
+        # the compiler's floor (boundmass) gave it 1 mg: nothing is carried yet
+        set_body_inertial(model, payload, 0.0, np.zeros(3), None)
         tip_body = link_bodies[robot.tip_link]
         # the sensed side: the tip body and the bodies welded below it (no joint between)
         tool_bodies = [tip_body]
@@ -552,7 +563,38 @@ def compile_model(
         force_adr=force,
         torque_adr=torque,
         fallback_links=fallback,
+        payload_body=payload,
     )
+
+
+def set_body_inertial(
+    model: Any,
+    body: int,
+    mass: float,
+    com: NDArray[np.float64],
+    inertia: NDArray[np.float64] | None,
+) -> None:
+    """Give a compiled model's body a new mass, centre of mass and inertia, in place.
+
+    ``com`` [m] in the body's frame, ``inertia`` [kg·m²] about the COM in the body's
+    axes (shape (3, 3), or ``None``: a point mass). The constants MuJoCo derives from the
+    masses (subtree masses, the inverse weights of the constraint solver) are recomputed
+    by ``mj_setConst`` on a scratch ``MjData``: a running simulation's state is untouched.
+    """
+    import mujoco
+
+    if inertia is None:
+        w, q = np.zeros(3), np.array([1.0, 0.0, 0.0, 0.0])
+    else:
+        w, V = np.linalg.eigh(0.5 * (inertia + inertia.T))
+        if np.linalg.det(V) < 0:
+            V[:, 0] = -V[:, 0]
+        w, q = np.maximum(w, 0.0), _quat(V)
+    model.body_mass[body] = float(mass)
+    model.body_ipos[body] = com
+    model.body_iquat[body] = q
+    model.body_inertia[body] = w
+    mujoco.mj_setConst(model, mujoco.MjData(model))
 
 
 def _refused_mesh(message: str, files: Mapping[str, str]) -> str | None:

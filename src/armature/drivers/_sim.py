@@ -9,7 +9,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from armature._errors import InputError
-from armature.drivers._base import Driver, DriverState
+from armature.drivers._base import Driver, DriverState, check_payload
 
 if TYPE_CHECKING:
     from armature.model import Robot
@@ -21,6 +21,9 @@ FloatArray = NDArray[np.float64]
 
 class SimDriver(Driver):
     """A kinematic simulator: after :meth:`advance` the measured state is the command.
+
+    It records the payload it is given (:attr:`payload`, and :attr:`payloads` with the
+    driver time of each) and moves as if it carried nothing: its tracking is perfect.
 
     Its watchdog is a controlled stop, not a freeze: when :meth:`write` has not come for
     ``watchdog_timeout`` seconds of driver time, every joint decelerates at
@@ -55,6 +58,10 @@ class SimDriver(Driver):
         self._brake_arg = brake_acceleration
         self._wrench_fn = wrench
         self.watchdog_trips = 0
+        #: The payload in effect: ``(mass [kg], com [m] shape (3,), inertia (3, 3) or None)``.
+        self.payload: tuple[float, FloatArray, FloatArray | None] = (0.0, np.zeros(3), None)
+        #: Every payload taken, with the driver time it took effect: ``(time, payload)``.
+        self.payloads: list[tuple[float, tuple[float, FloatArray, FloatArray | None]]] = []
 
     def open(self, robot: Robot, q0: FloatArray, period: float) -> None:
         """Start at ``q0``, still."""
@@ -118,6 +125,13 @@ class SimDriver(Driver):
         self._state.qd[:] = 0.0
         self._cmd_q[:] = self._state.q
         self._cmd_qd[:] = 0.0
+
+    def set_payload(self, mass: float, com: FloatArray, inertia: FloatArray | None) -> None:
+        """Record the payload (a kinematic robot tracks perfectly whatever it carries)."""
+        p = check_payload(mass, com, inertia)
+        self.payload = p
+        t = self._state.time if hasattr(self, "_state") else 0.0
+        self.payloads.append((float(t), p))
 
     def close(self) -> None:
         """Nothing to release."""
