@@ -82,8 +82,11 @@ phases = {}
 t = time.perf_counter()
 import numpy as np
 import armature as am
-from armature.trajectory import plan_joint
 phases["import"] = time.perf_counter() - t
+t = time.perf_counter()
+# its own phase: the trajectory kernels compile when their module is imported
+from armature.trajectory import plan_joint
+phases["import trajectory"] = time.perf_counter() - t
 robot = am.models.get(sys.argv[1])
 q = robot.random_q(seed=1)
 t = time.perf_counter(); T = robot.fk(q); phases["fk"] = time.perf_counter() - t
