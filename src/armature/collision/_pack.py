@@ -58,6 +58,20 @@ class Pack:
     grp: NDArray[np.int64] = dataclasses.field(default_factory=lambda: np.zeros((1, 2), np.int64))
     grp_b: NDArray[np.float64] = dataclasses.field(default_factory=lambda: np.zeros((1, 4)))
     sh_m: NDArray[np.int64] = dataclasses.field(default_factory=lambda: np.zeros((1, 2), np.int64))
+    # the hulls' and meshes' sphere covers (see _cover): spheres (C, 4) in the object's
+    # frame, (first, count) per shape (count 0: none); work: world centres, per-shape stamp
+    # of the check that posed them, and the check counter
+    cv: NDArray[np.float64] = dataclasses.field(default_factory=lambda: np.zeros((1, 4)))
+    sh_c: NDArray[np.int64] = dataclasses.field(default_factory=lambda: np.zeros((1, 2), np.int64))
+    cv_w: NDArray[np.float64] = dataclasses.field(default_factory=lambda: np.zeros((1, 3)))
+    cv_t: NDArray[np.int64] = dataclasses.field(default_factory=lambda: np.zeros(1, np.int64))
+    tick: NDArray[np.int64] = dataclasses.field(default_factory=lambda: np.zeros(1, np.int64))
+    # each mesh's binary sphere tree over its triangles (see _tree): nodes (N, 3) int
+    # (first triangle, count, right child), their spheres (N, 4) in the shape frame, and
+    # (root, node count) per shape (count 0: no mesh)
+    nd_i: NDArray[np.int64] = dataclasses.field(default_factory=lambda: np.zeros((1, 3), np.int64))
+    nd_b: NDArray[np.float64] = dataclasses.field(default_factory=lambda: np.zeros((1, 4)))
+    sh_n: NDArray[np.int64] = dataclasses.field(default_factory=lambda: np.zeros((1, 2), np.int64))
     _S: tuple[Any, ...] | None = None
 
     @property
@@ -77,6 +91,8 @@ class Pack:
                 self.sh_b, self.sh_x, self.px_i, self.px_f, self.px_T, self.verts, self.pairs,
                 self.n_robot, self.frames, self.W_ob, self.W_sh, self.W_px, self.c_sh,
                 self.c_ob, self.tri_i, self.tri_f, self.tri_b, self.grp, self.grp_b, self.sh_m,
+                self.cv, self.sh_c, self.cv_w, self.cv_t, self.tick, self.nd_i, self.nd_b,
+                self.sh_n,
             )  # fmt: skip
         return self._S
 
@@ -129,9 +145,13 @@ def _spheres(P: NDArray[np.float64]) -> NDArray[np.float64]:
 
 
 def _groups(cent: NDArray[np.float64], idx: NDArray[np.int64], out: list[NDArray[np.int64]]):
-    # split triangles (by centroid) along their widest axis until groups are small
+    # split triangles (by centroid) along their widest axis until groups are small; within
+    # a group too, so that halving any range of the final order splits it in space (the
+    # binary tree of _tree)
     if len(idx) <= _GROUP:
-        out.append(idx)
+        leaves: list[NDArray[np.int64]] = []
+        _split(cent, idx, 1, leaves)
+        out.append(np.concatenate(leaves))
         return
     c = cent[idx]
     axis = int(np.argmax(c.max(axis=0) - c.min(axis=0)))
@@ -141,48 +161,166 @@ def _groups(cent: NDArray[np.float64], idx: NDArray[np.int64], out: list[NDArray
     _groups(cent, order[half:], out)
 
 
+def _split(cent: NDArray[np.float64], idx: NDArray[np.int64], size: int, out: list[Any]) -> None:
+    if len(idx) <= size:
+        out.append(idx)
+        return
+    c = cent[idx]
+    axis = int(np.argmax(c.max(axis=0) - c.min(axis=0)))
+    order = idx[np.argsort(c[:, axis], kind="stable")]
+    half = len(order) // 2
+    _split(cent, order[:half], size, out)
+    _split(cent, order[half:], size, out)
+
+
+_LEAF = 2  # triangles per leaf of a mesh's binary sphere tree
+
+
+def _tree(P: NDArray[np.float64], first: int, nodes: list[tuple[int, int, int]],
+          spheres: list[tuple[float, ...]]) -> None:  # fmt: skip
+    """A binary sphere tree over triangles P (n, 3, 3) (numbered from ``first``), preorder.
+
+    Node rows ``(first triangle, count, right child)`` (right child -1 at a leaf; the left
+    child is the next row) and spheres holding their triangles' corners.
+    """
+
+    def build(lo: int, hi: int) -> None:
+        k = len(nodes)
+        pts = P[lo:hi].reshape(-1, 3)
+        c = 0.5 * (pts.min(axis=0) + pts.max(axis=0))
+        r = float(np.sqrt(((pts - c) ** 2).sum(axis=1).max()))
+        spheres.append((*c, r * (1 + 1e-9) + 1e-12))
+        nodes.append((first + lo, hi - lo, -1))
+        if hi - lo <= _LEAF:
+            return
+        mid = (lo + hi) // 2
+        build(lo, mid)
+        right = len(nodes)
+        build(mid, hi)
+        nodes[k] = (first + lo, hi - lo, right)
+
+    build(0, len(P))
+
+
+_EDGE = 0.02  # [m] a non-convex mesh's triangles are split until their edges are this short
+_GROWTH = 16  # ... or until they are this many times as many
+
+
+def _subdivided(P: NDArray[np.float64]) -> NDArray[np.float64]:
+    """Triangles P (F, 3, 3) split at their longest edges' midpoints: the same surface.
+
+    Long thin triangles (a cylinder's sides) have large bounding spheres, which cull
+    nothing near them; halves of them cull, so the triangle searches visit fewer pairs.
+    """
+    cap = _GROWTH * len(P)
+    while len(P) < cap:
+        e = np.stack([P[:, 1] - P[:, 0], P[:, 2] - P[:, 1], P[:, 0] - P[:, 2]], axis=1)
+        length = np.linalg.norm(e, axis=2)
+        k = np.argmax(length, axis=1)
+        long = length[np.arange(len(P)), k] > _EDGE
+        if not long.any():
+            break
+        idx = np.flatnonzero(long)[: cap - len(P)]
+        T = P[idx]
+        kk = k[idx]
+        # the longest edge runs from corner kk to corner kk + 1; the other corner is kk + 2
+        a = T[np.arange(len(T)), kk]
+        b = T[np.arange(len(T)), (kk + 1) % 3]
+        c = T[np.arange(len(T)), (kk + 2) % 3]
+        mid = 0.5 * (a + b)
+        first = np.stack([a, mid, c], axis=1)  # both halves keep the winding of a, b, c
+        second = np.stack([mid, b, c], axis=1)
+        keep = np.ones(len(P), dtype=bool)
+        keep[idx] = False
+        P = np.concatenate([P[keep], first, second])
+    return np.ascontiguousarray(P)
+
+
+def _mesh_arrays(s: Shape) -> tuple[NDArray[Any], ...]:
+    """A non-convex mesh's triangles (split, in group order), groups and tree, shape frame.
+
+    ``(P (F, 3, 3), tri_b (F, 4), grp (G, 2), grp_b (G, 4), nodes (N, 3), spheres (N, 4))``
+    with triangle and node numbers local to the mesh. Cached on the shape (its copies that
+    ``moved`` makes share it): packing a scene again (an object added, moved) costs no
+    rebuild.
+    """
+    key = ("triangles", _EDGE, _GROUP, _LEAF)
+    got = s._covers.get(key)
+    if got is not None:
+        return got  # type: ignore[no-any-return]
+    assert s.mesh is not None
+    v, f = s.mesh
+    P = _subdivided(v[f])  # (F, 3, 3)
+    tb = _spheres(P)
+    groups: list[NDArray[np.int64]] = []
+    _groups(tb[:, :3], np.arange(len(P)), groups)
+    order = np.concatenate(groups)
+    P, tb = np.ascontiguousarray(P[order]), np.ascontiguousarray(tb[order])
+    grp, grp_b = [], []
+    first = 0
+    for g in groups:
+        sph = tb[first : first + len(g)]
+        c = (sph[:, :3].min(axis=0) + sph[:, :3].max(axis=0)) / 2
+        r = float(np.max(np.linalg.norm(sph[:, :3] - c, axis=1) + sph[:, 3]))
+        grp.append((first, len(g)))
+        grp_b.append((*c, r * (1 + 1e-9) + 1e-12))
+        first += len(g)
+    nodes: list[tuple[int, int, int]] = []
+    spheres: list[tuple[float, ...]] = []
+    _tree(P, 0, nodes, spheres)
+    out = (
+        P,
+        tb,
+        np.array(grp, dtype=np.int64).reshape(-1, 2),
+        np.array(grp_b, dtype=np.float64).reshape(-1, 4),
+        np.array(nodes, dtype=np.int64).reshape(-1, 3),
+        np.array(spheres, dtype=np.float64).reshape(-1, 4),
+    )
+    s._covers[key] = out
+    return out
+
+
 def _triangles(rows: list[tuple[Shape, int, int]], nv: int):
     """The meshes' triangle arrays, groups and per-shape ranges; their vertices to append."""
-    tri_i: list[tuple[int, int, int]] = []
-    tri_b: list[NDArray[np.float64]] = []
-    grp: list[tuple[int, int]] = []
-    grp_b: list[tuple[float, ...]] = []
+    parts: list[tuple[NDArray[Any], ...]] = []
     sh_m: list[tuple[int, int]] = []
-    verts: list[NDArray[np.float64]] = []
-    n_tri = 0
+    sh_n: list[tuple[int, int]] = []
+    n_tri = n_grp = n_nd = 0
     for s, _, _ in rows:
         if s.mesh is None:
             sh_m.append((0, 0))
+            sh_n.append((0, 0))
             continue
-        v, f = s.mesh
-        P = v[f]  # (F, 3, 3)
-        tb = _spheres(P)
-        groups: list[NDArray[np.int64]] = []
-        _groups(tb[:, :3], np.arange(len(f)), groups)
-        sh_m.append((len(grp), len(groups)))
-        for g in groups:
-            first = n_tri
-            for t in g:
-                tri_i.append((HULL, nv, 3))
-                verts.append(P[t])
-                tri_b.append(tb[t])
-                nv += 3
-                n_tri += 1
-            sph = tb[g]
-            c = (sph[:, :3].min(axis=0) + sph[:, :3].max(axis=0)) / 2
-            r = float(np.max(np.linalg.norm(sph[:, :3] - c, axis=1) + sph[:, 3]))
-            grp.append((first, len(g)))
-            grp_b.append((*c, r * (1 + 1e-9) + 1e-12))
-    if not tri_i:
+        P, tb, grp, grp_b, nd, nd_b = _mesh_arrays(s)
+        F = len(P)
+        tri_i = np.column_stack([np.full(F, HULL), nv + 3 * np.arange(F), np.full(F, 3)])
+        g = grp + np.array([n_tri, 0])
+        right = np.where(nd[:, 2] >= 0, nd[:, 2] + n_nd, -1)
+        nd = np.column_stack([nd[:, 0] + n_tri, nd[:, 1], right])
+        parts.append((tri_i, P.reshape(-1, 3), tb, g, grp_b, nd, nd_b))
+        sh_m.append((n_grp, len(grp)))
+        sh_n.append((n_nd, len(nd)))
+        n_tri += F
+        n_grp += len(grp)
+        n_nd += len(nd)
+        nv += 3 * F
+    if not parts:
         return None
+
+    def cat(k: int, dtype: Any) -> NDArray[Any]:
+        return np.ascontiguousarray(np.concatenate([p[k] for p in parts]), dtype=dtype)
+
     return (
-        np.array(tri_i, dtype=np.int64),
-        np.zeros((len(tri_i), 4)),
-        np.ascontiguousarray(np.array(tri_b)),
-        np.array(grp, dtype=np.int64),
-        np.ascontiguousarray(np.array(grp_b)),
+        cat(0, np.int64),
+        np.zeros((n_tri, 4)),
+        cat(2, np.float64),
+        cat(3, np.int64),
+        cat(4, np.float64),
         np.array(sh_m, dtype=np.int64),
-        verts,
+        [p[1] for p in parts],
+        cat(5, np.int64),
+        cat(6, np.float64),
+        np.array(sh_n, dtype=np.int64),
     )
 
 
@@ -201,8 +339,14 @@ def pack(
     links: dict[str, list[Shape]],
     objects: dict[str, list[Shape]],
     pairs: Sequence[tuple[str, str]],
+    *,
+    covers: bool = True,
 ) -> Pack:
-    """Pack a robot's link shapes (link frames) and scene objects (world) with checked pairs."""
+    """Pack a robot's link shapes (link frames) and scene objects (world) with checked pairs.
+
+    ``covers=False`` leaves out the sphere covers (the checks then cull by bounding spheres
+    and capsules only): the same answers, slower; for tests of the covers.
+    """
     t = robot._tree
     tree = (
         t.parent, t.T_fixed, t.code, t.axis, robot._qidx, robot._mult, robot._offset,
@@ -256,14 +400,30 @@ def pack(
             W_sh[k] = sh_T[k]
             W_px[k] = px_T[k]
             c_sh[k] = sh_b[k, :3]
+    cvs = [s.cover() if covers else None for s, _, _ in rows]
+    sh_c = np.zeros((max(S, 1), 2), dtype=np.int64)
+    n_cv = 0
+    for k, sph in enumerate(cvs):
+        if sph is not None:
+            sh_c[k] = (n_cv, len(sph))
+            n_cv += len(sph)
+    cv = np.ascontiguousarray(np.concatenate([x for x in cvs if x is not None])
+                              if n_cv else np.zeros((1, 4)))  # fmt: skip
     mesh: dict[str, Any] = {}
     if tris is not None:
         keys = ("tri_i", "tri_f", "tri_b", "grp", "grp_b", "sh_m")
         mesh = dict(zip(keys, tris[:6], strict=True))
+        mesh.update(nd_i=tris[7], nd_b=tris[8], sh_n=tris[9])
     else:
-        mesh = {"sh_m": np.zeros((max(S, 1), 2), dtype=np.int64)}
+        mesh = {"sh_m": np.zeros((max(S, 1), 2), dtype=np.int64),
+                "sh_n": np.zeros((max(S, 1), 2), dtype=np.int64)}  # fmt: skip
     return Pack(
         **mesh,
+        cv=cv,
+        sh_c=sh_c,
+        cv_w=np.zeros((max(n_cv, 1), 3)),
+        cv_t=np.full(max(S, 1), -1, dtype=np.int64),
+        tick=np.zeros(1, dtype=np.int64),
         tree=tree,
         T_wr=T_wr,
         ob_i=np.array(ob_i, dtype=np.int64).reshape(n_obj, 3),

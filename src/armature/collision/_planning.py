@@ -65,8 +65,8 @@ def _compile(K: Any, S: Any, lo: Any, hi: Any, margin: float, resolution: float,
                state, counter, 1)  # fmt: skip
     first_call(K.shortcut, S, np.zeros((2, len(lo))), 2, 0, rng, margin, resolution, counter,
                np.zeros(2, np.int64), True)  # fmt: skip
-    first_call(K.edge_free, S, lo, lo, margin, resolution, np.empty((1, 3), dtype=np.int64),
-               np.empty(3, dtype=np.int64), np.empty(len(lo)), counter)  # fmt: skip
+    first_call(K.edge_free, S, lo, lo, margin, resolution, np.empty(3, dtype=np.int64),
+               np.empty(len(lo)), counter)  # fmt: skip
     counter[0] = 0
 
 
@@ -128,7 +128,6 @@ def plan_path(
         raise InputError("timeout", f"expected a positive time [s], got {timeout!r}")
     K = _kernels()
     S = scene._packed().kernel_args()
-    maybe = np.empty((1, 3), dtype=np.int64)
     hit = np.empty(3, dtype=np.int64)
     # configurations checked, and the budget of them (set from the time left, see _cap)
     counter = np.array([0, _UNLIMITED], dtype=np.int64)
@@ -149,7 +148,7 @@ def plan_path(
                               time.perf_counter() - t0)  # fmt: skip
     q_tmp = np.empty(robot.dof)
     _cap(counter, t0, timeout, rate0, floor=_GREEDY_FLOOR)
-    if K.edge_free(S, qs, qg, margin, resolution, maybe, hit, q_tmp, counter):
+    if K.edge_free(S, qs, qg, margin, resolution, hit, q_tmp, counter):
         path = np.vstack([qs, qg])
         return _done(path, 0, counter, t0)
     if step is None:

@@ -29,8 +29,6 @@ __all__ = ["Scene"]
 
 _F = TypeVar("_F", bound=Callable[..., Any])
 
-_NO_ROWS = np.empty((1, 3), dtype=np.int64)  # the check kernel's unused row buffer
-
 
 def _locked(fn: _F) -> _F:
     @functools.wraps(fn)
@@ -354,7 +352,7 @@ class Scene(StrictAttributes, seal_after_init=True):
         """(pair, shape, shape) of a contact within margin at the posed configuration."""
         K = _kernels()
         hit = np.empty(3, dtype=np.int64)
-        st = first_call(K.check, P.kernel_args(), float(margin), _NO_ROWS, hit)
+        st = first_call(K.check, P.kernel_args(), float(margin), hit)
         return (int(hit[0]), int(hit[1]), int(hit[2])) if st == K.HIT else None
 
     def _distance_rows(

@@ -31,6 +31,7 @@ __all__ = [
 ]
 
 CONVEX_GAP = 1e-4  # [m] average thickness a hull may add to a mesh that counts as convex
+COVER_SPHERES = 16  # spheres in a hull's or mesh's conservative cover (see _cover)
 
 
 @dataclasses.dataclass(frozen=True, eq=False)
@@ -56,6 +57,9 @@ class Shape:
     hull: NDArray[np.float64] | None = None
     mesh: tuple[NDArray[np.float64], NDArray[np.int64]] | None = None
     source: str = ""
+    # covers and mesh arrays computed so far (by what they depend on), shape frame: shared by
+    # the copies ``moved`` and ``dataclasses.replace`` make (same hull, same mesh)
+    _covers: dict[tuple[Any, ...], Any] = dataclasses.field(default_factory=dict, repr=False)
 
     @property
     def exact(self) -> bool:
@@ -81,6 +85,31 @@ class Shape:
         centre = self.T[:3, :3] @ c + self.T[:3, 3]
         # a hair more than the exact radius: the spheres only cull, round-off must not
         return centre, r * (1 + 1e-9) + 1e-12 + self.radius
+
+    def cover(self, count: int = COVER_SPHERES) -> NDArray[np.float64] | None:
+        """Spheres (K, 4) ``(centre, radius)`` [m] in the owner's frame holding the shape.
+
+        A conservative broad phase (see :mod:`armature.collision._cover`): for a hull,
+        its solid; for a closed non-convex mesh, the mesh's solid; ``None`` for the
+        primitives (their own closed forms are exact), a flat hull, or a mesh that is not
+        closed (its inside is not defined: its hull's cover is used).
+        """
+        if self.kind != HULL or self.hull is None:
+            return None
+        from armature.collision._cover import cover
+
+        key = (count, self.mesh is not None)  # a mesh, or its hull ("hull" scenes)
+        if key not in self._covers:
+            mesh = self.mesh if self.mesh is not None and _closed(self.mesh[1]) else None
+            v, f = mesh if mesh is not None else (self.hull, _hull_faces(self.hull))
+            self._covers[key] = None if f is None else cover(v, f, self.hull, count)
+        got = self._covers[key]
+        if got is None:
+            return None
+        out = got.copy()
+        out[:, :3] = got[:, :3] @ self.T[:3, :3].T + self.T[:3, 3]
+        out[:, 3] += self.radius
+        return out
 
     def moved(self, T: NDArray[np.float64]) -> Shape:
         """The same shape with pose ``T @ self.T``."""
@@ -190,6 +219,17 @@ def _is_convex(v: NDArray[np.float64], f: NDArray[np.int64], hv: NDArray[np.floa
     vol = float(np.einsum("ij,ij->i", tri[:, 0], np.cross(tri[:, 1], tri[:, 2])).sum() / 6.0)
     gap = (h.volume - abs(vol)) / max(h.area, 1e-300)
     return bool(abs(gap) <= CONVEX_GAP and _closed(f))
+
+
+def _hull_faces(hv: NDArray[np.float64]) -> NDArray[np.int64] | None:
+    from scipy.spatial import ConvexHull, QhullError
+
+    if len(hv) < 4:
+        return None
+    try:
+        return np.asarray(ConvexHull(hv).simplices, dtype=np.int64)
+    except QhullError:
+        return None
 
 
 def _closed(f: NDArray[np.int64]) -> bool:

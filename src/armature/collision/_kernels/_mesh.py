@@ -19,12 +19,13 @@ import math
 import numpy as np
 from numba import njit
 
-from armature.collision._kernels._gjk import BOX, HULL, POINT, SEGMENT, gjk2
+from armature.collision._kernels._gjk import BOX, CYLINDER, HULL, POINT, SEGMENT, gjk2
 
-__all__ = ["mesh_distance"]
+__all__ = ["gap", "mesh_distance", "mesh_within"]
 
 _OPTS = {"cache": True, "boundscheck": False, "error_model": "numpy"}
 _MAX_GROUP = 16  # triangles per group at most (``_pack._GROUP``)
+_STACK = 512  # node pairs a tree search keeps waiting at most
 _INLINE = {"inline": "always", "boundscheck": False, "error_model": "numpy"}
 
 # an irrational-ish ray direction for parity: unlikely to graze an edge or a vertex
@@ -69,19 +70,24 @@ def _sph(b, i, x, y, z):
 
 
 @njit(**_INLINE)
-def _gap(x, sh_i, sh_f, W_sh, c_sh, sh_b, wx, wy, wz, r):
+def gap(x, sh_i, sh_f, W_sh, c_sh, sh_b, wx, wy, wz, r):
     """A lower bound of the distance from the sphere (w, r) (world) to shape x.
 
-    Exact for a box, a sphere or a capsule x (closed forms); x's bounding sphere otherwise.
+    Exact for a box, a cylinder, a sphere or a capsule x (closed forms, swept radius
+    included); x's bounding sphere otherwise.
     """
     kind = sh_i[x, 0]
-    if kind == BOX or kind <= SEGMENT:
+    if kind == BOX or kind == CYLINDER or kind <= SEGMENT:
         lx, ly, lz = _to_local(W_sh, x, wx, wy, wz)
         if kind == BOX:
             ex = max(abs(lx) - sh_f[x, 1], 0.0)
             ey = max(abs(ly) - sh_f[x, 2], 0.0)
             ez = max(abs(lz) - sh_f[x, 3], 0.0)
-            return math.sqrt(ex * ex + ey * ey + ez * ez) - r
+            return math.sqrt(ex * ex + ey * ey + ez * ez) - sh_f[x, 0] - r
+        if kind == CYLINDER:
+            er = max(math.sqrt(lx * lx + ly * ly) - sh_f[x, 1], 0.0)
+            ez = max(abs(lz) - sh_f[x, 2], 0.0)
+            return math.sqrt(er * er + ez * ez) - sh_f[x, 0] - r
         h = sh_f[x, 1] if kind == SEGMENT else 0.0
         ez = max(abs(lz) - h, 0.0)
         return math.sqrt(lx * lx + ly * ly + ez * ez) - sh_f[x, 0] - r
@@ -171,25 +177,30 @@ def _in_convex(x, sh_i, sh_f, W_sh, verts, px, py, pz, W, lam, wit):
 
 @njit(**_OPTS)
 def mesh_distance(m, x, sh_i, sh_f, W_sh, c_sh, sh_b, verts, tri_i, tri_f, tri_b, grp, grp_b,
-                  sh_m, margin, want_distance, bound, W, lam, wit):  # fmt: skip
+                  sh_m, margin, want_distance, bound, W, lam, wit, cv, sh_c, cv_w,
+                  covered):  # fmt: skip
     """Distance [m] between mesh shape m and shape x (convex or a mesh), exactly.
 
     Without ``want_distance`` it stops at the first triangle within ``margin`` (returning
     its distance) and otherwise returns a value above ``margin``. With it, triangles whose
     spheres are farther than ``bound`` (the best distance known elsewhere) are skipped, so
     the result is exact when below ``bound``. One inside the other is distance 0. The
-    witness points of the closest triangle are in ``wit``.
+    witness points of the closest triangle are in ``wit``. With ``covered``, groups and
+    triangles that reach no sphere of the other shape's cover are skipped (the covers
+    ``cv``, ``sh_c`` posed into ``cv_w``; see ``mesh_within``).
     """
     limit = margin if not want_distance else bound
     best = np.inf
     bw = np.empty(6)
     xm = sh_m[x, 1] > 0
+    xc = covered and sh_c[x, 1] > 0  # x's cover culls m's groups and triangles
     # x's bounding sphere in m's frame
     cx, cy, cz = _to_local(W_sh, m, c_sh[x, 0], c_sh[x, 1], c_sh[x, 2])
     rx = sh_b[x, 3]
     if xm:
         best = _mesh_mesh(m, x, tri_i, tri_f, tri_b, grp, grp_b, sh_m, W_sh, c_sh, sh_b, verts,
-                          margin, want_distance, limit, W, lam, wit)  # fmt: skip
+                          margin, want_distance, limit, W, lam, wit, cv, sh_c, cv_w,
+                          covered)  # fmt: skip
         for k in range(6):
             bw[k] = wit[k]
         if not want_distance and best <= margin:
@@ -198,13 +209,17 @@ def mesh_distance(m, x, sh_i, sh_f, W_sh, c_sh, sh_b, verts, tri_i, tri_f, tri_b
         if _sph(grp_b, g, cx, cy, cz) - rx > min(limit, best):
             continue
         gx, gy, gz = _to_world(W_sh, m, grp_b[g, 0], grp_b[g, 1], grp_b[g, 2])
-        if _gap(x, sh_i, sh_f, W_sh, c_sh, sh_b, gx, gy, gz, grp_b[g, 3]) > min(limit, best):
+        if gap(x, sh_i, sh_f, W_sh, c_sh, sh_b, gx, gy, gz, grp_b[g, 3]) > min(limit, best):
+            continue
+        if xc and not _near_cover(cv, sh_c, cv_w, x, gx, gy, gz, grp_b[g, 3] + limit):
             continue
         for t in range(grp[g, 0], grp[g, 0] + grp[g, 1]):
             if _sph(tri_b, t, cx, cy, cz) - rx > min(limit, best):
                 continue
             tx, ty, tz = _to_world(W_sh, m, tri_b[t, 0], tri_b[t, 1], tri_b[t, 2])
-            if _gap(x, sh_i, sh_f, W_sh, c_sh, sh_b, tx, ty, tz, tri_b[t, 3]) > min(limit, best):
+            if gap(x, sh_i, sh_f, W_sh, c_sh, sh_b, tx, ty, tz, tri_b[t, 3]) > min(limit, best):
+                continue
+            if xc and not _near_cover(cv, sh_c, cv_w, x, tx, ty, tz, tri_b[t, 3] + limit):
                 continue
             d = gjk2(tri_i, tri_f, t, W_sh, m, sh_i, sh_f, x, W_sh, x, verts, margin,
                      want_distance, W, lam, wit)  # fmt: skip
@@ -216,25 +231,144 @@ def mesh_distance(m, x, sh_i, sh_f, W_sh, c_sh, sh_b, verts, tri_i, tri_f, tri_b
                     bw[k] = wit[k]
     for k in range(6):
         wit[k] = bw[k]
-    if best > 0.0:
-        # surfaces apart: one may still hold the other
-        px, py, pz = _a_point(x, sh_i, W_sh, verts, tri_i, sh_m, grp)
-        inner = inside_mesh(m, W_sh, verts, tri_i, tri_b, grp, grp_b, sh_m, px, py, pz)
-        if not inner:
-            qx, qy, qz = _a_point(m, sh_i, W_sh, verts, tri_i, sh_m, grp)
-            if xm:
-                inner = inside_mesh(x, W_sh, verts, tri_i, tri_b, grp, grp_b, sh_m, qx, qy, qz)
-            else:
-                inner = _in_convex(x, sh_i, sh_f, W_sh, verts, qx, qy, qz, W, lam, wit)
-        if inner:
-            wit[0] = px
-            wit[1] = py
-            wit[2] = pz
-            wit[3] = px
-            wit[4] = py
-            wit[5] = pz
-            return 0.0
+    if best > 0.0 and _holds(m, x, sh_i, sh_f, W_sh, verts, tri_i, tri_b, grp, grp_b, sh_m, W,
+                             lam, wit):  # fmt: skip
+        return 0.0
     return best
+
+
+@njit(**_OPTS)
+def _holds(m, x, sh_i, sh_f, W_sh, verts, tri_i, tri_b, grp, grp_b, sh_m, W, lam, wit):
+    # surfaces apart: whether one still holds the other (a point of each inside the other);
+    # the point goes into both witnesses
+    xm = sh_m[x, 1] > 0
+    px, py, pz = _a_point(x, sh_i, W_sh, verts, tri_i, sh_m, grp)
+    inner = inside_mesh(m, W_sh, verts, tri_i, tri_b, grp, grp_b, sh_m, px, py, pz)
+    if not inner:
+        px, py, pz = _a_point(m, sh_i, W_sh, verts, tri_i, sh_m, grp)
+        if xm:
+            inner = inside_mesh(x, W_sh, verts, tri_i, tri_b, grp, grp_b, sh_m, px, py, pz)
+        else:
+            inner = _in_convex(x, sh_i, sh_f, W_sh, verts, px, py, pz, W, lam, wit)
+    if inner:
+        wit[0] = px
+        wit[1] = py
+        wit[2] = pz
+        wit[3] = px
+        wit[4] = py
+        wit[5] = pz
+    return inner
+
+
+@njit(**_INLINE)
+def _near_cover(cv, sh_c, cv_w, x, wx, wy, wz, r):
+    # whether the sphere (w, r) reaches a sphere of x's cover
+    for j in range(sh_c[x, 0], sh_c[x, 0] + sh_c[x, 1]):
+        dx = wx - cv_w[j, 0]
+        dy = wy - cv_w[j, 1]
+        dz = wz - cv_w[j, 2]
+        rr = r + cv[j, 3]
+        if dx * dx + dy * dy + dz * dz <= rr * rr:
+            return True
+    return False
+
+
+@njit(**_OPTS)
+def mesh_within(m, x, margin, sh_i, sh_f, W_sh, c_sh, sh_b, verts, tri_i, tri_f, tri_b, grp,
+                grp_b, sh_m, cv, sh_c, cv_w, nd_i, nd_b, sh_n, W, lam, wit):  # fmt: skip
+    """``mesh_distance(...) <= margin`` by the meshes' binary sphere trees and covers.
+
+    m is a mesh; x a convex shape or a mesh. The trees (``nd_i``, ``nd_b``, ``sh_n``) are
+    descended together; a node whose sphere is farther than margin from the other's node
+    (or, for a convex x, from x itself by its closed form, and from x's cover) holds no
+    contact. Leaves decide by their triangles (edge crossings, or GJK). Then, as
+    ``mesh_distance``, one shape inside the other counts as contact. x's cover, when it
+    has one, must be posed (``cv_w``; ``_scene``'s culls pose it).
+    """
+    A3 = np.empty((3, 3))
+    B3 = np.empty((3, 3))
+    stack = np.empty((_STACK, 2), dtype=np.int64)
+    xm = sh_n[x, 1] > 0
+    xc = sh_c[x, 1] > 0
+    stack[0, 0] = sh_n[m, 0]
+    stack[0, 1] = sh_n[x, 0]
+    n = 1
+    while n > 0:
+        n -= 1
+        a = stack[n, 0]
+        b = stack[n, 1]
+        ax, ay, az = _to_world(W_sh, m, nd_b[a, 0], nd_b[a, 1], nd_b[a, 2])
+        ra = nd_b[a, 3]
+        if not xm:
+            if gap(x, sh_i, sh_f, W_sh, c_sh, sh_b, ax, ay, az, ra) > margin:
+                continue
+            if xc and not _near_cover(cv, sh_c, cv_w, x, ax, ay, az, ra + margin):
+                continue
+            if nd_i[a, 2] >= 0:
+                if n + 2 > _STACK:
+                    return _fallback(m, x, margin, sh_i, sh_f, W_sh, c_sh, sh_b, verts, tri_i,
+                                     tri_f, tri_b, grp, grp_b, sh_m, cv, sh_c, cv_w, W, lam,
+                                     wit)  # fmt: skip
+                stack[n, 0] = a + 1
+                stack[n + 1, 0] = nd_i[a, 2]
+                n += 2
+                continue
+            for t in range(nd_i[a, 0], nd_i[a, 0] + nd_i[a, 1]):
+                d = gjk2(tri_i, tri_f, t, W_sh, m, sh_i, sh_f, x, W_sh, x, verts, margin, False,
+                         W, lam, wit)  # fmt: skip
+                if d <= margin:
+                    return True
+            continue
+        bx, by, bz = _to_world(W_sh, x, nd_b[b, 0], nd_b[b, 1], nd_b[b, 2])
+        rb = nd_b[b, 3]
+        dx = ax - bx
+        dy = ay - by
+        dz = az - bz
+        rr = ra + rb + margin
+        if dx * dx + dy * dy + dz * dz > rr * rr:
+            continue
+        leaf_a = nd_i[a, 2] < 0
+        leaf_b = nd_i[b, 2] < 0
+        if leaf_a and leaf_b:
+            for t in range(nd_i[a, 0], nd_i[a, 0] + nd_i[a, 1]):
+                for u in range(nd_i[b, 0], nd_i[b, 0] + nd_i[b, 1]):
+                    if margin == 0.0:
+                        c = _tri_tri(t, m, u, x, tri_i, W_sh, verts, A3, B3)
+                        if c == 1:
+                            return True
+                        if c == 0:
+                            continue
+                    d = gjk2(tri_i, tri_f, t, W_sh, m, tri_i, tri_f, u, W_sh, x, verts, margin,
+                             False, W, lam, wit)  # fmt: skip
+                    if d <= margin:
+                        return True
+            continue
+        if n + 2 > _STACK:
+            return _fallback(m, x, margin, sh_i, sh_f, W_sh, c_sh, sh_b, verts, tri_i, tri_f,
+                             tri_b, grp, grp_b, sh_m, cv, sh_c, cv_w, W, lam, wit)  # fmt: skip
+        if leaf_b or (not leaf_a and ra >= rb):
+            # descend the larger sphere
+            stack[n, 0] = a + 1
+            stack[n, 1] = b
+            stack[n + 1, 0] = nd_i[a, 2]
+            stack[n + 1, 1] = b
+        else:
+            stack[n, 0] = a
+            stack[n, 1] = b + 1
+            stack[n + 1, 0] = a
+            stack[n + 1, 1] = nd_i[b, 2]
+        n += 2
+    return _holds(m, x, sh_i, sh_f, W_sh, verts, tri_i, tri_b, grp, grp_b, sh_m, W, lam, wit)
+
+
+@njit(**_OPTS)
+def _fallback(m, x, margin, sh_i, sh_f, W_sh, c_sh, sh_b, verts, tri_i, tri_f, tri_b, grp,
+              grp_b, sh_m, cv, sh_c, cv_w, W, lam, wit):  # fmt: skip
+    # the trees' stack is full (never for the trees _pack builds): the group search decides
+    d = mesh_distance(m, x, sh_i, sh_f, W_sh, c_sh, sh_b, verts, tri_i, tri_f, tri_b, grp,
+                      grp_b, sh_m, margin, False, np.inf, W, lam, wit, cv, sh_c, cv_w,
+                      True)  # fmt: skip
+    return d <= margin
 
 
 @njit(**_INLINE)
@@ -273,10 +407,11 @@ def _seg_tri(px, py, pz, qx, qy, qz, A):
 
 
 @njit(**_OPTS)
-def _tri_tri(t, m, u, x, tri_i, W_sh, verts):
-    """1: triangles t (of m) and u (of x) touch; 0: they do not; -1: coplanar, undecided."""
-    A = np.empty((3, 3))
-    B = np.empty((3, 3))
+def _tri_tri(t, m, u, x, tri_i, W_sh, verts, A, B):
+    """1: triangles t (of m) and u (of x) touch; 0: they do not; -1: coplanar, undecided.
+
+    A, B (3, 3) are work arrays (the triangles' world corners).
+    """
     a0 = tri_i[t, 1]
     b0 = tri_i[u, 1]
     for k in range(3):
@@ -292,12 +427,36 @@ def _tri_tri(t, m, u, x, tri_i, W_sh, verts):
     if nn <= 1e-300:
         return -1
     flat = True
+    above = 0
+    below = 0
     for k in range(3):
         dist = nx * (B[k, 0] - A[0, 0]) + ny * (B[k, 1] - A[0, 1]) + nz * (B[k, 2] - A[0, 2])
         if abs(dist) > 1e-12 * nn:
             flat = False
+            if dist > 0.0:
+                above += 1
+            else:
+                below += 1
     if flat:
         return -1
+    if above == 3 or below == 3:
+        return 0  # B wholly on one side of A's plane: no edge of either crosses the other
+    # and A against B's plane, likewise
+    mx = (B[1, 1] - B[0, 1]) * (B[2, 2] - B[0, 2]) - (B[1, 2] - B[0, 2]) * (B[2, 1] - B[0, 1])
+    my = (B[1, 2] - B[0, 2]) * (B[2, 0] - B[0, 0]) - (B[1, 0] - B[0, 0]) * (B[2, 2] - B[0, 2])
+    mz = (B[1, 0] - B[0, 0]) * (B[2, 1] - B[0, 1]) - (B[1, 1] - B[0, 1]) * (B[2, 0] - B[0, 0])
+    mm = math.sqrt(mx * mx + my * my + mz * mz)
+    if mm > 1e-300:
+        above = 0
+        below = 0
+        for k in range(3):
+            dist = mx * (A[k, 0] - B[0, 0]) + my * (A[k, 1] - B[0, 1]) + mz * (A[k, 2] - B[0, 2])
+            if dist > 1e-12 * mm:
+                above += 1
+            elif dist < -1e-12 * mm:
+                below += 1
+        if above == 3 or below == 3:
+            return 0
     for k in range(3):
         j = (k + 1) % 3
         if _seg_tri(B[k, 0], B[k, 1], B[k, 2], B[j, 0], B[j, 1], B[j, 2], A):
@@ -309,11 +468,13 @@ def _tri_tri(t, m, u, x, tri_i, W_sh, verts):
 
 @njit(**_OPTS)
 def _mesh_mesh(m, x, tri_i, tri_f, tri_b, grp, grp_b, sh_m, W_sh, c_sh, sh_b, verts, margin,
-               want_distance, limit, W, lam, wit):  # fmt: skip
+               want_distance, limit, W, lam, wit, cv, sh_c, cv_w, covered):  # fmt: skip
     # surface distance of two meshes: the groups of each near the other's bounding sphere,
     # then group pairs, then triangle pairs, culled by spheres
     best = np.inf
     bw = np.empty(6)
+    xc = covered and sh_c[x, 1] > 0  # each shape's groups and triangles culled by the other's
+    mc = covered and sh_c[m, 1] > 0
     g0, ng = sh_m[m, 0], sh_m[m, 1]
     h0, nh = sh_m[x, 0], sh_m[x, 1]
     hc = np.empty((nh, 3))  # x's groups near m, their centres in the world
@@ -326,12 +487,17 @@ def _mesh_mesh(m, x, tri_i, tri_f, tri_b, grp, grp_b, sh_m, W_sh, c_sh, sh_b, ve
         dz = wz - c_sh[m, 2]
         if math.sqrt(dx * dx + dy * dy + dz * dz) - grp_b[h0 + h, 3] - sh_b[m, 3] > limit:
             continue
+        if mc and not _near_cover(cv, sh_c, cv_w, m, wx, wy, wz, grp_b[h0 + h, 3] + limit):
+            continue
         hc[n_h, 0] = wx
         hc[n_h, 1] = wy
         hc[n_h, 2] = wz
         hi[n_h] = h
         n_h += 1
     uc = np.empty((_MAX_GROUP, 3))
+    u_ok = np.empty(_MAX_GROUP, dtype=np.bool_)
+    A3 = np.empty((3, 3))
+    B3 = np.empty((3, 3))
     for g in range(g0, g0 + ng):
         gx, gy, gz = _to_world(W_sh, m, grp_b[g, 0], grp_b[g, 1], grp_b[g, 2])
         rg = grp_b[g, 3]
@@ -339,6 +505,8 @@ def _mesh_mesh(m, x, tri_i, tri_f, tri_b, grp, grp_b, sh_m, W_sh, c_sh, sh_b, ve
         ey = gy - c_sh[x, 1]
         ez = gz - c_sh[x, 2]
         if math.sqrt(ex * ex + ey * ey + ez * ez) - rg - sh_b[x, 3] > min(limit, best):
+            continue
+        if xc and not _near_cover(cv, sh_c, cv_w, x, gx, gy, gz, rg + limit):
             continue
         for j in range(n_h):
             h = hi[j]
@@ -352,15 +520,21 @@ def _mesh_mesh(m, x, tri_i, tri_f, tri_b, grp, grp_b, sh_m, W_sh, c_sh, sh_b, ve
             for k in range(nu):
                 ux, uy, uz = tri_b[u0 + k, 0], tri_b[u0 + k, 1], tri_b[u0 + k, 2]
                 uc[k, 0], uc[k, 1], uc[k, 2] = _to_world(W_sh, x, ux, uy, uz)
+                u_ok[k] = not mc or _near_cover(cv, sh_c, cv_w, m, uc[k, 0], uc[k, 1],
+                                                uc[k, 2], tri_b[u0 + k, 3] + limit)  # fmt: skip
             for t in range(grp[g, 0], grp[g, 0] + grp[g, 1]):
                 tx, ty, tz = _to_world(W_sh, m, tri_b[t, 0], tri_b[t, 1], tri_b[t, 2])
                 rt = tri_b[t, 3]
+                if xc and not _near_cover(cv, sh_c, cv_w, x, tx, ty, tz, rt + limit):
+                    continue
                 ex = tx - hc[j, 0]
                 ey = ty - hc[j, 1]
                 ez = tz - hc[j, 2]
                 if math.sqrt(ex * ex + ey * ey + ez * ez) - rt - rh > min(limit, best):
                     continue
                 for k in range(nu):
+                    if not u_ok[k]:
+                        continue
                     fx = tx - uc[k, 0]
                     fy = ty - uc[k, 1]
                     fz = tz - uc[k, 2]
@@ -370,7 +544,7 @@ def _mesh_mesh(m, x, tri_i, tri_f, tri_b, grp, grp_b, sh_m, W_sh, c_sh, sh_b, ve
                     if not want_distance and margin == 0.0:
                         # contact only: two triangles touch iff an edge of one crosses the
                         # other (or they are coplanar: GJK below decides those)
-                        c = _tri_tri(t, m, u, x, tri_i, W_sh, verts)
+                        c = _tri_tri(t, m, u, x, tri_i, W_sh, verts, A3, B3)
                         if c == 1:
                             return 0.0
                         if c == 0:

@@ -28,14 +28,14 @@ REACHED = 2
 
 
 @njit(**_OPTS)
-def valid(S, q, margin, maybe, hit):
+def valid(S, q, margin, hit):
     """True when configuration q is free of contact within ``margin`` [m]."""
     pose_robot(S, q)
-    return check(S, margin, maybe, hit) == FREE
+    return check(S, margin, hit) == FREE
 
 
 @njit(**_OPTS)
-def edge_free(S, qa, qb, margin, resolution, maybe, hit, q, counter):
+def edge_free(S, qa, qb, margin, resolution, hit, q, counter):
     """Whether the straight joint-space edge qa -> qb (ends excluded) is free.
 
     Checked at ``n = ceil(max |qb - qa| / resolution)`` steps, in bisection order (the
@@ -62,7 +62,7 @@ def edge_free(S, qa, qb, margin, resolution, maybe, hit, q, counter):
                 for j in range(dof):
                     q[j] = qa[j] + s * (qb[j] - qa[j])
                 counter[0] += 1
-                if counter[0] > counter[1] or not valid(S, q, margin, maybe, hit):
+                if counter[0] > counter[1] or not valid(S, q, margin, hit):
                     return False
             k += half
         step = half
@@ -85,7 +85,7 @@ def _nearest(nodes, n, q):
 
 
 @njit(**_OPTS)
-def _extend(S, tree, parent, count, t, target, rng_step, margin, resolution, maybe, hit,
+def _extend(S, tree, parent, count, t, target, rng_step, margin, resolution, hit,
             q_new, q_tmp, counter):  # fmt: skip
     # one step of tree t toward target: TRAPPED, ADVANCED or REACHED (q_new is added)
     n = count[t]
@@ -103,9 +103,9 @@ def _extend(S, tree, parent, count, t, target, rng_step, margin, resolution, may
     for j in range(target.shape[0]):
         q_new[j] = near[j] + s * (target[j] - near[j])
     counter[0] += 1
-    if not valid(S, q_new, margin, maybe, hit):
+    if not valid(S, q_new, margin, hit):
         return TRAPPED
-    if not edge_free(S, near, q_new, margin, resolution, maybe, hit, q_tmp, counter):
+    if not edge_free(S, near, q_new, margin, resolution, hit, q_tmp, counter):
         return TRAPPED
     for j in range(target.shape[0]):
         tree[t, n, j] = q_new[j]
@@ -146,7 +146,6 @@ def rrt_connect(S, lo, hi, rng_step, margin, resolution, iterations, rng, tree, 
     q_new = np.empty(dof)
     q_tmp = np.empty(dof)
     target = np.empty(dof)
-    maybe = np.empty((1, 3), dtype=np.int64)
     hit = np.empty(3, dtype=np.int64)
     for _ in range(iterations):
         saved = (count[0], count[1], rng[0])
@@ -154,8 +153,8 @@ def rrt_connect(S, lo, hi, rng_step, margin, resolution, iterations, rng, tree, 
         b = 1 - a
         for j in range(dof):
             q_rand[j] = lo[j] + _uniform(rng) * (hi[j] - lo[j])
-        r = _extend(S, tree, parent, count, a, q_rand, rng_step, margin, resolution, maybe,
-                    hit, q_new, q_tmp, counter)  # fmt: skip
+        r = _extend(S, tree, parent, count, a, q_rand, rng_step, margin, resolution, hit,
+                    q_new, q_tmp, counter)  # fmt: skip
         if r != TRAPPED and counter[0] <= counter[1]:
             # connect: grow the other tree toward the new node until it arrives or is stuck
             budget = counter[0] + max_checks
@@ -163,7 +162,7 @@ def rrt_connect(S, lo, hi, rng_step, margin, resolution, iterations, rng, tree, 
                 target[j] = q_new[j]
             while True:
                 r = _extend(S, tree, parent, count, b, target, rng_step, margin, resolution,
-                            maybe, hit, q_new, q_tmp, counter)  # fmt: skip
+                            hit, q_new, q_tmp, counter)  # fmt: skip
                 if r != ADVANCED or counter[0] >= budget or counter[0] > counter[1]:
                     break
         if counter[0] > counter[1]:
@@ -216,7 +215,6 @@ def shortcut(S, path, n, attempts, rng, margin, resolution, counter, misses, gre
     p1 = np.empty(dof)
     p2 = np.empty(dof)
     cum = np.empty(path.shape[0])
-    maybe = np.empty((1, 3), dtype=np.int64)
     hit = np.empty(3, dtype=np.int64)
     for _ in range(attempts):
         if n < 3 or n + 1 > path.shape[0] or misses[0] >= _PATIENCE:
@@ -241,7 +239,7 @@ def shortcut(S, path, n, attempts, rng, margin, resolution, counter, misses, gre
         k = _point_at(path, n, cum, t2, p2)
         if k <= i:
             continue
-        if not edge_free(S, p1, p2, margin, resolution, maybe, hit, q_tmp, counter):
+        if not edge_free(S, p1, p2, margin, resolution, hit, q_tmp, counter):
             if counter[0] > counter[1]:
                 rng[0] = saved
                 misses[0] -= 1
@@ -251,11 +249,11 @@ def shortcut(S, path, n, attempts, rng, margin, resolution, counter, misses, gre
         # the new waypoints and the pieces of the old edges they cut are checked too, at
         # the sampling a later check of this path uses (the old edges were sampled elsewhere)
         counter[0] += 2
-        if not (valid(S, p1, margin, maybe, hit) and valid(S, p2, margin, maybe, hit)):
+        if not (valid(S, p1, margin, hit) and valid(S, p2, margin, hit)):
             continue
         if not (
-            edge_free(S, path[i], p1, margin, resolution, maybe, hit, q_tmp, counter)
-            and edge_free(S, p2, path[k + 1], margin, resolution, maybe, hit, q_tmp, counter)
+            edge_free(S, path[i], p1, margin, resolution, hit, q_tmp, counter)
+            and edge_free(S, p2, path[k + 1], margin, resolution, hit, q_tmp, counter)
         ):
             if counter[0] > counter[1]:
                 rng[0] = saved
@@ -284,7 +282,7 @@ def shortcut(S, path, n, attempts, rng, margin, resolution, counter, misses, gre
     while i < n - 1:
         k = n - 1
         while k > i + 1:
-            if edge_free(S, path[i], path[k], margin, resolution, maybe, hit, q_tmp, counter):
+            if edge_free(S, path[i], path[k], margin, resolution, hit, q_tmp, counter):
                 break
             k -= 1
         path[out] = path[i]

@@ -16,8 +16,13 @@ A packed scene (built by :mod:`armature.collision._pack`) is a handful of arrays
 Poses are written into caller-allocated work arrays (``frames``, ``W_sh``, ``c_sh``,
 ``c_ob``); world objects' poses are written once by :func:`pose_world`.
 
-Status codes: ``FREE`` 0, ``HIT`` 1; ``MAYBE`` 2 is no longer returned (non-convex meshes
-are decided here, by their triangles: ``_mesh``).
+Covers (see :mod:`armature.collision._cover`): ``cv`` (C, 4) spheres in their object's
+frame holding a hull or a mesh, ``sh_c`` (S, 2) int ``(first, count)`` per shape; ``cv_w``
+(C, 3) their world centres, posed by a check when it first needs them (``cv_t`` (S,) the
+stamp ``tick`` of the check that posed them).
+
+Status codes: ``FREE`` 0, ``HIT`` 1 (non-convex meshes are decided here, by their
+triangles: ``_mesh``).
 """
 
 import math
@@ -26,12 +31,11 @@ import numpy as np
 from numba import njit
 
 from armature.collision._kernels._gjk import BOX, HULL, SEGMENT, gjk
-from armature.collision._kernels._mesh import mesh_distance
+from armature.collision._kernels._mesh import gap, mesh_distance, mesh_within
 
 __all__ = [
     "FREE",
     "HIT",
-    "MAYBE",
     "check",
     "check_batch",
     "distances",
@@ -41,7 +45,6 @@ __all__ = [
 
 FREE = 0
 HIT = 1
-MAYBE = 2
 
 _OPTS = {"cache": True, "boundscheck": False, "error_model": "numpy"}
 _INLINE = {"inline": "always", "boundscheck": False, "error_model": "numpy"}  # see _gjk
@@ -117,10 +120,64 @@ def _centre(T, i, bs, j, out, k):
         )
 
 
+@njit(**_INLINE)
+def _pose_cover(s, o, t, W_ob, cv, sh_c, cv_w, cv_t):
+    # the world centres of shape s's cover (object o), once per check
+    if cv_t[s] == t:
+        return
+    cv_t[s] = t
+    for i in range(sh_c[s, 0], sh_c[s, 0] + sh_c[s, 1]):
+        for a in range(3):
+            cv_w[i, a] = (W_ob[o, a, 0] * cv[i, 0] + W_ob[o, a, 1] * cv[i, 1]
+                          + W_ob[o, a, 2] * cv[i, 2] + W_ob[o, a, 3])  # fmt: skip
+
+
+@njit(**_INLINE)
+def _cover_apart(sa, oa, sb, ob, margin, t, sh_i, sh_f, W_ob, W_sh, c_sh, sh_b, cv, sh_c,
+                 cv_w, cv_t):  # fmt: skip
+    """True when shapes sa and sb are farther apart than margin, by their covers.
+
+    Conservative (a cover holds its shape): False says nothing. A shape without a cover
+    (a primitive) counts by its exact closed form (``_mesh.gap``), else its bounding sphere.
+    """
+    na = sh_c[sa, 1]
+    nb = sh_c[sb, 1]
+    if na > 0:
+        _pose_cover(sa, oa, t, W_ob, cv, sh_c, cv_w, cv_t)
+    if nb > 0:
+        _pose_cover(sb, ob, t, W_ob, cv, sh_c, cv_w, cv_t)
+    if na == 0 or nb == 0:
+        c, x = (sa, sb) if na > 0 else (sb, sa)
+        for i in range(sh_c[c, 0], sh_c[c, 0] + sh_c[c, 1]):
+            if gap(x, sh_i, sh_f, W_sh, c_sh, sh_b, cv_w[i, 0], cv_w[i, 1], cv_w[i, 2],
+                   cv[i, 3]) <= margin:  # fmt: skip
+                return False
+        return True
+    rb = sh_b[sb, 3]
+    for i in range(sh_c[sa, 0], sh_c[sa, 0] + sh_c[sa, 1]):
+        ri = cv[i, 3] + margin
+        dx = cv_w[i, 0] - c_sh[sb, 0]
+        dy = cv_w[i, 1] - c_sh[sb, 1]
+        dz = cv_w[i, 2] - c_sh[sb, 2]
+        r = ri + rb
+        if dx * dx + dy * dy + dz * dz > r * r:
+            continue  # sphere i is clear of b's bounding sphere
+        for j in range(sh_c[sb, 0], sh_c[sb, 0] + sh_c[sb, 1]):
+            dx = cv_w[i, 0] - cv_w[j, 0]
+            dy = cv_w[i, 1] - cv_w[j, 1]
+            dz = cv_w[i, 2] - cv_w[j, 2]
+            r = ri + cv[j, 3]
+            if dx * dx + dy * dy + dz * dz <= r * r:
+                return False
+    return True
+
+
 # the packed scene, as one tuple argument (see Pack.kernel_args):
 # (tree_p, tree_T, tree_c, tree_a, qidx, mult, offset, T_wr, ob_i, ob_b, sh_i, sh_f, sh_T,
 #  sh_b, sh_x, px_i, px_f, px_T, verts, pairs, n_robot, frames, W_ob, W_sh, W_px, c_sh, c_ob,
-#  tri_i, tri_f, tri_b, grp, grp_b, sh_m)  -- the last six: the meshes' triangles (see _mesh)
+#  tri_i, tri_f, tri_b, grp, grp_b, sh_m,  -- the meshes' triangles (see _mesh)
+#  cv, sh_c, cv_w, cv_t, tick,  -- the sphere covers
+#  nd_i, nd_b, sh_n)  -- the meshes' binary sphere trees
 
 
 @njit(**_OPTS)
@@ -128,7 +185,7 @@ def pose_robot(S, q):
     """World poses of the robot's objects (the first ``n_robot``), shapes and proxies."""
     (tree_p, tree_T, tree_c, tree_a, qidx, mult, offset, T_wr, ob_i, ob_b, _, _, sh_T, sh_b,
      _, _, _, px_T, _, _, n_robot, frames, W_ob, W_sh, W_px, c_sh, c_ob, _, _, _, _, _,
-     _) = S  # fmt: skip
+     _, _, _, _, _, _, _, _, _) = S  # fmt: skip
     if tree_p.shape[0]:
         _tree_fk(tree_p, tree_T, tree_c, tree_a, qidx, mult, offset, q, frames)
     for o in range(n_robot):
@@ -180,15 +237,19 @@ def _box_apart(Ik, F, T, a, b, margin):
 
 
 @njit(**_OPTS)
-def check(S, margin, maybe, hit):
+def check(S, margin, hit):
     """Whether any checked pair is within ``margin`` [m] at the posed configuration.
 
     Returns ``FREE`` or ``HIT`` (``hit`` = (pair, shape a, shape b) of the first contact).
-    A non-convex mesh is decided by its triangles (:mod:`._mesh`) where its hull is within
-    the margin. ``maybe`` is unused (kept for the callers' signature).
+    Pairs are culled by bounding spheres, then by the hulls' and meshes' sphere covers
+    (conservative: a pair they call apart is apart), then decided by GJK; a non-convex mesh
+    by its triangles (:mod:`._mesh`) where its hull is within the margin.
     """
     (_, _, _, _, _, _, _, _, ob_i, ob_b, sh_i, sh_f, _, sh_b, sh_x, px_i, px_f, _, verts,
-     pairs, _, _, _, W_sh, W_px, c_sh, c_ob, tri_i, tri_f, tri_b, grp, grp_b, sh_m) = S  # fmt: skip
+     pairs, _, _, W_ob, W_sh, W_px, c_sh, c_ob, tri_i, tri_f, tri_b, grp, grp_b, sh_m, cv, sh_c,
+     cv_w, cv_t, tick, _, _, _) = S  # fmt: skip
+    tick[0] += 1  # the covers posed by an earlier check are stale
+    t = tick[0]
     W = np.empty((12, 9))
     lam = np.empty(10)
     wit = np.empty(6)
@@ -208,7 +269,14 @@ def check(S, margin, maybe, hit):
                     px_i, px_f, W_px, sb, sa, margin
                 ):
                     continue
-                if sh_i[sa, 0] == HULL or sh_i[sb, 0] == HULL:
+                mesh = sh_x[sa] != 0 or sh_x[sb] != 0
+                if mesh and (sh_c[sa, 1] > 0 or sh_c[sb, 1] > 0):
+                    # a non-convex mesh's sphere cover (tighter than its hull): every sphere
+                    # apart, the pair is apart; else the triangles decide, below
+                    if _cover_apart(sa, oa, sb, ob, margin, t, sh_i, sh_f, W_ob, W_sh, c_sh,
+                                    sh_b, cv, sh_c, cv_w, cv_t):  # fmt: skip
+                        continue
+                elif sh_i[sa, 0] == HULL or sh_i[sb, 0] == HULL:
                     d = gjk(px_i, px_f, W_px, sa, px_i, px_f, W_px, sb, verts, margin, False, W,
                             lam, wit)  # fmt: skip
                     if d > margin:
@@ -252,21 +320,27 @@ def check(S, margin, maybe, hit):
 def _mesh_within(S, sa, sb, margin, W, lam, wit):
     # whether the pair with a non-convex mesh is within margin, by the triangles
     (_, _, _, _, _, _, _, _, _, _, sh_i, sh_f, _, sh_b, sh_x, _, _, _, verts, _, _, _, _, W_sh,
-     _, c_sh, _, tri_i, tri_f, tri_b, grp, grp_b, sh_m) = S  # fmt: skip
+     _, c_sh, _, tri_i, tri_f, tri_b, grp, grp_b, sh_m, cv, sh_c, cv_w, _, _, nd_i, nd_b,
+     sh_n) = S  # fmt: skip
     m, x = (sa, sb) if sh_x[sa] != 0 else (sb, sa)
+    if sh_c[m, 1] > 0 and (sh_m[x, 1] == 0 or sh_c[x, 1] > 0):
+        # the triangles near the overlap of the two covers (posed by this check's culls)
+        return mesh_within(m, x, margin, sh_i, sh_f, W_sh, c_sh, sh_b, verts, tri_i, tri_f,
+                           tri_b, grp, grp_b, sh_m, cv, sh_c, cv_w, nd_i, nd_b, sh_n, W, lam,
+                           wit)  # fmt: skip
     d = mesh_distance(m, x, sh_i, sh_f, W_sh, c_sh, sh_b, verts, tri_i, tri_f, tri_b, grp,
-                      grp_b, sh_m, margin, False, np.inf, W, lam, wit)  # fmt: skip
+                      grp_b, sh_m, margin, False, np.inf, W, lam, wit, cv, sh_c, cv_w,
+                      False)  # fmt: skip
     return d <= margin
 
 
 @njit(**_OPTS)
 def check_batch(S, Q, margin, status):
     """:func:`check` of every row of Q (N, dof) into status (N,)."""
-    maybe = np.empty((1, 3), dtype=np.int64)
     hit = np.empty(3, dtype=np.int64)
     for k in range(Q.shape[0]):
         pose_robot(S, Q[k])
-        status[k] = check(S, margin, maybe, hit)
+        status[k] = check(S, margin, hit)
 
 
 @njit(**_OPTS)
@@ -280,7 +354,8 @@ def distances(S, cutoff, out, wit):
     a lower bound above it (its hull's, or the triangles' spheres').
     """
     (_, _, _, _, _, _, _, _, ob_i, ob_b, sh_i, sh_f, _, sh_b, sh_x, _, _, _, verts, pairs, _,
-     _, _, W_sh, _, c_sh, c_ob, tri_i, tri_f, tri_b, grp, grp_b, sh_m) = S  # fmt: skip
+     _, _, W_sh, _, c_sh, c_ob, tri_i, tri_f, tri_b, grp, grp_b, sh_m, cv, sh_c, cv_w, _,
+     _, _, _, _) = S  # fmt: skip
     W = np.empty((12, 9))
     lam = np.empty(10)
     w6 = np.empty(6)
@@ -301,7 +376,7 @@ def distances(S, cutoff, out, wit):
                     m, x = (sa, sb) if sh_x[sa] != 0 else (sb, sa)
                     d = mesh_distance(m, x, sh_i, sh_f, W_sh, c_sh, sh_b, verts, tri_i, tri_f,
                                       tri_b, grp, grp_b, sh_m, 0.0, True, cutoff, W, lam,
-                                      w6)  # fmt: skip
+                                      w6, cv, sh_c, cv_w, False)  # fmt: skip
                     if m != sa:  # witness points in the pair's order
                         for k in range(3):
                             w6[k], w6[k + 3] = w6[k + 3], w6[k]
@@ -326,7 +401,8 @@ def min_distance(S, row, wit):
     its witness points; returns ``inf`` when nothing is checked.
     """
     (_, _, _, _, _, _, _, _, ob_i, ob_b, sh_i, sh_f, _, sh_b, sh_x, _, _, _, verts, pairs, _,
-     _, _, W_sh, _, c_sh, c_ob, tri_i, tri_f, tri_b, grp, grp_b, sh_m) = S  # fmt: skip
+     _, _, W_sh, _, c_sh, c_ob, tri_i, tri_f, tri_b, grp, grp_b, sh_m, cv, sh_c, cv_w, _,
+     _, _, _, _) = S  # fmt: skip
     W = np.empty((12, 9))
     lam = np.empty(10)
     w6 = np.empty(6)
@@ -360,7 +436,8 @@ def min_distance(S, row, wit):
             break
         m, x = (sa, sb) if sh_x[sa] != 0 else (sb, sa)
         d = mesh_distance(m, x, sh_i, sh_f, W_sh, c_sh, sh_b, verts, tri_i, tri_f, tri_b, grp,
-                          grp_b, sh_m, 0.0, True, best, W, lam, w6)  # fmt: skip
+                          grp_b, sh_m, 0.0, True, best, W, lam, w6, cv, sh_c, cv_w,
+                          False)  # fmt: skip
         if d < best:
             best = d
             row[0] = p

@@ -1,0 +1,154 @@
+"""Conservative sphere covers of convex hulls and meshes: a broad phase that never misses.
+
+A cover is a few spheres whose union holds the whole shape (its solid, not only its
+surface). When every sphere of a shape's cover is farther than the margin from the other
+shape, the pair is apart by more than the margin, exactly: no GJK, no triangles.
+
+Construction (once, when a scene is packed): the shape's points are put in their
+principal frame; the box around them is split in two, again and again (the piece whose
+sphere is largest, along its widest extent), and each piece's sphere holds the solid's
+part inside that box. That part is a polyhedron whose corners are (i) vertices of the
+solid inside the box, (ii) crossings of the solid's edges with the box's faces, (iii)
+crossings of the solid's faces with the box's edges, and (iv) corners of the box inside
+the solid; a sphere holding all of them holds their convex hull, hence the part. For (iv)
+"inside the convex hull" is used (a superset for a non-convex mesh: still conservative).
+"""
+
+from __future__ import annotations
+
+import heapq
+
+import numpy as np
+from numpy.typing import NDArray
+
+__all__ = ["cover"]
+
+# box edges: (axis along the edge, the other two axes)
+_OTHER = ((1, 2), (0, 2), (0, 1))
+
+
+def _bounding_sphere(P: NDArray[np.float64]) -> tuple[NDArray[np.float64], float]:
+    """A small sphere holding every point of P (n, 3): Badoiu-Clarkson from the box centre."""
+    c = 0.5 * (P.min(axis=0) + P.max(axis=0))
+    for i in range(1, 40):
+        far = P[np.argmax(np.einsum("ij,ij->i", P - c, P - c))]
+        c = c + (far - c) / (i + 1)
+    r = float(np.sqrt(np.einsum("ij,ij->i", P - c, P - c).max()))
+    return c, r
+
+
+def _piece_points(
+    V: NDArray[np.float64],
+    E: NDArray[np.float64],
+    T: NDArray[np.float64],
+    planes: NDArray[np.float64],
+    lo: NDArray[np.float64],
+    hi: NDArray[np.float64],
+    eps: float,
+) -> NDArray[np.float64]:
+    """Points whose convex hull holds the solid's part inside the box [lo, hi].
+
+    V (n, 3) vertices, E (m, 2, 3) edges, T (f, 3, 3) faces of the solid's boundary;
+    ``planes`` (k, 4) the convex hull's facets ``n . x + d <= 0`` inside.
+    """
+    lo_e, hi_e = lo - eps, hi + eps
+    out = [V[np.all((V >= lo_e) & (V <= hi_e), axis=1)]]
+    a, b = E[:, 0], E[:, 1]
+    d = b - a
+    for k in range(3):
+        dk = d[:, k]
+        ok = np.abs(dk) > 1e-300
+        for c in (lo[k], hi[k]):
+            t = np.where(ok, (c - a[:, k]) / np.where(ok, dk, 1.0), -1.0)
+            sel = (t >= 0.0) & (t <= 1.0)
+            p = a[sel] + t[sel, None] * d[sel]
+            p[:, k] = c
+            out.append(p[np.all((p >= lo_e) & (p <= hi_e), axis=1)])
+    # the box's 12 edges against the faces (2D barycentric test in the edge's cross-section)
+    A, B, C = T[:, 0], T[:, 1], T[:, 2]
+    for k in range(3):
+        j, m = _OTHER[k]
+        u1, v1 = B[:, j] - A[:, j], B[:, m] - A[:, m]
+        u2, v2 = C[:, j] - A[:, j], C[:, m] - A[:, m]
+        det = u1 * v2 - u2 * v1
+        ok = np.abs(det) > 1e-300
+        inv = np.where(ok, 1.0 / np.where(ok, det, 1.0), 0.0)
+        for cj in (lo[j], hi[j]):
+            for cm in (lo[m], hi[m]):
+                pj, pm = cj - A[:, j], cm - A[:, m]
+                s = (pj * v2 - pm * u2) * inv
+                t = (pm * u1 - pj * v1) * inv
+                sel = ok & (s >= -1e-12) & (t >= -1e-12) & (s + t <= 1 + 1e-12)
+                z = A[sel, k] + s[sel] * (B[sel, k] - A[sel, k]) + t[sel] * (C[sel, k] - A[sel, k])
+                z = z[(z >= lo_e[k]) & (z <= hi_e[k])]
+                p = np.empty((len(z), 3))
+                p[:, k] = z
+                p[:, j] = cj
+                p[:, m] = cm
+                out.append(p)
+    corners = np.array([[x, y, z] for x in (lo[0], hi[0]) for y in (lo[1], hi[1])
+                        for z in (lo[2], hi[2])])  # fmt: skip
+    inside = np.all(corners @ planes[:, :3].T + planes[:, 3] <= eps, axis=1)
+    out.append(corners[inside])
+    return np.concatenate(out)
+
+
+def cover(
+    vertices: NDArray[np.float64],
+    faces: NDArray[np.int64],
+    hull: NDArray[np.float64],
+    count: int = 16,
+) -> NDArray[np.float64] | None:
+    """Spheres (K, 4) ``(centre, radius)`` whose union holds the closed solid (vertices, faces).
+
+    ``hull`` (H, 3) are the solid's convex hull vertices. For a convex shape pass the
+    hull's own triangles as the faces. ``None`` when the solid is flat (no hull).
+    """
+    from scipy.spatial import ConvexHull, QhullError
+
+    try:
+        H = ConvexHull(hull)
+    except (QhullError, ValueError):
+        return None
+    mean = hull.mean(axis=0)
+    _, _, Rt = np.linalg.svd(hull - mean, full_matrices=False)
+    R = Rt.T  # principal axes as columns: x_local = (x - mean) @ R
+    V = (vertices - mean) @ R
+    T = V[faces]
+    E = np.concatenate([T[:, [0, 1]], T[:, [1, 2]], T[:, [2, 0]]])
+    n_loc = H.equations[:, :3] @ R
+    planes = np.hstack([n_loc, (H.equations[:, 3] + H.equations[:, :3] @ mean)[:, None]])
+    Hl = (hull - mean) @ R
+    scale = float(np.abs(Hl).max())
+    eps = 1e-9 * scale + 1e-12
+    lo0, hi0 = Hl.min(axis=0) - eps, Hl.max(axis=0) + eps
+
+    def piece(lo, hi):
+        P = _piece_points(V, E, T, planes, lo, hi, eps)
+        if len(P) == 0:
+            return None
+        c, r = _bounding_sphere(P)
+        return (-r, id(P), lo, hi, P, c)
+
+    first = piece(lo0, hi0)
+    if first is None:
+        return None
+    heap = [first]
+    while len(heap) < count:
+        negr, _, lo, hi, P, c = heapq.heappop(heap)
+        ext = P.max(axis=0) - P.min(axis=0)
+        k = int(np.argmax(ext))
+        if ext[k] <= 4 * eps:
+            heapq.heappush(heap, (negr, id(P), lo, hi, P, c))
+            break
+        cut = 0.5 * (P[:, k].min() + P[:, k].max())
+        hi_a, lo_b = hi.copy(), lo.copy()
+        hi_a[k] = cut
+        lo_b[k] = cut
+        for child in (piece(lo, hi_a), piece(lo_b, hi)):
+            if child is not None:
+                heapq.heappush(heap, child)
+    out = np.array([(*(c @ R.T + mean), -negr) for negr, _, _, _, _, c in heap])
+    # a hair more than the exact radius: the spheres decide "apart", round-off must not
+    out[:, 3] = out[:, 3] * (1 + 1e-9) + 1e-12 + 1e-9 * scale
+    return np.ascontiguousarray(out)

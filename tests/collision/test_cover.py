@@ -1,0 +1,204 @@
+"""The fast paths of the checks change no answer: sphere covers, split triangles, trees.
+
+* a cover holds its shape: every point of the solid (surface samples, and points inside
+  it by an independent winding number) lies in one of its spheres;
+* splitting a non-convex mesh's long triangles keeps its surface (same area, every piece
+  inside a triangle of the original);
+* each node sphere of a mesh's tree holds its triangles;
+* checks with the covers and trees answer as the checks without them (which search every
+  triangle group), at random configurations and at configurations bisected to within
+  1e-4 rad of a contact, at margin 0 and at a margin.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+import pytest
+from hypothesis import assume, given, settings
+from hypothesis import strategies as st
+from hypothesis.extra import numpy as hnp
+
+import armature as am
+from armature.collision._cover import cover
+from armature.collision._kernels import _scene as K
+from armature.collision._pack import _subdivided, pack
+from armature.collision._shapes import hull_of
+from tests.collision._reference import (
+    PANDA,
+    PANDA_SRDF,
+    UR5,
+    UR5_SRDF,
+    robot,
+    tabletop,
+    winding_number,
+)
+
+
+def _scene(urdf: Any, srdf: Any, base: str) -> Any:
+    scene = am.Scene(robot(urdf, srdf))
+    for ob in tabletop(0.85):
+        ob.add_to(scene)
+    scene.allow(base, "table")
+    return scene
+
+
+@pytest.fixture(scope="module")
+def panda() -> Any:
+    return _scene(PANDA, PANDA_SRDF, "panda_link0")
+
+
+@pytest.fixture(scope="module")
+def ur5() -> Any:
+    return _scene(UR5, UR5_SRDF, "base_link")
+
+
+def _solid_points(v: np.ndarray, f: np.ndarray, hull: np.ndarray, n: int, seed: int) -> Any:
+    """Points of the closed solid (v, f): vertices, surface samples, and inner points."""
+    rng = np.random.default_rng(seed)
+    T = v[f]
+    w = rng.dirichlet(np.ones(3), size=(len(f), 4))
+    surface = np.einsum("fkj,fjd->fkd", w, T).reshape(-1, 3)
+    # points of the hull (convex combinations), kept where the winding number says inside
+    cand = rng.dirichlet(np.full(len(hull), 0.05), size=n) @ hull
+    inner = np.array([p for p in cand if winding_number(p, v, f) > 0.5]).reshape(-1, 3)
+    return np.vstack([v, surface, inner])
+
+
+def _held(points: np.ndarray, spheres: np.ndarray) -> np.ndarray:
+    d = np.linalg.norm(points[:, None, :] - spheres[None, :, :3], axis=2) - spheres[None, :, 3]
+    return d.min(axis=1)
+
+
+def _mesh_shapes(scene: Any) -> list[Any]:
+    return [s for n in scene.links for s in scene.shapes(n) if s.hull is not None]
+
+
+@pytest.mark.parametrize("which", ["panda", "ur5"])
+def test_cover_holds_the_links(which: str, request: Any) -> None:
+    scene = request.getfixturevalue(which)
+    for s in _mesh_shapes(scene):
+        spheres = s.cover()
+        assert spheres is not None, s.source
+        if s.mesh is not None:
+            v, f = s.mesh
+        else:
+            from scipy.spatial import ConvexHull
+
+            v, f = s.hull, ConvexHull(s.hull).simplices
+        pts = _solid_points(v, f, s.hull, 600, seed=1)
+        pts = pts @ s.T[:3, :3].T + s.T[:3, 3]  # the cover is in the owner's frame
+        worst = float(_held(pts, spheres).max())
+        assert worst <= 0.0, f"{s.source}: a point {worst:.3g} m outside its cover"
+
+
+@settings(max_examples=30, deadline=None, derandomize=True)
+@given(
+    hnp.arrays(np.float64, (12, 3), elements=st.floats(-0.3, 0.3, allow_subnormal=False)),
+    st.integers(2, 24),
+)
+def test_cover_holds_a_random_convex_hull(points: np.ndarray, count: int) -> None:
+    from scipy.spatial import ConvexHull, QhullError
+
+    try:
+        H = ConvexHull(points)
+    except QhullError:
+        return  # flat: no cover (the checks use the capsule and GJK)
+    if H.volume < 1e-9:
+        return
+    s = hull_of(points)
+    spheres = cover(s.hull, ConvexHull(s.hull).simplices, s.hull, count)
+    assert spheres is not None and len(spheres) <= count
+    pts = _solid_points(s.hull, ConvexHull(s.hull).simplices, s.hull, 300, seed=2)
+    assert float(_held(pts, spheres).max()) <= 0.0
+
+
+@settings(max_examples=20, deadline=None, derandomize=True)
+@given(st.integers(0, 2**31 - 1))
+def test_subdivision_keeps_the_surface(seed: int) -> None:
+    def area(T: np.ndarray) -> np.ndarray:
+        return 0.5 * np.linalg.norm(np.cross(T[:, 1] - T[:, 0], T[:, 2] - T[:, 0]), axis=1)
+
+    P = np.random.default_rng(seed).uniform(-0.2, 0.2, (5, 3, 3))
+    assume(bool(np.all(area(P) > 1e-6)))
+    Q = _subdivided(P)
+    assert len(Q) > len(P)  # edges up to 0.7 m: split
+    assert abs(area(Q).sum() - area(P).sum()) <= 1e-9 * area(P).sum()
+    # each piece lies in an original triangle (barycentric weights in [0, 1]) with the
+    # same winding (the parity test and the crossing tests depend on neither)
+    for T in Q:
+        ok = False
+        for A in P:
+            M = np.column_stack([A[1] - A[0], A[2] - A[0]])
+            uv, *_ = np.linalg.lstsq(M, (T - A[0]).T, rcond=None)
+            inside = np.all(uv >= -1e-9) and np.all(uv.sum(axis=0) <= 1 + 1e-9)
+            if inside and np.allclose(A[0] + (M @ uv).T, T, atol=1e-12):
+                n_a = np.cross(A[1] - A[0], A[2] - A[0])
+                n_t = np.cross(T[1] - T[0], T[2] - T[0])
+                ok = float(n_a @ n_t) > 0
+                break
+        assert ok, T
+
+
+@pytest.mark.parametrize("which", ["ur5"])
+def test_tree_spheres_hold_their_triangles(which: str, request: Any) -> None:
+    P = request.getfixturevalue(which)._packed()
+    assert len(P.nd_i) > 1
+    for k in range(len(P.shapes)):
+        root, count = P.sh_n[k]
+        if count == 0:
+            continue
+        for a in range(root, root + count):
+            first, n, right = P.nd_i[a]
+            corners = P.verts[P.tri_i[first : first + n, 1][:, None] + np.arange(3)].reshape(-1, 3)
+            d = np.linalg.norm(corners - P.nd_b[a, :3], axis=1)
+            assert d.max() <= P.nd_b[a, 3]
+            if right >= 0:  # the children split the node's triangles
+                assert (
+                    P.nd_i[a + 1, 0] == first and P.nd_i[right, 0] + P.nd_i[right, 1] == first + n
+                )
+
+
+def _near_contact(scene: Any, n: int, seed: int) -> np.ndarray:
+    """Configurations within 1e-4 rad (max norm) of a change of the check's answer."""
+    r = scene.robot
+    rng = np.random.default_rng(seed)
+    Q = rng.uniform(r.lower, r.upper, (4 * n, r.dof))
+    hit = scene.in_collision(Q)
+    free, coll = Q[~hit], Q[hit]
+    out = []
+    for a, b in zip(free[:n], coll[:n], strict=False):
+        for _ in range(20):
+            mid = 0.5 * (a + b)
+            if scene.in_collision(mid):
+                b = mid
+            else:
+                a = mid
+            if np.abs(a - b).max() < 1e-4:
+                break
+        out += [a, b, 0.5 * (a + b)]
+    return np.array(out)
+
+
+@pytest.mark.parametrize("which", ["panda", "ur5"])
+@pytest.mark.parametrize("margin", [0.0, 0.01])
+def test_covers_change_no_answer(which: str, margin: float, request: Any) -> None:
+    scene = request.getfixturevalue(which)
+    r = scene.robot
+    with_covers = scene._packed()
+    without = pack(r, scene._links, scene._objects, scene._checked(), covers=False)
+    assert with_covers.sh_c[:, 1].any() and not without.sh_c[:, 1].any()
+    rng = np.random.default_rng(7)
+    Q = np.vstack([rng.uniform(r.lower, r.upper, (300, r.dof)), _near_contact(scene, 40, 8)])
+    Q = np.ascontiguousarray(Q)
+    got = {}
+    for name, P in (("covers", with_covers), ("plain", without)):
+        st_ = np.empty(len(Q), dtype=np.int64)
+        K.check_batch(P.kernel_args(), Q, margin, st_)
+        got[name] = st_
+    bad = np.flatnonzero(got["covers"] != got["plain"])
+    assert len(bad) == 0, f"{which}: answers differ at {Q[bad[:3]]}"
+    # and the exact distance says the same (distance <= margin iff in contact within it)
+    for q, s in zip(Q[::25], got["covers"][::25], strict=True):
+        assert (scene.distance(q) <= margin) == (s == K.HIT)
