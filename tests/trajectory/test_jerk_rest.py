@@ -1,4 +1,4 @@
-"""The compiled rest-to-rest jerk path (``_kernels.jerk_rest_plan``) against ruckig's.
+"""The compiled rest-to-rest paths (``_kernels.jerk_rest_plan``, ``quintic_rest_plan``).
 
 ``plan_joint(profile="jerk")`` from rest to rest plans ruckig's time-synchronised profile in
 closed form, in one compiled call. These properties compare it with the general path
@@ -20,7 +20,7 @@ from hypothesis.extra.numpy import arrays
 
 import armature as am
 from armature.trajectory import _joint, min_time_jerk, plan_joint, resolve_limits
-from armature.trajectory._kernels import jerk_rest_plan
+from armature.trajectory._kernels import jerk_rest_plan, quintic_rest_plan
 from armature.trajectory._trajectory import Trajectory, planned, trusted
 
 SET = settings(max_examples=150, deadline=None, derandomize=True,
@@ -54,8 +54,8 @@ def _general(robot, q0, q1, **kw):
 
 def _uses_fast_path(robot, q0, q1, **kw):
     lim, mim = resolve_limits(robot, **kw)
-    pack, _ = _joint._rest_pack(robot, lim, mim)
-    if pack is None:
+    pack, finite, _ = _joint._rest_pack(robot, lim, mim)
+    if pack is None or not finite:
         return False
     n = len(q0)
     return jerk_rest_plan(q0, q1, pack, np.empty(10 * n + 1), np.empty((10 * n, 4, n))) > 0
@@ -146,3 +146,65 @@ def test_planned_sets_every_field_as_trusted_does(make_chain):
         x, y = getattr(a, f), getattr(t, f)
         assert np.array_equal(x, y) if isinstance(x, np.ndarray) else x == y, f
     assert not a.breaks.flags.writeable and not a.coefs.flags.writeable
+
+
+def _uses_quintic_path(robot, q0, q1, T_req=0.0, **kw):
+    lim, mim = resolve_limits(robot, **kw)
+    pack, _, _ = _joint._rest_pack(robot, lim, mim)
+    if pack is None:
+        return False
+    out = np.empty((1, 6, len(q0)))
+    return quintic_rest_plan(q0, q1, pack, T_req, np.empty(2), out) > 0
+
+
+@SET
+@given(
+    _moves(),
+    _log_limits(0.1, 10.0),
+    _log_limits(0.1, 30.0),
+    _log_limits(0.1, 1e4),
+    st.sampled_from([None, 0.5, 2.0, 20.0]),
+    st.sampled_from([0.5, 1.0]),
+)
+def test_quintic_fast_path_is_the_general_plan(make_chain, move, v, a, j, duration, scale):
+    """Same duration, same coefficients, same refusals as the general (numpy) path."""
+    q0, q1 = move
+    r = make_chain(DOF)
+    kw = {"v_max": v, "a_max": a, "j_max": j, "speed_scale": scale, "duration": duration}
+    try:
+        ref = plan_joint(r, q0, q1, "quintic", v_start=np.zeros(DOF), **kw)
+    except am.LimitError as exc:  # too short: the same refusal, naming the same joint
+        with pytest.raises(type(exc)) as info:
+            plan_joint(r, q0, q1, "quintic", **kw)
+        assert info.value.joint == exc.joint
+        return
+    fast = plan_joint(r, q0, q1, "quintic", **kw)
+    if not np.any(q1 != q0):
+        np.testing.assert_array_equal(fast.position([0.0, fast.duration]), [q0, q0])
+        return
+    T_req = 0.0 if duration is None else duration / scale
+    assert _uses_quintic_path(r, q0, q1, T_req, v_max=v, a_max=a, j_max=j, speed_scale=scale)
+    assert fast.profile == ref.profile == "quintic"
+    assert fast.duration == pytest.approx(ref.duration, rel=1e-15)
+    np.testing.assert_allclose(fast.coefs, ref.coefs, rtol=1e-14, atol=0)
+    # the goal at rest and the start: a plan that never moves respects every limit
+    q, qd, qdd = fast.sample([0.0, fast.duration])
+    np.testing.assert_allclose(q, [q0, q1], rtol=0, atol=1e-13 * max(1.0, np.abs(q1).max()))
+    assert np.abs(qd).max() <= 1e-12 and np.abs(qdd).max() <= 1e-9
+    t = np.linspace(0.0, fast.duration, 401)
+    _, qd, qdd = fast.sample(t)
+    assert np.all(np.abs(qd) <= v * scale * (1 + 1e-9)) and np.all(
+        np.abs(qdd) <= a * scale**2 * (1 + 1e-9)
+    )
+    assert np.all(np.abs(fast.jerk(t)) <= j * scale**3 * (1 + 1e-9))
+
+
+def test_quintic_without_rate_limits_needs_a_duration(make_chain):
+    r = make_chain(DOF)
+    inf = np.full(DOF, np.inf)
+    q0, q1 = np.zeros(DOF), np.full(DOF, 0.5)
+    with pytest.raises(am.LimitError, match="neither a velocity nor an acceleration"):
+        plan_joint(r, q0, q1, "quintic", v_max=inf, a_max=inf)
+    tr = plan_joint(r, q0, q1, "quintic", v_max=inf, a_max=inf, duration=1.5)
+    assert tr.duration == 1.5 and _uses_quintic_path(r, q0, q1, 1.5, v_max=inf, a_max=inf)
+    np.testing.assert_allclose(tr.position(1.5), q1, atol=1e-15)

@@ -2,12 +2,14 @@
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from armature._errors import InputError, LimitError
 from armature.trajectory._jerk import ruckig_pieces, ruckig_plan
-from armature.trajectory._kernels import jerk_rest_plan
+from armature.trajectory._kernels import jerk_rest_plan, quintic_rest_plan
 from armature.trajectory._limits import (
     MimicLimits,
     all_finite,
@@ -135,10 +137,15 @@ def plan_joint(
             joint, the quantity and the value.
     """
     at_rest = v_start is None and v_goal is None and a_start is None and a_goal is None
-    if profile == "jerk" and at_rest and q_goal is not None and duration is None and sync == "time":
+    if at_rest and q_goal is not None:
         # rest to rest: planned and checked in one compiled call, or None for the path below
-        fast = _jerk_rest_to_rest(robot, q_start, q_goal, v_max, a_max, j_max, speed_scale,
-                                  soft_limits)  # fmt: skip
+        fast = None
+        if profile == "jerk" and duration is None and sync == "time":
+            fast = _jerk_rest_to_rest(robot, q_start, q_goal, v_max, a_max, j_max,
+                                      speed_scale, soft_limits)  # fmt: skip
+        elif profile == "quintic" and sync in ("time", "phase"):
+            fast = _quintic_rest_to_rest(robot, q_start, q_goal, duration, v_max, a_max,
+                                         j_max, speed_scale, soft_limits)  # fmt: skip
         if fast is not None:
             return fast
     if profile not in PROFILES:
@@ -249,33 +256,54 @@ def plan_joint(
     return traj
 
 
-# packed limits of the rest-to-rest jerk kernel, by the (immutable, kept) resolved limits
-_PACKS: dict[int, tuple[Limits, FloatArray | None, tuple[str, ...]]] = {}
+# packed limits of the rest-to-rest kernels, by the (immutable, kept) resolved limits
+_PACKS: dict[int, tuple[Limits, FloatArray | None, bool, tuple[str, ...]]] = {}
 
 
-def _rest_pack(robot, lim: Limits, mim: MimicLimits) -> tuple[FloatArray | None, tuple[str, ...]]:
-    """The packed limits of :func:`jerk_rest_plan` (or None), and the robot's joint names.
+def _rest_pack(
+    robot, lim: Limits, mim: MimicLimits
+) -> tuple[FloatArray | None, bool, tuple[str, ...]]:
+    """The packed limits of the rest-to-rest kernels (or None), their finiteness, the names.
 
-    The pack's rows are lower, upper, velocity, acceleration and jerk limits; ``lim`` is
+    The pack's rows are lower, upper, velocity, acceleration and jerk limits; None where
+    a kernel does not check everything the general path checks: a mimic joint (its own
+    limits), a soft-limit velocity band. The flag says whether every rate limit is finite
+    (what :func:`jerk_rest_plan` needs: under an infinite jerk or acceleration limit
+    ruckig plans steps of acceleration or velocity, not this profile family). ``lim`` is
     the robot's own (resolved limits are kept per robot), so its names are kept with it.
-    None where the kernel's profile family does not cover the limits: a mimic joint (its
-    own limits are checked separately), a soft-limit velocity band, or an infinite
-    velocity, acceleration or jerk limit (ruckig then plans acceleration or velocity
-    steps: the general path).
     """
     hit = _PACKS.get(id(lim))
     if hit is not None and hit[0] is lim:
-        return hit[1], hit[2]
+        return hit[1], hit[2], hit[3]
     pack: FloatArray | None = None
     rates = (lim.velocity, lim.acceleration, lim.jerk)
-    if not mim.names and not has_soft_limits(lim) and all(all_finite(x) for x in rates):
+    finite = all(all_finite(x) for x in rates)
+    if not mim.names and not has_soft_limits(lim):
         pack = np.stack([lim.lower, lim.upper, *rates])
         pack.setflags(write=False)
     if len(_PACKS) >= 64:
         _PACKS.clear()
     names = robot.joint_names
-    _PACKS[id(lim)] = (lim, pack, names)  # the entry holds lim: its id is not reused meanwhile
-    return pack, names
+    _PACKS[id(lim)] = (lim, pack, finite, names)  # the entry holds lim: its id stays unused
+    return pack, finite, names
+
+
+def _rest_limits(robot, q_start, q_goal, v_max, a_max, j_max, speed_scale, soft_limits):
+    """``(q0, q1, limits, pack, finite, names)`` for a rest-to-rest kernel, or None."""
+    dof = robot.dof
+    q0 = np.asarray(q_start, dtype=np.float64)
+    q1 = np.asarray(q_goal, dtype=np.float64)
+    if q0.shape != (dof,) or q1.shape != (dof,):
+        return None
+    try:
+        lim, mim = resolve_limits(robot, v_max=v_max, a_max=a_max, j_max=j_max,
+                                  speed_scale=speed_scale, soft_limits=soft_limits)  # fmt: skip
+    except InputError:
+        return None  # the general path raises it, after its own checks
+    pack, finite, names = _rest_pack(robot, lim, mim)
+    if pack is None:
+        return None
+    return np.ascontiguousarray(q0), np.ascontiguousarray(q1), lim, pack, finite, names
 
 
 def _jerk_rest_to_rest(
@@ -289,25 +317,46 @@ def _jerk_rest_to_rest(
     bad input, a state outside the limits, infinite limits, a failed check — returns
     None, and the general path (ruckig) plans again and reports.
     """
-    dof = robot.dof
-    q0 = np.asarray(q_start, dtype=np.float64)
-    q1 = np.asarray(q_goal, dtype=np.float64)
-    if q0.shape != (dof,) or q1.shape != (dof,):
+    got = _rest_limits(robot, q_start, q_goal, v_max, a_max, j_max, speed_scale, soft_limits)
+    if got is None or not got[4]:
         return None
-    try:
-        lim, mim = resolve_limits(robot, v_max=v_max, a_max=a_max, j_max=j_max,
-                                  speed_scale=speed_scale, soft_limits=soft_limits)  # fmt: skip
-    except InputError:
-        return None  # the general path raises it, after its own checks
-    pack, names = _rest_pack(robot, lim, mim)
-    if pack is None:
-        return None
+    q0, q1, lim, pack, _, names = got
+    dof = q0.size
     out_b = np.empty(10 * dof + 1)
     out_c = np.empty((10 * dof, 4, dof))
-    K = jerk_rest_plan(np.ascontiguousarray(q0), np.ascontiguousarray(q1), pack, out_b, out_c)
+    K = jerk_rest_plan(q0, q1, pack, out_b, out_c)
     if K <= 0:
         return None
     return planned(out_b[: K + 1], out_c[:K], names, lim, robot, "jerk")
+
+
+def _quintic_rest_to_rest(
+    robot, q_start, q_goal, duration, v_max, a_max, j_max, speed_scale, soft_limits
+) -> Trajectory | None:
+    """A rest-to-rest ``"quintic"`` plan in one compiled call, or None for the general path.
+
+    :func:`~armature.trajectory._kernels.quintic_rest_plan` times, builds and checks the
+    quintic as the general path does; what it does not cover or does not pass (bad input,
+    a state outside the limits, a duration too short, no rate limit) returns None, and the
+    general path plans again and reports.
+    """
+    T_req = 0.0
+    if duration is not None:
+        if not (isinstance(duration, (int, float)) and math.isfinite(duration) and duration > 0):
+            return None
+        if not (isinstance(speed_scale, (int, float)) and speed_scale > 0):
+            return None
+        T_req = duration / speed_scale
+    got = _rest_limits(robot, q_start, q_goal, v_max, a_max, j_max, speed_scale, soft_limits)
+    if got is None:
+        return None
+    q0, q1, lim, pack, _, names = got
+    out_b = np.empty(2)
+    out_c = np.empty((1, 6, q0.size))
+    T = quintic_rest_plan(q0, q1, pack, T_req, out_b, out_c)
+    if T <= 0.0:
+        return None
+    return planned(out_b, out_c, names, lim, robot, "quintic")
 
 
 def _check_mimic_states(mim: MimicLimits, Q: FloatArray, names: tuple[str, ...]) -> None:

@@ -46,6 +46,7 @@ __all__ = [
     "merge_ruckig",
     "merge_ruckig_rest",
     "poly_peaks",
+    "quintic_rest_plan",
     "rest_end_scale",
     "state_violation",
 ]
@@ -269,6 +270,10 @@ def eval_pp(breaks, coefs, t, first, out):  # pragma: no cover - compiled
     T0 = breaks[0]
     T1 = breaks[K]
     top = min(first + R - 1, 3)
+    p = np.empty(dof)
+    d1 = np.empty(dof)
+    d2 = np.empty(dof)
+    d3 = np.empty(dof)
     for s in range(N):
         x = t[s]
         if x < T0:
@@ -286,43 +291,53 @@ def eval_pp(breaks, coefs, t, first, out):  # pragma: no cover - compiled
                 hi_ = m
         k = lo_
         tau = x - breaks[k]
+        # Horner with derivatives, all joints at once (the joint loop innermost, over
+        # contiguous coefficients: it vectorises): the value and its derivatives over 1!,
+        # 2!, 3!, only up to the highest order asked for (positions alone skip three
+        # quarters); per joint the same operations in the same order as one at a time
         for i in range(dof):
-            # Horner with derivatives: the value and its derivatives over 1!, 2!, 3!; only
-            # up to the highest order asked for (positions alone skip three quarters)
-            p = 0.0
-            d1 = 0.0
-            d2 = 0.0
-            d3 = 0.0
-            if top == 0:
-                for m in range(n1 - 1, -1, -1):
-                    p = p * tau + coefs[k, m, i]
-            elif top == 1:
-                for m in range(n1 - 1, -1, -1):
-                    d1 = d1 * tau + p
-                    p = p * tau + coefs[k, m, i]
-            elif top == 2:
-                for m in range(n1 - 1, -1, -1):
-                    d2 = d2 * tau + d1
-                    d1 = d1 * tau + p
-                    p = p * tau + coefs[k, m, i]
-            else:
-                for m in range(n1 - 1, -1, -1):
-                    d3 = d3 * tau + d2
-                    d2 = d2 * tau + d1
-                    d1 = d1 * tau + p
-                    p = p * tau + coefs[k, m, i]
-            r = 0
-            if first == 0:
-                out[r, s, i] = p
-                r += 1
-            if first <= 1 and r < R:
-                out[r, s, i] = d1
-                r += 1
-            if first <= 2 and r < R:
-                out[r, s, i] = 2.0 * d2
-                r += 1
-            if r < R:
-                out[r, s, i] = 6.0 * d3
+            p[i] = 0.0
+            d1[i] = 0.0
+            d2[i] = 0.0
+            d3[i] = 0.0
+        if top == 0:
+            for m in range(n1 - 1, -1, -1):
+                for i in range(dof):
+                    p[i] = p[i] * tau + coefs[k, m, i]
+        elif top == 1:
+            for m in range(n1 - 1, -1, -1):
+                for i in range(dof):
+                    d1[i] = d1[i] * tau + p[i]
+                    p[i] = p[i] * tau + coefs[k, m, i]
+        elif top == 2:
+            for m in range(n1 - 1, -1, -1):
+                for i in range(dof):
+                    d2[i] = d2[i] * tau + d1[i]
+                    d1[i] = d1[i] * tau + p[i]
+                    p[i] = p[i] * tau + coefs[k, m, i]
+        else:
+            for m in range(n1 - 1, -1, -1):
+                for i in range(dof):
+                    d3[i] = d3[i] * tau + d2[i]
+                    d2[i] = d2[i] * tau + d1[i]
+                    d1[i] = d1[i] * tau + p[i]
+                    p[i] = p[i] * tau + coefs[k, m, i]
+        r = 0
+        if first == 0:
+            for i in range(dof):
+                out[r, s, i] = p[i]
+            r += 1
+        if first <= 1 and r < R:
+            for i in range(dof):
+                out[r, s, i] = d1[i]
+            r += 1
+        if first <= 2 and r < R:
+            for i in range(dof):
+                out[r, s, i] = 2.0 * d2[i]
+            r += 1
+        if r < R:
+            for i in range(dof):
+                out[r, s, i] = 6.0 * d3[i]
 
 
 @njit(int64(_F2, _F1, _F1, _F2, _F2, _F1, _F1), **_opts)
@@ -405,59 +420,76 @@ def poly_peaks(breaks, coefs, grid, orders, hi, lo):  # pragma: no cover - compi
     K = coefs.shape[0]
     n1 = coefs.shape[1]
     dof = coefs.shape[2]
-    d = np.zeros(n1 + 2)  # coefficients of the derivative of order o (then o + 1, o + 2)
+    # all joints at once, the joint loop innermost (contiguous, it vectorises); per joint
+    # the same operations in the same order as one joint at a time
+    d = np.zeros((n1 + 2, dof))  # coefficients of the derivative of order o
+    x = np.empty(dof)
+    bmax = np.empty(dof)
+    bmin = np.empty(dof)
+    tmax = np.empty(dof)
+    tmin = np.empty(dof)
     for i in range(dof):
         for o in range(orders):
             hi[o, i] = -math.inf
             lo[o, i] = math.inf
     for k in range(K):
         h = breaks[k + 1] - breaks[k]
-        for i in range(dof):
-            for o in range(orders):
-                m1 = n1 - o  # number of coefficients of the derivative of order o
-                if m1 <= 0:
+        for o in range(orders):
+            m1 = n1 - o  # number of coefficients of the derivative of order o
+            if m1 <= 0:
+                for i in range(dof):
                     hi[o, i] = max(hi[o, i], 0.0)
                     lo[o, i] = min(lo[o, i], 0.0)
-                    continue
-                for m in range(m1):
-                    f = 1.0
-                    for q in range(m + 1, m + o + 1):
-                        f *= q
-                    d[m] = coefs[k, m + o, i] * f
-                bmax = -math.inf
-                bmin = math.inf
-                tmax = 0.0
-                tmin = 0.0
-                for g in range(grid):
-                    tau = h * g / (grid - 1)
-                    x = 0.0
-                    for m in range(m1 - 1, -1, -1):
-                        x = x * tau + d[m]
-                    if x > bmax:
-                        bmax = x
-                        tmax = tau
-                    if x < bmin:
-                        bmin = x
-                        tmin = tau
-                if m1 >= 3:  # Newton on the zero of the next derivative
+                continue
+            for m in range(m1):
+                f = 1.0
+                for q in range(m + 1, m + o + 1):
+                    f *= q
+                for i in range(dof):
+                    d[m, i] = coefs[k, m + o, i] * f
+            for i in range(dof):
+                bmax[i] = -math.inf
+                bmin[i] = math.inf
+                tmax[i] = 0.0
+                tmin[i] = 0.0
+            for g in range(grid):
+                tau = h * g / (grid - 1)
+                for i in range(dof):
+                    x[i] = 0.0
+                for m in range(m1 - 1, -1, -1):
+                    for i in range(dof):
+                        x[i] = x[i] * tau + d[m, i]
+                for i in range(dof):
+                    if x[i] > bmax[i]:
+                        bmax[i] = x[i]
+                        tmax[i] = tau
+                    if x[i] < bmin[i]:
+                        bmin[i] = x[i]
+                        tmin[i] = tau
+            if m1 >= 3:  # Newton on the zero of the next derivative
+                for i in range(dof):
                     for side in range(2):
-                        tau = tmax if side == 0 else tmin
+                        tau = tmax[i] if side == 0 else tmin[i]
                         for _ in range(8):
                             x1 = 0.0
                             x2 = 0.0
                             for m in range(m1 - 1, 0, -1):
                                 x2 = x2 * tau + x1
-                                x1 = x1 * tau + m * d[m]
+                                x1 = x1 * tau + m * d[m, i]
                             if x2 == 0.0:
                                 break
-                            tau = min(max(tau - x1 / x2, 0.0), h)
-                        x = 0.0
+                            nxt = min(max(tau - x1 / x2, 0.0), h)
+                            if nxt == tau:  # a fixed point: the steps left change nothing
+                                break
+                            tau = nxt
+                        xv = 0.0
                         for m in range(m1 - 1, -1, -1):
-                            x = x * tau + d[m]
-                        bmax = max(bmax, x)
-                        bmin = min(bmin, x)
-                hi[o, i] = max(hi[o, i], bmax)
-                lo[o, i] = min(lo[o, i], bmin)
+                            xv = xv * tau + d[m, i]
+                        bmax[i] = max(bmax[i], xv)
+                        bmin[i] = min(bmin[i], xv)
+            for i in range(dof):
+                hi[o, i] = max(hi[o, i], bmax[i])
+                lo[o, i] = min(lo[o, i], bmin[i])
 
 
 @njit(int64(float64, _F2, _F1, _F1, _F1, _F1, float64, _W1, _W3), **_opts)
@@ -852,3 +884,97 @@ def jerk_rest_plan(q0, q1, lim, out_b, out_c):  # pragma: no cover - compiled
                           1e-8, atol) >= 0:  # fmt: skip
         return -6
     return K
+
+
+@njit(float64(_F1, _F1, _F2, float64, _W1, _W3), **_opts)
+def quintic_rest_plan(q0, q1, lim, T_req, out_b, out_c):  # pragma: no cover - compiled
+    """A rest-to-rest quintic time scaling, planned and checked as ``plan_joint`` does.
+
+    Its duration is ``T_req`` when positive, else the shortest within the limits
+    (``min_time_quintic``: ``15/8·D/v``, ``√(10/√3·D/a)``, ``∛(60·D/j)``, the slowest
+    joint's, at least 1 ns); the coefficients are ``q0 + D·(10τ³ - 15τ⁴ + 6τ⁵)`` in powers of
+    the time; the check is ``check_trajectory``'s for a quintic: every limit
+    (:func:`poly_peaks`, 17 points per piece, jerk included; :func:`limit_violation` at
+    1e-9) and both boundary states (:func:`boundary_violation`, 1e-8 relative).
+
+    Args:
+        q0: Start positions, shape (dof,).
+        q1: Goal positions, shape (dof,).
+        lim: Rows lower, upper, velocity, acceleration, jerk limits, shape (5, dof) (rate
+            limits may be infinite).
+        T_req: The duration [s], or ≤ 0 for the shortest.
+        out_b: Output breakpoints, shape (2,).
+        out_c: Output coefficients, shape (1, 6, dof).
+
+    Returns:
+        The duration T > 0, or a code ≤ 0 for the caller's general path, which plans again
+        and reports: 0 nothing moves, -1 bad shapes, -2 a state outside the position limits
+        or not finite, -3 a moving joint without any rate limit and no duration, -4 the
+        duration is shorter than the limits allow, -5 a limit check failed, -6 a boundary
+        state missed.
+    """
+    dof = q0.shape[0]
+    if q1.shape[0] != dof or lim.shape[0] != 5 or lim.shape[1] != dof:
+        return -1.0
+    if out_b.shape[0] != 2 or out_c.shape[0] != 1 or out_c.shape[1] != 6:
+        return -1.0
+    if out_c.shape[2] != dof:
+        return -1.0
+    T_min = 0.0
+    moving = False
+    for i in range(dof):
+        for e in range(2):
+            q = q0[i] if e == 0 else q1[i]
+            if not math.isfinite(q):
+                return -2.0
+            tol = 1e-12 * max(1.0, abs(q))
+            if q < lim[0, i] - tol or q > lim[1, i] + tol:
+                return -2.0
+        d = abs(q1[i] - q0[i])
+        if d == 0.0:
+            continue
+        moving = True
+        v = lim[2, i]
+        a = lim[3, i]
+        j = lim[4, i]
+        if not (math.isfinite(v) or math.isfinite(a) or math.isfinite(j)) and T_req <= 0.0:
+            return -3.0
+        # d / inf = 0: an infinite limit sets no bound (min_time_quintic's _safe_div)
+        t = 15.0 / 8.0 * (d / v)
+        t = max(t, math.sqrt(10.0 / math.sqrt(3.0) * (d / a)))
+        t = max(t, np.cbrt(60.0 * (d / j)))
+        T_min = max(T_min, t)
+    if not moving:
+        return 0.0
+    if T_req > 0.0:
+        if T_req < max(T_min, 1e-9) * (1 - 1e-12):
+            return -4.0
+        T = T_req
+    else:
+        T = max(T_min, 1e-9)
+    out_b[0] = 0.0
+    out_b[1] = T
+    t3 = math.pow(T, 3.0)
+    t4 = math.pow(T, 4.0)
+    t5 = math.pow(T, 5.0)
+    for i in range(dof):
+        d = q1[i] - q0[i]
+        out_c[0, 0, i] = q0[i]
+        out_c[0, 1, i] = 0.0
+        out_c[0, 2, i] = 0.0
+        out_c[0, 3, i] = d * (10.0 / t3)
+        out_c[0, 4, i] = d * (-15.0 / t4)
+        out_c[0, 5, i] = d * (6.0 / t5)
+    hi = np.empty((4, dof))
+    lo = np.empty((4, dof))
+    poly_peaks(out_b, out_c, 17, 4, hi, lo)
+    if limit_violation(hi, lo, lim[0], lim[1], lim[2], lim[3], lim[4], 1e-9):
+        return -5.0
+    want = np.zeros((6, dof))
+    for i in range(dof):
+        want[0, i] = q0[i]
+        want[3, i] = q1[i]
+    if boundary_violation(out_b, out_c, hi, lo, want, lim[0], lim[1], lim[2], lim[3], lim[4],
+                          1e-8, np.zeros(3)) >= 0:  # fmt: skip
+        return -6.0
+    return T

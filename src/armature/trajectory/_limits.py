@@ -364,6 +364,7 @@ def check_trajectory(
     via_tol: ArrayLike | None = None,
     state_rtol: float = STATE_RTOL,
     state_atol: ArrayLike = (0.0, 0.0, 0.0),
+    peaks: tuple[FloatArray, FloatArray] | None = None,
 ) -> None:
     """Raise if a trajectory breaks a limit or misses its boundary states.
 
@@ -405,6 +406,9 @@ def check_trajectory(
             tolerances [rad, rad/s, rad/s²]: the precision of the solver that planned the
             trajectory where it is absolute (ruckig's, for ``"jerk"``: see
             :data:`armature.trajectory._ruckig_safe.PRECISION`).
+        peaks: The trajectory's extremes ``(hi, lo)`` of the orders checked (3 rows, or 4
+            with ``check_jerk``), as :func:`all_peaks` gives them, when the caller already
+            has them; ``None`` computes them.
 
     Raises:
         JointLimitError: A position leaves its range (names the joint and the value).
@@ -417,7 +421,13 @@ def check_trajectory(
     names = traj.joint_names
     n_orders = 4 if check_jerk else 3
     c = traj.coefs
-    if c.shape[1] == 4:
+    if peaks is not None:
+        HI, LO = (np.ascontiguousarray(x[:n_orders], dtype=np.float64) for x in peaks)
+        if HI.shape != (n_orders, c.shape[2]) or LO.shape != HI.shape:
+            raise InputError("peaks", f"expected two arrays of shape ({n_orders}, {c.shape[2]})")
+        bad = limit_violation(HI, LO, limits.lower, limits.upper, limits.velocity,
+                              limits.acceleration, limits.jerk, rtol)  # fmt: skip
+    elif c.shape[1] == 4:
         # piecewise cubics (ruckig, LSPB padded, cubic): extremes and test in one call
         HI = np.empty((4, c.shape[2]))
         LO = np.empty((4, c.shape[2]))

@@ -141,6 +141,12 @@ def plan_path(
         factor = max(factor, float(r.max()) ** (1.0 / order))
     if factor > 1.0:
         logger.debug("toppra grid-point limits exceeded between points; slowed by %.6g", factor)
-        traj = traj.scaled(factor * (1 + 1e-12))
-    check_trajectory(traj, lim, mim, check_jerk=False)
+        f = factor * (1 + 1e-12)
+        traj = traj.scaled(f)
+        # the same path slowed by f: its velocity extremes divide by f, its accelerations
+        # by f² (exactly, but for the rounding of the scaled coefficients, ~1e-16 relative:
+        # far inside the check's 1e-9), so they are not searched for again
+        div = np.array([1.0, f, f * f])[:, None]
+        HI, LO = HI / div, LO / div
+    check_trajectory(traj, lim, mim, check_jerk=False, peaks=(HI, LO))
     return traj
