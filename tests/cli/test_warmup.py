@@ -172,3 +172,42 @@ def test_the_demo_compiles_ahead_only_what_is_missing(helpers, monkeypatch):
     k = KIND_SW_PARALLEL
     # what the controller's warm-up asks for after FK and the Jacobian, then the log's FK
     assert helpers == [["cf-verify", f"cf:{k}:nearest", f"cf:{k}:solve", "numeric", "fk-batch"]]
+
+
+def _times_two(x):  # kernel bodies for the test below
+    return 2 * x
+
+
+def _minus_one(x):
+    return x - 1
+
+
+def test_ready_inside_a_compile_does_not_deadlock_with_another_thread():
+    """A thread in ready() and one already holding numba's compiler lock (a caller being
+    compiled meets a nested function or an Extern and readies it) take the locks in one
+    order."""
+    from numba import int64
+    from numba.core.compiler_lock import global_compiler_lock
+
+    k1 = _sig.lazy(int64(int64))(_times_two)
+    k2 = _sig.lazy(int64(int64))(_minus_one)
+    holding = threading.Event()
+    results: list[int] = []
+
+    def compiling_caller() -> None:  # what numba's typing of a caller does
+        with global_compiler_lock:
+            holding.set()
+            time.sleep(0.3)  # the other thread is in ready() by now
+            results.append(_sig.ready(k2)(5))
+
+    def plain_ready() -> None:
+        holding.wait()
+        results.append(_sig.ready(k1)(5))
+
+    ts = [threading.Thread(target=f, daemon=True) for f in (compiling_caller, plain_ready)]
+    for t in ts:
+        t.start()
+    for t in ts:
+        t.join(timeout=60)
+    assert not any(t.is_alive() for t in ts), "deadlock"
+    assert sorted(results) == [4, 10]

@@ -1,9 +1,10 @@
 """Argument types and compile options shared by every kernel, and their compile on first use."""
 
+import contextlib
 import functools
 import os
 import threading
-from collections.abc import Callable
+from collections.abc import Callable, Iterator
 from typing import Any
 
 from numba import float64, int64, njit, types
@@ -265,7 +266,7 @@ class Extern:
             return
         import llvmlite.binding as ll
 
-        with _THREADS:
+        with _locks():
             ready(self.kernel)
             cres = self.kernel.overloads[self.args]
             addr = cres.library.get_pointer_to_function(cres.fndesc.llvm_func_name)
@@ -336,7 +337,7 @@ def ready(kernel: Any) -> Any:
             ext.register()
         # one thread of this process at a time (numba compiles one at a time anyway), and
         # checked again inside: a second thread must not compile a frozen kernel
-        with _THREADS, compiling(kernel):
+        with _locks(), compiling(kernel):
             if id(kernel) not in _READY:
                 kernel.compile(_SIGNATURES[id(kernel)])
                 kernel.disable_compile()
@@ -345,6 +346,20 @@ def ready(kernel: Any) -> Any:
 
 
 _THREADS = threading.RLock()
+
+
+@contextlib.contextmanager
+def _locks() -> Iterator[None]:
+    """The compiler lock of numba, then :data:`_THREADS`: always in this order.
+
+    :func:`ready` also runs inside a compile that holds numba's lock (a :func:`nested`
+    function or an :class:`Extern` met while typing a caller): a thread that took
+    ``_THREADS`` first and then waited for numba's lock would deadlock with it.
+    """
+    from numba.core.compiler_lock import global_compiler_lock
+
+    with global_compiler_lock, _THREADS:
+        yield
 
 
 # what a kernel module compiles, in the words of the notice
