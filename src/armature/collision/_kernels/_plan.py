@@ -21,6 +21,7 @@ _OPTS = {"cache": True, "boundscheck": False, "error_model": "numpy"}
 _INLINE = {"inline": "always", "boundscheck": False, "error_model": "numpy"}
 
 _PATIENCE = 60  # shortcut attempts in a row that find nothing before shortcutting stops
+_GAIN = 0.02  # the least part of the path's length a shortcut must save to be checked
 
 TRAPPED = 0
 ADVANCED = 1
@@ -201,8 +202,10 @@ def shortcut(S, path, n, attempts, rng, margin, resolution, counter, misses, gre
 
     Each attempt picks two points anywhere along the path (uniform in arc length, so a
     corner can be cut, not only waypoints dropped) and, when the straight edge between
-    them is free, replaces what lies between; ``misses[0]`` counts the attempts in a row
-    that found nothing (carried between calls, so shortcutting can run in chunks). With
+    them is free, replaces what lies between; an attempt that would save under 2% of the
+    path's length (``_GAIN``, known before any check) is not checked. ``misses[0]`` counts
+    the attempts in a row that found nothing (carried between calls, so shortcutting can
+    run in chunks). With
     ``greedy``, one pass then joins each kept waypoint to the farthest one it sees.
     ``path`` needs ``n + attempts`` rows of room. Points are drawn from ``rng`` (1,)
     uint64. When the caller's budget of checks (``counter[1]``) runs out, the attempt in
@@ -238,6 +241,15 @@ def shortcut(S, path, n, attempts, rng, margin, resolution, counter, misses, gre
         i = _point_at(path, n, cum, t1, p1)
         k = _point_at(path, n, cum, t2, p2)
         if k <= i:
+            continue
+        # what the shortcut would save (the arc between the points minus the chord), known
+        # before any check: one that would save under _GAIN of the path is not worth its
+        # edge's checks (a miss)
+        chord = 0.0
+        for j in range(dof):
+            e = p2[j] - p1[j]
+            chord += e * e
+        if (t2 - t1) - math.sqrt(chord) < _GAIN * total:
             continue
         if not edge_free(S, p1, p2, margin, resolution, hit, q_tmp, counter):
             if counter[0] > counter[1]:
