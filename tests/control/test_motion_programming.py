@@ -505,6 +505,32 @@ def test_set_payload_is_checked_recorded_and_refused_by_a_driver_without_one(ctl
         arm.paylod = 3.0  # configured objects refuse unknown attributes
 
 
+class ThreadedSim(am.drivers.SimDriver):
+    """The kinematic simulator called in a worker thread, as hardware drivers are."""
+
+    inline = False
+
+
+def test_set_payload_reaches_a_driver_in_its_worker_thread_and_servo_pose_uses_the_tool(ctl):
+    arm = ctl.attach(am.models.ur5(), name="threaded", q0=UR5_HOME, driver=ThreadedSim())
+    arm.set_payload(3.0, [0.0, 0.0, 0.1])
+    assert arm.payload.mass == 3.0
+    arm.movej(UR5_HOME + 0.1)
+    E = transl(0.0, 0.0, 0.2)
+    arm.set_tool(E)  # while it moves: the stream that starts after it takes it
+    arm.wait()
+    T0 = arm.pose  # with the new tool
+    t0 = ctl.time
+    for k in range(60):  # a stream of tool poses 0.5 mm apart, then held, under the new tool
+        arm.servo(pose=transl(0.0005 * min(k, 19), 0.0, 0.0) @ T0)
+        ctl.sleep(0.01)
+    arm.wait()
+    check_all(arm, t0)
+    np.testing.assert_allclose(
+        arm.robot.fk(arm.q_commanded) @ E, transl(0.0005 * 19, 0.0, 0.0) @ T0, atol=1e-6
+    )
+
+
 class NoPayloadDriver(am.drivers.Driver):
     """A driver that does not override set_payload (the base class refuses a payload)."""
 

@@ -271,5 +271,8 @@ def test_set_payload_on_the_driver_is_checked_and_in_its_model():
     drv.set_payload(1.0, np.zeros(3), np.eye(3) * 1e-3)
     b = drv.mapping.payload_body
     assert drv.model.body_mass[b] == 1.0
-    assert "armature_payload" in drv.to_xml()
+    m2 = mujoco.MjModel.from_xml_string(drv.to_xml())  # the model in use, payload included
+    np.testing.assert_allclose(m2.body_mass, drv.model.body_mass, rtol=1e-5)
+    drv.set_payload(0.0, np.zeros(3), None)  # nothing: the compiler's 1 mg floor
+    assert drv.model.body_mass[b] == 1e-6
     drv.close()

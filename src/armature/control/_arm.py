@@ -472,7 +472,8 @@ class Arm:
         running or queued it is in use at once (the guards' and streams' tool).
         """
         self.tool_latest = E
-        if self.current is None and self.tracker is None and not self.queue:
+        tr = self.tracker
+        if self.current is None and (tr is None or not tr.moving) and not self.queue:
             self._use_tool(E)
 
     def _use_tool(self, E: FloatArray) -> None:
@@ -764,6 +765,8 @@ class Arm:
             return
         tr = self.tracker
         active = isinstance(tr, ServoTracker) and self.current is not None
+        if not active and self.tool_latest is not self.E:
+            self._use_tool(self.tool_latest)  # a new stream: the tool set last
         if pose is not None:
             seed = np.array(tr.target) if active else self.q  # type: ignore[union-attr]
             T = self.Zinv @ np.asarray(pose, np.float64) @ self.Einv

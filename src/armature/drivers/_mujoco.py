@@ -605,7 +605,7 @@ class MujocoDriver(Driver):
         m, c, I_com = check_payload(mass, com, inertia)
         set_body_inertial(mm.model, mm.payload_body, m, c, I_com)
         b = mm.spec.body(PAYLOAD_BODY)  # the spec too, so that to_xml() has it
-        b.mass = m
+        b.mass = float(mm.model.body_mass[mm.payload_body])
         b.ipos = mm.model.body_ipos[mm.payload_body].copy()
         b.iquat = mm.model.body_iquat[mm.payload_body].copy()
         b.inertia = mm.model.body_inertia[mm.payload_body].copy()

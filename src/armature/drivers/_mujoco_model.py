@@ -54,6 +54,8 @@ __all__ = ["MujocoModel", "build_spec", "compile_model"]
 
 TOOL_SITE = "armature_tool"
 PAYLOAD_BODY = "armature_payload"
+_BOUND_MASS = 1e-6  # [kg] the compiler's floor on a body's mass (frames, the payload body)
+_BOUND_INERTIA = 1e-10  # [kg·m²] and on its principal moments
 FORCE_SENSOR = "armature_tool_force"
 TORQUE_SENSOR = "armature_tool_torque"
 _FF_PREFIX = "armature_ff:"
@@ -298,8 +300,8 @@ def build_spec(
     spec.compiler.autolimits = True
     # links without an inertial in a description that has some are frames: a floor on
     # mass/inertia lets MuJoCo accept them where they carry a joint (multi-DOF components)
-    spec.compiler.boundmass = 1e-6
-    spec.compiler.boundinertia = 1e-10
+    spec.compiler.boundmass = _BOUND_MASS
+    spec.compiler.boundinertia = _BOUND_INERTIA
     # real URDFs (PR2, TIAGo) ship inertias that break the triangle inequality; the URDF
     # parser warns about them, MuJoCo would refuse them: let it make them physical
     spec.compiler.balanceinertia = True
@@ -408,7 +410,7 @@ def build_spec(
         site = tip.add_site(name=TOOL_SITE, size=[0.5 * radius, 0, 0], group=4)
         _set_pose(site, robot.tool)
         # what the arm carries (set_payload): a body welded at the flange, on the sensed
-        # side of the wrist sensor; massless until a payload is set (after compiling)
+        # side of the wrist sensor; 1 mg (the compiler's floor) until a payload is set
         payload = tip.add_body(name=PAYLOAD_BODY)
         payload.explicitinertial = True
         for name, kind in ((FORCE_SENSOR, mujoco.mjtSensor.mjSENS_FORCE),
@@ -533,8 +535,6 @@ def compile_model(
     if robot.tip_link is not None:
         site = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_SITE, TOOL_SITE)
         payload = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_BODY, PAYLOAD_BODY)
-        # the compiler's floor (boundmass) gave it 1 mg: nothing is carried yet
-        set_body_inertial(model, payload, 0.0, np.zeros(3), None)
         tip_body = link_bodies[robot.tip_link]
         # the sensed side: the tip body and the bodies welded below it (no joint between)
         tool_bodies = [tip_body]
@@ -577,7 +577,9 @@ def set_body_inertial(
     """Give a compiled model's body a new mass, centre of mass and inertia, in place.
 
     ``com`` [m] in the body's frame, ``inertia`` [kg·m²] about the COM in the body's
-    axes (shape (3, 3), or ``None``: a point mass). The constants MuJoCo derives from the
+    axes (shape (3, 3), or ``None``: a point mass). Mass and principal moments keep the
+    compiler's floors (``boundmass`` 1 mg, ``boundinertia`` 1e-10 kg·m², what the model's
+    XML compiles back to: nothing carried is 1 mg). The constants MuJoCo derives from the
     masses (subtree masses, the inverse weights of the constraint solver) are recomputed
     by ``mj_setConst`` on a scratch ``MjData``: a running simulation's state is untouched.
     """
@@ -589,8 +591,9 @@ def set_body_inertial(
         w, V = np.linalg.eigh(0.5 * (inertia + inertia.T))
         if np.linalg.det(V) < 0:
             V[:, 0] = -V[:, 0]
-        w, q = np.maximum(w, 0.0), _quat(V)
-    model.body_mass[body] = float(mass)
+        q = _quat(V)
+    w = np.maximum(w, _BOUND_INERTIA)
+    model.body_mass[body] = max(float(mass), _BOUND_MASS)
     model.body_ipos[body] = com
     model.body_iquat[body] = q
     model.body_inertia[body] = w

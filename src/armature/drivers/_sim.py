@@ -131,7 +131,8 @@ class SimDriver(Driver):
         p = check_payload(mass, com, inertia)
         self.payload = p
         t = self._state.time if hasattr(self, "_state") else 0.0
-        self.payloads.append((float(t), p))
+        # (a subclass that skipped __init__ has no history yet)
+        self.__dict__.setdefault("payloads", []).append((float(t), p))
 
     def close(self) -> None:
         """Nothing to release."""
