@@ -211,3 +211,19 @@ def test_ready_inside_a_compile_does_not_deadlock_with_another_thread():
         t.join(timeout=60)
     assert not any(t.is_alive() for t in ts), "deadlock"
     assert sorted(results) == [4, 10]
+
+
+def test_the_demo_says_at_once_that_it_compiles_on_a_cold_cache(
+    helpers, fresh_notice, monkeypatch, capsys
+):
+    from armature.cli import _demo
+
+    robot = am.models.puma560()
+    monkeypatch.setattr(_warmup, "missing", lambda parts: [])
+    _demo._compile_ahead(robot)
+    assert capsys.readouterr().err == ""  # warm: not a word
+    monkeypatch.setattr(_warmup, "missing", lambda parts: list(parts))
+    _demo._compile_ahead(robot)
+    _demo._compile_ahead(robot)
+    err = capsys.readouterr().err
+    assert err.count("armature: compiling the demo's kernels") == 1 and "once per machine" in err

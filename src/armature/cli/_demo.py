@@ -124,8 +124,9 @@ def _compile_ahead(robot: Any) -> None:
     arm (FK, Jacobian, the closed form, the numeric solver), and the demo ends with a batch
     FK of its log. Started here, on the second core, they compile while this process
     compiles the controller's and the trajectory planner's kernels, instead of after them;
-    the controller then waits for each on its lock and loads it from the cache. Nothing
-    starts when they are all cached (:func:`armature.ik._warmup.missing`).
+    the controller then waits for each on its lock and loads it from the cache. The
+    compile notice is said at once. Nothing starts, and nothing is said, when they are all
+    cached (:func:`armature.ik._warmup.missing`).
     """
     from armature.ik import _warmup
 
@@ -136,6 +137,11 @@ def _compile_ahead(robot: Any) -> None:
     order = [p for p in parts if p not in ("kinematics", "fk-batch")] + ["fk-batch"]
     todo = _warmup.missing(order)
     if todo:
+        from armature.kinematics._kernels._sig import notice
+
+        # at once: the first compiles (the controller's and planner's, at their import)
+        # are not ones the notice's timer sees
+        notice("demo's")
         _warmup.ahead(todo)
 
 

@@ -25,6 +25,7 @@ __all__ = [
     "extern_by",
     "lazy",
     "nested",
+    "notice",
     "ready",
 ]
 
@@ -408,6 +409,16 @@ def _notice(what: str) -> None:
 
 
 _NOTICE_QUIET = 600.0  # [s] after a notice, other processes compiling stay quiet
+
+
+def notice(what: str) -> None:
+    """Say now, once per process, that the ``what`` kernels compile (see :class:`compiling`).
+
+    For a program that knows before its first kernel that it will compile for a while (the
+    demo on a cold cache, whose control and trajectory kernels compile at import, outside
+    any :func:`ready`).
+    """
+    _notice(what)
 
 
 def _notice_mark() -> str | None:
