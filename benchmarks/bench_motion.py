@@ -10,6 +10,13 @@ Simulated clock (500 Hz), so every figure is exact and the same on every run:
 * Servo: the UR5 streaming ``servo(q)`` targets of a 0.25 Hz sine (0.2 rad on every joint,
   peak 0.31 rad/s, 0.49 rad/s²) at 10-500 Hz: the tracking error against the true signal,
   median and maximum once settled (after 1 s), and against the latest target sent.
+* Replay under the slider: a recorded blended UR5 program (at full speed, and at
+  ``speed=0.8``) played with ``ctl.speed`` set before ``play`` or moved while it plays:
+  the time it took against the recording's, the largest distance of a played command
+  from the recorded path, the whole log held to the limits.
+* Payload (MuJoCo, when installed): a Panda's three ``movej`` with 0 and 2 kg declared by
+  ``set_payload``: the largest joint error when ``wait()`` returned and the time it took
+  to settle after the trajectory ended.
 """
 
 from __future__ import annotations
@@ -75,6 +82,80 @@ def servo_row(hz: float, seconds: float = 4.0) -> tuple[float, float, float, boo
         return float(np.median(err)), float(err.max()), float(last.max()), _within(log, arm.limits)
 
 
+def _record(arm, ctl, speed: float):
+    t0 = ctl.time
+    arm.movej(HOME + 0.3, blend=0.05, speed=speed)
+    arm.movej(HOME - 0.2, speed=speed)
+    arm.wait()
+    log = arm.log()
+    i = max(int(np.searchsorted(log.t, t0)) - 1, 0)
+    rec = am.control.Log(log.t[i:], log.q[i:], log.qd[i:], log.qdd[i:], log.q_measured[i:],
+                         log.state[i:], log.joint_names)  # fmt: skip
+    return am.Trajectory.from_log(rec), rec
+
+
+def _off_path(traj, q) -> float:
+    t = np.linspace(0.0, traj.duration, int(traj.duration / 2e-5) + 1)
+    P = traj.sample(t)[0]
+    worst = 0.0
+    for row in q:
+        k = int(np.argmin(np.abs(P - row).max(axis=1)))
+        best = np.inf
+        for a, b in ((max(k - 1, 0), k), (k, min(k + 1, len(P) - 1))):
+            d = P[b] - P[a]
+            u = 0.0 if not d.any() else float(np.clip((row - P[a]) @ d / (d @ d), 0, 1))
+            best = min(best, float(np.abs(row - P[a] - u * d).max()))
+        worst = max(worst, best)
+    return worst
+
+
+def replay_row(rec_speed: float, before: float, change) -> tuple[float, float, float, bool]:
+    with am.Controller(rate=RATE, clock="sim", response_timeout=30.0) as ctl:
+        arm = ctl.attach(am.models.ur5(), name="ur5", q0=HOME)
+        traj, rec = _record(arm, ctl, rec_speed)
+        arm.movej(rec.q[0])
+        arm.wait()
+        ctl.speed = before
+        t0 = ctl.time
+        arm.play(traj)
+        if change is not None:
+            ctl.sleep(change[0])
+            ctl.speed = change[1]
+        arm.wait()
+        log = arm.log()
+        i = max(int(np.searchsorted(log.t, t0)) - 1, 0)
+        start = int(np.flatnonzero((log.q[i:] == rec.q[0]).all(axis=1))[-1]) + i
+        played = float(log.t[-1] - log.t[start])
+        return traj.duration, played, _off_path(traj, log.q[start:]), _within(log, arm.limits)
+
+
+def payload_row(mass: float) -> tuple[float, float] | None:
+    try:
+        import mujoco  # noqa: F401
+    except ImportError:
+        return None
+    import warnings
+
+    ready = np.array([0.0, -0.785, 0.0, -2.356, 0.0, 1.571, 0.785])
+    step = np.array([0.2, 0.15, -0.2, 0.2, 0.2, -0.15, 0.2])
+    errs, settle = [], []
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        with am.Controller(rate=RATE, clock="sim", response_timeout=30.0) as ctl:
+            arm = ctl.attach(am.models.get("panda_urdf"), driver="mujoco", q0=ready)
+            arm.set_payload(mass, [0.0, 0.0, 0.05], np.diag([0.004, 0.004, 0.002]))
+            for k in (1, 2, 3):
+                goal = ready + k * step
+                t0 = ctl.time
+                arm.movej(goal)
+                arm.wait()
+                errs.append(float(np.abs(arm.q - goal).max()))
+                log = arm.log()
+                at = np.flatnonzero((log.t > t0) & (np.abs(log.q - goal).max(axis=1) == 0))
+                settle.append(float(ctl.time - log.t[at[0]]))
+    return max(errs), max(settle)
+
+
 def main() -> None:
     ap = argparse.ArgumentParser()
     ap.add_argument("--out", default=str(Path(__file__).parent / "results" / "motion.md"))
@@ -109,6 +190,37 @@ def main() -> None:
         lines.append(f"| {hz} Hz | {med:.2e} rad | {mx:.2e} rad | {last:.2e} rad | "
                      f"{'yes' if ok else 'NO'} |")  # fmt: skip
         print(lines[-1], flush=True)
+    lines += ["", "## Replay under the speed slider", "",
+              "UR5, a recorded program (`movej` to home + 0.3 rad with `blend=0.05`, then to "
+              "home − 0.2 rad, at `speed=` *recorded at*), `Trajectory.from_log`, then "
+              "`play` from its start with `ctl.speed` *before* `play` and, where given, moved "
+              "to a new value that many seconds into it. *Played*: from the end of the "
+              "approach to the end; *off path*: the largest distance of a played command "
+              "from the recorded path. At full speed the recording is at its acceleration "
+              "and jerk limits, so a slider moved while it plays has no room to change the "
+              "time scale: it waits (set before `play`, it applies from the start).", "",
+              "| recorded at | slider | recorded | played | ratio | off path | within limits |",
+              "|---:|---|---:|---:|---:|---:|---|"]  # fmt: skip
+    cases = [(1.0, 0.5, None), (1.0, 1.0, (0.3, 0.4)), (0.8, 1.0, None),
+             (0.8, 1.0, (0.3, 0.4)), (0.8, 0.3, (0.5, 1.0)), (0.8, 0.7, (0.2, 0.35))]  # fmt: skip
+    for rs, before, change in cases:
+        T, played, off, ok = replay_row(rs, before, change)
+        slider = f"{before:g}" + ("" if change is None else f" → {change[1]:g} at {change[0]:g} s")
+        lines.append(f"| {rs:g} | {slider} | {T:.3f} s | {played:.3f} s | {played / T:.2f} | "
+                     f"{off:.1e} rad | {'yes' if ok else 'NO'} |")  # fmt: skip
+        print(lines[-1], flush=True)
+    rows = [(m, payload_row(m)) for m in (0.0, 2.0)]
+    if all(r is not None for _, r in rows):
+        lines += ["", "## Payload (MuJoCo)", "",
+                  "Panda (MuJoCo driver, default gains, gravity feed-forward), `set_payload(m, "
+                  "com=[0, 0, 0.05], box inertia)`, three `movej` of 0.15-0.6 rad per joint; "
+                  "the settle tolerance is 1e-3 rad.", "",
+                  "| payload | largest error at wait() | settle time after the trajectory |",
+                  "|---:|---:|---:|"]  # fmt: skip
+        for m, r in rows:
+            assert r is not None
+            lines.append(f"| {m:g} kg | {r[0]:.2e} rad | {r[1] * 1000:.0f} ms |")
+            print(lines[-1], flush=True)
     Path(args.out).write_text("\n".join(lines) + "\n")
     print(f"written to {args.out}")
 
