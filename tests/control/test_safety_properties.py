@@ -256,7 +256,8 @@ STEPS = st.one_of(
         st.just("jog"), delta, st.floats(0.0, 1.5), st.sampled_from(["halt", "zero", "next"])
     ),
     st.tuples(st.just("speed"), delta, st.floats(0.1, 1.0), st.floats(0.0, 0.5), speed),
-    st.tuples(st.just("play"), delta, delta),
+    # played at speed s, the slider moved to f `after` seconds in (the time scale follows)
+    st.tuples(st.just("play"), delta, delta, speed, st.floats(0.1, 1.0), st.floats(0.0, 0.5)),
 )
 FAULT_KINDS = ["raise", "nan", "jump", "lag"]
 FAULT = st.one_of(
@@ -402,7 +403,7 @@ def run_step(rig: Rig, r: Rigged, other: Rigged, step) -> None:
         arm.wait()
         reached(r, back)
     elif kind == "play":
-        _, d1, d2 = step
+        _, d1, d2, s, f, after = step
         a = clip_target(r, q + 0.5 * d1[: len(q)])
         b = clip_target(r, a + d2[: len(q)])
         lim = arm.limits  # a model without acceleration limits: the arm's
@@ -412,8 +413,11 @@ def run_step(rig: Rig, r: Rigged, other: Rigged, step) -> None:
         except am.LimitError:
             event("play: not planned")
             return
-        arm.play(traj)  # an approach to a first, then the trajectory
+        arm.play(traj, speed=s)  # an approach to a first, then the trajectory
+        ctl.sleep(after)
+        arm.speed_override = f  # while it plays (or after): on its path, within the limits
         err = expect(arm.wait, am.LimitError)
+        arm.speed_override = 1.0
         event(f"play: {type(err).__name__}")
         if err is None:
             reached(r, traj.position(traj.duration))
