@@ -1,9 +1,10 @@
 """Collision benchmark: armature's Scene vs Pinocchio + coal and python-fcl, one run.
 
-Same URDF collision meshes (Panda: convex, checked as hulls; UR5: non-convex, hull-culled
-then decided by coal's triangles), the same five primitives (a table, a ball, a post, a
-shelf, a pipe), the same checked pairs (``scene.pairs``), the same random configurations
-within the limits. For each robot it measures
+Same URDF collision meshes (Panda: convex, checked as hulls; UR5: non-convex, decided by
+triangles: ours after sphere covers and trees, coal's by its OBB/RSS trees), the same five
+primitives (a table, a ball, a post, a shelf, a pipe), the same checked pairs
+(``scene.pairs``), the same random configurations within the limits. For each robot it
+measures
 
 * check throughput, configurations per second, self + scene, answer "any contact?":
   armature ``scene.in_collision(Q)`` on an (N, dof) batch and ``scene.in_collision(q)``
@@ -227,9 +228,11 @@ def markdown(rows: list[dict[str, Any]], env: dict[str, Any]) -> str:
         "their hulls (which reach at most 0.38 mm beyond the mesh), and coal's triangle checks",
         "do not see one shape wholly inside a mesh (the UR5's wrist box inside its arm links),",
         "which armature's parity test does. The UR5's meshes are not convex: armature decides",
-        "them by their triangles (compiled), where its hulls are within reach; most of its",
-        "configurations here collide, and two near meshes cost a triangle search each.",
-        '`Scene(robot, meshes="hull")` trades that for conservative hulls.',
+        "them exactly by their triangles (compiled), after conservative culls: each mesh's",
+        "sphere cover (16 spheres holding the solid) and spheres inside it (a contact of one",
+        "is a contact), then a binary sphere tree over its triangles (long ones split, the",
+        "same surface); most of its configurations here collide.",
+        '`Scene(robot, meshes="hull")` trades the triangles for conservative hulls.',
         "",
         "Planning against OMPL's RRT-Connect (with a Pinocchio + coal validity checker) is",
         "`benchmarks/bench_planning.py`, in `benchmarks/results/planning.md`.",

@@ -13,8 +13,9 @@ budget and the same edge resolution: ours checks edges at joint steps of at most
 as a fraction of the space's extent), which is at least as fine.
 
 * *ours*: ``am.plan_path(scene, q0, q1, timeout=1, seed=k)``, RRT-Connect and shortcutting
-  compiled, non-convex meshes as their hulls (conservative). Timed by ``PathResult.time``
-  (the whole call, shortcutting included).
+  compiled, non-convex meshes decided by their triangles (exact; the third robot row checks
+  them as their hulls, ``Scene(meshes="hull")``, conservative). Timed by
+  ``PathResult.time`` (the whole call, shortcutting included).
 * *OMPL*: ``og.SimpleSetup`` with ``og.RRTConnect`` (default range), validity by
   ``pin.computeCollisions(..., stop_at_first_collision=True)`` on the same pairs; timed by
   ``getLastPlanComputationTime()`` (solve only), and ``simplifySolution()`` separately.

@@ -2,6 +2,8 @@
 
 * a cover holds its shape: every point of the solid (surface samples, and points inside
   it by an independent winding number) lies in one of its spheres;
+* an inner sphere is inside its shape (every facet plane's inner side; for a mesh, the
+  winding number, and no closer to the surface than its radius);
 * splitting a non-convex mesh's long triangles keeps its surface (same area, every piece
   inside a triangle of the original);
 * each node sphere of a mesh's tree holds its triangles;
@@ -91,6 +93,37 @@ def test_cover_holds_the_links(which: str, request: Any) -> None:
         pts = pts @ s.T[:3, :3].T + s.T[:3, 3]  # the cover is in the owner's frame
         worst = float(_held(pts, spheres).max())
         assert worst <= 0.0, f"{s.source}: a point {worst:.3g} m outside its cover"
+
+
+@pytest.mark.parametrize("which", ["panda", "ur5"])
+def test_inner_spheres_are_inside(which: str, request: Any) -> None:
+    from scipy.spatial import ConvexHull
+
+    scene = request.getfixturevalue(which)
+    rng = np.random.default_rng(4)
+    n_inner = 0
+    for s in _mesh_shapes(scene):
+        spheres = s.inner_spheres()
+        n_inner += len(spheres)
+        T_inv = np.linalg.inv(s.T)
+        for c, r in zip(spheres[:, :3], spheres[:, 3], strict=True):
+            # points on the sphere and inside it, back in the shape frame
+            d = rng.normal(size=(64, 3))
+            d /= np.linalg.norm(d, axis=1)[:, None]
+            pts = c + d * (r * np.r_[np.ones(48), rng.uniform(0, 1, 16)])[:, None]
+            pts = pts @ T_inv[:3, :3].T + T_inv[:3, 3]
+            if s.mesh is None:
+                eq = ConvexHull(s.hull).equations
+                assert np.all(pts @ eq[:, :3].T + eq[:, 3] <= 1e-12), s.source
+            else:
+                v, f = s.mesh
+                assert all(winding_number(p, v, f) > 0.5 for p in pts[::4]), s.source
+                # and apart from the surface: the sphere's boundary does not cross it
+                from armature.collision._cover import _surface_distance
+
+                centre = (c - s.T[:3, 3]) @ s.T[:3, :3]
+                assert _surface_distance(centre, v[f]) >= r
+    assert n_inner > 0
 
 
 @settings(max_examples=30, deadline=None, derandomize=True)

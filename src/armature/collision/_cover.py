@@ -21,7 +21,7 @@ import heapq
 import numpy as np
 from numpy.typing import NDArray
 
-__all__ = ["cover"]
+__all__ = ["cover", "inner"]
 
 # box edges: (axis along the edge, the other two axes)
 _OTHER = ((1, 2), (0, 2), (0, 1))
@@ -152,3 +152,81 @@ def cover(
     # a hair more than the exact radius: the spheres decide "apart", round-off must not
     out[:, 3] = out[:, 3] * (1 + 1e-9) + 1e-12 + 1e-9 * scale
     return np.ascontiguousarray(out)
+
+
+def inner(
+    vertices: NDArray[np.float64],
+    faces: NDArray[np.int64],
+    hull: NDArray[np.float64],
+    convex: bool,
+    centres: NDArray[np.float64],
+    least: float = 0.005,
+) -> NDArray[np.float64]:
+    """Spheres (K, 4) inside the closed solid (vertices, faces): a contact of one is a contact.
+
+    Each candidate centre (e.g. the cover's) inside the solid gets the largest radius the
+    solid holds around it: for a convex solid, its distance to the nearest facet plane; for
+    a non-convex mesh, its distance to the nearest triangle, the centre inside by the
+    winding number. Radii under ``least`` [m] are dropped.
+    """
+    from scipy.spatial import ConvexHull, QhullError
+
+    if convex:
+        try:
+            eq = ConvexHull(hull).equations
+        except (QhullError, ValueError):
+            return np.zeros((0, 4))
+        r = -(centres @ eq[:, :3].T + eq[:, 3]).max(axis=1)
+    else:
+        T = vertices[faces]
+        r = np.array([_surface_distance(p, T) for p in centres])
+        inside = np.array([_winding(p, T) > 0.5 for p in centres], dtype=bool)
+        r = np.where(inside, r, -1.0)
+    keep = r >= least
+    out = np.column_stack([centres[keep], r[keep]])
+    # a hair less than the bound: round-off must not put a sphere's edge outside
+    out[:, 3] = out[:, 3] * (1 - 1e-9) - 1e-12
+    return np.ascontiguousarray(out)
+
+
+def _winding(p: NDArray[np.float64], T: NDArray[np.float64]) -> float:
+    # the generalised winding number of the closed triangles T (F, 3, 3) at p
+    a, b, c = T[:, 0] - p, T[:, 1] - p, T[:, 2] - p
+    la, lb, lc = (np.linalg.norm(x, axis=1) for x in (a, b, c))
+    num = np.einsum("ij,ij->i", a, np.cross(b, c))
+    den = (
+        la * lb * lc
+        + np.einsum("ij,ij->i", a, b) * lc
+        + np.einsum("ij,ij->i", b, c) * la
+        + np.einsum("ij,ij->i", c, a) * lb
+    )
+    return float(np.sum(2 * np.arctan2(num, den)) / (4 * np.pi))
+
+
+def _surface_distance(p: NDArray[np.float64], T: NDArray[np.float64]) -> float:
+    """Distance from p to the nearest of triangles T (F, 3, 3) (Ericson 5.1.5, vectorised)."""
+    a, b, c = T[:, 0], T[:, 1], T[:, 2]
+    ab, ac, ap = b - a, c - a, p - a
+    d1, d2 = np.einsum("ij,ij->i", ab, ap), np.einsum("ij,ij->i", ac, ap)
+    bp = p - b
+    d3, d4 = np.einsum("ij,ij->i", ab, bp), np.einsum("ij,ij->i", ac, bp)
+    cp = p - c
+    d5, d6 = np.einsum("ij,ij->i", ab, cp), np.einsum("ij,ij->i", ac, cp)
+    va, vb, vc = d3 * d6 - d5 * d4, d5 * d2 - d1 * d6, d1 * d4 - d3 * d2
+    with np.errstate(divide="ignore", invalid="ignore"):
+        den = va + vb + vc
+        v = np.where(den != 0, vb / den, 0.0)
+        w = np.where(den != 0, vc / den, 0.0)
+        q = a + ab * v[:, None] + ac * w[:, None]  # inside the face
+        # the edges and corners, where the face's projection falls outside
+        t_ab = np.clip(np.where(d1 - d3 != 0, d1 / (d1 - d3), 0.0), 0.0, 1.0)
+        t_ac = np.clip(np.where(d2 - d6 != 0, d2 / (d2 - d6), 0.0), 0.0, 1.0)
+        e = (d4 - d3) + (d5 - d6)
+        t_bc = np.clip(np.where(e != 0, (d4 - d3) / e, 0.0), 0.0, 1.0)
+    cands = np.stack([q, a + ab * t_ab[:, None], a + ac * t_ac[:, None],
+                      b + (c - b) * t_bc[:, None]])  # fmt: skip
+    inside_face = (va >= 0) & (vb >= 0) & (vc >= 0) & (den > 0)
+    dist = np.linalg.norm(cands - p, axis=2)  # (4, F)
+    edge = dist[1:].min(axis=0)
+    best = np.where(inside_face, np.minimum(dist[0], edge), edge)
+    return float(best.min())

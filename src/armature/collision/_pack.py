@@ -58,11 +58,11 @@ class Pack:
     grp: NDArray[np.int64] = dataclasses.field(default_factory=lambda: np.zeros((1, 2), np.int64))
     grp_b: NDArray[np.float64] = dataclasses.field(default_factory=lambda: np.zeros((1, 4)))
     sh_m: NDArray[np.int64] = dataclasses.field(default_factory=lambda: np.zeros((1, 2), np.int64))
-    # the hulls' and meshes' sphere covers (see _cover): spheres (C, 4) in the object's
-    # frame, (first, count) per shape (count 0: none); work: world centres, per-shape stamp
-    # of the check that posed them, and the check counter
+    # the hulls' and meshes' sphere covers and inner spheres (see _cover): spheres (C, 4)
+    # in the object's frame, (first, cover count, inner count) per shape (0: none); work:
+    # world centres, per-shape stamp of the check that posed them, and the check counter
     cv: NDArray[np.float64] = dataclasses.field(default_factory=lambda: np.zeros((1, 4)))
-    sh_c: NDArray[np.int64] = dataclasses.field(default_factory=lambda: np.zeros((1, 2), np.int64))
+    sh_c: NDArray[np.int64] = dataclasses.field(default_factory=lambda: np.zeros((1, 3), np.int64))
     cv_w: NDArray[np.float64] = dataclasses.field(default_factory=lambda: np.zeros((1, 3)))
     cv_t: NDArray[np.int64] = dataclasses.field(default_factory=lambda: np.zeros(1, np.int64))
     tick: NDArray[np.int64] = dataclasses.field(default_factory=lambda: np.zeros(1, np.int64))
@@ -400,15 +400,19 @@ def pack(
             W_sh[k] = sh_T[k]
             W_px[k] = px_T[k]
             c_sh[k] = sh_b[k, :3]
-    cvs = [s.cover() if covers else None for s, _, _ in rows]
-    sh_c = np.zeros((max(S, 1), 2), dtype=np.int64)
+    # each shape's cover, then its inner spheres (see Shape.cover, Shape.inner_spheres)
+    sh_c = np.zeros((max(S, 1), 3), dtype=np.int64)
+    blocks: list[NDArray[np.float64]] = []
     n_cv = 0
-    for k, sph in enumerate(cvs):
-        if sph is not None:
-            sh_c[k] = (n_cv, len(sph))
-            n_cv += len(sph)
-    cv = np.ascontiguousarray(np.concatenate([x for x in cvs if x is not None])
-                              if n_cv else np.zeros((1, 4)))  # fmt: skip
+    for k, (s, _, _) in enumerate(rows):
+        sph = s.cover() if covers else None
+        if sph is None:
+            continue
+        ins = s.inner_spheres()
+        sh_c[k] = (n_cv, len(sph), len(ins))
+        blocks += [sph, ins]
+        n_cv += len(sph) + len(ins)
+    cv = np.ascontiguousarray(np.concatenate(blocks) if n_cv else np.zeros((1, 4)))
     mesh: dict[str, Any] = {}
     if tris is not None:
         keys = ("tri_i", "tri_f", "tri_b", "grp", "grp_b", "sh_m")

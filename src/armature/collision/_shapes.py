@@ -90,9 +90,9 @@ class Shape:
         """Spheres (K, 4) ``(centre, radius)`` [m] in the owner's frame holding the shape.
 
         A conservative broad phase (see :mod:`armature.collision._cover`): for a hull,
-        its solid; for a closed non-convex mesh, the mesh's solid; ``None`` for the
-        primitives (their own closed forms are exact), a flat hull, or a mesh that is not
-        closed (its inside is not defined: its hull's cover is used).
+        its solid; for a closed non-convex mesh, the mesh's solid; for a mesh that is not
+        closed (its inside is not defined), its hull's solid. ``None`` for the primitives
+        (their own closed forms are exact) and a flat hull.
         """
         if self.kind != HULL or self.hull is None:
             return None
@@ -106,6 +106,37 @@ class Shape:
         got = self._covers[key]
         if got is None:
             return None
+        out = got.copy()
+        out[:, :3] = got[:, :3] @ self.T[:3, :3].T + self.T[:3, 3]
+        out[:, 3] += self.radius
+        return out
+
+    def inner_spheres(self, count: int = COVER_SPHERES) -> NDArray[np.float64]:
+        """Spheres (K, 4) [m] in the owner's frame inside the shape (K may be 0).
+
+        A quick exact test of contact: a sphere inside the shape within the margin of the
+        other shape means the pair is. Centred where the cover's spheres are (see
+        :func:`armature.collision._cover.inner`); none for the primitives, a flat hull, or
+        a mesh that is not closed.
+        """
+        none = np.zeros((0, 4))
+        if self.kind != HULL or self.hull is None:
+            return none
+        from armature.collision._cover import cover, inner
+
+        key = ("inner", count, self.mesh is not None)
+        if key not in self._covers:
+            got = none
+            mesh = self.mesh
+            closed = mesh is not None and _closed(mesh[1])
+            faces = _hull_faces(self.hull)
+            if faces is not None and (mesh is None or closed):
+                v, f = mesh if mesh is not None else (self.hull, faces)
+                c = cover(v, f, self.hull, count)
+                if c is not None:
+                    got = inner(v, f, self.hull, mesh is None, c[:, :3])
+            self._covers[key] = got
+        got = self._covers[key]
         out = got.copy()
         out[:, :3] = got[:, :3] @ self.T[:3, :3].T + self.T[:3, 3]
         out[:, 3] += self.radius

@@ -17,7 +17,8 @@ Poses are written into caller-allocated work arrays (``frames``, ``W_sh``, ``c_s
 ``c_ob``); world objects' poses are written once by :func:`pose_world`.
 
 Covers (see :mod:`armature.collision._cover`): ``cv`` (C, 4) spheres in their object's
-frame holding a hull or a mesh, ``sh_c`` (S, 2) int ``(first, count)`` per shape; ``cv_w``
+frame holding a hull or a mesh, then spheres inside it, ``sh_c`` (S, 3) int ``(first,
+cover count, inner count)`` per shape; ``cv_w``
 (C, 3) their world centres, posed by a check when it first needs them (``cv_t`` (S,) the
 stamp ``tick`` of the check that posed them).
 
@@ -122,11 +123,11 @@ def _centre(T, i, bs, j, out, k):
 
 @njit(**_INLINE)
 def _pose_cover(s, o, t, W_ob, cv, sh_c, cv_w, cv_t):
-    # the world centres of shape s's cover (object o), once per check
+    # the world centres of shape s's cover and inner spheres (object o), once per check
     if cv_t[s] == t:
         return
     cv_t[s] = t
-    for i in range(sh_c[s, 0], sh_c[s, 0] + sh_c[s, 1]):
+    for i in range(sh_c[s, 0], sh_c[s, 0] + sh_c[s, 1] + sh_c[s, 2]):
         for a in range(3):
             cv_w[i, a] = (W_ob[o, a, 0] * cv[i, 0] + W_ob[o, a, 1] * cv[i, 1]
                           + W_ob[o, a, 2] * cv[i, 2] + W_ob[o, a, 3])  # fmt: skip
@@ -170,6 +171,44 @@ def _cover_apart(sa, oa, sb, ob, margin, t, sh_i, sh_f, W_ob, W_sh, c_sh, sh_b, 
             if dx * dx + dy * dy + dz * dz <= r * r:
                 return False
     return True
+
+
+@njit(**_INLINE)
+def _inner_hit(sa, oa, sb, ob, margin, t, sh_i, sh_f, W_ob, W_sh, c_sh, sh_b, cv, sh_c, cv_w,
+               cv_t):  # fmt: skip
+    """True when shapes sa and sb are within margin, by spheres inside them (exact).
+
+    A sphere inside one within margin of the other (its closed form, or a sphere inside
+    it) puts the shapes within margin; False says nothing.
+    """
+    ia = sh_c[sa, 2]
+    ib = sh_c[sb, 2]
+    if ia == 0 and ib == 0:
+        return False
+    if ia > 0:
+        _pose_cover(sa, oa, t, W_ob, cv, sh_c, cv_w, cv_t)
+    if ib > 0:
+        _pose_cover(sb, ob, t, W_ob, cv, sh_c, cv_w, cv_t)
+    for c, x in ((sa, sb), (sb, sa)):
+        if sh_c[c, 2] == 0 or sh_i[x, 0] == HULL:
+            continue  # gap is exact for the primitives only
+        i0 = sh_c[c, 0] + sh_c[c, 1]
+        for i in range(i0, i0 + sh_c[c, 2]):
+            if gap(x, sh_i, sh_f, W_sh, c_sh, sh_b, cv_w[i, 0], cv_w[i, 1], cv_w[i, 2],
+                   cv[i, 3]) <= margin:  # fmt: skip
+                return True
+    if ia > 0 and ib > 0:
+        a0 = sh_c[sa, 0] + sh_c[sa, 1]
+        b0 = sh_c[sb, 0] + sh_c[sb, 1]
+        for i in range(a0, a0 + ia):
+            for j in range(b0, b0 + ib):
+                dx = cv_w[i, 0] - cv_w[j, 0]
+                dy = cv_w[i, 1] - cv_w[j, 1]
+                dz = cv_w[i, 2] - cv_w[j, 2]
+                r = cv[i, 3] + cv[j, 3] + margin
+                if dx * dx + dy * dy + dz * dz <= r * r:
+                    return True
+    return False
 
 
 # the packed scene, as one tuple argument (see Pack.kernel_args):
@@ -281,6 +320,14 @@ def check(S, margin, hit):
                             lam, wit)  # fmt: skip
                     if d > margin:
                         continue
+                # near: spheres inside the shapes may show the contact without GJK or
+                # triangles
+                if _inner_hit(sa, oa, sb, ob, margin, t, sh_i, sh_f, W_ob, W_sh, c_sh, sh_b, cv,
+                              sh_c, cv_w, cv_t):  # fmt: skip
+                    hit[0] = p
+                    hit[1] = sa
+                    hit[2] = sb
+                    return HIT
                 d = gjk(sh_i, sh_f, W_sh, sa, sh_i, sh_f, W_sh, sb, verts, margin, False, W,
                         lam, wit)  # fmt: skip
                 if d > margin:
