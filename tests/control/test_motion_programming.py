@@ -379,30 +379,38 @@ def test_play_under_the_speed_slider_keeps_the_path_and_scales_time(ctl):
     np.testing.assert_allclose(qd[: 2 * n - 1 : 2], 0.5 * rec.qd, rtol=0, atol=1e-9)
     assert len(q) == pytest.approx(2 * n, abs=2)
     assert off_path(traj, q) < 1e-9
-    # the slider moved while it plays a motion at its limits (nothing to spare for the
-    # time scale to change): within the limits, on the path, at full speed where it must
+    # the slider moved while a trajectory without a rest plays: as recorded to its end
     t1 = play_slowed(ctl, traj, 1.0, change=(0.3, 0.4))
     log, i = check_all(arm, t1)
-    assert off_path(traj, log.q[played(log, i, rec) :]) < 1e-9
+    start = played(log, i, rec)
+    np.testing.assert_array_equal(log.q[start : start + len(rec.t)], rec.q)
     np.testing.assert_array_equal(arm.q_commanded, rec.q[-1])
 
 
-def test_play_follows_the_slider_moved_while_it_plays(ctl):
+def test_play_takes_a_slider_moved_while_it_plays_at_its_next_rest(ctl):
     arm = ur5(ctl)
-    traj, rec = record(ctl, speed=0.8)  # below the limits: room for the time scale
-    t0 = play_slowed(ctl, traj, 1.0)
-    nominal = ctl.time - t0
-    # down, and back up: within the limits, on the path
-    t1 = play_slowed(ctl, traj, 1.0, change=(0.3, 0.4))
+    t0 = ctl.time
+    arm.movej(UR5_HOME + 0.3)
+    arm.stop(0.4)  # a rest in the recording
+    arm.movej(UR5_HOME - 0.2)
+    arm.wait()
+    log, i = rows_from(arm, t0)
+    rec = am.control.Log(
+        log.t[i:], log.q[i:], log.qd[i:], log.qdd[i:], log.q_measured[i:], log.state[i:],
+        log.joint_names,
+    )  # fmt: skip
+    traj = am.Trajectory.from_log(rec)
+    rest = np.flatnonzero((np.abs(rec.qd).max(axis=1) == 0) & (np.abs(rec.qdd).max(axis=1) == 0))
+    first = rec.t[rest[0]] - rec.t[0]  # the first move's time
+    t1 = play_slowed(ctl, traj, 1.0, change=(0.3, 0.5))  # moved during the first move
     log, i = check_all(arm, t1)
-    assert off_path(traj, log.q[played(log, i, rec) :]) < 1e-9
-    slowed = log.t[-1] - t1
-    assert nominal + 0.3 < slowed < (nominal - 0.3) / 0.4 + 0.3, (nominal, slowed)
-    t2 = play_slowed(ctl, traj, 0.3, change=(0.5, 1.0))
-    log, i = check_all(arm, t2)
-    assert off_path(traj, log.q[played(log, i, rec) :]) < 1e-9
-    quicker = log.t[-1] - t2
-    assert 0.5 + (nominal - 0.15) < quicker < nominal / 0.3, (nominal, quicker)
+    start = played(log, i, rec)
+    q = log.q[start:]
+    assert off_path(traj, q) < 1e-9
+    n0 = int(round(first / 0.002))
+    np.testing.assert_array_equal(q[: n0 + 1], rec.q[: n0 + 1])  # the first move as recorded
+    # from the rest on, half speed: the rest of the recording takes twice its time
+    assert log.t[-1] - log.t[start] == pytest.approx(first + 2 * (traj.duration - first), abs=0.01)
     np.testing.assert_array_equal(arm.q_commanded, rec.q[-1])
 
 
@@ -412,7 +420,7 @@ def test_play_under_the_slider_is_bit_for_bit():
         with am.Controller(rate=500, clock="sim", response_timeout=RESPONSE) as c:
             arm = ur5(c)
             traj, _ = record(c, speed=0.8)
-            play_slowed(c, traj, 0.7, change=(0.2, 0.35))
+            play_slowed(c, traj, 0.7)
             logs.append(arm.log())
     for k in ("t", "q", "qd", "qdd"):
         np.testing.assert_array_equal(getattr(logs[0], k), getattr(logs[1], k))

@@ -20,7 +20,6 @@ its own state on only in ``accept``; the safety gate checks every proposal.
 
 from __future__ import annotations
 
-import math
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
@@ -29,7 +28,7 @@ from numpy.typing import NDArray
 
 from armature._errors import LimitError
 from armature.control._stopping import StopPlan, plan_stop
-from armature.control._tracking import TrackOut, _update
+from armature.control._tracking import TrackOut, _safe_ratio, _scale_input, _update
 
 if TYPE_CHECKING:
     from armature.control._arm import Arm
@@ -39,7 +38,6 @@ __all__ = ["JogTracker", "ServoTracker", "TrajTracker", "check_samples"]
 FloatArray = NDArray[np.float64]
 _VEL_SHARE = 0.9  # a stream's target velocity, at most this share of the velocity limit
 _MARGIN = 1e-6  # [rad | m] a jog stops this far inside a position limit
-_WINDOW = 0.25  # [s of trajectory time] a played trajectory's look-ahead for its time scale
 
 
 def _limits(arm: Arm) -> tuple[list[float], list[float], list[float]]:
@@ -281,23 +279,24 @@ class TrajTracker:
     """A trajectory played from the arm's state: an approach, the samples, a stop.
 
     Played at the time scale ``σ = speed × override`` on its own path: its time ``τ``
-    advances ``σ`` per second, the command is ``Q(τ)``, ``Q'(τ)·σ``, ``Q''(τ)·σ² + Q'(τ)·σ'``
+    advances ``σ`` per second and the command is ``Q(τ)``, ``Q'(τ)·σ``, ``Q''(τ)·σ²``
     (``Q``, ``Q'`` the quintic Hermite through the samples and their velocities and
     accelerations — a trajectory of ``Trajectory.from_log`` is that quintic piece by
     piece —, ``Q''`` the samples' accelerations interpolated linearly, the per-cycle
     constant jerk of the trajectory generator that made them: the quintic's own second
     derivative amplifies a 1e-8 rad inconsistency between recorded positions and
     accelerations into tenths of rad/s² mid-period; at ``σ = 1`` on the sample grid, the
-    samples themselves, bit for bit).
-    When the slider moves, ``σ`` follows it (bang-bang in ``σ''``, ``|σ''| ≤ κ = j/(2v)``
-    so that ``Q'·σ''`` takes at most half the jerk limit), and ``|σ'|`` stays under what
-    the acceleration left over allows with room to bring ``σ'`` back to zero before the
-    trajectory's own acceleration uses that room up: ``|σ'| (|Q'| + 2vσ³) ≤ a − |Q''|σ²``
-    per joint (``j/κ = 2v``: while ``σ'`` decays at ``κ``, ``Q''σ²`` grows at most ``jσ³``).
-    Where there is no such room (a trajectory at its acceleration limit) the time scale
-    waits. Each cycle takes the first of (toward the slider, half of it, steady, back)
-    that keeps that bound and whose command the gate would pass. The path stays the
-    trajectory's; only its timing changes.
+    samples themselves, bit for bit). A trajectory within the limits is within them at
+    any constant ``σ ≤ 1`` (velocities times σ, accelerations σ², jerks σ³).
+
+    The slider is read when the trajectory starts and at each of its rests (a command at
+    rest: zero velocity and acceleration): ``σ`` changes there, where the change adds
+    nothing to the command. In between it holds: re-timing a trajectory mid-motion adds
+    ``Q'·σ'`` to its acceleration and ``3Q''σσ' + Q'σ''`` to its jerk, which a trajectory
+    planned at its limits has no room for (a greedy re-timing checked by the gate every
+    cycle ran into a state from which no step passed — a fault — on a recorded UR5 program,
+    jerk 40.09 against 40; bounded by a look-ahead over the next 0.25 s it found no room on
+    that program at all).
     """
 
     cartesian = False
@@ -325,29 +324,15 @@ class TrajTracker:
         self.stopper: _Stopper | None = None
         self.phase = "play"
         self.speed = float(speed)
-        self.sigma = self.speed * arm.override  # the time scale now, and its rate
-        self.sigma_d = 0.0
+        self.sigma = self.speed * arm.override  # the time scale
         self.tau = 0.0  # the trajectory's time of the last accepted command [s]
         self.exact = self.sigma == 1.0  # on the sample grid at scale 1: the samples as they are
-        lim = arm.limits
-        self.delta = float(np.min(lim.acceleration / lim.velocity))  # |σ'| [1/s], at most
-        self.kappa = 0.5 * float(np.min(lim.jerk / lim.velocity))  # |σ''| [1/s²], at most
-        self._a, self._j = lim.acceleration, lim.jerk
-        self._windows(dt)
-        self._pending: tuple[float, float, float, bool] | None = None
-        self._cand = (np.zeros(n), np.zeros(n), np.zeros(n))
+        self._pending: tuple[float, float, bool] | None = None
         self._piece = -1
         self._coef = np.zeros((6, n))
         self._acc = (np.zeros(n), np.zeros(n))
-        self._d_now = 0.0
-        q0, qd0, qdd0 = start
-        s = self.sigma
-        first = (
-            self.q[0].tolist(),
-            (self.qd[0] * s).tolist(),
-            (self.qdd[0] * s * s).tolist(),
-        )
-        if first != (q0, qd0, qdd0):
+        self._first = self._first_state()
+        if self._first != start:
             self.phase = "approach"
             self.otg = ruckig.Ruckig(n, arm.period)
             self.inp = inp = ruckig.InputParameter(n)
@@ -355,40 +340,14 @@ class TrajTracker:
             inp.control_interface = ruckig.ControlInterface.Position
             inp.synchronization = ruckig.Synchronization.Time
             inp.current_position, inp.current_velocity, inp.current_acceleration = start
-            inp.target_position, inp.target_velocity, inp.target_acceleration = first
+            inp.target_position, inp.target_velocity, inp.target_acceleration = self._first
             self._approach_limits()
-        self._first = first
+        self._vel_f = self._acc_f = self.speed * arm.override  # the approach's limit factors
         self._next = "play"
 
-    def _windows(self, dt: float) -> None:
-        """Per sample, the largest speed, acceleration and jerk over the next ``_WINDOW`` s."""
-        K = len(self.q)
-        m = max(1, min(K, int(np.ceil(_WINDOW / dt)) + 2))
-        jerk = np.zeros_like(self.qdd)
-        if K > 1:
-            jerk[:-1] = np.abs(np.diff(self.qdd, axis=0)) / dt
-            jerk[-1] = jerk[-2]
-
-        def ahead(x: FloatArray) -> FloatArray:
-            pad = np.concatenate([np.abs(x), np.repeat(np.abs(x[-1:]), m - 1, axis=0)])
-            return np.asarray(np.lib.stride_tricks.sliding_window_view(pad, m, axis=0).max(-1))
-
-        self._Vw, self._Aw, self._Jw = ahead(self.qd), ahead(self.qdd), ahead(jerk)
-
-    def _room(self, target: float) -> tuple[float, float]:
-        """How fast σ may change now: the bounds on its rate and its rate's rate."""
-        i = min(int(self.tau / self.period), len(self.q) - 1)
-        V, A, J = self._Vw[i], self._Aw[i], self._Jw[i]
-        s = max(self.sigma, target)
-        sd = abs(self.sigma_d)
-        with np.errstate(divide="ignore", invalid="ignore"):
-            d = np.where(V > 0, (self._a - A * s * s) / V, np.inf)
-            k = np.where(V > 0, (self._j - J * s**3 - 3.0 * A * s * sd) / V, np.inf)
-        d_now = min(self.delta, 0.9 * float(d.min()))
-        k_now = min(self.kappa, 0.9 * float(k.min()))
-        # σ' must be able to come back to zero within the window at that σ''
-        d_now = min(d_now, 0.5 * max(k_now, 0.0) * _WINDOW)
-        return max(d_now, 0.0), max(k_now, 0.0)
+    def _first_state(self) -> tuple[list[float], list[float], list[float]]:
+        s = self.sigma
+        return self.q[0].tolist(), (self.qd[0] * s).tolist(), (self.qdd[0] * s * s).tolist()
 
     def _approach_limits(self) -> None:
         v, a, j = _limits(self.arm)
@@ -399,18 +358,25 @@ class TrajTracker:
 
     def set_override(self, f: float) -> None:
         if self.phase == "approach":
-            self._approach_limits()
-            # the approach ends in the trajectory's first state at its time scale
-            # (from rest, as recorded trajectories start, the same state)
-            s = self.speed * f
-            first = (
-                self.q[0].tolist(),
-                (self.qd[0] * s).tolist(),
-                (self.qdd[0] * s * s).tolist(),
-            )
+            # the approach is a joint motion: its velocity limits follow at once, its
+            # acceleration and jerk only as far as it can still brake as planned (the rule
+            # of JointTracker.set_override; lowering them at once had the gate refuse
+            # braking states: "velocity while braking 3.151 > 3.15")
+            g = self.speed * f
+            want = g / self._acc_f
+            lam = want
+            if want < 1.0:
+                lam = _safe_ratio(self.inp, want, self.arm.limits.velocity.tolist())
+            self._acc_f *= lam
+            _scale_input(self.inp, g / self._vel_f, lam)
+            self._vel_f = g
+            # the approach ends in the trajectory's first state at its time scale (from
+            # rest, as recorded and planned trajectories start, the same state)
+            self.sigma = self.speed * f
+            self.exact = self.sigma == 1.0
+            first = self._first_state()
             if first != self._first:
                 self._first = first
-                self.sigma = s
                 self.inp.target_position, self.inp.target_velocity = first[0], first[1]
                 self.inp.target_acceleration = first[2]
 
@@ -440,21 +406,17 @@ class TrajTracker:
         a0, jerk = self._acc
         return p, v, a0 + x * jerk
 
-    def _scaled(
-        self, sdd: float | None, target: float
-    ) -> tuple[TrackOut, tuple[float, float, float, bool], bool]:
-        """The command one period on with σ'' = sdd (``None``: σ onto the target, σ' = 0).
-
-        Also whether it keeps the bound on ``|σ'|`` (or brings ``σ'`` toward zero).
-        """
-        dt = self.period
-        s0, sd0 = self.sigma, self.sigma_d
-        if sdd is None:
-            s1, sd1 = target, 0.0
-        else:
-            sd1 = min(max(sd0 + sdd * dt, -self.delta), self.delta)
-            s1 = min(max(s0 + 0.5 * (sd0 + sd1) * dt, 1e-3), 1.0)
-        tau = self.tau + 0.5 * (s0 + s1) * dt
+    def _play(self, at_rest: bool) -> TrackOut:
+        target = self.speed * self.arm.override
+        if at_rest and target != self.sigma:
+            self.sigma = target  # the slider, taken at a rest
+            self.exact = False
+        if self.exact:
+            k = self.k + 1
+            self._pending = None
+            return TrackOut(self.q[k].tolist(), self.qd[k].tolist(), self.qdd[k].tolist(), False)
+        s = self.sigma
+        tau = self.tau + s * self.period
         end = tau >= self.t_end - 1e-12
         if end:
             tau = self.t_end
@@ -462,47 +424,8 @@ class TrajTracker:
             Q, V, A = self.q[-1], self.qd[-1], self.qdd[-1]
         else:
             Q, V, A = self._eval(tau)
-        ok = abs(sd1) <= max(abs(sd0), self._d_now) + 1e-15
-        o = TrackOut(Q.tolist(), (V * s1).tolist(), (A * (s1 * s1) + V * sd1).tolist(), False)
-        return o, (tau, s1, sd1, end), ok
-
-    def _play(self) -> TrackOut:
-        target = self.speed * self.arm.override
-        if self.exact and target == 1.0:
-            k = self.k + 1
-            self._pending = None
-            return TrackOut(self.q[k].tolist(), self.qd[k].tolist(), self.qdd[k].tolist(), False)
-        e = target - self.sigma
-        sd = self.sigma_d
-        d_now, k_now = self._room(target)
-        self._d_now = d_now
-        if e == 0.0 and sd == 0.0:
-            prefer = 0.0
-        elif abs(sd) > d_now or (sd * e > 0 and sd * sd >= 2.0 * k_now * abs(e)):
-            # over the room, or arriving: σ' back toward zero (without overshoot)
-            kb = max(k_now, min(abs(sd) / self.period, self.kappa))
-            prefer = -math.copysign(min(kb, abs(sd) / self.period), sd)
-        else:
-            prefer = math.copysign(k_now, e) if e != 0.0 else -math.copysign(k_now, sd)
-        arm = self.arm
-        cq, cqd, cqdd = self._cand
-        best = None
-        options: list[float | None] = [prefer, 0.5 * prefer, 0.0, -0.5 * prefer, -prefer]
-        if e != 0.0 and abs(e) <= abs(sd) * self.period + self.kappa * self.period**2:
-            options.insert(0, None)  # arrived, σ' within a step of zero: onto the slider
-        for sdd in dict.fromkeys(options):
-            o, st, ok = self._scaled(sdd, target)
-            if best is None or (ok and not best[2]):
-                best = (o, st, ok)
-            if not ok:
-                continue
-            cq[:], cqd[:], cqdd[:] = o.q, o.qd, o.qdd
-            if arm.gate.check(cq, cqd, cqdd, arm.q, arm.qd, arm.qdd) is None:
-                best = (o, st, ok)
-                break
-        assert best is not None
-        self._pending = best[1]
-        return best[0]
+        self._pending = (tau, s, end)
+        return TrackOut(Q.tolist(), (V * s).tolist(), (A * (s * s)).tolist(), False)
 
     def step(self, t: float, q: list[float], qd: list[float], qdd: list[float]) -> TrackOut:
         if self.phase == "approach":
@@ -523,8 +446,8 @@ class TrajTracker:
             self.stopper = _Stopper(stop_within(self.arm, q, qd, qdd), self.period)
             self.phase = "stop"
             return self.stopper.step()
-        o = self._play()
-        last = (self.k + 1 == len(self.q) - 1) if self._pending is None else self._pending[3]
+        o = self._play(not any(qd) and not any(qdd))
+        last = (self.k + 1 == len(self.q) - 1) if self._pending is None else self._pending[2]
         if last:
             lim = self.arm.limits
             if all(abs(x) <= 1e-12 * v for x, v in zip(o.qd, lim.velocity, strict=True)) and all(
@@ -547,8 +470,7 @@ class TrajTracker:
             self.k += 1
             self.tau = self.k * self.period if self.k < len(self.q) - 1 else self.t_end
         else:
-            self.tau, self.sigma, self.sigma_d, _ = self._pending
-            self.exact = False
+            self.tau = self._pending[0]
             self._pending = None
 
 

@@ -39,7 +39,9 @@ from armature.control._segments import Segment
 __all__ = ["Brake", "CartTracker", "JointTracker", "PlayTracker", "TrackOut", "moves"]
 
 FloatArray = NDArray[np.float64]
-_RUCKIG_ERRORS = (RuntimeError, ruckig.RuckigError)
+# ValueError: a result code the Python binding's enum lacks (-101, ErrorTrajectoryDuration:
+# a profile longer than Ruckig's numerical bound, e.g. an approach at a slider of 0.05)
+_RUCKIG_ERRORS = (RuntimeError, ValueError, ruckig.RuckigError)
 _WORKING = ruckig.Result.Working
 _FINISHED = ruckig.Result.Finished
 # a moving goal is reached when the error is this small [rad | m] and its rate [per s]
