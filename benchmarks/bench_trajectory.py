@@ -4,10 +4,12 @@ Cases:
 
 * **jerk 7-DOF** — plan a rest-to-rest jerk-limited Panda motion and sample it at 1 kHz
   (q, qd, qdd at every tick). ruckig directly: ``Ruckig.calculate`` + ``Trajectory.at_time``
-  per tick (its Python API has no vectorised sampler), and ``calculate`` alone (the floor
-  for our planning). armature: ``plan_joint(profile="jerk")`` — which includes resolving the
-  robot's limits, checking the boundary states, merging the joints' pieces and the exact
-  check of every piece against every limit — + ``at_rate(1000)``.
+  per tick (its Python API has no vectorised sampler), and ``calculate`` alone, with its
+  ``Ruckig``, ``InputParameter`` and ``Trajectory`` built per plan and built once and
+  reused (its fastest documented use). armature: ``plan_joint(profile="jerk")`` — which
+  includes resolving the robot's limits, checking the boundary states, merging the joints'
+  pieces and the exact check of every piece against every limit and of the goal state —
+  + ``at_rate(1000)``.
 * **20-waypoint path** — TOPP-RA time-optimal parameterisation of a spline through 20
   random Panda configurations, sampled at 1 kHz. toppra directly: ``TOPPRA(...)
   .compute_trajectory`` + ``eval/evald/evaldd`` on the 1 kHz grid, with the same grid
@@ -71,6 +73,18 @@ def ruckig_plan_only():
     tr = ruckig.Trajectory(7)
     ruckig.Ruckig(7).calculate(inp, tr)
     return tr
+
+
+# ruckig's fastest documented use: one calculator, input and trajectory, built once and
+# reused (its examples), with the new start and target set per plan
+_OTG, _INP, _OUT = ruckig.Ruckig(7), ruckig.InputParameter(7), ruckig.Trajectory(7)
+_INP.max_velocity, _INP.max_acceleration, _INP.max_jerk = V.tolist(), A.tolist(), J.tolist()
+
+
+def ruckig_plan_reused():
+    _INP.current_position, _INP.target_position = Q0.tolist(), Q1.tolist()
+    _OTG.calculate(_INP, _OUT)
+    return _OUT
 
 
 def ruckig_plan_and_sample():
@@ -195,19 +209,38 @@ def _interleaved(fns, repeat):
     return out
 
 
+_COLD = {
+    "import": "import armature.trajectory",
+    "first jerk plan + 1 kHz sampling": (
+        "import numpy as np, armature as am; from armature.trajectory import plan_joint;"
+        " P = am.models.panda(); t = time.process_time();"
+        f" plan_joint(P, np.array({Q0.tolist()!r}), np.array({Q1.tolist()!r}), 'jerk',"
+        " j_max=200.0).at_rate(1000.0)"
+    ),
+    "every trajectory kernel": (
+        "import armature.trajectory._kernels as k; t = time.process_time(); k.compile_all()"
+    ),
+}
+
+
 def _compile_time() -> str:
-    """Seconds to compile the trajectory kernels with an empty numba cache (a clean CI run)."""
-    with tempfile.TemporaryDirectory() as d:
-        code = ("import time; t = time.perf_counter(); import armature.trajectory._kernels;"
-                " print(time.perf_counter() - t)")  # fmt: skip
-        env = dict(os.environ, NUMBA_CACHE_DIR=d)
-        try:
-            cold, warm = (subprocess.run([sys.executable, "-c", code], env=env,
-                                         capture_output=True, text=True, check=True
-                                         ).stdout.strip() for _ in range(2))  # fmt: skip
-        except subprocess.CalledProcessError:
-            return "n/a (this armature has no trajectory kernels)"
-    return f"{float(cold):.2f} s clean cache, {float(warm):.2f} s cached (includes numba import)"
+    """CPU seconds, on an empty numba cache (a clean CI run), fresh process each.
+
+    The kernels compile on first use (or load from numba's cache): the import, a first
+    rest-to-rest jerk plan sampled at 1 kHz (what it compiles), and every trajectory kernel.
+    """
+    parts = []
+    for what, stmt in _COLD.items():
+        code = f"import time; t = time.process_time(); {stmt}; print(time.process_time() - t)"
+        with tempfile.TemporaryDirectory() as d:
+            env = dict(os.environ, NUMBA_CACHE_DIR=d)
+            try:
+                out = subprocess.run([sys.executable, "-c", code], env=env,
+                                     capture_output=True, text=True, check=True)  # fmt: skip
+            except subprocess.CalledProcessError as exc:
+                return f"n/a ({what}: {exc.stderr.strip().splitlines()[-1]})"
+            parts.append(f"{what} {float(out.stdout.strip()):.2f} s")
+    return "; ".join(parts)
 
 
 def _ms(x: float) -> str:
@@ -227,7 +260,9 @@ def main() -> None:
     cases = [
         ("jerk 7-DOF plan + 1 kHz sampling", "ruckig (calculate + at_time loop)",
          ruckig_plan_and_sample, armature_jerk, _check_jerk),
-        ("jerk 7-DOF plan only", "ruckig calculate", ruckig_plan_only,
+        ("jerk 7-DOF plan only", "ruckig calculate (new objects per plan)",
+         ruckig_plan_only, armature_jerk_plan_only, None),
+        ("jerk 7-DOF plan only", "ruckig calculate (objects reused)", ruckig_plan_reused,
          armature_jerk_plan_only, None),
         ("20-waypoint path, TOPP-RA + 1 kHz", "toppra (compute_trajectory + eval)",
          toppra_direct, armature_path, _check_toppra),
@@ -259,7 +294,7 @@ def main() -> None:
         " is the mean of as many calls as fill ~20 ms. Ratios are *armature / peer* on the"
         f" min over {args.repeat} repeats (< 1: armature is faster). JIT warm-up is excluded.",
         "",
-        f"- Trajectory kernels' compile time: {compile_s}.",
+        f"- Trajectory kernels' cold compile, CPU time: {compile_s}.",
         f"- Load average (1/5/15 min) at the start: {env0['load average (1/5/15 min)']}.",
         "",
         "| case | peer | peer min [ms] | peer median [ms] | range | armature min [ms] |"
@@ -273,14 +308,17 @@ def main() -> None:
                      f" {chk} |")  # fmt: skip
     lines += [
         "",
-        "Targets (issue 11): jerk plan-only ≤ 1.5× ruckig; TOPP-RA plan-only ≤ 1.2× toppra"
-        " with the same duration to 1e-6; quintic ≤ 1.0× rtb.jtraj. armature's plans include"
-        " resolving the limits, checking the boundary states and the exact check of every"
-        " piece against every limit; its TOPP-RA plan also rebuilds toppra's parameterisation"
-        " as exact polynomial pieces and slows it where the limits are exceeded between grid"
-        " points (hence a longer duration than toppra's own trajectory). Sampling is"
-        " vectorised (a compiled Horner sampler). ruckig's plan-only figure is its C++"
-        " calculation behind one Python call.",
+        "Targets (issue 19): jerk plan-only ≤ 1.5× ruckig; TOPP-RA plan-only ≤ 1.2× toppra;"
+        " quintic ≤ 1.0× rtb.jtraj. armature's plans include resolving the limits, checking"
+        " the boundary states and the exact check of every piece against every limit (and"
+        " the goal state); a rest-to-rest jerk plan is ruckig's time-synchronised profile in"
+        " closed form, in one compiled call, checked by two more; its TOPP-RA plan also"
+        " rebuilds toppra's parameterisation as exact polynomial pieces and slows it where"
+        " the limits are exceeded between grid points (hence a longer duration than"
+        " toppra's own trajectory). Sampling is vectorised (a compiled Horner sampler)."
+        " ruckig's plan-only figures are its C++ calculation behind one Python call, with"
+        " its objects built per plan or built once and reused (its fastest documented use:"
+        " the ratio that counts).",
         "",
         "## Environment",
         "",

@@ -33,17 +33,19 @@ def _ruckig(q0, q1, v0=None, v1=None, j=200.0):
     return out
 
 
-def test_rest_readout_equals_full_readout():
+def test_rest_kernel_equals_ruckigs_readout():
+    """The compiled rest-to-rest plan is ruckig's profile as read out of ruckig."""
     lim, _ = resolve_limits(PANDA, j_max=200.0)
     z = np.zeros(7)
     rt = ruckig_plan(Q0, Q1, z, z, z, z, lim.velocity, lim.acceleration, lim.jerk,
                      lower=lim.lower, upper=lim.upper, at_rest=True)  # fmt: skip
-    b_fast, c_fast = ruckig_pieces(rt, (Q1, z, z), from_rest=True, start=Q0)
     b_full, c_full = ruckig_pieces(rt, (Q1, z, z))  # reads ruckig's p, v, a as stored
-    np.testing.assert_array_equal(b_fast, b_full)
-    # the integration repeats ruckig's Profile::set; rounding of its own order only
-    scale = np.array([1.0, 1.0, 1.0, 1.0])[None, :, None] * (1 + np.abs(c_full))
-    assert np.all(np.abs(c_fast - c_full) <= 1e-13 * scale)
+    fast = plan_joint(PANDA, Q0, Q1, "jerk", j_max=200.0)
+    assert fast.breaks.shape == b_full.shape
+    np.testing.assert_allclose(fast.breaks, b_full, rtol=0, atol=1e-13)
+    # closed-form durations against ruckig's: rounding of their own order only
+    scale = 1 + np.abs(c_full)
+    assert np.all(np.abs(fast.coefs - c_full) <= 1e-11 * scale)
 
 
 def test_reused_input_resets_boundary_velocities():

@@ -208,3 +208,15 @@ def test_quintic_without_rate_limits_needs_a_duration(make_chain):
     tr = plan_joint(r, q0, q1, "quintic", v_max=inf, a_max=inf, duration=1.5)
     assert tr.duration == 1.5 and _uses_quintic_path(r, q0, q1, 1.5, v_max=inf, a_max=inf)
     np.testing.assert_allclose(tr.position(1.5), q1, atol=1e-15)
+
+
+def test_each_kernel_compiles_its_one_signature_on_first_use(make_chain):
+    """Nothing compiles at import; a first call compiles the declared signature only."""
+    from armature.trajectory import _kernels as k
+
+    r = make_chain(DOF)
+    plan_joint(r, np.zeros(DOF), np.full(DOF, 0.3), "jerk", j_max=50.0).at_rate(100.0)
+    names = k.compile_all()
+    assert {"jerk_rest_plan", "quintic_rest_plan", "eval_pp", "merge_ruckig"} <= set(names)
+    for d in k._KERNELS:  # callers' arrays (writable, views) converted, not recompiled for
+        assert len(d.signatures) == 1 and not d._can_compile, d.py_func.__name__

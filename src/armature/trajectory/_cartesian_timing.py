@@ -90,8 +90,7 @@ def path_timing(
         rt = ruckig_plan(z, np.array([L]), z, z, z, z, np.array([v]), np.array([a]),
                          np.array([j]), min_duration=None if duration is None else T,
                          names=("path",))  # fmt: skip
-        br, cf = ruckig_pieces(rt, (np.array([L]), z, z), from_rest=True, start=z,
-                               jerk_limited=bool(np.isfinite(j)))  # fmt: skip
+        br, cf = ruckig_pieces(rt, (np.array([L]), z, z), from_rest=True)
         return br, np.ascontiguousarray(cf[:, :, 0])
     c = quintic_coefficients([0.0], [L], [0.0], [0.0], [0.0], [0.0], T)[:, 0]
     return np.array([0.0, T]), c[None, :]

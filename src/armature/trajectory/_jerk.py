@@ -22,7 +22,7 @@ import ruckig
 from numpy.typing import NDArray
 
 from armature._errors import InputError
-from armature.trajectory._kernels import RUCKIG_ROW, merge_ruckig, merge_ruckig_rest
+from armature.trajectory._kernels import RUCKIG_ROW, merge_ruckig
 from armature.trajectory._ruckig_safe import calculate_safe
 
 __all__ = ["ruckig_pieces", "ruckig_plan"]
@@ -201,8 +201,6 @@ def ruckig_pieces(
     target: tuple[FloatArray, FloatArray, FloatArray] | None = None,
     *,
     from_rest: bool = False,
-    start: FloatArray | None = None,
-    jerk_limited: bool = False,
 ) -> tuple[FloatArray, FloatArray]:
     """The piecewise-cubic profile of a ruckig trajectory, all joints on common breaks.
 
@@ -210,7 +208,8 @@ def ruckig_pieces(
     target until the trajectory's end) is read out of ``Trajectory.profiles`` as durations
     and boundary states ``q, q̇, q̈, j`` exactly as ruckig stores them, and merged onto the
     union of all joints' breakpoints by :func:`armature.trajectory._kernels.merge_ruckig`
-    (breakpoints closer than 1e-13 of the duration are one).
+    (breakpoints closer than 1e-13 of the duration are one). A rest-to-rest plan under
+    finite limits does not come here (``_kernels.jerk_rest_plan`` plans it in closed form).
 
     Args:
         traj: A calculated ruckig trajectory (one section).
@@ -218,12 +217,6 @@ def ruckig_pieces(
             to save reading them back; ``None`` reads them.
         from_rest: The start velocities and accelerations were zero: no brake segments
             (ruckig brakes only a start state beyond the velocity/acceleration limits).
-        start: The start positions given to ruckig, shape (dof,).
-        jerk_limited: Every jerk limit given to ruckig was finite. With ``from_rest``,
-            ``target`` and ``start`` too, only durations and jerks are read and the states
-            integrated (the fast path). Under an infinite jerk limit ruckig plans steps of
-            acceleration (or, with an infinite acceleration limit too, of velocity) with
-            zero jerk, which no integration of jerks reproduces: the states are read.
 
     Returns:
         ``(breaks, coefs)``: shapes (K + 1,) from 0 to the duration and (K, 4, dof) with
@@ -232,8 +225,6 @@ def ruckig_pieces(
     T = traj.duration
     profs = traj.profiles[0]
     dof = len(profs)
-    if jerk_limited and from_rest and target is not None and start is not None:
-        return _pieces_from_rest(T, profs, start, target)
     flat: list[float] = []
     tq: list[float] | None = None
     tv: list[float] = []
@@ -270,25 +261,3 @@ def ruckig_pieces(
 
 
 _NO_BRAKE = [0.0] * 10
-
-
-def _pieces_from_rest(
-    T: float, profs: list, q0: FloatArray, target: tuple[FloatArray, FloatArray, FloatArray]
-) -> tuple[FloatArray, FloatArray]:
-    """:func:`ruckig_pieces` of a motion from rest: read durations and jerks only.
-
-    Without brake segments each joint's first segment starts at ruckig's input state
-    ``(q0, 0, 0)``; the kernel integrates the rest. Only for profiles ruckig planned under
-    finite jerk limits: every change of acceleration is then a jerk segment.
-    """
-    dof = len(profs)
-    flat: list[float] = []
-    for prof in profs:
-        flat += prof.t
-        flat += prof.j
-    tj = np.fromiter(flat, np.float64, 14 * dof).reshape(dof, 14)
-    out_b = np.empty(10 * dof + 1)
-    out_c = np.empty((10 * dof, 4, dof))
-    q1, v1, a1 = target
-    K = merge_ruckig_rest(T, tj, q0, q1, v1, a1, 1e-13 * T, out_b, out_c)
-    return out_b[: K + 1], out_c[:K]

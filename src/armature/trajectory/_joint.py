@@ -9,8 +9,16 @@ from numpy.typing import ArrayLike, NDArray
 
 from armature._errors import InputError, LimitError
 from armature.trajectory._jerk import ruckig_pieces, ruckig_plan
-from armature.trajectory._kernels import jerk_rest_plan, quintic_rest_plan
+from armature.trajectory._kernels import (
+    boundary_violation,
+    cubic_peaks,
+    jerk_rest_plan,
+    limit_violation,
+    poly_peaks,
+    quintic_rest_plan,
+)
 from armature.trajectory._limits import (
+    STATE_RTOL,
     MimicLimits,
     all_finite,
     all_peaks,
@@ -354,9 +362,38 @@ def _quintic_rest_to_rest(
     out_b = np.empty(2)
     out_c = np.empty((1, 6, q0.size))
     T = quintic_rest_plan(q0, q1, pack, T_req, out_b, out_c)
-    if T <= 0.0:
+    if T <= 0.0 or not _passes(out_b, out_c, q0, q1, lim, _NO_ATOL):
         return None
     return planned(out_b, out_c, names, lim, robot, "quintic")
+
+
+_NO_ATOL = np.zeros(3)
+_NO_ATOL.setflags(write=False)
+
+
+def _passes(br, cf, q0, q1, lim: Limits, atol: FloatArray) -> bool:
+    """Whether a rest-to-rest quintic passes :func:`check_trajectory`'s tests.
+
+    The compiled tests :func:`check_trajectory` runs on a quintic plan (every limit,
+    relative tolerance 1e-9; the start and goal at rest, :data:`STATE_RTOL` relative with
+    the floors ``atol``), called here directly; False sends the plan to the general path,
+    which checks again and reports what is broken.
+    """
+    dof = q0.size
+    hi = np.empty((4, dof))
+    lo = np.empty((4, dof))
+    v, a, j = lim.velocity, lim.acceleration, lim.jerk
+    if cf.shape[1] == 4:
+        cubic_peaks(br, cf, hi, lo)
+    else:
+        poly_peaks(br, cf, 17, 4, hi, lo)
+    if limit_violation(hi, lo, lim.lower, lim.upper, v, a, j, 1e-9):
+        return False
+    want = np.zeros((6, dof))
+    want[0] = q0
+    want[3] = q1
+    return bool(boundary_violation(br, cf, hi, lo, want, lim.lower, lim.upper, v, a, j,
+                                   STATE_RTOL, atol) < 0)  # fmt: skip
 
 
 def _check_mimic_states(mim: MimicLimits, Q: FloatArray, names: tuple[str, ...]) -> None:
@@ -423,8 +460,7 @@ def _segment(
                 T = _pick_duration(float(Ti.max()), T_req, Ti, names)
                 return _poly("quintic", q0, q1, v0, v1, a0, a1, T, names).replace(profile="jerk")
             return _hold(q1, names, T_req or 0.0)
-        br, cf = ruckig_pieces(rt, (q1, v1, a1), from_rest=from_rest, start=q0,
-                               jerk_limited=all_finite(lim.jerk))  # fmt: skip
+        br, cf = ruckig_pieces(rt, (q1, v1, a1), from_rest=from_rest)
         if at_rest:
             cf = _exact_rest_ends(br, cf, q0, q1, lim)
         return trusted(br, cf, names, profile="jerk")
@@ -498,17 +534,6 @@ def _exact_rest_ends(
     Returns:
         ``cf``, or a corrected copy.
     """
-    from armature.trajectory._kernels import rest_end_scale
-
-    if cf.shape[1] == 4 and cf.flags.c_contiguous:
-        # the usual case in one compiled pass (no joint needs a factor above 1)
-        sc, out = np.empty(q0.size), np.empty_like(cf)
-        code = rest_end_scale(br, cf, np.ascontiguousarray(q0, dtype=np.float64),
-                              np.ascontiguousarray(q1, dtype=np.float64), sc, out)  # fmt: skip
-        if code == 0:
-            return cf
-        if code == 1:
-            return out
     tau = float(br[-1] - br[-2])
     last = cf[-1]
     end = ((last[3] * tau + last[2]) * tau + last[1]) * tau + last[0]

@@ -1,21 +1,20 @@
 """Compiled kernels of :mod:`armature.trajectory`: piece merging, exact peaks, sampling.
 
 This is the one module of ``armature.trajectory`` that imports numba. Each kernel has one
-explicit signature (compiled once, cached on disk with ``cache=True``), takes only arrays
-and scalars, writes into caller-allocated outputs and returns a count or nothing.
+explicit signature, compiled (or loaded from numba's on-disk cache, ``cache=True``) on its
+first call rather than at import (:func:`compile_all` compiles them all now), takes only
+arrays and scalars, writes into caller-allocated outputs and returns a count or nothing.
 
 * :func:`merge_ruckig` — the joints' ruckig profiles (piecewise cubics: brake, seven
   segments, rest) onto one common set of breakpoints, each re-expanded about the new
   piece start (exact Taylor shift of a cubic).
-* :func:`merge_ruckig_rest` — the same from each joint's segment durations and jerks
-  alone (a motion from rest), the boundary states integrated as ruckig's ``Profile::set``.
 * :func:`cubic_peaks` — largest and smallest position, velocity, acceleration and jerk of
   piecewise cubics in closed form (piece ends and the roots of the next derivative).
-* :func:`cubic_check` — :func:`cubic_peaks` and :func:`limit_violation` in one call.
 * :func:`poly_peaks` — the same for any degree (grid, then Newton on the next derivative).
 * :func:`boundary_violation` — the first start or end state a trajectory misses.
 * :func:`jerk_rest_plan` — ruckig's time-synchronised rest-to-rest profile in closed form,
-  merged, ended exactly on the goal and checked (every limit, both boundary states).
+  merged, ended exactly on the goal and checked.
+* :func:`quintic_rest_plan` — a rest-to-rest quintic's duration and coefficients.
 * :func:`eval_pp` — a piecewise polynomial and its derivatives at many times (binary
   search of the piece, Horner with derivatives), the sampler behind ``Trajectory.sample``.
 """
@@ -33,21 +32,23 @@ from armature import _jit_cache
 
 _jit_cache.refresh()  # before the kernels below load from numba's cache
 
+import threading  # noqa: E402
+from collections.abc import Callable  # noqa: E402
+from typing import Any  # noqa: E402
+
 from numba import float64, int64, njit, types, void  # noqa: E402
 
 __all__ = [
     "RUCKIG_ROW",
+    "compile_all",
     "boundary_violation",
     "cubic_peaks",
     "eval_pp",
     "jerk_rest_plan",
     "limit_violation",
-    "cubic_check",
     "merge_ruckig",
-    "merge_ruckig_rest",
     "poly_peaks",
     "quintic_rest_plan",
-    "rest_end_scale",
     "state_violation",
 ]
 
@@ -60,12 +61,60 @@ _W3 = types.Array(float64, 3, "C")
 
 _opts = {"cache": True, "boundscheck": False, "error_model": "numpy", "nogil": True}
 
+_KERNELS: list[Any] = []  # every kernel of this module, in definition order
+_LOCK = threading.RLock()
+
+
+def _kernel(sig: Any, *, calls: tuple[Any, ...] = ()) -> Callable[[Callable[..., Any]], Any]:
+    """``njit(sig, **_opts)``, compiled (or loaded from numba's cache) on its first call.
+
+    A signature in the decorator compiles at import: every kernel of this module, 7-10 s
+    on a cold cache, before a first plan that needs two or three of them. Here the first
+    call compiles the one signature (then the dispatcher is frozen to it, as a kernel
+    typed in its decorator is: other argument types convert or fail), after the kernels it
+    ``calls`` (a caller's typing would otherwise compile a callee for the caller's own
+    argument types, a second version of it). It relies on numba's ``_compile_for_args``
+    and ``_can_compile`` (dispatcher internals, checked with numba 0.68), as
+    ``armature.kinematics._kernels._sig.lazy`` does.
+    """
+
+    def wrap(fn: Callable[..., Any]) -> Any:
+        d = njit(**_opts)(fn)
+
+        def ready() -> None:
+            with _LOCK:  # one thread compiles; the others wait for it
+                if d._can_compile:
+                    for callee in calls:
+                        callee.ready()
+                    d.compile(sig)
+                    d.disable_compile()
+
+        def first_call(*args: Any, **kws: Any) -> Any:
+            # numba calls what this returns with the call's arguments: the frozen
+            # dispatcher, which picks (or converts to) the one signature
+            ready()
+            return d
+
+        d._compile_for_args = first_call  # numba calls it when no compiled version fits
+        d.ready = ready
+        _KERNELS.append(d)
+        return d
+
+    return wrap
+
+
+def compile_all() -> tuple[str, ...]:
+    """Compile (or load from numba's cache) every trajectory kernel now; their names."""
+    for d in _KERNELS:
+        d.ready()
+    return tuple(d.py_func.__name__ for d in _KERNELS)
+
 
 # layout of one joint's row of ``prof`` in merge_ruckig (what _jerk.ruckig_pieces reads)
 RUCKIG_ROW = 48  # brake t, p, v, a, j (2 each); segments t, p, v, a, j (7 each); pf, vf, af
 
 
-@njit(int64(float64, _F2, float64, _W1, _W3), **_opts)
+@_kernel(int64(float64, _F2, float64, _W1, _W3))
 def merge_ruckig(T, prof, tol, out_b, out_c):  # pragma: no cover - compiled
     """Merge the joints' ruckig profiles (piecewise cubics) onto common breakpoints.
 
@@ -160,7 +209,7 @@ def merge_ruckig(T, prof, tol, out_b, out_c):  # pragma: no cover - compiled
     return K
 
 
-@njit(void(_F1, _F3, _W2, _W2), **_opts)
+@_kernel(void(_F1, _F3, _W2, _W2))
 def cubic_peaks(breaks, coefs, hi, lo):  # pragma: no cover - compiled
     """Extremes of position, velocity, acceleration and jerk of piecewise cubics.
 
@@ -248,7 +297,7 @@ def cubic_peaks(breaks, coefs, hi, lo):  # pragma: no cover - compiled
         lo[3, i] = lj
 
 
-@njit(void(_F1, _F3, _F1, int64, _W3), **_opts)
+@_kernel(void(_F1, _F3, _F1, int64, _W3))
 def eval_pp(breaks, coefs, t, first, out):  # pragma: no cover - compiled
     """Evaluate a piecewise polynomial and derivatives at times t.
 
@@ -270,10 +319,6 @@ def eval_pp(breaks, coefs, t, first, out):  # pragma: no cover - compiled
     T0 = breaks[0]
     T1 = breaks[K]
     top = min(first + R - 1, 3)
-    p = np.empty(dof)
-    d1 = np.empty(dof)
-    d2 = np.empty(dof)
-    d3 = np.empty(dof)
     for s in range(N):
         x = t[s]
         if x < T0:
@@ -291,56 +336,46 @@ def eval_pp(breaks, coefs, t, first, out):  # pragma: no cover - compiled
                 hi_ = m
         k = lo_
         tau = x - breaks[k]
-        # Horner with derivatives, all joints at once (the joint loop innermost, over
-        # contiguous coefficients: it vectorises): the value and its derivatives over 1!,
-        # 2!, 3!, only up to the highest order asked for (positions alone skip three
-        # quarters); per joint the same operations in the same order as one at a time
         for i in range(dof):
-            p[i] = 0.0
-            d1[i] = 0.0
-            d2[i] = 0.0
-            d3[i] = 0.0
-        if top == 0:
-            for m in range(n1 - 1, -1, -1):
-                for i in range(dof):
-                    p[i] = p[i] * tau + coefs[k, m, i]
-        elif top == 1:
-            for m in range(n1 - 1, -1, -1):
-                for i in range(dof):
-                    d1[i] = d1[i] * tau + p[i]
-                    p[i] = p[i] * tau + coefs[k, m, i]
-        elif top == 2:
-            for m in range(n1 - 1, -1, -1):
-                for i in range(dof):
-                    d2[i] = d2[i] * tau + d1[i]
-                    d1[i] = d1[i] * tau + p[i]
-                    p[i] = p[i] * tau + coefs[k, m, i]
-        else:
-            for m in range(n1 - 1, -1, -1):
-                for i in range(dof):
-                    d3[i] = d3[i] * tau + d2[i]
-                    d2[i] = d2[i] * tau + d1[i]
-                    d1[i] = d1[i] * tau + p[i]
-                    p[i] = p[i] * tau + coefs[k, m, i]
-        r = 0
-        if first == 0:
-            for i in range(dof):
-                out[r, s, i] = p[i]
-            r += 1
-        if first <= 1 and r < R:
-            for i in range(dof):
-                out[r, s, i] = d1[i]
-            r += 1
-        if first <= 2 and r < R:
-            for i in range(dof):
-                out[r, s, i] = 2.0 * d2[i]
-            r += 1
-        if r < R:
-            for i in range(dof):
-                out[r, s, i] = 6.0 * d3[i]
+            # Horner with derivatives: the value and its derivatives over 1!, 2!, 3!; only
+            # up to the highest order asked for (positions alone skip three quarters)
+            p = 0.0
+            d1 = 0.0
+            d2 = 0.0
+            d3 = 0.0
+            if top == 0:
+                for m in range(n1 - 1, -1, -1):
+                    p = p * tau + coefs[k, m, i]
+            elif top == 1:
+                for m in range(n1 - 1, -1, -1):
+                    d1 = d1 * tau + p
+                    p = p * tau + coefs[k, m, i]
+            elif top == 2:
+                for m in range(n1 - 1, -1, -1):
+                    d2 = d2 * tau + d1
+                    d1 = d1 * tau + p
+                    p = p * tau + coefs[k, m, i]
+            else:
+                for m in range(n1 - 1, -1, -1):
+                    d3 = d3 * tau + d2
+                    d2 = d2 * tau + d1
+                    d1 = d1 * tau + p
+                    p = p * tau + coefs[k, m, i]
+            r = 0
+            if first == 0:
+                out[r, s, i] = p
+                r += 1
+            if first <= 1 and r < R:
+                out[r, s, i] = d1
+                r += 1
+            if first <= 2 and r < R:
+                out[r, s, i] = 2.0 * d2
+                r += 1
+            if r < R:
+                out[r, s, i] = 6.0 * d3
 
 
-@njit(int64(_F2, _F1, _F1, _F2, _F2, _F1, _F1), **_opts)
+@_kernel(int64(_F2, _F1, _F1, _F2, _F2, _F1, _F1))
 def state_violation(Q, lower, upper, V, A, vel, acc):  # pragma: no cover - compiled
     """Index of the first boundary / via state outside the limits, or -1.
 
@@ -372,7 +407,7 @@ def state_violation(Q, lower, upper, V, A, vel, acc):  # pragma: no cover - comp
     return -1
 
 
-@njit(int64(_F2, _F2, _F1, _F1, _F1, _F1, _F1, float64), **_opts)
+@_kernel(int64(_F2, _F2, _F1, _F1, _F1, _F1, _F1, float64))
 def limit_violation(hi, lo, lower, upper, vel, acc, jerk, rtol):  # pragma: no cover - compiled
     """1 when trajectory extremes break a limit (the tests of ``check_trajectory``), else 0.
 
@@ -401,12 +436,12 @@ def limit_violation(hi, lo, lower, upper, vel, acc, jerk, rtol):  # pragma: no c
     return 0
 
 
-@njit(void(_F1, _F3, int64, int64, _W2, _W2), **_opts)
+@_kernel(void(_F1, _F3, int64, int64, _W2, _W2))
 def poly_peaks(breaks, coefs, grid, orders, hi, lo):  # pragma: no cover - compiled
     """Extremes of a piecewise polynomial's derivatives 0 … orders - 1, any degree.
 
     On each piece, each derivative is evaluated on ``grid`` points; its largest and its
-    smallest grid value are refined by eight Newton steps on the next derivative (kept
+    smallest grid value are refined by up to eight Newton steps on the next derivative (kept
     inside the piece), so a peak that touches a limit is found to rounding.
 
     Args:
@@ -420,141 +455,65 @@ def poly_peaks(breaks, coefs, grid, orders, hi, lo):  # pragma: no cover - compi
     K = coefs.shape[0]
     n1 = coefs.shape[1]
     dof = coefs.shape[2]
-    # all joints at once, the joint loop innermost (contiguous, it vectorises); per joint
-    # the same operations in the same order as one joint at a time
-    d = np.zeros((n1 + 2, dof))  # coefficients of the derivative of order o
-    x = np.empty(dof)
-    bmax = np.empty(dof)
-    bmin = np.empty(dof)
-    tmax = np.empty(dof)
-    tmin = np.empty(dof)
+    d = np.zeros(n1 + 2)  # coefficients of the derivative of order o (then o + 1, o + 2)
     for i in range(dof):
         for o in range(orders):
             hi[o, i] = -math.inf
             lo[o, i] = math.inf
     for k in range(K):
         h = breaks[k + 1] - breaks[k]
-        for o in range(orders):
-            m1 = n1 - o  # number of coefficients of the derivative of order o
-            if m1 <= 0:
-                for i in range(dof):
+        for i in range(dof):
+            for o in range(orders):
+                m1 = n1 - o  # number of coefficients of the derivative of order o
+                if m1 <= 0:
                     hi[o, i] = max(hi[o, i], 0.0)
                     lo[o, i] = min(lo[o, i], 0.0)
-                continue
-            for m in range(m1):
-                f = 1.0
-                for q in range(m + 1, m + o + 1):
-                    f *= q
-                for i in range(dof):
-                    d[m, i] = coefs[k, m + o, i] * f
-            for i in range(dof):
-                bmax[i] = -math.inf
-                bmin[i] = math.inf
-                tmax[i] = 0.0
-                tmin[i] = 0.0
-            for g in range(grid):
-                tau = h * g / (grid - 1)
-                for i in range(dof):
-                    x[i] = 0.0
-                for m in range(m1 - 1, -1, -1):
-                    for i in range(dof):
-                        x[i] = x[i] * tau + d[m, i]
-                for i in range(dof):
-                    if x[i] > bmax[i]:
-                        bmax[i] = x[i]
-                        tmax[i] = tau
-                    if x[i] < bmin[i]:
-                        bmin[i] = x[i]
-                        tmin[i] = tau
-            if m1 >= 3:  # Newton on the zero of the next derivative
-                for i in range(dof):
+                    continue
+                for m in range(m1):
+                    f = 1.0
+                    for q in range(m + 1, m + o + 1):
+                        f *= q
+                    d[m] = coefs[k, m + o, i] * f
+                bmax = -math.inf
+                bmin = math.inf
+                tmax = 0.0
+                tmin = 0.0
+                for g in range(grid):
+                    tau = h * g / (grid - 1)
+                    x = 0.0
+                    for m in range(m1 - 1, -1, -1):
+                        x = x * tau + d[m]
+                    if x > bmax:
+                        bmax = x
+                        tmax = tau
+                    if x < bmin:
+                        bmin = x
+                        tmin = tau
+                if m1 >= 3:  # Newton on the zero of the next derivative
                     for side in range(2):
-                        tau = tmax[i] if side == 0 else tmin[i]
+                        tau = tmax if side == 0 else tmin
                         for _ in range(8):
                             x1 = 0.0
                             x2 = 0.0
                             for m in range(m1 - 1, 0, -1):
                                 x2 = x2 * tau + x1
-                                x1 = x1 * tau + m * d[m, i]
+                                x1 = x1 * tau + m * d[m]
                             if x2 == 0.0:
                                 break
                             nxt = min(max(tau - x1 / x2, 0.0), h)
-                            if nxt == tau:  # a fixed point: the steps left change nothing
+                            if nxt == tau:
                                 break
                             tau = nxt
-                        xv = 0.0
+                        x = 0.0
                         for m in range(m1 - 1, -1, -1):
-                            xv = xv * tau + d[m, i]
-                        bmax[i] = max(bmax[i], xv)
-                        bmin[i] = min(bmin[i], xv)
-            for i in range(dof):
-                hi[o, i] = max(hi[o, i], bmax[i])
-                lo[o, i] = min(lo[o, i], bmin[i])
+                            x = x * tau + d[m]
+                        bmax = max(bmax, x)
+                        bmin = min(bmin, x)
+                hi[o, i] = max(hi[o, i], bmax)
+                lo[o, i] = min(lo[o, i], bmin)
 
 
-@njit(int64(float64, _F2, _F1, _F1, _F1, _F1, float64, _W1, _W3), **_opts)
-def merge_ruckig_rest(T, tj, q0, q1, v1, a1, tol, out_b, out_c):  # pragma: no cover
-    """:func:`merge_ruckig` for a motion from rest, from durations and jerks only.
-
-    Reading ruckig's ``p, v, a`` arrays through its Python binding costs more than the
-    whole calculation; they are what ruckig's ``Profile::set`` integrates from the start
-    state with the segment durations and jerks, so they are integrated here with its
-    expressions (same operations, same order), from ``(q0, 0, 0)``.
-
-    Args:
-        T: Trajectory duration [s].
-        tj: Per joint, the seven segment durations then the seven jerks, shape (dof, 14).
-        q0: Start positions, shape (dof,) (velocity and acceleration zero).
-        q1: Target positions, shape (dof,).
-        v1: Target velocities, shape (dof,).
-        a1: Target accelerations, shape (dof,).
-        tol: Breakpoints closer than ``tol`` [s] are merged.
-        out_b: Output breakpoints, shape ≥ (10·dof + 1,).
-        out_c: Output coefficients, shape ≥ (10·dof, 4, dof).
-
-    Returns:
-        K, the number of merged pieces.
-    """
-    dof = tj.shape[0]
-    prof = np.zeros((dof, RUCKIG_ROW))
-    for i in range(dof):
-        p = q0[i]
-        v = 0.0
-        a = 0.0
-        for s in range(7):
-            t = tj[i, s]
-            j = tj[i, 7 + s]
-            prof[i, 10 + s] = t
-            prof[i, 17 + s] = p
-            prof[i, 24 + s] = v
-            prof[i, 31 + s] = a
-            prof[i, 38 + s] = j
-            p = p + t * (v + t * (a / 2 + t * j / 6))
-            v = v + t * (a + t * j / 2)
-            a = a + t * j
-        prof[i, 45] = q1[i]
-        prof[i, 46] = v1[i]
-        prof[i, 47] = a1[i]
-    return merge_ruckig(T, prof, tol, out_b, out_c)
-
-
-@njit(int64(_F1, _F3, _F1, _F1, _F1, _F1, _F1, float64, int64, _W2, _W2), **_opts)
-def cubic_check(
-    breaks, coefs, lower, upper, vel, acc, jerk, rtol, orders, hi, lo
-):  # pragma: no cover
-    """Extremes of piecewise cubics and whether they break a limit, in one call.
-
-    :func:`cubic_peaks` into ``hi, lo``, then :func:`limit_violation` on their first
-    ``orders`` rows (3: position, velocity, acceleration; 4: also jerk).
-
-    Returns:
-        1 when a limit is broken (the caller reports which from ``hi, lo``), else 0.
-    """
-    cubic_peaks(breaks, coefs, hi, lo)
-    return limit_violation(hi[:orders], lo[:orders], lower, upper, vel, acc, jerk, rtol)
-
-
-@njit(int64(_F1, _F3, _F2, _F2, _F2, _F1, _F1, _F1, _F1, _F1, float64, _F1), **_opts)
+@_kernel(int64(_F1, _F3, _F2, _F2, _F2, _F1, _F1, _F1, _F1, _F1, float64, _F1))
 def boundary_violation(
     breaks, coefs, hi, lo, want, lower, upper, vel, acc, jerk, rtol, atol
 ):  # pragma: no cover - compiled
@@ -638,46 +597,12 @@ def boundary_violation(
     return -1
 
 
-@njit(int64(_F1, _F3, _F1, _F1, _W1, _W3), **_opts)
-def rest_end_scale(br, cf, q0, q1, s, out):  # pragma: no cover - compiled
-    """Scale a rest-to-rest cubic profile's joints about q0 so each ends at q1 exactly.
-
-    ``s`` (dof,) gets each joint's factor ``(q1 - q0) / (q(T) - q0)`` (1 where nothing is
-    to fix). Returns 0 when no joint needs it (out untouched), 1 when every factor is at
-    most 1 (out = the scaled copy of cf: peaks only shrink), 2 when some factor exceeds 1
-    (out untouched: the caller checks that joint's peaks against its limits first).
-    """
-    K = cf.shape[0]
-    dof = cf.shape[2]
-    tau = br[K] - br[K - 1]
-    need = 0
-    for i in range(dof):
-        end = ((cf[K - 1, 3, i] * tau + cf[K - 1, 2, i]) * tau + cf[K - 1, 1, i]) * tau + cf[
-            K - 1, 0, i
-        ]
-        moved = end - q0[i]
-        s[i] = 1.0
-        if end != q1[i] and moved != 0.0:
-            f = (q1[i] - q0[i]) / moved
-            if math.isfinite(f) and f > 0.0:
-                s[i] = f
-                if f > 1.0:
-                    return 2
-                need = 1
-    if need == 0:
-        return 0
-    for k in range(K):
-        for i in range(dof):
-            f = s[i]
-            out[k, 0, i] = q0[i] + f * (cf[k, 0, i] - q0[i]) if f != 1.0 else cf[k, 0, i]
-            for c in range(1, 4):
-                out[k, c, i] = cf[k, c, i] * f
-    return 1
-
-
-@njit(int64(_F1, _F1, _F2, _W1, _W3), **_opts)
+@_kernel(
+    int64(_F1, _F1, _F2, _W1, _W3),
+    calls=(merge_ruckig, cubic_peaks, limit_violation, boundary_violation),
+)
 def jerk_rest_plan(q0, q1, lim, out_b, out_c):  # pragma: no cover - compiled
-    """A time-synchronised jerk-limited motion from rest to rest, planned and checked.
+    """A time-synchronised jerk-limited motion from rest to rest, as ruckig plans it.
 
     The profile ruckig plans for the same input (``Synchronization.Time``), computed in
     closed form: the slowest joint takes its time-optimal seven-segment profile (what
@@ -685,11 +610,12 @@ def jerk_rest_plan(q0, q1, lim, out_b, out_c):  # pragma: no cover - compiled
     of ruckig's ``PositionThirdOrderStep2::get_profile`` that fits that duration from
     rest to rest — full acceleration and jerk with a lowered cruise speed
     (``time_acc0_acc1_vel``), else full jerk with neither acceleration phase reaching its
-    limit (``time_vel``). The pieces are merged as :func:`merge_ruckig_rest`, each joint
-    scaled about ``q0`` to end at ``q1`` exactly (as ``_joint._exact_rest_ends``), and the
-    result checked as ``plan_joint`` checks a jerk plan: every limit (position, velocity,
-    acceleration, jerk; :func:`cubic_check`, relative tolerance 1e-9) and the boundary
-    states (:func:`boundary_violation`, 1e-8 relative with ruckig's absolute precision).
+    limit (``time_vel``). The pieces are merged as :func:`merge_ruckig`, and each
+    joint scaled about ``q0`` to end at ``q1`` exactly (as ``_joint._exact_rest_ends``; only
+    by factors up to 1: every moving joint runs at its full jerk). The caller checks the
+    result as ``plan_joint`` checks a jerk plan: every limit (:func:`cubic_peaks`,
+    :func:`limit_violation`, relative tolerance 1e-9, jerk included) and both states at
+    rest (:func:`boundary_violation`).
 
     Every limit must be finite and positive (an infinite jerk or acceleration limit plans
     steps that this profile family does not have: the caller takes ruckig's path).
@@ -715,47 +641,42 @@ def jerk_rest_plan(q0, q1, lim, out_b, out_c):  # pragma: no cover - compiled
         return -1
     if out_c.shape[1] != 4:
         return -1
+    # the duration: the slowest joint's time-optimal one (min_time_jerk's closed form)
     T = 0.0
-    Ti = np.zeros(dof)
+    Ti = np.empty(dof)
     for i in range(dof):
-        lower = lim[0, i]
-        upper = lim[1, i]
         v = lim[2, i]
         a = lim[3, i]
         j = lim[4, i]
-        if not (math.isfinite(v) and math.isfinite(a) and math.isfinite(j)):
+        if not (v > 0.0 and a > 0.0 and j > 0.0 and v < math.inf and a < math.inf
+                and j < math.inf):  # fmt: skip
             return -3
-        if not (v > 0.0 and a > 0.0 and j > 0.0):
-            return -3
-        for e in range(2):
-            q = q0[i] if e == 0 else q1[i]
-            if not math.isfinite(q):
-                return -2
+        for q in (q0[i], q1[i]):
             tol = 1e-12 * max(1.0, abs(q))
-            if q < lower - tol or q > upper + tol:
+            if not (q >= lim[0, i] - tol and q <= lim[1, i] + tol):  # nan fails too
                 return -2
         d = abs(q1[i] - q0[i])
-        if d == 0.0:
-            continue
-        # time-optimal rest-to-rest duration (min_time_jerk's closed form)
         if v * j >= a * a:
             tv = v / a + a / j
         else:
             tv = 2.0 * math.sqrt(v / j)
-        if d >= v * tv:
+        if d == 0.0:
+            t = 0.0
+        elif d >= v * tv:
             t = d / v + tv
         elif d >= 2.0 * a * a * a / (j * j):
             r = a * a / j
-            vp = 0.5 * (-r + math.sqrt(r * r + 4.0 * a * d))
-            t = 2.0 * (vp / a + a / j)
+            t = 2.0 * (0.5 * (-r + math.sqrt(r * r + 4.0 * a * d)) / a + a / j)
         else:
             t = 4.0 * np.cbrt(d / (2.0 * j))
         Ti[i] = t
-        if t > T:
-            T = t
+        T = max(T, t)
     if T == 0.0:
         return 0
-    tj = np.zeros((dof, 14))
+    # the slowest joint: its time-optimal profile (ruckig's step 1), whose durations add up
+    # to T; every other joint: the first profile of ruckig's step 2 that lasts T
+    prof = np.zeros((dof, RUCKIG_ROW))  # merge_ruckig's rows, no brake
+    slack = 1e-12 * T  # rounding of a joint whose own optimum is (nearly) T
     for i in range(dof):
         D = q1[i] - q0[i]
         if D == 0.0:
@@ -767,80 +688,92 @@ def jerk_rest_plan(q0, q1, lim, out_b, out_c):  # pragma: no cover - compiled
         ta = a / j
         ok = False
         if Ti[i] == T:
-            # the slowest joint: its time-optimal profile (ruckig's step 1)
-            if d >= v * (v / a + a / j if v * j >= a * a else 2.0 * math.sqrt(v / j)):
-                if v * j >= a * a:
-                    t0 = ta
-                    t1 = v / a - ta
-                else:
-                    t0 = math.sqrt(v / j)
-                    t1 = 0.0
-                t3 = d / v - (t1 + 2.0 * t0)
-            elif d >= 2.0 * a * a * a / (j * j):
-                r = a * a / j
-                vp = 0.5 * (-r + math.sqrt(r * r + 4.0 * a * d))
+            t3 = 0.0
+            if v * j >= a * a:
                 t0 = ta
-                t1 = vp / a - ta
-                t3 = 0.0
+                t1 = v / a - ta
+                if d >= v * (v / a + ta):
+                    t3 = d / v - (v / a + ta)
+                elif d >= 2.0 * a * a * a / (j * j):
+                    r = a * a / j
+                    t1 = 0.5 * (-r + math.sqrt(r * r + 4.0 * a * d)) / a - ta
+                else:
+                    t0 = np.cbrt(d / (2.0 * j))
+                    t1 = 0.0
             else:
-                t0 = np.cbrt(d / (2.0 * j))
+                t0 = math.sqrt(v / j)
                 t1 = 0.0
-                t3 = 0.0
+                if d >= v * 2.0 * t0:
+                    t3 = d / v - 2.0 * t0
+                else:
+                    t0 = np.cbrt(d / (2.0 * j))
             ok = True
         else:
-            # time_acc0_acc1_vel: v (T - v/a - a/j) = d, the smaller root
+            # time_acc0_acc1_vel: cruise at v with v (T - v/a - a/j) = d, the smaller root
             B = T - ta
             disc = B * B - 4.0 * d / a
-            if B > 0.0 and disc >= 0.0:
-                vc = 2.0 * d / (B + math.sqrt(disc))
-                t0 = ta
-                t1 = vc / a - ta
-                t3 = T - 2.0 * (t1 + 2.0 * t0)
-                if t1 >= 0.0 and t3 >= 0.0:
-                    ok = True
-            if not ok:
-                # time_vel: j t² (T - 2 t) = d for t in (0, T/4], increasing there
-                lo_ = 0.0
-                hi_ = 0.25 * T
-                if j * hi_ * hi_ * (T - 2.0 * hi_) >= d:
-                    x = hi_
-                    for _ in range(100):
-                        f = j * x * x * (T - 2.0 * x) - d
-                        if f > 0.0:
-                            hi_ = x
-                        elif f < 0.0:
-                            lo_ = x
-                        else:
-                            break
-                        df = 2.0 * j * x * (T - 3.0 * x)
-                        xn = x - f / df if df > 0.0 else 0.5 * (lo_ + hi_)
-                        if not (xn > lo_ and xn < hi_):
-                            xn = 0.5 * (lo_ + hi_)
-                        if abs(xn - x) <= 1e-16 * T:
-                            x = xn
-                            break
-                        x = xn
-                    t0 = x
+            vc = 2.0 * d / (B + math.sqrt(disc)) if B > 0.0 and disc >= 0.0 else 0.0
+            t0 = ta
+            t1 = vc / a - ta
+            t3 = T - 2.0 * (t1 + 2.0 * t0)
+            if vc > 0.0 and t1 > -slack and t3 > -slack:
+                # a bound touched to rounding: the other duration keeps the total at T
+                if t1 < 0.0:
                     t1 = 0.0
-                    t3 = T - 4.0 * x
-                    if t3 >= 0.0 and j * x <= a:
-                        ok = True
+                    t3 = T - 4.0 * t0
+                if t3 < 0.0:
+                    t3 = 0.0
+                    t1 = max(0.5 * (T - 4.0 * t0), 0.0)
+                ok = True
         if not ok:
-            return -4
+            # time_vel: j t² (T - 2 t) = d on (0, T/4], where it increases
+            lo_ = 0.0
+            hi_ = 0.25 * T
+            x = hi_
+            for _ in range(100):
+                f = j * x * x * (T - 2.0 * x) - d
+                if f > 0.0:
+                    hi_ = x
+                elif f < 0.0:
+                    lo_ = x
+                else:
+                    break
+                df = 2.0 * j * x * (T - 3.0 * x)
+                xn = x - f / df if df > 0.0 else 0.5 * (lo_ + hi_)
+                if not (xn > lo_ and xn < hi_):
+                    xn = 0.5 * (lo_ + hi_)
+                if abs(xn - x) <= 4e-16 * x:  # converged (relative: x may be tiny)
+                    x = xn
+                    break
+                x = xn
+            t0 = x
+            t1 = 0.0
+            t3 = T - 4.0 * x
+            # the root must reach d (not stop at T/4 short of it) within the acceleration
+            if not (j * x * x * (T - 2.0 * x) >= d * (1.0 - 1e-9) and j * x <= a):
+                return -4
         s = 1.0 if D > 0.0 else -1.0
-        tj[i, 0] = t0
-        tj[i, 1] = t1
-        tj[i, 2] = t0
-        tj[i, 3] = t3
-        tj[i, 4] = t0
-        tj[i, 5] = t1
-        tj[i, 6] = t0
-        tj[i, 7] = s * j
-        tj[i, 9] = -s * j
-        tj[i, 11] = -s * j
-        tj[i, 13] = s * j
-    zero = np.zeros(dof)
-    K = merge_ruckig_rest(T, tj, q0, q1, zero, zero, 1e-13 * T, out_b, out_c)
+        # the segments' durations and jerks; their start states integrated as ruckig's
+        # Profile::set does (same operations, same order), from rest at q0
+        p = q0[i]
+        vv = 0.0
+        aa = 0.0
+        for g in range(7):
+            t = t0 if g % 2 == 0 else (max(t1, 0.0) if g != 3 else max(t3, 0.0))
+            jj = s * j if g == 0 or g == 6 else (-s * j if g == 2 or g == 4 else 0.0)
+            prof[i, 10 + g] = t
+            prof[i, 17 + g] = p
+            prof[i, 24 + g] = vv
+            prof[i, 31 + g] = aa
+            prof[i, 38 + g] = jj
+            p = p + t * (vv + t * (aa / 2 + t * jj / 6))
+            vv = vv + t * (aa + t * jj / 2)
+            aa = aa + t * jj
+    for i in range(dof):
+        prof[i, 45] = q1[i]  # the rest at the goal (velocity, acceleration zero)
+        if q1[i] == q0[i]:
+            prof[i, 17] = q0[i]  # a joint that does not move rests at its start
+    K = merge_ruckig(T, prof, 1e-13 * T, out_b, out_c)
     br = out_b[: K + 1]
     cf = out_c[:K]
     # each joint scaled about q0 to end at q1 exactly (as _joint._exact_rest_ends); only by
@@ -868,15 +801,19 @@ def jerk_rest_plan(q0, q1, lim, out_b, out_c):  # pragma: no cover - compiled
                     cf[k, 1, i] *= f
                     cf[k, 2, i] *= f
                     cf[k, 3, i] *= f
+    # checked as plan_joint checks a jerk plan, here rather than by three more calls from
+    # Python: every limit (jerk included, relative tolerance 1e-9) and both states at rest
+    # (1e-8 relative, ruckig's absolute precision: _ruckig_safe.PRECISION)
     hi = np.empty((4, dof))
     lo = np.empty((4, dof))
-    if cubic_check(br, cf, lim[0], lim[1], lim[2], lim[3], lim[4], 1e-9, 4, hi, lo):
+    cubic_peaks(br, cf, hi, lo)
+    if limit_violation(hi, lo, lim[0], lim[1], lim[2], lim[3], lim[4], 1e-9):
         return -5
     want = np.zeros((6, dof))
     for i in range(dof):
         want[0, i] = q0[i]
         want[3, i] = q1[i]
-    atol = np.empty(3)  # ruckig's precision (_ruckig_safe.PRECISION)
+    atol = np.empty(3)
     atol[0] = 1e-8
     atol[1] = 1e-8
     atol[2] = 1e-10
@@ -886,16 +823,14 @@ def jerk_rest_plan(q0, q1, lim, out_b, out_c):  # pragma: no cover - compiled
     return K
 
 
-@njit(float64(_F1, _F1, _F2, float64, _W1, _W3), **_opts)
+@_kernel(float64(_F1, _F1, _F2, float64, _W1, _W3))
 def quintic_rest_plan(q0, q1, lim, T_req, out_b, out_c):  # pragma: no cover - compiled
-    """A rest-to-rest quintic time scaling, planned and checked as ``plan_joint`` does.
+    """A rest-to-rest quintic time scaling, timed and built as ``plan_joint`` does.
 
     Its duration is ``T_req`` when positive, else the shortest within the limits
     (``min_time_quintic``: ``15/8·D/v``, ``√(10/√3·D/a)``, ``∛(60·D/j)``, the slowest
     joint's, at least 1 ns); the coefficients are ``q0 + D·(10τ³ - 15τ⁴ + 6τ⁵)`` in powers of
-    the time; the check is ``check_trajectory``'s for a quintic: every limit
-    (:func:`poly_peaks`, 17 points per piece, jerk included; :func:`limit_violation` at
-    1e-9) and both boundary states (:func:`boundary_violation`, 1e-8 relative).
+    the time. The caller checks it as ``check_trajectory`` checks a quintic.
 
     Args:
         q0: Start positions, shape (dof,).
@@ -910,8 +845,7 @@ def quintic_rest_plan(q0, q1, lim, T_req, out_b, out_c):  # pragma: no cover - c
         The duration T > 0, or a code ≤ 0 for the caller's general path, which plans again
         and reports: 0 nothing moves, -1 bad shapes, -2 a state outside the position limits
         or not finite, -3 a moving joint without any rate limit and no duration, -4 the
-        duration is shorter than the limits allow, -5 a limit check failed, -6 a boundary
-        state missed.
+        duration is shorter than the limits allow.
     """
     dof = q0.shape[0]
     if q1.shape[0] != dof or lim.shape[0] != 5 or lim.shape[1] != dof:
@@ -965,16 +899,4 @@ def quintic_rest_plan(q0, q1, lim, T_req, out_b, out_c):  # pragma: no cover - c
         out_c[0, 3, i] = d * (10.0 / t3)
         out_c[0, 4, i] = d * (-15.0 / t4)
         out_c[0, 5, i] = d * (6.0 / t5)
-    hi = np.empty((4, dof))
-    lo = np.empty((4, dof))
-    poly_peaks(out_b, out_c, 17, 4, hi, lo)
-    if limit_violation(hi, lo, lim[0], lim[1], lim[2], lim[3], lim[4], 1e-9):
-        return -5.0
-    want = np.zeros((6, dof))
-    for i in range(dof):
-        want[0, i] = q0[i]
-        want[3, i] = q1[i]
-    if boundary_violation(out_b, out_c, hi, lo, want, lim[0], lim[1], lim[2], lim[3], lim[4],
-                          1e-8, np.zeros(3)) >= 0:  # fmt: skip
-        return -6.0
     return T

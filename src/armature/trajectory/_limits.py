@@ -28,7 +28,6 @@ from numpy.typing import ArrayLike, NDArray
 from armature._errors import InputError, JointLimitError, LimitError
 from armature.trajectory._kernels import (
     boundary_violation,
-    cubic_check,
     cubic_peaks,
     limit_violation,
     poly_peaks,
@@ -428,12 +427,13 @@ def check_trajectory(
         bad = limit_violation(HI, LO, limits.lower, limits.upper, limits.velocity,
                               limits.acceleration, limits.jerk, rtol)  # fmt: skip
     elif c.shape[1] == 4:
-        # piecewise cubics (ruckig, LSPB padded, cubic): extremes and test in one call
+        # piecewise cubics (ruckig, LSPB padded, cubic): extremes in closed form
         HI = np.empty((4, c.shape[2]))
         LO = np.empty((4, c.shape[2]))
-        bad = cubic_check(traj.breaks, c, limits.lower, limits.upper, limits.velocity,
-                          limits.acceleration, limits.jerk, rtol, n_orders, HI, LO)  # fmt: skip
+        cubic_peaks(traj.breaks, c, HI, LO)
         HI, LO = HI[:n_orders], LO[:n_orders]
+        bad = limit_violation(HI, LO, limits.lower, limits.upper, limits.velocity,
+                              limits.acceleration, limits.jerk, rtol)  # fmt: skip
     else:
         HI, LO = all_peaks(traj, n_orders)
         bad = limit_violation(HI, LO, limits.lower, limits.upper, limits.velocity,
