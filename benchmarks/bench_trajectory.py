@@ -306,13 +306,17 @@ def main() -> None:
         lines.append(f"| {name} | {peer} | {_ms(pmin)} | {_ms(pmed)} | {prng:.2f} |"
                      f" {_ms(amin)} | {_ms(amed)} | {arng:.2f} | {ratio:.2f} |"
                      f" {chk} |")  # fmt: skip
+    faster = [f"{name} vs {peer} ({amin / pmin:.2f}×)" for name, peer, pmin, _, _, amin, *_ in rows
+              if np.isfinite(pmin) and np.isfinite(amin) and amin > pmin]  # fmt: skip
     lines += [
+        "",
+        "**Where the peer is still faster:** " + ("; ".join(faster) if faster else "nowhere") + ".",
         "",
         "Targets (issue 19): jerk plan-only ≤ 1.5× ruckig; TOPP-RA plan-only ≤ 1.2× toppra;"
         " quintic ≤ 1.0× rtb.jtraj. armature's plans include resolving the limits, checking"
         " the boundary states and the exact check of every piece against every limit (and"
         " the goal state); a rest-to-rest jerk plan is ruckig's time-synchronised profile in"
-        " closed form, in one compiled call, checked by two more; its TOPP-RA plan also"
+        " closed form, in one compiled call that also checks it; its TOPP-RA plan also"
         " rebuilds toppra's parameterisation as exact polynomial pieces and slows it where"
         " the limits are exceeded between grid points (hence a longer duration than"
         " toppra's own trajectory). Sampling is vectorised (a compiled Horner sampler)."
