@@ -412,6 +412,13 @@ def test_play_takes_a_slider_moved_while_it_plays_at_its_next_rest(ctl):
     # from the rest on, half speed: the rest of the recording takes twice its time
     assert log.t[-1] - log.t[start] == pytest.approx(first + 2 * (traj.duration - first), abs=0.01)
     np.testing.assert_array_equal(arm.q_commanded, rec.q[-1])
+    # slow, then full speed from the rest: the second move is the recording's, bit for bit
+    t2 = play_slowed(ctl, traj, 0.3, change=(0.5, 1.0))
+    log, i = check_all(arm, t2)
+    assert off_path(traj, log.q[played(log, i, rec) :]) < 1e-9
+    m = len(rec.t) - int(rest[-1])
+    for k in ("q", "qd", "qdd"):
+        np.testing.assert_array_equal(getattr(log, k)[-m:], getattr(rec, k)[-m:])
 
 
 def test_play_under_the_slider_is_bit_for_bit():

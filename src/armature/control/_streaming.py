@@ -385,7 +385,8 @@ class TrajTracker:
         """``Q, Q', Q''`` at trajectory time ``tau`` (see the class)."""
         dt = self.period
         K = len(self.q)
-        i = min(int(tau / dt), K - 2)
+        # (a time a rounding short of a sample is that sample's piece, at its start)
+        i = min(int(tau / dt + 1e-9), K - 2)
         if i != self._piece:
             self._piece = i
             t0 = i * dt
@@ -402,8 +403,10 @@ class TrajTracker:
         c = self._coef
         x = tau - i * dt
         p = c[0] + x * (c[1] + x * (c[2] + x * (c[3] + x * (c[4] + x * c[5]))))
-        v = c[1] + x * (2 * c[2] + x * (3 * c[3] + x * (4 * c[4] + x * 5 * c[5])))
         a0, jerk = self._acc
+        # the velocity integrates that acceleration (the quintic's own would step by more
+        # than a·dt where the samples are at the acceleration limit)
+        v = c[1] + x * (a0 + 0.5 * x * jerk)
         return p, v, a0 + x * jerk
 
     def _play(self, at_rest: bool) -> TrackOut:
@@ -411,6 +414,13 @@ class TrajTracker:
         if at_rest and target != self.sigma:
             self.sigma = target  # the slider, taken at a rest
             self.exact = False
+            # on a rest (this sample and the next at rest, in the same place) the
+            # trajectory's time moves to the next sample without moving anything: on the
+            # grid again, and at scale 1 the samples themselves again
+            k = int(np.ceil(self.tau / self.period - 1e-9))
+            if k < len(self.q) - 1 and self._rests(k):
+                self.k, self.tau = k, k * self.period
+                self.exact = target == 1.0
         if self.exact:
             k = self.k + 1
             self._pending = None
@@ -426,6 +436,16 @@ class TrajTracker:
             Q, V, A = self._eval(tau)
         self._pending = (tau, s, end)
         return TrackOut(Q.tolist(), (V * s).tolist(), (A * (s * s)).tolist(), False)
+
+    def _rests(self, k: int) -> bool:
+        """Samples k and k + 1 are at rest in the same place (and so is the way there)."""
+        i = max(int(self.tau / self.period), 0)
+        rows = slice(i, k + 2)
+        return bool(
+            not self.qd[rows].any()
+            and not self.qdd[rows].any()
+            and (self.q[rows] == self.q[i]).all()
+        )
 
     def step(self, t: float, q: list[float], qd: list[float], qdd: list[float]) -> TrackOut:
         if self.phase == "approach":
