@@ -10,10 +10,10 @@ Simulated clock (500 Hz), so every figure is exact and the same on every run:
 * Servo: the UR5 streaming ``servo(q)`` targets of a 0.25 Hz sine (0.2 rad on every joint,
   peak 0.31 rad/s, 0.49 rad/s²) at 10-500 Hz: the tracking error against the true signal,
   median and maximum once settled (after 1 s), and against the latest target sent.
-* Replay under the slider: a recorded blended UR5 program (at full speed, and at
-  ``speed=0.8``) played with ``ctl.speed`` set before ``play`` or moved while it plays:
-  the time it took against the recording's, the largest distance of a played command
-  from the recorded path, the whole log held to the limits.
+* Replay under the slider: a recorded UR5 program (blended, or with a rest between its
+  moves) played with ``ctl.speed`` set before ``play`` or moved while it plays (taken at
+  the trajectory's next rest): the time it took against the recording's, the largest
+  distance of a played command from the recorded path, the whole log held to the limits.
 * Payload (MuJoCo, when installed): a Panda's three ``movej`` with 0 and 2 kg declared by
   ``set_payload``: the largest joint error when ``wait()`` returned and the time it took
   to settle after the trajectory ended.
@@ -82,10 +82,14 @@ def servo_row(hz: float, seconds: float = 4.0) -> tuple[float, float, float, boo
         return float(np.median(err)), float(err.max()), float(last.max()), _within(log, arm.limits)
 
 
-def _record(arm, ctl, speed: float):
+def _record(arm, ctl, rest: bool):
     t0 = ctl.time
-    arm.movej(HOME + 0.3, blend=0.05, speed=speed)
-    arm.movej(HOME - 0.2, speed=speed)
+    if rest:
+        arm.movej(HOME + 0.3)
+        arm.stop(0.4)
+    else:
+        arm.movej(HOME + 0.3, blend=0.05)
+    arm.movej(HOME - 0.2)
     arm.wait()
     log = arm.log()
     i = max(int(np.searchsorted(log.t, t0)) - 1, 0)
@@ -109,10 +113,10 @@ def _off_path(traj, q) -> float:
     return worst
 
 
-def replay_row(rec_speed: float, before: float, change) -> tuple[float, float, float, bool]:
+def replay_row(rest: bool, before: float, change) -> tuple[float, float, float, bool]:
     with am.Controller(rate=RATE, clock="sim", response_timeout=30.0) as ctl:
         arm = ctl.attach(am.models.ur5(), name="ur5", q0=HOME)
-        traj, rec = _record(arm, ctl, rec_speed)
+        traj, rec = _record(arm, ctl, rest)
         arm.movej(rec.q[0])
         arm.wait()
         ctl.speed = before
@@ -191,23 +195,24 @@ def main() -> None:
                      f"{'yes' if ok else 'NO'} |")  # fmt: skip
         print(lines[-1], flush=True)
     lines += ["", "## Replay under the speed slider", "",
-              "UR5, a recorded program (`movej` to home + 0.3 rad with `blend=0.05`, then to "
-              "home − 0.2 rad, at `speed=` *recorded at*), `Trajectory.from_log`, then "
-              "`play` from its start with `ctl.speed` *before* `play` and, where given, moved "
-              "to a new value that many seconds into it. *Played*: from the end of the "
-              "approach to the end; *off path*: the largest distance of a played command "
-              "from the recorded path. At full speed the recording is at its acceleration "
-              "and jerk limits, so a slider moved while it plays has no room to change the "
-              "time scale: it waits (set before `play`, it applies from the start).", "",
-              "| recorded at | slider | recorded | played | ratio | off path | within limits |",
-              "|---:|---|---:|---:|---:|---:|---|"]  # fmt: skip
-    cases = [(1.0, 0.5, None), (1.0, 1.0, (0.3, 0.4)), (0.8, 1.0, None),
-             (0.8, 1.0, (0.3, 0.4)), (0.8, 0.3, (0.5, 1.0)), (0.8, 0.7, (0.2, 0.35))]  # fmt: skip
-    for rs, before, change in cases:
-        T, played, off, ok = replay_row(rs, before, change)
+              "UR5, a recorded program at full speed (`movej` to home + 0.3 rad, then to home "
+              "− 0.2 rad: *blended* with `blend=0.05`, or with a *rest* of `stop(0.4)` "
+              "between), `Trajectory.from_log`, then `play` from its start with `ctl.speed` "
+              "*before* `play` and, where given, moved to a new value that many seconds into "
+              "it. The slider is taken at the start and at each rest of the trajectory (a "
+              "trajectory at its limits has no room to be re-timed mid-motion). *Played*: "
+              "from the end of the approach to the end; *off path*: the largest distance of "
+              "a played command from the recorded path.", "",
+              "| program | slider | recorded | played | ratio | off path | within limits |",
+              "|---|---|---:|---:|---:|---:|---|"]  # fmt: skip
+    cases = [(False, 0.5, None), (False, 1.0, (0.3, 0.4)), (True, 1.0, None),
+             (True, 1.0, (0.3, 0.5)), (True, 0.3, (0.5, 1.0))]  # fmt: skip
+    for rest, before, change in cases:
+        T, played, off, ok = replay_row(rest, before, change)
         slider = f"{before:g}" + ("" if change is None else f" → {change[1]:g} at {change[0]:g} s")
-        lines.append(f"| {rs:g} | {slider} | {T:.3f} s | {played:.3f} s | {played / T:.2f} | "
-                     f"{off:.1e} rad | {'yes' if ok else 'NO'} |")  # fmt: skip
+        lines.append(f"| {'rest' if rest else 'blended'} | {slider} | {T:.3f} s | "
+                     f"{played:.3f} s | {played / T:.2f} | {off:.1e} rad | "
+                     f"{'yes' if ok else 'NO'} |")  # fmt: skip
         print(lines[-1], flush=True)
     rows = [(m, payload_row(m)) for m in (0.0, 2.0)]
     if all(r is not None for _, r in rows):

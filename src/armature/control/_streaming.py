@@ -280,14 +280,15 @@ class TrajTracker:
 
     Played at the time scale ``σ = speed × override`` on its own path: its time ``τ``
     advances ``σ`` per second and the command is ``Q(τ)``, ``Q'(τ)·σ``, ``Q''(τ)·σ²``
-    (``Q``, ``Q'`` the quintic Hermite through the samples and their velocities and
-    accelerations — a trajectory of ``Trajectory.from_log`` is that quintic piece by
-    piece —, ``Q''`` the samples' accelerations interpolated linearly, the per-cycle
-    constant jerk of the trajectory generator that made them: the quintic's own second
-    derivative amplifies a 1e-8 rad inconsistency between recorded positions and
-    accelerations into tenths of rad/s² mid-period; at ``σ = 1`` on the sample grid, the
-    samples themselves, bit for bit). A trajectory within the limits is within them at
-    any constant ``σ ≤ 1`` (velocities times σ, accelerations σ², jerks σ³).
+    (``Q`` the quintic Hermite through the samples and their velocities and accelerations
+    — a trajectory of ``Trajectory.from_log`` is that quintic piece by piece —; ``Q''``
+    the samples' accelerations interpolated linearly, the per-cycle constant jerk of the
+    trajectory generator that made them, and ``Q'`` its integral from each sample's
+    velocity: the quintic's own derivatives amplify a 1e-8 rad inconsistency between
+    recorded positions and accelerations into tenths of rad/s² mid-period; at ``σ = 1`` on
+    the sample grid, the samples themselves, bit for bit). A trajectory within the limits
+    is within them at any constant ``σ ≤ 1`` (velocities times σ, accelerations σ², jerks
+    σ³).
 
     The slider is read when the trajectory starts and at each of its rests (a command at
     rest: zero velocity and acceleration): ``σ`` changes there, where the change adds
