@@ -468,3 +468,38 @@ def test_a_read_back_plan_plays(tmp_path, run):
         arm.play(traj)
         arm.wait()
         assert np.allclose(arm.q_commanded, run["q1"], atol=1e-9)
+
+
+def test_set_tool_reaches_the_bag(tmp_path):
+    """A tool set mid-program: /tf_static again, stamped when the tool came into use."""
+    path = tmp_path / "tool"
+    robot = am.models.puma560()
+    tool1, tool2 = _transl(0.0, 0.0, 0.1), _transl(0.02, -0.01, 0.25)
+    tool2[:3, :3] = np.array([[0.0, -1.0, 0.0], [1.0, 0.0, 0.0], [0.0, 0.0, 1.0]])
+    q1 = PARK + np.array([0.2, -0.1, 0.1, 0.3, -0.2, 0.2])
+    with am.Controller(rate=RATE, clock="sim", response_timeout=5.0, record=path) as ctl:
+        arm = ctl.attach(robot, name="puma", q0=PARK, tool=tool1)
+        arm.movej(q1)
+        arm.set_tool(tool2)  # for the motion queued after it; the running one keeps tool1
+        arm.movej(PARK)
+        arm.wait()
+        log, pose = arm.log(), arm.pose
+    msgs = decode(path)
+    statics = msgs["/tf_static"]
+    assert len(statics) == 2
+    starts = [t for t, m in msgs["/puma/events"] if "started" in m.status[0].message]
+    assert len(starts) == 2
+    assert statics[1][0] == starts[1]  # written when the second motion started
+    states = {t: np.array(m.position) for t, m in msgs["/puma/joint_states"]}
+    for k, (tool, (t0, m0)) in enumerate(zip((tool1, tool2), statics, strict=True)):
+        static = [edge(ts) for ts in m0.transforms]
+        later = [
+            (t, m)
+            for t, m in msgs["/tf"]
+            if t >= t0 and (k == 1 or t < statics[1][0]) and t in states
+        ]
+        assert later
+        for t, m in later[:: max(1, len(later) // 5)]:
+            T = compose(static + [edge(ts) for ts in m.transforms], "puma/tcp")
+            assert np.allclose(T, robot.fk(states[t]) @ tool, atol=1e-9)
+    assert np.allclose(robot.fk(log.q[-1]) @ tool2, pose, atol=1e-12)

@@ -194,11 +194,18 @@ class ArmFrames:
         for j in desc.joints:
             if j.type == "fixed" and j.parent == last and j.child.startswith("tool"):
                 last = j.child
-        tcp = tool if last != robot.tip_link else robot.tool @ tool
+        # the model's own tool sits between tip_link and the URDF tool link when there is none
+        self._model_tool = last == robot.tip_link
         if last is None:  # pragma: no cover - a controller arm is a chain
             last = self.root
         self.tip = last
-        self.static.append((self.frame(last), f"{name}/tcp", np.asarray(tcp, np.float64)))
+        self.tcp_index = len(self.static)
+        self.static.append((self.frame(last), f"{name}/tcp", self.tcp(tool)))
+
+    def tcp(self, tool: FloatArray) -> FloatArray:
+        """The static ``<tip> -> <name>/tcp`` transform for the arm's tool ``E``, (4, 4)."""
+        E = np.asarray(tool, np.float64)
+        return np.asarray(self.robot.tool @ E if self._model_tool else E, np.float64)
 
     def frame(self, link: str) -> str:
         """The TF frame of one of the arm's links."""

@@ -16,7 +16,8 @@ Topics, per arm ``<name>`` (every stamp in controller time, the bag's log times 
 * ``/<name>/robot_description`` — ``std_msgs/msg/String``, the URDF with its links named
   ``<name>/<link>``, once, latched (transient local);
 * ``/tf_static`` (latched) — ``world -> <name>/<root link>`` (the attach base), the fixed
-  joints, ``<name>/<last link> -> <name>/tcp`` (the attach tool); ``/tf`` — each moving
+  joints, ``<name>/<last link> -> <name>/tcp`` (the arm's tool; written again, whole,
+  stamped when a tool set by ``set_tool`` comes into use); ``/tf`` — each moving
   joint from the measured positions, at the control rate up to 100 Hz (every k-th
   cycle, ``k = ceil(rate / 100)``);
 * ``/<name>/planned_trajectory`` — ``trajectory_msgs/msg/JointTrajectory`` per segment:
@@ -273,6 +274,9 @@ class Recorder:
             arm = self.arms.get(rid)
             if arm is None:
                 continue
+            if kind == TP.EV_TOOL:
+                self._tool(arm, t, text)
+                continue
             level, what, message, values = _event(kind, text)
             if what == "segment" and message.startswith("segment") and "ended" in message:
                 continue  # a segment's end is written with its trajectory (_drain_arm)
@@ -287,6 +291,29 @@ class Recorder:
         h[TP.H_READ] = n
         if lost > self.ev_lost:
             self.ev_lost = lost
+
+    def _tool(self, arm: _Arm, t: float, hexed: str) -> None:
+        """A tool the arm uses from ``t``: ``/tf_static`` again with its tcp, when it moved."""
+        E = np.frombuffer(bytes.fromhex(hexed), "<f8").reshape(4, 4)
+        fr = arm.frames
+        parent, child, old = fr.static[fr.tcp_index]
+        tcp = fr.tcp(E)
+        if np.array_equal(tcp, old):
+            return  # the attach tool's first report, or set_tool with the same E
+        fr.static[fr.tcp_index] = (parent, child, tcp)
+        ns = stamp_ns(t)
+        m = self.msgs
+        k = next(i for i, ts in enumerate(self.static) if ts.child_frame_id == child)
+        self.static[k] = m.transform(ns, parent, child, tcp, matrix_to_quat(tcp[:3, :3]))
+        self.bag.write(
+            "/tf_static", "tf2_msgs/msg/TFMessage", ns, m.tf(list(self.static)), latched=True
+        )
+        self.bag.write(
+            arm.topics["events"],
+            "diagnostic_msgs/msg/DiagnosticArray",
+            ns,
+            m.event(ns, arm.name, 0, "tool", "tool changed (set_tool)", {}),
+        )
 
     def _drain_arm(self, arm: _Arm) -> None:
         h = arm.hdr

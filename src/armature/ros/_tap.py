@@ -5,8 +5,9 @@ per recorded arm into that arm's shared-memory ring: what the arm just logged (c
 time, commanded ``q, qd, qdd``, measured ``q``, the state) plus what the log keeps no room
 for (measured ``qd``, the driver's efforts) and the serial number of the running segment.
 Transitions the user's process cannot see in those rows (a stop's reason, a fault's text,
-a segment's label) go to a small ring of event records. Both rings are drained by the
-recorder's thread in the user's process (:mod:`armature.ros._recorder`).
+a segment's label, a tool that comes into use) go to a small ring of event records. Both
+rings are drained by the recorder's thread in the user's process
+(:mod:`armature.ros._recorder`).
 
 The capture never waits under the real clock: a row that finds its ring full is dropped
 and counted (the ring holds seconds, the recorder drains it every 50 ms). Under the
@@ -30,6 +31,7 @@ __all__ = [
     "EV_LOST",
     "EV_SEGMENT",
     "EV_STOP",
+    "EV_TOOL",
     "HEADER",
     "SLOT",
     "Tap",
@@ -42,7 +44,7 @@ HEADER = 8  # float64 header of a ring: written, read, lost, capacity, width, fa
 H_WRITTEN, H_READ, H_LOST, H_CAP, H_WIDTH, H_FAILED = 0, 1, 2, 3, 4, 5
 SLOT = 64  # float64 per event: t, rid, kind, nbytes, then the UTF-8 text
 _TEXT = (SLOT - 4) * 8
-EV_SEGMENT, EV_STOP, EV_FAULT, EV_LOST, EV_STATE = 1, 2, 3, 4, 5
+EV_SEGMENT, EV_STOP, EV_FAULT, EV_LOST, EV_STATE, EV_TOOL = 1, 2, 3, 4, 5, 6
 _SIM_WAIT = 30.0  # [s, wall] the simulated loop waits for a stalled recorder, at most
 
 
@@ -71,6 +73,7 @@ class TapCommand:
 
 class _ArmRing:
     __slots__ = (
+        "E",
         "brake",
         "cap",
         "dof",
@@ -96,6 +99,7 @@ class _ArmRing:
         self.brake: Any = None
         self.error: Any = None
         self.state = -1
+        self.E: Any = None
 
 
 class Tap:
@@ -186,6 +190,10 @@ class Tap:
                 r.error = err
                 if err is not None:
                     self.event(t, arm.rid, EV_FAULT, f"{type(err).__name__}: {err}")
+            E = arm.E
+            if E is not r.E:  # a tool in use from now (set_tool): its exact bytes, as hex
+                r.E = E
+                self.event(t, arm.rid, EV_TOOL, np.ascontiguousarray(E, "<f8").tobytes().hex())
             st = int(arm.state)
             if st != r.state:
                 r.state = st
