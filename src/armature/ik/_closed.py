@@ -297,9 +297,12 @@ def ik_all(
         UnreachableError: The robot has no closed form (the message gives analyze's reason).
         InputError: Bad target or q0 shape.
     """
-    if locked is not None and np.ndim(locked_value) > 0:
+    if locked is None:  # the robot's own derived data, read directly (the common call)
+        cf = robot._derived.get("ik.closed") or closed_form(robot)
+    elif np.ndim(locked_value) > 0:
         return _swept(robot, T_target, q0, equivalents, locked, locked_value, tol)
-    cf = closed_form(robot, locked, float(locked_value))  # type: ignore[arg-type]  # grids went above
+    else:
+        cf = closed_form(robot, locked, float(locked_value))  # type: ignore[arg-type]  # grids went above
     sv = cf.solver
     if sv is None:
         a = cf.analysis
@@ -389,7 +392,10 @@ def solve_all(  # noqa: PLR0913
         and q0.ndim == 1  # type: ignore[union-attr]
         and tol.__class__ is float
     ):
-        n = entry_of(sv.kind, "solve")(sv.blob, T, q0, tol, eq, buf)
+        f = _SOLVE[sv.kind]  # a list by family: the cheapest lookup on this hot path
+        if f is None:
+            f = _SOLVE[sv.kind] = entry_of(sv.kind, "solve")
+        n = f(sv.blob, T, q0, tol, eq, buf)
     else:  # lists, integer arrays, ...: convert once
         n = CK.kernels(sv.kind, "solve")(
             sv.blob, _check_target(T), _as_q0(robot, q0), float(tol), eq, buf
@@ -400,6 +406,8 @@ def solve_all(  # noqa: PLR0913
     return _packed(buf, n, cap, dof, sv.words, sv.name)
 
 
+# each closed-form family's compiled ``solve`` entry point (index: KIND_*), on first use
+_SOLVE: list = [None, None, None, None]  # type: ignore[type-arg]
 # compiled entry points by (family, Family field), filled on first use
 _ENTRIES: dict[tuple[int, str], object] = {}
 

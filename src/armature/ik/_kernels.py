@@ -11,7 +11,7 @@ closed forms are in :mod:`armature.ik._lanes` (the subproblems, as SIMD lanes) a
 from __future__ import annotations
 
 import numpy as np
-from numba import float64, get_num_threads, int64, njit, prange, types, void
+from numba import float64, get_num_threads, int64, njit, prange, set_num_threads, types, void
 
 from armature.ik._lanes import TWO_PI, _wrap
 from armature.kinematics._kernels import fk_into, jac_into
@@ -23,6 +23,21 @@ _opts = {"cache": True, "nogil": True, "error_model": "numpy"}
 def threads() -> int:
     """The threads numba's parallel kernels use (numba stays in the kernel modules)."""
     return int(get_num_threads())
+
+
+def on_this_thread(kernel, *args):  # type: ignore[no-untyped-def]
+    """``kernel(*args)``, a parallel kernel, run on the calling thread alone.
+
+    numba's thread count is the calling thread's own setting: 1 for this call, then back.
+    The pool is not woken (on a busy machine it waits for a thread whose core runs another
+    process: milliseconds).
+    """
+    n = get_num_threads()
+    set_num_threads(1)
+    try:
+        kernel(*args)
+    finally:
+        set_num_threads(n)
 
 
 # ------------------------------------------------------------------ shared numeric pieces

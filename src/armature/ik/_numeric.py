@@ -28,8 +28,10 @@ from armature.ik._result import (
     IKBatchResult,
     IKResult,
     IKStatus,
+    _batch_result,
     _result,
 )
+from armature.kinematics._fk import BatchDispatch
 from armature.kinematics._kernels import entry, ready
 from armature.model._robot import Robot
 
@@ -260,6 +262,40 @@ def ik(  # noqa: PLR0913, PLR0912, PLR0915
                                         nullspace, None, max_step)  # fmt: skip
                 return _fallback(r, _lm_one(robot, numeric_bounds(robot), T_target, q, _ONES,
                                             opts, time_budget))  # fmt: skip
+    elif (  # fast path: a few float64 targets, the same conditions (checks in the kernel)
+        T_target.__class__ is _ndarray
+        and mask is None
+        and config is None
+        and solver == "auto"
+        and T_target.dtype is _F64  # type: ignore[union-attr]
+        and T_target.ndim == 3  # type: ignore[union-attr]
+        and 0 < T_target.shape[0] <= _FEW_TARGETS  # type: ignore[union-attr]
+        and T_target.shape[1:] == _SHAPE_T  # type: ignore[union-attr]
+        and tol_pos > 0
+        and tol_rot > 0
+        and (max_iter is None or max_iter >= 1)
+        and (max_restarts is None or max_restarts >= 0)
+        and (nullspace_goal is None or nullspace_goal == "q0")
+    ):
+        got = robot._derived.get("ik.fast")
+        sv, mid = _fast(robot) if got is None else got
+        if sv is not None:
+            n = T_target.shape[0]  # type: ignore[union-attr]
+            if q0 is None:
+                B = _cf_few(robot, sv, T_target, mid, False, tol_pos, tol_rot)
+            elif q0.__class__ is _ndarray and q0.dtype is _F64:  # type: ignore[union-attr]
+                shape = q0.shape  # type: ignore[union-attr]
+                rows = shape == (n, sv.dof)
+                if rows or shape == robot._qshape:
+                    B = _cf_few(robot, sv, T_target, q0, rows, tol_pos, tol_rot)
+                else:
+                    B = None
+            else:
+                B = None
+            # None: bad input (raised below, by the checks of every call) or a target the
+            # closed form gave up on without a proof (the numeric fallback below)
+            if B is not None:
+                return B
     try:  # one conversion; the pose rule checks it without another copy
         Tt = np.asarray(T_target, dtype=np.float64)
     except (TypeError, ValueError) as exc:
@@ -305,7 +341,13 @@ def ik(  # noqa: PLR0913, PLR0912, PLR0915
         raise InputError(", ".join(numeric_given), f"numeric options, unused with {why}")
     bounds = numeric_bounds(robot)
     if q0 is None:
-        Q0 = np.broadcast_to(bounds.mid, (Tt.shape[0], dof)) if batch else bounds.mid
+        if not batch:
+            Q0 = bounds.mid
+        elif Tt.shape[0] <= _FEW_TARGETS:  # a few rows: cheaper than a broadcast view
+            Q0 = _empty((Tt.shape[0], dof))
+            Q0[:] = bounds.mid
+        else:
+            Q0 = np.broadcast_to(bounds.mid, (Tt.shape[0], dof))
     else:
         Q0 = np.asarray(q0, dtype=np.float64)
         want = (Tt.shape[0], dof) if batch else (dof,)
@@ -332,17 +374,19 @@ def ik(  # noqa: PLR0913, PLR0912, PLR0915
         return _lm_one(robot, bounds, Tt, Q0, *numeric)
     Q, infos = _lm_many(robot, bounds, Tt, Q0, np.arange(Tt.shape[0], dtype=np.int64), *numeric)
     Q.setflags(write=False)
-    codes = infos[:, K.INFO_REASON].astype(np.int64)
-    return IKBatchResult(
+    codes = infos[:, K.INFO_REASON].astype(np.int64).tolist()
+    return _batch_result(
         q=Q,
         success=infos[:, K.INFO_SUCCESS] != 0,
         position_error=infos[:, K.INFO_POS].copy(),
         rotation_error=infos[:, K.INFO_ROT].copy(),
         iterations=infos[:, K.INFO_ITERS].astype(np.int64),
         solver="numeric",
-        reason=tuple(_REASONS[int(c)] for c in codes),
-        status=tuple(_STATUS[int(c)] for c in codes),
+        reason=tuple([_REASONS[c] for c in codes]),
+        status=tuple([_STATUS[c] for c in codes]),
         attempts=infos[:, K.INFO_ATTEMPTS].astype(np.int64),
+        solvers=None,
+        configs=None,
     )
 
 
@@ -668,6 +712,59 @@ def _cf_fail(robot, q, T, reason, status):  # type: ignore[no-untyped-def]
 # Up to this many targets a batch (closed form or numeric) is single calls: the parallel
 # kernel would wait for numba's thread pool (milliseconds on a busy machine) to solve them.
 _FEW_TARGETS = 10
+_zeros = np.zeros
+_ones = np.ones
+_I64 = np.dtype(np.int64)
+# one thread or the pool for a closed-form batch, whichever is faster now
+_CF_BATCH = BatchDispatch()
+
+
+def _cf_few(robot, sv, Ts, q0, rows, tol_pos, tol_rot):  # type: ignore[no-untyped-def]
+    """A few targets' closed-form batch: :func:`_cf_one` for each, without its objects.
+
+    ``q0`` is one row for every target (``rows`` False) or (N, dof). Each target is the
+    kernel call of a single :func:`ik` call, written into its row of one output block, so
+    the result is that of single calls bit for bit. None where any target's inputs are bad
+    (the caller's checks raise the error) or where the closed form gave up on a target
+    without a proof (the numeric fallback's path takes the whole batch).
+    """
+    N = Ts.shape[0]
+    dof = sv.dof
+    f = _NEAREST[sv.kind]
+    if f is None:
+        f = _NEAREST[sv.kind] = entry_of(sv.kind, "nearest")
+    blob = sv.blob
+    words = sv.words
+    out = _empty((N, dof + NEAREST_EXTRA))
+    succ = []
+    reasons = []
+    status = []
+    configs = []
+    for i in range(N):
+        o = out[i]
+        T = Ts[i]
+        ep, er, code, found, nraw, sing, proof = f(blob, T, q0[i] if rows else q0, 1e-9, o)
+        if found > 0:
+            w = 2 if ep > tol_pos or er > tol_rot else 1 if sing else 0
+            if w == 2:  # above tolerance: single calls go to the numeric solver
+                return None
+            cfg = words[code]
+        elif found < 0 or not proof:  # bad input, or no proof: no solution without it
+            return None
+        else:
+            w = 3 if nraw == 0 else 5
+            cfg = None
+            # as a single call reports it: the errors of q0, returned as q
+            e_p, e_r = _pose_errors(robot, o[:dof], T)
+            o[dof], o[dof + 1] = e_p, e_r
+        succ.append(w < 2)
+        reasons.append(_CF_REASONS[w])
+        status.append(_CF_STATUS[w])
+        configs.append(cfg)
+    out.setflags(write=False)
+    return _batch_result(out[:, :dof], np.array(succ), out[:, dof], out[:, dof + 1],
+                         _zeros(N, _I64), "closed-form", tuple(reasons), tuple(status),
+                         _ones(N, _I64), None, tuple(configs))  # fmt: skip
 
 
 def _cf_batch(robot, sv, Ts, Q0, config, tol_pos, tol_rot):  # type: ignore[no-untyped-def]
@@ -681,7 +778,16 @@ def _cf_batch(robot, sv, Ts, Q0, config, tol_pos, tol_rot):  # type: ignore[no-u
         want = parse_config(config)
         allowed = sum(1 << int(c) for c, w in sv.words.items() if matches(w, want))
     out = np.empty((N, dof + NEAREST_EXTRA))
-    CK.kernels(sv.kind, "batch")(sv.blob, Ts, Q0, 1e-9, K.threads(), allowed, out)
+    kernel = CK.kernels(sv.kind, "batch")
+    threads = K.threads()
+    # one thread below _SERIAL_BELOW targets, and for the head of a larger batch, which
+    # prices one thread against the pool (see BatchDispatch); a chunk's size changes with
+    # the thread count, a target's result does not (each is cf_nearest's, bit for bit)
+    _CF_BATCH.run(
+        lambda b, T, Q, o: K.on_this_thread(kernel, b, T, Q, 1e-9, 1, allowed, o),
+        lambda b, T, Q, o: kernel(b, T, Q, 1e-9, threads, allowed, o),
+        sv.blob, Ts, Q0, out,
+    )  # fmt: skip
     found = out[:, dof + 3] > 0
     within = (out[:, dof] <= tol_pos) & (out[:, dof + 1] <= tol_rot)
     succ = found & within

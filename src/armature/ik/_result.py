@@ -248,6 +248,56 @@ class IKBatchResult:
         return self
 
 
+_BATCH_FIELDS = tuple(f.name for f in dataclasses.fields(IKBatchResult))
+
+
+class _UnfrozenBatch:
+    """IKBatchResult's slot layout without the frozen ``__setattr__`` (see :class:`_Unfrozen`)."""
+
+    __slots__ = _BATCH_FIELDS
+    q: NDArray[np.float64]
+    success: NDArray[np.bool_]
+    position_error: NDArray[np.float64]
+    rotation_error: NDArray[np.float64]
+    iterations: NDArray[np.int64]
+    solver: str
+    reason: tuple[str, ...]
+    status: tuple[IKStatus, ...]
+    attempts: NDArray[np.int64]
+    solvers: tuple[str, ...] | None
+    configs: tuple[tuple[str, ...] | None, ...] | None
+
+
+def _batch_result(  # noqa: PLR0913
+    q: NDArray[np.float64],
+    success: NDArray[np.bool_],
+    position_error: NDArray[np.float64],
+    rotation_error: NDArray[np.float64],
+    iterations: NDArray[np.int64],
+    solver: str,
+    reason: tuple[str, ...],
+    status: tuple[IKStatus, ...],
+    attempts: NDArray[np.int64],
+    solvers: tuple[str, ...] | None,
+    configs: tuple[tuple[str, ...] | None, ...] | None,
+) -> IKBatchResult:
+    """An :class:`IKBatchResult` from every field, positionally (small batches' hot path)."""
+    r = _new(_UnfrozenBatch)
+    r.q = q
+    r.success = success
+    r.position_error = position_error
+    r.rotation_error = rotation_error
+    r.iterations = iterations
+    r.solver = solver
+    r.reason = reason
+    r.status = status
+    r.attempts = attempts
+    r.solvers = solvers
+    r.configs = configs
+    r.__class__ = IKBatchResult  # type: ignore[assignment]
+    return r  # type: ignore[return-value]
+
+
 _ITEM_REASONS = ("closed form", "closed form (singular: one of a one-parameter family)")
 _REASON_NONE = "outside the workspace: the subproblems have no solution"
 _REASON_NEAR = "no exact closed-form solution (a subproblem misses by less than its proof margin)"
