@@ -133,3 +133,43 @@ def test_batch_kernel_one_thread_equals_the_pool(name):
     kernel(sv.blob, Ts, Q0, 1e-9, max(2, K.threads()), CK.ALL_CONFIGS, pool)
     np.testing.assert_array_equal(one, pool)
     assert K.threads() >= 1  # the thread count is back after the one-thread call
+
+
+@pytest.mark.parametrize("n", [5, 24])  # single calls in a loop; the dispatched batch kernel
+def test_numeric_batch_equals_single_calls_seeded_by_index(n):
+    """A numeric batch (one thread or the pool, as the dispatcher finds faster) gives target
+    i what a single call seeded ``7919 * i`` gives, bit for bit."""
+    robot = am.models.get("ur5_urdf")
+    Ts = np.array(fk(robot, robot.random_q(n, seed=31))).reshape(n, 4, 4)
+    Ts[::7, :3, 3] *= 3.0  # out of reach: every restart spent
+    B = ik(robot, Ts, solver="numeric", max_restarts=3)
+    for i in range(n):
+        r = ik(robot, Ts[i], solver="numeric", max_restarts=3, seed=7919 * i)
+        np.testing.assert_array_equal(B.q[i], r.q)
+        assert (B.status[i], B.reason[i]) == (r.status, r.reason), i
+        assert B.iterations[i] == r.iterations and B.attempts[i] == r.attempts, i
+        assert B.position_error[i] == r.position_error, i
+
+
+def test_numeric_batch_kernel_one_thread_equals_the_pool():
+    from armature.ik import _kernels as K
+    from armature.ik import _numeric as NM
+
+    robot = am.models.get("ur5_urdf")
+    n = 33
+    Ts = np.array(fk(robot, robot.random_q(n, seed=41)))
+    Q0 = np.ascontiguousarray(np.broadcast_to(NM.numeric_bounds(robot).mid, (n, 6)))
+    opts = NM._numeric_options(1e-6, 1e-6, None, 2, None, None, None, None)
+    todo = np.arange(n, dtype=np.int64)
+    from armature.kinematics._kernels import ready
+
+    lm = ready(K.lm_batch)
+    outs = []
+    for one in (True, False):
+        Q, infos = np.zeros((n, 6)), np.zeros((n, K.INFO_WIDTH))
+        args = (robot._chain, NM.numeric_bounds(robot).packed, Ts, Q0, todo, NM._ONES, opts, Q,
+                infos)  # fmt: skip
+        K.on_this_thread(lm, *args) if one else lm(*args)
+        outs.append((Q, infos))
+    np.testing.assert_array_equal(outs[0][0], outs[1][0])
+    np.testing.assert_array_equal(outs[0][1], outs[1][1])

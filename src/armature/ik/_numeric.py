@@ -523,7 +523,16 @@ def _lm_many(  # noqa: PLR0913
         return Q, infos
     lm_batch = ready(K.lm_batch)
     if time_budget is None:
-        lm_batch(model, bounds.packed, Ts, Q0c, todo, m, opts, Q, infos)
+        packed = bounds.packed
+        # one thread or the pool, whichever is faster now: a few targets price one thread
+        # (the pool, waiting for a thread whose core runs another process, cost 2.5x one
+        # thread on 20 targets); a target's result does not depend on the thread it ran on
+        _LM_BATCH.run(
+            lambda mdl, tk: K.on_this_thread(lm_batch, mdl, packed, Ts, Q0c, tk, m, opts, Q,
+                                             infos),
+            lambda mdl, tk: lm_batch(mdl, packed, Ts, Q0c, tk, m, opts, Q, infos),
+            model, todo,
+        )  # fmt: skip
     else:
         o = opts.copy()
         t_end = time.perf_counter() + time_budget
@@ -717,6 +726,9 @@ _ones = np.ones
 _I64 = np.dtype(np.int64)
 # one thread or the pool for a closed-form batch, whichever is faster now
 _CF_BATCH = BatchDispatch()
+# the same for the numeric batch: from 16 targets, a head of 4 or more (one target costs
+# ~30-100 us)
+_LM_BATCH = BatchDispatch(serial_below=16, min_head=4)
 
 
 def _cf_few(robot, sv, Ts, q0, rows, tol_pos, tol_rot):  # type: ignore[no-untyped-def]

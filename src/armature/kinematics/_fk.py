@@ -48,9 +48,10 @@ class BatchDispatch:
     busy one: a parallel region ends when its slowest thread does, and a thread whose core
     runs another process waits for the scheduler (measured on this 2-core machine with the
     other core busy: 16 ms for 10,000 UR5 poses on the pool against 0.5 ms on one thread).
-    So each call measures rather than guesses: the head of the batch (1/32, at least 256
-    rows) runs on the calling thread, which prices one thread now; the rest runs on the pool
-    while the pool was last measured faster per row, or when it has not been measured yet.
+    So each call measures rather than guesses: the head of the batch (1/32, at least
+    ``min_head`` rows) runs on the calling thread, which prices one thread now; the rest
+    runs on the pool while the pool was last measured faster per row, or when it has not
+    been measured yet.
     A pool slower than one thread is left alone until the serial work done since repays
     ``_REPAY`` times what its probe lost (twice that after two slow probes in a row, and so
     on up to 1280 times), then tried again: a machine that becomes idle gets its pool back,
@@ -67,9 +68,20 @@ class BatchDispatch:
         pooled: Whether the last call used the pool for its rest.
     """
 
-    __slots__ = ("lost_s", "pool_s", "pooled", "repaid_s", "serial_s", "strikes")
+    __slots__ = (
+        "lost_s", "min_head", "pool_s", "pooled", "repaid_s", "serial_below", "serial_s", "strikes"
+    )  # fmt: skip
 
-    def __init__(self) -> None:
+    def __init__(self, serial_below: int = _SERIAL_BELOW, min_head: int = 256) -> None:
+        """A dispatcher for one kernel.
+
+        Args:
+            serial_below: Batches of fewer rows run on one thread, unmeasured.
+            min_head: Fewest rows of the measured head (rows that cost tens of µs, such as
+                numeric IK targets, price one thread in a few).
+        """
+        self.serial_below = serial_below
+        self.min_head = min_head
         self.serial_s = math.nan
         self.pool_s = math.nan
         self.lost_s = 0.0
@@ -88,8 +100,8 @@ class BatchDispatch:
             outs: Output arrays with N leading rows, C-contiguous.
         """
         n = Q.shape[0]
-        head = max(256, n // 32)
-        if n < _SERIAL_BELOW or head >= n or _cores() < 2:
+        head = max(self.min_head, n // 32)
+        if n < self.serial_below or head >= n or _cores() < 2:
             serial(model, Q, *outs)
             self.pooled = False
             return
