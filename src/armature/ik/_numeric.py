@@ -527,7 +527,7 @@ def _lm_many(  # noqa: PLR0913
         # one thread or the pool, whichever is faster now: a few targets price one thread
         # (the pool, waiting for a thread whose core runs another process, cost 2.5x one
         # thread on 20 targets); a target's result does not depend on the thread it ran on
-        _LM_BATCH.run(
+        robot.derived("ik.lm_batch", _lm_dispatch).run(
             lambda mdl, tk: K.on_this_thread(lm_batch, mdl, packed, Ts, Q0c, tk, m, opts, Q,
                                              infos),
             lambda mdl, tk: lm_batch(mdl, packed, Ts, Q0c, tk, m, opts, Q, infos),
@@ -724,11 +724,22 @@ _FEW_TARGETS = 10
 _zeros = np.zeros
 _ones = np.ones
 _I64 = np.dtype(np.int64)
-# one thread or the pool for a closed-form batch, whichever is faster now
-_CF_BATCH = BatchDispatch()
-# the same for the numeric batch: from 16 targets, a head of 4 or more (one target costs
-# ~30-100 us)
-_LM_BATCH = BatchDispatch(serial_below=16, min_head=4)
+
+
+def _cf_dispatch(robot: Robot) -> BatchDispatch:
+    """The robot's closed-form batches: one thread or the pool, whichever is faster now.
+
+    Held by the robot (:meth:`Robot.derived`): the times it compares are its own.
+    """
+    return BatchDispatch()
+
+
+def _lm_dispatch(robot: Robot) -> BatchDispatch:
+    """The robot's numeric batches likewise: from 16 targets, a head of 4 or more.
+
+    A target costs ~30-100 µs, so a few price one thread.
+    """
+    return BatchDispatch(serial_below=16, min_head=4)
 
 
 def _cf_few(robot, sv, Ts, q0, rows, tol_pos, tol_rot):  # type: ignore[no-untyped-def]
@@ -795,7 +806,7 @@ def _cf_batch(robot, sv, Ts, Q0, config, tol_pos, tol_rot):  # type: ignore[no-u
     # one thread below _SERIAL_BELOW targets, and for the head of a larger batch, which
     # prices one thread against the pool (see BatchDispatch); a chunk's size changes with
     # the thread count, a target's result does not (each is cf_nearest's, bit for bit)
-    _CF_BATCH.run(
+    robot.derived("ik.cf_batch", _cf_dispatch).run(
         lambda b, T, Q, o: K.on_this_thread(kernel, b, T, Q, 1e-9, 1, allowed, o),
         lambda b, T, Q, o: kernel(b, T, Q, 1e-9, threads, allowed, o),
         sv.blob, Ts, Q0, out,
