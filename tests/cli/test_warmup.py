@@ -170,8 +170,9 @@ def test_the_demo_compiles_ahead_only_what_is_missing(helpers, monkeypatch):
     monkeypatch.setattr(_warmup, "missing", lambda parts: list(parts))  # a cold one
     _demo._compile_ahead(robot)
     k = KIND_SW_PARALLEL
-    # what the controller's warm-up asks for after FK and the Jacobian, then the log's FK
-    assert helpers == [["cf-verify", f"cf:{k}:nearest", f"cf:{k}:solve", "numeric", "fk-batch"]]
+    # what the controller's warm-up asks for after FK and the Jacobian (not ik_all's
+    # kernel: only config= needs it), then the log's FK
+    assert helpers == [["cf-verify", f"cf:{k}:nearest", "numeric", "fk-batch"]]
 
 
 def _times_two(x):  # kernel bodies for the test below

@@ -48,3 +48,39 @@ def test_jdot_correction_subtracts_the_jacobian_change_along_qd():
     want = a - (J2 - J) @ qd / 1e-3
     jdot_correct(J, J2, qd, 1e-3, a)
     assert np.allclose(a, want, rtol=1e-12, atol=1e-9)
+
+
+@settings(max_examples=100, deadline=None, derandomize=True)
+@given(st.integers(6, 7), st.integers(0, 2**31 - 1), st.booleans())
+def test_joint_rates_equal_the_three_kernels_bit_for_bit(n, seed, singular):
+    # joint_rates calls two fused kernels (rates_first, rates_second) for what was twist,
+    # solve_min_norm, jdot_correct and solve_min_norm again: the same numbers exactly
+    from armature.control._tracking import joint_rates
+
+    rng = np.random.default_rng(seed)
+    J = np.ascontiguousarray(rng.normal(size=(6, n)))
+    if singular:
+        J[:, 1] = J[:, 0]
+        if n == 7:
+            J[:, 2] = J[:, 0]
+    J2 = np.ascontiguousarray(J + 1e-7 * rng.normal(size=(6, n)))
+
+    class _Robot:  # a Jacobian that changes along q̇: J at q, J2 anywhere else
+        def jacobian(self, q):
+            return J if np.array_equal(q, q0) else J2
+
+    q0 = rng.normal(size=n)
+    R0 = np.ascontiguousarray(spatial.so3_exp(rng.normal(size=3)))
+    x, xd, xdd = (rng.normal(size=6).tolist() for _ in range(3))
+    qd, qdd = joint_rates(_Robot(), q0, R0, x, xd, xdd)
+    v, a = np.empty(6), np.empty(6)
+    twist(R0, np.array(x), np.array(xd), np.array(xdd), v, a)
+    ref_qd, ref_qdd = np.empty(n), np.empty(n)
+    solve_min_norm(J, v, ref_qd)
+    sp = float(np.abs(ref_qd).max())
+    if sp > 0.0 and np.isfinite(sp):
+        h = 1e-7 / sp
+        jdot_correct(J, J2, ref_qd, h, a)
+    solve_min_norm(J, a, ref_qdd)
+    np.testing.assert_array_equal(qd, ref_qd)
+    np.testing.assert_array_equal(qdd, ref_qdd)

@@ -75,11 +75,13 @@ def rccl_program(
 
     robot = am.models.get(robot_name)
     _compile_ahead(robot)
-    park = np.array(PARK[robot_name])
-    T_park = robot.fk(park)
-    goal = T_park.copy()
-    goal[:3, 3] += GOAL_OFFSET
     with am.Controller(rate=rate, clock=clock) as ctl:
+        # the loop's process comes up (its imports, on the other core) while this one
+        # computes the goal and warms the arm's kernels in attach
+        park = np.array(PARK[robot_name])
+        T_park = robot.fk(park)
+        goal = T_park.copy()
+        goal[:3, 3] += GOAL_OFFSET
         arm = ctl.attach(
             robot,
             name=robot_name,
@@ -121,8 +123,9 @@ def _compile_ahead(robot: Any) -> None:
     """On a cold cache, start compiling the robot's IK kernels in helper processes now.
 
     The controller compiles (or loads) every kernel an arm may call before it attaches the
-    arm (FK, Jacobian, the closed form, the numeric solver), and the demo ends with a batch
-    FK of its log. Started here, on the second core, they compile while this process
+    arm (FK, Jacobian, the closed form's nearest solution, the numeric solver: not the
+    all-solutions kernel, which only ``config=`` needs), and the demo ends with a batch FK
+    of its log. Started here, on the second core, they compile while this process
     compiles the controller's and the trajectory planner's kernels, instead of after them;
     the controller then waits for each on its lock and loads it from the cache. The
     compile notice is said at once. Nothing starts, and nothing is said, when they are all
@@ -134,7 +137,9 @@ def _compile_ahead(robot: Any) -> None:
     # trajectory kernels; the helper what the controller's warm-up asks for after them, in
     # its order, then the batch FK of the log
     parts = _warmup.parts_for(robot)
-    order = [p for p in parts if p not in ("kinematics", "fk-batch")] + ["fk-batch"]
+    # not ik_all's kernel (":solve"): the controller no longer warms it, no config= asks
+    skip = ("kinematics", "fk-batch")
+    order = [p for p in parts if p not in skip and not p.endswith(":solve")] + ["fk-batch"]
     todo = _warmup.missing(order)
     if todo:
         from armature.kinematics._kernels._sig import notice

@@ -29,9 +29,9 @@ import ruckig
 from numpy.typing import NDArray
 
 from armature._errors import ArmatureError, CollisionError, LimitError, UnreachableError
+from armature.control import _gate_kernel
 from armature.control._driver_io import DriverPort
 from armature.control._errors import ControlError, DriverError, EStopError
-from armature.control._gate_kernel import check_reading
 from armature.control._safety import Gate, Verdict
 from armature.control._scalar import unwrap
 from armature.control._segments import Measured, Segment
@@ -45,6 +45,7 @@ from armature.control._tracking import (
     TrackOut,
     moves,
 )
+from armature.ik._into import ik_buffer, ik_into
 from armature.trajectory._ruckig_safe import calculate_safe
 
 if TYPE_CHECKING:
@@ -56,7 +57,7 @@ if TYPE_CHECKING:
     from armature.control._records import Payload
     from armature.control._transform import Position
 
-__all__ = ["Arm", "warm_kernels"]
+__all__ = ["Arm", "warm_config", "warm_kernels"]
 
 FloatArray = NDArray[np.float64]
 Tracker = JointTracker | CartTracker | PlayTracker | ServoTracker | JogTracker | TrajTracker
@@ -115,6 +116,8 @@ class Arm:
         self._cand = np.zeros(3 * d)  # one block: committed in one copy
         self._cq, self._cqd, self._cqdd = self._cand[:d], self._cand[d : 2 * d], self._cand[2 * d :]
         self._rd = np.zeros(3)  # the reading check's joint, value, bound
+        self._check_reading = _gate_kernel.kernels()[1]  # compiled or loaded here
+        self._ik_buf = ik_buffer(robot)  # ik_into's output, every Cartesian cycle
         self.following = np.ascontiguousarray(cmd.following_error, np.float64)
         # the last accepted command, and the measured state
         self._cmd = np.zeros(3 * d)  # q, qd, qdd: views of one block (one copy to log)
@@ -136,6 +139,8 @@ class Arm:
         self.settle_time = 0.0
         self.held = True
         self._prep: tuple[Segment, Future[float], tuple[float, ...]] | None = None
+        self._config_warm = False  # config='s kernel loaded in this process (warm_config)
+        self._config_load: Future[None] | None = None
         self.measured = Measured()
         self.measured._eval = lambda tr: loop.eval_term(tr, self.measured.t)
         n = max(1, math.ceil(cmd.log_seconds * loop.rate - 1e-9))
@@ -185,7 +190,15 @@ class Arm:
         return np.array(self.unwrap(r.q.tolist(), q0.tolist()))
 
     def ik_list(self, T_base: FloatArray, q0: FloatArray, what: str) -> list[float]:
-        """:meth:`ik` without a configuration, as a list (the per-cycle form)."""
+        """:meth:`ik` without a configuration, as a list (the per-cycle form).
+
+        The closed form's answer straight into the arm's buffer where ``robot.ik`` would
+        succeed with it (the same q, bit for bit: :func:`armature.ik._into.ik_into`);
+        every other case through ``robot.ik`` (its numeric fallback, its failure reasons).
+        """
+        buf = self._ik_buf
+        if ik_into(self.robot, T_base, q0, buf):
+            return self.unwrap(buf[: self.dof].tolist(), q0.tolist())
         r = self.robot.ik(T_base, q0=q0)
         if not r.success:
             raise UnreachableError(f"{self.name}: {what} is out of reach ({r.reason})", result=r)
@@ -544,6 +557,11 @@ class Arm:
         """
         if seg.kind == "stop":
             return True, None
+        if seg.config is not None and not self._config_warm:
+            # config='s all-solutions kernel: loaded (the user's process compiled it) in
+            # the planner thread, or here under the simulated clock, before the segment
+            if not self._warm_config():
+                return False, None
         if not seg.avoid and (seg.kind == "movej" or seg.mode == "joint"):
             if self.collision is None or moves(seg) or not self._at_rest:
                 return True, None
@@ -564,6 +582,23 @@ class Arm:
         t_start = t
         self._prep = (seg, planner.submit(self._fit_off_cycle, seg, t_start), key)
         return False, None
+
+    def _warm_config(self) -> bool:
+        """Whether config='s kernel is ready here (starting its load off the cycle if not)."""
+        planner = self.loop.planner
+        if planner is None:
+            warm_config(self.robot, self.q)
+            self._config_warm = True
+            return True
+        fut = self._config_load
+        if fut is None:
+            self._config_load = planner.submit(warm_config, self.robot, self.q.copy())
+            return False
+        if not fut.done():
+            return False
+        fut.result()  # a failed load raises here: the segment faults, nothing moves
+        self._config_warm = True
+        return True
 
     def _fit_off_cycle(self, seg: Segment, t: float) -> Any:
         tr = self.make_tracker(seg, t)
@@ -702,6 +737,8 @@ class Arm:
             return False
         if seg.kind not in _STREAMS and not self._in_zone(seg, tr):
             return False
+        if nxt.config is not None and not self._config_warm and not self._warm_config():
+            return False  # its kernel loads off the cycle first (see ready)
         fit = None
         planner = self.loop.planner
         if nxt.kind == "move" and nxt.mode == "cartesian" and planner is not None:
@@ -854,7 +891,7 @@ class Arm:
             self._q_prev_meas[:] = q
             return
         rd = self._rd
-        code = check_reading(
+        code = self._check_reading(
             q, port.qd, self._q_prev_meas, self.q, self.gate.v, self.period, self.following, rd
         )
         if code:
@@ -953,17 +990,33 @@ def _product(Ts: list[FloatArray]) -> FloatArray:
 def warm_kernels(robot: Any, q: FloatArray) -> None:
     """Compile, or load from numba's on-disk cache, every kernel an arm may call in a cycle.
 
-    FK, Jacobian, the closed form (nearest and all solutions, for ``config=``) and the
-    numeric solver (the closed form's fallback, and the only solver of other arms): none of
-    them may compile inside a cycle. The controller calls this in the user's process before
-    it asks the loop to attach, so that a first compile happens there, with no timeout, and
-    the loop's process only loads the cached code. On a cold cache the first closed-form
-    ``ik`` starts helper processes for the rest (:func:`armature.ik._warmup.background`);
-    on a warm one this loads the kernels in milliseconds.
+    The control loop's own checks and joint-rate kernels, FK, Jacobian, the closed form's
+    nearest solution and the numeric solver: none of them may compile inside a cycle. The
+    numeric solver stays, for a robot with a closed form too: it is the closed form's
+    fallback where that gives up without proving the pose out of reach (near a
+    singularity, mid-path), which a Cartesian cycle cannot foresee, and compiling it then
+    would stall the loop for seconds. The closed form's all-solutions kernel (for
+    ``config=``) is not here: :func:`warm_config` readies it when a segment asks for a
+    configuration, before that segment starts. The controller calls this in the user's
+    process before it asks the loop to attach, so that a first compile happens there,
+    with no timeout, and the loop's process only loads the cached code; on a warm cache
+    this loads the kernels in milliseconds.
     """
+    from armature.control import _gate_kernel, _rates_kernel
+
+    _gate_kernel.kernels()
+    _rates_kernel.kernels()
+    _rates_kernel.fused()
     T = robot.fk(q)
     robot.jacobian(q)
     robot.ik(T, q0=q)
     robot.ik(T, q0=q, solver="numeric")
+
+
+def warm_config(robot: Any, q: FloatArray) -> None:
+    """Compile, or load, what ``robot.ik(T, config=...)`` calls (``ik_all``'s kernel).
+
+    Nothing for a robot without a closed form: it has no ``config``.
+    """
     if robot.dof == 6 and robot.analyze().solvable:
-        robot.ik_all(T, q0=q)
+        robot.ik_all(robot.fk(q), q0=q)

@@ -17,6 +17,7 @@ from __future__ import annotations
 
 import atexit
 import contextlib
+import io
 import itertools
 import logging
 import multiprocessing as mp
@@ -137,6 +138,9 @@ class Controller(StrictAttributes, seal_after_init=True):
         self._state: FloatArray | None = None
         self._sigterm: Any = None
         self._recorder: Any = None  # armature.ros._recorder.Recorder, while recording
+        self._starting: _Future | None = None  # the loop's first reply, not yet awaited
+        self._starter: threading.Thread | None = None  # Process.start(), in its thread
+        self._start_error: BaseException | None = None
         self._record = None if record is None else _ros_recorder().check_path(record)
         self._speed = 1.0
 
@@ -204,8 +208,10 @@ class Controller(StrictAttributes, seal_after_init=True):
     def start(self) -> None:
         """Start the loop's process (``with Controller(...)`` calls this).
 
-        Raises:
-            ControlTimeoutError: The process did not come up within ``start_timeout``.
+        Returns at once: the process comes up while this one goes on, and the first call
+        that needs the loop (``attach`` after its kernel warm-up, ``time``, ``sleep``, …)
+        waits for it, raising ``ControlTimeoutError`` when it did not come up within
+        ``start_timeout``.
         """
         if self._proc is not None:
             return
@@ -215,8 +221,12 @@ class Controller(StrictAttributes, seal_after_init=True):
         try:
             ctx = mp.get_context("forkserver")
             ctx.set_forkserver_preload(["armature.control._loop"])
+            Process: Any = _LoopProcess
+            if Process is None:  # pragma: no cover
+                raise ValueError("no forkserver")
         except ValueError:  # pragma: no cover - platforms without forkserver
             ctx = mp.get_context("spawn")
+            Process = ctx.Process
         nbytes = (1 + S.MAX_ARMS) * S.ROW * 8
         self._shm_state = shared_memory.SharedMemory(create=True, size=nbytes)
         self._shm_vars = shared_memory.SharedMemory(create=True, size=S.MAX_VARS * 17 * 8)
@@ -232,7 +242,7 @@ class Controller(StrictAttributes, seal_after_init=True):
         # reads EOF and brakes every arm to rest
         life_r, self._life = ctx.Pipe(duplex=False)
         fut0 = self._futures[0] = _Future()
-        self._proc = ctx.Process(
+        self._proc = Process(
             target=_loop.main,
             args=(
                 self._cmd,
@@ -246,20 +256,27 @@ class Controller(StrictAttributes, seal_after_init=True):
             daemon=True,
             name="armature-control-loop",
         )
-        with _main_not_reimported():
-            self._proc.start()
-        rep_w.close()  # the loop holds the write end: its exit ends the reader (EOF)
-        life_r.close()
+        if isinstance(self._proc, _LoopProcess):
+            # forkserver: Process.start() returns once the server has imported the loop's
+            # modules (its preload) and forked, ~1 s the first time; started in a thread,
+            # that happens while this process goes on (``_up`` joins it)
+            self._starter = threading.Thread(
+                target=self._launch, args=(rep_w, life_r), name="armature-loop-start", daemon=True
+            )
+            self._starter.start()
+        else:  # pragma: no cover - spawn, where there is no forkserver
+            with _main_not_reimported():
+                self._launch(rep_w, life_r)
         self._reader = threading.Thread(
             target=self._read_replies, name="armature-replies", daemon=True
         )
         self._reader.start()
         _OPEN.add(self)
         self._catch_sigterm()
-        self._await(
-            0, self._start_timeout, liveness=False, what="starting the control loop", fut=fut0
-        )
-        self._recorder = _ros_recorder().open_recording(self, self._record)
+        # not waited for here: the loop's process imports armature and loads its kernels
+        # (about a second, cached) while this one goes on to attach (its own kernels'
+        # warm-up, on the other core); the first use of the loop waits (``_up``)
+        self._starting = fut0
 
     def _catch_sigterm(self) -> None:
         """SIGTERM leaves the program's ``with`` block like an exception (a controlled stop)."""
@@ -279,6 +296,15 @@ class Controller(StrictAttributes, seal_after_init=True):
         """
         if self._proc is None or self._closed:
             return
+        if self._starting is not None:  # never used: up first (its recorder opens, as asked)
+            with contextlib.suppress(Exception):
+                self._up()
+        if self._starter is not None:
+            self._starter.join()  # is_alive() below needs the started process
+            if self._start_error is not None:
+                self._closed = True
+                _OPEN.discard(self)
+                return
         self._closed = True
         problems: Any = None
         if self._proc.is_alive():
@@ -374,11 +400,52 @@ class Controller(StrictAttributes, seal_after_init=True):
         except Exception:  # a callback's own error must not stop the replies
             _LOG.exception("on_error callback of arm %d raised", rid)
 
-    def _check_open(self) -> None:
+    def _launch(self, rep_w: Any, life_r: Any) -> None:
+        try:
+            self._proc.start()
+        except BaseException as exc:  # noqa: BLE001 - reported by _up, in the caller's thread
+            self._start_error = exc
+        finally:
+            rep_w.close()  # the loop holds the write end: its exit ends the reader (EOF)
+            life_r.close()
+
+    def _check_started(self) -> None:
         if self._proc is None:
             raise ControlError("the controller is not started; use it as `with Controller(...)`")
         if self._closed:
             raise ControlError("the controller is closed")
+
+    def _check_open(self) -> None:
+        """Started, not closed, and the loop up (waited for here on first use).
+
+        Raises:
+            ControlTimeoutError: The loop's process did not come up within
+                ``start_timeout``.
+            ControlError: Not started, closed, or the loop's process died starting.
+        """
+        self._check_started()
+        if self._starting is not None:
+            self._up()
+
+    def _up(self) -> None:
+        fut, self._starting = self._starting, None
+        assert fut is not None
+        if self._starter is not None:
+            self._starter.join(self._start_timeout)
+            if self._starter.is_alive():
+                raise ControlTimeoutError(
+                    f"starting the control loop: its process did not start within "
+                    f"{self._start_timeout:g} s"
+                )
+        if self._start_error is not None:
+            raise ControlError(
+                f"starting the control loop: {type(self._start_error).__name__}: "
+                f"{self._start_error}"
+            ) from self._start_error
+        self._await(
+            0, self._start_timeout, liveness=False, what="starting the control loop", fut=fut
+        )
+        self._recorder = _ros_recorder().open_recording(self, self._record)
 
     def _send(self, cmd: C.Command) -> None:
         self._check_open()
@@ -516,7 +583,7 @@ class Controller(StrictAttributes, seal_after_init=True):
         from armature.drivers import make_driver
         from armature.model import Robot as _Robot
 
-        self._check_open()
+        self._check_started()  # the loop may still be coming up while the kernels warm
         if not isinstance(robot, _Robot):
             raise InputError("robot", f"expected an armature Robot, got {type(robot).__name__}")
         robot._require_chain()
@@ -560,6 +627,7 @@ class Controller(StrictAttributes, seal_after_init=True):
         # a first compile of the kernels happens here, in the user's process and without a
         # timeout; the loop's process then loads them from numba's cache within its own
         warm_kernels(robot, q_init)
+        self._check_open()
         rid = len(self._arms)
         cmd = C.Attach(
             rid, name, robot, drv, Z, E, q_init, lim, stop_group, keep, ferr, scene, clear
@@ -730,6 +798,52 @@ def _close_all() -> None:
     for ctl in list(_OPEN):
         with contextlib.suppress(Exception):
             ctl.close()
+
+
+class _ForkServerLoop(getattr(mp.context, "ForkServerProcess", object)):  # type: ignore[misc]
+    """A forkserver process that does not re-run the user's ``__main__`` (see below).
+
+    Its ``start()`` may run in a thread while the user's program goes on: the
+    preparation data just leaves out the main module, instead of hiding the attributes of
+    ``__main__`` around the start as :func:`_main_not_reimported` does (which another
+    thread could see).
+    """
+
+    @staticmethod
+    def _Popen(process_obj: Any) -> Any:  # noqa: N802 - multiprocessing's name
+        return _LoopPopen(process_obj)
+
+
+def _loop_popen() -> Any:
+    from multiprocessing import forkserver, popen_forkserver, reduction, spawn, util
+    from multiprocessing.context import set_spawning_popen
+
+    class _Popen(popen_forkserver.Popen):  # type: ignore[misc]
+        def _launch(self, process_obj: Any) -> None:
+            # multiprocessing.popen_forkserver.Popen._launch (CPython 3.10-3.13), with the
+            # main module left out of the preparation data
+            prep_data = spawn.get_preparation_data(process_obj._name)
+            prep_data.pop("init_main_from_name", None)
+            prep_data.pop("init_main_from_path", None)
+            buf = io.BytesIO()
+            set_spawning_popen(self)
+            try:
+                reduction.dump(prep_data, buf)
+                reduction.dump(process_obj, buf)
+            finally:
+                set_spawning_popen(None)
+            self.sentinel, w = forkserver.connect_to_new_process(self._fds)  # type: ignore[attr-defined]
+            _parent_w = os.dup(w)
+            self.finalizer = util.Finalize(self, util.close_fds, (_parent_w, self.sentinel))  # type: ignore[attr-defined]
+            with open(w, "wb", closefd=True) as f:
+                f.write(buf.getbuffer())
+            self.pid = forkserver.read_signed(self.sentinel)
+
+    return _Popen
+
+
+_LoopPopen = _loop_popen()
+_LoopProcess: Any = _ForkServerLoop if hasattr(mp.context, "ForkServerProcess") else None
 
 
 @contextlib.contextmanager

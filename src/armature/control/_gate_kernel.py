@@ -22,18 +22,23 @@ from armature import _jit_cache
 
 _jit_cache.refresh()  # before the kernels below load from numba's cache
 
-from numba import float64, int64, njit, types  # noqa: E402
+from numba import float64, int64, types  # noqa: E402
+
+from armature.kinematics._kernels._sig import lazy  # noqa: E402
 
 __all__ = ["check_command", "check_reading"]
 
 _A = types.Array(float64, 1, "C")
-_opts = {"cache": True, "boundscheck": False, "nogil": True}
+# compiled (or loaded from numba's cache) on first use, not at import: ``warm_kernels``
+# readies them before an arm's first cycle, and the cycle calls their entry points.
+# numba's default (Python) error model, as these kernels were always built with
+_opts = {"nogil": True, "error_model": "python"}
 
 REL = 1e-9  # relative slack of a bound: rounding of a profile evaluated in float64
 STEP_REL = 1e-6  # the step checks compare differences of nearly equal numbers
 
 
-@njit(int64(_A, _A, _A, _A, _A, _A, _A, _A, _A, _A, _A, float64, _A), **_opts)
+@lazy(int64(_A, _A, _A, _A, _A, _A, _A, _A, _A, _A, _A, float64, _A), **_opts)
 def check_command(q, qd, qdd, q0, qd0, qdd0, lo, hi, v, a, j, dt, out):  # noqa: PLR0913
     """The command ``(q, qd, qdd)`` after ``(q0, qd0, qdd0)`` against the limits (a code)."""
     n = q.shape[0]
@@ -88,7 +93,7 @@ def check_command(q, qd, qdd, q0, qd0, qdd0, lo, hi, v, a, j, dt, out):  # noqa:
     return 0
 
 
-@njit(int64(_A, _A, _A, _A, _A, float64, _A, _A), **_opts)
+@lazy(int64(_A, _A, _A, _A, _A, float64, _A, _A), **_opts)
 def check_reading(q, qd, prev, cmd, vel, period, following, out):
     """A driver's reading against the last one and the command (a code)."""
     n = q.shape[0]
@@ -108,3 +113,15 @@ def check_reading(q, qd, prev, cmd, vel, period, following, out):
             out[0], out[1], out[2] = i, err, following[i]
             return 3
     return 0
+
+
+def kernels() -> tuple:
+    """``(check_command, check_reading)``: their compiled entry points, ready.
+
+    Compiled here, or loaded from numba's cache, on the first call (``warm_kernels``
+    makes that call before an arm's first cycle); the entry points skip the dispatcher's
+    type dispatch each cycle.
+    """
+    from armature.kinematics._kernels._sig import entry
+
+    return entry(check_command), entry(check_reading)

@@ -74,6 +74,7 @@ class Manipulator(StrictAttributes, seal_after_init=True):
         self._blend = 0.0
         self._speed_override = 1.0
         self._payload = Payload(0.0, np.zeros(3), None)
+        self._config_warm = False  # config='s kernel compiled (warm_config)
         #: Called as ``on_error(exc)`` (in a background thread) when a segment of this arm
         #: fails, as it happens; ``wait()`` raises the same error. ``None``: no callback.
         self.on_error: Callable[[BaseException], Any] | None = None
@@ -361,6 +362,13 @@ class Manipulator(StrictAttributes, seal_after_init=True):
             raise EStopError("emergency stop active; reset() first", robot=self.name)
         if bool(row[S.ARM_LATCHED]):
             raise DriverError("a driver fault is latched; reset() first", robot=self.name)
+        if seg.config is not None and not self._config_warm:
+            # the closed form's all-solutions kernel, compiled here (no timeout) before the
+            # loop's process needs it; it loads it from the cache before the segment starts
+            from armature.control._arm import warm_config
+
+            warm_config(self.robot, self.q)
+            self._config_warm = True
         if seg.kind != "stop" and self._ctl._buffered(self._rid, seg):
             return
         self._ctl._send(C.Push(self._rid, seg, bool(replace)))

@@ -16,16 +16,20 @@ from armature import _jit_cache
 _jit_cache.refresh()  # before the kernels below load from numba's cache
 
 import numpy as np  # noqa: E402
-from numba import float64, njit, types, void  # noqa: E402
+from numba import float64, types, void  # noqa: E402
 
-__all__ = ["jdot_correct", "solve_min_norm", "twist"]
+from armature.kinematics._kernels._sig import lazy  # noqa: E402
+
+__all__ = ["jdot_correct", "rates_first", "rates_second", "solve_min_norm", "twist"]
 
 _A1 = types.Array(float64, 1, "C")
 _A2 = types.Array(float64, 2, "C")
-_opts = {"cache": True, "boundscheck": False, "nogil": True}
+# compiled on first use (``warm_kernels`` readies them before an arm's first cycle);
+# numba's default (Python) error model, as these kernels were always built with
+_opts = {"nogil": True, "error_model": "python"}
 
 
-@njit(void(_A2, _A1, _A1, _A1, _A1, _A1), **_opts)
+@lazy(void(_A2, _A1, _A1, _A1, _A1, _A1), **_opts)
 def twist(R0, x, xd, xdd, v, a):
     """``v = [ṗ; R0·Jl(φ)·φ̇]`` and ``a = [p̈; R0·Jl(φ)·φ̈]`` for ``x = [p, φ]``."""
     px, py, pz = x[3], x[4], x[5]
@@ -48,7 +52,7 @@ def twist(R0, x, xd, xdd, v, a):
             dst[3 + k] = R0[k, 0] * jx + R0[k, 1] * jy + R0[k, 2] * jz
 
 
-@njit(void(_A2, _A2, _A1, float64, _A1), **_opts)
+@lazy(void(_A2, _A2, _A1, float64, _A1), **_opts)
 def jdot_correct(J, J2, qd, h, a):
     """``a −= (J2 − J)·q̇ / h``: the ``J̇·q̇`` term by a finite difference along q̇."""
     m, n = J.shape
@@ -59,7 +63,7 @@ def jdot_correct(J, J2, qd, h, a):
         a[r] -= s / h
 
 
-@njit(void(_A2, _A1, _A1), **_opts)
+@lazy(void(_A2, _A1, _A1), **_opts)
 def solve_min_norm(J, b, out):
     """``out = J⁺·b``: the solution of ``J·x = b`` (m = n), or of least norm (m < n).
 
@@ -116,3 +120,48 @@ def solve_min_norm(J, b, out):
             for r in range(m):
                 s += J[r, k] * y[r]
             out[k] = s
+
+
+@lazy(float64(_A2, _A1, _A2, _A1, _A1, _A1), **_opts)
+def rates_first(R0, s, J, v, a, qd):
+    """``twist`` of ``s = [x, ẋ, ẍ]`` (18,) into ``v``, ``a``, then ``qd = J⁺·v``.
+
+    Returns ``max |qd|`` (NaN when a component is NaN): the step of the ``J̇·q̇`` finite
+    difference. One call for what ``joint_rates`` did in three (each call from Python
+    costs more than its arithmetic).
+    """
+    twist(R0, s[0:6], s[6:12], s[12:18], v, a)
+    solve_min_norm(J, v, qd)
+    sp = 0.0
+    for k in range(qd.shape[0]):
+        x = abs(qd[k])
+        if math.isnan(x):
+            return math.nan
+        sp = max(sp, x)
+    return sp
+
+
+@lazy(void(_A2, _A2, _A1, float64, _A1, _A1), **_opts)
+def rates_second(J, J2, qd, h, a, qdd):
+    """``a −= (J2 − J)·q̇ / h`` where ``h > 0`` (``jdot_correct``), then ``qdd = J⁺·a``."""
+    if h > 0.0:
+        jdot_correct(J, J2, qd, h, a)
+    solve_min_norm(J, a, qdd)
+
+
+def kernels() -> tuple:
+    """``(twist, jdot_correct, solve_min_norm)``: their compiled entry points, ready.
+
+    Compiled here, or loaded from numba's cache, on the first call (``warm_kernels``
+    makes that call before an arm's first cycle).
+    """
+    from armature.kinematics._kernels._sig import entry
+
+    return entry(twist), entry(jdot_correct), entry(solve_min_norm)
+
+
+def fused() -> tuple:
+    """``(rates_first, rates_second)``: their compiled entry points, ready."""
+    from armature.kinematics._kernels._sig import entry
+
+    return entry(rates_first), entry(rates_second)

@@ -23,7 +23,8 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import NDArray
 
-from armature.control._gate_kernel import REL, check_command
+from armature.control import _gate_kernel
+from armature.control._gate_kernel import REL
 from armature.control._stopping import plan_stop
 
 FloatArray = NDArray[np.float64]
@@ -77,6 +78,8 @@ class Gate:
         self.set_limits(velocity, acceleration, jerk)
         self.dt = float(period)
         self._out = np.zeros(3)
+        # the compiled check's entry point (compiled or loaded here, off the cycle)
+        self._check_command = _gate_kernel.kernels()[0]
 
     def set_limits(self, velocity: FloatArray, acceleration: FloatArray, jerk: FloatArray) -> None:
         """New full limits (``set_limits`` of the user)."""
@@ -99,7 +102,7 @@ class Gate:
         All arguments are float64 arrays of shape (dof,).
         """
         out = self._out
-        code = check_command(
+        code = self._check_command(
             q, qd, qdd, q0, qd0, qdd0, self.lower, self.upper, self.v, self.a, self.j, self.dt, out
         )
         if code == 0:

@@ -237,8 +237,9 @@ class JogTracker:
                 v, om = R @ v, R @ om
             lever = T[:3, :3] @ arm.E[:3, 3]
             tw = np.concatenate([v - np.cross(om, lever), om])  # the T6 origin's twist
-            from armature.control._rates_kernel import solve_min_norm
+            from armature.control._tracking import _RATES, _rates
 
+            solve_min_norm = (_RATES or _rates())[2]
             out = np.empty(self.n)
             solve_min_norm(np.ascontiguousarray(J), tw, out)
             want = out.tolist()

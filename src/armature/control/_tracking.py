@@ -27,7 +27,7 @@ import ruckig
 from numpy.typing import NDArray
 
 from armature._errors import LimitError
-from armature.control._rates_kernel import jdot_correct, solve_min_norm, twist
+from armature.control import _rates_kernel
 from armature.control._scalar import exp_pose, log_rel
 from armature.control._stopping import plan_stop
 from armature.trajectory._ruckig_safe import NUDGES, calculate_safe
@@ -532,20 +532,38 @@ def joint_rates(
     Returns:
         ``(q̇, q̈)`` as lists of length dof.
     """
+    first, second = _FUSED or _fused()
     J = np.ascontiguousarray(robot.jacobian(q))
+    n = q.shape[0]
     v = np.empty(6)
     a = np.empty(6)
-    twist(R0, np.array(x), np.array(xd), np.array(xdd), v, a)
-    n = q.shape[0]
     qd = np.empty(n)
     qdd = np.empty(n)
-    solve_min_norm(J, v, qd)
-    sp = float(np.abs(qd).max())
+    sp = first(R0, np.array([*x, *xd, *xdd]), J, v, a, qd)
     if sp > 0.0 and math.isfinite(sp):
         h = 1e-7 / sp  # a step of 1e-7 rad along q̇
-        jdot_correct(J, np.ascontiguousarray(robot.jacobian(q + h * qd)), qd, h, a)
-    solve_min_norm(J, a, qdd)
+        second(J, np.ascontiguousarray(robot.jacobian(q + h * qd)), qd, h, a, qdd)
+    else:
+        second(J, J, qd, 0.0, a, qdd)
     return qd.tolist(), qdd.tolist()
+
+
+_RATES: tuple[Any, Any, Any] | None = None  # the rate kernels' entry points, once ready
+_FUSED: tuple[Any, Any] | None = None
+
+
+def _rates() -> tuple[Any, Any, Any]:
+    """The rate kernels' entry points (compiled or loaded now: warm_kernels' first call)."""
+    global _RATES
+    _RATES = _rates_kernel.kernels()
+    return _RATES
+
+
+def _fused() -> tuple[Any, Any]:
+    """``joint_rates``' two kernels (compiled or loaded now: warm_kernels' first call)."""
+    global _FUSED
+    _FUSED = _rates_kernel.fused()
+    return _FUSED
 
 
 class PlayTracker:
