@@ -374,17 +374,19 @@ def ik(  # noqa: PLR0913, PLR0912, PLR0915
         return _lm_one(robot, bounds, Tt, Q0, *numeric)
     Q, infos = _lm_many(robot, bounds, Tt, Q0, np.arange(Tt.shape[0], dtype=np.int64), *numeric)
     Q.setflags(write=False)
-    codes = infos[:, K.INFO_REASON].astype(np.int64).tolist()
+    cols = infos.T.copy()  # one copy and one conversion: each field a contiguous row
+    ints = cols.astype(np.int64)
+    codes = ints[K.INFO_REASON].tolist()
     return _batch_result(
         q=Q,
-        success=infos[:, K.INFO_SUCCESS] != 0,
-        position_error=infos[:, K.INFO_POS].copy(),
-        rotation_error=infos[:, K.INFO_ROT].copy(),
-        iterations=infos[:, K.INFO_ITERS].astype(np.int64),
+        success=cols[K.INFO_SUCCESS].astype(bool),  # nonzero; a scalar compare costs ~1 µs
+        position_error=cols[K.INFO_POS],
+        rotation_error=cols[K.INFO_ROT],
+        iterations=ints[K.INFO_ITERS],
         solver="numeric",
         reason=tuple([_REASONS[c] for c in codes]),
         status=tuple([_STATUS[c] for c in codes]),
-        attempts=infos[:, K.INFO_ATTEMPTS].astype(np.int64),
+        attempts=ints[K.INFO_ATTEMPTS],
         solvers=None,
         configs=None,
     )
