@@ -13,9 +13,14 @@ budget and the same edge resolution: ours checks edges at joint steps of at most
 as a fraction of the space's extent), which is at least as fine.
 
 * *ours*: ``am.plan_path(scene, q0, q1, timeout=1, seed=k)``, RRT-Connect and shortcutting
-  compiled, non-convex meshes decided by their triangles (exact; the third robot row checks
+  compiled, non-convex meshes decided by their triangles (exact; the UR5 hull rows check
   them as their hulls, ``Scene(meshes="hull")``, conservative). Timed by
-  ``PathResult.time`` (the whole call, shortcutting included).
+  ``PathResult.time`` (the whole call, shortcutting included). *[certified]*: edges
+  certified free for every point by conservative advancement (``continuous=True``, the
+  default except where exact non-convex meshes are decided by their triangles);
+  *[sampled]*: checked at the 0.005 rad samples only (``continuous=False``). Each cell runs
+  its default with OMPL, then the other edge check on the same problems (ours only; its
+  *checks* column counts distance queries and checks alike).
 * *OMPL*: ``og.SimpleSetup`` with ``og.RRTConnect`` (default range), validity by
   ``pin.computeCollisions(..., stop_at_first_collision=True)`` on the same pairs; timed by
   ``getLastPlanComputationTime()`` (solve only), and ``simplifySolution()`` separately.
@@ -211,17 +216,19 @@ def length(path: np.ndarray) -> float:
     return float(np.linalg.norm(np.diff(path, axis=0), axis=1).sum())
 
 
-def run(name: str, n: int, timeout: float, use_ompl: bool, meshes: str = "exact") -> dict:
+def run(name: str, n: int, timeout: float, use_ompl: bool, meshes: str = "exact",
+        continuous: bool | None = None) -> dict:  # fmt: skip
     robot, scene, obs, bounds = cell(name, meshes)
     probs = problems(robot, scene, bounds, n, seed=7)
     checker = PinChecker(robot, scene, obs)
     t = time.perf_counter()
-    am.plan_path(scene, *probs[0], timeout=timeout, seed=0, bounds=bounds)  # compile / load
+    am.plan_path(scene, *probs[0], timeout=timeout, seed=0, bounds=bounds,
+                 continuous=continuous)  # compile / load  # fmt: skip
     first = time.perf_counter() - t
     rows = []
     for k, (q0, q1) in enumerate(probs):
         r = am.plan_path(scene, q0, q1, timeout=timeout, seed=k, bounds=bounds,
-                         resolution=RESOLUTION)  # fmt: skip
+                         resolution=RESOLUTION, continuous=continuous)  # fmt: skip
         ok = r.success and all(checker.free(q) for q in dense(r.q, 0.005))
         row = {"ours_ok": ok, "ours_t": r.time, "ours_len": r.length if ok else np.nan,
                "checks": r.checks}  # fmt: skip
@@ -232,6 +239,8 @@ def run(name: str, n: int, timeout: float, use_ompl: bool, meshes: str = "exact"
                        ompl_len=length(path) if good else np.nan)  # fmt: skip
         rows.append(row)
     label = name if meshes == "exact" else f"{name} (ours: meshes='hull')"
+    auto = not scene._packed().any_inexact
+    label += " [certified]" if (auto if continuous is None else continuous) else " [sampled]"
     return {"robot": label, "rows": rows, "first": first, "pairs": len(scene.pairs)}
 
 
@@ -282,9 +291,16 @@ def main() -> None:
             use_ompl = False
     t0 = time.perf_counter()
     env = environment(["ompl", "pin", "coal"])
-    results = [run(r, args.problems, args.timeout, use_ompl) for r in ("panda", "ur5")]
-    # the UR5's non-convex meshes as hulls on our side (conservative), OMPL unchanged
-    results.append(run("ur5", args.problems, args.timeout, use_ompl, meshes="hull"))
+    results = []
+    # each cell: the default (certified edges, sampled where exact non-convex meshes are
+    # decided by their triangles) with OMPL, then the other edge check on the same
+    # problems, ours only
+    for name, meshes in (("panda", "exact"), ("ur5", "exact"), ("ur5", "hull")):
+        # the UR5's non-convex meshes as hulls on our side (conservative), OMPL unchanged
+        results.append(run(name, args.problems, args.timeout, use_ompl, meshes=meshes))
+        other = not results[-1]["robot"].endswith("[certified]")
+        results.append(run(name, args.problems, args.timeout, False, meshes=meshes,
+                           continuous=other))  # fmt: skip
     lines = [
         "# Collision-free planning: am.plan_path vs OMPL RRT-Connect (Pinocchio + coal checks)",
         "",
@@ -297,7 +313,7 @@ def main() -> None:
         "|---|---|--:|--:|--:|--:|--:|--:|--:|",
     ]
     for res in results:
-        lines += _fmt(res, use_ompl)
+        lines += _fmt(res, use_ompl and "ompl_t" in res["rows"][0])
     lines += [
         "",
         "First call (compiling or loading the planner's kernels): "

@@ -73,6 +73,9 @@ class Pack:
     nd_b: NDArray[np.float64] = dataclasses.field(default_factory=lambda: np.zeros((1, 4)))
     sh_n: NDArray[np.int64] = dataclasses.field(default_factory=lambda: np.zeros((1, 2), np.int64))
     _S: tuple[Any, ...] | None = None
+    # each checked pair's motion rates per joint (see _advance.rates), once computed
+    _C: NDArray[np.float64] | None = None
+    _terms: tuple[NDArray[Any], ...] | None = None
 
     @property
     def any_inexact(self) -> bool:

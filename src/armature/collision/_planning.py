@@ -9,6 +9,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from armature._errors import CollisionError, InputError
+from armature.collision._advance import _pack_terms, terms
 from armature.collision._result import PathResult
 from armature.collision._scene import Scene, _locked, _margin, _resolution
 
@@ -26,6 +27,11 @@ _GREEDY_FLOOR = 64  # checks the straight line and the final greedy pass may alw
 # so that the timed motion, sampled anywhere between them, keeps the margin
 SLACK = 0.005
 _CAP = 20000  # nodes per tree
+
+
+def _SAMPLED(dof: int) -> tuple[NDArray[Any], ...]:  # noqa: N802
+    # no rate terms: the kernels sample edges at the resolution
+    return _pack_terms(-1, dof, [], [])
 
 
 def _kernels() -> Any:
@@ -54,18 +60,18 @@ def _bounds(
     return np.ascontiguousarray(lo), np.ascontiguousarray(hi)
 
 
-def _compile(K: Any, S: Any, lo: Any, hi: Any, margin: float, resolution: float, tree: Any,
+def _compile(K: Any, S: Any, C: Any, lo: Any, hi: Any, margin: float, resolution: float, tree: Any,
              parent: Any, count: Any, state: Any, counter: Any) -> None:  # fmt: skip
     # the planner's kernels compile (or load) before the clock starts: a first plan must not
     # spend its budget in the compiler. Zero iterations, a two-point path: nothing is done.
     from armature.collision._compile import first_call
 
     rng = np.ones(1, dtype=np.uint64)
-    first_call(K.rrt_connect, S, lo, hi, 1.0, margin, resolution, 0, rng, tree, parent, count,
+    first_call(K.rrt_connect, S, C, lo, hi, 1.0, margin, resolution, 0, rng, tree, parent, count,
                state, counter, 1)  # fmt: skip
-    first_call(K.shortcut, S, np.zeros((2, len(lo))), 2, 0, rng, margin, resolution, counter,
+    first_call(K.shortcut, S, C, np.zeros((2, len(lo))), 2, 0, rng, margin, resolution, counter,
                np.zeros(2, np.int64), True)  # fmt: skip
-    first_call(K.edge_free, S, lo, lo, margin, resolution, np.empty(3, dtype=np.int64),
+    first_call(K.edge_free, S, C, lo, lo, margin, resolution, np.empty(3, dtype=np.int64),
                np.empty(len(lo)), counter)  # fmt: skip
     counter[0] = 0
 
@@ -83,15 +89,19 @@ def plan_path(
     step: float | None = None,
     shortcut: int = 200,
     bounds: tuple[ArrayLike, ArrayLike] | None = None,
+    continuous: bool | None = None,
 ) -> PathResult:
     """A collision-free joint path from ``q_start`` to ``q_goal`` (RRT-Connect).
 
     Thread-safe per scene: plans and queries of one scene run one at a time.
 
     The straight line is tried first; else two trees grow from the ends until they meet
-    (within the joint limits), and the path is shortcut. Edges are checked at joint steps
-    of at most ``resolution``, with the scene's own checks (non-convex meshes by their
-    triangles, or as hulls for ``Scene(meshes="hull")``). The answer is a
+    (within the joint limits), and the path is shortcut. Edges are certified free for
+    every point of them, not only at samples (conservative advancement: a distance query
+    bounds how far the links can move before they could touch, and the check jumps that
+    far), with the scene's own geometry (non-convex meshes by their triangles, or as hulls
+    for ``Scene(meshes="hull")``), or checked at joint steps of at most ``resolution``
+    (see ``continuous``). The answer is a
     :class:`PathResult` whether or not a path was found, as IK answers.
 
     Args:
@@ -104,13 +114,19 @@ def plan_path(
             non-convex meshes). An iteration the budget cuts short is undone, so the budget
             never changes what a plan that finishes in time finds.
         seed: Random seed (``None``: a fresh one); the same seed gives the same path.
-        resolution: Largest joint step [rad | m] between checked configurations.
+        resolution: Largest joint step [rad | m] between checked configurations (with
+            ``continuous``, the step below which a mesh's triangles are worth computing).
         margin: Clearance [m] every configuration keeps from contact.
         step: RRT extension length (Euclidean in joint space); default 0.2 of the
             limits' diagonal, as OMPL's ``range``.
         shortcut: Shortcutting attempts.
         bounds: ``(lower, upper)`` (dof,) to plan within, inside the joint limits (a UR
             arm's ±2π joints are a large space to search; ±π is MoveIt's usual choice).
+        continuous: Certify edges by conservative advancement (to within 1 µm of
+            ``margin``, see ``docs/collision.md``), or sample them at ``resolution``
+            (False). ``None`` (the default): certified unless non-convex meshes are
+            decided by their triangles (``Scene(meshes="exact")`` with such meshes), where
+            sampling is measured faster.
 
     Returns:
         The :class:`PathResult`: ``q`` (M, dof), first ``q_start``, last ``q_goal``.
@@ -127,7 +143,13 @@ def plan_path(
     if not (float(timeout) > 0):
         raise InputError("timeout", f"expected a positive time [s], got {timeout!r}")
     K = _kernels()
-    S = scene._packed().kernel_args()
+    P = scene._packed()
+    S = P.kernel_args()
+    if continuous is None:
+        # measured: certified edges are faster except where non-convex meshes are
+        # decided by their triangles (benchmarks/results/planning.md)
+        continuous = not P.any_inexact
+    C = terms(P, robot) if continuous else _SAMPLED(robot.dof)
     hit = np.empty(3, dtype=np.int64)
     # configurations checked, and the budget of them (set from the time left, see _cap)
     counter = np.array([0, _UNLIMITED], dtype=np.int64)
@@ -136,7 +158,7 @@ def plan_path(
     parent = np.full((2, _CAP), -1, dtype=np.int64)
     count = np.ones(2, dtype=np.int64)
     state = np.zeros(5, dtype=np.int64)
-    _compile(K, S, lo, hi, margin, resolution, tree, parent, count, state, counter)
+    _compile(K, S, C, lo, hi, margin, resolution, tree, parent, count, state, counter)
     t0 = time.perf_counter()
     rate0 = _check_rate(scene, lo, hi)
     empty = np.zeros((0, robot.dof))
@@ -148,7 +170,7 @@ def plan_path(
                               time.perf_counter() - t0)  # fmt: skip
     q_tmp = np.empty(robot.dof)
     _cap(counter, t0, timeout, rate0, floor=_GREEDY_FLOOR)
-    if K.edge_free(S, qs, qg, margin, resolution, hit, q_tmp, counter):
+    if K.edge_free(S, C, qs, qg, margin, resolution, hit, q_tmp, counter):
         path = np.vstack([qs, qg])
         return _done(path, 0, counter, t0)
     if step is None:
@@ -165,7 +187,7 @@ def plan_path(
     while time.perf_counter() - t0 < timeout:
         t_chunk = time.perf_counter()
         _cap(counter, t0, timeout, rate0)
-        code = K.rrt_connect(S, lo, hi, float(step), margin, resolution, chunk, rng, tree,
+        code = K.rrt_connect(S, C, lo, hi, float(step), margin, resolution, chunk, rng, tree,
                              parent, count, state, counter, _CONNECT)  # fmt: skip
         found = code == 1
         if found or count.max() >= _CAP:
@@ -188,14 +210,14 @@ def plan_path(
         take = min(left, 16)
         _cap(counter, t0, timeout, rate0)
         n0, m0 = n, int(misses[0])
-        n = K.shortcut(S, path, n, take, rng, margin, resolution, counter, misses, False)
+        n = K.shortcut(S, C, path, n, take, rng, margin, resolution, counter, misses, False)
         # attempts made: those that changed the path or missed (an undone one is redone)
         left -= (n != n0) + max(int(misses[0]) - m0, 0) if misses[1] else take
         if misses[0] >= K._PATIENCE:
             break
     # the greedy pass: whatever is left (an edge it cannot finish checking stays as it is)
     _cap(counter, t0, timeout, rate0, floor=_GREEDY_FLOOR)
-    n = K.shortcut(S, path, n, 0, rng, margin, resolution, counter, misses, True)
+    n = K.shortcut(S, C, path, n, 0, rng, margin, resolution, counter, misses, True)
     counter[1] = _UNLIMITED
     return _done(np.ascontiguousarray(path[:n]), iterations, counter, t0)
 

@@ -441,17 +441,30 @@ class Scene(StrictAttributes, seal_after_init=True):
 
     @_locked
     def check_path(
-        self, Q: ArrayLike, resolution: float = 0.01, margin: float = 0.0
+        self,
+        Q: ArrayLike,
+        resolution: float = 0.01,
+        margin: float = 0.0,
+        *,
+        continuous: bool | None = None,
     ) -> PathHit | None:
         """The first colliding configuration along a joint path, or ``None`` if it is free.
 
-        Each segment between consecutive waypoints is checked at steps of at most
+        Certified (``continuous``): every point of each straight segment is answered, not
+        only samples, by conservative advancement (a distance query bounds how far the
+        links can move before they could touch, and the check jumps that far; see
+        ``docs/collision.md``): the hit is the first configuration within ``margin``
+        (to within 1 µm of motion). Sampled: each segment is checked at steps of at most
         ``resolution`` [rad | m] in every joint, waypoints included.
 
         Args:
             Q: (M, dof) waypoints (M >= 1).
-            resolution: Largest joint step between checked configurations.
+            resolution: Largest joint step between checked configurations (certified:
+                the step below which a non-convex mesh's triangles are worth computing).
             margin: Padding [m], as for :meth:`in_collision`.
+            continuous: Certified (True) or sampled (False); ``None`` (the default):
+                certified unless non-convex meshes are checked by their triangles, where
+                the sampled check is faster (measured: ``benchmarks/results``).
 
         Returns:
             A :class:`PathHit` (configuration, segment, fraction of the path, pair) or None.
@@ -461,24 +474,58 @@ class Scene(StrictAttributes, seal_after_init=True):
         arr = self._q(Q, "Q")
         if arr.ndim == 1:
             arr = arr[None]
-        steps = self.path_samples(arr, resolution)
-        hits = self.in_collision(steps[:, 1:], margin)
-        if not np.any(hits):
-            return None
-        k = int(np.argmax(hits))
-        q = steps[k, 1:]
         P = self._packed()
-        self._pose(P, q)
-        got = self._first_hit(P, margin)
-        pair = P.pair_names(got[0]) if got is not None else ("", "")
+        T = self._terms(P, continuous)
+        if T is not None:
+            got, q = self._advance_hit(P, T, arr, resolution, margin)
+            if got is None:
+                return None
+            seg, pair = got
+        else:
+            steps = self.path_samples(arr, resolution)
+            hits = self.in_collision(steps[:, 1:], margin)
+            if not np.any(hits):
+                return None
+            k = int(np.argmax(hits))
+            q = steps[k, 1:]
+            self._pose(P, q)
+            hit = self._first_hit(P, margin)
+            pair = P.pair_names(hit[0]) if hit is not None else ("", "")
+            seg = int(steps[k, 0])
         seg_len = np.abs(np.diff(arr, axis=0)).max(axis=1) if len(arr) > 1 else np.zeros(0)
         total = float(seg_len.sum())
-        seg = int(steps[k, 0])
         done = float(seg_len[:seg].sum()) if seg else 0.0
         if seg < len(seg_len) and seg_len[seg] > 0:
             done += float(np.abs(q - arr[seg]).max())
         fraction = done / total if total > 0 else 0.0
         return PathHit(q=q.copy(), segment=seg, fraction=fraction, a=pair[0], b=pair[1])
+
+    def _terms(self, P: Pack, continuous: bool | None) -> tuple[Any, ...] | None:
+        """The pairs' rate terms for certified checks, or None for sampled ones."""
+        from armature.collision._advance import terms
+
+        if continuous is None:
+            continuous = not P.any_inexact
+        if not continuous:
+            return None
+        T = terms(P, self._robot)
+        return T if T[3].shape[0] > 0 else None
+
+    def _advance_hit(
+        self, P: Pack, T: tuple[Any, ...], Q: NDArray[np.float64], resolution: float,
+        margin: float,
+    ) -> tuple[tuple[int, tuple[str, str]] | None, NDArray[np.float64]]:  # fmt: skip
+        """((segment, pair) of the first contact along Q, or None), its configuration."""
+        from armature.collision._kernels import _advance
+
+        hit = np.empty(3, dtype=np.int64)
+        q = np.empty(self._robot.dof)
+        counter = np.array([0, 2**62], dtype=np.int64)
+        seg, s = first_call(_advance.path_hit, P.kernel_args(), T, np.ascontiguousarray(Q),
+                            float(margin), float(resolution), hit, q, counter)  # fmt: skip
+        if seg < 0:
+            return None, q
+        return (int(seg), P.pair_names(int(hit[0]))), q
 
     @staticmethod
     def path_samples(Q: NDArray[np.float64], resolution: float) -> NDArray[np.float64]:

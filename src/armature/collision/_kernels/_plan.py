@@ -3,9 +3,11 @@
 The planner's trees live in caller-allocated arrays, so a plan runs in chunks of
 iterations between which the caller watches its clock (numba has no cheap clock), and a
 chunk resumes exactly where the last stopped. A configuration is valid when the scene
-check says ``FREE`` (non-convex meshes decided by their triangles). Edges are checked at
-joint steps of at most ``resolution``,
-in bisection order, so a blocked edge is usually found in a few checks.
+check says ``FREE`` (non-convex meshes decided by their triangles). An edge is certified
+free by conservative advancement (:mod:`._advance`: every point of it, not only samples,
+in a few distance queries where it runs clear of obstacles) given the pairs' rates ``C``;
+with ``C`` empty (some rate unbounded) it is checked at joint steps of at most
+``resolution``, in bisection order, so a blocked edge is usually found in a few checks.
 """
 
 import math
@@ -13,6 +15,7 @@ import math
 import numpy as np
 from numba import njit
 
+from armature.collision._kernels._advance import FREE_EDGE, advance
 from armature.collision._kernels._scene import FREE, check, pose_robot
 
 __all__ = ["edge_free", "rrt_connect", "shortcut", "valid"]
@@ -21,6 +24,7 @@ _OPTS = {"cache": True, "boundscheck": False, "error_model": "numpy"}
 _INLINE = {"inline": "always", "boundscheck": False, "error_model": "numpy"}
 
 _PATIENCE = 60  # shortcut attempts in a row that find nothing before shortcutting stops
+_COARSE = 16  # sampled steps between the checks before an edge's advancement
 _GAIN = 0.02  # the least part of the path's length a shortcut must save to be checked
 
 TRAPPED = 0
@@ -36,19 +40,24 @@ def valid(S, q, margin, hit):
 
 
 @njit(**_OPTS)
-def edge_free(S, qa, qb, margin, resolution, hit, q, counter):
-    """Whether the straight joint-space edge qa -> qb (ends excluded) is free.
+def edge_free(S, C, qa, qb, margin, resolution, hit, q, counter):
+    """Whether the straight joint-space edge qa -> qb is free.
 
-    Checked at ``n = ceil(max |qb - qa| / resolution)`` steps, in bisection order (the
-    middle first). ``counter[0]`` counts the configurations checked; once it reaches
+    With the pairs' rate terms ``C`` (see :mod:`._advance`), certified for every point of it, its
+    ends included, by conservative advancement. With ``C`` empty, checked at ``n = ceil(max
+    |qb - qa| / resolution)`` steps (ends excluded), in bisection order (the middle first).
+    ``counter[0]`` counts the configurations checked (distance queries); once it reaches
     ``counter[1]`` (the caller's budget) the edge counts as blocked, unfinished.
     """
+    certify = C[3].shape[0] > 0
     dof = qa.shape[0]
     span = 0.0
     for j in range(dof):
         span = max(span, abs(qb[j] - qa[j]))
-    n = int(math.ceil(span / resolution))
-    if n <= 1:
+    # certified: a few sampled checks first (an edge into an obstacle is usually found
+    # by them, where advancement would creep up to the contact), then advancement
+    n = int(math.ceil(span / (resolution * _COARSE if certify else resolution)))
+    if n <= 1 and not certify:
         return True
     # bisection order over the inner points 1..n-1: odd multiples of each halving step
     step = 1
@@ -67,6 +76,8 @@ def edge_free(S, qa, qb, margin, resolution, hit, q, counter):
                     return False
             k += half
         step = half
+    if certify:
+        return advance(S, C, qa, qb, margin, resolution, False, hit, q, counter) == FREE_EDGE
     return True
 
 
@@ -86,7 +97,7 @@ def _nearest(nodes, n, q):
 
 
 @njit(**_OPTS)
-def _extend(S, tree, parent, count, t, target, rng_step, margin, resolution, hit,
+def _extend(S, C, tree, parent, count, t, target, rng_step, margin, resolution, hit,
             q_new, q_tmp, counter):  # fmt: skip
     # one step of tree t toward target: TRAPPED, ADVANCED or REACHED (q_new is added)
     n = count[t]
@@ -106,7 +117,7 @@ def _extend(S, tree, parent, count, t, target, rng_step, margin, resolution, hit
     counter[0] += 1
     if not valid(S, q_new, margin, hit):
         return TRAPPED
-    if not edge_free(S, near, q_new, margin, resolution, hit, q_tmp, counter):
+    if not edge_free(S, C, near, q_new, margin, resolution, hit, q_tmp, counter):
         return TRAPPED
     for j in range(target.shape[0]):
         tree[t, n, j] = q_new[j]
@@ -127,7 +138,7 @@ def _uniform(rng):
 
 
 @njit(**_OPTS)
-def rrt_connect(S, lo, hi, rng_step, margin, resolution, iterations, rng, tree, parent,
+def rrt_connect(S, C, lo, hi, rng_step, margin, resolution, iterations, rng, tree, parent,
                 count, state, counter, max_checks):  # fmt: skip
     """Run up to ``iterations`` RRT-Connect iterations.
 
@@ -154,7 +165,7 @@ def rrt_connect(S, lo, hi, rng_step, margin, resolution, iterations, rng, tree, 
         b = 1 - a
         for j in range(dof):
             q_rand[j] = lo[j] + _uniform(rng) * (hi[j] - lo[j])
-        r = _extend(S, tree, parent, count, a, q_rand, rng_step, margin, resolution, hit,
+        r = _extend(S, C, tree, parent, count, a, q_rand, rng_step, margin, resolution, hit,
                     q_new, q_tmp, counter)  # fmt: skip
         if r != TRAPPED and counter[0] <= counter[1]:
             # connect: grow the other tree toward the new node until it arrives or is stuck
@@ -162,7 +173,7 @@ def rrt_connect(S, lo, hi, rng_step, margin, resolution, iterations, rng, tree, 
             for j in range(dof):
                 target[j] = q_new[j]
             while True:
-                r = _extend(S, tree, parent, count, b, target, rng_step, margin, resolution,
+                r = _extend(S, C, tree, parent, count, b, target, rng_step, margin, resolution,
                             hit, q_new, q_tmp, counter)  # fmt: skip
                 if r != ADVANCED or counter[0] >= budget or counter[0] > counter[1]:
                     break
@@ -197,7 +208,7 @@ def _point_at(path, n, cum, t, out):
 
 
 @njit(**_OPTS)
-def shortcut(S, path, n, attempts, rng, margin, resolution, counter, misses, greedy):
+def shortcut(S, C, path, n, attempts, rng, margin, resolution, counter, misses, greedy):
     """Shortcut path[:n] (n, dof) in place; returns the new length n.
 
     Each attempt picks two points anywhere along the path (uniform in arc length, so a
@@ -251,7 +262,7 @@ def shortcut(S, path, n, attempts, rng, margin, resolution, counter, misses, gre
             chord += e * e
         if (t2 - t1) - math.sqrt(chord) < _GAIN * total:
             continue
-        if not edge_free(S, p1, p2, margin, resolution, hit, q_tmp, counter):
+        if not edge_free(S, C, p1, p2, margin, resolution, hit, q_tmp, counter):
             if counter[0] > counter[1]:
                 rng[0] = saved
                 misses[0] -= 1
@@ -260,12 +271,14 @@ def shortcut(S, path, n, attempts, rng, margin, resolution, counter, misses, gre
             continue
         # the new waypoints and the pieces of the old edges they cut are checked too, at
         # the sampling a later check of this path uses (the old edges were sampled elsewhere)
-        counter[0] += 2
-        if not (valid(S, p1, margin, hit) and valid(S, p2, margin, hit)):
-            continue
+        # (advancement certified them with the edge: its ends are included)
+        if C[3].shape[0] == 0:
+            counter[0] += 2
+            if not (valid(S, p1, margin, hit) and valid(S, p2, margin, hit)):
+                continue
         if not (
-            edge_free(S, path[i], p1, margin, resolution, hit, q_tmp, counter)
-            and edge_free(S, p2, path[k + 1], margin, resolution, hit, q_tmp, counter)
+            edge_free(S, C, path[i], p1, margin, resolution, hit, q_tmp, counter)
+            and edge_free(S, C, p2, path[k + 1], margin, resolution, hit, q_tmp, counter)
         ):
             if counter[0] > counter[1]:
                 rng[0] = saved
@@ -294,7 +307,7 @@ def shortcut(S, path, n, attempts, rng, margin, resolution, counter, misses, gre
     while i < n - 1:
         k = n - 1
         while k > i + 1:
-            if edge_free(S, path[i], path[k], margin, resolution, hit, q_tmp, counter):
+            if edge_free(S, C, path[i], path[k], margin, resolution, hit, q_tmp, counter):
                 break
             k -= 1
         path[out] = path[i]

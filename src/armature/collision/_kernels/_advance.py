@@ -1,0 +1,367 @@
+"""Certified edge checks by conservative advancement.
+
+Along a straight joint-space edge ``q(s) = qa + s (qb - qa)``, ``s`` in [0, 1], no point of
+a link's geometry moves faster than ``sum_j C[p, j] |qb_j - qa_j|`` per unit ``s``
+relative to the other object of checked pair ``p`` (``C`` from
+:func:`armature.collision._advance.rates`: for a revolute joint the farthest the pair's
+moving geometry can lie from its axis, for a prismatic one its axis' length, times the
+mimic multiplier; joints that move both objects of a pair rigidly together left out). So a
+pair ``d`` apart at ``s`` (any lower bound of its distance serves) is at least ``margin``
+apart over the next ``(d - margin) / L`` of the edge. A query takes the least of these over
+the pairs and jumps there: the edge is answered for every point of it, not only at samples.
+
+A pair's lower bound is refined only as far as the jump needs: bounding spheres, then GJK
+(early exit once above what is needed, else the exact distance), for a non-convex mesh its
+hull's distance and its sphere cover's, and only where those would step less than the
+sampled check's ``resolution`` the triangles (:func:`._mesh.mesh_distance`). Where a
+pair's clearance beyond ``margin`` is at most ``STEP_TOL`` the exact check decides the
+configuration (a contact found there is the answer) and the jump is ``STEP_TOL`` of motion,
+so advancement always progresses: a passage within ``STEP_TOL`` (1 µm) of ``margin``
+between two such queries is the one thing it may not see.
+"""
+
+import math
+
+import numpy as np
+from numba import njit
+
+from armature.collision._kernels._gjk import BOX, HULL, SEGMENT, gjk
+from armature.collision._kernels._mesh import gap, mesh_distance, mesh_within
+from armature.collision._kernels._scene import HIT, _pose_cover, check, pose_robot
+
+__all__ = ["STEP_TOL", "advance", "pair_rates", "path_hit"]
+
+_OPTS = {"cache": True, "boundscheck": False, "error_model": "numpy"}
+_INLINE = {"inline": "always", "boundscheck": False, "error_model": "numpy"}  # see _gjk
+
+STEP_TOL = 1e-6  # [m] clearance beyond the margin below which a query steps this much motion
+_EPS = 1e-8  # [m] allowance for GJK's convergence tolerance (1e-9 relative to the distance)
+_SHARE = 0.7  # a lower bound of this share of a found distance ends its refinement
+_REACH = 16  # a query tries to certify at most this many sampled steps ahead
+
+FREE_EDGE = -1.0
+OUT_OF_BUDGET = -2.0
+
+
+@njit(**_OPTS)
+def _cover_bound(m, om, x, ox, t, sh_i, sh_f, W_ob, W_sh, c_sh, sh_b, cv, sh_c, cv_w, cv_t):
+    # a lower bound of the distance from mesh shape m (held by its cover spheres) to shape x
+    # (held by its cover, else bounded by _mesh.gap: exact for primitives, its sphere else)
+    _pose_cover(m, om, t, W_ob, cv, sh_c, cv_w, cv_t)
+    nx = sh_c[x, 1]
+    if nx > 0:
+        _pose_cover(x, ox, t, W_ob, cv, sh_c, cv_w, cv_t)
+    best = np.inf
+    for i in range(sh_c[m, 0], sh_c[m, 0] + sh_c[m, 1]):
+        if nx > 0:
+            for k in range(sh_c[x, 0], sh_c[x, 0] + nx):
+                dx = cv_w[i, 0] - cv_w[k, 0]
+                dy = cv_w[i, 1] - cv_w[k, 1]
+                dz = cv_w[i, 2] - cv_w[k, 2]
+                d = math.sqrt(dx * dx + dy * dy + dz * dz) - cv[i, 3] - cv[k, 3]
+                if d < best:
+                    best = d
+        else:
+            d = gap(x, sh_i, sh_f, W_sh, c_sh, sh_b, cv_w[i, 0], cv_w[i, 1], cv_w[i, 2],
+                    cv[i, 3])  # fmt: skip
+            if d < best:
+                best = d
+    return best
+
+
+@njit(**_OPTS)
+def _mesh_near(m, x, margin, sh_i, sh_f, W_sh, c_sh, sh_b, verts, tri_i, tri_f, tri_b, grp,
+               grp_b, sh_m, cv, sh_c, cv_w, nd_i, nd_b, sh_n, W, lam, wit):  # fmt: skip
+    # whether mesh m and shape x are within margin, exactly (as _scene's _mesh_within; the
+    # covers posed by _cover_bound)
+    if sh_c[m, 1] > 0 and (sh_m[x, 1] == 0 or sh_c[x, 1] > 0):
+        return mesh_within(m, x, margin, sh_i, sh_f, W_sh, c_sh, sh_b, verts, tri_i, tri_f,
+                           tri_b, grp, grp_b, sh_m, cv, sh_c, cv_w, nd_i, nd_b, sh_n, W, lam,
+                           wit)  # fmt: skip
+    d = mesh_distance(m, x, sh_i, sh_f, W_sh, c_sh, sh_b, verts, tri_i, tri_f, tri_b, grp,
+                      grp_b, sh_m, margin, False, np.inf, W, lam, wit, cv, sh_c, cv_w,
+                      False)  # fmt: skip
+    return d <= margin
+
+
+@njit(**_INLINE)
+def _box_gap(Ik, F, T, a, b):
+    # shape a a point or segment (swept), shape b a box: a lower bound of their distance,
+    # the largest gap along one of the box's axes (-inf when the kinds are other)
+    if Ik[b, 0] != BOX or Ik[a, 0] > SEGMENT:
+        return -np.inf
+    h = F[a, 1]
+    best = -np.inf
+    for k in range(3):
+        # the segment's centre and half extent along box axis k
+        c = 0.0
+        e = 0.0
+        for m in range(3):
+            c += (T[a, m, 3] - T[b, m, 3]) * T[b, m, k]
+            e += T[a, m, 2] * T[b, m, k]
+        g = abs(c) - abs(e) * h - F[a, 0] - F[b, 0] - F[b, 1 + k]
+        if g > best:
+            best = g
+    return best
+
+
+@njit(**_OPTS)
+def _query(S, A, B, step, s_fine, margin, t, W, lam, w6):
+    """The step (in s) certified from the posed configuration, and whether a pair is near.
+
+    Each pair's lower bound of distance is refined only until it allows the step asked
+    (``step``, shrinking as pairs limit it); ``near``: some pair's clearance beyond
+    ``margin`` is at most ``STEP_TOL`` (its allowed step then that much motion).
+    """
+    (_, _, _, _, _, _, _, _, ob_i, ob_b, sh_i, sh_f, _, sh_b, sh_x, px_i, px_f, _, verts, pairs,
+     _, _, W_ob, W_sh, W_px, c_sh, c_ob, tri_i, tri_f, tri_b, grp, grp_b, sh_m, cv, sh_c, cv_w,
+     cv_t, _, _, _, _) = S  # fmt: skip
+    near = False
+    for p in range(pairs.shape[0]):
+        # pair p moves at most A h + B h^2 / 2 over a step h
+        a = A[p]
+        b = 0.5 * B[p]
+        need = margin + (a + b * step) * step + STEP_TOL  # the clearance certifying the step
+        # below this the mesh's triangles are worth their cost: the cheaper bounds would
+        # step less than the sampled check does
+        h = min(s_fine, step)
+        fine = margin + (a + b * h) * h + STEP_TOL
+        oa = pairs[p, 0]
+        ob = pairs[p, 1]
+        dx = c_ob[oa, 0] - c_ob[ob, 0]
+        dy = c_ob[oa, 1] - c_ob[ob, 1]
+        dz = c_ob[oa, 2] - c_ob[ob, 2]
+        best = math.sqrt(dx * dx + dy * dy + dz * dz) - ob_b[oa, 3] - ob_b[ob, 3]
+        if best < need:
+            best = np.inf
+            for sa in range(ob_i[oa, 1], ob_i[oa, 1] + ob_i[oa, 2]):
+                for sb in range(ob_i[ob, 1], ob_i[ob, 1] + ob_i[ob, 2]):
+                    lim = need if need < best else best
+                    d = _shape_bound(S, sa, oa, sb, ob, lim, fine, t, W, lam, w6)
+                    if d < best:
+                        best = d
+        c = best - margin
+        if c <= STEP_TOL:
+            near = True
+            c = STEP_TOL
+        if (a + b * step) * step > c:
+            # the root of a h + b h^2 = c (a, b >= 0, not both 0)
+            step = 2.0 * c / (a + math.sqrt(a * a + 4.0 * b * c))
+    return step, near
+
+
+@njit(**_INLINE)
+def _shape_bound(S, sa, oa, sb, ob, lim, fine, t, W, lam, w6):
+    """A lower bound [m] of shapes sa, sb's distance, refined until it passes lim or is exact.
+
+    ``fine``: below this a non-convex mesh's triangles decide (exact below lim). Inlined,
+    so the scene's tuple is not copied per call (a call of more than 30 arguments cannot
+    be inlined: CPython passes them as a tuple).
+    """
+    (_, _, _, _, _, _, _, _, _, _, sh_i, sh_f, _, sh_b, sh_x, px_i, px_f, _, verts, _, _, _,
+     W_ob, W_sh, W_px, c_sh, _, tri_i, tri_f, tri_b, grp, grp_b, sh_m, cv, sh_c, cv_w, cv_t, _,
+     nd_i, nd_b, sh_n) = S  # fmt: skip
+    dx = c_sh[sa, 0] - c_sh[sb, 0]
+    dy = c_sh[sa, 1] - c_sh[sb, 1]
+    dz = c_sh[sa, 2] - c_sh[sb, 2]
+    d = math.sqrt(dx * dx + dy * dy + dz * dz) - sh_b[sa, 3] - sh_b[sb, 3]
+    if d >= lim:
+        return d
+    # a hull's proxy (its bounding capsule) holds it; against a box, the gap along the
+    # box's axes bounds the distance in closed form
+    e = _box_gap(px_i, px_f, W_px, sa, sb)
+    g = _box_gap(px_i, px_f, W_px, sb, sa)
+    if g > e:
+        e = g
+    if e > d:
+        d = e
+    if d >= lim:
+        return d
+    if sh_i[sa, 0] == HULL or sh_i[sb, 0] == HULL:
+        # the proxies' distance: a cheap lower bound
+        # (builtin max and min do not inline: explicit comparisons)
+        e = gjk(px_i, px_f, W_px, sa, px_i, px_f, W_px, sb, verts, lim, False, W, lam, w6)
+        if e <= lim:
+            e = gjk(px_i, px_f, W_px, sa, px_i, px_f, W_px, sb, verts, 0.0, True, W, lam,
+                    w6) - _EPS  # fmt: skip
+        if e > d:
+            d = e
+        if d >= lim:
+            return d
+    # GJK stops once its lower bound passes lim; else the exact distance
+    e = gjk(sh_i, sh_f, W_sh, sa, sh_i, sh_f, W_sh, sb, verts, lim, False, W, lam, w6)
+    if e <= lim:
+        # e is a distance found (an upper bound): a lower bound of most of it serves
+        # (GJK stops early again), else the exact distance
+        half = _SHARE * e
+        e = -np.inf
+        if half > 0.0:
+            e = gjk(sh_i, sh_f, W_sh, sa, sh_i, sh_f, W_sh, sb, verts, half, False, W, lam, w6)
+        if e <= half:
+            e = gjk(sh_i, sh_f, W_sh, sa, sh_i, sh_f, W_sh, sb, verts, 0.0, True, W, lam,
+                    w6) - _EPS  # fmt: skip
+    if e > d:
+        d = e
+    if d >= lim or (sh_x[sa] == 0 and sh_x[sb] == 0):
+        return d
+    # a hull standing in for a non-convex mesh: its distance is a lower bound; the
+    # cover's may be tighter, the triangles' is exact
+    m = sa if sh_x[sa] != 0 else sb
+    x = sb if sh_x[sa] != 0 else sa
+    om = oa if sh_x[sa] != 0 else ob
+    ox = ob if sh_x[sa] != 0 else oa
+    if sh_c[m, 1] > 0:
+        e = _cover_bound(m, om, x, ox, t, sh_i, sh_f, W_ob, W_sh, c_sh, sh_b, cv, sh_c, cv_w,
+                         cv_t)  # fmt: skip
+        if e > d:
+            d = e
+    if d < lim and d < fine:
+        # the exact yes-or-no first (it stops at the first triangle within): apart by
+        # more than lim, lim is the bound; else halfway; else the exact distance
+        near = _mesh_near(m, x, lim, sh_i, sh_f, W_sh, c_sh, sh_b, verts, tri_i, tri_f, tri_b,
+                          grp, grp_b, sh_m, cv, sh_c, cv_w, nd_i, nd_b, sh_n, W, lam,
+                          w6)  # fmt: skip
+        if not near:
+            return lim
+        mid = 0.5 * (d + lim)
+        if mid > 0.0:
+            near = _mesh_near(m, x, mid, sh_i, sh_f, W_sh, c_sh, sh_b, verts, tri_i, tri_f,
+                              tri_b, grp, grp_b, sh_m, cv, sh_c, cv_w, nd_i, nd_b, sh_n, W,
+                              lam, w6)  # fmt: skip
+            if not near:
+                return mid
+        e = mesh_distance(m, x, sh_i, sh_f, W_sh, c_sh, sh_b, verts, tri_i, tri_f, tri_b, grp,
+                          grp_b, sh_m, 0.0, True, lim, W, lam, w6, cv, sh_c, cv_w,
+                          False)  # fmt: skip
+        # exact below lim; at or above it, lim is a lower bound
+        if e > lim:
+            e = lim
+        if e - _EPS > d:
+            d = e - _EPS
+    return d
+
+
+@njit(**_OPTS)
+def pair_rates(S, T, wu, gu, A, B):
+    """Each pair's motion bound at the posed configuration: at most A h + B h^2 / 2 [m].
+
+    Over a step h (in s) of the edge: ``wu`` (E,) each term's multiplier times its joint's
+    travel over the edge, ``gu`` (E,) its rate's growth per unit s (see :func:`advance`).
+    A revolute term's rate is the object's bounding sphere's reach from the joint's
+    origin now (no more than its static rate), growing by ``gu`` per unit s.
+    """
+    ti, tf, _, pe = T
+    T_wr = S[7]
+    ob_b = S[9]
+    frames = S[21]
+    c_ob = S[26]
+    for p in range(A.shape[0]):
+        a = 0.0
+        b = 0.0
+        for e in range(pe[p, 0], pe[p, 0] + pe[p, 1]):
+            r = tf[e, 1]
+            if r < 0.0:
+                a += wu[e] * (-r)  # prismatic: its own rate
+                continue
+            k = ti[e, 1]
+            i = ti[e, 2]
+            d2 = 0.0
+            for m in range(3):
+                o = (T_wr[m, 0] * frames[i, 0, 3] + T_wr[m, 1] * frames[i, 1, 3]
+                     + T_wr[m, 2] * frames[i, 2, 3] + T_wr[m, 3])  # fmt: skip
+                d2 += (c_ob[k, m] - o) ** 2
+            reach = math.sqrt(d2) + ob_b[k, 3]
+            if reach < r:
+                a += wu[e] * reach
+                b += wu[e] * gu[e]
+            else:
+                a += wu[e] * r
+        A[p] = a
+        B[p] = b
+
+
+@njit(**_OPTS)
+def advance(S, T, qa, qb, margin, resolution, first, hit, q, counter):
+    """The first configuration of the edge qa -> qb (both ends included) within margin.
+
+    With ``first`` false, any configuration of the edge within margin (where the steps
+    shrink near an obstacle it looks one ``resolution`` step ahead, as a sampled check
+    would, and a contact there is the answer). Returns its ``s`` in [0, 1] (``q`` holds
+    it, ``hit`` its (pair, shape a, shape b), as :func:`._scene.check`), ``FREE_EDGE``
+    (-1) when the whole edge keeps ``margin`` [m], or ``OUT_OF_BUDGET`` (-2) when
+    ``counter[0]`` (queries made, one each) passed ``counter[1]``. ``T``: the pairs'
+    rate terms (:func:`armature.collision._advance.terms`); ``resolution``: the sampled
+    check's joint step, which sets when a mesh's triangles are worth computing.
+    """
+    ti, tf, tg, _ = T
+    pairs = S[19]
+    tick = S[37]
+    n_pairs = pairs.shape[0]
+    n_terms = ti.shape[0]
+    dof = qa.shape[0]
+    span = 0.0
+    for j in range(dof):
+        span = max(span, abs(qb[j] - qa[j]))
+    # per term: multiplier x joint travel over the edge, and its rate's growth per unit s
+    wu = np.empty(n_terms)
+    gu = np.empty(n_terms)
+    for e in range(n_terms):
+        wu[e] = tf[e, 0] * abs(qb[ti[e, 3]] - qa[ti[e, 3]])
+        g = 0.0
+        for j in range(dof):
+            g += tg[e, j] * abs(qb[j] - qa[j])
+        gu[e] = g
+    A = np.zeros(n_pairs)
+    B = np.zeros(n_pairs)
+    s_fine = resolution / span if span > 0.0 else 1.0
+    W = np.empty((12, 9))
+    lam = np.empty(10)
+    w6 = np.empty(6)
+    s = 0.0
+    probed = 0.0
+    while True:
+        for j in range(dof):
+            q[j] = qa[j] + s * (qb[j] - qa[j])
+        counter[0] += 1
+        if counter[0] > counter[1]:
+            return OUT_OF_BUDGET
+        pose_robot(S, q)
+        tick[0] += 1  # covers posed before are stale
+        t = tick[0]
+        rem = 1.0 - s
+        pair_rates(S, T, wu, gu, A, B)
+        step, near = _query(S, A, B, min(rem, _REACH * s_fine), s_fine, margin, t, W, lam, w6)
+        if near and check(S, margin, hit) == HIT:
+            return s
+        if step >= rem:
+            return FREE_EDGE
+        if not first and step < s_fine and s + s_fine > probed and s + s_fine < 1.0:
+            # near an obstacle the steps shrink toward it: one sampled step ahead, a
+            # contact blocks the edge at once (any contact will do when not the first)
+            probed = s + s_fine
+            for j in range(dof):
+                q[j] = qa[j] + probed * (qb[j] - qa[j])
+            counter[0] += 1
+            pose_robot(S, q)
+            if check(S, margin, hit) == HIT:
+                return probed
+        s += step
+
+
+@njit(**_OPTS)
+def path_hit(S, T, Q, margin, resolution, hit, q, counter):
+    """:func:`advance` along the polyline Q (M, dof): (segment, s) of the first contact.
+
+    ``(-1, -1.0)`` when the whole polyline keeps ``margin``; a single waypoint is one
+    query. ``q`` holds the configuration found.
+    """
+    if Q.shape[0] == 1:
+        r = advance(S, T, Q[0], Q[0], margin, resolution, True, hit, q, counter)
+        return (0, r) if r >= 0.0 else (-1, r)
+    for i in range(Q.shape[0] - 1):
+        r = advance(S, T, Q[i], Q[i + 1], margin, resolution, True, hit, q, counter)
+        if r >= 0.0:
+            return i, r
+        if r == OUT_OF_BUDGET:
+            return -1, r
+    return -1, FREE_EDGE

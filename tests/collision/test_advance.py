@@ -1,0 +1,234 @@
+"""Certified edges (conservative advancement): the motion bounds hold, and edges are exact.
+
+The bounds are checked against FK: sampled points of every link's geometry move no more
+than the bound says, and every pair's distance changes no faster. Edges: a segment that
+grazes an obstacle between samples is caught; a certified path is free under a check far
+denser than the edge step; the first hit is the first contact.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+from hypothesis.extra import numpy as hnp
+
+import armature as am
+from armature.collision import plan_path
+from armature.collision._advance import rates, terms
+from armature.collision._kernels import _advance as A
+from armature.collision._kernels import _plan
+from armature.collision._kernels import _scene as K
+from tests.collision._reference import PANDA, PANDA_SRDF, UR5, UR5_SRDF, robot, tabletop
+
+
+def _scene(urdf: Any, srdf: Any, base: str, meshes: str = "exact") -> Any:
+    scene = am.Scene(robot(urdf, srdf), meshes=meshes)
+    for ob in tabletop(0.85):
+        ob.add_to(scene)
+    scene.allow(base, "table")
+    return scene
+
+
+@pytest.fixture(scope="module")
+def scenes() -> dict[str, Any]:
+    return {
+        "panda": _scene(PANDA, PANDA_SRDF, "panda_link0"),
+        "ur5": _scene(UR5, UR5_SRDF, "base_link"),
+    }
+
+
+def _points(P: Any) -> list[np.ndarray]:
+    """World points of each robot object's geometry at the posed configuration."""
+    S = P.kernel_args()
+    W_sh = S[23]
+    out = []
+    for o in range(P.n_robot):
+        pts = []
+        for s in range(P.ob_i[o, 1], P.ob_i[o, 1] + P.ob_i[o, 2]):
+            v = P.shapes[s].hull
+            if v is None:
+                pts.append(W_sh[s, :, 3][None])
+            else:
+                pts.append(v @ W_sh[s, :, :3].T + W_sh[s, :, 3])
+        out.append(np.vstack(pts) if pts else np.zeros((0, 3)))
+    return out
+
+
+def _pair_distances(S: Any, n_pairs: int) -> np.ndarray:
+    """Each pair's exact distance at the posed configuration (inf where it has none)."""
+    rows = np.zeros((4096, 4))
+    wit = np.zeros((4096, 6))
+    n = K.distances(S, np.inf, rows, wit)
+    assert n <= len(rows)
+    d = np.full(n_pairs, np.inf)
+    for p, _, _, dist in rows[:n]:
+        d[int(p)] = min(d[int(p)], dist)
+    return d
+
+
+unit = hnp.arrays(np.float64, 9, elements=st.floats(0.0, 1.0))
+signs = hnp.arrays(np.float64, 9, elements=st.floats(-1.0, 1.0))
+
+
+@pytest.mark.parametrize("which", ["panda", "ur5"])
+@settings(max_examples=25, deadline=None, derandomize=True)
+@given(u=unit, v=signs, size=st.sampled_from([0.01, 0.1, 0.5]), h=st.floats(0.05, 1.0))
+def test_the_motion_bounds_hold_against_fk(scenes, which, u, v, size, h) -> None:
+    """Points move, and pair distances change, no more than the static and posed bounds."""
+    scene = scenes[which]
+    r = scene.robot
+    P = scene._packed()
+    S = P.kernel_args()
+    C = rates(P, r)
+    T = terms(P, r)
+    lo, hi = np.maximum(r.lower, -np.pi), np.minimum(r.upper, np.pi)
+    qa = lo + u[: r.dof] * (hi - lo)
+    qb = np.clip(qa + size * v[: r.dof] * (hi - lo), lo, hi)
+    dq = np.abs(qb - qa)
+    ti, tf, tg, _ = T
+    wu = tf[:, 0] * dq[ti[:, 3]]
+    gu = tg @ dq
+    n_pairs = len(P.pairs)
+    Av, Bv = np.zeros(n_pairs), np.zeros(n_pairs)
+    K.pose_robot(S, np.ascontiguousarray(qa))
+    A.pair_rates(S, T, wu, gu, Av, Bv)
+    pa = _points(P)
+    da = _pair_distances(S, n_pairs)
+    qh = qa + h * (qb - qa)
+    K.pose_robot(S, np.ascontiguousarray(qh))
+    ph = _points(P)
+    dh = _pair_distances(S, n_pairs)
+    static = C @ dq * h
+    posed = Av * h + 0.5 * Bv * h * h
+    tol = 1e-7
+    for p, (a, b) in enumerate(P.pairs):
+        # a pair's distance changes no faster than its bound
+        if np.isfinite(da[p]) and np.isfinite(dh[p]):
+            change = abs(dh[p] - da[p])
+            assert change <= static[p] + tol, (p, change, static[p])
+            assert change <= posed[p] + tol, (p, change, posed[p])
+        # against a fixed object, every point of the moving one moves no more
+        if a < P.n_robot and b >= P.n_robot and len(pa[a]):
+            moved = np.linalg.norm(ph[a] - pa[a], axis=1).max()
+            assert moved <= static[p] + tol, (p, moved, static[p])
+            assert moved <= posed[p] + tol, (p, moved, posed[p])
+
+
+def _free(scene: Any, n: int, seed: int) -> np.ndarray:
+    r = scene.robot
+    lo, hi = np.maximum(r.lower, -np.pi), np.minimum(r.upper, np.pi)
+    Q = np.random.default_rng(seed).uniform(lo, hi, (n, r.dof))
+    return Q[~scene.in_collision(Q)]
+
+
+def test_a_graze_between_samples_is_caught() -> None:
+    """An obstacle the links pass through between two samples: certified checks see it."""
+    scene = am.Scene(robot(PANDA, PANDA_SRDF))
+    r = scene.robot
+    qa = np.zeros(r.dof)
+    qa[:7] = [-1.2, 0.3, 0.0, -1.8, 0.0, 2.0, 0.8]
+    qb = qa.copy()
+    qb[0] = 1.2
+    # a 5 mm ball where the hand's geometry centre is at s = 0.3 of the edge
+    P = scene._packed()
+    S = P.kernel_args()
+    K.pose_robot(S, np.ascontiguousarray(qa + 0.3 * (qb - qa)))
+    hand = P.names.index("panda_hand")
+    s0 = int(P.ob_i[hand, 1])
+    T = np.eye(4)
+    T[:3, 3] = S[25][s0]  # the world centre of the hand's first shape's bounding sphere
+    assert scene.in_collision(qa + 0.3 * (qb - qa)) is False  # no ball yet
+    scene.add_sphere("ball", 0.005, T)
+    assert scene.in_collision(qa + 0.3 * (qb - qa))
+    Q = np.vstack([qa, qb])
+    # sampled at 1.2 rad: s = 0, 0.5 and 1 are checked, all free, and the graze is missed
+    assert not scene.in_collision(np.vstack([qa, 0.5 * (qa + qb), qb])).any()
+    assert scene.check_path(Q, resolution=1.2, continuous=False) is None
+    got = scene.check_path(Q, resolution=1.2, continuous=True)
+    assert got is not None
+    assert "ball" in (got.a, got.b)
+    assert scene.in_collision(got.q)
+    # the first contact: everything before it is free (densely), and it is before s = 0.3
+    s_hit = float(np.abs(got.q - qa).max() / np.abs(qb - qa).max())
+    assert got.fraction == pytest.approx(s_hit)
+    assert s_hit <= 0.3 + 1e-9
+    before = qa + np.linspace(0.0, s_hit, 4000)[:-1, None] * (qb - qa)
+    assert not scene.in_collision(before).any()
+    # the planner's edge check says blocked too, at the same coarse resolution
+    T_args = terms(P := scene._packed(), r)
+    hit = np.empty(3, dtype=np.int64)
+    q = np.empty(r.dof)
+    counter = np.array([0, 2**62], dtype=np.int64)
+    assert not _plan.edge_free(P.kernel_args(), T_args, qa, qb, 0.0, 1.2, hit, q, counter)
+
+
+@pytest.mark.parametrize("which", ["panda", "ur5"])
+def test_certified_and_dense_checks_agree_on_random_edges(scenes, which) -> None:
+    """A certified free edge is free at 1e-3 of its length; a hit is the first contact."""
+    scene = scenes[which]
+    Q = _free(scene, 120, seed=11)
+    rng = np.random.default_rng(5)
+    n_free = n_hit = 0
+    for k in range(0, len(Q) - 1, 2):
+        qa = Q[k]
+        qb = qa + rng.uniform(0.05, 0.6) * (Q[k + 1] - qa)
+        got = scene.check_path(np.vstack([qa, qb]), resolution=0.005, continuous=True)
+        dense = qa + np.linspace(0.0, 1.0, 1001)[:, None] * (qb - qa)
+        hits = scene.in_collision(dense)
+        if got is None:
+            n_free += 1
+            assert not hits.any(), (k, int(np.argmax(hits)))
+        else:
+            n_hit += 1
+            assert scene.in_collision(got.q)
+            s_hit = float(np.abs(got.q - qa).max() / np.abs(qb - qa).max())
+            first = int(np.argmax(hits)) if hits.any() else len(dense)
+            # nothing the dense check sees comes before the certified first contact
+            assert s_hit <= first / 1000 + 1e-9, (k, s_hit, first)
+    assert n_free > 3 and n_hit > 3
+
+
+@pytest.mark.parametrize("which", ["panda", "ur5-hull"])
+def test_planned_paths_are_free_under_a_dense_check(which) -> None:
+    """Certified plans, checked at 2e-4 rad (25x finer than the edge step of 0.005)."""
+    if which == "panda":
+        scene = _scene(PANDA, PANDA_SRDF, "panda_link0")
+    else:
+        scene = _scene(UR5, UR5_SRDF, "base_link", meshes="hull")
+    Q = _free(scene, 60, seed=3)
+    done = 0
+    for k in range(0, len(Q) - 1, 2):
+        qa, qb = Q[k], Q[k + 1]
+        if scene.check_path(np.vstack([qa, qb]), 0.005, continuous=False) is None:
+            continue  # the straight line is free: not a planning problem
+        res = plan_path(scene, qa, qb, timeout=2.0, seed=k, resolution=0.005, continuous=True)
+        if not res.success:
+            continue
+        dense = _dense(res.q, 2e-4)
+        assert not scene.in_collision(dense).any(), k
+        done += 1
+        if done == 4:
+            break
+    assert done >= 2
+
+
+def _dense(Q: np.ndarray, step: float) -> np.ndarray:
+    return am.Scene.path_samples(Q, step)[:, 1:].copy()
+
+
+def test_the_same_seed_gives_the_same_certified_path(scenes) -> None:
+    scene = scenes["panda"]
+    Q = _free(scene, 40, seed=9)
+    for k in range(0, len(Q) - 1, 2):
+        qa, qb = Q[k], Q[k + 1]
+        if scene.check_path(np.vstack([qa, qb]), 0.005) is not None:
+            a = plan_path(scene, qa, qb, timeout=2.0, seed=4, continuous=True)
+            b = plan_path(scene, qa, qb, timeout=2.0, seed=4, continuous=True)
+            assert a.success == b.success
+            np.testing.assert_array_equal(a.q, b.q)
+            return
+    pytest.fail("no blocked straight line among the samples")
