@@ -29,7 +29,7 @@ SLACK = 0.005
 _CAP = 20000  # nodes per tree
 
 
-def _SAMPLED(dof: int) -> tuple[NDArray[Any], ...]:  # noqa: N802
+def _sampled(dof: int) -> tuple[NDArray[Any], ...]:
     # no rate terms: the kernels sample edges at the resolution
     return _pack_terms(-1, dof, [], [])
 
@@ -149,7 +149,7 @@ def plan_path(
         # measured: certified edges are faster except where non-convex meshes are
         # decided by their triangles (benchmarks/results/planning.md)
         continuous = not P.any_inexact
-    C = terms(P, robot) if continuous else _SAMPLED(robot.dof)
+    C = terms(P, robot) if continuous else _sampled(robot.dof)
     hit = np.empty(3, dtype=np.int64)
     # configurations checked, and the budget of them (set from the time left, see _cap)
     counter = np.array([0, _UNLIMITED], dtype=np.int64)
