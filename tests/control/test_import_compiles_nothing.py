@@ -30,7 +30,7 @@ class Listener(event.Listener):
 event.register("numba:compile", Listener())
 import armature as am
 import armature.control
-from armature.control import _controller, _gate_kernel, _loop, _rates_kernel  # noqa: F401
+from armature.control import _controller, _gate_kernel, _loop, _preload, _rates_kernel  # noqa: F401
 am.Controller(rate=500, clock="sim")
 print(json.dumps(compiled))
 """

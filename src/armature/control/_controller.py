@@ -220,7 +220,7 @@ class Controller(StrictAttributes, seal_after_init=True):
         ctx: Any
         try:
             ctx = mp.get_context("forkserver")
-            ctx.set_forkserver_preload(["armature.control._loop"])
+            ctx.set_forkserver_preload(["armature.control._preload"])
             Process: Any = _LoopProcess
             if Process is None:  # pragma: no cover
                 raise ValueError("no forkserver")
