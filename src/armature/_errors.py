@@ -350,7 +350,8 @@ class CollisionError(ArmatureError):
         self.fraction = fraction
         self.q = q
         where = "" if fraction is None else f" at path fraction {fraction:.4f}"
-        super().__init__(f"{reason}: {a} - {b}{where}")
+        pair = f": {a} - {b}" if a or b else ""  # a plan that timed out names no pair
+        super().__init__(f"{reason}{pair}{where}")
 
     def __reduce__(self) -> tuple[Any, ...]:
         return (_rebuild_collision, (self.reason, self.a, self.b, self.fraction, self.q))

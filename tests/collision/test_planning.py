@@ -117,3 +117,30 @@ def test_plan_motion_is_free_timed_within_the_limits_and_ends_at_the_goal(wall) 
     assert np.all(np.abs(qd) <= r.velocity_limits * (1 + 1e-9))
     assert np.all(q >= r.lower - 1e-12) and np.all(q <= r.upper + 1e-12)
     am.trajectory.check_trajectory(traj, am.trajectory.resolve_limits(r)[0])
+
+
+@pytest.mark.parametrize("continuous", [False, True])
+def test_a_stall_before_the_first_check_does_not_starve_the_budget(
+    wall, monkeypatch, continuous
+) -> None:
+    """The budget is set from the checks' own rate, not from wall time the plan lost.
+
+    A loaded machine (or a first call that loads kernels) can stall the probe: a rate from
+    the time since the plan began would keep every later budget at its floor, each RRT
+    iteration cut short and undone, and the plan would time out with time to spare.
+    """
+    import armature.collision._planning as P
+
+    scene, qa, qb = wall
+    assert plan_path(scene, qa, qb, timeout=5.0, seed=0, continuous=continuous).success
+    probe = P._check_rate
+
+    def stalled(*args, **kwargs):
+        rate = probe(*args, **kwargs)
+        time.sleep(1.0)
+        return rate / 1000.0  # a probe that ran under a stall
+
+    monkeypatch.setattr(P, "_check_rate", stalled)
+    res = plan_path(scene, qa, qb, timeout=3.0, seed=0, continuous=continuous)
+    assert res.success, res.reason
+    assert scene.check_path(res.q, 0.01) is None

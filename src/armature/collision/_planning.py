@@ -108,8 +108,10 @@ def plan_path(
         scene: The scene.
         q_start: (dof,) start configuration, within the limits.
         q_goal: (dof,) goal configuration, within the limits.
-        timeout: [s] wall-clock budget, shortcutting included. The kernels are given a
-            budget of checks from the rate measured so far; a plan may end past the
+        timeout: [s] wall-clock budget of the search, shortcutting included (the checks
+            of both ends, the kernels' compile and a rate probe come before it). The
+            kernels are given a budget of checks from the rate measured so far; a plan
+            may end past the
             timeout by about what its dearest checks cost (milliseconds each near the UR5's
             non-convex meshes). An iteration the budget cuts short is undone, so the budget
             never changes what a plan that finishes in time finds.
@@ -159,15 +161,19 @@ def plan_path(
     count = np.ones(2, dtype=np.int64)
     state = np.zeros(5, dtype=np.int64)
     _compile(K, S, C, lo, hi, margin, resolution, tree, parent, count, state, counter)
-    t0 = time.perf_counter()
-    rate0 = _check_rate(scene, lo, hi)
+    # the ends' checks and the rate probe are set-up, like the compile: on a loaded machine
+    # or a process whose first checks load their kernels they can take seconds, which the
+    # search's budget must not lose (the budget's rate comes from the probe)
+    t_setup = time.perf_counter()
     empty = np.zeros((0, robot.dof))
     for q, what in ((qs, "start"), (qg, "goal")):
         if scene.in_collision(q, margin):
             near = scene.contacts(q, margin)
             pair = f"{near[0].a} - {near[0].b}" if near else "a non-convex mesh's hull"
             return PathResult(False, empty, f"{what} in collision: {pair}",
-                              time.perf_counter() - t0)  # fmt: skip
+                              time.perf_counter() - t_setup)  # fmt: skip
+    rate0 = _check_rate(scene, lo, hi)
+    t0 = time.perf_counter()
     q_tmp = np.empty(robot.dof)
     _cap(counter, t0, timeout, rate0, floor=_GREEDY_FLOOR)
     if K.edge_free(S, C, qs, qg, margin, resolution, hit, q_tmp, counter):
@@ -242,6 +248,7 @@ def _check_rate(scene: Scene, lo: NDArray[np.float64], hi: NDArray[np.float64]) 
                                             0.162278, 0.872983])[None, : len(lo)] % 1.0
          if len(lo) <= 7 else np.linspace(0, 1, 32)[:, None] * np.ones(len(lo)))  # fmt: skip
     Q = np.ascontiguousarray(lo + u * (hi - lo))
+    scene.in_collision(Q[:2])  # the batch kernel loaded (or compiled) outside the timing
     t = time.perf_counter()
     scene.in_collision(Q)
     # configurations near obstacles, which a planner checks most, cost more than these:
