@@ -228,3 +228,25 @@ def test_the_demo_says_at_once_that_it_compiles_on_a_cold_cache(
     _demo._compile_ahead(robot)
     err = capsys.readouterr().err
     assert err.count("armature: compiling the demo's kernels") == 1 and "once per machine" in err
+
+
+def test_warmup_collision_makes_every_collision_kernels_first_call(capsys, monkeypatch):
+    from armature.collision import _compile
+
+    calls: list[str] = []
+    real = _compile.first_call
+
+    def spy(kernel, *args):
+        calls.append(getattr(kernel, "__name__", repr(kernel)))
+        return real(kernel, *args)
+
+    from armature.collision import _scene
+
+    monkeypatch.setattr(_compile, "first_call", spy)
+    monkeypatch.setattr(_scene, "first_call", spy)
+    monkeypatch.setattr(_compile, "_DONE", set())  # every kernel's first call again
+    rc = main(["warmup", "panda_urdf", "--serial", "--collision"])
+    out = capsys.readouterr().out
+    assert rc == 0 and "collision checks" in out and "planner" in out
+    want = {"check", "check_batch", "distances", "min_distance", "rrt_connect", "shortcut"}
+    assert want <= set(calls), sorted(set(calls))

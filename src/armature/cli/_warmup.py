@@ -24,6 +24,11 @@ def register(sub: argparse._SubParsersAction) -> None:
     add_robot_args(p, default="puma560")  # the demo's robot
     p.add_argument("--batch", action="store_true", help="also the batch IK kernels")
     p.add_argument("--serial", action="store_true", help="one process (no helper on a second CPU)")
+    p.add_argument(
+        "--collision",
+        action="store_true",
+        help="also the collision checks and the planner (a scene of the robot's geometry)",
+    )
     p.set_defaults(func=run)
 
 
@@ -34,5 +39,9 @@ def run(args: argparse.Namespace) -> int:
     robot = load_robot(args)
     t0 = time.perf_counter()
     parts = warmup(robot, batch=args.batch, parallel=not args.serial)
+    if args.collision:
+        from armature.collision._warmup import warm
+
+        parts += warm(robot)
     print(f"warmup: {robot.name}: {', '.join(parts)} ready in {time.perf_counter() - t0:.1f} s")
     return 0
