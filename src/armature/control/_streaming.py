@@ -50,7 +50,25 @@ def _limits(arm: Arm) -> tuple[list[float], list[float], list[float]]:
     )
 
 
-class ServoTracker:
+class _OnlineLimits:
+    """The speed override of a tracker that steers Ruckig's online input ``self.inp``."""
+
+    arm: Arm
+    inp: Any
+    override: float
+    vmax: list[float]
+
+    def set_override(self, f: float) -> None:
+        """The arm's limits times the override ``f`` (its first value, or a new one)."""
+        if f == self.override:
+            return
+        self.override = f
+        v, a, j = _limits(self.arm)
+        self.inp.max_velocity, self.inp.max_acceleration, self.inp.max_jerk = v, a, j
+        self.vmax = v
+
+
+class ServoTracker(_OnlineLimits):
     """The latest streamed joint target, tracked from the last accepted command."""
 
     cartesian = False
@@ -75,14 +93,6 @@ class ServoTracker:
         self.stopping: _Stopper | None = None
         self.override = -1.0
         self.set_override(arm.override)
-
-    def set_override(self, f: float) -> None:
-        if f == self.override:
-            return
-        self.override = f
-        v, a, j = _limits(self.arm)
-        self.inp.max_velocity, self.inp.max_acceleration, self.inp.max_jerk = v, a, j
-        self.vmax = v
 
     def set_target(self, q: list[float], t: float, timeout: float) -> None:
         """A new streamed target arrived at controller time ``t``."""
@@ -181,7 +191,7 @@ def stop_within(arm: Arm, q: list[float], qd: list[float], qdd: list[float]) -> 
     return plan
 
 
-class JogTracker:
+class JogTracker(_OnlineLimits):
     """A held joint velocity or tool twist (velocity interface, stopping before a limit)."""
 
     cartesian = False
@@ -203,14 +213,6 @@ class JogTracker:
         self.stopping: _Stopper | None = None
         self.override = -1.0
         self.set_override(arm.override)
-
-    def set_override(self, f: float) -> None:
-        if f == self.override:
-            return
-        self.override = f
-        v, a, j = _limits(self.arm)
-        self.inp.max_velocity, self.inp.max_acceleration, self.inp.max_jerk = v, a, j
-        self.vmax = v
 
     def set(self, qd: FloatArray | None, twist: FloatArray | None, frame: str) -> None:
         self.qd = [0.0] * self.n if qd is None else np.asarray(qd, np.float64).tolist()
