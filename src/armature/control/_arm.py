@@ -101,8 +101,12 @@ class Arm:
         self.lower = np.minimum(lo, q0)
         self.upper = np.maximum(hi, q0)
         self.revolute_l: list[bool] = (~np.asarray(robot.is_prismatic, bool)).tolist()
+        # the compiled unwrap's (``CartTracker._solve``): the lists' values as arrays
+        self.revolute_a = np.array(self.revolute_l, np.float64)
         self.lower_l: list[float] = np.asarray(self.lower, np.float64).tolist()
         self.upper_l: list[float] = np.asarray(self.upper, np.float64).tolist()
+        self.lower_a = np.array(self.lower_l, np.float64)
+        self.upper_a = np.array(self.upper_l, np.float64)
         self.gate = Gate(
             self.lower,
             self.upper,
@@ -1007,6 +1011,7 @@ def warm_kernels(robot: Any, q: FloatArray) -> None:
     _gate_kernel.kernels()
     _rates_kernel.kernels()
     _rates_kernel.fused()
+    _rates_kernel.cart()
     T = robot.fk(q)
     robot.jacobian(q)
     robot.ik(T, q0=q)

@@ -20,7 +20,16 @@ from numba import float64, types, void  # noqa: E402
 
 from armature.kinematics._kernels._sig import lazy  # noqa: E402
 
-__all__ = ["jdot_correct", "rates_first", "rates_second", "solve_min_norm", "twist"]
+__all__ = [
+    "jdot_correct",
+    "pose_of",
+    "rates_first",
+    "rates_head",
+    "rates_second",
+    "solve_min_norm",
+    "twist",
+    "unwrap_shift",
+]
 
 _A1 = types.Array(float64, 1, "C")
 _A2 = types.Array(float64, 2, "C")
@@ -149,6 +158,75 @@ def rates_second(J, J2, qd, h, a, qdd):
     solve_min_norm(J, a, qdd)
 
 
+@lazy(void(_A2, _A1, _A2), **_opts)
+def pose_of(R0, s, T):
+    """``T[:3] = [R0·exp(s[3:6]) | s[:3]]``, the last row of ``T`` kept.
+
+    ``_scalar.exp_pose`` compiled, operation for operation in its order (no fast-math: the
+    same IEEE results, bit for bit; the tests compare the two).
+    """
+    x, y, z = s[3], s[4], s[5]
+    th2 = x * x + y * y + z * z
+    if th2 < 1e-12:  # second-order series: exact to rounding below 1e-6 rad
+        a = 1.0 - th2 / 6.0
+        b = 0.5 - th2 / 24.0
+    else:
+        th = math.sqrt(th2)
+        a = math.sin(th) / th
+        b = (1.0 - math.cos(th)) / th2
+    e00 = 1.0 - b * (y * y + z * z)
+    e01 = b * x * y - a * z
+    e02 = b * x * z + a * y
+    e10 = b * x * y + a * z
+    e11 = 1.0 - b * (x * x + z * z)
+    e12 = b * y * z - a * x
+    e20 = b * x * z - a * y
+    e21 = b * y * z + a * x
+    e22 = 1.0 - b * (x * x + y * y)
+    for k in range(3):
+        r0, r1, r2 = R0[k, 0], R0[k, 1], R0[k, 2]
+        T[k, 0] = r0 * e00 + r1 * e10 + r2 * e20
+        T[k, 1] = r0 * e01 + r1 * e11 + r2 * e21
+        T[k, 2] = r0 * e02 + r1 * e12 + r2 * e22
+        T[k, 3] = s[k]
+
+
+@lazy(void(_A1, _A1, _A1, _A1, _A1, _A1, _A1), **_opts)
+def unwrap_shift(q, q0, revolute, lower, upper, delta, out):
+    """``out = unwrap(q[:n], q0) + delta`` (n = ``out``'s length): ``_scalar.unwrap``, compiled.
+
+    A revolute joint (``revolute`` nonzero) more than π from ``q0`` moves by 2πk to the
+    nearest value, where that stays inside its limits; then ``delta`` is added.
+    """
+    pi = math.pi
+    two_pi = 2.0 * math.pi
+    for j in range(out.shape[0]):
+        x = q[j]
+        b = q0[j]
+        d = x - b
+        if not (-pi <= d <= pi):
+            near = b + (d + pi) % two_pi - pi
+            if revolute[j] != 0.0 and lower[j] <= near <= upper[j]:
+                x = near
+        out[j] = x + delta[j]
+
+
+@lazy(float64(_A2, _A1, _A2, _A1, _A1, _A1, _A1, _A1), **_opts)
+def rates_head(R0, s, J, v, a, qd, q, q2):
+    """:func:`rates_first`, then the finite difference's step ``h`` and ``q2 = q + h·q̇``.
+
+    Returns ``h = 1e-7 / max|q̇|`` (``q2`` written), or 0 where ``max|q̇|`` is 0 or not
+    finite (``q2`` untouched): ``joint_rates``' branch, in the same operations.
+    """
+    sp = rates_first(R0, s, J, v, a, qd)
+    if sp > 0.0 and math.isfinite(sp):
+        h = 1e-7 / sp
+        for k in range(q.shape[0]):
+            q2[k] = q[k] + h * qd[k]
+        return h
+    return 0.0
+
+
 def kernels() -> tuple:
     """``(twist, jdot_correct, solve_min_norm)``: their compiled entry points, ready.
 
@@ -165,3 +243,10 @@ def fused() -> tuple:
     from armature.kinematics._kernels._sig import entry
 
     return entry(rates_first), entry(rates_second)
+
+
+def cart() -> tuple:
+    """``(pose_of, unwrap_shift, rates_head, rates_second)``: a Cartesian cycle's kernels."""
+    from armature.kinematics._kernels._sig import entry
+
+    return entry(pose_of), entry(unwrap_shift), entry(rates_head), entry(rates_second)

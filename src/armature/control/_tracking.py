@@ -28,8 +28,10 @@ from numpy.typing import NDArray
 
 from armature._errors import LimitError
 from armature.control import _rates_kernel
-from armature.control._scalar import exp_pose, log_rel
+from armature.control._scalar import log_rel
 from armature.control._stopping import plan_stop
+from armature.ik._into import ik_into
+from armature.kinematics import _jacobian as _kin_jacobian
 from armature.trajectory._ruckig_safe import NUDGES, calculate_safe
 
 if TYPE_CHECKING:
@@ -438,6 +440,14 @@ class CartTracker(_Follower):
         d = q0 - q_ik
         self.delta = d if float(np.abs(d).max()) < _DELTA_MAX else np.zeros(arm.dof)
         self.delta_l: list[float] = self.delta.tolist()
+        # the cycle's buffers (``_solve``): written in place, nothing allocated per cycle
+        n = arm.dof
+        self._s = np.empty(18)  # x, xd, xdd
+        self._qa = np.empty(n)  # the last accepted q: the IK seed
+        self._qn, self._qd, self._qdd, self._q2 = (np.empty(n) for _ in range(4))
+        self._v, self._a = np.empty(6), np.empty(6)
+        self._J, self._J2 = np.empty((6, n)), np.empty((6, n))
+        self._what = f"to position {seg.position.name!r}" if seg.position is not None else ""
         self.x: list[float] = list(inp.current_position)
         self.xd: list[float] = list(inp.current_velocity)
         self.xdd: list[float] = list(inp.current_acceleration)
@@ -486,16 +496,48 @@ class CartTracker(_Follower):
             inp = self.inp
             inp.current_position, inp.current_velocity = self.x, self.xd
             inp.current_acceleration = self.xdd
-            done = _update(self.otg, inp, self.out, f"to position {self.seg.position.name!r}")  # type: ignore[union-attr]
+            done = _update(self.otg, inp, self.out, self._what)
             out = self.out
-            x, xd, xdd = list(out.new_position), list(out.new_velocity), list(out.new_acceleration)
+            x, xd, xdd = out.new_position, out.new_velocity, out.new_acceleration
             goal = self.prev_goal
-        T = exp_pose(self.R0_rows, x, self.T)
-        q_new = arm.ik_list(T, np.array(q), "the Cartesian path")
-        q_new = [a + b for a, b in zip(q_new, self.delta_l, strict=True)]
-        qd_new, qdd_new = joint_rates(arm.robot, np.array(q_new), self.R0, x, xd, xdd)
         self._pending = (x, xd, xdd, goal)
-        return TrackOut(q_new, qd_new, qdd_new, done)
+        return self._solve(q, x, xd, xdd, done)
+
+    def _solve(
+        self, q: list[float], x: list[float], xd: list[float], xdd: list[float], done: bool
+    ) -> TrackOut:
+        """The joint command of Cartesian state ``(x, ẋ, ẍ)``, seeded with ``q``.
+
+        What ``exp_pose``, ``ik_list`` plus ``delta`` and :func:`joint_rates` compute, bit
+        for bit (the tests compare the two), in compiled calls on the tracker's buffers:
+        the target pose, the closed form's nearest solution, unwrapped and shifted, and
+        the joint rates from two Jacobians. Where the closed form does not answer, the
+        solution comes from ``ik_list`` (``robot.ik``: its fallback, its errors).
+        """
+        arm = self.arm
+        robot = arm.robot
+        pose_of, unwrap_shift, rates_head, rates_second = _CART or _cart()
+        s = self._s
+        s[:] = x + xd + xdd
+        T = self.T
+        pose_of(self.R0, s, T)
+        qa = self._qa
+        qa[:] = q
+        qn = self._qn
+        buf = arm._ik_buf
+        if ik_into(robot, T, qa, buf):
+            unwrap_shift(buf, qa, arm.revolute_a, arm.lower_a, arm.upper_a, self.delta, qn)
+        else:
+            q_l = arm.ik_list(T, qa, "the Cartesian path")
+            qn[:] = [a + b for a, b in zip(q_l, self.delta_l, strict=True)]
+        J, J2, qd, qdd, a = self._J, self._J2, self._qd, self._qdd, self._a
+        _jacobian_into(robot, qn, J)
+        h = rates_head(self.R0, s, J, self._v, a, qd, qn, self._q2)
+        if h > 0.0:
+            rates_second(J, _jacobian_into(robot, self._q2, J2), qd, h, a, qdd)
+        else:
+            rates_second(J, J, qd, 0.0, a, qdd)
+        return TrackOut(qn.tolist(), qd.tolist(), qdd.tolist(), done)
 
     def accept(self, o: TrackOut) -> None:
         # the Cartesian state moves on only once its joint command passed the gate
@@ -550,6 +592,27 @@ def joint_rates(
 
 _RATES: tuple[Any, Any, Any] | None = None  # the rate kernels' entry points, once ready
 _FUSED: tuple[Any, Any] | None = None
+_CART: tuple[Any, Any, Any, Any] | None = None
+
+
+def _cart() -> tuple[Any, Any, Any, Any]:
+    """``CartTracker._solve``'s kernels (compiled or loaded now: warm_kernels' first call)."""
+    global _CART
+    _CART = _rates_kernel.cart()
+    return _CART
+
+
+def _jacobian_into(robot: Any, q: FloatArray, J: FloatArray) -> FloatArray:
+    """``robot.jacobian(q)`` (the tip's, base axes) written into ``J``, (6, dof) C-order.
+
+    The kinematics' own kernel on the robot's chain, as ``robot.jacobian`` calls it for
+    one float64 q; any other case (a tree, a non-finite q) through ``robot.jacobian``
+    itself (its errors).
+    """
+    model = robot._chain
+    if model is None or _kin_jacobian._jac_only(model, q, J) != -1:
+        J[:] = robot.jacobian(q)
+    return J
 
 
 def _rates() -> tuple[Any, Any, Any]:

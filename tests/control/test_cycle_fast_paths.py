@@ -1,0 +1,198 @@
+"""The control cycle's compiled fast paths against the reference computations, bit for bit.
+
+Each fast path of the cycle (``CartTracker._solve``'s kernels, the Jacobian into a buffer)
+must give exactly the numbers of the code it replaced (``_scalar.exp_pose``,
+``Arm.ik_list``, ``_tracking.joint_rates``): the commands, and so every log, stay the same.
+The loop runs here in this process (no controller) so that the trackers can be checked
+from inside, cycle by cycle.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+import armature as am
+from armature import spatial
+from armature.control import _commands as C
+from armature.control import _shm as S
+from armature.control import _tracking
+from armature.control._limits import default_following_error, resolve_control_limits
+from armature.control._loop import Loop
+from armature.control._rates_kernel import pose_of, unwrap_shift
+from armature.control._scalar import exp_pose, unwrap
+from armature.control._segments import Segment
+from armature.control._transform import Position, Transform, _t6
+from armature.drivers import SimDriver
+from armature.spatial import transl
+
+PARK = np.array([0.0, -np.pi / 4, -np.pi / 4, 0.0, np.pi / 4, 0.0])
+
+
+class _Replies:
+    def __init__(self) -> None:
+        self.sent: list[bytes] = []
+
+    def send_bytes(self, b: bytes) -> None:
+        self.sent.append(b)
+
+
+def in_process_loop(robot: Any, q0: np.ndarray = PARK) -> Loop:
+    """A sim-clock loop in this process with one arm attached (rid 0)."""
+    state = np.zeros((1 + S.MAX_ARMS, S.ROW))
+    vars_ = np.zeros((S.MAX_VARS, 17))
+    loop = Loop(500.0, "sim", state, vars_, _Replies())
+    lim = resolve_control_limits(robot)
+    ferr = default_following_error(robot, lim, None)
+    cmd = C.Attach(0, "p0", robot, SimDriver(), np.eye(4), np.eye(4), q0.copy(), lim, None,
+                   10.0, ferr)  # fmt: skip
+    loop._on_attach(0, cmd)
+    return loop
+
+
+def run_until_done(loop: Loop, limit: int = 20000) -> None:
+    arm = loop.arms[0]
+    for _ in range(limit):
+        loop.run_cycle()
+        if arm.done() and loop.cycle > 2:
+            return
+    raise AssertionError("the motion did not end")
+
+
+# ----------------------------------------------------------------------------- kernels
+_f = st.floats(-4.0, 4.0, allow_nan=False)
+_tiny = st.floats(-1e-6, 1e-6, allow_nan=False)
+
+
+@settings(max_examples=300, deadline=None, derandomize=True)
+@given(st.lists(_f, min_size=3, max_size=3), st.one_of(st.lists(_f, min_size=3, max_size=3),
+       st.lists(_tiny, min_size=3, max_size=3)), st.integers(0, 2**31 - 1))  # fmt: skip
+def test_pose_of_is_exp_pose_bit_for_bit(p, r, seed):
+    R0 = np.ascontiguousarray(spatial.so3_exp(np.random.default_rng(seed).normal(size=3)))
+    x = [*p, *r]
+    ref = exp_pose(R0.tolist(), x, np.eye(4))
+    s = np.array(x + [0.0] * 12)
+    got = np.eye(4)
+    pose_of(R0, s, got)
+    np.testing.assert_array_equal(got, ref)
+
+
+@settings(max_examples=300, deadline=None, derandomize=True)
+@given(st.integers(1, 8), st.integers(0, 2**31 - 1))
+def test_unwrap_shift_is_unwrap_plus_delta_bit_for_bit(n, seed):
+    rng = np.random.default_rng(seed)
+    q0 = rng.uniform(-4.0, 4.0, n)
+    q = q0 + rng.choice([0.0, 1.0, -1.0, 2 * np.pi, -2 * np.pi, 7.0], n) + rng.normal(0, 0.5, n)
+    revolute = rng.random(n) < 0.7
+    lower = rng.uniform(-7.0, 0.0, n)
+    upper = rng.uniform(0.0, 7.0, n)
+    delta = rng.normal(0, 1e-7, n)
+    ref = unwrap(q.tolist(), q0.tolist(), revolute.tolist(), lower.tolist(), upper.tolist())
+    ref = [a + b for a, b in zip(ref, delta.tolist(), strict=True)]
+    buf = np.concatenate([q, rng.normal(size=3)])  # the IK buffer's extra outputs after q
+    out = np.empty(n)
+    unwrap_shift(buf, q0, revolute.astype(np.float64), lower, upper, delta, out)
+    np.testing.assert_array_equal(out, np.array(ref))
+
+
+@pytest.mark.parametrize("name", ["puma560", "panda"])
+def test_jacobian_into_is_robot_jacobian_bit_for_bit(name):
+    robot = am.models.get(name)
+    rng = np.random.default_rng(3)
+    J = np.empty((6, robot.dof))
+    for _ in range(50):
+        q = rng.uniform(-2.0, 2.0, robot.dof)
+        np.testing.assert_array_equal(_tracking._jacobian_into(robot, q, J), robot.jacobian(q))
+    with pytest.raises(am.InputError):
+        _tracking._jacobian_into(robot, np.full(robot.dof, np.nan), J)
+
+
+# ----------------------------------------------------------------------------- trackers
+def _reference_solve(tr: Any, q: list[float], x: list[float], xd: list[float],
+                     xdd: list[float]) -> tuple[list[float], list[float], list[float]]:  # fmt: skip
+    """The Cartesian cycle as it was computed before the compiled path."""
+    arm = tr.arm
+    T = exp_pose(tr.R0_rows, x, np.eye(4))
+    q_new = arm.ik_list(T, np.array(q), "the Cartesian path")
+    q_new = [a + b for a, b in zip(q_new, tr.delta_l, strict=True)]
+    qd, qdd = _tracking.joint_rates(arm.robot, np.array(q_new), tr.R0, x, xd, xdd)
+    return q_new, qd, qdd
+
+
+def _checked_solve(monkeypatch: Any) -> list[int]:
+    calls = [0]
+    fast = _tracking.CartTracker._solve
+
+    def solve(self, q, x, xd, xdd, done):  # type: ignore[no-untyped-def]
+        out = fast(self, q, x, xd, xdd, done)
+        ref = _reference_solve(self, q, x, xd, xdd)
+        assert out.q == ref[0] and out.qd == ref[1] and out.qdd == ref[2], calls[0]
+        calls[0] += 1
+        return out
+
+    monkeypatch.setattr(_tracking.CartTracker, "_solve", solve)
+    return calls
+
+
+def test_cartesian_cycle_equals_the_reference_path(monkeypatch):
+    calls = _checked_solve(monkeypatch)
+    robot = am.models.puma560()
+    loop = in_process_loop(robot)
+    arm = loop.arms[0]
+    T0 = arm.world_pose(arm.q)
+    for k, d in enumerate((0.08, -0.08, 0.05)):
+        G = Transform.const("G", transl(0.0, d, 0.02 * k) @ T0 @ spatial.trotx(0.3 * d))
+        pos = Position("g", lhs=[_t6("p0.T6", 0)], rhs=[G])
+        arm.push(Segment("move", mode="cartesian", position=pos, label=f"g{k}"), False)
+    # a blend into the next Cartesian motion starts it moving
+    G = Transform.const("G2", transl(0.05, 0.0, 0.0) @ T0)
+    arm.push(Segment("move", mode="cartesian", position=Position(
+        "g2", lhs=[_t6("p0.T6", 0)], rhs=[G]), blend=0.01), False)  # fmt: skip
+    arm.push(Segment("move", mode="cartesian", position=Position(
+        "g3", lhs=[_t6("p0.T6", 0)], rhs=[Transform.const("G3", T0)])), False)  # fmt: skip
+    run_until_done(loop)
+    assert arm.error is None
+    assert calls[0] > 500
+
+
+def test_moving_goal_cycle_equals_the_reference_path(monkeypatch):
+    calls = _checked_solve(monkeypatch)
+    robot = am.models.puma560()
+    loop = in_process_loop(robot)
+    arm = loop.arms[0]
+    T0 = arm.world_pose(arm.q)
+
+    def belt(t: float) -> np.ndarray:
+        T = T0.copy()
+        T[0, 3] -= 0.05 * t
+        T[2, 3] -= 0.03
+        return T
+
+    pos = Position("grasp", lhs=[_t6("p0.T6", 0)], rhs=[Transform.func("part", belt)])
+    arm.push(Segment("move", mode="cartesian", position=pos), False)
+    arm.push(Segment("stop", duration=2.0), False)
+    run_until_done(loop)
+    assert arm.error is None
+    assert calls[0] > 900
+
+
+def test_cartesian_cycle_falls_back_to_ik_where_the_closed_form_does_not_answer(monkeypatch):
+    # ik_into says no: the solution comes from robot.ik (ik_list), the same as before
+    calls = _checked_solve(monkeypatch)
+    monkeypatch.setattr(_tracking, "ik_into", lambda *a: False)
+    robot = am.models.puma560()
+    loop = in_process_loop(robot)
+    arm = loop.arms[0]
+    T0 = arm.world_pose(arm.q)
+    G = Transform.const("G", transl(0.0, 0.05, 0.0) @ T0)
+    arm.push(Segment("move", mode="cartesian",
+                     position=Position("g", lhs=[_t6("p0.T6", 0)], rhs=[G])), False)  # fmt: skip
+    run_until_done(loop)
+    assert arm.error is None
+    assert calls[0] > 50
+    assert math.isfinite(arm.q.sum())
