@@ -18,6 +18,7 @@ from armature._checks import LAST_ROW_TOL, ORTHONORMAL_TOL
 from armature.ik._kernels import _polish, _rel_rot
 from armature.ik._lanes import (
     LANES,
+    MAX_DOF,
     R_CODE,
     R_DIST,
     R_ILL,
@@ -47,7 +48,31 @@ from armature.ik._layout import (
     NEAREST_EXTRA,
 )
 from armature.kinematics._kernels import _fk_block, entry, fk_into, ready
-from armature.kinematics._kernels._sig import Extern, cached, lazy, nested
+from armature.kinematics._kernels._frames import (
+    PRISMATIC,
+    PRISMATIC_X,
+    PRISMATIC_Y,
+    REVOLUTE,
+    REVOLUTE_X,
+    REVOLUTE_Y,
+    REVOLUTE_Z,
+    is_revolute,
+    rodrigues,
+)
+from armature.kinematics._kernels._sig import Extern, cached, helper, lazy, nested
+from armature.kinematics._kernels._trig import SINCOS_MAX, _reduced, sincos
+from armature.kinematics._layout import (
+    AXIS,
+    CODE,
+    HEAD,
+    IDENTITY,
+    MULT,
+    N_RECORDS,
+    OFFSET,
+    QINDEX,
+    REC,
+    T_FIXED,
+)
 
 _opts = {"cache": True, "nogil": True, "error_model": "numpy"}
 ALL_CONFIGS = 255  # every configuration bit pattern 0..7 allowed
@@ -314,6 +339,343 @@ def _pick(blob, W, l0, qrow, orow, allowed):
     return best
 
 
+@helper
+def _sincos_v(x):
+    """(cos x, sin x), the bits of :func:`sincos` for |x| < SINCOS_MAX, vectorisable.
+
+    The quadrant is taken in floating point (n − 4⌊n/4⌋): a float64 → int64 conversion
+    has no AVX2 instruction, and left the lane loops of the block FK below scalar.
+    """
+    n, cr, sr = _reduced(x)
+    q4 = n - 4.0 * np.floor(n * 0.25)
+    odd = (q4 == 1.0) | (q4 == 3.0)
+    c = sr if odd else cr
+    s = cr if odd else sr
+    return (-c if (q4 == 1.0) | (q4 == 2.0) else c), (-s if q4 >= 2.0 else s)
+
+
+# rows of the verification block of _solutions_of: the running pose (12, row-major 3x4),
+# the joint value, its cosine and sine, then the candidates' q (one row a joint)
+_B_V = 12
+_B_C = 13
+_B_S = 14
+_B_Q = 16
+
+
+@njit(inline="always")
+def _fk_columns(model, B, m):
+    """Tip poses of the candidate columns 0..m-1 of B (q in rows _B_Q..) into rows 0..11.
+
+    :func:`armature.kinematics._kernels.fk_into`'s arithmetic, operation for operation,
+    one joint at a time over all columns (SIMD), so every pose is bit for bit the one
+    fk_into gives (the tests hold them to it). Inlined into its one caller, which
+    allocates B with a constant shape: the compiler then sees that rows do not overlap.
+    """
+    n = int(model[N_RECORDS])
+    for i in range(m):
+        B[0, i] = 1.0
+        B[1, i] = 0.0
+        B[2, i] = 0.0
+        B[3, i] = 0.0
+        B[4, i] = 0.0
+        B[5, i] = 1.0
+        B[6, i] = 0.0
+        B[7, i] = 0.0
+        B[8, i] = 0.0
+        B[9, i] = 0.0
+        B[10, i] = 1.0
+        B[11, i] = 0.0
+    k = HEAD
+    for j in range(n + 1):
+        f = k + T_FIXED
+        a00, a01, a02, a03 = model[f], model[f + 1], model[f + 2], model[f + 3]
+        a10, a11, a12, a13 = model[f + 4], model[f + 5], model[f + 6], model[f + 7]
+        a20, a21, a22, a23 = model[f + 8], model[f + 9], model[f + 10], model[f + 11]
+        if model[k + IDENTITY] == 1.0:
+            for i in range(m):
+                B[3, i] = B[0, i] * a03 + B[1, i] * a13 + B[2, i] * a23 + B[3, i]
+                B[7, i] = B[4, i] * a03 + B[5, i] * a13 + B[6, i] * a23 + B[7, i]
+                B[11, i] = B[8, i] * a03 + B[9, i] * a13 + B[10, i] * a23 + B[11, i]
+        else:
+            for i in range(m):
+                for r in range(0, 12, 4):
+                    x0 = B[r, i]
+                    x1 = B[r + 1, i]
+                    x2 = B[r + 2, i]
+                    B[r + 3, i] = x0 * a03 + x1 * a13 + x2 * a23 + B[r + 3, i]
+                    B[r, i] = x0 * a00 + x1 * a10 + x2 * a20
+                    B[r + 1, i] = x0 * a01 + x1 * a11 + x2 * a21
+                    B[r + 2, i] = x0 * a02 + x1 * a12 + x2 * a22
+        if j == n:
+            break
+        code = model[k + CODE]
+        qr = _B_Q + int(model[k + QINDEX])
+        mu = model[k + MULT]
+        of = model[k + OFFSET]
+        ux, uy, uz = model[k + AXIS], model[k + AXIS + 1], model[k + AXIS + 2]
+        big = 0.0
+        for i in range(m):
+            v = mu * B[qr, i] + of
+            B[_B_V, i] = v
+            big = max(big, abs(v))
+        if is_revolute(code):
+            if big < SINCOS_MAX:
+                for i in range(m):
+                    B[_B_C, i], B[_B_S, i] = _sincos_v(B[_B_V, i])
+            else:
+                for i in range(m):
+                    B[_B_C, i], B[_B_S, i] = sincos(B[_B_V, i])
+        if code == REVOLUTE_Z:
+            for i in range(m):
+                c, s = B[_B_C, i], B[_B_S, i]
+                for r in range(0, 12, 4):
+                    x0, x1 = B[r, i], B[r + 1, i]
+                    B[r, i] = x0 * c + x1 * s
+                    B[r + 1, i] = x1 * c - x0 * s
+        elif code == REVOLUTE_X:
+            for i in range(m):
+                c, s = B[_B_C, i], B[_B_S, i]
+                for r in range(0, 12, 4):
+                    x1, x2 = B[r + 1, i], B[r + 2, i]
+                    B[r + 1, i] = x1 * c + x2 * s
+                    B[r + 2, i] = x2 * c - x1 * s
+        elif code == REVOLUTE_Y:
+            for i in range(m):
+                c, s = B[_B_C, i], B[_B_S, i]
+                for r in range(0, 12, 4):
+                    x0, x2 = B[r, i], B[r + 2, i]
+                    B[r, i] = x0 * c - x2 * s
+                    B[r + 2, i] = x0 * s + x2 * c
+        elif code == REVOLUTE:
+            for i in range(m):
+                c00, c01, c02, c10, c11, c12, c20, c21, c22 = rodrigues(ux, uy, uz, B[_B_C, i],
+                                                                        B[_B_S, i])  # fmt: skip
+                for r in range(0, 12, 4):
+                    x0, x1, x2 = B[r, i], B[r + 1, i], B[r + 2, i]
+                    B[r, i] = x0 * c00 + x1 * c10 + x2 * c20
+                    B[r + 1, i] = x0 * c01 + x1 * c11 + x2 * c21
+                    B[r + 2, i] = x0 * c02 + x1 * c12 + x2 * c22
+        else:  # prismatic: along a column of R (principal axis) or a general axis
+            col = 0 if code == PRISMATIC_X else (1 if code == PRISMATIC_Y else 2)
+            for i in range(m):
+                v = B[_B_V, i]
+                for r in range(0, 12, 4):
+                    if code == PRISMATIC:
+                        d = B[r, i] * ux + B[r + 1, i] * uy + B[r + 2, i] * uz
+                    else:
+                        d = B[r + col, i]
+                    B[r + 3, i] = B[r + 3, i] + v * d
+        k += REC
+
+
+@njit(inline="always")
+def _errors_of_columns(Tt, B, m):
+    """:func:`_pose_err` of the poses in columns 0..m-1 of B, the same bits.
+
+    |e_pos| into row _B_V, |e_rot| into row _B_C: the same operations in the same order.
+    """
+    t00, t01, t02, t03 = Tt[0, 0], Tt[0, 1], Tt[0, 2], Tt[0, 3]
+    t10, t11, t12, t13 = Tt[1, 0], Tt[1, 1], Tt[1, 2], Tt[1, 3]
+    t20, t21, t22, t23 = Tt[2, 0], Tt[2, 1], Tt[2, 2], Tt[2, 3]
+    for i in range(m):
+        dx = t03 - B[3, i]
+        dy = t13 - B[7, i]
+        dz = t23 - B[11, i]
+        r00 = t00 * B[0, i] + t01 * B[1, i] + t02 * B[2, i]
+        r01 = t00 * B[4, i] + t01 * B[5, i] + t02 * B[6, i]
+        r02 = t00 * B[8, i] + t01 * B[9, i] + t02 * B[10, i]
+        r10 = t10 * B[0, i] + t11 * B[1, i] + t12 * B[2, i]
+        r11 = t10 * B[4, i] + t11 * B[5, i] + t12 * B[6, i]
+        r12 = t10 * B[8, i] + t11 * B[9, i] + t12 * B[10, i]
+        r20 = t20 * B[0, i] + t21 * B[1, i] + t22 * B[2, i]
+        r21 = t20 * B[4, i] + t21 * B[5, i] + t22 * B[6, i]
+        r22 = t20 * B[8, i] + t21 * B[9, i] + t22 * B[10, i]
+        vx = r21 - r12
+        vy = r02 - r20
+        vz = r10 - r01
+        B[_B_S, i] = np.sqrt(vx * vx + vy * vy + vz * vz)  # 2 sin θ
+        B[_B_V + 3, i] = 0.5 * (r00 + r11 + r22 - 1.0)
+        B[_B_V, i] = np.sqrt(dx * dx + dy * dy + dz * dz)
+    for i in range(m):  # the angle: a libm call only where the series does not hold
+        s2 = B[_B_S, i]
+        c = B[_B_V + 3, i]
+        if c > 0.0 and s2 < 1e-4:
+            B[_B_C, i] = 0.5 * s2 * (1.0 + s2 * s2 * (1.0 / 24.0))
+        else:
+            B[_B_C, i] = np.arctan2(0.5 * s2, c)
+
+
+SOLUTIONS_OF_SIG = int64(_B, _T, _V, float64, int64, float64[:, ::1], float64[::1])
+
+
+@lazy(SOLUTIONS_OF_SIG, nogil=True)
+def _solutions_of(blob, Tt, q0, tol, equivalents, W, buf):  # noqa: PLR0912, PLR0915
+    """The solutions of a target's lanes 0..7 of W (see cf_solve): verified, sorted, in buf.
+
+    Every family's ``cf_solve`` calls this one kernel by symbol (compiled once). The FK
+    of all candidates (lanes valid and inside the limits) is one block, SIMD over the
+    candidates (:func:`_fk_columns`); only a candidate whose FK misses by more than 1e-13
+    takes the scalar Gauss–Newton polish. Results are those of one fk_into and
+    :func:`_pose_err` per candidate, bit for bit.
+    """
+    dof = int(blob[2])
+    model = blob[int(blob[3]) :]
+    lo = blob[CF_LO : CF_LO + dof]
+    hi = blob[CF_LO + dof : CF_LO + 2 * dof]
+    cap = (buf.shape[0] - 6) // (dof + 3)
+    o_code = cap * dof
+    o_ep = o_code + cap
+    o_er = o_ep + cap
+    o_info = buf.shape[0] - 6
+    # the verification block (constant shape: SIMD, see _fk_columns) and the candidates'
+    # lanes
+    B = np.empty((_B_Q + MAX_DOF, 8))
+    lane = np.empty(8, np.int64)
+    n = 0
+    n_lim = 0
+    n_fk = 0
+    sing = 0
+    count = 0
+    nnear = 0
+    ill = 0.0
+    m = 0
+    for s in range(8):
+        nnear += int(W[R_NEAR, s])
+        ill = max(ill, W[R_ILL, s])
+        if W[R_SING, s] != 0.0:
+            sing = 1
+        if W[R_OK, s] == 0.0:
+            continue
+        n += 1
+        if not W[R_DIST, s] < np.inf:  # some joint has no equivalent inside its limits
+            n_lim += 1
+            continue
+        for i in range(dof):  # each joint its in-limit equivalent nearest q0
+            B[_B_Q + i, m] = W[R_Q + i, s]
+        lane[m] = s
+        m += 1
+    _fk_columns(model, B, m)
+    _errors_of_columns(Tt, B, m)
+    # scratch: q, its FK (4, 4), the unsorted results q (cap, dof), code, ep, er,
+    # |q − q0|² (cap each), 2π-equivalents (dof, 8) and their counts (dof)
+    u0 = dof + 16
+    u1 = u0 + cap * (dof + 4)
+    S = np.empty(u1 + 9 * dof)
+    q = S[:dof]
+    T = S[dof:u0].reshape((4, 4))
+    outq = S[u0 : u0 + cap * dof].reshape((cap, dof))
+    oc = S[u0 + cap * dof : u0 + cap * (dof + 1)]
+    oep = S[u0 + cap * (dof + 1) : u0 + cap * (dof + 2)]
+    oer = S[u0 + cap * (dof + 2) : u0 + cap * (dof + 3)]
+    dist = S[u0 + cap * (dof + 3) : u1]
+    cand = S[u1 : u1 + 8 * dof].reshape((dof, 8))
+    ncand = S[u1 + 8 * dof : u1 + 9 * dof]
+    for c in range(m):
+        s = lane[c]
+        for i in range(dof):
+            q[i] = B[_B_Q + i, c]
+        ep = B[_B_V, c]
+        er = B[_B_C, c]
+        if ep > 1e-13 or er > 1e-13:
+            ok, ep, er = _polished(model, q, Tt, T, tol)
+            for i in range(dof):
+                q[i] = _nearest_equiv(q[i], lo[i], hi[i], q0[i])
+        else:
+            ok = ep <= tol and er <= tol
+        if not ok:
+            n_fk += 1
+            continue
+        code = float(_code(blob, W, s))
+        total = 1
+        for i in range(dof):
+            k = 0
+            if not (np.isfinite(lo[i]) and np.isfinite(hi[i])) or equivalents == 0:
+                cand[i, 0] = q[i]
+                k = 1 if q[i] == q[i] else 0  # NaN: polishing moved it across a limit
+            else:
+                for kk in range(-3, 4):
+                    v = q[i] + TWO_PI * kk
+                    if v >= lo[i] and v <= hi[i] and k < 8:
+                        cand[i, k] = v
+                        k += 1
+            ncand[i] = k
+            total *= k
+        if total == 0:
+            n_lim += 1
+            continue
+        for c2 in range(total):
+            if count >= cap:
+                break
+            r = c2
+            d2 = 0.0
+            for i in range(dof):
+                ni = int(ncand[i])
+                v = cand[i, r % ni]
+                r //= ni
+                outq[count, i] = v
+                d2 += (v - q0[i]) * (v - q0[i])
+            dist[count] = d2
+            oc[count] = code
+            oep[count] = ep
+            oer[count] = er
+            count += 1
+    order = np.empty(count, dtype=np.int64)
+    if count <= 16:  # stable insertion sort
+        for k in range(count):
+            j = k
+            while j > 0 and dist[order[j - 1]] > dist[k]:
+                order[j] = order[j - 1]
+                j -= 1
+            order[j] = k
+    else:  # stable bottom-up merge sort (np.argsort's mergesort: 7 s more to compile)
+        tmp = np.empty(count, dtype=np.int64)
+        for k in range(count):
+            order[k] = k
+        width = 1
+        while width < count:
+            for lo_ in range(0, count, 2 * width):
+                mid = min(lo_ + width, count)
+                end = min(lo_ + 2 * width, count)
+                a, b, k = lo_, mid, lo_
+                while a < mid and b < end:
+                    if dist[order[b]] < dist[order[a]]:
+                        tmp[k] = order[b]
+                        b += 1
+                    else:
+                        tmp[k] = order[a]
+                        a += 1
+                    k += 1
+                while a < mid:
+                    tmp[k] = order[a]
+                    a += 1
+                    k += 1
+                while b < end:
+                    tmp[k] = order[b]
+                    b += 1
+                    k += 1
+            order, tmp = tmp, order
+            width *= 2
+    for k in range(count):
+        j = order[k]
+        for i in range(dof):
+            buf[k * dof + i] = outq[j, i]
+        buf[o_code + k] = oc[j]
+        buf[o_ep + k] = oep[j]
+        buf[o_er + k] = oer[j]
+    buf[o_info] = n
+    buf[o_info + 1] = sing
+    buf[o_info + 2] = n_fk
+    buf[o_info + 3] = n_lim
+    buf[o_info + 4] = nnear
+    buf[o_info + 5] = ill
+    return count
+
+
+# every family's cf_solve calls it by symbol (see Extern): compiled once
+SOLUTIONS_OF = Extern(_solutions_of, "armature_cf_solutions_of")
+solutions_of = SOLUTIONS_OF.call
+
+
 NEAREST_SIG = types.UniTuple(float64, NEAREST_EXTRA)(_B, _T, _V, float64, float64[::1])
 RAW_SIG = void(_B, _T, float64[:, ::1], int64[::1], int64[::1])
 SOLVE_SIG = int64(_B, _T, _V, float64, int64, float64[::1])
@@ -443,8 +805,8 @@ def _family(kind: int) -> Family:  # noqa: PLR0915
         singular[0] = n
         singular[1] = sing
 
-    @lazy(SOLVE_SIG, calls=(solve,), nogil=True)
-    def cf_solve(blob, Tt, q0, tol, equivalents, buf):  # noqa: PLR0912, PLR0915
+    @lazy(SOLVE_SIG, calls=(solve, SOLUTIONS_OF), nogil=True)
+    def cf_solve(blob, Tt, q0, tol, equivalents, buf):
         """Every closed-form solution of Tt, in limits, FK-verified, sorted by |q − q0|.
 
         ``equivalents`` 1 adds every 2π-equivalent inside the limits (joints whose range
@@ -454,151 +816,15 @@ def _family(kind: int) -> Family:  # noqa: PLR0915
         family, rejected by FK, outside limits, near misses (branches valid or missing by
         at most the proof margin of armature.ik._lanes), near a family (1/0)].
         Returns the number of solutions, or a negative CF_* status for bad inputs.
+        The lanes are this family's; the verification, limits and sort are
+        :func:`_solutions_of`, one kernel for every family.
         """
-        dof = int(blob[2])
-        model = blob[int(blob[3]) :]
-        lo = blob[CF_LO : CF_LO + dof]
-        hi = blob[CF_LO + dof : CF_LO + 2 * dof]
         bad = _check_inputs(blob, Tt, q0)
         if bad != 0:
             return bad
-        cap = (buf.shape[0] - 6) // (dof + 3)
-        o_code = cap * dof
-        o_ep = o_code + cap
-        o_er = o_ep + cap
-        o_info = buf.shape[0] - 6
         T1, Q1 = _one(Tt, q0)
         W = solve_kind(kind, blob, T1, Q1, 0, 8)
-        # one scratch block: q, its FK (4, 4), the unsorted results q (cap, dof), code, ep,
-        # er, |q − q0|² (cap each), 2π-equivalents (dof, 8) and their counts (dof)
-        u0 = dof + 16
-        u1 = u0 + cap * (dof + 4)
-        S = np.empty(u1 + 9 * dof)
-        q = S[:dof]
-        T = S[dof:u0].reshape((4, 4))
-        outq = S[u0 : u0 + cap * dof].reshape((cap, dof))
-        oc = S[u0 + cap * dof : u0 + cap * (dof + 1)]
-        oep = S[u0 + cap * (dof + 1) : u0 + cap * (dof + 2)]
-        oer = S[u0 + cap * (dof + 2) : u0 + cap * (dof + 3)]
-        dist = S[u0 + cap * (dof + 3) : u1]
-        cand = S[u1 : u1 + 8 * dof].reshape((dof, 8))
-        ncand = S[u1 + 8 * dof : u1 + 9 * dof]
-        n = 0
-        n_lim = 0
-        n_fk = 0
-        sing = 0
-        count = 0
-        nnear = 0
-        ill = 0.0
-        for s in range(8):
-            nnear += int(W[R_NEAR, s])
-            ill = max(ill, W[R_ILL, s])
-            if W[R_SING, s] != 0.0:
-                sing = 1
-            if W[R_OK, s] == 0.0:
-                continue
-            n += 1
-            if not W[R_DIST, s] < np.inf:  # some joint has no equivalent inside its limits
-                n_lim += 1
-                continue
-            for i in range(dof):  # each joint its in-limit equivalent nearest q0
-                q[i] = W[R_Q + i, s]
-            fk_into(model, q, T)
-            ep, er = _pose_err(Tt, T)
-            if ep > 1e-13 or er > 1e-13:
-                ok, ep, er = _polished(model, q, Tt, T, tol)
-                for i in range(dof):
-                    q[i] = _nearest_equiv(q[i], lo[i], hi[i], q0[i])
-            else:
-                ok = ep <= tol and er <= tol
-            if not ok:
-                n_fk += 1
-                continue
-            code = float(_code(blob, W, s))
-            total = 1
-            for i in range(dof):
-                m = 0
-                if not (np.isfinite(lo[i]) and np.isfinite(hi[i])) or equivalents == 0:
-                    cand[i, 0] = q[i]
-                    m = 1 if q[i] == q[i] else 0  # NaN: polishing moved it across a limit
-                else:
-                    for kk in range(-3, 4):
-                        v = q[i] + TWO_PI * kk
-                        if v >= lo[i] and v <= hi[i] and m < 8:
-                            cand[i, m] = v
-                            m += 1
-                ncand[i] = m
-                total *= m
-            if total == 0:
-                n_lim += 1
-                continue
-            for c in range(total):
-                if count >= cap:
-                    break
-                r = c
-                d2 = 0.0
-                for i in range(dof):
-                    ni = int(ncand[i])
-                    v = cand[i, r % ni]
-                    r //= ni
-                    outq[count, i] = v
-                    d2 += (v - q0[i]) * (v - q0[i])
-                dist[count] = d2
-                oc[count] = code
-                oep[count] = ep
-                oer[count] = er
-                count += 1
-        if count <= 16:  # stable insertion sort
-            order = np.empty(count, dtype=np.int64)
-            for k in range(count):
-                j = k
-                while j > 0 and dist[order[j - 1]] > dist[k]:
-                    order[j] = order[j - 1]
-                    j -= 1
-                order[j] = k
-        else:  # stable bottom-up merge sort (np.argsort's mergesort: 7 s more to compile)
-            order = np.empty(count, dtype=np.int64)
-            tmp = np.empty(count, dtype=np.int64)
-            for k in range(count):
-                order[k] = k
-            width = 1
-            while width < count:
-                for lo_ in range(0, count, 2 * width):
-                    mid = min(lo_ + width, count)
-                    end = min(lo_ + 2 * width, count)
-                    a, b, k = lo_, mid, lo_
-                    while a < mid and b < end:
-                        if dist[order[b]] < dist[order[a]]:
-                            tmp[k] = order[b]
-                            b += 1
-                        else:
-                            tmp[k] = order[a]
-                            a += 1
-                        k += 1
-                    while a < mid:
-                        tmp[k] = order[a]
-                        a += 1
-                        k += 1
-                    while b < end:
-                        tmp[k] = order[b]
-                        b += 1
-                        k += 1
-                order, tmp = tmp, order
-                width *= 2
-        for k in range(count):
-            j = order[k]
-            for i in range(dof):
-                buf[k * dof + i] = outq[j, i]
-            buf[o_code + k] = oc[j]
-            buf[o_ep + k] = oep[j]
-            buf[o_er + k] = oer[j]
-        buf[o_info] = n
-        buf[o_info + 1] = sing
-        buf[o_info + 2] = n_fk
-        buf[o_info + 3] = n_lim
-        buf[o_info + 4] = nnear
-        buf[o_info + 5] = ill
-        return count
+        return solutions_of(blob, Tt, q0, tol, equivalents, W, buf)
 
     return Family(cf_nearest, cf_batch, cf_raw, cf_solve)
 

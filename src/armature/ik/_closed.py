@@ -41,6 +41,8 @@ class ClosedFormSolver:
         name: The closed form's name (``analyze``'s ``solver``).
         words: Configuration code -> label words.
         zeros: Read-only zeros (dof,), the default reference of :func:`ik_all`.
+        sizes: Length of ``cf_solve``'s output block without / with 2π-equivalents.
+        metas: :meth:`IKSolutions._packed`'s (capacity, dof, words, name), without / with.
     """
 
     blob: NDArray[np.float64]
@@ -50,6 +52,8 @@ class ClosedFormSolver:
     name: str
     words: dict[float, tuple[str, ...]]
     zeros: NDArray[np.float64]
+    sizes: tuple[int, int]
+    metas: tuple[tuple[int, int, dict[float, tuple[str, ...]], str], ...]
 
     @classmethod
     def build(cls, robot: Robot, a: Analysis) -> ClosedFormSolver:
@@ -80,7 +84,11 @@ class ClosedFormSolver:
         zeros = np.zeros(dof)
         zeros.setflags(write=False)
         words = {float(c): w for c, w in enumerate(_words(cf.vocabulary))}
-        return cls(blob, int(cf.kind), dof, cf.max_solutions, a.solver or "", words, zeros)
+        name = a.solver or ""
+        caps = (8, cf.max_solutions)  # without, with the 2π-equivalents
+        sizes = (caps[0] * (dof + 3) + 6, caps[1] * (dof + 3) + 6)
+        metas = tuple((c, dof, words, name) for c in caps)
+        return cls(blob, int(cf.kind), dof, cf.max_solutions, name, words, zeros, sizes, metas)
 
 
 @dataclass(frozen=True, slots=True)
@@ -246,6 +254,10 @@ def _wrap(a: float) -> float:
     return a - 2 * math.pi * math.floor((a + math.pi) / (2 * math.pi))
 
 
+def _is_f64_vector(q: object) -> bool:
+    return q.__class__ is _ndarray and q.dtype is _F64 and q.ndim == 1  # type: ignore[attr-defined]
+
+
 def _check_target(T_target: ArrayLike) -> NDArray[np.float64]:
     return as_pose(T_target, "T_target")
 
@@ -299,6 +311,26 @@ def ik_all(
     """
     if locked is None:  # the robot's own derived data, read directly (the common call)
         cf = robot._derived.get("ik.closed") or closed_form(robot)
+        sv = cf.solver
+        # the hot path, inline: float64 arrays straight to the compiled kernel, which
+        # checks the values (solve_all does the same for every other input)
+        if (
+            sv is not None
+            and T_target.__class__ is _ndarray
+            and T_target.dtype is _F64  # type: ignore[union-attr]
+            and T_target.ndim == 2  # type: ignore[union-attr]
+            and tol.__class__ is float
+            and (q0 is None or _is_f64_vector(q0))
+        ):
+            eq = 1 if (equivalents is True or equivalents == 1) else 0
+            buf = _empty(sv.sizes[eq])
+            f = _SOLVE[sv.kind]
+            if f is None:
+                f = _SOLVE[sv.kind] = entry_of(sv.kind, "solve")
+            n = f(sv.blob, T_target, sv.zeros if q0 is None else q0, tol, eq, buf)
+            if n < 0:
+                raise input_error(n, robot, T_target)
+            return _packed(buf, n, sv.metas[eq])
     elif np.ndim(locked_value) > 0:
         return _swept(robot, T_target, q0, equivalents, locked, locked_value, tol)
     else:
@@ -376,13 +408,12 @@ def solve_all(  # noqa: PLR0913
 ) -> IKSolutions:
     """The kernel call behind :func:`ik_all` (inputs are checked by the kernel).
 
-    One output block per call (the result's arrays are views of it); float64 arrays go
-    straight to the compiled entry point, anything else is converted first.
+    One output block per call (the result's arrays are views of it, made on first
+    access); float64 arrays go straight to the compiled entry point, anything else is
+    converted first. :func:`ik_all` inlines the float64 case.
     """
     eq = 1 if (equivalents is True or equivalents == 1) else 0
-    cap = sv.cap_all if eq else 8
-    dof = sv.dof
-    buf = _empty(cap * (dof + 3) + 6)
+    buf = _empty(sv.sizes[eq])
     if (
         T.__class__ is _ndarray
         and q0.__class__ is _ndarray
@@ -402,8 +433,7 @@ def solve_all(  # noqa: PLR0913
         )
     if n < 0:
         raise input_error(n, robot, T)
-    buf.setflags(write=False)
-    return _packed(buf, n, cap, dof, sv.words, sv.name)
+    return _packed(buf, n, sv.metas[eq])
 
 
 # each closed-form family's compiled ``solve`` entry point (index: KIND_*), on first use

@@ -326,24 +326,23 @@ class IKSolutions:
     :func:`armature.ik.ik`'s result; ``q`` holds every solution as one array.
 
     A result of the compiled solver keeps the kernel's one output block: ``q`` and the
-    errors are views of it, the labels are decoded on first access.
+    errors are views of it, made (and the block made read-only) on first access, and the
+    labels are decoded on first access.
     """
 
-    __slots__ = ("_buf", "_config", "_cap", "_ep", "_er", "_n", "_q", "_reason", "_singular",
-                 "_raw", "_solver", "_status", "_words")  # fmt: skip
+    __slots__ = ("_buf", "_config", "_ep", "_er", "_meta", "_n", "_q", "_reason",
+                 "_singular", "_raw", "_status")  # fmt: skip
     _buf: NDArray[np.float64] | None
     _config: tuple[tuple[str, ...], ...] | None
-    _cap: int
     _ep: NDArray[np.float64] | None
     _er: NDArray[np.float64]
+    _meta: tuple[int, int, dict[float, tuple[str, ...]] | None, str]
     _n: int
-    _q: NDArray[np.float64]
+    _q: NDArray[np.float64] | None
     _reason: str | None
     _singular: bool
     _raw: int
-    _solver: str
     _status: IKStatus | None
-    _words: dict[float, tuple[str, ...]]
 
     def __init__(  # noqa: PLR0913
         self,
@@ -360,57 +359,66 @@ class IKSolutions:
         self._buf = None
         self._status = status
         self._q = q
+        self._n = int(q.shape[0])
+        self._meta = (0, int(q.shape[1]) if q.ndim == 2 else 0, None, solver)
         self._config = config
         self._ep = position_error
         self._er = rotation_error
         self._singular = singular
         self._raw = raw_count
-        self._solver = solver
         self._reason = reason
 
     @classmethod
-    def _packed(  # noqa: PLR0913
+    def _packed(
         cls,
         buf: NDArray[np.float64],
         n: int,
-        cap: int,
-        dof: int,
-        words: dict[float, tuple[str, ...]],
-        solver: str,
+        meta: tuple[int, int, dict[float, tuple[str, ...]] | None, str],
     ) -> IKSolutions:
-        """From ``cf_solve``'s output block (read-only): q (cap, dof), codes, ep, er, info (6)."""
+        """From ``cf_solve``'s output block: q (cap, dof), codes, ep, er, info (6).
+
+        ``meta`` is (cap, dof, code -> label words, solver name), one tuple per solver and
+        capacity. Nothing is sliced here: the views are made on first access.
+        """
         self = _new(cls)
         self._buf = buf
         self._n = n
-        self._cap = cap
-        self._q = buf[: n * dof].reshape(n, dof)
+        self._meta = meta
+        self._q = None
         self._config = None
         self._ep = None
-        self._words = words
-        self._solver = solver
         self._reason = None
-        self._status = None
         return self
 
     @property
     def q(self) -> NDArray[np.float64]:
-        return self._q
+        q = self._q
+        if q is None:
+            buf = self._buf
+            assert buf is not None
+            buf.setflags(write=False)  # no view of it has been handed out before
+            dof = self._meta[1]
+            q = self._q = buf[: self._n * dof].reshape(self._n, dof)
+        return q
 
     @property
     def config(self) -> tuple[tuple[str, ...], ...]:
         c = self._config
         if c is None:
-            o = self._cap * self._q.shape[1]
+            cap, dof, words, _ = self._meta
+            o = cap * dof
             buf = self._buf
-            assert buf is not None
-            c = tuple(map(self._words.__getitem__, buf[o : o + self._n].tolist()))
+            assert buf is not None and words is not None
+            c = tuple(map(words.__getitem__, buf[o : o + self._n].tolist()))
             self._config = c
         return c
 
     def _errors(self) -> None:
-        n, cap, buf = self._n, self._cap, self._buf
+        n, buf = self._n, self._buf
+        cap, dof = self._meta[0], self._meta[1]
         assert buf is not None
-        o = cap * self._q.shape[1] + cap
+        buf.setflags(write=False)
+        o = cap * dof + cap
         self._ep = buf[o : o + n]
         self._er = buf[o + cap : o + cap + n]
 
@@ -440,7 +448,7 @@ class IKSolutions:
 
     @property
     def solver(self) -> str:
-        return self._solver
+        return self._meta[3]
 
     @property
     def reason(self) -> str:
@@ -461,11 +469,11 @@ class IKSolutions:
         return r
 
     def __len__(self) -> int:
-        return int(self._q.shape[0])
+        return self._n
 
     @property
     def status(self) -> IKStatus:
-        if self._q.shape[0]:
+        if self._n:
             return _SINGULAR if self.singular else _SOLVED
         if self._buf is None:  # planar 3R and swept grids: as their solver said
             return IKStatus.NO_PROOF if self._status is None else self._status
@@ -484,7 +492,7 @@ class IKSolutions:
         if not -n <= i < n:
             raise IndexError(f"solution {i} of {n}")
         sing = self.singular
-        return _result(self._q[i], _SINGULAR if sing else _SOLVED,
+        return _result(self.q[i], _SINGULAR if sing else _SOLVED,
                        float(self.position_error[i]), float(self.rotation_error[i]), 0,
                        "closed-form", _ITEM_REASONS[sing], self.config[i], 1)  # fmt: skip
 
