@@ -121,6 +121,7 @@ class Arm:
         self._cq, self._cqd, self._cqdd = self._cand[:d], self._cand[d : 2 * d], self._cand[2 * d :]
         self._rd = np.zeros(3)  # the reading check's joint, value, bound
         self._check_reading = _gate_kernel.kernels()[1]  # compiled or loaded here
+        self._take_reading, self._log_row = _gate_kernel.cycle()
         self._ik_buf = ik_buffer(robot)  # ik_into's output, every Cartesian cycle
         self.following = np.ascontiguousarray(cmd.following_error, np.float64)
         # the last accepted command, and the measured state
@@ -151,6 +152,7 @@ class Arm:
         self._ring = np.empty((n, 2 + 4 * self.dof))
         self._rows = 0
         self.published: tuple[float, ...] = ()  # the status the loop last wrote for it
+        self.published_views: tuple[FloatArray, ...] | None = None  # its row's (the loop's)
         # collision checks (``_collide``): the scene, the clearance; built by the loop
         self.collision_scene: Scene | None = cmd.scene
         self.clearance = float(cmd.clearance)
@@ -673,9 +675,13 @@ class Arm:
 
     def _check(self, out: TrackOut) -> Verdict | None:
         """The gate's verdict on ``out`` (copied into the candidate arrays)."""
-        self._cq[:] = out.q
-        self._cqd[:] = out.qd
-        self._cqdd[:] = out.qdd
+        block = out.block
+        if block is not None:  # the tracker's own (q, qd, qdd) array: one copy
+            self._cand[:] = block
+        else:
+            self._cq[:] = out.q
+            self._cqd[:] = out.qd
+            self._cqdd[:] = out.qdd
         return self.gate.check(self._cq, self._cqd, self._cqdd, self.q, self.qd, self.qdd)
 
     def _brake_step(self, t: float) -> TrackOut:
@@ -895,8 +901,18 @@ class Arm:
             self._q_prev_meas[:] = q
             return
         rd = self._rd
-        code = self._check_reading(
-            q, port.qd, self._q_prev_meas, self.q, self.gate.v, self.period, self.following, rd
+        # checked, and taken (into _q_prev_meas, q_meas, qd_meas) where it passes
+        code = self._take_reading(
+            q,
+            port.qd,
+            self._q_prev_meas,
+            self.q,
+            self.gate.v,
+            self.period,
+            self.following,
+            rd,
+            self.q_meas,
+            self.qd_meas,
         )
         if code:
             name = self.robot.joint_names[int(rd[0])]
@@ -912,10 +928,6 @@ class Arm:
                     f"following error of joint '{name}' is {rd[1]:.4g}, above its bound {rd[2]:.4g}"
                 )
             self._driver_fault(DriverError(what, robot=self.name))
-            return
-        self._q_prev_meas[:] = q
-        self.q_meas[:] = q
-        self.qd_meas[:] = port.qd
 
     def _driver_fault(self, err: DriverError) -> None:
         if self.latched is None:
@@ -952,12 +964,11 @@ class Arm:
     # ---------------------------------------------------------------- log
     def _log(self, t: float) -> None:
         ring = self._ring
-        r = ring[self._rows % ring.shape[0]]
-        d = self.dof
-        r[0] = t + self.period  # the command is the state at the end of this cycle
-        r[1 : 1 + 3 * d] = self._cmd
-        r[1 + 3 * d : 1 + 4 * d] = self.q_meas
-        r[1 + 4 * d] = float(self.state)
+        # [t, q, qd, qdd, q_measured, state]: the command is the state at the end of this cycle
+        self._log_row(
+            ring, self._rows % ring.shape[0], t + self.period, self._cmd, self.q_meas,
+            float(self.state),
+        )  # fmt: skip
         self._rows += 1
 
     def log_rows(self) -> FloatArray:
@@ -1009,6 +1020,7 @@ def warm_kernels(robot: Any, q: FloatArray) -> None:
     from armature.control import _gate_kernel, _rates_kernel
 
     _gate_kernel.kernels()
+    _gate_kernel.cycle()
     _rates_kernel.kernels()
     _rates_kernel.fused()
     _rates_kernel.cart()

@@ -22,11 +22,11 @@ from armature import _jit_cache
 
 _jit_cache.refresh()  # before the kernels below load from numba's cache
 
-from numba import float64, int64, types  # noqa: E402
+from numba import float64, int64, types, void  # noqa: E402
 
 from armature.kinematics._kernels._sig import lazy  # noqa: E402
 
-__all__ = ["check_command", "check_reading"]
+__all__ = ["check_command", "check_reading", "log_row", "take_reading"]
 
 _A = types.Array(float64, 1, "C")
 # compiled (or loaded from numba's cache) on first use, not at import: ``warm_kernels``
@@ -115,6 +115,36 @@ def check_reading(q, qd, prev, cmd, vel, period, following, out):
     return 0
 
 
+@lazy(int64(_A, _A, _A, _A, _A, float64, _A, _A, _A, _A), **_opts)
+def take_reading(q, qd, prev, cmd, vel, period, following, out, q_meas, qd_meas):
+    """:func:`check_reading`, and where it passes (0) the reading taken.
+
+    ``prev`` and ``q_meas`` set to ``q``, ``qd_meas`` to ``qd``: the arm's three copies,
+    in the same call.
+    """
+    code = check_reading(q, qd, prev, cmd, vel, period, following, out)
+    if code == 0:
+        for i in range(q.shape[0]):
+            prev[i] = q[i]
+            q_meas[i] = q[i]
+            qd_meas[i] = qd[i]
+    return code
+
+
+@lazy(void(types.Array(float64, 2, "C"), int64, float64, _A, _A, float64), **_opts)
+def log_row(ring, i, t, cmd, q_meas, state):
+    """Row ``i`` of an arm's log ring: ``[t, q, qd, qdd (cmd), q_measured, state]``."""
+    r = ring[i]
+    r[0] = t
+    n = cmd.shape[0]
+    for k in range(n):
+        r[1 + k] = cmd[k]
+    m = q_meas.shape[0]
+    for k in range(m):
+        r[1 + n + k] = q_meas[k]
+    r[1 + n + m] = state
+
+
 def kernels() -> tuple:
     """``(check_command, check_reading)``: their compiled entry points, ready.
 
@@ -125,3 +155,10 @@ def kernels() -> tuple:
     from armature.kinematics._kernels._sig import entry
 
     return entry(check_command), entry(check_reading)
+
+
+def cycle() -> tuple:
+    """``(take_reading, log_row)``: the arm's per-cycle reading and log kernels, ready."""
+    from armature.kinematics._kernels._sig import entry
+
+    return entry(take_reading), entry(log_row)

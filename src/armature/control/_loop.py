@@ -80,7 +80,7 @@ class Loop:
         self.by_rid: dict[int, Arm] = {}
         self.cycle = 0
         self.t = 0.0
-        self.waits: list[tuple[int, list[int], int]] = []  # (request, arm ids, deadline cycle)
+        self.waits: list[tuple[int, list[Arm], int]] = []  # (request, arms, deadline cycle)
         self.sleeps: list[tuple[int, int]] = []  # (request, cycle)
         self.running = True
         self.closing = False
@@ -371,7 +371,7 @@ class Loop:
             if cmd.timeout is None
             else self.cycle + max(0, int(round(cmd.timeout / self.period)))
         )
-        self.waits.append((req, list(cmd.rids), deadline))
+        self.waits.append((req, [self.by_rid[rid] for rid in cmd.rids], deadline))
         self._check_waits()
         return _PENDING
 
@@ -437,7 +437,7 @@ class Loop:
     def _start_sync_groups(self, t: float) -> None:
         heads: dict[int, list[Arm]] = {}
         for arm in self.arms:
-            if arm.can_start() and arm.queue[0].sync is not None:
+            if arm.queue and arm.can_start() and arm.queue[0].sync is not None:
                 heads.setdefault(arm.queue[0].sync[0], []).append(arm)  # type: ignore[index]
         for _gid, arms in heads.items():
             n = arms[0].queue[0].sync[1]  # type: ignore[index]
@@ -478,7 +478,17 @@ class Loop:
         st[0, S.HDR_TIME] = self.t
         st[0, S.HDR_ALIVE] = time.monotonic()
         for arm in self.arms:
-            row = st[1 + arm.rid]
+            views = arm.published_views
+            if views is None:  # the arm's row and its q, qd, q_cmd columns, made once
+                row = st[1 + arm.rid]
+                d = arm.dof
+                views = arm.published_views = (
+                    row,
+                    row[S.ARM_Q : S.ARM_Q + d],
+                    row[S.ARM_QD : S.ARM_QD + d],
+                    row[S.ARM_QCMD : S.ARM_QCMD + d],
+                )
+            row, q_view, qd_view, qcmd_view = views
             d = arm.dof
             state = arm.state
             # ARM_BUSY, ARM_ERROR, ARM_ESTOP, ARM_DOF, ARM_STATE, ARM_LATCHED: written when
@@ -494,23 +504,22 @@ class Loop:
             if status != arm.published:
                 row[: S.ARM_Q] = status
                 arm.published = status
-            row[S.ARM_Q : S.ARM_Q + d] = arm.q_meas
-            row[S.ARM_QD : S.ARM_QD + d] = arm.qd_meas
-            row[S.ARM_QCMD : S.ARM_QCMD + d] = arm.q
+            q_view[:] = arm.q_meas
+            qd_view[:] = arm.qd_meas
+            qcmd_view[:] = arm.q
         st[0, S.HDR_SEQ] += 1.0
 
     def _check_waits(self) -> None:
         if self.waits:
             keep = []
-            for req, rids, deadline in self.waits:
-                arms = [self.by_rid[i] for i in rids]
-                failed = [
-                    a
-                    for a in arms
-                    if (a.error is not None or a.latched is not None) and a.brake is None
-                ]
-                if failed:
-                    a = failed[0]
+            for req, arms, deadline in self.waits:
+                failed = None
+                for a in arms:
+                    if (a.error is not None or a.latched is not None) and a.brake is None:
+                        failed = a
+                        break
+                if failed is not None:
+                    a = failed
                     err = a.error if a.error is not None else a.latched
                     a.error = None
                     self.reply(req, False, err)
@@ -526,7 +535,7 @@ class Loop:
                         ),
                     )
                 else:
-                    keep.append((req, rids, deadline))
+                    keep.append((req, arms, deadline))
             self.waits = keep
         if self.sleeps:
             keep2 = []

@@ -62,6 +62,9 @@ class TrackOut:
     qd: list[float]
     qdd: list[float]
     finished: bool
+    # the same q, qd, qdd as one float64 array (3·dof,) where the tracker computed them
+    # in one (the gate copies it whole); it is the tracker's buffer, rewritten next cycle
+    block: FloatArray | None = None
 
 
 def moves(seg: Segment) -> bool:
@@ -444,7 +447,13 @@ class CartTracker(_Follower):
         n = arm.dof
         self._s = np.empty(18)  # x, xd, xdd
         self._qa = np.empty(n)  # the last accepted q: the IK seed
-        self._qn, self._qd, self._qdd, self._q2 = (np.empty(n) for _ in range(4))
+        self._block = np.empty(3 * n)  # the command: q, qd, qdd
+        self._qn, self._qd, self._qdd = (
+            self._block[:n],
+            self._block[n : 2 * n],
+            self._block[2 * n :],
+        )
+        self._q2 = np.empty(n)
         self._v, self._a = np.empty(6), np.empty(6)
         self._J, self._J2 = np.empty((6, n)), np.empty((6, n))
         self._what = f"to position {seg.position.name!r}" if seg.position is not None else ""
@@ -521,8 +530,11 @@ class CartTracker(_Follower):
         s[:] = x + xd + xdd
         T = self.T
         pose_of(self.R0, s, T)
-        qa = self._qa
-        qa[:] = q
+        if q is arm._cur[0]:  # the last accepted command's list: arm.q holds its values
+            qa = arm.q
+        else:
+            qa = self._qa
+            qa[:] = q
         qn = self._qn
         buf = arm._ik_buf
         if ik_into(robot, T, qa, buf):
@@ -537,7 +549,7 @@ class CartTracker(_Follower):
             rates_second(J, _jacobian_into(robot, self._q2, J2), qd, h, a, qdd)
         else:
             rates_second(J, J, qd, 0.0, a, qdd)
-        return TrackOut(qn.tolist(), qd.tolist(), qdd.tolist(), done)
+        return TrackOut(qn.tolist(), qd.tolist(), qdd.tolist(), done, self._block)
 
     def accept(self, o: TrackOut) -> None:
         # the Cartesian state moves on only once its joint command passed the gate
