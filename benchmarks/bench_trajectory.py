@@ -6,8 +6,9 @@ Cases:
   (q, qd, qdd at every tick). ruckig directly: ``Ruckig.calculate`` + ``Trajectory.at_time``
   per tick (its Python API has no vectorised sampler), and ``calculate`` alone, with its
   ``Ruckig``, ``InputParameter`` and ``Trajectory`` built per plan and built once and
-  reused (its fastest documented use). armature: ``plan_joint(profile="jerk")`` — which
-  includes resolving the robot's limits, checking the boundary states, merging the joints'
+  reused (its fastest documented use). armature: ``plan_joint(profile="jerk")``, and beside
+  ruckig's reused objects a ``JointPlanner`` (limits resolved once) — each plan
+  includes checking the boundary states, merging the joints'
   pieces and the exact check of every piece against every limit and of the goal state —
   + ``at_rate(1000)``.
 * **20-waypoint path** — TOPP-RA time-optimal parameterisation of a spline through 20
@@ -52,7 +53,7 @@ import toppra.algorithm as algo
 import toppra.constraint as constraint
 
 import armature as am
-from armature.trajectory import plan_joint, plan_path
+from armature.trajectory import JointPlanner, plan_joint, plan_path
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 from _env import environment, markdown_env  # noqa: E402
@@ -98,6 +99,14 @@ def ruckig_plan_and_sample():
 
 def armature_jerk_plan_only():
     return plan_joint(PANDA, Q0, Q1, "jerk", j_max=J)
+
+
+# armature's counterpart of ruckig's reused objects: a planner with its limits resolved once
+_PLANNER = JointPlanner(PANDA, "jerk", j_max=J)
+
+
+def armature_jerk_planner():
+    return _PLANNER.plan(Q0, Q1)
 
 
 def armature_jerk():
@@ -262,8 +271,8 @@ def main() -> None:
          ruckig_plan_and_sample, armature_jerk, _check_jerk),
         ("jerk 7-DOF plan only", "ruckig calculate (new objects per plan)",
          ruckig_plan_only, armature_jerk_plan_only, None),
-        ("jerk 7-DOF plan only", "ruckig calculate (objects reused)", ruckig_plan_reused,
-         armature_jerk_plan_only, None),
+        ("jerk 7-DOF plan only (reused: ruckig's objects, armature's JointPlanner)",
+         "ruckig calculate (objects reused)", ruckig_plan_reused, armature_jerk_planner, None),
         ("20-waypoint path, TOPP-RA + 1 kHz", "toppra (compute_trajectory + eval)",
          toppra_direct, armature_path, _check_toppra),
         ("20-waypoint path, TOPP-RA plan only", "toppra compute_trajectory", _toppra_traj,

@@ -5,6 +5,7 @@ vectorised) that has been checked against the robot's position, velocity, accele
 (where given) jerk limits, its mimic joints' limits and its URDF soft limits::
 
     traj = plan_joint(robot, q_start, q_goal, profile="jerk")
+    planner = JointPlanner(robot, "jerk")  # limits resolved once, then planner.plan(q0, q1)
     path = CartesianPath.line(T_start, T_goal)    # or .arc(...), .waypoints([...], blend=)
     traj = plan_cartesian_path(robot, path, q_start, limits=CartesianLimits(v_max=0.2))
     q, qd, qdd = traj.sample(t)            # t scalar or array
@@ -22,6 +23,7 @@ from armature.trajectory._cartesian_path import CartesianPath
 from armature.trajectory._export import to_csv, to_dict, to_joint_trajectory_msg, to_json
 from armature.trajectory._joint import PROFILES, plan_joint
 from armature.trajectory._limits import check_trajectory, resolve_limits
+from armature.trajectory._planner import JointPlanner
 from armature.trajectory._plot import plot, plot_path_3d
 from armature.trajectory._profiles import (
     cubic_coefficients,
@@ -39,6 +41,7 @@ __all__ = [
     "PROFILES",
     "CartesianLimits",
     "CartesianPath",
+    "JointPlanner",
     "Limits",
     "Trajectory",
     "check_trajectory",
