@@ -196,3 +196,50 @@ def test_cartesian_cycle_falls_back_to_ik_where_the_closed_form_does_not_answer(
     assert arm.error is None
     assert calls[0] > 50
     assert math.isfinite(arm.q.sum())
+
+
+def test_joint_line_cycle_equals_the_reference_lists(monkeypatch):
+    # the joint line's command (line_point into a block) against the lists it replaced
+    fast = _tracking.JointTracker.step
+    calls = [0]
+
+    def step(self, t, x, xd, xdd):  # type: ignore[no-untyped-def]
+        out = fast(self, t, x, xd, xdd)
+        if self.line is not None and not out.finished:
+            _, _, o, q0, d, _ = self.line
+            sp, sv, sa = o.new_position[0], o.new_velocity[0], o.new_acceleration[0]
+            assert out.q == [a + b * sp for a, b in zip(q0, d, strict=True)]
+            assert out.qd == [b * sv for b in d]
+            assert out.qdd == [b * sa for b in d]
+            np.testing.assert_array_equal(out.block, np.array(out.q + out.qd + out.qdd))
+            calls[0] += 1
+        return out
+
+    monkeypatch.setattr(_tracking.JointTracker, "step", step)
+    loop = in_process_loop(am.models.puma560())
+    arm = loop.arms[0]
+    for k in range(4):
+        arm.push(Segment("movej", q=PARK + (0.3 if k % 2 == 0 else -0.2), speed=0.7), False)
+    run_until_done(loop)
+    assert arm.error is None
+    assert calls[0] > 500
+
+
+def test_cartesian_block_is_its_lists(monkeypatch):
+    fast = _tracking.CartTracker._solve
+    calls = [0]
+
+    def solve(self, q, x, xd, xdd, done):  # type: ignore[no-untyped-def]
+        out = fast(self, q, x, xd, xdd, done)
+        np.testing.assert_array_equal(out.block, np.array(out.q + out.qd + out.qdd))
+        calls[0] += 1
+        return out
+
+    monkeypatch.setattr(_tracking.CartTracker, "_solve", solve)
+    loop = in_process_loop(am.models.puma560())
+    arm = loop.arms[0]
+    G = Transform.const("G", transl(0.0, 0.05, 0.0) @ arm.world_pose(arm.q))
+    arm.push(Segment("move", mode="cartesian",
+                     position=Position("g", lhs=[_t6("p0.T6", 0)], rhs=[G])), False)  # fmt: skip
+    run_until_done(loop)
+    assert calls[0] > 50

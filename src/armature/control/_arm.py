@@ -874,7 +874,7 @@ class Arm:
     def post(self) -> None:
         """Step 3b: hand the accepted command to the driver."""
         if not self.port.pending:
-            self.port.post(self.q, self.qd, self.qdd, self.period)
+            self.port.post(self.q, self.qd, self.qdd, self.period, self._cmd)
 
     def measure(self) -> None:
         """Step 4: what the driver answered (after :meth:`DriverPort.collect`)."""

@@ -54,9 +54,11 @@ class DriverPort:
         self.hung = False
         self.pending = False
         self.pending_since = 0.0
-        self._cq = np.zeros(dof)
-        self._cqd = np.zeros(dof)
-        self._cqdd = np.zeros(dof)
+        # the posted command (q, qd, qdd): views of one block, copied in one
+        self._cblock = np.zeros(3 * dof)
+        self._cq = self._cblock[:dof]
+        self._cqd = self._cblock[dof : 2 * dof]
+        self._cqdd = self._cblock[2 * dof :]
         self._dt = 0.0
         self._job: Callable[[], None] | None = None
         self._ready = threading.Event()
@@ -129,13 +131,26 @@ class DriverPort:
         return self.error
 
     # ---------------------------------------------------------------- the cycle
-    def post(self, q: FloatArray, qd: FloatArray, qdd: FloatArray, dt: float) -> None:
-        """Send this cycle's command: write, advance, read (inline: done on return)."""
+    def post(
+        self,
+        q: FloatArray,
+        qd: FloatArray,
+        qdd: FloatArray,
+        dt: float,
+        block: FloatArray | None = None,
+    ) -> None:
+        """Send this cycle's command: write, advance, read (inline: done on return).
+
+        ``block``: the same ``q, qd, qdd`` as one array (3·dof,), copied in one.
+        """
         if self.hung:
             return
-        self._cq[:] = q
-        self._cqd[:] = qd
-        self._cqdd[:] = qdd
+        if block is not None and block.shape == self._cblock.shape:
+            self._cblock[:] = block
+        else:
+            self._cq[:] = q
+            self._cqd[:] = qd
+            self._cqdd[:] = qdd
         self._dt = dt
         self.error = None
         if not self.threaded:
@@ -174,8 +189,11 @@ class DriverPort:
     def _copy(self, st: Any) -> None:
         self.q[:] = st.q
         self.qd[:] = st.qd
-        self.tau = _refill(self.tau, st.tau)
-        self.wrench = _refill(self.wrench, st.wrench)
+        tau, wrench = st.tau, st.wrench
+        if tau is not None or self.tau is not None:
+            self.tau = _refill(self.tau, tau)
+        if wrench is not None or self.wrench is not None:
+            self.wrench = _refill(self.wrench, wrench)
         self.time = float(st.time)
 
     def stop_worker(self) -> None:

@@ -73,6 +73,7 @@ class Loop:
         self.period = 1.0 / rate
         self.clock = clock
         self.state = state
+        self._header = state[0]  # a view: the header's writes each cycle
         self.vars = vars_
         self.replies = replies
         self.life = life
@@ -473,10 +474,11 @@ class Loop:
 
     def _publish(self) -> None:
         st = self.state
-        st[0, S.HDR_SEQ] += 1.0
-        st[0, S.HDR_CYCLE] = self.cycle
-        st[0, S.HDR_TIME] = self.t
-        st[0, S.HDR_ALIVE] = time.monotonic()
+        hdr = self._header
+        hdr[S.HDR_SEQ] += 1.0  # odd while writing
+        hdr[S.HDR_CYCLE] = self.cycle
+        hdr[S.HDR_TIME] = self.t
+        hdr[S.HDR_ALIVE] = time.monotonic()
         for arm in self.arms:
             views = arm.published_views
             if views is None:  # the arm's row and its q, qd, q_cmd columns, made once
@@ -507,7 +509,7 @@ class Loop:
             q_view[:] = arm.q_meas
             qd_view[:] = arm.qd_meas
             qcmd_view[:] = arm.q
-        st[0, S.HDR_SEQ] += 1.0
+        hdr[S.HDR_SEQ] += 1.0
 
     def _check_waits(self) -> None:
         if self.waits:

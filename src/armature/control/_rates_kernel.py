@@ -22,6 +22,7 @@ from armature.kinematics._kernels._sig import lazy  # noqa: E402
 
 __all__ = [
     "jdot_correct",
+    "line_point",
     "pose_of",
     "rates_first",
     "rates_head",
@@ -227,6 +228,16 @@ def rates_head(R0, s, J, v, a, qd, q, q2):
     return 0.0
 
 
+@lazy(void(_A1, _A1, float64, float64, float64, _A1), **_opts)
+def line_point(q0, d, sp, sv, sa, block):
+    """``block = [q0 + d·s, d·ṡ, d·s̈]``: a joint line's command at path state (s, ṡ, s̈)."""
+    n = q0.shape[0]
+    for i in range(n):
+        block[i] = q0[i] + d[i] * sp
+        block[n + i] = d[i] * sv
+        block[2 * n + i] = d[i] * sa
+
+
 def kernels() -> tuple:
     """``(twist, jdot_correct, solve_min_norm)``: their compiled entry points, ready.
 
@@ -246,7 +257,16 @@ def fused() -> tuple:
 
 
 def cart() -> tuple:
-    """``(pose_of, unwrap_shift, rates_head, rates_second)``: a Cartesian cycle's kernels."""
+    """``(pose_of, unwrap_shift, rates_head, rates_second, line_point)``: the cycle's kernels.
+
+    The first four a Cartesian cycle's, the last a joint line's.
+    """
     from armature.kinematics._kernels._sig import entry
 
-    return entry(pose_of), entry(unwrap_shift), entry(rates_head), entry(rates_second)
+    return (
+        entry(pose_of),
+        entry(unwrap_shift),
+        entry(rates_head),
+        entry(rates_second),
+        entry(line_point),
+    )

@@ -201,8 +201,14 @@ class JointTracker(_Follower):
             arm.slow_for_tool_speed(self)
         self.line = None if self.moving else _line_input(self, start, q_goal)
         self.line_vfull = 0.0
+        self._what = f"to {seg.label or 'the goal'}"
         if self.line is not None:
             d = self.line[4]
+            # the line's command, computed into one block (the gate copies it whole)
+            self._line_q0 = np.array(self.line[3], np.float64)
+            self._line_d = np.array(d, np.float64)
+            self._block = np.empty(3 * n)
+            self._views = (self._block[:n], self._block[n : 2 * n], self._block[2 * n :])
             self.line_vfull = min(
                 (v / abs(x) for v, x in zip(self.vfull, d, strict=True) if x != 0.0),
                 default=math.inf,
@@ -257,19 +263,17 @@ class JointTracker(_Follower):
             self._pending_goal = g.tolist()
             q, qd, qdd, done, _ = self.follow(self._pending_goal, x, xd, xdd)
             return TrackOut(q, qd, qdd, done)
-        what = f"to {self.seg.label or 'the goal'}"
+        what = self._what
         if self.line is not None:
             otg, inp, out, q0, d, goal = self.line
             done = _update(otg, inp, out, what)
             if done:  # exactly the goal, at rest
                 return TrackOut(list(goal), list(self.zeros), list(self.zeros), True)
-            sp, sv, sa = out.new_position[0], out.new_velocity[0], out.new_acceleration[0]
-            return TrackOut(
-                [a + b * sp for a, b in zip(q0, d, strict=True)],
-                [b * sv for b in d],
-                [b * sa for b in d],
-                False,
-            )
+            # [q0 + d·s, d·ṡ, d·s̈], element by element as the lists were
+            (sp,), (sv,), (sa,) = out.new_position, out.new_velocity, out.new_acceleration
+            (_CART or _cart())[4](self._line_q0, self._line_d, sp, sv, sa, self._block)
+            vq, vqd, vqdd = self._views
+            return TrackOut(vq.tolist(), vqd.tolist(), vqdd.tolist(), False, self._block)
         done = _update(self.otg, self.inp, self.out, what)
         out = self.out
         if done:  # exactly the goal, at rest (Ruckig ends within its 1e-8 precision of it)
@@ -525,7 +529,7 @@ class CartTracker(_Follower):
         """
         arm = self.arm
         robot = arm.robot
-        pose_of, unwrap_shift, rates_head, rates_second = _CART or _cart()
+        pose_of, unwrap_shift, rates_head, rates_second, _ = _CART or _cart()
         s = self._s
         s[:] = x + xd + xdd
         T = self.T
@@ -604,10 +608,10 @@ def joint_rates(
 
 _RATES: tuple[Any, Any, Any] | None = None  # the rate kernels' entry points, once ready
 _FUSED: tuple[Any, Any] | None = None
-_CART: tuple[Any, Any, Any, Any] | None = None
+_CART: tuple[Any, Any, Any, Any, Any] | None = None
 
 
-def _cart() -> tuple[Any, Any, Any, Any]:
+def _cart() -> tuple[Any, Any, Any, Any, Any]:
     """``CartTracker._solve``'s kernels (compiled or loaded now: warm_kernels' first call)."""
     global _CART
     _CART = _rates_kernel.cart()
