@@ -232,3 +232,32 @@ def test_the_same_seed_gives_the_same_certified_path(scenes) -> None:
             np.testing.assert_array_equal(a.q, b.q)
             return
     pytest.fail("no blocked straight line among the samples")
+
+
+@pytest.mark.parametrize("margin", [0.0, 0.02])
+def test_long_certified_edges_agree_with_a_dense_check(scenes, margin) -> None:
+    """Edges across the whole space, where each pair's bound is carried over many queries.
+
+    A query skips a pair whose bound from an earlier query, less the motion since, still
+    allows its step: were the carried bound wrong (not lessened by the motion), a free
+    answer here would hide a contact the dense check (1e-3 of the edge) sees.
+    """
+    scene = scenes["panda"]
+    Q = _free(scene, 160, seed=21)
+    n_free = n_hit = 0
+    for k in range(0, len(Q) - 1, 2):
+        qa, qb = Q[k], Q[k + 1]
+        got = scene.check_path(np.vstack([qa, qb]), resolution=0.005, margin=margin,
+                               continuous=True)  # fmt: skip
+        dense = qa + np.linspace(0.0, 1.0, 1001)[:, None] * (qb - qa)
+        hits = scene.in_collision(dense, margin)
+        if got is None:
+            n_free += 1
+            assert not hits.any(), (k, int(np.argmax(hits)))
+        else:
+            n_hit += 1
+            assert scene.in_collision(got.q, margin)
+            s_hit = float(np.abs(got.q - qa).max() / np.abs(qb - qa).max())
+            first = int(np.argmax(hits)) if hits.any() else len(dense)
+            assert s_hit <= first / 1000 + 1e-9, (k, s_hit, first)
+    assert n_free > 2 and n_hit > 2

@@ -235,3 +235,21 @@ def test_covers_change_no_answer(which: str, margin: float, request: Any) -> Non
     # and the exact distance says the same (distance <= margin iff in contact within it)
     for q, s in zip(Q[::25], got["covers"][::25], strict=True):
         assert (scene.distance(q) <= margin) == (s == K.HIT)
+
+
+@pytest.mark.parametrize("which", ["panda", "ur5"])
+@pytest.mark.parametrize("margin", [0.0, 0.01])
+def test_every_cull_agrees_with_the_exact_distance(which: str, margin: float, request: Any) -> None:
+    # the check's culls (bounding spheres, the gap along a box's axes for boxes, capsules,
+    # cylinders and hulls' capsules, the covers) against the exact distance, which uses
+    # none of them, at every configuration: random ones and ones within 1e-4 rad of a
+    # contact (the Panda's finger boxes against the table among them)
+    scene = request.getfixturevalue(which)
+    r = scene.robot
+    rng = np.random.default_rng(11)
+    n = 60 if which == "panda" else 15
+    Q = np.vstack([rng.uniform(r.lower, r.upper, (2 * n, r.dof)), _near_contact(scene, n, 12)])
+    hit = scene.in_collision(Q, margin)
+    exact = np.array([scene.distance(q) <= margin for q in Q])
+    bad = np.flatnonzero(hit != exact)
+    assert len(bad) == 0, f"{which}: check and distance differ at {Q[bad[:3]]}"

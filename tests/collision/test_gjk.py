@@ -151,3 +151,42 @@ def test_the_early_exit_check_decides_as_the_distance(sa: Any, sb: Any, margin: 
     quick = distance(a, b, margin, want=False)
     if abs(d - margin) > TOUCH:
         assert (quick <= margin) == (d <= margin), (d, quick, margin)
+
+
+def _box_gap(a: Shape, b: Shape) -> float:
+    from armature.collision._kernels._scene import box_gap
+
+    Id = np.array([[a.kind, 0, 0], [b.kind, 0, 0]])
+    Fd = np.array([[a.radius, *a.params], [b.radius, *b.params]])
+    Td = np.ascontiguousarray([a.T[:3], b.T[:3]])
+    return float(box_gap(Id, Fd, Td, 0, 1))
+
+
+primitive = posed().filter(lambda s: s[0] != "hull")
+
+
+@settings(max_examples=400, deadline=None, derandomize=True)
+@given(primitive, posed().filter(lambda s: s[0] == "box"))
+def test_the_box_axis_gap_never_exceeds_the_distance(sa: Any, sb: Any) -> None:
+    # the checks' cull (a pair apart along a box's axes is apart): a lower bound, and for
+    # shapes well apart along an axis of the box nearly the distance
+    a, b = ours(sa), ours(sb)
+    g = _box_gap(a, b)
+    d = distance(a, b)
+    assert g <= max(d, 0.0) + NUMERIC, (g, d)
+    assert g > -np.inf
+
+
+def test_the_box_axis_gap_is_tight_along_an_axis() -> None:
+    # a box 0.1 m above another along its z: the gap is the distance, for every kind above
+    Tb = np.eye(4)
+    Tb[:3, :3] = _rot(np.array([0.9, 0.1, -0.3, 0.2]))
+    up = Tb[:3, 2]
+    # each kind's half extent along its z (ours() of dimensions 0.2)
+    for kind, ext in (("sphere", 0.2), ("capsule", 0.4), ("box", 0.1), ("cylinder", 0.2)):
+        T = np.eye(4)
+        T[:3, :3] = Tb[:3, :3]
+        T[:3, 3] = up * (0.05 + 0.1 + ext)
+        a = ours((kind, (0.2, 0.2, 0.2), T))
+        b = box((0.2, 0.2, 0.1), Tb)
+        assert abs(_box_gap(a, b) - distance(a, b)) <= NUMERIC, kind

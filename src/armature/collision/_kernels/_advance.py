@@ -25,9 +25,9 @@ import math
 import numpy as np
 from numba import njit
 
-from armature.collision._kernels._gjk import BOX, HULL, SEGMENT, gjk
+from armature.collision._kernels._gjk import HULL, gjk
 from armature.collision._kernels._mesh import gap, mesh_distance, mesh_within
-from armature.collision._kernels._scene import HIT, _pose_cover, check, pose_robot
+from armature.collision._kernels._scene import HIT, _pose_cover, box_gap, check, pose_robot
 
 __all__ = ["STEP_TOL", "advance", "pair_rates", "path_hit"]
 
@@ -84,62 +84,61 @@ def _mesh_near(m, x, margin, sh_i, sh_f, W_sh, c_sh, sh_b, verts, tri_i, tri_f, 
     return d <= margin
 
 
-@njit(**_INLINE)
-def _box_gap(Ik, F, T, a, b):
-    # shape a a point or segment (swept), shape b a box: a lower bound of their distance,
-    # the largest gap along one of the box's axes (-inf when the kinds are other)
-    if Ik[b, 0] != BOX or Ik[a, 0] > SEGMENT:
-        return -np.inf
-    h = F[a, 1]
-    best = -np.inf
-    for k in range(3):
-        # the segment's centre and half extent along box axis k
-        c = 0.0
-        e = 0.0
-        for m in range(3):
-            c += (T[a, m, 3] - T[b, m, 3]) * T[b, m, k]
-            e += T[a, m, 2] * T[b, m, k]
-        g = abs(c) - abs(e) * h - F[a, 0] - F[b, 0] - F[b, 1 + k]
-        if g > best:
-            best = g
-    return best
-
-
 @njit(**_OPTS)
-def _query(S, A, B, step, s_fine, margin, t, W, lam, w6):
+def _query(S, A, B, step, s_fine, margin, t, W, lam, w6, s, mem, lead):
     """The step (in s) certified from the posed configuration, and whether a pair is near.
 
-    Each pair's lower bound of distance is refined only until it allows the step asked
-    (``step``, shrinking as pairs limit it); ``near``: some pair's clearance beyond
-    ``margin`` is at most ``STEP_TOL`` (its allowed step then that much motion).
+    Also returns the pair that limited the step. Each pair's lower bound of distance is
+    refined only until it allows the step asked (``step``, shrinking as pairs limit it);
+    ``near``: some pair's clearance beyond ``margin`` is at most ``STEP_TOL`` (its allowed
+    step then that much motion).
+
+    ``mem`` (4, P) carries each pair's bound along the edge: a lower bound ``mem[0]`` found
+    at ``s = mem[1]``, where the pair's motion rates were ``mem[2]``, ``mem[3]`` (its A, B),
+    is still a lower bound at ``s`` less the motion since (at most ``A h + B h^2 / 2``,
+    ``h = s - mem[1]``): where that already allows the step, the pair costs no
+    refinement. Pairs are taken from ``lead`` on (the pair that limited the last query's
+    step first: the step shrinks early, so the other pairs need less refinement).
     """
     (_, _, _, _, _, _, _, _, ob_i, ob_b, sh_i, sh_f, _, sh_b, sh_x, px_i, px_f, _, verts, pairs,
      _, _, W_ob, W_sh, W_px, c_sh, c_ob, tri_i, tri_f, tri_b, grp, grp_b, sh_m, cv, sh_c, cv_w,
      cv_t, _, _, _, _) = S  # fmt: skip
     near = False
-    for p in range(pairs.shape[0]):
+    n_pairs = pairs.shape[0]
+    limiting = lead
+    for k in range(n_pairs):
+        p = lead + k
+        if p >= n_pairs:
+            p -= n_pairs
         # pair p moves at most A h + B h^2 / 2 over a step h
         a = A[p]
         b = 0.5 * B[p]
         need = margin + (a + b * step) * step + STEP_TOL  # the clearance certifying the step
-        # below this the mesh's triangles are worth their cost: the cheaper bounds would
-        # step less than the sampled check does
-        h = min(s_fine, step)
-        fine = margin + (a + b * h) * h + STEP_TOL
-        oa = pairs[p, 0]
-        ob = pairs[p, 1]
-        dx = c_ob[oa, 0] - c_ob[ob, 0]
-        dy = c_ob[oa, 1] - c_ob[ob, 1]
-        dz = c_ob[oa, 2] - c_ob[ob, 2]
-        best = math.sqrt(dx * dx + dy * dy + dz * dz) - ob_b[oa, 3] - ob_b[ob, 3]
+        h0 = s - mem[1, p]
+        best = mem[0, p] - (mem[2, p] + 0.5 * mem[3, p] * h0) * h0
         if best < need:
-            best = np.inf
-            for sa in range(ob_i[oa, 1], ob_i[oa, 1] + ob_i[oa, 2]):
-                for sb in range(ob_i[ob, 1], ob_i[ob, 1] + ob_i[ob, 2]):
-                    lim = need if need < best else best
-                    d = _shape_bound(S, sa, oa, sb, ob, lim, fine, t, W, lam, w6)
-                    if d < best:
-                        best = d
+            # below this the mesh's triangles are worth their cost: the cheaper bounds
+            # would step less than the sampled check does
+            h = min(s_fine, step)
+            fine = margin + (a + b * h) * h + STEP_TOL
+            oa = pairs[p, 0]
+            ob = pairs[p, 1]
+            dx = c_ob[oa, 0] - c_ob[ob, 0]
+            dy = c_ob[oa, 1] - c_ob[ob, 1]
+            dz = c_ob[oa, 2] - c_ob[ob, 2]
+            best = math.sqrt(dx * dx + dy * dy + dz * dz) - ob_b[oa, 3] - ob_b[ob, 3]
+            if best < need:
+                best = np.inf
+                for sa in range(ob_i[oa, 1], ob_i[oa, 1] + ob_i[oa, 2]):
+                    for sb in range(ob_i[ob, 1], ob_i[ob, 1] + ob_i[ob, 2]):
+                        lim = need if need < best else best
+                        d = _shape_bound(S, sa, oa, sb, ob, lim, fine, t, W, lam, w6)
+                        if d < best:
+                            best = d
+            mem[0, p] = best
+            mem[1, p] = s
+            mem[2, p] = A[p]
+            mem[3, p] = B[p]
         c = best - margin
         if c <= STEP_TOL:
             near = True
@@ -147,7 +146,8 @@ def _query(S, A, B, step, s_fine, margin, t, W, lam, w6):
         if (a + b * step) * step > c:
             # the root of a h + b h^2 = c (a, b >= 0, not both 0)
             step = 2.0 * c / (a + math.sqrt(a * a + 4.0 * b * c))
-    return step, near
+            limiting = p
+    return step, near, limiting
 
 
 @njit(**_INLINE)
@@ -169,8 +169,8 @@ def _shape_bound(S, sa, oa, sb, ob, lim, fine, t, W, lam, w6):
         return d
     # a hull's proxy (its bounding capsule) holds it; against a box, the gap along the
     # box's axes bounds the distance in closed form
-    e = _box_gap(px_i, px_f, W_px, sa, sb)
-    g = _box_gap(px_i, px_f, W_px, sb, sa)
+    e = box_gap(px_i, px_f, W_px, sa, sb)
+    g = box_gap(px_i, px_f, W_px, sb, sa)
     if g > e:
         e = g
     if e > d:
@@ -317,6 +317,11 @@ def advance(S, T, qa, qb, margin, resolution, first, hit, q, counter):
     W = np.empty((12, 9))
     lam = np.empty(10)
     w6 = np.empty(6)
+    # each pair's lower bound carried along the edge (see _query): none yet
+    mem = np.zeros((4, n_pairs))
+    for p in range(n_pairs):
+        mem[0, p] = -np.inf
+    lead = 0
     s = 0.0
     probed = 0.0
     while True:
@@ -330,7 +335,8 @@ def advance(S, T, qa, qb, margin, resolution, first, hit, q, counter):
         t = tick[0]
         rem = 1.0 - s
         pair_rates(S, T, wu, gu, A, B)
-        step, near = _query(S, A, B, min(rem, _REACH * s_fine), s_fine, margin, t, W, lam, w6)
+        step, near, lead = _query(S, A, B, min(rem, _REACH * s_fine), s_fine, margin, t, W,
+                                  lam, w6, s, mem, lead)  # fmt: skip
         if near and check(S, margin, hit) == HIT:
             return s
         if step >= rem:

@@ -31,12 +31,13 @@ import math
 import numpy as np
 from numba import njit
 
-from armature.collision._kernels._gjk import BOX, HULL, SEGMENT, gjk
+from armature.collision._kernels._gjk import BOX, CYLINDER, HULL, POINT, SEGMENT, gjk
 from armature.collision._kernels._mesh import gap, mesh_distance, mesh_within
 
 __all__ = [
     "FREE",
     "HIT",
+    "box_gap",
     "check",
     "check_batch",
     "distances",
@@ -257,22 +258,52 @@ def _far(c, i, j, ri, rj, margin):
 
 
 @njit(**_INLINE)
-def _box_apart(Ik, F, T, a, b, margin):
-    # shape a a point or segment (swept), shape b a box: apart along one of the box's axes?
-    if Ik[b, 0] != BOX or Ik[a, 0] > SEGMENT:
-        return False
-    h = F[a, 1]
-    r = F[a, 0] + margin
+def box_gap(Ik, F, T, a, b):
+    """A lower bound [m] of the distance from shape a to box b: the widest gap along b's axes.
+
+    Shape a a point, segment (swept by its radius), box or cylinder; ``-inf`` for other
+    kinds (a hull: pass its proxy). Two convex shapes are at least as far apart as their
+    projections on any unit axis, and a shape's projection on an axis is its centre's
+    plus its half extent along it (``sum h_m |a_m . u|`` for a box, ``R sqrt(1 - (z.u)^2)
+    + h |z.u|`` for a cylinder), widened by the swept radii.
+    """
+    if Ik[b, 0] != BOX:
+        return -np.inf
+    ka = Ik[a, 0]
+    if ka != SEGMENT and ka != BOX and ka != CYLINDER and ka != POINT:
+        return -np.inf
+    r = F[a, 0] + F[b, 0]
+    best = -np.inf
     for k in range(3):
-        # the segment's centre and half extent along box axis k
+        # a's centre and half extent along box axis k
         c = 0.0
-        e = 0.0
+        e0 = 0.0
+        e1 = 0.0
+        e2 = 0.0
         for m in range(3):
-            c += (T[a, m, 3] - T[b, m, 3]) * T[b, m, k]
-            e += T[a, m, 2] * T[b, m, k]
-        if abs(c) - abs(e) * h - r > F[b, 1 + k]:
-            return True
-    return False
+            u = T[b, m, k]
+            c += (T[a, m, 3] - T[b, m, 3]) * u
+            e0 += T[a, m, 0] * u
+            e1 += T[a, m, 1] * u
+            e2 += T[a, m, 2] * u
+        if ka == SEGMENT:
+            ext = abs(e2) * F[a, 1]
+        elif ka == BOX:
+            ext = abs(e0) * F[a, 1] + abs(e1) * F[a, 2] + abs(e2) * F[a, 3]
+        elif ka == CYLINDER:
+            ext = math.sqrt(max(1.0 - e2 * e2, 0.0)) * F[a, 1] + abs(e2) * F[a, 2]
+        else:
+            ext = 0.0
+        g = abs(c) - ext - r - F[b, 1 + k]
+        if g > best:
+            best = g
+    return best
+
+
+@njit(**_INLINE)
+def _box_apart(Ik, F, T, a, b, margin):
+    # shapes a and b apart by more than margin along one of a box's axes (either's)?
+    return box_gap(Ik, F, T, a, b) > margin or box_gap(Ik, F, T, b, a) > margin
 
 
 @njit(**_OPTS)
@@ -304,9 +335,7 @@ def check(S, margin, hit):
                 if _far(c_sh, sa, sb, sh_b[sa, 3], sh_b[sb, 3], margin):
                     continue
                 # the proxies (a hull's bounding capsule) first: cheap, and they hold the shape
-                if _box_apart(px_i, px_f, W_px, sa, sb, margin) or _box_apart(
-                    px_i, px_f, W_px, sb, sa, margin
-                ):
+                if _box_apart(px_i, px_f, W_px, sa, sb, margin):
                     continue
                 mesh = sh_x[sa] != 0 or sh_x[sb] != 0
                 if mesh and (sh_c[sa, 1] > 0 or sh_c[sb, 1] > 0):
