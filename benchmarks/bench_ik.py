@@ -28,6 +28,7 @@ warm-up is excluded (every solver runs once first).
     python benchmarks/bench_ik.py                       # full run, a few minutes
     python benchmarks/bench_ik.py --quick               # smoke test, < 60 s
     python benchmarks/bench_ik.py --out benchmarks/results/ik.md
+    python benchmarks/bench_ik.py --closed-form-only    # the EAIK / ik-geo rows only
 """
 
 from __future__ import annotations
@@ -530,13 +531,16 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--repeat", type=int, default=7)
     ap.add_argument("--chunk", type=int, default=50, help="targets per timed chunk")
     ap.add_argument("--out", type=Path, default=None, help=f"markdown output (e.g. {RESULTS})")
+    ap.add_argument("--closed-form-only", action="store_true",
+                    help="only the closed-form robots beside EAIK and ik-geo")  # fmt: skip
     args = ap.parse_args(argv)
     if args.quick:
         args.n, args.n_numeric, args.repeat, args.chunk = 100, 5, 3, 25
     started = time.perf_counter()
     cases = [closed_form_case(nm, args.n) for nm in ("puma560", "ur5", "ur5_urdf", "abb_irb2400")]
-    cases.append(rtb_puma_case(args.n if args.quick else min(args.n, 300)))
-    cases += [numeric_case(*c, args.n_numeric) for c in NUMERIC]
+    if not args.closed_form_only:
+        cases.append(rtb_puma_case(args.n if args.quick else min(args.n, 300)))
+        cases += [numeric_case(*c, args.n_numeric) for c in NUMERIC]
     time_cases(cases, args.repeat, args.chunk)
     text = report(cases, args, args.repeat, time.perf_counter() - started)
     if args.out:
