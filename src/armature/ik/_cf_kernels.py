@@ -505,10 +505,28 @@ def _errors_of_columns(Tt, B, m):
             B[_B_C, i] = np.arctan2(0.5 * s2, c)
 
 
+@lazy(types.UniTuple(float64, 3)(_B, _T, _V, float64, float64[::1], float64[:, ::1]), nogil=True)
+def _polish_one(blob, Tt, q0, tol, q, T):
+    """:func:`_polished` q, then each joint its in-limit equivalent nearest q0 (NaN: none).
+
+    Returns (ok 1/0, |e_pos|, |e_rot|). The rare path of :func:`_solutions_of` (FK off
+    by more than 1e-13), called by symbol, not inlined into its loop.
+    """
+    dof = int(blob[2])
+    ok, ep, er = _polished(blob[int(blob[3]) :], q, Tt, T, tol)
+    for i in range(dof):
+        q[i] = _nearest_equiv(q[i], blob[CF_LO + i], blob[CF_LO + dof + i], q0[i])
+    return (1.0 if ok else 0.0), ep, er
+
+
+POLISH_ONE = Extern(_polish_one, "armature_cf_polish_one")
+polish_one = POLISH_ONE.call
+
+
 SOLUTIONS_OF_SIG = int64(_B, _T, _V, float64, int64, float64[:, ::1], float64[::1])
 
 
-@lazy(SOLUTIONS_OF_SIG, nogil=True)
+@lazy(SOLUTIONS_OF_SIG, calls=(POLISH_ONE,), nogil=True)
 def _solutions_of(blob, Tt, q0, tol, equivalents, W, buf):  # noqa: PLR0912, PLR0915
     """The solutions of a target's lanes 0..7 of W (see cf_solve): verified, sorted, in buf.
 
@@ -530,7 +548,8 @@ def _solutions_of(blob, Tt, q0, tol, equivalents, W, buf):  # noqa: PLR0912, PLR
     # the verification block (constant shape: SIMD, see _fk_columns) and the candidates'
     # lanes
     B = np.empty((_B_Q + MAX_DOF, 8))
-    lane = np.empty(8, np.int64)
+    ints = np.empty(8 + cap, np.int64)  # the candidates' lanes, then the sort's order
+    lane = ints[:8]
     n = 0
     n_lim = 0
     n_fk = 0
@@ -577,9 +596,8 @@ def _solutions_of(blob, Tt, q0, tol, equivalents, W, buf):  # noqa: PLR0912, PLR
         ep = B[_B_V, c]
         er = B[_B_C, c]
         if ep > 1e-13 or er > 1e-13:
-            ok, ep, er = _polished(model, q, Tt, T, tol)
-            for i in range(dof):
-                q[i] = _nearest_equiv(q[i], lo[i], hi[i], q0[i])
+            okf, ep, er = polish_one(blob, Tt, q0, tol, q, T)
+            ok = okf != 0.0
         else:
             ok = ep <= tol and er <= tol
         if not ok:
@@ -608,18 +626,24 @@ def _solutions_of(blob, Tt, q0, tol, equivalents, W, buf):  # noqa: PLR0912, PLR
                 break
             r = c2
             d2 = 0.0
-            for i in range(dof):
-                ni = int(ncand[i])
-                v = cand[i, r % ni]
-                r //= ni
-                outq[count, i] = v
-                d2 += (v - q0[i]) * (v - q0[i])
+            if total == 1:  # one value a joint (no integer division)
+                for i in range(dof):
+                    v = cand[i, 0]
+                    outq[count, i] = v
+                    d2 += (v - q0[i]) * (v - q0[i])
+            else:
+                for i in range(dof):
+                    ni = int(ncand[i])
+                    v = cand[i, r % ni]
+                    r //= ni
+                    outq[count, i] = v
+                    d2 += (v - q0[i]) * (v - q0[i])
             dist[count] = d2
             oc[count] = code
             oep[count] = ep
             oer[count] = er
             count += 1
-    order = np.empty(count, dtype=np.int64)
+    order = ints[8 : 8 + count]
     if count <= 16:  # stable insertion sort
         for k in range(count):
             j = k
