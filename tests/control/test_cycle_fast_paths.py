@@ -243,3 +243,53 @@ def test_cartesian_block_is_its_lists(monkeypatch):
                      position=Position("g", lhs=[_t6("p0.T6", 0)], rhs=[G])), False)  # fmt: skip
     run_until_done(loop)
     assert calls[0] > 50
+
+
+def _follow_reference(g1, prev, vlim, vmax, x, xd, dt):  # type: ignore[no-untyped-def]
+    """``_Follower.follow``'s inputs as the list code computed them."""
+    vg1 = [min(max((g - p) / dt, -lim), lim) for g, p, lim in zip(g1, prev, vlim, strict=True)]
+    pos = [a - p for a, p in zip(x, prev, strict=True)]
+    vel = [a - v for a, v in zip(xd, vg1, strict=True)]
+    vm = [max(m - abs(v), 0.05 * m) for m, v in zip(vmax, vg1, strict=True)]
+    return vg1 + pos + vel + vm
+
+
+@settings(max_examples=300, deadline=None, derandomize=True)
+@given(st.integers(1, 7), st.integers(0, 2**31 - 1), st.booleans())
+def test_follow_pre_is_the_list_code_bit_for_bit(n, seed, nan):
+    rng = np.random.default_rng(seed)
+    g1, prev, x, xd = (rng.normal(0, 1, n).tolist() for _ in range(4))
+    prev = [p + d for p, d in zip(prev, rng.choice([0.0, 1e-4, 1.0], n), strict=True)]
+    vlim = rng.uniform(0.01, 2.0, n).tolist()
+    vmax = [v / 0.9 for v in vlim]
+    if nan:
+        g1[int(rng.integers(n))] = math.nan
+    from armature.control._rates_kernel import follow_pre
+
+    out = np.empty(4 * n)
+    follow_pre(np.array(g1 + prev + vlim + vmax + x + xd), 0.002, out)
+    ref = np.array(_follow_reference(g1, prev, vlim, vmax, x, xd, 0.002))
+    np.testing.assert_array_equal(out, ref)
+
+
+@settings(max_examples=300, deadline=None, derandomize=True)
+@given(st.integers(0, 2**31 - 1), st.sampled_from([1e-12, 1e-9, 1e-4, 0.5, 2.0, 3.0, 3.1]))
+def test_goal_coords_is_log_rel_bit_for_bit(seed, angle):
+    from armature.control._rates_kernel import goal_coords
+    from armature.control._scalar import log_rel
+
+    rng = np.random.default_rng(seed)
+    R0 = np.ascontiguousarray(spatial.so3_exp(rng.normal(size=3)))
+    axis = rng.normal(size=3)
+    axis /= np.linalg.norm(axis)
+    G = np.eye(4)
+    G[:3, :3] = R0 @ spatial.so3_exp(angle * axis)
+    G[:3, 3] = rng.normal(size=3)
+    g = np.empty(6)
+    ok = goal_coords(R0, G, g)
+    ref = log_rel(R0.tolist(), G)
+    if ok:
+        assert g.tolist() == ref
+    else:  # near π: the caller takes log_rel
+        assert angle > 3.0
+    assert ok or angle >= 3.0

@@ -121,7 +121,7 @@ class Arm:
         self._cq, self._cqd, self._cqdd = self._cand[:d], self._cand[d : 2 * d], self._cand[2 * d :]
         self._rd = np.zeros(3)  # the reading check's joint, value, bound
         self._check_reading = _gate_kernel.kernels()[1]  # compiled or loaded here
-        self._take_reading, self._log_row = _gate_kernel.cycle()
+        self._take_reading, self._log_row, self.publish_row = _gate_kernel.cycle()
         self._ik_buf = ik_buffer(robot)  # ik_into's output, every Cartesian cycle
         self.following = np.ascontiguousarray(cmd.following_error, np.float64)
         # the last accepted command, and the measured state
@@ -152,7 +152,7 @@ class Arm:
         self._ring = np.empty((n, 2 + 4 * self.dof))
         self._rows = 0
         self.published: tuple[float, ...] = ()  # the status the loop last wrote for it
-        self.published_views: tuple[FloatArray, ...] | None = None  # its row's (the loop's)
+        self.published_row: FloatArray | None = None  # its shared-memory row (the loop's)
         # collision checks (``_collide``): the scene, the clearance; built by the loop
         self.collision_scene: Scene | None = cmd.scene
         self.clearance = float(cmd.clearance)
@@ -1024,6 +1024,7 @@ def warm_kernels(robot: Any, q: FloatArray) -> None:
     _rates_kernel.kernels()
     _rates_kernel.fused()
     _rates_kernel.cart()
+    _rates_kernel.follow()
     T = robot.fk(q)
     robot.jacobian(q)
     robot.ik(T, q0=q)

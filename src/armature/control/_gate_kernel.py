@@ -26,7 +26,7 @@ from numba import float64, int64, types, void  # noqa: E402
 
 from armature.kinematics._kernels._sig import lazy  # noqa: E402
 
-__all__ = ["check_command", "check_reading", "log_row", "take_reading"]
+__all__ = ["check_command", "check_reading", "log_row", "publish_row", "take_reading"]
 
 _A = types.Array(float64, 1, "C")
 # compiled (or loaded from numba's cache) on first use, not at import: ``warm_kernels``
@@ -145,6 +145,15 @@ def log_row(ring, i, t, cmd, q_meas, state):
     r[1 + n + m] = state
 
 
+@lazy(void(_A, _A, _A, _A, int64, int64, int64), **_opts)
+def publish_row(row, q_meas, qd_meas, q, at_q, at_qd, at_qcmd):
+    """An arm's shared-memory row: measured q and qd, commanded q at their columns."""
+    for i in range(q.shape[0]):
+        row[at_q + i] = q_meas[i]
+        row[at_qd + i] = qd_meas[i]
+        row[at_qcmd + i] = q[i]
+
+
 def kernels() -> tuple:
     """``(check_command, check_reading)``: their compiled entry points, ready.
 
@@ -158,7 +167,7 @@ def kernels() -> tuple:
 
 
 def cycle() -> tuple:
-    """``(take_reading, log_row)``: the arm's per-cycle reading and log kernels, ready."""
+    """``(take_reading, log_row, publish_row)``: the arm's per-cycle kernels, ready."""
     from armature.kinematics._kernels._sig import entry
 
-    return entry(take_reading), entry(log_row)
+    return entry(take_reading), entry(log_row), entry(publish_row)

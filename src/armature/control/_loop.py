@@ -480,17 +480,9 @@ class Loop:
         hdr[S.HDR_TIME] = self.t
         hdr[S.HDR_ALIVE] = time.monotonic()
         for arm in self.arms:
-            views = arm.published_views
-            if views is None:  # the arm's row and its q, qd, q_cmd columns, made once
-                row = st[1 + arm.rid]
-                d = arm.dof
-                views = arm.published_views = (
-                    row,
-                    row[S.ARM_Q : S.ARM_Q + d],
-                    row[S.ARM_QD : S.ARM_QD + d],
-                    row[S.ARM_QCMD : S.ARM_QCMD + d],
-                )
-            row, q_view, qd_view, qcmd_view = views
+            row = arm.published_row
+            if row is None:  # the arm's row, as a view made once
+                row = arm.published_row = st[1 + arm.rid]
             d = arm.dof
             state = arm.state
             # ARM_BUSY, ARM_ERROR, ARM_ESTOP, ARM_DOF, ARM_STATE, ARM_LATCHED: written when
@@ -506,9 +498,8 @@ class Loop:
             if status != arm.published:
                 row[: S.ARM_Q] = status
                 arm.published = status
-            q_view[:] = arm.q_meas
-            qd_view[:] = arm.qd_meas
-            qcmd_view[:] = arm.q
+            # its measured q, qd and commanded q, in their columns (one compiled call)
+            arm.publish_row(row, arm.q_meas, arm.qd_meas, arm.q, S.ARM_Q, S.ARM_QD, S.ARM_QCMD)
         hdr[S.HDR_SEQ] += 1.0
 
     def _check_waits(self) -> None:

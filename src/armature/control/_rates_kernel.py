@@ -16,11 +16,13 @@ from armature import _jit_cache
 _jit_cache.refresh()  # before the kernels below load from numba's cache
 
 import numpy as np  # noqa: E402
-from numba import float64, types, void  # noqa: E402
+from numba import float64, int64, types, void  # noqa: E402
 
 from armature.kinematics._kernels._sig import lazy  # noqa: E402
 
 __all__ = [
+    "follow_pre",
+    "goal_coords",
     "jdot_correct",
     "line_point",
     "pose_of",
@@ -238,6 +240,61 @@ def line_point(q0, d, sp, sv, sa, block):
         block[2 * n + i] = d[i] * sa
 
 
+@lazy(void(_A1, float64, _A1), **_opts)
+def follow_pre(v, dt, out):
+    """The moving-goal law's inputs (``_Follower.follow``), operation for operation.
+
+    ``v = [g1, prev, vlim, vmax, x, xd]`` (n each); writes ``out = [vg1, x − prev,
+    xd − vg1, max(vmax − |vg1|, 0.05·vmax)]`` with ``vg1 = min(max((g1 − prev)/dt, −vlim),
+    vlim)``, Python's ``min``/``max`` order kept (a NaN passes through as it does there).
+    """
+    n = v.shape[0] // 6
+    for i in range(n):
+        g, p, lim, m = v[i], v[n + i], v[2 * n + i], v[3 * n + i]
+        x, xd = v[4 * n + i], v[5 * n + i]
+        vg = (g - p) / dt
+        if -lim > vg:  # max(vg, -lim)
+            vg = -lim
+        if lim < vg:  # min(., lim)
+            vg = lim
+        out[i] = vg
+        out[n + i] = x - p
+        out[2 * n + i] = xd - vg
+        a = m - abs(vg)
+        b = 0.05 * m
+        out[3 * n + i] = b if b > a else a  # max(a, b)
+
+
+@lazy(int64(_A2, _A2, _A1), **_opts)
+def goal_coords(R0, G, g):
+    """``g = _scalar.log_rel(R0, G)`` (the same operations); 0 near π (``g`` unwritten).
+
+    Where the rotation is within ~0.14 rad of π (``c < −0.99``) the careful formula of
+    ``spatial.so3_log`` is needed: the caller takes ``log_rel`` itself.
+    """
+    m = np.empty((3, 3))
+    for r in range(3):
+        for c in range(3):
+            m[r, c] = R0[0, r] * G[0, c] + R0[1, r] * G[1, c] + R0[2, r] * G[2, c]
+    cth = 0.5 * (m[0, 0] + m[1, 1] + m[2, 2] - 1.0)
+    if cth < -0.99:
+        return 0
+    sx = (m[2, 1] - m[1, 2]) * 0.5
+    sy = (m[0, 2] - m[2, 0]) * 0.5
+    sz = (m[1, 0] - m[0, 1]) * 0.5
+    sn = math.sqrt(sx * sx + sy * sy + sz * sz)
+    cm = cth if cth < 1.0 else 1.0  # min(1.0, c)
+    th = math.atan2(sn, cm)
+    k = 1.0 + th * th / 6.0 if sn < 1e-8 else th / sn
+    g[0] = G[0, 3]
+    g[1] = G[1, 3]
+    g[2] = G[2, 3]
+    g[3] = sx * k
+    g[4] = sy * k
+    g[5] = sz * k
+    return 1
+
+
 def kernels() -> tuple:
     """``(twist, jdot_correct, solve_min_norm)``: their compiled entry points, ready.
 
@@ -270,3 +327,10 @@ def cart() -> tuple:
         entry(rates_second),
         entry(line_point),
     )
+
+
+def follow() -> tuple:
+    """``(follow_pre, goal_coords)``: a moving goal's per-cycle kernels, ready."""
+    from armature.kinematics._kernels._sig import entry
+
+    return entry(follow_pre), entry(goal_coords)

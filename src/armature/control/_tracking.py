@@ -123,6 +123,7 @@ class _Follower:
     prev_goal: list[float]
     zeros: list[float]
     period: float
+    _follow_bufs: tuple[FloatArray, ...] | None = None  # follow()'s, made on its first call
 
     def follow(
         self, g1: list[float], x: list[float], xd: list[float], xdd: list[float]
@@ -135,20 +136,34 @@ class _Follower:
         Returns the absolute state at the end of the cycle, whether the goal is reached,
         and the goal velocity estimate.
         """
-        dt = self.period
-        prev = self.prev_goal
-        vg1 = [
-            min(max((g - p) / dt, -lim), lim) for g, p, lim in zip(g1, prev, self.vlim, strict=True)
-        ]
+        bufs = self._follow_bufs
+        if bufs is None:
+            n = self.n
+            o = np.empty(4 * n)
+            bufs = self._follow_bufs = (
+                np.empty(6 * n),
+                o,
+                o[:n],
+                o[n : 2 * n],
+                o[2 * n : 3 * n],
+                o[3 * n :],
+            )
+            # the error's target, and time (not phase) synchronisation (the error is not a
+            # straight-line motion): set once, nothing else changes them
+            self.inp.target_position = self.zeros
+            self.inp.target_velocity = self.zeros
+            self.inp.synchronization = ruckig.Synchronization.Time
+        vin, o, o_vg, o_pos, o_vel, o_vmax = bufs
+        # vg1 = min(max((g1 − prev)/dt, −vlim), vlim); x − prev; xd − vg1;
+        # max(vmax − |vg1|, 0.05·vmax): compiled, the same operations
+        vin[:] = g1 + self.prev_goal + self.vlim + self.vmax + x + xd
+        (_FOLLOW or _follow())[0](vin, self.period, o)
+        vg1 = o_vg.tolist()
         inp = self.inp
-        inp.current_position = [a - p for a, p in zip(x, prev, strict=True)]
-        inp.current_velocity = [a - v for a, v in zip(xd, vg1, strict=True)]
+        inp.current_position = o_pos.tolist()
+        inp.current_velocity = o_vel.tolist()
         inp.current_acceleration = xdd
-        inp.target_position = self.zeros
-        inp.target_velocity = self.zeros
-        inp.max_velocity = [max(m - abs(v), 0.05 * m) for m, v in zip(self.vmax, vg1, strict=True)]
-        # time (not phase) synchronisation: the error is not a straight-line motion
-        inp.synchronization = ruckig.Synchronization.Time
+        inp.max_velocity = o_vmax.tolist()
         _update(self.otg, inp, self.out, "to the moving goal")
         out = self.out
         e, ed = out.new_position, out.new_velocity
@@ -451,6 +466,7 @@ class CartTracker(_Follower):
         n = arm.dof
         self._s = np.empty(18)  # x, xd, xdd
         self._qa = np.empty(n)  # the last accepted q: the IK seed
+        self._g = np.empty(6)  # a moving goal's coordinates
         self._block = np.empty(3 * n)  # the command: q, qd, qdd
         self._qn, self._qd, self._qdd = (
             self._block[:n],
@@ -502,7 +518,17 @@ class CartTracker(_Follower):
         arm = self.arm
         if self.moving:
             assert self.seg.position is not None
-            g = log_rel(self.R0_rows, arm.goal_pose(self.seg.position, t + self.period))
+            G = arm.goal_pose(self.seg.position, t + self.period)
+            gb = self._g
+            if (
+                G.__class__ is np.ndarray
+                and G.dtype == np.float64
+                and G.flags.c_contiguous
+                and (_FOLLOW or _follow())[1](self.R0, G, gb)
+            ):
+                g = gb.tolist()  # log_rel's numbers, compiled
+            else:  # near π (or an unusual array): log_rel itself
+                g = log_rel(self.R0_rows, G)
             x, xd, xdd, done, _ = self.follow(g, self.x, self.xd, self.xdd)
             goal = g
         else:
@@ -609,6 +635,14 @@ def joint_rates(
 _RATES: tuple[Any, Any, Any] | None = None  # the rate kernels' entry points, once ready
 _FUSED: tuple[Any, Any] | None = None
 _CART: tuple[Any, Any, Any, Any, Any] | None = None
+_FOLLOW: tuple[Any, Any] | None = None
+
+
+def _follow() -> tuple[Any, Any]:
+    """The moving goal's kernels (compiled or loaded now: warm_kernels' first call)."""
+    global _FOLLOW
+    _FOLLOW = _rates_kernel.follow()
+    return _FOLLOW
 
 
 def _cart() -> tuple[Any, Any, Any, Any, Any]:
