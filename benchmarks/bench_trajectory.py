@@ -14,7 +14,8 @@ Cases:
 * **20-waypoint path** — TOPP-RA time-optimal parameterisation of a spline through 20
   random Panda configurations, sampled at 1 kHz. toppra directly: ``TOPPRA(...)
   .compute_trajectory`` + ``eval/evald/evaldd`` on the 1 kHz grid, with the same grid
-  points armature uses. armature: ``plan_path`` + ``at_rate(1000)``.
+  points armature uses. armature: ``plan_path`` (its own compiled TOPP-RA: the same stage
+  constraints, each stage solved exactly) + ``at_rate(1000)``.
 * **quintic** — ``rtb.jtraj`` (q, qd, qdd at n points) against armature's quintic plan
   sampled at the same n points, when ``roboticstoolbox`` imports; skipped otherwise.
 
@@ -325,10 +326,12 @@ def main() -> None:
         " quintic ≤ 1.0× rtb.jtraj. armature's plans include resolving the limits, checking"
         " the boundary states and the exact check of every piece against every limit (and"
         " the goal state); a rest-to-rest jerk plan is ruckig's time-synchronised profile in"
-        " closed form, in one compiled call that also checks it; its TOPP-RA plan also"
-        " rebuilds toppra's parameterisation as exact polynomial pieces and slows it where"
-        " the limits are exceeded between grid points (hence a longer duration than"
-        " toppra's own trajectory). Sampling is vectorised (a compiled Horner sampler)."
+        " closed form, in one compiled call that also checks it; its TOPP-RA plan is"
+        " toppra's algorithm in one compiled call (each stage's linear program solved"
+        " exactly), composed into exact polynomial pieces and slowed where the limits are"
+        " exceeded between grid points (hence a longer duration than toppra's own"
+        " trajectory, which exceeds them there). Sampling is vectorised (a compiled Horner"
+        " sampler)."
         " ruckig's plan-only figures are its C++ calculation behind one Python call, with"
         " its objects built per plan or built once and reused (its fastest documented use:"
         " the ratio that counts).",

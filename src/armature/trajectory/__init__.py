@@ -11,8 +11,9 @@ vectorised) that has been checked against the robot's position, velocity, accele
     q, qd, qdd = traj.sample(t)            # t scalar or array
     t, q, qd, qdd = traj.at_rate(1000)      # 1 kHz control loop samples
 
-Dependencies: ``ruckig`` (jerk-limited profiles, community edition, MIT) and ``toppra``
-(time-optimal path parameterisation, MIT); ``matplotlib`` for plots (the ``plot`` extra).
+Dependencies: ``ruckig`` (jerk-limited profiles, community edition, MIT) and ``scipy`` (the
+path's cubic spline); TOPP-RA is armature's own compiled kernel (toppra's algorithm, tested
+against toppra); ``matplotlib`` for plots (the ``plot`` extra).
 """
 
 from __future__ import annotations

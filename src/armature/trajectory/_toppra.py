@@ -1,8 +1,10 @@
-"""Time-optimal path parameterisation with toppra (https://github.com/hungpham2511/toppra).
+"""Time-optimal path parameterisation by TOPP-RA (Pham & Pham 2018; toppra's algorithm).
 
 A geometric path through the waypoints (a cubic spline ``q(s)`` over normalised chord length
 ``s ∈ [0, 1]``) is parameterised in time by TOPP-RA under joint velocity and acceleration
-limits. toppra's answer is ``ṡ`` at grid points with ``s̈`` constant between them, so
+limits, in one compiled call (:mod:`._topp_kernel`, toppra's stage constraints with its
+default interpolation discretisation, each stage's linear program solved exactly). The
+answer is ``ṡ`` at grid points with ``s̈`` constant between them, so
 ``s(t)`` is piecewise quadratic and ``q(s(t))`` is piecewise polynomial of degree 6: it is
 composed exactly here (the grid includes the spline knots, so each grid interval lies in
 one spline piece). TOPP-RA enforces the limits at the grid points only; between them the
@@ -19,6 +21,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from armature._errors import InputError, LimitError
 from armature.trajectory._limits import all_peaks, check_states, check_trajectory, resolve_limits
+from armature.trajectory._topp_kernel import topp_ra
 from armature.trajectory._trajectory import Trajectory
 
 __all__ = ["plan_path"]
@@ -68,11 +71,8 @@ def plan_path(
         LimitError: A moving joint has no velocity or acceleration limit, or TOPP-RA finds
             the path infeasible.
     """
-    import toppra as ta
-    import toppra.algorithm as algo
-    import toppra.constraint as constraint
+    from scipy.interpolate import CubicSpline
 
-    logging.getLogger("toppra").setLevel(logging.WARNING)
     Q = np.asarray(waypoints, dtype=np.float64)
     dof = robot.dof
     names = robot.joint_names
@@ -96,28 +96,25 @@ def plan_path(
                 f"joint {names[i]!r} has no {qn} limit (inf); plan_path needs one",
                 joint=names[i], quantity=qn, value=float(arr[i]),
             )  # fmt: skip
-    # joints that do not move get a finite stand-in limit (toppra needs finite bounds)
+    # joints that do not move get a finite stand-in limit (the kernel needs finite bounds)
     vl = np.where(np.isfinite(lim.velocity), lim.velocity, 1.0)
     al = np.where(np.isfinite(lim.acceleration), lim.acceleration, 1.0)
     ss = np.concatenate([[0.0], np.cumsum(chord)]) / chord.sum()
-    ss[-1] = 1.0  # toppra compares the grid's ends with the path interval exactly
-    path = ta.SplineInterpolator(ss, Q, bc_type="clamped")
+    ss[-1] = 1.0  # the grid ends exactly at the last knot
+    cs = CubicSpline(ss, Q, bc_type="clamped")
     n = gridpoints or max(300, 15 * len(Q))
     gp = np.unique(np.concatenate([np.linspace(0.0, 1.0, n), ss]))
     gp = gp[np.concatenate([[True], np.diff(gp) > 1e-12])]
     gp[-1] = 1.0
-    pc_v = constraint.JointVelocityConstraint(np.column_stack([-vl, vl]))
-    pc_a = constraint.JointAccelerationConstraint(np.column_stack([-al, al]))
-    inst = algo.TOPPRA([pc_v, pc_a], path, gridpoints=gp, parametrizer="ParametrizeConstAccel")
-    sdd, sd, _v = inst.compute_parameterization(0.0, 0.0)
-    if sd is None or np.any(~np.isfinite(sd)):
-        raise LimitError("TOPP-RA found the path infeasible under the limits", quantity="path")
-    sd = np.maximum(np.asarray(sd, dtype=np.float64), 0.0)
     ds = np.diff(gp)
+    xs = np.empty(len(gp))
+    rc = topp_ra(cs(gp, 1), cs(gp, 2), ds, vl, al, xs)
+    if rc != 0 or not np.all(np.isfinite(xs)):
+        raise LimitError("TOPP-RA found the path infeasible under the limits", quantity="path")
+    sd = np.sqrt(np.maximum(xs, 0.0))
     dt = 2.0 * ds / (sd[:-1] + sd[1:])
     u = (sd[1:] ** 2 - sd[:-1] ** 2) / (2.0 * ds)
     # compose the spline with s(τ) = s_k + ṡ_k τ + u_k τ²/2 on each grid interval
-    cs = path.cspl
     mid = 0.5 * (gp[:-1] + gp[1:])
     j = np.clip(np.searchsorted(cs.x, mid, side="right") - 1, 0, cs.c.shape[1] - 1)
     w = np.column_stack([gp[:-1] - cs.x[j], sd[:-1], 0.5 * u])  # (K, 3)
@@ -140,7 +137,7 @@ def plan_path(
             r = np.nan_to_num(np.maximum(np.abs(HI[order]), np.abs(LO[order])) / bound)
         factor = max(factor, float(r.max()) ** (1.0 / order))
     if factor > 1.0:
-        logger.debug("toppra grid-point limits exceeded between points; slowed by %.6g", factor)
+        logger.debug("TOPP-RA grid-point limits exceeded between points; slowed by %.6g", factor)
         f = factor * (1 + 1e-12)
         traj = traj.scaled(f)
         # the same path slowed by f: its velocity extremes divide by f, its accelerations
