@@ -293,3 +293,66 @@ def test_goal_coords_is_log_rel_bit_for_bit(seed, angle):
     else:  # near π: the caller takes log_rel
         assert angle > 3.0
     assert ok or angle >= 3.0
+
+
+# ----------------------------------------------------------------------------- segment starts
+def _program(loop: Loop, unreachable: bool) -> None:
+    arm = loop.arms[0]
+    T0 = arm.world_pose(arm.q)
+    t6 = _t6("p0.T6", 0)
+    for k in range(3):
+        arm.push(Segment("movej", q=PARK + (0.2 if k % 2 == 0 else -0.1)), False)
+        G = Transform.const(f"G{k}", transl(0.0, 0.04 * (k - 1), 0.0) @ T0)
+        arm.push(Segment("move", mode="cartesian", position=Position(f"g{k}", lhs=[t6], rhs=[G])),
+                 False)  # fmt: skip
+        J = Transform.const(f"J{k}", transl(0.0, 0.0, 0.03) @ G._T)
+        arm.push(Segment("move", mode="joint", position=Position(f"j{k}", lhs=[t6], rhs=[J])),
+                 False)  # fmt: skip
+    if unreachable:
+        far = Transform.const("far", transl(5.0, 0.0, 0.0) @ T0)
+        arm.push(Segment("move", mode="cartesian", position=Position("far", lhs=[t6], rhs=[far])),
+                 False)  # fmt: skip
+        arm.push(Segment("movej", q=PARK), False)
+
+
+def _run(prepare: bool, unreachable: bool) -> tuple[np.ndarray, str, int]:
+    loop = in_process_loop(am.models.puma560())
+    arm = loop.arms[0]
+    _program(loop, unreachable)
+    prepared = 0
+    for _ in range(20000):
+        if prepare:
+            prepared += loop.prepare_starts()
+        loop.run_cycle()
+        if arm.done() and loop.cycle > 2:
+            break
+    err = "" if arm.error is None else f"{type(arm.error).__name__}: {arm.error}"
+    return arm.log_rows(), err, prepared
+
+
+@pytest.mark.parametrize("unreachable", [False, True])
+def test_segment_starts_prepared_between_cycles_change_nothing(unreachable):
+    # the simulated loop builds a segment's tracker before the cycle that begins it: the
+    # log, and an error raised in the cycle where the segment would have begun, the same
+    ref, ref_err, _ = _run(False, unreachable)
+    got, err, prepared = _run(True, unreachable)
+    np.testing.assert_array_equal(got, ref)
+    assert err == ref_err
+    assert prepared >= 9
+    assert ("UnreachableError" in err) == unreachable
+
+
+def test_a_prepared_start_is_dropped_when_what_it_was_built_from_changed():
+    loop = in_process_loop(am.models.puma560())
+    arm = loop.arms[0]
+    arm.push(Segment("movej", q=PARK + 0.2), False)
+    assert loop.prepare_starts()
+    arm.set_override(0.5)  # between the preparation and the cycle
+    loop.run_cycle()
+    ref_loop = in_process_loop(am.models.puma560())
+    ref_arm = ref_loop.arms[0]
+    ref_arm.push(Segment("movej", q=PARK + 0.2), False)
+    ref_arm.set_override(0.5)
+    ref_loop.run_cycle()
+    assert arm.tracker is not None and arm.tracker.vmax == ref_arm.tracker.vmax
+    np.testing.assert_array_equal(arm.log_rows(), ref_arm.log_rows())

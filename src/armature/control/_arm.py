@@ -144,6 +144,8 @@ class Arm:
         self.settle_time = 0.0
         self.held = True
         self._prep: tuple[Segment, Future[float], tuple[float, ...]] | None = None
+        # (segment, what it was built from, tracker, error): prepare_start's, sim clock
+        self._sim_prep: tuple[Segment, tuple[Any, ...], Any, BaseException | None] | None = None
         self._config_warm = False  # config='s kernel loaded in this process (warm_config)
         self._config_load: Future[None] | None = None
         self.measured = Measured()
@@ -391,10 +393,74 @@ class Arm:
         if seg.kind == "stop":
             self.stop_left = seg.duration
         else:
-            self.tracker = self.make_tracker(seg, t, fit)
+            tr = self._prepared(seg, t)
+            self.tracker = tr if tr is not None else self.make_tracker(seg, t, fit)
         self.current = seg
         self.state = ArmState.MOVING
         self.held = False
+
+    def prepare_start(self, t: float) -> bool:
+        """Simulated clock, between cycles: build the tracker of the segment about to begin.
+
+        The loop calls this before each cycle under the simulated clock, where the
+        planner thread of the real clock does not run: a segment that will begin in the
+        next cycle (the arm idle, the segment at the head of its queue and ready) has its
+        generator built here — its planning, its IK, a Cartesian segment's pre-check — so
+        that the cycle only takes it. Only where that tracker is the one the cycle would
+        build, exactly: a joint or Cartesian motion to a fixed goal, no synchronised,
+        planned or played motion, no scene, no limits or tool to change first, no
+        configuration kernel to load. The cycle takes it only while nothing it was built
+        from changed (:meth:`_prepared`); an error it raised is raised there, where the
+        segment would have begun. True when something was prepared.
+        """
+        self._sim_prep = None
+        if (
+            not self.queue
+            or self.state != ArmState.IDLE
+            or self.current is not None
+            or self.brake is not None
+            or self.collision is not None
+            or self._next_limits is not None
+        ):
+            return False
+        seg = self.queue[0]
+        if (
+            seg.kind not in ("movej", "move")
+            or seg.sync is not None
+            or seg.avoid
+            or seg.samples is not None
+            or (seg.config is not None and not self._config_warm)
+            or (seg.tool is not None and seg.tool is not self.E)
+            or moves(seg)
+        ):
+            return False
+        key = (self._cur, self.limits, self.E, self.override, self.loop.cycle, t)
+        try:
+            self._sim_prep = (seg, key, self.make_tracker(seg, t), None)
+        except Exception as exc:  # noqa: BLE001 - raised in the cycle, as it would have been
+            self._sim_prep = (seg, key, None, exc)
+        return True
+
+    def _prepared(self, seg: Segment, t: float) -> Tracker | None:
+        """The tracker :meth:`prepare_start` built for ``seg`` at ``t``, if still valid."""
+        prep = self._sim_prep
+        if prep is None:
+            return None
+        self._sim_prep = None
+        pseg, key, tr, exc = prep
+        if not (
+            pseg is seg
+            and key[0] is self._cur
+            and key[1] is self.limits
+            and key[2] is self.E
+            and key[3] == self.override
+            and key[4] == self.loop.cycle
+            and key[5] == t
+        ):
+            return None  # something it was built from changed: the cycle builds its own
+        if exc is not None:
+            raise exc
+        return tr
 
     def _finish(self) -> None:
         """MOVING -> IDLE: the current segment is done."""

@@ -94,6 +94,8 @@ class Loop:
         self.missed_window = 0
         self.realtime = "sim clock" if clock == "sim" else _realtime()
         self.cost = np.zeros(_RING)
+        # simulated clock: segment starts prepared between cycles, their time [s] each
+        self.prep_times: list[float] = []
         self._func_cache: dict[int, tuple[float, FloatArray]] = {}
         self.planner: ThreadPoolExecutor | None = None
         if clock == "real":
@@ -388,6 +390,7 @@ class Loop:
     def _on_timing(self, req: int, cmd: C.GetTiming) -> dict[str, Any]:
         out = self._timing()
         if cmd.reset:
+            self.prep_times = []
             self.window = self.cycle
             self.late = 0
             self.missed_window = self.missed
@@ -434,6 +437,18 @@ class Loop:
         self._check_waits()
         if self.cycle % 64 == 0:
             self._check_life()
+
+    def prepare_starts(self) -> bool:
+        """Simulated clock, before a cycle: build the trackers of the segments it begins.
+
+        See :meth:`Arm.prepare_start`; True when one was prepared.
+        """
+        t = self.t
+        done = False
+        for arm in self.arms:
+            if arm.queue and arm.prepare_start(t):
+                done = True
+        return done
 
     def _start_sync_groups(self, t: float) -> None:
         heads: dict[int, list[Arm]] = {}
@@ -606,6 +621,9 @@ class Loop:
             "cost_p50": float(np.percentile(cost, 50)) if cost.size else 0.0,
             "cost_p99": float(np.percentile(cost, 99)) if cost.size else 0.0,
             "realtime": self.realtime,
+            "starts_prepared": len(self.prep_times),
+            "start_prep_p50": float(np.median(self.prep_times)) if self.prep_times else 0.0,
+            "start_prep_max": float(max(self.prep_times)) if self.prep_times else 0.0,
         }
 
 
@@ -704,9 +722,19 @@ def _run_sim(loop: Loop, commands: Any) -> None:
             continue
         _drain(loop, commands)
         if loop.running and not loop.closing and (loop.waits or loop.sleeps):
+            # the segments this cycle begins are built first, as the real clock's planner
+            # thread prepares them off the cycle; their time is counted apart
             t0 = time.perf_counter()
+            prepared = loop.prepare_starts()
+            t1 = time.perf_counter()
             loop.run_cycle()
-            loop.cost[(loop.cycle - 1) % _RING] = time.perf_counter() - t0
+            cost = time.perf_counter() - t1
+            if prepared:
+                if len(loop.prep_times) < _RING:
+                    loop.prep_times.append(t1 - t0)
+            else:
+                cost += t1 - t0  # the check itself is the cycle's
+            loop.cost[(loop.cycle - 1) % _RING] = cost
 
 
 def _run_real(loop: Loop, commands: Any) -> None:

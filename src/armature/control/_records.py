@@ -89,6 +89,10 @@ class Timing:
         cost_p50: Median computation time of a cycle [s] (robust to preemption).
         cost_p99: 99th percentile of the cycle's computation time [s].
         realtime: What the OS granted: scheduler and CPU affinity.
+        starts_prepared: Simulated clock: segment starts whose generator (planning, IK,
+            a Cartesian pre-check) was built between cycles, not counted in ``cost_*``.
+        start_prep_p50: Their median time [s].
+        start_prep_max: Their longest [s].
     """
 
     period: float
@@ -103,3 +107,6 @@ class Timing:
     cost_p50: float
     cost_p99: float
     realtime: str
+    starts_prepared: int = 0
+    start_prep_p50: float = 0.0
+    start_prep_max: float = 0.0
