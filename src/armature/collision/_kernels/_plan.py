@@ -218,10 +218,11 @@ def shortcut(S, C, path, n, attempts, rng, margin, resolution, counter, misses, 
     the attempts in a row that found nothing (carried between calls, so shortcutting can
     run in chunks). With
     ``greedy``, one pass then joins each kept waypoint to the farthest one it sees.
-    ``path`` needs ``n + attempts`` rows of room. Points are drawn from ``rng`` (1,)
-    uint64. When the caller's budget of checks (``counter[1]``) runs out, the attempt in
-    progress is undone and ``misses[1]`` set (a later call redoes it); the greedy pass
-    then keeps the waypoints it has not reached.
+    ``path`` needs ``n + attempts`` rows of room; its edges must be free by the same edge
+    check (with ``C``, certified: the pieces of them a shortcut keeps are not checked
+    again). Points are drawn from ``rng`` (1,) uint64. When the caller's budget of checks
+    (``counter[1]``) runs out, the attempt in progress is undone and ``misses[1]`` set (a
+    later call redoes it); the greedy pass then keeps the waypoints it has not reached.
     """
     misses[1] = 0
     dof = path.shape[1]
@@ -272,11 +273,14 @@ def shortcut(S, C, path, n, attempts, rng, margin, resolution, counter, misses, 
         # the new waypoints and the pieces of the old edges they cut are checked too, at
         # the sampling a later check of this path uses (the old edges were sampled elsewhere)
         # (advancement certified them with the edge: its ends are included)
-        if C[3].shape[0] == 0:
+        # certified, the old edges were free at every point, so their pieces are: only
+        # sampled paths check them again
+        sampled = C[3].shape[0] == 0
+        if sampled:
             counter[0] += 2
             if not (valid(S, p1, margin, hit) and valid(S, p2, margin, hit)):
                 continue
-        if not (
+        if sampled and not (
             edge_free(S, C, path[i], p1, margin, resolution, hit, q_tmp, counter)
             and edge_free(S, C, p2, path[k + 1], margin, resolution, hit, q_tmp, counter)
         ):
