@@ -136,3 +136,64 @@ def test_the_real_tree_keys_kernel_modules_on_what_they_import():
     used = {mods._rel(p) for p in mods.files[lanes]}
     assert "kinematics/_kernels/_trig.py" in used
     assert not any(p.startswith(("control/", "trajectory/")) for p in used), used
+
+
+# numba's CPU target, whether its lowering registries were loaded, and by whom
+LIGHT = textwrap.dedent(
+    """
+    import json, sys
+    import numpy as np
+    from numba.core import cpu
+
+    calls = []
+    orig = cpu.CPUContext.load_additional_registries
+
+    def spy(self):
+        calls.append(sys._getframe(2).f_code.co_name)
+        return orig(self)
+
+    cpu.CPUContext.load_additional_registries = spy
+    from armature.kinematics._kernels import _chain
+    from armature.kinematics._kernels._sig import entry
+    sys.path.insert(0, sys.argv[1])
+    import user_kern
+
+    model = np.zeros(1)
+    q = np.array([0.0, 1.0, np.inf])
+    out = {"first_bad": int(entry(_chain.check_finite)(model, q))}
+    out["hits"] = sum(_chain.check_finite._cache_hits.values())
+    out["after_armature"] = list(calls)
+    out["user"] = float(user_kern.g(2.0))  # numba's own load of a cached function
+    out["after_user"] = list(calls)
+    print(json.dumps(out))
+    """
+)
+USER_KERN = "from numba import njit\n\n\n@njit(cache=True)\ndef g(x):\n    return x * 3.0\n"
+
+
+def test_armature_kernels_load_from_the_cache_without_numbas_target_refresh(tmp_path):
+    """A cached armature kernel loads without numba's registries; any other function with."""
+    import json
+    import os
+
+    env = {**os.environ, "NUMBA_CACHE_DIR": str(tmp_path / "cache")}
+    (tmp_path / "user_kern.py").write_text(USER_KERN)
+
+    def run() -> dict:
+        p = subprocess.run(
+            [sys.executable, "-c", LIGHT, str(tmp_path)],
+            env=env,
+            capture_output=True,
+            text=True,
+            check=True,
+        )
+        return json.loads(p.stdout.strip().splitlines()[-1])
+
+    cold = run()  # empty cache: both compile (numba's compiler refreshes the target)
+    assert cold["first_bad"] == 2 and cold["user"] == 6.0
+    assert cold["hits"] == 0 and cold["after_armature"]
+    warm = run()
+    assert warm["first_bad"] == 2 and warm["user"] == 6.0
+    assert warm["hits"] == 1  # loaded from the cache, not compiled
+    assert warm["after_armature"] == []  # and without the registries
+    assert "load_overload" in warm["after_user"]  # numba's own load for the rest

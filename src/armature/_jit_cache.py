@@ -38,6 +38,7 @@ import os
 import re
 from collections.abc import Sequence
 from pathlib import Path
+from typing import Any
 
 __all__ = ["refresh"]
 
@@ -292,15 +293,78 @@ def _stat(path: Path) -> list[int]:
 
 
 def refresh() -> None:
-    """Drop the cached kernels of every kernel module whose code, or code it uses, changed."""
+    """Drop the cached kernels of every kernel module whose code, or code it uses, changed.
+
+    Also makes armature's kernels load from the cache without numba's full refresh of its
+    CPU target (:func:`_light_loads`).
+    """
     global _done
     if _done or os.environ.get("NUMBA_DISABLE_JIT") == "1":
         return
     _done = True
     try:
+        _light_loads()
+    except (ImportError, AttributeError):
+        pass  # numba's internals moved: numba's own loads
+    try:
         _refresh(_ROOT)
     except (ImportError, AttributeError, OSError, SyntaxError, ValueError):
         return  # numba's internals moved, or a file vanished mid-scan: numba's own rules
+
+
+def _light_loads() -> None:
+    """Load armature's cached kernels with only the part of numba's target refresh they need.
+
+    numba refreshes its CPU target before it looks in the cache
+    (``Cache.load_overload``): the first time in a process that imports and installs every
+    lowering registry numba has (``CPUContext.load_additional_registries``: typed
+    containers, random generators, polynomials, and ``numba.np.arraymath``, whose BLAS
+    check imports ``scipy.linalg``): 0.4 s of one idle core, more than a second of a
+    loaded one, and the largest cost of a cached start (``armature demo``). Machine code
+    loaded from the cache needs none of it: lowering registries matter only to a compile
+    (numba's compiler refreshes the target itself before it compiles anything, so a
+    kernel that is not cached compiles as before), and the symbols the code links against
+    are numba's helpers (mapped when the target is created), its runtime (``rtsys``,
+    initialised here as numba's refresh does) and the hash secret (mapped when
+    ``numba.cpython.hashing`` is imported, here). Parallel kernels start their thread pool
+    through their own reload hooks, which the load runs. Only kernels defined in
+    armature's modules load this way, and only for numba's CPU target; every other
+    function keeps numba's own load.
+    """
+    from numba.core import caching
+
+    cls = caching.Cache
+    orig = cls.load_overload
+    if getattr(orig, "_armature_light", False):
+        return
+    package = __name__.split(".")[0] + "."
+    cls._guard_against_spurious_io_errors  # noqa: B018 - the internals used below exist
+    cls._load_overload  # noqa: B018
+
+    def load_overload(self: Any, sig: Any, target_context: Any) -> Any:
+        mod = getattr(getattr(self, "_py_func", None), "__module__", None) or ""
+        if not mod.startswith(package) or not _cpu_target(target_context):
+            return orig(self, sig, target_context)
+        _runtime(target_context)
+        with self._guard_against_spurious_io_errors():
+            return self._load_overload(sig, target_context)
+
+    load_overload._armature_light = True  # type: ignore[attr-defined]
+    cls.load_overload = load_overload  # type: ignore[method-assign]
+
+
+def _cpu_target(target_context: Any) -> bool:
+    from numba.core.registry import cpu_target
+
+    return target_context is cpu_target.target_context
+
+
+def _runtime(target_context: Any) -> None:
+    """What loaded machine code links against, beyond numba's helpers (see above)."""
+    import numba.cpython.hashing  # noqa: F401 - maps the hash secret's symbols
+    from numba.core.runtime import rtsys
+
+    rtsys.initialize(target_context)
 
 
 def _refresh(root: Path) -> list[Path]:

@@ -70,6 +70,7 @@ def rccl_program(
         ``{"goal_error": m, "park_error": rad, "log": Log, "poses": (N, 3), "robot": Robot,
         "limits": Limits, "goal": (4, 4)}``.
     """
+    _start_loop_server()
     import armature as am
     from armature.spatial import transl
 
@@ -117,6 +118,34 @@ def rccl_program(
     poses = robot.fk(log.q)[:, :3, 3]
     return {"goal_error": goal_err, "park_error": park_err, "log": log, "poses": poses,
             "robot": robot, "limits": limits, "goal": goal}  # fmt: skip
+
+
+# what ``Controller.start`` has its forkserver import before it forks the loop
+# (``armature.control._controller._PRELOAD``)
+_LOOP_PRELOAD = "armature.control._preload"
+
+
+def _start_loop_server() -> None:
+    """Start the controller's forkserver now, before this process imports numba and the rest.
+
+    The control loop's process is forked from a server process that first imports the
+    loop's modules and loads its cached kernels (about a second of one core): the longest
+    single stretch of a cached demo. ``Controller.start`` starts that server, with the
+    same preload, when nothing has yet; started here it does its imports and loads on the
+    second core while this process imports the controller, computes the goal and warms
+    the arm's kernels, and the controller finds it running. Nothing else changes: where
+    there is no forkserver, or it cannot start, the controller starts its loop as before.
+    """
+    import multiprocessing as mp
+
+    try:
+        ctx = mp.get_context("forkserver")
+        from multiprocessing import forkserver
+
+        ctx.set_forkserver_preload([_LOOP_PRELOAD])
+        forkserver.ensure_running()
+    except (ValueError, OSError, ImportError):  # no forkserver here: the controller decides
+        return
 
 
 def _compile_ahead(robot: Any) -> None:

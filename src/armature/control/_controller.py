@@ -62,6 +62,9 @@ DEFAULT_LOG_SECONDS = 60.0  # [s] of log kept per arm (a ring buffer)
 _CLOSE_SECONDS = 60.0  # [s, wall] bound on the loop's controlled shutdown while it beats
 _LOG = logging.getLogger(__name__)
 _OPEN: weakref.WeakSet[Controller] = weakref.WeakSet()
+# what the loop's forkserver imports before it forks the loop (armature.cli._demo starts
+# the server early with the same preload)
+_PRELOAD = "armature.control._preload"
 
 
 class _Future:
@@ -220,7 +223,7 @@ class Controller(StrictAttributes, seal_after_init=True):
         ctx: Any
         try:
             ctx = mp.get_context("forkserver")
-            ctx.set_forkserver_preload(["armature.control._preload"])
+            ctx.set_forkserver_preload([_PRELOAD])
             Process: Any = _LoopProcess
             if Process is None:  # pragma: no cover
                 raise ValueError("no forkserver")

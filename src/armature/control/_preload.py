@@ -1,16 +1,15 @@
 """What the loop's forkserver imports before it forks the loop (its preload).
 
-The loop's modules; numba's CPU target made ready (its lowering registries loaded: a
-second or more of a cached start, paid by the first kernel a process loads); and, of the
-kernels an arm's warm-up asks for (the loop's checks and joint rates, FK and Jacobian, the
-closed forms' nearest solution and their FK check, the numeric solver), those already in
-numba's on-disk cache, loaded. For the first controller of a program that is the
-work its loop's process would do anyway; every later one (the server stays) starts with
-it done. The server does this while the user's process goes on to
-attach (``Controller.start`` does not wait for it); the loop's process, forked from it,
-then has them, and its warm-up finds them ready. Nothing here compiles a kernel: one not
-cached yet is left to the warm-up (the user's process compiles it first). Best effort:
-whatever fails here is done again, and reported, by the warm-up.
+The loop's modules and, of the kernels an arm's warm-up asks for (the loop's checks and
+joint rates, FK and Jacobian, the closed forms' nearest solution and their FK check, the
+numeric solver), those already in numba's on-disk cache, loaded. For the first controller
+of a program that is the work its loop's process would do anyway; every later one (the
+server stays) starts with it done. The server does this while the user's process goes on
+to attach (``Controller.start`` does not wait for it; the demo starts the server before
+its own imports); the loop's process, forked from it, then has them, and its warm-up finds
+them ready. Nothing here compiles a kernel: one not cached yet is left to the warm-up (the
+user's process compiles it first). Best effort: whatever fails here is done again, and
+reported, by the warm-up.
 """
 
 from __future__ import annotations
@@ -21,13 +20,12 @@ import armature.control._loop  # noqa: F401 - the preload itself
 
 
 def _load_cached() -> None:
-    from numba.core.registry import cpu_target
-
     from armature.control import _gate_kernel, _rates_kernel
     from armature.ik import _warmup
     from armature.kinematics._kernels._sig import cached, ready
 
-    cpu_target.target_context.refresh()
+    # no refresh of numba's CPU target (its lowering registries, 0.4 s or more): cached
+    # kernels load without it (armature._jit_cache._light_loads), a compile does it itself
     # robot-independent parts only: a closed-form family's own kernel waits for an arm of
     # that family (loading all of them made the first start slower)
     parts = ["kinematics", "numeric", "cf-verify"]
