@@ -356,3 +356,16 @@ def test_a_prepared_start_is_dropped_when_what_it_was_built_from_changed():
     ref_loop.run_cycle()
     assert arm.tracker is not None and arm.tracker.vmax == ref_arm.tracker.vmax
     np.testing.assert_array_equal(arm.log_rows(), ref_arm.log_rows())
+
+
+def test_packer_writes_the_doubles_numpy_assignment_writes():
+    vals = [0.1, -0.0, 0.0, math.inf, -math.inf, 1e-310, 3, 2**60 + 1, np.float64(1 / 3),
+            np.float32(0.1), True, 5e300]  # fmt: skip
+    ref = np.empty(len(vals))
+    ref[:] = vals
+    got = np.empty(len(vals))
+    _tracking._packer(len(vals))(got, 0, *vals)
+    assert got.tobytes() == ref.tobytes()
+    nan = np.empty(1)
+    _tracking._packer(1)(nan, 0, math.nan)
+    assert math.isnan(nan[0])

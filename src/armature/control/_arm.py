@@ -43,6 +43,7 @@ from armature.control._tracking import (
     JointTracker,
     PlayTracker,
     TrackOut,
+    _packer,
     moves,
 )
 from armature.ik._into import ik_buffer, ik_into
@@ -119,6 +120,7 @@ class Arm:
         d = self.dof
         self._cand = np.zeros(3 * d)  # one block: committed in one copy
         self._cq, self._cqd, self._cqdd = self._cand[:d], self._cand[d : 2 * d], self._cand[2 * d :]
+        self._pack3 = _packer(3 * d)
         self._rd = np.zeros(3)  # the reading check's joint, value, bound
         self._check_reading = _gate_kernel.kernels()[1]  # compiled or loaded here
         self._take_reading, self._log_row, self.publish_row = _gate_kernel.cycle()
@@ -744,6 +746,9 @@ class Arm:
         block = out.block
         if block is not None:  # the tracker's own (q, qd, qdd) array: one copy
             self._cand[:] = block
+        elif len(out.q) == len(out.qd) == len(out.qdd) == self.dof:
+            # the three lists' doubles into the candidate block, in one call
+            self._pack3(self._cand, 0, *out.q, *out.qd, *out.qdd)
         else:
             self._cq[:] = out.q
             self._cqd[:] = out.qd

@@ -19,6 +19,7 @@ safety gate has let the proposal through. Nothing here writes into the arm.
 from __future__ import annotations
 
 import math
+import struct
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any
 
@@ -156,7 +157,8 @@ class _Follower:
         vin, o, o_vg, o_pos, o_vel, o_vmax = bufs
         # vg1 = min(max((g1 − prev)/dt, −vlim), vlim); x − prev; xd − vg1;
         # max(vmax − |vg1|, 0.05·vmax): compiled, the same operations
-        vin[:] = g1 + self.prev_goal + self.vlim + self.vmax + x + xd
+        # vin[:] = g1 + prev + vlim + vmax + x + xd, the same doubles packed in place
+        _packer(6 * self.n)(vin, 0, *g1, *self.prev_goal, *self.vlim, *self.vmax, *x, *xd)
         (_FOLLOW or _follow())[0](vin, self.period, o)
         vg1 = o_vg.tolist()
         inp = self.inp
@@ -557,7 +559,7 @@ class CartTracker(_Follower):
         robot = arm.robot
         pose_of, unwrap_shift, rates_head, rates_second, _ = _CART or _cart()
         s = self._s
-        s[:] = x + xd + xdd
+        _PACK18(s, 0, *x, *xd, *xdd)  # s[:] = x + xd + xdd, the same doubles
         T = self.T
         pose_of(self.R0, s, T)
         if q is arm._cur[0]:  # the last accepted command's list: arm.q holds its values
@@ -635,6 +637,22 @@ def joint_rates(
 _RATES: tuple[Any, Any, Any] | None = None  # the rate kernels' entry points, once ready
 _FUSED: tuple[Any, Any] | None = None
 _CART: tuple[Any, Any, Any, Any, Any] | None = None
+_PACKERS: dict[int, Any] = {}
+
+
+def _packer(n: int) -> Any:
+    """``pack_into(buffer, 0, *values)`` writing ``n`` doubles into a float64 array.
+
+    The values' doubles, bit for bit, as ``array[:] = values`` writes them (a float, an
+    int or a NumPy float each), for about half the cost of NumPy's list conversion.
+    """
+    f = _PACKERS.get(n)
+    if f is None:
+        f = _PACKERS[n] = struct.Struct(f"{n}d").pack_into
+    return f
+
+
+_PACK18 = _packer(18)
 _FOLLOW: tuple[Any, Any] | None = None
 
 
