@@ -2,7 +2,7 @@
 
 The compiled path verifies every candidate by one SIMD block FK, filters by the limits,
 expands the 2π-equivalents and sorts, all inside the kernel, and builds its result lazily.
-The reference here takes the same lanes (``solve_block``, callable from Python) and does
+The reference here takes the same lanes (the family's block solver) and does
 the rest one candidate at a time in Python: armature's public FK per candidate, the pose
 error written out as plain float arithmetic, the equivalents and a stable sort. Solutions,
 their order, labels, FK residuals and the counts behind ``status`` / ``reason`` must all
@@ -18,12 +18,18 @@ import numpy as np
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
+from numba import njit
 
 import armature as am
 from armature.ik import IKStatus, ik_all
 from armature.ik import _lanes as L
 from armature.ik._closed import cached_solver
-from armature.ik._layout import CF_LO
+from armature.ik._layout import (
+    CF_LO,
+    KIND_SW_INTERSECT,
+    KIND_SW_PARALLEL,
+    KIND_THREE_PARALLEL,
+)
 from armature.kinematics import fk
 from armature.kinematics._kernels import entry
 
@@ -42,6 +48,27 @@ CASES = [
 ]
 
 _ROBOTS: dict[str, am.Robot] = {}
+
+
+# a family's lanes of one target, from Python: each family's solver through a small
+# kernel of its own (the solver kernels are compiled from one closure: their Python
+# wrappers, which only tests call, are not used here)
+@njit
+def _lanes1(blob, Ts, Q0):  # type: ignore[no-untyped-def]
+    return L.solve_kind(KIND_SW_PARALLEL, blob, Ts, Q0, 0, 8)
+
+
+@njit
+def _lanes2(blob, Ts, Q0):  # type: ignore[no-untyped-def]
+    return L.solve_kind(KIND_SW_INTERSECT, blob, Ts, Q0, 0, 8)
+
+
+@njit
+def _lanes3(blob, Ts, Q0):  # type: ignore[no-untyped-def]
+    return L.solve_kind(KIND_THREE_PARALLEL, blob, Ts, Q0, 0, 8)
+
+
+_LANES = {KIND_SW_PARALLEL: _lanes1, KIND_SW_INTERSECT: _lanes2, KIND_THREE_PARALLEL: _lanes3}
 
 
 def _robot(name: str) -> am.Robot:
@@ -90,7 +117,7 @@ def reference(robot, T, q0, equivalents, tol, locked=None, value=0.0):  # type: 
     blob = sv.blob
     lo = blob[CF_LO : CF_LO + dof]
     hi = blob[CF_LO + dof : CF_LO + 2 * dof]
-    W = L.solve_block(blob, np.ascontiguousarray(T)[None], q0[None].copy(), 0, 8)
+    W = _LANES[sv.kind](blob, np.ascontiguousarray(T)[None], q0[None].copy())
     cap = sv.cap_all if equivalents else 8
     rows = []  # (d2, q, code, ep, er), in the kernel's order before its stable sort
     n = n_lim = n_fk = sing = nnear = polished = 0
@@ -112,7 +139,7 @@ def reference(robot, T, q0, equivalents, tol, locked=None, value=0.0):  # type: 
         ep, er = _pose_err(Tt, fk(robot, q))
         if ep > 1e-13 or er > 1e-13:  # the polish itself is the kernels' (not re-derived)
             polished += 1
-            okf, ep, er = polish(blob, Tt, q0, tol, q, np.empty((4, 4)))
+            okf, ep, er = polish(blob, Tt, q0, tol, q)
             ok = okf != 0.0
         else:
             ok = ep <= tol and er <= tol

@@ -505,14 +505,15 @@ def _errors_of_columns(Tt, B, m):
             B[_B_C, i] = np.arctan2(0.5 * s2, c)
 
 
-@lazy(types.UniTuple(float64, 3)(_B, _T, _V, float64, float64[::1], float64[:, ::1]), nogil=True)
-def _polish_one(blob, Tt, q0, tol, q, T):
+@lazy(types.UniTuple(float64, 3)(_B, _T, _V, float64, float64[::1]), nogil=True)
+def _polish_one(blob, Tt, q0, tol, q):
     """:func:`_polished` q, then each joint its in-limit equivalent nearest q0 (NaN: none).
 
     Returns (ok 1/0, |e_pos|, |e_rot|). The rare path of :func:`_solutions_of` (FK off
     by more than 1e-13), called by symbol, not inlined into its loop.
     """
     dof = int(blob[2])
+    T = np.empty((4, 4))
     ok, ep, er = _polished(blob[int(blob[3]) :], q, Tt, T, tol)
     for i in range(dof):
         q[i] = _nearest_equiv(q[i], blob[CF_LO + i], blob[CF_LO + dof + i], q0[i])
@@ -575,19 +576,19 @@ def _solutions_of(blob, Tt, q0, tol, equivalents, W, buf):  # noqa: PLR0912, PLR
         m += 1
     _fk_columns(model, B, m)
     _errors_of_columns(Tt, B, m)
-    # scratch: q, its FK (4, 4), the unsorted results q (cap, dof), code, ep, er,
-    # |q − q0|² (cap each), 2π-equivalents (dof, 8) and their counts (dof)
-    u0 = dof + 16
+    # scratch: q, the unsorted results q (cap, dof, row-major), code, ep, er, |q − q0|²
+    # (cap each), 2π-equivalents (dof, 8, row-major) and their counts (dof); flat (a
+    # reshape is a runtime call)
+    u0 = dof
     u1 = u0 + cap * (dof + 4)
     S = np.empty(u1 + 9 * dof)
     q = S[:dof]
-    T = S[dof:u0].reshape((4, 4))
-    outq = S[u0 : u0 + cap * dof].reshape((cap, dof))
+    outq = S[u0 : u0 + cap * dof]
     oc = S[u0 + cap * dof : u0 + cap * (dof + 1)]
     oep = S[u0 + cap * (dof + 1) : u0 + cap * (dof + 2)]
     oer = S[u0 + cap * (dof + 2) : u0 + cap * (dof + 3)]
     dist = S[u0 + cap * (dof + 3) : u1]
-    cand = S[u1 : u1 + 8 * dof].reshape((dof, 8))
+    cand = S[u1 : u1 + 8 * dof]
     ncand = S[u1 + 8 * dof : u1 + 9 * dof]
     for c in range(m):
         s = lane[c]
@@ -596,7 +597,7 @@ def _solutions_of(blob, Tt, q0, tol, equivalents, W, buf):  # noqa: PLR0912, PLR
         ep = B[_B_V, c]
         er = B[_B_C, c]
         if ep > 1e-13 or er > 1e-13:
-            okf, ep, er = polish_one(blob, Tt, q0, tol, q, T)
+            okf, ep, er = polish_one(blob, Tt, q0, tol, q)
             ok = okf != 0.0
         else:
             ok = ep <= tol and er <= tol
@@ -608,13 +609,13 @@ def _solutions_of(blob, Tt, q0, tol, equivalents, W, buf):  # noqa: PLR0912, PLR
         for i in range(dof):
             k = 0
             if not (np.isfinite(lo[i]) and np.isfinite(hi[i])) or equivalents == 0:
-                cand[i, 0] = q[i]
+                cand[8 * i] = q[i]
                 k = 1 if q[i] == q[i] else 0  # NaN: polishing moved it across a limit
             else:
                 for kk in range(-3, 4):
                     v = q[i] + TWO_PI * kk
                     if v >= lo[i] and v <= hi[i] and k < 8:
-                        cand[i, k] = v
+                        cand[8 * i + k] = v
                         k += 1
             ncand[i] = k
             total *= k
@@ -628,15 +629,15 @@ def _solutions_of(blob, Tt, q0, tol, equivalents, W, buf):  # noqa: PLR0912, PLR
             d2 = 0.0
             if total == 1:  # one value a joint (no integer division)
                 for i in range(dof):
-                    v = cand[i, 0]
-                    outq[count, i] = v
+                    v = cand[8 * i]
+                    outq[count * dof + i] = v
                     d2 += (v - q0[i]) * (v - q0[i])
             else:
                 for i in range(dof):
                     ni = int(ncand[i])
-                    v = cand[i, r % ni]
+                    v = cand[8 * i + r % ni]
                     r //= ni
-                    outq[count, i] = v
+                    outq[count * dof + i] = v
                     d2 += (v - q0[i]) * (v - q0[i])
             dist[count] = d2
             oc[count] = code
@@ -682,7 +683,7 @@ def _solutions_of(blob, Tt, q0, tol, equivalents, W, buf):  # noqa: PLR0912, PLR
     for k in range(count):
         j = order[k]
         for i in range(dof):
-            buf[k * dof + i] = outq[j, i]
+            buf[k * dof + i] = outq[j * dof + i]
         buf[o_code + k] = oc[j]
         buf[o_ep + k] = oep[j]
         buf[o_er + k] = oer[j]
@@ -740,8 +741,7 @@ def _family(kind: int) -> Family:  # noqa: PLR0915
         if bad != 0:
             out[dof + 3] = bad
             return (np.inf, np.inf, -1.0, float(bad), 0.0, 0.0, 0.0)
-        T1, Q1 = _one(Tt, q0)
-        W = solve_kind(kind, blob, T1, Q1, 0, 8)
+        W = solve_kind(kind, blob, Tt[None], q0[None], 0, 8)
         S = np.empty(16 + dof)
         nearest_of(blob, blob[int(blob[3]) :], Tt, q0, tol, W, 0, out, S[16:],
                     S[:16].reshape((4, 4)), ALL_CONFIGS)  # fmt: skip
@@ -846,8 +846,8 @@ def _family(kind: int) -> Family:  # noqa: PLR0915
         bad = _check_inputs(blob, Tt, q0)
         if bad != 0:
             return bad
-        T1, Q1 = _one(Tt, q0)
-        W = solve_kind(kind, blob, T1, Q1, 0, 8)
+        # views as a batch of one (a new axis: no copy, no allocation)
+        W = solve_kind(kind, blob, Tt[None], q0[None], 0, 8)
         return solutions_of(blob, Tt, q0, tol, equivalents, W, buf)
 
     return Family(cf_nearest, cf_batch, cf_raw, cf_solve)

@@ -13,7 +13,7 @@ from armature._errors import InputError, UnreachableError
 from armature.ik import _cf_kernels as CK
 from armature.ik import _layout as L
 from armature.ik._analysis import Analysis, analyze, chain_geometry
-from armature.ik._result import IKSolutions, IKStatus
+from armature.ik._result import IKSolutions, IKStatus, packed_solutions
 from armature.model._robot import Robot
 from armature.spatial import so3_exp
 
@@ -22,7 +22,7 @@ __all__ = ["ClosedForm", "ClosedFormSolver", "closed_form", "ik_all", "planar3r_
 _ndarray = np.ndarray
 _empty = np.empty
 _F64 = np.dtype(np.float64)
-_packed = IKSolutions._packed
+_packed = packed_solutions
 
 
 @dataclass(frozen=True, slots=True)

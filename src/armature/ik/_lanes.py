@@ -552,9 +552,6 @@ def _joint_rows(blob, W, m):
     rev = int(blob[1])
     dof = int(blob[2])
     rd = R_DIST
-    src = np.full(MAX_DOF, -1, np.int64)  # the θ row of each joint; -1: locked, template
-    for j in range(6):
-        src[int(blob[CF_QMAP + j])] = j
     for ln in range(m):
         W[rd, ln] = 0.0 if W[R_OK, ln] != 0.0 else np.inf
     # one pass a joint, in q order (so that |q − q0|² sums in a fixed order)
@@ -563,7 +560,9 @@ def _joint_rows(blob, W, m):
         hi = blob[CF_LO + dof + i]
         r = R_Q + i
         r0 = R_Q0 + i
-        j = src[i]
+        j = -1  # the θ row of joint i; -1: locked, from the template
+        for jj in range(6):
+            j = jj if int(blob[CF_QMAP + jj]) == i else j
         bounded = np.isfinite(lo) and np.isfinite(hi)
         if j < 0:
             v = blob[CF_LO + 2 * dof + i]

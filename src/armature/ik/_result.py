@@ -368,28 +368,6 @@ class IKSolutions:
         self._raw = raw_count
         self._reason = reason
 
-    @classmethod
-    def _packed(
-        cls,
-        buf: NDArray[np.float64],
-        n: int,
-        meta: tuple[int, int, dict[float, tuple[str, ...]] | None, str],
-    ) -> IKSolutions:
-        """From ``cf_solve``'s output block: q (cap, dof), codes, ep, er, info (6).
-
-        ``meta`` is (cap, dof, code -> label words, solver name), one tuple per solver and
-        capacity. Nothing is sliced here: the views are made on first access.
-        """
-        self = _new(cls)
-        self._buf = buf
-        self._n = n
-        self._meta = meta
-        self._q = None
-        self._config = None
-        self._ep = None
-        self._reason = None
-        return self
-
     @property
     def q(self) -> NDArray[np.float64]:
         q = self._q
@@ -499,3 +477,25 @@ class IKSolutions:
     def __repr__(self) -> str:
         return (f"IKSolutions(n={len(self)}, solver={self.solver!r}, singular={self.singular},"
                 f" raw_count={self.raw_count}, reason={self.reason!r})")  # fmt: skip
+
+
+def packed_solutions(
+    buf: NDArray[np.float64],
+    n: int,
+    meta: tuple[int, int, dict[float, tuple[str, ...]] | None, str],
+) -> IKSolutions:
+    """An :class:`IKSolutions` of ``cf_solve``'s output block (its slots set directly).
+
+    The block: q (cap, dof), codes, ep, er (cap each), info (6). ``meta`` is (cap, dof,
+    code -> label words, solver name), one tuple per solver and capacity. Nothing is
+    sliced here: the views are made on first access.
+    """
+    self = _new(IKSolutions)
+    self._buf = buf
+    self._n = n
+    self._meta = meta
+    self._q = None
+    self._config = None
+    self._ep = None
+    self._reason = None
+    return self
