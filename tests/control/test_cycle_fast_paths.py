@@ -369,3 +369,29 @@ def test_packer_writes_the_doubles_numpy_assignment_writes():
     nan = np.empty(1)
     _tracking._packer(1)(nan, 0, math.nan)
     assert math.isnan(nan[0])
+
+
+@settings(max_examples=400, deadline=None, derandomize=True)
+@given(st.integers(0, 2**31 - 1), st.sampled_from([0.0, 1e-9, 5e-7, 1e-6, 2e-6, 1e-3]),
+       st.sampled_from(["none", "nan", "inf", "row", "flip", "huge"]))  # fmt: skip
+def test_is_pose_gives_the_pose_rules_verdict(seed, noise, bad):
+    from armature._checks import _is_pose
+    from armature.control._gate_kernel import is_pose
+
+    rng = np.random.default_rng(seed)
+    A = np.eye(4)
+    A[:3, :3] = spatial.so3_exp(rng.normal(size=3))
+    A[:3, 3] = rng.normal(size=3)
+    A += noise * rng.normal(size=(4, 4))
+    i, j = int(rng.integers(4)), int(rng.integers(4))
+    if bad == "nan":
+        A[i, j] = math.nan
+    elif bad == "inf":
+        A[i, j] = math.inf * rng.choice([-1.0, 1.0])
+    elif bad == "row":
+        A[3, j] += 1e-6 * rng.choice([0.5, 1.0, 2.0])
+    elif bad == "flip":
+        A[:3, 0] *= -1.0
+    elif bad == "huge":
+        A[i, j] = 1e200 * rng.choice([-1.0, 1.0])
+    assert bool(is_pose(np.ascontiguousarray(A))) == _is_pose(A)

@@ -123,7 +123,7 @@ class Arm:
         self._pack3 = _packer(3 * d)
         self._rd = np.zeros(3)  # the reading check's joint, value, bound
         self._check_reading = _gate_kernel.kernels()[1]  # compiled or loaded here
-        self._take_reading, self._log_row, self.publish_row = _gate_kernel.cycle()
+        self._take_reading, self._log_row, self.publish_row, _ = _gate_kernel.cycle()
         self._ik_buf = ik_buffer(robot)  # ik_into's output, every Cartesian cycle
         self.following = np.ascontiguousarray(cmd.following_error, np.float64)
         # the last accepted command, and the measured state

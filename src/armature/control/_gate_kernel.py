@@ -24,9 +24,10 @@ _jit_cache.refresh()  # before the kernels below load from numba's cache
 
 from numba import float64, int64, types, void  # noqa: E402
 
+from armature._checks import LAST_ROW_TOL, ORTHONORMAL_TOL  # noqa: E402
 from armature.kinematics._kernels._sig import lazy  # noqa: E402
 
-__all__ = ["check_command", "check_reading", "log_row", "publish_row", "take_reading"]
+__all__ = ["check_command", "check_reading", "is_pose", "log_row", "publish_row", "take_reading"]
 
 _A = types.Array(float64, 1, "C")
 # compiled (or loaded from numba's cache) on first use, not at import: ``warm_kernels``
@@ -154,6 +155,38 @@ def publish_row(row, q_meas, qd_meas, q, at_q, at_qd, at_qcmd):
         row[at_qcmd + i] = q[i]
 
 
+@lazy(int64(types.Array(float64, 2, "C")), **_opts)
+def is_pose(A):
+    """1 when the (4, 4) ``A`` passes the pose rule of ``armature._checks`` (its ``_is_pose``).
+
+    The same operations in the same order (Python's ``max`` kept: a later NaN is passed
+    over as there, and the finiteness term rejects it), so the verdict is the same; a 0
+    sends the caller to ``pose_problem`` for the reason.
+    """
+    a, b, c, x = A[0, 0], A[0, 1], A[0, 2], A[0, 3]
+    d, e, f, y = A[1, 0], A[1, 1], A[1, 2], A[1, 3]
+    g, h, i, z = A[2, 0], A[2, 1], A[2, 2], A[2, 3]
+    l0, l1, l2, l3 = A[3, 0], A[3, 1], A[3, 2], A[3, 3]
+    err = abs(a * a + d * d + g * g - 1.0)
+    for v in (
+        abs(b * b + e * e + h * h - 1.0),
+        abs(c * c + f * f + i * i - 1.0),
+        abs(a * b + d * e + g * h),
+        abs(a * c + d * f + g * i),
+        abs(b * c + e * f + h * i),
+    ):
+        if v > err:
+            err = v
+    det = a * (e * i - f * h) - b * (d * i - f * g) + c * (d * h - e * g)
+    fin = 0.0 * (a + b + c + d + e + f + g + h + i + x + y + z + l0 + l1 + l2 + l3)
+    dev = abs(l0)
+    for v in (abs(l1), abs(l2), abs(l3 - 1.0)):
+        if v > dev:
+            dev = v
+    dev = dev + fin
+    return 1 if (err <= ORTHONORMAL_TOL and dev <= LAST_ROW_TOL and det > 0.0) else 0
+
+
 def kernels() -> tuple:
     """``(check_command, check_reading)``: their compiled entry points, ready.
 
@@ -167,7 +200,7 @@ def kernels() -> tuple:
 
 
 def cycle() -> tuple:
-    """``(take_reading, log_row, publish_row)``: the arm's per-cycle kernels, ready."""
+    """``(take_reading, log_row, publish_row, is_pose)``: the per-cycle kernels, ready."""
     from armature.kinematics._kernels._sig import entry
 
-    return entry(take_reading), entry(log_row), entry(publish_row)
+    return entry(take_reading), entry(log_row), entry(publish_row), entry(is_pose)

@@ -97,6 +97,7 @@ class Loop:
         # simulated clock: segment starts prepared between cycles, their time [s] each
         self.prep_times: list[float] = []
         self._func_cache: dict[int, tuple[float, FloatArray]] = {}
+        self._is_pose: Any = None  # the compiled pose rule (_gate_kernel.is_pose), once
         self.planner: ThreadPoolExecutor | None = None
         if clock == "real":
             self.planner = ThreadPoolExecutor(1, thread_name_prefix="armature-planner")
@@ -146,7 +147,20 @@ class Loop:
                 raise TransformError(
                     tr.name, f"f({t:.6g}) raised {type(exc).__name__}: {exc}"
                 ) from None
-            reason = pose_problem(A)
+            is_pose = self._is_pose
+            if is_pose is None:
+                from armature.control import _gate_kernel
+
+                is_pose = self._is_pose = _gate_kernel.cycle()[3]
+            if (
+                A.__class__ is np.ndarray
+                and A.shape == (4, 4)
+                and A.flags.c_contiguous
+                and is_pose(A)
+            ):
+                reason = None  # the pose rule, compiled (pose_problem's verdict)
+            else:
+                reason = pose_problem(A)
             if reason is not None:
                 from armature.control._errors import TransformError
 
