@@ -182,9 +182,14 @@ def test_moving_goal_cycle_equals_the_reference_path(monkeypatch):
 
 
 def test_cartesian_cycle_falls_back_to_ik_where_the_closed_form_does_not_answer(monkeypatch):
-    # ik_into says no: the solution comes from robot.ik (ik_list), the same as before
+    # the closed form does not answer: the solution comes from robot.ik (ik_list), the
+    # same as before
+    import armature.control._arm as arm_module
+
     calls = _checked_solve(monkeypatch)
+    monkeypatch.setattr(_tracking, "_nearest", lambda robot: None)
     monkeypatch.setattr(_tracking, "ik_into", lambda *a: False)
+    monkeypatch.setattr(arm_module, "ik_into", lambda *a: False)
     robot = am.models.puma560()
     loop = in_process_loop(robot)
     arm = loop.arms[0]
@@ -395,3 +400,25 @@ def test_is_pose_gives_the_pose_rules_verdict(seed, noise, bad):
     elif bad == "huge":
         A[i, j] = 1e200 * rng.choice([-1.0, 1.0])
     assert bool(is_pose(np.ascontiguousarray(A))) == _is_pose(A)
+
+
+def test_the_bound_nearest_call_answers_as_ik_into():
+    from armature.ik._into import _EPS, _TOL, ik_buffer, ik_into
+
+    robot = am.models.puma560()
+    f, blob = _tracking._nearest(robot)
+    rng = np.random.default_rng(5)
+    b1, b2 = ik_buffer(robot), ik_buffer(robot)
+    for _ in range(200):
+        q = rng.uniform(-2.5, 2.5, 6)
+        T = robot.fk(q)
+        if rng.random() < 0.3:
+            T[:3, 3] *= rng.choice([1.0 + 1e-7, 3.0])
+        q0 = q + rng.normal(0, 0.2, 6)
+        want = ik_into(robot, T, q0, b1)
+        res = f(blob, T, q0, _EPS, b2)
+        got = res[3] > 0 and res[0] <= _TOL and res[1] <= _TOL
+        assert got == want
+        if want:
+            np.testing.assert_array_equal(b2[:6], b1[:6])
+    assert _tracking._nearest(am.models.panda()) is None

@@ -31,6 +31,8 @@ from armature._errors import LimitError
 from armature.control import _rates_kernel
 from armature.control._scalar import log_rel
 from armature.control._stopping import plan_stop
+from armature.ik._into import _EPS as _IK_EPS
+from armature.ik._into import _TOL as _IK_TOL
 from armature.ik._into import ik_into
 from armature.kinematics import _jacobian as _kin_jacobian
 from armature.trajectory._ruckig_safe import NUDGES, calculate_safe
@@ -469,6 +471,7 @@ class CartTracker(_Follower):
         self._s = np.empty(18)  # x, xd, xdd
         self._qa = np.empty(n)  # the last accepted q: the IK seed
         self._g = np.empty(6)  # a moving goal's coordinates
+        self._nearest = _nearest(arm.robot)
         self._block = np.empty(3 * n)  # the command: q, qd, qdd
         self._qn, self._qd, self._qdd = (
             self._block[:n],
@@ -569,7 +572,13 @@ class CartTracker(_Follower):
             qa[:] = q
         qn = self._qn
         buf = arm._ik_buf
-        if ik_into(robot, T, qa, buf):
+        nb = self._nearest
+        if nb is not None:  # ik_into's kernel call, bound at the segment's start
+            res = nb[0](nb[1], T, qa, _IK_EPS, buf)
+            found = res[3] > 0 and res[0] <= _IK_TOL and res[1] <= _IK_TOL
+        else:
+            found = ik_into(robot, T, qa, buf)
+        if found:
             unwrap_shift(buf, qa, arm.revolute_a, arm.lower_a, arm.upper_a, self.delta, qn)
         else:
             q_l = arm.ik_list(T, qa, "the Cartesian path")
@@ -638,6 +647,28 @@ _RATES: tuple[Any, Any, Any] | None = None  # the rate kernels' entry points, on
 _FUSED: tuple[Any, Any] | None = None
 _CART: tuple[Any, Any, Any, Any, Any] | None = None
 _PACKERS: dict[int, Any] = {}
+
+
+def _nearest(robot: Any) -> tuple[Any, Any] | None:
+    """``ik_into``'s closed-form call for ``robot``, bound: ``(kernel, blob)``, or None.
+
+    What :func:`armature.ik._into.ik_into` looks up on every call (the robot's 6R
+    closed-form solver and its family's ``nearest`` kernel), looked up once; the cycle
+    then calls the kernel with ik_into's arguments on buffers that pass its checks (a
+    float64 (4, 4) pose, a float64 (dof,) seed) and reads its answer as ik_into does
+    (``_IK_EPS``, ``_IK_TOL`` are ik_into's). None: no closed form (ik_into says False).
+    """
+    from armature.ik import _into
+    from armature.ik._numeric import _fast
+
+    got = robot._derived.get("ik.fast")
+    sv, _ = _fast(robot) if got is None else got
+    if sv is None:
+        return None
+    f = _into._NEAREST.get(sv.kind)
+    if f is None:
+        f = _into._NEAREST[sv.kind] = _into.entry_of(sv.kind, "nearest")
+    return f, sv.blob
 
 
 def _packer(n: int) -> Any:
