@@ -170,9 +170,13 @@ def test_the_demo_compiles_ahead_only_what_is_missing(helpers, monkeypatch):
     monkeypatch.setattr(_warmup, "missing", lambda parts: list(parts))  # a cold one
     _demo._compile_ahead(robot)
     k = KIND_SW_PARALLEL
-    # what the controller's warm-up asks for after FK and the Jacobian (not ik_all's
-    # kernel: only config= needs it), then the log's FK
-    assert helpers == [["cf-verify", f"cf:{k}:nearest", "numeric", "fk-batch"]]
+    # what the controller's warm-up asks for that this process does not compile itself
+    # (FK, the Jacobian, the loop's kernels, the family's nearest solution), then the
+    # log's FK; not ik_all's kernel (only config= needs it)
+    assert helpers == [["cf-verify", "numeric", "fk-batch"]]
+    # nor does the closed form's first call start a helper for it beside the demo's
+    _warmup.background(["cf-verify", f"cf:{k}:solve"])
+    assert helpers == [["cf-verify", "numeric", "fk-batch"]]
 
 
 def _times_two(x):  # kernel bodies for the test below

@@ -17,7 +17,9 @@ and writes a plot of the motion (joints and the tool path).
 from __future__ import annotations
 
 import argparse
+import contextlib
 import math
+import threading
 import time
 from collections.abc import Callable
 from typing import Any
@@ -90,6 +92,7 @@ def rccl_program(
             q0=park + _start_offset(robot, park),
             positions={"park": park},
         )
+        _batch_fk_beside()
         say(
             f"attach: {robot.name}, {robot.dof} joints, driver {driver}, {rate:g} Hz, clock {clock}"
         )
@@ -149,26 +152,34 @@ def _start_loop_server() -> None:
 
 
 def _compile_ahead(robot: Any) -> None:
-    """On a cold cache, start compiling the robot's IK kernels in helper processes now.
+    """On a cold cache, start compiling the robot's IK kernels in a helper process now.
 
     The controller compiles (or loads) every kernel an arm may call before it attaches the
-    arm (FK, Jacobian, the closed form's nearest solution, the numeric solver: not the
-    all-solutions kernel, which only ``config=`` needs), and the demo ends with a batch FK
-    of its log. Started here, on the second core, they compile while this process
-    compiles the controller's and the trajectory planner's kernels, instead of after them;
-    the controller then waits for each on its lock and loads it from the cache. The
-    compile notice is said at once. Nothing starts, and nothing is said, when they are all
-    cached (:func:`armature.ik._warmup.missing`).
+    arm (FK, Jacobian, the loop's checks and joint rates, the closed form's nearest
+    solution with its FK check, the numeric solver: not the all-solutions kernel, which
+    only ``config=`` needs), and the demo ends with a batch FK of its log. One helper, on
+    the second core, compiles the closed form's FK check, the numeric solver and the batch
+    FK, in that order, while this process compiles FK, the Jacobian, the loop's kernels
+    and then the family's own nearest-solution kernel (which calls the FK check: it waits
+    for the helper's on its lock and loads it); the controller then loads the numeric
+    solver the helper compiled. So neither process waits long for the other (the
+    family's kernel in the helper too left it waiting for this process's lane solver
+    while the numeric solver could have compiled), and ik_all's kernel, which the demo
+    never calls, is not compiled beside them: the closed form's first call would start a
+    third process for it, which took a third of the two cores. The compile notice is said
+    at once. Nothing starts, and nothing is said, when they are all cached
+    (:func:`armature.ik._warmup.missing`).
     """
     from armature.ik import _warmup
 
-    # this process compiles FK and the Jacobian (its first calls) and the control and
-    # trajectory kernels; the helper what the controller's warm-up asks for after them, in
-    # its order, then the batch FK of the log
     parts = _warmup.parts_for(robot)
-    # not ik_all's kernel (":solve"): the controller no longer warms it, no config= asks
+    # this process: FK and the Jacobian (its first calls), the loop's kernels, then the
+    # family's nearest solution (robot.ik in the controller's warm-up)
     skip = ("kinematics", "fk-batch")
-    order = [p for p in parts if p not in skip and not p.endswith(":solve")] + ["fk-batch"]
+    order = [p for p in parts if p not in skip and not p.endswith((":solve", ":nearest"))]
+    order.append("fk-batch")
+    # ik_all's kernel: nothing in the demo calls it; no helper for it (see above)
+    _warmup._started.update(p for p in parts if p.endswith(":solve"))
     todo = _warmup.missing(order)
     if todo:
         from armature.kinematics._kernels._sig import notice
@@ -177,6 +188,28 @@ def _compile_ahead(robot: Any) -> None:
         # are not ones the notice's timer sees
         notice("demo's")
         _warmup.ahead(todo)
+
+
+def _batch_fk_beside() -> None:
+    """Load the batch FK the demo ends with (its log's poses) in a thread, while the arm moves.
+
+    Only kernels already in numba's cache: one still compiling (in the helper) is waited
+    for where it is called, as before. A load that fails here is done again, and
+    reported, by that call.
+    """
+    from armature.kinematics import _kernels as K
+    from armature.kinematics._kernels._sig import cached
+
+    kernels = (K.fk_batch_serial, K.fk_batch)
+    if not all(cached(k) for k in kernels):
+        return
+
+    def load() -> None:
+        with contextlib.suppress(Exception):
+            for k in kernels:
+                K.ready(k)
+
+    threading.Thread(target=load, name="armature-demo-batch-fk", daemon=True).start()
 
 
 def _start_offset(robot: Any, park: np.ndarray) -> np.ndarray:
