@@ -23,9 +23,15 @@ when it is the largest, never summed).
   its FK not counted), the first numeric IK of a 7R (``panda``), and ``armature warmup``
   (what compiling ahead costs), each against its target.
 
-Besides the wall time the wrapper reports the CPU time of the run (user + system of every
-process it waited for; a background compile helper that outlives its parent is not in it):
-on a loaded shared machine the wall time scales with the load, the CPU time much less.
+Besides the wall time the wrapper reports the CPU time of the run: user + system of every
+process of it (the wrapper is a child subreaper on Linux, so the controller's forkserver
+and loop and a background compile helper that outlives its parent are reaped, and counted,
+by it; the wall time is still the command's own). On a loaded shared machine the wall time
+scales with the load, the CPU time much less.
+
+The children run with ``PYTHONDONTWRITEBYTECODE`` unset, whatever this process has: a
+user's install has its bytecode cached (``.pyc``), and a sandbox that sets the variable
+would otherwise make every run compile the bytecode of ~130 modules again (0.4 s).
 
 Each repeat runs every measurement once, in turn, so load on a shared machine hits them
 alike; the report gives min, median and max over the repeats (``--repeat``, default 3).
@@ -58,10 +64,19 @@ RESULTS = Path(__file__).resolve().parent / "results" / "startup.md"
 # Runs the command in argv[1:] and prints {"wall_s", "peak_rss_mib", "rc"} as JSON on its
 # last line; the child's own output goes to the wrapper's stdout before it.
 _WRAPPER = """
-import json, resource, subprocess, sys, time
+import ctypes, json, os, resource, subprocess, sys, time
+try:  # PR_SET_CHILD_SUBREAPER: orphaned descendants are reaped here, their CPU counted
+    ctypes.CDLL(None).prctl(36, 1, 0, 0, 0)
+except (OSError, AttributeError):
+    pass
 t0 = time.perf_counter()
 rc = subprocess.run(sys.argv[1:]).returncode
 wall = time.perf_counter() - t0
+while True:  # the forkserver, the loop, a compile helper that outlived the command
+    try:
+        os.wait()
+    except ChildProcessError:
+        break
 ru = resource.getrusage(resource.RUSAGE_CHILDREN)
 rss = ru.ru_maxrss / 1024.0
 cpu = ru.ru_utime + ru.ru_stime
@@ -154,6 +169,7 @@ def measure(cmd: list[str], cache_dir: str | None, timeout: float) -> dict:
         RuntimeError: The wrapper itself failed.
     """
     env = dict(os.environ)
+    env.pop("PYTHONDONTWRITEBYTECODE", None)  # a user's install has its .pyc files
     if cache_dir is not None:
         env["NUMBA_CACHE_DIR"] = cache_dir
     p = subprocess.run(
@@ -300,11 +316,14 @@ def report(args, plans, results, repeat, env0, started) -> str:  # type: ignore[
         " every kernel the run calls is compiled (a fresh install); *cached*: the same run on"
         " the folder the cold run just filled. Wall time is measured outside the process;"
         " peak RSS is that of the largest process of the run. The shared 2-core machine is"
-        " loaded by other work: compile times scale with that load.",
+        " loaded by other work: compile times scale with that load. CPU: user + system"
+        " time of every process of the run (the controller's forkserver and loop and"
+        " compile helpers included). The children run with `PYTHONDONTWRITEBYTECODE`"
+        " unset (a user's install has its `.pyc` files).",
         f"- Load average (1/5/15 min) at the start: {env0['load average (1/5/15 min)']}.",
         "",
-        "| measurement | wall s min | median | max | CPU s median | target s (wall) |"
-        " peak RSS MiB (max) |",
+        "| measurement | wall s min | median | max | CPU s median (all processes) |"
+        " target s (wall) | peak RSS MiB (max) |",
         "|---|--:|--:|--:|--:|--:|--:|",
     ]
     for name, _, _ in plans:
