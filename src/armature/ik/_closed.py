@@ -23,6 +23,7 @@ _ndarray = np.ndarray
 _empty = np.empty
 _F64 = np.dtype(np.float64)
 _packed = packed_solutions
+_new = object.__new__
 
 
 @dataclass(frozen=True, slots=True)
@@ -330,7 +331,16 @@ def ik_all(
             n = f(sv.blob, T_target, sv.zeros if q0 is None else q0, tol, eq, buf)
             if n < 0:
                 raise input_error(n, robot, T_target)
-            return _packed(buf, n, sv.metas[eq])
+            # packed_solutions, inline (a call less)
+            S = _new(IKSolutions)
+            S._buf = buf
+            S._n = n
+            S._meta = sv.metas[eq]
+            S._q = None
+            S._config = None
+            S._ep = None
+            S._reason = None
+            return S
     elif np.ndim(locked_value) > 0:
         return _swept(robot, T_target, q0, equivalents, locked, locked_value, tol)
     else:
