@@ -11,9 +11,11 @@ Run: ``python benchmarks/bench_control.py [--seconds 10] [--out benchmarks/resul
   once): the loop must skip the missed cycles, not run them as a burst.
 * Per-cycle cost (simulated clock, so only computation is timed): µs per robot per cycle for
   joint moves, Cartesian moves, and tracking a conveyor (a functional transform evaluated,
-  the position equation solved and IK run every cycle), Ruckig's online step included. The
-  first cycle of a segment (planning, the Cartesian path check) is reported apart: it is the
-  p99 column.
+  the position equation solved and IK run every cycle), Ruckig's online step included. A
+  fixed-goal segment's start (its planning, IK, the Cartesian path check) is built between
+  cycles, as the real clock's planner thread prepares it off the cycle, and reported apart
+  (the last column); a moving goal's start is still built in its first cycle (in the mean
+  and the p99).
 * Per-cycle collision check (``--only collision``): the Panda (URDF collision meshes, SRDF
   pairs) with a 5-object scene; the check the loop runs on each accepted command
   (``control._collide.ArmCollision.breach``) timed in one process over the configurations
@@ -120,7 +122,8 @@ def cost(kind, n_arms=1):
         ctl.wait_all()
         tm = ctl.timing()
     us = 1e6 / n_arms
-    return tm.cost_mean * us, tm.cost_p50 * us, tm.cost_p99 * us, tm.cycles
+    starts = (tm.starts_prepared, tm.start_prep_p50 * 1e6, tm.start_prep_max * 1e6)
+    return tm.cost_mean * us, tm.cost_p50 * us, tm.cost_p99 * us, tm.cycles, starts
 
 
 def _panda_scene():
@@ -245,27 +248,37 @@ def main():
                   "counts wall time between wake-ups, skipped cycles included.", ""]  # fmt: skip
     lines += [_COST, "",
               "Computation per robot per cycle under the simulated clock (PUMA 560, 500 Hz): "
-              "read, generate (Ruckig online step, position equation, IK), write, log.", "",
-              "The median is the steady cycle; the mean also carries the segment starts and "
-              "preemption by other processes (the machine's load average is in the "
-              "environment).", "",
-              "| motion | robots | median | mean | p99 (includes segment starts) | cycles |",
-              "|---|---:|---:|---:|---:|---:|"]  # fmt: skip
+              "read, generate (Ruckig online step, position equation, IK), gate, write, log, "
+              "publish.", "",
+              "The median is the steady cycle; the mean and the p99 also carry preemption by "
+              "other processes (the machine's load average is given) and the starts built "
+              "in a cycle (a moving goal's). A fixed-goal segment's start (planning, IK, "
+              "the Cartesian path check) is built between cycles, as the real clock's "
+              "planner thread prepares it off the cycle: *starts* gives how many cycles "
+              "began such segments and the median and longest time of that preparation "
+              "(the arms starting in that cycle together, not per robot).", "",
+              "| motion | robots | median | mean | p99 | cycles | starts: n, median, max |",
+              "|---|---:|---:|---:|---:|---:|---:|"]  # fmt: skip
     for kind in ("joint", "cartesian", "conveyor"):
         for n in (1, 2):
-            mean, p50, p99, cyc = cost(kind, n)
-            lines.append(f"| {kind} | {n} | {p50:.0f} µs | {mean:.0f} µs | {p99:.0f} µs | {cyc} |")
+            mean, p50, p99, cyc, (ns, s50, smax) = cost(kind, n)
+            lines.append(f"| {kind} | {n} | {p50:.0f} µs | {mean:.0f} µs | {p99:.0f} µs | {cyc} "
+                         f"| {ns}, {s50 / 1e3:.2f} ms, {smax / 1e3:.2f} ms |")  # fmt: skip
             print(lines[-1], flush=True)
     out = Path(args.out)
     if args.only == "cost" and out.exists() and _COST in out.read_text():
-        # keep the real-clock rows of the last full run; this section says its own run
-        head = out.read_text().split(_COST)[0]
+        # keep the other sections of the last full run; this section says its own run
+        head, _, rest = out.read_text().partition(_COST)
+        nxt = rest.find("\n## ")
+        tail = rest[nxt:].strip("\n") if nxt >= 0 else ""
         cost_lines = lines[lines.index(_COST) :]
         load = env.get("load average (1/5/15 min)", "?")
         commit = env.get("armature commit", "?")
         cost_lines[1:1] = ["", f"Rerun alone (`--only cost`): armature commit {commit}, "
                            f"load average {load}."]  # fmt: skip
         lines = [head.rstrip("\n"), "", *cost_lines]
+        if tail:
+            lines += ["", tail]
     out.write_text("\n".join(lines) + "\n")
     print(f"written to {args.out}")
 
