@@ -254,3 +254,67 @@ def test_warmup_collision_makes_every_collision_kernels_first_call(capsys, monke
     assert rc == 0 and "collision checks" in out and "planner" in out
     want = {"check", "check_batch", "distances", "min_distance", "rrt_connect", "shortcut"}
     assert want <= set(calls), sorted(set(calls))
+
+
+def test_beside_starts_one_helper_for_what_comes_next(monkeypatch):
+    """The first FK on a cold cache compiles the Jacobian in a helper (issue 19)."""
+    started: list[list[str]] = []
+
+    class _Popen:
+        def __init__(self, cmd, **kw):
+            assert kw["env"]["ARMATURE_JIT_BACKGROUND"] == "0"  # no helper of a helper
+            started.append(cmd[3:])
+
+    monkeypatch.setattr("subprocess.Popen", _Popen)
+    monkeypatch.setattr(_sig, "_beside", set())
+    monkeypatch.setattr(_sig.os, "cpu_count", lambda: 2)
+    monkeypatch.setattr(_sig.os, "getloadavg", lambda: (0.2, 0.2, 0.2))  # an idle machine
+    monkeypatch.delenv("ARMATURE_JIT_BACKGROUND", raising=False)
+    monkeypatch.setattr(_warmup, "_started", set())
+    assert _sig.beside("armature.kinematics._kernels", "jac_only")
+    assert not _sig.beside("armature.kinematics._kernels", "jac_only")  # once
+    assert started == [["armature.kinematics._kernels", "jac_only"]]
+    monkeypatch.setattr(_sig, "_beside", set())
+    monkeypatch.setattr(_warmup, "_started", {"numeric"})  # an IK helper runs already
+    assert not _sig.beside("armature.kinematics._kernels", "jac_only")
+    monkeypatch.setattr(_warmup, "_started", set())
+    monkeypatch.setenv("ARMATURE_JIT_BACKGROUND", "0")
+    assert not _sig.beside("armature.kinematics._kernels", "jac_only")
+    monkeypatch.delenv("ARMATURE_JIT_BACKGROUND")
+    monkeypatch.setattr(_sig.os, "getloadavg", lambda: (1.6, 1.0, 1.0))  # no core free
+    assert not _sig.beside("armature.kinematics._kernels", "jac_only")
+    monkeypatch.setattr(_sig.os, "getloadavg", lambda: (0.2, 0.2, 0.2))
+    monkeypatch.setattr(_sig.os, "cpu_count", lambda: 1)
+    assert not _sig.beside("armature.kinematics._kernels", "jac_only")
+    assert len(started) == 1
+
+
+_FIRST_FK = """
+import json, numpy as np
+import armature as am
+robot = am.models.get("panda")
+q = robot.random_q(seed=3)
+T = robot.fk(q)  # cold: compiles here, the Jacobian in a helper
+J = robot.jacobian(q)  # the helper's, waited for and loaded (or compiled here)
+eps = 1e-6
+num = np.empty((3, robot.dof))
+for i in range(robot.dof):
+    d = np.zeros(robot.dof)
+    d[i] = eps
+    num[:, i] = (robot.fk(q + d)[:3, 3] - robot.fk(q - d)[:3, 3]) / (2 * eps)
+print(json.dumps({"dv": float(np.abs(J[:3] - num).max())}))
+"""
+
+
+def test_the_first_fk_on_a_cold_cache_and_the_jacobian_after_it(tmp_path):
+    import json
+    import os
+    import subprocess
+    import sys
+
+    env = {**os.environ, "NUMBA_CACHE_DIR": str(tmp_path)}
+    env.pop("ARMATURE_JIT_BACKGROUND", None)
+    p = subprocess.run(
+        [sys.executable, "-c", _FIRST_FK], env=env, capture_output=True, text=True, check=True
+    )
+    assert json.loads(p.stdout.strip().splitlines()[-1])["dv"] < 1e-6

@@ -154,7 +154,12 @@ def kernels():  # type: ignore[no-untyped-def]
 def _load_fk_single(model, q, out):  # type: ignore[no-untyped-def]
     # first call: swap in the compiled entry point, so later calls pay no lookup at all
     global _fk_single
-    _fk_single = _entry(kernels().fk_single)
+    K = kernels()
+    if not K._sig.cached(K.fk_single):
+        # a cold cache: the single-pose Jacobian (what comes next, as a rule) compiles in
+        # a helper on the second core while this process compiles FK
+        K._sig.beside("armature.kinematics._kernels", "jac_only")
+    _fk_single = _entry(K.fk_single)
     return _fk_single(model, q, out)
 
 

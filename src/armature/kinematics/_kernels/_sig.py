@@ -18,6 +18,7 @@ __all__ = [
     "OPTS",
     "Q_T",
     "QQ_T",
+    "beside",
     "cached",
     "compiling",
     "entry",
@@ -484,6 +485,77 @@ def _lock(kernel: Any) -> int | None:
         os.close(fd)
         return None
     return fd
+
+
+# a helper process's program: ready the kernels named (module, then attribute names)
+_BESIDE = (
+    "import importlib, sys\n"
+    "from armature.kinematics._kernels._sig import ready\n"
+    "mod = importlib.import_module(sys.argv[1])\n"
+    "for name in sys.argv[2:]:\n"
+    "    ready(getattr(mod, name))\n"
+)
+_beside: set[tuple[str, ...]] = set()
+
+
+def beside(module: str, *names: str) -> bool:
+    """Compile the :func:`lazy` kernels ``module.names`` in a helper process, now.
+
+    For a first call on a cold cache that knows what comes next (the first FK: the
+    Jacobian), on the second core while this process compiles its own kernel; when this
+    process then asks for one of them it waits for the helper's compile on the kernel's
+    lock and loads it from the cache (:class:`compiling`). Once per process and set of
+    names; never with one CPU, inside a helper, with ``ARMATURE_JIT_BACKGROUND=0``, while
+    another of armature's compile helpers (:mod:`armature.ik._warmup`) was started by this
+    process (a third process on two cores slowed both others), or when the machine's load
+    leaves no core free (:func:`_busy`). Returns whether a helper started. A helper
+    outlives a short program and leaves its kernels cached.
+    """
+    import subprocess
+    import sys
+    from pathlib import Path
+
+    key = (module, *names)
+    warmup = sys.modules.get("armature.ik._warmup")
+    if (
+        key in _beside
+        or os.environ.get("ARMATURE_JIT_BACKGROUND", "1") == "0"
+        or (os.cpu_count() or 1) < 2
+        or (warmup is not None and getattr(warmup, "_started", None))
+        or _busy()
+    ):
+        return False
+    _beside.add(key)
+    env = dict(os.environ)
+    src = str(Path(__file__).resolve().parents[3])  # the folder that holds ``armature``
+    env["PYTHONPATH"] = os.pathsep.join(p for p in (src, env.get("PYTHONPATH")) if p)
+    env["ARMATURE_JIT_BACKGROUND"] = "0"
+    try:
+        subprocess.Popen(  # noqa: S603 - our own program, our own interpreter
+            [sys.executable, "-c", _BESIDE, module, *names],
+            env=env,
+            stdin=subprocess.DEVNULL,
+            stdout=subprocess.DEVNULL,
+            stderr=subprocess.DEVNULL,
+        )
+    except OSError:  # no interpreter to start: this process compiles them when asked
+        return False
+    return True
+
+
+def _busy() -> bool:
+    """Whether no CPU is free for a helper: the 1-minute load leaves less than half of one.
+
+    A helper compiles beside this process only on a core nothing else wants: on a busy
+    machine it only adds its start-up (numba's import) to the work the cores share
+    (measured at load 6 on two cores: the first URDF FK + Jacobian 12.6 s alone, 15.3 s
+    with the helper).
+    """
+    try:
+        load = os.getloadavg()[0]
+    except (AttributeError, OSError):  # pragma: no cover - not Unix
+        return False
+    return load > (os.cpu_count() or 1) - 0.5
 
 
 def entry(kernel: Any) -> Any:
