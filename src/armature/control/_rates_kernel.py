@@ -26,8 +26,8 @@ __all__ = [
     "jdot_correct",
     "line_point",
     "pose_of",
+    "fd_point",
     "rates_first",
-    "rates_head",
     "rates_second",
     "solve_min_norm",
     "twist",
@@ -214,20 +214,11 @@ def unwrap_shift(q, q0, revolute, lower, upper, delta, out):
         out[j] = x + delta[j]
 
 
-@lazy(float64(_A2, _A1, _A2, _A1, _A1, _A1, _A1, _A1), **_opts)
-def rates_head(R0, s, J, v, a, qd, q, q2):
-    """:func:`rates_first`, then the finite difference's step ``h`` and ``q2 = q + h·q̇``.
-
-    Returns ``h = 1e-7 / max|q̇|`` (``q2`` written), or 0 where ``max|q̇|`` is 0 or not
-    finite (``q2`` untouched): ``joint_rates``' branch, in the same operations.
-    """
-    sp = rates_first(R0, s, J, v, a, qd)
-    if sp > 0.0 and math.isfinite(sp):
-        h = 1e-7 / sp
-        for k in range(q.shape[0]):
-            q2[k] = q[k] + h * qd[k]
-        return h
-    return 0.0
+@lazy(void(_A1, _A1, float64, _A1), **_opts)
+def fd_point(q, qd, h, q2):
+    """``q2 = q + h·q̇``: where ``joint_rates`` takes the second Jacobian (its operations)."""
+    for k in range(q.shape[0]):
+        q2[k] = q[k] + h * qd[k]
 
 
 @lazy(void(_A1, _A1, float64, float64, float64, _A1), **_opts)
@@ -314,19 +305,13 @@ def fused() -> tuple:
 
 
 def cart() -> tuple:
-    """``(pose_of, unwrap_shift, rates_head, rates_second, line_point)``: the cycle's kernels.
+    """``(pose_of, unwrap_shift, fd_point, line_point)``: the cycle's own kernels, ready.
 
-    The first four a Cartesian cycle's, the last a joint line's.
+    The first three a Cartesian cycle's (with :func:`fused`'s), the last a joint line's.
     """
     from armature.kinematics._kernels._sig import entry
 
-    return (
-        entry(pose_of),
-        entry(unwrap_shift),
-        entry(rates_head),
-        entry(rates_second),
-        entry(line_point),
-    )
+    return entry(pose_of), entry(unwrap_shift), entry(fd_point), entry(line_point)
 
 
 def follow() -> tuple:

@@ -290,7 +290,7 @@ class JointTracker(_Follower):
                 return TrackOut(list(goal), list(self.zeros), list(self.zeros), True)
             # [q0 + d·s, d·ṡ, d·s̈], element by element as the lists were
             (sp,), (sv,), (sa,) = out.new_position, out.new_velocity, out.new_acceleration
-            (_CART or _cart())[4](self._line_q0, self._line_d, sp, sv, sa, self._block)
+            (_CART or _cart())[3](self._line_q0, self._line_d, sp, sv, sa, self._block)
             vq, vqd, vqdd = self._views
             return TrackOut(vq.tolist(), vqd.tolist(), vqdd.tolist(), False, self._block)
         done = _update(self.otg, self.inp, self.out, what)
@@ -560,7 +560,8 @@ class CartTracker(_Follower):
         """
         arm = self.arm
         robot = arm.robot
-        pose_of, unwrap_shift, rates_head, rates_second, _ = _CART or _cart()
+        pose_of, unwrap_shift, fd_point, _ = _CART or _cart()
+        rates_first, rates_second = _FUSED or _fused()
         s = self._s
         _PACK18(s, 0, *x, *xd, *xdd)  # s[:] = x + xd + xdd, the same doubles
         T = self.T
@@ -585,8 +586,10 @@ class CartTracker(_Follower):
             qn[:] = [a + b for a, b in zip(q_l, self.delta_l, strict=True)]
         J, J2, qd, qdd, a = self._J, self._J2, self._qd, self._qdd, self._a
         _jacobian_into(robot, qn, J)
-        h = rates_head(self.R0, s, J, self._v, a, qd, qn, self._q2)
-        if h > 0.0:
+        sp = rates_first(self.R0, s, J, self._v, a, qd)
+        if sp > 0.0 and math.isfinite(sp):  # joint_rates' finite difference, as there
+            h = 1e-7 / sp
+            fd_point(qn, qd, h, self._q2)
             rates_second(J, _jacobian_into(robot, self._q2, J2), qd, h, a, qdd)
         else:
             rates_second(J, J, qd, 0.0, a, qdd)
@@ -645,7 +648,7 @@ def joint_rates(
 
 _RATES: tuple[Any, Any, Any] | None = None  # the rate kernels' entry points, once ready
 _FUSED: tuple[Any, Any] | None = None
-_CART: tuple[Any, Any, Any, Any, Any] | None = None
+_CART: tuple[Any, Any, Any, Any] | None = None
 _PACKERS: dict[int, Any] = {}
 
 
@@ -694,7 +697,7 @@ def _follow() -> tuple[Any, Any]:
     return _FOLLOW
 
 
-def _cart() -> tuple[Any, Any, Any, Any, Any]:
+def _cart() -> tuple[Any, Any, Any, Any]:
     """``CartTracker._solve``'s kernels (compiled or loaded now: warm_kernels' first call)."""
     global _CART
     _CART = _rates_kernel.cart()
