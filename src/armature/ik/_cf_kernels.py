@@ -576,6 +576,43 @@ def _solutions_of(blob, Tt, q0, tol, equivalents, W, buf):  # noqa: PLR0912, PLR
         m += 1
     _fk_columns(model, B, m)
     _errors_of_columns(Tt, B, m)
+    fast = equivalents == 0 and cap >= 8
+    for c in range(m):
+        if B[_B_V, c] > 1e-13 or B[_B_C, c] > 1e-13:
+            fast = False  # a candidate to polish: the general path below
+    if fast:
+        # one value a joint and no polish: the candidates' columns are the solutions, their
+        # |q − q0|² the lanes' own (the same sum, in the same order); a stable insertion
+        # sort, and the rows written straight from the block
+        keep = ints[8:16]
+        for c in range(m):
+            if B[_B_V, c] <= tol and B[_B_C, c] <= tol:
+                keep[count] = c
+                count += 1
+            else:
+                n_fk += 1
+        for k in range(1, count):
+            c = keep[k]
+            d = W[R_DIST, lane[c]]
+            j = k
+            while j > 0 and W[R_DIST, lane[keep[j - 1]]] > d:
+                keep[j] = keep[j - 1]
+                j -= 1
+            keep[j] = c
+        for k in range(count):
+            c = keep[k]
+            for i in range(dof):
+                buf[k * dof + i] = B[_B_Q + i, c]
+            buf[o_code + k] = float(_code(blob, W, lane[c]))
+            buf[o_ep + k] = B[_B_V, c]
+            buf[o_er + k] = B[_B_C, c]
+        buf[o_info] = n
+        buf[o_info + 1] = sing
+        buf[o_info + 2] = n_fk
+        buf[o_info + 3] = n_lim
+        buf[o_info + 4] = nnear
+        buf[o_info + 5] = ill
+        return count
     # scratch: q, the unsorted results q (cap, dof, row-major), code, ep, er, |q − q0|²
     # (cap each), 2π-equivalents (dof, 8, row-major) and their counts (dof); flat (a
     # reshape is a runtime call)
