@@ -387,3 +387,25 @@ def test_moves_of_exactly_ruckigs_boundary_distance_succeed(ctl):
     arm.movej(q1)
     arm.wait()
     assert np.abs(arm.q - q1).max() < 1e-9
+
+
+@pytest.mark.parametrize("mode", ["joint", "cartesian"])
+def test_a_move_to_the_pose_the_arm_holds_is_no_motion(ctl, mode):
+    """IK for the held pose answers q plus rounding (~1e-16 rad): that is no motion.
+
+    Along the joint line the limit ratio V / |Δq| was ~1e16 there and ruckig refused it
+    (a LimitError for a move that goes nowhere).
+    """
+    arm = puma(ctl)
+    T = arm.robot.fk(np.array([0.1, -0.7, -0.8, 0.1, 0.7, 0.1]))
+    pos = am.Position("held", lhs=[arm.T6], rhs=[am.Transform.const("G", T)])
+    arm.move(pos, mode="cartesian")
+    arm.wait()
+    q_held = arm.q.copy()
+    arm.move(pos, mode=mode)
+    arm.wait()
+    assert np.abs(arm.q - q_held).max() < 1e-9
+    arm.movej(q_held + 1e-15)  # a joint move of rounding size, likewise
+    arm.wait()
+    assert np.abs(arm.q - q_held).max() < 1e-9
+    check_stream(arm.log(), arm.limits, arm.robot)

@@ -391,7 +391,9 @@ def _line_input(
         return None
     goal = q_goal.tolist()
     d = [g - a for g, a in zip(goal, q0, strict=True)]
-    moving = [i for i, x in enumerate(d) if x != 0.0]
+    # a displacement at rounding level (an IK answer for the pose the arm already holds)
+    # is no motion: its limit ratio V / |d| would be ~1e16, which ruckig cannot plan
+    moving = [i for i, x in enumerate(d) if abs(x) > 1e-12 * max(1.0, abs(q0[i]))]
     if not moving:
         return None
     vs = min(V[i] / abs(d[i]) for i in moving)
