@@ -45,6 +45,7 @@ CASES = [
     ("kuka_kr6", None),
     ("panda", 6),
     ("iiwa14", 0),
+    ("ur5_general_axes", None),
 ]
 
 _ROBOTS: dict[str, am.Robot] = {}
@@ -73,7 +74,12 @@ _LANES = {KIND_SW_PARALLEL: _lanes1, KIND_SW_INTERSECT: _lanes2, KIND_THREE_PARA
 
 def _robot(name: str) -> am.Robot:
     if name not in _ROBOTS:
-        if name == "irb_cad":  # wrist axes missing by 1e-9 m: the lanes too, the polish path
+        if name == "ur5_general_axes":  # axes not exactly principal: the scalar FK check
+            text = am.models.get("ur5").to_urdf()
+            general = text.replace('<axis xyz="0.0 0.0 1.0"/>', '<axis xyz="1e-17 0.0 1.0"/>', 2)
+            assert general != text
+            _ROBOTS[name] = am.Robot.from_urdf_string(general)
+        elif name == "irb_cad":  # wrist axes missing by 1e-9 m: the lanes too, the polish path
             text = am.models.get("abb_irb2400").to_urdf()
             moved = text.replace('<origin xyz="0.497 0.0 0.0"', '<origin xyz="0.497 0.0 1e-09"')
             assert moved != text
@@ -242,6 +248,15 @@ def test_polish_path_equals_the_reference():
         assert len(S) >= 1
         polished += info[-1]
     assert polished >= 25
+
+
+def test_both_fk_checks_are_met():
+    """The SIMD block (principal axes) and the scalar fallback (general axes) both run."""
+    from armature.ik._cf_kernels import _principal
+
+    for name, want in (("ur5", True), ("ur5_general_axes", False), ("panda", True)):
+        sv = cached_solver(_robot(name), 6, 0.0) if name == "panda" else cached_solver(_robot(name))
+        assert _principal(sv.blob[int(sv.blob[3]) :]) is want, name
 
 
 def test_lists_and_int_arrays_take_the_checked_path(models):

@@ -49,20 +49,13 @@ from armature.ik._layout import (
 )
 from armature.kinematics._kernels import _fk_block, entry, fk_into, ready
 from armature.kinematics._kernels._frames import (
-    PRISMATIC,
-    PRISMATIC_X,
-    PRISMATIC_Y,
-    REVOLUTE,
     REVOLUTE_X,
     REVOLUTE_Y,
     REVOLUTE_Z,
-    is_revolute,
-    rodrigues,
 )
 from armature.kinematics._kernels._sig import Extern, cached, helper, lazy, nested
 from armature.kinematics._kernels._trig import SINCOS_MAX, _reduced, sincos
 from armature.kinematics._layout import (
-    AXIS,
     CODE,
     HEAD,
     IDENTITY,
@@ -362,10 +355,24 @@ _B_S = 14
 _B_Q = 16
 
 
+@njit
+def _principal(model):
+    """Whether every joint of the packed chain is revolute about a principal axis."""
+    k = HEAD
+    for _ in range(int(model[N_RECORDS])):
+        code = model[k + CODE]
+        if not (code == REVOLUTE_X or code == REVOLUTE_Y or code == REVOLUTE_Z):
+            return False
+        k += REC
+    return True
+
+
 @njit(inline="always")
 def _fk_columns(model, B, m):
     """Tip poses of the candidate columns 0..m-1 of B (q in rows _B_Q..) into rows 0..11.
 
+    For chains of principal-axis revolute joints only (:func:`_principal`; others take
+    fk_into one candidate at a time: fewer loops to compile).
     :func:`armature.kinematics._kernels.fk_into`'s arithmetic, operation for operation,
     one joint at a time over all columns (SIMD), so every pose is bit for bit the one
     fk_into gives (the tests hold them to it). Inlined into its one caller, which
@@ -412,19 +419,17 @@ def _fk_columns(model, B, m):
         qr = _B_Q + int(model[k + QINDEX])
         mu = model[k + MULT]
         of = model[k + OFFSET]
-        ux, uy, uz = model[k + AXIS], model[k + AXIS + 1], model[k + AXIS + 2]
         big = 0.0
         for i in range(m):
             v = mu * B[qr, i] + of
             B[_B_V, i] = v
             big = max(big, abs(v))
-        if is_revolute(code):
-            if big < SINCOS_MAX:
-                for i in range(m):
-                    B[_B_C, i], B[_B_S, i] = _sincos_v(B[_B_V, i])
-            else:
-                for i in range(m):
-                    B[_B_C, i], B[_B_S, i] = sincos(B[_B_V, i])
+        if big < SINCOS_MAX:
+            for i in range(m):
+                B[_B_C, i], B[_B_S, i] = _sincos_v(B[_B_V, i])
+        else:
+            for i in range(m):
+                B[_B_C, i], B[_B_S, i] = sincos(B[_B_V, i])
         if code == REVOLUTE_Z:
             for i in range(m):
                 c, s = B[_B_C, i], B[_B_S, i]
@@ -439,32 +444,13 @@ def _fk_columns(model, B, m):
                     x1, x2 = B[r + 1, i], B[r + 2, i]
                     B[r + 1, i] = x1 * c + x2 * s
                     B[r + 2, i] = x2 * c - x1 * s
-        elif code == REVOLUTE_Y:
+        else:  # REVOLUTE_Y
             for i in range(m):
                 c, s = B[_B_C, i], B[_B_S, i]
                 for r in range(0, 12, 4):
                     x0, x2 = B[r, i], B[r + 2, i]
                     B[r, i] = x0 * c - x2 * s
                     B[r + 2, i] = x0 * s + x2 * c
-        elif code == REVOLUTE:
-            for i in range(m):
-                c00, c01, c02, c10, c11, c12, c20, c21, c22 = rodrigues(ux, uy, uz, B[_B_C, i],
-                                                                        B[_B_S, i])  # fmt: skip
-                for r in range(0, 12, 4):
-                    x0, x1, x2 = B[r, i], B[r + 1, i], B[r + 2, i]
-                    B[r, i] = x0 * c00 + x1 * c10 + x2 * c20
-                    B[r + 1, i] = x0 * c01 + x1 * c11 + x2 * c21
-                    B[r + 2, i] = x0 * c02 + x1 * c12 + x2 * c22
-        else:  # prismatic: along a column of R (principal axis) or a general axis
-            col = 0 if code == PRISMATIC_X else (1 if code == PRISMATIC_Y else 2)
-            for i in range(m):
-                v = B[_B_V, i]
-                for r in range(0, 12, 4):
-                    if code == PRISMATIC:
-                        d = B[r, i] * ux + B[r + 1, i] * uy + B[r + 2, i] * uz
-                    else:
-                        d = B[r + col, i]
-                    B[r + 3, i] = B[r + 3, i] + v * d
         k += REC
 
 
@@ -574,8 +560,17 @@ def _solutions_of(blob, Tt, q0, tol, equivalents, W, buf):  # noqa: PLR0912, PLR
             B[_B_Q + i, m] = W[R_Q + i, s]
         lane[m] = s
         m += 1
-    _fk_columns(model, B, m)
-    _errors_of_columns(Tt, B, m)
+    if _principal(model):
+        _fk_columns(model, B, m)
+        _errors_of_columns(Tt, B, m)
+    else:  # general axes, prismatic joints: fk_into a candidate at a time (same bits)
+        qs = np.empty(dof)
+        Ts = np.empty((4, 4))
+        for c in range(m):
+            for i in range(dof):
+                qs[i] = B[_B_Q + i, c]
+            fk_into(model, qs, Ts)
+            B[_B_V, c], B[_B_C, c] = _pose_err(Tt, Ts)
     fast = equivalents == 0 and cap >= 8
     for c in range(m):
         if B[_B_V, c] > 1e-13 or B[_B_C, c] > 1e-13:
