@@ -409,3 +409,28 @@ def test_a_move_to_the_pose_the_arm_holds_is_no_motion(ctl, mode):
     arm.wait()
     assert np.abs(arm.q - q_held).max() < 1e-9
     check_stream(arm.log(), arm.limits, arm.robot)
+
+
+def test_a_cartesian_pre_check_sees_the_tool_its_segment_runs_under():
+    """Real clock: the pre-check runs in the planner thread before the segment begins.
+
+    It must check the path under the tool the segment was queued under (and the limits
+    set last): here the new tool, set while a joint move runs, puts the goal 3 m out of
+    reach, so the Cartesian move is refused at rest before it moves. Checked under the
+    old tool, the path passed and the arm moved until IK failed mid-path.
+    """
+    with am.Controller(rate=500, clock="real", response_timeout=10.0) as ctl:
+        arm = ctl.attach(am.models.ur5(), name="ur5")
+        q_mid = arm.q + 0.05
+        T_goal = arm.robot.fk(arm.q + 0.1)
+        goal = am.Position("goal", lhs=[arm.T6], rhs=[am.Transform.const("G", T_goal)])
+        arm.movej(q_mid)  # running while the tool changes: the tool waits for later motions
+        arm.set_tool(transl(0.0, 0.0, 3.0))
+        arm.move(goal, mode="cartesian")
+        with pytest.raises(am.ArmatureError):
+            arm.wait()
+        log = arm.log()
+        assert np.abs(arm.q - q_mid).max() < 1e-9
+        # nothing moved past the joint move's goal
+        done = int(np.flatnonzero(np.abs(log.q - q_mid).max(axis=1) < 1e-9)[0])
+        assert np.abs(log.q[done:] - q_mid).max() < 1e-9

@@ -145,7 +145,7 @@ class Arm:
         self.latched: DriverError | None = None
         self.settle_time = 0.0
         self.held = True
-        self._prep: tuple[Segment, Future[float], tuple[float, ...]] | None = None
+        self._prep: tuple[Segment, Future[float], tuple[float, ...], Any, Any] | None = None
         # (segment, what it was built from, tracker, error): prepare_start's, sim clock
         self._sim_prep: tuple[Segment, tuple[Any, ...], Any, BaseException | None] | None = None
         self._config_warm = False  # config='s kernel loaded in this process (warm_config)
@@ -631,6 +631,14 @@ class Arm:
         """
         if seg.kind == "stop":
             return True, None
+        if self._at_rest and self.brake is None:
+            # what _begin applies first applies now, at rest before the segment: the
+            # preparation off the cycle (a Cartesian pre-check, a collision check, a plan)
+            # must see the limits and the tool the segment will run under
+            if self._next_limits is not None:
+                self._apply_limits()
+            if seg.tool is not None and seg.tool is not self.E:
+                self._use_tool(seg.tool)
         if seg.config is not None and not self._config_warm:
             # config='s all-solutions kernel: loaded (the user's process compiled it) in
             # the planner thread, or here under the simulated clock, before the segment
@@ -644,7 +652,14 @@ class Arm:
             return True, None
         key = (*self.q.tolist(), *self.qd.tolist(), *self.qdd.tolist())
         prep = self._prep
-        if prep is not None and prep[0] is seg and prep[2] == key:
+        if (
+            prep is not None
+            and prep[0] is seg
+            and prep[2] == key
+            and prep[3] is self.limits
+            and prep[4] is self.E
+            and self._next_limits is None
+        ):
             fut = prep[1]
             if not fut.done():
                 return False, None
@@ -654,7 +669,9 @@ class Arm:
                 raise exc
             return True, fut.result()
         t_start = t
-        self._prep = (seg, planner.submit(self._fit_off_cycle, seg, t_start), key)
+        # prepared under the limits and tool in use now; stale once either changes
+        self._prep = (seg, planner.submit(self._fit_off_cycle, seg, t_start), key, self.limits,
+                      self.E)  # fmt: skip
         return False, None
 
     def _warm_config(self) -> bool:
@@ -811,10 +828,13 @@ class Arm:
         The next segment starts from the last accepted command, moving: its Ruckig plan is
         continuous in velocity and acceleration, and the gate checks it like any other.
         Not into a ``stop``, a synchronised or planned (``avoid``) motion, or across a
-        change of limits: those start from rest at the goal.
+        change of limits or of the tool: those start from rest at the goal (their
+        preparation must see what they run under).
         """
         nxt = self.queue[0]
         if nxt.kind == "stop" or nxt.sync is not None or nxt.avoid or self._next_limits:
+            return False
+        if nxt.tool is not None and nxt.tool is not self.E:
             return False
         if seg.kind not in _STREAMS and not self._in_zone(seg, tr):
             return False
@@ -827,7 +847,8 @@ class Arm:
             # (and the Cartesian tracker's slow-down) still checks every command
             prep = self._prep
             if prep is None or prep[0] is not nxt:
-                self._prep = (nxt, planner.submit(self._fit_off_cycle, nxt, t), ())
+                self._prep = (nxt, planner.submit(self._fit_off_cycle, nxt, t), (), self.limits,
+                              self.E)  # fmt: skip
                 return False
             if not prep[1].done():
                 return False
