@@ -63,6 +63,16 @@ def test_the_loop_kernels_are_ready_after_warm_up():
         _rates_kernel.solve_min_norm,
         _rates_kernel.rates_first,
         _rates_kernel.rates_second,
+        _gate_kernel.take_reading,
+        _gate_kernel.log_row,
+        _gate_kernel.publish_row,
+        _gate_kernel.is_pose,
+        _rates_kernel.pose_of,
+        _rates_kernel.unwrap_shift,
+        _rates_kernel.fd_point,
+        _rates_kernel.line_point,
+        _rates_kernel.follow_pre,
+        _rates_kernel.goal_coords,
     )
     for k in kernels:
         assert cached(k), k

@@ -39,6 +39,18 @@ def _load_cached() -> None:
         _rates_kernel.solve_min_norm,
         _rates_kernel.rates_first,
         _rates_kernel.rates_second,
+        # the cycle's own (reading, log and shared-memory rows, pose check), a Cartesian
+        # and a joint line's, a moving goal's: what warm_kernels readies
+        _gate_kernel.take_reading,
+        _gate_kernel.log_row,
+        _gate_kernel.publish_row,
+        _gate_kernel.is_pose,
+        _rates_kernel.pose_of,
+        _rates_kernel.unwrap_shift,
+        _rates_kernel.fd_point,
+        _rates_kernel.line_point,
+        _rates_kernel.follow_pre,
+        _rates_kernel.goal_coords,
     ):
         if cached(k):
             ready(k)
