@@ -9,6 +9,7 @@ The solver layout is in :mod:`armature.ik._layout`.
 
 from __future__ import annotations
 
+import math
 from typing import Any, NamedTuple
 
 import numpy as np
@@ -264,9 +265,12 @@ def _nearest_of(blob, model, Tt, q0, tol, W, l0, out, q, T, allowed):  # noqa: P
         else:
             ok, ep, er = _polished(model, q, Tt, T, tol)
             if ok:
+                # a scalar loop, not np.isfinite(q.sum()): the array sum makes loading this
+                # cached kernel import numba's array-math registry (and scipy.linalg)
                 for i in range(dof):
                     q[i] = _nearest_equiv(q[i], lo[i], hi[i], q0[i])
-                ok = np.isfinite(q.sum())
+                    if not math.isfinite(q[i]):
+                        ok = False
         if ok:
             for i in range(dof):
                 out[i] = q[i]
