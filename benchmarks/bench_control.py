@@ -164,7 +164,7 @@ def collision_cost(n_arms=1):
             tm = ctl.timing()
             Q = arms[0].log().q
         loop_cost[with_scene] = (tm.cost_p50 * 1e6 / n_arms, tm.cost_mean * 1e6 / n_arms)
-    arm = SimpleNamespace(name="panda", Z=np.eye(4))
+    arm = SimpleNamespace(name="panda", Z=np.eye(4), q=q0)
     col = ArmCollision(arm, scene, 0.0, [])  # type: ignore[arg-type]
     Q = np.ascontiguousarray(Q)
     for q in Q[:200]:
