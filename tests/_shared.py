@@ -130,3 +130,13 @@ def fd_tol(robot, h: float) -> float:
     (1 + L) for rotations by ≤ 1 rad per unit step) plus rounding 2 · fk_tol / (2h)."""
     L = fk_tol(robot) / (16 * EPS)  # n (1 + L): the scale fk_tol is built from
     return 4 * (h * h / 6 * L + fk_tol(robot) / h)
+
+
+def sigint_default() -> None:
+    """``preexec_fn`` for a child that a test interrupts with SIGINT (Ctrl-C).
+
+    A terminal's program starts with SIGINT at its default; a job a non-interactive shell
+    puts in the background (a CI runner may) inherits it ignored, and Python then leaves
+    it ignored: Ctrl-C would never reach the program under test.
+    """
+    signal.signal(signal.SIGINT, signal.SIG_DFL)

@@ -14,6 +14,7 @@ import pytest
 
 import armature as am
 from armature.cli import main
+from tests._shared import sigint_default
 
 pytestmark = pytest.mark.filterwarnings("ignore::armature.ArmatureWarning")
 
@@ -60,6 +61,7 @@ def test_serving_a_urdf_prints_the_address_answers_and_stops_on_sigint() -> None
         [sys.executable, "-m", "armature", "view", str(urdf), "--tip", "tool0", "--port", "0",
          "--no-browser"],
         stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+        preexec_fn=sigint_default,  # as from a terminal, whatever shell runs the tests
     )  # fmt: skip
     try:
         line = proc.stdout.readline()  # type: ignore[union-attr]

@@ -19,6 +19,7 @@ import numpy as np
 import pytest
 
 import armature as am
+from tests._shared import sigint_default
 
 _PROGRAM = """
 import os, sys, time
@@ -61,6 +62,7 @@ def _start(rec: Path, clock: str, ending: str) -> subprocess.Popen[str]:
         stderr=subprocess.PIPE,
         text=True,
         start_new_session=True,
+        preexec_fn=sigint_default,  # as from a terminal, whatever shell runs the tests
     )
 
 
