@@ -49,31 +49,13 @@ def test_the_loop_kernels_are_ready_after_warm_up():
     import numpy as np
 
     import armature as am
-    from armature.control import _gate_kernel, _rates_kernel
     from armature.control._arm import warm_kernels
+    from armature.control._preload import cycle_kernels
     from armature.kinematics._kernels._sig import cached
 
     robot = am.models.puma560()
     warm_kernels(robot, np.zeros(6))
-    kernels = (
-        _gate_kernel.check_command,
-        _gate_kernel.check_reading,
-        _rates_kernel.twist,
-        _rates_kernel.jdot_correct,
-        _rates_kernel.solve_min_norm,
-        _rates_kernel.rates_first,
-        _rates_kernel.rates_second,
-        _gate_kernel.take_reading,
-        _gate_kernel.log_row,
-        _gate_kernel.publish_row,
-        _gate_kernel.is_pose,
-        _rates_kernel.pose_of,
-        _rates_kernel.unwrap_shift,
-        _rates_kernel.fd_point,
-        _rates_kernel.line_point,
-        _rates_kernel.follow_pre,
-        _rates_kernel.goal_coords,
-    )
+    kernels = cycle_kernels()  # what the loop's preload loads
     for k in kernels:
         assert cached(k), k
         assert len(k.overloads) == 1, k  # its one signature, frozen

@@ -19,19 +19,11 @@ import contextlib
 import armature.control._loop  # noqa: F401 - the preload itself
 
 
-def _load_cached() -> None:
+def cycle_kernels() -> tuple:
+    """The loop's own kernels that an arm's warm-up (``_arm.warm_kernels``) readies."""
     from armature.control import _gate_kernel, _rates_kernel
-    from armature.ik import _warmup
-    from armature.kinematics._kernels._sig import cached, ready
 
-    # no refresh of numba's CPU target (its lowering registries, 0.4 s or more): cached
-    # kernels load without it (armature._jit_cache._light_loads), a compile does it itself
-    # robot-independent parts only: a closed-form family's own kernel waits for an arm of
-    # that family (loading all of them made the first start slower)
-    parts = ["kinematics", "numeric", "cf-verify"]
-    missing = set(_warmup.missing(parts))
-    _warmup.compile_parts([p for p in parts if p not in missing])
-    for k in (
+    return (
         _gate_kernel.check_command,
         _gate_kernel.check_reading,
         _rates_kernel.twist,
@@ -40,7 +32,7 @@ def _load_cached() -> None:
         _rates_kernel.rates_first,
         _rates_kernel.rates_second,
         # the cycle's own (reading, log and shared-memory rows, pose check), a Cartesian
-        # and a joint line's, a moving goal's: what warm_kernels readies
+        # and a joint line's, a moving goal's
         _gate_kernel.take_reading,
         _gate_kernel.log_row,
         _gate_kernel.publish_row,
@@ -51,7 +43,21 @@ def _load_cached() -> None:
         _rates_kernel.line_point,
         _rates_kernel.follow_pre,
         _rates_kernel.goal_coords,
-    ):
+    )
+
+
+def _load_cached() -> None:
+    from armature.ik import _warmup
+    from armature.kinematics._kernels._sig import cached, ready
+
+    # no refresh of numba's CPU target (its lowering registries, 0.4 s or more): cached
+    # kernels load without it (armature._jit_cache._light_loads), a compile does it itself
+    # robot-independent parts only: a closed-form family's own kernel waits for an arm of
+    # that family (loading all of them made the first start slower)
+    parts = ["kinematics", "numeric", "cf-verify"]
+    missing = set(_warmup.missing(parts))
+    _warmup.compile_parts([p for p in parts if p not in missing])
+    for k in cycle_kernels():
         if cached(k):
             ready(k)
 
