@@ -21,4 +21,5 @@ fi
 "$VENV/bin/armature" demo
 # screenshots the browser tests take are kept here (a CI artifact)
 export ARMATURE_TEST_ARTIFACTS="${ARMATURE_TEST_ARTIFACTS:-$PWD/test-artifacts}"
-"$VENV/bin/python" -m pytest -n 2
+# the slowest tests are listed so that the suite's 8-minute budget can be watched
+"$VENV/bin/python" -m pytest -n 2 --durations=25
