@@ -227,50 +227,29 @@ def limit_report(out: dict[str, Any]) -> tuple[float, float, bool]:
     return v, a, inside
 
 
-def plot(out: dict[str, Any], path: str) -> None:
-    """Joints against time and the tool path, one PNG."""
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    log, P, robot = out["log"], out["poses"], out["robot"]
-    fig = plt.figure(figsize=(11, 4.5))
-    ax = fig.add_subplot(1, 2, 1)
-    for j in range(log.q.shape[1]):
-        ax.plot(log.t, log.q[:, j], label=robot.joint_names[j])
-    ax.set_xlabel("controller time [s]")
-    ax.set_ylabel("commanded q [rad]")
-    ax.set_title(f"{robot.name}: joints")
-    ax.legend(fontsize=7, loc="best")
-    ax3 = fig.add_subplot(1, 2, 2, projection="3d")
-    ax3.plot(P[:, 0], P[:, 1], P[:, 2], lw=1.5)
-    g = out["goal"][:3, 3]
-    ax3.scatter([g[0]], [g[1]], [g[2]], color="red", label="P·T")
-    ax3.scatter([P[0, 0]], [P[0, 1]], [P[0, 2]], color="green", label="start")
-    ax3.set_xlabel("x [m]")
-    ax3.set_ylabel("y [m]")
-    ax3.set_zlabel("z [m]")
-    ax3.set_title("tool path")
-    ax3.legend(fontsize=7)
-    fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
-
-
 def run(args: argparse.Namespace) -> int:
     """Run the RCCL program; exit code 0 when every check passes."""
     t0 = time.perf_counter()
-    out = rccl_program(args.robot, driver=args.driver, clock=args.clock, rate=args.rate)
-    v, a, inside = limit_report(out)
-    tol = 1e-6 if args.driver == "sim" else 1e-3
-    print(f"limits: peak |qd|/vmax = {v:.3f}, |qdd|/amax = {a:.3f}, inside joint limits: {inside}")
-    if not args.no_plot:
-        try:
-            plot(out, args.plot)
-            print(f"plot written to {args.plot}")
-        except ImportError:
-            print("plot skipped: matplotlib is not installed (pip install armature[plot])")
+    from armature.cli._demo_plot import PlotWorker
+
+    # matplotlib imports and warms up in a child on the second core while the arm moves
+    plotter = None if args.no_plot else PlotWorker.start()
+    try:
+        out = rccl_program(args.robot, driver=args.driver, clock=args.clock, rate=args.rate)
+        v, a, inside = limit_report(out)
+        tol = 1e-6 if args.driver == "sim" else 1e-3
+        print(
+            f"limits: peak |qd|/vmax = {v:.3f}, |qdd|/amax = {a:.3f}, inside joint limits: {inside}"
+        )
+        if plotter is not None:
+            try:
+                plotter.draw(out, args.plot)
+                print(f"plot written to {args.plot}")
+            except ImportError:
+                print("plot skipped: matplotlib is not installed (pip install armature[plot])")
+    finally:
+        if plotter is not None:
+            plotter.close()
     ok = (
         out["goal_error"] < tol
         and a <= 1 + 1e-9
