@@ -12,7 +12,8 @@ when it is the largest, never summed).
 * **cold first use** — numba's cache pointed at a new empty folder (``NUMBA_CACHE_DIR``),
   so every kernel the run needs is compiled, as on a fresh install:
 
-  - ``armature demo --no-plot`` (``python -m armature``, the console script's entry point),
+  - ``armature demo`` (``python -m armature``, the console script's entry point), writing
+    its plot as the README's command does (into a temporary file),
   - FK + Jacobian + IK + a jerk-limited trajectory (plan and 1 kHz sampling) on one
     robot, each phase timed inside the process.
 
@@ -257,11 +258,12 @@ def main(argv: list[str] | None = None) -> int:
     ]
     if not args.quick:
         plans.append((f"{what}, {args.robot}: cached", [py, "-c", script, args.robot], "cached"))
-        demo = [py, "-m", "armature", "demo", "--no-plot"]
+        png = Path(tempfile.gettempdir()) / f"armature-bench-demo-{os.getpid()}.png"
+        demo = [py, "-m", "armature", "demo", "--plot", str(png)]
         first = [py, "-c", _FIRST_CALL]
         plans += [
-            ("`armature demo --no-plot`: cold (empty numba cache)", demo, "cold"),
-            ("`armature demo --no-plot`: cached", demo, "cached"),
+            ("`armature demo` (its plot written): cold (empty numba cache)", demo, "cold"),
+            ("`armature demo` (its plot written): cached", demo, "cached"),
             ("first FK + Jacobian, panda_urdf (URDF): cold", [*first, "panda_urdf", "fk"], "cold"),
             ("first closed-form IK, puma560 (6R): cold", [*first, "puma560", "ik"], "cold"),
             ("first numeric IK, panda (7R): cold", [*first, "panda", "ik"], "cold"),
