@@ -100,7 +100,8 @@ def test_deterministic(models, name):
     a = ik(robot, Ts, solver="numeric", seed=3)
     b = ik(robot, Ts, solver="numeric", seed=3)
     assert np.array_equal(a.q, b.q)
-    c = ik(robot, Ts[5], solver="numeric", seed=3)
+    # a batch seeds the restarts of its target i by seed + 7919 i (as lm_batch does)
+    c = ik(robot, Ts[5], solver="numeric", seed=3 + 7919 * 5)
     assert np.array_equal(c.q, a.q[5])
 
 

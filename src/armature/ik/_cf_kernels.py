@@ -15,8 +15,7 @@ from typing import Any, NamedTuple
 import numpy as np
 from numba import float64, int64, njit, prange, types, void
 
-from armature._checks import LAST_ROW_TOL, ORTHONORMAL_TOL
-from armature.ik._kernels import _polish, _rel_rot
+from armature.ik._kernels import _polish, _rel_rot, pose_status
 from armature.ik._lanes import (
     LANES,
     MAX_DOF,
@@ -36,13 +35,9 @@ from armature.ik._lanes import (
     solve_kind,
 )
 from armature.ik._layout import (
-    CF_BAD_LAST_ROW,
     CF_BAD_Q0,
-    CF_BAD_T,
     CF_LO,
     CF_NONFINITE_Q0,
-    CF_NONFINITE_T,
-    CF_NOT_RIGID,
     KIND_SW_INTERSECT,
     KIND_SW_PARALLEL,
     KIND_THREE_PARALLEL,
@@ -105,36 +100,6 @@ def trig_solve(a, b, c, tol):
     if d < 1e-12:
         return 1, phi, phi
     return 2, phi + d, phi - d
-
-
-@njit(**_opts)
-def pose_status(Tt):
-    """0 when Tt is a pose by :func:`armature._checks.as_pose`'s rule, else its CF_* code.
-
-    The compiled twin of that rule (shape, finite, max |RᵀR − I| ≤ ORTHONORMAL_TOL,
-    det R > 0, last row [0, 0, 0, 1] to LAST_ROW_TOL), for the closed form's hot path;
-    the tests hold the two to the same verdicts.
-    """
-    if Tt.shape[0] != 4 or Tt.shape[1] != 4:
-        return CF_BAD_T
-    for i in range(4):
-        for j in range(4):
-            if not np.isfinite(Tt[i, j]):
-                return CF_NONFINITE_T
-    err = 0.0
-    for i in range(3):
-        for j in range(i, 3):
-            d = Tt[0, i] * Tt[0, j] + Tt[1, i] * Tt[1, j] + Tt[2, i] * Tt[2, j]
-            err = max(err, abs(d - 1.0) if i == j else abs(d))
-    det = (Tt[0, 0] * (Tt[1, 1] * Tt[2, 2] - Tt[1, 2] * Tt[2, 1])
-           - Tt[0, 1] * (Tt[1, 0] * Tt[2, 2] - Tt[1, 2] * Tt[2, 0])
-           + Tt[0, 2] * (Tt[1, 0] * Tt[2, 1] - Tt[1, 1] * Tt[2, 0]))  # fmt: skip
-    if not (err <= ORTHONORMAL_TOL and det > 0.0):
-        return CF_NOT_RIGID
-    if not (abs(Tt[3, 0]) <= LAST_ROW_TOL and abs(Tt[3, 1]) <= LAST_ROW_TOL
-            and abs(Tt[3, 2]) <= LAST_ROW_TOL and abs(Tt[3, 3] - 1.0) <= LAST_ROW_TOL):  # fmt: skip
-        return CF_BAD_LAST_ROW
-    return 0
 
 
 @njit(**_opts)

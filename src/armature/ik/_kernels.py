@@ -13,7 +13,16 @@ from __future__ import annotations
 import numpy as np
 from numba import float64, get_num_threads, int64, njit, prange, set_num_threads, types, void
 
+from armature._checks import LAST_ROW_TOL, ORTHONORMAL_TOL
 from armature.ik._lanes import TWO_PI, _wrap
+from armature.ik._layout import (
+    CF_BAD_LAST_ROW,
+    CF_BAD_Q0,
+    CF_BAD_T,
+    CF_NONFINITE_Q0,
+    CF_NONFINITE_T,
+    CF_NOT_RIGID,
+)
 from armature.kinematics._kernels import fk_into, jac_into
 from armature.kinematics._kernels._sig import lazy, nested
 
@@ -57,6 +66,36 @@ def _rel_rot(Rt, T):
         Rt[2, 0] * T[1, 0] + Rt[2, 1] * T[1, 1] + Rt[2, 2] * T[1, 2],
         Rt[2, 0] * T[2, 0] + Rt[2, 1] * T[2, 1] + Rt[2, 2] * T[2, 2],
     )
+
+
+@njit(**_opts)
+def pose_status(Tt):
+    """0 when Tt is a pose by :func:`armature._checks.as_pose`'s rule, else its CF_* code.
+
+    The compiled twin of that rule (shape, finite, max |RᵀR − I| ≤ ORTHONORMAL_TOL,
+    det R > 0, last row [0, 0, 0, 1] to LAST_ROW_TOL), for the hot paths of the closed
+    form and of the numeric solver; the tests hold the two to the same verdicts.
+    """
+    if Tt.shape[0] != 4 or Tt.shape[1] != 4:
+        return CF_BAD_T
+    for i in range(4):
+        for j in range(4):
+            if not np.isfinite(Tt[i, j]):
+                return CF_NONFINITE_T
+    err = 0.0
+    for i in range(3):
+        for j in range(i, 3):
+            d = Tt[0, i] * Tt[0, j] + Tt[1, i] * Tt[1, j] + Tt[2, i] * Tt[2, j]
+            err = max(err, abs(d - 1.0) if i == j else abs(d))
+    det = (Tt[0, 0] * (Tt[1, 1] * Tt[2, 2] - Tt[1, 2] * Tt[2, 1])
+           - Tt[0, 1] * (Tt[1, 0] * Tt[2, 2] - Tt[1, 2] * Tt[2, 0])
+           + Tt[0, 2] * (Tt[1, 0] * Tt[2, 1] - Tt[1, 1] * Tt[2, 0]))  # fmt: skip
+    if not (err <= ORTHONORMAL_TOL and det > 0.0):
+        return CF_NOT_RIGID
+    if not (abs(Tt[3, 0]) <= LAST_ROW_TOL and abs(Tt[3, 1]) <= LAST_ROW_TOL
+            and abs(Tt[3, 2]) <= LAST_ROW_TOL and abs(Tt[3, 3] - 1.0) <= LAST_ROW_TOL):  # fmt: skip
+        return CF_BAD_LAST_ROW
+    return 0
 
 
 # the helpers several kernels call, one signature each (see nested): read-only inputs of
@@ -211,34 +250,40 @@ BOUND_HI = 1  # strict upper bounds
 BOUND_WRAP = 2  # 1.0 for continuous joints (wrapped to [−π, π))
 
 _LBB = types.Array(float64, 2, "C", readonly=True)
-_LM_SIG = void(_LB, _LBB, _LT, _LQ, _LB, _LB, float64[::1], float64[::1])
+_LM_SIG = int64(_LB, _LBB, _LT, _LQ, _LB, _LB, float64[::1], float64[::1])
 _LM_BATCH_SIG = void(_LB, _LBB, _LTT, _LQQ, _LI, _LB, _LB, float64[:, ::1], float64[:, ::1])
 
 
 @njit(**_opts)
-def _dls(J, e, mask, q, lo, hi, mu, A, g, dq, free, n):
+def _dls(J, e, mask, q, lo, hi, mu, A, g, dq, free, Jm, n):
     """Damped least-squares step dq (n,) for the masked error e, limits as an active set.
 
     Solves (Jᵀ W J + μ I) dq = Jᵀ W e (W: the mask, squared); joints that the step would
     push through a limit they are pressed against leave the system (free[i] = 0) and the
-    step is solved again for the others. Returns False when the system is not positive
-    definite.
+    step is solved again for the others. Jm (6, n) is scratch: J with its rows weighted
+    once, so that the products below are plain dot products (no branch, no mask factor
+    in the inner loops: about a third of the step's time). Returns False when the system
+    is not positive definite.
     """
+    for r in range(6):
+        w = mask[r]
+        for i in range(n):
+            Jm[r, i] = J[r, i] * w
     for i in range(n):
         free[i] = 1.0
     for _pass in range(3):
         for i in range(n):
+            fi = free[i]
             s = 0.0
             for r in range(6):
-                s += J[r, i] * mask[r] * e[r]
-            g[i] = s * free[i]
+                s += Jm[r, i] * e[r]
+            g[i] = s * fi
             for j in range(i + 1):
                 s = 0.0
-                if free[i] != 0.0 and free[j] != 0.0:
-                    for r in range(6):
-                        s += J[r, i] * J[r, j] * mask[r] * mask[r]
-                A[i, j] = s
-            A[i, i] += mu if free[i] != 0.0 else 1.0
+                for r in range(6):
+                    s += Jm[r, i] * Jm[r, j]
+                A[i, j] = s * (fi * free[j])
+            A[i, i] += mu if fi != 0.0 else 1.0
         for i in range(n):
             dq[i] = g[i]
         if not _chol_solve(A, dq, n):
@@ -274,12 +319,22 @@ def _ns_cost(lo, hi, q0, ns_limits, q, n):
 
 
 _NS_ITERS = 20  # self-motion steps after convergence
+# the damping schedule: μ = λ E, λ from _LAM0, times _LAM_DOWN after a kept step and
+# _LAM_UP after a refused one; a start whose E fell by less than 1 − _STALL_F over the
+# last _STALL_K iterations is abandoned for the next (chosen on 1,000 random targets
+# each of the Panda, the iiwa 14 and the UR5: success unchanged, the 95th percentile of
+# iterations 159 -> 56, 18 -> 16, 199 -> 72; bench_tracik.py)
+_LAM0 = 0.3
+_LAM_DOWN = 0.5
+_LAM_UP = 4.0
+_STALL_K = 4
+_STALL_F = 0.8
 
 
 @njit(**_opts)
 def _self_motion(  # noqa: PLR0913, PLR0912
     model, lo, hi, wrapmask, Tt, q0, mask, tol_pos, tol_rot, gain, ns_limits, max_step, q,
-    T, J, e, A, g, dq, free, qn, z, y, JJ,
+    T, J, e, A, g, dq, free, qn, z, y, JJ, Jm,
 ):  # fmt: skip
     """Move a converged q (J, T at q) along the self-motion toward the null-space goal.
 
@@ -337,7 +392,7 @@ def _self_motion(  # noqa: PLR0913, PLR0912
             if epn <= tol_pos and ern <= tol_rot:
                 ok = True
                 break
-            if _c == 2 or not _dls(J, e, mask, qn, lo, hi, 1e-12, A, g, dq, free, n):
+            if _c == 2 or not _dls(J, e, mask, qn, lo, hi, 1e-12, A, g, dq, free, Jm, n):
                 break
             for i in range(n):
                 v = qn[i] + dq[i]
@@ -403,6 +458,10 @@ def _lm_of(with_ns: bool):  # type: ignore[no-untyped-def]
         n = q0.shape[0]
         T = np.empty((4, 4))
         J = np.empty((6, n))
+        Tn = np.empty((4, 4))  # the trial's pose and Jacobian (swapped with T, J if kept)
+        Jn = np.empty((6, n))
+        Jm = np.empty((6, n))
+        hist = np.empty(_STALL_K)  # E of the last _STALL_K iterations (a ring)
         A = np.empty((n, n))
         g = np.empty(n)
         dq = np.empty(n)
@@ -438,8 +497,10 @@ def _lm_of(with_ns: bool):  # type: ignore[no-untyped-def]
                     q[i] = a + (b - a) * u
             jac_into(model, q, T, J)
             ep, er, E = _pose_error(Tt, T, mask, e)
-            lam = 1e-2
+            lam = _LAM0
             it = 0
+            # a stalled start gives way to the next one; the last runs its whole budget
+            stall = ai + 1 < attempts_to
             while True:
                 if E < best_E:
                     best_E = E
@@ -451,7 +512,7 @@ def _lm_of(with_ns: bool):  # type: ignore[no-untyped-def]
                     if with_ns and use_ns:  # with_ns False: not compiled at all
                         k, ep, er = _self_motion(
                             model, lo, hi, wrapmask, Tt, q0, mask, tol_pos, tol_rot, nullspace,
-                            ns_limits, max_step, q, T, J, en, A, g, dq, free, qn, z, y, JJ,
+                            ns_limits, max_step, q, T, J, en, A, g, dq, free, qn, z, y, JJ, Jm,
                         )  # fmt: skip
                         total += k
                     for i in range(n):
@@ -465,8 +526,12 @@ def _lm_of(with_ns: bool):  # type: ignore[no-untyped-def]
                     return
                 if it >= max_iter or lam > 1e8:
                     break
+                slot = it % _STALL_K
+                if stall and it >= _STALL_K and E > _STALL_F * hist[slot]:
+                    break  # under 1/5 of E gained in _STALL_K iterations: a local minimum
+                hist[slot] = E
                 mu = lam * E + 1e-12
-                solved = _dls(J, e, mask, q, lo, hi, mu, A, g, dq, free, n)
+                solved = _dls(J, e, mask, q, lo, hi, mu, A, g, dq, free, Jm, n)
                 if not solved:
                     lam *= 10.0
                     it += 1
@@ -481,18 +546,22 @@ def _lm_of(with_ns: bool):  # type: ignore[no-untyped-def]
                     if wrapmask[i] != 0.0:
                         v = _wrap(v)
                     qn[i] = min(max(v, lo[i]), hi[i])
-                fk_into(model, qn, T)
-                epn, ern, En = _pose_error(Tt, T, mask, en)
+                # the trial's Jacobian with its pose: one pass costs what FK alone does, and
+                # a kept step (most of them) then needs no second pass
+                jac_into(model, qn, Tn, Jn)
+                epn, ern, En = _pose_error(Tt, Tn, mask, en)
                 it += 1
                 total += 1
                 if En < E:
                     for i in range(n):
                         q[i] = qn[i]
-                    lam = max(lam * 0.3, 1e-9)
-                    jac_into(model, q, T, J)
-                    ep, er, E = _pose_error(Tt, T, mask, e)
+                    T, Tn = Tn, T
+                    J, Jn = Jn, J
+                    e, en = en, e
+                    ep, er, E = epn, ern, En
+                    lam = max(lam * _LAM_DOWN, 1e-9)
                 else:
-                    lam *= 8.0
+                    lam *= _LAM_UP
         for i in range(n):
             q_out[i] = best_q[i]
         info[INFO_SUCCESS] = 0.0
@@ -513,6 +582,20 @@ _lm = _lm_of(True)
 _lm_plain = _lm_of(False)
 
 
+@njit(**_opts)
+def _check_start(bounds, Tt, q0):
+    """0, or the CF_* code of a target that is not a pose or a q0 not finite of length dof."""
+    st = pose_status(Tt)
+    if st != 0:
+        return st
+    if q0.shape[0] != bounds.shape[1]:
+        return CF_BAD_Q0
+    for i in range(q0.shape[0]):
+        if not np.isfinite(q0[i]):
+            return CF_NONFINITE_Q0
+    return 0
+
+
 @lazy(_LM_SIG, nogil=True)
 def lm_solve(model, bounds, Tt, q0, mask, opts, q_out, info):  # noqa: PLR0913
     """Damped least squares with adaptive damping, limits and random restarts.
@@ -531,22 +614,35 @@ def lm_solve(model, bounds, Tt, q0, mask, opts, q_out, info):  # noqa: PLR0913
         q_out: (dof,) output: the converged q, or the best q found.
         info: (INFO_WIDTH,) output: [success, |e_pos|, |e_rot|, iterations, attempts,
             reason].
+
+    Returns:
+        0; or, solving nothing, the CF_* code (:mod:`armature.ik._layout`) of a target
+        that is not a pose by :func:`pose_status`, or of a q0 that is not (dof,) or not
+        finite (the caller raises its error).
     """
+    st = _check_start(bounds, Tt, q0)
+    if st != 0:
+        return st
     _lm_plain(model, bounds[BOUND_LO], bounds[BOUND_HI], bounds[BOUND_WRAP], Tt, q0, mask,
         opts[OPT_TOL_POS], opts[OPT_TOL_ROT], np.int64(opts[OPT_MAX_ITER]),
         np.int64(opts[OPT_FROM]), np.int64(opts[OPT_TO]), np.int64(opts[OPT_SEED]),
         opts[OPT_NULLSPACE], np.int64(opts[OPT_NS_LIMITS]), opts[OPT_MAX_STEP], q_out,
         info)  # fmt: skip
+    return 0
 
 
 @lazy(_LM_SIG, nogil=True)
 def lm_solve_ns(model, bounds, Tt, q0, mask, opts, q_out, info):  # noqa: PLR0913
     """As :func:`lm_solve`, with the self-motion toward the null-space goal compiled in."""
+    st = _check_start(bounds, Tt, q0)
+    if st != 0:
+        return st
     _lm(model, bounds[BOUND_LO], bounds[BOUND_HI], bounds[BOUND_WRAP], Tt, q0, mask,
         opts[OPT_TOL_POS], opts[OPT_TOL_ROT], np.int64(opts[OPT_MAX_ITER]),
         np.int64(opts[OPT_FROM]), np.int64(opts[OPT_TO]), np.int64(opts[OPT_SEED]),
         opts[OPT_NULLSPACE], np.int64(opts[OPT_NS_LIMITS]), opts[OPT_MAX_STEP], q_out,
         info)  # fmt: skip
+    return 0
 
 
 @lazy(_LM_BATCH_SIG, parallel=True, nogil=True)

@@ -228,7 +228,20 @@ def ik(  # noqa: PLR0913, PLR0912, PLR0915
             unknown solver, or an option the chosen solver does not use.
         UnreachableError: ``solver="closed"`` on a robot without a closed form.
     """
-    if (  # fast path: one float64 target, auto, no mask / config (checks in the kernel)
+    if (  # fast path: one float64 target, the numeric solver (checks in the kernel)
+        solver == "numeric"
+        and T_target.__class__ is _ndarray
+        and mask is None
+        and config is None
+        and time_budget is None
+        and T_target.dtype is _F64  # type: ignore[union-attr]
+        and T_target.shape == _SHAPE_T  # type: ignore[union-attr]
+    ):
+        r = _lm_fast(robot, T_target, q0, tol_pos, tol_rot, max_iter, max_restarts, seed,
+                     nullspace, nullspace_goal, max_step)  # fmt: skip
+        if r is not None:
+            return r
+    elif (  # fast path: one float64 target, auto, no mask / config (checks in the kernel)
         T_target.__class__ is _ndarray
         and mask is None
         and config is None
@@ -262,6 +275,11 @@ def ik(  # noqa: PLR0913, PLR0912, PLR0915
                                         nullspace, None, max_step)  # fmt: skip
                 return _fallback(r, _lm_one(robot, numeric_bounds(robot), T_target, q, _ONES,
                                             opts, time_budget))  # fmt: skip
+        elif time_budget is None:  # no closed form: the numeric solver's own fast path
+            r = _lm_fast(robot, T_target, q0, tol_pos, tol_rot, max_iter, max_restarts, seed,
+                         nullspace, nullspace_goal, max_step)  # fmt: skip
+            if r is not None:
+                return r
     elif (  # fast path: a few float64 targets, the same conditions (checks in the kernel)
         T_target.__class__ is _ndarray
         and mask is None
@@ -392,6 +410,86 @@ def ik(  # noqa: PLR0913, PLR0912, PLR0915
     )
 
 
+# the option records of default calls, by (tol_pos, tol_rot) (a few pairs in practice)
+_OPTS: dict[tuple[float, float], NDArray[np.float64]] = {}
+_INT = int
+
+
+def _lm_fast(  # noqa: PLR0913
+    robot: Robot,
+    T: NDArray[np.float64],
+    q0: ArrayLike | None,
+    tol_pos: float,
+    tol_rot: float,
+    max_iter: int | None,
+    max_restarts: int | None,
+    seed: int | None,
+    nullspace: float | None,
+    nullspace_goal: str | None,
+    max_step: float | None,
+) -> IKResult | None:
+    """The numeric solver on one float64 (4, 4) target, its checks in the kernel.
+
+    :func:`ik`'s general path spends ~10 µs in Python (the pose check, the option record,
+    the result) on a solve of ~10 µs. Here the kernel checks the target and q0 (the same
+    rule: :func:`armature.ik._kernels.pose_status`), the default option record is built
+    once, and the result is made from the kernel's outputs. None where the general path
+    must answer: options or inputs it checks (and raises on), a tree without a tip. The
+    result is the general path's, bit for bit (the same kernel, the same arguments).
+    """
+    if not (tol_pos > 0 and tol_rot > 0) or robot._chain is None:
+        return None
+    if q0 is None:
+        got = robot._derived.get("ik.numeric")
+        q = (numeric_bounds(robot) if got is None else got).mid
+    elif q0.__class__ is _ndarray and q0.dtype is _F64 and q0.shape == robot._qshape:  # type: ignore[union-attr]
+        q = q0  # type: ignore[assignment]  # finiteness: checked by the kernel
+    else:
+        return None
+    if (
+        max_iter is None
+        and max_restarts is None
+        and seed is None
+        and nullspace is None
+        and nullspace_goal is None
+        and max_step is None
+    ):
+        opts = _OPTS.get((tol_pos, tol_rot))
+        if opts is None:
+            if len(_OPTS) >= 16:
+                _OPTS.clear()
+            opts = _OPTS[(tol_pos, tol_rot)] = _numeric_options(
+                tol_pos, tol_rot, None, None, None, None, None, None
+            )
+        lm_solve = _lm_entry or _load_lm()
+    elif (
+        (max_iter is None or (max_iter.__class__ is _INT and max_iter >= 1))
+        and (max_restarts is None or (max_restarts.__class__ is _INT and max_restarts >= 0))
+        and (seed is None or (seed.__class__ is _INT and abs(seed) < _SEED_BOUND))
+        and (nullspace_goal is None or nullspace_goal in ("q0", "limits"))
+    ):
+        opts = _numeric_options(tol_pos, tol_rot, max_iter, max_restarts, seed, nullspace,
+                                nullspace_goal, max_step)  # fmt: skip
+        if opts[K.OPT_NULLSPACE] > 0.0:
+            lm_solve = _lm_ns_entry or _load_lm_ns()
+        else:
+            lm_solve = _lm_entry or _load_lm()
+    else:
+        return None
+    got = robot._derived.get("ik.numeric")
+    packed = (numeric_bounds(robot) if got is None else got).packed
+    dof = robot._qshape[0]
+    buf = _empty(dof + K.INFO_WIDTH)
+    if lm_solve(robot._chain, packed, T, q, _ONES, opts, buf[:dof], buf[dof:]) != 0:
+        return None  # a bad target or q0: the general path raises its error
+    buf.setflags(write=False)
+    info = buf[dof:].tolist()
+    code = _INT(info[K.INFO_REASON])
+    return _result(buf[:dof], _STATUS[code], info[K.INFO_POS], info[K.INFO_ROT],
+                   _INT(info[K.INFO_ITERS]), "numeric", _REASONS[code], None,
+                   _INT(info[K.INFO_ATTEMPTS]))  # fmt: skip
+
+
 def _numeric_options(  # noqa: PLR0913
     tol_pos: float,
     tol_rot: float,
@@ -444,6 +542,16 @@ def _load_lm_ns():  # type: ignore[no-untyped-def]
     return _lm_ns_entry
 
 
+def _solved(status: int, robot: Robot, T: NDArray[np.float64]) -> None:
+    """A numeric kernel's status on inputs checked before: 0, else the kernel's InputError.
+
+    Raises:
+        InputError: The kernel refused the target or q0 (the checks above it let one by).
+    """
+    if status != 0:  # pragma: no cover - the checks above the kernel catch bad input first
+        raise input_error(int(status), robot, T)
+
+
 def _lm_one(  # noqa: PLR0913
     robot: Robot,
     bounds: NumericBounds,
@@ -464,7 +572,7 @@ def _lm_one(  # noqa: PLR0913
     else:
         lm_solve = _lm_entry or _load_lm()
     if time_budget is None:
-        lm_solve(model, bounds.packed, Tt, Q0, m, opts, q_out, info)
+        _solved(lm_solve(model, bounds.packed, Tt, Q0, m, opts, q_out, info), robot, Tt)
     else:
         o = opts.copy()
         t_end = time.perf_counter() + time_budget
@@ -472,7 +580,7 @@ def _lm_one(  # noqa: PLR0913
         chunk = 4
         while True:
             o[K.OPT_FROM], o[K.OPT_TO] = start, start + chunk
-            lm_solve(model, bounds.packed, Tt, Q0, m, o, q_out, info)
+            _solved(lm_solve(model, bounds.packed, Tt, Q0, m, o, q_out, info), robot, Tt)
             iters += int(info[K.INFO_ITERS])
             start += chunk
             if info[K.INFO_SUCCESS] or time.perf_counter() >= t_end:
@@ -521,7 +629,7 @@ def _lm_many(  # noqa: PLR0913
         packed = bounds.packed
         for i in todo:
             o[K.OPT_SEED] = seed + 7919 * int(i)
-            lm_solve(model, packed, Ts[i], Q0c[i], m, o, Q[i], infos[i])
+            _solved(lm_solve(model, packed, Ts[i], Q0c[i], m, o, Q[i], infos[i]), robot, Ts[i])
         return Q, infos
     lm_batch = ready(K.lm_batch)
     if time_budget is None:
