@@ -123,3 +123,44 @@ def test_soft_and_mimic_limits_take_plan_joints_path(make_chain):
     for r in (make_chain(3, mimic=True), make_chain(3, safety=True)):
         planner = JointPlanner(r, "jerk", j_max=100.0)
         _same(planner.plan(q0, q1), plan_joint(r, q0, q1, "jerk", j_max=100.0))
+
+
+@settings(max_examples=40, deadline=None, derandomize=True,
+          suppress_health_check=[HealthCheck.too_slow])  # fmt: skip
+@given(st.lists(_moves(), min_size=2, max_size=4))
+def test_a_reused_planner_plans_as_a_fresh_one_and_shares_nothing(make_chain, moves):
+    """The fast path's outputs are new read-only arrays per plan (the planner keeps no
+    buffers): an earlier plan is unchanged by later ones and equals a fresh planner's."""
+    from armature.trajectory._kernels import jerk_rest
+
+    r = make_chain(DOF)
+    planner = JointPlanner(r, "jerk", a_max=3.0, j_max=60.0)
+    plans = [planner.plan(q0, q1) for q0, q1 in moves]
+    for (q0, q1), got in zip(moves, plans, strict=True):
+        assert type(got) is am.Trajectory
+        _same(got, JointPlanner(r, "jerk", a_max=3.0, j_max=60.0).plan(q0, q1))
+        assert not got.breaks.flags.writeable and not got.coefs.flags.writeable
+        if np.any(q1 != q0):  # the kernel's path, not the general one, made it
+            assert jerk_rest(q0, q1, planner._pack)[0] == got.coefs.shape[0]
+            np.testing.assert_allclose(got.position(got.duration), q1, rtol=0, atol=1e-12)
+    for a in plans:
+        for b in plans:
+            if a is not b:
+                assert not np.shares_memory(a.coefs, b.coefs)
+                assert not np.shares_memory(a.breaks, b.breaks)
+
+
+def test_other_array_likes_plan_as_float64_arrays(make_chain):
+    """Lists, int and float32 arrays and strided views go through the conversion."""
+    r = make_chain(DOF)
+    planner = JointPlanner(r, "jerk", a_max=3.0, j_max=60.0)
+    q0 = np.array([0.0, -1.0, 1.0, 0.0])
+    q1 = np.array([1.0, 0.0, -1.0, 2.0])
+    ref = planner.plan(q0, q1)
+    wide = np.zeros((DOF, 2))
+    wide[:, 0] = q1
+    for a, b in [(q0.tolist(), q1.tolist()), (q0.astype(int), q1.astype(int)),
+                 (q0.astype(np.float32), q1), (q0, wide[:, 0])]:  # fmt: skip
+        _same(planner.plan(a, b), ref)
+    with pytest.raises(am.InputError, match="q_start"):
+        planner.plan("abcd", q1)

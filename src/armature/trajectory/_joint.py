@@ -12,7 +12,7 @@ from armature.trajectory._jerk import ruckig_pieces, ruckig_plan
 from armature.trajectory._kernels import (
     boundary_violation,
     cubic_peaks,
-    jerk_rest_plan,
+    jerk_rest,
     limit_violation,
     poly_peaks,
     quintic_rest_plan,
@@ -42,6 +42,7 @@ from armature.trajectory._ruckig_safe import PRECISION
 from armature.trajectory._trajectory import (
     Limits,
     Trajectory,
+    assembled,
     concatenate,
     merge_joints,
     planned,
@@ -55,10 +56,17 @@ FloatArray = NDArray[np.float64]
 PROFILES = ("quintic", "cubic", "trapezoid", "jerk")
 
 
+def _floats(x: ArrayLike, name: str) -> FloatArray:
+    try:
+        return np.asarray(x, dtype=np.float64)
+    except (TypeError, ValueError) as e:  # strings, objects: numpy's own error otherwise
+        raise InputError(name, f"not an array of numbers ({e})") from None
+
+
 def _vec(x: ArrayLike | None, dof: int, name: str, default: float = 0.0) -> FloatArray:
     if x is None:
         return np.full(dof, default)
-    arr = np.asarray(x, dtype=np.float64)
+    arr = _floats(x, name)
     if arr.shape != (dof,):
         raise InputError(name, f"expected shape ({dof},), got {arr.shape}")
     if not np.all(np.isfinite(arr)):
@@ -160,7 +168,7 @@ def plan_joint(
         raise InputError("profile", f"unknown {profile!r}; valid: {', '.join(PROFILES)}")
     dof = robot.dof
     names = robot.joint_names
-    Q = np.asarray(q_start, dtype=np.float64)
+    Q = _floats(q_start, "q_start")
     if q_goal is None:
         if Q.ndim != 2 or Q.shape[1] != dof or Q.shape[0] < 2:
             raise InputError("q_start", f"expected a sequence of points, shape (M >= 2, {dof})")
@@ -168,7 +176,7 @@ def plan_joint(
         Q0 = Q
         if Q0.shape != (dof,):
             raise InputError("q_start", f"expected shape ({dof},), got {Q.shape}")
-        G = np.asarray(q_goal, dtype=np.float64)
+        G = _floats(q_goal, "q_goal")
         if G.shape != (dof,):
             raise InputError("q_goal", f"expected shape ({dof},), got {G.shape}")
         Q = np.empty((2, dof))
@@ -299,8 +307,11 @@ def _rest_pack(
 def _rest_limits(robot, q_start, q_goal, v_max, a_max, j_max, speed_scale, soft_limits):
     """``(q0, q1, limits, pack, finite, names)`` for a rest-to-rest kernel, or None."""
     dof = robot.dof
-    q0 = np.asarray(q_start, dtype=np.float64)
-    q1 = np.asarray(q_goal, dtype=np.float64)
+    try:
+        q0 = np.asarray(q_start, dtype=np.float64)
+        q1 = np.asarray(q_goal, dtype=np.float64)
+    except (TypeError, ValueError):
+        return None  # not numbers: the general path reports it
     if q0.shape != (dof,) or q1.shape != (dof,):
         return None
     try:
@@ -329,13 +340,10 @@ def _jerk_rest_to_rest(
     if got is None or not got[4]:
         return None
     q0, q1, lim, pack, _, names = got
-    dof = q0.size
-    out_b = np.empty(10 * dof + 1)
-    out_c = np.empty((10 * dof, 4, dof))
-    K = jerk_rest_plan(q0, q1, pack, out_b, out_c)
+    K, breaks, coefs = jerk_rest(q0, q1, pack)
     if K <= 0:
         return None
-    return planned(out_b[: K + 1], out_c[:K], names, lim, robot, "jerk")
+    return assembled(breaks, coefs, names, lim, robot, "jerk")
 
 
 def _quintic_rest_to_rest(

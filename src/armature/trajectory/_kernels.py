@@ -3,7 +3,8 @@
 This is the one module of ``armature.trajectory`` that imports numba. Each kernel has one
 explicit signature, compiled (or loaded from numba's on-disk cache, ``cache=True``) on its
 first call rather than at import (:func:`compile_all` compiles them all now), takes only
-arrays and scalars, writes into caller-allocated outputs and returns a count or nothing.
+arrays and scalars, writes into caller-allocated outputs and returns a count or nothing
+(:func:`jerk_rest` returns its own arrays).
 
 * :func:`merge_ruckig` — the joints' ruckig profiles (piecewise cubics: brake, seven
   segments, rest) onto one common set of breakpoints, each re-expanded about the new
@@ -14,6 +15,7 @@ arrays and scalars, writes into caller-allocated outputs and returns a count or 
 * :func:`boundary_violation` — the first start or end state a trajectory misses.
 * :func:`jerk_rest_plan` — ruckig's time-synchronised rest-to-rest profile in closed form,
   merged, ended exactly on the goal and checked.
+* :func:`jerk_rest` — the same into fresh read-only arrays of the plan's size, returned.
 * :func:`quintic_rest_plan` — a rest-to-rest quintic's duration and coefficients.
 * :func:`eval_pp` — a piecewise polynomial and its derivatives at many times (binary
   search of the piece, Horner with derivatives), the sampler behind ``Trajectory.sample``.
@@ -44,6 +46,7 @@ __all__ = [
     "boundary_violation",
     "cubic_peaks",
     "eval_pp",
+    "jerk_rest",
     "jerk_rest_plan",
     "limit_violation",
     "merge_ruckig",
@@ -184,24 +187,29 @@ def merge_ruckig(T, prof, tol, out_b, out_c):  # pragma: no cover - compiled
     out_b[K] = T
     for i in range(dof):
         c = cnt[i]
-        p = 0
+        p = -1
+        q = 0
+        c0 = c1 = c2 = c3 = t0 = 0.0
         for k in range(K):
             mid = 0.5 * (out_b[k] + out_b[k + 1])
-            while p < c - 1 and b1[i, p] <= mid:
-                p += 1
-            r = idx[i, p]
-            if r < 9:  # brake (columns 2 + r ...) or segment (columns 15 + r ...)
-                o = 2 + r if r < 2 else 15 + r
-                s = 2 if r < 2 else 7
-                c3 = prof[i, o + 3 * s] / 6.0
-            else:  # rest at the target, or at the start state when nothing moves
-                o = 45 if c > 1 else 17
-                s = 1 if c > 1 else 7
-                c3 = 0.0
-            c0 = prof[i, o]
-            c1 = prof[i, o + s]
-            c2 = 0.5 * prof[i, o + 2 * s]
-            h = out_b[k] - b0[i, p]
+            while q < c - 1 and b1[i, q] <= mid:
+                q += 1
+            if q != p:  # a new piece of the joint's own: its coefficients, once
+                p = q
+                r = idx[i, p]
+                if r < 9:  # brake (columns 2 + r ...) or segment (columns 15 + r ...)
+                    o = 2 + r if r < 2 else 15 + r
+                    s = 2 if r < 2 else 7
+                    c3 = prof[i, o + 3 * s] / 6.0
+                else:  # rest at the target, or at the start state when nothing moves
+                    o = 45 if c > 1 else 17
+                    s = 1 if c > 1 else 7
+                    c3 = 0.0
+                c0 = prof[i, o]
+                c1 = prof[i, o + s]
+                c2 = 0.5 * prof[i, o + 2 * s]
+                t0 = b0[i, p]
+            h = out_b[k] - t0
             out_c[k, 0, i] = c0 + h * (c1 + h * (c2 + h * c3))
             out_c[k, 1, i] = c1 + h * (2.0 * c2 + 3.0 * h * c3)
             out_c[k, 2, i] = c2 + 3.0 * h * c3
@@ -726,10 +734,12 @@ def jerk_rest_plan(q0, q1, lim, out_b, out_c):  # pragma: no cover - compiled
                     t1 = max(0.5 * (T - 4.0 * t0), 0.0)
                 ok = True
         if not ok:
-            # time_vel: j t² (T - 2 t) = d on (0, T/4], where it increases
-            lo_ = 0.0
+            # time_vel: j t² (T - 2 t) = d on (0, T/4], where it increases. Bracketed
+            # Newton from below: √(d / (j T)) is under the root (there f = -2 j t³), one
+            # fixed-point step √(d / (j (T - 2 t))) still is and lands near it
             hi_ = 0.25 * T
-            x = hi_
+            lo_ = min(math.sqrt(d / (j * T)), hi_)
+            x = min(math.sqrt(d / (j * (T - 2.0 * lo_))), hi_)
             for _ in range(100):
                 f = j * x * x * (T - 2.0 * x) - d
                 if f > 0.0:
@@ -740,11 +750,14 @@ def jerk_rest_plan(q0, q1, lim, out_b, out_c):  # pragma: no cover - compiled
                     break
                 df = 2.0 * j * x * (T - 3.0 * x)
                 xn = x - f / df if df > 0.0 else 0.5 * (lo_ + hi_)
+                # converged (relative: x may be tiny) before the bracket test: a step that
+                # rounds to nothing lands on the bracket's end and must not bisect away
+                if abs(xn - x) <= 4e-16 * x:
+                    if xn > lo_ and xn < hi_:
+                        x = xn
+                    break
                 if not (xn > lo_ and xn < hi_):
                     xn = 0.5 * (lo_ + hi_)
-                if abs(xn - x) <= 4e-16 * x:  # converged (relative: x may be tiny)
-                    x = xn
-                    break
                 x = xn
             t0 = x
             t1 = 0.0
@@ -821,6 +834,38 @@ def jerk_rest_plan(q0, q1, lim, out_b, out_c):  # pragma: no cover - compiled
                           1e-8, atol) >= 0:  # fmt: skip
         return -6
     return K
+
+
+# (K, breaks, coefs), the arrays typed read-only: numba hands them to Python non-writeable
+_PLAN = types.Tuple((int64, _F1, _F3))
+
+
+@_kernel(_PLAN(_F1, _F1, _F2), calls=(jerk_rest_plan,))
+def jerk_rest(q0, q1, lim):  # pragma: no cover - compiled
+    """:func:`jerk_rest_plan` into fresh read-only arrays of the plan's own size.
+
+    The whole plan in one call from Python, for the planners that answer in a few
+    microseconds, where allocating, slicing and freezing the outputs there cost a third of
+    the plan: the arrays are new on every call (no two plans share data) and come back
+    read-only (typed so), ready to be a :class:`~armature.trajectory.Trajectory`'s.
+
+    Args:
+        q0: Start positions, shape (dof,) (velocity and acceleration zero).
+        q1: Goal positions, shape (dof,) (velocity and acceleration zero).
+        lim: Rows lower, upper, velocity, acceleration, jerk limits, shape (5, dof).
+
+    Returns:
+        ``(K, breaks, coefs)``: K > 0 pieces, shapes (K + 1,) and (K, 4, dof); or
+        :func:`jerk_rest_plan`'s code ≤ 0 and two empty arrays.
+    """
+    dof = q0.shape[0]
+    out_b = np.empty(10 * dof + 1)
+    out_c = np.empty((10 * dof, 4, dof))
+    K = jerk_rest_plan(q0, q1, lim, out_b, out_c)
+    if K <= 0:
+        return K, out_b[:0], out_c[:0]
+    # copies of the plan's own size: a view would keep the whole scratch alive
+    return K, out_b[: K + 1].copy(), out_c[:K].copy()
 
 
 @_kernel(float64(_F1, _F1, _F2, float64, _W1, _W3))

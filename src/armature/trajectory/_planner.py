@@ -23,9 +23,9 @@ from numpy.typing import ArrayLike
 
 from armature._errors import InputError
 from armature.trajectory._joint import PROFILES, _passes, _rest_pack, plan_joint
-from armature.trajectory._kernels import jerk_rest_plan, quintic_rest_plan
+from armature.trajectory._kernels import jerk_rest, quintic_rest_plan
 from armature.trajectory._limits import resolve_limits
-from armature.trajectory._trajectory import Limits, Trajectory, planned
+from armature.trajectory._trajectory import Limits, Trajectory, assembled, planned
 
 __all__ = ["JointPlanner"]
 
@@ -54,15 +54,13 @@ class JointPlanner:
     threads.
     """
 
-    __slots__ = ("_robot", "_profile", "_kw", "_limits", "_pack", "_names", "_nb", "_nc")
+    __slots__ = ("_robot", "_profile", "_kw", "_limits", "_pack", "_names")
     _robot: Any
     _profile: str
     _kw: dict[str, Any]
     _limits: Limits
     _pack: Any
     _names: tuple[str, ...]
-    _nb: int
-    _nc: tuple[int, int, int]
 
     def __init__(
         self,
@@ -85,7 +83,6 @@ class JointPlanner:
         lim, mim = resolve_limits(robot, **kw)  # raises on bad limits, now rather than later
         pack, finite, names = _rest_pack(robot, lim, mim)
         fast = (profile == "jerk" and sync == "time" and finite) or profile == "quintic"
-        dof = robot.dof
         put = object.__setattr__
         put(self, "_robot", robot)
         put(self, "_profile", profile)
@@ -93,8 +90,6 @@ class JointPlanner:
         put(self, "_limits", lim)
         put(self, "_pack", pack if fast else None)
         put(self, "_names", names)
-        put(self, "_nb", 10 * dof + 1 if profile == "jerk" else 2)
-        put(self, "_nc", (10 * dof, 4, dof) if profile == "jerk" else (1, 6, dof))
 
     def __setattr__(self, name: str, value: Any) -> None:
         raise InputError(name, "a JointPlanner is immutable: make a new one to change it")
@@ -119,26 +114,47 @@ class JointPlanner:
 
         The same :class:`Trajectory` as ``plan_joint(robot, q_start, q_goal, profile,
         **settings)``, checked against every limit and the goal state; raises what
-        :func:`plan_joint` raises for the same input.
+        :func:`plan_joint` raises for the same input. Every plan is a new trajectory: no
+        two share data (the planner keeps no buffers).
         """
         pack = self._pack
         if pack is not None:
+            if self._profile == "jerk":
+                # float64 (dof,) arrays go to the kernel as they are: the conversions
+                # cost a tenth of the plan; anything else is converted first
+                got = None
+                if type(q_start) is np.ndarray and type(q_goal) is np.ndarray:
+                    try:
+                        got = jerk_rest(q_start, q_goal, pack)
+                    except TypeError:  # another dtype, layout or dimension
+                        pass
+                if got is None:
+                    got = self._jerk_converted(q_start, q_goal)
+                K, b, c = got
+                if K > 0:
+                    return assembled(b, c, self._names, self._limits, self._robot, "jerk")
+            else:
+                q0 = np.ascontiguousarray(q_start, dtype=np.float64)
+                q1 = np.ascontiguousarray(q_goal, dtype=np.float64)
+                if q0.ndim == 1 and q1.ndim == 1:
+                    out_b = np.empty(2)
+                    out_c = np.empty((1, 6, q0.size))
+                    T = quintic_rest_plan(q0, q1, pack, 0.0, out_b, out_c)
+                    if T > 0.0 and _passes(out_b, out_c, q0, q1, self._limits, _NO_ATOL):
+                        return planned(out_b, out_c, self._names, self._limits, self._robot,
+                                       "quintic")  # fmt: skip
+        return plan_joint(self._robot, q_start, q_goal, self._profile, **self._kw)
+
+    def _jerk_converted(self, q_start: ArrayLike, q_goal: ArrayLike) -> tuple[int, Any, Any]:
+        """:func:`jerk_rest` on the inputs as ``plan_joint`` converts them; K ≤ 0 else."""
+        try:
             q0 = np.ascontiguousarray(q_start, dtype=np.float64)
             q1 = np.ascontiguousarray(q_goal, dtype=np.float64)
-            out_b = np.empty(self._nb)
-            out_c = np.empty(self._nc)
-            if self._profile == "jerk":
-                if q0.ndim == 1 and q1.ndim == 1:
-                    K = jerk_rest_plan(q0, q1, pack, out_b, out_c)
-                    if K > 0:
-                        return planned(out_b[: K + 1], out_c[:K], self._names, self._limits,
-                                       self._robot, "jerk")  # fmt: skip
-            elif q0.ndim == 1 and q1.ndim == 1:
-                T = quintic_rest_plan(q0, q1, pack, 0.0, out_b, out_c)
-                if T > 0.0 and _passes(out_b, out_c, q0, q1, self._limits, _NO_ATOL):
-                    return planned(out_b, out_c, self._names, self._limits, self._robot,
-                                   "quintic")  # fmt: skip
-        return plan_joint(self._robot, q_start, q_goal, self._profile, **self._kw)
+        except (TypeError, ValueError):  # plan_joint reports it
+            return -1, None, None
+        if q0.ndim != 1 or q1.ndim != 1:
+            return -1, None, None
+        return jerk_rest(q0, q1, self._pack)  # type: ignore[no-any-return]
 
     def __repr__(self) -> str:
         return f"JointPlanner({self._robot.name!r}, {self._profile!r})"

@@ -402,35 +402,45 @@ _put_names = Trajectory.__dict__["joint_names"].__set__
 
 def planned(breaks: FloatArray, coefs: FloatArray, joint_names: tuple[str, ...],
             limits: Limits, robot: Any, profile: str) -> Trajectory:  # fmt: skip
-    """:func:`trusted` with the metadata of a joint plan, each slot set directly.
-
-    For the planners that answer in a few microseconds (a rest-to-rest jerk plan), where
-    building the keyword dictionary and the loop over the slots are a noticeable part.
-    """
+    """:func:`trusted` with the metadata of a joint plan (the arrays made read-only here)."""
     breaks.setflags(write=False)
     coefs.setflags(write=False)
-    new = object.__new__(Trajectory)
-    _put_breaks(new, breaks)
-    _put_coefs(new, coefs)
-    _put_names(new, joint_names)
-    _put_limits(new, limits)
-    _put_mimic(new, ())
-    _put_profile(new, profile)
-    _put_robot(new, robot)
-    _put_poses(new, None)
-    _put_pose_times(new, None)
-    _put_d(new, ())
-    return new
+    return assembled(breaks, coefs, joint_names, limits, robot, profile)
 
 
-_put_limits = Trajectory.__dict__["limits"].__set__
-_put_mimic = Trajectory.__dict__["mimic"].__set__
-_put_profile = Trajectory.__dict__["profile"].__set__
-_put_robot = Trajectory.__dict__["robot"].__set__
-_put_poses = Trajectory.__dict__["poses"].__set__
-_put_pose_times = Trajectory.__dict__["pose_times"].__set__
-_put_d = Trajectory.__dict__["_d"].__set__
-# planned() sets every field: tests/trajectory/test_jerk_readout.py checks it sets them all
+class _Open:
+    """:class:`Trajectory`'s slot layout without its frozen ``__setattr__``.
+
+    :func:`assembled` fills one with plain attribute stores and then makes it a Trajectory
+    by ``__class__`` assignment, which CPython allows between classes of the same slot
+    layout: ten slot descriptors called one by one cost a microsecond, a sixth of a whole
+    rest-to-rest jerk plan, plain stores a fifth of that.
+    """
+
+    __slots__ = Trajectory.__slots__  # type: ignore[attr-defined]
+
+
+def assembled(breaks: FloatArray, coefs: FloatArray, joint_names: tuple[str, ...],
+              limits: Limits, robot: Any, profile: str) -> Trajectory:  # fmt: skip
+    """A joint plan's :class:`Trajectory` from read-only arrays the caller hands over.
+
+    For the planners that answer in a few microseconds (a rest-to-rest jerk plan): no
+    checks, no copies, every slot set (``tests/trajectory/test_jerk_rest.py`` checks it
+    against :func:`trusted`). ``breaks`` and ``coefs`` must already be read-only.
+    """
+    new: Any = _Open()
+    new.breaks = breaks
+    new.coefs = coefs
+    new.joint_names = joint_names
+    new.limits = limits
+    new.mimic = ()
+    new.profile = profile
+    new.robot = robot
+    new.poses = None
+    new.pose_times = None
+    new._d = ()
+    new.__class__ = Trajectory
+    return new  # type: ignore[no-any-return]
 
 
 def concatenate(parts: list[Trajectory]) -> Trajectory:
