@@ -1,8 +1,9 @@
-"""The single-target numeric fast path of ``ik`` (its checks in the kernel).
+"""The numeric fast paths of ``ik`` for one target and a few (their checks in the kernel).
 
-A float64 (4, 4) target takes ``_lm_fast``; the same target as a nested list takes the
-general path (its Python checks, then the same kernel). The two must agree bit for bit,
-every success must be one by FK, and bad input must raise the general path's errors.
+A float64 (4, 4) target takes ``_lm_fast``, up to 10 float64 (N, 4, 4) targets take
+``_lm_few``; the same targets as nested lists take the general path (its Python checks,
+then the same kernel). The two must agree bit for bit, every success must be one by FK,
+and bad input must raise the general path's errors.
 """
 
 import numpy as np
@@ -61,6 +62,42 @@ def test_fast_path_with_options(q, restarts, seed, nullspace):
     assert np.all((r.q >= _UR5.lower) & (r.q <= _UR5.upper))
 
 
+def _same_batch(a, b):
+    for f in ("q", "success", "position_error", "rotation_error", "iterations", "attempts"):
+        x, y = getattr(a, f), getattr(b, f)
+        assert x.dtype == y.dtype and np.array_equal(x, y), f
+    assert (a.reason, a.status, a.solver, a.solvers, a.configs) == (
+        b.reason, b.status, b.solver, b.solvers, b.configs,
+    )  # fmt: skip
+
+
+@settings(max_examples=10, deadline=None, derandomize=True)
+@given(
+    st.integers(1, 10),
+    st.integers(0, 2**20),
+    st.sampled_from(["none", "one", "rows"]),
+    st.sampled_from(["auto", "numeric"]),
+)
+def test_few_targets_are_the_general_path_and_single_calls(n, seed, start, solver):
+    rng = np.random.default_rng(seed)
+    Q = _PANDA.lower + rng.random((n, 7)) * (_PANDA.upper - _PANDA.lower)
+    Ts = fk(_PANDA, Q)
+    Ts[0, :3, 3] += 2.0  # one target out of reach
+    q0 = {"none": None, "one": _PANDA.random_q(seed=seed), "rows": Q[::-1].copy()}[start]
+    kw = {"solver": solver, "seed": seed, "max_restarts": 3}
+    B = ik(_PANDA, Ts, q0, **kw)  # fast path
+    lst = None if q0 is None else q0.tolist()
+    _same_batch(B, ik(_PANDA, Ts.tolist(), lst, **kw))  # general path
+    assert not B.success[0] and not B.q.flags.writeable
+    for i in range(n):  # a batch's target i is seeded by seed + 7919 i
+        qi = None if q0 is None else (q0[i] if start == "rows" else q0)
+        r = ik(_PANDA, Ts[i], qi, solver=solver, seed=seed + 7919 * i, max_restarts=3)
+        assert np.array_equal(r.q, B.q[i]) and r.iterations == B.iterations[i]
+        if r.success:
+            E = fk(_PANDA, r.q)
+            assert np.linalg.norm(E[:3, 3] - Ts[i, :3, 3]) <= 1e-6
+
+
 def test_unreachable_through_the_fast_path():
     T = fk(_PANDA, _PANDA.random_q(seed=3))
     T[:3, 3] = [3.0, 0.0, 0.0]
@@ -89,6 +126,19 @@ def test_bad_input_raises_as_the_general_path(solver):
     for kw in ({"seed": 2**60}, {"max_iter": 0}, {"max_restarts": -1}, {"tol_pos": 0.0}):
         with pytest.raises(am.InputError):
             ik(_PANDA, T, solver=solver, **kw)
+        with pytest.raises(am.InputError):
+            ik(_PANDA, T[None], solver=solver, **kw)
+    for B in bad:  # one bad target among a few
+        Ts = np.stack([T, B, T])
+        with pytest.raises(am.InputError) as fast:
+            ik(_PANDA, Ts, solver=solver)
+        with pytest.raises(am.InputError) as slow:
+            ik(_PANDA, Ts.tolist(), solver=solver)
+        assert str(fast.value) == str(slow.value)
+    Ts = np.stack([T, T])
+    for q0 in (np.zeros(3), np.zeros((3, 7)), np.array([np.zeros(7), np.full(7, np.nan)])):
+        with pytest.raises(am.InputError):
+            ik(_PANDA, Ts, q0, solver=solver)
 
 
 def test_the_fast_path_is_taken(monkeypatch):
@@ -96,16 +146,24 @@ def test_the_fast_path_is_taken(monkeypatch):
     from armature.ik import _numeric
 
     taken = []
-    fast = _numeric._lm_fast
 
-    def spy(*a, **k):
-        r = fast(*a, **k)
-        taken.append(r is not None)
-        return r
+    def spy(name):
+        fast = getattr(_numeric, name)
 
-    monkeypatch.setattr(_numeric, "_lm_fast", spy)
+        def f(*a, **k):
+            r = fast(*a, **k)
+            taken.append((name, r is not None))
+            return r
+
+        monkeypatch.setattr(_numeric, name, f)
+
+    spy("_lm_fast")
+    spy("_lm_few")
     T = fk(_PANDA, _PANDA.random_q(seed=6))
     ik(_PANDA, T)
     ik(_PANDA, T, _PANDA.random_q(seed=7), solver="numeric", seed=4)
     ik(_PANDA, T.tolist())
-    assert taken == [True, True]
+    ik(_PANDA, np.stack([T, T]))
+    ik(_PANDA, np.stack([T, T]), solver="numeric", max_iter=20)
+    ik(_PANDA, np.stack([T] * 11))  # more than a few: the general path
+    assert taken == [("_lm_fast", True)] * 2 + [("_lm_few", True)] * 2

@@ -237,10 +237,25 @@ def ik(  # noqa: PLR0913, PLR0912, PLR0915
         and T_target.dtype is _F64  # type: ignore[union-attr]
         and T_target.shape == _SHAPE_T  # type: ignore[union-attr]
     ):
-        r = _lm_fast(robot, T_target, q0, tol_pos, tol_rot, max_iter, max_restarts, seed,
-                     nullspace, nullspace_goal, max_step)  # fmt: skip
+        r = _lm_fast(robot, T_target, q0, _fast_options(tol_pos, tol_rot, max_iter,
+                     max_restarts, seed, nullspace, nullspace_goal, max_step))  # fmt: skip
         if r is not None:
             return r
+    elif (  # fast path: a few float64 targets, the numeric solver (checks in the kernel)
+        solver == "numeric"
+        and T_target.__class__ is _ndarray
+        and mask is None
+        and config is None
+        and time_budget is None
+        and T_target.dtype is _F64  # type: ignore[union-attr]
+        and T_target.ndim == 3  # type: ignore[union-attr]
+        and 0 < T_target.shape[0] <= _FEW_TARGETS  # type: ignore[union-attr]
+        and T_target.shape[1:] == _SHAPE_T  # type: ignore[union-attr]
+    ):
+        B = _lm_few(robot, T_target, q0, _fast_options(tol_pos, tol_rot, max_iter,
+                    max_restarts, seed, nullspace, nullspace_goal, max_step))  # fmt: skip
+        if B is not None:
+            return B
     elif (  # fast path: one float64 target, auto, no mask / config (checks in the kernel)
         T_target.__class__ is _ndarray
         and mask is None
@@ -276,8 +291,8 @@ def ik(  # noqa: PLR0913, PLR0912, PLR0915
                 return _fallback(r, _lm_one(robot, numeric_bounds(robot), T_target, q, _ONES,
                                             opts, time_budget))  # fmt: skip
         elif time_budget is None:  # no closed form: the numeric solver's own fast path
-            r = _lm_fast(robot, T_target, q0, tol_pos, tol_rot, max_iter, max_restarts, seed,
-                         nullspace, nullspace_goal, max_step)  # fmt: skip
+            r = _lm_fast(robot, T_target, q0, _fast_options(tol_pos, tol_rot, max_iter,
+                         max_restarts, seed, nullspace, nullspace_goal, max_step))  # fmt: skip
             if r is not None:
                 return r
     elif (  # fast path: a few float64 targets, the same conditions (checks in the kernel)
@@ -312,6 +327,11 @@ def ik(  # noqa: PLR0913, PLR0912, PLR0915
                 B = None
             # None: bad input (raised below, by the checks of every call) or a target the
             # closed form gave up on without a proof (the numeric fallback below)
+            if B is not None:
+                return B
+        elif time_budget is None:  # no closed form: the numeric solver's own fast path
+            B = _lm_few(robot, T_target, q0, _fast_options(tol_pos, tol_rot, max_iter,
+                        max_restarts, seed, nullspace, nullspace_goal, max_step))  # fmt: skip
             if B is not None:
                 return B
     try:  # one conversion; the pose rule checks it without another copy
@@ -391,6 +411,11 @@ def ik(  # noqa: PLR0913, PLR0912, PLR0915
     if not batch:
         return _lm_one(robot, bounds, Tt, Q0, *numeric)
     Q, infos = _lm_many(robot, bounds, Tt, Q0, np.arange(Tt.shape[0], dtype=np.int64), *numeric)
+    return _numeric_batch(Q, infos)
+
+
+def _numeric_batch(Q: NDArray[np.float64], infos: NDArray[np.float64]) -> IKBatchResult:
+    """The batch result of the numeric solver's rows: Q (N, dof), infos (N, INFO_WIDTH)."""
     Q.setflags(write=False)
     cols = infos.T.copy()  # one copy and one conversion: each field a contiguous row
     ints = cols.astype(np.int64)
@@ -415,10 +440,7 @@ _OPTS: dict[tuple[float, float], NDArray[np.float64]] = {}
 _INT = int
 
 
-def _lm_fast(  # noqa: PLR0913
-    robot: Robot,
-    T: NDArray[np.float64],
-    q0: ArrayLike | None,
+def _fast_options(  # noqa: PLR0913
     tol_pos: float,
     tol_rot: float,
     max_iter: int | None,
@@ -427,24 +449,12 @@ def _lm_fast(  # noqa: PLR0913
     nullspace: float | None,
     nullspace_goal: str | None,
     max_step: float | None,
-) -> IKResult | None:
-    """The numeric solver on one float64 (4, 4) target, its checks in the kernel.
+) -> NDArray[np.float64] | None:
+    """The option record of the fast paths, or None where :func:`ik`'s checks must answer.
 
-    :func:`ik`'s general path spends ~10 µs in Python (the pose check, the option record,
-    the result) on a solve of ~10 µs. Here the kernel checks the target and q0 (the same
-    rule: :func:`armature.ik._kernels.pose_status`), the default option record is built
-    once, and the result is made from the kernel's outputs. None where the general path
-    must answer: options or inputs it checks (and raises on), a tree without a tip. The
-    result is the general path's, bit for bit (the same kernel, the same arguments).
+    The default record (no option given) is built once per pair of tolerances.
     """
-    if not (tol_pos > 0 and tol_rot > 0) or robot._chain is None:
-        return None
-    if q0 is None:
-        got = robot._derived.get("ik.numeric")
-        q = (numeric_bounds(robot) if got is None else got).mid
-    elif q0.__class__ is _ndarray and q0.dtype is _F64 and q0.shape == robot._qshape:  # type: ignore[union-attr]
-        q = q0  # type: ignore[assignment]  # finiteness: checked by the kernel
-    else:
+    if not (tol_pos > 0 and tol_rot > 0):
         return None
     if (
         max_iter is None
@@ -461,26 +471,48 @@ def _lm_fast(  # noqa: PLR0913
             opts = _OPTS[(tol_pos, tol_rot)] = _numeric_options(
                 tol_pos, tol_rot, None, None, None, None, None, None
             )
-        lm_solve = _lm_entry or _load_lm()
-    elif (
+        return opts
+    if (
         (max_iter is None or (max_iter.__class__ is _INT and max_iter >= 1))
         and (max_restarts is None or (max_restarts.__class__ is _INT and max_restarts >= 0))
         and (seed is None or (seed.__class__ is _INT and abs(seed) < _SEED_BOUND))
         and (nullspace_goal is None or nullspace_goal in ("q0", "limits"))
     ):
-        opts = _numeric_options(tol_pos, tol_rot, max_iter, max_restarts, seed, nullspace,
+        return _numeric_options(tol_pos, tol_rot, max_iter, max_restarts, seed, nullspace,
                                 nullspace_goal, max_step)  # fmt: skip
-        if opts[K.OPT_NULLSPACE] > 0.0:
-            lm_solve = _lm_ns_entry or _load_lm_ns()
-        else:
-            lm_solve = _lm_entry or _load_lm()
-    else:
+    return None
+
+
+def _lm_fast(
+    robot: Robot, T: NDArray[np.float64], q0: ArrayLike | None, opts: NDArray[np.float64] | None
+) -> IKResult | None:
+    """The numeric solver on one float64 (4, 4) target, its checks in the kernel.
+
+    :func:`ik`'s general path spends ~10 µs in Python (the pose check, the option record,
+    the result) on a solve of ~10 µs. Here the kernel checks the target and q0 (the same
+    rule: :func:`armature.ik._kernels.pose_status`), the option record comes from
+    :func:`_fast_options`, and the result is made from the kernel's outputs. None where
+    the general path must answer: options or inputs it checks (and raises on), a tree
+    without a tip. The result is the general path's, bit for bit (the same kernel, the
+    same arguments).
+    """
+    if opts is None or robot._chain is None:
         return None
     got = robot._derived.get("ik.numeric")
-    packed = (numeric_bounds(robot) if got is None else got).packed
+    bounds = numeric_bounds(robot) if got is None else got
+    if q0 is None:
+        q = bounds.mid
+    elif q0.__class__ is _ndarray and q0.dtype is _F64 and q0.shape == robot._qshape:  # type: ignore[union-attr]
+        q = q0  # type: ignore[assignment]  # finiteness: checked by the kernel
+    else:
+        return None
+    if opts[K.OPT_NULLSPACE] > 0.0:
+        lm_solve = _lm_ns_entry or _load_lm_ns()
+    else:
+        lm_solve = _lm_entry or _load_lm()
     dof = robot._qshape[0]
     buf = _empty(dof + K.INFO_WIDTH)
-    if lm_solve(robot._chain, packed, T, q, _ONES, opts, buf[:dof], buf[dof:]) != 0:
+    if lm_solve(robot._chain, bounds.packed, T, q, _ONES, opts, buf[:dof], buf[dof:]) != 0:
         return None  # a bad target or q0: the general path raises its error
     buf.setflags(write=False)
     info = buf[dof:].tolist()
@@ -488,6 +520,51 @@ def _lm_fast(  # noqa: PLR0913
     return _result(buf[:dof], _STATUS[code], info[K.INFO_POS], info[K.INFO_ROT],
                    _INT(info[K.INFO_ITERS]), "numeric", _REASONS[code], None,
                    _INT(info[K.INFO_ATTEMPTS]))  # fmt: skip
+
+
+def _lm_few(
+    robot: Robot, Ts: NDArray[np.float64], q0: ArrayLike | None, opts: NDArray[np.float64] | None
+) -> IKBatchResult | None:
+    """The numeric solver on a few float64 (N, 4, 4) targets, checks in the kernel.
+
+    As :func:`_lm_fast` for each target, each seeded as :func:`_lm_many` seeds it
+    (seed + 7919 i), so the result is the general path's bit for bit; None where that path
+    must answer (it raises on bad input).
+    """
+    if opts is None or robot._chain is None:
+        return None
+    n = Ts.shape[0]
+    dof = robot._qshape[0]
+    seed = _INT(opts[K.OPT_SEED])
+    if seed + 7919 * n >= _SEED_BOUND:
+        return None
+    got = robot._derived.get("ik.numeric")
+    bounds = numeric_bounds(robot) if got is None else got
+    rows = False
+    if q0 is None:
+        q = bounds.mid
+    elif q0.__class__ is _ndarray and q0.dtype is _F64:  # type: ignore[union-attr]
+        shape = q0.shape  # type: ignore[union-attr]
+        rows = shape == (n, dof)
+        if not rows and shape != robot._qshape:
+            return None
+        q = q0  # type: ignore[assignment]
+    else:
+        return None
+    if opts[K.OPT_NULLSPACE] > 0.0:
+        lm_solve = _lm_ns_entry or _load_lm_ns()
+    else:
+        lm_solve = _lm_entry or _load_lm()
+    Q = _zeros((n, dof))
+    infos = _zeros((n, K.INFO_WIDTH))
+    o = opts.copy()
+    model = robot._chain
+    packed = bounds.packed
+    for i in range(n):
+        o[K.OPT_SEED] = seed + 7919 * i
+        if lm_solve(model, packed, Ts[i], q[i] if rows else q, _ONES, o, Q[i], infos[i]) != 0:
+            return None  # a bad target or q0: the general path raises its error
+    return _numeric_batch(Q, infos)
 
 
 def _numeric_options(  # noqa: PLR0913
