@@ -61,14 +61,17 @@ def _bounds(
 
 
 def _compile(K: Any, S: Any, C: Any, lo: Any, hi: Any, margin: float, resolution: float, tree: Any,
-             parent: Any, count: Any, state: Any, counter: Any) -> None:  # fmt: skip
+             parent: Any, flags: Any, count: Any, state: Any, counter: Any) -> None:  # fmt: skip
     # the planner's kernels compile (or load) before the clock starts: a first plan must not
     # spend its budget in the compiler. Zero iterations, a two-point path: nothing is done.
     from armature.collision._compile import first_call
 
     rng = np.ones(1, dtype=np.uint64)
-    first_call(K.rrt_connect, S, C, lo, hi, 1.0, margin, resolution, 0, rng, tree, parent, count,
-               state, counter, 1)  # fmt: skip
+    first_call(K.rrt_connect, S, lo, hi, 1.0, margin, resolution, 0, rng, tree, parent, flags,
+               count, state, counter, 1)  # fmt: skip
+    # the join of the two roots (state's zeros): a one-point path, nothing is checked
+    first_call(K.certify, S, C, tree, parent, flags, count, state, np.zeros((2, len(lo))), margin,
+               resolution, counter)  # fmt: skip
     first_call(K.shortcut, S, C, np.zeros((2, len(lo))), 2, 0, rng, margin, resolution, counter,
                np.zeros(2, np.int64), True)  # fmt: skip
     first_call(K.edge_free, S, C, lo, lo, margin, resolution, np.empty(3, dtype=np.int64),
@@ -158,9 +161,10 @@ def plan_path(
     lo, hi = _bounds(scene, qs, bounds)
     tree = np.zeros((2, _CAP, robot.dof))
     parent = np.full((2, _CAP), -1, dtype=np.int64)
+    flags = np.zeros((2, _CAP), dtype=np.int8)
     count = np.ones(2, dtype=np.int64)
     state = np.zeros(5, dtype=np.int64)
-    _compile(K, S, C, lo, hi, margin, resolution, tree, parent, count, state, counter)
+    _compile(K, S, C, lo, hi, margin, resolution, tree, parent, flags, count, state, counter)
     # the ends' checks and the rate probe are set-up, like the compile: on a loaded machine
     # or a process whose first checks load their kernels they can take seconds, which the
     # search's budget must not lose (the budget's rate comes from the probe)
@@ -190,12 +194,24 @@ def plan_path(
     rng = np.array([int(words[0]) | 1], dtype=np.uint64)
     found = False
     chunk = 8
+    path = empty
+    n = 0
     while time.perf_counter() - t0 < timeout:
         t_chunk = time.perf_counter()
         _cap(counter, t0, timeout, rate0)
-        code = K.rrt_connect(S, C, lo, hi, float(step), margin, resolution, chunk, rng, tree,
-                             parent, count, state, counter, _CONNECT)  # fmt: skip
-        found = code == 1
+        code = K.rrt_connect(S, lo, hi, float(step), margin, resolution, chunk, rng, tree, parent,
+                             flags, count, state, counter, _CONNECT)  # fmt: skip
+        if code == 1:
+            # the trees met: certify their path (lazy), or drop its blocked edge and go on
+            if len(path) < count.sum() + int(shortcut) + 2:
+                path = np.zeros((2 * int(count.sum()) + int(shortcut) + 2, robot.dof))
+            while True:
+                n = K.certify(S, C, tree, parent, flags, count, state, path, margin,
+                              resolution, counter)  # fmt: skip
+                if n >= 0 or time.perf_counter() - t0 >= timeout:
+                    break
+                _cap(counter, t0, timeout, rate0)
+            found = n > 0
         if found or count.max() >= _CAP:
             break
         # chunks of about _SLICE seconds: the clock is watched often enough, cheaply
@@ -206,11 +222,8 @@ def plan_path(
         reason = "timeout" if count.max() < _CAP else "iterations"
         return PathResult(False, empty, reason, time.perf_counter() - t0, iterations,
                           int(counter[0]))  # fmt: skip
-    joined = _join(tree, parent, state)
-    path = np.zeros((len(joined) + int(shortcut) + 2, robot.dof))
-    path[: len(joined)] = joined
     # shortcutting within what is left of the budget, in chunks; then the greedy pass
-    n, left, misses = len(joined), int(shortcut), np.zeros(2, np.int64)
+    left, misses = int(shortcut), np.zeros(2, np.int64)
     rng[0] = np.uint64(int(words[1]) | 1)
     while left > 0 and time.perf_counter() - t0 < timeout:
         take = min(left, 16)
@@ -254,20 +267,6 @@ def _check_rate(scene: Scene, lo: NDArray[np.float64], hi: NDArray[np.float64]) 
     # configurations near obstacles, which a planner checks most, cost more than these:
     # a quarter of the rate, until the plan's own checks measure it
     return 0.25 * 32.0 / max(time.perf_counter() - t, 1e-6)
-
-
-def _join(tree: NDArray[np.float64], parent: NDArray[np.int64], state: NDArray[np.int64]):
-    def chain(t: int, i: int) -> list[NDArray[np.float64]]:
-        out = []
-        while i >= 0:
-            out.append(tree[t, i])
-            i = int(parent[t, i])
-        return out
-
-    a = chain(0, int(state[2]))[::-1]
-    b = chain(1, int(state[3]))
-    # the join: both trees hold the meeting configuration
-    return np.ascontiguousarray(np.vstack(a + b[1:]))
 
 
 def _done(path: NDArray[np.float64], iterations: int, counter: NDArray[np.int64], t0: float):

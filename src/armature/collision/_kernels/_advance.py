@@ -247,10 +247,11 @@ def pair_rates(S, T, wu, gu, A, B):
 
     Over a step h (in s) of the edge: ``wu`` (E,) each term's multiplier times its joint's
     travel over the edge, ``gu`` (E,) its rate's growth per unit s (see :func:`advance`).
-    A revolute term's rate is the object's bounding sphere's reach from the joint's
-    origin now (no more than its static rate), growing by ``gu`` per unit s.
+    A revolute term's rate is the object's bounding sphere's reach from the joint's axis
+    line now (no more than its static rate), growing by ``gu`` per unit s.
     """
     ti, tf, _, pe = T
+    axis = S[3]
     T_wr = S[7]
     ob_b = S[9]
     frames = S[21]
@@ -265,11 +266,29 @@ def pair_rates(S, T, wu, gu, A, B):
                 continue
             k = ti[e, 1]
             i = ti[e, 2]
+            # a point x moves at |u x (x - o)| per radian of the joint (axis u through its
+            # origin o): its distance from the axis line, not from o. Joints above move the
+            # axis and the object rigidly, the joint itself keeps that distance: only the
+            # joints between them change it (the growth gu, as for the distance from o)
             d2 = 0.0
+            dot = 0.0
+            nu = 0.0
             for m in range(3):
                 o = (T_wr[m, 0] * frames[i, 0, 3] + T_wr[m, 1] * frames[i, 1, 3]
                      + T_wr[m, 2] * frames[i, 2, 3] + T_wr[m, 3])  # fmt: skip
-                d2 += (c_ob[k, m] - o) ** 2
+                u = 0.0
+                for c in range(3):
+                    rc = (T_wr[m, 0] * frames[i, 0, c] + T_wr[m, 1] * frames[i, 1, c]
+                          + T_wr[m, 2] * frames[i, 2, c])  # fmt: skip
+                    u += rc * axis[i, c]
+                x = c_ob[k, m] - o
+                d2 += x * x
+                dot += x * u
+                nu += u * u
+            if nu > 0.0:
+                d2 -= dot * dot / nu
+                if d2 < 0.0:
+                    d2 = 0.0
             reach = math.sqrt(d2) + ob_b[k, 3]
             if reach < r:
                 a += wu[e] * reach

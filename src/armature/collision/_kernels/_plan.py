@@ -18,7 +18,7 @@ from numba import njit
 from armature.collision._kernels._advance import FREE_EDGE, advance
 from armature.collision._kernels._scene import FREE, check, pose_robot
 
-__all__ = ["edge_free", "rrt_connect", "shortcut", "valid"]
+__all__ = ["certify", "edge_free", "rrt_connect", "sampled_free", "shortcut", "valid"]
 
 _OPTS = {"cache": True, "boundscheck": False, "error_model": "numpy"}
 _INLINE = {"inline": "always", "boundscheck": False, "error_model": "numpy"}
@@ -31,6 +31,10 @@ TRAPPED = 0
 ADVANCED = 1
 REACHED = 2
 
+# node flags: its edge to its parent certified; dropped (that edge, or one above, blocked)
+CERTIFIED = 1
+DROPPED = 2
+
 
 @njit(**_OPTS)
 def valid(S, q, margin, hit):
@@ -40,25 +44,17 @@ def valid(S, q, margin, hit):
 
 
 @njit(**_OPTS)
-def edge_free(S, C, qa, qb, margin, resolution, hit, q, counter):
-    """Whether the straight joint-space edge qa -> qb is free.
+def sampled_free(S, qa, qb, margin, resolution, hit, q, counter):
+    """Whether qa -> qb is free at ``n = ceil(max |qb - qa| / resolution)`` steps, ends excluded.
 
-    With the pairs' rate terms ``C`` (see :mod:`._advance`), certified for every point of it, its
-    ends included, by conservative advancement. With ``C`` empty, checked at ``n = ceil(max
-    |qb - qa| / resolution)`` steps (ends excluded), in bisection order (the middle first).
-    ``counter[0]`` counts the configurations checked (distance queries); once it reaches
-    ``counter[1]`` (the caller's budget) the edge counts as blocked, unfinished.
+    In bisection order (the middle first), so a blocked edge is usually found in a few
+    checks. ``counter`` as :func:`edge_free`.
     """
-    certify = C[3].shape[0] > 0
     dof = qa.shape[0]
     span = 0.0
     for j in range(dof):
         span = max(span, abs(qb[j] - qa[j]))
-    # certified: a few sampled checks first (an edge into an obstacle is usually found
-    # by them, where advancement would creep up to the contact), then advancement
-    n = int(math.ceil(span / (resolution * _COARSE if certify else resolution)))
-    if n <= 1 and not certify:
-        return True
+    n = int(math.ceil(span / resolution))
     # bisection order over the inner points 1..n-1: odd multiples of each halving step
     step = 1
     while step < n:
@@ -76,16 +72,35 @@ def edge_free(S, C, qa, qb, margin, resolution, hit, q, counter):
                     return False
             k += half
         step = half
-    if certify:
-        return advance(S, C, qa, qb, margin, resolution, False, hit, q, counter) == FREE_EDGE
     return True
 
 
 @njit(**_OPTS)
-def _nearest(nodes, n, q):
+def edge_free(S, C, qa, qb, margin, resolution, hit, q, counter):
+    """Whether the straight joint-space edge qa -> qb is free.
+
+    With the pairs' rate terms ``C`` (see :mod:`._advance`), certified for every point of it, its
+    ends included, by conservative advancement. With ``C`` empty, checked at ``n = ceil(max
+    |qb - qa| / resolution)`` steps (ends excluded), in bisection order (the middle first).
+    ``counter[0]`` counts the configurations checked (distance queries); once it reaches
+    ``counter[1]`` (the caller's budget) the edge counts as blocked, unfinished.
+    """
+    if C[3].shape[0] == 0:
+        return sampled_free(S, qa, qb, margin, resolution, hit, q, counter)
+    # certified: a few sampled checks first (an edge into an obstacle is usually found
+    # by them, where advancement would creep up to the contact), then advancement
+    if not sampled_free(S, qa, qb, margin, resolution * _COARSE, hit, q, counter):
+        return False
+    return advance(S, C, qa, qb, margin, resolution, False, hit, q, counter) == FREE_EDGE
+
+
+@njit(**_OPTS)
+def _nearest(nodes, flags, n, q):
     best = np.inf
     bi = 0
     for i in range(n):
+        if flags[i] & DROPPED:
+            continue
         d = 0.0
         for j in range(q.shape[0]):
             e = nodes[i, j] - q[j]
@@ -97,13 +112,15 @@ def _nearest(nodes, n, q):
 
 
 @njit(**_OPTS)
-def _extend(S, C, tree, parent, count, t, target, rng_step, margin, resolution, hit,
+def _extend(S, tree, parent, flags, count, t, target, rng_step, margin, resolution, hit,
             q_new, q_tmp, counter):  # fmt: skip
-    # one step of tree t toward target: TRAPPED, ADVANCED or REACHED (q_new is added)
+    # one step of tree t toward target: TRAPPED, ADVANCED or REACHED (q_new is added). Its
+    # edge is sampled coarsely (lazy: only the edges of a path the trees make are certified,
+    # by :func:`certify`)
     n = count[t]
     if n >= tree.shape[1]:
         return TRAPPED
-    i = _nearest(tree[t], n, target)
+    i = _nearest(tree[t], flags[t], n, target)
     near = tree[t, i]
     d = 0.0
     for j in range(target.shape[0]):
@@ -117,11 +134,12 @@ def _extend(S, C, tree, parent, count, t, target, rng_step, margin, resolution, 
     counter[0] += 1
     if not valid(S, q_new, margin, hit):
         return TRAPPED
-    if not edge_free(S, C, near, q_new, margin, resolution, hit, q_tmp, counter):
+    if not sampled_free(S, near, q_new, margin, resolution * _COARSE, hit, q_tmp, counter):
         return TRAPPED
     for j in range(target.shape[0]):
         tree[t, n, j] = q_new[j]
     parent[t, n] = i
+    flags[t, n] = 0
     count[t] = n + 1
     return REACHED if reached else ADVANCED
 
@@ -138,8 +156,8 @@ def _uniform(rng):
 
 
 @njit(**_OPTS)
-def rrt_connect(S, C, lo, hi, rng_step, margin, resolution, iterations, rng, tree, parent,
-                count, state, counter, max_checks):  # fmt: skip
+def rrt_connect(S, lo, hi, rng_step, margin, resolution, iterations, rng, tree, parent,
+                flags, count, state, counter, max_checks):  # fmt: skip
     """Run up to ``iterations`` RRT-Connect iterations.
 
     Returns 1 when the trees have met, 0 when the iterations ran out, 2 when the caller's
@@ -148,10 +166,15 @@ def rrt_connect(S, C, lo, hi, rng_step, margin, resolution, iterations, rng, tre
     seed gives the same trees however the budget cut the calls.
 
     ``tree`` (2, cap, dof) holds the start tree (0, root = start) and the goal tree (1);
-    ``parent`` (2, cap), ``count`` (2,). ``state`` (5,) int carries, between calls, which
-    tree grows next, the iterations run, and once met the two node indices that join.
-    Samples are uniform in ``[lo, hi]`` from the generator ``rng`` (1,) uint64. A connect
-    stops after ``max_checks`` configurations checked (keeping the nodes it added).
+    ``parent`` (2, cap), ``flags`` (2, cap) int8 (``CERTIFIED``, ``DROPPED``), ``count``
+    (2,). ``state`` (5,) int carries, between calls, which tree grows next, the iterations
+    run, and once met the two node indices that join. Samples are uniform in ``[lo, hi]``
+    from the generator ``rng`` (1,) uint64. A connect stops after ``max_checks``
+    configurations checked (keeping the nodes it added).
+
+    Lazy: new nodes are checked, their edges only sampled every ``_COARSE`` resolution
+    steps; the path the trees make is then :func:`certify`'d (most tree edges never lie
+    on it, and edges sampled that finely are nearly always free).
     """
     dof = lo.shape[0]
     q_rand = np.empty(dof)
@@ -165,16 +188,16 @@ def rrt_connect(S, C, lo, hi, rng_step, margin, resolution, iterations, rng, tre
         b = 1 - a
         for j in range(dof):
             q_rand[j] = lo[j] + _uniform(rng) * (hi[j] - lo[j])
-        r = _extend(S, C, tree, parent, count, a, q_rand, rng_step, margin, resolution, hit,
-                    q_new, q_tmp, counter)  # fmt: skip
+        r = _extend(S, tree, parent, flags, count, a, q_rand, rng_step, margin, resolution,
+                    hit, q_new, q_tmp, counter)  # fmt: skip
         if r != TRAPPED and counter[0] <= counter[1]:
             # connect: grow the other tree toward the new node until it arrives or is stuck
             budget = counter[0] + max_checks
             for j in range(dof):
                 target[j] = q_new[j]
             while True:
-                r = _extend(S, C, tree, parent, count, b, target, rng_step, margin, resolution,
-                            hit, q_new, q_tmp, counter)  # fmt: skip
+                r = _extend(S, tree, parent, flags, count, b, target, rng_step, margin,
+                            resolution, hit, q_new, q_tmp, counter)  # fmt: skip
                 if r != ADVANCED or counter[0] >= budget or counter[0] > counter[1]:
                     break
         if counter[0] > counter[1]:
@@ -189,9 +212,96 @@ def rrt_connect(S, C, lo, hi, rng_step, margin, resolution, iterations, rng, tre
             state[2 + a] = count[a] - 1
             state[2 + b] = count[b] - 1
             state[4] = 1
+            state[0] = b  # should certify drop an edge, the search goes on from here
             return 1
         state[0] = b
     return 0
+
+
+@njit(**_OPTS)
+def _drop(parent, flags, count, t, c):
+    # node c of tree t and its subtree leave the tree (parents come before their children)
+    flags[t, c] |= DROPPED
+    for i in range(c + 1, count[t]):
+        if flags[t, parent[t, i]] & DROPPED:
+            flags[t, i] |= DROPPED
+
+
+@njit(**_OPTS)
+def certify(S, C, tree, parent, flags, count, state, path, margin, resolution, counter):
+    """The path the trees made (``state``'s join), certified and greedily shortened.
+
+    Joins each kept waypoint to the farthest one it reaches by an edge :func:`edge_free`
+    finds free, so only the edges of the path returned are certified. Returns its length
+    ``n`` (``path[:n]``, from the start root to the goal root), or 0 when an edge of the
+    trees is blocked (it and its subtree are dropped: the search goes on without them), or
+    -1 when the caller's budget ran out (the edges certified so far are kept, flagged, so
+    a later call redoes only the rest and finds the same). ``path`` needs room for the
+    join's nodes.
+    """
+    dof = tree.shape[2]
+    a = state[2]
+    b = state[3]
+    n0 = 0
+    i = a
+    while i >= 0:
+        n0 += 1
+        i = parent[0, i]
+    n1 = 0
+    i = b
+    while i >= 0:
+        n1 += 1
+        i = parent[1, i]
+    n = n0 + n1 - 1  # both trees hold the meeting configuration
+    raw = np.empty((n, dof))
+    # the tree and node of each edge's child: the edge (e, e + 1) is that node's to its parent
+    ct = np.empty(n, dtype=np.int64)
+    cn = np.empty(n, dtype=np.int64)
+    i = a
+    k = n0 - 1
+    while i >= 0:
+        raw[k] = tree[0, i]
+        if k >= 1:
+            ct[k - 1] = 0
+            cn[k - 1] = i
+        i = parent[0, i]
+        k -= 1
+    i = b
+    k = n0 - 1
+    while parent[1, i] >= 0:
+        ct[k] = 1
+        cn[k] = i
+        i = parent[1, i]
+        k += 1
+        raw[k] = tree[1, i]
+    hit = np.empty(3, dtype=np.int64)
+    q_tmp = np.empty(dof)
+    out = 0
+    i = 0
+    while i < n - 1:
+        k = n - 1
+        while k > i + 1:
+            if edge_free(S, C, raw[i], raw[k], margin, resolution, hit, q_tmp, counter):
+                break
+            if counter[0] > counter[1]:
+                return -1
+            k -= 1
+        if k == i + 1:
+            t = ct[i]
+            c = cn[i]
+            if not flags[t, c] & CERTIFIED:
+                if not edge_free(S, C, raw[i], raw[k], margin, resolution, hit, q_tmp,
+                                 counter):  # fmt: skip
+                    if counter[0] > counter[1]:
+                        return -1
+                    _drop(parent, flags, count, t, c)
+                    return 0
+                flags[t, c] |= CERTIFIED
+        path[out] = raw[i]
+        out += 1
+        i = k
+    path[out] = raw[n - 1]
+    return out + 1
 
 
 @njit(**_OPTS)
