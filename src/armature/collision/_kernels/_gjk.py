@@ -31,6 +31,7 @@ __all__ = [
     "HULL",
     "POINT",
     "SEGMENT",
+    "capsule_gap",
     "gjk",
     "gjk2",
     "work",
@@ -327,7 +328,7 @@ def gjk(Ia, Fa, Ta, a, Ib, Fb, Tb, b, verts, margin, want_distance, W, lam, out)
     return gjk2(Ia, Fa, a, Ta, a, Ib, Fb, b, Tb, b, verts, margin, want_distance, W, lam, out)
 
 
-@njit(**_OPTS)
+@njit(**_OPTS, _nrt=False)  # allocates nothing: no reference counting (see _scene._BARE)
 def gjk2(Ia, Fa, a, Ta, ta, Ib, Fb, b, Tb, tb, verts, margin, want_distance, W, lam, out):
     """Distance between shape a (row a of Ia, Fa, Ta) and shape b (see the module doc).
 
@@ -447,9 +448,42 @@ def gjk2(Ia, Fa, a, Ta, ta, Ib, Fb, b, Tb, tb, verts, margin, want_distance, W, 
 
 @njit(**_INLINE)
 def _segments(Fa, a, Ta, ta, Fb, b, Tb, tb, out):
-    # closest points of two segments (a point is a segment of length 0): Ericson 5.1.9
-    ha = Fa[a, 1]
-    hb = Fb[b, 1]
+    # the cores' distance of two points or capsules
+    return _segment_pair(Fa[a, 1], Fa[a, 0], Ta, ta, Fb[b, 1], Fb[b, 0], Tb, tb, out)
+
+
+@njit(**_INLINE)
+def _holding_capsule(Ik, F, a):
+    # (half length, radius) of a capsule along a's z that holds a point, capsule or cylinder
+    k = Ik[a, 0]
+    if k == CYLINDER:
+        return F[a, 2], F[a, 0] + F[a, 1]
+    if k == SEGMENT:
+        return F[a, 1], F[a, 0]
+    return 0.0, F[a, 0]
+
+
+@njit(**_INLINE)
+def capsule_gap(Ik, F, T, a, b, out):
+    """A lower bound [m] of the distance between shapes a and b (points, capsules, cylinders).
+
+    A cylinder lies inside the capsule of its axis and radius, so the distance of the
+    holding capsules (closed form) is at most the shapes'; exact for points and capsules.
+    ``-inf`` for other kinds. ``out`` (6,): scratch.
+    """
+    ka = Ik[a, 0]
+    kb = Ik[b, 0]
+    if (ka > SEGMENT and ka != CYLINDER) or (kb > SEGMENT and kb != CYLINDER):
+        return -np.inf
+    ha, ra = _holding_capsule(Ik, F, a)
+    hb, rb = _holding_capsule(Ik, F, b)
+    return _segment_pair(ha, ra, T, a, hb, rb, T, b, out) - ra - rb
+
+
+@njit(**_INLINE)
+def _segment_pair(ha, ra, Ta, ta, hb, rb, Tb, tb, out):
+    # closest points of two segments of half lengths ha, hb along their poses' z (a point is
+    # a segment of length 0), Ericson 5.1.9; witnesses moved out by the radii ra, rb
     # a's segment: p1 + s d1, s in [0, 1]; the z axis of its pose, centred
     d1x = 2 * ha * Ta[ta, 0, 2]
     d1y = 2 * ha * Ta[ta, 1, 2]
@@ -501,8 +535,6 @@ def _segments(Fa, a, Ta, ta, Fb, b, Tb, tb, out):
     dy = cay - cby
     dz = caz - cbz
     d = math.sqrt(dx * dx + dy * dy + dz * dz)
-    ra = Fa[a, 0]
-    rb = Fb[b, 0]
     if d > 0.0:
         ux = dx / d
         uy = dy / d

@@ -31,7 +31,15 @@ import math
 import numpy as np
 from numba import njit
 
-from armature.collision._kernels._gjk import BOX, CYLINDER, HULL, POINT, SEGMENT, gjk
+from armature.collision._kernels._gjk import (
+    BOX,
+    CYLINDER,
+    HULL,
+    POINT,
+    SEGMENT,
+    capsule_gap,
+    gjk,
+)
 from armature.collision._kernels._mesh import gap, mesh_distance, mesh_within
 
 __all__ = [
@@ -50,6 +58,11 @@ HIT = 1
 
 _OPTS = {"cache": True, "boundscheck": False, "error_model": "numpy"}
 _INLINE = {"inline": "always", "boundscheck": False, "error_model": "numpy"}  # see _gjk
+# kernels that allocate nothing and are compiled without numba's reference
+# counting: every array a call or an inlined helper touches costs atomic increments and
+# decrements otherwise, measured at ~40% of a Panda check (perf: two hot `lock` instructions)
+_BARE = {**_OPTS, "_nrt": False}
+_LATER = 64  # deferred (pair, shape, shape) rows a check starts with; doubled when short
 
 
 @njit(**_INLINE)
@@ -220,7 +233,7 @@ def _inner_hit(sa, oa, sb, ob, margin, t, sh_i, sh_f, W_ob, W_sh, c_sh, sh_b, cv
 #  nd_i, nd_b, sh_n)  -- the meshes' binary sphere trees
 
 
-@njit(**_OPTS)
+@njit(**_BARE)
 def pose_robot(S, q):
     """World poses of the robot's objects (the first ``n_robot``), shapes and proxies."""
     (tree_p, tree_T, tree_c, tree_a, qidx, mult, offset, T_wr, ob_i, ob_b, _, _, sh_T, sh_b,
@@ -315,15 +328,42 @@ def check(S, margin, hit):
     (conservative: a pair they call apart is apart), then decided by GJK; a non-convex mesh
     by its triangles (:mod:`._mesh`) where its hull is within the margin.
     """
-    (_, _, _, _, _, _, _, _, ob_i, ob_b, sh_i, sh_f, _, sh_b, sh_x, px_i, px_f, _, verts,
-     pairs, _, _, W_ob, W_sh, W_px, c_sh, c_ob, tri_i, tri_f, tri_b, grp, grp_b, sh_m, cv, sh_c,
-     cv_w, cv_t, tick, _, _, _) = S  # fmt: skip
-    tick[0] += 1  # the covers posed by an earlier check are stale
-    t = tick[0]
     W = np.empty((12, 9))
     lam = np.empty(10)
     wit = np.empty(6)
-    later = np.empty((64, 3), dtype=np.int64)  # pairs whose triangles decide, deferred
+    later = np.empty((_LATER, 3), dtype=np.int64)
+    return _check_with(S, margin, hit, W, lam, wit, later)
+
+
+@njit(**_INLINE)
+def _check_with(S, margin, hit, W, lam, wit, later):
+    # check with caller-owned work arrays (a batch allocates them once)
+    while True:
+        n = _convex_stage(S, margin, hit, W, lam, wit, later)
+        if n >= 0:
+            break
+        later = np.empty((2 * later.shape[0], 3), dtype=np.int64)  # too many deferred: again
+    if n == 0:
+        return FREE
+    if n > later.shape[0]:
+        return HIT
+    return _triangle_stage(S, margin, hit, W, lam, wit, later, n)
+
+
+@njit(**_BARE)
+def _convex_stage(S, margin, hit, W, lam, wit, later):
+    """Every checked pair but the triangles: culls, inner spheres, GJK (no allocation).
+
+    Returns ``later.shape[0] + 1`` at a contact (``hit`` set), else the number of pairs
+    deferred to their triangles (rows of ``later``: pair, shape a, shape b; 0: free), or
+    -1 when ``later`` is too short to hold them (call again with a longer one).
+    """
+    (_, _, _, _, _, _, _, _, ob_i, ob_b, sh_i, sh_f, _, sh_b, sh_x, px_i, px_f, _, verts,
+     pairs, _, _, W_ob, W_sh, W_px, c_sh, c_ob, _, _, _, _, _, _, cv, sh_c, cv_w, cv_t, tick,
+     _, _, _) = S  # fmt: skip
+    tick[0] += 1  # the covers posed by an earlier check are stale
+    t = tick[0]
+    found = later.shape[0] + 1
     n_later = 0
     for p in range(pairs.shape[0]):
         oa = pairs[p, 0]
@@ -344,6 +384,10 @@ def check(S, margin, hit):
                     if _cover_apart(sa, oa, sb, ob, margin, t, sh_i, sh_f, W_ob, W_sh, c_sh,
                                     sh_b, cv, sh_c, cv_w, cv_t):  # fmt: skip
                         continue
+                elif capsule_gap(px_i, px_f, W_px, sa, sb, wit) > margin:
+                    # a cylinder as the capsule holding it, closed form: most of a hull's
+                    # proxy GJK calls in the tabletop were its capsule against the post
+                    continue
                 elif sh_i[sa, 0] == HULL or sh_i[sb, 0] == HULL:
                     d = gjk(px_i, px_f, W_px, sa, px_i, px_f, W_px, sb, verts, margin, False, W,
                             lam, wit)  # fmt: skip
@@ -356,29 +400,35 @@ def check(S, margin, hit):
                     hit[0] = p
                     hit[1] = sa
                     hit[2] = sb
-                    return HIT
+                    return found
                 d = gjk(sh_i, sh_f, W_sh, sa, sh_i, sh_f, W_sh, sb, verts, margin, False, W,
                         lam, wit)  # fmt: skip
                 if d > margin:
                     continue
-                if sh_x[sa] != 0 or sh_x[sb] != 0:
+                if mesh:
                     # a hull of a non-convex mesh is within reach: its triangles decide,
                     # after every cheaper pair (any contact ends the check)
-                    if n_later < later.shape[0]:
-                        later[n_later, 0] = p
-                        later[n_later, 1] = sa
-                        later[n_later, 2] = sb
-                        n_later += 1
-                        continue
-                    if not _mesh_within(S, sa, sb, margin, W, lam, wit):
-                        continue
+                    if n_later == later.shape[0]:
+                        return -1
+                    later[n_later, 0] = p
+                    later[n_later, 1] = sa
+                    later[n_later, 2] = sb
+                    n_later += 1
+                    continue
                 hit[0] = p
                 hit[1] = sa
                 hit[2] = sb
-                return HIT
-    # mesh against convex shapes first: a triangle search of two meshes is the dearest
+                return found
+    return n_later
+
+
+@njit(**_OPTS)
+def _triangle_stage(S, margin, hit, W, lam, wit, later, n):
+    # the deferred pairs by their triangles: a mesh against convex shapes first (a triangle
+    # search of two meshes is the dearest)
+    sh_x = S[14]
     for rnd in range(2):
-        for k in range(n_later):
+        for k in range(n):
             sa = later[k, 1]
             sb = later[k, 2]
             both = sh_x[sa] != 0 and sh_x[sb] != 0
@@ -414,9 +464,13 @@ def _mesh_within(S, sa, sb, margin, W, lam, wit):
 def check_batch(S, Q, margin, status):
     """:func:`check` of every row of Q (N, dof) into status (N,)."""
     hit = np.empty(3, dtype=np.int64)
+    W = np.empty((12, 9))
+    lam = np.empty(10)
+    wit = np.empty(6)
+    later = np.empty((_LATER, 3), dtype=np.int64)
     for k in range(Q.shape[0]):
         pose_robot(S, Q[k])
-        status[k] = check(S, margin, hit)
+        status[k] = _check_with(S, margin, hit, W, lam, wit, later)
 
 
 @njit(**_OPTS)
