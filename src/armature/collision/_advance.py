@@ -103,11 +103,14 @@ def rates(P: Pack, robot: Robot) -> NDArray[np.float64]:
 
 def _pack_terms(n_pairs: int, dof: int, rows: list[tuple[int, int, int, int, float, float]],
                 grow: list[NDArray[np.float64]]) -> tuple[NDArray[Any], ...]:  # fmt: skip
-    # rows sorted by pair (they are built in pair order): (pair, object, segment, joint) int,
-    # (multiplier, static rate: negative for a prismatic joint, whose rate is its own) float,
-    # growth (E, dof), each pair's (first, count)
+    # rows sorted by pair (they are built in pair order): (pair, object, segment, joint,
+    # slot) int, (multiplier, static rate: negative for a prismatic joint, whose rate is its
+    # own) float, growth (E, dof), each pair's (first, count). The slot numbers the distinct
+    # (object, segment): an object's reach from a joint is computed once for all its pairs
     E = len(rows)
-    ti = np.array([r[:4] for r in rows], dtype=np.int64).reshape(E, 4)
+    slots: dict[tuple[int, int], int] = {}
+    ti = np.array([(*r[:4], slots.setdefault((r[1], r[2]), len(slots))) for r in rows],
+                  dtype=np.int64).reshape(E, 5)  # fmt: skip
     tf = np.array([r[4:] for r in rows], dtype=np.float64).reshape(E, 2)
     tg = np.array(grow, dtype=np.float64).reshape(E, dof)
     # no rows at all (n_pairs -1): some rate is unbounded, the edges are sampled
@@ -125,8 +128,9 @@ def terms(P: Pack, robot: Robot) -> tuple[NDArray[Any], ...]:
     At a configuration, a revolute joint's rate for an object is at most the object's
     bounding sphere's distance from the joint's origin plus its radius (no larger than the
     static rate); over a step ``h`` of the edge that distance grows by at most ``h`` times
-    the rates of the joints between them. Per term: (pair, object, segment, joint), its
-    multiplier and static rate, its growth per joint, and each pair's range of terms
+    the rates of the joints between them. Per term: (pair, object, segment, joint, slot of
+    the (object, segment)), its multiplier and static rate, its growth per joint, and each
+    pair's range of terms
     (no rows when some rate is unbounded: edges are then sampled).
     """
     rates(P, robot)

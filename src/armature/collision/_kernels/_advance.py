@@ -256,6 +256,30 @@ def pair_rates(S, T, wu, gu, A, B):
     ob_b = S[9]
     frames = S[21]
     c_ob = S[26]
+    # each segment's joint origin o and unit axis u in the world, once
+    n_seg = frames.shape[0]
+    ou = np.empty((n_seg, 6))
+    for i in range(n_seg):
+        nu = 0.0
+        for m in range(3):
+            ou[i, m] = (T_wr[m, 0] * frames[i, 0, 3] + T_wr[m, 1] * frames[i, 1, 3]
+                        + T_wr[m, 2] * frames[i, 2, 3] + T_wr[m, 3])  # fmt: skip
+            u = 0.0
+            for c in range(3):
+                rc = (T_wr[m, 0] * frames[i, 0, c] + T_wr[m, 1] * frames[i, 1, c]
+                      + T_wr[m, 2] * frames[i, 2, c])  # fmt: skip
+                u += rc * axis[i, c]
+            ou[i, 3 + m] = u
+            nu += u * u
+        nu = 1.0 / math.sqrt(nu) if nu > 0.0 else 0.0
+        for m in range(3):
+            ou[i, 3 + m] *= nu
+    # each (object, segment)'s reach, computed when a term first needs it (-1: not yet)
+    n_slots = 0
+    for e in range(ti.shape[0]):
+        if ti[e, 4] + 1 > n_slots:
+            n_slots = ti[e, 4] + 1
+    reach_of = np.full(n_slots, -1.0)
     for p in range(A.shape[0]):
         a = 0.0
         b = 0.0
@@ -264,32 +288,22 @@ def pair_rates(S, T, wu, gu, A, B):
             if r < 0.0:
                 a += wu[e] * (-r)  # prismatic: its own rate
                 continue
-            k = ti[e, 1]
-            i = ti[e, 2]
-            # a point x moves at |u x (x - o)| per radian of the joint (axis u through its
-            # origin o): its distance from the axis line, not from o. Joints above move the
-            # axis and the object rigidly, the joint itself keeps that distance: only the
-            # joints between them change it (the growth gu, as for the distance from o)
-            d2 = 0.0
-            dot = 0.0
-            nu = 0.0
-            for m in range(3):
-                o = (T_wr[m, 0] * frames[i, 0, 3] + T_wr[m, 1] * frames[i, 1, 3]
-                     + T_wr[m, 2] * frames[i, 2, 3] + T_wr[m, 3])  # fmt: skip
-                u = 0.0
-                for c in range(3):
-                    rc = (T_wr[m, 0] * frames[i, 0, c] + T_wr[m, 1] * frames[i, 1, c]
-                          + T_wr[m, 2] * frames[i, 2, c])  # fmt: skip
-                    u += rc * axis[i, c]
-                x = c_ob[k, m] - o
-                d2 += x * x
-                dot += x * u
-                nu += u * u
-            if nu > 0.0:
-                d2 -= dot * dot / nu
-                if d2 < 0.0:
-                    d2 = 0.0
-            reach = math.sqrt(d2) + ob_b[k, 3]
+            slot = ti[e, 4]
+            reach = reach_of[slot]
+            if reach < 0.0:
+                # a point x moves at |u x (x - o)| per radian of the joint: its distance
+                # from the axis line, not from o. Joints above move the axis and the object
+                # rigidly, the joint itself keeps that distance: only the joints between
+                # them change it (the growth gu, as for the distance from o)
+                k = ti[e, 1]
+                i = ti[e, 2]
+                x0 = c_ob[k, 0] - ou[i, 0]
+                x1 = c_ob[k, 1] - ou[i, 1]
+                x2 = c_ob[k, 2] - ou[i, 2]
+                dot = x0 * ou[i, 3] + x1 * ou[i, 4] + x2 * ou[i, 5]
+                d2 = x0 * x0 + x1 * x1 + x2 * x2 - dot * dot
+                reach = (math.sqrt(d2) if d2 > 0.0 else 0.0) + ob_b[k, 3]
+                reach_of[slot] = reach
             if reach < r:
                 a += wu[e] * reach
                 b += wu[e] * gu[e]
