@@ -253,3 +253,23 @@ def test_every_cull_agrees_with_the_exact_distance(which: str, margin: float, re
     exact = np.array([scene.distance(q) <= margin for q in Q])
     bad = np.flatnonzero(hit != exact)
     assert len(bad) == 0, f"{which}: check and distance differ at {Q[bad[:3]]}"
+
+
+def test_a_short_deferred_list_grows_to_the_same_answer(ur5: Any) -> None:
+    # the convex stage defers the pairs whose triangles decide; when its list is too short
+    # it starts again with a longer one: the same rows and the same answer as a long list
+    r = ur5.robot
+    S = ur5._packed().kernel_args()
+    W, lam, wit = np.empty((12, 9)), np.empty(10), np.empty(6)
+    hit = np.empty(3, dtype=np.int64)
+    Q = np.random.default_rng(5).uniform(r.lower, r.upper, (600, r.dof))
+    grown = 0
+    for q in Q:
+        K.pose_robot(S, q)
+        n, rows = K._convex_all(S, 0.0, hit, W, lam, wit, np.empty((64, 3), dtype=np.int64))
+        n1, rows1 = K._convex_all(S, 0.0, hit, W, lam, wit, np.empty((1, 3), dtype=np.int64))
+        assert (n > len(rows)) == (n1 > len(rows1)), q  # a contact either way
+        if n <= len(rows):
+            assert n1 == n and np.array_equal(rows1[:n1], rows[:n]), q
+            grown += n > 1
+    assert grown > 0  # the list did grow somewhere

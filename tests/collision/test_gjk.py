@@ -190,3 +190,32 @@ def test_the_box_axis_gap_is_tight_along_an_axis() -> None:
         a = ours((kind, (0.2, 0.2, 0.2), T))
         b = box((0.2, 0.2, 0.1), Tb)
         assert abs(_box_gap(a, b) - distance(a, b)) <= NUMERIC, kind
+
+
+def _capsule_gap(a: Shape, b: Shape) -> float:
+    from armature.collision._kernels._gjk import capsule_gap
+
+    Id = np.array([[a.kind, 0, 0], [b.kind, 0, 0]])
+    Fd = np.array([[a.radius, *a.params], [b.radius, *b.params]])
+    Td = np.ascontiguousarray([a.T[:3], b.T[:3]])
+    return float(capsule_gap(Id, Fd, Td, 0, 1, np.empty(6)))
+
+
+round_ = posed().filter(lambda s: s[0] in ("sphere", "capsule", "cylinder"))
+
+
+@settings(max_examples=300, deadline=None, derandomize=True)
+@given(round_, round_)
+def test_the_capsule_gap_never_exceeds_the_distance(sa: Any, sb: Any) -> None:
+    # the checks' cull (a cylinder as the capsule holding it): a lower bound of the exact
+    # distance, and the distance itself for spheres and capsules
+    a, b = ours(sa), ours(sb)
+    g = _capsule_gap(a, b)
+    d = distance(a, b)
+    assert g <= max(d, 0.0) + NUMERIC, (g, d)
+    if "cylinder" not in (sa[0], sb[0]):
+        assert abs(g - d) <= NUMERIC or max(g, d) <= 0, (g, d)
+    else:
+        # a cylinder's holding capsule reaches at most its radius beyond its ends
+        reach = sum(s[1][0] for s in (sa, sb) if s[0] == "cylinder")
+        assert g >= d - reach - NUMERIC or d <= 0, (g, d, reach)

@@ -21,9 +21,10 @@ from numba import njit
 
 from armature.collision._kernels._gjk import BOX, CYLINDER, HULL, POINT, SEGMENT, gjk2
 
-__all__ = ["gap", "mesh_distance", "mesh_within"]
+__all__ = ["gap", "mesh_distance", "mesh_within", "mesh_within_bare", "mesh_work"]
 
 _OPTS = {"cache": True, "boundscheck": False, "error_model": "numpy"}
+_BARE = {**_OPTS, "_nrt": False}  # allocates nothing: no reference counting (see _scene)
 _MAX_GROUP = 16  # triangles per group at most (``_pack._GROUP``)
 _STACK = 512  # node pairs a tree search keeps waiting at most
 _INLINE = {"inline": "always", "boundscheck": False, "error_model": "numpy"}
@@ -97,7 +98,7 @@ def gap(x, sh_i, sh_f, W_sh, c_sh, sh_b, wx, wy, wz, r):
     return math.sqrt(dx * dx + dy * dy + dz * dz) - sh_b[x, 3] - r
 
 
-@njit(**_OPTS)
+@njit(**_BARE)
 def inside_mesh(m, W_sh, verts, tri_i, tri_b, grp, grp_b, sh_m, px, py, pz):
     """Whether world point p is inside closed mesh shape m, by the parity of a ray's hits."""
     lx, ly, lz = _to_local(W_sh, m, px, py, pz)
@@ -145,7 +146,7 @@ def inside_mesh(m, W_sh, verts, tri_i, tri_b, grp, grp_b, sh_m, px, py, pz):
     return hits % 2 == 1
 
 
-@njit(**_OPTS)
+@njit(**_BARE)
 def _a_point(x, sh_i, W_sh, verts, tri_i, sh_m, grp):
     # one point of shape x, in the world: a vertex for a mesh or hull, else its centre
     if sh_m[x, 1] > 0:
@@ -157,16 +158,23 @@ def _a_point(x, sh_i, W_sh, verts, tri_i, sh_m, grp):
     return W_sh[x, 0, 3], W_sh[x, 1, 3], W_sh[x, 2, 3]
 
 
-@njit(**_OPTS)
-def _in_convex(x, sh_i, sh_f, W_sh, verts, px, py, pz, W, lam, wit):
-    # whether a world point is inside convex shape x (GJK of a point probe)
+@njit(**_INLINE)
+def mesh_work():
+    """Work arrays of :func:`mesh_within_bare`: triangle corners, the trees' stack, a probe."""
     probe_i = np.zeros((1, 3), dtype=np.int64)
     probe_i[0, 0] = POINT
-    probe_f = np.zeros((1, 4))
     probe_T = np.zeros((1, 3, 4))
     probe_T[0, 0, 0] = 1.0
     probe_T[0, 1, 1] = 1.0
     probe_T[0, 2, 2] = 1.0
+    return (np.empty((3, 3)), np.empty((3, 3)), np.empty((_STACK, 2), dtype=np.int64), probe_i,
+            np.zeros((1, 4)), probe_T)  # fmt: skip
+
+
+@njit(**_BARE)
+def _in_convex(x, sh_i, sh_f, W_sh, verts, px, py, pz, W, lam, wit, mw):
+    # whether a world point is inside convex shape x (GJK of a point probe, mw's)
+    _, _, _, probe_i, probe_f, probe_T = mw
     probe_T[0, 0, 3] = px
     probe_T[0, 1, 3] = py
     probe_T[0, 2, 3] = pz
@@ -192,6 +200,7 @@ def mesh_distance(m, x, sh_i, sh_f, W_sh, c_sh, sh_b, verts, tri_i, tri_f, tri_b
     limit = margin if not want_distance else bound
     best = np.inf
     bw = np.empty(6)
+    mw = mesh_work()
     xm = sh_m[x, 1] > 0
     xc = covered and sh_c[x, 1] > 0  # x's cover culls m's groups and triangles
     # x's bounding sphere in m's frame
@@ -232,13 +241,13 @@ def mesh_distance(m, x, sh_i, sh_f, W_sh, c_sh, sh_b, verts, tri_i, tri_f, tri_b
     for k in range(6):
         wit[k] = bw[k]
     if best > 0.0 and _holds(m, x, sh_i, sh_f, W_sh, verts, tri_i, tri_b, grp, grp_b, sh_m, W,
-                             lam, wit):  # fmt: skip
+                             lam, wit, mw):  # fmt: skip
         return 0.0
     return best
 
 
-@njit(**_OPTS)
-def _holds(m, x, sh_i, sh_f, W_sh, verts, tri_i, tri_b, grp, grp_b, sh_m, W, lam, wit):
+@njit(**_BARE)
+def _holds(m, x, sh_i, sh_f, W_sh, verts, tri_i, tri_b, grp, grp_b, sh_m, W, lam, wit, mw):
     # surfaces apart: whether one still holds the other (a point of each inside the other);
     # the point goes into both witnesses
     xm = sh_m[x, 1] > 0
@@ -249,7 +258,7 @@ def _holds(m, x, sh_i, sh_f, W_sh, verts, tri_i, tri_b, grp, grp_b, sh_m, W, lam
         if xm:
             inner = inside_mesh(x, W_sh, verts, tri_i, tri_b, grp, grp_b, sh_m, px, py, pz)
         else:
-            inner = _in_convex(x, sh_i, sh_f, W_sh, verts, px, py, pz, W, lam, wit)
+            inner = _in_convex(x, sh_i, sh_f, W_sh, verts, px, py, pz, W, lam, wit, mw)
     if inner:
         wit[0] = px
         wit[1] = py
@@ -278,16 +287,34 @@ def mesh_within(m, x, margin, sh_i, sh_f, W_sh, c_sh, sh_b, verts, tri_i, tri_f,
                 grp_b, sh_m, cv, sh_c, cv_w, nd_i, nd_b, sh_n, W, lam, wit):  # fmt: skip
     """``mesh_distance(...) <= margin`` by the meshes' binary sphere trees and covers.
 
+    :func:`mesh_within_bare` with its work arrays allocated here.
+    """
+    got = mesh_within_bare(m, x, margin, sh_i, sh_f, W_sh, c_sh, sh_b, verts, tri_i, tri_f,
+                           tri_b, grp, grp_b, sh_m, cv, sh_c, cv_w, nd_i, nd_b, sh_n, W, lam,
+                           wit, mesh_work())  # fmt: skip
+    if got < 0:
+        return _fallback(m, x, margin, sh_i, sh_f, W_sh, c_sh, sh_b, verts, tri_i, tri_f, tri_b,
+                         grp, grp_b, sh_m, cv, sh_c, cv_w, W, lam, wit)  # fmt: skip
+    return got == 1
+
+
+@njit(**_BARE)
+def mesh_within_bare(m, x, margin, sh_i, sh_f, W_sh, c_sh, sh_b, verts, tri_i, tri_f, tri_b,
+                     grp, grp_b, sh_m, cv, sh_c, cv_w, nd_i, nd_b, sh_n, W, lam, wit,
+                     mw):  # fmt: skip
+    """1 where mesh m and shape x are within margin, 0 where not; -1: the stack ran out.
+
+    On -1 ``_fallback``'s group search decides (never for the trees ``_pack`` builds).
+
     m is a mesh; x a convex shape or a mesh. The trees (``nd_i``, ``nd_b``, ``sh_n``) are
     descended together; a node whose sphere is farther than margin from the other's node
     (or, for a convex x, from x itself by its closed form, and from x's cover) holds no
     contact. Leaves decide by their triangles (edge crossings, or GJK). Then, as
     ``mesh_distance``, one shape inside the other counts as contact. x's cover, when it
-    has one, must be posed (``cv_w``; ``_scene``'s culls pose it).
+    has one, must be posed (``cv_w``; ``_scene``'s culls pose it). ``mw``: the work of
+    :func:`mesh_work`.
     """
-    A3 = np.empty((3, 3))
-    B3 = np.empty((3, 3))
-    stack = np.empty((_STACK, 2), dtype=np.int64)
+    A3, B3, stack, _, _, _ = mw
     xm = sh_n[x, 1] > 0
     xc = sh_c[x, 1] > 0
     stack[0, 0] = sh_n[m, 0]
@@ -305,10 +332,8 @@ def mesh_within(m, x, margin, sh_i, sh_f, W_sh, c_sh, sh_b, verts, tri_i, tri_f,
             if xc and not _near_cover(cv, sh_c, cv_w, x, ax, ay, az, ra + margin):
                 continue
             if nd_i[a, 2] >= 0:
-                if n + 2 > _STACK:
-                    return _fallback(m, x, margin, sh_i, sh_f, W_sh, c_sh, sh_b, verts, tri_i,
-                                     tri_f, tri_b, grp, grp_b, sh_m, cv, sh_c, cv_w, W, lam,
-                                     wit)  # fmt: skip
+                if n + 2 > stack.shape[0]:
+                    return -1
                 stack[n, 0] = a + 1
                 stack[n + 1, 0] = nd_i[a, 2]
                 n += 2
@@ -317,7 +342,7 @@ def mesh_within(m, x, margin, sh_i, sh_f, W_sh, c_sh, sh_b, verts, tri_i, tri_f,
                 d = gjk2(tri_i, tri_f, t, W_sh, m, sh_i, sh_f, x, W_sh, x, verts, margin, False,
                          W, lam, wit)  # fmt: skip
                 if d <= margin:
-                    return True
+                    return 1
             continue
         bx, by, bz = _to_world(W_sh, x, nd_b[b, 0], nd_b[b, 1], nd_b[b, 2])
         rb = nd_b[b, 3]
@@ -335,17 +360,16 @@ def mesh_within(m, x, margin, sh_i, sh_f, W_sh, c_sh, sh_b, verts, tri_i, tri_f,
                     if margin == 0.0:
                         c = _tri_tri(t, m, u, x, tri_i, W_sh, verts, A3, B3)
                         if c == 1:
-                            return True
+                            return 1
                         if c == 0:
                             continue
                     d = gjk2(tri_i, tri_f, t, W_sh, m, tri_i, tri_f, u, W_sh, x, verts, margin,
                              False, W, lam, wit)  # fmt: skip
                     if d <= margin:
-                        return True
+                        return 1
             continue
-        if n + 2 > _STACK:
-            return _fallback(m, x, margin, sh_i, sh_f, W_sh, c_sh, sh_b, verts, tri_i, tri_f,
-                             tri_b, grp, grp_b, sh_m, cv, sh_c, cv_w, W, lam, wit)  # fmt: skip
+        if n + 2 > stack.shape[0]:
+            return -1
         if leaf_b or (not leaf_a and ra >= rb):
             # descend the larger sphere
             stack[n, 0] = a + 1
@@ -358,7 +382,9 @@ def mesh_within(m, x, margin, sh_i, sh_f, W_sh, c_sh, sh_b, verts, tri_i, tri_f,
             stack[n + 1, 0] = a
             stack[n + 1, 1] = nd_i[b, 2]
         n += 2
-    return _holds(m, x, sh_i, sh_f, W_sh, verts, tri_i, tri_b, grp, grp_b, sh_m, W, lam, wit)
+    if _holds(m, x, sh_i, sh_f, W_sh, verts, tri_i, tri_b, grp, grp_b, sh_m, W, lam, wit, mw):
+        return 1
+    return 0
 
 
 @njit(**_OPTS)
@@ -406,7 +432,7 @@ def _seg_tri(px, py, pz, qx, qy, qz, A):
     return 0.0 <= t <= 1.0
 
 
-@njit(**_OPTS)
+@njit(**_BARE)
 def _tri_tri(t, m, u, x, tri_i, W_sh, verts, A, B):
     """1: triangles t (of m) and u (of x) touch; 0: they do not; -1: coplanar, undecided.
 

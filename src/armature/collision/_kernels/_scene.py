@@ -40,7 +40,13 @@ from armature.collision._kernels._gjk import (
     capsule_gap,
     gjk,
 )
-from armature.collision._kernels._mesh import gap, mesh_distance, mesh_within
+from armature.collision._kernels._mesh import (
+    gap,
+    mesh_distance,
+    mesh_within,
+    mesh_within_bare,
+    mesh_work,
+)
 
 __all__ = [
     "FREE",
@@ -332,22 +338,23 @@ def check(S, margin, hit):
     lam = np.empty(10)
     wit = np.empty(6)
     later = np.empty((_LATER, 3), dtype=np.int64)
-    return _check_with(S, margin, hit, W, lam, wit, later)
-
-
-@njit(**_INLINE)
-def _check_with(S, margin, hit, W, lam, wit, later):
-    # check with caller-owned work arrays (a batch allocates them once)
-    while True:
-        n = _convex_stage(S, margin, hit, W, lam, wit, later)
-        if n >= 0:
-            break
-        later = np.empty((2 * later.shape[0], 3), dtype=np.int64)  # too many deferred: again
+    n, later = _convex_all(S, margin, hit, W, lam, wit, later)
     if n == 0:
         return FREE
     if n > later.shape[0]:
         return HIT
-    return _triangle_stage(S, margin, hit, W, lam, wit, later, n)
+    # the triangles' work only where they decide (the planners call this per configuration)
+    return _triangle_stage(S, margin, hit, W, lam, wit, later, n, mesh_work())
+
+
+@njit(**_INLINE)
+def _convex_all(S, margin, hit, W, lam, wit, later):
+    # the convex stage, with a longer ``later`` while it is too short: (n, later)
+    while True:
+        n = _convex_stage(S, margin, hit, W, lam, wit, later)
+        if n >= 0:
+            return n, later
+        later = np.empty((2 * later.shape[0], 3), dtype=np.int64)
 
 
 @njit(**_BARE)
@@ -377,6 +384,11 @@ def _convex_stage(S, margin, hit, W, lam, wit, later):
                 # the proxies (a hull's bounding capsule) first: cheap, and they hold the shape
                 if _box_apart(px_i, px_f, W_px, sa, sb, margin):
                     continue
+                # points, capsules, cylinders (as the capsule holding one) and hulls' capsules
+                # in closed form: most of the hulls' proxy GJK calls in the tabletop were
+                # their capsules against the post
+                if capsule_gap(px_i, px_f, W_px, sa, sb, wit) > margin:
+                    continue
                 mesh = sh_x[sa] != 0 or sh_x[sb] != 0
                 if mesh and (sh_c[sa, 1] > 0 or sh_c[sb, 1] > 0):
                     # a non-convex mesh's sphere cover (tighter than its hull): every sphere
@@ -384,10 +396,6 @@ def _convex_stage(S, margin, hit, W, lam, wit, later):
                     if _cover_apart(sa, oa, sb, ob, margin, t, sh_i, sh_f, W_ob, W_sh, c_sh,
                                     sh_b, cv, sh_c, cv_w, cv_t):  # fmt: skip
                         continue
-                elif capsule_gap(px_i, px_f, W_px, sa, sb, wit) > margin:
-                    # a cylinder as the capsule holding it, closed form: most of a hull's
-                    # proxy GJK calls in the tabletop were its capsule against the post
-                    continue
                 elif sh_i[sa, 0] == HULL or sh_i[sb, 0] == HULL:
                     d = gjk(px_i, px_f, W_px, sa, px_i, px_f, W_px, sb, verts, margin, False, W,
                             lam, wit)  # fmt: skip
@@ -423,7 +431,7 @@ def _convex_stage(S, margin, hit, W, lam, wit, later):
 
 
 @njit(**_OPTS)
-def _triangle_stage(S, margin, hit, W, lam, wit, later, n):
+def _triangle_stage(S, margin, hit, W, lam, wit, later, n, mw):
     # the deferred pairs by their triangles: a mesh against convex shapes first (a triangle
     # search of two meshes is the dearest)
     sh_x = S[14]
@@ -434,7 +442,7 @@ def _triangle_stage(S, margin, hit, W, lam, wit, later, n):
             both = sh_x[sa] != 0 and sh_x[sb] != 0
             if both != (rnd == 1):
                 continue
-            if _mesh_within(S, sa, sb, margin, W, lam, wit):
+            if _mesh_within(S, sa, sb, margin, W, lam, wit, mw):
                 hit[0] = later[k, 0]
                 hit[1] = sa
                 hit[2] = sb
@@ -443,7 +451,7 @@ def _triangle_stage(S, margin, hit, W, lam, wit, later, n):
 
 
 @njit(**_OPTS)
-def _mesh_within(S, sa, sb, margin, W, lam, wit):
+def _mesh_within(S, sa, sb, margin, W, lam, wit, mw):
     # whether the pair with a non-convex mesh is within margin, by the triangles
     (_, _, _, _, _, _, _, _, _, _, sh_i, sh_f, _, sh_b, sh_x, _, _, _, verts, _, _, _, _, W_sh,
      _, c_sh, _, tri_i, tri_f, tri_b, grp, grp_b, sh_m, cv, sh_c, cv_w, _, _, nd_i, nd_b,
@@ -451,6 +459,12 @@ def _mesh_within(S, sa, sb, margin, W, lam, wit):
     m, x = (sa, sb) if sh_x[sa] != 0 else (sb, sa)
     if sh_c[m, 1] > 0 and (sh_m[x, 1] == 0 or sh_c[x, 1] > 0):
         # the triangles near the overlap of the two covers (posed by this check's culls)
+        got = mesh_within_bare(m, x, margin, sh_i, sh_f, W_sh, c_sh, sh_b, verts, tri_i, tri_f,
+                               tri_b, grp, grp_b, sh_m, cv, sh_c, cv_w, nd_i, nd_b, sh_n, W,
+                               lam, wit, mw)  # fmt: skip
+        if got >= 0:
+            return got == 1
+        # its stack ran out (never for the trees _pack builds): the wrapper's fallback
         return mesh_within(m, x, margin, sh_i, sh_f, W_sh, c_sh, sh_b, verts, tri_i, tri_f,
                            tri_b, grp, grp_b, sh_m, cv, sh_c, cv_w, nd_i, nd_b, sh_n, W, lam,
                            wit)  # fmt: skip
@@ -468,9 +482,16 @@ def check_batch(S, Q, margin, status):
     lam = np.empty(10)
     wit = np.empty(6)
     later = np.empty((_LATER, 3), dtype=np.int64)
+    mw = mesh_work()
     for k in range(Q.shape[0]):
         pose_robot(S, Q[k])
-        status[k] = _check_with(S, margin, hit, W, lam, wit, later)
+        n, later = _convex_all(S, margin, hit, W, lam, wit, later)
+        if n == 0:
+            status[k] = FREE
+        elif n > later.shape[0]:
+            status[k] = HIT
+        else:
+            status[k] = _triangle_stage(S, margin, hit, W, lam, wit, later, n, mw)
 
 
 @njit(**_OPTS)
