@@ -128,8 +128,10 @@ def _checked_solve(monkeypatch: Any) -> list[int]:
     calls = [0]
     fast = _tracking.CartTracker._solve
 
-    def solve(self, q, x, xd, xdd, done):  # type: ignore[no-untyped-def]
-        out = fast(self, q, x, xd, xdd, done)
+    def solve(self, q, x, xd, xdd, done, state=None):  # type: ignore[no-untyped-def]
+        if state is not None:  # a moving goal's block: the same doubles as the lists
+            assert state.tolist() == x + xd + xdd
+        out = fast(self, q, x, xd, xdd, done, state)
         ref = _reference_solve(self, q, x, xd, xdd)
         assert out.q == ref[0] and out.qd == ref[1] and out.qdd == ref[2], calls[0]
         calls[0] += 1
@@ -275,6 +277,29 @@ def test_follow_pre_is_the_list_code_bit_for_bit(n, seed, nan):
     follow_pre(np.array(g1 + prev + vlim + vmax + x + xd), 0.002, out)
     ref = np.array(_follow_reference(g1, prev, vlim, vmax, x, xd, 0.002))
     np.testing.assert_array_equal(out, ref)
+
+
+@settings(max_examples=300, deadline=None, derandomize=True)
+@given(st.integers(1, 7), st.integers(0, 2**31 - 1), st.sampled_from([None, 0, 1, 2]),
+       st.sampled_from([1.0, 1e-7, 1e-5]))  # fmt: skip
+def test_follow_post_is_the_list_code_bit_for_bit(n, seed, nan, scale):
+    """The state after Ruckig's step and the reach test, as the list code had them."""
+    from armature.control._rates_kernel import follow_post
+
+    rng = np.random.default_rng(seed)
+    g1, vg1 = rng.normal(0, 1, n).tolist(), rng.normal(0, 1, n).tolist()
+    e, ed, ea = (rng.normal(0, scale, n).tolist() for _ in range(3))
+    if nan is not None:  # a NaN first, or later in the list: Python's max keeps its order
+        (e if nan < 2 else ed)[0 if nan == 0 else n - 1] = math.nan
+    x1 = [a + b for a, b in zip(g1, e, strict=True)]
+    xd1 = [a + b for a, b in zip(vg1, ed, strict=True)]
+    near = max(map(abs, e)) < 1e-6 and max(map(abs, ed)) < 1e-4
+    v = np.array(g1 + [0.0] * 5 * n)
+    pre = np.array(vg1 + [0.0] * 3 * n)
+    blk = np.empty(3 * n)
+    got = follow_post(v, pre, np.array(e + ed + ea), 1e-6, 1e-4, blk)
+    np.testing.assert_array_equal(blk, np.array(x1 + xd1 + ea))
+    assert got == int(near)
 
 
 @settings(max_examples=300, deadline=None, derandomize=True)

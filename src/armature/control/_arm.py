@@ -226,7 +226,11 @@ class Arm:
         E = self.Einv
         if pos.post:
             E = np.linalg.inv(_product([ev(x, t) for x in pos.post]))
-        R = _product([ev(x, t) for x in pos.rhs]) if pos.rhs else np.eye(4)
+        rhs = pos.rhs
+        if len(rhs) == 1:  # one term (a conveyor's part): itself, no list and product
+            R = ev(rhs[0], t)
+        else:
+            R = _product([ev(x, t) for x in rhs]) if rhs else np.eye(4)
         if Z is not self.Zinv or not self.Z_is_identity:
             R = Z @ R
         if E is not self.Einv or not self.E_is_identity:
@@ -1109,8 +1113,9 @@ def warm_kernels(robot: Any, q: FloatArray) -> None:
     with no timeout, and the loop's process only loads the cached code; on a warm cache
     this loads the kernels in milliseconds.
     """
-    from armature.control import _gate_kernel, _rates_kernel
+    from armature.control import _gate_kernel, _rates_kernel, _stop_kernel
 
+    _stop_kernel.compile_beside()  # the exact stop check: in a helper, where not cached
     _gate_kernel.kernels()
     _gate_kernel.cycle()
     _rates_kernel.kernels()

@@ -43,6 +43,9 @@ class DriverPort:
         self.driver = driver
         self.name = name
         self.threaded = not bool(getattr(driver, "inline", False))
+        # the kinematic simulator's exchange in one call (its own class only: a subclass
+        # may override write, advance or read)
+        self._sim: Any = driver if _is_sim(driver) else None
         self.timeout = float(driver.watchdog_timeout)
         self.q = np.zeros(dof)
         self.qd = np.zeros(dof)
@@ -145,6 +148,18 @@ class DriverPort:
         """
         if self.hung:
             return
+        sim = self._sim
+        if sim is not None:
+            self.error = None
+            self.stage = "write"
+            try:
+                t = sim.exchange_into(q, qd, dt, self.q, self.qd)
+                if t is not None:
+                    self.time = float(t)
+                    return
+            except BaseException as exc:  # noqa: BLE001 - handed to the arm as a fault
+                self.error = exc
+                return
         if block is not None and block.shape == self._cblock.shape:
             self._cblock[:] = block
         else:
@@ -201,6 +216,12 @@ class DriverPort:
         if self._thread is not None and not self.hung:
             self._job = None
             self._ready.set()
+
+
+def _is_sim(driver: Any) -> bool:
+    from armature.drivers._sim import SimDriver
+
+    return type(driver) is SimDriver
 
 
 def _refill(buf: FloatArray | None, src: Any) -> FloatArray | None:

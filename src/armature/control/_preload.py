@@ -43,6 +43,7 @@ def cycle_kernels() -> tuple:
         _rates_kernel.line_point,
         _rates_kernel.follow_pre,
         _rates_kernel.goal_coords,
+        _rates_kernel.follow_post,
     )
 
 
@@ -60,6 +61,12 @@ def _load_cached() -> None:
     for k in cycle_kernels():
         if cached(k):
             ready(k)
+    from armature.control import _stop_kernel
+
+    # the gate's exact stop check: not in the warm-up's list (it compiles in a helper,
+    # where not cached yet, and the gate checks on Python floats until it is)
+    if _stop_kernel.cached():
+        ready(_stop_kernel.stop_violation)
 
 
 with contextlib.suppress(Exception):

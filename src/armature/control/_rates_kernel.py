@@ -21,6 +21,7 @@ from numba import float64, int64, types, void  # noqa: E402
 from armature.kinematics._kernels._sig import lazy  # noqa: E402
 
 __all__ = [
+    "follow_post",
     "follow_pre",
     "goal_coords",
     "jdot_correct",
@@ -256,6 +257,31 @@ def follow_pre(v, dt, out):
         out[3 * n + i] = b if b > a else a  # max(a, b)
 
 
+@lazy(int64(_A1, _A1, _A1, float64, float64, _A1), **_opts)
+def follow_post(v, pre, e, tol_p, tol_v, block):
+    """The moving-goal law's state after Ruckig's step (``_Follower.follow``), in one call.
+
+    ``v`` and ``pre`` are :func:`follow_pre`'s input and output, ``e = [e, ė, ë]`` Ruckig's
+    new error state (n each); writes ``block = [g1 + e, vg1 + ė, ë]`` and returns 1 when
+    the goal is reached: ``max(map(abs, e)) < tol_p and max(map(abs, ė)) < tol_v``, Python's
+    ``max`` order kept (a NaN counts only where it is first, as there).
+    """
+    n = e.shape[0] // 3
+    mp = abs(e[0])
+    mv = abs(e[n])
+    for i in range(n):
+        block[i] = v[i] + e[i]
+        block[n + i] = pre[i] + e[n + i]
+        block[2 * n + i] = e[2 * n + i]
+        a = abs(e[i])
+        if a > mp:
+            mp = a
+        b = abs(e[n + i])
+        if b > mv:
+            mv = b
+    return 1 if mp < tol_p and mv < tol_v else 0
+
+
 @lazy(int64(_A2, _A2, _A1), **_opts)
 def goal_coords(R0, G, g):
     """``g = _scalar.log_rel(R0, G)`` (the same operations); 0 near π (``g`` unwritten).
@@ -315,7 +341,7 @@ def cart() -> tuple:
 
 
 def follow() -> tuple:
-    """``(follow_pre, goal_coords)``: a moving goal's per-cycle kernels, ready."""
+    """``(follow_pre, goal_coords, follow_post)``: a moving goal's per-cycle kernels, ready."""
     from armature.kinematics._kernels._sig import entry
 
-    return entry(follow_pre), entry(goal_coords)
+    return entry(follow_pre), entry(goal_coords), entry(follow_post)

@@ -12,8 +12,8 @@ reaches the driver only if, joint by joint,
 
 A command that fails is refused and the arm brakes from the last one that passed, which
 by the same rule can stop inside the limits: by induction no command ever leaves them.
-The per-joint checks are compiled (``_gate_kernel``); the exact stop check, needed only
-near a limit, runs on Python floats.
+The per-joint checks are compiled (``_gate_kernel``); so is the exact stop check, needed
+only near a limit (``_stop_kernel``, once numba's cache has it: Python floats until then).
 """
 
 from __future__ import annotations
@@ -23,7 +23,7 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import NDArray
 
-from armature.control import _gate_kernel
+from armature.control import _gate_kernel, _stop_kernel
 from armature.control._gate_kernel import REL
 from armature.control._stopping import plan_stop
 
@@ -31,6 +31,8 @@ FloatArray = NDArray[np.float64]
 
 __all__ = ["Gate", "Verdict"]
 
+# the stop kernel's codes, 1-3
+_BRAKING = ("", "velocity while braking", "position while braking", "position while braking")
 # the kernel's codes, 1-7
 _QUANTITY = (
     "",
@@ -80,6 +82,10 @@ class Gate:
         self._out = np.zeros(3)
         # the compiled check's entry point (compiled or loaded here, off the cycle)
         self._check_command = _gate_kernel.kernels()[0]
+        # the exact stop check compiled where numba's cache has it (loaded here, off the
+        # cycle), else plan_stop on Python floats: the same verdicts, bit for bit
+        self._stop = _stop_kernel.kernel() if _stop_kernel.cached() else None
+        self._work = np.empty(_stop_kernel.ROWS * self.n)
 
     def set_limits(self, velocity: FloatArray, acceleration: FloatArray, jerk: FloatArray) -> None:
         """New full limits (``set_limits`` of the user)."""
@@ -109,6 +115,17 @@ class Gate:
             return None
         if code < 8:
             return Verdict(int(out[0]), _QUANTITY[code], float(out[1]), float(out[2]))
+        stop = self._stop
+        if stop is not None:
+            code = stop(q, qd, qdd, self.lower, self.upper, self.v, self.a, self.j,
+                        self._work, out)  # fmt: skip
+            if code == 0:
+                return None
+            return Verdict(int(out[0]), _BRAKING[code], float(out[1]), float(out[2]))
+        return self._check_stop(q, qd, qdd)
+
+    def _check_stop(self, q: FloatArray, qd: FloatArray, qdd: FloatArray) -> Verdict | None:
+        """The exact stop check on Python floats (where its kernel is not compiled yet)."""
         V, A, J = self._lists
         plan = plan_stop(q.tolist(), qd.tolist(), qdd.tolist(), V, A, J)
         lower, upper = self.lower, self.upper

@@ -130,39 +130,45 @@ class _Follower:
 
     def follow(
         self, g1: list[float], x: list[float], xd: list[float], xdd: list[float]
-    ) -> tuple[list[float], list[float], list[float], bool, list[float]]:
+    ) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray, bool]:
         """One cycle toward a moving goal, planned in the goal's own frame.
 
         Ruckig plans the error ``e = x − g`` to zero (it finishes there, exactly, for a goal
         moving at constant speed, where planning toward the goal's current value would lag
         it forever); the limits left to the error are the limits less the goal's speed.
-        Returns the absolute state at the end of the cycle, whether the goal is reached,
-        and the goal velocity estimate.
+        Returns the absolute state at the end of the cycle, ``x, ẋ, ẍ`` (n each) as views of
+        one block ``[x, ẋ, ẍ]`` (the tracker's buffer, rewritten next cycle), the block,
+        and whether the goal is reached.
         """
         bufs = self._follow_bufs
+        n = self.n
         if bufs is None:
-            n = self.n
             o = np.empty(4 * n)
+            blk = np.empty(3 * n)
             bufs = self._follow_bufs = (
                 np.empty(6 * n),
                 o,
-                o[:n],
                 o[n : 2 * n],
                 o[2 * n : 3 * n],
                 o[3 * n :],
+                np.empty(3 * n),
+                blk,
+                blk[:n],
+                blk[n : 2 * n],
+                blk[2 * n :],
             )
             # the error's target, and time (not phase) synchronisation (the error is not a
             # straight-line motion): set once, nothing else changes them
             self.inp.target_position = self.zeros
             self.inp.target_velocity = self.zeros
             self.inp.synchronization = ruckig.Synchronization.Time
-        vin, o, o_vg, o_pos, o_vel, o_vmax = bufs
+        vin, o, o_pos, o_vel, o_vmax, e, blk, bx, bxd, bxdd = bufs
+        pre, _, post = _FOLLOW or _follow()
         # vg1 = min(max((g1 − prev)/dt, −vlim), vlim); x − prev; xd − vg1;
         # max(vmax − |vg1|, 0.05·vmax): compiled, the same operations
         # vin[:] = g1 + prev + vlim + vmax + x + xd, the same doubles packed in place
-        _packer(6 * self.n)(vin, 0, *g1, *self.prev_goal, *self.vlim, *self.vmax, *x, *xd)
-        (_FOLLOW or _follow())[0](vin, self.period, o)
-        vg1 = o_vg.tolist()
+        _packer(6 * n)(vin, 0, *g1, *self.prev_goal, *self.vlim, *self.vmax, *x, *xd)
+        pre(vin, self.period, o)
         inp = self.inp
         inp.current_position = o_pos.tolist()
         inp.current_velocity = o_vel.tolist()
@@ -170,11 +176,10 @@ class _Follower:
         inp.max_velocity = o_vmax.tolist()
         _update(self.otg, inp, self.out, "to the moving goal")
         out = self.out
-        e, ed = out.new_position, out.new_velocity
-        x1 = [a + b for a, b in zip(g1, e, strict=True)]
-        xd1 = [a + b for a, b in zip(vg1, ed, strict=True)]
-        near = max(map(abs, e)) < _REACH_POS and max(map(abs, ed)) < _REACH_VEL
-        return x1, xd1, list(out.new_acceleration), near, vg1
+        # blk = [g1 + e, vg1 + ė, ë] and the reach test, compiled on Ruckig's own doubles
+        _packer(3 * n)(e, 0, *out.new_position, *out.new_velocity, *out.new_acceleration)
+        near = post(vin, o, e, _REACH_POS, _REACH_VEL, blk)
+        return bx, bxd, bxdd, blk, near == 1
 
 
 class JointTracker(_Follower):
@@ -280,8 +285,8 @@ class JointTracker(_Follower):
             seed = np.array(self.prev_goal)
             g = self.arm.solve_goal(self.seg.position, t + self.period, seed, self.seg.config)
             self._pending_goal = g.tolist()
-            q, qd, qdd, done, _ = self.follow(self._pending_goal, x, xd, xdd)
-            return TrackOut(q, qd, qdd, done)
+            q, qd, qdd, blk, done = self.follow(self._pending_goal, x, xd, xdd)
+            return TrackOut(q.tolist(), qd.tolist(), qdd.tolist(), done, blk)
         what = self._what
         if self.line is not None:
             otg, inp, out, q0, d, goal = self.line
@@ -536,23 +541,31 @@ class CartTracker(_Follower):
                 g = gb.tolist()  # log_rel's numbers, compiled
             else:  # near π (or an unusual array): log_rel itself
                 g = log_rel(self.R0_rows, G)
-            x, xd, xdd, done, _ = self.follow(g, self.x, self.xd, self.xdd)
-            goal = g
-        else:
-            inp = self.inp
-            inp.current_position, inp.current_velocity = self.x, self.xd
-            inp.current_acceleration = self.xdd
-            done = _update(self.otg, inp, self.out, self._what)
-            out = self.out
-            x, xd, xdd = out.new_position, out.new_velocity, out.new_acceleration
-            goal = self.prev_goal
-        self._pending = (x, xd, xdd, goal)
+            vx, vxd, vxdd, blk, done = self.follow(g, self.x, self.xd, self.xdd)
+            x, xd, xdd = vx.tolist(), vxd.tolist(), vxdd.tolist()
+            self._pending = (x, xd, xdd, g)
+            return self._solve(q, x, xd, xdd, done, blk)
+        inp = self.inp
+        inp.current_position, inp.current_velocity = self.x, self.xd
+        inp.current_acceleration = self.xdd
+        done = _update(self.otg, inp, self.out, self._what)
+        out = self.out
+        x, xd, xdd = out.new_position, out.new_velocity, out.new_acceleration
+        self._pending = (x, xd, xdd, self.prev_goal)
         return self._solve(q, x, xd, xdd, done)
 
     def _solve(
-        self, q: list[float], x: list[float], xd: list[float], xdd: list[float], done: bool
+        self,
+        q: list[float],
+        x: list[float],
+        xd: list[float],
+        xdd: list[float],
+        done: bool,
+        state: FloatArray | None = None,
     ) -> TrackOut:
         """The joint command of Cartesian state ``(x, ẋ, ẍ)``, seeded with ``q``.
+
+        ``state``: the same ``x, ẋ, ẍ`` as one array (18,) where the caller has it.
 
         What ``exp_pose``, ``ik_list`` plus ``delta`` and :func:`joint_rates` compute, bit
         for bit (the tests compare the two), in compiled calls on the tracker's buffers:
@@ -565,7 +578,10 @@ class CartTracker(_Follower):
         pose_of, unwrap_shift, fd_point, _ = _CART or _cart()
         rates_first, rates_second = _FUSED or _fused()
         s = self._s
-        _PACK18(s, 0, *x, *xd, *xdd)  # s[:] = x + xd + xdd, the same doubles
+        if state is None:
+            _PACK18(s, 0, *x, *xd, *xdd)  # s[:] = x + xd + xdd, the same doubles
+        else:
+            s[:] = state
         T = self.T
         pose_of(self.R0, s, T)
         if q is arm._cur[0]:  # the last accepted command's list: arm.q holds its values
@@ -689,10 +705,10 @@ def _packer(n: int) -> Any:
 
 
 _PACK18 = _packer(18)
-_FOLLOW: tuple[Any, Any] | None = None
+_FOLLOW: tuple[Any, Any, Any] | None = None
 
 
-def _follow() -> tuple[Any, Any]:
+def _follow() -> tuple[Any, Any, Any]:
     """The moving goal's kernels (compiled or loaded now: warm_kernels' first call)."""
     global _FOLLOW
     _FOLLOW = _rates_kernel.follow()

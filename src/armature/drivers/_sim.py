@@ -112,6 +112,30 @@ class SimDriver(Driver):
         if self._wrench_fn is not None and st.wrench is not None:
             st.wrench[:] = self._wrench_fn(st.q)
 
+    def exchange_into(
+        self, q: FloatArray, qd: FloatArray, dt: float, out_q: FloatArray, out_qd: FloatArray
+    ) -> float | None:
+        """:meth:`write`, :meth:`advance` and :meth:`read` in one, the reading copied out.
+
+        The control loop's per-cycle exchange with this class itself (a subclass may
+        override the three, so the loop uses this only where ``type(driver) is
+        SimDriver``): the measured state becomes ``(q, qd)`` as those three calls make it
+        (four copies instead of eight). Returns the reading's time [s]; None, with nothing
+        done, where a wrench model is set (the three calls then).
+        """
+        if self._wrench_fn is not None:
+            return None
+        st = self._state
+        st.q[:] = q
+        st.qd[:] = qd
+        self._written = False  # write() then advance(): taken, the clock restarts
+        self._since_write = 0.0
+        self._stopping = False
+        st.time += dt
+        out_q[:] = st.q
+        out_qd[:] = st.qd
+        return st.time
+
     def _brake_step(self, dt: float) -> None:
         st = self._state
         v = st.qd
