@@ -139,11 +139,14 @@ def merge_ruckig(T, prof, tol, out_b, out_c):  # pragma: no cover - compiled
     """
     dof = prof.shape[0]
     # per joint: each kept piece's number r (0, 1 brake; 2..8 segments; 9 rest), start, end
-    cnt = np.zeros(dof, dtype=np.int64)
-    idx = np.zeros((dof, 10), dtype=np.int64)
-    b0 = np.zeros((dof, 10))
-    b1 = np.zeros((dof, 10))
-    allb = np.zeros(10 * dof)
+    # (two allocations, viewed: a plan answers in a few µs, each allocation counts)
+    iw = np.zeros(11 * dof, dtype=np.int64)
+    cnt = iw[:dof]
+    idx = iw[dof:].reshape((dof, 10))
+    fw = np.zeros(30 * dof)
+    b0 = fw[: 10 * dof].reshape((dof, 10))
+    b1 = fw[10 * dof : 20 * dof].reshape((dof, 10))
+    allb = fw[20 * dof :]
     na = 0
     for i in range(dof):
         t = 0.0
@@ -649,9 +652,24 @@ def jerk_rest_plan(q0, q1, lim, out_b, out_c):  # pragma: no cover - compiled
         return -1
     if out_c.shape[1] != 4:
         return -1
+    # the scratch, one allocation viewed: Ti, prof (merge_ruckig's rows, no brake), the
+    # scale factors, the peaks, the wanted boundary states, their absolute tolerances
+    w = np.zeros(3 + (1 + RUCKIG_ROW + 1 + 4 + 4 + 6) * dof)
+    Ti = w[:dof]
+    o = dof
+    prof = w[o : o + RUCKIG_ROW * dof].reshape((dof, RUCKIG_ROW))
+    o += RUCKIG_ROW * dof
+    fs = w[o : o + dof]
+    o += dof
+    hi = w[o : o + 4 * dof].reshape((4, dof))
+    o += 4 * dof
+    lo = w[o : o + 4 * dof].reshape((4, dof))
+    o += 4 * dof
+    want = w[o : o + 6 * dof].reshape((6, dof))
+    o += 6 * dof
+    atol = w[o : o + 3]
     # the duration: the slowest joint's time-optimal one (min_time_jerk's closed form)
     T = 0.0
-    Ti = np.empty(dof)
     for i in range(dof):
         v = lim[2, i]
         a = lim[3, i]
@@ -683,7 +701,6 @@ def jerk_rest_plan(q0, q1, lim, out_b, out_c):  # pragma: no cover - compiled
         return 0
     # the slowest joint: its time-optimal profile (ruckig's step 1), whose durations add up
     # to T; every other joint: the first profile of ruckig's step 2 that lasts T
-    prof = np.zeros((dof, RUCKIG_ROW))  # merge_ruckig's rows, no brake
     slack = 1e-12 * T  # rounding of a joint whose own optimum is (nearly) T
     for i in range(dof):
         D = q1[i] - q0[i]
@@ -793,7 +810,7 @@ def jerk_rest_plan(q0, q1, lim, out_b, out_c):  # pragma: no cover - compiled
     # a factor up to 1: every moving joint runs at its full jerk, which a factor above 1
     # would break
     tau = br[K] - br[K - 1]
-    fs = np.ones(dof)
+    fs[:] = 1.0
     scaled = False
     for i in range(dof):
         end = ((cf[K - 1, 3, i] * tau + cf[K - 1, 2, i]) * tau + cf[K - 1, 1, i]) * tau
@@ -817,16 +834,12 @@ def jerk_rest_plan(q0, q1, lim, out_b, out_c):  # pragma: no cover - compiled
     # checked as plan_joint checks a jerk plan, here rather than by three more calls from
     # Python: every limit (jerk included, relative tolerance 1e-9) and both states at rest
     # (1e-8 relative, ruckig's absolute precision: _ruckig_safe.PRECISION)
-    hi = np.empty((4, dof))
-    lo = np.empty((4, dof))
     cubic_peaks(br, cf, hi, lo)
     if limit_violation(hi, lo, lim[0], lim[1], lim[2], lim[3], lim[4], 1e-9):
         return -5
-    want = np.zeros((6, dof))
     for i in range(dof):
         want[0, i] = q0[i]
         want[3, i] = q1[i]
-    atol = np.empty(3)
     atol[0] = 1e-8
     atol[1] = 1e-8
     atol[2] = 1e-10
@@ -859,8 +872,10 @@ def jerk_rest(q0, q1, lim):  # pragma: no cover - compiled
         :func:`jerk_rest_plan`'s code ≤ 0 and two empty arrays.
     """
     dof = q0.shape[0]
-    out_b = np.empty(10 * dof + 1)
-    out_c = np.empty((10 * dof, 4, dof))
+    nb = 10 * dof + 1
+    w = np.empty(nb + 40 * dof * dof)  # the scratch outputs, one allocation viewed
+    out_b = w[:nb]
+    out_c = w[nb:].reshape((10 * dof, 4, dof))
     K = jerk_rest_plan(q0, q1, lim, out_b, out_c)
     if K <= 0:
         return K, out_b[:0], out_c[:0]
