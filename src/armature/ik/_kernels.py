@@ -68,13 +68,15 @@ def _rel_rot(Rt, T):
     )
 
 
-@njit(**_opts)
+@njit(inline="always")
 def pose_status(Tt):
     """0 when Tt is a pose by :func:`armature._checks.as_pose`'s rule, else its CF_* code.
 
     The compiled twin of that rule (shape, finite, max |RᵀR − I| ≤ ORTHONORMAL_TOL,
     det R > 0, last row [0, 0, 0, 1] to LAST_ROW_TOL), for the hot paths of the closed
-    form and of the numeric solver; the tests hold the two to the same verdicts.
+    form and of the numeric solver; the tests hold the two to the same verdicts. Inlined
+    by numba (a few lines: a compiled function of its own cost the numeric solver's cold
+    start ~0.5 s).
     """
     if Tt.shape[0] != 4 or Tt.shape[1] != 4:
         return CF_BAD_T
@@ -321,13 +323,12 @@ def _ns_cost(lo, hi, q0, ns_limits, q, n):
 _NS_ITERS = 20  # self-motion steps after convergence
 # the damping schedule: μ = λ E, λ from _LAM0, times _LAM_DOWN after a kept step and
 # _LAM_UP after a refused one; a start whose E fell by less than 1 − _STALL_F over the
-# last _STALL_K iterations is abandoned for the next (chosen on 1,000 random targets
+# last 4 iterations is abandoned for the next (chosen on 1,000 random targets
 # each of the Panda, the iiwa 14 and the UR5: success unchanged, the 95th percentile of
 # iterations 159 -> 56, 18 -> 16, 199 -> 72; bench_tracik.py)
 _LAM0 = 0.3
 _LAM_DOWN = 0.5
 _LAM_UP = 4.0
-_STALL_K = 4
 _STALL_F = 0.8
 
 
@@ -461,7 +462,6 @@ def _lm_of(with_ns: bool):  # type: ignore[no-untyped-def]
         Tn = np.empty((4, 4))  # the trial's pose and Jacobian (swapped with T, J if kept)
         Jn = np.empty((6, n))
         Jm = np.empty((6, n))
-        hist = np.empty(_STALL_K)  # E of the last _STALL_K iterations (a ring)
         A = np.empty((n, n))
         g = np.empty(n)
         dq = np.empty(n)
@@ -499,6 +499,7 @@ def _lm_of(with_ns: bool):  # type: ignore[no-untyped-def]
             ep, er, E = _pose_error(Tt, T, mask, e)
             lam = _LAM0
             it = 0
+            E1 = E2 = E3 = E4 = np.inf
             # a stalled start gives way to the next one; the last runs its whole budget
             stall = ai + 1 < attempts_to
             while True:
@@ -526,10 +527,9 @@ def _lm_of(with_ns: bool):  # type: ignore[no-untyped-def]
                     return
                 if it >= max_iter or lam > 1e8:
                     break
-                slot = it % _STALL_K
-                if stall and it >= _STALL_K and E > _STALL_F * hist[slot]:
-                    break  # under 1/5 of E gained in _STALL_K iterations: a local minimum
-                hist[slot] = E
+                if stall and it >= 4 and E > _STALL_F * E4:
+                    break  # under 1/5 of E gained in 4 iterations: a local minimum
+                E4, E3, E2, E1 = E3, E2, E1, E  # E of the last 4 iterations, in scalars
                 mu = lam * E + 1e-12
                 solved = _dls(J, e, mask, q, lo, hi, mu, A, g, dq, free, Jm, n)
                 if not solved:
@@ -582,7 +582,7 @@ _lm = _lm_of(True)
 _lm_plain = _lm_of(False)
 
 
-@njit(**_opts)
+@njit(inline="always")
 def _check_start(bounds, Tt, q0):
     """0, or the CF_* code of a target that is not a pose or a q0 not finite of length dof."""
     st = pose_status(Tt)
