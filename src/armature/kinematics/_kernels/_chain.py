@@ -61,6 +61,12 @@ def check_finite(model, q):
     return -1
 
 
+# The single-pose entry points allocate nothing (the caller passes the outputs), so they
+# compile without numba's reference counting: each array argument from Python is then
+# unboxed without a meminfo (a malloc and free per argument otherwise), ~80-150 ns of a
+# ~0.8 µs FK call. A kernel that allocated would fail to compile, loudly.
+_BARE = {"_nrt": False}
+
 # one signature for every caller (see nested): q read-only, any layout; outputs C-contiguous
 FK_INTO_SIG = void(MODEL_T, Q_T, float64[:, ::1])
 JAC_INTO_SIG = void(MODEL_T, Q_T, float64[:, ::1], float64[:, ::1])
@@ -97,7 +103,7 @@ def fk_into(model, q, out):
     store(out, r00, r01, r02, px, r10, r11, r12, py, r20, r21, r22, pz)
 
 
-@lazy(int64(MODEL_T, Q_T, float64[:, ::1]))
+@lazy(int64(MODEL_T, Q_T, float64[:, ::1]), **_BARE)
 def fk_single(model, q, out):
     """Tip pose at q (dof,) into out (4, 4).
 
@@ -200,7 +206,7 @@ def jac_into(model, q, T, J):
     store(T, r00, r01, r02, px, r10, r11, r12, py, r20, r21, r22, pz)
 
 
-@lazy(int64(MODEL_T, Q_T, float64[:, ::1], float64[:, ::1]))
+@lazy(int64(MODEL_T, Q_T, float64[:, ::1], float64[:, ::1]), **_BARE)
 def jac_single(model, q, T, J):
     """Jacobian (6, dof) and tip pose (4, 4) at q. Returns -1 or the index of a non-finite q."""
     if q.shape[0] != int(model[DOF]):
@@ -212,7 +218,7 @@ def jac_single(model, q, T, J):
     return -1
 
 
-@lazy(int64(MODEL_T, Q_T, float64[:, ::1]))
+@lazy(int64(MODEL_T, Q_T, float64[:, ::1]), **_BARE)
 def jac_only(model, q, J):
     """Jacobian (6, dof) at q, without the pose. Returns -1 or the index of a non-finite q."""
     if q.shape[0] != int(model[DOF]):
@@ -238,7 +244,7 @@ def jac_batch_serial(model, Q, Ts, Js):
         jac_into(model, Q[i], Ts[i], Js[i])
 
 
-@lazy(int64(MODEL_T, QQ_T, float64[:, :, ::1], float64[:, :, ::1]))
+@lazy(int64(MODEL_T, QQ_T, float64[:, :, ::1], float64[:, :, ::1]), **_BARE)
 def jac_rows(model, Q, Ts, Js):
     """Checked serial batch Jacobian (see :func:`._block.fk_rows`); -1 when Q was fine."""
     if Q.shape[1] != int(model[DOF]):
