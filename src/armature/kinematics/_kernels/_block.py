@@ -178,15 +178,15 @@ def first_bad_row(model, Q):
     return -1
 
 
-@lazy(int64(MODEL_T, QQ_T, float64[:, :, ::1]), _nrt=False)
+@lazy(int64(MODEL_T, QQ_T, float64[:, :, ::1]))
 def fk_rows(model, Q, out):
     """Checked serial batch FK: :func:`first_bad_row`'s code, and the poses when it is -1.
 
     One compiled call for a small batch, so that a batch of N costs about N single calls
-    (the Python-side checks of a general batch cost several single calls). Compiled
-    without reference counting, as the single-pose kernels (see ``_chain._BARE``): its
-    arrays come from Python unboxed without a meminfo (the block kernel it calls keeps
-    its own scratch).
+    (the Python-side checks of a general batch cost several single calls). With numba's
+    reference counting, unlike the single-pose kernels (``_chain._BARE``): a kernel
+    compiled without it types its callees without it too, and the block kernel allocates
+    its scratch.
     """
     bad = first_bad_row(model, Q)
     if bad != -1:

@@ -64,7 +64,9 @@ def check_finite(model, q):
 # The single-pose entry points allocate nothing (the caller passes the outputs), so they
 # compile without numba's reference counting: each array argument from Python is then
 # unboxed without a meminfo (a malloc and free per argument otherwise), ~80-150 ns of a
-# ~0.8 µs FK call. A kernel that allocated would fail to compile, loudly.
+# ~0.8 µs FK call. A kernel that allocated would fail to compile, loudly, and so would one
+# calling a kernel that allocates and is not compiled yet (numba types the callee with
+# the caller's flags): only kernels whose callees allocate nothing carry it.
 _BARE = {"_nrt": False}
 
 # one signature for every caller (see nested): q read-only, any layout; outputs C-contiguous
