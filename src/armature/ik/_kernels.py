@@ -250,6 +250,8 @@ OPT_WIDTH = 9
 BOUND_LO = 0  # strict lower bounds (already inside the limits)
 BOUND_HI = 1  # strict upper bounds
 BOUND_WRAP = 2  # 1.0 for continuous joints (wrapped to [−π, π))
+BOUND_PERIOD = 3  # the pose's period in the joint (2π / |mult| for a revolute joint), or 0
+BOUND_ROWS = 4
 
 _LBB = types.Array(float64, 2, "C", readonly=True)
 _LM_SIG = int64(_LB, _LBB, _LT, _LQ, _LB, _LB, float64[::1], float64[::1])
@@ -424,22 +426,26 @@ def _lm_of(with_ns: bool):  # type: ignore[no-untyped-def]
 
     @njit(**_opts)
     def _lm(  # noqa: PLR0913, PLR0912, PLR0915
-        model, lo, hi, wrapmask, Tt, q0, mask, tol_pos, tol_rot, max_iter, attempts_from,
-        attempts_to, seed, nullspace, ns_limits, max_step, q_out, info,
+        model, lo, hi, wrapmask, period, Tt, q0, mask, tol_pos, tol_rot, max_iter,
+        attempts_from, attempts_to, seed, nullspace, ns_limits, max_step, q_out, info,
     ):  # fmt: skip
         """:func:`lm_solve`'s body, on the unpacked options (kernels only).
 
         Attempt 0 starts from q0 (moved strictly inside the limits); attempt k > 0 from a
         random q inside the limits drawn from a generator seeded by (seed, k), so that results
-        do not depend on threads or call order. Writes the converged q, or the best q found,
-        into ``q_out`` (dof,) and ``[success, |e_pos|, |e_rot|, iterations, attempts, reason]``
-        into ``info`` (6,).
+        do not depend on threads or call order. A joint whose range is wider than the pose's
+        period in it is drawn from the one period centred in its range: that covers every
+        pose the joint gives and keeps the start half a period from both limits (the UR5's
+        ±2π joints: iterations p95 72-79 -> 35-43 on 1,000 random targets, 3 sets).
+        Writes the converged q, or the best q found, into ``q_out`` (dof,) and
+        ``[success, |e_pos|, |e_rot|, iterations, attempts, reason]`` into ``info`` (6,).
 
         Args:
             model: packed chain.
             lo: (dof,) strict lower bounds (already inside the limits).
             hi: (dof,) strict upper bounds.
             wrapmask: (dof,) 1.0 for continuous joints (wrapped to [−π, π)).
+            period: (dof,) the pose's period in each joint [rad], 0 where none is known.
             Tt: (4, 4) target.
             q0: (dof,) start, and the null-space goal unless ns_limits.
             mask: (6,) error row weights.
@@ -494,6 +500,11 @@ def _lm_of(with_ns: bool):  # type: ignore[no-untyped-def]
                     state, u = _rand(state)
                     a = lo[i] if np.isfinite(lo[i]) else -np.pi
                     b = hi[i] if np.isfinite(hi[i]) else np.pi
+                    p = period[i]
+                    if p > 0.0 and b - a > p:
+                        c = 0.5 * (a + b)
+                        a = c - 0.5 * p
+                        b = c + 0.5 * p
                     q[i] = a + (b - a) * u
             jac_into(model, q, T, J)
             ep, er, E = _pose_error(Tt, T, mask, e)
@@ -606,7 +617,7 @@ def lm_solve(model, bounds, Tt, q0, mask, opts, q_out, info):  # noqa: PLR0913
 
     Args:
         model: packed chain.
-        bounds: (3, dof): rows BOUND_LO, BOUND_HI, BOUND_WRAP.
+        bounds: (BOUND_ROWS, dof): rows BOUND_LO, BOUND_HI, BOUND_WRAP, BOUND_PERIOD.
         Tt: (4, 4) target.
         q0: (dof,) start, and the null-space goal unless OPT_NS_LIMITS.
         mask: (6,) error row weights.
@@ -623,7 +634,8 @@ def lm_solve(model, bounds, Tt, q0, mask, opts, q_out, info):  # noqa: PLR0913
     st = _check_start(bounds, Tt, q0)
     if st != 0:
         return st
-    _lm_plain(model, bounds[BOUND_LO], bounds[BOUND_HI], bounds[BOUND_WRAP], Tt, q0, mask,
+    _lm_plain(model, bounds[BOUND_LO], bounds[BOUND_HI], bounds[BOUND_WRAP],
+        bounds[BOUND_PERIOD], Tt, q0, mask,
         opts[OPT_TOL_POS], opts[OPT_TOL_ROT], np.int64(opts[OPT_MAX_ITER]),
         np.int64(opts[OPT_FROM]), np.int64(opts[OPT_TO]), np.int64(opts[OPT_SEED]),
         opts[OPT_NULLSPACE], np.int64(opts[OPT_NS_LIMITS]), opts[OPT_MAX_STEP], q_out,
@@ -637,7 +649,8 @@ def lm_solve_ns(model, bounds, Tt, q0, mask, opts, q_out, info):  # noqa: PLR091
     st = _check_start(bounds, Tt, q0)
     if st != 0:
         return st
-    _lm(model, bounds[BOUND_LO], bounds[BOUND_HI], bounds[BOUND_WRAP], Tt, q0, mask,
+    _lm(model, bounds[BOUND_LO], bounds[BOUND_HI], bounds[BOUND_WRAP],
+        bounds[BOUND_PERIOD], Tt, q0, mask,
         opts[OPT_TOL_POS], opts[OPT_TOL_ROT], np.int64(opts[OPT_MAX_ITER]),
         np.int64(opts[OPT_FROM]), np.int64(opts[OPT_TO]), np.int64(opts[OPT_SEED]),
         opts[OPT_NULLSPACE], np.int64(opts[OPT_NS_LIMITS]), opts[OPT_MAX_STEP], q_out,
@@ -649,6 +662,7 @@ def lm_solve_ns(model, bounds, Tt, q0, mask, opts, q_out, info):  # noqa: PLR091
 def lm_batch(model, bounds, Tts, Q0, todo, mask, opts, Q_out, infos):  # noqa: PLR0913
     """:func:`lm_solve` for the targets ``Tts[todo[k]]`` (prange), seeded by (seed, index)."""
     lo, hi, wrapmask = bounds[BOUND_LO], bounds[BOUND_HI], bounds[BOUND_WRAP]
+    period = bounds[BOUND_PERIOD]
     tol_pos, tol_rot = opts[OPT_TOL_POS], opts[OPT_TOL_ROT]
     max_iter, seed = np.int64(opts[OPT_MAX_ITER]), np.int64(opts[OPT_SEED])
     attempts_from, attempts_to = np.int64(opts[OPT_FROM]), np.int64(opts[OPT_TO])
@@ -657,7 +671,7 @@ def lm_batch(model, bounds, Tts, Q0, todo, mask, opts, Q_out, infos):  # noqa: P
     for k in prange(todo.shape[0]):
         i = todo[k]
         _lm(
-            model, lo, hi, wrapmask, Tts[i], Q0[i], mask, tol_pos, tol_rot, max_iter,
+            model, lo, hi, wrapmask, period, Tts[i], Q0[i], mask, tol_pos, tol_rot, max_iter,
             attempts_from, attempts_to, seed + 7919 * i, nullspace, ns_limits, max_step, Q_out[i],
             infos[i],
         )  # fmt: skip

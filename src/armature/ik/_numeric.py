@@ -33,6 +33,7 @@ from armature.ik._result import (
 )
 from armature.kinematics._fk import BatchDispatch
 from armature.kinematics._kernels import entry, ready
+from armature.kinematics._layout import CODE, HEAD, MULT, N_RECORDS, QINDEX, REC, JointCode
 from armature.model._robot import Robot
 
 __all__ = ["ik"]
@@ -83,8 +84,9 @@ class NumericBounds:
         upper: As ``lower``.
         wrap: 1.0 for joints wrapped to [−π, π) (continuous, unbounded revolute), (dof,).
         mid: The default q0: the middle of each range, 0 for unbounded joints, (dof,).
-        packed: ``lower``, ``upper``, ``wrap`` as the kernels' bounds block (3, dof)
-            (rows ``K.BOUND_*``).
+        packed: ``lower``, ``upper``, ``wrap`` and each joint's period (the pose's, in
+            rad; 0 where none is known) as the kernels' bounds block (``K.BOUND_ROWS``,
+            dof) (rows ``K.BOUND_*``).
     """
 
     lower: NDArray[np.float64]
@@ -104,11 +106,41 @@ def _build_bounds(robot: Robot) -> NumericBounds:
     lo, hi = robot._lower, robot._upper
     fin = np.isfinite(lo) & np.isfinite(hi)
     mid = np.where(fin, 0.5 * (np.where(fin, lo, 0.0) + np.where(fin, hi, 0.0)), 0.0)
-    packed = np.empty((3, robot.dof))
+    packed = np.empty((K.BOUND_ROWS, robot.dof))
     packed[K.BOUND_LO], packed[K.BOUND_HI], packed[K.BOUND_WRAP] = lo_s, hi_s, wrap
+    packed[K.BOUND_PERIOD] = _periods(robot)
     for a in (lo_s, hi_s, wrap, mid, packed):
         a.setflags(write=False)
     return NumericBounds(lo_s, hi_s, wrap, mid, packed)
+
+
+_REVOLUTE_CODES = frozenset(
+    float(c) for c in (JointCode.REVOLUTE, JointCode.REVOLUTE_X, JointCode.REVOLUTE_Y,
+                       JointCode.REVOLUTE_Z)
+)  # fmt: skip
+
+
+def _periods(robot: Robot) -> NDArray[np.float64]:
+    """The pose's period in each joint [rad], shape (dof,).
+
+    2π / |mult| where the joint drives exactly one revolute record of the chain; 0 (none
+    known) for prismatic joints, a joint that drives several records (mimic joints), and a
+    tree without a tip.
+    """
+    period = np.zeros(robot.dof)
+    chain = robot._chain
+    if chain is None:
+        return period
+    count = np.zeros(robot.dof, dtype=np.int64)
+    for k in range(int(chain[N_RECORDS])):
+        rec = HEAD + REC * k
+        i = int(chain[rec + QINDEX])
+        m = float(chain[rec + MULT])
+        count[i] += 1
+        if chain[rec + CODE] in _REVOLUTE_CODES and m != 0.0:
+            period[i] = 2.0 * np.pi / abs(m)
+    period[count != 1] = 0.0
+    return period
 
 
 def _fast(robot: Robot) -> tuple[ClosedFormSolver | None, NDArray[np.float64]]:
