@@ -40,6 +40,12 @@ def _kernels() -> Any:
     return _plan
 
 
+def _checks() -> Any:
+    from armature.collision._kernels import _scene
+
+    return _scene
+
+
 def _bounds(
     scene: Scene, q0: NDArray[np.float64], bounds: Any
 ) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
@@ -60,10 +66,16 @@ def _bounds(
     return np.ascontiguousarray(lo), np.ascontiguousarray(hi)
 
 
+_COMPILED: list[bool] = []  # the kernels' first calls made (they compile for one signature)
+
+
 def _compile(K: Any, S: Any, C: Any, lo: Any, hi: Any, margin: float, resolution: float, tree: Any,
              parent: Any, flags: Any, count: Any, state: Any, counter: Any) -> None:  # fmt: skip
     # the planner's kernels compile (or load) before the clock starts: a first plan must not
     # spend its budget in the compiler. Zero iterations, a two-point path: nothing is done.
+    # Once done, skipped: each empty call still costs its dispatch and a query
+    if _COMPILED:
+        return
     from armature.collision._compile import first_call
 
     rng = np.ones(1, dtype=np.uint64)
@@ -76,7 +88,10 @@ def _compile(K: Any, S: Any, C: Any, lo: Any, hi: Any, margin: float, resolution
                np.zeros(2, np.int64), True)  # fmt: skip
     first_call(K.edge_free, S, C, lo, lo, margin, resolution, np.empty(3, dtype=np.int64),
                np.empty(len(lo)), counter)  # fmt: skip
+    first_call(_checks().check_batch, S, np.ascontiguousarray(lo[None]), margin,
+               np.empty(1, np.int64))  # fmt: skip
     counter[0] = 0
+    _COMPILED.append(True)
 
 
 @_locked
@@ -159,9 +174,14 @@ def plan_path(
     # configurations checked, and the budget of them (set from the time left, see _cap)
     counter = np.array([0, _UNLIMITED], dtype=np.int64)
     lo, hi = _bounds(scene, qs, bounds)
-    tree = np.zeros((2, _CAP, robot.dof))
-    parent = np.full((2, _CAP), -1, dtype=np.int64)
-    flags = np.zeros((2, _CAP), dtype=np.int8)
+    # the kernels write each node's row, parent and flags as they add it: only the roots
+    # are set here (a filled 20000-node tree would cost more than an easy plan)
+    tree = np.empty((2, _CAP, robot.dof))
+    parent = np.empty((2, _CAP), dtype=np.int64)
+    flags = np.empty((2, _CAP), dtype=np.int8)
+    tree[0, 0], tree[1, 0] = qs, qg
+    parent[:, 0] = -1
+    flags[:, 0] = 0
     count = np.ones(2, dtype=np.int64)
     state = np.zeros(5, dtype=np.int64)
     _compile(K, S, C, lo, hi, margin, resolution, tree, parent, flags, count, state, counter)
@@ -170,8 +190,10 @@ def plan_path(
     # search's budget must not lose (the budget's rate comes from the probe)
     t_setup = time.perf_counter()
     empty = np.zeros((0, robot.dof))
-    for q, what in ((qs, "start"), (qg, "goal")):
-        if scene.in_collision(q, margin):
+    status = np.empty(2, dtype=np.int64)
+    _checks().check_batch(S, np.vstack([qs, qg]), margin, status)
+    for q, what, st in ((qs, "start", status[0]), (qg, "goal", status[1])):
+        if st != _checks().FREE:
             near = scene.contacts(q, margin)
             pair = f"{near[0].a} - {near[0].b}" if near else "a non-convex mesh's hull"
             return PathResult(False, empty, f"{what} in collision: {pair}",
@@ -187,7 +209,6 @@ def plan_path(
         step = 0.2 * float(np.linalg.norm(hi - lo))
     if not (float(step) > 0) or not np.isfinite(step):
         raise InputError("step", f"expected a positive length, got {step!r}")
-    tree[0, 0], tree[1, 0] = qs, qg
     # the generator's whole state (xorshift64*, never 0): the kernels undo an iteration
     # the budget cut short, so the same seed gives the same path
     words = np.random.SeedSequence(seed).generate_state(2, dtype=np.uint64)
@@ -256,17 +277,17 @@ def _cap(
 
 
 def _check_rate(scene: Scene, lo: NDArray[np.float64], hi: NDArray[np.float64]) -> float:
-    """Checks per second of this scene, from 32 configurations spread over the bounds."""
-    u = (np.arange(32)[:, None] * np.array([0.618034, 0.414214, 0.732051, 0.236068, 0.645751,
-                                            0.162278, 0.872983])[None, : len(lo)] % 1.0
-         if len(lo) <= 7 else np.linspace(0, 1, 32)[:, None] * np.ones(len(lo)))  # fmt: skip
+    """Checks per second of this scene, from 8 configurations spread over the bounds."""
+    u = (np.arange(8)[:, None] * np.array([0.618034, 0.414214, 0.732051, 0.236068, 0.645751,
+                                           0.162278, 0.872983])[None, : len(lo)] % 1.0
+         if len(lo) <= 7 else np.linspace(0, 1, 8)[:, None] * np.ones(len(lo)))  # fmt: skip
     Q = np.ascontiguousarray(lo + u * (hi - lo))
-    scene.in_collision(Q[:2])  # the batch kernel loaded (or compiled) outside the timing
+    status = np.empty(len(Q), dtype=np.int64)
     t = time.perf_counter()
-    scene.in_collision(Q)
+    _checks().check_batch(scene._packed().kernel_args(), Q, 0.0, status)
     # configurations near obstacles, which a planner checks most, cost more than these:
     # a quarter of the rate, until the plan's own checks measure it
-    return 0.25 * 32.0 / max(time.perf_counter() - t, 1e-6)
+    return 0.25 * len(Q) / max(time.perf_counter() - t, 1e-6)
 
 
 def _done(path: NDArray[np.float64], iterations: int, counter: NDArray[np.int64], t0: float):
