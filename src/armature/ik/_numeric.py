@@ -542,14 +542,14 @@ def _lm_fast(
         lm_solve = _lm_ns_entry or _load_lm_ns()
     else:
         lm_solve = _lm_entry or _load_lm()
-    dof = robot._qshape[0]
-    buf = _empty(dof + K.INFO_WIDTH)
-    if lm_solve(robot._chain, bounds.packed, T, q, _ONES, opts, buf[:dof], buf[dof:]) != 0:
+    q_out = _empty(robot._qshape)
+    out = _empty(K.INFO_WIDTH)  # two arrays: cheaper than one and its slices (~0.4 µs)
+    if lm_solve(robot._chain, bounds.packed, T, q, _ONES, opts, q_out, out) != 0:
         return None  # a bad target or q0: the general path raises its error
-    buf.setflags(write=False)
-    info = buf[dof:].tolist()
+    q_out.setflags(write=False)
+    info = out.tolist()
     code = _INT(info[K.INFO_REASON])
-    return _result(buf[:dof], _STATUS[code], info[K.INFO_POS], info[K.INFO_ROT],
+    return _result(q_out, _STATUS[code], info[K.INFO_POS], info[K.INFO_ROT],
                    _INT(info[K.INFO_ITERS]), "numeric", _REASONS[code], None,
                    _INT(info[K.INFO_ATTEMPTS]))  # fmt: skip
 
