@@ -337,7 +337,7 @@ _STALL_F = 0.8
 @njit(**_opts)
 def _self_motion(  # noqa: PLR0913, PLR0912
     model, lo, hi, wrapmask, Tt, q0, mask, tol_pos, tol_rot, gain, ns_limits, max_step, q,
-    T, J, e, A, g, dq, free, qn, z, y, JJ, Jm,
+    T, J, e, A, g, dq, free, qn, Jm,
 ):  # fmt: skip
     """Move a converged q (J, T at q) along the self-motion toward the null-space goal.
 
@@ -348,6 +348,9 @@ def _self_motion(  # noqa: PLR0913, PLR0912
     gain. So redundancy resolution never costs a solution. Returns (iterations, ep, er).
     """
     n = q.shape[0]
+    z = np.empty(n)  # scratch of the projection (a solve makes one self-motion)
+    y = np.empty(6)
+    JJ = np.empty((6, 6))
     f = _ns_cost(lo, hi, q0, ns_limits, q, n)
     it = 0
     fk_into(model, q, T)
@@ -479,9 +482,6 @@ def _lm_of(with_ns: bool):  # type: ignore[no-untyped-def]
         best_E = np.inf
         best_ep = np.inf
         best_er = np.inf
-        JJ = np.empty((6, 6))
-        y = np.empty(6)
-        z = np.empty(n)
         free = np.empty(n)
         total = 0
         rows = 0
@@ -524,7 +524,7 @@ def _lm_of(with_ns: bool):  # type: ignore[no-untyped-def]
                     if with_ns and use_ns:  # with_ns False: not compiled at all
                         k, ep, er = _self_motion(
                             model, lo, hi, wrapmask, Tt, q0, mask, tol_pos, tol_rot, nullspace,
-                            ns_limits, max_step, q, T, J, en, A, g, dq, free, qn, z, y, JJ, Jm,
+                            ns_limits, max_step, q, T, J, en, A, g, dq, free, qn, Jm,
                         )  # fmt: skip
                         total += k
                     for i in range(n):
