@@ -252,6 +252,44 @@ def test_cartesian_block_is_its_lists(monkeypatch):
     assert calls[0] > 50
 
 
+def test_the_commands_lists_are_its_arrays_every_cycle(monkeypatch):
+    """The arm keeps a tracker's lists as the command's: always the arrays' doubles."""
+    from armature.control._arm import Arm
+
+    command = Arm.command
+    calls = [0]
+
+    def checked(self, t):  # type: ignore[no-untyped-def]
+        command(self, t)
+        assert self._cur == self._lists()
+        assert all(type(x) is float for lst in self._cur for x in lst)
+        calls[0] += 1
+
+    monkeypatch.setattr(Arm, "command", checked)
+    loop = in_process_loop(am.models.puma560())
+    arm = loop.arms[0]
+    T0 = arm.world_pose(arm.q)
+    t6 = _t6("p0.T6", 0)
+    arm.push(Segment("movej", q=PARK + 0.2), False)  # a joint line
+    G = Transform.const("G", transl(0.0, 0.04, 0.0) @ T0)
+    arm.push(Segment("move", mode="cartesian", position=Position("g", lhs=[t6], rhs=[G])), False)
+
+    def belt(t: float) -> np.ndarray:
+        T = T0.copy()
+        T[0, 3] -= 0.05 * t
+        return T
+
+    part = Transform.func("part", belt)  # a moving goal, Cartesian then joint
+    arm.push(Segment("move", mode="cartesian", position=Position("p", lhs=[t6], rhs=[part])),
+             False)  # fmt: skip
+    arm.push(Segment("stop", duration=0.3), False)
+    arm.push(Segment("move", mode="joint", position=Position("j", lhs=[t6], rhs=[part])), False)
+    arm.push(Segment("stop", duration=0.3), False)
+    arm.push(Segment("movej", q=PARK), False)
+    run_until_done(loop)
+    assert arm.error is None and calls[0] > 500
+
+
 def _follow_reference(g1, prev, vlim, vmax, x, xd, dt):  # type: ignore[no-untyped-def]
     """``_Follower.follow``'s inputs as the list code computed them."""
     vg1 = [min(max((g - p) / dt, -lim), lim) for g, p, lim in zip(g1, prev, vlim, strict=True)]

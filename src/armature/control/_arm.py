@@ -756,7 +756,9 @@ class Arm:
         if source is not None:
             source.accept(out)
         self._cmd[:] = self._cand
-        self._cur = self._lists()
+        # the command as lists: a tracker's block came with its own (fresh ``tolist``s of
+        # the block, the same doubles as the arrays now hold), else read from the arrays
+        self._cur = (out.q, out.qd, out.qdd) if out.block is not None else self._lists()
         self._at_rest = not (any(out.qd) or any(out.qdd))
         if source is self.brake and self.brake is not None and out.finished:
             self._rest(self.brake.reason)

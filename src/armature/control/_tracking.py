@@ -66,7 +66,9 @@ class TrackOut:
     qdd: list[float]
     finished: bool
     # the same q, qd, qdd as one float64 array (3·dof,) where the tracker computed them
-    # in one (the gate copies it whole); it is the tracker's buffer, rewritten next cycle
+    # in one (the gate copies it whole); it is the tracker's buffer, rewritten next cycle.
+    # With a block the lists must be fresh ones of its doubles: the arm keeps them as the
+    # accepted command's lists
     block: FloatArray | None = None
 
 
@@ -126,7 +128,7 @@ class _Follower:
     prev_goal: list[float]
     zeros: list[float]
     period: float
-    _follow_bufs: tuple[FloatArray, ...] | None = None  # follow()'s, made on its first call
+    _follow_bufs: tuple[Any, ...] | None = None  # follow()'s, made on its first call
 
     def follow(
         self, g1: list[float], x: list[float], xd: list[float], xdd: list[float]
@@ -156,18 +158,20 @@ class _Follower:
                 blk[:n],
                 blk[n : 2 * n],
                 blk[2 * n :],
+                _packer(6 * n),
+                _packer(3 * n),
             )
             # the error's target, and time (not phase) synchronisation (the error is not a
             # straight-line motion): set once, nothing else changes them
             self.inp.target_position = self.zeros
             self.inp.target_velocity = self.zeros
             self.inp.synchronization = ruckig.Synchronization.Time
-        vin, o, o_pos, o_vel, o_vmax, e, blk, bx, bxd, bxdd = bufs
+        vin, o, o_pos, o_vel, o_vmax, e, blk, bx, bxd, bxdd, pack6, pack3 = bufs
         pre, _, post = _FOLLOW or _follow()
         # vg1 = min(max((g1 − prev)/dt, −vlim), vlim); x − prev; xd − vg1;
         # max(vmax − |vg1|, 0.05·vmax): compiled, the same operations
         # vin[:] = g1 + prev + vlim + vmax + x + xd, the same doubles packed in place
-        _packer(6 * n)(vin, 0, *g1, *self.prev_goal, *self.vlim, *self.vmax, *x, *xd)
+        pack6(vin, 0, *g1, *self.prev_goal, *self.vlim, *self.vmax, *x, *xd)
         pre(vin, self.period, o)
         inp = self.inp
         inp.current_position = o_pos.tolist()
@@ -177,7 +181,7 @@ class _Follower:
         _update(self.otg, inp, self.out, "to the moving goal")
         out = self.out
         # blk = [g1 + e, vg1 + ė, ë] and the reach test, compiled on Ruckig's own doubles
-        _packer(3 * n)(e, 0, *out.new_position, *out.new_velocity, *out.new_acceleration)
+        pack3(e, 0, *out.new_position, *out.new_velocity, *out.new_acceleration)
         near = post(vin, o, e, _REACH_POS, _REACH_VEL, blk)
         return bx, bxd, bxdd, blk, near == 1
 
