@@ -538,7 +538,7 @@ class CartTracker(_Follower):
             gb = self._g
             if (
                 G.__class__ is np.ndarray
-                and G.dtype == np.float64
+                and G.dtype is _F64  # NumPy's own float64 (not byte-swapped): one object
                 and G.flags.c_contiguous
                 and (_FOLLOW or _follow())[1](self.R0, G, gb)
             ):
@@ -709,6 +709,7 @@ def _packer(n: int) -> Any:
 
 
 _PACK18 = _packer(18)
+_F64 = np.dtype(np.float64)
 _FOLLOW: tuple[Any, Any, Any] | None = None
 
 
