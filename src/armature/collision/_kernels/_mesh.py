@@ -159,22 +159,27 @@ def _a_point(x, sh_i, W_sh, verts, tri_i, sh_m, grp):
 
 
 @njit(**_INLINE)
-def mesh_work():
-    """Work arrays of :func:`mesh_within_bare`: triangle corners, the trees' stack, a probe."""
+def _probe():
+    # a point shape for GJK (rows of Ik, F, T), posed where it is to be tested
     probe_i = np.zeros((1, 3), dtype=np.int64)
     probe_i[0, 0] = POINT
     probe_T = np.zeros((1, 3, 4))
     probe_T[0, 0, 0] = 1.0
     probe_T[0, 1, 1] = 1.0
     probe_T[0, 2, 2] = 1.0
-    return (np.empty((3, 3)), np.empty((3, 3)), np.empty((_STACK, 2), dtype=np.int64), probe_i,
-            np.zeros((1, 4)), probe_T)  # fmt: skip
+    return probe_i, np.zeros((1, 4)), probe_T
+
+
+@njit(**_INLINE)
+def mesh_work():
+    """Work arrays of :func:`mesh_within_bare`: triangle corners, the trees' stack, a probe."""
+    return np.empty((3, 3)), np.empty((3, 3)), np.empty((_STACK, 2), dtype=np.int64), _probe()
 
 
 @njit(**_BARE)
-def _in_convex(x, sh_i, sh_f, W_sh, verts, px, py, pz, W, lam, wit, mw):
-    # whether a world point is inside convex shape x (GJK of a point probe, mw's)
-    _, _, _, probe_i, probe_f, probe_T = mw
+def _in_convex(x, sh_i, sh_f, W_sh, verts, px, py, pz, W, lam, wit, pw):
+    # whether a world point is inside convex shape x (GJK of the point probe pw)
+    probe_i, probe_f, probe_T = pw
     probe_T[0, 0, 3] = px
     probe_T[0, 1, 3] = py
     probe_T[0, 2, 3] = pz
@@ -200,7 +205,6 @@ def mesh_distance(m, x, sh_i, sh_f, W_sh, c_sh, sh_b, verts, tri_i, tri_f, tri_b
     limit = margin if not want_distance else bound
     best = np.inf
     bw = np.empty(6)
-    mw = mesh_work()
     xm = sh_m[x, 1] > 0
     xc = covered and sh_c[x, 1] > 0  # x's cover culls m's groups and triangles
     # x's bounding sphere in m's frame
@@ -241,13 +245,13 @@ def mesh_distance(m, x, sh_i, sh_f, W_sh, c_sh, sh_b, verts, tri_i, tri_f, tri_b
     for k in range(6):
         wit[k] = bw[k]
     if best > 0.0 and _holds(m, x, sh_i, sh_f, W_sh, verts, tri_i, tri_b, grp, grp_b, sh_m, W,
-                             lam, wit, mw):  # fmt: skip
+                             lam, wit, _probe()):  # fmt: skip
         return 0.0
     return best
 
 
 @njit(**_BARE)
-def _holds(m, x, sh_i, sh_f, W_sh, verts, tri_i, tri_b, grp, grp_b, sh_m, W, lam, wit, mw):
+def _holds(m, x, sh_i, sh_f, W_sh, verts, tri_i, tri_b, grp, grp_b, sh_m, W, lam, wit, pw):
     # surfaces apart: whether one still holds the other (a point of each inside the other);
     # the point goes into both witnesses
     xm = sh_m[x, 1] > 0
@@ -258,7 +262,7 @@ def _holds(m, x, sh_i, sh_f, W_sh, verts, tri_i, tri_b, grp, grp_b, sh_m, W, lam
         if xm:
             inner = inside_mesh(x, W_sh, verts, tri_i, tri_b, grp, grp_b, sh_m, px, py, pz)
         else:
-            inner = _in_convex(x, sh_i, sh_f, W_sh, verts, px, py, pz, W, lam, wit, mw)
+            inner = _in_convex(x, sh_i, sh_f, W_sh, verts, px, py, pz, W, lam, wit, pw)
     if inner:
         wit[0] = px
         wit[1] = py
@@ -314,7 +318,7 @@ def mesh_within_bare(m, x, margin, sh_i, sh_f, W_sh, c_sh, sh_b, verts, tri_i, t
     has one, must be posed (``cv_w``; ``_scene``'s culls pose it). ``mw``: the work of
     :func:`mesh_work`.
     """
-    A3, B3, stack, _, _, _ = mw
+    A3, B3, stack, pw = mw
     xm = sh_n[x, 1] > 0
     xc = sh_c[x, 1] > 0
     stack[0, 0] = sh_n[m, 0]
@@ -382,7 +386,7 @@ def mesh_within_bare(m, x, margin, sh_i, sh_f, W_sh, c_sh, sh_b, verts, tri_i, t
             stack[n + 1, 0] = a
             stack[n + 1, 1] = nd_i[b, 2]
         n += 2
-    if _holds(m, x, sh_i, sh_f, W_sh, verts, tri_i, tri_b, grp, grp_b, sh_m, W, lam, wit, mw):
+    if _holds(m, x, sh_i, sh_f, W_sh, verts, tri_i, tri_b, grp, grp_b, sh_m, W, lam, wit, pw):
         return 1
     return 0
 
