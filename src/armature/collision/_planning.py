@@ -22,7 +22,7 @@ _CHUNK = 256  # RRT iterations between looks at the clock, at most
 _SLICE = 0.005  # [s] about this long between looks at the clock
 _CONNECT = 2000  # configurations one connect step may check (bounds an iteration's cost)
 _UNLIMITED = 2**62
-_GREEDY_FLOOR = 64  # checks the straight line and the final greedy pass may always spend
+_GREEDY_FLOOR = 64  # checks the straight line may always spend
 # [m] clearance plan_motion keeps at the path's checked samples beyond the caller's margin,
 # so that the timed motion, sampled anywhere between them, keeps the margin
 SLACK = 0.005
@@ -66,17 +66,17 @@ def _bounds(
     return np.ascontiguousarray(lo), np.ascontiguousarray(hi)
 
 
-_COMPILED: list[bool] = []  # the kernels' first calls made (they compile for one signature)
-
-
 def _compile(K: Any, S: Any, C: Any, lo: Any, hi: Any, margin: float, resolution: float, tree: Any,
              parent: Any, flags: Any, count: Any, state: Any, counter: Any) -> None:  # fmt: skip
     # the planner's kernels compile (or load) before the clock starts: a first plan must not
     # spend its budget in the compiler. Zero iterations, a two-point path: nothing is done.
     # Once done, skipped: each empty call still costs its dispatch and a query
-    if _COMPILED:
+    from armature.collision import _compile as compile_
+
+    first_call = compile_.first_call
+    kernels = (K.rrt_connect, K.certify, K.shortcut, K.edge_free, _checks().check_batch)
+    if all(id(k) in compile_._DONE for k in kernels):
         return
-    from armature.collision._compile import first_call
 
     rng = np.ones(1, dtype=np.uint64)
     first_call(K.rrt_connect, S, lo, hi, 1.0, margin, resolution, 0, rng, tree, parent, flags,
@@ -85,13 +85,12 @@ def _compile(K: Any, S: Any, C: Any, lo: Any, hi: Any, margin: float, resolution
     first_call(K.certify, S, C, tree, parent, flags, count, state, np.zeros((2, len(lo))), margin,
                resolution, counter)  # fmt: skip
     first_call(K.shortcut, S, C, np.zeros((2, len(lo))), 2, 0, rng, margin, resolution, counter,
-               np.zeros(2, np.int64), True)  # fmt: skip
+               np.zeros(3, np.int64))  # fmt: skip
     first_call(K.edge_free, S, C, lo, lo, margin, resolution, np.empty(3, dtype=np.int64),
                np.empty(len(lo)), counter)  # fmt: skip
     first_call(_checks().check_batch, S, np.ascontiguousarray(lo[None]), margin,
                np.empty(1, np.int64))  # fmt: skip
     counter[0] = 0
-    _COMPILED.append(True)
 
 
 @_locked
@@ -243,21 +242,19 @@ def plan_path(
         reason = "timeout" if count.max() < _CAP else "iterations"
         return PathResult(False, empty, reason, time.perf_counter() - t0, iterations,
                           int(counter[0]))  # fmt: skip
-    # shortcutting within what is left of the budget, in chunks; then the greedy pass
-    left, misses = int(shortcut), np.zeros(2, np.int64)
+    # shortcutting within what is left of the budget, in chunks (certify has made the
+    # greedy pass: each waypoint joined to the farthest it reaches)
+    left, misses = int(shortcut), np.zeros(3, np.int64)
     rng[0] = np.uint64(int(words[1]) | 1)
     while left > 0 and time.perf_counter() - t0 < timeout:
         take = min(left, 16)
         _cap(counter, t0, timeout, rate0)
         n0, m0 = n, int(misses[0])
-        n = K.shortcut(S, C, path, n, take, rng, margin, resolution, counter, misses, False)
+        n = K.shortcut(S, C, path, n, take, rng, margin, resolution, counter, misses)
         # attempts made: those that changed the path or missed (an undone one is redone)
         left -= (n != n0) + max(int(misses[0]) - m0, 0) if misses[1] else take
         if misses[0] >= K._PATIENCE:
             break
-    # the greedy pass: whatever is left (an edge it cannot finish checking stays as it is)
-    _cap(counter, t0, timeout, rate0, floor=_GREEDY_FLOOR)
-    n = K.shortcut(S, C, path, n, 0, rng, margin, resolution, counter, misses, True)
     counter[1] = _UNLIMITED
     return _done(np.ascontiguousarray(path[:n]), iterations, counter, t0)
 
