@@ -17,7 +17,11 @@ measures
   the free configurations.
 
 Timing: each repeat runs every method once on the same configurations, order rotated; the
-table gives the best repeat (the least disturbed) and ratios to armature's batch.
+table gives the best repeat (the least disturbed) and ratios to armature's batch. Times are
+the calling thread's CPU time (``time.thread_time``; every method runs on that one thread):
+on a shared machine, time the thread spends preempted by other work is not counted, which
+wall-clock best-of-N under load counted unevenly (a peer's 0.1-0.5 s repeat is preempted
+more often than our 5 ms one).
 
     python benchmarks/bench_collision.py                 # a minute or two
     python benchmarks/bench_collision.py --quick         # smoke
@@ -158,9 +162,9 @@ def run(name: str, urdf: Path, srdf: Path, base: str, n: int, repeats: int) -> d
     names = list(methods)
     for r in range(repeats):
         for k in names[r % len(names) :] + names[: r % len(names)]:
-            t = time.perf_counter()
+            t = time.thread_time()
             methods[k]()
-            best[k] = min(best[k], time.perf_counter() - t)
+            best[k] = min(best[k], time.thread_time() - t)
     # agreement with coal, pair by pair
     missed = extra = 0
     for q in Q:
@@ -195,8 +199,8 @@ def markdown(rows: list[dict[str, Any]], env: dict[str, Any]) -> str:
     out += [
         "Same URDF collision meshes, the same 5 primitives, the same checked pairs, the same",
         "random configurations within limits. Throughput: configurations per second, self +",
-        "scene, best of the repeats; ratio = armature batch / peer. `same`: the same boolean",
-        "answer as armature's batch on every configuration.",
+        "scene, best of the repeats (the thread's CPU time, one core); ratio = armature batch /",
+        "peer. `same`: the same boolean answer as armature's batch on every configuration.",
         "",
         "| robot | pairs | configs (colliding) | method | configs/s | armature batch / this "
         "| same |",
@@ -248,7 +252,7 @@ def main() -> None:
     ap.add_argument("--quick", action="store_true")
     ap.add_argument("--out", type=Path)
     a = ap.parse_args()
-    n, repeats = (100, 2) if a.quick else (1000, 5)
+    n, repeats = (100, 2) if a.quick else (1000, 10)
     warnings.simplefilter("ignore")
     rows = [
         run("panda", PANDA, PANDA_SRDF, "panda_link0", n, repeats),
