@@ -131,6 +131,8 @@ def test_every_path_is_free_by_the_exact_check_and_joins_the_ends(wall, u, v, co
     robot = wall.robot
     lo, hi = robot.lower, robot.upper
     qa, qb = lo + u * (hi - lo), lo + v * (hi - lo)
+    # either side of the wall, so that the straight line mostly runs into it
+    qa[0], qb[0] = -0.6 - 0.9 * u[0], 0.6 + 0.9 * v[0]
     assume(not wall.in_collision(np.vstack([qa, qb])).any())
     res = plan_path(wall, qa, qb, timeout=1.0, seed=0, resolution=0.01, continuous=continuous)
     if not res.success:
