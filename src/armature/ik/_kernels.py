@@ -254,7 +254,9 @@ BOUND_PERIOD = 3  # the pose's period in the joint (2π / |mult| for a revolute 
 BOUND_ROWS = 4
 
 _LBB = types.Array(float64, 2, "C", readonly=True)
-_LM_SIG = int64(_LB, _LBB, _LT, _LQ, _LB, _LB, float64[::1], float64[::1])
+# (status, |e_pos|, |e_rot|, iterations, attempts, reason): see lm_solve
+LM_RETURN = types.Tuple((int64, float64, float64, int64, int64, int64))
+_LM_SIG = LM_RETURN(_LB, _LBB, _LT, _LQ, _LB, _LB, float64[::1], float64[::1])
 _LM_BATCH_SIG = void(_LB, _LBB, _LTT, _LQQ, _LI, _LB, _LB, float64[:, ::1], float64[:, ::1])
 
 
@@ -607,6 +609,13 @@ def _check_start(bounds, Tt, q0):
     return 0
 
 
+@njit(inline="always")
+def _info_tuple(info):
+    """lm_solve's return tuple from a filled info row."""
+    return (0, info[INFO_POS], info[INFO_ROT], np.int64(info[INFO_ITERS]),
+            np.int64(info[INFO_ATTEMPTS]), np.int64(info[INFO_REASON]))  # fmt: skip
+
+
 @lazy(_LM_SIG, nogil=True)
 def lm_solve(model, bounds, Tt, q0, mask, opts, q_out, info):  # noqa: PLR0913
     """Damped least squares with adaptive damping, limits and random restarts.
@@ -624,23 +633,29 @@ def lm_solve(model, bounds, Tt, q0, mask, opts, q_out, info):  # noqa: PLR0913
         opts: (OPT_WIDTH,) the option record (OPT_*).
         q_out: (dof,) output: the converged q, or the best q found.
         info: (INFO_WIDTH,) output: [success, |e_pos|, |e_rot|, iterations, attempts,
-            reason].
+            reason]; or an empty array, for a caller that reads the returned tuple only
+            (the kernel then keeps the row itself).
 
     Returns:
-        0; or, solving nothing, the CF_* code (:mod:`armature.ik._layout`) of a target
-        that is not a pose by :func:`pose_status`, or of a q0 that is not (dof,) or not
-        finite (the caller raises its error).
+        ``(status, |e_pos|, |e_rot|, iterations, attempts, reason)`` (success is reason
+        REASON_OK): status 0; or, solving nothing, the CF_* code
+        (:mod:`armature.ik._layout`) of a target that is not a pose by
+        :func:`pose_status`, or of a q0 that is not (dof,) or not finite (the caller
+        raises its error). A tuple, so that a single call needs no info array and no
+        Python conversion of it (measured right after another library's call: ~3 µs).
     """
     st = _check_start(bounds, Tt, q0)
     if st != 0:
-        return st
+        return st, 0.0, 0.0, 0, 0, 0
+    if info.shape[0] < INFO_WIDTH:
+        info = np.empty(INFO_WIDTH)
     _lm_plain(model, bounds[BOUND_LO], bounds[BOUND_HI], bounds[BOUND_WRAP],
         bounds[BOUND_PERIOD], Tt, q0, mask,
         opts[OPT_TOL_POS], opts[OPT_TOL_ROT], np.int64(opts[OPT_MAX_ITER]),
         np.int64(opts[OPT_FROM]), np.int64(opts[OPT_TO]), np.int64(opts[OPT_SEED]),
         opts[OPT_NULLSPACE], np.int64(opts[OPT_NS_LIMITS]), opts[OPT_MAX_STEP], q_out,
         info)  # fmt: skip
-    return 0
+    return _info_tuple(info)
 
 
 @lazy(_LM_SIG, nogil=True)
@@ -648,14 +663,16 @@ def lm_solve_ns(model, bounds, Tt, q0, mask, opts, q_out, info):  # noqa: PLR091
     """As :func:`lm_solve`, with the self-motion toward the null-space goal compiled in."""
     st = _check_start(bounds, Tt, q0)
     if st != 0:
-        return st
+        return st, 0.0, 0.0, 0, 0, 0
+    if info.shape[0] < INFO_WIDTH:
+        info = np.empty(INFO_WIDTH)
     _lm(model, bounds[BOUND_LO], bounds[BOUND_HI], bounds[BOUND_WRAP],
         bounds[BOUND_PERIOD], Tt, q0, mask,
         opts[OPT_TOL_POS], opts[OPT_TOL_ROT], np.int64(opts[OPT_MAX_ITER]),
         np.int64(opts[OPT_FROM]), np.int64(opts[OPT_TO]), np.int64(opts[OPT_SEED]),
         opts[OPT_NULLSPACE], np.int64(opts[OPT_NS_LIMITS]), opts[OPT_MAX_STEP], q_out,
         info)  # fmt: skip
-    return 0
+    return _info_tuple(info)
 
 
 @lazy(_LM_BATCH_SIG, parallel=True, nogil=True)

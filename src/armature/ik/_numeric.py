@@ -467,6 +467,8 @@ def _numeric_batch(Q: NDArray[np.float64], infos: NDArray[np.float64]) -> IKBatc
     )
 
 
+# no info row: lm_solve keeps its own and returns the fields (never written)
+_NO_INFO = np.empty(0)
 # the option records of default calls, by (tol_pos, tol_rot) (a few pairs in practice)
 _OPTS: dict[tuple[float, float], NDArray[np.float64]] = {}
 _INT = int
@@ -543,15 +545,13 @@ def _lm_fast(
     else:
         lm_solve = _lm_entry or _load_lm()
     q_out = _empty(robot._qshape)
-    out = _empty(K.INFO_WIDTH)  # two arrays: cheaper than one and its slices (~0.4 µs)
-    if lm_solve(robot._chain, bounds.packed, T, q, _ONES, opts, q_out, out) != 0:
+    st, ep, er, iters, attempts, code = lm_solve(robot._chain, bounds.packed, T, q, _ONES,
+                                                 opts, q_out, _NO_INFO)  # fmt: skip
+    if st != 0:
         return None  # a bad target or q0: the general path raises its error
     q_out.setflags(write=False)
-    info = out.tolist()
-    code = _INT(info[K.INFO_REASON])
-    return _result(q_out, _STATUS[code], info[K.INFO_POS], info[K.INFO_ROT],
-                   _INT(info[K.INFO_ITERS]), "numeric", _REASONS[code], None,
-                   _INT(info[K.INFO_ATTEMPTS]))  # fmt: skip
+    return _result(q_out, _STATUS[code], ep, er, iters, "numeric", _REASONS[code], None,
+                   attempts)  # fmt: skip
 
 
 def _lm_few(
@@ -594,7 +594,7 @@ def _lm_few(
     packed = bounds.packed
     for i in range(n):
         o[K.OPT_SEED] = seed + 7919 * i
-        if lm_solve(model, packed, Ts[i], q[i] if rows else q, _ONES, o, Q[i], infos[i]) != 0:
+        if lm_solve(model, packed, Ts[i], q[i] if rows else q, _ONES, o, Q[i], infos[i])[0]:
             return None  # a bad target or q0: the general path raises its error
     return _numeric_batch(Q, infos)
 
@@ -681,7 +681,7 @@ def _lm_one(  # noqa: PLR0913
     else:
         lm_solve = _lm_entry or _load_lm()
     if time_budget is None:
-        _solved(lm_solve(model, bounds.packed, Tt, Q0, m, opts, q_out, info), robot, Tt)
+        _solved(lm_solve(model, bounds.packed, Tt, Q0, m, opts, q_out, info)[0], robot, Tt)
     else:
         o = opts.copy()
         t_end = time.perf_counter() + time_budget
@@ -689,7 +689,7 @@ def _lm_one(  # noqa: PLR0913
         chunk = 4
         while True:
             o[K.OPT_FROM], o[K.OPT_TO] = start, start + chunk
-            _solved(lm_solve(model, bounds.packed, Tt, Q0, m, o, q_out, info), robot, Tt)
+            _solved(lm_solve(model, bounds.packed, Tt, Q0, m, o, q_out, info)[0], robot, Tt)
             iters += int(info[K.INFO_ITERS])
             start += chunk
             if info[K.INFO_SUCCESS] or time.perf_counter() >= t_end:
@@ -738,7 +738,8 @@ def _lm_many(  # noqa: PLR0913
         packed = bounds.packed
         for i in todo:
             o[K.OPT_SEED] = seed + 7919 * int(i)
-            _solved(lm_solve(model, packed, Ts[i], Q0c[i], m, o, Q[i], infos[i]), robot, Ts[i])
+            st = lm_solve(model, packed, Ts[i], Q0c[i], m, o, Q[i], infos[i])[0]
+            _solved(st, robot, Ts[i])
         return Q, infos
     lm_batch = ready(K.lm_batch)
     if time_budget is None:
