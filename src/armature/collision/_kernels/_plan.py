@@ -296,8 +296,15 @@ def certify(S, C, tree, parent, flags, count, state, path, margin, resolution, c
             t = ct[i]
             c = cn[i]
             if not flags[t, c] & CERTIFIED:
-                if not edge_free(S, C, raw[i], raw[k], margin, resolution, hit, q_tmp,
-                                 counter):  # fmt: skip
+                # a tree edge: its coarse samples were checked as it grew (the same points),
+                # so advancement alone (which certifies every point, on its own) follows
+                if C[3].shape[0] > 0:
+                    free = advance(S, C, raw[i], raw[k], margin, resolution, False, hit, q_tmp,
+                                   counter) == FREE_EDGE  # fmt: skip
+                else:
+                    free = edge_free(S, C, raw[i], raw[k], margin, resolution, hit, q_tmp,
+                                     counter)  # fmt: skip
+                if not free:
                     if counter[0] > counter[1]:
                         return -1
                     _drop(parent, flags, count, t, c)
