@@ -113,12 +113,15 @@ def plan_path(
     Thread-safe per scene: plans and queries of one scene run one at a time.
 
     The straight line is tried first; else two trees grow from the ends until they meet
-    (within the joint limits), and the path is shortcut. Edges are certified free for
-    every point of them, not only at samples (conservative advancement: a distance query
-    bounds how far the links can move before they could touch, and the check jumps that
-    far), with the scene's own geometry (non-convex meshes by their triangles, or as hulls
-    for ``Scene(meshes="hull")``), or checked at joint steps of at most ``resolution``
-    (see ``continuous``). The answer is a
+    (within the joint limits), and the path is shortcut. The trees grow lazily: their
+    edges are only sampled every 16 ``resolution`` steps, and the path they make is then
+    certified, each waypoint joined to the farthest it reaches (a blocked edge is dropped
+    with its subtree and the search goes on): every edge of the path returned is checked
+    as follows. Edges are certified free for every point of them, not only at samples
+    (conservative advancement: a distance query bounds how far the links can move before
+    they could touch, and the check jumps that far), with the scene's own geometry
+    (non-convex meshes by their triangles, or as hulls for ``Scene(meshes="hull")``), or
+    checked at joint steps of at most ``resolution`` (see ``continuous``). The answer is a
     :class:`PathResult` whether or not a path was found, as IK answers.
 
     Args:
