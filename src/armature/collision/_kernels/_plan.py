@@ -8,6 +8,10 @@ free by conservative advancement (:mod:`._advance`: every point of it, not only 
 in a few distance queries where it runs clear of obstacles) given the pairs' rates ``C``;
 with ``C`` empty (some rate unbounded) it is checked at joint steps of at most
 ``resolution``, in bisection order, so a blocked edge is usually found in a few checks.
+
+The trees grow lazily: a new edge is only sampled every ``_COARSE`` resolution steps, and
+when the trees meet :func:`certify` checks the path they make (greedily shortened, so most
+tree edges are never certified), dropping a blocked edge's subtree.
 """
 
 import math
