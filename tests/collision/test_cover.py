@@ -255,21 +255,46 @@ def test_every_cull_agrees_with_the_exact_distance(which: str, margin: float, re
     assert len(bad) == 0, f"{which}: check and distance differ at {Q[bad[:3]]}"
 
 
-def test_a_short_deferred_list_grows_to_the_same_answer(ur5: Any) -> None:
-    # the convex stage defers the pairs whose triangles decide; when its list is too short
-    # it starts again with a longer one: the same rows and the same answer as a long list
-    r = ur5.robot
-    S = ur5._packed().kernel_args()
-    W, lam, wit = np.empty((12, 9)), np.empty(10), np.empty(6)
-    hit = np.empty(3, dtype=np.int64)
-    Q = np.random.default_rng(5).uniform(r.lower, r.upper, (600, r.dof))
-    grown = 0
-    for q in Q:
-        K.pose_robot(S, q)
-        n, rows = K._convex_all(S, 0.0, hit, W, lam, wit, np.empty((64, 3), dtype=np.int64))
-        n1, rows1 = K._convex_all(S, 0.0, hit, W, lam, wit, np.empty((1, 3), dtype=np.int64))
-        assert (n > len(rows)) == (n1 > len(rows1)), q  # a contact either way
-        if n <= len(rows):
-            assert n1 == n and np.array_equal(rows1[:n1], rows[:n]), q
-            grown += n > 1
-    assert grown > 0  # the list did grow somewhere
+def test_many_deferred_pairs_answer_as_the_distance(ur5: Any) -> None:
+    # 200-odd points 13-20 mm off the UR5 upper arm's surface, outside it, within its hull
+    # and near its cover: each point's pair goes to the triangles, more than the 64 rows the
+    # check starts with, so it grows its list and starts again; the answers at margins on
+    # either side of the true distance are the exact distance's
+    from armature.collision._cover import _surface_distance
+
+    scene = ur5  # its meshes' arrays are built: a new scene would build them again (~3 s)
+    r = scene.robot
+    Q = np.random.default_rng(2).uniform(r.lower, r.upper, (200, r.dof))
+    # every other pair farther than the margins tried below (one self pair stays 19.8 mm apart)
+    q0 = next(q for q in Q if scene.distance(q) > 0.014)
+    s = scene.shapes("upper_arm_link")[0]
+    assert s.mesh is not None
+    v, f = s.mesh
+    tri = v[f]
+    rng = np.random.default_rng(3)
+    normal = np.cross(tri[:, 1] - tri[:, 0], tri[:, 2] - tri[:, 0])
+    area = np.linalg.norm(normal, axis=1)
+    k = rng.choice(len(tri), size=300, p=area / area.sum())
+    p = np.einsum("kj,kjd->kd", rng.dirichlet(np.ones(3), size=300), tri[k])
+    p += normal[k] / area[k, None] * rng.uniform(0.014, 0.02, (300, 1))
+    keep = np.array([x for x in p if _surface_distance(x, tri) > 0.013
+                     and winding_number(x, v, f) < 0.5])  # fmt: skip
+    T = r.fk_all(q0)["upper_arm_link"] @ s.T
+    scene.add_points("cloud", keep @ T[:3, :3].T + T[:3, 3], radius=0.001)
+    try:
+        for link in scene.links:
+            if link != "upper_arm_link":
+                scene.allow(link, "cloud")
+        S = scene._packed().kernel_args()
+        K.pose_robot(S, q0)
+        W, lam, wit = np.empty((12, 9)), np.empty(10), np.empty(6)
+        hit = np.empty(3, dtype=np.int64)
+        rows = np.empty((64, 3), dtype=np.int64)
+        assert K._convex_stage(S, 0.01, hit, W, lam, wit, rows) == -1  # too short a list
+        d = scene.distance(q0)
+        assert 0.012 < d < 0.0125, d
+        for margin in (0.01, d - 1e-6, d + 1e-6, 0.013):
+            single = scene.in_collision(q0, margin)
+            assert single == scene.in_collision(q0[None], margin)[0] == (d <= margin), margin
+    finally:
+        scene.remove("cloud")  # and the allowed pairs naming it
