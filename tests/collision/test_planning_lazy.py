@@ -96,7 +96,7 @@ def test_certify_drops_a_blocked_tree_edge_and_its_subtree(wall) -> None:
 def test_no_path_through_a_thin_wall_the_coarse_growth_jumps(wall, monkeypatch) -> None:
     """Only joint 1 may move (bounds), so the wall makes the problem impossible.
 
-    At a resolution of 0.1 rad the trees' edges are sampled every 1.6 rad, which jumps
+    At a resolution of 0.1 rad the trees' edges are sampled every 3.2 rad, which jumps
     the wall (0.9 rad of joint 1 in contact): the trees meet through it, and ``certify``
     must drop those edges each time.
     """

@@ -114,7 +114,7 @@ def plan_path(
 
     The straight line is tried first; else two trees grow from the ends until they meet
     (within the joint limits), and the path is shortcut. The trees grow lazily: their
-    edges are only sampled every 16 ``resolution`` steps, and the path they make is then
+    edges are only sampled every 32 ``resolution`` steps, and the path they make is then
     certified, each waypoint joined to the farthest it reaches (a blocked edge is dropped
     with its subtree and the search goes on): every edge of the path returned is checked
     as follows. Edges are certified free for every point of them, not only at samples

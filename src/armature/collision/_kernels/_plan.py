@@ -9,7 +9,7 @@ in a few distance queries where it runs clear of obstacles) given the pairs' rat
 with ``C`` empty (some rate unbounded) it is checked at joint steps of at most
 ``resolution``, in bisection order, so a blocked edge is usually found in a few checks.
 
-The trees grow lazily: a new edge is only sampled every ``_COARSE`` resolution steps, and
+The trees grow lazily: a new edge is only sampled every ``_GROW`` resolution steps, and
 when the trees meet :func:`certify` checks the path they make (greedily shortened, so most
 tree edges are never certified), dropping a blocked edge's subtree.
 """
@@ -29,6 +29,9 @@ _INLINE = {"inline": "always", "boundscheck": False, "error_model": "numpy"}
 
 _PATIENCE = 60  # shortcut attempts in a row that find nothing before shortcutting stops
 _COARSE = 16  # sampled steps between the checks before an edge's advancement
+# sampled steps between the checks of a tree's new edge (lazy; measured on the Panda
+# tabletop problems: 14% fewer checks than 16, the same paths, 64 more)
+_GROW = 32
 # the share of the path's length a shortcut must save to be checked: _GAIN0 at first,
 # shrinking by _DECAY an attempt down to _GAIN (measured on the Panda tabletop problems:
 # as short paths as a fixed 2% and a greedy pass after it, at 20% fewer checks)
@@ -144,7 +147,7 @@ def _extend(S, tree, parent, flags, count, t, target, rng_step, margin, resoluti
     counter[0] += 1
     if not valid(S, q_new, margin, hit):
         return TRAPPED
-    if not sampled_free(S, near, q_new, margin, resolution * _COARSE, hit, q_tmp, counter):
+    if not sampled_free(S, near, q_new, margin, resolution * _GROW, hit, q_tmp, counter):
         return TRAPPED
     for j in range(target.shape[0]):
         tree[t, n, j] = q_new[j]
@@ -182,7 +185,7 @@ def rrt_connect(S, lo, hi, rng_step, margin, resolution, iterations, rng, tree, 
     from the generator ``rng`` (1,) uint64. A connect stops after ``max_checks``
     configurations checked (keeping the nodes it added).
 
-    Lazy: new nodes are checked, their edges only sampled every ``_COARSE`` resolution
+    Lazy: new nodes are checked, their edges only sampled every ``_GROW`` resolution
     steps; the path the trees make is then :func:`certify`'d (most tree edges never lie
     on it, and edges sampled that finely are nearly always free).
     """
@@ -300,8 +303,8 @@ def certify(S, C, tree, parent, flags, count, state, path, margin, resolution, c
             t = ct[i]
             c = cn[i]
             if not flags[t, c] & CERTIFIED:
-                # a tree edge: its coarse samples were checked as it grew (the same points),
-                # so advancement alone (which certifies every point, on its own) follows
+                # a tree edge, sampled as it grew (nearly always free): advancement alone,
+                # which certifies every point on its own, without the coarse samples first
                 if C[3].shape[0] > 0:
                     free = advance(S, C, raw[i], raw[k], margin, resolution, False, hit, q_tmp,
                                    counter) == FREE_EDGE  # fmt: skip
