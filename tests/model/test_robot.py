@@ -125,3 +125,19 @@ def test_repr_of_a_tree_elides_its_joints(robots_dir):
     text = repr(pr2)
     assert pr2.dof > 8 and text.count("'") == 2 * (1 + 7 + 1) and "..." in text
     assert text.endswith("tip=None)") and len(text) < 300
+
+
+def test_robot_ik_is_the_ik_function_after_its_first_call():
+    """``robot.ik`` imports armature.ik on first use and is then that function itself."""
+    import armature.ik
+
+    r = am.models.get("panda")
+    q = r.random_q(seed=3)
+    T = r.fk(q)
+    a = r.ik(T, q + 0.05, seed=1)
+    assert am.Robot.ik is armature.ik.ik
+    b = r.ik(T, q + 0.05, seed=1)
+    c = armature.ik.ik(r, T, q + 0.05, seed=1)
+    assert a.success and b.success
+    np.testing.assert_array_equal(a.q, b.q)
+    np.testing.assert_array_equal(b.q, c.q)

@@ -694,7 +694,12 @@ class Robot:
 
     def ik(self, T_target: ArrayLike, q0: ArrayLike | None = None, **kw: Any) -> Any:
         """Inverse kinematics of ``T_base_tool`` targets; see :func:`armature.ik.ik`."""
-        return _ik_solve(self, T_target, q0, **kw)
+        # first call: armature.ik is imported now (``import armature`` does not load the IK
+        # stack) and its ``ik`` takes this method's place, as ``fk`` is ``kinematics.fk``:
+        # a wrapper frame with ``**kw`` cost ~2 µs of a ~14 µs numeric solve
+        solve = _ik().ik
+        Robot.ik = solve  # type: ignore[method-assign]
+        return solve(self, T_target, q0, **kw)
 
     def ik_all(self, T_target: ArrayLike, q0: ArrayLike | None = None, **kw: Any) -> Any:
         """Every closed-form solution; see :func:`armature.ik.ik_all`."""
@@ -790,14 +795,3 @@ def _ik() -> Any:
     import armature.ik
 
     return armature.ik
-
-
-def _load_ik_solve(robot: Robot, T_target: Any, q0: Any = None, **kw: Any) -> Any:
-    # first call: import armature.ik and put its ``ik`` in place of this loader, so that
-    # ``robot.ik(T)`` (a µs-scale call) pays no import lookup afterwards
-    global _ik_solve
-    _ik_solve = _ik().ik
-    return _ik_solve(robot, T_target, q0, **kw)
-
-
-_ik_solve = _load_ik_solve
