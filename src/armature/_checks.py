@@ -23,7 +23,7 @@ reason, or ``None``), :func:`as_pose` / :func:`as_poses` / :func:`check_pose` (a
 ``with_base``, ``ik``, ``ik_all``, the Cartesian planners, the control layer's
 ``Transform`` values and ``attach(base=, tool=)`` (``control._scalar.pose_problem``
 delegates here), and the viewer's ``add_robot(base=)`` and ``solve_ik``. The closed-form
-IK kernel applies its compiled twin (:func:`armature.ik._cf_kernels.pose_status`), held to
+IK kernel applies its compiled twin (:func:`armature.ik._kernels.pose_status`), held to
 the same verdicts by the tests.
 """
 
