@@ -19,6 +19,8 @@ def test_warmup_compiles_the_robots_parts(capsys):
     out = capsys.readouterr().out
     assert rc == 0
     assert "puma560" in out and f"cf:{KIND_SW_PARALLEL}:nearest" in out and "numeric" in out
+    # the control loop's kernels too (a controller's first start then compiles nothing)
+    assert "control" in out and _warmup.missing(["control"]) == []
 
 
 def test_parts_follow_the_family():

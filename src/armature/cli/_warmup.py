@@ -25,6 +25,11 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--batch", action="store_true", help="also the batch IK kernels")
     p.add_argument("--serial", action="store_true", help="one process (no helper on a second CPU)")
     p.add_argument(
+        "--no-control",
+        action="store_true",
+        help="not the control loop's kernels (compiled by default: a controller's first start)",
+    )
+    p.add_argument(
         "--collision",
         action="store_true",
         help="also the collision checks and the planner (a scene of the robot's geometry)",
@@ -38,7 +43,7 @@ def run(args: argparse.Namespace) -> int:
 
     robot = load_robot(args)
     t0 = time.perf_counter()
-    parts = warmup(robot, batch=args.batch, parallel=not args.serial)
+    parts = warmup(robot, batch=args.batch, parallel=not args.serial, control=not args.no_control)
     if args.collision:
         from armature.collision._warmup import warm
 

@@ -74,6 +74,11 @@ def _kernels_of(part: str) -> tuple[Any, ...]:
         return (K.lm_batch,)
     if part == "cf-verify":  # the closed forms' FK check and polish, any family
         return (CK._nearest_of,)
+    if part == "control":  # the control loop's own kernels and the gate's stop check
+        from armature.control import _stop_kernel
+        from armature.control._preload import cycle_kernels
+
+        return (*cycle_kernels(), _stop_kernel.stop_violation)
     if part.startswith("cf:"):
         _, kind, which = part.split(":")
         return (getattr(CK.FAMILIES[int(kind)], which),)
@@ -133,7 +138,9 @@ def _split(parts: Sequence[str]) -> tuple[list[str], list[list[str]]]:
     return here, [g for g in (verify, other) if g]
 
 
-def warmup(robot: Robot, *, batch: bool = False, parallel: bool = True) -> list[str]:
+def warmup(
+    robot: Robot, *, batch: bool = False, parallel: bool = True, control: bool = False
+) -> list[str]:
     """Compile every kernel ``robot`` uses now, so that no later call compiles.
 
     With ``parallel`` and two or more CPUs, two helper processes compile the FK
@@ -144,11 +151,13 @@ def warmup(robot: Robot, *, batch: bool = False, parallel: bool = True) -> list[
         robot: The robot.
         batch: Also the batch IK kernels.
         parallel: Use helper processes where there is a second CPU.
+        control: Also the control loop's kernels (its cycle's checks and joint rates,
+            the gate's exact stop check), robot-independent.
 
     Returns:
         The parts compiled (see the module docstring).
     """
-    parts = parts_for(robot, batch=batch)
+    parts = parts_for(robot, batch=batch) + (["control"] if control else [])
     here, groups = _split(parts)
     procs = []
     if parallel and (os.cpu_count() or 1) >= 2:
