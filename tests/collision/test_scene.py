@@ -37,6 +37,79 @@ def test_batch_is_per_row(panda: Any, seed: int, n: int) -> None:
     assert list(batch) == [bool(panda.distance(q) <= 0) for q in Q]
 
 
+def _near_contact(scene: Any, Q: np.ndarray, margin: float = 0.0) -> np.ndarray:
+    """Pairs of configurations either side of the margin's boundary (batch bisection)."""
+    hit = scene.in_collision(Q, margin)
+    lo, hi = Q[~hit][: min(4, (~hit).sum())], Q[hit][: min(4, hit.sum())]
+    n = min(len(lo), len(hi))
+    a, b = lo[:n].copy(), hi[:n].copy()
+    for _ in range(32):
+        m = 0.5 * (a + b)
+        h = scene.in_collision(m, margin)
+        a[~h], b[h] = m[~h], m[h]
+    return np.vstack([a, b])
+
+
+@settings(max_examples=12, deadline=None, derandomize=True)
+@given(st.integers(0, 2**31 - 1), st.sampled_from([0.0, 1e-9, 0.004, 0.03]))
+def test_single_calls_answer_as_the_batch(panda: Any, seed: int, margin: float) -> None:
+    # the single path (one kernel call that poses, checks and validates q) against the
+    # batch kernel and the tuple kernels, random and near-contact configurations
+    from armature.collision._kernels import _scene as K
+    from armature.collision._others import CellChecker
+
+    r = panda.robot
+    Q = np.random.default_rng(seed).uniform(r.lower, r.upper, (24, r.dof))
+    Q = np.vstack([Q, _near_contact(panda, Q, margin)])
+    batch = panda.in_collision(Q, margin)
+    assert list(batch) == [panda.in_collision(q, margin) for q in Q]
+    cell = CellChecker(panda)
+    assert list(batch) == [cell.first_hit(q, margin) is not None for q in Q]
+    S = panda._packed().kernel_args()
+    row, wit = np.empty(3, dtype=np.int64), np.empty(6)
+    for q in Q:
+        K.pose_robot(S, q)
+        d = panda.distance(q)
+        assert d == K.min_distance(S, row, wit)
+        # the check's answer is the distance's, away from the boundary's rounding
+        if abs(d - margin) > 1e-9:
+            assert panda.in_collision(q, margin) == (d <= margin)
+        pair = cell.first_hit(q, margin)
+        assert pair is None or pair in panda.pairs
+
+
+def test_single_call_input_forms(panda: Any) -> None:
+    r = panda.robot
+    Q = np.random.default_rng(5).uniform(r.lower, r.upper, (6, r.dof))
+    want = panda.in_collision(Q)
+    wide = np.repeat(Q, 2, axis=1)  # non-contiguous rows of the same values
+    for k, q in enumerate(Q):
+        ro = q.copy()
+        ro.setflags(write=False)
+        forms = [q, list(q), ro, wide[k, ::2], q.astype(np.float32).astype(np.float64)]
+        assert [panda.in_collision(x) for x in forms[:4]] == [want[k]] * 4
+        assert len({panda.distance(x) for x in forms[:4]}) == 1
+    bad: list[Any] = [np.zeros(r.dof - 1), np.zeros(r.dof + 1), np.zeros((2, r.dof - 1))]
+    for j in (0, r.dof - 1):
+        for v in (np.nan, np.inf, -np.inf):
+            x = Q[0].copy()
+            x[j] = v
+            bad.append(x)
+    for x in bad:
+        for f in (panda.in_collision, panda.distance):
+            with pytest.raises(InputError) as e:
+                f(x)
+            assert e.value.argument == "q"
+    for m in (np.nan, -1e-3, np.inf, "x"):
+        with pytest.raises(InputError) as e:
+            panda.in_collision(Q[0], m)
+        assert e.value.argument == "margin"
+    from armature.collision._others import CellChecker
+
+    with pytest.raises(InputError):
+        CellChecker(panda).first_hit(np.zeros(r.dof + 1), 0.0)
+
+
 def test_check_path(panda: Any) -> None:
     r = panda.robot
     Q = np.random.default_rng(3).uniform(r.lower, r.upper, (400, r.dof))

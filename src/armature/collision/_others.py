@@ -20,6 +20,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from armature._errors import InputError
+from armature.collision._compile import first_call
 from armature.collision._pack import Pack, pack
 from armature.collision._result import PathHit
 
@@ -35,6 +36,12 @@ def _kernels() -> Any:
     from armature.collision._kernels import _scene
 
     return _scene
+
+
+def _single() -> Any:
+    from armature.collision._kernels import _single
+
+    return _single
 
 
 class _Other:
@@ -61,6 +68,7 @@ class _Other:
             _S=None,
         )
         self.q: FloatArray | None = None
+        self.handle: Any = None  # its shadow's kernel handle (see _kernels._single), once posed
 
 
 class CellChecker:
@@ -95,27 +103,47 @@ class CellChecker:
                 n_ob += 1
         self.pack: Pack = pack(scene.robot, scene._links, objects, pairs)
         self.others = [_Other(name, o, T, self.pack, o0) for name, o, T, o0 in plan]
+        self._dof = scene.robot.dof
+        self._handle: Any = None  # the pack's kernel handle, made by the first check
 
     # ------------------------------------------------------------------ posing
     def set_other(self, k: int, q: FloatArray) -> None:
-        """Pose other robot ``k``'s links at its configuration ``q`` (dof,) [rad | m]."""
+        """Pose other robot ``k``'s links at its configuration ``q`` (dof,) [rad | m].
+
+        Raises:
+            InputError: q is not that robot's dof of finite values.
+        """
         o = self.others[k]
         if o.q is not None and np.array_equal(o.q, q):
             return
-        _kernels().pose_robot(o.shadow.kernel_args(), np.ascontiguousarray(q, np.float64))
-        o.q = np.array(q, np.float64)
+        K = _single()
+        if o.handle is None:
+            o.handle = first_call(K.handle, o.shadow.kernel_args())
+        qq = np.require(q, np.float64, ("C", "W"))
+        if not first_call(K.pose_one, o.handle, qq, o.scene.robot.dof):
+            raise InputError("q", f"expected {o.scene.robot.dof} finite joint values, got {q!r}")
+        o.q = qq.copy()
 
     # ------------------------------------------------------------------ checks
     def first_hit(self, q: FloatArray, margin: float) -> tuple[str, str] | None:
         """The pair within ``margin`` [m] at ``q`` (this robot's dof,), or ``None``.
 
-        ``q`` must be a float64 array of the robot's dof (not validated: the per-cycle form).
+        The per-cycle form: one compiled call poses and checks. ``q`` must be a float64
+        C-contiguous array (the kernel checks its length and finiteness).
+
+        Raises:
+            InputError: q is not this robot's dof of finite values.
         """
-        P = self.pack
-        sc = self.scene
-        sc._pose(P, q)
-        got = sc._first_hit(P, margin)
-        return None if got is None else P.pair_names(got[0])
+        K = _single()
+        h = self._handle
+        if h is None:
+            h = self._handle = first_call(K.handle, self.pack.kernel_args())
+        p = first_call(K.check_one, h, q, self._dof, float(margin))
+        if p < 0:
+            if p == K.BAD_Q:
+                raise InputError("q", f"expected {self._dof} finite joint values, got {q!r}")
+            return None
+        return self.pack.pair_names(p)
 
     def path_hit(self, Q: ArrayLike, resolution: float, margin: float) -> PathHit | None:
         """The first configuration along the joint polyline Q within ``margin``, or None.

@@ -45,6 +45,25 @@ def _kernels() -> Any:
     return _scene
 
 
+_SINGLE: Any = None
+
+
+def _single() -> Any:
+    # the single-configuration kernels, imported once (a per-call import costs ~0.3 µs)
+    global _SINGLE
+    if _SINGLE is None:
+        from armature.collision._kernels import _single as mod
+
+        _SINGLE = mod
+    return _SINGLE
+
+
+_ndarray = np.ndarray
+_F64 = np.dtype(np.float64)
+_INF = float("inf")
+_BAD_Q = -2  # _kernels._single.BAD_Q (not imported here: it would load numba at import)
+
+
 class Scene(StrictAttributes, seal_after_init=True):
     """A robot's URDF collision geometry and the obstacles of its cell; exact checks.
 
@@ -107,6 +126,8 @@ class Scene(StrictAttributes, seal_after_init=True):
         self._adjacent = adjacent_pairs(robot, set(self._links))
         self._disabled = {frozenset(p) for p in robot.disabled_collisions}
         self._pack: Pack | None = None
+        # (pack, its kernel handle): single-configuration checks in one compiled call
+        self._handle: tuple[Pack, Any] | None = None
         # the queries pose the scene into shared work arrays: one at a time (a viewer's
         # thread and the user's program may ask together)
         self._lock = threading.RLock()
@@ -288,6 +309,7 @@ class Scene(StrictAttributes, seal_after_init=True):
         state = dict(self.__dict__)
         state["_lock"] = None
         state["_pack"] = None  # rebuilt on first use: the work arrays are not shared
+        state["_handle"] = None
         return state
 
     def __setstate__(self, state: dict[str, Any]) -> None:
@@ -345,6 +367,24 @@ class Scene(StrictAttributes, seal_after_init=True):
 
         return as_q(self._robot, q, argument)
 
+    def _handled(self) -> tuple[Pack, Any]:
+        """The pack and its handle for :mod:`._kernels._single` (rebuilt with the pack)."""
+        P = self._packed()
+        h = self._handle
+        if h is None or h[0] is not P:
+            from armature.collision._kernels import _single
+
+            h = self._handle = (P, first_call(_single.handle, P.kernel_args()))
+        return h
+
+    def _one(self, q: Any) -> NDArray[np.float64] | None:
+        """The argument itself when the kernels take it as it is (float64 (dof,) C, writable)."""
+        if q.__class__ is _ndarray and q.dtype is _F64 and q.ndim == 1:
+            f = q.flags
+            if f.c_contiguous and f.writeable:
+                return q  # type: ignore[no-any-return]
+        return None
+
     def _pose(self, P: Pack, q: NDArray[np.float64]) -> None:
         first_call(_kernels().pose_robot, P.kernel_args(), q)
 
@@ -378,14 +418,28 @@ class Scene(StrictAttributes, seal_after_init=True):
 
         Returns:
             bool, or (N,) bool for a batch.
+
+        Raises:
+            InputError: q of the wrong shape or with a non-finite entry; a margin that is
+                not a finite distance >= 0.
         """
-        margin = _margin(margin)
-        P = self._packed()
-        arr = self._q(q)
-        if arr.ndim == 1:
-            self._pose(P, arr)
-            return self._first_hit(P, margin) is not None
+        if margin.__class__ is not float or not 0.0 <= margin < _INF:
+            margin = _margin(margin)
+        one = self._one(q)
+        if one is None:
+            arr = self._q(q)
+            if arr.ndim != 1:
+                return self._check_batch(arr, margin)
+            one = np.require(arr, np.float64, ("C", "W"))
+        # one call poses and checks, and checks q itself (shape, finiteness)
+        got = first_call(_single().check_one, self._handled()[1], one, self._robot.dof, margin)
+        if got == _BAD_Q:
+            self._q(q)  # raises the named error
+        return got >= 0
+
+    def _check_batch(self, arr: NDArray[np.float64], margin: float) -> NDArray[np.bool_]:
         K = _kernels()
+        P = self._packed()
         status = np.empty(len(arr), dtype=np.int64)
         if len(arr):
             first_call(K.check_batch, P.kernel_args(), np.ascontiguousarray(arr), margin, status)
@@ -404,15 +458,20 @@ class Scene(StrictAttributes, seal_after_init=True):
 
         Returns:
             float, or (N,) for a batch; ``inf`` when nothing is checked.
+
+        Raises:
+            InputError: q of the wrong shape or with a non-finite entry.
         """
-        arr = self._q(q)
-        if arr.ndim == 2:
-            return np.array([self.distance(x) for x in arr])
-        P = self._packed()
-        self._pose(P, arr)
-        row = np.empty(3, dtype=np.int64)
-        wit = np.empty(6)
-        return float(first_call(_kernels().min_distance, P.kernel_args(), row, wit))
+        one = self._one(q)
+        if one is None:
+            arr = self._q(q)
+            if arr.ndim == 2:
+                return np.array([self.distance(x) for x in arr])
+            one = np.require(arr, np.float64, ("C", "W"))
+        ok, d = first_call(_single().distance_one, self._handled()[1], one, self._robot.dof)
+        if not ok:
+            self._q(q)  # raises the named error
+        return d
 
     @_locked
     def contacts(self, q: ArrayLike, margin: float = 0.0) -> list[Contact]:

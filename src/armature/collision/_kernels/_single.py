@@ -1,0 +1,142 @@
+"""One configuration per call: the packed scene behind a handle, q checked in the kernel.
+
+A call that passes the packed scene (a tuple of ~40 arrays, see :mod:`._scene`) pays numba
+for unboxing every array: ~3.5 µs a call on the Panda's scene, most of a single check.
+:func:`handle` boxes the tuple once into a numba structref (one object, unboxed by a
+pointer), with the work arrays a check needs, so :func:`check_one` and :func:`distance_one`
+pose the robot and check it in one call that unboxes three small arguments. They also
+validate q (its length, finiteness) themselves, so the Python layer can hand a float64
+array straight through and raise its named error only when the kernel says ``BAD_Q``.
+
+A handle shares the pack's work arrays (poses, covers) and owns its own scratch: like the
+pack, one check at a time (``Scene`` holds its lock; a controller's checker is its loop's).
+"""
+
+import math
+
+import numpy as np
+from numba import njit, types
+from numba.core.extending import overload
+from numba.experimental import structref
+
+from armature.collision._kernels._mesh import mesh_work
+from armature.collision._kernels._scene import (
+    _LATER,
+    _OPTS,
+    FREE,
+    _convex_all,
+    _triangle_stage,
+    min_distance,
+    pose_robot,
+)
+
+__all__ = ["BAD_Q", "NO_HIT", "check_one", "distance_one", "handle", "pose_one"]
+
+NO_HIT = -1  # check_one: nothing within the margin
+BAD_Q = -2  # q has the wrong length or a non-finite entry (the caller names the error)
+
+
+@structref.register
+class _HandleType(types.StructRef):
+    def preprocess_fields(self, fields):  # noqa: D102 - numba's hook
+        return tuple((n, types.unliteral(t)) for n, t in fields)
+
+
+class Handle(structref.StructRefProxy):
+    """A packed scene boxed once, with its scratch (see the module docstring)."""
+
+
+structref.define_boxing(_HandleType, Handle)
+
+
+def _new(S):  # pragma: no cover - typed by the overload below
+    raise NotImplementedError
+
+
+@overload(_new)
+def _new_impl(S):
+    # the handle's type follows the tuple's (one per kind of pack, as the other kernels)
+    ty = _HandleType(
+        [
+            ("S", S),
+            ("W", types.float64[:, ::1]),
+            ("lam", types.float64[::1]),
+            ("wit", types.float64[::1]),
+            ("hit", types.int64[::1]),
+            ("later", types.int64[:, ::1]),
+            ("row", types.int64[::1]),
+        ]
+    )
+
+    def impl(S):
+        h = structref.new(ty)
+        h.S = S
+        h.W = np.empty((12, 9))
+        h.lam = np.empty(10)
+        h.wit = np.empty(6)
+        h.hit = np.empty(3, dtype=np.int64)
+        h.later = np.empty((_LATER, 3), dtype=np.int64)
+        h.row = np.empty(3, dtype=np.int64)
+        return h
+
+    return impl
+
+
+@njit(**_OPTS)
+def handle(S):
+    """The packed scene tuple ``S`` boxed as one :class:`Handle`."""
+    return _new(S)
+
+
+@njit(**_OPTS)
+def _bad(q, dof):
+    if q.shape[0] != dof:
+        return True
+    for i in range(dof):
+        if not math.isfinite(q[i]):
+            return True
+    return False
+
+
+@njit(**_OPTS)
+def pose_one(h, q, dof):
+    """Pose the robot at q (dof,) [rad | m]; ``False`` (nothing posed) when q is bad."""
+    if _bad(q, dof):
+        return False
+    pose_robot(h.S, q)
+    return True
+
+
+@njit(**_OPTS)
+def check_one(h, q, dof, margin):
+    """The first checked pair within ``margin`` [m] at q (dof,), as :func:`._scene.check`.
+
+    Returns the pair's index, ``NO_HIT``, or ``BAD_Q`` (nothing checked); ``h.hit`` holds
+    (pair, shape a, shape b) of the contact.
+    """
+    if _bad(q, dof):
+        return BAD_Q
+    S = h.S
+    hit = h.hit
+    pose_robot(S, q)
+    n, later = _convex_all(S, margin, hit, h.W, h.lam, h.wit, h.later)
+    h.later = later  # grown when a check deferred more pairs than it held
+    if n == 0:
+        return NO_HIT
+    if n > later.shape[0]:
+        return hit[0]
+    if _triangle_stage(S, margin, hit, h.W, h.lam, h.wit, later, n, mesh_work()) == FREE:
+        return NO_HIT
+    return hit[0]
+
+
+@njit(**_OPTS)
+def distance_one(h, q, dof):
+    """(ok, minimum distance [m]) at q (dof,), as :func:`._scene.min_distance`.
+
+    ``ok`` is ``False`` (and nothing computed) when q is bad.
+    """
+    if _bad(q, dof):
+        return False, np.nan
+    pose_robot(h.S, q)
+    return True, min_distance(h.S, h.row, h.wit)
