@@ -110,6 +110,31 @@ def test_single_call_input_forms(panda: Any) -> None:
         CellChecker(panda).first_hit(np.zeros(r.dof + 1), 0.0)
 
 
+def test_other_robot_posed_each_time_it_moves(panda: Any) -> None:
+    # another Panda 0.6 m along y, moved back and forth: one checker's answers are those of
+    # a checker that posed it there once (a pose skipped for a move, or kept stale, would
+    # answer for the wrong place)
+    from armature.collision._others import CellChecker
+
+    r = panda.robot
+    rng = np.random.default_rng(11)
+    T = pose((0.0, 0.6, 0.0))
+    ck = CellChecker(panda, [("other", panda, T)])
+    Q = rng.uniform(r.lower, r.upper, (60, r.dof))
+    others = rng.uniform(r.lower, r.upper, (3, r.dof))
+    seen = set()
+    for q2 in [others[0], others[1], others[0].copy(), others[2], others[2]]:
+        ck.set_other(0, q2)
+        once = CellChecker(panda, [("other", panda, T)])
+        once.set_other(0, q2.copy())
+        got = [ck.first_hit(q, 0.0) for q in Q]
+        assert got == [once.first_hit(q, 0.0) for q in Q]
+        seen |= {g[1].split("/")[0] for g in got if g is not None}
+    assert "other" in seen  # the other robot is in the way of some configurations
+    with pytest.raises(InputError):
+        ck.set_other(0, np.full(r.dof, np.nan))
+
+
 def test_check_path(panda: Any) -> None:
     r = panda.robot
     Q = np.random.default_rng(3).uniform(r.lower, r.upper, (400, r.dof))

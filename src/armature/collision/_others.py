@@ -68,6 +68,7 @@ class _Other:
             _S=None,
         )
         self.q: FloatArray | None = None
+        self.q_bytes = b""  # q's bytes: the same bytes, the same poses
         self.handle: Any = None  # its shadow's kernel handle (see _kernels._single), once posed
 
 
@@ -114,15 +115,17 @@ class CellChecker:
             InputError: q is not that robot's dof of finite values.
         """
         o = self.others[k]
-        if o.q is not None and np.array_equal(o.q, q):
+        qq = np.require(q, np.float64, ("C", "W"))
+        b = qq.tobytes()  # a cycle's test for "not moved": ~0.2 µs, np.array_equal's ~2 µs
+        if b == o.q_bytes:
             return
         K = _single()
         if o.handle is None:
             o.handle = first_call(K.handle, o.shadow.kernel_args())
-        qq = np.require(q, np.float64, ("C", "W"))
         if not first_call(K.pose_one, o.handle, qq, o.scene.robot.dof):
             raise InputError("q", f"expected {o.scene.robot.dof} finite joint values, got {q!r}")
         o.q = qq.copy()
+        o.q_bytes = b
 
     # ------------------------------------------------------------------ checks
     def first_hit(self, q: FloatArray, margin: float) -> tuple[str, str] | None:
