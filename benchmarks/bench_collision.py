@@ -8,9 +8,12 @@ measures
 
 * check throughput, configurations per second, self + scene, answer "any contact?":
   armature ``scene.in_collision(Q)`` on an (N, dof) batch and ``scene.in_collision(q)``
-  one call at a time; Pinocchio ``updateGeometryPlacements`` + ``computeCollisions`` (stop
-  at the first contact) per configuration; python-fcl ``fcl.collide`` per pair, its
+  one call at a time (its cost against the batch's is the single call's overhead);
+  Pinocchio ``updateGeometryPlacements`` + ``computeCollisions`` (stop at the first
+  contact) per configuration; python-fcl ``fcl.collide`` per pair, its
   placements from ``robot.fk_all`` (python-fcl has no kinematics);
+* the minimum distance of one configuration per call: ``scene.distance(q)`` vs Pinocchio's
+  ``computeDistances`` (the minimum by the pair index it returns), on N/5 configurations;
 * agreement: configurations where coal finds a contact we do not (missed), where we find
   one coal does not (extra: a hull's reach, under 0.4 mm on the Panda, or one shape inside
   another, which coal's surface checks do not see), and the largest |distance - coal's| on
@@ -165,6 +168,32 @@ def run(name: str, urdf: Path, srdf: Path, base: str, n: int, repeats: int) -> d
             t = time.thread_time()
             methods[k]()
             best[k] = min(best[k], time.thread_time() - t)
+    # the minimum distance of one configuration per call (no batch form on either side)
+    Qd, Qdp = Q[: max(1, n // 5)], Qp[: max(1, n // 5)]
+
+    def ours_distance() -> Any:
+        return [scene.distance(q) for q in Qd]
+
+    def pinocchio_distance() -> Any:
+        out = []
+        for qp in Qdp:
+            k = pin.computeDistances(ref.model, ref.data, ref.gmodel, ref.gdata, qp)
+            out.append(ref.gdata.distanceResults[k].min_distance)
+        return out
+
+    dist_methods = {
+        "armature distance(q)": ours_distance,
+        "pinocchio computeDistances": pinocchio_distance,
+    }
+    dist_best = {k: np.inf for k in dist_methods}
+    for f in dist_methods.values():
+        f()  # warm-up
+    dnames = list(dist_methods)
+    for r in range(max(2, repeats // 2)):
+        for k in dnames[r % 2 :] + dnames[: r % 2]:
+            t = time.thread_time()
+            dist_methods[k]()
+            dist_best[k] = min(dist_best[k], time.thread_time() - t)
     # agreement with coal, pair by pair
     missed = extra = 0
     for q in Q:
@@ -180,6 +209,8 @@ def run(name: str, urdf: Path, srdf: Path, base: str, n: int, repeats: int) -> d
         "pairs": len(scene.pairs),
         "colliding": int(answers["armature batch"].sum()),
         "rate": {k: n / best[k] for k in methods},
+        "dist_us": {k: dist_best[k] / len(Qd) * 1e6 for k in dist_methods},
+        "n_dist": len(Qd),
         "same": {k: bool(np.array_equal(answers[k], answers["armature batch"])) for k in methods},
         "missed": missed,
         "extra": extra,
@@ -213,6 +244,27 @@ def markdown(rows: list[dict[str, Any]], env: dict[str, Any]) -> str:
                 f"| {r['robot']} | {r['pairs']} | {r['n']} ({r['colliding']}) | {k} | {v:,.0f} "
                 f"| {base / v:.1f}x | {'yes' if r['same'][k] else 'NO'} |"
             )
+    out += [
+        "",
+        "`armature single` is one `scene.in_collision(q)` call per configuration: the whole",
+        "check in one compiled call (the packed scene behind a handle, q validated in the",
+        "kernel); `armature batch / this` is its cost against the batch's per configuration.",
+        "",
+        "## Minimum distance, one configuration per call",
+        "",
+        "`scene.distance(q)` (exact GJK per pair, non-convex meshes by their triangles) vs",
+        "Pinocchio's `computeDistances` (placements + every pair's coal distance; the minimum",
+        "by the index it returns), the same checked pairs; µs per configuration, best repeat.",
+        "coal measures every mesh by its triangles (BVH), the Panda's convex ones too, where",
+        "armature uses the hull of a convex mesh (the same distance while apart: see below).",
+        "",
+        "| robot | configs | armature distance(q) | pinocchio computeDistances "
+        "| pinocchio / armature |",
+        "|---|---|---|---|---|",
+    ]
+    for r in rows:
+        a, p = r["dist_us"]["armature distance(q)"], r["dist_us"]["pinocchio computeDistances"]
+        out.append(f"| {r['robot']} | {r['n_dist']} | {a:,.1f} µs | {p:,.1f} µs | {p / a:.1f}x |")
     out += [
         "",
         "## Agreement with coal",

@@ -408,7 +408,6 @@ class Scene(StrictAttributes, seal_after_init=True):
                 return out[:n], wit[:n]
             cap = n
 
-    @_locked
     def in_collision(self, q: ArrayLike, margin: float = 0.0) -> Any:
         """Whether any checked pair is within ``margin`` [m] (touching counts).
 
@@ -426,13 +425,16 @@ class Scene(StrictAttributes, seal_after_init=True):
         if margin.__class__ is not float or not 0.0 <= margin < _INF:
             margin = _margin(margin)
         one = self._one(q)
-        if one is None:
-            arr = self._q(q)
-            if arr.ndim != 1:
-                return self._check_batch(arr, margin)
-            one = np.require(arr, np.float64, ("C", "W"))
-        # one call poses and checks, and checks q itself (shape, finiteness)
-        got = first_call(_single().check_one, self._handled()[1], one, self._robot.dof, margin)
+        # the lock inline, not by @_locked: its wrapper is ~0.5 µs of a ~7 µs check
+        with self._lock:
+            if one is None:
+                arr = self._q(q)
+                if arr.ndim != 1:
+                    return self._check_batch(arr, margin)
+                one = np.require(arr, np.float64, ("C", "W"))
+            # one call poses and checks, and checks q itself (shape, finiteness)
+            K = _single()
+            got = first_call(K.check_one, self._handled()[1], one, self._robot.dof, margin)
         if got == _BAD_Q:
             self._q(q)  # raises the named error
         return got >= 0
@@ -445,7 +447,6 @@ class Scene(StrictAttributes, seal_after_init=True):
             first_call(K.check_batch, P.kernel_args(), np.ascontiguousarray(arr), margin, status)
         return status == K.HIT
 
-    @_locked
     def distance(self, q: ArrayLike) -> Any:
         """Minimum distance [m] over the checked pairs; ``<= 0`` in contact.
 
@@ -468,7 +469,9 @@ class Scene(StrictAttributes, seal_after_init=True):
             if arr.ndim == 2:
                 return np.array([self.distance(x) for x in arr])
             one = np.require(arr, np.float64, ("C", "W"))
-        ok, d = first_call(_single().distance_one, self._handled()[1], one, self._robot.dof)
+        with self._lock:  # inline, as in_collision's
+            K = _single()
+            ok, d = first_call(K.distance_one, self._handled()[1], one, self._robot.dof)
         if not ok:
             self._q(q)  # raises the named error
         return d
