@@ -55,7 +55,6 @@ def _near_contact(scene: Any, Q: np.ndarray, margin: float = 0.0) -> np.ndarray:
 def test_single_calls_answer_as_the_batch(panda: Any, seed: int, margin: float) -> None:
     # the single path (one kernel call that poses, checks and validates q) against the
     # batch kernel and the tuple kernels, random and near-contact configurations
-    from armature.collision._kernels import _scene as K
     from armature.collision._others import CellChecker
 
     r = panda.robot
@@ -65,12 +64,10 @@ def test_single_calls_answer_as_the_batch(panda: Any, seed: int, margin: float) 
     assert list(batch) == [panda.in_collision(q, margin) for q in Q]
     cell = CellChecker(panda)
     assert list(batch) == [cell.first_hit(q, margin) is not None for q in Q]
-    S = panda._packed().kernel_args()
-    row, wit = np.empty(3, dtype=np.int64), np.empty(6)
     for q in Q:
-        K.pose_robot(S, q)
         d = panda.distance(q)
-        assert d == K.min_distance(S, row, wit)
+        # every pair's distance (the tuple kernels contacts runs): their minimum
+        assert abs(d - min(c.distance for c in panda.contacts(q, margin=10.0))) < 1e-12
         # the check's answer is the distance's, away from the boundary's rounding
         if abs(d - margin) > 1e-9:
             assert panda.in_collision(q, margin) == (d <= margin)

@@ -388,13 +388,6 @@ class Scene(StrictAttributes, seal_after_init=True):
     def _pose(self, P: Pack, q: NDArray[np.float64]) -> None:
         first_call(_kernels().pose_robot, P.kernel_args(), q)
 
-    def _first_hit(self, P: Pack, margin: float) -> tuple[int, int, int] | None:
-        """(pair, shape, shape) of a contact within margin at the posed configuration."""
-        K = _kernels()
-        hit = np.empty(3, dtype=np.int64)
-        st = first_call(K.check, P.kernel_args(), float(margin), hit)
-        return (int(hit[0]), int(hit[1]), int(hit[2])) if st == K.HIT else None
-
     def _distance_rows(
         self, P: Pack, cutoff: float
     ) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
@@ -549,10 +542,9 @@ class Scene(StrictAttributes, seal_after_init=True):
             if not np.any(hits):
                 return None
             k = int(np.argmax(hits))
-            q = steps[k, 1:]
-            self._pose(P, q)
-            hit = self._first_hit(P, margin)
-            pair = P.pair_names(hit[0]) if hit is not None else ("", "")
+            q = np.ascontiguousarray(steps[k, 1:])
+            p = first_call(_single().check_one, self._handled()[1], q, self._robot.dof, margin)
+            pair = P.pair_names(p) if p >= 0 else ("", "")
             seg = int(steps[k, 0])
         seg_len = np.abs(np.diff(arr, axis=0)).max(axis=1) if len(arr) > 1 else np.zeros(0)
         total = float(seg_len.sum())
