@@ -132,6 +132,24 @@ def test_other_robot_posed_each_time_it_moves(panda: Any) -> None:
         ck.set_other(0, np.full(r.dof, np.nan))
 
 
+def test_a_copy_checks_with_the_same_compiled_code(panda: Any) -> None:
+    # a deep copy (a controller's planning scene) shares the immutable robot: its packed
+    # arrays keep their types (no second compile of every check), and it is independent
+    import copy
+
+    from numba import typeof
+
+    twin = copy.deepcopy(panda)
+    assert twin.robot is panda.robot
+    assert typeof(twin._packed().kernel_args()) == typeof(panda._packed().kernel_args())
+    r = panda.robot
+    Q = np.random.default_rng(4).uniform(r.lower, r.upper, (20, r.dof))
+    assert [twin.in_collision(q) for q in Q] == list(panda.in_collision(Q))
+    twin.add_sphere("extra", 0.3, pose((0.0, 0.0, 0.3)))  # around the base: always hit
+    assert "extra" in twin.objects and "extra" not in panda.objects
+    assert all(twin.in_collision(q) for q in Q)
+
+
 def test_check_path(panda: Any) -> None:
     r = panda.robot
     Q = np.random.default_rng(3).uniform(r.lower, r.upper, (400, r.dof))

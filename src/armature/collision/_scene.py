@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import copy
 import dataclasses
 import functools
 import os
@@ -315,6 +316,15 @@ class Scene(StrictAttributes, seal_after_init=True):
     def __setstate__(self, state: dict[str, Any]) -> None:
         self.__dict__.update(state)
         self.__dict__["_lock"] = threading.RLock()
+
+    def __deepcopy__(self, memo: dict[int, Any]) -> Scene:
+        # the robot is immutable: shared, not copied. A copy's arrays are writable, another
+        # type to numba: every compiled check would compile again for the copy (seconds)
+        memo[id(self._robot)] = self._robot
+        new = self.__class__.__new__(self.__class__)
+        memo[id(self)] = new
+        new.__setstate__(copy.deepcopy(self.__getstate__(), memo))
+        return new
 
     # ------------------------------------------------------------------ packing
     def _checked(self) -> list[tuple[str, str]]:
