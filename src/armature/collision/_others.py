@@ -75,6 +75,9 @@ class _Other:
 class CellChecker:
     """A scene's checks plus other robots' links, posed at their configurations.
 
+    One check at a time: its poses and scratch are its own, unlocked (a controller keeps
+    one checker for the cycle and another for the planner thread's pre-checks).
+
     Args:
         scene: This robot's scene (its links, objects and checked pairs, as they are now).
         others: ``(name, scene, T)`` per other robot: its scene (its links' geometry),
