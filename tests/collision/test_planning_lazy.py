@@ -130,7 +130,8 @@ unit = hnp.arrays(np.float64, 7, elements=st.floats(0.0, 1.0))
 def test_every_path_is_free_by_the_exact_check_and_joins_the_ends(wall, u, v, continuous) -> None:
     robot = wall.robot
     lo, hi = robot.lower, robot.upper
-    qa, qb = lo + u * (hi - lo), lo + v * (hi - lo)
+    # within the limits (lo + 1.0 * (hi - lo) can round past hi)
+    qa, qb = np.clip(lo + u * (hi - lo), lo, hi), np.clip(lo + v * (hi - lo), lo, hi)
     # either side of the wall, so that the straight line mostly runs into it
     qa[0], qb[0] = -0.6 - 0.9 * u[0], 0.6 + 0.9 * v[0]
     assume(not wall.in_collision(np.vstack([qa, qb])).any())
