@@ -141,3 +141,37 @@ def test_robot_ik_is_the_ik_function_after_its_first_call():
     assert a.success and b.success
     np.testing.assert_array_equal(a.q, b.q)
     np.testing.assert_array_equal(b.q, c.q)
+
+
+def _array_flags(robot: am.Robot) -> dict[str, bool]:
+    from dataclasses import fields
+
+    out = {}
+    for f in fields(robot):
+        v = getattr(robot, f.name)
+        items = v.items() if isinstance(v, dict) else [("", v)]
+        for k, a in items:
+            if isinstance(a, np.ndarray):
+                out[f"{f.name}{k}"] = a.flags.writeable
+    return out
+
+
+@pytest.mark.parametrize("name", ["panda", "puma560", "ur5_urdf"])
+def test_an_unpickled_robot_is_as_built(name):
+    """Its arrays come back read-only, as built: numba types a writable array apart, and a
+    robot sent to another process (the loop's, a reach worker's) compiled every kernel again."""
+    import pickle
+
+    from armature.kinematics import _kernels as K
+
+    r = am.models.get(name)
+    q = r.random_q(seed=4)
+    r.fk(q)
+    r.fk(q, link=r.description.links[2].name)
+    back = pickle.loads(pickle.dumps(r))
+    assert _array_flags(back) == _array_flags(r)
+    assert not any(_array_flags(back).values())
+    before = len(K.fk_single.signatures)
+    np.testing.assert_array_equal(back.fk(q), r.fk(q))
+    np.testing.assert_array_equal(back.jacobian(q), r.jacobian(q))
+    assert len(K.fk_single.signatures) == before  # no new specialisation for it

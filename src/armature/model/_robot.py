@@ -8,7 +8,7 @@ the kernels use; its methods are thin faces over ``armature.kinematics`` functio
 from __future__ import annotations
 
 from collections.abc import Callable, Mapping, Sequence
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, field, fields, replace
 from pathlib import Path
 from typing import TYPE_CHECKING, Any, TypeVar
 
@@ -103,6 +103,22 @@ class Robot:
     _named: Mapping[str, NDArray[np.float64]] = field(repr=False)
     _T_root_base: NDArray[np.float64] = field(repr=False)
     _disabled: tuple[tuple[str, str], ...] = field(default=(), repr=False)
+
+    def __setstate__(self, state: list[Any]) -> None:
+        """Unpickle as built: pickle returns arrays writable, and the robot's are read-only.
+
+        A writable array is another numba type than a read-only one: a robot sent to
+        another process (the real-clock loop's, a reach-map worker's) would compile every
+        kernel it is passed to once more there.
+        """
+        for f, value in zip(fields(self), state, strict=True):
+            if isinstance(value, np.ndarray):
+                value.setflags(write=False)
+            elif f.name in ("_named", "_chains"):
+                for a in value.values():
+                    if isinstance(a, np.ndarray):
+                        a.setflags(write=False)
+            object.__setattr__(self, f.name, value)
 
     # ------------------------------------------------------------------ construction
     @classmethod
