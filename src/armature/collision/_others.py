@@ -144,6 +144,8 @@ class CellChecker:
         h = self._handle
         if h is None:
             h = self._handle = first_call(K.handle, self.pack.kernel_args())
+        if not q.flags.writeable:  # a read-only q is another numba type: a second compile
+            q = q.copy()
         p = first_call(K.check_one, h, q, self._dof, float(margin))
         if p < 0:
             if p == K.BAD_Q:

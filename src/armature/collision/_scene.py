@@ -396,7 +396,8 @@ class Scene(StrictAttributes, seal_after_init=True):
         return None
 
     def _pose(self, P: Pack, q: NDArray[np.float64]) -> None:
-        first_call(_kernels().pose_robot, P.kernel_args(), q)
+        # writable: a read-only q is another numba type (every kernel compiled twice)
+        first_call(_kernels().pose_robot, P.kernel_args(), np.require(q, np.float64, ("C", "W")))
 
     def _distance_rows(
         self, P: Pack, cutoff: float
@@ -447,7 +448,9 @@ class Scene(StrictAttributes, seal_after_init=True):
         P = self._packed()
         status = np.empty(len(arr), dtype=np.int64)
         if len(arr):
-            first_call(K.check_batch, P.kernel_args(), np.ascontiguousarray(arr), margin, status)
+            # writable: a read-only batch is another numba type (its kernels compiled twice)
+            Q = np.require(arr, np.float64, ("C", "W"))
+            first_call(K.check_batch, P.kernel_args(), Q, margin, status)
         return status == K.HIT
 
     def distance(self, q: ArrayLike) -> Any:
