@@ -95,7 +95,7 @@ def fk_vs_pin_se3(folder: Path) -> list[tuple[str, float]]:
 def traj(case: str) -> Callable[[Path], list[tuple[str, float]]]:
     def f(folder: Path) -> list[tuple[str, float]]:
         r = pick(rows(folder, "trajectory.md"), case=case)
-        return [(case, num(r["armature / peer"]))] if r else []
+        return [(r["case"], num(r["armature / peer"]))] if r else []
 
     return f
 
@@ -108,7 +108,8 @@ def toppra_duration(folder: Path) -> list[tuple[str, float]]:
 
 def batch_ratio(folder: Path) -> list[tuple[str, float]]:
     t = rows(folder, "batch.md")
-    return [(f"{r['call']}, N = {r['N']}", num(r["batch / singles"])) for r in t if "N" in r]
+    return [(f"{r['call']}, N = {r['N']}", num(r["batch / singles"]))
+            for r in t if "N" in r and "batch / singles" in r]  # fmt: skip
 
 
 def batch_threads(folder: Path) -> list[tuple[str, float]]:
@@ -122,7 +123,7 @@ def batch_threads(folder: Path) -> list[tuple[str, float]]:
 def startup(what: str) -> Callable[[Path], list[tuple[str, float]]]:
     def f(folder: Path) -> list[tuple[str, float]]:
         r = pick(rows(folder, "startup.md"), measurement=what)
-        return [(r["measurement"], num(r["wall s min"]))] if r else []
+        return [(r["measurement"], num(r["median"]))] if r else []
 
     return f
 
@@ -135,8 +136,9 @@ TARGETS: list[tuple[str, float, str, Callable[[Path], list[tuple[str, float]]], 
     ("`ik_all` ≤ 0.8× ik-geo `get_ik` (all solutions)", 0.8, "×", ik_all_vs("ik-geo"),
      False, True, False),
     ("single FK ≤ 1.0× Pinocchio's SE3 call", 1.0, "×", fk_vs_pin_se3, False, True, False),
-    ("jerk plan-only ≤ 1.5× ruckig `calculate`", 1.5, "×", traj("jerk 7-DOF plan only"),
-     False, True, False),
+    # ruckig's fastest documented use: its objects built once and reused
+    ("jerk plan-only ≤ 1.5× ruckig `calculate`", 1.5, "×",
+     traj("jerk 7-DOF plan only (reused"), False, True, False),
     ("TOPP-RA plan ≤ 1.2× toppra `compute_trajectory`", 1.2, "×", traj("TOPP-RA plan only"),
      False, True, False),
     ("TOPP-RA: same duration as toppra to 1e-6", 1e-6, "", toppra_duration, False, False,
@@ -146,8 +148,16 @@ TARGETS: list[tuple[str, float, str, Callable[[Path], list[tuple[str, float]]], 
      True),
     ("both cores from N = 1,000 (threads working during the batch ≥ 2)", 2.0, "",
      batch_threads, True, False, True),
-    ("cold `armature demo` ≤ 20 s", 20.0, "s", startup("`armature demo --no-plot`: cold"),
-     False, False, False),
+    ("cold `armature demo` ≤ 20 s (median)", 20.0, "s",
+     startup("`armature demo` (its plot written): cold"), False, False, False),
+    ("cached `armature demo` ≤ 1.5 s (median)", 1.5, "s",
+     startup("`armature demo` (its plot written): cached"), False, False, False),
+    ("first FK + Jacobian of a URDF robot ≤ 5 s (median)", 5.0, "s",
+     startup("first FK + Jacobian, panda_urdf"), False, False, False),
+    ("first closed-form IK of a 6R ≤ 15 s (median)", 15.0, "s",
+     startup("first closed-form IK, puma560"), False, False, False),
+    ("first numeric IK of a 7R ≤ 15 s (median)", 15.0, "s",
+     startup("first numeric IK, panda"), False, False, False),
     ("cold FK + Jacobian + IK + jerk trajectory ≤ 30 s", 30.0, "s",
      startup("FK + Jacobian + IK + jerk trajectory, puma560: cold"), False, False, False),
 ]  # fmt: skip
