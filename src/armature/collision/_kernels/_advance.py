@@ -354,7 +354,7 @@ def advance(S, T, qa, qb, margin, resolution, first, hit, q, counter):
     mem = np.zeros((4, n_pairs))
     for p in range(n_pairs):
         mem[0, p] = -np.inf
-    lead = 0
+    lead = np.int64(0)  # not a literal 0: numba compiled _query once more for it
     s = 0.0
     probed = 0.0
     while True:

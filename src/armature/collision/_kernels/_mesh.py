@@ -183,7 +183,10 @@ def _in_convex(x, sh_i, sh_f, W_sh, verts, px, py, pz, W, lam, wit, pw):
     probe_T[0, 0, 3] = px
     probe_T[0, 1, 3] = py
     probe_T[0, 2, 3] = pz
-    d = gjk2(probe_i, probe_f, 0, probe_T, 0, sh_i, sh_f, x, W_sh, x, verts, 0.0, False, W,
+    # the probe's row as an int64, not a literal 0: a literal argument makes numba compile
+    # gjk2 once more for it (its shape rows are int64 everywhere else)
+    o = np.int64(0)
+    d = gjk2(probe_i, probe_f, o, probe_T, o, sh_i, sh_f, x, W_sh, x, verts, 0.0, False, W,
              lam, wit)  # fmt: skip
     return d <= 0.0
 
