@@ -5,6 +5,8 @@ from __future__ import annotations
 import cloudpickle
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 import armature as am
 from armature.drivers import Driver, DriverState, SimDriver, make_driver
@@ -92,3 +94,41 @@ def test_make_driver_and_bad_settings():
     with pytest.raises(am.InputError, match="watchdog_timeout"):
         SimDriver(watchdog_timeout=0.0)
     assert issubclass(SimDriver, Driver)
+
+
+@given(
+    steps=st.lists(
+        st.tuples(
+            st.booleans(),  # a command this cycle (else a missed one: the watchdog's case)
+            st.lists(st.floats(-3.0, 3.0), min_size=6, max_size=6),
+            st.lists(st.floats(-2.0, 2.0), min_size=6, max_size=6),
+            st.sampled_from([0.001, 0.002, 0.004]),
+        ),
+        min_size=1,
+        max_size=40,
+    )
+)
+@settings(max_examples=40, deadline=None)
+def test_exchange_into_is_write_advance_read(steps):
+    """The loop's one-call exchange answers as write, advance and read, cycle by cycle,
+    missed cycles (late keeping-on and the watchdog's brake) included."""
+    _, a = _open(watchdog_timeout=0.005)
+    _, b = _open(watchdog_timeout=0.005)
+    out_q, out_qd = np.empty(6), np.empty(6)
+    for sent, q, qd, dt in steps:
+        q, qd = np.array(q), np.array(qd)
+        if sent:
+            t = a.exchange_into(q, qd, dt, out_q, out_qd)
+            b.write(q, qd, np.zeros(6))
+            b.advance(dt)
+            sb = b.read()
+            assert t == sb.time
+            np.testing.assert_array_equal(out_q, sb.q)
+            np.testing.assert_array_equal(out_qd, sb.qd)
+        else:
+            a.advance(dt)
+            b.advance(dt)
+        sa, sb = a.read(), b.read()
+        np.testing.assert_array_equal(sa.q, sb.q)
+        np.testing.assert_array_equal(sa.qd, sb.qd)
+        assert sa.time == sb.time and a.watchdog_trips == b.watchdog_trips

@@ -44,14 +44,14 @@ def test_bare_kernels_compile_first_on_an_empty_cache(tmp_path):
         [sys.executable, "-c", _PROGRAM], env=env, capture_output=True, text=True, timeout=600
     )
     assert p.returncode == 0, p.stderr[-4000:]
-    got = {k: np.asarray(v, dtype=object) for k, v in json.loads(p.stdout.splitlines()[-1]).items()}
+    got = json.loads(p.stdout.splitlines()[-1])
     r = am.models.get("puma560")
     Q = r.random_q(12, seed=5)
-    np.testing.assert_array_equal(np.array(got["fk"], float), r.fk(Q[0]))
-    np.testing.assert_array_equal(np.array(got["jac"], float), r.jacobian(Q[0]))
+    np.testing.assert_array_equal(np.array(got["fk"]), r.fk(Q[0]))
+    np.testing.assert_array_equal(np.array(got["jac"]), r.jacobian(Q[0]))
     J, T = r.jacobian_and_pose(Q[0])
-    np.testing.assert_array_equal(np.array(got["jac_pose"][0], float), J)
-    np.testing.assert_array_equal(np.array(got["jac_pose"][1], float), T)
-    np.testing.assert_array_equal(np.array(got["fk_rows"], float), r.fk(Q[:5]))
-    np.testing.assert_array_equal(np.array(got["jac_rows"], float), r.jacobian(Q[:5]))
-    np.testing.assert_array_equal(np.array(got["fk_batch"], float), r.fk(Q))
+    np.testing.assert_array_equal(np.array(got["jac_pose"][0]), J)
+    np.testing.assert_array_equal(np.array(got["jac_pose"][1]), T)
+    np.testing.assert_array_equal(np.array(got["fk_rows"]), r.fk(Q[:5]))
+    np.testing.assert_array_equal(np.array(got["jac_rows"]), r.jacobian(Q[:5]))
+    np.testing.assert_array_equal(np.array(got["fk_batch"]), r.fk(Q))

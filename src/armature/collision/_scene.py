@@ -382,9 +382,7 @@ class Scene(StrictAttributes, seal_after_init=True):
         P = self._packed()
         h = self._handle
         if h is None or h[0] is not P:
-            from armature.collision._kernels import _single
-
-            h = self._handle = (P, first_call(_single.handle, P.kernel_args()))
+            h = self._handle = (P, first_call(_single().handle, P.kernel_args()))
         return h
 
     def _one(self, q: Any) -> NDArray[np.float64] | None:
