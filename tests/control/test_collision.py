@@ -90,8 +90,9 @@ def test_a_breach_while_moving_is_a_controlled_stop_before_contact(ctl, panda):
     arm.movej(_turn(1.5), speed=0.3)  # the pre-check passes: no wall yet
     ctl.sleep(0.4)
     assert arm.state == am.control.ArmState.MOVING
+    # an obstacle appears on the way (a person, a part placed): changed in place, the
+    # scene reaches the loop before add_box returns
     sc.add_box("wall", size=(0.12, 0.04, 0.3), pose=transl(0.25, 0.22, 0.45))
-    arm.scene = sc  # an obstacle appears on the way (a person, a part placed)
     with pytest.raises(am.CollisionError) as ei:
         arm.wait()
     assert {ei.value.a, ei.value.b} == {"panda_hand", "wall"}
@@ -102,6 +103,69 @@ def test_a_breach_while_moving_is_a_controlled_stop_before_contact(ctl, panda):
     assert not sc.in_collision(log.q).any()  # stopped inside the clearance, before contact
     assert sc.in_collision(log.q[-1], margin=clearance)
     assert 0.1 < log.q[-1, 0] < 1.0  # stopped on the way, not at the goal
+
+
+def test_a_cartesian_segment_is_checked_before_it_starts(ctl, panda):
+    T0 = panda.fk(Q0)
+    T1 = transl(0.0, 0.35, 0.0) @ T0  # the hand straight along +y, through a wall
+    sc = _scene(panda, wall=False)
+    arm = ctl.attach(panda, name="panda", q0=Q0, scene=sc)
+    pos = am.Position("side", lhs=[arm.T6], rhs=[am.Transform.const("P", T1)])
+    sc.add_box("plate", size=(0.3, 0.02, 0.12), pose=transl(T0[0, 3], 0.17, T0[2, 3]))
+    arm.move(pos, mode="cartesian")
+    with pytest.raises(am.CollisionError) as ei:
+        arm.wait()
+    e = ei.value
+    assert {e.a, e.b} == {"panda_hand", "plate"} and "side" in str(e)
+    # the hand meets the plate's face (y = 0.16) about 0.16 / 0.35 of the way
+    assert 0.05 < e.fraction < 0.46
+    assert sc.in_collision(e.q)
+    log = arm.log()
+    assert (log.q == Q0).all() and (log.qd == 0).all()  # nothing moved
+    sc.remove("plate")  # reaches the loop too: the same motion now runs
+    arm.move(pos, mode="cartesian")
+    arm.wait()
+    log = arm.log()
+    assert np.abs(panda.fk(log.q[-1]) - T1).max() < 1e-6
+    assert not sc.in_collision(log.q).any()
+    check_stream(log, arm.limits, panda)
+
+
+def test_scene_changes_reach_the_loop_until_it_is_detached(ctl, panda):
+    sc = _scene(panda, wall=False)
+    arm = ctl.attach(panda, name="panda", q0=Q0, scene=sc)
+    sc.add_box("wall", size=(0.12, 0.04, 0.3), pose=transl(0.25, 0.22, 0.45))
+    arm.movej(_turn(1.5))
+    with pytest.raises(am.CollisionError):
+        arm.wait()
+    sc.set_pose("wall", transl(0.25, -0.22, 0.45))  # moved to the other side
+    arm.movej(_turn(1.5))
+    arm.wait()
+    assert np.array_equal(arm.q_commanded, _turn(1.5))
+    # back through the wall's new place: each refusal names a pair, allowed at once
+    allowed = []
+    for _ in range(8):
+        arm.movej(_turn(-1.5))
+        try:
+            arm.wait()
+            break
+        except am.CollisionError as e:
+            assert (e.a, e.b) not in allowed
+            allowed.append((e.a, e.b))
+            sc.allow(e.a, e.b)
+    assert allowed and np.array_equal(arm.q_commanded, _turn(-1.5))
+    for a, b in allowed:
+        sc.disallow(a, b)
+    arm.movej(_turn(0.0))
+    with pytest.raises(am.CollisionError):
+        arm.wait()
+    other = _scene(panda, wall=False)
+    arm.scene = other  # sc no longer the arm's: its changes are not sent (sent, its wall
+    sc.add_sphere("ball", 0.05, transl(2.0, 2.0, 2.0))  # would refuse the move below)
+    assert arm.scene is other and not list(sc._watchers)
+    arm.movej(_turn(0.0))
+    arm.wait()
+    assert np.array_equal(arm.q_commanded, _turn(0.0))
 
 
 def test_two_arms_see_each_other(ctl, panda):

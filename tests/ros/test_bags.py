@@ -85,6 +85,8 @@ def run(tmp_path_factory):
         arm.wait()
         arm.movej(PARK)
         arm.wait()
+        # changed in place, not assigned again: the bag gets the scene anew
+        scene.add_sphere("ball", 0.05, _transl(0.0, 1.5, 0.0))
         ctl.estop()
         ctl.sleep(0.05)
         ctl.reset()
@@ -232,7 +234,8 @@ def test_events(run):
 
 
 def test_scene_markers(run):
-    ((_, m),) = run["msgs"]["/puma/scene"]
+    (t0, m), (t1, m1) = run["msgs"]["/puma/scene"]  # attached; then changed in place
+    assert t1 > t0 and [k.ns for k in m1.markers] == ["table", "ball"]
     assert len(m.markers) == 1
     mk = m.markers[0]
     assert mk.type == 1 and mk.ns == "table" and mk.header.frame_id == "puma/link0"

@@ -8,6 +8,7 @@ import functools
 import os
 import threading
 import warnings
+import weakref
 from collections.abc import Callable, Iterable, Sequence
 from pathlib import Path
 from typing import TYPE_CHECKING, Any, TypeVar
@@ -132,6 +133,10 @@ class Scene(StrictAttributes, seal_after_init=True):
         # the queries pose the scene into shared work arrays: one at a time (a viewer's
         # thread and the user's program may ask together)
         self._lock = threading.RLock()
+        # the arms this scene is attached to (``arm.scene``): told of every change, so a
+        # controller never checks against an outdated copy (its loop holds its own)
+        self._watchers: weakref.WeakSet[Any] = weakref.WeakSet()
+        self._version = 0  # changes made since construction (a recorder's cue to rewrite)
         if not self._disabled and self._self:
             self._skip_touching_at_zero()
 
@@ -186,7 +191,7 @@ class Scene(StrictAttributes, seal_after_init=True):
         if name in self._links or name in self._objects:
             raise InputError("name", f"{name!r} is already a link or object of the scene")
         self._objects[name] = [self._as_configured(s) for s in shapes]
-        self._pack = None
+        self._changed()
 
     def add_box(self, name: str, size: ArrayLike, pose: ArrayLike | None = None) -> None:
         """Add a box of edge lengths ``size`` (x, y, z) [m], centred on ``pose`` (4, 4)."""
@@ -272,7 +277,7 @@ class Scene(StrictAttributes, seal_after_init=True):
         T0 = shapes[0].T
         rel = T @ np.linalg.inv(T0)
         self._objects[name] = [s.moved(rel) for s in shapes]
-        self._pack = None
+        self._changed()
 
     def remove(self, name: str) -> None:
         """Remove object ``name`` (and the allowed pairs that name it)."""
@@ -280,12 +285,12 @@ class Scene(StrictAttributes, seal_after_init=True):
             raise FrameError(name, self._objects, argument="name")
         del self._objects[name]
         self._allowed = {p for p in self._allowed if name not in p}
-        self._pack = None
+        self._changed()
 
     def allow(self, a: str, b: str) -> None:
         """Skip the pair (a, b): two links, or a link and an object (an allowed contact)."""
         self._allowed.add(self._pair(a, b))
-        self._pack = None
+        self._changed()
 
     def disallow(self, a: str, b: str) -> None:
         """Check the pair (a, b) again after :meth:`allow` (adjacent and SRDF pairs too)."""
@@ -293,7 +298,15 @@ class Scene(StrictAttributes, seal_after_init=True):
         self._allowed.discard(p)
         self._adjacent.discard(p)
         self._disabled.discard(p)
+        self._changed()
+
+    def _changed(self) -> None:
+        # every mutation ends here: the packed copy is stale, and so are the controller
+        # loops' copies of this scene (each attached arm sends it again)
         self._pack = None
+        self._version += 1
+        for arm in list(self._watchers):
+            arm._scene_changed(self)
 
     def _pair(self, a: str, b: str) -> frozenset[str]:
         names = [*self._robot.links, *self._objects]
@@ -311,11 +324,13 @@ class Scene(StrictAttributes, seal_after_init=True):
         state["_lock"] = None
         state["_pack"] = None  # rebuilt on first use: the work arrays are not shared
         state["_handle"] = None
+        state["_watchers"] = None  # the arms watch this scene, not its copies
         return state
 
     def __setstate__(self, state: dict[str, Any]) -> None:
         self.__dict__.update(state)
         self.__dict__["_lock"] = threading.RLock()
+        self.__dict__["_watchers"] = weakref.WeakSet()
 
     def __deepcopy__(self, memo: dict[int, Any]) -> Scene:
         # the robot is immutable: shared, not copied. A copy's arrays are writable, another

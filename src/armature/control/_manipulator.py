@@ -71,6 +71,8 @@ class Manipulator(StrictAttributes, seal_after_init=True):
         self._T6 = _t6(f"{name}.T6", rid)
         self._scene = scene
         self._clearance = float(clearance)
+        if scene is not None:
+            scene._watchers.add(self)
         self._blend = 0.0
         self._speed_override = 1.0
         self._payload = Payload(0.0, np.zeros(3), None)
@@ -273,10 +275,11 @@ class Manipulator(StrictAttributes, seal_after_init=True):
     def scene(self) -> Any:
         """The :class:`armature.Scene` this arm is checked against, or ``None``.
 
-        Its world frame is the robot's base frame. Assigning sends the scene *as it is
-        now* to the loop (from its next cycle): after ``scene.add_box(...)`` or
-        ``scene.set_pose(...)``, assign it again (``arm.scene = scene``) for the loop to
-        see the change. ``None`` turns the checks off.
+        Its world frame is the robot's base frame. The loop checks its own copy: assigning
+        sends the scene as it is now (from the loop's next cycle), and every later change
+        of it (``scene.add_box(...)``, ``set_pose``, ``remove``, ``allow``, ...) is sent
+        again by that call, before it returns, so the loop never checks an outdated
+        scene. ``None`` turns the checks off.
 
         Raises:
             InputError: Not a Scene of this robot.
@@ -289,7 +292,21 @@ class Manipulator(StrictAttributes, seal_after_init=True):
 
         sc, c = check_scene(self.robot, value, self._clearance)
         self._ctl._request(C.SetScene(self._rid, sc, c), what=f"{self.name}.scene")
-        self._scene = sc
+        old, self._scene = self._scene, sc
+        if old is not None and old is not sc:
+            old._watchers.discard(self)
+        if sc is not None:
+            sc._watchers.add(self)
+
+    def _scene_changed(self, scene: Any) -> None:
+        """Send ``scene`` again to the loop after a change (called by the scene itself)."""
+        from armature.control._collide import check_scene
+
+        if scene is not self._scene or self._ctl._closed:
+            scene._watchers.discard(self)  # detached from it, or the controller is gone
+            return
+        sc, c = check_scene(self.robot, scene, self._clearance)  # compiles what it adds
+        self._ctl._request(C.SetScene(self._rid, sc, c), what=f"{self.name}.scene (changed)")
 
     @property
     def clearance(self) -> float:

@@ -27,7 +27,8 @@ Topics, per arm ``<name>`` (every stamp in controller time, the bag's log times 
   segment's start and end, a stop (its reason), a guard trip, a fault (its text), a state
   change, cycles the recording lost;
 * ``/<name>/scene`` — ``visualization_msgs/msg/MarkerArray`` of the scene's objects
-  (latched), when the arm has a scene, again when ``arm.scene`` is assigned.
+  (latched), when the arm has a scene, again when ``arm.scene`` is assigned or the scene
+  changes.
 """
 
 from __future__ import annotations
@@ -126,6 +127,7 @@ class _Arm:
         self.seg_rows: list[FloatArray] = []
         self.prev_row: FloatArray | None = None
         self.scene: Any = None
+        self.scene_version = -1  # the scene's change count when it was written
         t = f"/{name}/"
         self.topics = {
             k: t + k
@@ -214,6 +216,7 @@ class Recorder:
         arm.scene = scene
         if scene is None:
             return
+        arm.scene_version = scene._version
         fr = arm.frames
         root = fr.frame(fr.root)
         # the scene's world is the robot's base frame: the URDF root in it is the identity
@@ -259,8 +262,12 @@ class Recorder:
     def _check_scenes(self) -> None:
         for rid, arm in self.arms.items():
             mans = self.ctl._arms
-            if rid < len(mans) and mans[rid]._scene is not arm.scene:
-                self._scene(arm, mans[rid]._scene, stamp_ns(arm.prev_time()))
+            if rid >= len(mans):
+                continue
+            sc = mans[rid]._scene
+            # assigned another scene, or the same one changed since it was written
+            if sc is not arm.scene or (sc is not None and sc._version != arm.scene_version):
+                self._scene(arm, sc, stamp_ns(arm.prev_time()))
 
     def _drain_events(self) -> None:
         h = self.ev_hdr
