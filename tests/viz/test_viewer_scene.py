@@ -136,6 +136,24 @@ def test_show_scene_replaces_and_removes(viewer: Viewer, scene: Scene) -> None:
     assert viewer.contacts() == []
 
 
+def test_a_change_of_the_scene_is_drawn_as_it_is_made(viewer: Viewer, scene: Scene) -> None:
+    live = Scene(scene.robot)
+    viewer.show(INTO_BALL)
+    viewer.show_scene(live)
+    e = viewer._shown["panda"]
+    assert set(e.obstacles.handles) == set() and viewer.contacts() == []
+    live.add_sphere("ball", 0.06, _at(0.45, 0.35, 0.2))  # no call to the viewer
+    assert set(e.obstacles.handles) == {"ball"} and viewer.contacts()
+    assert all(_red(e.obstacles.handles["ball"]))
+    live.set_pose("ball", _at(0.45, 0.35, 1.5))  # moved away: drawn there, not red
+    (ball,) = e.obstacles.handles["ball"]
+    assert np.allclose(np.asarray(ball.vertices).mean(axis=0), [0.45, 0.35, 1.5], atol=0.01)
+    assert viewer.contacts() == [] and not any(_red([ball]))
+    viewer.show_scene(None)  # no longer shown: its changes are not drawn
+    live.add_sphere("other", 0.06, _at(0.0, 0.0, 2.0))
+    assert e.obstacles is None and not list(live._watchers)
+
+
 def test_a_scene_of_another_robot_is_refused(viewer: Viewer) -> None:
     with pytest.raises(InputError, match="a scene of puma560"):
         viewer.show_scene(Scene(am.models.puma560()))

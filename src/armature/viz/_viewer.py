@@ -72,6 +72,23 @@ class _Shown:
     collision_scene: Any = None  # an armature.collision.Scene checked at every q shown
     obstacles: ObstacleNodes | None = None
     contacts: list[Any] = field(default_factory=list)  # its contacts at q
+    redraw: _Redraw | None = None  # told of the collision scene's changes (held here)
+
+
+class _Redraw:
+    """Draws a shown collision scene again when it changes (the scene calls it)."""
+
+    def __init__(self, viewer: Viewer, name: str) -> None:
+        self.viewer = viewer
+        self.name = name
+
+    def _scene_changed(self, scene: Any) -> None:
+        v = self.viewer
+        e = v._shown.get(self.name)
+        if v.closed or e is None or e.collision_scene is not scene:
+            scene._watchers.discard(self)
+            return
+        v.show_scene(scene, robot=self.name)
 
 
 class Viewer:
@@ -461,8 +478,9 @@ class Viewer:
         playback, following) the scene is checked and the links and obstacles in contact
         (:meth:`Scene.contacts <armature.collision.Scene.contacts>`) are drawn red. The
         check costs one compiled ``in_collision`` per frame; contacts are listed, and
-        meshes recoloured, only when it finds one. Call again after changing the scene
-        (objects added, moved or removed); ``scene=None`` takes it away.
+        meshes recoloured, only when it finds one. A change of the scene (objects added,
+        moved or removed, pairs allowed) is drawn as it is made; ``scene=None`` takes it
+        away.
 
         Args:
             scene: An :class:`armature.collision.Scene` of the robot, or ``None``.
@@ -478,6 +496,9 @@ class Viewer:
             if e.obstacles is not None:
                 e.obstacles.remove()
                 e.obstacles = None
+            if e.redraw is not None and e.collision_scene is not scene:
+                e.collision_scene._watchers.discard(e.redraw)
+                e.redraw = None
             if scene is None:
                 e.collision_scene, e.contacts = None, []
                 e.scene.highlight(())
@@ -487,6 +508,9 @@ class Viewer:
 
     def _attach_scene(self, e: _Shown, scene: Any) -> None:
         e.collision_scene = scene
+        if e.redraw is None:
+            e.redraw = _Redraw(self, e.name)
+            scene._watchers.add(e.redraw)
         e.obstacles = ObstacleNodes(self.server, scene, e.scene.root)
         self._check_contacts(e)
 
