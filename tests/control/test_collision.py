@@ -225,6 +225,8 @@ def test_bad_collision_input_is_refused(ctl, panda):
     with pytest.raises(am.InputError, match="clearance"):
         ctl.attach(panda, name="x", q0=Q0, scene=am.Scene(panda), clearance=-1.0)
     arm = ctl.attach(panda, name="panda", q0=Q0)
+    with pytest.raises(am.InputError, match="clearance"):
+        arm.clearance = float("nan")
     with pytest.raises(am.InputError, match="avoid"):
         arm.movej(_turn(0.3), avoid=True)  # no scene
     arm.scene = am.Scene(panda)

@@ -310,8 +310,23 @@ class Manipulator(StrictAttributes, seal_after_init=True):
 
     @property
     def clearance(self) -> float:
-        """Protective margin [m] of the collision checks (``attach(..., clearance=)``)."""
+        """Protective margin [m] of the collision checks (``attach(..., clearance=)``).
+
+        Assigning sends it to the loop with the scene (from its next cycle; the segments
+        that start afterwards are pre-checked within it).
+
+        Raises:
+            InputError: Not a finite distance >= 0.
+        """
         return self._clearance
+
+    @clearance.setter
+    def clearance(self, value: float) -> None:
+        from armature.control._collide import check_scene
+
+        sc, c = check_scene(self.robot, self._scene, value)
+        self._ctl._request(C.SetScene(self._rid, sc, c), what=f"{self.name}.clearance")
+        self._clearance = c
 
     # ------------------------------------------------------------------ frames
     def frame(self, link: str) -> Transform:
