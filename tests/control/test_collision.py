@@ -168,6 +168,32 @@ def test_scene_changes_reach_the_loop_until_it_is_detached(ctl, panda):
     assert np.array_equal(arm.q_commanded, _turn(0.0))
 
 
+def test_a_held_part_is_checked_as_the_arm_moves_it(ctl, panda):
+    def hand(q):
+        return panda.fk_all(q)["panda_hand"]
+
+    sc = _scene(panda, wall=False)
+    # a bar just below the fingertips (0.11 m below the hand), 0.12-0.34 m, as a magnet holds it
+    sc.add_box("bar", (0.03, 0.03, 0.22), hand(Q0) @ transl(0.0, 0.0, 0.23))
+    # where the bar's lower end, not the fingers, will be once the hand carries it there
+    sc.add_box("post", (0.06, 0.06, 0.06), hand(_turn(0.8)) @ transl(0.0, 0.0, 0.31))
+    arm = ctl.attach(panda, name="panda", q0=Q0, scene=sc)
+    arm.movej(_turn(0.8))
+    arm.wait()  # the bar stays where it lies: the hand passes over the post
+    arm.movej(Q0)
+    arm.wait()
+    sc.attach("bar", "panda_hand", Q0)
+    arm.movej(_turn(0.8))  # now the hand carries the bar into the post
+    with pytest.raises(am.CollisionError) as ei:
+        arm.wait()
+    assert {ei.value.a, ei.value.b} == {"bar", "post"}
+    assert np.array_equal(arm.q_commanded, Q0)
+    sc.detach("bar", Q0)
+    arm.movej(_turn(0.8))
+    arm.wait()
+    assert np.array_equal(arm.q_commanded, _turn(0.8))
+
+
 def test_two_arms_see_each_other(ctl, panda):
     from armature.collision._others import CellChecker
 

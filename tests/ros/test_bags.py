@@ -243,6 +243,23 @@ def test_scene_markers(run):
     assert np.allclose([mk.pose.position.x, mk.pose.position.z], [0.6, -0.4])
 
 
+def test_a_held_object_is_a_marker_in_its_links_frame():
+    from armature.ros._messages import scene_markers
+
+    robot = am.models.puma560()
+    sc = am.Scene(robot)
+    sc.add_sphere("part", 0.03, _transl(0.4, 0.0, 0.2))
+    sc.add_box("table", [0.5, 0.5, 0.05], _transl(0.6, 0.0, -0.4))
+    q = np.zeros(robot.dof)
+    T6 = robot.fk_all(q)["link6"]
+    sc.attach("part", "link6", q)
+    items = scene_markers(sc, "puma/link0", np.eye(4), link_frame=lambda k: f"puma/{k}")
+    (part,) = [it for it in items if it["ns"] == "part"]
+    assert part["frame"] == "puma/link6" and part["type"] == 2
+    np.testing.assert_allclose(T6 @ part["pose"], _transl(0.4, 0.0, 0.2), atol=1e-12)
+    assert [it["frame"] for it in items if it["ns"] == "table"] == ["puma/link0"]
+
+
 def test_bytes_per_second(run):
     seconds = run["log"].t[-1]
     rate = run["bytes"] / seconds

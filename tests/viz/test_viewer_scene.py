@@ -159,3 +159,20 @@ def test_a_scene_of_another_robot_is_refused(viewer: Viewer) -> None:
         viewer.show_scene(Scene(am.models.puma560()))
     with pytest.raises(InputError, match="expected an armature.collision.Scene"):
         viewer.show_scene("table.toml")
+
+
+def test_a_held_object_is_drawn_under_its_link(viewer: Viewer, scene: Scene) -> None:
+    held = Scene(scene.robot)
+    T_hand = scene.robot.fk_all(READY)["panda_hand"]
+    held.add_sphere("part", 0.02, T_hand @ _at(0.0, 0.0, 0.15))
+    held.attach("part", "panda_hand", READY)
+    viewer.show_scene(held)
+    (h,) = viewer._shown["panda"].obstacles.handles["part"]
+    assert h.name == "/panda/panda_hand/__held__/part_0"
+    # in the hand's frame: it moves with the hand's node
+    assert np.allclose(np.asarray(h.vertices).mean(axis=0), [0.0, 0.0, 0.15], atol=1e-3)
+    held.detach("part", READY)  # back in the world, where the hand held it
+    (h,) = viewer._shown["panda"].obstacles.handles["part"]
+    assert h.name == "/panda/__scene__/part_0"
+    expect = (T_hand @ _at(0.0, 0.0, 0.15))[:3, 3]
+    assert np.allclose(np.asarray(h.vertices).mean(axis=0), expect, atol=1e-3)

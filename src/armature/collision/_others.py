@@ -50,7 +50,7 @@ class _Other:
     def __init__(self, name: str, scene: Scene, T: FloatArray, P: Pack, o0: int) -> None:
         self.name = name
         self.scene = scene
-        shadow = pack(scene.robot, scene._links, {}, [])
+        shadow = pack(scene.robot, scene._bodies(), {}, [], owners=scene._owners())
         n_ob, n_sh = len(shadow.names), len(shadow.shapes)
         s0 = int(P.ob_i[o0, 1]) if n_ob else 0
         self.rows = (o0, o0 + n_ob)
@@ -91,21 +91,22 @@ class CellChecker:
         self.scene = scene
         objects: dict[str, list[Any]] = dict(scene._objects)
         pairs = list(scene._checked())
-        links = list(scene._links)
+        bodies = scene._bodies()
+        links = list(bodies)
         plan: list[tuple[str, Scene, FloatArray, int]] = []
         n_ob = len(links) + len(objects)
         for name, other, T in others:
             if not isinstance(name, str) or not name or "/" in name:
                 raise InputError("name", f"expected a name without '/', got {name!r}")
             plan.append((name, other, np.asarray(T, np.float64), n_ob))
-            for link, shapes in other._links.items():
+            for link, shapes in other._bodies().items():
                 key = f"{name}/{link}"
-                if key in objects or key in scene._links:
+                if key in objects or key in bodies:
                     raise InputError("name", f"{key!r} is already a link or object of the scene")
                 objects[key] = list(shapes)
                 pairs.extend((a, key) for a in links)
                 n_ob += 1
-        self.pack: Pack = pack(scene.robot, scene._links, objects, pairs)
+        self.pack: Pack = pack(scene.robot, bodies, objects, pairs, owners=scene._owners())
         self.others = [_Other(name, o, T, self.pack, o0) for name, o, T, o0 in plan]
         self._dof = scene.robot.dof
         self._handle: Any = None  # the pack's kernel handle, made by the first check
@@ -198,5 +199,6 @@ class CellChecker:
             a0 = o.rows[0]
             for i, link in enumerate(o.shadow.names):
                 W = np.vstack([P.W_ob[a0 + i], [0.0, 0.0, 0.0, 1.0]])
-                sc.add_shapes(f"{o.name}/{link}", [s.moved(W) for s in o.scene._links[link]])
+                shapes = o.scene._bodies()[link]
+                sc.add_shapes(f"{o.name}/{link}", [s.moved(W) for s in shapes])
         return sc

@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 import dataclasses
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any
 
@@ -403,8 +403,12 @@ def pack(
     pairs: Sequence[tuple[str, str]],
     *,
     covers: bool = True,
+    owners: Mapping[str, str] | None = None,
 ) -> Pack:
     """Pack a robot's link shapes (link frames) and scene objects (world) with checked pairs.
+
+    ``owners`` names the link of a ``links`` entry that is not a link itself (an object
+    the robot holds, its shapes in that link's frame).
 
     ``covers=False`` leaves out the sphere covers (the checks then cull by bounding spheres
     and capsules only): the same answers, slower; for tests of the covers.
@@ -416,13 +420,14 @@ def pack(
     T_wr = np.ascontiguousarray((robot._base @ np.linalg.inv(robot._T_root_base))[:3])
     names = [*links, *objects]
     index = {n: i for i, n in enumerate(names)}
+    owned = dict(owners or {})
     ob_i: list[tuple[int, int, int]] = []
     ob_b: list[tuple[float, ...]] = []
     rows: list[tuple[Shape, int, int]] = []
     verts: list[NDArray[np.float64]] = []
     nv = 0
     for n, shapes in [*links.items(), *objects.items()]:
-        seg = t.link_segment.get(n, -1) if n in links else -2
+        seg = t.link_segment.get(owned.get(n, n), -1) if n in links else -2
         ob_i.append((seg, len(rows), len(shapes)))
         c, r = _bounding(shapes)
         ob_b.append((*c, r))

@@ -123,6 +123,9 @@ class Scene(StrictAttributes, seal_after_init=True):
             ).items()
         }
         self._objects: dict[str, list[Shape]] = {}
+        # objects the robot holds (attach): name -> (link, shapes in the link's frame, the
+        # links it may touch: the holding link and the given touch links)
+        self._held: dict[str, tuple[str, list[Shape], frozenset[str]]] = {}
         self._allowed: set[frozenset[str]] = set()
         self._self = bool(self_collision)
         self._adjacent = adjacent_pairs(robot, set(self._links))
@@ -153,8 +156,13 @@ class Scene(StrictAttributes, seal_after_init=True):
 
     @property
     def objects(self) -> tuple[str, ...]:
-        """Names of the scene's obstacles, in the order they were added."""
+        """Names of the scene's obstacles in the world, in the order they were added."""
         return tuple(self._objects)
+
+    @property
+    def held(self) -> dict[str, str]:
+        """The objects the robot holds (:meth:`attach`): name -> the link holding it."""
+        return {n: h[0] for n, h in self._held.items()}
 
     @property
     def allowed(self) -> tuple[tuple[str, str], ...]:
@@ -168,12 +176,14 @@ class Scene(StrictAttributes, seal_after_init=True):
         return tuple(P.pair_names(p) for p in range(len(P.pairs)))
 
     def shapes(self, name: str) -> tuple[Shape, ...]:
-        """The shapes of a link (link frame) or a scene object (world frame)."""
+        """The shapes of a link or a held object (its link's frame), or an object (world)."""
         if name in self._links:
             return tuple(self._links[name])
         if name in self._objects:
             return tuple(self._objects[name])
-        raise FrameError(name, [*self._links, *self._objects], argument="name")
+        if name in self._held:
+            return tuple(self._held[name][1])
+        raise FrameError(name, [*self._links, *self._objects, *self._held], argument="name")
 
     @property
     def meshes(self) -> str:
@@ -188,7 +198,7 @@ class Scene(StrictAttributes, seal_after_init=True):
     def _add(self, name: str, shapes: list[Shape]) -> None:
         if not isinstance(name, str) or not name:
             raise InputError("name", f"expected a non-empty string, got {name!r}")
-        if name in self._links or name in self._objects:
+        if name in self._links or name in self._objects or name in self._held:
             raise InputError("name", f"{name!r} is already a link or object of the scene")
         self._objects[name] = [self._as_configured(s) for s in shapes]
         self._changed()
@@ -268,6 +278,8 @@ class Scene(StrictAttributes, seal_after_init=True):
 
     def set_pose(self, name: str, pose: ArrayLike) -> None:
         """Move object ``name``: its shapes keep their offsets to the object's first pose."""
+        if name in self._held:
+            raise InputError("name", f"{name!r} is held by {self._held[name][0]}: detach it first")
         if name not in self._objects:
             raise FrameError(name, self._objects, argument="name")
         from armature._checks import as_pose
@@ -280,10 +292,13 @@ class Scene(StrictAttributes, seal_after_init=True):
         self._changed()
 
     def remove(self, name: str) -> None:
-        """Remove object ``name`` (and the allowed pairs that name it)."""
-        if name not in self._objects:
-            raise FrameError(name, self._objects, argument="name")
-        del self._objects[name]
+        """Remove object ``name``, held or not (and the allowed pairs that name it)."""
+        if name in self._held:
+            del self._held[name]
+        elif name in self._objects:
+            del self._objects[name]
+        else:
+            raise FrameError(name, [*self._objects, *self._held], argument="name")
         self._allowed = {p for p in self._allowed if name not in p}
         self._changed()
 
@@ -300,6 +315,53 @@ class Scene(StrictAttributes, seal_after_init=True):
         self._disabled.discard(p)
         self._changed()
 
+    def attach(
+        self, name: str, link: str, q: ArrayLike, *, touch_links: Iterable[str] = ()
+    ) -> None:
+        """Let ``link`` hold object ``name`` (a grasped part) as it is placed at ``q``.
+
+        As MoveIt's attached objects: from now on the object moves with the link, and it is
+        checked against the scene's objects and, with self-collision on, the robot's links,
+        except the holding link and ``touch_links`` (the fingers that grasp it). Its
+        allowed pairs stay allowed. An attached arm, the planner and the viewer see it.
+
+        Args:
+            name: An object of the scene.
+            link: Any link of the robot (with collision geometry or not).
+            q: The configuration (dof,) [rad | m] the object is taken at: it keeps its pose
+                relative to ``link`` there.
+            touch_links: Links that may touch it.
+
+        Raises:
+            FrameError: Not an object of the scene, or not a link of the robot.
+            InputError: q is not the robot's dof of finite values.
+        """
+        if name not in self._objects:
+            raise FrameError(name, [*self._objects], argument="name")
+        links = self._robot.links
+        touch = {link, *touch_links}
+        for n, arg in ((link, "link"), *((t, "touch_links") for t in touch - {link})):
+            if n not in links:
+                raise FrameError(n, links, argument=arg)
+        T = self._robot.fk_all(self._q(q))[link]
+        inv = np.asarray(np.linalg.inv(T), dtype=np.float64)
+        self._held[name] = (link, [s.moved(inv) for s in self._objects.pop(name)], frozenset(touch))
+        self._changed()
+
+    def detach(self, name: str, q: ArrayLike) -> None:
+        """Put held object ``name`` back into the world where its link holds it at ``q``.
+
+        Raises:
+            FrameError: Not a held object.
+            InputError: q is not the robot's dof of finite values.
+        """
+        if name not in self._held:
+            raise FrameError(name, [*self._held], argument="name")
+        T = self._robot.fk_all(self._q(q))[self._held[name][0]]
+        link, shapes, _ = self._held.pop(name)
+        self._objects[name] = [s.moved(T) for s in shapes]
+        self._changed()
+
     def _changed(self) -> None:
         # every mutation ends here: the packed copy is stale, and so are the controller
         # loops' copies of this scene (each attached arm sends it again)
@@ -309,13 +371,14 @@ class Scene(StrictAttributes, seal_after_init=True):
             arm._scene_changed(self)
 
     def _pair(self, a: str, b: str) -> frozenset[str]:
-        names = [*self._robot.links, *self._objects]
+        names = [*self._robot.links, *self._objects, *self._held]
         for n, arg in ((a, "a"), (b, "b")):
             if n not in self._robot.links and n not in self._objects:
                 raise FrameError(n, names, argument=arg)
         if a == b:
             raise InputError("b", f"a pair needs two names, got {a!r} twice")
-        if a in self._objects and b in self._objects:
+        world = self._objects
+        if a in world and b in world:
             raise InputError("b", f"{a!r} and {b!r} are both objects: they are never checked")
         return frozenset((a, b))
 
@@ -351,15 +414,26 @@ class Scene(StrictAttributes, seal_after_init=True):
                 for b in links[i + 1 :]:
                     if frozenset((a, b)) not in skip:
                         out.append((a, b))
+            for h, (_, _, touch) in self._held.items():
+                out += [(a, h) for a in links if a not in touch and frozenset((a, h)) not in skip]
         for o in self._objects:
-            for a in links:
+            for a in [*links, *self._held]:
                 if frozenset((a, o)) not in skip:
                     out.append((a, o))
         return out
 
+    def _bodies(self) -> dict[str, list[Shape]]:
+        """What moves with the robot: its links' shapes, then the held objects' (link frames)."""
+        return {**self._links, **{n: h[1] for n, h in self._held.items()}}
+
+    def _owners(self) -> dict[str, str]:
+        """The link whose frame each held object's shapes are in."""
+        return {n: h[0] for n, h in self._held.items()}
+
     def _packed(self) -> Pack:
         if self._pack is None:
-            self._pack = pack(self._robot, self._links, self._objects, self._checked())
+            self._pack = pack(self._robot, self._bodies(), self._objects, self._checked(),
+                              owners=self._owners())  # fmt: skip
         return self._pack
 
     def _skip_touching_at_zero(self) -> None:

@@ -391,24 +391,31 @@ class Msgs:
         return self.ser(self.MarkerArray(markers=out), "visualization_msgs/msg/MarkerArray")
 
 
-def scene_markers(scene: Any, frame: str, to_frame: FloatArray) -> list[dict[str, Any]]:
+def scene_markers(
+    scene: Any, frame: str, to_frame: FloatArray, link_frame: Any = None
+) -> list[dict[str, Any]]:
     """Marker descriptions of a scene's objects, in ``frame``.
 
-    ``to_frame`` maps the scene's world (the robot's base frame) into ``frame``.
+    ``to_frame`` maps the scene's world (the robot's base frame) into ``frame``. An object
+    the robot holds is in its link's frame, ``link_frame(link)`` (its name; frame-locked
+    markers move with it), when given.
     """
     from armature.collision._kernels._gjk import BOX, CYLINDER, HULL, POINT, SEGMENT
 
     out: list[dict[str, Any]] = []
-    for name in scene.objects:
+    places = [(name, frame, to_frame) for name in scene.objects]
+    if link_frame is not None:
+        places += [(name, link_frame(link), np.eye(4)) for name, link in scene.held.items()]
+    for name, frame_id, M in places:
         for sh in scene.shapes(name):
-            T = to_frame @ np.asarray(sh.T, np.float64)
+            T = M @ np.asarray(sh.T, np.float64)
             r = float(sh.radius)
             p0, p1, p2 = (float(x) for x in sh.params)
             if sh.kind == POINT:
                 out.append(
                     {
                         "ns": name,
-                        "frame": frame,
+                        "frame": frame_id,
                         "pose": T,
                         "type": 2,
                         "scale": (2 * r, 2 * r, 2 * r),
@@ -416,15 +423,15 @@ def scene_markers(scene: Any, frame: str, to_frame: FloatArray) -> list[dict[str
                 )
             elif sh.kind == BOX:
                 s = (2 * (p0 + r), 2 * (p1 + r), 2 * (p2 + r))
-                out.append({"ns": name, "frame": frame, "pose": T, "type": 1, "scale": s})
+                out.append({"ns": name, "frame": frame_id, "pose": T, "type": 1, "scale": s})
             elif sh.kind == CYLINDER:
                 s = (2 * (p0 + r), 2 * (p0 + r), 2 * (p1 + r))
-                out.append({"ns": name, "frame": frame, "pose": T, "type": 3, "scale": s})
+                out.append({"ns": name, "frame": frame_id, "pose": T, "type": 3, "scale": s})
             elif sh.kind == SEGMENT:  # a capsule along z: a cylinder and two end spheres
                 out.append(
                     {
                         "ns": name,
-                        "frame": frame,
+                        "frame": frame_id,
                         "pose": T,
                         "type": 3,
                         "scale": (2 * r, 2 * r, 2 * p0),
@@ -436,7 +443,7 @@ def scene_markers(scene: Any, frame: str, to_frame: FloatArray) -> list[dict[str
                     out.append(
                         {
                             "ns": name,
-                            "frame": frame,
+                            "frame": frame_id,
                             "pose": T @ E,
                             "type": 2,
                             "scale": (2 * r, 2 * r, 2 * r),
@@ -447,7 +454,7 @@ def scene_markers(scene: Any, frame: str, to_frame: FloatArray) -> list[dict[str
                 out.append(
                     {
                         "ns": name,
-                        "frame": frame,
+                        "frame": frame_id,
                         "pose": T,
                         "type": 11,
                         "scale": (1.0, 1.0, 1.0),

@@ -222,7 +222,7 @@ class Recorder:
         # the scene's world is the robot's base frame: the URDF root in it is the identity
         # for a robot without a base transform, else the base (robot.fk's frame)
         to_root = np.asarray(np.linalg.inv(_root_in_base(arm.robot)), np.float64)
-        items = scene_markers(scene, root, to_root)
+        items = scene_markers(scene, root, to_root, link_frame=fr.frame)
         self.bag.write(
             arm.topics["scene"],
             "visualization_msgs/msg/MarkerArray",

@@ -266,7 +266,8 @@ class ObstacleNodes:
 
     One mesh per shape (boxes, spheres, cylinders, capsules, meshes: a non-convex mesh as
     its triangles, a convex one as its hull), one point cloud per point-cloud object, all
-    placed once: a scene's objects do not move with q.
+    placed once: a scene's objects do not move with q. An object the robot holds
+    (``Scene.attach``) is drawn under its link's node instead, and moves with it.
 
     Args:
         server: The viser server.
@@ -282,16 +283,18 @@ class ObstacleNodes:
         self.highlighted: frozenset[str] = frozenset()
         with server.atomic():
             for name in scene.objects:
-                self.handles[name] = self._add(name, scene.shapes(name))
+                self.handles[name] = self._add(name, scene.shapes(name), self.root)
+            for name, link in scene.held.items():  # its shapes are in the link's frame
+                self.handles[name] = self._add(name, scene.shapes(name), f"{root}/{link}/__held__")
 
-    def _add(self, name: str, shapes: Sequence[Any]) -> list[Any]:
+    def _add(self, name: str, shapes: Sequence[Any], parent: str) -> list[Any]:
         from armature.collision._kernels._gjk import POINT
 
-        safe = "".join(c if c.isalnum() or c in "_.-" else "_" for c in name)
+        safe = parent + "/" + "".join(c if c.isalnum() or c in "_.-" else "_" for c in name)
         if len(shapes) > 1 and all(sh.kind == POINT for sh in shapes):
             pts = np.array([sh.T[:3, 3] for sh in shapes], dtype=np.float32)
             h = self.server.scene.add_point_cloud(
-                f"{self.root}/{safe}", points=pts, colors=OBSTACLE_RGB,
+                safe, points=pts, colors=OBSTACLE_RGB,
                 point_size=2.0 * float(shapes[0].radius), point_shape="circle",
             )  # fmt: skip
             self._colour[id(h)] = OBSTACLE_RGB
@@ -300,7 +303,7 @@ class ObstacleNodes:
         for k, sh in enumerate(shapes):
             v, f = shape_mesh(sh)
             h = self.server.scene.add_mesh_simple(
-                f"{self.root}/{safe}_{k}", vertices=v, faces=f, color=OBSTACLE_RGB,
+                f"{safe}_{k}", vertices=v, faces=f, color=OBSTACLE_RGB,
                 side="double", cast_shadow=False, receive_shadow=False,
             )  # fmt: skip
             self._colour[id(h)] = h.color
