@@ -129,3 +129,18 @@ def test_the_lanes_sincos_is_libms_to_round_off(x: np.ndarray) -> None:
     _block.sincos(x, cs, sn)
     assert np.abs(cs - [math.cos(v) for v in x]).max() <= 4e-16
     assert np.abs(sn - [math.sin(v) for v in x]).max() <= 4e-16
+
+
+@pytest.mark.parametrize("name", ["panda", "ur5"])
+def test_a_corpus_of_random_configurations_answers_as_singles(
+    scenes: dict[str, Any], name: str
+) -> None:
+    # rarer decisions (a finger's box against a link, by the spheres inside the link)
+    # need more configurations than the property test draws: 4,000 cost ~0.1 s
+    scene = scenes[name]
+    r = scene.robot
+    Q = np.random.default_rng(5).uniform(r.lower, r.upper, (4000, r.dof))
+    for margin in (0.0, 0.03):
+        want = np.array([scene.in_collision(q, margin) for q in Q])
+        bad = np.flatnonzero(scene.in_collision(Q, margin) != want)
+        assert bad.size == 0, (name, margin, Q[bad[:3]])

@@ -32,7 +32,8 @@ import math
 import numpy as np
 from numba import njit
 
-from armature.collision._kernels._gjk import BOX, CYLINDER, SEGMENT, capsule_gap, gjk
+from armature.collision._kernels._gjk import BOX, CYLINDER, SEGMENT, gjk
+from armature.collision._kernels._lanes import box_apart, capsules_apart, pose_cols
 from armature.collision._kernels._mesh import mesh_work
 from armature.collision._kernels._scene import (
     _BARE,
@@ -41,10 +42,7 @@ from armature.collision._kernels._scene import (
     _OPTS,
     FREE,
     HIT,
-    _box_apart,
-    _cover_apart,
-    _far,
-    _inner_hit,
+    _pose_cover,
     _triangle_stage,
 )
 
@@ -185,21 +183,6 @@ def _to_world(Wo, o, k, n_robot, x, y, z):
 def _closed(kind):
     # the kinds the spheres meet in closed form (``_gap_near``)
     return kind == BOX or kind == CYLINDER or kind == SEGMENT
-
-
-@njit(**_INLINE)
-def _compose_lanes(Wo, o, T, s, out, row):
-    # out[row + 4a + b, k] = (object o's pose in lane k) * T[s] (3, 4), every lane
-    for a in range(3):
-        e = 4 * a
-        for b in range(4):
-            t0 = T[s, 0, b]
-            t1 = T[s, 1, b]
-            t2 = T[s, 2, b]
-            w = 1.0 if b == 3 else 0.0
-            for k in range(LANES):
-                out[row + e + b, k] = (Wo[o, e, k] * t0 + Wo[o, e + 1, k] * t1
-                                       + Wo[o, e + 2, k] * t2 + w * Wo[o, e + 3, k])  # fmt: skip
 
 
 @njit(**_INLINE)
@@ -349,56 +332,42 @@ def _gjk_within(sh_i, sh_f, W_sh, sa, sb, verts, margin, W, lam, wit):
 
 
 @njit(**_BARE)
-def _exact_pairs(S, margin, plist, n_p, hit, W, lam, wit, later):
-    """The cascade of ``_scene._convex_stage`` over the pairs ``plist[:n_p]`` only (posed).
+def _exact_pairs(S, margin, rows, n, hit, W, lam, wit, later):
+    """GJK on the shape pairs ``rows[:n]`` (pair, shape a, shape b) the spheres left open.
 
-    Returns ``later.shape[0] + 1`` at a contact, else the number of pairs deferred to
-    their triangles (rows of ``later``), or -1 when ``later`` is too short.
+    The spheres (``_decide``) ran the culls of ``_scene._convex_stage`` on these (bounding
+    spheres, proxies, covers, spheres inside), so only its exact steps are left: GJK
+    within the margin is a contact, or for a non-convex mesh's hull a deferral to the
+    triangles (its covers posed for them, as the culls would have). Returns
+    ``later.shape[0] + 1`` at a contact (``hit`` set), else the number of rows deferred
+    into ``later``, or -1 when ``later`` is too short.
     """
-    (_, _, _, _, _, _, _, _, ob_i, _, sh_i, sh_f, _, sh_b, sh_x, px_i, px_f, _, verts,
-     pairs, _, _, W_ob, W_sh, W_px, c_sh, _, _, _, _, _, _, _, cv, sh_c, cv_w, cv_t, tick,
-     _, _, _) = S  # fmt: skip
+    (_, _, _, _, _, _, _, _, _, _, sh_i, sh_f, _, _, sh_x, _, _, _, verts, pairs, _, _, W_ob,
+     W_sh, _, _, _, _, _, _, _, _, _, cv, sh_c, cv_w, cv_t, tick, _, _, _) = S  # fmt: skip
     tick[0] += 1  # the covers posed by an earlier check are stale
     t = tick[0]
     found = later.shape[0] + 1
     n_later = 0
-    for q in range(n_p):
-        p = plist[q]
-        oa = pairs[p, 0]
-        ob = pairs[p, 1]
-        for sa in range(ob_i[oa, 1], ob_i[oa, 1] + ob_i[oa, 2]):
-            for sb in range(ob_i[ob, 1], ob_i[ob, 1] + ob_i[ob, 2]):
-                if _far(c_sh, sa, sb, sh_b[sa, 3], sh_b[sb, 3], margin):
-                    continue
-                if _box_apart(px_i, px_f, W_px, sa, sb, margin):
-                    continue
-                if capsule_gap(px_i, px_f, W_px, sa, sb, wit) > margin:
-                    continue
-                mesh = sh_x[sa] != 0 or sh_x[sb] != 0
-                if mesh and (sh_c[sa, 1] > 0 or sh_c[sb, 1] > 0):
-                    if _cover_apart(sa, oa, sb, ob, margin, t, sh_i, sh_f, W_ob, W_sh, c_sh,
-                                    sh_b, cv, sh_c, cv_w, cv_t):  # fmt: skip
-                        continue
-                if _inner_hit(sa, oa, sb, ob, margin, t, sh_i, sh_f, W_ob, W_sh, c_sh, sh_b, cv,
-                              sh_c, cv_w, cv_t):  # fmt: skip
-                    hit[0] = p
-                    hit[1] = sa
-                    hit[2] = sb
-                    return found
-                if not _gjk_within(sh_i, sh_f, W_sh, sa, sb, verts, margin, W, lam, wit):
-                    continue
-                if mesh:
-                    if n_later == later.shape[0]:
-                        return -1
-                    later[n_later, 0] = p
-                    later[n_later, 1] = sa
-                    later[n_later, 2] = sb
-                    n_later += 1
-                    continue
-                hit[0] = p
-                hit[1] = sa
-                hit[2] = sb
-                return found
+    for q in range(n):
+        p = rows[q, 0]
+        sa = rows[q, 1]
+        sb = rows[q, 2]
+        if not _gjk_within(sh_i, sh_f, W_sh, sa, sb, verts, margin, W, lam, wit):
+            continue
+        if sh_x[sa] != 0 or sh_x[sb] != 0:
+            if n_later == later.shape[0]:
+                return -1
+            _pose_cover(sa, pairs[p, 0], t, W_ob, cv, sh_c, cv_w, cv_t)
+            _pose_cover(sb, pairs[p, 1], t, W_ob, cv, sh_c, cv_w, cv_t)
+            later[n_later, 0] = p
+            later[n_later, 1] = sa
+            later[n_later, 2] = sb
+            n_later += 1
+            continue
+        hit[0] = p
+        hit[1] = sa
+        hit[2] = sb
+        return found
     return n_later
 
 
@@ -406,11 +375,10 @@ def _exact_pairs(S, margin, plist, n_p, hit, W, lam, wit, later):
 def _spheres_phase(S, B, Q, k0, margin, work):
     """One block's lanes from row k0 posed and decided by spheres (no allocation: bare).
 
-    Sets ``lane_hit[k]`` (lane k decided in contact) and ``plist[k, :n_open[k]]``, the
+    Sets ``lane_hit[k]`` (lane k decided in contact) and ``rows[k, :n_open[k]]``, the
     pairs the spheres left open in lane k (none: lane k is free); see :func:`_work`.
     """
-    (F, Wo, Co, Cs, Ps, Tpx, Pp, Qb, v, cs, sn, near, lane_hit, n_open, plist, ca, cb, wb,
-     wit) = work  # fmt: skip
+    (F, Wo, Co, Cs, Px, Qb, v, cs, sn, near, lane_hit, n_open, rows, ca, cb, wb) = work
     (tree_p, tree_T, tree_c, tree_a, qidx, mult, offset, T_wr, ob_i, ob_b, sh_i, sh_f, sh_T,
      sh_b, _, px_i, px_f, px_T, _, pairs, n_robot, _, _, _, _, _, _, _, _, _, _, _, _, _, _,
      _, _, _, _, _, _) = S  # fmt: skip
@@ -432,9 +400,11 @@ def _spheres_phase(S, B, Q, k0, margin, work):
                     Wo[o, e, k] = T_wr[e // 4, e % 4]
         for k in range(LANES):
             _point(Wo, o, k, ob_b[o, 0], ob_b[o, 1], ob_b[o, 2], Co, o)
-    # every robot shape posed in every lane (vectorised over the lanes): its bounding
-    # centre Cs, pose Ps and proxy's pose Tpx (per lane, as _scene's culls read it); the
-    # world's shapes were posed once (see _work)
+    # every robot shape's bounding centre Cs and proxy's pose Px in every lane (vectorised
+    # over the lanes); a primitive is its own proxy, so Px is its pose, in full where the
+    # spheres meet its closed form (``_decide``), else only the columns the culls read. A
+    # hull's own pose is needed by the exact check only (``_load_lane``); the world's
+    # shapes were posed once (see _work)
     n_rs = ob_i[n_robot - 1, 1] + ob_i[n_robot - 1, 2] if n_robot > 0 else 0
     for s in range(n_rs):
         o = b_so[s]
@@ -446,11 +416,7 @@ def _spheres_phase(S, B, Q, k0, margin, work):
             for k in range(LANES):
                 Cs[s, a, k] = (Wo[o, e, k] * x + Wo[o, e + 1, k] * y + Wo[o, e + 2, k] * z
                                + Wo[o, e + 3, k])  # fmt: skip
-        _compose_lanes(Wo, o, sh_T, s, Ps[s], 0)
-        _compose_lanes(Wo, o, px_T, s, Pp, 0)
-        for e in range(12):
-            for k in range(LANES):
-                Tpx[k, s, e // 4, e % 4] = Pp[e, k]
+        pose_cols(Wo, o, px_T, s, Px[s], 0 if _closed(sh_i[s, 0]) else 2)
     for p in range(pairs.shape[0]):
         oa = pairs[p, 0]
         ob = pairs[p, 1]
@@ -469,7 +435,6 @@ def _spheres_phase(S, B, Q, k0, margin, work):
                 continue
             oa = pairs[p, 0]
             ob = pairs[p, 1]
-            is_open = False
             for sa in range(ob_i[oa, 1], ob_i[oa, 1] + ob_i[oa, 2]):
                 for sb in range(ob_i[ob, 1], ob_i[ob, 1] + ob_i[ob, 2]):
                     r = sh_b[sa, 3] + sh_b[sb, 3] + margin
@@ -479,25 +444,37 @@ def _spheres_phase(S, B, Q, k0, margin, work):
                     if dx * dx + dy * dy + dz * dz > r * r:
                         continue
                     # the proxies (a hull's bounding capsule) in closed form, as _scene's
-                    Tk = Tpx[k]
-                    if _box_apart(px_i, px_f, Tk, sa, sb, margin):
+                    if box_apart(px_i, px_f, Px, k, sa, sb, margin):
                         continue
-                    if capsule_gap(px_i, px_f, Tk, sa, sb, wit) > margin:
+                    if capsules_apart(px_i, px_f, Px, k, sa, sb, margin):
                         continue
                     got = _decide(sa, oa, sb, ob, k, n_robot, margin, sh_i, sh_b, sh_f, b_sph,
-                                  b_T, b_sh, Wo, Cs, Ps, ca, cb, wb)  # fmt: skip
+                                  b_T, b_sh, Wo, Cs, Px, ca, cb, wb)  # fmt: skip
                     if got == HIT:
                         lane_hit[k] = True
                         break
                     if got == _NEAR:
-                        is_open = True
+                        u = n_open[k]
+                        rows[k, u, 0] = p
+                        rows[k, u, 1] = sa
+                        rows[k, u, 2] = sb
+                        n_open[k] = u + 1
                 if lane_hit[k]:
                     break
             if lane_hit[k]:
                 break
-            if is_open:
-                plist[k, n_open[k]] = p
-                n_open[k] += 1
+
+
+@njit(**_INLINE)
+def _compose_lane(W_ob, o, T, s, out):
+    # out[s] = W_ob[o] * T[s], both (3, 4), in the order of the lanes' (pose_cols)
+    for a in range(3):
+        for b in range(4):
+            acc = (W_ob[o, a, 0] * T[s, 0, b] + W_ob[o, a, 1] * T[s, 1, b]
+                   + W_ob[o, a, 2] * T[s, 2, b])  # fmt: skip
+            if b == 3:
+                acc += W_ob[o, a, 3]
+            out[s, a, b] = acc
 
 
 @njit(**_BARE)
@@ -509,13 +486,15 @@ def _load_lane(S, work, k):
     tolerance (1e-9 m).
     """
     ob_i = S[8]
+    sh_T = S[12]
+    px_T = S[17]
     n_robot = S[20]
     W_ob = S[22]
     W_sh = S[23]
     W_px = S[24]
     c_sh = S[25]
     c_ob = S[26]
-    Wo, Co, Cs, Ps, Tpx = work[1], work[2], work[3], work[4], work[5]
+    Wo, Co, Cs = work[1], work[2], work[3]
     for o in range(n_robot):
         for a in range(3):
             c_ob[o, a] = Co[o, a, k]
@@ -524,9 +503,8 @@ def _load_lane(S, work, k):
         for s in range(ob_i[o, 1], ob_i[o, 1] + ob_i[o, 2]):
             for a in range(3):
                 c_sh[s, a] = Cs[s, a, k]
-                for b in range(4):
-                    W_sh[s, a, b] = Ps[s, 4 * a + b, k]
-                    W_px[s, a, b] = Tpx[k, s, a, b]
+            _compose_lane(W_ob, o, sh_T, s, W_sh)
+            _compose_lane(W_ob, o, px_T, s, W_px)
 
 
 @njit(**_OPTS)
@@ -538,11 +516,14 @@ def _work(S, B):
     n_pairs = S[19].shape[0]
     c_ob = S[26]
     K = B[0].shape[0]
+    ob_i = S[8]
+    pairs = S[19]
+    n_rows = 0  # shape pairs of the checked pairs: as many as a lane may leave open
+    for p in range(n_pairs):
+        n_rows += ob_i[pairs[p, 0], 2] * ob_i[pairs[p, 1], 2]
     Co = np.empty((n_ob, 3, LANES))
     Cs = np.empty((n_sh, 3, LANES))
-    Ps = np.empty((n_sh, 12, LANES))
-    Tpx = np.empty((LANES, n_sh, 3, 4))
-    W_sh = S[23]
+    Px = np.zeros((n_sh, 12, LANES))  # zeros: columns a pose leaves unposed are never read
     W_px = S[24]
     c_sh = S[25]
     for o in range(n_robot, n_ob):  # the world's objects stay where they are
@@ -555,16 +536,13 @@ def _work(S, B):
                     Cs[s, a, k] = c_sh[s, a]
                 for b in range(4):
                     for k in range(LANES):
-                        Ps[s, 4 * a + b, k] = W_sh[s, a, b]
-                        Tpx[k, s, a, b] = W_px[s, a, b]
+                        Px[s, 4 * a + b, k] = W_px[s, a, b]
     return (
         np.empty((max(S[0].shape[0], 1), 12, LANES)),  # F: the tree's segments
         np.empty((max(n_robot, 1), 12, LANES)),  # Wo: the robot's objects
         Co,  # the objects' bounding centres
         Cs,  # the shapes' bounding centres
-        Ps,  # the shapes' poses
-        Tpx,  # the proxies' poses, lane-major (as _scene's culls read them)
-        np.empty((12, LANES)),  # Pp: a proxy's pose, lanes last
+        Px,  # the proxies' poses (a primitive's: its pose), lanes last
         np.zeros((max(S[4].shape[0], 1), LANES)),  # Qb: the block's joint values
         np.empty(LANES),
         np.empty(LANES),
@@ -572,11 +550,10 @@ def _work(S, B):
         np.empty((max(n_pairs, 1), LANES), dtype=np.bool_),  # near: objects' spheres meet
         np.empty(LANES, dtype=np.bool_),  # lane_hit
         np.empty(LANES, dtype=np.int64),  # n_open
-        np.empty((LANES, max(n_pairs, 1)), dtype=np.int64),  # plist
+        np.empty((LANES, max(n_rows, 1), 3), dtype=np.int64),  # rows: open shape pairs
         np.empty(K, dtype=np.int64),
         np.empty(K, dtype=np.int64),
         np.empty((4, K)),
-        np.empty(6),
     )
 
 
@@ -589,9 +566,9 @@ def check_block(S, B, Q, margin, status):
     of the pairs the spheres left open. ``B`` is ``Pack.block_args()``.
     """
     work = _work(S, B)
-    lane_hit = work[12]
-    n_open = work[13]
-    plist = work[14]
+    lane_hit = work[10]
+    n_open = work[11]
+    rows = work[12]
     hit = np.empty(3, dtype=np.int64)
     W = np.empty((12, 9))
     lam = np.empty(10)
@@ -608,7 +585,7 @@ def check_block(S, B, Q, margin, status):
             else:
                 _load_lane(S, work, k)
                 while True:
-                    got = _exact_pairs(S, margin, plist[k], n_open[k], hit, W, lam, wit, later)
+                    got = _exact_pairs(S, margin, rows[k], n_open[k], hit, W, lam, wit, later)
                     if got >= 0:
                         break
                     later = np.empty((2 * later.shape[0], 3), dtype=np.int64)
@@ -632,6 +609,6 @@ def decided(S, B, Q, margin):
     for k0 in range(0, Q.shape[0], LANES):
         _spheres_phase(S, B, Q, k0, margin, work)
         for k in range(min(LANES, Q.shape[0] - k0)):
-            got[k0 + k] = work[12][k]
-            left[k0 + k] = not work[12][k] and work[13][k] > 0
+            got[k0 + k] = work[10][k]
+            left[k0 + k] = not work[10][k] and work[11][k] > 0
     return got, left
