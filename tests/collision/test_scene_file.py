@@ -158,6 +158,48 @@ def test_package_paths_self_collision_and_an_empty_file(tmp_path: Path, panda: a
     assert empty.objects == () and len(empty.pairs) > 0
 
 
+def test_an_object_held_by_a_link(tmp_path: Path, panda: am.Robot) -> None:
+    scene = load(tmp_path, panda, """
+        [[object]]
+        name = "cam"
+        type = "box"
+        size = [0.04, 0.09, 0.03]
+        link = "panda_hand"
+        xyz = [0.05, 0.0, 0.02]
+        touch_links = ["panda_link7"]
+
+        [[object]]
+        name = "table"
+        type = "box"
+        size = [0.8, 1.2, 0.04]
+        xyz = [0.6, 0.0, -0.02]
+
+        [[allow]]
+        a = "cam"
+        b = "table"
+        """)  # fmt: skip
+    assert scene.held == {"cam": "panda_hand"} and scene.objects == ("table",)
+    (box,) = scene.shapes("cam")  # in the hand's frame, as written
+    T = np.eye(4)
+    T[:3, 3] = [0.05, 0.0, 0.02]
+    np.testing.assert_allclose(box.T, T, atol=1e-12)
+    ref = Scene(panda, srdf=SRDF)  # the same by hand: placed at READY, handed over there
+    ref.add_box("cam", (0.04, 0.09, 0.03), panda.fk_all(READY)["panda_hand"] @ T)
+    ref.attach("cam", "panda_hand", READY, touch_links=["panda_link7"])
+    ref.add_box("table", (0.8, 1.2, 0.04), _at(0.6, 0.0, -0.02))
+    ref.allow("cam", "table")
+    assert scene.pairs == ref.pairs and ("panda_link7", "cam") not in scene.pairs
+    Q = np.vstack([READY, INTO_BALL, panda.random_q(40, seed=4)])
+    assert np.array_equal(scene.in_collision(Q), ref.in_collision(Q))
+    assert np.allclose(scene.distance(Q[:6]), ref.distance(Q[:6]), atol=1e-9)
+
+
+def _at(x: float, y: float, z: float) -> np.ndarray:
+    T = np.eye(4)
+    T[:3, 3] = x, y, z
+    return T
+
+
 def _error(tmp_path: Path, panda: am.Robot, text: str) -> ConfigError:
     path = write(tmp_path, f'srdf = "{SRDF}"\n' + textwrap.dedent(text))
     with pytest.raises(ConfigError) as info:
@@ -212,6 +254,13 @@ BOX = '[[object]]\nname = "t"\ntype = "box"\n'
          "unknown key 'c'"),
         ("[[allow]]\na = 'panda_hand'\nb = 'panda_hand'\n", "allow[0].b", "twice"),
         ("self_collision = 1\n", "self_collision", "expected true or false"),
+        (BOX + "size = [1, 1, 1]\nlink = 'panda_palm'\n", "object.t.link", "no link 'panda_palm'"),
+        (BOX + "size = [1, 1, 1]\ntouch_links = ['panda_hand']\n", "object.t.touch_links",
+         "without link"),
+        (BOX + "size = [1, 1, 1]\nlink = 'panda_hand'\ntouch_links = 'panda_link7'\n",
+         "object.t.touch_links", "expected a list"),
+        (BOX + "size = [1, 1, 1]\nlink = 'panda_hand'\ntouch_links = ['panda_lnk7']\n",
+         "object.t.touch_links[0]", "no link 'panda_lnk7'"),
     ],
 )  # fmt: skip
 def test_bad_input_names_the_file_and_the_key(

@@ -373,13 +373,14 @@ class Scene(StrictAttributes, seal_after_init=True):
     def _pair(self, a: str, b: str) -> frozenset[str]:
         names = [*self._robot.links, *self._objects, *self._held]
         for n, arg in ((a, "a"), (b, "b")):
-            if n not in self._robot.links and n not in self._objects:
+            if n not in names:
                 raise FrameError(n, names, argument=arg)
         if a == b:
             raise InputError("b", f"a pair needs two names, got {a!r} twice")
-        world = self._objects
-        if a in world and b in world:
-            raise InputError("b", f"{a!r} and {b!r} are both objects: they are never checked")
+        # objects meet objects only when one is held and the other is not
+        for group, what in ((self._objects, "objects"), (self._held, "held objects")):
+            if a in group and b in group:
+                raise InputError("b", f"{a!r} and {b!r} are both {what}: they are never checked")
         return frozenset((a, b))
 
     def __getstate__(self) -> dict[str, Any]:

@@ -31,6 +31,14 @@ type = "points"                     # each point a sphere of radius (default 0.0
 points = [[0.5, 0.2, 0.3], [0.5, 0.21, 0.3]]   # or path = "cloud.npy" / a text file x y z
 radius = 0.01                       # the pose (xyz/rpy/matrix) maps the points into the world
 
+[[object]]
+name = "gripper_camera"
+type = "box"
+size = [0.04, 0.09, 0.03]
+link = "panda_hand"                 # held by a link: the pose is in that link's frame, and
+xyz = [0.05, 0.0, 0.02]             # the object moves with it (Scene.attach)
+touch_links = ["panda_link7"]       # optional: links it may touch besides its own
+
 [[allow]]                           # a pair never checked: two links, or a link and an object
 a = "panda_hand"
 b = "table"
@@ -83,6 +91,7 @@ _REQUIRED: dict[str, tuple[str, ...]] = {
     "points": (),
 }
 _ALLOW_KEYS = ("a", "b")
+_HELD_KEYS = ("link", "touch_links")  # an object held by a link (Scene.attach)
 
 
 class _File:
@@ -235,12 +244,17 @@ def _add_object(
     if kind not in OBJECT_TYPES:
         raise f.err(f"unknown type {kind!r}; valid: {', '.join(OBJECT_TYPES)}", f"{key}.type")
     own = OBJECT_TYPES[kind]
-    f.unknown(obj, ("name", "type", *own, *_POSE_KEYS), key)
+    f.unknown(obj, ("name", "type", *own, *_POSE_KEYS, *_HELD_KEYS), key)
     for k in _REQUIRED[kind]:
         if k not in obj:
             need = ", ".join(_REQUIRED[kind])
             raise f.err(f"missing key {k!r} (a {kind} needs {need})", key)
+    link, touch = _holder(f, scene, obj, key)
     T = _pose(f, obj, key)
+    # held: placed by its link's pose at a reference configuration, then handed to it
+    q_ref = np.clip(np.zeros(scene.robot.dof), scene.robot.lower, scene.robot.upper)
+    if link is not None:
+        T = scene.robot.fk_all(q_ref)[link] @ T
     try:
         if kind == "box":
             scene.add_box(name, f.numbers(obj["size"], 3, f"{key}.size", positive=True), T)
@@ -268,11 +282,35 @@ def _add_object(
             xyz = _points(f, obj, key, roots)
             r = f.number(obj.get("radius", 0.005), f"{key}.radius", positive=True)
             scene.add_points(name, xyz @ T[:3, :3].T + T[:3, 3], radius=r)
+        if link is not None:
+            scene.attach(name, link, q_ref, touch_links=touch)
     except ConfigError:
         raise
     except ArmatureError as exc:  # the scene's own checks (a mesh it cannot read ...)
         raise f.err(str(exc), key) from None
     seen.add(name)
+
+
+def _holder(
+    f: _File, scene: Scene, obj: Mapping[str, Any], key: str
+) -> tuple[str | None, list[str]]:
+    """The link holding an object (``link``) and its ``touch_links``, checked."""
+    links = scene.robot.links
+    link = None
+    if "link" in obj:
+        link = f.string(obj["link"], f"{key}.link")
+        if link not in links:
+            shown = ", ".join(repr(x) for x in links)
+            raise f.err(f"no link {link!r}; valid: {shown}", f"{key}.link")
+    touch = obj.get("touch_links", [])
+    if "touch_links" in obj and link is None:
+        raise f.err("touch_links without link (only a held object has them)", f"{key}.touch_links")
+    if not isinstance(touch, list):
+        raise f.err(f"expected a list of link names, got {touch!r}", f"{key}.touch_links")
+    for i, t in enumerate(touch):
+        if f.string(t, f"{key}.touch_links[{i}]") not in links:
+            raise f.err(f"no link {t!r}", f"{key}.touch_links[{i}]")
+    return link, list(touch)
 
 
 def _allow(f: _File, scene: Scene, i: int, entry: Any) -> None:
@@ -285,7 +323,7 @@ def _allow(f: _File, scene: Scene, i: int, entry: Any) -> None:
             raise f.err(f"missing key {k!r} (an allowed pair needs a and b)", key)
     a = f.string(entry["a"], f"{key}.a")
     b = f.string(entry["b"], f"{key}.b")
-    names = [*scene.robot.links, *scene.objects]
+    names = [*scene.robot.links, *scene.objects, *scene.held]
     for n, k in ((a, "a"), (b, "b")):
         if n not in names:
             shown = ", ".join(repr(x) for x in names)
