@@ -86,3 +86,33 @@ def test_pose_cols_composes_the_columns_asked_for() -> None:
             got = out[:, k].reshape(3, 4)
             np.testing.assert_allclose(got[:, c0:], want[:, c0:], rtol=0, atol=1e-12)
             assert np.isnan(got[:, :c0]).all()
+
+
+@settings(max_examples=200, deadline=None, derandomize=True)
+@given(
+    primitive().filter(lambda s: s[0] != POINT),
+    st.lists(st.floats(-0.6, 0.6), min_size=3 * LANES, max_size=3 * LANES),
+    st.floats(0.0, 0.2),
+    st.sampled_from([0.0, 0.01, 0.1]),
+)
+def test_a_ball_is_near_a_primitive_as_gjk_says(
+    sx: Any, centres: list[float], radius: float, margin: float
+) -> None:
+    # the near phase drops a (robot object, world primitive) pair in a lane where the
+    # object's ball is apart from the primitive: exact GJK of the ball (a point swept by
+    # its radius) and the primitive must agree, but within GJK's tolerance of the margin
+    from armature.collision._kernels._gjk import gjk
+    from armature.collision._kernels._lanes import ball_near
+
+    C = np.array(centres).reshape(1, LANES, 3).transpose(0, 2, 1).copy()  # (1, 3, LANES)
+    Ik = np.array([[sx[0], 0, 0], [POINT, 0, 0]])
+    F = np.array([sx[1], (radius, 0.0, 0.0, 0.0)], dtype=np.float64)
+    out = np.zeros((2, LANES), dtype=bool)
+    ball_near(C, 0, radius, Ik[:1], F[:1], np.ascontiguousarray([sx[2]]), 0, margin, out, 1)
+    W, lam, wit = np.empty((12, 9)), np.empty(10), np.empty(6)
+    for k in range(LANES):
+        T = np.ascontiguousarray([sx[2], np.column_stack([np.eye(3), C[0, :, k]])])
+        d = gjk(Ik, F, T, 0, Ik, F, T, 1, np.zeros((1, 3)), 0.0, True, W, lam, wit)
+        if abs(d - margin) > 1e-8:
+            assert out[1, k] == (d <= margin), (k, d, margin)
+    assert not out[0].any()  # the row asked for only

@@ -33,7 +33,7 @@ import numpy as np
 from numba import njit
 
 from armature.collision._kernels._gjk import BOX, CYLINDER, SEGMENT, gjk
-from armature.collision._kernels._lanes import box_apart, capsules_apart, pose_cols
+from armature.collision._kernels._lanes import ball_near, box_apart, capsules_apart, pose_cols
 from armature.collision._kernels._mesh import mesh_work
 from armature.collision._kernels._scene import (
     _BARE,
@@ -252,41 +252,78 @@ def _spheres_near(ia, na, ib, nb, sa, oa, sb, ob, b_sph, b_T, sh_b, Wo, Cs, k, n
     return False
 
 
+@njit(**_INLINE)
+def _rel(Wo, o, Ps, x, k, n_robot, a, b):
+    # entry (a, b) of shape x's pose inverted times object o's (the world's: identity),
+    # lane k: the transform from o's frame into x's
+    acc = 0.0
+    for e in range(3):
+        if o >= n_robot:
+            w = (1.0 if e == b else 0.0) if b < 3 else -Ps[x, 4 * e + 3, k]
+        elif b < 3:
+            w = Wo[o, 4 * e + b, k]
+        else:
+            w = Wo[o, 4 * e + 3, k] - Ps[x, 4 * e + 3, k]
+        acc += Ps[x, 4 * e + a, k] * w
+    return acc
+
+
 @njit(**_BARE)
 def _gap_near(i0, n, c, oc, x, b_sph, b_T, sh_b, sh_f, kind, Wo, Cs, Ps, k, n_robot, margin, ca):
     # whether some sphere i0.. (of shape c) is within margin of primitive x (box, cylinder,
-    # capsule) in lane k, by the closed forms of ``_mesh.gap`` (after the bounding sphere)
-    px, py, pz = _to_obj(Wo, oc, k, n_robot, Cs[x, 0, k], Cs[x, 1, k], Cs[x, 2, k])
-    m = _near_ball(i0, n, b_sph, b_T, px, py, pz, sh_b[x, 3] + margin, ca)
+    # capsule) in lane k, by the closed forms of ``_mesh.gap``: every sphere counted, in
+    # x's frame by one composed transform, a loop over the columns b_T the compiler
+    # vectorises (a bounding-sphere prefilter first was the dearer: most spheres of a link
+    # are within a table's bounding sphere)
+    m00 = _rel(Wo, oc, Ps, x, k, n_robot, 0, 0)
+    m01 = _rel(Wo, oc, Ps, x, k, n_robot, 0, 1)
+    m02 = _rel(Wo, oc, Ps, x, k, n_robot, 0, 2)
+    m03 = _rel(Wo, oc, Ps, x, k, n_robot, 0, 3)
+    m10 = _rel(Wo, oc, Ps, x, k, n_robot, 1, 0)
+    m11 = _rel(Wo, oc, Ps, x, k, n_robot, 1, 1)
+    m12 = _rel(Wo, oc, Ps, x, k, n_robot, 1, 2)
+    m13 = _rel(Wo, oc, Ps, x, k, n_robot, 1, 3)
+    m20 = _rel(Wo, oc, Ps, x, k, n_robot, 2, 0)
+    m21 = _rel(Wo, oc, Ps, x, k, n_robot, 2, 1)
+    m22 = _rel(Wo, oc, Ps, x, k, n_robot, 2, 2)
+    m23 = _rel(Wo, oc, Ps, x, k, n_robot, 2, 3)
     rx = sh_f[x, 0] + margin
     p1 = sh_f[x, 1]
     p2 = sh_f[x, 2]
     p3 = sh_f[x, 3]
-    for u in range(m):
-        i = ca[u]
-        wx, wy, wz = _to_world(Wo, oc, k, n_robot, b_sph[i, 0], b_sph[i, 1], b_sph[i, 2])
-        dx = wx - Ps[x, 3, k]
-        dy = wy - Ps[x, 7, k]
-        dz = wz - Ps[x, 11, k]
-        lx = Ps[x, 0, k] * dx + Ps[x, 4, k] * dy + Ps[x, 8, k] * dz
-        ly = Ps[x, 1, k] * dx + Ps[x, 5, k] * dy + Ps[x, 9, k] * dz
-        lz = Ps[x, 2, k] * dx + Ps[x, 6, k] * dy + Ps[x, 10, k] * dz
-        if kind == BOX:
-            ex = max(abs(lx) - p1, 0.0)
-            ey = max(abs(ly) - p2, 0.0)
-            ez = max(abs(lz) - p3, 0.0)
-        elif kind == CYLINDER:
+    got = 0
+    if kind == BOX:
+        for i in range(i0, i0 + n):
+            cx = b_T[0, i]
+            cy = b_T[1, i]
+            cz = b_T[2, i]
+            ex = max(abs(m00 * cx + m01 * cy + m02 * cz + m03) - p1, 0.0)
+            ey = max(abs(m10 * cx + m11 * cy + m12 * cz + m13) - p2, 0.0)
+            ez = max(abs(m20 * cx + m21 * cy + m22 * cz + m23) - p3, 0.0)
+            r = b_T[3, i] + rx
+            got += ex * ex + ey * ey + ez * ez <= r * r
+    elif kind == CYLINDER:
+        for i in range(i0, i0 + n):
+            cx = b_T[0, i]
+            cy = b_T[1, i]
+            cz = b_T[2, i]
+            lx = m00 * cx + m01 * cy + m02 * cz + m03
+            ly = m10 * cx + m11 * cy + m12 * cz + m13
             ex = max(math.sqrt(lx * lx + ly * ly) - p1, 0.0)
-            ey = 0.0
-            ez = max(abs(lz) - p2, 0.0)
-        else:  # a segment of half length p1
-            ex = lx
-            ey = ly
-            ez = max(abs(lz) - p1, 0.0)
-        r = b_sph[i, 3] + rx
-        if ex * ex + ey * ey + ez * ez <= r * r:
-            return True
-    return False
+            ez = max(abs(m20 * cx + m21 * cy + m22 * cz + m23) - p2, 0.0)
+            r = b_T[3, i] + rx
+            got += ex * ex + ez * ez <= r * r
+    else:  # a segment of half length p1
+        for i in range(i0, i0 + n):
+            cx = b_T[0, i]
+            cy = b_T[1, i]
+            cz = b_T[2, i]
+            ex = m00 * cx + m01 * cy + m02 * cz + m03
+            ey = m10 * cx + m11 * cy + m12 * cz + m13
+            ez = max(abs(m20 * cx + m21 * cy + m22 * cz + m23) - p1, 0.0)
+            r = b_T[3, i] + rx
+            got += ex * ex + ey * ey + ez * ez <= r * r
+    return got > 0
 
 
 @njit(**_BARE)
@@ -380,7 +417,7 @@ def _spheres_phase(S, B, Q, k0, margin, work):
     """
     (F, Wo, Co, Cs, Px, Qb, v, cs, sn, near, lane_hit, n_open, rows, ca, cb, wb) = work
     (tree_p, tree_T, tree_c, tree_a, qidx, mult, offset, T_wr, ob_i, ob_b, sh_i, sh_f, sh_T,
-     sh_b, _, px_i, px_f, px_T, _, pairs, n_robot, _, _, _, _, _, _, _, _, _, _, _, _, _, _,
+     sh_b, _, px_i, px_f, px_T, _, pairs, n_robot, _, _, W_sh, _, _, _, _, _, _, _, _, _, _, _,
      _, _, _, _, _, _) = S  # fmt: skip
     b_sph, b_T, b_sh, b_so = B
     n = min(LANES, Q.shape[0] - k0)
@@ -420,6 +457,11 @@ def _spheres_phase(S, B, Q, k0, margin, work):
     for p in range(pairs.shape[0]):
         oa = pairs[p, 0]
         ob = pairs[p, 1]
+        x = ob_i[ob, 1]
+        if oa < n_robot and ob >= n_robot and ob_i[ob, 2] == 1 and _closed(sh_i[x, 0]):
+            # a world object of one primitive: the robot object's ball against its closed form
+            ball_near(Co, oa, ob_b[oa, 3], sh_i, sh_f, W_sh, x, margin, near, p)
+            continue
         r = ob_b[oa, 3] + ob_b[ob, 3] + margin
         r2 = r * r
         for k in range(LANES):

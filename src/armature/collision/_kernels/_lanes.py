@@ -154,3 +154,53 @@ def capsules_apart(Ik, F, X, k, a, b, margin):
     dy = ry + s * d1y - t * d2y
     dz = rz + s * d1z - t * d2z
     return dx * dx + dy * dy + dz * dz > r * r
+
+
+@njit(**_INLINE)
+def ball_near(C, o, radius, Ik, F, W, x, margin, out, p):
+    """out[p, k] = whether the ball (C[o, :, k], radius) is within margin of primitive x.
+
+    x a box, cylinder or capsule (``_closed`` in ``_block``) posed at W[x] (3, 4), the same
+    in every lane (a world object's), by the closed forms of ``_mesh.gap``: every lane in
+    one loop the compiler vectorises. A ball holding an object's shapes apart from x by
+    more than margin holds them all apart (an object's bounding sphere meets a table's
+    in most configurations, its box far fewer).
+    """
+    LANES = out.shape[1]
+    kind = Ik[x, 0]
+    r = radius + F[x, 0] + margin
+    r2 = r * r
+    p1 = F[x, 1]
+    p2 = F[x, 2]
+    p3 = F[x, 3]
+    t0 = W[x, 0, 3]
+    t1 = W[x, 1, 3]
+    t2 = W[x, 2, 3]
+    if kind == BOX:
+        for k in range(LANES):
+            dx = C[o, 0, k] - t0
+            dy = C[o, 1, k] - t1
+            dz = C[o, 2, k] - t2
+            ex = max(abs(W[x, 0, 0] * dx + W[x, 1, 0] * dy + W[x, 2, 0] * dz) - p1, 0.0)
+            ey = max(abs(W[x, 0, 1] * dx + W[x, 1, 1] * dy + W[x, 2, 1] * dz) - p2, 0.0)
+            ez = max(abs(W[x, 0, 2] * dx + W[x, 1, 2] * dy + W[x, 2, 2] * dz) - p3, 0.0)
+            out[p, k] = ex * ex + ey * ey + ez * ez <= r2
+    elif kind == CYLINDER:
+        for k in range(LANES):
+            dx = C[o, 0, k] - t0
+            dy = C[o, 1, k] - t1
+            dz = C[o, 2, k] - t2
+            lx = W[x, 0, 0] * dx + W[x, 1, 0] * dy + W[x, 2, 0] * dz
+            ly = W[x, 0, 1] * dx + W[x, 1, 1] * dy + W[x, 2, 1] * dz
+            ex = max(math.sqrt(lx * lx + ly * ly) - p1, 0.0)
+            ez = max(abs(W[x, 0, 2] * dx + W[x, 1, 2] * dy + W[x, 2, 2] * dz) - p2, 0.0)
+            out[p, k] = ex * ex + ez * ez <= r2
+    else:  # a segment of half length p1 (swept by F[x, 0], in r)
+        for k in range(LANES):
+            dx = C[o, 0, k] - t0
+            dy = C[o, 1, k] - t1
+            dz = C[o, 2, k] - t2
+            lx = W[x, 0, 0] * dx + W[x, 1, 0] * dy + W[x, 2, 0] * dz
+            ly = W[x, 0, 1] * dx + W[x, 1, 1] * dy + W[x, 2, 1] * dz
+            ez = max(abs(W[x, 0, 2] * dx + W[x, 1, 2] * dy + W[x, 2, 2] * dz) - p1, 0.0)
+            out[p, k] = lx * lx + ly * ly + ez * ez <= r2
