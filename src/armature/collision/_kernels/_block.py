@@ -1,8 +1,13 @@
 """Block checks: ``LANES`` configurations at once, structure-of-arrays over the lanes.
 
 After VAMP (Thomason et al. 2024): a block of configurations is posed together (FK of the
-tree, then every sphere the checks need, each quantity an array over the lanes, so the
-compiler vectorises the lane loops), then each checked pair is decided per lane by spheres:
+tree, then each robot shape's bounding centre and its proxy's pose, each quantity an array
+over the lanes, so the compiler vectorises the lane loops). A near phase then tests every
+checked pair in all lanes at once: the objects' bounding spheres, or for a world object of
+one box, cylinder or capsule the robot object's ball against its closed form
+(``_lanes.ball_near``: a table's bounding sphere holds most links). Each pair near in a
+lane is decided there by the proxies' closed forms (``_lanes``: a hull's bounding capsule,
+boxes' axes) and by spheres:
 
 * apart, when the outer spheres (covers holding the solids, ``_cover``) of one shape are
   all farther than the margin from the other's (or from a primitive, in closed form):
@@ -10,15 +15,15 @@ compiler vectorises the lane loops), then each checked pair is decided per lane 
 * within the margin, when spheres inside the shapes (or a sphere inside one and a
   primitive) are: exact, the spheres lie inside the shapes.
 
-A lane that some pair leaves undecided gets its poses written into the pack's work arrays
-(:func:`_load_lane`, as ``_scene.pose_robot`` writes them) and is checked exactly on those
-pairs only, by the cascade of ``_scene`` (GJK, triangles): the answer is the
+A lane that leaves some shape pairs undecided gets its poses written into the pack's work
+arrays (:func:`_load_lane`, as ``_scene.pose_robot`` writes them) and those pairs only are
+checked exactly, by ``_scene``'s exact steps (GJK, triangles): the answer is the
 per-configuration check's.
 
-Measured (1000 random configurations, one core): the spheres decide 83% of the Panda's and
-84% of the UR5's; a configuration costs ~2.9 µs (Panda) and ~3.6 µs (UR5), against 3.8 and
-4.6 for the per-configuration check, most of it in the closed-form culls and sphere tests
-of each lane (scalar: random configurations share little across a block).
+Measured (1000 random configurations, one core, A/B in one process): ~2.0 µs a
+configuration (Panda) and ~3.0 µs (UR5), against ~2.6 and ~3.6 before the near phase's
+closed forms and the lanes-last culls; the rest is spread over the block's FK and posing
+(~0.55 µs), the lanes' culls and spheres (~1 µs) and GJK of the pairs left open (~0.4 µs).
 
 Block arrays (``B``, see ``Pack.block_args``): ``b_sph`` (K, 4) each shape's outer spheres,
 then its inner ones (its owner's frame: a link's, or the world); ``b_sh`` (S, 3) int
@@ -269,12 +274,12 @@ def _rel(Wo, o, Ps, x, k, n_robot, a, b):
 
 
 @njit(**_BARE)
-def _gap_near(i0, n, c, oc, x, b_sph, b_T, sh_b, sh_f, kind, Wo, Cs, Ps, k, n_robot, margin, ca):
-    # whether some sphere i0.. (of shape c) is within margin of primitive x (box, cylinder,
-    # capsule) in lane k, by the closed forms of ``_mesh.gap``: every sphere counted, in
-    # x's frame by one composed transform, a loop over the columns b_T the compiler
-    # vectorises (a bounding-sphere prefilter first was the dearer: most spheres of a link
-    # are within a table's bounding sphere)
+def _gap_near(i0, n, oc, x, b_T, sh_f, kind, Wo, Ps, k, n_robot, margin):
+    # whether some sphere i0.. (of a shape of object oc) is within margin of primitive x
+    # (box, cylinder, capsule) in lane k, by the closed forms of ``_mesh.gap``: every sphere
+    # counted, in x's frame by one composed transform, a loop over the columns b_T the
+    # compiler vectorises (a bounding-sphere prefilter first was the dearer: most spheres
+    # of a link are within a table's bounding sphere)
     m00 = _rel(Wo, oc, Ps, x, k, n_robot, 0, 0)
     m01 = _rel(Wo, oc, Ps, x, k, n_robot, 0, 1)
     m02 = _rel(Wo, oc, Ps, x, k, n_robot, 0, 2)
@@ -351,12 +356,11 @@ def _decide(sa, oa, sb, ob, k, n_robot, margin, sh_i, sh_b, sh_f, b_sph, b_T, b_
     else:
         return _NEAR  # no spheres against a hull without a cover (flat) or two primitives
     kind = sh_i[x, 0]
-    if not _gap_near(b_sh[c, 0], b_sh[c, 1], c, oc, x, b_sph, b_T, sh_b, sh_f, kind, Wo, Cs, Ps, k,
-                     n_robot, margin, ca):  # fmt: skip
+    if not _gap_near(b_sh[c, 0], b_sh[c, 1], oc, x, b_T, sh_f, kind, Wo, Ps, k, n_robot, margin):
         return _APART
     i0 = b_sh[c, 0] + b_sh[c, 1]
-    if b_sh[c, 2] > 0 and _gap_near(i0, b_sh[c, 2], c, oc, x, b_sph, b_T, sh_b, sh_f, kind, Wo,
-                                    Cs, Ps, k, n_robot, margin, ca):  # fmt: skip
+    if b_sh[c, 2] > 0 and _gap_near(i0, b_sh[c, 2], oc, x, b_T, sh_f, kind, Wo, Ps, k, n_robot,
+                                    margin):  # fmt: skip
         return HIT
     return _NEAR
 
