@@ -68,6 +68,7 @@ _LAZY = {
     # around obstacles: one name, dispatched on the first argument
     "plan_path": ("armature.collision._dispatch", "plan_path"),
     "plan_motion": ("armature.collision", "plan_motion"),
+    "plan_to_pose": ("armature.collision", "plan_to_pose"),
     "collision": ("armature.collision", None),
     "Scene": ("armature.collision", "Scene"),
     "Contact": ("armature.collision", "Contact"),
@@ -147,6 +148,7 @@ __all__ = [
     "plan_joint",
     "plan_path",
     "plan_motion",
+    "plan_to_pose",
     "collision",
     "Scene",
     "Contact",

@@ -244,6 +244,22 @@ def test_avoid_reaches_the_goal_without_contact(ctl, panda):
     check_stream(log, arm.limits, panda)
 
 
+def test_avoid_to_a_pose_plans_to_a_free_ik_solution(ctl, panda):
+    sc = _scene(panda)
+    arm = ctl.attach(panda, name="panda", q0=Q0, scene=sc)
+    T = panda.fk(_turn(1.5))  # the hand's pose beyond the wall
+    pos = am.Position("beyond", lhs=[arm.T6], rhs=[am.Transform.const("P", T)])
+    arm.movej(pos, avoid=True, timeout=20.0)
+    arm.wait()
+    log = arm.log()
+    assert np.abs(panda.fk(log.q[-1]) - T).max() < 1e-9
+    assert not sc.in_collision(log.q).any()
+    check_stream(log, arm.limits, panda)
+    belt = am.Transform.func("belt", lambda t: T)
+    with pytest.raises(am.InputError, match="moves"):
+        arm.movej(am.Position("belt", lhs=[arm.T6], rhs=[belt]), avoid=True)
+
+
 def test_bad_collision_input_is_refused(ctl, panda):
     with pytest.raises(am.InputError, match="scene"):
         with pytest.warns(am.GeometryWarning):

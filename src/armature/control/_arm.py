@@ -317,7 +317,7 @@ class Arm:
                 col.check_path(seg.samples[0], label)
             return tt
         if seg.avoid:
-            path = fit if fit is not None else self.plan_avoiding(seg)
+            path = fit if fit is not None else self.plan_avoiding(seg, t)
             pt = PlayTracker(self, seg, path, start)
             if fit is None and col is not None:
                 col.check_path(pt.path, f"planned to {seg.label or 'the goal'}")
@@ -345,13 +345,15 @@ class Arm:
             return np.vstack([self.q, q_goal])
         return sampled_profile(tr.inp, self.dof, self.period, self.robot.joint_names)
 
-    def plan_avoiding(self, seg: Segment) -> FloatArray:
+    def plan_avoiding(self, seg: Segment, t: float) -> FloatArray:
         """``movej(..., avoid=True)``: a path around the scene and the other arms, from here.
 
         ``armature.plan_path`` (RRT-Connect and shortcutting) from the last accepted
         command to the goal, with the other arms' links where they are now, at joint steps
         of :data:`~armature.control._collide.RESOLUTION` and a margin of the clearance
-        plus :data:`~armature.control._collide.PLAN_PAD`.
+        plus :data:`~armature.control._collide.PLAN_PAD`. A Position goal (fixed terms)
+        is its value at ``t``: with a ``config``, its IK solution of that configuration;
+        without, ``armature.plan_to_pose`` to the nearest collision-free IK solution.
 
         Raises:
             CollisionError: No collision-free path was found (the planner's reason).
@@ -368,12 +370,24 @@ class Arm:
             raise ControlError(
                 f"movej(avoid=True) needs armature.collision.plan_path ({exc})", robot=self.name
             ) from None
-        assert seg.q is not None
+        from armature.collision import plan_to_pose
+
         scene = col.planning_scene(col.others_now())
-        q0, q1 = self.q.copy(), seg.q
+        q0 = self.q.copy()
         margin = self.clearance + PLAN_PAD
+        q1, T1 = seg.q, None
+        if q1 is None:
+            assert seg.position is not None
+            if seg.config is not None:
+                q1 = self.solve_goal(seg.position, t, q0, seg.config)
+            else:
+                T1 = self.goal_pose(seg.position, t)
 
         def plan() -> Any:
+            if T1 is not None:
+                return plan_to_pose(scene, q0, T1, timeout=seg.timeout, seed=0,
+                                    resolution=RESOLUTION, margin=margin)  # fmt: skip
+            assert q1 is not None
             return plan_path(
                 scene, q0, q1, timeout=seg.timeout, seed=0, resolution=RESOLUTION, margin=margin
             )

@@ -430,8 +430,10 @@ class Manipulator(StrictAttributes, seal_after_init=True):
                 (``armature.plan_motion`` from the arm's configuration then, within the
                 clearance plus a pad) and play the planned trajectory; no path found is
                 a ``CollisionError`` from :meth:`wait`, and nothing moves. Needs a
-                scene and a joint goal (an array or a named position); not with
-                ``replace`` or inside ``sync``.
+                scene and a fixed goal: an array, a named position, or a Position
+                without moving terms (planned to the collision-free IK solution nearest
+                the arm, ``armature.plan_to_pose``; with ``config``, to that one); not
+                with ``replace`` or inside ``sync``.
             timeout: The planner's budget [s of wall time] (``avoid=True``).
             blend: Blend zone [rad, the largest joint error]: when another motion is
                 queued behind this one, the arm does not stop at this target but flows
@@ -450,7 +452,12 @@ class Manipulator(StrictAttributes, seal_after_init=True):
             self._check_avoid(target, replace, timeout)
         if isinstance(target, Position):
             seg = Segment(
-                "movej", position=self._target_position(target, "target"), config=config, speed=s
+                "movej",
+                position=self._target_position(target, "target"),
+                config=config,
+                speed=s,
+                label=target.name if avoid else "",
+                avoid=bool(avoid),
             )
         elif isinstance(target, str):
             if target not in self.positions:
@@ -468,8 +475,15 @@ class Manipulator(StrictAttributes, seal_after_init=True):
     def _check_avoid(self, target: Any, replace: bool, timeout: float) -> None:
         if self._scene is None:
             raise InputError("avoid", f"{self.name} has no scene to avoid (arm.scene = ...)")
+        if isinstance(target, Position) and any(
+            t.kind in ("var", "func", "link") for t in target.terms()
+        ):
+            raise InputError("avoid", f"the goal {target.name!r} moves: a plan needs a fixed goal")
         if isinstance(target, Position):
-            raise InputError("avoid", "plans to a joint goal: give q or a named position")
+            # the loop's planner solves it by IK: compiled here first, as warm_kernels does
+            # for the kinematics (the loop's process then loads it from numba's cache)
+            q = np.clip(np.zeros(self.robot.dof), self.robot.lower, self.robot.upper)
+            self.robot.ik(self.robot.fk(q), q0=q, max_restarts=0)
         if replace:
             raise InputError("avoid", "a planned motion starts at rest: not with replace=True")
         if self._ctl._sync_buf is not None:
