@@ -265,9 +265,11 @@ def markdown(rows: list[dict[str, Any]], env: dict[str, Any]) -> str:
     out += [
         "",
         "`armature batch` checks blocks of 8 configurations: FK of the tree vectorised over",
-        "the block, then per configuration each pair by closed forms of the shapes' bounding",
-        "capsules and boxes and by sphere covers (outer spheres holding the solids all apart:",
-        "apart; spheres inside them within reach: in contact), exact either way; only the",
+        "the block; every pair tested in all 8 at once by the objects' bounding spheres (a",
+        "link's ball against a world box, cylinder or capsule by its closed form); then per",
+        "configuration each near pair by closed forms of the shapes' bounding capsules and",
+        "boxes and by sphere covers (outer spheres holding the solids all apart: apart;",
+        "spheres inside them within reach: in contact), exact either way; only the shape",
         "pairs these leave open are checked exactly (GJK, triangles). Decided by spheres:",
     ]
     for r in rows:
