@@ -106,3 +106,12 @@ def test_bad_input(puma):
         free_ik(sc, robot.fk(np.zeros(6)), q0=np.zeros(5))
     with pytest.raises(am.InputError, match="timeout"):
         plan_to_pose(sc, np.zeros(6), robot.fk(np.zeros(6)), timeout=0)
+
+
+def test_the_default_q0_is_finite_for_continuous_joints(puma):
+    robot, sc = puma  # the PUMA's joints have no finite bounds: the limits' middle is nan
+    assert not np.isfinite(robot.lower).any()
+    T = robot.fk(np.array([0.3, -0.5, 0.4, 0.2, 0.6, -0.3]))
+    got = free_ik(sc, T)
+    assert len(got) >= 2 and all(_pose_err(robot, q, T) < 1e-9 for q in got)
+    assert np.array_equal(got, free_ik(sc, T, q0=np.zeros(6)))  # near 0 first

@@ -45,7 +45,8 @@ def free_ik(
     Args:
         scene: The robot's scene.
         T_goal: Tool pose (4, 4) in the frame ``robot.fk`` reports (the scene's world).
-        q0: The configuration (dof,) to be near [rad | m]; default the middle of the limits.
+        q0: The configuration (dof,) to be near [rad | m]; default the middle of the limits
+            (0 for a joint without a finite bound, e.g. a continuous one).
         margin: [m] each solution keeps at least this distance from everything checked.
         count: At most this many solutions.
         attempts: Numeric IK starts (``q0``, then random ones inside the limits); unused
@@ -61,7 +62,7 @@ def free_ik(
     """
     robot = scene.robot
     T = as_pose(T_goal, "T_goal")
-    ref = 0.5 * (robot.lower + robot.upper) if q0 is None else scene._q(q0, "q0")
+    ref = _middle(robot) if q0 is None else scene._q(q0, "q0")
     if ref.ndim != 1:
         raise InputError("q0", f"expected one configuration ({robot.dof},)")
     for v, name in ((count, "count"), (attempts, "attempts")):
@@ -75,6 +76,15 @@ def free_ik(
     sols = sols[~scene.in_collision(np.ascontiguousarray(sols), margin=margin)]
     order = np.argsort(np.abs(sols - ref).max(axis=1), kind="stable")
     return np.ascontiguousarray(sols[order][: int(count)])
+
+
+def _middle(robot: Any) -> NDArray[np.float64]:
+    # the limits' middle is inf - inf = nan for a continuous joint: 0 there, clipped into
+    # a half-open range
+    lo, hi = robot.lower, robot.upper
+    finite = np.isfinite(lo) & np.isfinite(hi)
+    mid = 0.5 * (np.where(finite, lo, 0.0) + np.where(finite, hi, 0.0))
+    return np.where(finite, mid, np.clip(0.0, lo, hi))
 
 
 def _closed_form(robot: Any, T: NDArray[np.float64], ref: NDArray[np.float64]) -> Any:
