@@ -47,10 +47,14 @@ def _single() -> Any:
 class _Other:
     """Another robot's links inside a checker's pack: its own tree, our pose rows."""
 
-    def __init__(self, name: str, scene: Scene, T: FloatArray, P: Pack, o0: int) -> None:
+    def __init__(
+        self, name: str, scene: Scene, bodies: dict[str, list[Any]], owners: dict[str, str],
+        T: FloatArray, P: Pack, o0: int,
+    ) -> None:  # fmt: skip
         self.name = name
         self.scene = scene
-        shadow = pack(scene.robot, scene._bodies(), {}, [], owners=scene._owners())
+        self.bodies = bodies  # its links' and held objects' shapes, as packed
+        shadow = pack(scene.robot, bodies, {}, [], owners=owners)
         n_ob, n_sh = len(shadow.names), len(shadow.shapes)
         s0 = int(P.ob_i[o0, 1]) if n_ob else 0
         self.rows = (o0, o0 + n_ob)
@@ -89,25 +93,29 @@ class CellChecker:
 
     def __init__(self, scene: Scene, others: Sequence[tuple[str, Scene, ArrayLike]] = ()) -> None:
         self.scene = scene
-        objects: dict[str, list[Any]] = dict(scene._objects)
-        pairs = list(scene._checked())
-        bodies = scene._bodies()
+        with scene._lock:  # one state of it: an edit in another thread waits
+            objects: dict[str, list[Any]] = dict(scene._objects)
+            pairs = list(scene._checked())
+            bodies = scene._bodies()
+            owners = scene._owners()
         links = list(bodies)
-        plan: list[tuple[str, Scene, FloatArray, int]] = []
+        plan: list[tuple[str, Scene, dict[str, list[Any]], dict[str, str], FloatArray, int]] = []
         n_ob = len(links) + len(objects)
         for name, other, T in others:
             if not isinstance(name, str) or not name or "/" in name:
                 raise InputError("name", f"expected a name without '/', got {name!r}")
-            plan.append((name, other, np.asarray(T, np.float64), n_ob))
-            for link, shapes in other._bodies().items():
+            with other._lock:  # not nested in the first: two checkers never wait on each other
+                o_bodies, o_owners = other._bodies(), other._owners()
+            plan.append((name, other, o_bodies, o_owners, np.asarray(T, np.float64), n_ob))
+            for link, shapes in o_bodies.items():
                 key = f"{name}/{link}"
                 if key in objects or key in bodies:
                     raise InputError("name", f"{key!r} is already a link or object of the scene")
                 objects[key] = list(shapes)
                 pairs.extend((a, key) for a in links)
                 n_ob += 1
-        self.pack: Pack = pack(scene.robot, bodies, objects, pairs, owners=scene._owners())
-        self.others = [_Other(name, o, T, self.pack, o0) for name, o, T, o0 in plan]
+        self.pack: Pack = pack(scene.robot, bodies, objects, pairs, owners=owners)
+        self.others = [_Other(*spec[:4], spec[4], self.pack, spec[5]) for spec in plan]
         self._dof = scene.robot.dof
         self._handle: Any = None  # the pack's kernel handle, made by the first check
 
@@ -199,6 +207,6 @@ class CellChecker:
             a0 = o.rows[0]
             for i, link in enumerate(o.shadow.names):
                 W = np.vstack([P.W_ob[a0 + i], [0.0, 0.0, 0.0, 1.0]])
-                shapes = o.scene._bodies()[link]
+                shapes = o.bodies[link]
                 sc.add_shapes(f"{o.name}/{link}", [s.moved(W) for s in shapes])
         return sc

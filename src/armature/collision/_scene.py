@@ -41,6 +41,40 @@ def _locked(fn: _F) -> _F:
     return run  # type: ignore[return-value]
 
 
+def _edit(fn: _F) -> _F:
+    """An edit: made under the scene's lock, its watchers told after the lock is released.
+
+    Under the lock, so that a check packing the scene in another thread (a viewer's, a
+    planner's) never keeps a pack from before the edit. The watchers outside it: a viewer
+    redraws under its own lock, which its thread may hold while it waits for a check.
+    """
+
+    @functools.wraps(fn)
+    def run(self: Scene, *args: Any, **kw: Any) -> Any:
+        with self._lock:
+            before = self._version
+            out = fn(self, *args, **kw)
+            changed = self._version != before
+            watchers = list(self._watchers) if changed else []
+        _tell(self, watchers)
+        return out
+
+    return run  # type: ignore[return-value]
+
+
+def _tell(scene: Scene, watchers: list[Any]) -> None:
+    # every watcher is told, even after one fails (a controller whose loop died): the
+    # first failure is raised afterwards, the edit made
+    failed: BaseException | None = None
+    for w in watchers:
+        try:
+            w._scene_changed(scene)
+        except Exception as exc:  # noqa: BLE001 - raised once the others are told
+            failed = failed or exc
+    if failed is not None:
+        raise failed
+
+
 def _kernels() -> Any:
     from armature.collision._kernels import _scene
 
@@ -195,6 +229,7 @@ class Scene(StrictAttributes, seal_after_init=True):
             return dataclasses.replace(s, mesh=None, source=s.source + " (hull)")
         return s
 
+    @_edit
     def _add(self, name: str, shapes: list[Shape]) -> None:
         if not isinstance(name, str) or not name:
             raise InputError("name", f"expected a non-empty string, got {name!r}")
@@ -276,6 +311,7 @@ class Scene(StrictAttributes, seal_after_init=True):
             raise InputError("shapes", "expected one or more armature.collision.Shape")
         self._add(name, got)
 
+    @_edit
     def set_pose(self, name: str, pose: ArrayLike) -> None:
         """Move object ``name``: its shapes keep their offsets to the object's first pose."""
         if name in self._held:
@@ -291,6 +327,7 @@ class Scene(StrictAttributes, seal_after_init=True):
         self._objects[name] = [s.moved(rel) for s in shapes]
         self._changed()
 
+    @_edit
     def remove(self, name: str) -> None:
         """Remove object ``name``, held or not (and the allowed pairs that name it)."""
         if name in self._held:
@@ -302,11 +339,13 @@ class Scene(StrictAttributes, seal_after_init=True):
         self._allowed = {p for p in self._allowed if name not in p}
         self._changed()
 
+    @_edit
     def allow(self, a: str, b: str) -> None:
         """Skip the pair (a, b): two links, or a link and an object (an allowed contact)."""
         self._allowed.add(self._pair(a, b))
         self._changed()
 
+    @_edit
     def disallow(self, a: str, b: str) -> None:
         """Check the pair (a, b) again after :meth:`allow` (adjacent and SRDF pairs too)."""
         p = self._pair(a, b)
@@ -315,6 +354,7 @@ class Scene(StrictAttributes, seal_after_init=True):
         self._disabled.discard(p)
         self._changed()
 
+    @_edit
     def attach(
         self, name: str, link: str, q: ArrayLike, *, touch_links: Iterable[str] = ()
     ) -> None:
@@ -338,6 +378,8 @@ class Scene(StrictAttributes, seal_after_init=True):
         """
         if name not in self._objects:
             raise FrameError(name, [*self._objects], argument="name")
+        if isinstance(touch_links, str):  # else each of its letters is taken for a link
+            raise InputError("touch_links", f"expected a list of link names, got {touch_links!r}")
         links = self._robot.links
         touch = {link, *touch_links}
         for n, arg in ((link, "link"), *((t, "touch_links") for t in touch - {link})):
@@ -348,6 +390,7 @@ class Scene(StrictAttributes, seal_after_init=True):
         self._held[name] = (link, [s.moved(inv) for s in self._objects.pop(name)], frozenset(touch))
         self._changed()
 
+    @_edit
     def detach(self, name: str, q: ArrayLike) -> None:
         """Put held object ``name`` back into the world where its link holds it at ``q``.
 
@@ -363,12 +406,10 @@ class Scene(StrictAttributes, seal_after_init=True):
         self._changed()
 
     def _changed(self) -> None:
-        # every mutation ends here: the packed copy is stale, and so are the controller
-        # loops' copies of this scene (each attached arm sends it again)
+        # every edit (@_edit) ends here: the packed copy is stale, and so are the
+        # controller loops' copies of this scene (each watcher is told once it returns)
         self._pack = None
         self._version += 1
-        for arm in list(self._watchers):
-            arm._scene_changed(self)
 
     def _pair(self, a: str, b: str) -> frozenset[str]:
         names = [*self._robot.links, *self._objects, *self._held]
@@ -384,7 +425,10 @@ class Scene(StrictAttributes, seal_after_init=True):
         return frozenset((a, b))
 
     def __getstate__(self) -> dict[str, Any]:
-        state = dict(self.__dict__)
+        with self._lock:  # a snapshot: an edit in another thread waits (or comes first)
+            state = dict(self.__dict__)
+            for k in ("_objects", "_held", "_allowed", "_adjacent", "_disabled"):
+                state[k] = copy.copy(state[k])
         state["_lock"] = None
         state["_pack"] = None  # rebuilt on first use: the work arrays are not shared
         state["_handle"] = None

@@ -1,0 +1,84 @@
+"""Edits of a scene while others use it: another thread's check, the scene's watchers.
+
+A scene is edited by the user's program while a viewer's thread or a planner checks it,
+and it tells its watchers (attached arms, a viewer) of every edit. The oracle is the
+scene as edited: once every edit has returned, a check answers for all of them.
+"""
+
+from __future__ import annotations
+
+import threading
+
+import numpy as np
+import pytest
+
+import armature as am
+from armature.collision import _scene as scene_module
+from tests._shared import ROBOTS
+
+SRDF = ROBOTS / "packages" / "example-robot-data" / "robots" / "panda_description" / "srdf"
+Q0 = np.array([0.0, -0.785, 0.0, -2.356, 0.0, 1.571, 0.785])  # hand at (0.31, 0, 0.59)
+
+
+@pytest.fixture(scope="module")
+def panda():
+    return am.Robot.from_urdf(
+        ROBOTS / "franka_panda.urdf",
+        tip="panda_hand",
+        srdf=SRDF / "panda.srdf",
+        package_roots=[ROBOTS / "packages"],
+    )
+
+
+def test_an_edit_made_while_another_thread_packs_the_scene_is_checked(panda, monkeypatch):
+    sc = am.Scene(panda)
+    assert not sc.in_collision(Q0)
+    sc.add_box("far", (0.1, 0.1, 0.1), np.eye(4))
+    sc.remove("far")  # the next check packs the scene again
+    real = scene_module.pack
+    edits: list[threading.Thread] = []
+
+    def pack_with_an_edit(*args, **kw):
+        if not edits:  # the user's program adds a box around the hand meanwhile
+            T = panda.fk_all(Q0)["panda_hand"]
+            th = threading.Thread(target=sc.add_box, args=("box", (0.3, 0.3, 0.3), T))
+            edits.append(th)
+            th.start()
+            th.join(0.3)  # an unlocked edit is done by now; a locked one waits for the pack
+        return real(*args, **kw)
+
+    monkeypatch.setattr(scene_module, "pack", pack_with_an_edit)
+    sc.in_collision(Q0)  # packs, racing the edit
+    edits[0].join()
+    assert "box" in sc.objects
+    assert sc.in_collision(Q0), "a pack from before the edit was kept"
+    assert {"box"} <= {n for c in sc.contacts(Q0) for n in (c.a, c.b)}
+
+
+class _Watcher:
+    def __init__(self, told: list[int]) -> None:
+        self.told = told
+
+    def _scene_changed(self, scene):
+        self.told.append(id(self))
+        raise am.ControlError("the loop's process died")
+
+
+def test_every_watcher_is_told_of_an_edit_even_when_one_fails(panda):
+    sc = am.Scene(panda)
+    told: list[int] = []
+    watchers = [_Watcher(told), _Watcher(told)]
+    for w in watchers:
+        sc._watchers.add(w)
+    with pytest.raises(am.ControlError):
+        sc.add_sphere("ball", 0.05)
+    assert sorted(told) == sorted(id(w) for w in watchers)
+    assert "ball" in sc.objects  # the edit is made: the error says who did not get it
+
+
+def test_touch_links_given_as_one_string_is_refused_by_name(panda):
+    sc = am.Scene(panda)
+    sc.add_sphere("part", 0.02, panda.fk(Q0))
+    with pytest.raises(am.InputError, match="touch_links.*list"):
+        sc.attach("part", "panda_hand", Q0, touch_links="panda_leftfinger")
+    assert sc.objects == ("part",) and sc.held == {}
