@@ -82,3 +82,33 @@ def test_touch_links_given_as_one_string_is_refused_by_name(panda):
     with pytest.raises(am.InputError, match="touch_links.*list"):
         sc.attach("part", "panda_hand", Q0, touch_links="panda_leftfinger")
     assert sc.objects == ("part",) and sc.held == {}
+
+
+class _Counter:
+    def __init__(self) -> None:
+        self.versions: list[int] = []
+
+    def _scene_changed(self, scene):
+        self.versions.append(scene._version)
+
+
+def test_edits_in_an_editing_block_are_told_once_at_its_end(panda):
+    sc = am.Scene(panda)
+    w = _Counter()
+    sc._watchers.add(w)
+    sc.add_sphere("ball", 0.05)
+    assert len(w.versions) == 1
+    with sc.editing():
+        with sc.editing():  # nested: told when the outer one ends
+            for i in range(5):
+                sc.add_box(f"b{i}", (0.1, 0.1, 0.1), np.eye(4))
+        sc.remove("ball")
+        assert len(w.versions) == 1 and "ball" not in sc.objects  # checks see the edits
+    assert w.versions == [1, 7]  # once, with every edit made
+    with pytest.raises(KeyError), sc.editing():
+        sc.remove("b0")
+        raise KeyError("the user's own error")
+    assert w.versions == [1, 7, 8]  # an error in the block still sends what was made
+    with sc.editing():
+        pass
+    assert len(w.versions) == 3  # nothing changed, nothing sent

@@ -168,6 +168,24 @@ def test_scene_changes_reach_the_loop_until_it_is_detached(ctl, panda):
     assert np.array_equal(arm.q_commanded, _turn(0.0))
 
 
+def test_edits_in_an_editing_block_reach_the_loop_once_at_its_end(ctl, panda, monkeypatch):
+    sc = _scene(panda, wall=False)
+    arm = ctl.attach(panda, name="panda", q0=Q0, scene=sc)
+    sent = []
+    real = type(arm)._scene_changed
+    monkeypatch.setattr(type(arm), "_scene_changed", lambda a, s: sent.append(1) or real(a, s))
+    with sc.editing():  # e.g. a depth camera's boxes: one send, not one per box
+        for i in range(10):
+            sc.add_box(f"far{i}", size=(0.05, 0.05, 0.05), pose=transl(1.5, -1.0 + 0.2 * i, 1.0))
+        sc.add_box("wall", size=(0.12, 0.04, 0.3), pose=transl(0.25, 0.22, 0.45))
+        assert not sent
+    assert len(sent) == 1
+    arm.movej(_turn(1.5))
+    with pytest.raises(am.CollisionError) as ei:
+        arm.wait()
+    assert "wall" in (ei.value.a, ei.value.b)
+
+
 def test_a_held_part_is_checked_as_the_arm_moves_it(ctl, panda):
     def hand(q):
         return panda.fk_all(q)["panda_hand"]

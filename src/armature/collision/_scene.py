@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import contextlib
 import copy
 import dataclasses
 import functools
@@ -9,7 +10,7 @@ import os
 import threading
 import warnings
 import weakref
-from collections.abc import Callable, Iterable, Sequence
+from collections.abc import Callable, Iterable, Iterator, Sequence
 from pathlib import Path
 from typing import TYPE_CHECKING, Any, TypeVar
 
@@ -54,7 +55,7 @@ def _edit(fn: _F) -> _F:
         with self._lock:
             before = self._version
             out = fn(self, *args, **kw)
-            changed = self._version != before
+            changed = self._version != before and not self._deferred
             watchers = list(self._watchers) if changed else []
         _tell(self, watchers)
         return out
@@ -174,6 +175,7 @@ class Scene(StrictAttributes, seal_after_init=True):
         # controller never checks against an outdated copy (its loop holds its own)
         self._watchers: weakref.WeakSet[Any] = weakref.WeakSet()
         self._version = 0  # changes made since construction (a recorder's cue to rewrite)
+        self._deferred = 0  # open editing() blocks: the watchers are told when the last ends
         if not self._disabled and self._self:
             self._skip_touching_at_zero()
 
@@ -311,6 +313,28 @@ class Scene(StrictAttributes, seal_after_init=True):
             raise InputError("shapes", "expected one or more armature.collision.Shape")
         self._add(name, got)
 
+    @contextlib.contextmanager
+    def editing(self) -> Iterator[Scene]:
+        """Make several edits that attached arms and viewers are sent once, at the end.
+
+        Each edit of an attached scene sends the whole scene to the controller's loop
+        before it returns (tens of ms for a Panda with its meshes); in a ``with
+        scene.editing():`` block they are sent together when the block ends (even by an
+        exception), and the loop checks the scene as it was before the block until then.
+        Checks of the scene itself see every edit at once, as always.
+        """
+        with self._lock:
+            self._deferred += 1
+            before = self._version
+        try:
+            yield self
+        finally:
+            with self._lock:
+                self._deferred -= 1
+                changed = self._version != before and not self._deferred
+                watchers = list(self._watchers) if changed else []
+            _tell(self, watchers)
+
     @_edit
     def set_pose(self, name: str, pose: ArrayLike) -> None:
         """Move object ``name``: its shapes keep their offsets to the object's first pose."""
@@ -433,6 +457,7 @@ class Scene(StrictAttributes, seal_after_init=True):
         state["_pack"] = None  # rebuilt on first use: the work arrays are not shared
         state["_handle"] = None
         state["_watchers"] = None  # the arms watch this scene, not its copies
+        state["_deferred"] = 0
         return state
 
     def __setstate__(self, state: dict[str, Any]) -> None:

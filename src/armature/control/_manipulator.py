@@ -279,7 +279,8 @@ class Manipulator(StrictAttributes, seal_after_init=True):
         sends the scene as it is now (from the loop's next cycle), and every later change
         of it (``scene.add_box(...)``, ``set_pose``, ``remove``, ``allow``, ...) is sent
         again by that call, before it returns, so the loop never checks an outdated
-        scene. ``None`` turns the checks off.
+        scene (many edits: in one ``with scene.editing():`` block, sent once at its end).
+        ``None`` turns the checks off.
 
         Raises:
             InputError: Not a Scene of this robot.
