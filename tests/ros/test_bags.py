@@ -260,6 +260,33 @@ def test_a_held_object_is_a_marker_in_its_links_frame():
     assert [it["frame"] for it in items if it["ns"] == "table"] == ["puma/link0"]
 
 
+def test_scene_markers_are_one_state_of_a_scene_edited_meanwhile(monkeypatch):
+    # the recorder's thread writes the markers while the user's program edits the scene:
+    # an object removed between listing and reading it stopped the whole recording
+    import threading
+
+    from armature.collision import Scene
+    from armature.ros._messages import scene_markers
+
+    sc = am.Scene(am.models.puma560())
+    sc.add_sphere("ball", 0.03, _transl(0.4, 0.0, 0.2))
+    sc.add_box("table", [0.5, 0.5, 0.05], _transl(0.6, 0.0, -0.4))
+    real, edits = Scene.shapes, []
+
+    def shapes_with_an_edit(self, name):
+        if not edits:
+            edits.append(th := threading.Thread(target=sc.remove, args=("table",)))
+            th.start()
+            th.join(0.3)  # an unlocked edit is done by now; a locked one waits
+        return real(self, name)
+
+    monkeypatch.setattr(Scene, "shapes", shapes_with_an_edit)
+    items = scene_markers(sc, "puma/link0", np.eye(4))
+    edits[0].join()
+    assert [it["ns"] for it in items] == ["ball", "table"]  # as it was when listed
+    assert [it["ns"] for it in scene_markers(sc, "puma/link0", np.eye(4))] == ["ball"]
+
+
 def test_bytes_per_second(run):
     seconds = run["log"].t[-1]
     rate = run["bytes"] / seconds

@@ -403,11 +403,15 @@ def scene_markers(
     from armature.collision._kernels._gjk import BOX, CYLINDER, HULL, POINT, SEGMENT
 
     out: list[dict[str, Any]] = []
-    places = [(name, frame, to_frame) for name in scene.objects]
-    if link_frame is not None:
-        places += [(name, link_frame(link), np.eye(4)) for name, link in scene.held.items()]
+    # one state of the scene: the user's program may edit it meanwhile (the recorder's
+    # thread calls this), and an object listed then removed would be an error here
+    with scene._lock:
+        places = [(name, frame, to_frame) for name in scene.objects]
+        if link_frame is not None:
+            places += [(name, link_frame(link), np.eye(4)) for name, link in scene.held.items()]
+        shapes = {name: scene.shapes(name) for name, _, _ in places}
     for name, frame_id, M in places:
-        for sh in scene.shapes(name):
+        for sh in shapes[name]:
             T = M @ np.asarray(sh.T, np.float64)
             r = float(sh.radius)
             p0, p1, p2 = (float(x) for x in sh.params)

@@ -216,13 +216,14 @@ class Recorder:
         arm.scene = scene
         if scene is None:
             return
-        arm.scene_version = scene._version
         fr = arm.frames
         root = fr.frame(fr.root)
         # the scene's world is the robot's base frame: the URDF root in it is the identity
         # for a robot without a base transform, else the base (robot.fk's frame)
         to_root = np.asarray(np.linalg.inv(_root_in_base(arm.robot)), np.float64)
-        items = scene_markers(scene, root, to_root, link_frame=fr.frame)
+        with scene._lock:  # the change count of the state written (edits wait)
+            arm.scene_version = scene._version
+            items = scene_markers(scene, root, to_root, link_frame=fr.frame)
         self.bag.write(
             arm.topics["scene"],
             "visualization_msgs/msg/MarkerArray",
