@@ -176,3 +176,31 @@ def test_a_held_object_is_drawn_under_its_link(viewer: Viewer, scene: Scene) -> 
     assert h.name == "/panda/__scene__/part_0"
     expect = (T_hand @ _at(0.0, 0.0, 0.15))[:3, 3]
     assert np.allclose(np.asarray(h.vertices).mean(axis=0), expect, atol=1e-3)
+
+
+def test_obstacles_are_drawn_from_one_state_of_a_scene_edited_meanwhile(
+    viewer: Viewer, scene: Scene, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    # another thread edits the scene while it is drawn: an object listed then removed
+    # raised FrameError out of the viewer (and left the redraw half done)
+    import threading
+
+    from armature.viz._scene import ObstacleNodes
+
+    live = Scene(scene.robot)
+    live.add_sphere("ball", 0.06, _at(0.45, 0.35, 1.5))
+    live.add_box("crate", (0.1, 0.1, 0.1), _at(0.0, 0.8, 0.5))
+    real, edits = Scene.shapes, []
+
+    def shapes_with_an_edit(self: Scene, name: str) -> Any:
+        if not edits:
+            edits.append(th := threading.Thread(target=live.remove, args=("crate",)))
+            th.start()
+            th.join(0.3)  # an unlocked edit is done by now; a locked one waits
+        return real(self, name)
+
+    monkeypatch.setattr(Scene, "shapes", shapes_with_an_edit)
+    nodes = ObstacleNodes(viewer.server, live, "/probe")
+    edits[0].join()
+    assert set(nodes.handles) == {"ball", "crate"}  # as it was when listed
+    nodes.remove()

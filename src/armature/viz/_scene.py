@@ -281,11 +281,16 @@ class ObstacleNodes:
         self.handles: dict[str, list[Any]] = {}
         self._colour: dict[int, Any] = {}
         self.highlighted: frozenset[str] = frozenset()
+        # one state of the scene (another thread may edit it meanwhile); drawn unlocked
+        with scene._lock:
+            parts = [(name, scene.shapes(name), self.root) for name in scene.objects]
+            parts += [  # a held object's shapes are in its link's frame
+                (name, scene.shapes(name), f"{root}/{link}/__held__")
+                for name, link in scene.held.items()
+            ]
         with server.atomic():
-            for name in scene.objects:
-                self.handles[name] = self._add(name, scene.shapes(name), self.root)
-            for name, link in scene.held.items():  # its shapes are in the link's frame
-                self.handles[name] = self._add(name, scene.shapes(name), f"{root}/{link}/__held__")
+            for name, shapes, parent in parts:
+                self.handles[name] = self._add(name, shapes, parent)
 
     def _add(self, name: str, shapes: Sequence[Any], parent: str) -> list[Any]:
         from armature.collision._kernels._gjk import POINT
