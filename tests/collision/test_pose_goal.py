@@ -104,8 +104,13 @@ def test_bad_input(puma):
         free_ik(sc, robot.fk(np.zeros(6)), count=0)
     with pytest.raises(am.InputError, match="q0"):
         free_ik(sc, robot.fk(np.zeros(6)), q0=np.zeros(5))
-    with pytest.raises(am.InputError, match="timeout"):
-        plan_to_pose(sc, np.zeros(6), robot.fk(np.zeros(6)), timeout=0)
+    with pytest.raises(am.InputError, match="count"):
+        free_ik(sc, robot.fk(np.zeros(6)), count=True)
+    for bad in (0, "1 s", None):
+        with pytest.raises(am.InputError, match="timeout"):
+            plan_to_pose(sc, np.zeros(6), robot.fk(np.zeros(6)), timeout=bad)
+    with pytest.raises(am.InputError, match="goals"):
+        plan_to_pose(sc, np.zeros(6), robot.fk(np.zeros(6)), goals=0)
 
 
 def test_the_default_q0_is_finite_for_continuous_joints(puma):

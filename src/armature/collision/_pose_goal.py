@@ -65,9 +65,8 @@ def free_ik(
     ref = _middle(robot) if q0 is None else scene._q(q0, "q0")
     if ref.ndim != 1:
         raise InputError("q0", f"expected one configuration ({robot.dof},)")
-    for v, name in ((count, "count"), (attempts, "attempts")):
-        if not isinstance(v, int | np.integer) or v < 1:
-            raise InputError(name, f"expected a positive integer, got {v!r}")
+    _positive_int(count, "count")
+    _positive_int(attempts, "attempts")
     sols = _closed_form(robot, T, ref)
     if sols is None:
         sols = _numeric(robot, T, ref, int(attempts), seed)
@@ -76,6 +75,11 @@ def free_ik(
     sols = sols[~scene.in_collision(np.ascontiguousarray(sols), margin=margin)]
     order = np.argsort(np.abs(sols - ref).max(axis=1), kind="stable")
     return np.ascontiguousarray(sols[order][: int(count)])
+
+
+def _positive_int(v: Any, name: str) -> None:
+    if isinstance(v, bool) or not isinstance(v, int | np.integer) or v < 1:
+        raise InputError(name, f"expected a positive integer, got {v!r}")
 
 
 def _middle(robot: Any) -> NDArray[np.float64]:
@@ -149,8 +153,13 @@ def plan_to_pose(
     """
     from armature.collision._planning import plan_path
 
-    if not (float(timeout) > 0):
+    try:
+        budget = float(timeout)
+    except (TypeError, ValueError):
+        budget = float("nan")
+    if not budget > 0:
         raise InputError("timeout", f"expected a positive time [s], got {timeout!r}")
+    _positive_int(goals, "goals")
     qs = scene._q(q_start, "q_start")
     T = as_pose(T_goal, "T_goal")
     # set-up, as plan_path's compile is: the first IK of a process loads its kernels
@@ -163,7 +172,7 @@ def plan_to_pose(
         return PathResult(False, empty, "no collision-free IK solution", time.perf_counter() - t0)
     res: PathResult | None = None
     for q_goal in targets:
-        left = float(timeout) - (time.perf_counter() - t0)
+        left = budget - (time.perf_counter() - t0)
         if left <= 0:
             break
         res = plan_path(scene, qs, q_goal, timeout=left, seed=seed, margin=margin, **kw)
