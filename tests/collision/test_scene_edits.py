@@ -112,3 +112,14 @@ def test_edits_in_an_editing_block_are_told_once_at_its_end(panda):
     with sc.editing():
         pass
     assert len(w.versions) == 3  # nothing changed, nothing sent
+
+
+def test_disallow_checks_a_held_objects_touch_link_again(panda):
+    sc = am.Scene(panda)
+    sc.add_sphere("part", 0.02, panda.fk_all(Q0)["panda_hand"])
+    sc.attach("part", "panda_hand", Q0, touch_links=["panda_leftfinger"])
+    assert ("panda_leftfinger", "part") not in sc.pairs
+    sc.disallow("part", "panda_leftfinger")  # was silently kept unchecked
+    assert ("panda_leftfinger", "part") in sc.pairs
+    sc.disallow("panda_hand", "part")  # the holding link too, when asked
+    assert ("panda_hand", "part") in sc.pairs

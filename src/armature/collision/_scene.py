@@ -371,11 +371,19 @@ class Scene(StrictAttributes, seal_after_init=True):
 
     @_edit
     def disallow(self, a: str, b: str) -> None:
-        """Check the pair (a, b) again after :meth:`allow` (adjacent and SRDF pairs too)."""
+        """Check the pair (a, b) again after :meth:`allow` (adjacent and SRDF pairs too).
+
+        A held object and one of the links it may touch (its holding link, its
+        ``touch_links``): that link is no longer one it may touch.
+        """
         p = self._pair(a, b)
         self._allowed.discard(p)
         self._adjacent.discard(p)
         self._disabled.discard(p)
+        for held, other in ((a, b), (b, a)):
+            if held in self._held:
+                link, shapes, touch = self._held[held]
+                self._held[held] = (link, shapes, touch - {other})
         self._changed()
 
     @_edit
