@@ -236,13 +236,15 @@ class FrameError(InputError):
         valid: The names that would have been accepted.
     """
 
-    def __init__(self, frame: str, valid: Iterable[str], *, argument: str = "frame") -> None:
+    def __init__(
+        self, frame: str, valid: Iterable[str], *, argument: str = "frame", what: str = "link"
+    ) -> None:
         self.frame = frame
         self.valid = tuple(valid)
-        shown = ", ".join(repr(v) for v in self.valid[:30])
+        shown = ", ".join(repr(v) for v in self.valid[:30]) or "none"
         if len(self.valid) > 30:
             shown += f", ... ({len(self.valid)} in all)"
-        super().__init__(argument, f"unknown link {frame!r}; valid: {shown}")
+        super().__init__(argument, f"unknown {what} {frame!r}; valid: {shown}")
 
 
 class LimitError(ArmatureError):

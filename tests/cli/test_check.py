@@ -53,6 +53,26 @@ def test_json_and_margin(capsys: pytest.CaptureFixture[str]) -> None:
     assert len(d2["contacts"][0]["point_a"]) == 3
 
 
+def test_a_held_object_is_reported_and_checked(
+    capsys: pytest.CaptureFixture[str], tmp_path: Path
+) -> None:
+    cell = tmp_path / "cell.toml"
+    # a bar held 0.12-0.34 m below the hand, its end 5 cm into a plate below
+    cell.write_text(
+        '[[object]]\nname = "bar"\ntype = "box"\nsize = [0.03, 0.03, 0.22]\n'
+        'link = "panda_hand"\nxyz = [0.0, 0.0, 0.23]\n'
+        '[[object]]\nname = "plate"\ntype = "box"\nsize = [0.2, 0.2, 0.02]\n'
+        "xyz = [0.307, 0.0, 0.29]\n",
+        encoding="utf-8",
+    )
+    rc, out, _ = run(capsys, "check", *PANDA, "--scene", str(cell), "--q", *READY, "--json")
+    d = json.loads(out)
+    assert rc == 1 and d["held"] == {"bar": "panda_hand"} and d["objects"] == ["plate"]
+    assert [(c["a"], c["b"]) for c in d["contacts"]] == [("bar", "plate")]
+    rc, out, _ = run(capsys, "check", *PANDA, "--scene", str(cell), "--q", *READY)
+    assert rc == 1 and "1 objects, 1 held" in out and "bar - plate" in out
+
+
 def test_without_a_scene_the_robot_is_checked_against_itself(
     capsys: pytest.CaptureFixture[str],
 ) -> None:

@@ -79,14 +79,15 @@ def run(args: argparse.Namespace) -> int:
     if args.json:
         emit_json({
             "q": q, "in_collision": hit, "distance": dist, "margin": args.margin,
-            "objects": list(scene.objects), "pairs_checked": len(scene.pairs),
+            "objects": list(scene.objects), "held": scene.held, "pairs_checked": len(scene.pairs),
             "contacts": [{"a": c.a, "b": c.b, "distance": c.distance, "point_a": c.point_a,
                           "point_b": c.point_b} for c in contacts],
         })  # fmt: skip
         return 1 if hit else 0
     within = "" if args.margin == 0 else f" (margin {args.margin:g} m)"
     state = "IN COLLISION" if hit else "collision-free"
-    print(f"{robot.name}: {state}{within}; {len(scene.objects)} objects,"
+    held = f", {len(scene.held)} held" if scene.held else ""
+    print(f"{robot.name}: {state}{within}; {len(scene.objects)} objects{held},"
           f" {len(scene.pairs)} pairs checked")  # fmt: skip
     print(f"minimum distance {dist:.6g} m")
     if contacts:

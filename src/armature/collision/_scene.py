@@ -219,7 +219,8 @@ class Scene(StrictAttributes, seal_after_init=True):
             return tuple(self._objects[name])
         if name in self._held:
             return tuple(self._held[name][1])
-        raise FrameError(name, [*self._links, *self._objects, *self._held], argument="name")
+        raise FrameError(name, [*self._links, *self._objects, *self._held], argument="name",
+                         what="link or object")  # fmt: skip
 
     @property
     def meshes(self) -> str:
@@ -341,7 +342,7 @@ class Scene(StrictAttributes, seal_after_init=True):
         if name in self._held:
             raise InputError("name", f"{name!r} is held by {self._held[name][0]}: detach it first")
         if name not in self._objects:
-            raise FrameError(name, self._objects, argument="name")
+            raise FrameError(name, self._objects, argument="name", what="object")
         from armature._checks import as_pose
 
         T = as_pose(pose, "pose")
@@ -359,7 +360,7 @@ class Scene(StrictAttributes, seal_after_init=True):
         elif name in self._objects:
             del self._objects[name]
         else:
-            raise FrameError(name, [*self._objects, *self._held], argument="name")
+            raise FrameError(name, [*self._objects, *self._held], argument="name", what="object")
         self._allowed = {p for p in self._allowed if name not in p}
         self._changed()
 
@@ -409,7 +410,7 @@ class Scene(StrictAttributes, seal_after_init=True):
             InputError: q is not the robot's dof of finite values.
         """
         if name not in self._objects:
-            raise FrameError(name, [*self._objects], argument="name")
+            raise FrameError(name, [*self._objects], argument="name", what="object")
         if isinstance(touch_links, str):  # else each of its letters is taken for a link
             raise InputError("touch_links", f"expected a list of link names, got {touch_links!r}")
         links = self._robot.links
@@ -431,11 +432,20 @@ class Scene(StrictAttributes, seal_after_init=True):
             InputError: q is not the robot's dof of finite values.
         """
         if name not in self._held:
-            raise FrameError(name, [*self._held], argument="name")
+            raise FrameError(name, [*self._held], argument="name", what="held object")
         T = self._robot.fk_all(self._q(q))[self._held[name][0]]
         link, shapes, _ = self._held.pop(name)
         self._objects[name] = [s.moved(T) for s in shapes]
         self._changed()
+
+    def _watch(self, w: Any) -> None:
+        """Tell ``w._scene_changed(self)`` of every edit from now on (an arm, a viewer)."""
+        with self._lock:  # an edit in another thread lists the watchers under it
+            self._watchers.add(w)
+
+    def _unwatch(self, w: Any) -> None:
+        with self._lock:
+            self._watchers.discard(w)
 
     def _changed(self) -> None:
         # every edit (@_edit) ends here: the packed copy is stale, and so are the
@@ -447,7 +457,7 @@ class Scene(StrictAttributes, seal_after_init=True):
         names = [*self._robot.links, *self._objects, *self._held]
         for n, arg in ((a, "a"), (b, "b")):
             if n not in names:
-                raise FrameError(n, names, argument=arg)
+                raise FrameError(n, names, argument=arg, what="link or object")
         if a == b:
             raise InputError("b", f"a pair needs two names, got {a!r} twice")
         # objects meet objects only when one is held and the other is not
@@ -779,7 +789,8 @@ class Scene(StrictAttributes, seal_after_init=True):
     def __repr__(self) -> str:
         return (
             f"Scene({self._robot.name!r}: {len(self._links)} links with geometry, "
-            f"{len(self._objects)} objects, {len(self._checked())} pairs checked)"
+            f"{len(self._objects)} objects, {len(self._held)} held, "
+            f"{len(self._checked())} pairs checked)"
         )
 
 

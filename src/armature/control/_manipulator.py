@@ -72,7 +72,7 @@ class Manipulator(StrictAttributes, seal_after_init=True):
         self._scene = scene
         self._clearance = float(clearance)
         if scene is not None:
-            scene._watchers.add(self)
+            scene._watch(self)
         self._blend = 0.0
         self._speed_override = 1.0
         self._payload = Payload(0.0, np.zeros(3), None)
@@ -295,16 +295,16 @@ class Manipulator(StrictAttributes, seal_after_init=True):
         self._ctl._request(C.SetScene(self._rid, sc, c), what=f"{self.name}.scene")
         old, self._scene = self._scene, sc
         if old is not None and old is not sc:
-            old._watchers.discard(self)
+            old._unwatch(self)
         if sc is not None:
-            sc._watchers.add(self)
+            sc._watch(self)
 
     def _scene_changed(self, scene: Any) -> None:
         """Send ``scene`` again to the loop after a change (called by the scene itself)."""
         from armature.control._collide import check_scene
 
         if scene is not self._scene or self._ctl._closed:
-            scene._watchers.discard(self)  # detached from it, or the controller is gone
+            scene._unwatch(self)  # detached from it, or the controller is gone
             return
         sc, c = check_scene(self.robot, scene, self._clearance)  # compiles what it adds
         self._ctl._request(C.SetScene(self._rid, sc, c), what=f"{self.name}.scene (changed)")

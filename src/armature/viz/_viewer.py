@@ -86,7 +86,7 @@ class _Redraw:
         v = self.viewer
         e = v._shown.get(self.name)
         if v.closed or e is None or e.collision_scene is not scene:
-            scene._watchers.discard(self)
+            scene._unwatch(self)
             return
         v.show_scene(scene, robot=self.name)
 
@@ -497,7 +497,7 @@ class Viewer:
                 e.obstacles.remove()
                 e.obstacles = None
             if e.redraw is not None and e.collision_scene is not scene:
-                e.collision_scene._watchers.discard(e.redraw)
+                e.collision_scene._unwatch(e.redraw)
                 e.redraw = None
             if scene is None:
                 e.collision_scene, e.contacts = None, []
@@ -510,7 +510,7 @@ class Viewer:
         e.collision_scene = scene
         if e.redraw is None:
             e.redraw = _Redraw(self, e.name)
-            scene._watchers.add(e.redraw)
+            scene._watch(e.redraw)
         e.obstacles = ObstacleNodes(self.server, scene, e.scene.root)
         self._check_contacts(e)
 
