@@ -8,7 +8,7 @@ from types import SimpleNamespace
 
 import numpy as np
 import pytest
-from hypothesis import given, settings
+from hypothesis import example, given, settings
 from hypothesis import strategies as st
 
 pytest.importorskip("PIL")
@@ -75,6 +75,7 @@ def test_without_pillow_the_plot_is_an_import_error_and_no_file(tmp_path, monkey
 
 
 @settings(max_examples=200, deadline=None)
+@example(128.0, -6.75, 4)  # found by CI: a step of 5e-8 on ticks near 128
 @given(
     st.floats(-1e6, 1e6, allow_nan=False),
     st.floats(-9.0, 6.0),
@@ -94,9 +95,12 @@ def test_ticks_are_round_evenly_spaced_and_fill_the_range(lo, log_span, most):
     np.testing.assert_allclose(np.diff(ticks), step, rtol=1e-9, atol=eps)
     mag = 10.0 ** math.floor(math.log10(step) + 1e-9)
     m = min((1.0, 2.0, 2.5, 5.0, 10.0), key=lambda m: abs(step / mag - m))
-    assert abs(step / mag - m) < 1e-6
+    # a tick far from 0 holds the step only to its own rounding (128 + 5e-8: 3e-14 of
+    # 5e-8, and the difference of two such ticks doubles it)
+    tol = 1e-6 + 8 * np.finfo(float).eps * max(abs(lo), abs(hi)) / step
+    assert abs(step / mag - m) < tol
     nice = m * mag  # each tick a whole multiple of the round step
-    assert np.all(np.abs(ticks / nice - np.round(ticks / nice)) < 1e-6)
+    assert np.all(np.abs(ticks / nice - np.round(ticks / nice)) < tol)
     labels = tick_labels(ticks)
     assert len(set(labels)) == len(labels)
     np.testing.assert_allclose([float(s) for s in labels], ticks, rtol=0, atol=1e-6 * step)
