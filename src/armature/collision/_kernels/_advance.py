@@ -29,7 +29,7 @@ from armature.collision._kernels._gjk import HULL, SEGMENT, TOL, _closest, gjk, 
 from armature.collision._kernels._mesh import gap, mesh_distance, mesh_within
 from armature.collision._kernels._scene import HIT, _pose_cover, box_gap, check, pose_robot
 
-__all__ = ["STEP_TOL", "advance", "gjk_bound", "pair_rates", "path_hit", "slab_horizon"]
+__all__ = ["STEP_TOL", "advance", "pair_rates", "path_hit", "slab_horizon"]
 
 _OPTS = {"cache": True, "boundscheck": False, "error_model": "numpy"}
 _INLINE = {"inline": "always", "boundscheck": False, "error_model": "numpy"}  # see _gjk
@@ -358,18 +358,6 @@ def _slab_horizon(S, T, p, dq, wu, margin, W, lam, w6, wv, k0, ou):
             if h < H:
                 H = h
     return H
-
-
-@njit(**_OPTS)
-def gjk_bound(S, a, b, lim, share, wv):
-    """:func:`_gjk_bound` of posed shapes a, b (compiled once and cached, for tests).
-
-    It starts from direction ``wv[0]`` (zeros: none) and leaves its last one there.
-    """
-    W = np.empty((12, 9))
-    lam = np.empty(10)
-    w6 = np.empty(6)
-    return _gjk_bound(S[10], S[11], S[23], a, b, S[18], lim, share, wv, 0, W, lam, w6)
 
 
 @njit(**_INLINE)
