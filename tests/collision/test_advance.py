@@ -22,7 +22,6 @@ from armature.collision._advance import rates, terms
 from armature.collision._kernels import _advance as A
 from armature.collision._kernels import _plan
 from armature.collision._kernels import _scene as K
-from armature.collision._kernels._gjk import gjk
 from tests.collision._reference import PANDA, PANDA_SRDF, UR5, UR5_SRDF, robot, tabletop
 
 
@@ -311,41 +310,3 @@ def test_long_certified_edges_agree_with_a_dense_check(scenes, margin) -> None:
             first = int(np.argmax(hits)) if hits.any() else len(dense)
             assert s_hit <= first / 1000 + 1e-9, (k, s_hit, first)
     assert n_free > 2 and n_hit > 2
-
-
-@settings(max_examples=15, deadline=None, derandomize=True)
-@given(
-    u=unit,
-    w=hnp.arrays(np.float64, 3, elements=st.floats(-1.0, 1.0)),
-    lim=st.sampled_from([-0.01, 0.0, 0.02, 0.1, np.inf]),
-    share=st.sampled_from([0.5, 0.7, 0.95, 1.0]),
-)
-def test_the_warm_started_gjk_bound_holds_against_the_exact_distance(
-    scenes, u, w, lim, share
-) -> None:
-    """From any start direction (the last query's, or a wrong one), a lower bound that
-    passes ``lim`` or holds ``share`` of the distance, for every shape pair; a second run
-    from the direction the first left is one too."""
-    scene = scenes["panda"]
-    r = scene.robot
-    P = scene._packed()
-    S = P.kernel_args()
-    K.pose_robot(S, np.ascontiguousarray(r.lower + u[: r.dof] * (r.upper - r.lower)))
-    sh_i, sh_f, verts, W_sh = S[10], S[11], S[18], S[23]
-    W, lam, w6 = np.empty((12, 9)), np.empty(10), np.empty(6)
-    wv = np.zeros((1, 3))
-    n = 0
-    for a, b in P.pairs:
-        for sa in range(P.ob_i[a, 1], P.ob_i[a, 1] + P.ob_i[a, 2]):
-            for sb in range(P.ob_i[b, 1], P.ob_i[b, 1] + P.ob_i[b, 2]):
-                d = gjk(sh_i, sh_f, W_sh, sa, sh_i, sh_f, W_sh, sb, verts, 0.0, True, W, lam, w6)
-                wv[0] = w
-                for _ in range(2):  # from w, then from where the first run ended
-                    lb = A._gjk_bound(sh_i, sh_f, W_sh, sa, sb, verts, lim, share, wv, 0, W,
-                                      lam, w6)  # fmt: skip
-                    assert lb <= d + 1e-9, (sa, sb, lb, d)
-                    if d > 0.0:
-                        # less the allowance for round-off (_EPS) and GJK's tolerance
-                        assert lb > lim or lb >= share * d - 2e-8, (sa, sb, lb, d)
-                n += 1
-    assert n > len(P.pairs)  # pairs of objects with several shapes were checked too

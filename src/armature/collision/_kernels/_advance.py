@@ -25,7 +25,7 @@ import math
 import numpy as np
 from numba import njit
 
-from armature.collision._kernels._gjk import HULL, SEGMENT, TOL, _closest, gjk, support
+from armature.collision._kernels._gjk import HULL, gjk, support
 from armature.collision._kernels._mesh import gap, mesh_distance, mesh_within
 from armature.collision._kernels._scene import HIT, _pose_cover, box_gap, check, pose_robot
 
@@ -37,13 +37,7 @@ _INLINE = {"inline": "always", "boundscheck": False, "error_model": "numpy"}  # 
 STEP_TOL = 1e-6  # [m] clearance beyond the margin below which a query steps this much motion
 _EPS = 1e-8  # [m] allowance for GJK's convergence tolerance (1e-9 relative to the distance)
 _SHARE = 0.7  # a lower bound of this share of a found distance ends its refinement
-# a separating plane's normal is GJK's direction once its gap is this share of the
-# distance found (the gap along it is then computed exactly: any normal is sound)
-_PLANE = 0.95
 _REACH = 16  # a query tries to certify at most this many sampled steps ahead
-_WARM = 8  # shape pairs per pair up to which GJK's last direction is kept along an edge
-_MAX_ITER = 96
-_TINY = 1e-30
 
 FREE_EDGE = -1.0
 OUT_OF_BUDGET = -2.0
@@ -114,8 +108,6 @@ def _query(
     ou,
     reach_of,
     reach_t,
-    wv,
-    wb,
 ):
     """The step (in s) certified from the posed configuration, and whether a pair is near.
 
@@ -137,9 +129,6 @@ def _query(
     A pair of a moving object and a fixed one that would limit the step is also bounded
     by separating planes (:func:`_slab_horizon`: only the motion toward the fixed object
     counts); ``hz`` (P,) holds the ``s`` up to which that keeps each pair clear.
-
-    ``wv`` (K, 3) keeps each shape pair's last GJK direction along the edge (a pair's
-    shape pairs from slot ``wb[p]`` on; -1: none kept), where the next query's GJK starts.
     """
     (_, _, _, _, _, _, _, _, ob_i, ob_b, sh_i, sh_f, _, sh_b, sh_x, px_i, px_f, _, verts, pairs,
      _, _, W_ob, W_sh, W_px, c_sh, c_ob, tri_i, tri_f, tri_b, grp, grp_b, sh_m, cv, sh_c, cv_w,
@@ -176,13 +165,10 @@ def _query(
             best = math.sqrt(dx * dx + dy * dy + dz * dz) - ob_b[oa, 3] - ob_b[ob, 3]
             if best < need:
                 best = np.inf
-                k = wb[p]
                 for sa in range(ob_i[oa, 1], ob_i[oa, 1] + ob_i[oa, 2]):
                     for sb in range(ob_i[ob, 1], ob_i[ob, 1] + ob_i[ob, 2]):
                         lim = need if need < best else best
-                        d = _shape_bound(S, sa, oa, sb, ob, lim, fine, t, W, lam, w6, wv, k)
-                        if k >= 0:
-                            k += 1
+                        d = _shape_bound(S, sa, oa, sb, ob, lim, fine, t, W, lam, w6)
                         if d < best:
                             best = d
             mem[0, p] = best
@@ -198,7 +184,7 @@ def _query(
             h = 2.0 * c / (a + math.sqrt(a * a + 4.0 * b * c))
             # only the motion toward a fixed object counts: moving along it, the planes
             # that separate them allow far longer steps than the speed does
-            H = _slab_horizon(S, T, p, dq, wu, margin, W, lam, w6, wv, wb[p], ou)
+            H = _slab_horizon(S, T, p, dq, wu, margin, W, lam, w6)
             if H > 0.0:
                 hz[p] = s + H
                 close = False
@@ -215,14 +201,11 @@ def _query(
 @njit(**_OPTS)
 def slab_horizon(S, T, p, dq, wu, margin):
     """:func:`_slab_horizon` with its own work arrays (compiled once and cached, for tests)."""
-    ou = np.empty((S[21].shape[0], 6))
-    _joint_axes(S, ou)
-    return _slab_horizon(S, T, p, dq, wu, margin, np.empty((12, 9)), np.empty(10), np.empty(6),
-                         np.zeros((0, 3)), -1, ou)  # fmt: skip
+    return _slab_horizon(S, T, p, dq, wu, margin, np.empty((12, 9)), np.empty(10), np.empty(6))
 
 
 @njit(**_INLINE)
-def _slab_horizon(S, T, p, dq, wu, margin, W, lam, w6, wv, k0, ou):
+def _slab_horizon(S, T, p, dq, wu, margin, W, lam, w6):
     """How far along the edge (in s) pair p keeps ``margin`` by separating planes; 0: unknown.
 
     For a pair of a moving object and a fixed one (a scene object or the root link), of
@@ -234,18 +217,19 @@ def _slab_horizon(S, T, p, dq, wu, margin, W, lam, w6, wv, k0, ou):
     rate changes by at most ``2 b`` per unit s (``b <= 1.5 W A``; W: the sum of the
     joints' turns, A: of their turns times their static reaches; revolute joints only):
     the pair keeps ``margin`` while ``(-(v_c . n) + r |w x n|) h + b h^2 < g - margin``.
-    GJK starts from ``wv``'s directions from slot ``k0`` on (-1: none; see :func:`_query`);
-    ``ou``: the joints' world origins and axes (:func:`_joint_axes`).
     """
     ti, tf, _, pe = T
     parent = S[0]
+    axis = S[3]
     mult = S[5]
+    T_wr = S[7]
     ob_i = S[8]
     ob_b = S[9]
     sh_i = S[10]
     sh_f = S[11]
     verts = S[18]
     pairs = S[19]
+    frames = S[21]
     W_sh = S[23]
     c_ob = S[26]
     oa = pairs[p, 0]
@@ -269,15 +253,29 @@ def _slab_horizon(S, T, p, dq, wu, margin, W, lam, w6, wv, k0, ou):
             return 0.0  # a prismatic joint: not bounded here
         i = ti[e, 2]
         w = mult[i] * dq[ti[e, 3]]
-        # the joint's world origin o and unit axis u (a zero axis has none)
-        o0 = ou[i, 0]
-        o1 = ou[i, 1]
-        o2 = ou[i, 2]
-        u0 = ou[i, 3]
-        u1 = ou[i, 4]
-        u2 = ou[i, 5]
-        if u0 * u0 + u1 * u1 + u2 * u2 < 0.5:
+        # the joint's world origin o and unit axis u (as pair_rates)
+        o0 = (T_wr[0, 0] * frames[i, 0, 3] + T_wr[0, 1] * frames[i, 1, 3]
+              + T_wr[0, 2] * frames[i, 2, 3] + T_wr[0, 3])  # fmt: skip
+        o1 = (T_wr[1, 0] * frames[i, 0, 3] + T_wr[1, 1] * frames[i, 1, 3]
+              + T_wr[1, 2] * frames[i, 2, 3] + T_wr[1, 3])  # fmt: skip
+        o2 = (T_wr[2, 0] * frames[i, 0, 3] + T_wr[2, 1] * frames[i, 1, 3]
+              + T_wr[2, 2] * frames[i, 2, 3] + T_wr[2, 3])  # fmt: skip
+        u0 = 0.0
+        u1 = 0.0
+        u2 = 0.0
+        for c in range(3):
+            u0 += (T_wr[0, 0] * frames[i, 0, c] + T_wr[0, 1] * frames[i, 1, c]
+                   + T_wr[0, 2] * frames[i, 2, c]) * axis[i, c]  # fmt: skip
+            u1 += (T_wr[1, 0] * frames[i, 0, c] + T_wr[1, 1] * frames[i, 1, c]
+                   + T_wr[1, 2] * frames[i, 2, c]) * axis[i, c]  # fmt: skip
+            u2 += (T_wr[2, 0] * frames[i, 0, c] + T_wr[2, 1] * frames[i, 1, c]
+                   + T_wr[2, 2] * frames[i, 2, c]) * axis[i, c]  # fmt: skip
+        nu = math.sqrt(u0 * u0 + u1 * u1 + u2 * u2)
+        if nu <= 0.0:
             return 0.0
+        u0 /= nu
+        u1 /= nu
+        u2 /= nu
         x0 = c_ob[mv, 0] - o0
         x1 = c_ob[mv, 1] - o1
         x2 = c_ob[mv, 2] - o2
@@ -313,21 +311,12 @@ def _slab_horizon(S, T, p, dq, wu, margin, W, lam, w6, wv, k0, ou):
         b = 0.5 * acc
     r = ob_b[mv, 3]
     H = np.inf
-    # GJK runs on the pair's shapes in its own order (oa's first), as _query's: the
-    # direction it leaves (oa's core minus ob's) points from the fixed object out when
-    # oa moves
-    flip = 1.0 if mv == oa else -1.0
     for sa in range(ob_i[mv, 1], ob_i[mv, 1] + ob_i[mv, 2]):
         for sb in range(ob_i[fx, 1], ob_i[fx, 1] + ob_i[fx, 2]):
-            s1 = sa if mv == oa else sb
-            s2 = sb if mv == oa else sa
-            k = -1
-            if k0 >= 0:
-                k = k0 + (s1 - ob_i[oa, 1]) * ob_i[ob, 2] + (s2 - ob_i[ob, 1])
-            d = _gjk_bound(sh_i, sh_f, W_sh, s1, s2, verts, np.inf, _PLANE, wv, k, W, lam, w6)
-            nx = flip * w6[0]
-            ny = flip * w6[1]
-            nz = flip * w6[2]
+            d = gjk(sh_i, sh_f, W_sh, sa, sh_i, sh_f, W_sh, sb, verts, 0.0, True, W, lam, w6)
+            nx = w6[0] - w6[3]
+            ny = w6[1] - w6[4]
+            nz = w6[2] - w6[5]
             nn = math.sqrt(nx * nx + ny * ny + nz * nz)
             if d <= margin or nn <= 1e-12:
                 return 0.0
@@ -361,100 +350,10 @@ def _slab_horizon(S, T, p, dq, wu, margin, W, lam, w6, wv, k0, ou):
 
 
 @njit(**_INLINE)
-def _gjk_bound(Ik, F, T, a, b, verts, lim, share, wv, k, W, lam, w6):
-    """A lower bound [m] of shapes a, b's distance: past ``lim``, or ``share`` of GJK's found.
-
-    Shapes a and b are rows of ``Ik``, ``F`` and ``T`` (as :func:`._gjk.gjk`); the bound is
-    above ``lim``, or at least ``share`` of the distance GJK has found (an upper bound), or
-    within ``TOL`` of the distance. One GJK run, started from ``wv[k]`` (``k >= 0`` and set:
-    this shape pair's last direction along the edge), else from the centres' difference;
-    the direction it ends on is left in ``wv[k]`` and ``w6[:3]`` (a's core minus b's). Each
-    support pair bounds the distance, ``v . w / |v|`` for direction ``v``, however ``v`` was
-    chosen (the cores' difference lies beyond that plane): started near the answer, a run
-    bounds the distance in a support pair or two, where a cold one takes several, and a
-    second run for a lower bound as many again.
-    """
-    r = F[a, 0] + F[b, 0]
-    if Ik[a, 0] <= SEGMENT and Ik[b, 0] <= SEGMENT:
-        # points and segments: closed form; the witnesses give the direction
-        d = gjk(Ik, F, T, a, Ik, F, T, b, verts, 0.0, True, W, lam, w6)
-        w6[0] = w6[0] - w6[3]
-        w6[1] = w6[1] - w6[4]
-        w6[2] = w6[2] - w6[5]
-        return d - _EPS
-    vx = 0.0
-    vy = 0.0
-    vz = 0.0
-    if k >= 0:
-        vx = wv[k, 0]
-        vy = wv[k, 1]
-        vz = wv[k, 2]
-    if vx * vx + vy * vy + vz * vz <= _TINY:
-        vx = T[a, 0, 3] - T[b, 0, 3]
-        vy = T[a, 1, 3] - T[b, 1, 3]
-        vz = T[a, 2, 3] - T[b, 2, 3]
-        if vx * vx + vy * vy + vz * vz <= _TINY:
-            vx = 1.0
-    lb = -np.inf
-    n = 0
-    for it in range(_MAX_ITER):
-        support(Ik, F, a, T, a, verts, -vx, -vy, -vz, W, 10)
-        support(Ik, F, b, T, b, verts, vx, vy, vz, W, 11)
-        wx = W[10, 0] - W[11, 0]
-        wy = W[10, 1] - W[11, 1]
-        wz = W[10, 2] - W[11, 2]
-        vv = vx * vx + vy * vy + vz * vz
-        vw = vx * wx + vy * wy + vz * wz
-        nv = math.sqrt(vv)
-        e = vw / nv - r
-        if e > lb:
-            lb = e
-        if lb > lim:
-            break
-        if n > 0 and vv - vw <= TOL * nv:
-            break  # converged: lb >= |v| - TOL - r, and |v| - r is at least the distance
-        W[n, 0] = wx
-        W[n, 1] = wy
-        W[n, 2] = wz
-        n = _closest(W, n + 1, lam)
-        if n == 0:
-            lb = -r  # the cores overlap
-            break
-        ux = 0.0
-        uy = 0.0
-        uz = 0.0
-        for i in range(n):
-            ux += lam[i] * W[i, 0]
-            uy += lam[i] * W[i, 1]
-            uz += lam[i] * W[i, 2]
-        nn = ux * ux + uy * uy + uz * uz
-        if nn <= 1e-24:
-            lb = -r
-            break
-        if it > 0 and nn >= vv:
-            break  # no progress (round-off at convergence)
-        vx = ux
-        vy = uy
-        vz = uz
-        ub = math.sqrt(nn) - r
-        if ub <= lim and lb >= share * ub:
-            break
-    if k >= 0:
-        wv[k, 0] = vx
-        wv[k, 1] = vy
-        wv[k, 2] = vz
-    w6[0] = vx
-    w6[1] = vy
-    w6[2] = vz
-    return lb - _EPS
-
-
-@njit(**_INLINE)
-def _shape_bound(S, sa, oa, sb, ob, lim, fine, t, W, lam, w6, wv, k):
+def _shape_bound(S, sa, oa, sb, ob, lim, fine, t, W, lam, w6):
     """A lower bound [m] of shapes sa, sb's distance, refined until it passes lim or is exact.
 
-    ``fine``: below this a non-convex mesh's triangles decide (exact below lim); GJK starts
-    from ``wv[k]`` (see :func:`_gjk_bound`). Inlined,
+    ``fine``: below this a non-convex mesh's triangles decide (exact below lim). Inlined,
     so the scene's tuple is not copied per call (a call of more than 30 arguments cannot
     be inlined: CPython passes them as a tuple).
     """
@@ -478,16 +377,28 @@ def _shape_bound(S, sa, oa, sb, ob, lim, fine, t, W, lam, w6, wv, k):
     if d >= lim:
         return d
     if sh_i[sa, 0] == HULL or sh_i[sb, 0] == HULL:
-        # the proxies' distance: a cheap lower bound (one run: a capsule pair's is in
-        # closed form, which a second run for the exact distance only repeated)
+        # the proxies' distance: a cheap lower bound
         # (builtin max and min do not inline: explicit comparisons)
-        e = _gjk_bound(px_i, px_f, W_px, sa, sb, verts, lim, _SHARE, wv, -1, W, lam, w6)
+        e = gjk(px_i, px_f, W_px, sa, px_i, px_f, W_px, sb, verts, lim, False, W, lam, w6)
+        if e <= lim:
+            e = gjk(px_i, px_f, W_px, sa, px_i, px_f, W_px, sb, verts, 0.0, True, W, lam,
+                    w6) - _EPS  # fmt: skip
         if e > d:
             d = e
         if d >= lim:
             return d
-    # one GJK run: past lim, or a lower bound of most of the distance found
-    e = _gjk_bound(sh_i, sh_f, W_sh, sa, sb, verts, lim, _SHARE, wv, k, W, lam, w6)
+    # GJK stops once its lower bound passes lim; else the exact distance
+    e = gjk(sh_i, sh_f, W_sh, sa, sh_i, sh_f, W_sh, sb, verts, lim, False, W, lam, w6)
+    if e <= lim:
+        # e is a distance found (an upper bound): a lower bound of most of it serves
+        # (GJK stops early again), else the exact distance
+        half = _SHARE * e
+        e = -np.inf
+        if half > 0.0:
+            e = gjk(sh_i, sh_f, W_sh, sa, sh_i, sh_f, W_sh, sb, verts, half, False, W, lam, w6)
+        if e <= half:
+            e = gjk(sh_i, sh_f, W_sh, sa, sh_i, sh_f, W_sh, sb, verts, 0.0, True, W, lam,
+                    w6) - _EPS  # fmt: skip
     if e > d:
         d = e
     if d >= lim or (sh_x[sa] == 0 and sh_x[sb] == 0):
@@ -679,17 +590,6 @@ def advance(S, T, qa, qb, margin, resolution, first, hit, q, counter):
     dq = np.empty(dof)
     for j in range(dof):
         dq[j] = qb[j] - qa[j]
-    # GJK's last direction per shape pair (pairs of at most _WARM shape pairs): where
-    # the next query starts it, a few supports from the answer as the links move little
-    ob_i = S[8]
-    wb = np.full(n_pairs, -1, dtype=np.int64)
-    n_warm = 0
-    for p in range(n_pairs):
-        m = ob_i[pairs[p, 0], 2] * ob_i[pairs[p, 1], 2]
-        if m <= _WARM:
-            wb[p] = n_warm
-            n_warm += m
-    wv = np.zeros((n_warm, 3))
     lead = np.int64(0)  # not a literal 0: numba compiled _query once more for it
     s = 0.0
     probed = 0.0
@@ -706,7 +606,7 @@ def advance(S, T, qa, qb, margin, resolution, first, hit, q, counter):
         _joint_axes(S, ou)
         step, near, lead = _query(S, T, A, B, min(rem, _REACH * s_fine), s_fine, margin, t,
                                   W, lam, w6, s, mem, lead, dq, wu, gu, hz, st, ou, reach_of,
-                                  reach_t, wv, wb)  # fmt: skip
+                                  reach_t)  # fmt: skip
         if near and check(S, margin, hit) == HIT:
             return s
         if step >= rem:
