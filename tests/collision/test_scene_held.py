@@ -100,18 +100,25 @@ def test_bad_use_is_refused(panda):
     assert sc.held == {} and all("part" not in p for p in sc.pairs)
 
 
-@settings(max_examples=15, deadline=None, derandomize=True, database=None)
-@given(st.lists(st.floats(0.0, 1.0), min_size=7, max_size=7))
-def test_held_checks_equal_the_part_placed_in_the_world(panda, u):
-    coal = pytest.importorskip("coal")
-    sc = _held(panda)
-    q = panda.lower + np.asarray(u) * (panda.upper - panda.lower)
-    T = _hand(panda, q) @ IN_HAND
-    world = am.Scene(panda)  # the part where the hand holds it at q, as a world object
-    world.add_box("part", PART, T)
+@pytest.fixture(scope="module")
+def both(panda):
+    """The held scene, and the same with the part as a world object (moved per example)."""
+    world = am.Scene(panda)
+    world.add_box("part", PART, _hand(panda, Q0) @ IN_HAND)
     world.add_box("table", TABLE, transl(0.31, 0.0, 0.31))
     for link in ("panda_hand", *FINGERS):
         world.allow(link, "part")
+    return _held(panda), world
+
+
+@settings(max_examples=15, deadline=None, derandomize=True, database=None)
+@given(st.lists(st.floats(0.0, 1.0), min_size=7, max_size=7))
+def test_held_checks_equal_the_part_placed_in_the_world(panda, both, u):
+    coal = pytest.importorskip("coal")
+    sc, world = both
+    q = panda.lower + np.asarray(u) * (panda.upper - panda.lower)
+    T = _hand(panda, q) @ IN_HAND
+    world.set_pose("part", T)  # where the hand holds it at q
     margin = 0.5
     held = {(c.a, c.b): c.distance for c in sc.contacts(q, margin) if "part" in (c.a, c.b)}
     ref = {(c.a, c.b): c.distance for c in world.contacts(q, margin) if "part" in (c.a, c.b)}
