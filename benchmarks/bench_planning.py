@@ -69,7 +69,13 @@ def cell(name: str, meshes: str = "exact"):
     """(robot, scene, obstacles, bounds) for 'panda' or 'ur5'; obstacles (name, kind, dims, T).
 
     ``bounds`` is where both planners search (and problems are drawn): the joint limits,
-    except the UR5's ±2π, which are narrowed to ±π (MoveIt's usual choice for a UR).
+    except the UR5's ±2π, which are narrowed to ±π (MoveIt's usual choice for a UR), and its
+    shoulder lift to [-π, 0], the half-turn that holds the upper arm above the table. Within
+    ±π the lift's free configurations are [-π, 0.17] and a band past 2.97 rad, the same
+    poses as just above -π but reached the other way round: between them every lift puts the
+    upper arm through the table, and the bound at π cuts the band off from the rest, so a
+    problem with one end in it has no solution (problems 0 and 13 of the runs before this
+    bound; the band holds 1.3% of the free configurations of 200,000 uniform samples).
     """
     if name == "panda":
         robot = am.Robot.from_urdf(ROBOTS / "franka_panda.urdf", package_roots=[PKG],
@@ -105,6 +111,7 @@ def cell(name: str, meshes: str = "exact"):
     lo, hi = robot.lower, robot.upper
     if name == "ur5":
         lo, hi = np.maximum(lo, -np.pi), np.minimum(hi, np.pi)
+        hi[1] = 0.0
     return robot, scene, obs, (lo, hi)
 
 
