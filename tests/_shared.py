@@ -17,6 +17,22 @@ ROOT = Path(__file__).resolve().parents[1]
 # A verbatim copy of the project's shared robot files (sources and licences in
 # tests/robots/SOURCES.md), so that a clean clone tests itself; ARMATURE_ROBOTS overrides.
 ROBOTS = Path(os.environ.get("ARMATURE_ROBOTS", ROOT / "tests" / "robots"))
+PANDA_SRDF = ROBOTS / "packages/example-robot-data/robots/panda_description/srdf/panda.srdf"
+# the Panda's "ready" configuration [rad]: the hand at (0.31, 0, 0.59) m, pointing down
+PANDA_READY = np.array([0.0, -0.785, 0.0, -2.356, 0.0, 1.571, 0.785])
+PANDA_READY.flags.writeable = False
+
+
+def panda_hand():
+    """The Panda from its URDF and SRDF, the 7-joint chain to ``panda_hand``."""
+    import armature as am
+
+    return am.Robot.from_urdf(
+        ROBOTS / "franka_panda.urdf",
+        tip="panda_hand",
+        srdf=PANDA_SRDF,
+        package_roots=[ROBOTS / "packages"],
+    )
 
 
 def example_robot_data_dir() -> Path | None:

@@ -13,10 +13,9 @@ import pytest
 import armature as am
 from armature.collision import free_ik, plan_to_pose
 from armature.spatial import transl
-from tests._shared import ROBOTS
+from tests._shared import PANDA_READY, panda_hand
 
-SRDF = ROBOTS / "packages" / "example-robot-data" / "robots" / "panda_description" / "srdf"
-Q0 = np.array([0.0, -0.785, 0.0, -2.356, 0.0, 1.571, 0.785])
+Q0 = PANDA_READY
 
 
 @pytest.fixture(scope="module")
@@ -57,12 +56,7 @@ def test_closed_form_solutions_are_the_free_ones_of_ik_all_nearest_first(puma):
 
 
 def test_numeric_solutions_of_a_redundant_arm(puma):
-    robot = am.Robot.from_urdf(
-        ROBOTS / "franka_panda.urdf",
-        tip="panda_hand",
-        srdf=SRDF / "panda.srdf",
-        package_roots=[ROBOTS / "packages"],
-    )
+    robot = panda_hand()
     sc = am.Scene(robot)
     sc.add_box("table", (1.0, 1.0, 0.04), transl(0.3, 0.0, -0.1))
     T = robot.fk(Q0)

@@ -14,20 +14,14 @@ import pytest
 
 import armature as am
 from armature.collision import _scene as scene_module
-from tests._shared import ROBOTS
+from tests._shared import PANDA_READY, panda_hand
 
-SRDF = ROBOTS / "packages" / "example-robot-data" / "robots" / "panda_description" / "srdf"
-Q0 = np.array([0.0, -0.785, 0.0, -2.356, 0.0, 1.571, 0.785])  # hand at (0.31, 0, 0.59)
+Q0 = PANDA_READY
 
 
 @pytest.fixture(scope="module")
 def panda():
-    return am.Robot.from_urdf(
-        ROBOTS / "franka_panda.urdf",
-        tip="panda_hand",
-        srdf=SRDF / "panda.srdf",
-        package_roots=[ROBOTS / "packages"],
-    )
+    return panda_hand()
 
 
 def test_an_edit_made_while_another_thread_packs_the_scene_is_checked(panda, monkeypatch):

@@ -19,10 +19,9 @@ from hypothesis import strategies as st
 
 import armature as am
 from armature.spatial import transl
-from tests._shared import ROBOTS
+from tests._shared import PANDA_READY, panda_hand
 
-SRDF = ROBOTS / "packages" / "example-robot-data" / "robots" / "panda_description" / "srdf"
-Q0 = np.array([0.0, -0.785, 0.0, -2.356, 0.0, 1.571, 0.785])  # hand at (0.31, 0, 0.59), down
+Q0 = PANDA_READY
 FINGERS = ("panda_leftfinger", "panda_rightfinger")
 PART = (0.03, 0.03, 0.22)  # [m] a bar along the hand's z, from 0.08 to 0.30 below the hand
 IN_HAND = transl(0.0, 0.0, 0.19)
@@ -31,12 +30,7 @@ TABLE = (0.3, 0.3, 0.04)  # [m] under the hand, clear of the arm's column
 
 @pytest.fixture(scope="module")
 def panda():
-    return am.Robot.from_urdf(
-        ROBOTS / "franka_panda.urdf",
-        tip="panda_hand",
-        srdf=SRDF / "panda.srdf",
-        package_roots=[ROBOTS / "packages"],
-    )
+    return panda_hand()
 
 
 def _hand(robot, q):

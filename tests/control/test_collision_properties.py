@@ -26,7 +26,7 @@ from hypothesis import strategies as st
 import armature as am
 from armature.control import ArmState
 from armature.spatial import transl
-from tests._shared import ROBOTS
+from tests._shared import PANDA_READY, panda_hand
 from tests.control.test_safety_properties import (
     DT,
     RATE,
@@ -36,18 +36,12 @@ from tests.control.test_safety_properties import (
     ruckig_stop_time,
 )
 
-SRDF = ROBOTS / "packages" / "example-robot-data" / "robots" / "panda_description" / "srdf"
-Q0 = np.array([0.0, -0.785, 0.0, -2.356, 0.0, 1.571, 0.785])  # "ready": hand at (0.31, 0, 0.59)
+Q0 = PANDA_READY
 
 
 @pytest.fixture(scope="module")
 def cell():
-    robot = am.Robot.from_urdf(
-        ROBOTS / "franka_panda.urdf",
-        tip="panda_hand",
-        srdf=SRDF / "panda.srdf",
-        package_roots=[ROBOTS / "packages"],
-    )
+    robot = panda_hand()
     sc = am.Scene(robot)
     sc.add_box("table", size=(1.0, 1.0, 0.04), pose=transl(0.3, 0.0, -0.1))
     with am.Controller(rate=RATE, clock="sim", response_timeout=5.0) as ctl:
