@@ -85,24 +85,37 @@ def test_spheres_decide_most_lanes_both_ways(scenes: dict[str, Any]) -> None:
     assert want[hit_lanes].all() and not want[decided_free].any()
 
 
-def test_an_open_lane_is_posed_as_pose_robot_poses_it(scenes: dict[str, Any]) -> None:
-    # the exact check of an open lane reads the poses _load_lane wrote from the block's
-    # FK: the pack's work arrays must hold what pose_robot writes (to round-off)
+def test_an_open_lane_poses_what_its_exact_steps_read(scenes: dict[str, Any]) -> None:
+    # the exact check of an open lane reads the poses _load_rows wrote from the block's FK
+    # for its open rows only: with the robot's rows of the pack's work arrays poisoned
+    # (NaN), the answers must still be the single checks', contacts by GJK among them,
+    # and what a lane wrote must be what pose_robot writes (to round-off)
     from armature.collision._kernels import _block
 
     for scene in scenes.values():
         r = scene.robot
         P = scene._packed()
         S, B = P.kernel_args(), P.block_args()
-        Q = np.random.default_rng(2).uniform(r.lower, r.upper, (64, r.dof))
+        Q = np.random.default_rng(2).uniform(r.lower, r.upper, (256, r.dof))
         _, left = _block.decided(S, B, Q, 0.0)
-        q = np.ascontiguousarray(Q[np.flatnonzero(left)[:1]])
-        assert len(q) == 1
-        _block.check_block(S, B, q, 0.0, np.empty(1, dtype=np.int64))
-        got = [a.copy() for a in (P.W_ob, P.W_sh, P.W_px, P.c_sh, P.c_ob)]
-        scene._pose(P, q[0])
-        for a, b in zip(got, (P.W_ob, P.W_sh, P.W_px, P.c_sh, P.c_ob), strict=True):
-            np.testing.assert_allclose(a, b, rtol=0, atol=1e-12)
+        Qo = np.ascontiguousarray(Q[left])
+        want = np.array([scene.in_collision(q) for q in Qo])
+        assert want.sum() >= 4 and (~want).sum() >= 4, want.sum()  # GJK decides both ways
+        rows = (P.W_ob, P.W_sh, P.W_px, P.c_sh, P.c_ob)
+        n_rs = int(P.ob_i[P.n_robot - 1, 1] + P.ob_i[P.n_robot - 1, 2])
+        n_rows = (P.n_robot, n_rs, n_rs, n_rs, P.n_robot)
+        for q in (Qo, Qo[:1]):
+            for a, n in zip(rows, n_rows, strict=True):
+                a[:n] = np.nan
+            status = np.empty(len(q), dtype=np.int64)
+            _block.check_block(S, B, q, 0.0, status)
+            assert np.array_equal(status == _block.HIT, want[: len(q)])
+        got = [a.copy() for a in rows]
+        scene._pose(P, Qo[0])
+        for a, b, n in zip(got, rows, n_rows, strict=True):
+            wrote = ~np.isnan(a[:n])
+            assert wrote.any()
+            np.testing.assert_allclose(a[:n][wrote], b[:n][wrote], rtol=0, atol=1e-12)
 
 
 @settings(max_examples=40, deadline=None, derandomize=True)

@@ -16,7 +16,7 @@ boxes' axes) and by spheres:
   primitive) are: exact, the spheres lie inside the shapes.
 
 A lane that leaves some shape pairs undecided gets its poses written into the pack's work
-arrays (:func:`_load_lane`, as ``_scene.pose_robot`` writes them) and those pairs only are
+arrays (:func:`_load_rows`, as ``_scene.pose_robot`` writes them) and those pairs only are
 checked exactly, by ``_scene``'s exact steps (GJK, triangles): the answer is the
 per-configuration check's.
 
@@ -38,7 +38,7 @@ import numpy as np
 from numba import njit
 
 from armature.collision._kernels._gjk import BOX, CYLINDER, SEGMENT, gjk
-from armature.collision._kernels._lanes import ball_near, box_apart, capsules_apart, pose_cols
+from armature.collision._kernels._lanes import ball_near, box_apart, capsules_apart
 from armature.collision._kernels._mesh import mesh_work
 from armature.collision._kernels._scene import (
     _BARE,
@@ -95,6 +95,18 @@ def sincos(v, cs, sn):
 
 
 @njit(**_INLINE)
+def _coordinate_axis(ux, uy, uz):
+    # j when the unit axis (ux, uy, uz) is +-e_j exactly, else -1
+    if ux == 0.0 and uy == 0.0:
+        return 2
+    if uy == 0.0 and uz == 0.0:
+        return 0
+    if ux == 0.0 and uz == 0.0:
+        return 1
+    return -1
+
+
+@njit(**_INLINE)
 def _fk_block(tree_p, tree_T, tree_c, tree_a, qidx, mult, offset, T_wr, Qb, F, v, cs, sn):
     # every segment's world pose (T_wr applied at the roots), F (segments, 12, LANES)
     for i in range(tree_p.shape[0]):
@@ -131,6 +143,22 @@ def _fk_block(tree_p, tree_T, tree_c, tree_a, qidx, mult, offset, T_wr, Qb, F, v
         uz = tree_a[i, 2]
         if cd == 1:
             sincos(v, cs, sn)
+            j = _coordinate_axis(ux, uy, uz)
+            if j >= 0:
+                # about +-axis j: a plane rotation of the other two columns (the general
+                # form's with its zero terms left out, to round-off: a third of the flops)
+                ca = (j + 1) % 3
+                cb = (j + 2) % 3
+                sg = ux + uy + uz  # the axis' sign
+                for a in range(3):
+                    e = 4 * a
+                    for k in range(LANES):
+                        s = sg * sn[k]
+                        xa = F[i, e + ca, k]
+                        xb = F[i, e + cb, k]
+                        F[i, e + ca, k] = xa * cs[k] + xb * s
+                        F[i, e + cb, k] = xb * cs[k] - xa * s
+                continue
             for a in range(3):
                 e = 4 * a
                 for k in range(LANES):
@@ -419,7 +447,7 @@ def _spheres_phase(S, B, Q, k0, margin, work):
     Sets ``lane_hit[k]`` (lane k decided in contact) and ``rows[k, :n_open[k]]``, the
     pairs the spheres left open in lane k (none: lane k is free); see :func:`_work`.
     """
-    (F, Wo, Co, Cs, Px, Qb, v, cs, sn, near, lane_hit, n_open, rows, ca, cb, wb) = work
+    (F, Wo, Co, Cs, Px, Qb, v, cs, sn, near, lane_hit, n_open, rows, ca, cb, wb, px_at) = work
     (tree_p, tree_T, tree_c, tree_a, qidx, mult, offset, T_wr, ob_i, ob_b, sh_i, sh_f, sh_T,
      sh_b, _, px_i, px_f, px_T, _, pairs, n_robot, _, _, W_sh, _, _, _, _, _, _, _, _, _, _, _,
      _, _, _, _, _, _) = S  # fmt: skip
@@ -441,11 +469,10 @@ def _spheres_phase(S, B, Q, k0, margin, work):
                     Wo[o, e, k] = T_wr[e // 4, e % 4]
         for k in range(LANES):
             _point(Wo, o, k, ob_b[o, 0], ob_b[o, 1], ob_b[o, 2], Co, o)
-    # every robot shape's bounding centre Cs and proxy's pose Px in every lane (vectorised
-    # over the lanes); a primitive is its own proxy, so Px is its pose, in full where the
-    # spheres meet its closed form (``_decide``), else only the columns the culls read. A
-    # hull's own pose is needed by the exact check only (``_load_lane``); the world's
-    # shapes were posed once (see _work)
+    # every robot shape's bounding centre Cs in every lane (vectorised over the lanes); the
+    # proxies' poses Px only where a shape pair passes its bounding spheres (``_pose_px``:
+    # ~5 shapes a lane of the Panda's 17). A hull's own pose is needed by the exact check
+    # only (``_load_rows``); the world's shapes were posed once (see _work)
     n_rs = ob_i[n_robot - 1, 1] + ob_i[n_robot - 1, 2] if n_robot > 0 else 0
     for s in range(n_rs):
         o = b_so[s]
@@ -457,7 +484,6 @@ def _spheres_phase(S, B, Q, k0, margin, work):
             for k in range(LANES):
                 Cs[s, a, k] = (Wo[o, e, k] * x + Wo[o, e + 1, k] * y + Wo[o, e + 2, k] * z
                                + Wo[o, e + 3, k])  # fmt: skip
-        pose_cols(Wo, o, px_T, s, Px[s], 0 if _closed(sh_i[s, 0]) else 2)
     for p in range(pairs.shape[0]):
         oa = pairs[p, 0]
         ob = pairs[p, 1]
@@ -490,6 +516,12 @@ def _spheres_phase(S, B, Q, k0, margin, work):
                     if dx * dx + dy * dy + dz * dz > r * r:
                         continue
                     # the proxies (a hull's bounding capsule) in closed form, as _scene's
+                    if sa < n_rs and px_at[sa, k] != k0:
+                        _pose_px(Wo, oa, px_T, sa, Px, k, _closed(sh_i[sa, 0]))
+                        px_at[sa, k] = k0
+                    if sb < n_rs and px_at[sb, k] != k0:
+                        _pose_px(Wo, ob, px_T, sb, Px, k, _closed(sh_i[sb, 0]))
+                        px_at[sb, k] = k0
                     if box_apart(px_i, px_f, Px, k, sa, sb, margin):
                         continue
                     if capsules_apart(px_i, px_f, Px, k, sa, sb, margin):
@@ -512,6 +544,23 @@ def _spheres_phase(S, B, Q, k0, margin, work):
 
 
 @njit(**_INLINE)
+def _pose_px(Wo, o, T, s, Px, k, full):
+    # Px[s, :, k] = (object o's pose in lane k) * T[s]: a primitive in full where the
+    # spheres meet its closed form (``_decide``), a hull's bounding capsule only the z
+    # axis and origin the culls read (``_lanes``)
+    for a in range(3):
+        e = 4 * a
+        w0 = Wo[o, e, k]
+        w1 = Wo[o, e + 1, k]
+        w2 = Wo[o, e + 2, k]
+        if full:
+            Px[s, e, k] = w0 * T[s, 0, 0] + w1 * T[s, 1, 0] + w2 * T[s, 2, 0]
+            Px[s, e + 1, k] = w0 * T[s, 0, 1] + w1 * T[s, 1, 1] + w2 * T[s, 2, 1]
+        Px[s, e + 2, k] = w0 * T[s, 0, 2] + w1 * T[s, 1, 2] + w2 * T[s, 2, 2]
+        Px[s, e + 3, k] = w0 * T[s, 0, 3] + w1 * T[s, 1, 3] + w2 * T[s, 2, 3] + Wo[o, e + 3, k]
+
+
+@njit(**_INLINE)
 def _compose_lane(W_ob, o, T, s, out):
     # out[s] = W_ob[o] * T[s], both (3, 4), in the order of the lanes' (pose_cols)
     for a in range(3):
@@ -524,14 +573,16 @@ def _compose_lane(W_ob, o, T, s, out):
 
 
 @njit(**_BARE)
-def _load_lane(S, work, k):
-    """Lane k's poses into the pack's work arrays, as ``_scene.pose_robot`` would write them.
+def _load_rows(S, work, k):
+    """Lane k's poses of its open rows' objects and shapes into the pack's work arrays.
 
-    The same transforms (the tree's FK, each object's and shape's pose), composed in
-    another order: equal to round-off (~1e-16 m), far below the covers' padding and GJK's
-    tolerance (1e-9 m).
+    As ``_scene.pose_robot`` would write them, for what the exact steps of those rows read
+    (the objects' poses and centres, the shapes' poses, proxies and centres; the other
+    shapes' entries are left as they were: ~3 shapes of the Panda's 17). The same
+    transforms composed in another order: equal to round-off (~1e-16 m), far below the
+    covers' padding and GJK's tolerance (1e-9 m).
     """
-    ob_i = S[8]
+    pairs = S[19]
     sh_T = S[12]
     px_T = S[17]
     n_robot = S[20]
@@ -541,14 +592,18 @@ def _load_lane(S, work, k):
     c_sh = S[25]
     c_ob = S[26]
     Wo, Co, Cs = work[1], work[2], work[3]
-    for o in range(n_robot):
-        for a in range(3):
-            c_ob[o, a] = Co[o, a, k]
-            for b in range(4):
-                W_ob[o, a, b] = Wo[o, 4 * a + b, k]
-        for s in range(ob_i[o, 1], ob_i[o, 1] + ob_i[o, 2]):
+    rows = work[12]
+    for u in range(work[11][k]):
+        for side in range(2):
+            o = pairs[rows[k, u, 0], side]
+            if o >= n_robot:
+                continue  # the world's objects were posed when packed
+            s = rows[k, u, 1 + side]
             for a in range(3):
+                c_ob[o, a] = Co[o, a, k]
                 c_sh[s, a] = Cs[s, a, k]
+                for b in range(4):
+                    W_ob[o, a, b] = Wo[o, 4 * a + b, k]
             _compose_lane(W_ob, o, sh_T, s, W_sh)
             _compose_lane(W_ob, o, px_T, s, W_px)
 
@@ -600,6 +655,7 @@ def _work(S, B):
         np.empty(K, dtype=np.int64),
         np.empty(K, dtype=np.int64),
         np.empty((4, K)),
+        np.full((n_sh, LANES), -1, dtype=np.int64),  # px_at: the block (its k0) Px is of
     )
 
 
@@ -629,7 +685,7 @@ def check_block(S, B, Q, margin, status):
             elif n_open[k] == 0:
                 status[k0 + k] = FREE
             else:
-                _load_lane(S, work, k)
+                _load_rows(S, work, k)
                 while True:
                     got = _exact_pairs(S, margin, rows[k], n_open[k], hit, W, lam, wit, later)
                     if got >= 0:
