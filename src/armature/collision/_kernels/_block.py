@@ -447,7 +447,8 @@ def _spheres_phase(S, B, Q, k0, margin, work):
     Sets ``lane_hit[k]`` (lane k decided in contact) and ``rows[k, :n_open[k]]``, the
     pairs the spheres left open in lane k (none: lane k is free); see :func:`_work`.
     """
-    (F, Wo, Co, Cs, Px, Qb, v, cs, sn, near, lane_hit, n_open, rows, ca, cb, wb, px_at) = work
+    (F, Wo, Co, Cs, Px, Qb, v, cs, sn, near, lane_hit, n_open, rows, ca, cb, wb, px_at, order,
+     hits) = work  # fmt: skip
     (tree_p, tree_T, tree_c, tree_a, qidx, mult, offset, T_wr, ob_i, ob_b, sh_i, sh_f, sh_T,
      sh_b, _, px_i, px_f, px_T, _, pairs, n_robot, _, _, W_sh, _, _, _, _, _, _, _, _, _, _, _,
      _, _, _, _, _, _) = S  # fmt: skip
@@ -502,7 +503,8 @@ def _spheres_phase(S, B, Q, k0, margin, work):
     for k in range(n):
         lane_hit[k] = False
         n_open[k] = 0
-        for p in range(pairs.shape[0]):
+        for i_p in range(pairs.shape[0]):
+            p = order[i_p]
             if not near[p, k]:
                 continue
             oa = pairs[p, 0]
@@ -530,6 +532,7 @@ def _spheres_phase(S, B, Q, k0, margin, work):
                                   b_T, b_sh, Wo, Cs, Px, ca, cb, wb)  # fmt: skip
                     if got == HIT:
                         lane_hit[k] = True
+                        hits[p] += 1
                         break
                     if got == _NEAR:
                         u = n_open[k]
@@ -541,6 +544,20 @@ def _spheres_phase(S, B, Q, k0, margin, work):
                     break
             if lane_hit[k]:
                 break
+    _by_hits(order, hits)
+
+
+@njit(**_INLINE)
+def _by_hits(order, hits):
+    # the lanes scan the pairs most often in contact so far first (a contact ends a lane's
+    # scan; the answer does not depend on the order): insertion sort, nearly sorted
+    for i in range(1, order.shape[0]):
+        p = order[i]
+        j = i
+        while j > 0 and hits[order[j - 1]] < hits[p]:
+            order[j] = order[j - 1]
+            j -= 1
+        order[j] = p
 
 
 @njit(**_INLINE)
@@ -656,6 +673,8 @@ def _work(S, B):
         np.empty(K, dtype=np.int64),
         np.empty((4, K)),
         np.full((n_sh, LANES), -1, dtype=np.int64),  # px_at: the block (its k0) Px is of
+        np.arange(n_pairs),  # order: the lanes' scan of the pairs (see _by_hits)
+        np.zeros(n_pairs, dtype=np.int64),  # hits: contacts by spheres so far, per pair
     )
 
 
