@@ -66,7 +66,8 @@ def test_certify_drops_a_blocked_tree_edge_and_its_subtree(wall) -> None:
     state = np.array([0, 1, 2, 1, 1], dtype=np.int64)  # joined at start node 2, goal node 1
     path = np.zeros((8, dof))
     counter = np.array([0, 2**62], dtype=np.int64)
-    n = _plan.certify(S, C, tree, parent, flags, count, state, path, 0.0, 0.005, counter)
+    memo = np.empty((_plan.MEMO, dof)), np.zeros(1, dtype=np.int64)
+    n = _plan.certify(S, C, tree, parent, flags, count, state, path, 0.0, 0.005, counter, *memo)
     assert n == 0
     dropped = (flags & _plan.DROPPED) != 0
     np.testing.assert_array_equal(dropped[0, :4], [False, False, True, True])
@@ -78,7 +79,8 @@ def test_certify_drops_a_blocked_tree_edge_and_its_subtree(wall) -> None:
     parent[1, :3] = -1, 0, 1
     count[1] = 3
     state[:] = 0, 1, 1, 2, 1
-    assert _plan.certify(S, C, tree, parent, flags, count, state, path, 0.0, 0.005, counter) == 0
+    n = _plan.certify(S, C, tree, parent, flags, count, state, path, 0.0, 0.005, counter, *memo)
+    assert n == 0
     assert flags[1, 2] & _plan.DROPPED and not flags[1, 1] & _plan.DROPPED
     # on one side of the wall: certified, shortened to the straight line, ends exact
     q_goal = _ends(0.5)[0]
@@ -87,7 +89,7 @@ def test_certify_drops_a_blocked_tree_edge_and_its_subtree(wall) -> None:
     flags[:] = 0
     count[:] = 2, 2
     state[:] = 0, 1, 1, 1, 1
-    n = _plan.certify(S, C, tree, parent, flags, count, state, path, 0.0, 0.005, counter)
+    n = _plan.certify(S, C, tree, parent, flags, count, state, path, 0.0, 0.005, counter, *memo)
     assert n == 2
     np.testing.assert_array_equal(path[:2], np.vstack([qa, q_goal]))
     assert wall.check_path(path[:2], 0.005, continuous=True) is None

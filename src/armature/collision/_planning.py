@@ -27,6 +27,9 @@ _GREEDY_FLOOR = 64  # checks the straight line may always spend
 # so that the timed motion, sampled anywhere between them, keeps the margin
 SLACK = 0.005
 _CAP = 20000  # nodes per tree
+# shortcut attempts per kernel call: the checks' budget (_cap) holds a call to the deadline,
+# and each call costs ~10 us of dispatch and clock (16 a call: 10 calls a plan)
+_ATTEMPTS = 64
 
 
 def _sampled(dof: int) -> tuple[NDArray[Any], ...]:
@@ -67,7 +70,8 @@ def _bounds(
 
 
 def _compile(K: Any, S: Any, C: Any, lo: Any, hi: Any, margin: float, resolution: float, tree: Any,
-             parent: Any, flags: Any, count: Any, state: Any, counter: Any) -> None:  # fmt: skip
+             parent: Any, flags: Any, count: Any, state: Any, counter: Any, memo: Any,
+             nb: Any) -> None:  # fmt: skip
     # the planner's kernels compile (or load) before the clock starts: a first plan must not
     # spend its budget in the compiler. Zero iterations, a two-point path: nothing is done.
     # Once done, skipped: each empty call still costs its dispatch and a query
@@ -83,9 +87,9 @@ def _compile(K: Any, S: Any, C: Any, lo: Any, hi: Any, margin: float, resolution
                count, state, counter, 1)  # fmt: skip
     # the join of the two roots (state's zeros): a one-point path, nothing is checked
     first_call(K.certify, S, C, tree, parent, flags, count, state, np.zeros((2, len(lo))), margin,
-               resolution, counter)  # fmt: skip
+               resolution, counter, memo, nb)  # fmt: skip
     first_call(K.shortcut, S, C, np.zeros((2, len(lo))), 2, 0, rng, margin, resolution, counter,
-               np.zeros(3, np.int64))  # fmt: skip
+               np.zeros(3, np.int64), memo, nb)  # fmt: skip
     first_call(K.edge_free, S, C, lo, lo, margin, resolution, np.empty(3, dtype=np.int64),
                np.empty(len(lo)), counter)  # fmt: skip
     first_call(_checks().check_batch, S, np.ascontiguousarray(lo[None]), margin,
@@ -186,7 +190,12 @@ def plan_path(
     flags[:, 0] = 0
     count = np.ones(2, dtype=np.int64)
     state = np.zeros(5, dtype=np.int64)
-    _compile(K, S, C, lo, hi, margin, resolution, tree, parent, flags, count, state, counter)
+    # the blocked samples found so far (a ring): certify's and the shortcuts' sampled checks
+    # look there first
+    memo = np.empty((K.MEMO, robot.dof))
+    nb = np.zeros(1, dtype=np.int64)
+    _compile(K, S, C, lo, hi, margin, resolution, tree, parent, flags, count, state, counter, memo,
+             nb)  # fmt: skip
     # the ends' checks and the rate probe are set-up, like the compile: on a loaded machine
     # or a process whose first checks load their kernels they can take seconds, which the
     # search's budget must not lose (the budget's rate comes from the probe)
@@ -230,7 +239,7 @@ def plan_path(
                 path = np.zeros((2 * int(count.sum()) + int(shortcut) + 2, robot.dof))
             while True:
                 n = K.certify(S, C, tree, parent, flags, count, state, path, margin,
-                              resolution, counter)  # fmt: skip
+                              resolution, counter, memo, nb)  # fmt: skip
                 if n >= 0 or time.perf_counter() - t0 >= timeout:
                     break
                 _cap(counter, t0, timeout, rate0)
@@ -256,10 +265,10 @@ def plan_path(
     left, misses = int(shortcut), np.zeros(3, np.int64)
     rng[0] = np.uint64(int(words[1]) | 1)
     while left > 0 and time.perf_counter() - t0 < timeout:
-        take = min(left, 16)
+        take = min(left, _ATTEMPTS)
         _cap(counter, t0, timeout, rate0)
         n0, m0 = n, int(misses[0])
-        n = K.shortcut(S, C, path, n, take, rng, margin, resolution, counter, misses)
+        n = K.shortcut(S, C, path, n, take, rng, margin, resolution, counter, misses, memo, nb)
         # attempts made: those that changed the path or missed (an undone one is redone)
         left -= (n != n0) + max(int(misses[0]) - m0, 0) if misses[1] else take
         if misses[0] >= K._PATIENCE:

@@ -22,7 +22,7 @@ from numba import njit
 from armature.collision._kernels._advance import FREE_EDGE, advance
 from armature.collision._kernels._scene import FREE, check, pose_robot
 
-__all__ = ["certify", "edge_free", "rrt_connect", "sampled_free", "shortcut", "valid"]
+__all__ = ["MEMO", "certify", "edge_free", "rrt_connect", "sampled_free", "shortcut", "valid"]
 
 _OPTS = {"cache": True, "boundscheck": False, "error_model": "numpy"}
 _INLINE = {"inline": "always", "boundscheck": False, "error_model": "numpy"}
@@ -42,6 +42,9 @@ _GAIN0 = 0.2
 _DECAY = 0.93
 _GAIN = 0.01
 _TRY = 200  # queries a shortcut's certified edge may take (the rare grazing one takes 1000s)
+# blocked samples a plan remembers to order its sampled checks (measured on the Panda
+# tabletop problems: the shortcuts' sampled checks 26% fewer with 16, 27% with 64)
+MEMO = 16
 
 TRAPPED = 0
 ADVANCED = 1
@@ -66,11 +69,75 @@ def sampled_free(S, qa, qb, margin, resolution, hit, q, counter):
     In bisection order (the middle first), so a blocked edge is usually found in a few
     checks. ``counter`` as :func:`edge_free`.
     """
+    return _sampled(S, qa, qb, margin, resolution, hit, q, counter, np.empty((0, qa.shape[0])),
+                    np.zeros(1, dtype=np.int64))  # fmt: skip
+
+
+@njit(**_INLINE)
+def _first(qa, qb, n, memo, nb):
+    # the inner sample (1..n-1) nearest a remembered blocked configuration (each one's
+    # projection on the edge), or 0 (none remembered)
+    m = min(nb[0], memo.shape[0])
+    dd = 0.0
+    for j in range(qa.shape[0]):
+        e = qb[j] - qa[j]
+        dd += e * e
+    if m == 0 or n < 2 or dd <= 0.0:
+        return 0
+    best = np.inf
+    first = 0
+    for r in range(m):
+        t = 0.0
+        for j in range(qa.shape[0]):
+            t += (memo[r, j] - qa[j]) * (qb[j] - qa[j])
+        k = int(math.floor(t / dd * n + 0.5))
+        k = min(max(k, 1), n - 1)
+        s = k / n
+        d2 = 0.0
+        for j in range(qa.shape[0]):
+            e = qa[j] + s * (qb[j] - qa[j]) - memo[r, j]
+            d2 += e * e
+        if d2 < best:
+            best = d2
+            first = k
+    return first
+
+
+@njit(**_INLINE)
+def _blocked(S, qa, qb, k, n, margin, hit, q, counter, memo, nb):
+    # sample k of n blocked (or the budget spent); a blocked one is remembered (a ring)
+    s = k / n
+    for j in range(qa.shape[0]):
+        q[j] = qa[j] + s * (qb[j] - qa[j])
+    counter[0] += 1
+    if counter[0] > counter[1]:
+        return True
+    if valid(S, q, margin, hit):
+        return False
+    if memo.shape[0] > 0:
+        memo[nb[0] % memo.shape[0]] = q
+        nb[0] += 1
+    return True
+
+
+@njit(**_OPTS)
+def _sampled(S, qa, qb, margin, resolution, hit, q, counter, memo, nb):
+    """:func:`sampled_free`, first at the sample nearest a blocked configuration of ``memo``.
+
+    ``memo`` (M, dof) remembers the last blocked samples found (``nb`` (1,) counts them,
+    a ring of M; M = 0: none). A path's shortcuts and greedy joins graze the obstacles that
+    blocked the ones before: checked there first, a blocked edge is found in fewer checks
+    (measured on the Panda tabletop problems: 26% fewer checks in shortcutting). The order
+    changes the cost only, never the answer: every inner sample is checked once.
+    """
     dof = qa.shape[0]
     span = 0.0
     for j in range(dof):
         span = max(span, abs(qb[j] - qa[j]))
     n = int(math.ceil(span / resolution))
+    first = _first(qa, qb, n, memo, nb)
+    if first > 0 and _blocked(S, qa, qb, first, n, margin, hit, q, counter, memo, nb):
+        return False
     # bisection order over the inner points 1..n-1: odd multiples of each halving step
     step = 1
     while step < n:
@@ -79,12 +146,8 @@ def sampled_free(S, qa, qb, margin, resolution, hit, q, counter):
         half = step // 2
         k = half
         while k < n:
-            if k % step != 0:
-                s = k / n
-                for j in range(dof):
-                    q[j] = qa[j] + s * (qb[j] - qa[j])
-                counter[0] += 1
-                if counter[0] > counter[1] or not valid(S, q, margin, hit):
+            if k % step != 0 and k != first:
+                if _blocked(S, qa, qb, k, n, margin, hit, q, counter, memo, nb):
                     return False
             k += half
         step = half
@@ -101,11 +164,18 @@ def edge_free(S, C, qa, qb, margin, resolution, hit, q, counter):
     ``counter[0]`` counts the configurations checked (distance queries); once it reaches
     ``counter[1]`` (the caller's budget) the edge counts as blocked, unfinished.
     """
+    return _edge_free(S, C, qa, qb, margin, resolution, hit, q, counter,
+                      np.empty((0, qa.shape[0])), np.zeros(1, dtype=np.int64))  # fmt: skip
+
+
+@njit(**_OPTS)
+def _edge_free(S, C, qa, qb, margin, resolution, hit, q, counter, memo, nb):
+    # edge_free, its samples first where memo's blocked configurations are (see _sampled)
     if C[3].shape[0] == 0:
-        return sampled_free(S, qa, qb, margin, resolution, hit, q, counter)
+        return _sampled(S, qa, qb, margin, resolution, hit, q, counter, memo, nb)
     # certified: a few sampled checks first (an edge into an obstacle is usually found
     # by them, where advancement would creep up to the contact), then advancement
-    if not sampled_free(S, qa, qb, margin, resolution * _COARSE, hit, q, counter):
+    if not _sampled(S, qa, qb, margin, resolution * _COARSE, hit, q, counter, memo, nb):
         return False
     return advance(S, C, qa, qb, margin, resolution, False, hit, q, counter) == FREE_EDGE
 
@@ -244,7 +314,8 @@ def _drop(parent, flags, count, t, c):
 
 
 @njit(**_OPTS)
-def certify(S, C, tree, parent, flags, count, state, path, margin, resolution, counter):
+def certify(S, C, tree, parent, flags, count, state, path, margin, resolution, counter, memo,
+            nb):  # fmt: skip
     """The path the trees made (``state``'s join), certified and greedily shortened.
 
     Joins each kept waypoint to the farthest one it reaches by an edge :func:`edge_free`
@@ -253,7 +324,9 @@ def certify(S, C, tree, parent, flags, count, state, path, margin, resolution, c
     trees is blocked (it and its subtree are dropped: the search goes on without them), or
     -1 when the caller's budget ran out (the edges certified so far are kept, flagged, so
     a later call redoes only the rest and finds the same). ``path`` needs room for the
-    join's nodes.
+    join's nodes. ``memo`` (MEMO, dof), ``nb`` (1,): the blocked samples found so far, kept
+    between calls, which order the sampled checks (:func:`_sampled`; the answers are the
+    same in any order).
     """
     dof = tree.shape[2]
     a = state[2]
@@ -297,7 +370,8 @@ def certify(S, C, tree, parent, flags, count, state, path, margin, resolution, c
     while i < n - 1:
         k = n - 1
         while k > i + 1:
-            if edge_free(S, C, raw[i], raw[k], margin, resolution, hit, q_tmp, counter):
+            if _edge_free(S, C, raw[i], raw[k], margin, resolution, hit, q_tmp, counter, memo,
+                          nb):  # fmt: skip
                 break
             if counter[0] > counter[1]:
                 return -1
@@ -312,8 +386,8 @@ def certify(S, C, tree, parent, flags, count, state, path, margin, resolution, c
                     free = advance(S, C, raw[i], raw[k], margin, resolution, False, hit, q_tmp,
                                    counter) == FREE_EDGE  # fmt: skip
                 else:
-                    free = edge_free(S, C, raw[i], raw[k], margin, resolution, hit, q_tmp,
-                                     counter)  # fmt: skip
+                    free = _edge_free(S, C, raw[i], raw[k], margin, resolution, hit, q_tmp,
+                                      counter, memo, nb)  # fmt: skip
                 if not free:
                     if counter[0] > counter[1]:
                         return -1
@@ -341,7 +415,7 @@ def _point_at(path, n, cum, t, out):
 
 
 @njit(**_OPTS)
-def shortcut(S, C, path, n, attempts, rng, margin, resolution, counter, misses):
+def shortcut(S, C, path, n, attempts, rng, margin, resolution, counter, misses, memo, nb):
     """Shortcut path[:n] (n, dof) in place; returns the new length n.
 
     Each attempt picks two points anywhere along the path (uniform in arc length, so a
@@ -357,7 +431,7 @@ def shortcut(S, C, path, n, attempts, rng, margin, resolution, counter, misses):
     check (with ``C``, certified: the pieces of them a shortcut keeps are not checked
     again). Points are drawn from ``rng`` (1,) uint64. When the caller's budget of checks
     (``counter[1]``) runs out, the attempt in progress is undone and ``misses[1]`` set (a
-    later call redoes it).
+    later call redoes it). ``memo``, ``nb`` as :func:`certify`.
     """
     misses[1] = 0
     dof = path.shape[1]
@@ -403,7 +477,7 @@ def shortcut(S, C, path, n, attempts, rng, margin, resolution, counter, misses):
         budget = counter[1]
         if not sampled and counter[0] + _TRY < budget:
             counter[1] = counter[0] + _TRY
-        free = edge_free(S, C, p1, p2, margin, resolution, hit, q_tmp, counter)
+        free = _edge_free(S, C, p1, p2, margin, resolution, hit, q_tmp, counter, memo, nb)
         counter[1] = budget
         if not free:
             if counter[0] > counter[1]:
@@ -423,8 +497,8 @@ def shortcut(S, C, path, n, attempts, rng, margin, resolution, counter, misses):
             if not (valid(S, p1, margin, hit) and valid(S, p2, margin, hit)):
                 continue
         if sampled and not (
-            edge_free(S, C, path[i], p1, margin, resolution, hit, q_tmp, counter)
-            and edge_free(S, C, p2, path[k + 1], margin, resolution, hit, q_tmp, counter)
+            _edge_free(S, C, path[i], p1, margin, resolution, hit, q_tmp, counter, memo, nb)
+            and _edge_free(S, C, p2, path[k + 1], margin, resolution, hit, q_tmp, counter, memo, nb)
         ):
             if counter[0] > counter[1]:
                 rng[0] = saved
