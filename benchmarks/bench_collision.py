@@ -267,10 +267,12 @@ def markdown(rows: list[dict[str, Any]], env: dict[str, Any]) -> str:
         "`armature batch` checks blocks of 8 configurations: FK of the tree vectorised over",
         "the block; every pair tested in all 8 at once by the objects' bounding spheres (a",
         "link's ball against a world box, cylinder or capsule by its closed form); then per",
-        "configuration each near pair by closed forms of the shapes' bounding capsules and",
-        "boxes and by sphere covers (outer spheres holding the solids all apart: apart;",
-        "spheres inside them within reach: in contact), exact either way; only the shape",
-        "pairs these leave open are checked exactly (GJK, triangles). Decided by spheres:",
+        "configuration each near pair (those most often in contact so far first: a contact",
+        "ends the configuration) by closed forms of the shapes' bounding capsules and boxes",
+        "(posed where a pair needs them) and by sphere covers (outer spheres holding the",
+        "solids all apart: apart; spheres inside them within reach: in contact), exact either",
+        "way; only the shape pairs these leave open are checked exactly (GJK, triangles), with",
+        "only their shapes' poses written for it. Decided by spheres:",
     ]
     for r in rows:
         out.append(

@@ -1,13 +1,14 @@
 """Block checks: ``LANES`` configurations at once, structure-of-arrays over the lanes.
 
 After VAMP (Thomason et al. 2024): a block of configurations is posed together (FK of the
-tree, then each robot shape's bounding centre and its proxy's pose, each quantity an array
-over the lanes, so the compiler vectorises the lane loops). A near phase then tests every
-checked pair in all lanes at once: the objects' bounding spheres, or for a world object of
-one box, cylinder or capsule the robot object's ball against its closed form
-(``_lanes.ball_near``: a table's bounding sphere holds most links). Each pair near in a
-lane is decided there by the proxies' closed forms (``_lanes``: a hull's bounding capsule,
-boxes' axes) and by spheres:
+tree, then each robot shape's bounding centre, each quantity an array over the lanes, so
+the compiler vectorises the lane loops). A near phase then tests every checked pair in
+all lanes at once: the objects' bounding spheres, or for a world object of one box,
+cylinder or capsule the robot object's ball against its closed form (``_lanes.ball_near``:
+a table's bounding sphere holds most links). Each pair near in a lane is decided there,
+the pairs most often in contact first (a contact ends the lane), by the proxies' closed
+forms (``_lanes``: a hull's bounding capsule, boxes' axes; a proxy posed in a lane the
+first time a pair of its shape passes the bounding spheres there) and by spheres:
 
 * apart, when the outer spheres (covers holding the solids, ``_cover``) of one shape are
   all farther than the margin from the other's (or from a primitive, in closed form):
@@ -15,15 +16,17 @@ boxes' axes) and by spheres:
 * within the margin, when spheres inside the shapes (or a sphere inside one and a
   primitive) are: exact, the spheres lie inside the shapes.
 
-A lane that leaves some shape pairs undecided gets its poses written into the pack's work
-arrays (:func:`_load_rows`, as ``_scene.pose_robot`` writes them) and those pairs only are
-checked exactly, by ``_scene``'s exact steps (GJK, triangles): the answer is the
-per-configuration check's.
+A lane that leaves some shape pairs undecided gets the poses of those pairs' objects and
+shapes written into the pack's work arrays (:func:`_load_rows`, as ``_scene.pose_robot``
+writes them) and those pairs only are checked exactly, by ``_scene``'s exact steps (GJK,
+triangles): the answer is the per-configuration check's.
 
-Measured (1000 random configurations, one core, A/B in one process): ~2.0 µs a
-configuration (Panda) and ~3.0 µs (UR5), against ~2.6 and ~3.6 before the near phase's
-closed forms and the lanes-last culls; the rest is spread over the block's FK and posing
-(~0.55 µs), the lanes' culls and spheres (~1 µs) and GJK of the pairs left open (~0.4 µs).
+Measured (1000 random configurations, one core, A/B in one process): ~1.6 µs a
+configuration (Panda) and ~2.6 µs (UR5), against ~1.8 and ~2.9 before the plane
+rotations of the FK, the proxies posed per lane, the open rows' poses only and the
+pairs' order by contacts. Of the Panda's: the block's FK and centres ~0.4 µs, the near
+phase ~0.2, the lanes' culls and spheres ~0.55, GJK of the pairs left open ~0.4 (323
+shape pairs of 1000 configurations, three quarters of them apart).
 
 Block arrays (``B``, see ``Pack.block_args``): ``b_sph`` (K, 4) each shape's outer spheres,
 then its inner ones (its owner's frame: a link's, or the world); ``b_sh`` (S, 3) int
@@ -560,7 +563,7 @@ def _by_hits(order, hits):
         order[j] = p
 
 
-@njit(**_INLINE)
+@njit(**_BARE)
 def _pose_px(Wo, o, T, s, Px, k, full):
     # Px[s, :, k] = (object o's pose in lane k) * T[s]: a primitive in full where the
     # spheres meet its closed form (``_decide``), a hull's bounding capsule only the z
