@@ -50,6 +50,11 @@ def _near_contact(scene: Any, Q: np.ndarray, margin: float = 0.0) -> np.ndarray:
     return np.vstack([a, b])
 
 
+# [m] how near the margin a configuration's distance must be for the batch and the single
+# check to answer it differently: 10x GJK's convergence tolerance (_gjk.TOL, 1e-9)
+BOUNDARY = 1e-8
+
+
 @settings(max_examples=12, deadline=None, derandomize=True)
 @given(st.integers(0, 2**31 - 1), st.sampled_from([0.0, 1e-9, 0.004, 0.03]))
 def test_single_calls_answer_as_the_batch(panda: Any, seed: int, margin: float) -> None:
@@ -61,9 +66,15 @@ def test_single_calls_answer_as_the_batch(panda: Any, seed: int, margin: float) 
     Q = np.random.default_rng(seed).uniform(r.lower, r.upper, (24, r.dof))
     Q = np.vstack([Q, _near_contact(panda, Q, margin)])
     batch = panda.in_collision(Q, margin)
-    assert list(batch) == [panda.in_collision(q, margin) for q in Q]
     cell = CellChecker(panda)
-    assert list(batch) == [cell.first_hit(q, margin) is not None for q in Q]
+    for q, b in zip(Q, batch, strict=True):
+        single = panda.in_collision(q, margin)
+        tuples = cell.first_hit(q, margin) is not None
+        if single != b or tuples != b:
+            # the batch poses its lanes in another order (equal to round-off), so only a
+            # configuration GJK cannot tell from the margin's boundary may be answered
+            # either way: within its convergence tolerance (1e-9, relative) of the margin
+            assert abs(panda.distance(q) - margin) <= BOUNDARY, (q, margin, b, single, tuples)
     for q in Q:
         d = panda.distance(q)
         # every pair's distance (the tuple kernels contacts runs): their minimum

@@ -333,7 +333,7 @@ def gjk(Ia, Fa, Ta, a, Ib, Fb, Tb, b, verts, margin, want_distance, W, lam, out)
     return gjk2(Ia, Fa, a, Ta, a, Ib, Fb, b, Tb, b, verts, margin, want_distance, W, lam, out)
 
 
-@njit(**_OPTS, _nrt=False)  # allocates nothing: no reference counting (see _scene._BARE)
+@njit(**_INLINE)
 def gjk2(Ia, Fa, a, Ta, ta, Ib, Fb, b, Tb, tb, verts, margin, want_distance, W, lam, out):
     """Distance between shape a (row a of Ia, Fa, Ta) and shape b (see the module doc).
 
@@ -361,6 +361,15 @@ def gjk2(Ia, Fa, a, Ta, ta, Ib, Fb, b, Tb, tb, verts, margin, want_distance, W, 
         The distance [m] (cores' distance minus both radii); ``<= 0`` in contact. While
         the cores overlap it is ``-(ra + rb)`` (no penetration depth for them).
     """
+    # bool(): a flag given as a constant is typed Literal[bool], and numba would compile
+    # _gjk once per literal (~20 s of CPU each on an empty cache); this way once
+    return _gjk(Ia, Fa, a, Ta, ta, Ib, Fb, b, Tb, tb, verts, margin, bool(want_distance), W,
+                lam, out)  # fmt: skip
+
+
+@njit(**_OPTS, _nrt=False)  # allocates nothing: no reference counting (see _scene._BARE)
+def _gjk(Ia, Fa, a, Ta, ta, Ib, Fb, b, Tb, tb, verts, margin, want_distance, W, lam, out):
+    # gjk2's body (its flag a plain bool)
     ra = Fa[a, 0]
     rb = Fb[b, 0]
     r = ra + rb

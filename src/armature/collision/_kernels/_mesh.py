@@ -191,7 +191,7 @@ def _in_convex(x, sh_i, sh_f, W_sh, verts, px, py, pz, W, lam, wit, pw):
     return d <= 0.0
 
 
-@njit(**_OPTS)
+@njit(**_INLINE)
 def mesh_distance(m, x, sh_i, sh_f, W_sh, c_sh, sh_b, verts, tri_i, tri_f, tri_b, grp, grp_b,
                   sh_m, margin, want_distance, bound, W, lam, wit, cv, sh_c, cv_w,
                   covered):  # fmt: skip
@@ -205,6 +205,17 @@ def mesh_distance(m, x, sh_i, sh_f, W_sh, c_sh, sh_b, verts, tri_i, tri_f, tri_b
     triangles that reach no sphere of the other shape's cover are skipped (the covers
     ``cv``, ``sh_c`` posed into ``cv_w``; see ``mesh_within``).
     """
+    # bool(): one compile, not one per literal value of the flags (see _gjk.gjk2)
+    return _mesh_distance(m, x, sh_i, sh_f, W_sh, c_sh, sh_b, verts, tri_i, tri_f, tri_b, grp,
+                          grp_b, sh_m, margin, bool(want_distance), bound, W, lam, wit, cv,
+                          sh_c, cv_w, bool(covered))  # fmt: skip
+
+
+@njit(**_OPTS)
+def _mesh_distance(m, x, sh_i, sh_f, W_sh, c_sh, sh_b, verts, tri_i, tri_f, tri_b, grp, grp_b,
+                   sh_m, margin, want_distance, bound, W, lam, wit, cv, sh_c, cv_w,
+                   covered):  # fmt: skip
+    # mesh_distance's body (its flags plain bools)
     limit = margin if not want_distance else bound
     best = np.inf
     bw = np.empty(6)
