@@ -533,7 +533,7 @@ def pair_rates(S, T, wu, gu, A, B):
         A[p], B[p] = _pair_rate(S, T, p, wu, gu, ou, reach_of, reach_t, 0)
 
 
-@njit(**_OPTS)
+@njit(**_INLINE)
 def advance(S, T, qa, qb, margin, resolution, first, hit, q, counter):
     """The first configuration of the edge qa -> qb (both ends included) within margin.
 
@@ -546,6 +546,13 @@ def advance(S, T, qa, qb, margin, resolution, first, hit, q, counter):
     rate terms (:func:`armature.collision._advance.terms`); ``resolution``: the sampled
     check's joint step, which sets when a mesh's triangles are worth computing.
     """
+    # bool(): one compile for both values of a constant flag (see _gjk.gjk2)
+    return _advance(S, T, qa, qb, margin, resolution, bool(first), hit, q, counter)
+
+
+@njit(**_OPTS)
+def _advance(S, T, qa, qb, margin, resolution, first, hit, q, counter):
+    # advance's body (its flag a plain bool)
     ti, tf, tg, _ = T
     pairs = S[19]
     tick = S[37]
