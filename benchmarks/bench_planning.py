@@ -25,9 +25,12 @@ as a fraction of the space's extent), which is at least as fine.
   ``pin.computeCollisions(..., stop_at_first_collision=True)`` on the same pairs; timed by
   ``getLastPlanComputationTime()`` (solve only), and ``simplifySolution()`` separately.
 * *success*: a path was returned whose every configuration, sampled at joint steps of
-  0.005 rad, Pinocchio + coal find free (one rule for both; each planner samples its
-  edges at least that finely — at a coarser resolution a path that grazes an obstacle
-  between its checked samples fails the rule, as 25% of ours did at 0.01 rad).
+  0.005 rad, Pinocchio + coal find free (``computeCollisions``; where it reports contact,
+  coal's exact distance decides, as its collision check of meshes reports contact within
+  ~1e-6 m of touching: ours once cleared a pair by 0.14 µm); one rule for both; each
+  planner samples its edges at least that finely — at a coarser resolution a path that
+  grazes an obstacle between its checked samples fails the rule, as 25% of ours did at
+  0.01 rad).
 * Our time includes shortcutting; OMPL's *solve* does not (its simplification is the
   next column).
 
@@ -177,6 +180,19 @@ class PinChecker:
         return not self.pin.computeCollisions(self.model, self.data, self.gmodel, self.gdata,
                                               self.to_pin(q), True)  # fmt: skip
 
+    def judged_free(self, q) -> bool:
+        """The success rule's verdict: free by coal's collision check, or else by its distance.
+
+        coal's collision check of two meshes reports contact within its GJK tolerance
+        (~1e-6 m) of touching; where it does, coal's exact distance decides (every pair
+        apart: free), so a path is not failed for a clearance of a fraction of a micron.
+        """
+        if self.free(q):
+            return True
+        pin = self.pin
+        pin.computeDistances(self.model, self.data, self.gmodel, self.gdata, self.to_pin(q))
+        return min(r.min_distance for r in self.gdata.distanceResults) > 0.0
+
 
 def dense(path: np.ndarray, step: float) -> np.ndarray:
     rows = [path[0][None]]
@@ -236,12 +252,12 @@ def run(name: str, n: int, timeout: float, use_ompl: bool, meshes: str = "exact"
     for k, (q0, q1) in enumerate(probs):
         r = am.plan_path(scene, q0, q1, timeout=timeout, seed=k, bounds=bounds,
                          resolution=RESOLUTION, continuous=continuous)  # fmt: skip
-        ok = r.success and all(checker.free(q) for q in dense(r.q, 0.005))
+        ok = r.success and all(checker.judged_free(q) for q in dense(r.q, 0.005))
         row = {"ours_ok": ok, "ours_t": r.time, "ours_len": r.length if ok else np.nan,
                "checks": r.checks}  # fmt: skip
         if use_ompl:
             path, tp, ts = ompl_plan(robot, checker, q0, q1, timeout, RESOLUTION, bounds)
-            good = path is not None and all(checker.free(q) for q in dense(path, 0.005))
+            good = path is not None and all(checker.judged_free(q) for q in dense(path, 0.005))
             row.update(ompl_ok=good, ompl_t=tp, ompl_simp=ts,
                        ompl_len=length(path) if good else np.nan)  # fmt: skip
         rows.append(row)
