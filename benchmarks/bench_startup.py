@@ -22,7 +22,11 @@ when it is the largest, never summed).
 * **issue 19's first calls**, each a fresh process on its own empty cache: the first FK +
   Jacobian of a URDF robot (``panda_urdf``), the first closed-form IK of a 6R (``puma560``,
   its FK not counted), the first numeric IK of a 7R (``panda``), and ``armature warmup``
-  (what compiling ahead costs), each against its target; and, where installed (the
+  (what compiling ahead costs), each against its target;
+* **a first collision session** on the Panda URDF (its meshes and SRDF, a table and a
+  ball): the first ``in_collision(q)``, batch ``in_collision(Q)``, ``distance(q)`` and
+  ``plan_path``, cold and cached, beside Pinocchio + coal's first ``computeCollisions``
+  of the same robot in a fresh process; and, where installed (the
   ``bench`` extra), the peers' first call of the same kind in a fresh process: Pinocchio's
   FK + Jacobian of the Panda URDF, EAIK's closed-form IK of the PUMA 560 URDF, TRAC-IK's
   numeric IK of the Panda URDF (import, model from the URDF, the call: no JIT to wait for).
@@ -150,6 +154,66 @@ if sys.argv[2] == "ik":
     phases[f"ik ({r.solver})"] = time.perf_counter() - t
     if not r.success:
         raise SystemExit(f"ik failed on a reachable target: {r.reason}")
+print(json.dumps(phases))
+"""
+
+# a first collision session on the Panda URDF (its meshes and SRDF, a table and a ball):
+# each call's first use timed alone; argv: the robots folder
+_FIRST_COLLISION = """
+import json, sys, time
+from pathlib import Path
+phases = {}
+t = time.perf_counter()
+import numpy as np
+import armature as am
+from armature.spatial import transl
+phases["import"] = time.perf_counter() - t
+root = Path(sys.argv[1])
+srdf = root / "packages/example-robot-data/robots/panda_description/srdf/panda.srdf"
+t = time.perf_counter()
+robot = am.Robot.from_urdf(root / "franka_panda.urdf", package_roots=[root / "packages"],
+                           srdf=srdf, tip="panda_hand")
+scene = am.Scene(robot)
+scene.add_box("table", (1.6, 1.6, 0.04), transl(0.0, 0.0, -0.021))
+scene.add_sphere("ball", 0.08, transl(0.35, -0.4, 0.55))
+scene.allow("panda_link0", "table")
+phases["robot + scene"] = time.perf_counter() - t
+qa = np.array([0.0, -0.785, 0.0, -2.356, 0.0, 1.571, 0.785])
+qb = np.array([1.2, 0.3, 0.0, -1.6, 0.0, 1.9, 0.785])
+t = time.perf_counter(); scene.in_collision(qa); phases["in_collision(q)"] = time.perf_counter() - t
+Q = np.random.default_rng(0).uniform(robot.lower, robot.upper, (64, robot.dof))
+t = time.perf_counter(); scene.in_collision(Q); phases["in_collision(Q)"] = time.perf_counter() - t
+t = time.perf_counter(); scene.distance(qa); phases["distance(q)"] = time.perf_counter() - t
+t = time.perf_counter()
+r = am.plan_path(scene, qa, qb, timeout=60.0, seed=0)
+phases["plan_path"] = time.perf_counter() - t
+if not r.success:
+    raise SystemExit(f"no path between two free configurations: {r.reason}")
+print(json.dumps(phases))
+"""
+
+# Pinocchio + coal's first collision check of the same robot in a fresh process (no JIT:
+# import, models from the URDF, the SRDF's pairs, one computeCollisions); argv: the folder
+_PEER_COAL = """
+import json, sys, time
+from pathlib import Path
+phases = {}
+t = time.perf_counter(); import numpy as np; import pinocchio as pin
+phases["import"] = time.perf_counter() - t
+root = Path(sys.argv[1])
+urdf = str(root / "franka_panda.urdf")
+srdf = root / "packages/example-robot-data/robots/panda_description/srdf/panda.srdf"
+t = time.perf_counter()
+model = pin.buildModelFromUrdf(urdf)
+geom = pin.buildGeomFromUrdf(model, urdf, pin.GeometryType.COLLISION,
+                             package_dirs=[str(root / "packages")])
+geom.addAllCollisionPairs()
+pin.removeCollisionPairs(model, geom, str(srdf))
+data, gdata = model.createData(), pin.GeometryData(geom)
+phases["models"] = time.perf_counter() - t
+q = pin.neutral(model)
+t = time.perf_counter(); pin.computeCollisions(model, data, geom, gdata, q, True)
+phases["computeCollisions"] = time.perf_counter() - t
 print(json.dumps(phases))
 """
 
@@ -294,8 +358,8 @@ def _stats(xs: list[float]) -> str:
 
 def _target(name: str) -> str:
     """Issue 19's wall-time target of a measurement (its phase, for the first calls)."""
-    if name.startswith("peer:"):
-        return "-"  # the peers' rows are there to compare with, not held to a target
+    if name.startswith("peer:") or "collision" in name:
+        return "-"  # peers are there to compare with; issue 19 set no collision target
     key = (
         "demo cold" if "demo" in name and "cold" in name
         else "demo cached" if "demo" in name and "cached" in name
@@ -347,6 +411,11 @@ def main(argv: list[str] | None = None) -> int:
             ("`armature warmup puma560`: cold", [py, "-m", "armature", "warmup"], "cold"),
         ]
         robots = Path(__file__).resolve().parents[1] / "tests" / "robots"
+        collide = [py, "-c", _FIRST_COLLISION, str(robots)]
+        plans += [
+            ("first collision session, Panda URDF meshes: cold", collide, "cold"),
+            ("first collision session, Panda URDF meshes: cached", collide, "cached"),
+        ]
         panda, puma = str(robots / "franka_panda.urdf"), str(robots / "puma560.urdf")
         peers = [  # kind "warm": no numba cache of theirs to empty
             ("peer: Pinocchio first FK + Jacobian, Panda URDF", [py, "-c", _PEER_PIN, panda]),
@@ -354,6 +423,8 @@ def main(argv: list[str] | None = None) -> int:
             ("peer: TRAC-IK first numeric IK, Panda URDF (7R)",
              [py, "-c", _PEER_TRACIK, panda, "panda_link0", "panda_link8"]),
         ]  # fmt: skip
+        peers.append(("peer: Pinocchio + coal first collision check, Panda URDF meshes",
+                      [py, "-c", _PEER_COAL, str(robots)]))  # fmt: skip
         plans += [(name, cmd, "warm") for name, cmd in peers if _has(cmd[2])]
     if args.only:
         keep = [i for i, (name, _, _) in enumerate(plans) if any(t in name for t in args.only)]
