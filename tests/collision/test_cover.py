@@ -147,6 +147,39 @@ def test_cover_holds_a_random_convex_hull(points: np.ndarray, count: int) -> Non
     assert float(_held(pts, spheres).max()) <= 0.0
 
 
+@settings(max_examples=15, deadline=None, derandomize=True)
+@given(
+    hnp.arrays(np.float64, (10, 3), elements=st.floats(-0.3, 0.3, allow_subnormal=False)),
+    st.integers(0, 9),
+    st.floats(1e-6, 0.05),
+)
+def test_covers_made_before_are_the_inputs_own(points: np.ndarray, i: int, dx: float) -> None:
+    # cover() keeps what it made by its inputs' bytes: a repeat is the fresh computation's
+    # answer, a caller's edit of it changes nothing kept, and one moved vertex is new input
+    from scipy.spatial import ConvexHull, QhullError
+
+    from armature.collision._cover import _cover
+
+    try:
+        f = ConvexHull(points).simplices
+    except QhullError:
+        return
+    first = cover(points, f, points, 8)
+    if first is None:
+        return
+    first[:] = np.nan
+    again = cover(points, f, points, 8)
+    assert again is not None and np.array_equal(again, _cover(points, f, points, 8))
+    moved = points.copy()
+    moved[i, 0] += dx
+    try:
+        g = ConvexHull(moved).simplices
+    except QhullError:
+        return
+    got, fresh = cover(moved, g, moved, 8), _cover(moved, g, moved, 8)
+    assert (got is None and fresh is None) or np.array_equal(got, fresh)
+
+
 @settings(max_examples=20, deadline=None, derandomize=True)
 @given(st.integers(0, 2**31 - 1))
 def test_subdivision_keeps_the_surface(seed: int) -> None:

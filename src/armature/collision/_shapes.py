@@ -96,20 +96,25 @@ class Shape:
         """
         if self.kind != HULL or self.hull is None:
             return None
-        from armature.collision._cover import cover
-
-        key = (count, self.mesh is not None)  # a mesh, or its hull ("hull" scenes)
-        if key not in self._covers:
-            mesh = self.mesh if self.mesh is not None and _closed(self.mesh[1]) else None
-            v, f = mesh if mesh is not None else (self.hull, _hull_faces(self.hull))
-            self._covers[key] = None if f is None else cover(v, f, self.hull, count)
-        got = self._covers[key]
+        got = self._local_cover(count)
         if got is None:
             return None
         out = got.copy()
         out[:, :3] = got[:, :3] @ self.T[:3, :3].T + self.T[:3, 3]
         out[:, 3] += self.radius
         return out
+
+    def _local_cover(self, count: int) -> NDArray[np.float64] | None:
+        # the cover in the shape's own frame, computed once per count
+        from armature.collision._cover import cover
+
+        assert self.hull is not None  # a HULL shape's, as cover() and inner_spheres() check
+        key = (count, self.mesh is not None)  # a mesh, or its hull ("hull" scenes)
+        if key not in self._covers:
+            mesh = self.mesh if self.mesh is not None and _closed(self.mesh[1]) else None
+            v, f = mesh if mesh is not None else (self.hull, _hull_faces(self.hull))
+            self._covers[key] = None if f is None else cover(v, f, self.hull, count)
+        return self._covers[key]
 
     def inner_spheres(self, count: int = COVER_SPHERES) -> NDArray[np.float64]:
         """Spheres (K, 4) [m] in the owner's frame inside the shape (K may be 0).
@@ -122,7 +127,7 @@ class Shape:
         none = np.zeros((0, 4))
         if self.kind != HULL or self.hull is None:
             return none
-        from armature.collision._cover import cover, inner
+        from armature.collision._cover import inner
 
         key = ("inner", count, self.mesh is not None)
         if key not in self._covers:
@@ -132,7 +137,9 @@ class Shape:
             faces = _hull_faces(self.hull)
             if faces is not None and (mesh is None or closed):
                 v, f = mesh if mesh is not None else (self.hull, faces)
-                c = cover(v, f, self.hull, count)
+                # the cover's centres: the same solid as cover()'s (a closed mesh, or the
+                # hull), so its cached cover serves
+                c = self._local_cover(count)
                 if c is not None:
                     got = inner(v, f, self.hull, mesh is None, c[:, :3])
             self._covers[key] = got
