@@ -17,8 +17,12 @@ def first_call(kernel: Any, *args: Any) -> Any:
     """
     if id(kernel) in _DONE:
         return kernel(*args)
-    from armature.kinematics._kernels._sig import compiling
+    from armature.kinematics._kernels._sig import cached, compiling
 
+    if not cached(kernel):
+        from armature.collision._warmup import beside
+
+        beside()  # the planner's kernels on the second core while this one compiles
     with compiling(kernel):
         out = kernel(*args)
     _DONE.add(id(kernel))

@@ -11,7 +11,9 @@ from typing import Any
 
 import numpy as np
 
-__all__ = ["warm"]
+__all__ = ["beside", "warm"]
+
+_started = False
 
 
 def warm(robot: Any) -> list[str]:
@@ -23,22 +25,10 @@ def warm(robot: Any) -> list[str]:
     Returns:
         The names of the parts exercised, for the command's report.
     """
-    import warnings
+    from armature.collision import plan_path
 
-    from armature._errors import GeometryWarning
-    from armature.collision import Scene, plan_path
-
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore", GeometryWarning)  # stick models: said at real use
-        scene = Scene(robot)
+    scene = _scene_of(robot)
     lo, hi = robot.lower, robot.upper
-    # a far obstacle of each family: every pair kind packed, nothing in contact
-    far = np.eye(4)
-    far[:3, 3] = (0.0, 0.0, -50.0)
-    scene.add_box("_warm_box", (0.1, 0.1, 0.1), far)
-    scene.add_sphere("_warm_sphere", 0.05, far)
-    scene.add_cylinder("_warm_cylinder", 0.05, 0.1, far)
-    scene.add_points("_warm_points", far[:3, 3][None, :] + np.zeros((4, 3)), radius=0.01)
     mid = np.where(np.isfinite(lo) & np.isfinite(hi), 0.5 * (lo + hi), 0.0)
     span = np.where(np.isfinite(lo) & np.isfinite(hi), hi - lo, 2.0)
     q0 = np.clip(robot.q_zero, lo, hi)
@@ -51,3 +41,92 @@ def warm(robot: Any) -> list[str]:
     for continuous in (False, True):
         plan_path(scene, q0, q1, timeout=0.05, seed=0, continuous=continuous)
     return ["collision checks", "distances", "planner (sampled and certified edges)"]
+
+
+def _scene_of(robot: Any) -> Any:
+    # a scene of the robot's own geometry and a far obstacle of each family: every pair
+    # kind packed, nothing in contact
+    import warnings
+
+    from armature._errors import GeometryWarning
+    from armature.collision import Scene
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", GeometryWarning)  # stick models: said at real use
+        scene = Scene(robot)
+    far = np.eye(4)
+    far[:3, 3] = (0.0, 0.0, -50.0)
+    scene.add_box("_warm_box", (0.1, 0.1, 0.1), far)
+    scene.add_sphere("_warm_sphere", 0.05, far)
+    scene.add_cylinder("_warm_cylinder", 0.05, 0.1, far)
+    scene.add_points("_warm_points", far[:3, 3][None, :] + np.zeros((4, 3)), radius=0.01)
+    return scene
+
+
+def beside() -> bool:
+    """On a cold cache: compile the planner's and the batch check's kernels in a helper.
+
+    Called by the first collision kernel of a process that finds it uncached (a new
+    user's first ``in_collision``): the helper (``python -m armature.collision._warmup``)
+    plans and checks on a scene of a built-in model (the kernels' types do not depend on
+    the robot) while this process compiles its own kernel, the planner first (the
+    longest); a kernel this process needs while the helper compiles it is waited for on
+    its lock and loaded (:class:`armature.kinematics._kernels._sig.compiling`). Once per
+    process; under the conditions of armature's other compile helpers (two CPUs, a free
+    core, not inside a helper, ``ARMATURE_JIT_BACKGROUND`` not ``0``), and only while the
+    planner is not cached. Returns whether a helper started.
+    """
+    global _started
+    import os
+    import subprocess
+    import sys
+    from pathlib import Path
+
+    from armature.collision._kernels import _plan
+    from armature.kinematics._kernels._sig import _busy, cached
+
+    if (
+        _started
+        or os.environ.get("ARMATURE_JIT_BACKGROUND", "1") == "0"
+        or (os.cpu_count() or 1) < 2
+        or cached(_plan.rrt_connect)
+        or _busy()
+    ):
+        return False
+    _started = True
+    env = dict(os.environ)
+    src = str(Path(__file__).resolve().parents[2])  # the folder that holds ``armature``
+    env["PYTHONPATH"] = os.pathsep.join(p for p in (src, env.get("PYTHONPATH")) if p)
+    env["ARMATURE_JIT_BACKGROUND"] = "0"
+    try:
+        subprocess.Popen(  # noqa: S603 - our own module, our own interpreter
+            [sys.executable, "-m", "armature.collision._warmup"],
+            env=env,
+            stdin=subprocess.DEVNULL,
+            stdout=subprocess.DEVNULL,
+            stderr=subprocess.DEVNULL,
+        )
+    except OSError:  # no interpreter to start: this process compiles them when asked
+        return False
+    return True
+
+
+def ahead() -> None:
+    """The helper's work: the planner's kernels first, then the batch check and distance."""
+    from armature import models
+    from armature.collision import plan_path
+
+    robot = models.puma560()
+    scene = _scene_of(robot)
+    lo, hi = robot.lower, robot.upper
+    q0 = np.clip(robot.q_zero, lo, hi)
+    q1 = np.clip(q0 + 0.1, lo, hi)
+    for continuous in (True, False):
+        plan_path(scene, q0, q1, timeout=0.05, seed=0, continuous=continuous)
+    scene.in_collision(np.vstack([q0, q1]))
+    scene.distance(q0)
+    scene.check_path(np.vstack([q0, q1]), resolution=0.05, continuous=True)
+
+
+if __name__ == "__main__":
+    ahead()
