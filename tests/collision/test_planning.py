@@ -53,6 +53,23 @@ def test_the_same_seed_gives_the_same_path(wall) -> None:
     np.testing.assert_array_equal(a.q, b.q)
 
 
+def test_read_only_ends_plan_as_writable_ones_do(wall) -> None:
+    # the kernels get writable copies (numba would type a read-only array apart and compile
+    # the planner a second time); the answer is the same
+    from armature.collision._planning import _in_limits
+
+    scene, q0, q1 = wall
+    r0, r1 = q0.copy(), q1.copy()
+    r0.flags.writeable = r1.flags.writeable = False
+    assert _in_limits(scene, r0, "q_start").flags.writeable
+    a = am.plan_path(scene, q0, q1, seed=3)
+    b = am.plan_path(scene, r0, r1, seed=3)
+    assert a.success and b.success and np.array_equal(a.q, b.q)
+    Q = np.ascontiguousarray(b.q)
+    Q.flags.writeable = False
+    assert scene.check_path(Q, continuous=True) is None
+
+
 def test_a_free_line_is_the_path(wall) -> None:
     scene, qa, _ = wall
     qc = qa + np.array([0.1, 0, 0, 0, 0, 0, 0])

@@ -312,7 +312,8 @@ def _done(path: NDArray[np.float64], iterations: int, counter: NDArray[np.int64]
 
 
 def _in_limits(scene: Scene, q: ArrayLike, argument: str) -> NDArray[np.float64]:
-    arr = np.ascontiguousarray(scene._q(q, argument), dtype=np.float64)
+    # writable: numba types a read-only array apart, and would compile the planner again
+    arr = np.require(scene._q(q, argument), np.float64, ("C", "W"))
     if arr.ndim != 1:
         raise InputError(argument, f"expected one configuration of shape ({scene.robot.dof},)")
     robot = scene.robot

@@ -765,7 +765,7 @@ class Scene(StrictAttributes, seal_after_init=True):
         hit = np.empty(3, dtype=np.int64)
         q = np.empty(self._robot.dof)
         counter = np.array([0, 2**62], dtype=np.int64)
-        seg, s = first_call(_advance.path_hit, P.kernel_args(), T, np.ascontiguousarray(Q),
+        seg, s = first_call(_advance.path_hit, P.kernel_args(), T, np.require(Q, None, ("C", "W")),
                             float(margin), float(resolution), hit, q, counter)  # fmt: skip
         if seg < 0:
             return None, q
