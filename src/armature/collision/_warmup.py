@@ -78,12 +78,9 @@ def beside() -> bool:
     """
     global _started
     import os
-    import subprocess
-    import sys
-    from pathlib import Path
 
     from armature.collision._kernels import _plan
-    from armature.kinematics._kernels._sig import _busy, cached
+    from armature.kinematics._kernels._sig import _busy, cached, spawn
 
     if (
         _started
@@ -94,21 +91,7 @@ def beside() -> bool:
     ):
         return False
     _started = True
-    env = dict(os.environ)
-    src = str(Path(__file__).resolve().parents[2])  # the folder that holds ``armature``
-    env["PYTHONPATH"] = os.pathsep.join(p for p in (src, env.get("PYTHONPATH")) if p)
-    env["ARMATURE_JIT_BACKGROUND"] = "0"
-    try:
-        subprocess.Popen(  # noqa: S603 - our own module, our own interpreter
-            [sys.executable, "-m", "armature.collision._warmup"],
-            env=env,
-            stdin=subprocess.DEVNULL,
-            stdout=subprocess.DEVNULL,
-            stderr=subprocess.DEVNULL,
-        )
-    except OSError:  # no interpreter to start: this process compiles them when asked
-        return False
-    return True
+    return spawn(["-m", "armature.collision._warmup"])
 
 
 def ahead() -> None:

@@ -22,6 +22,7 @@ __all__ = [
     "cached",
     "compiling",
     "entry",
+    "spawn",
     "Extern",
     "extern_by",
     "lazy",
@@ -571,9 +572,7 @@ def beside(module: str, *names: str) -> bool:
     leaves no core free (:func:`_busy`). Returns whether a helper started. A helper
     outlives a short program and leaves its kernels cached.
     """
-    import subprocess
     import sys
-    from pathlib import Path
 
     key = (module, *names)
     warmup = sys.modules.get("armature.ik._warmup")
@@ -586,13 +585,26 @@ def beside(module: str, *names: str) -> bool:
     ):
         return False
     _beside.add(key)
+    return spawn(["-c", _BESIDE, module, *names])
+
+
+def spawn(args: list[str]) -> bool:
+    """Start ``python *args`` as a silent compile helper; whether it started.
+
+    The same interpreter, with this armature first on its path and
+    ``ARMATURE_JIT_BACKGROUND=0`` (no helper of a helper); it outlives a short program.
+    """
+    import subprocess
+    import sys
+    from pathlib import Path
+
     env = dict(os.environ)
     src = str(Path(__file__).resolve().parents[3])  # the folder that holds ``armature``
     env["PYTHONPATH"] = os.pathsep.join(p for p in (src, env.get("PYTHONPATH")) if p)
     env["ARMATURE_JIT_BACKGROUND"] = "0"
     try:
         subprocess.Popen(  # noqa: S603 - our own program, our own interpreter
-            [sys.executable, "-c", _BESIDE, module, *names],
+            [sys.executable, *args],
             env=env,
             stdin=subprocess.DEVNULL,
             stdout=subprocess.DEVNULL,
