@@ -10,6 +10,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 from numpy.typing import NDArray
 
+from armature.collision._hull_table import hull_table
 from armature.collision._kernels._gjk import BOX, HULL, POINT, SEGMENT
 from armature.collision._shapes import Shape
 
@@ -441,8 +442,18 @@ def pack(
     tris = _triangles(rows, nv)
     if tris is not None:
         verts += tris[6]
+    # the hulls' neighbour tables after every vertex (see _hull_table): their rows in sh_i
+    nv = sum(len(v) for v in verts)
+    tables: list[int] = []
+    for s, f, _ in rows:
+        tab = hull_table(s.hull, f, nv) if s.hull is not None else None
+        tables.append(-1 if tab is None else nv)
+        if tab is not None:
+            verts.append(tab)
+            nv += len(tab)
     S = len(rows)
-    sh_i = np.array([(s.kind, f, c) for s, f, c in rows], dtype=np.int64).reshape(S, 3)
+    sh_i = np.array([(s.kind, f, c, a) for (s, f, c), a in zip(rows, tables, strict=True)],
+                    dtype=np.int64).reshape(S, 4)  # fmt: skip
     sh_f = np.array([(s.radius, *s.params) for s, _, _ in rows], dtype=np.float64).reshape(S, 4)
     sh_T = np.ascontiguousarray(np.array([s.T[:3] for s, _, _ in rows]).reshape(S, 3, 4))
     sh_b = np.array([(*c, r) for c, r in (s.bounding_sphere() for s, _, _ in rows)])

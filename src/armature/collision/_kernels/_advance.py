@@ -325,8 +325,8 @@ def _slab_horizon(S, T, p, dq, wu, margin, W, lam, w6):
             nz /= nn
             # the gap along n from the cores' supports: exact for this n, however GJK's
             # witnesses were rounded
-            support(sh_i, sh_f, sa, W_sh, sa, verts, -nx, -ny, -nz, W, 10)
-            support(sh_i, sh_f, sb, W_sh, sb, verts, nx, ny, nz, W, 11)
+            support(sh_i, sh_f, sa, W_sh, sa, verts, -nx, -ny, -nz, W, 10, -1)
+            support(sh_i, sh_f, sb, W_sh, sb, verts, nx, ny, nz, W, 11, -1)
             g = (nx * (W[10, 0] - W[11, 0]) + ny * (W[10, 1] - W[11, 1])
                  + nz * (W[10, 2] - W[11, 2]) - sh_f[sa, 0] - sh_f[sb, 0])  # fmt: skip
             c = g - margin - STEP_TOL

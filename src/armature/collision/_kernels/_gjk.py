@@ -13,7 +13,9 @@ of ``floats`` ``(radius, p0, p1, p2)``; a shape's world pose is a 3x4 ``[R | t]`
 * ``SEGMENT``: from ``-p0`` to ``+p0`` along z;
 * ``BOX``: half extents ``(p0, p1, p2)``;
 * ``CYLINDER``: radius ``p0``, half height ``p1``, along z;
-* ``HULL``: the convex hull of ``verts[first : first + count]``.
+* ``HULL``: the convex hull of ``verts[first : first + count]``; a row with a fourth int,
+  a table row ``>= 0``, has its vertices' neighbour table there (``_hull_table``): its
+  support point is found by climbing, else by scanning every vertex.
 
 The simplex step is the closest point of a point, segment, triangle or tetrahedron to the
 origin by Voronoi regions (Ericson, *Real-Time Collision Detection*, 5.1), keeping the
@@ -51,6 +53,8 @@ _MAX_ITER = 96
 # [m] distances are exact to this: GJK stops when its upper and lower bounds are this close
 TOL = 1e-9
 _TINY = 1e-30
+_HEAD = 9  # _hull_table.HEAD: rows of start vertices in a hull's table
+_TAN_HALF = math.tan(math.pi / 8)  # a component this share of the largest counts (grid)
 
 
 def work() -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -59,8 +63,12 @@ def work() -> tuple[np.ndarray, np.ndarray, np.ndarray]:
 
 
 @njit(**_INLINE)
-def support(Ik, F, r, T, t, verts, dx, dy, dz, out, o):
-    """World point of the core of shape r (rows of Ik, F; pose T[t]) farthest along d, in out[o]."""
+def support(Ik, F, r, T, t, verts, dx, dy, dz, out, o, start):
+    """World point of the core of shape r (rows of Ik, F; pose T[t]) farthest along d, in out[o].
+
+    Returns the hull vertex's row (``-1`` for other kinds): given back as ``start`` the next
+    time, the climb over a hull's table starts there (``-1``: from the table's axis extreme).
+    """
     kind = Ik[r, 0]
     # the direction in the shape's frame: R^T d
     lx = T[t, 0, 0] * dx + T[t, 1, 0] * dy + T[t, 2, 0] * dz
@@ -69,6 +77,7 @@ def support(Ik, F, r, T, t, verts, dx, dy, dz, out, o):
     sx = 0.0
     sy = 0.0
     sz = 0.0
+    bi = -1
     if kind == SEGMENT:
         sz = F[r, 1] if lz >= 0.0 else -F[r, 1]
     elif kind == BOX:
@@ -82,15 +91,19 @@ def support(Ik, F, r, T, t, verts, dx, dy, dz, out, o):
             sy = F[r, 1] * ly / n
         sz = F[r, 2] if lz >= 0.0 else -F[r, 2]
     elif kind == HULL:
-        # the first vertex farthest along l; keeping only its index lets the scan compile to
-        # selects, not stores (measured 169 -> 125 ns for 152 vertices)
-        best = -np.inf
-        bi = Ik[r, 1]
-        for i in range(Ik[r, 1], Ik[r, 1] + Ik[r, 2]):
-            d = verts[i, 0] * lx + verts[i, 1] * ly + verts[i, 2] * lz
-            if d > best:
-                best = d
-                bi = i
+        tab = Ik[r, 3] if Ik.shape[1] > 3 else -1
+        if tab >= 0:
+            bi = _climb(verts, Ik[r, 1], tab, lx, ly, lz, start)
+        else:
+            # the first vertex farthest along l; keeping only its index lets the scan
+            # compile to selects, not stores (measured 169 -> 125 ns for 152 vertices)
+            best = -np.inf
+            bi = Ik[r, 1]
+            for i in range(Ik[r, 1], Ik[r, 1] + Ik[r, 2]):
+                d = verts[i, 0] * lx + verts[i, 1] * ly + verts[i, 2] * lz
+                if d > best:
+                    best = d
+                    bi = i
         if Ik[r, 2] > 0:
             sx = verts[bi, 0]
             sy = verts[bi, 1]
@@ -98,6 +111,49 @@ def support(Ik, F, r, T, t, verts, dx, dy, dz, out, o):
     out[o, 0] = T[t, 0, 0] * sx + T[t, 0, 1] * sy + T[t, 0, 2] * sz + T[t, 0, 3]
     out[o, 1] = T[t, 1, 0] * sx + T[t, 1, 1] * sy + T[t, 1, 2] * sz + T[t, 1, 3]
     out[o, 2] = T[t, 2, 0] * sx + T[t, 2, 1] * sy + T[t, 2, 2] * sz + T[t, 2, 3]
+    return bi
+
+
+@njit(**_INLINE)
+def _climb(verts, first, tab, lx, ly, lz, start):
+    # the hull's vertex farthest along l, by steepest ascent over its edge graph (a vertex
+    # no neighbour beats is the farthest), from the table's vertex farthest along the grid
+    # direction nearest l, or from start when that is farther along l
+    m = max(abs(lx), abs(ly), abs(lz)) * _TAN_HALF
+    c = 13
+    if lx > m:
+        c += 9
+    elif lx < -m:
+        c -= 9
+    if ly > m:
+        c += 3
+    elif ly < -m:
+        c -= 3
+    if lz > m:
+        c += 1
+    elif lz < -m:
+        c -= 1
+    cur = int(verts[tab + c // 3, c % 3])
+    best = verts[cur, 0] * lx + verts[cur, 1] * ly + verts[cur, 2] * lz
+    if start >= 0:
+        d = verts[start, 0] * lx + verts[start, 1] * ly + verts[start, 2] * lz
+        if d > best:
+            best = d
+            cur = start
+    while True:
+        h = tab + _HEAD + cur - first
+        r0 = int(verts[h, 0])
+        nxt = cur
+        for rr in range(r0, r0 + int(verts[h, 1])):
+            for col in range(3):
+                v = int(verts[rr, col])
+                d = verts[v, 0] * lx + verts[v, 1] * ly + verts[v, 2] * lz
+                if d > best:
+                    best = d
+                    nxt = v
+        if nxt == cur:
+            return cur
+        cur = nxt
 
 
 @njit(**_INLINE)
@@ -348,7 +404,7 @@ def gjk2(Ia, Fa, a, Ta, ta, Ib, Fb, b, Tb, tb, verts, margin, want_distance, W, 
         b: Shape b's row.
         Tb: As Ta, for shape b.
         tb: Shape b's row of Tb.
-        verts: (V, 3) hull vertices of every shape.
+        verts: (V, 3) hull vertices of every shape, then the hulls' neighbour tables.
         margin: [m] with ``want_distance`` false, stop as soon as the distance is known to
             be above ``margin`` (returns a lower bound above it) or at most ``margin``.
         want_distance: iterate to the exact distance.
@@ -383,9 +439,13 @@ def _gjk(Ia, Fa, a, Ta, ta, Ib, Fb, b, Tb, tb, verts, margin, want_distance, W, 
         vx = 1.0
     n = 0
     upper = np.inf
+    # each hull's last support vertex: the next climb starts there (the direction turns
+    # a little an iteration)
+    va = -1
+    vb = -1
     for _ in range(_MAX_ITER):
-        support(Ia, Fa, a, Ta, ta, verts, -vx, -vy, -vz, W, 10)
-        support(Ib, Fb, b, Tb, tb, verts, vx, vy, vz, W, 11)
+        va = support(Ia, Fa, a, Ta, ta, verts, -vx, -vy, -vz, W, 10, va)
+        vb = support(Ib, Fb, b, Tb, tb, verts, vx, vy, vz, W, 11, vb)
         wx = W[10, 0] - W[11, 0]
         wy = W[10, 1] - W[11, 1]
         wz = W[10, 2] - W[11, 2]

@@ -2,7 +2,8 @@
 
 A packed scene (built by :mod:`armature.collision._pack`) is a handful of arrays:
 
-* ``sh_i`` (S, 3) int: ``(kind, first vertex, vertex count)`` of each shape (see ``_gjk``);
+* ``sh_i`` (S, 4) int: ``(kind, first vertex, vertex count, table row)`` of each shape
+  (see ``_gjk``; the table row of a hull's vertex neighbours, ``-1`` for none);
   ``sh_f`` (S, 4): ``(radius, p0, p1, p2)``; ``sh_T`` (S, 3, 4): the shape's pose in its
   object's frame; ``sh_b`` (S, 4): its bounding sphere (centre in that frame, radius);
   ``sh_x`` (S,) int: 1 where the shape is the convex hull of a non-convex mesh (a
