@@ -15,7 +15,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 from scipy.spatial import ConvexHull
 
-from armature.collision._hull_table import HEAD, MIN_VERTICES, hull_table
+from armature.collision._hull_table import CENTRE, HEAD, MIN_VERTICES, STARTS, hull_table
 from armature.collision._kernels._gjk import HULL, gjk, support
 from armature.collision._shapes import hull_of
 
@@ -110,14 +110,16 @@ def test_the_table_holds_the_hull_s_edges(points: np.ndarray) -> None:
         assert set(cells.tolist()) - {j} == edges[j]
     # the starts: the farthest vertex along each grid direction
     grid = np.stack(np.meshgrid([-1, 0, 1], [-1, 0, 1], [-1, 0, 1], indexing="ij"), -1)
-    starts = verts[tab : tab + HEAD].reshape(-1).astype(int) - FIRST
+    starts = verts[tab : tab + STARTS].reshape(-1).astype(int) - FIRST
     along = hull @ grid.reshape(27, 3).T
     assert np.allclose(along[starts, np.arange(27)], along.max(axis=0), rtol=0, atol=1e-15)
     # made once per process: another placement is the same table moved
     moved = hull_table(hull.copy(), 3, 50)
     assert moved is not None
     mine = verts[tab:]
-    body = np.r_[0:HEAD, HEAD + n : len(mine)]
+    body = np.r_[0:STARTS, HEAD + n : len(mine)]
+    assert np.array_equal(moved[CENTRE], mine[CENTRE])
+    assert np.allclose(mine[CENTRE], (hull.min(axis=0) + hull.max(axis=0)) / 2, rtol=0, atol=0)
     assert np.array_equal(moved[body] - 3, mine[body] - FIRST)
     assert np.array_equal(moved[HEAD : HEAD + n, 0] - 50, mine[HEAD : HEAD + n, 0] - tab)
     assert np.array_equal(moved[HEAD : HEAD + n, 1:], mine[HEAD : HEAD + n, 1:])

@@ -14,7 +14,9 @@ table starts at row ``a``:
 * rows ``a`` to ``a + 8``: 27 cells, cell ``9 (i + 1) + 3 (j + 1) + (k + 1)`` the vertex
   farthest along ``(i, j, k)`` in {-1, 0, 1}^3 (the climb starts from the one nearest its
   direction: within 23 degrees of it, about one step from the farthest);
-* rows ``a + 9 + j`` (``j < n``): ``(first row, rows, 0)`` of the hull's ``j``-th vertex's
+* row ``a + 9``: the centre of the hull's bounding box, in its frame (GJK's first
+  direction: a link's frame origin is often at one end of its geometry);
+* rows ``a + 10 + j`` (``j < n``): ``(first row, rows, 0)`` of the hull's ``j``-th vertex's
   neighbours: vertex rows of ``verts``, three to a row, the last row padded with the vertex
   itself (which never beats itself, so a climb reads whole rows without a test).
 """
@@ -26,11 +28,13 @@ import hashlib
 import numpy as np
 from numpy.typing import NDArray
 
-__all__ = ["HEAD", "MIN_VERTICES", "hull_table"]
+__all__ = ["CENTRE", "HEAD", "MIN_VERTICES", "STARTS", "hull_table"]
 
 # hulls with fewer vertices are scanned: a climb's bookkeeping costs more than it saves
 MIN_VERTICES = 16
-HEAD = 9  # rows of start vertices before the per-vertex rows
+STARTS = 9  # rows of the 27 start vertices
+CENTRE = 9  # the row of the centre
+HEAD = 10  # rows before the per-vertex rows
 _MADE: dict[bytes, NDArray[np.float64] | None] = {}
 
 
@@ -54,6 +58,7 @@ def hull_table(hull: NDArray[np.float64], first: int, row: int) -> NDArray[np.fl
     out[HEAD : HEAD + len(hull), 0] = rel[HEAD : HEAD + len(hull), 0] + row
     out[HEAD : HEAD + len(hull), 1] = rel[HEAD : HEAD + len(hull), 1]
     out[HEAD : HEAD + len(hull), 2] = 0.0
+    out[CENTRE] = rel[CENTRE]
     return out
 
 
@@ -82,7 +87,8 @@ def _table(hull: NDArray[np.float64]) -> NDArray[np.float64] | None:
     out = np.zeros((head + int(rows.sum()), 3))
     grid = np.stack(np.meshgrid([-1, 0, 1], [-1, 0, 1], [-1, 0, 1], indexing="ij"), -1)
     along = np.where(linked[:, None], hull @ grid.reshape(27, 3).T, -np.inf)
-    out[:HEAD].reshape(-1)[:] = np.argmax(along, axis=0)
+    out[:STARTS].reshape(-1)[:] = np.argmax(along, axis=0)
+    out[CENTRE] = 0.5 * (hull.min(axis=0) + hull.max(axis=0))
     out[HEAD:head, 0] = first_row
     out[HEAD:head, 1] = rows
     # the cells: each vertex's own row index (the padding), then its neighbours over it

@@ -53,7 +53,8 @@ _MAX_ITER = 96
 # [m] distances are exact to this: GJK stops when its upper and lower bounds are this close
 TOL = 1e-9
 _TINY = 1e-30
-_HEAD = 9  # _hull_table.HEAD: rows of start vertices in a hull's table
+_HEAD = 10  # _hull_table.HEAD: rows before the per-vertex rows of a hull's table
+_CENTRE = 9  # _hull_table.CENTRE: the row of a hull's centre in its table
 _TAN_HALF = math.tan(math.pi / 8)  # a component this share of the largest counts (grid)
 
 
@@ -154,6 +155,22 @@ def _climb(verts, first, tab, lx, ly, lz, start):
         if nxt == cur:
             return cur
         cur = nxt
+
+
+@njit(**_INLINE)
+def _centre(Ik, r, T, t, verts):
+    # world centre of shape r: its frame's origin, or a tabled hull's bounding-box centre
+    cx = 0.0
+    cy = 0.0
+    cz = 0.0
+    if Ik[r, 0] == HULL and Ik.shape[1] > 3 and Ik[r, 3] >= 0:
+        c = Ik[r, 3] + _CENTRE
+        cx = verts[c, 0]
+        cy = verts[c, 1]
+        cz = verts[c, 2]
+    return (T[t, 0, 0] * cx + T[t, 0, 1] * cy + T[t, 0, 2] * cz + T[t, 0, 3],
+            T[t, 1, 0] * cx + T[t, 1, 1] * cy + T[t, 1, 2] * cz + T[t, 1, 3],
+            T[t, 2, 0] * cx + T[t, 2, 1] * cy + T[t, 2, 2] * cz + T[t, 2, 3])  # fmt: skip
 
 
 @njit(**_INLINE)
@@ -432,9 +449,11 @@ def _gjk(Ia, Fa, a, Ta, ta, Ib, Fb, b, Tb, tb, verts, margin, want_distance, W, 
     if Ia[a, 0] <= SEGMENT and Ib[b, 0] <= SEGMENT:
         return _segments(Fa, a, Ta, ta, Fb, b, Tb, tb, out) - r
     # start from the centres' difference: a direction into the Minkowski difference
-    vx = Ta[ta, 0, 3] - Tb[tb, 0, 3]
-    vy = Ta[ta, 1, 3] - Tb[tb, 1, 3]
-    vz = Ta[ta, 2, 3] - Tb[tb, 2, 3]
+    ax, ay, az = _centre(Ia, a, Ta, ta, verts)
+    bx, by, bz = _centre(Ib, b, Tb, tb, verts)
+    vx = ax - bx
+    vy = ay - by
+    vz = az - bz
     if vx * vx + vy * vy + vz * vz <= _TINY:
         vx = 1.0
     n = 0
