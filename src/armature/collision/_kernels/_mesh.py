@@ -28,6 +28,9 @@ _BARE = {**_OPTS, "_nrt": False}  # allocates nothing: no reference counting (se
 _MAX_GROUP = 16  # triangles per group at most (``_pack._GROUP``)
 _STACK = 512  # node pairs a tree search keeps waiting at most
 _INLINE = {"inline": "always", "boundscheck": False, "error_model": "numpy"}
+# [m] a triangle and a box closer than this to touching are left to GJK (its tolerance)
+_SAT_TOL = 1e-9
+_SAT_TINY = 1e-12  # [m^2] a separating axis this short (an edge parallel to an axis) is none
 
 # an irrational-ish ray direction for parity: unlikely to graze an edge or a vertex
 _RX = 0.5773502691896258
@@ -300,6 +303,29 @@ def _near_cover(cv, sh_c, cv_w, x, wx, wy, wz, r):
     return False
 
 
+@njit(**_INLINE)
+def _node_gap(a, m, x, xc, margin, sh_i, sh_f, W_sh, c_sh, sh_b, cv, sh_c, cv_w, nd_b):
+    # a lower bound of the distance from node a's sphere (mesh m) to the convex shape x, or
+    # inf where x's cover (xc: it has one) is farther than margin from that sphere
+    ax, ay, az = _to_world(W_sh, m, nd_b[a, 0], nd_b[a, 1], nd_b[a, 2])
+    ra = nd_b[a, 3]
+    g = gap(x, sh_i, sh_f, W_sh, c_sh, sh_b, ax, ay, az, ra)
+    if g <= margin and xc and not _near_cover(cv, sh_c, cv_w, x, ax, ay, az, ra + margin):
+        return np.inf
+    return g
+
+
+@njit(**_INLINE)
+def _nodes_gap(a, b, m, x, W_sh, nd_b):
+    # the gap between node a's sphere (mesh m) and node b's (mesh x)
+    ax, ay, az = _to_world(W_sh, m, nd_b[a, 0], nd_b[a, 1], nd_b[a, 2])
+    bx, by, bz = _to_world(W_sh, x, nd_b[b, 0], nd_b[b, 1], nd_b[b, 2])
+    dx = ax - bx
+    dy = ay - by
+    dz = az - bz
+    return math.sqrt(dx * dx + dy * dy + dz * dz) - nd_b[a, 3] - nd_b[b, 3]
+
+
 @njit(**_OPTS)
 def mesh_within(m, x, margin, sh_i, sh_f, W_sh, c_sh, sh_b, verts, tri_i, tri_f, tri_b, grp,
                 grp_b, sh_m, cv, sh_c, cv_w, nd_i, nd_b, sh_n, W, lam, wit):  # fmt: skip
@@ -335,71 +361,117 @@ def mesh_within_bare(m, x, margin, sh_i, sh_f, W_sh, c_sh, sh_b, verts, tri_i, t
     A3, B3, stack, pw = mw
     xm = sh_n[x, 1] > 0
     xc = sh_c[x, 1] > 0
-    stack[0, 0] = sh_n[m, 0]
-    stack[0, 1] = sh_n[x, 0]
-    n = 1
-    while n > 0:
-        n -= 1
-        a = stack[n, 0]
-        b = stack[n, 1]
-        ax, ay, az = _to_world(W_sh, m, nd_b[a, 0], nd_b[a, 1], nd_b[a, 2])
-        ra = nd_b[a, 3]
-        if not xm:
-            if gap(x, sh_i, sh_f, W_sh, c_sh, sh_b, ax, ay, az, ra) > margin:
-                continue
-            if xc and not _near_cover(cv, sh_c, cv_w, x, ax, ay, az, ra + margin):
-                continue
-            if nd_i[a, 2] >= 0:
-                if n + 2 > stack.shape[0]:
-                    return -1
-                stack[n, 0] = a + 1
-                stack[n + 1, 0] = nd_i[a, 2]
-                n += 2
-                continue
-            for t in range(nd_i[a, 0], nd_i[a, 0] + nd_i[a, 1]):
-                d = gjk2(tri_i, tri_f, t, W_sh, m, sh_i, sh_f, x, W_sh, x, verts, margin, False,
-                         W, lam, wit)  # fmt: skip
-                if d <= margin:
-                    return 1
-            continue
-        bx, by, bz = _to_world(W_sh, x, nd_b[b, 0], nd_b[b, 1], nd_b[b, 2])
-        rb = nd_b[b, 3]
-        dx = ax - bx
-        dy = ay - by
-        dz = az - bz
-        rr = ra + rb + margin
-        if dx * dx + dy * dy + dz * dz > rr * rr:
-            continue
-        leaf_a = nd_i[a, 2] < 0
-        leaf_b = nd_i[b, 2] < 0
-        if leaf_a and leaf_b:
-            for t in range(nd_i[a, 0], nd_i[a, 0] + nd_i[a, 1]):
-                for u in range(nd_i[b, 0], nd_i[b, 0] + nd_i[b, 1]):
-                    if margin == 0.0:
-                        c = _tri_tri(t, m, u, x, tri_i, W_sh, verts, A3, B3)
+    # nodes are tested as they are pushed, and of two children the nearer is searched first
+    # (pushed last): a contact, where there is one, is found sooner; where there is none the
+    # same node pairs are visited, in another order
+    ra0 = sh_n[m, 0]
+    rb0 = sh_n[x, 0]
+    if not xm:
+        # a box at margin 0: its triangles by separating axes, in its frame (B3 the rotation)
+        sat = margin == 0.0 and sh_i[x, 0] == BOX and sh_f[x, 0] == 0.0
+        ox = 0.0
+        oy = 0.0
+        oz = 0.0
+        if sat:
+            for i in range(3):
+                o = 0.0
+                for j in range(3):
+                    B3[i, j] = (W_sh[x, 0, i] * W_sh[m, 0, j] + W_sh[x, 1, i] * W_sh[m, 1, j]
+                                + W_sh[x, 2, i] * W_sh[m, 2, j])  # fmt: skip
+                    o += W_sh[x, j, i] * (W_sh[m, j, 3] - W_sh[x, j, 3])
+                if i == 0:
+                    ox = o
+                elif i == 1:
+                    oy = o
+                else:
+                    oz = o
+        if _node_gap(ra0, m, x, xc, margin, sh_i, sh_f, W_sh, c_sh, sh_b, cv, sh_c, cv_w,
+                     nd_b) <= margin:  # fmt: skip
+            stack[0, 0] = ra0
+            n = 1
+        else:
+            n = 0
+        while n > 0:
+            n -= 1
+            a = stack[n, 0]
+            if nd_i[a, 2] < 0:
+                for t in range(nd_i[a, 0], nd_i[a, 0] + nd_i[a, 1]):
+                    if sat:
+                        c = _tri_box(t, tri_i, verts, B3, ox, oy, oz, sh_f[x, 1], sh_f[x, 2],
+                                     sh_f[x, 3])  # fmt: skip
                         if c == 1:
                             return 1
                         if c == 0:
                             continue
-                    d = gjk2(tri_i, tri_f, t, W_sh, m, tri_i, tri_f, u, W_sh, x, verts, margin,
+                    d = gjk2(tri_i, tri_f, t, W_sh, m, sh_i, sh_f, x, W_sh, x, verts, margin,
                              False, W, lam, wit)  # fmt: skip
                     if d <= margin:
                         return 1
-            continue
-        if n + 2 > stack.shape[0]:
-            return -1
-        if leaf_b or (not leaf_a and ra >= rb):
-            # descend the larger sphere
-            stack[n, 0] = a + 1
-            stack[n, 1] = b
-            stack[n + 1, 0] = nd_i[a, 2]
-            stack[n + 1, 1] = b
+                continue
+            c1 = a + 1
+            c2 = nd_i[a, 2]
+            g1 = _node_gap(c1, m, x, xc, margin, sh_i, sh_f, W_sh, c_sh, sh_b, cv, sh_c, cv_w,
+                           nd_b)  # fmt: skip
+            g2 = _node_gap(c2, m, x, xc, margin, sh_i, sh_f, W_sh, c_sh, sh_b, cv, sh_c, cv_w,
+                           nd_b)  # fmt: skip
+            if n + 2 > stack.shape[0]:
+                return -1
+            if g1 < g2:
+                c1, c2 = c2, c1
+                g1, g2 = g2, g1
+            if g1 <= margin:
+                stack[n, 0] = c1
+                n += 1
+            if g2 <= margin:
+                stack[n, 0] = c2
+                n += 1
+    else:
+        if _nodes_gap(ra0, rb0, m, x, W_sh, nd_b) <= margin:
+            stack[0, 0] = ra0
+            stack[0, 1] = rb0
+            n = 1
         else:
-            stack[n, 0] = a
-            stack[n, 1] = b + 1
-            stack[n + 1, 0] = a
-            stack[n + 1, 1] = nd_i[b, 2]
-        n += 2
+            n = 0
+        while n > 0:
+            n -= 1
+            a = stack[n, 0]
+            b = stack[n, 1]
+            leaf_a = nd_i[a, 2] < 0
+            leaf_b = nd_i[b, 2] < 0
+            if leaf_a and leaf_b:
+                for t in range(nd_i[a, 0], nd_i[a, 0] + nd_i[a, 1]):
+                    for u in range(nd_i[b, 0], nd_i[b, 0] + nd_i[b, 1]):
+                        if margin == 0.0:
+                            c = _tri_tri(t, m, u, x, tri_i, W_sh, verts, A3, B3)
+                            if c == 1:
+                                return 1
+                            if c == 0:
+                                continue
+                        d = gjk2(tri_i, tri_f, t, W_sh, m, tri_i, tri_f, u, W_sh, x, verts,
+                                 margin, False, W, lam, wit)  # fmt: skip
+                        if d <= margin:
+                            return 1
+                continue
+            if n + 2 > stack.shape[0]:
+                return -1
+            if leaf_b or (not leaf_a and nd_b[a, 3] >= nd_b[b, 3]):
+                # descend the larger sphere
+                a1, b1, a2, b2 = a + 1, b, nd_i[a, 2], b
+            else:
+                a1, b1, a2, b2 = a, b + 1, a, nd_i[b, 2]
+            g1 = _nodes_gap(a1, b1, m, x, W_sh, nd_b)
+            g2 = _nodes_gap(a2, b2, m, x, W_sh, nd_b)
+            if g1 < g2:
+                a1, b1, a2, b2 = a2, b2, a1, b1
+                g1, g2 = g2, g1
+            if g1 <= margin:
+                stack[n, 0] = a1
+                stack[n, 1] = b1
+                n += 1
+            if g2 <= margin:
+                stack[n, 0] = a2
+                stack[n, 1] = b2
+                n += 1
     if _holds(m, x, sh_i, sh_f, W_sh, verts, tri_i, tri_b, grp, grp_b, sh_m, W, lam, wit, pw):
         return 1
     return 0
@@ -448,6 +520,70 @@ def _seg_tri(px, py, pz, qx, qy, qz, A):
         return False
     t = inv * (e2x * cx + e2y * cy + e2z * cz)
     return 0.0 <= t <= 1.0
+
+
+@njit(**_INLINE)
+def _axis_gap(ax, ay, az, p0x, p0y, p0z, p1x, p1y, p1z, p2x, p2y, p2z, hx, hy, hz):
+    # the gap between a triangle (corners p, box frame) and the centred box (half extents
+    # h) along axis a, over |a| (the gap along the unit axis); -inf for a degenerate axis
+    n = math.sqrt(ax * ax + ay * ay + az * az)
+    if n <= _SAT_TINY:
+        return -np.inf
+    d0 = ax * p0x + ay * p0y + az * p0z
+    d1 = ax * p1x + ay * p1y + az * p1z
+    d2 = ax * p2x + ay * p2y + az * p2z
+    r = hx * abs(ax) + hy * abs(ay) + hz * abs(az)
+    return max(min(d0, d1, d2) - r, -r - max(d0, d1, d2)) / n
+
+
+@njit(**_INLINE)
+def _tri_box(t, tri_i, verts, M, ox, oy, oz, hx, hy, hz):
+    """1: triangle t and a box touch; 0: they are apart; -1: within round-off, undecided.
+
+    The triangle's vertices are taken into the box's frame by rotation M (3, 3) and offset
+    o; the box is centred there with half extents h. Separating axes (Akenine-Möller): the
+    box's three faces, the triangle's plane and the nine crosses of its edges with the
+    box's axes, exact for two convex polytopes; decided only beyond ``_SAT_TOL`` of
+    touching, and never "touch" where an axis was degenerate (an edge parallel to an axis).
+    """
+    a0 = tri_i[t, 1]
+    p0x = M[0, 0] * verts[a0, 0] + M[0, 1] * verts[a0, 1] + M[0, 2] * verts[a0, 2] + ox
+    p0y = M[1, 0] * verts[a0, 0] + M[1, 1] * verts[a0, 1] + M[1, 2] * verts[a0, 2] + oy
+    p0z = M[2, 0] * verts[a0, 0] + M[2, 1] * verts[a0, 1] + M[2, 2] * verts[a0, 2] + oz
+    a1 = a0 + 1
+    p1x = M[0, 0] * verts[a1, 0] + M[0, 1] * verts[a1, 1] + M[0, 2] * verts[a1, 2] + ox
+    p1y = M[1, 0] * verts[a1, 0] + M[1, 1] * verts[a1, 1] + M[1, 2] * verts[a1, 2] + oy
+    p1z = M[2, 0] * verts[a1, 0] + M[2, 1] * verts[a1, 1] + M[2, 2] * verts[a1, 2] + oz
+    a2 = a0 + 2
+    p2x = M[0, 0] * verts[a2, 0] + M[0, 1] * verts[a2, 1] + M[0, 2] * verts[a2, 2] + ox
+    p2y = M[1, 0] * verts[a2, 0] + M[1, 1] * verts[a2, 1] + M[1, 2] * verts[a2, 2] + oy
+    p2z = M[2, 0] * verts[a2, 0] + M[2, 1] * verts[a2, 1] + M[2, 2] * verts[a2, 2] + oz
+    # the box's faces
+    sep = max(min(p0x, p1x, p2x) - hx, -hx - max(p0x, p1x, p2x))
+    sep = max(sep, min(p0y, p1y, p2y) - hy, -hy - max(p0y, p1y, p2y))
+    sep = max(sep, min(p0z, p1z, p2z) - hz, -hz - max(p0z, p1z, p2z))
+    if sep > _SAT_TOL:
+        return 0
+    e0x, e0y, e0z = p1x - p0x, p1y - p0y, p1z - p0z
+    e1x, e1y, e1z = p2x - p1x, p2y - p1y, p2z - p1z
+    e2x, e2y, e2z = p0x - p2x, p0y - p2y, p0z - p2z
+    g = _axis_gap(e0y * e1z - e0z * e1y, e0z * e1x - e0x * e1z, e0x * e1y - e0y * e1x,
+                  p0x, p0y, p0z, p1x, p1y, p1z, p2x, p2y, p2z, hx, hy, hz)  # fmt: skip
+    degenerate = g == -np.inf
+    sep = max(sep, g)
+    for k in range(3):
+        ex, ey, ez = (e0x, e0y, e0z) if k == 0 else ((e1x, e1y, e1z) if k == 1 else
+                                                       (e2x, e2y, e2z))  # fmt: skip
+        # e x (1, 0, 0), e x (0, 1, 0), e x (0, 0, 1)
+        for ax, ay, az in ((0.0, ez, -ey), (-ez, 0.0, ex), (ey, -ex, 0.0)):
+            g = _axis_gap(ax, ay, az, p0x, p0y, p0z, p1x, p1y, p1z, p2x, p2y, p2z, hx, hy, hz)
+            degenerate |= g == -np.inf
+            sep = max(sep, g)
+    if sep > _SAT_TOL:
+        return 0
+    if sep < -_SAT_TOL and not degenerate:
+        return 1
+    return -1
 
 
 @njit(**_BARE)
