@@ -316,13 +316,29 @@ def _node_gap(a, m, x, xc, margin, sh_i, sh_f, W_sh, c_sh, sh_b, cv, sh_c, cv_w,
 
 
 @njit(**_INLINE)
-def _nodes_gap(a, b, m, x, W_sh, nd_b):
-    # the gap between node a's sphere (mesh m) and node b's (mesh x)
-    ax, ay, az = _to_world(W_sh, m, nd_b[a, 0], nd_b[a, 1], nd_b[a, 2])
-    bx, by, bz = _to_world(W_sh, x, nd_b[b, 0], nd_b[b, 1], nd_b[b, 2])
-    dx = ax - bx
-    dy = ay - by
-    dz = az - bz
+def _rel_row(W_sh, m, x, i):
+    # row i of the pose of m's frame in x's: (R_x^T R_m)[i, :] and (R_x^T (t_m - t_x))[i]
+    return (W_sh[x, 0, i] * W_sh[m, 0, 0] + W_sh[x, 1, i] * W_sh[m, 1, 0]
+            + W_sh[x, 2, i] * W_sh[m, 2, 0],
+            W_sh[x, 0, i] * W_sh[m, 0, 1] + W_sh[x, 1, i] * W_sh[m, 1, 1]
+            + W_sh[x, 2, i] * W_sh[m, 2, 1],
+            W_sh[x, 0, i] * W_sh[m, 0, 2] + W_sh[x, 1, i] * W_sh[m, 1, 2]
+            + W_sh[x, 2, i] * W_sh[m, 2, 2],
+            W_sh[x, 0, i] * (W_sh[m, 0, 3] - W_sh[x, 0, 3])
+            + W_sh[x, 1, i] * (W_sh[m, 1, 3] - W_sh[x, 1, 3])
+            + W_sh[x, 2, i] * (W_sh[m, 2, 3] - W_sh[x, 2, 3]))  # fmt: skip
+
+
+@njit(**_INLINE)
+def _nodes_gap(a, b, nd_b, r00, r01, r02, r10, r11, r12, r20, r21, r22, ox, oy, oz):
+    # the gap between node a's sphere (mesh m, its centre taken into x's frame by r, o) and
+    # node b's (mesh x)
+    cx = nd_b[a, 0]
+    cy = nd_b[a, 1]
+    cz = nd_b[a, 2]
+    dx = r00 * cx + r01 * cy + r02 * cz + ox - nd_b[b, 0]
+    dy = r10 * cx + r11 * cy + r12 * cz + oy - nd_b[b, 1]
+    dz = r20 * cx + r21 * cy + r22 * cz + oz - nd_b[b, 2]
     return math.sqrt(dx * dx + dy * dy + dz * dz) - nd_b[a, 3] - nd_b[b, 3]
 
 
@@ -426,7 +442,12 @@ def mesh_within_bare(m, x, margin, sh_i, sh_f, W_sh, c_sh, sh_b, verts, tri_i, t
                 stack[n, 0] = c2
                 n += 1
     else:
-        if _nodes_gap(ra0, rb0, m, x, W_sh, nd_b) <= margin:
+        # m's node centres into x's frame (x's are there already): one transform a node
+        r00, r01, r02, ox = _rel_row(W_sh, m, x, 0)
+        r10, r11, r12, oy = _rel_row(W_sh, m, x, 1)
+        r20, r21, r22, oz = _rel_row(W_sh, m, x, 2)
+        if _nodes_gap(ra0, rb0, nd_b, r00, r01, r02, r10, r11, r12, r20, r21, r22, ox, oy,
+                      oz) <= margin:  # fmt: skip
             stack[0, 0] = ra0
             stack[0, 1] = rb0
             n = 1
@@ -459,8 +480,10 @@ def mesh_within_bare(m, x, margin, sh_i, sh_f, W_sh, c_sh, sh_b, verts, tri_i, t
                 a1, b1, a2, b2 = a + 1, b, nd_i[a, 2], b
             else:
                 a1, b1, a2, b2 = a, b + 1, a, nd_i[b, 2]
-            g1 = _nodes_gap(a1, b1, m, x, W_sh, nd_b)
-            g2 = _nodes_gap(a2, b2, m, x, W_sh, nd_b)
+            g1 = _nodes_gap(a1, b1, nd_b, r00, r01, r02, r10, r11, r12, r20, r21, r22, ox, oy,
+                            oz)  # fmt: skip
+            g2 = _nodes_gap(a2, b2, nd_b, r00, r01, r02, r10, r11, r12, r20, r21, r22, ox, oy,
+                            oz)  # fmt: skip
             if g1 < g2:
                 a1, b1, a2, b2 = a2, b2, a1, b1
                 g1, g2 = g2, g1
