@@ -16,6 +16,7 @@ from hypothesis import strategies as st
 from scipy.spatial import ConvexHull
 
 from armature.collision._hull_table import CENTRE, HEAD, MIN_VERTICES, STARTS, hull_table
+from armature.collision._kernels import _gjk
 from armature.collision._kernels._gjk import HULL, gjk, support
 from armature.collision._shapes import hull_of
 
@@ -123,6 +124,12 @@ def test_the_table_holds_the_hull_s_edges(points: np.ndarray) -> None:
     assert np.array_equal(moved[body] - 3, mine[body] - FIRST)
     assert np.array_equal(moved[HEAD : HEAD + n, 0] - 50, mine[HEAD : HEAD + n, 0] - tab)
     assert np.array_equal(moved[HEAD : HEAD + n, 1:], mine[HEAD : HEAD + n, 1:])
+
+
+def test_the_kernel_reads_the_table_s_layout() -> None:
+    # the kernels keep the layout's constants as their own (numba freezes module globals)
+    assert (_gjk._HEAD, _gjk._CENTRE) == (HEAD, CENTRE)
+    assert STARTS * 3 == 27 and CENTRE >= STARTS
 
 
 def _rot(rng: np.random.Generator) -> np.ndarray:

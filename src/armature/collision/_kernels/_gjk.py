@@ -68,7 +68,8 @@ def support(Ik, F, r, T, t, verts, dx, dy, dz, out, o, start):
     """World point of the core of shape r (rows of Ik, F; pose T[t]) farthest along d, in out[o].
 
     Returns the hull vertex's row (``-1`` for other kinds): given back as ``start`` the next
-    time, the climb over a hull's table starts there (``-1``: from the table's axis extreme).
+    time, the climb over a hull's table may start there (``-1``: from the table's start
+    vertex nearest the direction).
     """
     kind = Ik[r, 0]
     # the direction in the shape's frame: R^T d
