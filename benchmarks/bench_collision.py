@@ -272,7 +272,8 @@ def markdown(rows: list[dict[str, Any]], env: dict[str, Any]) -> str:
         "(posed where a pair needs them) and by sphere covers (outer spheres holding the",
         "solids all apart: apart; spheres inside them within reach: in contact), exact either",
         "way; only the shape pairs these leave open are checked exactly (GJK, triangles), with",
-        "only their shapes' poses written for it. Decided by spheres:",
+        "only their shapes' poses written for it (GJK's support on a hull of 16+ vertices by",
+        "climbing its edge graph, not scanning every vertex). Decided by spheres:",
     ]
     for r in rows:
         out.append(
@@ -323,7 +324,8 @@ def markdown(rows: list[dict[str, Any]], env: dict[str, Any]) -> str:
         "them exactly by their triangles (compiled), after conservative culls: each mesh's",
         "sphere cover (16 spheres holding the solid) and spheres inside it (a contact of one",
         "is a contact), then a binary sphere tree over its triangles (long ones split, the",
-        "same surface); most of its configurations here collide.",
+        "same surface), searched nearest child first, a triangle against a box decided by",
+        "separating axes; most of its configurations here collide.",
         '`Scene(robot, meshes="hull")` trades the triangles for conservative hulls.',
         "",
         "Planning against OMPL's RRT-Connect (with a Pinocchio + coal validity checker) is",
