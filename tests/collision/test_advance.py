@@ -154,12 +154,61 @@ def test_the_separating_planes_horizon_holds_against_fk(
     horizon = {}
     for p in range(n_pairs):
         if np.isfinite(d0[p]) and d0[p] > room:
-            H = A.slab_horizon(S, T, p, dq, wu, d0[p] - room)
+            H = A.slab_horizon(S, T, p, dq, wu, d0[p] - room, np.empty((p + 1, 8, 3)), True)
             if H > 0.0:
                 horizon[p] = min(H, 1.0)
     moving = sum((P.ob_i[a, 0] >= 0) != (P.ob_i[b, 0] >= 0) for a, b in P.pairs)
     assert moving > 0 and len(horizon) > 0  # the bound applies to such pairs
     # each pair up to its own horizon (the last sample at it)
+    for p, H in horizon.items():
+        for h in np.linspace(0.0, H, 9)[1:]:
+            K.pose_robot(S, np.ascontiguousarray(qa + h * dq))
+            d = _pair_distances(S, n_pairs)[p]
+            assert d >= d0[p] - room - 1e-7, (p, h, H, d0[p], d)
+
+
+@pytest.mark.parametrize("which", ["panda", "ur5-hull"])
+@settings(max_examples=10, deadline=None, derandomize=True)
+@given(u=unit, v=signs, w=signs, size=st.sampled_from([0.05, 0.3, 1.0]),
+       back=st.floats(0.005, 0.05), room=st.sampled_from([0.003, 0.03]))  # fmt: skip
+def test_the_horizon_by_planes_kept_from_elsewhere_holds_against_fk(
+    scenes, ur5_hull, which, u, v, w, size, back, room
+) -> None:
+    """Planes whose normals were found at another configuration bound the pair too.
+
+    Advancement keeps each pair's normals along an edge and tries them at later queries;
+    the gap along a kept normal is measured afresh by the shapes' supports. Here the normals
+    come from a configuration ``back`` of the range away, and the horizon they give at qa
+    must hold against FK as a fresh one does (a gap not measured afresh, or a normal of the
+    wrong shape pair or sign, breaks it or finds no horizon at all).
+    """
+    scene = ur5_hull if which == "ur5-hull" else scenes[which]
+    r = scene.robot
+    P = scene._packed()
+    S = P.kernel_args()
+    T = terms(P, r)
+    lo, hi = np.maximum(r.lower, -np.pi), np.minimum(r.upper, np.pi)
+    qa = lo + u[: r.dof] * (hi - lo)
+    qb = np.clip(qa + size * v[: r.dof] * (hi - lo), lo, hi)
+    q_back = np.clip(qa + back * w[: r.dof] * (hi - lo), lo, hi)
+    dq = np.ascontiguousarray(qb - qa)
+    ti, tf, _, _ = T
+    wu = tf[:, 0] * np.abs(dq[ti[:, 3]])
+    n_pairs = len(P.pairs)
+    nrm = np.zeros((n_pairs, 8, 3))
+    K.pose_robot(S, np.ascontiguousarray(q_back))
+    d_back = _pair_distances(S, n_pairs)
+    kept = [p for p in range(n_pairs) if np.isfinite(d_back[p]) and d_back[p] > room
+            and A.slab_horizon(S, T, p, dq, wu, d_back[p] - room, nrm, True) > 0.0]  # fmt: skip
+    K.pose_robot(S, np.ascontiguousarray(qa))
+    d0 = _pair_distances(S, n_pairs)
+    horizon = {}
+    for p in kept:
+        if d0[p] > room:
+            H = A.slab_horizon(S, T, p, dq, wu, d0[p] - room, nrm, False)
+            if H > 0.0:
+                horizon[p] = min(H, 1.0)
+    assert kept and horizon  # the kept planes still bound some of the pairs
     for p, H in horizon.items():
         for h in np.linspace(0.0, H, 9)[1:]:
             K.pose_robot(S, np.ascontiguousarray(qa + h * dq))

@@ -108,6 +108,8 @@ def _query(
     ou,
     reach_of,
     reach_t,
+    nrm,
+    has_n,
 ):
     """The step (in s) certified from the posed configuration, and whether a pair is near.
 
@@ -128,7 +130,10 @@ def _query(
 
     A pair of a moving object and a fixed one that would limit the step is also bounded
     by separating planes (:func:`_slab_horizon`: only the motion toward the fixed object
-    counts); ``hz`` (P,) holds the ``s`` up to which that keeps each pair clear.
+    counts); ``hz`` (P,) holds the ``s`` up to which that keeps each pair clear. The planes'
+    normals found are kept (``nrm`` (P, 8, 3), ``has_n`` (P,) where set): a pair that would
+    need refining tries them first at the posed configuration (two supports a shape pair,
+    no GJK), and one whose kept planes clear the step costs nothing more.
     """
     (_, _, _, _, _, _, _, _, ob_i, ob_b, sh_i, sh_f, _, sh_b, sh_x, px_i, px_f, _, verts, pairs,
      _, _, W_ob, W_sh, W_px, c_sh, c_ob, tri_i, tri_f, tri_b, grp, grp_b, sh_m, cv, sh_c, cv_w,
@@ -146,6 +151,14 @@ def _query(
         best = mem[0, p] - (mem[2, p] + 0.5 * mem[3, p] * h0) * h0
         if best >= margin + st[p] * step + STEP_TOL:
             continue  # clear past this step even at its static rate: no rate needed
+        if has_n[p]:
+            # the planes found earlier on this edge, moved to the posed configuration: any
+            # plane between the two serves, and a normal changes little over a few steps
+            H = _slab_horizon(S, T, p, dq, wu, margin, W, lam, w6, nrm, False)
+            if s + H > hz[p]:
+                hz[p] = s + H
+            if hz[p] >= s + step:
+                continue
         # pair p moves at most A h + B h^2 / 2 over a step h (its rates, computed now)
         a, b = _pair_rate(S, T, p, wu, gu, ou, reach_of, reach_t, t)
         A[p] = a
@@ -184,9 +197,11 @@ def _query(
             h = 2.0 * c / (a + math.sqrt(a * a + 4.0 * b * c))
             # only the motion toward a fixed object counts: moving along it, the planes
             # that separate them allow far longer steps than the speed does
-            H = _slab_horizon(S, T, p, dq, wu, margin, W, lam, w6)
+            H = _slab_horizon(S, T, p, dq, wu, margin, W, lam, w6, nrm, True)
+            has_n[p] = H > 0.0
             if H > 0.0:
-                hz[p] = s + H
+                if s + H > hz[p]:
+                    hz[p] = s + H
                 close = False
                 if H > h:
                     h = H
@@ -199,13 +214,17 @@ def _query(
 
 
 @njit(**_OPTS)
-def slab_horizon(S, T, p, dq, wu, margin):
-    """:func:`_slab_horizon` with its own work arrays (compiled once and cached, for tests)."""
-    return _slab_horizon(S, T, p, dq, wu, margin, np.empty((12, 9)), np.empty(10), np.empty(6))
+def slab_horizon(S, T, p, dq, wu, margin, nrm, fresh):
+    """:func:`_slab_horizon` with its own work arrays (compiled once and cached, for tests).
+
+    ``nrm`` (p + 1, 8, 3): the planes' normals, written (``fresh``) or used.
+    """
+    return _slab_horizon(S, T, p, dq, wu, margin, np.empty((12, 9)), np.empty(10), np.empty(6),
+                         nrm, fresh)  # fmt: skip
 
 
 @njit(**_INLINE)
-def _slab_horizon(S, T, p, dq, wu, margin, W, lam, w6):
+def _slab_horizon(S, T, p, dq, wu, margin, W, lam, w6, nrm, fresh):
     """How far along the edge (in s) pair p keeps ``margin`` by separating planes; 0: unknown.
 
     For a pair of a moving object and a fixed one (a scene object or the root link), of
@@ -217,6 +236,10 @@ def _slab_horizon(S, T, p, dq, wu, margin, W, lam, w6):
     rate changes by at most ``2 b`` per unit s (``b <= 1.5 W A``; W: the sum of the
     joints' turns, A: of their turns times their static reaches; revolute joints only):
     the pair keeps ``margin`` while ``(-(v_c . n) + r |w x n|) h + b h^2 < g - margin``.
+
+    Any unit n serves (g is the shapes' gap along it, from their supports): ``fresh``, n
+    comes from GJK and is written to ``nrm[p, k]`` (the k-th shape pair); else ``nrm[p, k]``
+    is used as it is (e.g. a normal found a few steps back).
     """
     ti, tf, _, pe = T
     parent = S[0]
@@ -311,18 +334,28 @@ def _slab_horizon(S, T, p, dq, wu, margin, W, lam, w6):
         b = 0.5 * acc
     r = ob_b[mv, 3]
     H = np.inf
+    k = 0
     for sa in range(ob_i[mv, 1], ob_i[mv, 1] + ob_i[mv, 2]):
         for sb in range(ob_i[fx, 1], ob_i[fx, 1] + ob_i[fx, 2]):
-            d = gjk(sh_i, sh_f, W_sh, sa, sh_i, sh_f, W_sh, sb, verts, 0.0, True, W, lam, w6)
-            nx = w6[0] - w6[3]
-            ny = w6[1] - w6[4]
-            nz = w6[2] - w6[5]
-            nn = math.sqrt(nx * nx + ny * ny + nz * nz)
-            if d <= margin or nn <= 1e-12:
-                return 0.0
-            nx /= nn
-            ny /= nn
-            nz /= nn
+            if fresh:
+                d = gjk(sh_i, sh_f, W_sh, sa, sh_i, sh_f, W_sh, sb, verts, 0.0, True, W, lam, w6)
+                nx = w6[0] - w6[3]
+                ny = w6[1] - w6[4]
+                nz = w6[2] - w6[5]
+                nn = math.sqrt(nx * nx + ny * ny + nz * nz)
+                if d <= margin or nn <= 1e-12:
+                    return 0.0
+                nx /= nn
+                ny /= nn
+                nz /= nn
+                nrm[p, k, 0] = nx
+                nrm[p, k, 1] = ny
+                nrm[p, k, 2] = nz
+            else:
+                nx = nrm[p, k, 0]
+                ny = nrm[p, k, 1]
+                nz = nrm[p, k, 2]
+            k += 1
             # the gap along n from the cores' supports: exact for this n, however GJK's
             # witnesses were rounded
             support(sh_i, sh_f, sa, W_sh, sa, verts, -nx, -ny, -nz, W, 10)
@@ -583,6 +616,9 @@ def _advance(S, T, qa, qb, margin, resolution, first, hit, q, counter):
         mem[0, p] = -np.inf
     # the s up to which each pair's separating planes keep it clear (see _slab_horizon)
     hz = np.full(n_pairs, -1.0)
+    # and the planes' normals found (see _query)
+    nrm = np.empty((n_pairs, 8, 3))
+    has_n = np.zeros(n_pairs, dtype=np.bool_)
     # each pair's static rate over this edge (no configuration's is larger), and the
     # work of the rates computed per query for the pairs that need them
     _, _, _, pe = T
@@ -613,7 +649,7 @@ def _advance(S, T, qa, qb, margin, resolution, first, hit, q, counter):
         _joint_axes(S, ou)
         step, near, lead = _query(S, T, A, B, min(rem, _REACH * s_fine), s_fine, margin, t,
                                   W, lam, w6, s, mem, lead, dq, wu, gu, hz, st, ou, reach_of,
-                                  reach_t)  # fmt: skip
+                                  reach_t, nrm, has_n)  # fmt: skip
         if near and check(S, margin, hit) == HIT:
             return s
         if step >= rem:
