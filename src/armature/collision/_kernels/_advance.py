@@ -227,8 +227,11 @@ def slab_horizon(S, T, p, dq, wu, margin, nrm, fresh):
 def _slab_horizon(S, T, p, dq, wu, margin, W, lam, w6, nrm, fresh):
     """How far along the edge (in s) pair p keeps ``margin`` by separating planes; 0: unknown.
 
-    For a pair of a moving object and a fixed one (a scene object or the root link), of
-    convex shapes (a non-convex mesh by its hull, which holds it): each shape pair's
+    For a pair of a moving object and a fixed one, of convex shapes (a non-convex mesh by
+    its hull, which holds it). Fixed: a scene object, a link no joint moves, or one rigid
+    in the frame of the joints above both objects (in a serial chain, the nearer the base
+    of a self pair), those joints moving both together: the velocities below are the moving
+    object's in that frame, taken at the posed configuration. Each shape pair's
     plane through the fixed shape's closest point (GJK's witnesses give its normal n, the
     shapes' supports its gap g exactly). A point x of the moving object's bounding sphere
     (centre c, radius r) moves toward the plane at ``-(v_c . n) + r |w x n|`` per unit s
@@ -255,12 +258,16 @@ def _slab_horizon(S, T, p, dq, wu, margin, W, lam, w6, nrm, fresh):
     frames = S[21]
     W_sh = S[23]
     c_ob = S[26]
-    oa = pairs[p, 0]
-    ob = pairs[p, 1]
-    if (ob_i[oa, 0] >= 0) == (ob_i[ob, 0] >= 0):
-        return 0.0  # both move (or neither)
-    mv = oa if ob_i[oa, 0] >= 0 else ob
-    fx = ob if mv == oa else oa
+    # the moving object: the one every term of the pair moves (the joints above it, not
+    # above both); the other is then rigid in the frame of the joints above both, which
+    # move the two together and leave their planes as they are
+    if pe[p, 1] == 0:
+        return 0.0  # neither moves
+    mv = ti[pe[p, 0], 1]
+    for e in range(pe[p, 0] + 1, pe[p, 0] + pe[p, 1]):
+        if ti[e, 1] != mv:
+            return 0.0  # both move
+    fx = pairs[p, 1] if pairs[p, 0] == mv else pairs[p, 0]
     if ob_i[mv, 2] * ob_i[fx, 2] > 8:
         return 0.0  # many shapes (a point cloud): one GJK each is too dear
     vx = 0.0
