@@ -25,7 +25,16 @@ import math
 import numpy as np
 from numba import njit
 
-from armature.collision._kernels._gjk import BOX, CYLINDER, HULL, POINT, SEGMENT, gjk, support
+from armature.collision._kernels._gjk import (
+    BOX,
+    CYLINDER,
+    HULL,
+    POINT,
+    SEGMENT,
+    capsule_gap,
+    gjk,
+    support,
+)
 from armature.collision._kernels._mesh import gap, mesh_distance, mesh_within
 from armature.collision._kernels._scene import HIT, _pose_cover, box_gap, check, pose_robot
 
@@ -449,12 +458,16 @@ def _shape_bound(S, sa, oa, sb, ob, lim, fine, t, W, lam, w6):
     if d >= lim:
         return d
     if sh_i[sa, 0] == HULL or sh_i[sb, 0] == HULL:
-        # the proxies' distance: a cheap lower bound
+        # the proxies' distance: a cheap lower bound, in closed form for two capsules
+        # (or points), else by GJK
         # (builtin max and min do not inline: explicit comparisons)
-        e = gjk(px_i, px_f, W_px, sa, px_i, px_f, W_px, sb, verts, lim, False, W, lam, w6)
-        if e <= lim:
-            e = gjk(px_i, px_f, W_px, sa, px_i, px_f, W_px, sb, verts, 0.0, True, W, lam,
-                    w6) - _EPS  # fmt: skip
+        if px_i[sa, 0] <= SEGMENT and px_i[sb, 0] <= SEGMENT:
+            e = capsule_gap(px_i, px_f, W_px, sa, sb, w6) - _EPS
+        else:
+            e = gjk(px_i, px_f, W_px, sa, px_i, px_f, W_px, sb, verts, lim, False, W, lam, w6)
+            if e <= lim:
+                e = gjk(px_i, px_f, W_px, sa, px_i, px_f, W_px, sb, verts, 0.0, True, W, lam,
+                        w6) - _EPS  # fmt: skip
         if e > d:
             d = e
         if d >= lim:
