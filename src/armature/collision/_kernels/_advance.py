@@ -25,16 +25,7 @@ import math
 import numpy as np
 from numba import njit
 
-from armature.collision._kernels._gjk import (
-    BOX,
-    CYLINDER,
-    HULL,
-    POINT,
-    SEGMENT,
-    capsule_gap,
-    gjk,
-    support,
-)
+from armature.collision._kernels._gjk import HULL, gjk, support
 from armature.collision._kernels._mesh import gap, mesh_distance, mesh_within
 from armature.collision._kernels._scene import HIT, _pose_cover, box_gap, check, pose_robot
 
@@ -266,9 +257,6 @@ def _slab_horizon(S, T, p, dq, wu, margin, W, lam, w6, nrm, fresh):
     pairs = S[19]
     frames = S[21]
     W_sh = S[23]
-    px_i = S[15]
-    px_f = S[16]
-    W_px = S[24]
     c_ob = S[26]
     # the moving object: the one every term of the pair moves (the joints above it, not
     # above both); the other is then rigid in the frame of the joints above both, which
@@ -384,16 +372,11 @@ def _slab_horizon(S, T, p, dq, wu, margin, W, lam, w6, nrm, fresh):
             c = g - margin - STEP_TOL
             if c <= 0.0:
                 return 0.0
-            # toward the plane: the centre's approach and the turn about it of the farthest
-            # point along w x n, of the shape's proxy (it holds the shape) or of the sphere
+            # toward the plane: the centre's approach and the sphere's turn about it
             cx = wy * nz - wz * ny
             cy = wz * nx - wx * nz
             cz = wx * ny - wy * nx
-            turn = r * math.sqrt(cx * cx + cy * cy + cz * cz)
-            e = _farthest(px_i, px_f, W_px, sa, cx, cy, cz, c_ob[mv, 0], c_ob[mv, 1], c_ob[mv, 2])
-            if e < turn:
-                turn = e
-            a = -(vx * nx + vy * ny + vz * nz) + turn
+            a = -(vx * nx + vy * ny + vz * nz) + r * math.sqrt(cx * cx + cy * cy + cz * cz)
             if b > 0.0:
                 disc = math.sqrt(a * a + 4.0 * b * c)
                 h = (disc - a) / (2.0 * b) if a <= 0.0 else 2.0 * c / (a + disc)
@@ -404,30 +387,6 @@ def _slab_horizon(S, T, p, dq, wu, margin, W, lam, w6, nrm, fresh):
             if h < H:
                 H = h
     return H
-
-
-@njit(**_INLINE)
-def _farthest(px_i, px_f, W_px, s, mx, my, mz, cx, cy, cz):
-    """The most of ``(x - c) . m`` over the points x of shape s's proxy (posed); inf: a hull.
-
-    Closed form for a point, segment, box or cylinder core, widened by the swept radius.
-    """
-    k = px_i[s, 0]
-    if k != POINT and k != SEGMENT and k != BOX and k != CYLINDER:
-        return np.inf
-    out = ((W_px[s, 0, 3] - cx) * mx + (W_px[s, 1, 3] - cy) * my + (W_px[s, 2, 3] - cz) * mz
-           + px_f[s, 0] * math.sqrt(mx * mx + my * my + mz * mz))  # fmt: skip
-    # m along the core's axes (the pose's columns)
-    u0 = W_px[s, 0, 0] * mx + W_px[s, 1, 0] * my + W_px[s, 2, 0] * mz
-    u1 = W_px[s, 0, 1] * mx + W_px[s, 1, 1] * my + W_px[s, 2, 1] * mz
-    u2 = W_px[s, 0, 2] * mx + W_px[s, 1, 2] * my + W_px[s, 2, 2] * mz
-    if k == SEGMENT:
-        out += px_f[s, 1] * abs(u2)
-    elif k == BOX:
-        out += px_f[s, 1] * abs(u0) + px_f[s, 2] * abs(u1) + px_f[s, 3] * abs(u2)
-    elif k == CYLINDER:
-        out += px_f[s, 1] * math.sqrt(u0 * u0 + u1 * u1) + px_f[s, 2] * abs(u2)
-    return out
 
 
 @njit(**_INLINE)
@@ -458,16 +417,12 @@ def _shape_bound(S, sa, oa, sb, ob, lim, fine, t, W, lam, w6):
     if d >= lim:
         return d
     if sh_i[sa, 0] == HULL or sh_i[sb, 0] == HULL:
-        # the proxies' distance: a cheap lower bound, in closed form for two capsules
-        # (or points), else by GJK
+        # the proxies' distance: a cheap lower bound
         # (builtin max and min do not inline: explicit comparisons)
-        if px_i[sa, 0] <= SEGMENT and px_i[sb, 0] <= SEGMENT:
-            e = capsule_gap(px_i, px_f, W_px, sa, sb, w6) - _EPS
-        else:
-            e = gjk(px_i, px_f, W_px, sa, px_i, px_f, W_px, sb, verts, lim, False, W, lam, w6)
-            if e <= lim:
-                e = gjk(px_i, px_f, W_px, sa, px_i, px_f, W_px, sb, verts, 0.0, True, W, lam,
-                        w6) - _EPS  # fmt: skip
+        e = gjk(px_i, px_f, W_px, sa, px_i, px_f, W_px, sb, verts, lim, False, W, lam, w6)
+        if e <= lim:
+            e = gjk(px_i, px_f, W_px, sa, px_i, px_f, W_px, sb, verts, 0.0, True, W, lam,
+                    w6) - _EPS  # fmt: skip
         if e > d:
             d = e
         if d >= lim:
