@@ -314,6 +314,55 @@ def test_planned_paths_are_free_under_a_dense_check(which) -> None:
     assert done >= 2
 
 
+def test_the_called_kernels_compile_once_whatever_their_flags(scenes) -> None:
+    """The plane horizon and GJK are calls given flags: one specialisation for both values.
+
+    Their callers pass the flags as constants; typed as literals, each value would compile
+    its own copy of the kernel (seconds each on an empty cache). Two small kernels pass
+    each value: the called kernels must be typed (compiled, or loaded from the cache) once.
+    """
+    from numba import njit, types
+
+    from armature.collision._kernels import _gjk
+
+    scene = scenes["panda"]
+    r = scene.robot
+    P = scene._packed()
+    S = P.kernel_args()
+    T = terms(P, r)
+    dq = np.full(r.dof, 0.1)
+    ti, tf, _, _ = T
+    wu = tf[:, 0] * np.abs(dq[ti[:, 3]])
+    K.pose_robot(S, np.zeros(r.dof))
+    W, lam, w6 = np.empty((12, 9)), np.empty(10), np.empty(6)
+    nrm = np.zeros((len(P.pairs), 8, 3))
+    slab = A._slab_horizon
+    gjk = _gjk.gjk
+
+    # only the flags are constants (the pair, shapes and margin are arguments)
+    @njit(cache=False)
+    def with_flag_on(S, T, p, a, b, margin, dq, wu, W, lam, w6, nrm):
+        return (slab(S, T, p, dq, wu, margin, W, lam, w6, nrm, True),
+                gjk(S[10], S[11], S[23], a, S[10], S[11], S[23], b, S[18], margin, True, W,
+                    lam, w6))  # fmt: skip
+
+    @njit(cache=False)
+    def with_flag_off(S, T, p, a, b, margin, dq, wu, W, lam, w6, nrm):
+        return (slab(S, T, p, dq, wu, margin, W, lam, w6, nrm, False),
+                gjk(S[10], S[11], S[23], a, S[10], S[11], S[23], b, S[18], margin, False, W,
+                    lam, w6))  # fmt: skip
+
+    args = (S, T, 0, 0, 1, 0.0, dq, wu, W, lam, w6, nrm)
+    with_flag_on(*args)
+    called = (A._horizon, _gjk._gjk)
+    before = [list(k.signatures) for k in called]
+    assert all(before)
+    with_flag_off(*args)
+    for k, sigs in zip(called, before, strict=True):
+        assert list(k.signatures) == sigs, (k.py_func.__name__, k.signatures)
+        assert not any(isinstance(t, types.Literal) for sig in sigs for t in sig), sigs
+
+
 def _dense(Q: np.ndarray, step: float) -> np.ndarray:
     return am.Scene.path_samples(Q, step)[:, 1:].copy()
 

@@ -225,6 +225,21 @@ def slab_horizon(S, T, p, dq, wu, margin, nrm, fresh):
 
 @njit(**_INLINE)
 def _slab_horizon(S, T, p, dq, wu, margin, W, lam, w6, nrm, fresh):
+    """:func:`_horizon` of pair p, given the scene's and the rates' arrays it reads.
+
+    Not inlined (one compiled copy for its two uses in :func:`_query`: inlined, each copy
+    cost ~6 s of numba's compile on an empty cache); ``bool`` so that a constant flag does
+    not compile it once per literal.
+    """
+    ti, tf, _, pe = T
+    return _horizon(S[0], S[3], S[5], S[7], S[8], S[9], S[10], S[11], S[18], S[19], S[21],
+                    S[23], S[26], ti, tf, pe, p, dq, wu, margin, W, lam, w6, nrm,
+                    bool(fresh))  # fmt: skip
+
+
+@njit(**_OPTS, _nrt=False)  # allocates nothing: its 25 array arguments cost no refcounts
+def _horizon(parent, axis, mult, T_wr, ob_i, ob_b, sh_i, sh_f, verts, pairs, frames, W_sh, c_ob,
+             ti, tf, pe, p, dq, wu, margin, W, lam, w6, nrm, fresh):  # fmt: skip
     """How far along the edge (in s) pair p keeps ``margin`` by separating planes; 0: unknown.
 
     For a pair of a moving object and a fixed one, of convex shapes (a non-convex mesh by
@@ -244,20 +259,6 @@ def _slab_horizon(S, T, p, dq, wu, margin, W, lam, w6, nrm, fresh):
     comes from GJK and is written to ``nrm[p, k]`` (the k-th shape pair); else ``nrm[p, k]``
     is used as it is (e.g. a normal found a few steps back).
     """
-    ti, tf, _, pe = T
-    parent = S[0]
-    axis = S[3]
-    mult = S[5]
-    T_wr = S[7]
-    ob_i = S[8]
-    ob_b = S[9]
-    sh_i = S[10]
-    sh_f = S[11]
-    verts = S[18]
-    pairs = S[19]
-    frames = S[21]
-    W_sh = S[23]
-    c_ob = S[26]
     # the moving object: the one every term of the pair moves (the joints above it, not
     # above both); the other is then rigid in the frame of the joints above both, which
     # move the two together and leave their planes as they are

@@ -49,6 +49,11 @@ _OPTS = {"cache": True, "boundscheck": False, "error_model": "numpy"}
 # helpers that take arrays are inlined by numba: a call with array arguments costs reference
 # counting (atomic operations), which was most of a GJK iteration
 _INLINE = {"inline": "always", "boundscheck": False, "error_model": "numpy"}
+# the rare branches of the simplex's reduction are calls, not inlined: numba's inlining copies
+# a function's IR at each use (the tetrahedron's case, with its four faces' triangle code,
+# cost ~4 s of the compile of _gjk on an empty cache, 12 -> 8 s) and they run only near
+# contact (the same speed, A/B over the Panda's shape pairs)
+_CALLED = {"cache": True, "boundscheck": False, "error_model": "numpy", "_nrt": False}
 _MAX_ITER = 96
 # [m] distances are exact to this: GJK stops when its upper and lower bounds are this close
 TOL = 1e-9
@@ -275,7 +280,7 @@ def _triangle(W, lam):
     return 3
 
 
-@njit(**_INLINE)
+@njit(**_CALLED)
 def _best_edge(W, lam):
     # the closest of the three edges of a degenerate triangle
     best = np.inf
@@ -348,7 +353,7 @@ def _volume(W):
     )
 
 
-@njit(**_INLINE)
+@njit(**_CALLED)
 def _tetra(W, lam):
     # Ericson 5.1.6: the origin is inside unless it lies outside some face; then the closest
     # point is on one of the faces it lies outside of. W (10, 9) and lam (10,) hold the
