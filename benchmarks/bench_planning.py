@@ -24,6 +24,10 @@ as a fraction of the space's extent), which is at least as fine.
 * *OMPL*: ``og.SimpleSetup`` with ``og.RRTConnect`` (default range), validity by
   ``pin.computeCollisions(..., stop_at_first_collision=True)`` on the same pairs; timed by
   ``getLastPlanComputationTime()`` (solve only), and ``simplifySolution()`` separately.
+  OMPL is seeded once (``ompl.util.RNG.setSeed(1)``, before any planner exists), so a rerun
+  plans as the last did, and each problem is solved ``--ompl-runs`` times (5), its time the
+  median of them (one run's time moves 2x between runs); the first run's path is the one
+  simplified, measured and judged.
 * *success*: a path was returned whose every configuration, sampled at joint steps of
   0.005 rad, Pinocchio + coal find free (``computeCollisions``; where it reports contact,
   coal's exact distance decides, as its collision check of meshes reports contact within
@@ -202,7 +206,8 @@ def dense(path: np.ndarray, step: float) -> np.ndarray:
     return np.vstack(rows)
 
 
-def ompl_plan(robot, checker: PinChecker, q0, q1, timeout: float, resolution: float, bounds):
+def ompl_plan(robot, checker: PinChecker, q0, q1, timeout: float, resolution: float, bounds,
+              simplify: bool = True):  # fmt: skip
     from ompl import base as ob
     from ompl import geometric as og
 
@@ -227,6 +232,8 @@ def ompl_plan(robot, checker: PinChecker, q0, q1, timeout: float, resolution: fl
     t_plan = ss.getLastPlanComputationTime()
     if not solved or not ss.haveExactSolutionPath():
         return None, t_plan, 0.0
+    if not simplify:
+        return None, t_plan, 0.0
     t = time.perf_counter()
     ss.simplifySolution(timeout)
     t_simp = time.perf_counter() - t
@@ -240,7 +247,7 @@ def length(path: np.ndarray) -> float:
 
 
 def run(name: str, n: int, timeout: float, use_ompl: bool, meshes: str = "exact",
-        continuous: bool | None = None) -> dict:  # fmt: skip
+        continuous: bool | None = None, ompl_runs: int = 1) -> dict:  # fmt: skip
     robot, scene, obs, bounds = cell(name, meshes)
     probs = problems(robot, scene, bounds, n, seed=7)
     checker = PinChecker(robot, scene, obs)
@@ -258,7 +265,14 @@ def run(name: str, n: int, timeout: float, use_ompl: bool, meshes: str = "exact"
         if use_ompl:
             path, tp, ts = ompl_plan(robot, checker, q0, q1, timeout, RESOLUTION, bounds)
             good = path is not None and all(checker.judged_free(q) for q in dense(path, 0.005))
-            row.update(ompl_ok=good, ompl_t=tp, ompl_simp=ts,
+            # OMPL's solve time varies run to run (its seeds differ per planner): the
+            # problem's figure is the median of ompl_runs solves; its first is the one
+            # simplified and checked by the success rule
+            solves = [tp]
+            for _ in range(ompl_runs - 1):
+                again = ompl_plan(robot, checker, q0, q1, timeout, RESOLUTION, bounds, False)
+                solves.append(again[1])
+            row.update(ompl_ok=good, ompl_t=float(np.median(solves)), ompl_simp=ts,
                        ompl_len=length(path) if good else np.nan)  # fmt: skip
         rows.append(row)
     label = name if meshes == "exact" else f"{name} (ours: meshes='hull')"
@@ -302,6 +316,12 @@ def main() -> None:
     ap.add_argument("--problems", type=int, default=30)
     ap.add_argument("--timeout", type=float, default=1.0)
     ap.add_argument("--no-ompl", action="store_true")
+    ap.add_argument(
+        "--ompl-runs",
+        type=int,
+        default=5,
+        help="OMPL solves per problem (its median is the problem's time)",
+    )
     ap.add_argument("--out", type=Path, default=ROOT / "benchmarks" / "results" / "planning.md")
     args = ap.parse_args()
     use_ompl = not args.no_ompl
@@ -310,6 +330,9 @@ def main() -> None:
             from ompl import util as ou
 
             ou.setLogLevel(ou.LogLevel.LOG_WARN)
+            # before any OMPL object draws a number: every planner's seed then follows
+            # from this one, and a rerun plans as this run did
+            ou.RNG.setSeed(1)
         except ImportError:
             use_ompl = False
     t0 = time.perf_counter()
@@ -320,7 +343,8 @@ def main() -> None:
     # problems, ours only
     for name, meshes in (("panda", "exact"), ("ur5", "exact"), ("ur5", "hull")):
         # the UR5's non-convex meshes as hulls on our side (conservative), OMPL unchanged
-        results.append(run(name, args.problems, args.timeout, use_ompl, meshes=meshes))
+        results.append(run(name, args.problems, args.timeout, use_ompl, meshes=meshes,
+                           ompl_runs=args.ompl_runs))  # fmt: skip
         other = not results[-1]["robot"].endswith("[certified]")
         results.append(run(name, args.problems, args.timeout, False, meshes=meshes,
                            continuous=other))  # fmt: skip
@@ -328,8 +352,9 @@ def main() -> None:
         "# Collision-free planning: am.plan_path vs OMPL RRT-Connect (Pinocchio + coal checks)",
         "",
         f"Generated by `benchmarks/bench_planning.py` in {time.perf_counter() - t0:.0f} s; "
-        f"{args.problems} problems per robot, {args.timeout:g} s budget each. See the "
-        "script's docstring for the problems and the rules.",
+        f"{args.problems} problems per robot, {args.timeout:g} s budget each; OMPL seeded "
+        f"(`RNG.setSeed(1)`), each problem's OMPL solve time the median of {args.ompl_runs} "
+        "runs. See the script's docstring for the problems and the rules.",
         "",
         "| robot | planner | problems | success | median ms | p95 ms | simplify ms "
         "| median path length [rad] | median checks |",
