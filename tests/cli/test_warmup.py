@@ -268,6 +268,7 @@ def test_warmup_collision_makes_every_collision_kernels_first_call(capsys, monke
     assert rc == 0 and "collision checks" in out and "planner" in out
     want = {
         "check_one",
+        "check_convex",
         "check_batch",
         "check_block",
         "distances",

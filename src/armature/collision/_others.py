@@ -118,6 +118,7 @@ class CellChecker:
         self.others = [_Other(*spec[:4], spec[4], self.pack, spec[5]) for spec in plan]
         self._dof = scene.robot.dof
         self._handle: Any = None  # the pack's kernel handle, made by the first check
+        self._check: Any = None  # the single check's kernel for the pack, chosen with it
 
     # ------------------------------------------------------------------ posing
     def set_other(self, k: int, q: FloatArray) -> None:
@@ -153,9 +154,13 @@ class CellChecker:
         h = self._handle
         if h is None:
             h = self._handle = first_call(K.handle, self.pack.kernel_args())
+            # without non-convex meshes, the check that does not compile the triangle code
+            self._check = K.check_one if self.pack.any_inexact else K.check_convex
         if not q.flags.writeable:  # a read-only q is another numba type: a second compile
             q = q.copy()
-        p = first_call(K.check_one, h, q, self._dof, float(margin))
+        p = first_call(self._check, h, q, self._dof, float(margin))
+        if p == K.NEEDS_TRIANGLES:
+            p = first_call(K.check_one, h, q, self._dof, float(margin))
         if p < 0:
             if p == K.BAD_Q:
                 raise InputError("q", f"expected {self._dof} finite joint values, got {q!r}")

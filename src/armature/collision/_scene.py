@@ -167,7 +167,7 @@ class Scene(StrictAttributes, seal_after_init=True):
         self._disabled = {frozenset(p) for p in robot.disabled_collisions}
         self._pack: Pack | None = None
         # (pack, its kernel handle): single-configuration checks in one compiled call
-        self._handle: tuple[Pack, Any] | None = None
+        self._handle: tuple[Pack, Any, Any] | None = None
         # the queries pose the scene into shared work arrays: one at a time (a viewer's
         # thread and the user's program may ask together)
         self._lock = threading.RLock()
@@ -554,12 +554,18 @@ class Scene(StrictAttributes, seal_after_init=True):
 
         return as_q(self._robot, q, argument)
 
-    def _handled(self) -> tuple[Pack, Any]:
-        """The pack and its handle for :mod:`._kernels._single` (rebuilt with the pack)."""
+    def _handled(self) -> tuple[Pack, Any, Any]:
+        """The pack, its handle for :mod:`._kernels._single`, and its single check's kernel.
+
+        Rebuilt with the pack. The kernel is ``check_convex`` where no pair can reach
+        triangles: a first check of such a scene does not compile the triangle code.
+        """
         P = self._packed()
         h = self._handle
         if h is None or h[0] is not P:
-            h = self._handle = (P, first_call(_single().handle, P.kernel_args()))
+            K = _single()
+            check = K.check_one if P.any_inexact else K.check_convex
+            h = self._handle = (P, first_call(K.handle, P.kernel_args()), check)
         return h
 
     def _one(self, q: Any) -> NDArray[np.float64] | None:
@@ -613,7 +619,10 @@ class Scene(StrictAttributes, seal_after_init=True):
                 one = np.require(arr, np.float64, ("C", "W"))
             # one call poses and checks, and checks q itself (shape, finiteness)
             K = _single()
-            got = first_call(K.check_one, self._handled()[1], one, self._robot.dof, margin)
+            P, h, check = self._handled()
+            got = first_call(check, h, one, self._robot.dof, margin)
+            if got == K.NEEDS_TRIANGLES:
+                got = first_call(K.check_one, h, one, self._robot.dof, margin)
         if got == _BAD_Q:
             self._q(q)  # raises the named error
         return got >= 0

@@ -34,6 +34,14 @@ def warm(robot: Any) -> list[str]:
     q0 = np.clip(robot.q_zero, lo, hi)
     q1 = np.clip(mid + 0.1 * span, lo, hi)
     scene.in_collision(q0)
+    # both single checks: the scene takes one (convex-only where no mesh needs its
+    # triangles), and a later scene with a non-convex mesh the other
+    from armature.collision._compile import first_call
+    from armature.collision._kernels import _single
+
+    handle = scene._handled()[1]
+    for check in (_single.check_convex, _single.check_one):
+        first_call(check, handle, np.array(q0, dtype=np.float64), robot.dof, 0.0)
     scene.in_collision(np.vstack([q0, q1]))
     scene.distance(q0)
     scene.contacts(q0, margin=0.01)

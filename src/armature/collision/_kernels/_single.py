@@ -30,10 +30,20 @@ from armature.collision._kernels._scene import (
     pose_robot,
 )
 
-__all__ = ["BAD_Q", "NO_HIT", "check_one", "distance_one", "handle", "pose_one"]
+__all__ = [
+    "BAD_Q",
+    "NEEDS_TRIANGLES",
+    "NO_HIT",
+    "check_convex",
+    "check_one",
+    "distance_one",
+    "handle",
+    "pose_one",
+]
 
 NO_HIT = -1  # check_one: nothing within the margin
 BAD_Q = -2  # q has the wrong length or a non-finite entry (the caller names the error)
+NEEDS_TRIANGLES = -3  # check_convex: a pair is left to non-convex meshes' triangles
 
 
 @structref.register
@@ -133,6 +143,31 @@ def check_one(h, q, dof, margin):
     if _triangle_stage(S, margin, hit, h.W, h.lam, h.wit, later, n, mesh_work()) == FREE:
         return NO_HIT
     return hit[0]
+
+
+@njit(**_OPTS)
+def check_convex(h, q, dof, margin):
+    """:func:`check_one` without the triangle stage, or ``NEEDS_TRIANGLES``.
+
+    For scenes with no non-convex mesh checked by its triangles (the Panda's meshes are
+    convex): there no pair is ever left to triangles, and this kernel, which does not
+    reference the triangle code, compiles in about half the time of :func:`check_one` on
+    an empty cache (the triangle stage is ~23 s of it). Should a pair be left to the
+    triangles all the same, it says so (nothing is answered) and the caller asks
+    :func:`check_one`.
+    """
+    if _bad(q, dof):
+        return BAD_Q
+    S = h.S
+    hit = h.hit
+    pose_robot(S, q)
+    n, later = _convex_all(S, margin, hit, h.W, h.lam, h.wit, h.later)
+    h.later = later
+    if n == 0:
+        return NO_HIT
+    if n > later.shape[0]:
+        return hit[0]
+    return NEEDS_TRIANGLES
 
 
 @njit(**_OPTS)
