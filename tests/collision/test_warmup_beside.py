@@ -57,3 +57,42 @@ def test_the_first_collision_call_of_a_cold_process_starts_it(
     monkeypatch.setattr(_compile, "_DONE", set())
     assert _compile.first_call(lambda x: ran.append(x) or x, 3) == 3
     assert ran == [3] and idle == [["-m", "armature.collision._warmup"]]
+
+
+def test_the_helper_compiles_the_planner_last_kernel_first(monkeypatch: pytest.MonkeyPatch) -> None:
+    """The helper takes the edge checks first, leaving the tree search to the user's process.
+
+    Each kernel's lock lets one process compile it and the other load it: the user's
+    process, whose first plan asks for the tree search first, then compiles that while the
+    helper compiles advancement, instead of waiting on the helper for both.
+    """
+    import numpy as np
+
+    from armature import models
+    from armature.collision import _compile, _planning, plan_path
+
+    order: list[str] = []
+    real = _compile.first_call
+
+    def spy(kernel, *args):  # type: ignore[no-untyped-def]
+        order.append(kernel.__name__)
+        return real(kernel, *args)
+
+    monkeypatch.setattr(_compile, "first_call", spy)
+    monkeypatch.setattr(_compile, "_DONE", set())
+    monkeypatch.setattr(_planning, "HELPER_ORDER", False)  # restored after ahead() sets it
+    robot = models.puma560()
+    scene = _warmup._scene_of(robot)
+    q0 = np.clip(robot.q_zero, robot.lower, robot.upper)
+    kernels = ["rrt_connect", "certify", "shortcut", "edge_free", "check_batch"]
+
+    def planner_order() -> list[str]:
+        order.clear()
+        _compile._DONE.clear()
+        plan_path(scene, q0, q0 + 0.01, timeout=0.05, seed=0)
+        return [k for k in order if k in kernels]
+
+    assert planner_order() == kernels  # a user's plan: the tree search first
+    _warmup.ahead()  # the helper's work (cached here: loads); it sets the helper's order
+    assert _planning.HELPER_ORDER
+    assert planner_order() == kernels[::-1]

@@ -30,6 +30,11 @@ _CAP = 20000  # nodes per tree
 # shortcut attempts per kernel call: the checks' budget (_cap) holds a call to the deadline,
 # and each call costs ~10 us of dispatch and clock (16 a call: 10 calls a plan)
 _ATTEMPTS = 64
+# set by the compile helper (_warmup.ahead): it compiles the planner's kernels last first,
+# so that the user's process, arriving at its first plan while the helper compiles the
+# edge checks (advancement: most of the compile), takes the tree search's kernels itself
+# (each kernel's lock lets one process compile it and the other load it)
+HELPER_ORDER = False
 
 
 def _sampled(dof: int) -> tuple[NDArray[Any], ...]:
@@ -83,17 +88,21 @@ def _compile(K: Any, S: Any, C: Any, lo: Any, hi: Any, margin: float, resolution
         return
 
     rng = np.ones(1, dtype=np.uint64)
-    first_call(K.rrt_connect, S, lo, hi, 1.0, margin, resolution, 0, rng, tree, parent, flags,
-               count, state, counter, 1)  # fmt: skip
-    # the join of the two roots (state's zeros): a one-point path, nothing is checked
-    first_call(K.certify, S, C, tree, parent, flags, count, state, np.zeros((2, len(lo))), margin,
-               resolution, counter, memo, nb)  # fmt: skip
-    first_call(K.shortcut, S, C, np.zeros((2, len(lo))), 2, 0, rng, margin, resolution, counter,
-               np.zeros(3, np.int64), memo, nb)  # fmt: skip
-    first_call(K.edge_free, S, C, lo, lo, margin, resolution, np.empty(3, dtype=np.int64),
-               np.empty(len(lo)), counter)  # fmt: skip
-    first_call(_checks().check_batch, S, np.ascontiguousarray(lo[None]), margin,
-               np.empty(1, np.int64))  # fmt: skip
+    calls = [
+        (K.rrt_connect, (S, lo, hi, 1.0, margin, resolution, 0, rng, tree, parent, flags, count,
+                         state, counter, 1)),
+        # the join of the two roots (state's zeros): a one-point path, nothing is checked
+        (K.certify, (S, C, tree, parent, flags, count, state, np.zeros((2, len(lo))), margin,
+                     resolution, counter, memo, nb)),
+        (K.shortcut, (S, C, np.zeros((2, len(lo))), 2, 0, rng, margin, resolution, counter,
+                      np.zeros(3, np.int64), memo, nb)),
+        (K.edge_free, (S, C, lo, lo, margin, resolution, np.empty(3, dtype=np.int64),
+                       np.empty(len(lo)), counter)),
+        (_checks().check_batch, (S, np.ascontiguousarray(lo[None]), margin,
+                                 np.empty(1, np.int64))),
+    ]  # fmt: skip
+    for kernel, args in reversed(calls) if HELPER_ORDER else calls:
+        first_call(kernel, *args)
     counter[0] = 0
 
 
