@@ -166,7 +166,8 @@ class Scene(StrictAttributes, seal_after_init=True):
         self._adjacent = adjacent_pairs(robot, set(self._links))
         self._disabled = {frozenset(p) for p in robot.disabled_collisions}
         self._pack: Pack | None = None
-        # (pack, its kernel handle): single-configuration checks in one compiled call
+        # (pack, its kernel handle, the single check's kernel for it): single-configuration
+        # checks in one compiled call
         self._handle: tuple[Pack, Any, Any] | None = None
         # the queries pose the scene into shared work arrays: one at a time (a viewer's
         # thread and the user's program may ask together)
@@ -619,7 +620,7 @@ class Scene(StrictAttributes, seal_after_init=True):
                 one = np.require(arr, np.float64, ("C", "W"))
             # one call poses and checks, and checks q itself (shape, finiteness)
             K = _single()
-            P, h, check = self._handled()
+            _, h, check = self._handled()
             got = first_call(check, h, one, self._robot.dof, margin)
             if got == K.NEEDS_TRIANGLES:
                 got = first_call(K.check_one, h, one, self._robot.dof, margin)
