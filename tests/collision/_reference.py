@@ -113,6 +113,20 @@ def tabletop(reach: float) -> list[Obstacle]:
     ]
 
 
+def tabletop_scene(urdf: Path, srdf: Path, base: str, meshes: str = "exact") -> Any:
+    """A fresh scene of the robot of ``urdf`` among :func:`tabletop`'s five primitives.
+
+    The robot's base link (``base``) may rest on the table.
+    """
+    import armature as am
+
+    scene = am.Scene(robot(urdf, srdf), meshes=meshes)
+    for ob in tabletop(0.85):
+        ob.add_to(scene)
+    scene.allow(base, "table")
+    return scene
+
+
 @cache
 def robot(path: Path, srdf: Path | None = None) -> Any:
     """The armature robot of a URDF (cached: read once per session)."""

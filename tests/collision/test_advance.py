@@ -22,22 +22,14 @@ from armature.collision._advance import rates, terms
 from armature.collision._kernels import _advance as A
 from armature.collision._kernels import _plan
 from armature.collision._kernels import _scene as K
-from tests.collision._reference import PANDA, PANDA_SRDF, UR5, UR5_SRDF, robot, tabletop
-
-
-def _scene(urdf: Any, srdf: Any, base: str, meshes: str = "exact") -> Any:
-    scene = am.Scene(robot(urdf, srdf), meshes=meshes)
-    for ob in tabletop(0.85):
-        ob.add_to(scene)
-    scene.allow(base, "table")
-    return scene
+from tests.collision._reference import PANDA, PANDA_SRDF, UR5, UR5_SRDF, robot, tabletop_scene
 
 
 @pytest.fixture(scope="module")
 def scenes() -> dict[str, Any]:
     return {
-        "panda": _scene(PANDA, PANDA_SRDF, "panda_link0"),
-        "ur5": _scene(UR5, UR5_SRDF, "base_link"),
+        "panda": tabletop_scene(PANDA, PANDA_SRDF, "panda_link0"),
+        "ur5": tabletop_scene(UR5, UR5_SRDF, "base_link"),
     }
 
 
@@ -120,7 +112,7 @@ def test_the_motion_bounds_hold_against_fk(scenes, which, u, v, size, h) -> None
 
 @pytest.fixture(scope="module")
 def ur5_hull() -> Any:
-    return _scene(UR5, UR5_SRDF, "base_link", meshes="hull")
+    return tabletop_scene(UR5, UR5_SRDF, "base_link", meshes="hull")
 
 
 @pytest.mark.parametrize("which", ["panda", "ur5-hull"])
@@ -294,9 +286,9 @@ def test_certified_and_dense_checks_agree_on_random_edges(scenes, which) -> None
 def test_planned_paths_are_free_under_a_dense_check(which) -> None:
     """Certified plans, checked at 2e-4 rad (25x finer than the edge step of 0.005)."""
     if which == "panda":
-        scene = _scene(PANDA, PANDA_SRDF, "panda_link0")
+        scene = tabletop_scene(PANDA, PANDA_SRDF, "panda_link0")
     else:
-        scene = _scene(UR5, UR5_SRDF, "base_link", meshes="hull")
+        scene = tabletop_scene(UR5, UR5_SRDF, "base_link", meshes="hull")
     Q = _free(scene, 60, seed=3)
     done = 0
     for k in range(0, len(Q) - 1, 2):

@@ -22,7 +22,6 @@ from hypothesis import assume, given, settings
 from hypothesis import strategies as st
 from hypothesis.extra import numpy as hnp
 
-import armature as am
 from armature.collision._cover import cover
 from armature.collision._kernels import _scene as K
 from armature.collision._pack import _subdivided, pack
@@ -32,28 +31,19 @@ from tests.collision._reference import (
     PANDA_SRDF,
     UR5,
     UR5_SRDF,
-    robot,
-    tabletop,
+    tabletop_scene,
     winding_number,
 )
 
 
-def _scene(urdf: Any, srdf: Any, base: str) -> Any:
-    scene = am.Scene(robot(urdf, srdf))
-    for ob in tabletop(0.85):
-        ob.add_to(scene)
-    scene.allow(base, "table")
-    return scene
-
-
 @pytest.fixture(scope="module")
 def panda() -> Any:
-    return _scene(PANDA, PANDA_SRDF, "panda_link0")
+    return tabletop_scene(PANDA, PANDA_SRDF, "panda_link0")
 
 
 @pytest.fixture(scope="module")
 def ur5() -> Any:
-    return _scene(UR5, UR5_SRDF, "base_link")
+    return tabletop_scene(UR5, UR5_SRDF, "base_link")
 
 
 def _solid_points(v: np.ndarray, f: np.ndarray, hull: np.ndarray, n: int, seed: int) -> Any:

@@ -10,25 +10,16 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 from hypothesis.extra import numpy as hnp
 
-import armature as am
 from armature.collision import _pack
 from armature.collision._kernels import _single as K
-from tests.collision._reference import PANDA, PANDA_SRDF, UR5, UR5_SRDF, robot, tabletop
-
-
-def _scene(urdf: Any, srdf: Any, base: str) -> Any:
-    scene = am.Scene(robot(urdf, srdf))
-    for ob in tabletop(0.85):
-        ob.add_to(scene)
-    scene.allow(base, "table")
-    return scene
+from tests.collision._reference import PANDA, PANDA_SRDF, UR5, UR5_SRDF, tabletop_scene
 
 
 @pytest.fixture(scope="module")
 def scenes() -> dict[str, Any]:
     return {
-        "panda": _scene(PANDA, PANDA_SRDF, "panda_link0"),
-        "ur5": _scene(UR5, UR5_SRDF, "base_link"),
+        "panda": tabletop_scene(PANDA, PANDA_SRDF, "panda_link0"),
+        "ur5": tabletop_scene(UR5, UR5_SRDF, "base_link"),
     }
 
 
@@ -73,7 +64,7 @@ def test_the_scene_asks_the_full_check_when_the_convex_one_defers(
     Q = _configs(ur5, np.random.default_rng(4).uniform(0, 1, (120, 9)))
     expected = ur5.in_collision(Q)
     monkeypatch.setattr(_pack.Pack, "any_inexact", property(lambda self: False))
-    fresh = _scene(UR5, UR5_SRDF, "base_link")
+    fresh = tabletop_scene(UR5, UR5_SRDF, "base_link")
     assert fresh._handled()[2] is K.check_convex
     deferred = sum(K.check_convex(fresh._handled()[1], q, 6, 0.0) == K.NEEDS_TRIANGLES for q in Q)
     assert deferred > 0  # the fallback is exercised

@@ -129,20 +129,12 @@ def check_one(h, q, dof, margin):
     Returns the pair's index, ``NO_HIT``, or ``BAD_Q`` (nothing checked); ``h.hit`` holds
     (pair, shape a, shape b) of the contact.
     """
-    if _bad(q, dof):
-        return BAD_Q
-    S = h.S
-    hit = h.hit
-    pose_robot(S, q)
-    n, later = _convex_all(S, margin, hit, h.W, h.lam, h.wit, h.later)
-    h.later = later  # grown when a check deferred more pairs than it held
-    if n == 0:
+    got, n = _convex_first(h, q, dof, margin)
+    if got != NEEDS_TRIANGLES:
+        return got
+    if _triangle_stage(h.S, margin, h.hit, h.W, h.lam, h.wit, h.later, n, mesh_work()) == FREE:
         return NO_HIT
-    if n > later.shape[0]:
-        return hit[0]
-    if _triangle_stage(S, margin, hit, h.W, h.lam, h.wit, later, n, mesh_work()) == FREE:
-        return NO_HIT
-    return hit[0]
+    return h.hit[0]
 
 
 @njit(**_OPTS)
@@ -156,18 +148,25 @@ def check_convex(h, q, dof, margin):
     triangles all the same, it says so (nothing is answered) and the caller asks
     :func:`check_one`.
     """
+    return _convex_first(h, q, dof, margin)[0]
+
+
+@njit(inline="always", boundscheck=False, error_model="numpy")
+def _convex_first(h, q, dof, margin):
+    # both single checks up to the triangles: (the answer, or NEEDS_TRIANGLES with the
+    # number of pairs left to them in h.later)
     if _bad(q, dof):
-        return BAD_Q
+        return BAD_Q, 0
     S = h.S
     hit = h.hit
     pose_robot(S, q)
     n, later = _convex_all(S, margin, hit, h.W, h.lam, h.wit, h.later)
-    h.later = later
+    h.later = later  # grown when a check deferred more pairs than it held
     if n == 0:
-        return NO_HIT
+        return NO_HIT, 0
     if n > later.shape[0]:
-        return hit[0]
-    return NEEDS_TRIANGLES
+        return hit[0], 0
+    return NEEDS_TRIANGLES, n
 
 
 @njit(**_OPTS)
