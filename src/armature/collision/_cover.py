@@ -16,11 +16,12 @@ the solid; a sphere holding all of them holds their convex hull, hence the part.
 
 from __future__ import annotations
 
-import hashlib
 import heapq
 
 import numpy as np
 from numpy.typing import NDArray
+
+from armature.collision._memo import Memo
 
 __all__ = ["cover", "inner"]
 
@@ -94,10 +95,9 @@ def _piece_points(
     return np.concatenate(out)
 
 
-# covers made so far in this process, by their inputs' bytes: every Scene of a robot loads
-# its meshes afresh, and a cover is ~30-60 ms of numpy for one of the Panda's links
-_MADE: dict[bytes, NDArray[np.float64] | None] = {}
-_MADE_MAX = 1024
+# covers made so far in this process: a cover is ~30-60 ms of numpy for one of the Panda's
+# links, and every Scene of a robot loads its meshes afresh
+_MADE: Memo[NDArray[np.float64] | None] = Memo()
 
 
 def cover(
@@ -111,17 +111,7 @@ def cover(
     ``hull`` (H, 3) are the solid's convex hull vertices. For a convex shape pass the
     hull's own triangles as the faces. ``None`` when the solid is flat (no hull).
     """
-    h = hashlib.blake2b(str(count).encode(), digest_size=20)
-    for part in (vertices, faces, hull):
-        a = np.ascontiguousarray(part)
-        h.update(f"{a.dtype.str}{a.shape}".encode())
-        h.update(a.tobytes())
-    key = h.digest()
-    if key not in _MADE:
-        if len(_MADE) >= _MADE_MAX:
-            _MADE.clear()
-        _MADE[key] = _cover(vertices, faces, hull, count)
-    got = _MADE[key]
+    got = _MADE.get((count, vertices, faces, hull), lambda: _cover(vertices, faces, hull, count))
     return None if got is None else got.copy()
 
 

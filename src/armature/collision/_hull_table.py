@@ -23,10 +23,10 @@ table starts at row ``a``:
 
 from __future__ import annotations
 
-import hashlib
-
 import numpy as np
 from numpy.typing import NDArray
+
+from armature.collision._memo import Memo
 
 __all__ = ["CENTRE", "HEAD", "MIN_VERTICES", "STARTS", "hull_table"]
 
@@ -35,7 +35,7 @@ MIN_VERTICES = 16
 STARTS = 9  # rows of the 27 start vertices
 CENTRE = 9  # the row of the centre
 HEAD = 10  # rows before the per-vertex rows
-_MADE: dict[bytes, NDArray[np.float64] | None] = {}
+_MADE: Memo[NDArray[np.float64] | None] = Memo()
 
 
 def hull_table(hull: NDArray[np.float64], first: int, row: int) -> NDArray[np.float64] | None:
@@ -47,11 +47,8 @@ def hull_table(hull: NDArray[np.float64], first: int, row: int) -> NDArray[np.fl
         row: Row of ``verts`` the table will start at.
     """
     hull = np.ascontiguousarray(hull, dtype=np.float64)
-    key = hashlib.blake2b(hull.tobytes() + str(hull.shape).encode(), digest_size=16).digest()
-    if key not in _MADE:
-        # a scene repacks on every edit: its hulls' tables are made once per process
-        _MADE[key] = _table(hull)
-    rel = _MADE[key]
+    # a scene repacks on every edit: its hulls' tables are made once per process
+    rel = _MADE.get((hull,), lambda: _table(hull))
     if rel is None:
         return None
     out = rel + first  # the vertex rows
