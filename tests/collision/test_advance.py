@@ -253,7 +253,8 @@ def test_a_graze_between_samples_is_caught() -> None:
     hit = np.empty(3, dtype=np.int64)
     q = np.empty(r.dof)
     counter = np.array([0, 2**62], dtype=np.int64)
-    assert not _plan.edge_free(P.kernel_args(), T_args, qa, qb, 0.0, 1.2, hit, q, counter)
+    assert not _plan.edge_free(P.kernel_args(), P.block_args(), T_args, qa, qb, 0.0, 1.2, hit, q,
+                               counter)  # fmt: skip
 
 
 @pytest.mark.parametrize("which", ["panda", "ur5"])

@@ -48,7 +48,7 @@ def _ends(swing: float) -> tuple[np.ndarray, np.ndarray]:
 def test_certify_drops_a_blocked_tree_edge_and_its_subtree(wall) -> None:
     """Trees whose join runs through the wall: that edge's child and its subtree go."""
     P = wall._packed()
-    S, C = P.kernel_args(), terms(P, wall.robot)
+    S, B, C = P.kernel_args(), P.block_args(), terms(P, wall.robot)
     qa, qb = _ends(0.8)
     q_left, q_right = _ends(0.6)  # free, either side of the wall (|joint 1| < 0.45 hits)
     assert not wall.in_collision(np.vstack([qa, qb, q_left, q_right])).any()
@@ -67,7 +67,8 @@ def test_certify_drops_a_blocked_tree_edge_and_its_subtree(wall) -> None:
     path = np.zeros((8, dof))
     counter = np.array([0, 2**62], dtype=np.int64)
     memo = np.empty((_plan.MEMO, dof)), np.zeros(1, dtype=np.int64)
-    n = _plan.certify(S, C, tree, parent, flags, count, state, path, 0.0, 0.005, counter, *memo)
+    n = _plan.certify(S, B, C, tree, parent, flags, count, state, path, 0.0, 0.005, counter,
+                      *memo)  # fmt: skip
     assert n == 0
     dropped = (flags & _plan.DROPPED) != 0
     np.testing.assert_array_equal(dropped[0, :4], [False, False, True, True])
@@ -79,7 +80,8 @@ def test_certify_drops_a_blocked_tree_edge_and_its_subtree(wall) -> None:
     parent[1, :3] = -1, 0, 1
     count[1] = 3
     state[:] = 0, 1, 1, 2, 1
-    n = _plan.certify(S, C, tree, parent, flags, count, state, path, 0.0, 0.005, counter, *memo)
+    n = _plan.certify(S, B, C, tree, parent, flags, count, state, path, 0.0, 0.005, counter,
+                      *memo)  # fmt: skip
     assert n == 0
     assert flags[1, 2] & _plan.DROPPED and not flags[1, 1] & _plan.DROPPED
     # on one side of the wall: certified, shortened to the straight line, ends exact
@@ -89,7 +91,8 @@ def test_certify_drops_a_blocked_tree_edge_and_its_subtree(wall) -> None:
     flags[:] = 0
     count[:] = 2, 2
     state[:] = 0, 1, 1, 1, 1
-    n = _plan.certify(S, C, tree, parent, flags, count, state, path, 0.0, 0.005, counter, *memo)
+    n = _plan.certify(S, B, C, tree, parent, flags, count, state, path, 0.0, 0.005, counter,
+                      *memo)  # fmt: skip
     assert n == 2
     np.testing.assert_array_equal(path[:2], np.vstack([qa, q_goal]))
     assert wall.check_path(path[:2], 0.005, continuous=True) is None

@@ -1,8 +1,9 @@
 """The sampled checks' order by remembered blocked samples: the same answers, fewer checks.
 
 ``_plan._sampled`` checks an edge first at the sample nearest a blocked configuration it
-remembers, then in bisection order: every inner sample once, so its answer is the plain
-bisection's (:func:`_plan.sampled_free`) whatever the memory holds.
+remembers, then in bisection order (after the first, ``LANES`` samples a block check):
+every inner sample once, so its answer is the plain bisection's
+(:func:`_plan.sampled_free`) whatever the memory holds.
 """
 
 from __future__ import annotations
@@ -29,10 +30,11 @@ def wall() -> am.Scene:
 unit = hnp.arrays(np.float64, 7, elements=st.floats(0.0, 1.0))
 
 
-def _sampled(scene, qa, qb, step, memo, nb):
+def _sampled(scene, qa, qb, step, memo, nb, end=False):
     counter = np.array([0, 2**62], dtype=np.int64)
-    free = _plan._sampled(scene._packed().kernel_args(), qa, qb, 0.0, step, np.empty(3, np.int64),
-                          np.empty(7), counter, memo, nb)  # fmt: skip
+    S, B = scene._packed().kernel_args(), scene._packed().block_args()
+    free = _plan._sampled(S, B, _plan.lanes(S, B), qa, qb, 0.0, step, np.empty(3, np.int64),
+                          np.empty(7), counter, memo, nb, end)  # fmt: skip
     return free, int(counter[0])
 
 
@@ -56,10 +58,14 @@ def test_the_memory_orders_the_checks_and_never_changes_the_answer(wall, u, v, o
     nb = np.array([len(rows)], dtype=np.int64)
     before = memo.copy()
     free, checks = _sampled(wall, qa, qb, step, memo, nb)
-    plain = _plan.sampled_free(wall._packed().kernel_args(), qa, qb, 0.0, step,
+    P = wall._packed()
+    plain = _plan.sampled_free(P.kernel_args(), P.block_args(), qa, qb, 0.0, step,
                                np.empty(3, np.int64), np.empty(7),
                                np.array([0, 2**62], dtype=np.int64))  # fmt: skip
     assert free == plain == (not bad.any())
+    # with the end: qb's own verdict too, checked first
+    with_end, _ = _sampled(wall, qa, qb, step, np.zeros((0, 7)), np.zeros(1, np.int64), True)
+    assert with_end == (plain and not wall.in_collision(qb))
     if free:
         assert checks == max(n - 1, 0)  # every inner sample once
         assert nb[0] == len(rows) and np.array_equal(memo, before)
@@ -68,8 +74,9 @@ def test_the_memory_orders_the_checks_and_never_changes_the_answer(wall, u, v, o
     assert nb[0] == len(rows) + 1
     k = np.flatnonzero(np.abs(inner - memo[len(rows)]).max(axis=1) <= 1e-12)
     assert len(k) == 1 and bad[k[0]]
-    # the remembered blocked sample of this edge is the one nearest it: checked first
-    assert checks == 1
+    # the remembered blocked sample of this edge is the one nearest it: checked first,
+    # alone (the block checks come after the first _HEAD samples)
+    assert checks == _plan._HEAD == 1
 
 
 def test_an_empty_memory_is_the_bisection(wall) -> None:
@@ -78,5 +85,5 @@ def test_an_empty_memory_is_the_bisection(wall) -> None:
     memo, nb = np.zeros((_plan.MEMO, 7)), np.zeros(1, dtype=np.int64)
     free, checks = _sampled(wall, qa, qb, 0.1, memo, nb)
     # the middle (joint 1 = 0, reaching into the wall) is the bisection's first sample
-    assert not free and checks == 1 and nb[0] == 1
+    assert not free and checks == _plan._HEAD == 1 and nb[0] == 1
     np.testing.assert_allclose(memo[0], 0.5 * (qa + qb))

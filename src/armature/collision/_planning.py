@@ -74,8 +74,8 @@ def _bounds(
     return np.ascontiguousarray(lo), np.ascontiguousarray(hi)
 
 
-def _compile(K: Any, S: Any, C: Any, lo: Any, hi: Any, margin: float, resolution: float, tree: Any,
-             parent: Any, flags: Any, count: Any, state: Any, counter: Any, memo: Any,
+def _compile(K: Any, S: Any, B: Any, C: Any, lo: Any, hi: Any, margin: float, resolution: float,
+             tree: Any, parent: Any, flags: Any, count: Any, state: Any, counter: Any, memo: Any,
              nb: Any) -> None:  # fmt: skip
     # the planner's kernels compile (or load) before the clock starts: a first plan must not
     # spend its budget in the compiler. Zero iterations, a two-point path: nothing is done.
@@ -89,14 +89,14 @@ def _compile(K: Any, S: Any, C: Any, lo: Any, hi: Any, margin: float, resolution
 
     rng = np.ones(1, dtype=np.uint64)
     calls = [
-        (K.rrt_connect, (S, lo, hi, 1.0, margin, resolution, 0, rng, tree, parent, flags, count,
+        (K.rrt_connect, (S, B, lo, hi, 1.0, margin, resolution, 0, rng, tree, parent, flags, count,
                          state, counter, 1)),
         # the join of the two roots (state's zeros): a one-point path, nothing is checked
-        (K.certify, (S, C, tree, parent, flags, count, state, np.zeros((2, len(lo))), margin,
+        (K.certify, (S, B, C, tree, parent, flags, count, state, np.zeros((2, len(lo))), margin,
                      resolution, counter, memo, nb)),
-        (K.shortcut, (S, C, np.zeros((2, len(lo))), 2, 0, rng, margin, resolution, counter,
+        (K.shortcut, (S, B, C, np.zeros((2, len(lo))), 2, 0, rng, margin, resolution, counter,
                       np.zeros(3, np.int64), memo, nb)),
-        (K.edge_free, (S, C, lo, lo, margin, resolution, np.empty(3, dtype=np.int64),
+        (K.edge_free, (S, B, C, lo, lo, margin, resolution, np.empty(3, dtype=np.int64),
                        np.empty(len(lo)), counter)),
         (_checks().check_batch, (S, np.ascontiguousarray(lo[None]), margin,
                                  np.empty(1, np.int64))),
@@ -180,6 +180,7 @@ def plan_path(
     K = _kernels()
     P = scene._packed()
     S = P.kernel_args()
+    B = P.block_args()
     if continuous is None:
         # measured: certified edges are faster except where non-convex meshes are
         # decided by their triangles (benchmarks/results/planning.md)
@@ -203,8 +204,8 @@ def plan_path(
     # look there first
     memo = np.empty((K.MEMO, robot.dof))
     nb = np.zeros(1, dtype=np.int64)
-    _compile(K, S, C, lo, hi, margin, resolution, tree, parent, flags, count, state, counter, memo,
-             nb)  # fmt: skip
+    _compile(K, S, B, C, lo, hi, margin, resolution, tree, parent, flags, count, state, counter,
+             memo, nb)  # fmt: skip
     # the ends' checks and the rate probe are set-up, like the compile: on a loaded machine
     # or a process whose first checks load their kernels they can take seconds, which the
     # search's budget must not lose (the budget's rate comes from the probe)
@@ -222,7 +223,7 @@ def plan_path(
     t0 = time.perf_counter()
     q_tmp = np.empty(robot.dof)
     _cap(counter, t0, timeout, rate0, floor=_GREEDY_FLOOR)
-    if K.edge_free(S, C, qs, qg, margin, resolution, hit, q_tmp, counter):
+    if K.edge_free(S, B, C, qs, qg, margin, resolution, hit, q_tmp, counter):
         path = np.vstack([qs, qg])
         return _done(path, 0, counter, t0)
     if step is None:
@@ -240,14 +241,14 @@ def plan_path(
     while time.perf_counter() - t0 < timeout:
         t_chunk = time.perf_counter()
         _cap(counter, t0, timeout, rate0)
-        code = K.rrt_connect(S, lo, hi, float(step), margin, resolution, chunk, rng, tree, parent,
-                             flags, count, state, counter, _CONNECT)  # fmt: skip
+        code = K.rrt_connect(S, B, lo, hi, float(step), margin, resolution, chunk, rng, tree,
+                             parent, flags, count, state, counter, _CONNECT)  # fmt: skip
         if code == 1:
             # the trees met: certify their path (lazy), or drop its blocked edge and go on
             if len(path) < count.sum() + int(shortcut) + 2:
                 path = np.zeros((2 * int(count.sum()) + int(shortcut) + 2, robot.dof))
             while True:
-                n = K.certify(S, C, tree, parent, flags, count, state, path, margin,
+                n = K.certify(S, B, C, tree, parent, flags, count, state, path, margin,
                               resolution, counter, memo, nb)  # fmt: skip
                 if n >= 0 or time.perf_counter() - t0 >= timeout:
                     break
@@ -277,7 +278,7 @@ def plan_path(
         take = min(left, _ATTEMPTS)
         _cap(counter, t0, timeout, rate0)
         n0, m0 = n, int(misses[0])
-        n = K.shortcut(S, C, path, n, take, rng, margin, resolution, counter, misses, memo, nb)
+        n = K.shortcut(S, B, C, path, n, take, rng, margin, resolution, counter, misses, memo, nb)
         # attempts made: those that changed the path or missed (an undone one is redone)
         left -= (n != n0) + max(int(misses[0]) - m0, 0) if misses[1] else take
         if misses[0] >= K._PATIENCE:

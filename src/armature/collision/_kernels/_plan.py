@@ -9,6 +9,12 @@ in a few distance queries where it runs clear of obstacles) given the pairs' rat
 with ``C`` empty (some rate unbounded) it is checked at joint steps of at most
 ``resolution``, in bisection order, so a blocked edge is usually found in a few checks.
 
+Sampled checks (an edge's, and before its advancement its coarse ones) go to the block
+check of ``_block`` after their first sample, ``LANES`` configurations at once, as VAMP
+checks a motion's samples in SIMD lanes: the same answers, at a quarter of the cost of a
+configuration on the Panda. Measured on the tabletop problems (A/B, the same paths): the
+Panda's plans 1.5x faster, the UR5's hulls 1.2x, its meshes 1.5x.
+
 The trees grow lazily: a new edge is only sampled every ``_GROW`` resolution steps, and
 when the trees meet :func:`certify` checks the path they make (greedily shortened, so most
 tree edges are never certified), dropping a blocked edge's subtree.
@@ -20,9 +26,26 @@ import numpy as np
 from numba import njit
 
 from armature.collision._kernels._advance import FREE_EDGE, advance
-from armature.collision._kernels._scene import FREE, check, pose_robot
+from armature.collision._kernels._block import (
+    LANES,
+    _exact_pairs,
+    _load_rows,
+    _spheres_phase,
+    _work,
+)
+from armature.collision._kernels._mesh import mesh_work
+from armature.collision._kernels._scene import _LATER, FREE, HIT, _triangle_stage, check, pose_robot
 
-__all__ = ["MEMO", "certify", "edge_free", "rrt_connect", "sampled_free", "shortcut", "valid"]
+__all__ = [
+    "MEMO",
+    "certify",
+    "edge_free",
+    "lanes",
+    "rrt_connect",
+    "sampled_free",
+    "shortcut",
+    "valid",
+]
 
 _OPTS = {"cache": True, "boundscheck": False, "error_model": "numpy"}
 _INLINE = {"inline": "always", "boundscheck": False, "error_model": "numpy"}
@@ -45,6 +68,11 @@ _TRY = 200  # queries a shortcut's certified edge may take (the rare grazing one
 # blocked samples a plan remembers to order its sampled checks (measured on the Panda
 # tabletop problems: the shortcuts' sampled checks 26% fewer with 16, 27% with 64)
 MEMO = 16
+# samples an edge's sampled check takes one at a time before its blocks of LANES: a blocked
+# edge is most often found at its first sample, where a block's other lanes are waste
+# (measured, A/B in one process, the tabletop problems: 0, 1, 2 the same on the Panda and
+# the UR5's meshes, 1 fastest on the UR5's hulls: 4.75 against 5.01 and 4.97 ms)
+_HEAD = 1
 
 TRAPPED = 0
 ADVANCED = 1
@@ -63,14 +91,63 @@ def valid(S, q, margin, hit):
 
 
 @njit(**_OPTS)
-def sampled_free(S, qa, qb, margin, resolution, hit, q, counter):
+def lanes(S, B):
+    """The work arrays of the planner's block checks (``B``: ``Pack.block_args()``).
+
+    Made once per kernel call: the block's lanes (``_block._work``), GJK's, the deferred
+    triangle rows' and the meshes' (:func:`_any_blocked`).
+    """
+    return (_work(S, B), np.empty((12, 9)), np.empty(10), np.empty(6),
+            np.empty((_LATER, 3), dtype=np.int64), mesh_work())  # fmt: skip
+
+
+@njit(**_OPTS)
+def _any_blocked(S, B, L, R, margin, hit):
+    """The first row of R (m, dof), m <= ``LANES``, within ``margin``, or -1 (all free).
+
+    One block check (``_block``: the rows posed and culled together in SIMD lanes, the
+    pairs the spheres leave open decided exactly): the answers of ``valid`` row by row, at
+    a quarter of its cost a row on the Panda (measured: 1.3 against 4.9 µs on the tabletop
+    problems' straight lines). ``L``: :func:`lanes`.
+    """
+    work, W, lam, wit, later, mw = L
+    px_at = work[16]
+    for s in range(px_at.shape[0]):
+        for k in range(LANES):
+            px_at[s, k] = -1  # the proxies posed for the last block are stale
+    _spheres_phase(S, B, R, 0, margin, work)
+    lane_hit = work[10]
+    n_open = work[11]
+    rows = work[12]
+    for k in range(R.shape[0]):
+        if lane_hit[k]:
+            return k
+        if n_open[k] == 0:
+            continue
+        _load_rows(S, work, k)
+        got = _exact_pairs(S, margin, rows[k], n_open[k], hit, W, lam, wit, later)
+        if got < 0:
+            # more rows deferred to the triangles than ``later`` holds: the single check
+            pose_robot(S, R[k])
+            if check(S, margin, hit) != FREE:
+                return k
+        elif got > later.shape[0]:
+            return k
+        elif got > 0 and _triangle_stage(S, margin, hit, W, lam, wit, later, got, mw) == HIT:
+            return k
+    return -1
+
+
+@njit(**_OPTS)
+def sampled_free(S, B, qa, qb, margin, resolution, hit, q, counter):
     """Whether qa -> qb is free at ``n = ceil(max |qb - qa| / resolution)`` steps, ends excluded.
 
-    In bisection order (the middle first), so a blocked edge is usually found in a few
-    checks. ``counter`` as :func:`edge_free`.
+    In bisection order (the middle first), ``LANES`` samples a block check, so a blocked
+    edge is usually found in the first block. ``counter`` as :func:`edge_free`.
     """
-    return _sampled(S, qa, qb, margin, resolution, hit, q, counter, np.empty((0, qa.shape[0])),
-                    np.zeros(1, dtype=np.int64))  # fmt: skip
+    return _sampled(S, B, lanes(S, B), qa, qb, margin, resolution, hit, q, counter,
+                    np.empty((0, qa.shape[0])), np.zeros(1, dtype=np.int64),
+                    np.bool_(False))  # fmt: skip
 
 
 @njit(**_INLINE)
@@ -104,41 +181,17 @@ def _first(qa, qb, n, memo, nb):
 
 
 @njit(**_INLINE)
-def _blocked(S, qa, qb, k, n, margin, hit, q, counter, memo, nb):
-    # sample k of n blocked (or the budget spent); a blocked one is remembered (a ring)
-    s = k / n
-    for j in range(qa.shape[0]):
-        q[j] = qa[j] + s * (qb[j] - qa[j])
-    counter[0] += 1
-    if counter[0] > counter[1]:
-        return True
-    if valid(S, q, margin, hit):
-        return False
-    if memo.shape[0] > 0:
-        memo[nb[0] % memo.shape[0]] = q
-        nb[0] += 1
-    return True
-
-
-@njit(**_OPTS)
-def _sampled(S, qa, qb, margin, resolution, hit, q, counter, memo, nb):
-    """:func:`sampled_free`, first at the sample nearest a blocked configuration of ``memo``.
-
-    ``memo`` (M, dof) remembers the last blocked samples found (``nb`` (1,) counts them,
-    a ring of M; M = 0: none). A path's shortcuts and greedy joins graze the obstacles that
-    blocked the ones before: checked there first, a blocked edge is found in fewer checks
-    (measured on the Panda tabletop problems: 26% fewer checks in shortcutting). The order
-    changes the cost only, never the answer: every inner sample is checked once.
-    """
-    dof = qa.shape[0]
-    span = 0.0
-    for j in range(dof):
-        span = max(span, abs(qb[j] - qa[j]))
-    n = int(math.ceil(span / resolution))
-    first = _first(qa, qb, n, memo, nb)
-    if first > 0 and _blocked(S, qa, qb, first, n, margin, hit, q, counter, memo, nb):
-        return False
-    # bisection order over the inner points 1..n-1: odd multiples of each halving step
+def _order(n, first, end, ks):
+    # the samples' order into ks, returns how many: the end (k = n) when asked, the one
+    # nearest memory (first > 0), then the inner points 1..n-1 in bisection order (odd
+    # multiples of each halving step)
+    m = 0
+    if end:
+        ks[m] = n
+        m += 1
+    if first > 0:
+        ks[m] = first
+        m += 1
     step = 1
     while step < n:
         step *= 2
@@ -147,15 +200,59 @@ def _sampled(S, qa, qb, margin, resolution, hit, q, counter, memo, nb):
         k = half
         while k < n:
             if k % step != 0 and k != first:
-                if _blocked(S, qa, qb, k, n, margin, hit, q, counter, memo, nb):
-                    return False
+                ks[m] = k
+                m += 1
             k += half
         step = half
+    return m
+
+
+@njit(**_OPTS)
+def _sampled(S, B, L, qa, qb, margin, resolution, hit, q, counter, memo, nb, end):
+    """:func:`sampled_free`, first at the sample nearest a blocked configuration of ``memo``.
+
+    ``memo`` (M, dof) remembers the last blocked samples found (``nb`` (1,) counts them,
+    a ring of M; M = 0: none). A path's shortcuts and greedy joins graze the obstacles that
+    blocked the ones before: checked there first, a blocked edge is found in fewer checks
+    (measured on the Panda tabletop problems: 26% fewer checks in shortcutting). The order
+    changes the cost only, never the answer: every inner sample is checked once. With
+    ``end``, qb is checked too, first. The samples go ``LANES`` at a time to a block check
+    (:func:`_any_blocked`); the first blocked one in this order (``q`` holds it) is the one
+    remembered, as checked one by one. ``counter[0]`` counts the samples checked, a
+    block's all at once: past ``counter[1]`` the edge counts as blocked, unfinished.
+    """
+    dof = qa.shape[0]
+    span = 0.0
+    for j in range(dof):
+        span = max(span, abs(qb[j] - qa[j]))
+    n = int(math.ceil(span / resolution))
+    ks = np.empty(max(n, 1) + 1, dtype=np.int64)
+    m = _order(n, _first(qa, qb, n, memo, nb), end, ks)
+    i0 = 0
+    while i0 < m:
+        rows = min(LANES if i0 >= _HEAD else _HEAD - i0, m - i0)
+        counter[0] += rows
+        if counter[0] > counter[1]:
+            return False
+        R = np.empty((rows, dof))
+        for r in range(rows):
+            s = ks[i0 + r] / n if n > 0 else 1.0
+            for j in range(dof):
+                R[r, j] = qa[j] + s * (qb[j] - qa[j])
+        r = _any_blocked(S, B, L, R, margin, hit)
+        if r >= 0:
+            for j in range(dof):
+                q[j] = R[r, j]
+            if memo.shape[0] > 0:
+                memo[nb[0] % memo.shape[0]] = R[r]
+                nb[0] += 1
+            return False
+        i0 += rows
     return True
 
 
 @njit(**_OPTS)
-def edge_free(S, C, qa, qb, margin, resolution, hit, q, counter):
+def edge_free(S, B, C, qa, qb, margin, resolution, hit, q, counter):
     """Whether the straight joint-space edge qa -> qb is free.
 
     With the pairs' rate terms ``C`` (see :mod:`._advance`), certified for every point of it, its
@@ -164,18 +261,20 @@ def edge_free(S, C, qa, qb, margin, resolution, hit, q, counter):
     ``counter[0]`` counts the configurations checked (distance queries); once it reaches
     ``counter[1]`` (the caller's budget) the edge counts as blocked, unfinished.
     """
-    return _edge_free(S, C, qa, qb, margin, resolution, hit, q, counter,
+    return _edge_free(S, B, lanes(S, B), C, qa, qb, margin, resolution, hit, q, counter,
                       np.empty((0, qa.shape[0])), np.zeros(1, dtype=np.int64))  # fmt: skip
 
 
 @njit(**_OPTS)
-def _edge_free(S, C, qa, qb, margin, resolution, hit, q, counter, memo, nb):
+def _edge_free(S, B, L, C, qa, qb, margin, resolution, hit, q, counter, memo, nb):
     # edge_free, its samples first where memo's blocked configurations are (see _sampled)
     if C[3].shape[0] == 0:
-        return _sampled(S, qa, qb, margin, resolution, hit, q, counter, memo, nb)
+        return _sampled(S, B, L, qa, qb, margin, resolution, hit, q, counter, memo, nb,
+                        np.bool_(False))  # fmt: skip
     # certified: a few sampled checks first (an edge into an obstacle is usually found
     # by them, where advancement would creep up to the contact), then advancement
-    if not _sampled(S, qa, qb, margin, resolution * _COARSE, hit, q, counter, memo, nb):
+    if not _sampled(S, B, L, qa, qb, margin, resolution * _COARSE, hit, q, counter, memo, nb,
+                    np.bool_(False)):  # fmt: skip
         return False
     return advance(S, C, qa, qb, margin, resolution, False, hit, q, counter) == FREE_EDGE
 
@@ -198,11 +297,11 @@ def _nearest(nodes, flags, n, q):
 
 
 @njit(**_OPTS)
-def _extend(S, tree, parent, flags, count, t, target, rng_step, margin, resolution, hit,
-            q_new, q_tmp, counter):  # fmt: skip
+def _extend(S, B, L, tree, parent, flags, count, t, target, rng_step, margin, resolution, hit,
+            q_new, q_tmp, counter, memo, nb):  # fmt: skip
     # one step of tree t toward target: TRAPPED, ADVANCED or REACHED (q_new is added). Its
     # edge is sampled coarsely (lazy: only the edges of a path the trees make are certified,
-    # by :func:`certify`)
+    # by :func:`certify`); memo, nb: an empty memory (the trees' samples are not remembered)
     n = count[t]
     if n >= tree.shape[1]:
         return TRAPPED
@@ -217,10 +316,11 @@ def _extend(S, tree, parent, flags, count, t, target, rng_step, margin, resoluti
     s = 1.0 if reached else rng_step / d
     for j in range(target.shape[0]):
         q_new[j] = near[j] + s * (target[j] - near[j])
-    counter[0] += 1
-    if not valid(S, q_new, margin, hit):
-        return TRAPPED
-    if not sampled_free(S, near, q_new, margin, resolution * _GROW, hit, q_tmp, counter):
+    # the new node first, then its edge's samples: one block check, nearly always
+    # (np.bool_: a constant True or False would be typed as a literal, and compile
+    # _sampled once per value; bool() of a constant, which ruff rewrites to the constant)
+    if not _sampled(S, B, L, near, q_new, margin, resolution * _GROW, hit, q_tmp, counter,
+                    memo, nb, np.bool_(True)):  # fmt: skip
         return TRAPPED
     for j in range(target.shape[0]):
         tree[t, n, j] = q_new[j]
@@ -242,7 +342,7 @@ def _uniform(rng):
 
 
 @njit(**_OPTS)
-def rrt_connect(S, lo, hi, rng_step, margin, resolution, iterations, rng, tree, parent,
+def rrt_connect(S, B, lo, hi, rng_step, margin, resolution, iterations, rng, tree, parent,
                 flags, count, state, counter, max_checks):  # fmt: skip
     """Run up to ``iterations`` RRT-Connect iterations.
 
@@ -268,22 +368,25 @@ def rrt_connect(S, lo, hi, rng_step, margin, resolution, iterations, rng, tree, 
     q_tmp = np.empty(dof)
     target = np.empty(dof)
     hit = np.empty(3, dtype=np.int64)
+    L = lanes(S, B)
+    memo = np.empty((0, dof))
+    nb = np.zeros(1, dtype=np.int64)
     for _ in range(iterations):
         saved = (count[0], count[1], rng[0])
         a = state[0]
         b = 1 - a
         for j in range(dof):
             q_rand[j] = lo[j] + _uniform(rng) * (hi[j] - lo[j])
-        r = _extend(S, tree, parent, flags, count, a, q_rand, rng_step, margin, resolution,
-                    hit, q_new, q_tmp, counter)  # fmt: skip
+        r = _extend(S, B, L, tree, parent, flags, count, a, q_rand, rng_step, margin,
+                    resolution, hit, q_new, q_tmp, counter, memo, nb)  # fmt: skip
         if r != TRAPPED and counter[0] <= counter[1]:
             # connect: grow the other tree toward the new node until it arrives or is stuck
             budget = counter[0] + max_checks
             for j in range(dof):
                 target[j] = q_new[j]
             while True:
-                r = _extend(S, tree, parent, flags, count, b, target, rng_step, margin,
-                            resolution, hit, q_new, q_tmp, counter)  # fmt: skip
+                r = _extend(S, B, L, tree, parent, flags, count, b, target, rng_step, margin,
+                            resolution, hit, q_new, q_tmp, counter, memo, nb)  # fmt: skip
                 if r != ADVANCED or counter[0] >= budget or counter[0] > counter[1]:
                     break
         if counter[0] > counter[1]:
@@ -314,7 +417,7 @@ def _drop(parent, flags, count, t, c):
 
 
 @njit(**_OPTS)
-def certify(S, C, tree, parent, flags, count, state, path, margin, resolution, counter, memo,
+def certify(S, B, C, tree, parent, flags, count, state, path, margin, resolution, counter, memo,
             nb):  # fmt: skip
     """The path the trees made (``state``'s join), certified and greedily shortened.
 
@@ -365,13 +468,14 @@ def certify(S, C, tree, parent, flags, count, state, path, margin, resolution, c
         raw[k] = tree[1, i]
     hit = np.empty(3, dtype=np.int64)
     q_tmp = np.empty(dof)
+    L = lanes(S, B)
     out = 0
     i = 0
     while i < n - 1:
         k = n - 1
         while k > i + 1:
-            if _edge_free(S, C, raw[i], raw[k], margin, resolution, hit, q_tmp, counter, memo,
-                          nb):  # fmt: skip
+            if _edge_free(S, B, L, C, raw[i], raw[k], margin, resolution, hit, q_tmp, counter,
+                          memo, nb):  # fmt: skip
                 break
             if counter[0] > counter[1]:
                 return -1
@@ -386,8 +490,8 @@ def certify(S, C, tree, parent, flags, count, state, path, margin, resolution, c
                     free = advance(S, C, raw[i], raw[k], margin, resolution, False, hit, q_tmp,
                                    counter) == FREE_EDGE  # fmt: skip
                 else:
-                    free = _edge_free(S, C, raw[i], raw[k], margin, resolution, hit, q_tmp,
-                                      counter, memo, nb)  # fmt: skip
+                    free = _edge_free(S, B, L, C, raw[i], raw[k], margin, resolution, hit,
+                                      q_tmp, counter, memo, nb)  # fmt: skip
                 if not free:
                     if counter[0] > counter[1]:
                         return -1
@@ -415,7 +519,7 @@ def _point_at(path, n, cum, t, out):
 
 
 @njit(**_OPTS)
-def shortcut(S, C, path, n, attempts, rng, margin, resolution, counter, misses, memo, nb):
+def shortcut(S, B, C, path, n, attempts, rng, margin, resolution, counter, misses, memo, nb):
     """Shortcut path[:n] (n, dof) in place; returns the new length n.
 
     Each attempt picks two points anywhere along the path (uniform in arc length, so a
@@ -441,6 +545,7 @@ def shortcut(S, C, path, n, attempts, rng, margin, resolution, counter, misses, 
     cum = np.empty(path.shape[0])
     hit = np.empty(3, dtype=np.int64)
     sampled = C[3].shape[0] == 0
+    L = lanes(S, B)
     for _ in range(attempts):
         if n < 3 or n + 1 > path.shape[0] or misses[0] >= _PATIENCE:
             break
@@ -477,7 +582,7 @@ def shortcut(S, C, path, n, attempts, rng, margin, resolution, counter, misses, 
         budget = counter[1]
         if not sampled and counter[0] + _TRY < budget:
             counter[1] = counter[0] + _TRY
-        free = _edge_free(S, C, p1, p2, margin, resolution, hit, q_tmp, counter, memo, nb)
+        free = _edge_free(S, B, L, C, p1, p2, margin, resolution, hit, q_tmp, counter, memo, nb)
         counter[1] = budget
         if not free:
             if counter[0] > counter[1]:
@@ -497,8 +602,10 @@ def shortcut(S, C, path, n, attempts, rng, margin, resolution, counter, misses, 
             if not (valid(S, p1, margin, hit) and valid(S, p2, margin, hit)):
                 continue
         if sampled and not (
-            _edge_free(S, C, path[i], p1, margin, resolution, hit, q_tmp, counter, memo, nb)
-            and _edge_free(S, C, p2, path[k + 1], margin, resolution, hit, q_tmp, counter, memo, nb)
+            _edge_free(S, B, L, C, path[i], p1, margin, resolution, hit, q_tmp, counter, memo, nb)
+            and _edge_free(
+                S, B, L, C, p2, path[k + 1], margin, resolution, hit, q_tmp, counter, memo, nb
+            )
         ):
             if counter[0] > counter[1]:
                 rng[0] = saved
