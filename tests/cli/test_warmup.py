@@ -273,8 +273,7 @@ def test_warmup_collision_makes_every_collision_kernels_first_call(capsys, monke
         "check_block",
         "distances",
         "distance_one",
-        "rrt_connect",
-        "shortcut",
+        "drive",
     }
     assert want <= set(calls), sorted(set(calls))
 

@@ -113,9 +113,10 @@ def test_no_path_through_a_thin_wall_the_coarse_growth_jumps(wall, monkeypatch) 
         def __getattr__(self, name: str) -> Any:
             return getattr(real, name)
 
-        def certify(self, *args: Any) -> int:
-            n = real.certify(*args)
-            results.append(n)
+        def drive(self, op: int, *args: Any) -> int:
+            n = real.drive(op, *args)
+            if op == real.CERTIFY:
+                results.append(n)
             return int(n)
 
     monkeypatch.setattr(planning, "_kernels", lambda: Spy())

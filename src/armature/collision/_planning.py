@@ -30,11 +30,6 @@ _CAP = 20000  # nodes per tree
 # shortcut attempts per kernel call: the checks' budget (_cap) holds a call to the deadline,
 # and each call costs ~10 us of dispatch and clock (16 a call: 10 calls a plan)
 _ATTEMPTS = 64
-# set by the compile helper (_warmup.ahead): it compiles the planner's kernels last first,
-# so that the user's process, arriving at its first plan while the helper compiles the
-# edge checks (advancement: most of the compile), takes the tree search's kernels itself
-# (each kernel's lock lets one process compile it and the other load it)
-HELPER_ORDER = False
 
 
 def _sampled(dof: int) -> tuple[NDArray[Any], ...]:
@@ -74,36 +69,20 @@ def _bounds(
     return np.ascontiguousarray(lo), np.ascontiguousarray(hi)
 
 
-def _compile(K: Any, S: Any, B: Any, C: Any, lo: Any, hi: Any, margin: float, resolution: float,
-             tree: Any, parent: Any, flags: Any, count: Any, state: Any, counter: Any, memo: Any,
-             nb: Any) -> None:  # fmt: skip
-    # the planner's kernels compile (or load) before the clock starts: a first plan must not
-    # spend its budget in the compiler. Zero iterations, a two-point path: nothing is done.
-    # Once done, skipped: each empty call still costs its dispatch and a query
+def _compile(K: Any, S: Any, q: NDArray[np.float64], margin: float, args: tuple[Any, ...]) -> None:
+    # the planner's kernel compiles (or loads) before the clock starts: a first plan must not
+    # spend its budget in the compiler. An edge of no length (args: drive's, for EDGE; the
+    # counter is reset after), and q's check. Once done, skipped: each empty call still
+    # costs its dispatch and a query
     from armature.collision import _compile as compile_
 
-    first_call = compile_.first_call
-    kernels = (K.rrt_connect, K.certify, K.shortcut, K.edge_free, _checks().check_batch)
-    if all(id(k) in compile_._DONE for k in kernels):
+    check_batch = _checks().check_batch
+    if id(K.drive) in compile_._DONE and id(check_batch) in compile_._DONE:
         return
-
-    rng = np.ones(1, dtype=np.uint64)
-    calls = [
-        (K.rrt_connect, (S, B, lo, hi, 1.0, margin, resolution, 0, rng, tree, parent, flags, count,
-                         state, counter, 1)),
-        # the join of the two roots (state's zeros): a one-point path, nothing is checked
-        (K.certify, (S, B, C, tree, parent, flags, count, state, np.zeros((2, len(lo))), margin,
-                     resolution, counter, memo, nb)),
-        (K.shortcut, (S, B, C, np.zeros((2, len(lo))), 2, 0, rng, margin, resolution, counter,
-                      np.zeros(3, np.int64), memo, nb)),
-        (K.edge_free, (S, B, C, lo, lo, margin, resolution, np.empty(3, dtype=np.int64),
-                       np.empty(len(lo)), counter)),
-        (_checks().check_batch, (S, np.ascontiguousarray(lo[None]), margin,
-                                 np.empty(1, np.int64))),
-    ]  # fmt: skip
-    for kernel, args in reversed(calls) if HELPER_ORDER else calls:
-        first_call(kernel, *args)
-    counter[0] = 0
+    compile_.first_call(K.drive, *args)
+    compile_.first_call(check_batch, S, np.ascontiguousarray(q[None]), margin,
+                        np.empty(1, np.int64))  # fmt: skip
+    args[16][0] = 0  # the counter
 
 
 @_locked
@@ -204,13 +183,26 @@ def plan_path(
     # look there first
     memo = np.empty((K.MEMO, robot.dof))
     nb = np.zeros(1, dtype=np.int64)
-    _compile(K, S, B, C, lo, hi, margin, resolution, tree, parent, flags, count, state, counter,
-             memo, nb)  # fmt: skip
+    empty = np.zeros((0, robot.dof))
+    q_tmp = np.empty(robot.dof)
+    rng = np.ones(1, dtype=np.uint64)  # the generator's whole state, seeded below
+    misses = np.zeros(3, np.int64)
+
+    def run(op: int, iterations: int = 0, n: int = 0, path: NDArray[np.float64] = empty,
+            step: float = 1.0, qa: NDArray[np.float64] = qs,
+            qb: NDArray[np.float64] = qg) -> int:  # fmt: skip
+        # drive (the planner's one compiled entry, see _plan.drive) for operation op
+        return int(K.drive(op, S, B, C, lo, hi, step, margin, resolution, iterations, rng,
+                           tree, parent, flags, count, state, counter, _CONNECT, path, n,
+                           misses, memo, nb, qa, qb, hit, q_tmp))  # fmt: skip
+
+    _compile(K, S, qs, margin, (K.EDGE, S, B, C, lo, hi, 1.0, margin, resolution, 0, rng, tree,
+                                parent, flags, count, state, counter, _CONNECT, empty, 0, misses,
+                                memo, nb, qs, qs, hit, q_tmp))  # fmt: skip
     # the ends' checks and the rate probe are set-up, like the compile: on a loaded machine
     # or a process whose first checks load their kernels they can take seconds, which the
     # search's budget must not lose (the budget's rate comes from the probe)
     t_setup = time.perf_counter()
-    empty = np.zeros((0, robot.dof))
     status = np.empty(2, dtype=np.int64)
     _checks().check_batch(S, np.vstack([qs, qg]), margin, status)
     for q, what, st in ((qs, "start", status[0]), (qg, "goal", status[1])):
@@ -221,9 +213,8 @@ def plan_path(
                               time.perf_counter() - t_setup)  # fmt: skip
     rate0 = _check_rate(scene, lo, hi)
     t0 = time.perf_counter()
-    q_tmp = np.empty(robot.dof)
     _cap(counter, t0, timeout, rate0, floor=_GREEDY_FLOOR)
-    if K.edge_free(S, B, C, qs, qg, margin, resolution, hit, q_tmp, counter):
+    if run(K.EDGE):
         path = np.vstack([qs, qg])
         return _done(path, 0, counter, t0)
     if step is None:
@@ -233,7 +224,7 @@ def plan_path(
     # the generator's whole state (xorshift64*, never 0): the kernels undo an iteration
     # the budget cut short, so the same seed gives the same path
     words = np.random.SeedSequence(seed).generate_state(2, dtype=np.uint64)
-    rng = np.array([int(words[0]) | 1], dtype=np.uint64)
+    rng[0] = np.uint64(int(words[0]) | 1)
     found = False
     chunk = 8
     path = empty
@@ -241,15 +232,13 @@ def plan_path(
     while time.perf_counter() - t0 < timeout:
         t_chunk = time.perf_counter()
         _cap(counter, t0, timeout, rate0)
-        code = K.rrt_connect(S, B, lo, hi, float(step), margin, resolution, chunk, rng, tree,
-                             parent, flags, count, state, counter, _CONNECT)  # fmt: skip
+        code = run(K.GROW, chunk, step=float(step))
         if code == 1:
             # the trees met: certify their path (lazy), or drop its blocked edge and go on
             if len(path) < count.sum() + int(shortcut) + 2:
                 path = np.zeros((2 * int(count.sum()) + int(shortcut) + 2, robot.dof))
             while True:
-                n = K.certify(S, B, C, tree, parent, flags, count, state, path, margin,
-                              resolution, counter, memo, nb)  # fmt: skip
+                n = run(K.CERTIFY, path=path)
                 if n >= 0 or time.perf_counter() - t0 >= timeout:
                     break
                 _cap(counter, t0, timeout, rate0)
@@ -272,13 +261,13 @@ def plan_path(
     # checks (the coarse samples pass most shortcuts that graze an obstacle: 340 of 473
     # final certifications found a blocked edge); sampled every 8 or 4 steps instead,
     # the same paths at 9.1 and 9.8 ms
-    left, misses = int(shortcut), np.zeros(3, np.int64)
+    left = int(shortcut)
     rng[0] = np.uint64(int(words[1]) | 1)
     while left > 0 and time.perf_counter() - t0 < timeout:
         take = min(left, _ATTEMPTS)
         _cap(counter, t0, timeout, rate0)
         n0, m0 = n, int(misses[0])
-        n = K.shortcut(S, B, C, path, n, take, rng, margin, resolution, counter, misses, memo, nb)
+        n = run(K.SHORTCUT, take, n, path)
         # attempts made: those that changed the path or missed (an undone one is redone)
         left -= (n != n0) + max(int(misses[0]) - m0, 0) if misses[1] else take
         if misses[0] >= K._PATIENCE:

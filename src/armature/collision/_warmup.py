@@ -94,7 +94,7 @@ def beside() -> bool:
         _started
         or os.environ.get("ARMATURE_JIT_BACKGROUND", "1") == "0"
         or (os.cpu_count() or 1) < 2
-        or cached(_plan.rrt_connect)
+        or cached(_plan.drive)
         or _busy()
     ):
         return False
@@ -103,15 +103,10 @@ def beside() -> bool:
 
 
 def ahead() -> None:
-    """The helper's work: the planner's kernels first, then the batch check and distance.
-
-    The planner's kernels in reverse order: the edge checks before the tree search (see
-    ``_planning.HELPER_ORDER``).
-    """
+    """The helper's work: the planner's kernel first, then the batch check and distance."""
     from armature import models
-    from armature.collision import _planning, plan_path
+    from armature.collision import plan_path
 
-    _planning.HELPER_ORDER = True
     robot = models.puma560()
     scene = _scene_of(robot)
     lo, hi = robot.lower, robot.upper

@@ -21,9 +21,11 @@ tree edges are never certified), dropping a blocked edge's subtree.
 """
 
 import math
+from typing import Any
 
 import numpy as np
 from numba import njit
+from numpy.typing import NDArray
 
 from armature.collision._kernels._advance import FREE_EDGE, advance
 from armature.collision._kernels._block import (
@@ -37,8 +39,13 @@ from armature.collision._kernels._mesh import mesh_work
 from armature.collision._kernels._scene import _LATER, FREE, HIT, _triangle_stage, check, pose_robot
 
 __all__ = [
+    "CERTIFY",
+    "EDGE",
+    "GROW",
     "MEMO",
+    "SHORTCUT",
     "certify",
+    "drive",
     "edge_free",
     "lanes",
     "rrt_connect",
@@ -115,7 +122,8 @@ def _any_blocked(S, B, L, R, margin, hit):
     for s in range(px_at.shape[0]):
         for k in range(LANES):
             px_at[s, k] = -1  # the proxies posed for the last block are stale
-    _spheres_phase(S, B, R, 0, margin, work)
+    # np.int64: a literal 0 would compile another _spheres_phase than the batch check's
+    _spheres_phase(S, B, R, np.int64(0), margin, work)
     lane_hit = work[10]
     n_open = work[11]
     rows = work[12]
@@ -136,18 +144,6 @@ def _any_blocked(S, B, L, R, margin, hit):
         elif got > 0 and _triangle_stage(S, margin, hit, W, lam, wit, later, got, mw) == HIT:
             return k
     return -1
-
-
-@njit(**_OPTS)
-def sampled_free(S, B, qa, qb, margin, resolution, hit, q, counter):
-    """Whether qa -> qb is free at ``n = ceil(max |qb - qa| / resolution)`` steps, ends excluded.
-
-    In bisection order (the middle first), ``LANES`` samples a block check, so a blocked
-    edge is usually found in the first block. ``counter`` as :func:`edge_free`.
-    """
-    return _sampled(S, B, lanes(S, B), qa, qb, margin, resolution, hit, q, counter,
-                    np.empty((0, qa.shape[0])), np.zeros(1, dtype=np.int64),
-                    np.bool_(False))  # fmt: skip
 
 
 @njit(**_INLINE)
@@ -251,21 +247,7 @@ def _sampled(S, B, L, qa, qb, margin, resolution, hit, q, counter, memo, nb, end
     return True
 
 
-@njit(**_OPTS)
-def edge_free(S, B, C, qa, qb, margin, resolution, hit, q, counter):
-    """Whether the straight joint-space edge qa -> qb is free.
-
-    With the pairs' rate terms ``C`` (see :mod:`._advance`), certified for every point of it, its
-    ends included, by conservative advancement. With ``C`` empty, checked at ``n = ceil(max
-    |qb - qa| / resolution)`` steps (ends excluded), in bisection order (the middle first).
-    ``counter[0]`` counts the configurations checked (distance queries); once it reaches
-    ``counter[1]`` (the caller's budget) the edge counts as blocked, unfinished.
-    """
-    return _edge_free(S, B, lanes(S, B), C, qa, qb, margin, resolution, hit, q, counter,
-                      np.empty((0, qa.shape[0])), np.zeros(1, dtype=np.int64))  # fmt: skip
-
-
-@njit(**_OPTS)
+@njit(**_INLINE)
 def _edge_free(S, B, L, C, qa, qb, margin, resolution, hit, q, counter, memo, nb):
     # edge_free, its samples first where memo's blocked configurations are (see _sampled)
     if C[3].shape[0] == 0:
@@ -296,7 +278,7 @@ def _nearest(nodes, flags, n, q):
     return bi
 
 
-@njit(**_OPTS)
+@njit(**_INLINE)
 def _extend(S, B, L, tree, parent, flags, count, t, target, rng_step, margin, resolution, hit,
             q_new, q_tmp, counter, memo, nb):  # fmt: skip
     # one step of tree t toward target: TRAPPED, ADVANCED or REACHED (q_new is added). Its
@@ -341,9 +323,9 @@ def _uniform(rng):
     return float((x * np.uint64(2685821657736338717)) >> np.uint64(11)) * (1.0 / 9007199254740992.0)
 
 
-@njit(**_OPTS)
-def rrt_connect(S, B, lo, hi, rng_step, margin, resolution, iterations, rng, tree, parent,
-                flags, count, state, counter, max_checks):  # fmt: skip
+@njit(**_INLINE)
+def _grow(S, B, L, lo, hi, rng_step, margin, resolution, iterations, rng, tree, parent, flags,
+          count, state, counter, max_checks):  # fmt: skip
     """Run up to ``iterations`` RRT-Connect iterations.
 
     Returns 1 when the trees have met, 0 when the iterations ran out, 2 when the caller's
@@ -368,7 +350,6 @@ def rrt_connect(S, B, lo, hi, rng_step, margin, resolution, iterations, rng, tre
     q_tmp = np.empty(dof)
     target = np.empty(dof)
     hit = np.empty(3, dtype=np.int64)
-    L = lanes(S, B)
     memo = np.empty((0, dof))
     nb = np.zeros(1, dtype=np.int64)
     for _ in range(iterations):
@@ -416,9 +397,9 @@ def _drop(parent, flags, count, t, c):
             flags[t, i] |= DROPPED
 
 
-@njit(**_OPTS)
-def certify(S, B, C, tree, parent, flags, count, state, path, margin, resolution, counter, memo,
-            nb):  # fmt: skip
+@njit(**_INLINE)
+def _certify(S, B, L, C, tree, parent, flags, count, state, path, margin, resolution, counter,
+             memo, nb):  # fmt: skip
     """The path the trees made (``state``'s join), certified and greedily shortened.
 
     Joins each kept waypoint to the farthest one it reaches by an edge :func:`edge_free`
@@ -468,7 +449,6 @@ def certify(S, B, C, tree, parent, flags, count, state, path, margin, resolution
         raw[k] = tree[1, i]
     hit = np.empty(3, dtype=np.int64)
     q_tmp = np.empty(dof)
-    L = lanes(S, B)
     out = 0
     i = 0
     while i < n - 1:
@@ -518,8 +498,8 @@ def _point_at(path, n, cum, t, out):
     return i
 
 
-@njit(**_OPTS)
-def shortcut(S, B, C, path, n, attempts, rng, margin, resolution, counter, misses, memo, nb):
+@njit(**_INLINE)
+def _shortcut(S, B, L, C, path, n, attempts, rng, margin, resolution, counter, misses, memo, nb):
     """Shortcut path[:n] (n, dof) in place; returns the new length n.
 
     Each attempt picks two points anywhere along the path (uniform in arc length, so a
@@ -545,7 +525,6 @@ def shortcut(S, B, C, path, n, attempts, rng, margin, resolution, counter, misse
     cum = np.empty(path.shape[0])
     hit = np.empty(3, dtype=np.int64)
     sampled = C[3].shape[0] == 0
-    L = lanes(S, B)
     for _ in range(attempts):
         if n < 3 or n + 1 > path.shape[0] or misses[0] >= _PATIENCE:
             break
@@ -628,3 +607,117 @@ def shortcut(S, B, C, path, n, attempts, rng, margin, resolution, counter, misse
         n = new_n
         misses[0] = 0
     return n
+
+
+# drive's operations
+GROW = 0
+CERTIFY = 1
+SHORTCUT = 2
+EDGE = 3
+
+
+@njit(**_OPTS)
+def drive(op, S, B, C, lo, hi, rng_step, margin, resolution, iterations, rng, tree, parent,
+          flags, count, state, counter, max_checks, path, n, misses, memo, nb, qa, qb, hit,
+          q):  # fmt: skip
+    """The planner's one compiled entry: ``op`` is ``GROW``, ``CERTIFY``, ``SHORTCUT`` or ``EDGE``.
+
+    ``GROW``: :func:`_grow` (RRT-Connect iterations); ``CERTIFY``: :func:`_certify` (the
+    trees' path, certified); ``SHORTCUT``: :func:`_shortcut` (``iterations`` attempts on
+    ``path[:n]``); ``EDGE``: 1 when qa -> qb is free, else 0 (:func:`edge_free`). Each takes
+    the arguments its function names and ignores the others. One entry, not four: numba
+    links a kernel's callees into it and generates their machine code again for each
+    kernel called from Python, so four entries each generated the edge checks (the block
+    check, advancement) anew (measured on an empty cache: the planner's compile 50 -> ? s).
+    """
+    L = lanes(S, B)
+    if op == GROW:
+        return _grow(S, B, L, lo, hi, rng_step, margin, resolution, iterations, rng, tree,
+                     parent, flags, count, state, counter, max_checks)  # fmt: skip
+    if op == CERTIFY:
+        return _certify(S, B, L, C, tree, parent, flags, count, state, path, margin, resolution,
+                        counter, memo, nb)  # fmt: skip
+    if op == SHORTCUT:
+        return _shortcut(S, B, L, C, path, n, iterations, rng, margin, resolution, counter,
+                         misses, memo, nb)  # fmt: skip
+    free = _edge_free(S, B, L, C, qa, qb, margin, resolution, hit, q, counter, memo, nb)
+    return 1 if free else 0
+
+
+def _spare(dof: int, **given: Any) -> dict[str, Any]:
+    # drive's arguments after B, in its order: those an operation ignores typed as the
+    # planner passes them (other types would compile drive again), those it reads given
+    args = {
+        "C": _empty_terms(dof), "lo": np.zeros(dof), "hi": np.zeros(dof), "rng_step": 1.0,
+        "margin": 0.0, "resolution": 1.0, "iterations": 0, "rng": np.ones(1, np.uint64),
+        "tree": np.zeros((2, 1, dof)), "parent": np.zeros((2, 1), np.int64),
+        "flags": np.zeros((2, 1), np.int8), "count": np.ones(2, np.int64),
+        "state": np.zeros(5, np.int64), "counter": np.array([0, 2**62], dtype=np.int64),
+        "max_checks": 0, "path": np.zeros((0, dof)), "n": 0, "misses": np.zeros(3, np.int64),
+        "memo": np.empty((0, dof)), "nb": np.zeros(1, np.int64), "qa": np.zeros(dof),
+        "qb": np.zeros(dof), "hit": np.empty(3, np.int64), "q": np.empty(dof),
+    }  # fmt: skip
+    unknown = set(given) - set(args)
+    if unknown:
+        raise TypeError(f"drive takes no {sorted(unknown)}")
+    args.update(given)
+    return args
+
+
+def _empty_terms(dof: int) -> tuple[NDArray[Any], ...]:
+    from armature.collision._advance import _pack_terms
+
+    return _pack_terms(-1, dof, [], [])
+
+
+def _call(op: int, S: Any, B: Any, dof: int, **given: Any) -> int:
+    a = _spare(dof, **given)
+    return int(drive(op, S, B, *a.values()))
+
+
+def rrt_connect(S, B, lo, hi, rng_step, margin, resolution, iterations, rng, tree, parent,
+                flags, count, state, counter, max_checks):  # fmt: skip
+    """:func:`_grow` through :func:`drive`: 1 the trees met, 0 iterations out, 2 budget out."""
+    return _call(GROW, S, B, lo.shape[0], lo=lo, hi=hi, rng_step=float(rng_step),
+                 margin=float(margin), resolution=float(resolution), iterations=int(iterations),
+                 rng=rng, tree=tree, parent=parent, flags=flags, count=count, state=state,
+                 counter=counter, max_checks=int(max_checks))  # fmt: skip
+
+
+def certify(S, B, C, tree, parent, flags, count, state, path, margin, resolution, counter, memo,
+            nb):  # fmt: skip
+    """:func:`_certify` through :func:`drive`: the certified path's length, 0 or -1."""
+    return _call(CERTIFY, S, B, tree.shape[2], C=C, tree=tree, parent=parent, flags=flags,
+                 count=count, state=state, path=path, margin=float(margin),
+                 resolution=float(resolution), counter=counter, memo=memo, nb=nb)  # fmt: skip
+
+
+def shortcut(S, B, C, path, n, attempts, rng, margin, resolution, counter, misses, memo, nb):
+    """:func:`_shortcut` through :func:`drive`: path[:n] shortcut in place, its new length."""
+    return _call(SHORTCUT, S, B, path.shape[1], C=C, path=path, n=int(n),
+                 iterations=int(attempts), rng=rng, margin=float(margin),
+                 resolution=float(resolution), counter=counter, misses=misses, memo=memo,
+                 nb=nb)  # fmt: skip
+
+
+def edge_free(S, B, C, qa, qb, margin, resolution, hit, q, counter):
+    """Whether the straight joint-space edge qa -> qb is free.
+
+    With the pairs' rate terms ``C`` (see :mod:`._advance`), certified for every point of it, its
+    ends included, by conservative advancement. With ``C`` empty, checked at ``n = ceil(max
+    |qb - qa| / resolution)`` steps (ends excluded), in bisection order (the middle first).
+    ``counter[0]`` counts the configurations checked (distance queries); once it reaches
+    ``counter[1]`` (the caller's budget) the edge counts as blocked, unfinished.
+    """
+    return bool(_call(EDGE, S, B, qa.shape[0], C=C, qa=qa, qb=qb, margin=float(margin),
+                      resolution=float(resolution), hit=hit, q=q, counter=counter))  # fmt: skip
+
+
+def sampled_free(S, B, qa, qb, margin, resolution, hit, q, counter):
+    """Whether qa -> qb is free at ``n = ceil(max |qb - qa| / resolution)`` steps, ends excluded.
+
+    In bisection order (the middle first), ``LANES`` samples a block check after the first,
+    so a blocked edge is usually found in the first few checks. ``counter`` as
+    :func:`edge_free`.
+    """
+    return edge_free(S, B, _empty_terms(qa.shape[0]), qa, qb, margin, resolution, hit, q, counter)
