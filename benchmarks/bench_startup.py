@@ -344,6 +344,20 @@ def _wait_for_helpers(limit: float = 300.0) -> None:
         time.sleep(0.5)
 
 
+def _settle(below: float = 1.0, limit: float = 240.0) -> float:
+    """Wait until the 1-minute load is below ``below`` (at most ``limit`` s); returns it.
+
+    A cold run's compile helpers start only on a free core (``_sig._busy``: 1-minute load
+    under ``cpu_count - 0.5``), so a cold run started on the load of the run before it
+    (a cold collision session keeps both cores busy) would measure the machine without
+    them, as no new user's idle machine is.
+    """
+    t_end = time.perf_counter() + limit
+    while time.perf_counter() < t_end and os.getloadavg()[0] >= below:
+        time.sleep(2.0)
+    return os.getloadavg()[0]
+
+
 def _has(script: str) -> bool:
     """Whether the peer a script imports is installed (the ``bench`` extra)."""
     module = "pinocchio" if "pinocchio" in script else "eaik" if "eaik" in script else "pytracik"
@@ -446,8 +460,10 @@ def main(argv: list[str] | None = None) -> int:
                 # import compiles nothing: it runs on the user's own cache
                 d = None if kind == "warm" else cold_dir
                 _wait_for_helpers()
+                load0 = _settle() if kind == "cold" else os.getloadavg()[0]
                 results[name].append(measure(cmd, d, 900))
                 last = results[name][-1]
+                last["load0"] = load0
                 print(f"  [{rep + 1}/{repeat}] {name}: {last['wall_s']:.2f} s,"
                       f" {last['peak_rss_mib']:.0f} MiB {last.get('error', '')}",
                       file=sys.stderr)  # fmt: skip
@@ -480,6 +496,15 @@ def report(args, plans, results, repeat, env0, started) -> str:  # type: ignore[
         " compile helpers included). The children run with `PYTHONDONTWRITEBYTECODE`"
         " unset (a user's install has its `.pyc` files).",
         f"- Load average (1/5/15 min) at the start: {env0['load average (1/5/15 min)']}.",
+        "- 1-minute load at each cold run's start (each waits, at most 240 s, for it to fall"
+        " below 1.0: the compile helpers start only on a free core): "
+        + "; ".join(
+            f"{name.split(':')[0]} "
+            + ", ".join(f"{r['load0']:.2f}" for r in results[name] if "load0" in r)
+            for name, _, kind in plans
+            if kind == "cold" and results[name]
+        )
+        + ".",
         "",
         "| measurement | wall s min | median | max | CPU s median (all processes) |"
         " target s (wall) | peak RSS MiB (max) |",

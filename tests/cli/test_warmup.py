@@ -274,6 +274,7 @@ def test_warmup_collision_makes_every_collision_kernels_first_call(capsys, monke
         "distances",
         "distance_one",
         "drive",
+        "rrt_connect",
     }
     assert want <= set(calls), sorted(set(calls))
 

@@ -59,17 +59,19 @@ def test_the_first_collision_call_of_a_cold_process_starts_it(
     assert ran == [3] and idle == [["-m", "armature.collision._warmup"]]
 
 
-def test_the_planner_is_one_compiled_entry(monkeypatch: pytest.MonkeyPatch) -> None:
-    """A plan calls one planner kernel from Python (``_plan.drive``), and the single check.
+def test_the_helper_compiles_the_planner_last_kernel_first(monkeypatch: pytest.MonkeyPatch) -> None:
+    """The helper takes the edge checks first, leaving the tree search to the user's process.
 
-    numba links a kernel's callees into it and generates their code again for each kernel
-    called from Python: the edge checks (the block check, advancement) inside four entries
-    were generated four times, a first plan's compile 50 s where one entry takes ? s.
+    Each kernel's lock lets one process compile it and the other load it: the user's
+    process, whose first plan asks for the tree search first, then compiles that while the
+    helper compiles the edge checks, instead of waiting on the helper for both. Two
+    entries, no more (``_plan.drive`` holds the three edge operations): numba generates a
+    kernel's callees again in each entry called from Python.
     """
     import numpy as np
 
     from armature import models
-    from armature.collision import _compile, plan_path
+    from armature.collision import _compile, _planning, plan_path
 
     order: list[str] = []
     real = _compile.first_call
@@ -80,11 +82,19 @@ def test_the_planner_is_one_compiled_entry(monkeypatch: pytest.MonkeyPatch) -> N
 
     monkeypatch.setattr(_compile, "first_call", spy)
     monkeypatch.setattr(_compile, "_DONE", set())
+    monkeypatch.setattr(_planning, "HELPER_ORDER", False)  # restored after ahead() sets it
     robot = models.puma560()
     scene = _warmup._scene_of(robot)
     q0 = np.clip(robot.q_zero, robot.lower, robot.upper)
-    q1 = q0.copy()
-    q1[0] = min(q0[0] + 2.0, robot.upper[0])
-    res = plan_path(scene, q0, q1, timeout=1.0, seed=0)
-    assert res.success
-    assert order == ["drive", "check_batch"]
+    kernels = ["rrt_connect", "drive", "check_batch"]
+
+    def planner_order() -> list[str]:
+        order.clear()
+        _compile._DONE.clear()
+        plan_path(scene, q0, q0 + 0.01, timeout=0.05, seed=0)
+        return [k for k in order if k in kernels]
+
+    assert planner_order() == kernels  # a user's plan: the tree search first
+    _warmup.ahead()  # the helper's work (cached here: loads); it sets the helper's order
+    assert _planning.HELPER_ORDER
+    assert planner_order() == kernels[::-1]

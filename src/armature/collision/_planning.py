@@ -30,6 +30,11 @@ _CAP = 20000  # nodes per tree
 # shortcut attempts per kernel call: the checks' budget (_cap) holds a call to the deadline,
 # and each call costs ~10 us of dispatch and clock (16 a call: 10 calls a plan)
 _ATTEMPTS = 64
+# set by the compile helper (_warmup.ahead): it compiles the planner's kernels last first,
+# so that the user's process, arriving at its first plan while the helper compiles the
+# edge checks (advancement: most of the compile), takes the tree search's kernel itself
+# (each kernel's lock lets one process compile it and the other load it)
+HELPER_ORDER = False
 
 
 def _sampled(dof: int) -> tuple[NDArray[Any], ...]:
@@ -69,20 +74,25 @@ def _bounds(
     return np.ascontiguousarray(lo), np.ascontiguousarray(hi)
 
 
-def _compile(K: Any, S: Any, q: NDArray[np.float64], margin: float, args: tuple[Any, ...]) -> None:
-    # the planner's kernel compiles (or loads) before the clock starts: a first plan must not
-    # spend its budget in the compiler. An edge of no length (args: drive's, for EDGE; the
-    # counter is reset after), and q's check. Once done, skipped: each empty call still
-    # costs its dispatch and a query
+def _compile(K: Any, S: Any, q: NDArray[np.float64], margin: float, grow: tuple[Any, ...],
+             edge: tuple[Any, ...]) -> None:  # fmt: skip
+    # the planner's kernels compile (or load) before the clock starts: a first plan must not
+    # spend its budget in the compiler. No iterations, an edge of no length (grow, edge:
+    # their arguments; the counter is reset after), and q's check. Once done, skipped: each
+    # empty call still costs its dispatch and a query
     from armature.collision import _compile as compile_
 
-    check_batch = _checks().check_batch
-    if id(K.drive) in compile_._DONE and id(check_batch) in compile_._DONE:
+    kernels = (K.rrt_connect, K.drive, _checks().check_batch)
+    if all(id(k) in compile_._DONE for k in kernels):
         return
-    compile_.first_call(K.drive, *args)
-    compile_.first_call(check_batch, S, np.ascontiguousarray(q[None]), margin,
-                        np.empty(1, np.int64))  # fmt: skip
-    args[16][0] = 0  # the counter
+    calls = [
+        (K.rrt_connect, grow),
+        (K.drive, edge),
+        (kernels[2], (S, np.ascontiguousarray(q[None]), margin, np.empty(1, np.int64))),
+    ]
+    for kernel, args in reversed(calls) if HELPER_ORDER else calls:
+        compile_.first_call(kernel, *args)
+    grow[14][0] = 0  # the counter
 
 
 @_locked
@@ -189,16 +199,16 @@ def plan_path(
     misses = np.zeros(3, np.int64)
 
     def run(op: int, iterations: int = 0, n: int = 0, path: NDArray[np.float64] = empty,
-            step: float = 1.0, qa: NDArray[np.float64] = qs,
-            qb: NDArray[np.float64] = qg) -> int:  # fmt: skip
-        # drive (the planner's one compiled entry, see _plan.drive) for operation op
-        return int(K.drive(op, S, B, C, lo, hi, step, margin, resolution, iterations, rng,
-                           tree, parent, flags, count, state, counter, _CONNECT, path, n,
-                           misses, memo, nb, qa, qb, hit, q_tmp))  # fmt: skip
+            qa: NDArray[np.float64] = qs, qb: NDArray[np.float64] = qg) -> int:  # fmt: skip
+        # drive (the edge checks' compiled entry, see _plan.drive) for operation op
+        return int(K.drive(op, S, B, C, margin, resolution, iterations, rng, tree, parent,
+                           flags, count, state, counter, path, n, misses, memo, nb, qa, qb, hit,
+                           q_tmp))  # fmt: skip
 
-    _compile(K, S, qs, margin, (K.EDGE, S, B, C, lo, hi, 1.0, margin, resolution, 0, rng, tree,
-                                parent, flags, count, state, counter, _CONNECT, empty, 0, misses,
-                                memo, nb, qs, qs, hit, q_tmp))  # fmt: skip
+    _compile(K, S, qs, margin, (S, B, lo, hi, 1.0, margin, resolution, 0, rng, tree, parent,
+                                flags, count, state, counter, 1),
+             (K.EDGE, S, B, C, margin, resolution, 0, rng, tree, parent, flags, count, state,
+              counter, empty, 0, misses, memo, nb, qs, qs, hit, q_tmp))  # fmt: skip
     # the ends' checks and the rate probe are set-up, like the compile: on a loaded machine
     # or a process whose first checks load their kernels they can take seconds, which the
     # search's budget must not lose (the budget's rate comes from the probe)
@@ -232,7 +242,8 @@ def plan_path(
     while time.perf_counter() - t0 < timeout:
         t_chunk = time.perf_counter()
         _cap(counter, t0, timeout, rate0)
-        code = run(K.GROW, chunk, step=float(step))
+        code = K.rrt_connect(S, B, lo, hi, float(step), margin, resolution, chunk, rng, tree,
+                             parent, flags, count, state, counter, _CONNECT)  # fmt: skip
         if code == 1:
             # the trees met: certify their path (lazy), or drop its blocked edge and go on
             if len(path) < count.sum() + int(shortcut) + 2:

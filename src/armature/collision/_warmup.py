@@ -103,10 +103,15 @@ def beside() -> bool:
 
 
 def ahead() -> None:
-    """The helper's work: the planner's kernel first, then the batch check and distance."""
-    from armature import models
-    from armature.collision import plan_path
+    """The helper's work: the planner's kernels first, then the batch check and distance.
 
+    The planner's kernels in reverse order: the edge checks before the tree search (see
+    ``_planning.HELPER_ORDER``).
+    """
+    from armature import models
+    from armature.collision import _planning, plan_path
+
+    _planning.HELPER_ORDER = True
     robot = models.puma560()
     scene = _scene_of(robot)
     lo, hi = robot.lower, robot.upper

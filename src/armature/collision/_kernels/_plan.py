@@ -41,7 +41,6 @@ from armature.collision._kernels._scene import _LATER, FREE, HIT, _triangle_stag
 __all__ = [
     "CERTIFY",
     "EDGE",
-    "GROW",
     "MEMO",
     "SHORTCUT",
     "certify",
@@ -610,30 +609,40 @@ def _shortcut(S, B, L, C, path, n, attempts, rng, margin, resolution, counter, m
 
 
 # drive's operations
-GROW = 0
 CERTIFY = 1
 SHORTCUT = 2
 EDGE = 3
 
 
 @njit(**_OPTS)
-def drive(op, S, B, C, lo, hi, rng_step, margin, resolution, iterations, rng, tree, parent,
-          flags, count, state, counter, max_checks, path, n, misses, memo, nb, qa, qb, hit,
-          q):  # fmt: skip
-    """The planner's one compiled entry: ``op`` is ``GROW``, ``CERTIFY``, ``SHORTCUT`` or ``EDGE``.
+def rrt_connect(S, B, lo, hi, rng_step, margin, resolution, iterations, rng, tree, parent,
+                flags, count, state, counter, max_checks):  # fmt: skip
+    """:func:`_grow`: 1 when the trees have met, 0 when the iterations ran out, 2 budget out.
 
-    ``GROW``: :func:`_grow` (RRT-Connect iterations); ``CERTIFY``: :func:`_certify` (the
-    trees' path, certified); ``SHORTCUT``: :func:`_shortcut` (``iterations`` attempts on
-    ``path[:n]``); ``EDGE``: 1 when qa -> qb is free, else 0 (:func:`edge_free`). Each takes
-    the arguments its function names and ignores the others. One entry, not four: numba
-    links a kernel's callees into it and generates their machine code again for each
-    kernel called from Python, so four entries each generated the edge checks (the block
-    check, advancement) anew (measured on an empty cache: the planner's compile 50 -> ? s).
+    The tree search's compiled entry; :func:`drive` is the edge checks' (two entries, so
+    that a first plan's two processes compile them side by side: see ``drive``).
+    """
+    return _grow(S, B, lanes(S, B), lo, hi, rng_step, margin, resolution, iterations, rng,
+                 tree, parent, flags, count, state, counter, max_checks)  # fmt: skip
+
+
+@njit(**_OPTS)
+def drive(op, S, B, C, margin, resolution, iterations, rng, tree, parent, flags, count, state,
+          counter, path, n, misses, memo, nb, qa, qb, hit, q):  # fmt: skip
+    """The edge checks' compiled entry: ``op`` is ``CERTIFY``, ``SHORTCUT`` or ``EDGE``.
+
+    ``CERTIFY``: :func:`_certify` (the trees' path, certified); ``SHORTCUT``:
+    :func:`_shortcut` (``iterations`` attempts on ``path[:n]``); ``EDGE``: 1 when qa -> qb
+    is free, else 0 (:func:`edge_free`). Each takes the arguments its function names and
+    ignores the others. One entry for the three, not three: numba links a kernel's callees
+    into it and generates their machine code again for each kernel called from Python, so
+    each of three entries generated the edge checks (the block check, advancement) anew.
+    The tree search is its own entry (:func:`rrt_connect`): on a cold cache the compile
+    helper compiles this one while the user's process compiles that one (measured on an
+    empty cache, one process, the Panda's scene: the planner's compile 49.5 s as four
+    entries, 43.8 s as one; as two, see ``benchmarks/results/startup_collision.md``).
     """
     L = lanes(S, B)
-    if op == GROW:
-        return _grow(S, B, L, lo, hi, rng_step, margin, resolution, iterations, rng, tree,
-                     parent, flags, count, state, counter, max_checks)  # fmt: skip
     if op == CERTIFY:
         return _certify(S, B, L, C, tree, parent, flags, count, state, path, margin, resolution,
                         counter, memo, nb)  # fmt: skip
@@ -648,12 +657,12 @@ def _spare(dof: int, **given: Any) -> dict[str, Any]:
     # drive's arguments after B, in its order: those an operation ignores typed as the
     # planner passes them (other types would compile drive again), those it reads given
     args = {
-        "C": _empty_terms(dof), "lo": np.zeros(dof), "hi": np.zeros(dof), "rng_step": 1.0,
-        "margin": 0.0, "resolution": 1.0, "iterations": 0, "rng": np.ones(1, np.uint64),
+        "C": _empty_terms(dof), "margin": 0.0, "resolution": 1.0, "iterations": 0,
+        "rng": np.ones(1, np.uint64),
         "tree": np.zeros((2, 1, dof)), "parent": np.zeros((2, 1), np.int64),
         "flags": np.zeros((2, 1), np.int8), "count": np.ones(2, np.int64),
         "state": np.zeros(5, np.int64), "counter": np.array([0, 2**62], dtype=np.int64),
-        "max_checks": 0, "path": np.zeros((0, dof)), "n": 0, "misses": np.zeros(3, np.int64),
+        "path": np.zeros((0, dof)), "n": 0, "misses": np.zeros(3, np.int64),
         "memo": np.empty((0, dof)), "nb": np.zeros(1, np.int64), "qa": np.zeros(dof),
         "qb": np.zeros(dof), "hit": np.empty(3, np.int64), "q": np.empty(dof),
     }  # fmt: skip
@@ -673,15 +682,6 @@ def _empty_terms(dof: int) -> tuple[NDArray[Any], ...]:
 def _call(op: int, S: Any, B: Any, dof: int, **given: Any) -> int:
     a = _spare(dof, **given)
     return int(drive(op, S, B, *a.values()))
-
-
-def rrt_connect(S, B, lo, hi, rng_step, margin, resolution, iterations, rng, tree, parent,
-                flags, count, state, counter, max_checks):  # fmt: skip
-    """:func:`_grow` through :func:`drive`: 1 the trees met, 0 iterations out, 2 budget out."""
-    return _call(GROW, S, B, lo.shape[0], lo=lo, hi=hi, rng_step=float(rng_step),
-                 margin=float(margin), resolution=float(resolution), iterations=int(iterations),
-                 rng=rng, tree=tree, parent=parent, flags=flags, count=count, state=state,
-                 counter=counter, max_checks=int(max_checks))  # fmt: skip
 
 
 def certify(S, B, C, tree, parent, flags, count, state, path, margin, resolution, counter, memo,
