@@ -12,8 +12,9 @@ with ``C`` empty (some rate unbounded) it is checked at joint steps of at most
 Sampled checks (an edge's, and before its advancement its coarse ones) go to the block
 check of ``_block`` after their first sample, ``LANES`` configurations at once, as VAMP
 checks a motion's samples in SIMD lanes: the same answers, at a quarter of the cost of a
-configuration on the Panda. Measured on the tabletop problems (A/B, the same paths): the
-Panda's plans 1.5x faster, the UR5's hulls 1.2x, its meshes 1.5x.
+configuration on the Panda. Measured on the tabletop problems (the same paths): the
+sampled plans 2-4x faster, the Panda's certified ones 1.2-1.6x in paired runs
+(``benchmarks/results/planning.md``).
 
 The trees grow lazily: a new edge is only sampled every ``_GROW`` resolution steps, and
 when the trees meet :func:`certify` checks the path they make (greedily shortened, so most
