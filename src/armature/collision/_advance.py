@@ -24,7 +24,7 @@ if TYPE_CHECKING:
     from armature.collision._pack import Pack
     from armature.model import Robot
 
-__all__ = ["rates", "terms"]
+__all__ = ["no_terms", "rates", "terms"]
 
 
 def _chain(parent: NDArray[np.int64], seg: int) -> list[int]:
@@ -96,9 +96,14 @@ def rates(P: Pack, robot: Robot) -> NDArray[np.float64]:
     P._terms = _pack_terms(len(P.pairs), robot.dof, rows, grow)
     if not np.all(np.isfinite(C)) or not np.all(np.isfinite(P._terms[2])):
         C = np.zeros((0, robot.dof))
-        P._terms = _pack_terms(-1, robot.dof, [], [])
+        P._terms = no_terms(robot.dof)
     P._C = np.ascontiguousarray(C)
     return P._C
+
+
+def no_terms(dof: int) -> tuple[NDArray[Any], ...]:
+    """The rate terms of no pair, typed as :func:`terms`': the kernels sample edges instead."""
+    return _pack_terms(-1, dof, [], [])
 
 
 def _pack_terms(n_pairs: int, dof: int, rows: list[tuple[int, int, int, int, float, float]],

@@ -9,7 +9,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from armature._errors import CollisionError, InputError
-from armature.collision._advance import _pack_terms, terms
+from armature.collision._advance import no_terms, terms
 from armature.collision._result import PathResult
 from armature.collision._scene import Scene, _locked, _margin, _resolution
 
@@ -35,11 +35,6 @@ _ATTEMPTS = 64
 # edge checks (advancement: most of the compile), takes the tree search's kernel itself
 # (each kernel's lock lets one process compile it and the other load it)
 HELPER_ORDER = False
-
-
-def _sampled(dof: int) -> tuple[NDArray[Any], ...]:
-    # no rate terms: the kernels sample edges at the resolution
-    return _pack_terms(-1, dof, [], [])
 
 
 def _kernels() -> Any:
@@ -74,11 +69,11 @@ def _bounds(
     return np.ascontiguousarray(lo), np.ascontiguousarray(hi)
 
 
-def _compile(K: Any, S: Any, q: NDArray[np.float64], margin: float, grow: tuple[Any, ...],
-             edge: tuple[Any, ...]) -> None:  # fmt: skip
+def _compile(K: Any, S: Any, q: NDArray[np.float64], margin: float, counter: NDArray[np.int64],
+             grow: tuple[Any, ...], edge: tuple[Any, ...]) -> None:  # fmt: skip
     # the planner's kernels compile (or load) before the clock starts: a first plan must not
     # spend its budget in the compiler. No iterations, an edge of no length (grow, edge:
-    # their arguments; the counter is reset after), and q's check. Once done, skipped: each
+    # their arguments), and q's check; the counter is reset after. Once done, skipped: each
     # empty call still costs its dispatch and a query
     from armature.collision import _compile as compile_
 
@@ -92,7 +87,7 @@ def _compile(K: Any, S: Any, q: NDArray[np.float64], margin: float, grow: tuple[
     ]
     for kernel, args in reversed(calls) if HELPER_ORDER else calls:
         compile_.first_call(kernel, *args)
-    grow[14][0] = 0  # the counter
+    counter[0] = 0
 
 
 @_locked
@@ -174,7 +169,7 @@ def plan_path(
         # measured: certified edges are faster except where non-convex meshes are
         # decided by their triangles (benchmarks/results/planning.md)
         continuous = not P.any_inexact
-    C = terms(P, robot) if continuous else _sampled(robot.dof)
+    C = terms(P, robot) if continuous else no_terms(robot.dof)
     hit = np.empty(3, dtype=np.int64)
     # configurations checked, and the budget of them (set from the time left, see _cap)
     counter = np.array([0, _UNLIMITED], dtype=np.int64)
@@ -198,15 +193,16 @@ def plan_path(
     rng = np.ones(1, dtype=np.uint64)  # the generator's whole state, seeded below
     misses = np.zeros(3, np.int64)
 
-    def run(op: int, iterations: int = 0, n: int = 0, path: NDArray[np.float64] = empty,
-            qa: NDArray[np.float64] = qs, qb: NDArray[np.float64] = qg) -> int:  # fmt: skip
-        # drive (the edge checks' compiled entry, see _plan.drive) for operation op
+    def run(op: int, iterations: int = 0, n: int = 0, path: NDArray[np.float64] = empty) -> int:
+        # drive (the edge checks' compiled entry, see _plan.drive) for operation op; its
+        # edge is q_start -> q_goal
         return int(K.drive(op, S, B, C, margin, resolution, iterations, rng, tree, parent,
-                           flags, count, state, counter, path, n, misses, memo, nb, qa, qb, hit,
+                           flags, count, state, counter, path, n, misses, memo, nb, qs, qg, hit,
                            q_tmp))  # fmt: skip
 
-    _compile(K, S, qs, margin, (S, B, lo, hi, 1.0, margin, resolution, 0, rng, tree, parent,
-                                flags, count, state, counter, 1),
+    _compile(K, S, qs, margin, counter,
+             (S, B, lo, hi, 1.0, margin, resolution, 0, rng, tree, parent, flags, count, state,
+              counter, 1),
              (K.EDGE, S, B, C, margin, resolution, 0, rng, tree, parent, flags, count, state,
               counter, empty, 0, misses, memo, nb, qs, qs, hit, q_tmp))  # fmt: skip
     # the ends' checks and the rate probe are set-up, like the compile: on a loaded machine

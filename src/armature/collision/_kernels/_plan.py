@@ -26,8 +26,8 @@ from typing import Any
 
 import numpy as np
 from numba import njit
-from numpy.typing import NDArray
 
+from armature.collision._advance import no_terms
 from armature.collision._kernels._advance import FREE_EDGE, advance
 from armature.collision._kernels._block import (
     LANES,
@@ -50,7 +50,6 @@ __all__ = [
     "lanes",
     "rrt_connect",
     "sampled_free",
-    "shortcut",
     "valid",
 ]
 
@@ -298,7 +297,7 @@ def _extend(S, B, L, tree, parent, flags, count, t, target, rng_step, margin, re
     s = 1.0 if reached else rng_step / d
     for j in range(target.shape[0]):
         q_new[j] = near[j] + s * (target[j] - near[j])
-    # the new node first, then its edge's samples: one block check, nearly always
+    # the new node first (alone, see _HEAD), then its edge's samples in a block check
     # (np.bool_: a constant True or False would be typed as a literal, and compile
     # _sampled once per value; bool() of a constant, which ruff rewrites to the constant)
     if not _sampled(S, B, L, near, q_new, margin, resolution * _GROW, hit, q_tmp, counter,
@@ -658,7 +657,7 @@ def _spare(dof: int, **given: Any) -> dict[str, Any]:
     # drive's arguments after B, in its order: those an operation ignores typed as the
     # planner passes them (other types would compile drive again), those it reads given
     args = {
-        "C": _empty_terms(dof), "margin": 0.0, "resolution": 1.0, "iterations": 0,
+        "C": no_terms(dof), "margin": 0.0, "resolution": 1.0, "iterations": 0,
         "rng": np.ones(1, np.uint64),
         "tree": np.zeros((2, 1, dof)), "parent": np.zeros((2, 1), np.int64),
         "flags": np.zeros((2, 1), np.int8), "count": np.ones(2, np.int64),
@@ -674,12 +673,6 @@ def _spare(dof: int, **given: Any) -> dict[str, Any]:
     return args
 
 
-def _empty_terms(dof: int) -> tuple[NDArray[Any], ...]:
-    from armature.collision._advance import _pack_terms
-
-    return _pack_terms(-1, dof, [], [])
-
-
 def _call(op: int, S: Any, B: Any, dof: int, **given: Any) -> int:
     a = _spare(dof, **given)
     return int(drive(op, S, B, *a.values()))
@@ -691,14 +684,6 @@ def certify(S, B, C, tree, parent, flags, count, state, path, margin, resolution
     return _call(CERTIFY, S, B, tree.shape[2], C=C, tree=tree, parent=parent, flags=flags,
                  count=count, state=state, path=path, margin=float(margin),
                  resolution=float(resolution), counter=counter, memo=memo, nb=nb)  # fmt: skip
-
-
-def shortcut(S, B, C, path, n, attempts, rng, margin, resolution, counter, misses, memo, nb):
-    """:func:`_shortcut` through :func:`drive`: path[:n] shortcut in place, its new length."""
-    return _call(SHORTCUT, S, B, path.shape[1], C=C, path=path, n=int(n),
-                 iterations=int(attempts), rng=rng, margin=float(margin),
-                 resolution=float(resolution), counter=counter, misses=misses, memo=memo,
-                 nb=nb)  # fmt: skip
 
 
 def edge_free(S, B, C, qa, qb, margin, resolution, hit, q, counter):
@@ -721,4 +706,4 @@ def sampled_free(S, B, qa, qb, margin, resolution, hit, q, counter):
     so a blocked edge is usually found in the first few checks. ``counter`` as
     :func:`edge_free`.
     """
-    return edge_free(S, B, _empty_terms(qa.shape[0]), qa, qb, margin, resolution, hit, q, counter)
+    return edge_free(S, B, no_terms(qa.shape[0]), qa, qb, margin, resolution, hit, q, counter)
