@@ -22,7 +22,9 @@ as a fraction of the space's extent), which is at least as fine.
   its default with OMPL, then the other edge check on the same problems (ours only; its
   *checks* column counts distance queries and checks alike).
 * *OMPL*: ``og.SimpleSetup`` with ``og.RRTConnect`` (default range), validity by
-  ``pin.computeCollisions(..., stop_at_first_collision=True)`` on the same pairs; timed by
+  ``pin.computeCollisions(..., stop_at_first_collision=True)`` on the same pairs (in the
+  UR5 hull cell twice: on the meshes, and *on the hulls*, each mesh replaced by its convex
+  hull as ours checks it, the same problem as ours there); timed by
   ``getLastPlanComputationTime()`` (solve only), and ``simplifySolution()`` separately.
   OMPL is seeded once (``ompl.util.RNG.setSeed(1)``, before any planner exists), so a rerun
   plans as the last did, and each problem is solved ``--ompl-runs`` times (5), its time the
@@ -138,9 +140,15 @@ def problems(robot, scene, bounds, n: int, seed: int) -> list[tuple[np.ndarray, 
 
 
 class PinChecker:
-    """Pinocchio + coal validity on the scene's geometry and pairs."""
+    """Pinocchio + coal validity on the scene's geometry and pairs.
 
-    def __init__(self, robot, scene, obs):
+    ``hulls``: each collision mesh replaced by its convex hull (coal's ``buildConvexHull``,
+    qhull on its vertices), the geometry ``Scene(meshes="hull")`` checks: the same problem
+    as ours in the hull rows (``run`` counts the configurations, of 1,000 random ones,
+    where its verdict is our hull scene's: the results file's "same verdict").
+    """
+
+    def __init__(self, robot, scene, obs, hulls: bool = False):
         import coal
         import pinocchio as pin
 
@@ -158,6 +166,11 @@ class PinChecker:
                 g = coal.Sphere(dims[0])
             go = pin.GeometryObject(n, 0, pin.SE3(T[:3, :3], T[:3, 3]), g)
             self.gmodel.addGeometryObject(go)
+        if hulls:
+            for go in self.gmodel.geometryObjects:
+                if isinstance(go.geometry, coal.BVHModelBase):
+                    go.geometry.buildConvexHull(False, "Qt")
+                    go.geometry = go.geometry.convex
         link_of = {}
         for i, go in enumerate(self.gmodel.geometryObjects):
             fr = (
@@ -251,6 +264,16 @@ def run(name: str, n: int, timeout: float, use_ompl: bool, meshes: str = "exact"
     robot, scene, obs, bounds = cell(name, meshes)
     probs = problems(robot, scene, bounds, n, seed=7)
     checker = PinChecker(robot, scene, obs)
+    # our hull rows against OMPL on the meshes (what a user trades for speed) and on the
+    # same hulls (the same problem: the like-for-like time and path length)
+    peers = [("ompl", checker)]
+    agree = None
+    if meshes == "hull" and use_ompl:
+        hulls = PinChecker(robot, scene, obs, hulls=True)
+        peers.append(("hull", hulls))
+        # the same geometry: coal's verdicts on the hulls against our hull scene's
+        Q = np.random.default_rng(3).uniform(*bounds, size=(1000, robot.dof))
+        agree = (int(np.sum([hulls.free(q) for q in Q] == ~scene.in_collision(Q))), len(Q))
     t = time.perf_counter()
     am.plan_path(scene, *probs[0], timeout=timeout, seed=0, bounds=bounds,
                  continuous=continuous)  # compile / load  # fmt: skip
@@ -262,23 +285,30 @@ def run(name: str, n: int, timeout: float, use_ompl: bool, meshes: str = "exact"
         ok = r.success and all(checker.judged_free(q) for q in dense(r.q, 0.005))
         row = {"ours_ok": ok, "ours_t": r.time, "ours_len": r.length if ok else np.nan,
                "checks": r.checks}  # fmt: skip
-        if use_ompl:
-            path, tp, ts = ompl_plan(robot, checker, q0, q1, timeout, RESOLUTION, bounds)
+        for key, valid in peers if use_ompl else ():
+            path, tp, ts = ompl_plan(robot, valid, q0, q1, timeout, RESOLUTION, bounds)
+            # one success rule for all: the URDF's meshes
             good = path is not None and all(checker.judged_free(q) for q in dense(path, 0.005))
             # OMPL's solve time varies run to run (its seeds differ per planner): the
             # problem's figure is the median of ompl_runs solves; its first is the one
             # simplified and checked by the success rule
             solves = [tp]
             for _ in range(ompl_runs - 1):
-                again = ompl_plan(robot, checker, q0, q1, timeout, RESOLUTION, bounds, False)
+                again = ompl_plan(robot, valid, q0, q1, timeout, RESOLUTION, bounds, False)
                 solves.append(again[1])
-            row.update(ompl_ok=good, ompl_t=float(np.median(solves)), ompl_simp=ts,
-                       ompl_len=length(path) if good else np.nan)  # fmt: skip
+            row.update(
+                {
+                    f"{key}_ok": good,
+                    f"{key}_t": float(np.median(solves)),
+                    f"{key}_simp": ts,
+                    f"{key}_len": length(path) if good else np.nan,
+                }
+            )
         rows.append(row)
     label = name if meshes == "exact" else f"{name} (ours: meshes='hull')"
     auto = not scene._packed().any_inexact
     label += " [certified]" if (auto if continuous is None else continuous) else " [sampled]"
-    return {"robot": label, "rows": rows, "first": first, "pairs": len(scene.pairs)}
+    return {"robot": label, "rows": rows, "first": first, "pairs": len(scene.pairs), "agree": agree}
 
 
 def _fmt(res: dict, use_ompl: bool) -> list[str]:
@@ -290,22 +320,29 @@ def _fmt(res: dict, use_ompl: bool) -> list[str]:
         f"| {np.median(ours_t):.2f} | {np.percentile(ours_t, 95):.2f} | - "
         f"| {np.nanmedian(col['ours_len']):.3f} | {np.median(col['checks']):.0f} |"
     ]
-    if use_ompl:
-        ot = col["ompl_t"] * 1e3
-        st = col["ompl_simp"] * 1e3
+    peers = (
+        ("ompl", "OMPL RRTConnect + pin/coal", "OMPL"),
+        ("hull", "OMPL RRTConnect + pin/coal on the hulls", "OMPL on the hulls"),
+    )
+    for key, planner, short in peers if use_ompl else ():
+        if f"{key}_t" not in col:
+            continue
+        ot = col[f"{key}_t"] * 1e3
+        st = col[f"{key}_simp"] * 1e3
         out.append(
-            f"| {res['robot']} | OMPL RRTConnect + pin/coal | {len(rows)} "
-            f"| {100 * col['ompl_ok'].mean():.0f}% | {np.median(ot):.2f} "
+            f"| {res['robot']} | {planner} | {len(rows)} "
+            f"| {100 * col[f'{key}_ok'].mean():.0f}% | {np.median(ot):.2f} "
             f"| {np.percentile(ot, 95):.2f} | {np.median(st):.1f} "
-            f"| {np.nanmedian(col['ompl_len']):.3f} | - |"
+            f"| {np.nanmedian(col[f'{key}_len']):.3f} | - |"
         )
-        both = col["ours_ok"].astype(bool) & col["ompl_ok"].astype(bool)
+        both = col["ours_ok"].astype(bool) & col[f"{key}_ok"].astype(bool)
         ratio_t = np.median(ot) / np.median(ours_t)
         ratio_ts = np.median(ot + st) / np.median(ours_t)
-        lr = np.median(col["ours_len"][both] / col["ompl_len"][both]) if both.any() else np.nan
+        lr = (np.median(col["ours_len"][both] / col[f"{key}_len"][both]) if both.any()
+              else np.nan)  # fmt: skip
         out.append(
-            f"| {res['robot']} | ratio | | | OMPL/ours median: **{ratio_t:.0f}×** (solve), "
-            f"**{ratio_ts:.0f}×** (solve + simplify) | | | ours/OMPL length median "
+            f"| {res['robot']} | ratio | | | {short}/ours median: **{ratio_t:.0f}×** (solve), "
+            f"**{ratio_ts:.0f}×** (solve + simplify) | | | ours/{short} length median "
             f"{lr:.2f} (simplified) | |"
         )
     return out
@@ -342,7 +379,8 @@ def main() -> None:
     # decided by their triangles) with OMPL, then the other edge check on the same
     # problems, ours only
     for name, meshes in (("panda", "exact"), ("ur5", "exact"), ("ur5", "hull")):
-        # the UR5's non-convex meshes as hulls on our side (conservative), OMPL unchanged
+        # the UR5's non-convex meshes as hulls on our side (conservative), OMPL on the
+        # meshes and on the same hulls
         results.append(run(name, args.problems, args.timeout, use_ompl, meshes=meshes,
                            ompl_runs=args.ompl_runs))  # fmt: skip
         other = not results[-1]["robot"].endswith("[certified]")
@@ -369,6 +407,8 @@ def main() -> None:
         part = f"{res['robot']}: ours {ours}"
         if "ompl_ok" in rows[0]:
             part += f", OMPL {[k for k, r in enumerate(rows) if not r['ompl_ok']]}"
+        if "hull_ok" in rows[0]:
+            part += f", OMPL on the hulls {[k for k, r in enumerate(rows) if not r['hull_ok']]}"
         fails.append(part)
     lines += [
         "",
@@ -378,6 +418,11 @@ def main() -> None:
         + ", ".join(f"{r['robot']} {r['first']:.1f} s" for r in results)
         + ". Checked pairs: "
         + ", ".join(f"{r['robot']} {r['pairs']}" for r in results)
+        + ". OMPL on the hulls against our hull scene, the same verdict on random "
+        "configurations: "
+        + ", ".join(
+            f"{r['robot']} {r['agree'][0]} of {r['agree'][1]}" for r in results if r["agree"]
+        )
         + ".",
         "",
         "VAMP (Thomason et al., 2024), published, not rerun: RRT-Connect on the Panda's "
