@@ -185,9 +185,9 @@ def plan_path(
     count = np.ones(2, dtype=np.int64)
     state = np.zeros(5, dtype=np.int64)
     # the blocked samples found so far (a ring): certify's and the shortcuts' sampled checks
-    # look there first
+    # look there first; nb: how many, then the certified edges' tally (see _certified)
     memo = np.empty((K.MEMO, robot.dof))
-    nb = np.zeros(1, dtype=np.int64)
+    nb = np.zeros(3, dtype=np.int64)
     empty = np.zeros((0, robot.dof))
     q_tmp = np.empty(robot.dof)
     rng = np.ones(1, dtype=np.uint64)  # the generator's whole state, seeded below

@@ -16,6 +16,11 @@ configuration on the Panda. Measured on the tabletop problems (the same paths): 
 sampled plans 2-4x faster, the Panda's certified ones 1.2-1.6x in paired runs
 (``benchmarks/results/planning.md``).
 
+A certified edge's clear stretches are certified by block checks at a margin lifted by
+the most any pair moves over half the interval around each checked configuration, and
+only the rest by advancement (:func:`_certified`: the Panda's plans 9-19% faster, the
+same paths).
+
 The trees grow lazily: a new edge is only sampled every ``_GROW`` resolution steps, and
 when the trees meet :func:`certify` checks the path they make (greedily shortened, so most
 tree edges are never certified), dropping a blocked edge's subtree.
@@ -28,7 +33,7 @@ import numpy as np
 from numba import njit
 
 from armature.collision._advance import no_terms
-from armature.collision._kernels._advance import FREE_EDGE, advance
+from armature.collision._kernels._advance import FREE_EDGE, STEP_TOL, advance
 from armature.collision._kernels._block import (
     LANES,
     _exact_pairs,
@@ -79,6 +84,12 @@ MEMO = 16
 # (measured, A/B in one process, the tabletop problems: 0, 1, 2 the same on the Panda and
 # the UR5's meshes, 1 fastest on the UR5's hulls: 4.75 against 5.01 and 4.97 ms)
 _HEAD = 1
+# [m] the most a certified edge's block checks lift the margin (see _certified; measured,
+# A/B in one process, the Panda tabletop problems, the same paths: 0.01 m 7% faster than
+# advancement alone, 0.02-0.04 m 19%, 0.07 m 10%, 0.12 m none)
+_LIFT = 0.04
+_MAX_LIFTED = 4096  # intervals an edge's lifted checks take at most (else advancement alone)
+_LIFT_TRIES = 2  # edges handed to advancement beyond twice those blocks certified: stop
 
 TRAPPED = 0
 ADVANCED = 1
@@ -206,7 +217,7 @@ def _order(n, first, end, ks):
 def _sampled(S, B, L, qa, qb, margin, resolution, hit, q, counter, memo, nb, end):
     """:func:`sampled_free`, first at the sample nearest a blocked configuration of ``memo``.
 
-    ``memo`` (M, dof) remembers the last blocked samples found (``nb`` (1,) counts them,
+    ``memo`` (M, dof) remembers the last blocked samples found (``nb[0]`` counts them,
     a ring of M; M = 0: none). A path's shortcuts and greedy joins graze the obstacles that
     blocked the ones before: checked there first, a blocked edge is found in fewer checks
     (measured on the Panda tabletop problems: 26% fewer checks in shortcutting). The order
@@ -257,7 +268,64 @@ def _edge_free(S, B, L, C, qa, qb, margin, resolution, hit, q, counter, memo, nb
     if not _sampled(S, B, L, qa, qb, margin, resolution * _COARSE, hit, q, counter, memo, nb,
                     np.bool_(False)):  # fmt: skip
         return False
-    return advance(S, C, qa, qb, margin, resolution, False, hit, q, counter) == FREE_EDGE
+    return _certified(S, B, L, C, qa, qb, margin, resolution, hit, q, counter, nb)
+
+
+@njit(**_INLINE)
+def _certified(S, B, L, C, qa, qb, margin, resolution, hit, q, counter, nb):
+    """Whether every point of qa -> qb keeps ``margin``: lifted block checks, then advancement.
+
+    No point of a checked pair moves faster than ``rate`` [m per unit s] relative to the
+    other object (the pairs' static rates over this edge, as :func:`._advance.advance`
+    bounds them), so a configuration whose pairs are all more than ``margin + rate h / 2``
+    apart keeps ``margin`` over the interval of length ``h`` around it. The edge is cut
+    into ``n`` such intervals, ``n`` the fewest that lift the margin by at most ``_LIFT``,
+    and their centres go ``LANES`` at a time to the block check at the lifted margin: a
+    clear stretch is certified at a block's cost (in open space a block covers about what
+    three advancement queries do). From the first interval a block does not clear, the
+    rest of the edge is advancement's. ``nb[1]``, ``nb[2]`` (where ``nb`` has 3 entries)
+    count the plan's edges certified by blocks alone and those handed to advancement: a
+    plan whose lifted checks keep failing (self pairs always within ``_LIFT``, such as the
+    UR5's wrist hulls) stops trying them. The counter counts each block's lanes.
+    """
+    ti, tf, _, pe = C
+    dof = qa.shape[0]
+    rate = 0.0
+    for p in range(pe.shape[0]):
+        r = 0.0
+        for e in range(pe[p, 0], pe[p, 0] + pe[p, 1]):
+            r += tf[e, 0] * abs(qb[ti[e, 3]] - qa[ti[e, 3]]) * abs(tf[e, 1])
+        rate = max(rate, r)
+    n = int(math.ceil(rate / (2.0 * _LIFT))) if rate > 0.0 else 0
+    tally = nb.shape[0] >= 3
+    if n < 2 or n > _MAX_LIFTED or (tally and nb[2] > 2 * nb[1] + _LIFT_TRIES):
+        return advance(S, C, qa, qb, margin, resolution, False, hit, q, counter) == FREE_EDGE
+    h = 1.0 / n
+    lifted = margin + 0.5 * rate * h + STEP_TOL
+    k0 = 0
+    while k0 < n:
+        m = min(LANES, n - k0)
+        counter[0] += m
+        if counter[0] > counter[1]:
+            return False
+        R = np.empty((m, dof))
+        for r in range(m):
+            s = (k0 + r + 0.5) * h
+            for j in range(dof):
+                R[r, j] = qa[j] + s * (qb[j] - qa[j])
+        first = _any_blocked(S, B, L, R, lifted, hit)
+        if first >= 0:
+            if tally:
+                nb[2] += 1
+            s0 = (k0 + first) * h
+            qs = np.empty(dof)
+            for j in range(dof):
+                qs[j] = qa[j] + s0 * (qb[j] - qa[j])
+            return advance(S, C, qs, qb, margin, resolution, False, hit, q, counter) == FREE_EDGE
+        k0 += m
+    if tally:
+        nb[1] += 1
+    return True
 
 
 @njit(**_OPTS)
@@ -407,9 +475,9 @@ def _certify(S, B, L, C, tree, parent, flags, count, state, path, margin, resolu
     trees is blocked (it and its subtree are dropped: the search goes on without them), or
     -1 when the caller's budget ran out (the edges certified so far are kept, flagged, so
     a later call redoes only the rest and finds the same). ``path`` needs room for the
-    join's nodes. ``memo`` (MEMO, dof), ``nb`` (1,): the blocked samples found so far, kept
-    between calls, which order the sampled checks (:func:`_sampled`; the answers are the
-    same in any order).
+    join's nodes. ``memo`` (MEMO, dof), ``nb`` (1,) or (3,): the blocked samples found so
+    far, kept between calls, which order the sampled checks (:func:`_sampled`; the answers
+    are the same in any order), and the certified edges' tally (:func:`_certified`).
     """
     dof = tree.shape[2]
     a = state[2]
