@@ -271,7 +271,7 @@ def _edge_free(S, B, L, C, qa, qb, margin, resolution, hit, q, counter, memo, nb
     return _certified(S, B, L, C, qa, qb, margin, resolution, hit, q, counter, nb)
 
 
-@njit(**_INLINE)
+@njit(**_OPTS)
 def _certified(S, B, L, C, qa, qb, margin, resolution, hit, q, counter, nb):
     """Whether every point of qa -> qb keeps ``margin``: lifted block checks, then advancement.
 
@@ -286,7 +286,9 @@ def _certified(S, B, L, C, qa, qb, margin, resolution, hit, q, counter, nb):
     rest of the edge is advancement's. ``nb[1]``, ``nb[2]`` (where ``nb`` has 3 entries)
     count the plan's edges certified by blocks alone and those handed to advancement: a
     plan whose lifted checks keep failing (self pairs always within ``_LIFT``, such as the
-    UR5's wrist hulls) stops trying them. The counter counts each block's lanes.
+    UR5's wrist hulls) stops trying them. The counter counts each block's lanes. Not
+    inlined: the edge check is inlined at six call sites, and each copy of this body cost
+    the planner's first compile ~3 s (an empty cache: ``drive`` 14.8 -> 32.1 s inlined).
     """
     ti, tf, _, pe = C
     dof = qa.shape[0]
@@ -298,34 +300,36 @@ def _certified(S, B, L, C, qa, qb, margin, resolution, hit, q, counter, nb):
         rate = max(rate, r)
     n = int(math.ceil(rate / (2.0 * _LIFT))) if rate > 0.0 else 0
     tally = nb.shape[0] >= 3
-    if n < 2 or n > _MAX_LIFTED or (tally and nb[2] > 2 * nb[1] + _LIFT_TRIES):
-        return advance(S, C, qa, qb, margin, resolution, False, hit, q, counter) == FREE_EDGE
-    h = 1.0 / n
-    lifted = margin + 0.5 * rate * h + STEP_TOL
-    k0 = 0
-    while k0 < n:
-        m = min(LANES, n - k0)
-        counter[0] += m
-        if counter[0] > counter[1]:
-            return False
-        R = np.empty((m, dof))
-        for r in range(m):
-            s = (k0 + r + 0.5) * h
-            for j in range(dof):
-                R[r, j] = qa[j] + s * (qb[j] - qa[j])
-        first = _any_blocked(S, B, L, R, lifted, hit)
-        if first >= 0:
-            if tally:
-                nb[2] += 1
-            s0 = (k0 + first) * h
-            qs = np.empty(dof)
-            for j in range(dof):
-                qs[j] = qa[j] + s0 * (qb[j] - qa[j])
-            return advance(S, C, qs, qb, margin, resolution, False, hit, q, counter) == FREE_EDGE
-        k0 += m
-    if tally:
-        nb[1] += 1
-    return True
+    s0 = 0.0  # advancement's share: the edge from here on
+    if 2 <= n <= _MAX_LIFTED and not (tally and nb[2] > 2 * nb[1] + _LIFT_TRIES):
+        h = 1.0 / n
+        lifted = margin + 0.5 * rate * h + STEP_TOL
+        s0 = 1.0
+        k0 = 0
+        while k0 < n:
+            m = min(LANES, n - k0)
+            counter[0] += m
+            if counter[0] > counter[1]:
+                return False
+            R = np.empty((m, dof))
+            for r in range(m):
+                s = (k0 + r + 0.5) * h
+                for j in range(dof):
+                    R[r, j] = qa[j] + s * (qb[j] - qa[j])
+            first = _any_blocked(S, B, L, R, lifted, hit)
+            if first >= 0:
+                s0 = (k0 + first) * h
+                break
+            k0 += m
+        if tally:
+            nb[1 if s0 >= 1.0 else 2] += 1
+        if s0 >= 1.0:
+            return True
+    # one advancement call site (each inlined copy of it costs the first compile)
+    qs = np.empty(dof)
+    for j in range(dof):
+        qs[j] = qa[j] + s0 * (qb[j] - qa[j])
+    return advance(S, C, qs, qb, margin, resolution, False, hit, q, counter) == FREE_EDGE
 
 
 @njit(**_OPTS)
