@@ -287,8 +287,9 @@ def _certified(S, B, L, C, qa, qb, margin, resolution, hit, q, counter, nb):
     count the plan's edges certified by blocks alone and those handed to advancement: a
     plan whose lifted checks keep failing (self pairs always within ``_LIFT``, such as the
     UR5's wrist hulls) stops trying them. The counter counts each block's lanes. Not
-    inlined: the edge check is inlined at six call sites, and each copy of this body cost
-    the planner's first compile ~3 s (an empty cache: ``drive`` 14.8 -> 32.1 s inlined).
+    inlined, and one advancement call site: the edge check is inlined at six call sites
+    (an empty cache, one process: ``drive`` compiled in 14.8 s before this, 32.1 s with
+    it inlined, 21.5-24.9 s as it is).
     """
     ti, tf, _, pe = C
     dof = qa.shape[0]
