@@ -193,18 +193,20 @@ def plan_path(
     rng = np.ones(1, dtype=np.uint64)  # the generator's whole state, seeded below
     misses = np.zeros(3, np.int64)
 
+    def drive_args(op: int, iterations: int = 0, n: int = 0, path: NDArray[np.float64] = empty,
+                   qb: NDArray[np.float64] = qg) -> tuple[Any, ...]:  # fmt: skip
+        # drive's arguments (the edge checks' compiled entry, see _plan.drive) for
+        # operation op; its edge is q_start -> qb
+        return (op, S, B, C, margin, resolution, iterations, rng, tree, parent, flags, count,
+                state, counter, path, n, misses, memo, nb, qs, qb, hit, q_tmp)  # fmt: skip
+
     def run(op: int, iterations: int = 0, n: int = 0, path: NDArray[np.float64] = empty) -> int:
-        # drive (the edge checks' compiled entry, see _plan.drive) for operation op; its
-        # edge is q_start -> q_goal
-        return int(K.drive(op, S, B, C, margin, resolution, iterations, rng, tree, parent,
-                           flags, count, state, counter, path, n, misses, memo, nb, qs, qg, hit,
-                           q_tmp))  # fmt: skip
+        return int(K.drive(*drive_args(op, iterations, n, path)))
 
     _compile(K, S, qs, margin, counter,
              (S, B, lo, hi, 1.0, margin, resolution, 0, rng, tree, parent, flags, count, state,
               counter, 1),
-             (K.EDGE, S, B, C, margin, resolution, 0, rng, tree, parent, flags, count, state,
-              counter, empty, 0, misses, memo, nb, qs, qs, hit, q_tmp))  # fmt: skip
+             drive_args(K.EDGE, qb=qs))  # fmt: skip
     # the ends' checks and the rate probe are set-up, like the compile: on a loaded machine
     # or a process whose first checks load their kernels they can take seconds, which the
     # search's budget must not lose (the budget's rate comes from the probe)

@@ -29,7 +29,7 @@ from armature.collision._kernels._gjk import HULL, gjk, support
 from armature.collision._kernels._mesh import gap, mesh_distance, mesh_within
 from armature.collision._kernels._scene import HIT, _pose_cover, box_gap, check, pose_robot
 
-__all__ = ["STEP_TOL", "advance", "pair_rates", "path_hit", "slab_horizon"]
+__all__ = ["STEP_TOL", "advance", "pair_rates", "path_hit", "slab_horizon", "static_rate"]
 
 _OPTS = {"cache": True, "boundscheck": False, "error_model": "numpy"}
 _INLINE = {"inline": "always", "boundscheck": False, "error_model": "numpy"}  # see _gjk
@@ -575,6 +575,20 @@ def pair_rates(S, T, wu, gu, A, B):
 
 
 @njit(**_INLINE)
+def static_rate(T, p, qa, qb):
+    """Pair p's bound [m per unit s] of its relative point speed anywhere on qa -> qb.
+
+    The static rates of its terms times their joints' travel over the edge (no
+    configuration's rate is larger); ``T``: the pairs' rate terms.
+    """
+    ti, tf, _, pe = T
+    r = 0.0
+    for e in range(pe[p, 0], pe[p, 0] + pe[p, 1]):
+        r += tf[e, 0] * abs(qb[ti[e, 3]] - qa[ti[e, 3]]) * abs(tf[e, 1])
+    return r
+
+
+@njit(**_INLINE)
 def advance(S, T, qa, qb, margin, resolution, first, hit, q, counter):
     """The first configuration of the edge qa -> qb (both ends included) within margin.
 
@@ -629,11 +643,9 @@ def _advance(S, T, qa, qb, margin, resolution, first, hit, q, counter):
     has_n = np.zeros(n_pairs, dtype=np.bool_)
     # each pair's static rate over this edge (no configuration's is larger), and the
     # work of the rates computed per query for the pairs that need them
-    _, _, _, pe = T
-    st = np.zeros(n_pairs)
+    st = np.empty(n_pairs)
     for p in range(n_pairs):
-        for e in range(pe[p, 0], pe[p, 0] + pe[p, 1]):
-            st[p] += wu[e] * abs(tf[e, 1])
+        st[p] = static_rate(T, p, qa, qb)
     ou = np.empty((S[21].shape[0], 6))
     n_slots = _slots(T)
     reach_of = np.empty(n_slots)

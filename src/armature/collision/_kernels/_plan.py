@@ -33,7 +33,7 @@ import numpy as np
 from numba import njit
 
 from armature.collision._advance import no_terms
-from armature.collision._kernels._advance import FREE_EDGE, STEP_TOL, advance
+from armature.collision._kernels._advance import FREE_EDGE, STEP_TOL, advance, static_rate
 from armature.collision._kernels._block import (
     LANES,
     _exact_pairs,
@@ -276,9 +276,9 @@ def _certified(S, B, L, C, qa, qb, margin, resolution, hit, q, counter, nb):
     """Whether every point of qa -> qb keeps ``margin``: lifted block checks, then advancement.
 
     No point of a checked pair moves faster than ``rate`` [m per unit s] relative to the
-    other object (the pairs' static rates over this edge, as :func:`._advance.advance`
-    bounds them), so a configuration whose pairs are all more than ``margin + rate h / 2``
-    apart keeps ``margin`` over the interval of length ``h`` around it. The edge is cut
+    other object (the largest of the pairs' :func:`._advance.static_rate`), so a
+    configuration whose pairs are all more than ``margin + rate h / 2`` apart keeps
+    ``margin`` over the interval of length ``h`` around it. The edge is cut
     into ``n`` such intervals, ``n`` the fewest that lift the margin by at most ``_LIFT``,
     and their centres go ``LANES`` at a time to the block check at the lifted margin: a
     clear stretch is certified at a block's cost (in open space a block covers about what
@@ -291,14 +291,10 @@ def _certified(S, B, L, C, qa, qb, margin, resolution, hit, q, counter, nb):
     (an empty cache, one process: ``drive`` compiled in 14.8 s before this, 32.1 s with
     it inlined, 21.5-24.9 s as it is).
     """
-    ti, tf, _, pe = C
     dof = qa.shape[0]
     rate = 0.0
-    for p in range(pe.shape[0]):
-        r = 0.0
-        for e in range(pe[p, 0], pe[p, 0] + pe[p, 1]):
-            r += tf[e, 0] * abs(qb[ti[e, 3]] - qa[ti[e, 3]]) * abs(tf[e, 1])
-        rate = max(rate, r)
+    for p in range(C[3].shape[0]):
+        rate = max(rate, static_rate(C, p, qa, qb))
     n = int(math.ceil(rate / (2.0 * _LIFT))) if rate > 0.0 else 0
     tally = nb.shape[0] >= 3
     s0 = 0.0  # advancement's share: the edge from here on
