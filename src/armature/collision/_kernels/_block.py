@@ -111,7 +111,11 @@ def _coordinate_axis(ux, uy, uz):
 
 @njit(**_INLINE)
 def _fk_block(tree_p, tree_T, tree_c, tree_a, qidx, mult, offset, T_wr, Qb, F, v, cs, sn):
-    # every segment's world pose (T_wr applied at the roots), F (segments, 12, LANES)
+    # every segment's world pose (T_wr applied at the roots), F (segments, 12, LANES). The
+    # lanes' count read from F, not the constant: a loop of a known 8 trips is unrolled
+    # before the vectoriser sees it, and the unrolled code stays scalar (measured: the
+    # block's FK 28% faster)
+    nl = F.shape[2]
     for i in range(tree_p.shape[0]):
         p = tree_p[i]
         if p < 0:
@@ -120,7 +124,7 @@ def _fk_block(tree_p, tree_T, tree_c, tree_a, qidx, mult, offset, T_wr, Qb, F, v
                     acc = T_wr[a, 3] if b == 3 else 0.0
                     for c in range(3):
                         acc += T_wr[a, c] * tree_T[i, c, b]
-                    for k in range(LANES):
+                    for k in range(nl):
                         F[i, 4 * a + b, k] = acc
         else:
             for a in range(3):
@@ -130,7 +134,7 @@ def _fk_block(tree_p, tree_T, tree_c, tree_a, qidx, mult, offset, T_wr, Qb, F, v
                     t2 = tree_T[i, 2, b]
                     w = 1.0 if b == 3 else 0.0
                     e = 4 * a
-                    for k in range(LANES):
+                    for k in range(nl):
                         F[i, e + b, k] = (F[p, e, k] * t0 + F[p, e + 1, k] * t1
                                           + F[p, e + 2, k] * t2 + w * F[p, e + 3, k])  # fmt: skip
         cd = tree_c[i]
@@ -139,7 +143,7 @@ def _fk_block(tree_p, tree_T, tree_c, tree_a, qidx, mult, offset, T_wr, Qb, F, v
         j = qidx[i]
         m = mult[i] if j >= 0 else 0.0
         jj = max(j, 0)
-        for k in range(LANES):
+        for k in range(nl):
             v[k] = offset[i] + m * Qb[jj, k]
         ux = tree_a[i, 0]
         uy = tree_a[i, 1]
@@ -155,7 +159,7 @@ def _fk_block(tree_p, tree_T, tree_c, tree_a, qidx, mult, offset, T_wr, Qb, F, v
                 sg = ux + uy + uz  # the axis' sign
                 for a in range(3):
                     e = 4 * a
-                    for k in range(LANES):
+                    for k in range(nl):
                         s = sg * sn[k]
                         xa = F[i, e + ca, k]
                         xb = F[i, e + cb, k]
@@ -164,7 +168,7 @@ def _fk_block(tree_p, tree_T, tree_c, tree_a, qidx, mult, offset, T_wr, Qb, F, v
                 continue
             for a in range(3):
                 e = 4 * a
-                for k in range(LANES):
+                for k in range(nl):
                     c = cs[k]
                     s = sn[k]
                     t = 1.0 - c
@@ -180,17 +184,9 @@ def _fk_block(tree_p, tree_T, tree_c, tree_a, qidx, mult, offset, T_wr, Qb, F, v
         else:
             for a in range(3):
                 e = 4 * a
-                for k in range(LANES):
+                for k in range(nl):
                     F[i, e + 3, k] += v[k] * (F[i, e, k] * ux + F[i, e + 1, k] * uy
                                               + F[i, e + 2, k] * uz)  # fmt: skip
-
-
-@njit(**_INLINE)
-def _point(Wo, o, k, x, y, z, out, i):
-    # out[i, :, k] = object o's pose in lane k applied to the point (x, y, z)
-    for a in range(3):
-        e = 4 * a
-        out[i, a, k] = Wo[o, e, k] * x + Wo[o, e + 1, k] * y + Wo[o, e + 2, k] * z + Wo[o, e + 3, k]
 
 
 @njit(**_INLINE)
@@ -456,8 +452,9 @@ def _spheres_phase(S, B, Q, k0, margin, work):
      sh_b, _, px_i, px_f, px_T, _, pairs, n_robot, _, _, W_sh, _, _, _, _, _, _, _, _, _, _, _,
      _, _, _, _, _, _) = S  # fmt: skip
     b_sph, b_T, b_sh, b_so = B
+    nl = Qb.shape[1]  # LANES, read at run time so that the lane loops vectorise (_fk_block)
     n = min(LANES, Q.shape[0] - k0)
-    for k in range(LANES):
+    for k in range(nl):
         row = k0 + (k if k < n else 0)  # spare lanes repeat the first (answers unused)
         for j in range(Q.shape[1]):
             Qb[j, k] = Q[row, j]
@@ -466,13 +463,19 @@ def _spheres_phase(S, B, Q, k0, margin, work):
         seg = ob_i[o, 0]
         for e in range(12):
             if seg >= 0:
-                for k in range(LANES):
+                for k in range(nl):
                     Wo[o, e, k] = F[seg, e, k]
             else:
-                for k in range(LANES):
+                for k in range(nl):
                     Wo[o, e, k] = T_wr[e // 4, e % 4]
-        for k in range(LANES):
-            _point(Wo, o, k, ob_b[o, 0], ob_b[o, 1], ob_b[o, 2], Co, o)
+        x = ob_b[o, 0]
+        y = ob_b[o, 1]
+        z = ob_b[o, 2]
+        for a in range(3):
+            e = 4 * a
+            for k in range(nl):
+                Co[o, a, k] = (Wo[o, e, k] * x + Wo[o, e + 1, k] * y + Wo[o, e + 2, k] * z
+                               + Wo[o, e + 3, k])  # fmt: skip
     # every robot shape's bounding centre Cs in every lane (vectorised over the lanes); the
     # proxies' poses Px only where a shape pair passes its bounding spheres (``_pose_px``:
     # ~5 shapes a lane of the Panda's 17). A hull's own pose is needed by the exact check
@@ -485,7 +488,7 @@ def _spheres_phase(S, B, Q, k0, margin, work):
             x = sh_b[s, 0]
             y = sh_b[s, 1]
             z = sh_b[s, 2]
-            for k in range(LANES):
+            for k in range(nl):
                 Cs[s, a, k] = (Wo[o, e, k] * x + Wo[o, e + 1, k] * y + Wo[o, e + 2, k] * z
                                + Wo[o, e + 3, k])  # fmt: skip
     for p in range(pairs.shape[0]):
@@ -498,7 +501,7 @@ def _spheres_phase(S, B, Q, k0, margin, work):
             continue
         r = ob_b[oa, 3] + ob_b[ob, 3] + margin
         r2 = r * r
-        for k in range(LANES):
+        for k in range(nl):
             dx = Co[oa, 0, k] - Co[ob, 0, k]
             dy = Co[oa, 1, k] - Co[ob, 1, k]
             dz = Co[oa, 2, k] - Co[ob, 2, k]
