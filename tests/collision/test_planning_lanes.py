@@ -67,7 +67,60 @@ def test_a_block_answers_its_first_row_in_contact(
         R = np.ascontiguousarray(Q[rows])
         first = np.flatnonzero(hit[rows])
         want = int(first[0]) if len(first) else -1
-        assert _plan._any_blocked(S, B, L, R, margin, np.empty(3, np.int64)) == want
+        mg = np.full(S[19].shape[0], margin)
+        assert _plan._any_blocked(S, B, L, R, mg, np.empty(3, np.int64)) == want
+
+
+def _own_margin_contacts(scene: Any, Q: np.ndarray, mg: np.ndarray) -> np.ndarray:
+    # whether some checked pair p of each row is within its own margin mg[p], by the exact
+    # distances of every shape pair within the largest margin
+    P = scene._packed()
+    out = np.zeros(len(Q), dtype=bool)
+    for r, q in enumerate(Q):
+        scene._pose(P, np.array(q))
+        rows, _ = scene._distance_rows(P, float(mg.max()))
+        out[r] = any(d <= mg[int(p)] for p, _, _, d in rows)
+    return out
+
+
+@settings(max_examples=12, deadline=None, derandomize=True)
+@given(
+    name=st.sampled_from(["panda", "ur5"]),
+    seed=st.integers(0, 2**31 - 1),
+    levels=st.sampled_from([(0.0, 0.01), (0.0, 0.003, 0.03), (0.001, 0.02)]),
+)
+def test_a_block_takes_each_pair_at_its_own_margin(
+    scenes: dict[str, Any], name: str, seed: int, levels: tuple[float, ...]
+) -> None:
+    """The lifted checks give each pair its own margin: no row answered free has a pair
+    within its own, and a row answered in contact has one within the largest.
+
+    Exactly the answers of the pairs' own margins on the Panda (convex shapes only); the
+    UR5's non-convex meshes go to the triangles at the largest margin (conservative).
+    """
+    scene = scenes[name]
+    P = scene._packed()
+    S, B = P.kernel_args(), P.block_args()
+    L = _plan.lanes(S, B)
+    rng = np.random.default_rng(seed)
+    n = S[19].shape[0]
+    mg = np.where(rng.random(n) < 0.6, levels[0], rng.choice(levels, n))
+    pool, hit = _pool(scene, 0.0)
+    # mostly rows free at no margin, so that the pairs' margins decide them
+    rows = np.concatenate([rng.choice(np.flatnonzero(~hit), 5 * LANES), rng.choice(len(pool), LANES)])
+    Q = pool[rng.permutation(rows)]
+    own = _own_margin_contacts(scene, Q, mg)
+    top = np.array([scene.in_collision(q, float(mg.max())) for q in Q])
+    assert own.any() and not own.all()  # the draw tests both answers
+    for k0 in range(0, len(Q), LANES):
+        R = np.ascontiguousarray(Q[k0 : k0 + LANES])
+        got = _plan._any_blocked(S, B, L, R, mg, np.empty(3, np.int64))
+        end = got if got >= 0 else len(R)
+        assert not own[k0 : k0 + end].any()  # answered free: free at the pairs' own margins
+        if got >= 0:
+            assert top[k0 + got]
+            if name == "panda":
+                assert own[k0 + got]
 
 
 def test_the_sampled_check_compiles_once_for_both_ends(scenes: dict[str, Any]) -> None:

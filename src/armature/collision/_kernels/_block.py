@@ -400,8 +400,10 @@ def _gjk_within(sh_i, sh_f, W_sh, sa, sb, verts, margin, W, lam, wit):
 
 
 @njit(**_BARE)
-def _exact_pairs(S, margin, rows, n, hit, W, lam, wit, later):
+def _exact_pairs(S, mg, rows, n, hit, W, lam, wit, later):
     """GJK on the shape pairs ``rows[:n]`` (pair, shape a, shape b) the spheres left open.
+
+    Pair p is a contact within ``mg[p]`` [m] (see :func:`_spheres_phase`).
 
     The spheres (``_decide``) ran the culls of ``_scene._convex_stage`` on these (bounding
     spheres, proxies, covers, spheres inside), so only its exact steps are left: GJK
@@ -420,7 +422,7 @@ def _exact_pairs(S, margin, rows, n, hit, W, lam, wit, later):
         p = rows[q, 0]
         sa = rows[q, 1]
         sb = rows[q, 2]
-        if not _gjk_within(sh_i, sh_f, W_sh, sa, sb, verts, margin, W, lam, wit):
+        if not _gjk_within(sh_i, sh_f, W_sh, sa, sb, verts, mg[p], W, lam, wit):
             continue
         if sh_x[sa] != 0 or sh_x[sb] != 0:
             if n_later == later.shape[0]:
@@ -440,11 +442,13 @@ def _exact_pairs(S, margin, rows, n, hit, W, lam, wit, later):
 
 
 @njit(**_BARE)
-def _spheres_phase(S, B, Q, k0, margin, work):
+def _spheres_phase(S, B, Q, k0, mg, work):
     """One block's lanes from row k0 posed and decided by spheres (no allocation: bare).
 
     Sets ``lane_hit[k]`` (lane k decided in contact) and ``rows[k, :n_open[k]]``, the
     pairs the spheres left open in lane k (none: lane k is free); see :func:`_work`.
+    ``mg`` (P,) [m] is each checked pair's margin: the same for all in a plain check; the
+    planner's lifted checks give each pair its own (``_plan._certified``).
     """
     (F, Wo, Co, Cs, Px, Qb, v, cs, sn, near, lane_hit, n_open, rows, ca, cb, wb, px_at, order,
      hits) = work  # fmt: skip
@@ -497,9 +501,9 @@ def _spheres_phase(S, B, Q, k0, margin, work):
         x = ob_i[ob, 1]
         if oa < n_robot and ob >= n_robot and ob_i[ob, 2] == 1 and _closed(sh_i[x, 0]):
             # a world object of one primitive: the robot object's ball against its closed form
-            ball_near(Co, oa, ob_b[oa, 3], sh_i, sh_f, W_sh, x, margin, near, p)
+            ball_near(Co, oa, ob_b[oa, 3], sh_i, sh_f, W_sh, x, mg[p], near, p)
             continue
-        r = ob_b[oa, 3] + ob_b[ob, 3] + margin
+        r = ob_b[oa, 3] + ob_b[ob, 3] + mg[p]
         r2 = r * r
         for k in range(nl):
             dx = Co[oa, 0, k] - Co[ob, 0, k]
@@ -515,6 +519,7 @@ def _spheres_phase(S, B, Q, k0, margin, work):
                 continue
             oa = pairs[p, 0]
             ob = pairs[p, 1]
+            margin = mg[p]
             for sa in range(ob_i[oa, 1], ob_i[oa, 1] + ob_i[oa, 2]):
                 for sb in range(ob_i[ob, 1], ob_i[ob, 1] + ob_i[ob, 2]):
                     r = sh_b[sa, 3] + sh_b[sb, 3] + margin
@@ -696,6 +701,7 @@ def check_block(S, B, Q, margin, status):
     lane_hit = work[10]
     n_open = work[11]
     rows = work[12]
+    mg = np.full(max(S[19].shape[0], 1), margin)
     hit = np.empty(3, dtype=np.int64)
     W = np.empty((12, 9))
     lam = np.empty(10)
@@ -703,7 +709,7 @@ def check_block(S, B, Q, margin, status):
     later = np.empty((_LATER, 3), dtype=np.int64)
     mw = mesh_work()
     for k0 in range(0, Q.shape[0], LANES):
-        _spheres_phase(S, B, Q, k0, margin, work)
+        _spheres_phase(S, B, Q, k0, mg, work)
         for k in range(min(LANES, Q.shape[0] - k0)):
             if lane_hit[k]:
                 status[k0 + k] = HIT
@@ -712,7 +718,7 @@ def check_block(S, B, Q, margin, status):
             else:
                 _load_rows(S, work, k)
                 while True:
-                    got = _exact_pairs(S, margin, rows[k], n_open[k], hit, W, lam, wit, later)
+                    got = _exact_pairs(S, mg, rows[k], n_open[k], hit, W, lam, wit, later)
                     if got >= 0:
                         break
                     later = np.empty((2 * later.shape[0], 3), dtype=np.int64)
@@ -731,10 +737,11 @@ def decided(S, B, Q, margin):
     A row neither in contact nor open is free. For tests and for measuring the broad phase.
     """
     work = _work(S, B)
+    mg = np.full(max(S[19].shape[0], 1), margin)
     got = np.zeros(Q.shape[0], dtype=np.bool_)
     left = np.zeros(Q.shape[0], dtype=np.bool_)
     for k0 in range(0, Q.shape[0], LANES):
-        _spheres_phase(S, B, Q, k0, margin, work)
+        _spheres_phase(S, B, Q, k0, mg, work)
         for k in range(min(LANES, Q.shape[0] - k0)):
             got[k0 + k] = work[10][k]
             left[k0 + k] = not work[10][k] and work[11][k] > 0

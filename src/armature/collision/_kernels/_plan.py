@@ -16,10 +16,10 @@ configuration on the Panda. Measured on the tabletop problems (the same paths): 
 sampled plans 2-4x faster, the Panda's certified ones 1.2-1.6x in paired runs
 (``benchmarks/results/planning.md``).
 
-A certified edge's clear stretches are certified by block checks at a margin lifted by
-the most any pair moves over half the interval around each checked configuration, and
-only the rest by advancement (:func:`_certified`: the Panda's plans 9-19% faster, the
-same paths).
+A certified edge's clear stretches are certified by block checks, each pair's margin
+lifted by the most it moves over half the interval around each checked configuration,
+and only the rest by advancement (:func:`_certified`: the Panda's plans 9-19% faster
+with one lift for all pairs, 13% more with each pair's own; the same paths).
 
 The trees grow lazily: a new edge is only sampled every ``_GROW`` resolution steps, and
 when the trees meet :func:`certify` checks the path they make (greedily shortened, so most
@@ -112,28 +112,40 @@ def lanes(S, B):
     """The work arrays of the planner's block checks (``B``: ``Pack.block_args()``).
 
     Made once per kernel call: the block's lanes (``_block._work``), GJK's, the deferred
-    triangle rows' and the meshes' (:func:`_any_blocked`).
+    triangle rows' and the meshes' (:func:`_any_blocked`), and the pairs' margins
+    (``mg`` (P,) [m]: a block's, see :func:`_margins`).
     """
     return (_work(S, B), np.empty((12, 9)), np.empty(10), np.empty(6),
-            np.empty((_LATER, 3), dtype=np.int64), mesh_work())  # fmt: skip
+            np.empty((_LATER, 3), dtype=np.int64), mesh_work(),
+            np.empty(max(S[19].shape[0], 1)))  # fmt: skip
+
+
+@njit(**_INLINE)
+def _margins(L, margin):
+    # every pair's margin the same: L's mg for a plain block check
+    mg = L[6]
+    for p in range(mg.shape[0]):
+        mg[p] = margin
+    return mg
 
 
 @njit(**_OPTS)
-def _any_blocked(S, B, L, R, margin, hit):
-    """The first row of R (m, dof), m <= ``LANES``, within ``margin``, or -1 (all free).
+def _any_blocked(S, B, L, R, mg, hit):
+    """The first row of R (m, dof), m <= ``LANES``, with a pair p within ``mg[p]``, or -1.
 
-    One block check (``_block``: the rows posed and culled together in SIMD lanes, the
+    ``mg`` (P,) [m]: each checked pair's margin (:func:`_margins`; -1: all rows free). One
+    block check (``_block``: the rows posed and culled together in SIMD lanes, the
     pairs the spheres leave open decided exactly): the answers of ``valid`` row by row, at
     a quarter of its cost a row on the Panda (measured: 1.3 against 4.9 µs on the tabletop
     problems' straight lines). ``L``: :func:`lanes`.
     """
-    work, W, lam, wit, later, mw = L
+    work, W, lam, wit, later, mw = L[:6]
     px_at = work[16]
     for s in range(px_at.shape[0]):
         for k in range(LANES):
             px_at[s, k] = -1  # the proxies posed for the last block are stale
     # np.int64: a literal 0 would compile another _spheres_phase than the batch check's
-    _spheres_phase(S, B, R, np.int64(0), margin, work)
+    _spheres_phase(S, B, R, np.int64(0), mg, work)
     lane_hit = work[10]
     n_open = work[11]
     rows = work[12]
@@ -143,16 +155,23 @@ def _any_blocked(S, B, L, R, margin, hit):
         if n_open[k] == 0:
             continue
         _load_rows(S, work, k)
-        got = _exact_pairs(S, margin, rows[k], n_open[k], hit, W, lam, wit, later)
-        if got < 0:
-            # more rows deferred to the triangles than ``later`` holds: the single check
-            pose_robot(S, R[k])
-            if check(S, margin, hit) != FREE:
+        got = _exact_pairs(S, mg, rows[k], n_open[k], hit, W, lam, wit, later)
+        if got > later.shape[0]:
+            return k
+        if got != 0:
+            # the triangles (or, with more rows deferred than ``later`` holds, the single
+            # check) at the pairs' largest margin: the same answer where the margins are
+            # the same, else a contact at most where a pair's own margin has none (only
+            # the lifted checks differ, and a contact there hands the edge to advancement)
+            top = mg[0]
+            for p in range(mg.shape[0]):
+                top = max(top, mg[p])
+            if got < 0:
+                pose_robot(S, R[k])
+                if check(S, top, hit) != FREE:
+                    return k
+            elif _triangle_stage(S, top, hit, W, lam, wit, later, got, mw) == HIT:
                 return k
-        elif got > later.shape[0]:
-            return k
-        elif got > 0 and _triangle_stage(S, margin, hit, W, lam, wit, later, got, mw) == HIT:
-            return k
     return -1
 
 
@@ -245,7 +264,7 @@ def _sampled(S, B, L, qa, qb, margin, resolution, hit, q, counter, memo, nb, end
             s = ks[i0 + r] / n if n > 0 else 1.0
             for j in range(dof):
                 R[r, j] = qa[j] + s * (qb[j] - qa[j])
-        r = _any_blocked(S, B, L, R, margin, hit)
+        r = _any_blocked(S, B, L, R, _margins(L, margin), hit)
         if r >= 0:
             for j in range(dof):
                 q[j] = R[r, j]
@@ -275,32 +294,36 @@ def _edge_free(S, B, L, C, qa, qb, margin, resolution, hit, q, counter, memo, nb
 def _certified(S, B, L, C, qa, qb, margin, resolution, hit, q, counter, nb):
     """Whether every point of qa -> qb keeps ``margin``: lifted block checks, then advancement.
 
-    No point of a checked pair moves faster than ``rate`` [m per unit s] relative to the
-    other object (the largest of the pairs' :func:`._advance.static_rate`), so a
-    configuration whose pairs are all more than ``margin + rate h / 2`` apart keeps
-    ``margin`` over the interval of length ``h`` around it. The edge is cut
-    into ``n`` such intervals, ``n`` the fewest that lift the margin by at most ``_LIFT``,
-    and their centres go ``LANES`` at a time to the block check at the lifted margin: a
-    clear stretch is certified at a block's cost (in open space a block covers about what
-    three advancement queries do). From the first interval a block does not clear, the
-    rest of the edge is advancement's. ``nb[1]``, ``nb[2]`` (where ``nb`` has 3 entries)
-    count the plan's edges certified by blocks alone and those handed to advancement: a
-    plan whose lifted checks keep failing (self pairs always within ``_LIFT``, such as the
-    UR5's wrist hulls) stops trying them. The counter counts each block's lanes. Not
+    No point of checked pair p moves faster than ``rate_p`` [m per unit s] relative to
+    the other object (its :func:`._advance.static_rate` over the edge), so a configuration
+    where each pair p is more than ``margin + rate_p h / 2`` apart keeps ``margin`` over
+    the interval of length ``h`` around it. The edge is cut into ``n`` such intervals,
+    ``n`` the fewest that lift no pair's margin by more than ``_LIFT``, and their centres
+    go ``LANES`` at a time to the block check, each pair at its own lifted margin (a self
+    pair that few joints move is lifted little: one lift for all, the largest, cost the
+    Panda's plans 13% and the UR5 hulls' 8%, A/B in one process, the same paths): a clear
+    stretch is certified at a block's cost (in open space a block covers about what three
+    advancement queries do). From the first interval a block does not clear, the rest of
+    the edge is advancement's. ``nb[1]``, ``nb[2]`` (where ``nb`` has 3 entries) count the
+    plan's edges certified by blocks alone and those handed to advancement: a plan whose
+    lifted checks keep failing stops trying them. The counter counts each block's lanes. Not
     inlined, and one advancement call site: the edge check is inlined at six call sites
     (an empty cache, one process: ``drive`` compiled in 14.8 s before this, 32.1 s with
     it inlined, 21.5-24.9 s as it is).
     """
     dof = qa.shape[0]
+    mg = L[6]
     rate = 0.0
     for p in range(C[3].shape[0]):
-        rate = max(rate, static_rate(C, p, qa, qb))
+        mg[p] = static_rate(C, p, qa, qb)
+        rate = max(rate, mg[p])
     n = int(math.ceil(rate / (2.0 * _LIFT))) if rate > 0.0 else 0
     tally = nb.shape[0] >= 3
     s0 = 0.0  # advancement's share: the edge from here on
     if 2 <= n <= _MAX_LIFTED and not (tally and nb[2] > 2 * nb[1] + _LIFT_TRIES):
         h = 1.0 / n
-        lifted = margin + 0.5 * rate * h + STEP_TOL
+        for p in range(C[3].shape[0]):
+            mg[p] = margin + 0.5 * mg[p] * h + STEP_TOL  # pair p's lifted margin
         s0 = 1.0
         k0 = 0
         while k0 < n:
@@ -313,7 +336,7 @@ def _certified(S, B, L, C, qa, qb, margin, resolution, hit, q, counter, nb):
                 s = (k0 + r + 0.5) * h
                 for j in range(dof):
                     R[r, j] = qa[j] + s * (qb[j] - qa[j])
-            first = _any_blocked(S, B, L, R, lifted, hit)
+            first = _any_blocked(S, B, L, R, mg, hit)
             if first >= 0:
                 s0 = (k0 + first) * h
                 break
