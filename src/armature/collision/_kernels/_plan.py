@@ -63,9 +63,11 @@ _INLINE = {"inline": "always", "boundscheck": False, "error_model": "numpy"}
 
 _PATIENCE = 60  # shortcut attempts in a row that find nothing before shortcutting stops
 # sampled steps between the checks before an edge's advancement (measured on the tabletop
-# problems with separating-plane advancement: 32 takes 11% fewer checks than 16, 3-5% less
-# time on the Panda and the UR5 hull; 64 is faster on the UR5, slower on the Panda)
-_COARSE = 32
+# problems with separating-plane advancement: 32 took 11% fewer checks than 16, 3-5% less
+# time on the Panda and the UR5 hull; 64 faster on the UR5, slower on the Panda. With the
+# block checks 17% cheaper and the lifted ones per pair, A/B in one process, the same
+# paths: 24 the Panda's plans 8% faster than 32 in two runs, the UR5 hulls' the same)
+_COARSE = 24
 # sampled steps between the checks of a tree's new edge (lazy; measured on the Panda
 # tabletop problems: 14% fewer checks than 16, the same paths, 64 more)
 _GROW = 32
