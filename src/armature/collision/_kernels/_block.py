@@ -26,7 +26,9 @@ configuration (Panda) and ~2.6 µs (UR5), against ~1.8 and ~2.9 before the plane
 rotations of the FK, the proxies posed per lane, the open rows' poses only and the
 pairs' order by contacts. Of the Panda's: the block's FK and centres ~0.4 µs, the near
 phase ~0.2, the lanes' culls and spheres ~0.55, GJK of the pairs left open ~0.4 (323
-shape pairs of 1000 configurations, three quarters of them apart).
+shape pairs of 1000 configurations, three quarters of them apart). The FK's lane loops
+vectorised since (see ``_fk_block``): the Panda's check 13% faster again, the UR5's 6%
+(4000 random configurations, A/B in one process).
 
 Block arrays (``B``, see ``Pack.block_args``): ``b_sph`` (K, 4) each shape's outer spheres,
 then its inner ones (its owner's frame: a link's, or the world); ``b_sh`` (S, 3) int
@@ -114,7 +116,9 @@ def _fk_block(tree_p, tree_T, tree_c, tree_a, qidx, mult, offset, T_wr, Qb, F, v
     # every segment's world pose (T_wr applied at the roots), F (segments, 12, LANES). The
     # lanes' count read from F, not the constant: a loop of a known 8 trips is unrolled
     # before the vectoriser sees it, and the unrolled code stays scalar (measured: the
-    # block's FK 28% faster)
+    # block's FK 28% faster, the Panda's whole block check 17%). Only here: read so in
+    # the other lane loops it gained nothing measurable, and their vector and scalar
+    # copies cost 8-13 s more of the planner's first compile (an empty cache)
     nl = F.shape[2]
     for i in range(tree_p.shape[0]):
         p = tree_p[i]
@@ -456,9 +460,8 @@ def _spheres_phase(S, B, Q, k0, mg, work):
      sh_b, _, px_i, px_f, px_T, _, pairs, n_robot, _, _, W_sh, _, _, _, _, _, _, _, _, _, _, _,
      _, _, _, _, _, _) = S  # fmt: skip
     b_sph, b_T, b_sh, b_so = B
-    nl = Qb.shape[1]  # LANES, read at run time so that the lane loops vectorise (_fk_block)
     n = min(LANES, Q.shape[0] - k0)
-    for k in range(nl):
+    for k in range(LANES):
         row = k0 + (k if k < n else 0)  # spare lanes repeat the first (answers unused)
         for j in range(Q.shape[1]):
             Qb[j, k] = Q[row, j]
@@ -467,17 +470,17 @@ def _spheres_phase(S, B, Q, k0, mg, work):
         seg = ob_i[o, 0]
         for e in range(12):
             if seg >= 0:
-                for k in range(nl):
+                for k in range(LANES):
                     Wo[o, e, k] = F[seg, e, k]
             else:
-                for k in range(nl):
+                for k in range(LANES):
                     Wo[o, e, k] = T_wr[e // 4, e % 4]
         x = ob_b[o, 0]
         y = ob_b[o, 1]
         z = ob_b[o, 2]
         for a in range(3):
             e = 4 * a
-            for k in range(nl):
+            for k in range(LANES):
                 Co[o, a, k] = (Wo[o, e, k] * x + Wo[o, e + 1, k] * y + Wo[o, e + 2, k] * z
                                + Wo[o, e + 3, k])  # fmt: skip
     # every robot shape's bounding centre Cs in every lane (vectorised over the lanes); the
@@ -492,7 +495,7 @@ def _spheres_phase(S, B, Q, k0, mg, work):
             x = sh_b[s, 0]
             y = sh_b[s, 1]
             z = sh_b[s, 2]
-            for k in range(nl):
+            for k in range(LANES):
                 Cs[s, a, k] = (Wo[o, e, k] * x + Wo[o, e + 1, k] * y + Wo[o, e + 2, k] * z
                                + Wo[o, e + 3, k])  # fmt: skip
     for p in range(pairs.shape[0]):
@@ -505,7 +508,7 @@ def _spheres_phase(S, B, Q, k0, mg, work):
             continue
         r = ob_b[oa, 3] + ob_b[ob, 3] + mg[p]
         r2 = r * r
-        for k in range(nl):
+        for k in range(LANES):
             dx = Co[oa, 0, k] - Co[ob, 0, k]
             dy = Co[oa, 1, k] - Co[ob, 1, k]
             dz = Co[oa, 2, k] - Co[ob, 2, k]
