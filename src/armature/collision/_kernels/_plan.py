@@ -135,7 +135,7 @@ def _margins(L, margin):
 def _any_blocked(S, B, L, R, mg, hit):
     """The first row of R (m, dof), m <= ``LANES``, with a pair p within ``mg[p]``, or -1.
 
-    ``mg`` (P,) [m]: each checked pair's margin (:func:`_margins`; -1: all rows free). One
+    ``mg`` (P,) [m]: each checked pair's margin (:func:`_margins`: all the same). One
     block check (``_block``: the rows posed and culled together in SIMD lanes, the
     pairs the spheres leave open decided exactly): the answers of ``valid`` row by row, at
     a quarter of its cost a row on the Panda (measured: 1.3 against 4.9 µs on the tabletop
