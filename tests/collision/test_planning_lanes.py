@@ -107,7 +107,8 @@ def test_a_block_takes_each_pair_at_its_own_margin(
     mg = np.where(rng.random(n) < 0.6, levels[0], rng.choice(levels, n))
     pool, hit = _pool(scene, 0.0)
     # mostly rows free at no margin, so that the pairs' margins decide them
-    rows = np.concatenate([rng.choice(np.flatnonzero(~hit), 5 * LANES), rng.choice(len(pool), LANES)])
+    free = rng.choice(np.flatnonzero(~hit), 5 * LANES)
+    rows = np.concatenate([free, rng.choice(len(pool), LANES)])
     Q = pool[rng.permutation(rows)]
     own = _own_margin_contacts(scene, Q, mg)
     top = np.array([scene.in_collision(q, float(mg.max())) for q in Q])
