@@ -116,7 +116,7 @@ def _fk_block(tree_p, tree_T, tree_c, tree_a, qidx, mult, offset, T_wr, Qb, F, v
     # every segment's world pose (T_wr applied at the roots), F (segments, 12, LANES). The
     # lanes' count read from F, not the constant: a loop of a known 8 trips is unrolled
     # before the vectoriser sees it, and the unrolled code stays scalar (measured: the
-    # block's FK 28% faster, the Panda's whole block check 17%). Only here: read so in
+    # block's FK 28% faster, the Panda's whole block check 13%). Only here: read so in
     # the other lane loops it gained nothing measurable, and their vector and scalar
     # copies cost 8-13 s more of the planner's first compile (an empty cache)
     nl = F.shape[2]

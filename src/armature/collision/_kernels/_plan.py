@@ -135,11 +135,12 @@ def _margins(L, margin):
 def _any_blocked(S, B, L, R, mg, hit):
     """The first row of R (m, dof), m <= ``LANES``, with a pair p within ``mg[p]``, or -1.
 
-    ``mg`` (P,) [m]: each checked pair's margin (:func:`_margins`: all the same). One
-    block check (``_block``: the rows posed and culled together in SIMD lanes, the
-    pairs the spheres leave open decided exactly): the answers of ``valid`` row by row, at
-    a quarter of its cost a row on the Panda (measured: 1.3 against 4.9 µs on the tabletop
-    problems' straight lines). ``L``: :func:`lanes`.
+    ``mg`` (P,) [m]: each checked pair's margin (all the same from :func:`_margins`; each
+    pair's own lifted one from :func:`_certified`). One block check (``_block``: the rows
+    posed and culled together in SIMD lanes, the pairs the spheres leave open decided
+    exactly): the answers of ``valid`` row by row, at a quarter of its cost a row on the
+    Panda (measured: 1.3 against 4.9 µs on the tabletop problems' straight lines). ``L``:
+    :func:`lanes`.
     """
     work, W, lam, wit, later, mw = L[:6]
     px_at = work[16]
@@ -255,6 +256,7 @@ def _sampled(S, B, L, qa, qb, margin, resolution, hit, q, counter, memo, nb, end
     n = int(math.ceil(span / resolution))
     ks = np.empty(max(n, 1) + 1, dtype=np.int64)
     m = _order(n, _first(qa, qb, n, memo, nb), end, ks)
+    mg = _margins(L, margin)
     i0 = 0
     while i0 < m:
         rows = min(LANES if i0 >= _HEAD else _HEAD - i0, m - i0)
@@ -266,7 +268,7 @@ def _sampled(S, B, L, qa, qb, margin, resolution, hit, q, counter, memo, nb, end
             s = ks[i0 + r] / n if n > 0 else 1.0
             for j in range(dof):
                 R[r, j] = qa[j] + s * (qb[j] - qa[j])
-        r = _any_blocked(S, B, L, R, _margins(L, margin), hit)
+        r = _any_blocked(S, B, L, R, mg, hit)
         if r >= 0:
             for j in range(dof):
                 q[j] = R[r, j]
