@@ -6,7 +6,7 @@
   winding number, and no closer to the surface than its radius);
 * splitting a non-convex mesh's long triangles keeps its surface (same area, every piece
   inside a triangle of the original);
-* each node sphere of a mesh's tree holds its triangles;
+* each node sphere and box of a mesh's tree holds its triangles;
 * checks with the covers and trees answer as the checks without them (which search every
   triangle group), at random configurations and at configurations bisected to within
   1e-4 rad of a contact, at margin 0 and at a margin.
@@ -214,6 +214,27 @@ def test_tree_spheres_hold_their_triangles(which: str, request: Any) -> None:
                 assert (
                     P.nd_i[a + 1, 0] == first and P.nd_i[right, 0] + P.nd_i[right, 1] == first + n
                 )
+
+
+@pytest.mark.parametrize("which", ["ur5"])
+def test_tree_boxes_hold_their_triangles(which: str, request: Any) -> None:
+    # every node's box (centre, orthonormal axes, half extents) holds its triangles'
+    # corners, and is thin where the patch is flat: a leaf's box no thicker than its
+    # triangles' spread off their mean plane allows
+    P = request.getfixturevalue(which)._packed()
+    box = P.nd_b[:, 4:]
+    assert box.shape[1] == 15
+    for k in range(len(P.shapes)):
+        root, count = P.sh_n[k]
+        for a in range(root, root + count):
+            first, n, right = P.nd_i[a]
+            corners = P.verts[P.tri_i[first : first + n, 1][:, None] + np.arange(3)].reshape(-1, 3)
+            U = box[a, 3:12].reshape(3, 3)
+            np.testing.assert_allclose(U @ U.T, np.eye(3), atol=1e-12)
+            local = (corners - box[a, :3]) @ U.T
+            assert np.all(np.abs(local) <= box[a, 12:15]), (k, a)
+            if right < 0 and n == 1:  # one triangle: its box is flat
+                assert box[a, 12:15].min() <= 1e-9 * (1 + np.abs(corners).max())
 
 
 def _near_contact(scene: Any, n: int, seed: int) -> np.ndarray:

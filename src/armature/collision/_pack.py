@@ -10,6 +10,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 from numpy.typing import NDArray
 
+from armature.collision._boxes import BOX_COLUMNS, node_boxes
 from armature.collision._hull_table import hull_table
 from armature.collision._kernels._gjk import BOX, HULL, POINT, SEGMENT
 from armature.collision._shapes import Shape
@@ -68,10 +69,13 @@ class Pack:
     cv_t: NDArray[np.int64] = dataclasses.field(default_factory=lambda: np.zeros(1, np.int64))
     tick: NDArray[np.int64] = dataclasses.field(default_factory=lambda: np.zeros(1, np.int64))
     # each mesh's binary sphere tree over its triangles (see _tree): nodes (N, 3) int
-    # (first triangle, count, right child), their spheres (N, 4) in the shape frame, and
-    # (root, node count) per shape (count 0: no mesh)
+    # (first triangle, count, right child), their bounds (N, 19) in the shape frame (a
+    # sphere (4), then a box (15, see _boxes)), and (root, node count) per shape (count 0:
+    # no mesh)
     nd_i: NDArray[np.int64] = dataclasses.field(default_factory=lambda: np.zeros((1, 3), np.int64))
-    nd_b: NDArray[np.float64] = dataclasses.field(default_factory=lambda: np.zeros((1, 4)))
+    nd_b: NDArray[np.float64] = dataclasses.field(
+        default_factory=lambda: np.zeros((1, 4 + BOX_COLUMNS))
+    )
     sh_n: NDArray[np.int64] = dataclasses.field(default_factory=lambda: np.zeros((1, 2), np.int64))
     _S: tuple[Any, ...] | None = None
     _B: tuple[NDArray[Any], ...] | None = None
@@ -240,15 +244,16 @@ _LEAF = 2  # triangles per leaf of a mesh's binary sphere tree
 
 
 def _tree(P: NDArray[np.float64], first: int, nodes: list[tuple[int, int, int]],
-          spheres: list[tuple[float, ...]]) -> None:  # fmt: skip
+          spheres: list[tuple[float, ...]], depth: list[int]) -> None:  # fmt: skip
     """A binary sphere tree over triangles P (n, 3, 3) (numbered from ``first``), preorder.
 
     Node rows ``(first triangle, count, right child)`` (right child -1 at a leaf; the left
-    child is the next row) and spheres holding their triangles' corners.
+    child is the next row), spheres holding their triangles' corners, and depths.
     """
 
-    def build(lo: int, hi: int) -> None:
+    def build(lo: int, hi: int, d: int) -> None:
         k = len(nodes)
+        depth.append(d)
         pts = P[lo:hi].reshape(-1, 3)
         c = 0.5 * (pts.min(axis=0) + pts.max(axis=0))
         r = float(np.sqrt(((pts - c) ** 2).sum(axis=1).max()))
@@ -257,12 +262,12 @@ def _tree(P: NDArray[np.float64], first: int, nodes: list[tuple[int, int, int]],
         if hi - lo <= _LEAF:
             return
         mid = (lo + hi) // 2
-        build(lo, mid)
+        build(lo, mid, d + 1)
         right = len(nodes)
-        build(mid, hi)
+        build(mid, hi, d + 1)
         nodes[k] = (first + lo, hi - lo, right)
 
-    build(0, len(P))
+    build(0, len(P), 0)
 
 
 _EDGE = 0.02  # [m] a non-convex mesh's triangles are split until their edges are this short
@@ -302,12 +307,13 @@ def _subdivided(P: NDArray[np.float64]) -> NDArray[np.float64]:
 def _mesh_arrays(s: Shape) -> tuple[NDArray[Any], ...]:
     """A non-convex mesh's triangles (split, in group order), groups and tree, shape frame.
 
-    ``(P (F, 3, 3), tri_b (F, 4), grp (G, 2), grp_b (G, 4), nodes (N, 3), spheres (N, 4))``
-    with triangle and node numbers local to the mesh. Cached on the shape (its copies that
+    ``(P (F, 3, 3), tri_b (F, 4), grp (G, 2), grp_b (G, 4), nodes (N, 3), bounds (N, 19))``
+    with triangle and node numbers local to the mesh; a node's bounds are its sphere (4)
+    and its box (15, see :func:`._boxes.node_boxes`). Cached on the shape (its copies that
     ``moved`` makes share it): packing a scene again (an object added, moved) costs no
     rebuild.
     """
-    key = ("triangles", _EDGE, _GROUP, _LEAF)
+    key = ("triangles", _EDGE, _GROUP, _LEAF, "boxes")
     got = s._covers.get(key)
     if got is not None:
         return got  # type: ignore[no-any-return]
@@ -330,14 +336,17 @@ def _mesh_arrays(s: Shape) -> tuple[NDArray[Any], ...]:
         first += len(g)
     nodes: list[tuple[int, int, int]] = []
     spheres: list[tuple[float, ...]] = []
-    _tree(P, 0, nodes, spheres)
+    depth: list[int] = []
+    _tree(P, 0, nodes, spheres, depth)
+    nd = np.array(nodes, dtype=np.int64).reshape(-1, 3)
+    boxes = node_boxes(P, nd, np.array(depth, dtype=np.int64))
     out = (
         P,
         tb,
         np.array(grp, dtype=np.int64).reshape(-1, 2),
         np.array(grp_b, dtype=np.float64).reshape(-1, 4),
-        np.array(nodes, dtype=np.int64).reshape(-1, 3),
-        np.array(spheres, dtype=np.float64).reshape(-1, 4),
+        nd,
+        np.ascontiguousarray(np.hstack([np.array(spheres).reshape(-1, 4), boxes])),
     )
     s._covers[key] = out
     return out

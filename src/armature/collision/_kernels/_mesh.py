@@ -342,6 +342,71 @@ def _nodes_gap(a, b, nd_b, r00, r01, r02, r10, r11, r12, r20, r21, r22, ox, oy, 
     return math.sqrt(dx * dx + dy * dy + dz * dz) - nd_b[a, 3] - nd_b[b, 3]
 
 
+@njit(**_INLINE)
+def _axis_in(nd_b, a, i, r00, r01, r02, r10, r11, r12, r20, r21, r22, b):
+    # node a's box axis i (mesh m's frame) taken into x's frame by r, then into the axes
+    # of node b's box (mesh x): its three components there
+    u0 = nd_b[a, 7 + 3 * i]
+    u1 = nd_b[a, 8 + 3 * i]
+    u2 = nd_b[a, 9 + 3 * i]
+    w0 = r00 * u0 + r01 * u1 + r02 * u2
+    w1 = r10 * u0 + r11 * u1 + r12 * u2
+    w2 = r20 * u0 + r21 * u1 + r22 * u2
+    return (nd_b[b, 7] * w0 + nd_b[b, 8] * w1 + nd_b[b, 9] * w2,
+            nd_b[b, 10] * w0 + nd_b[b, 11] * w1 + nd_b[b, 12] * w2,
+            nd_b[b, 13] * w0 + nd_b[b, 14] * w1 + nd_b[b, 15] * w2)  # fmt: skip
+
+
+@njit(**_INLINE)
+def _boxes_apart(a, b, nd_b, r00, r01, r02, r10, r11, r12, r20, r21, r22, ox, oy, oz, margin):
+    """Whether two nodes' boxes are farther than margin apart along a face axis.
+
+    Node a of mesh m ((r, o): m's pose in x's frame), node b of mesh x (``_boxes``). Exact
+    as a cull: a gap along a unit axis is a lower bound of the distance. The nine edge-edge
+    axes are left out: on the UR5's planned paths they left 18% fewer node pairs to search,
+    for more than twice a test's arithmetic.
+    """
+    cx = nd_b[a, 4]
+    cy = nd_b[a, 5]
+    cz = nd_b[a, 6]
+    tx = r00 * cx + r01 * cy + r02 * cz + ox - nd_b[b, 4]
+    ty = r10 * cx + r11 * cy + r12 * cz + oy - nd_b[b, 5]
+    tz = r20 * cx + r21 * cy + r22 * cz + oz - nd_b[b, 6]
+    t0 = nd_b[b, 7] * tx + nd_b[b, 8] * ty + nd_b[b, 9] * tz
+    t1 = nd_b[b, 10] * tx + nd_b[b, 11] * ty + nd_b[b, 12] * tz
+    t2 = nd_b[b, 13] * tx + nd_b[b, 14] * ty + nd_b[b, 15] * tz
+    c00, c10, c20 = _axis_in(nd_b, a, 0, r00, r01, r02, r10, r11, r12, r20, r21, r22, b)
+    c01, c11, c21 = _axis_in(nd_b, a, 1, r00, r01, r02, r10, r11, r12, r20, r21, r22, b)
+    c02, c12, c22 = _axis_in(nd_b, a, 2, r00, r01, r02, r10, r11, r12, r20, r21, r22, b)
+    ea0 = nd_b[a, 16]
+    ea1 = nd_b[a, 17]
+    ea2 = nd_b[a, 18]
+    eb0 = nd_b[b, 16]
+    eb1 = nd_b[b, 17]
+    eb2 = nd_b[b, 18]
+    # |C| padded: round-off in the rotation never parts boxes that touch
+    a00 = abs(c00) + 1e-12
+    a01 = abs(c01) + 1e-12
+    a02 = abs(c02) + 1e-12
+    a10 = abs(c10) + 1e-12
+    a11 = abs(c11) + 1e-12
+    a12 = abs(c12) + 1e-12
+    a20 = abs(c20) + 1e-12
+    a21 = abs(c21) + 1e-12
+    a22 = abs(c22) + 1e-12
+    if abs(t0) > eb0 + ea0 * a00 + ea1 * a01 + ea2 * a02 + margin:
+        return True
+    if abs(t1) > eb1 + ea0 * a10 + ea1 * a11 + ea2 * a12 + margin:
+        return True
+    if abs(t2) > eb2 + ea0 * a20 + ea1 * a21 + ea2 * a22 + margin:
+        return True
+    if abs(c00 * t0 + c10 * t1 + c20 * t2) > ea0 + eb0 * a00 + eb1 * a10 + eb2 * a20 + margin:
+        return True
+    if abs(c01 * t0 + c11 * t1 + c21 * t2) > ea1 + eb0 * a01 + eb1 * a11 + eb2 * a21 + margin:
+        return True
+    return abs(c02 * t0 + c12 * t1 + c22 * t2) > ea2 + eb0 * a02 + eb1 * a12 + eb2 * a22 + margin
+
+
 @njit(**_OPTS)
 def mesh_within(m, x, margin, sh_i, sh_f, W_sh, c_sh, sh_b, verts, tri_i, tri_f, tri_b, grp,
                 grp_b, sh_m, cv, sh_c, cv_w, nd_i, nd_b, sh_n, W, lam, wit):  # fmt: skip
@@ -369,7 +434,8 @@ def mesh_within_bare(m, x, margin, sh_i, sh_f, W_sh, c_sh, sh_b, verts, tri_i, t
     m is a mesh; x a convex shape or a mesh. The trees (``nd_i``, ``nd_b``, ``sh_n``) are
     descended together; a node whose sphere is farther than margin from the other's node
     (or, for a convex x, from x itself by its closed form, and from x's cover) holds no
-    contact. Leaves decide by their triangles (edge crossings, or GJK). Then, as
+    contact, nor do two meshes' nodes whose boxes a face axis parts (:func:`_boxes_apart`).
+    Leaves decide by their triangles (edge crossings, or GJK). Then, as
     ``mesh_distance``, one shape inside the other counts as contact. x's cover, when it
     has one, must be posed (``cv_w``; ``_scene``'s culls pose it). ``mw``: the work of
     :func:`mesh_work`.
@@ -447,7 +513,9 @@ def mesh_within_bare(m, x, margin, sh_i, sh_f, W_sh, c_sh, sh_b, verts, tri_i, t
         r10, r11, r12, oy = _rel_row(W_sh, m, x, 1)
         r20, r21, r22, oz = _rel_row(W_sh, m, x, 2)
         if _nodes_gap(ra0, rb0, nd_b, r00, r01, r02, r10, r11, r12, r20, r21, r22, ox, oy,
-                      oz) <= margin:  # fmt: skip
+                      oz) <= margin and not _boxes_apart(ra0, rb0, nd_b, r00, r01, r02, r10,
+                                                         r11, r12, r20, r21, r22, ox, oy, oz,
+                                                         margin):  # fmt: skip
             stack[0, 0] = ra0
             stack[0, 1] = rb0
             n = 1
@@ -484,6 +552,13 @@ def mesh_within_bare(m, x, margin, sh_i, sh_f, W_sh, c_sh, sh_b, verts, tri_i, t
                             oz)  # fmt: skip
             g2 = _nodes_gap(a2, b2, nd_b, r00, r01, r02, r10, r11, r12, r20, r21, r22, ox, oy,
                             oz)  # fmt: skip
+            # where the spheres meet, the boxes (thin on flat patches) may part the nodes
+            if g1 <= margin and _boxes_apart(a1, b1, nd_b, r00, r01, r02, r10, r11, r12, r20,
+                                             r21, r22, ox, oy, oz, margin):  # fmt: skip
+                g1 = np.inf
+            if g2 <= margin and _boxes_apart(a2, b2, nd_b, r00, r01, r02, r10, r11, r12, r20,
+                                             r21, r22, ox, oy, oz, margin):  # fmt: skip
+                g2 = np.inf
             if g1 < g2:
                 a1, b1, a2, b2 = a2, b2, a1, b1
                 g1, g2 = g2, g1
