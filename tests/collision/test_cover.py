@@ -342,3 +342,64 @@ def test_many_deferred_pairs_answer_as_the_distance(ur5: Any) -> None:
             assert single == scene.in_collision(q0[None], margin)[0] == (d <= margin), margin
     finally:
         scene.remove("cloud")  # and the allowed pairs naming it
+
+
+def _posed_covers(P: Any, q: np.ndarray) -> tuple[Any, ...]:
+    # the packed scene posed at q with every cover posed, as the checks' culls leave it
+    from armature.collision._kernels._scene import _pose_cover, pose_robot
+
+    S = P.kernel_args()
+    pose_robot(S, q)
+    P.tick[0] += 1
+    for o, (_, lo, count) in enumerate(P.ob_i):
+        for s in range(lo, lo + count):
+            if P.sh_c[s, 1] > 0:
+                _pose_cover(s, o, P.tick[0], P.W_ob, P.cv, P.sh_c, P.cv_w, P.cv_t)
+    return S
+
+
+@pytest.mark.parametrize("inner", ["sphere", "mesh"])
+def test_a_shape_inside_a_mesh_is_found_by_its_tree(inner: str, ur5: Any, tmp_path: Any) -> None:
+    # a small sphere, or a small closed non-convex mesh (a ring), wholly inside the UR5's
+    # upper arm, its surface clear of the arm's: only the inside test (a point of each in the
+    # other: by the covers, then a ray's parity) sees the contact; moved off the arm, none
+    import trimesh
+
+    from armature.collision._kernels._mesh import mesh_within_bare, mesh_work
+
+    scene = ur5
+    r = scene.robot
+    q = np.zeros(r.dof)
+    link = scene.shapes("upper_arm_link")[0]
+    ins = link.inner_spheres()
+    c_l, r_in = ins[np.argmax(ins[:, 3]), :3], float(ins[:, 3].max())
+    P0 = scene._packed()
+    o_arm = P0.names.index("upper_arm_link")
+    _posed_covers(P0, q)
+    centre = P0.W_ob[o_arm, :, :3] @ c_l + P0.W_ob[o_arm, :, 3]
+    ring = tmp_path / "ring.stl"
+    trimesh.creation.annulus(0.15 * r_in, 0.3 * r_in, 0.3 * r_in).export(ring)
+    for offset, inside in ((0.0, True), (0.5, False)):
+        T = np.eye(4)
+        T[:3, 3] = centre + [0.0, 0.0, offset]
+        if inner == "sphere":
+            scene.add_sphere("probe", radius=0.3 * r_in, pose=T)
+        else:
+            scene.add_mesh("probe", ring, pose=T)
+        try:
+            P = scene._packed()
+            S = _posed_covers(P, q)
+            m = P.ob_i[o_arm, 1]
+            x = P.ob_i[P.names.index("probe"), 1]
+            assert P.sh_c[m, 1] > 0 and P.sh_m[m, 2] == 1
+            if inner == "mesh":
+                assert P.sh_m[x, 1] > 0 and P.sh_m[x, 2] == 1  # checked by its triangles
+            args = (S[10], S[11], S[23], S[25], S[13], S[18], S[27], S[28], S[29], S[30],
+                    S[31], S[32], S[33], S[34], S[35], S[38], S[39], S[40])  # fmt: skip
+            got = mesh_within_bare(m, x, 0.0, *args, np.empty((12, 9)), np.empty(10),
+                                   np.empty(6), mesh_work())  # fmt: skip
+            assert got == (1 if inside else 0), (inner, offset)
+            if inside:  # (moved off, another pair may still touch)
+                assert scene.in_collision(q) and scene.distance(q) <= 0.0
+        finally:
+            scene.remove("probe")

@@ -59,7 +59,7 @@ class Pack:
     tri_b: NDArray[np.float64] = dataclasses.field(default_factory=lambda: np.zeros((1, 4)))
     grp: NDArray[np.int64] = dataclasses.field(default_factory=lambda: np.zeros((1, 2), np.int64))
     grp_b: NDArray[np.float64] = dataclasses.field(default_factory=lambda: np.zeros((1, 4)))
-    sh_m: NDArray[np.int64] = dataclasses.field(default_factory=lambda: np.zeros((1, 2), np.int64))
+    sh_m: NDArray[np.int64] = dataclasses.field(default_factory=lambda: np.zeros((1, 3), np.int64))
     # the hulls' and meshes' sphere covers and inner spheres (see _cover): spheres (C, 4)
     # in the object's frame, (first, cover count, inner count) per shape (0: none); work:
     # world centres, per-shape stamp of the check that posed them, and the check counter
@@ -355,12 +355,12 @@ def _mesh_arrays(s: Shape) -> tuple[NDArray[Any], ...]:
 def _triangles(rows: list[tuple[Shape, int, int]], nv: int):
     """The meshes' triangle arrays, groups and per-shape ranges; their vertices to append."""
     parts: list[tuple[NDArray[Any], ...]] = []
-    sh_m: list[tuple[int, int]] = []
+    sh_m: list[tuple[int, int, int]] = []
     sh_n: list[tuple[int, int]] = []
     n_tri = n_grp = n_nd = 0
     for s, _, _ in rows:
         if s.mesh is None:
-            sh_m.append((0, 0))
+            sh_m.append((0, 0, 0))
             sh_n.append((0, 0))
             continue
         P, tb, grp, grp_b, nd, nd_b = _mesh_arrays(s)
@@ -370,7 +370,7 @@ def _triangles(rows: list[tuple[Shape, int, int]], nv: int):
         right = np.where(nd[:, 2] >= 0, nd[:, 2] + n_nd, -1)
         nd = np.column_stack([nd[:, 0] + n_tri, nd[:, 1], right])
         parts.append((tri_i, P.reshape(-1, 3), tb, g, grp_b, nd, nd_b))
-        sh_m.append((n_grp, len(grp)))
+        sh_m.append((n_grp, len(grp), int(s.closed())))
         sh_n.append((n_nd, len(nd)))
         n_tri += F
         n_grp += len(grp)
@@ -506,7 +506,7 @@ def pack(
         mesh = dict(zip(keys, tris[:6], strict=True))
         mesh.update(nd_i=tris[7], nd_b=tris[8], sh_n=tris[9])
     else:
-        mesh = {"sh_m": np.zeros((max(S, 1), 2), dtype=np.int64),
+        mesh = {"sh_m": np.zeros((max(S, 1), 3), dtype=np.int64),
                 "sh_n": np.zeros((max(S, 1), 2), dtype=np.int64)}  # fmt: skip
     return Pack(
         **mesh,

@@ -66,6 +66,15 @@ class Shape:
         """True when the core is the geometry itself (not a hull standing in for a mesh)."""
         return self.mesh is None
 
+    def closed(self) -> bool:
+        """True for a mesh whose every edge joins two faces (it encloses a solid)."""
+        if self.mesh is None:
+            return False
+        key = ("closed",)
+        if key not in self._covers:
+            self._covers[key] = _closed(self.mesh[1])
+        return bool(self._covers[key])
+
     def bounding_sphere(self) -> tuple[NDArray[np.float64], float]:
         """Centre (3,) in the owner's frame and radius [m] of a sphere holding the shape."""
         p0, p1, p2 = self.params
@@ -111,7 +120,7 @@ class Shape:
         assert self.hull is not None  # a HULL shape's, as cover() and inner_spheres() check
         key = (count, self.mesh is not None)  # a mesh, or its hull ("hull" scenes)
         if key not in self._covers:
-            mesh = self.mesh if self.mesh is not None and _closed(self.mesh[1]) else None
+            mesh = self.mesh if self.closed() else None
             v, f = mesh if mesh is not None else (self.hull, _hull_faces(self.hull))
             self._covers[key] = None if f is None else cover(v, f, self.hull, count)
         return self._covers[key]
@@ -133,7 +142,7 @@ class Shape:
         if key not in self._covers:
             got = none
             mesh = self.mesh
-            closed = mesh is not None and _closed(mesh[1])
+            closed = self.closed()
             faces = _hull_faces(self.hull)
             if faces is not None and (mesh is None or closed):
                 v, f = mesh if mesh is not None else (self.hull, faces)

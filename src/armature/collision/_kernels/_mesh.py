@@ -11,7 +11,8 @@ parity against a closed mesh, by GJK against a convex shape).
 Mesh arrays (part of the packed scene): ``tri_i`` (N, 3) int ``(HULL, first vertex, 3)``,
 ``tri_f`` (N, 4) zeros, ``tri_b`` (N, 4) each triangle's bounding sphere in its mesh's
 frame, ``grp`` (G, 2) int ``(first triangle, count)``, ``grp_b`` (G, 4) each group's sphere,
-``sh_m`` (S, 2) int ``(first group, group count)`` per shape (count 0: convex).
+``sh_m`` (S, 3) int ``(first group, group count, closed)`` per shape (count 0: convex;
+closed 1 where every edge joins two faces, so the mesh encloses a solid).
 """
 
 import math
@@ -262,21 +263,44 @@ def _mesh_distance(m, x, sh_i, sh_f, W_sh, c_sh, sh_b, verts, tri_i, tri_f, tri_
     for k in range(6):
         wit[k] = bw[k]
     if best > 0.0 and _holds(m, x, sh_i, sh_f, W_sh, verts, tri_i, tri_b, grp, grp_b, sh_m, W,
-                             lam, wit, _probe()):  # fmt: skip
+                             lam, wit, _probe(), cv, sh_c, cv_w, covered):  # fmt: skip
         return 0.0
     return best
 
 
+@njit(**_INLINE)
+def _in_cover(cv, sh_c, cv_w, sh_m, x, px, py, pz):
+    # whether a world point may be inside shape x: in a sphere of its posed cover, which
+    # holds its solid; or x has no cover, or is a mesh that is not closed (its cover holds
+    # its hull, and a ray's parity is all that defines its inside)
+    if sh_c[x, 1] == 0 or (sh_m[x, 1] > 0 and sh_m[x, 2] == 0):
+        return True
+    for j in range(sh_c[x, 0], sh_c[x, 0] + sh_c[x, 1]):
+        dx = px - cv_w[j, 0]
+        dy = py - cv_w[j, 1]
+        dz = pz - cv_w[j, 2]
+        if dx * dx + dy * dy + dz * dz <= cv[j, 3] * cv[j, 3]:
+            return True
+    return False
+
+
 @njit(**_BARE)
-def _holds(m, x, sh_i, sh_f, W_sh, verts, tri_i, tri_b, grp, grp_b, sh_m, W, lam, wit, pw):
+def _holds(m, x, sh_i, sh_f, W_sh, verts, tri_i, tri_b, grp, grp_b, sh_m, W, lam, wit, pw, cv,
+           sh_c, cv_w, covered):  # fmt: skip
     # surfaces apart: whether one still holds the other (a point of each inside the other);
-    # the point goes into both witnesses
+    # the point goes into both witnesses. With ``covered`` (the covers posed) a point in no
+    # sphere of the other's cover is outside it without a ray's parity over every group
+    # of triangles (measured on the UR5's planned paths: ~2.7 us a mesh pair found apart)
     xm = sh_m[x, 1] > 0
     px, py, pz = _a_point(x, sh_i, W_sh, verts, tri_i, sh_m, grp)
-    inner = inside_mesh(m, W_sh, verts, tri_i, tri_b, grp, grp_b, sh_m, px, py, pz)
+    inner = (not covered or _in_cover(cv, sh_c, cv_w, sh_m, m, px, py, pz)) and inside_mesh(
+        m, W_sh, verts, tri_i, tri_b, grp, grp_b, sh_m, px, py, pz
+    )
     if not inner:
         px, py, pz = _a_point(m, sh_i, W_sh, verts, tri_i, sh_m, grp)
-        if xm:
+        if covered and not _in_cover(cv, sh_c, cv_w, sh_m, x, px, py, pz):
+            inner = False
+        elif xm:
             inner = inside_mesh(x, W_sh, verts, tri_i, tri_b, grp, grp_b, sh_m, px, py, pz)
         else:
             inner = _in_convex(x, sh_i, sh_f, W_sh, verts, px, py, pz, W, lam, wit, pw)
@@ -436,8 +460,8 @@ def mesh_within_bare(m, x, margin, sh_i, sh_f, W_sh, c_sh, sh_b, verts, tri_i, t
     (or, for a convex x, from x itself by its closed form, and from x's cover) holds no
     contact, nor do two meshes' nodes whose boxes a face axis parts (:func:`_boxes_apart`).
     Leaves decide by their triangles (edge crossings, or GJK). Then, as
-    ``mesh_distance``, one shape inside the other counts as contact. x's cover, when it
-    has one, must be posed (``cv_w``; ``_scene``'s culls pose it). ``mw``: the work of
+    ``mesh_distance``, one shape inside the other counts as contact. m's cover and x's,
+    where x has one, must be posed (``cv_w``; ``_scene``'s culls pose them). ``mw``: the work of
     :func:`mesh_work`.
     """
     A3, B3, stack, pw = mw
@@ -570,7 +594,8 @@ def mesh_within_bare(m, x, margin, sh_i, sh_f, W_sh, c_sh, sh_b, verts, tri_i, t
                 stack[n, 0] = a2
                 stack[n, 1] = b2
                 n += 1
-    if _holds(m, x, sh_i, sh_f, W_sh, verts, tri_i, tri_b, grp, grp_b, sh_m, W, lam, wit, pw):
+    if _holds(m, x, sh_i, sh_f, W_sh, verts, tri_i, tri_b, grp, grp_b, sh_m, W, lam, wit, pw, cv,
+              sh_c, cv_w, True):  # fmt: skip
         return 1
     return 0
 
