@@ -9,7 +9,8 @@
 * each node sphere and box of a mesh's tree holds its triangles;
 * checks with the covers and trees answer as the checks without them (which search every
   triangle group), at random configurations and at configurations bisected to within
-  1e-4 rad of a contact, at margin 0 and at a margin.
+  1e-4 rad of a contact, at margin 0 and at a margin; and the trees' distances are the
+  group search's.
 """
 
 from __future__ import annotations
@@ -403,3 +404,48 @@ def test_a_shape_inside_a_mesh_is_found_by_its_tree(inner: str, ur5: Any, tmp_pa
                 assert scene.in_collision(q) and scene.distance(q) <= 0.0
         finally:
             scene.remove("probe")
+
+
+@pytest.mark.parametrize("limit", [np.inf, 0.02])
+def test_tree_distances_are_the_group_searchs(limit: float, ur5: Any) -> None:
+    # the trees' branch and bound (spheres and boxes) against the search of every triangle
+    # group, on every pair with a mesh: the same distance below the limit (both the least
+    # GJK distance over triangle pairs), and both at least the limit above it; random
+    # configurations and ones within 1e-4 rad of a contact
+    from armature.collision._kernels._mesh import mesh_distance
+    from armature.collision._kernels._mesh_tree import tree_distance
+    from armature.collision._kernels._scene import pose_robot
+
+    scene = ur5
+    r = scene.robot
+    P = scene._packed()
+    S = P.kernel_args()
+    rng = np.random.default_rng(5)
+    Q = np.vstack([rng.uniform(r.lower, r.upper, (8, r.dof)), _near_contact(scene, 6, 6)])
+    shapes = []
+    for a, b in P.pairs:
+        sa, sb = P.ob_i[a, 1], P.ob_i[b, 1]
+        if P.sh_m[sa, 1] > 0 or P.sh_m[sb, 1] > 0:
+            shapes.append((sa, sb) if P.sh_m[sa, 1] > 0 else (sb, sa))
+    assert any(P.sh_m[x, 1] > 0 for _, x in shapes) and any(P.sh_m[x, 1] == 0 for _, x in shapes)
+    A = (P.sh_i, P.sh_f, P.W_sh, P.c_sh, P.sh_b, P.verts, P.tri_i, P.tri_f, P.tri_b, P.grp,
+         P.grp_b, P.sh_m)  # fmt: skip
+    W, lam, w1, w2 = np.empty((12, 9)), np.empty(10), np.empty(6), np.empty(6)
+    below = 0
+    for q in Q:
+        pose_robot(S, q)
+        for m, x in shapes:
+            d1 = mesh_distance(m, x, *A, 0.0, True, limit, W, lam, w1, P.cv, P.sh_c, P.cv_w,
+                               False)  # fmt: skip
+            d2 = tree_distance(m, x, limit, *A, P.cv, P.sh_c, P.cv_w, P.nd_i, P.nd_b, P.sh_n, W,
+                               lam, w2)  # fmt: skip
+            if min(d1, d2) < limit:
+                below += 1
+                assert abs(d1 - d2) <= 1e-9, (q, m, x, d1, d2)
+                if d2 > 0:  # the witnesses are as far apart as the group search's
+                    g1 = np.linalg.norm(w1[:3] - w1[3:])
+                    g2 = np.linalg.norm(w2[:3] - w2[3:])
+                    assert abs(g1 - g2) <= 1e-9, (m, x, d1, g1, g2, P.sh_i[x])
+            else:
+                assert d1 >= limit and d2 >= limit
+    assert below > 10

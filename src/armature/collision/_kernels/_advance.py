@@ -27,6 +27,7 @@ from numba import njit
 
 from armature.collision._kernels._gjk import HULL, gjk, support
 from armature.collision._kernels._mesh import gap, mesh_distance, mesh_within
+from armature.collision._kernels._mesh_tree import tree_distance
 from armature.collision._kernels._scene import HIT, _pose_cover, box_gap, check, pose_robot
 
 __all__ = ["STEP_TOL", "advance", "pair_rates", "path_hit", "slab_horizon", "static_rate"]
@@ -470,9 +471,9 @@ def _shape_bound(S, sa, oa, sb, ob, lim, fine, t, W, lam, w6):
                               lam, w6)  # fmt: skip
             if not near:
                 return mid
-        e = mesh_distance(m, x, sh_i, sh_f, W_sh, c_sh, sh_b, verts, tri_i, tri_f, tri_b, grp,
-                          grp_b, sh_m, 0.0, True, lim, W, lam, w6, cv, sh_c, cv_w,
-                          False)  # fmt: skip
+        e = tree_distance(m, x, lim, sh_i, sh_f, W_sh, c_sh, sh_b, verts, tri_i, tri_f, tri_b,
+                          grp, grp_b, sh_m, cv, sh_c, cv_w, nd_i, nd_b, sh_n, W, lam,
+                          w6)  # fmt: skip
         # exact below lim; at or above it, lim is a lower bound
         if e > lim:
             e = lim

@@ -382,13 +382,13 @@ def _axis_in(nd_b, a, i, r00, r01, r02, r10, r11, r12, r20, r21, r22, b):
 
 
 @njit(**_INLINE)
-def _boxes_apart(a, b, nd_b, r00, r01, r02, r10, r11, r12, r20, r21, r22, ox, oy, oz, margin):
-    """Whether two nodes' boxes are farther than margin apart along a face axis.
+def _boxes_gap(a, b, nd_b, r00, r01, r02, r10, r11, r12, r20, r21, r22, ox, oy, oz):
+    """A lower bound [m] of the distance between two nodes' boxes: their widest face-axis gap.
 
-    Node a of mesh m ((r, o): m's pose in x's frame), node b of mesh x (``_boxes``). Exact
-    as a cull: a gap along a unit axis is a lower bound of the distance. The nine edge-edge
-    axes are left out: on the UR5's planned paths they left 18% fewer node pairs to search,
-    for more than twice a test's arithmetic.
+    Node a of mesh m ((r, o): m's pose in x's frame), node b of mesh x (``_boxes``). A gap
+    along a unit axis is a lower bound of the distance (<= 0: the axes part nothing). The
+    nine edge-edge axes are left out: on the UR5's planned paths they left 18% fewer node
+    pairs to search, for more than twice a test's arithmetic.
     """
     cx = nd_b[a, 4]
     cy = nd_b[a, 5]
@@ -418,17 +418,12 @@ def _boxes_apart(a, b, nd_b, r00, r01, r02, r10, r11, r12, r20, r21, r22, ox, oy
     a20 = abs(c20) + 1e-12
     a21 = abs(c21) + 1e-12
     a22 = abs(c22) + 1e-12
-    if abs(t0) > eb0 + ea0 * a00 + ea1 * a01 + ea2 * a02 + margin:
-        return True
-    if abs(t1) > eb1 + ea0 * a10 + ea1 * a11 + ea2 * a12 + margin:
-        return True
-    if abs(t2) > eb2 + ea0 * a20 + ea1 * a21 + ea2 * a22 + margin:
-        return True
-    if abs(c00 * t0 + c10 * t1 + c20 * t2) > ea0 + eb0 * a00 + eb1 * a10 + eb2 * a20 + margin:
-        return True
-    if abs(c01 * t0 + c11 * t1 + c21 * t2) > ea1 + eb0 * a01 + eb1 * a11 + eb2 * a21 + margin:
-        return True
-    return abs(c02 * t0 + c12 * t1 + c22 * t2) > ea2 + eb0 * a02 + eb1 * a12 + eb2 * a22 + margin
+    g = abs(t0) - (eb0 + ea0 * a00 + ea1 * a01 + ea2 * a02)
+    g = max(g, abs(t1) - (eb1 + ea0 * a10 + ea1 * a11 + ea2 * a12))
+    g = max(g, abs(t2) - (eb2 + ea0 * a20 + ea1 * a21 + ea2 * a22))
+    g = max(g, abs(c00 * t0 + c10 * t1 + c20 * t2) - (ea0 + eb0 * a00 + eb1 * a10 + eb2 * a20))
+    g = max(g, abs(c01 * t0 + c11 * t1 + c21 * t2) - (ea1 + eb0 * a01 + eb1 * a11 + eb2 * a21))
+    return max(g, abs(c02 * t0 + c12 * t1 + c22 * t2) - (ea2 + eb0 * a02 + eb1 * a12 + eb2 * a22))
 
 
 @njit(**_OPTS)
@@ -458,7 +453,7 @@ def mesh_within_bare(m, x, margin, sh_i, sh_f, W_sh, c_sh, sh_b, verts, tri_i, t
     m is a mesh; x a convex shape or a mesh. The trees (``nd_i``, ``nd_b``, ``sh_n``) are
     descended together; a node whose sphere is farther than margin from the other's node
     (or, for a convex x, from x itself by its closed form, and from x's cover) holds no
-    contact, nor do two meshes' nodes whose boxes a face axis parts (:func:`_boxes_apart`).
+    contact, nor do two meshes' nodes whose boxes a face axis parts (:func:`_boxes_gap`).
     Leaves decide by their triangles (edge crossings, or GJK). Then, as
     ``mesh_distance``, one shape inside the other counts as contact. m's cover and x's,
     where x has one, must be posed (``cv_w``; ``_scene``'s culls pose them). ``mw``: the work of
@@ -536,10 +531,9 @@ def mesh_within_bare(m, x, margin, sh_i, sh_f, W_sh, c_sh, sh_b, verts, tri_i, t
         r00, r01, r02, ox = _rel_row(W_sh, m, x, 0)
         r10, r11, r12, oy = _rel_row(W_sh, m, x, 1)
         r20, r21, r22, oz = _rel_row(W_sh, m, x, 2)
-        if _nodes_gap(ra0, rb0, nd_b, r00, r01, r02, r10, r11, r12, r20, r21, r22, ox, oy,
-                      oz) <= margin and not _boxes_apart(ra0, rb0, nd_b, r00, r01, r02, r10,
-                                                         r11, r12, r20, r21, r22, ox, oy, oz,
-                                                         margin):  # fmt: skip
+        if (_nodes_gap(ra0, rb0, nd_b, r00, r01, r02, r10, r11, r12, r20, r21, r22, ox, oy, oz)
+                <= margin and _boxes_gap(ra0, rb0, nd_b, r00, r01, r02, r10, r11, r12, r20, r21,
+                                         r22, ox, oy, oz) <= margin):  # fmt: skip
             stack[0, 0] = ra0
             stack[0, 1] = rb0
             n = 1
@@ -577,11 +571,11 @@ def mesh_within_bare(m, x, margin, sh_i, sh_f, W_sh, c_sh, sh_b, verts, tri_i, t
             g2 = _nodes_gap(a2, b2, nd_b, r00, r01, r02, r10, r11, r12, r20, r21, r22, ox, oy,
                             oz)  # fmt: skip
             # where the spheres meet, the boxes (thin on flat patches) may part the nodes
-            if g1 <= margin and _boxes_apart(a1, b1, nd_b, r00, r01, r02, r10, r11, r12, r20,
-                                             r21, r22, ox, oy, oz, margin):  # fmt: skip
+            if g1 <= margin and _boxes_gap(a1, b1, nd_b, r00, r01, r02, r10, r11, r12, r20, r21,
+                                           r22, ox, oy, oz) > margin:  # fmt: skip
                 g1 = np.inf
-            if g2 <= margin and _boxes_apart(a2, b2, nd_b, r00, r01, r02, r10, r11, r12, r20,
-                                             r21, r22, ox, oy, oz, margin):  # fmt: skip
+            if g2 <= margin and _boxes_gap(a2, b2, nd_b, r00, r01, r02, r10, r11, r12, r20, r21,
+                                           r22, ox, oy, oz) > margin:  # fmt: skip
                 g2 = np.inf
             if g1 < g2:
                 a1, b1, a2, b2 = a2, b2, a1, b1

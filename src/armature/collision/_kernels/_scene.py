@@ -48,6 +48,7 @@ from armature.collision._kernels._mesh import (
     mesh_within_bare,
     mesh_work,
 )
+from armature.collision._kernels._mesh_tree import tree_distance
 
 __all__ = [
     "FREE",
@@ -507,7 +508,7 @@ def distances(S, cutoff, out, wit):
     """
     (_, _, _, _, _, _, _, _, ob_i, ob_b, sh_i, sh_f, _, sh_b, sh_x, _, _, _, verts, pairs, _,
      _, _, W_sh, _, c_sh, c_ob, tri_i, tri_f, tri_b, grp, grp_b, sh_m, cv, sh_c, cv_w, _,
-     _, _, _, _) = S  # fmt: skip
+     _, nd_i, nd_b, sh_n) = S  # fmt: skip
     W = np.empty((12, 9))
     lam = np.empty(10)
     w6 = np.empty(6)
@@ -526,9 +527,9 @@ def distances(S, cutoff, out, wit):
                 if (sh_x[sa] != 0 or sh_x[sb] != 0) and d <= cutoff:
                     # the hull's distance is a lower bound: the triangles give the distance
                     m, x = (sa, sb) if sh_x[sa] != 0 else (sb, sa)
-                    d = mesh_distance(m, x, sh_i, sh_f, W_sh, c_sh, sh_b, verts, tri_i, tri_f,
-                                      tri_b, grp, grp_b, sh_m, 0.0, True, cutoff, W, lam,
-                                      w6, cv, sh_c, cv_w, False)  # fmt: skip
+                    d = tree_distance(m, x, cutoff, sh_i, sh_f, W_sh, c_sh, sh_b, verts, tri_i,
+                                      tri_f, tri_b, grp, grp_b, sh_m, cv, sh_c, cv_w, nd_i,
+                                      nd_b, sh_n, W, lam, w6)  # fmt: skip
                     if m != sa:  # witness points in the pair's order
                         for k in range(3):
                             w6[k], w6[k + 3] = w6[k + 3], w6[k]
@@ -554,7 +555,7 @@ def min_distance(S, row, wit):
     """
     (_, _, _, _, _, _, _, _, ob_i, ob_b, sh_i, sh_f, _, sh_b, sh_x, _, _, _, verts, pairs, _,
      _, _, W_sh, _, c_sh, c_ob, tri_i, tri_f, tri_b, grp, grp_b, sh_m, cv, sh_c, cv_w, _,
-     _, _, _, _) = S  # fmt: skip
+     _, nd_i, nd_b, sh_n) = S  # fmt: skip
     W = np.empty((12, 9))
     lam = np.empty(10)
     w6 = np.empty(6)
@@ -587,9 +588,9 @@ def min_distance(S, row, wit):
         if d0 >= best:
             break
         m, x = (sa, sb) if sh_x[sa] != 0 else (sb, sa)
-        d = mesh_distance(m, x, sh_i, sh_f, W_sh, c_sh, sh_b, verts, tri_i, tri_f, tri_b, grp,
-                          grp_b, sh_m, 0.0, True, best, W, lam, w6, cv, sh_c, cv_w,
-                          False)  # fmt: skip
+        d = tree_distance(m, x, best, sh_i, sh_f, W_sh, c_sh, sh_b, verts, tri_i, tri_f, tri_b,
+                          grp, grp_b, sh_m, cv, sh_c, cv_w, nd_i, nd_b, sh_n, W, lam,
+                          w6)  # fmt: skip
         if d < best:
             best = d
             row[0] = p
