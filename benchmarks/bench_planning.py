@@ -17,10 +17,9 @@ as a fraction of the space's extent), which is at least as fine.
   them as their hulls, ``Scene(meshes="hull")``, conservative). Timed by
   ``PathResult.time`` (the whole call, shortcutting included). *[certified]*: edges
   certified free for every point by conservative advancement (``continuous=True``, the
-  default except where exact non-convex meshes are decided by their triangles);
-  *[sampled]*: checked at the 0.005 rad samples only (``continuous=False``). Each cell runs
-  its default with OMPL, then the other edge check on the same problems (ours only; its
-  *checks* column counts distance queries and checks alike).
+  default); *[sampled]*: checked at the 0.005 rad samples only (``continuous=False``).
+  Each cell runs its default with OMPL, then the other edge check on the same problems
+  (ours only; its *checks* column counts distance queries and checks alike).
 * *OMPL*: ``og.SimpleSetup`` with ``og.RRTConnect`` (default range), validity by
   ``pin.computeCollisions(..., stop_at_first_collision=True)`` on the same pairs (in the
   UR5 hull cell twice: on the meshes, and *on the hulls*, each mesh replaced by its convex
@@ -260,7 +259,7 @@ def length(path: np.ndarray) -> float:
 
 
 def run(name: str, n: int, timeout: float, use_ompl: bool, meshes: str = "exact",
-        continuous: bool | None = None, ompl_runs: int = 1) -> dict:  # fmt: skip
+        continuous: bool = True, ompl_runs: int = 1) -> dict:  # fmt: skip
     robot, scene, obs, bounds = cell(name, meshes)
     probs = problems(robot, scene, bounds, n, seed=7)
     checker = PinChecker(robot, scene, obs)
@@ -306,8 +305,7 @@ def run(name: str, n: int, timeout: float, use_ompl: bool, meshes: str = "exact"
             )
         rows.append(row)
     label = name if meshes == "exact" else f"{name} (ours: meshes='hull')"
-    auto = not scene._packed().any_inexact
-    label += " [certified]" if (auto if continuous is None else continuous) else " [sampled]"
+    label += " [certified]" if continuous else " [sampled]"
     return {"robot": label, "rows": rows, "first": first, "pairs": len(scene.pairs), "agree": agree}
 
 
@@ -375,8 +373,7 @@ def main() -> None:
     t0 = time.perf_counter()
     env = environment(["ompl", "pin", "coal"])
     results = []
-    # each cell: the default (certified edges, sampled where exact non-convex meshes are
-    # decided by their triangles) with OMPL, then the other edge check on the same
+    # each cell: the default (certified edges) with OMPL, then sampled edges on the same
     # problems, ours only
     for name, meshes in (("panda", "exact"), ("ur5", "exact"), ("ur5", "hull")):
         # the UR5's non-convex meshes as hulls on our side (conservative), OMPL on the

@@ -103,7 +103,7 @@ def plan_path(
     step: float | None = None,
     shortcut: int = 200,
     bounds: tuple[ArrayLike, ArrayLike] | None = None,
-    continuous: bool | None = None,
+    continuous: bool = True,
 ) -> PathResult:
     """A collision-free joint path from ``q_start`` to ``q_goal`` (RRT-Connect).
 
@@ -142,10 +142,10 @@ def plan_path(
         bounds: ``(lower, upper)`` (dof,) to plan within, inside the joint limits (a UR
             arm's ±2π joints are a large space to search; ±π is MoveIt's usual choice).
         continuous: Certify edges by conservative advancement (to within 1 µm of
-            ``margin``, see ``docs/collision.md``), or sample them at ``resolution``
-            (False). ``None`` (the default): certified unless non-convex meshes are
-            decided by their triangles (``Scene(meshes="exact")`` with such meshes), where
-            sampling is measured faster.
+            ``margin``, see ``docs/collision.md``; the default), or sample them at
+            ``resolution`` (False). Certified is measured the faster everywhere, the UR5's
+            exact meshes included since their distances go by the trees
+            (``benchmarks/results/planning.md``).
 
     Returns:
         The :class:`PathResult`: ``q`` (M, dof), first ``q_start``, last ``q_goal``.
@@ -165,10 +165,6 @@ def plan_path(
     P = scene._packed()
     S = P.kernel_args()
     B = P.block_args()
-    if continuous is None:
-        # measured: certified edges are faster except where non-convex meshes are
-        # decided by their triangles (benchmarks/results/planning.md)
-        continuous = not P.any_inexact
     C = terms(P, robot) if continuous else no_terms(robot.dof)
     hit = np.empty(3, dtype=np.int64)
     # configurations checked, and the budget of them (set from the time left, see _cap)

@@ -701,7 +701,7 @@ class Scene(StrictAttributes, seal_after_init=True):
         resolution: float = 0.01,
         margin: float = 0.0,
         *,
-        continuous: bool | None = None,
+        continuous: bool = True,
     ) -> PathHit | None:
         """The first colliding configuration along a joint path, or ``None`` if it is free.
 
@@ -717,9 +717,10 @@ class Scene(StrictAttributes, seal_after_init=True):
             resolution: Largest joint step between checked configurations (certified:
                 the step below which a non-convex mesh's triangles are worth computing).
             margin: Padding [m], as for :meth:`in_collision`.
-            continuous: Certified (True) or sampled (False); ``None`` (the default):
-                certified unless non-convex meshes are checked by their triangles, where
-                the sampled check is faster (measured: ``benchmarks/results``).
+            continuous: Certified (True, the default) or sampled (False). Certified is
+                the faster too, the UR5's exact meshes included since their distances go
+                by the trees (its planned paths 4.5 against 6.0 ms, random segments 1.9
+                against 3.6 ms).
 
         Returns:
             A :class:`PathHit` (configuration, segment, fraction of the path, pair) or None.
@@ -754,12 +755,10 @@ class Scene(StrictAttributes, seal_after_init=True):
         fraction = done / total if total > 0 else 0.0
         return PathHit(q=q.copy(), segment=seg, fraction=fraction, a=pair[0], b=pair[1])
 
-    def _terms(self, P: Pack, continuous: bool | None) -> tuple[Any, ...] | None:
+    def _terms(self, P: Pack, continuous: bool) -> tuple[Any, ...] | None:
         """The pairs' rate terms for certified checks, or None for sampled ones."""
         from armature.collision._advance import terms
 
-        if continuous is None:
-            continuous = not P.any_inexact
         if not continuous:
             return None
         T = terms(P, self._robot)
