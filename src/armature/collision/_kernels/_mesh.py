@@ -28,6 +28,7 @@ _OPTS = {"cache": True, "boundscheck": False, "error_model": "numpy"}
 _BARE = {**_OPTS, "_nrt": False}  # allocates nothing: no reference counting (see _scene)
 _MAX_GROUP = 16  # triangles per group at most (``_pack._GROUP``)
 _STACK = 512  # node pairs a tree search keeps waiting at most
+_PROBES = 8  # hull vertices a containment test tries against the other's cover
 _INLINE = {"inline": "always", "boundscheck": False, "error_model": "numpy"}
 # [m] a triangle and a box closer than this to touching are left to GJK (its tolerance)
 _SAT_TOL = 1e-9
@@ -284,19 +285,40 @@ def _in_cover(cv, sh_c, cv_w, sh_m, x, px, py, pz):
     return False
 
 
+@njit(**_INLINE)
+def _pokes_out(cv, sh_c, cv_w, sh_m, m, x, sh_i, W_sh, verts):
+    # whether shape x is known not to lie inside shape m: some of x's hull vertices (points
+    # of x; up to _PROBES of them, spread over the hull) in no sphere of m's posed cover,
+    # which holds m's solid (a closed mesh's, or a hull's)
+    if sh_c[m, 1] == 0 or (sh_m[m, 1] > 0 and sh_m[m, 2] == 0) or sh_i[x, 0] != HULL:
+        return False
+    v0 = sh_i[x, 1]
+    nv = sh_i[x, 2]
+    stride = max(nv // _PROBES, 1)
+    for v in range(v0, v0 + nv, stride):
+        px, py, pz = _to_world(W_sh, x, verts[v, 0], verts[v, 1], verts[v, 2])
+        if not _in_cover(cv, sh_c, cv_w, sh_m, m, px, py, pz):
+            return True
+    return False
+
+
 @njit(**_BARE)
 def _holds(m, x, sh_i, sh_f, W_sh, verts, tri_i, tri_b, grp, grp_b, sh_m, W, lam, wit, pw, cv,
            sh_c, cv_w, covered):  # fmt: skip
     # surfaces apart: whether one still holds the other (a point of each inside the other);
-    # the point goes into both witnesses. With ``covered`` (the covers posed) a point in no
-    # sphere of the other's cover is outside it without a ray's parity over every group
-    # of triangles (measured on the UR5's planned paths: ~2.7 us a mesh pair found apart)
+    # the point goes into both witnesses. With ``covered`` (the covers posed), a shape with
+    # a point in no sphere of the other's cover is not inside it: no ray's parity over every
+    # group of triangles (measured on the UR5's planned paths: ~2.7 us a mesh pair found
+    # apart, one point tried; a few hull vertices tried, as one alone was often in a cover
+    # of the other, ~2.5 us more a pair on its random configurations)
     xm = sh_m[x, 1] > 0
-    px, py, pz = _a_point(x, sh_i, W_sh, verts, tri_i, sh_m, grp)
-    inner = (not covered or _in_cover(cv, sh_c, cv_w, sh_m, m, px, py, pz)) and inside_mesh(
-        m, W_sh, verts, tri_i, tri_b, grp, grp_b, sh_m, px, py, pz
-    )
-    if not inner:
+    inner = False
+    if not (covered and _pokes_out(cv, sh_c, cv_w, sh_m, m, x, sh_i, W_sh, verts)):
+        px, py, pz = _a_point(x, sh_i, W_sh, verts, tri_i, sh_m, grp)
+        inner = (not covered or _in_cover(cv, sh_c, cv_w, sh_m, m, px, py, pz)) and inside_mesh(
+            m, W_sh, verts, tri_i, tri_b, grp, grp_b, sh_m, px, py, pz
+        )
+    if not inner and not (covered and _pokes_out(cv, sh_c, cv_w, sh_m, x, m, sh_i, W_sh, verts)):
         px, py, pz = _a_point(m, sh_i, W_sh, verts, tri_i, sh_m, grp)
         if covered and not _in_cover(cv, sh_c, cv_w, sh_m, x, px, py, pz):
             inner = False
