@@ -285,11 +285,12 @@ def _in_cover(cv, sh_c, cv_w, sh_m, x, px, py, pz):
     return False
 
 
-@njit(**_INLINE)
+@njit(**_BARE)
 def _pokes_out(cv, sh_c, cv_w, sh_m, m, x, sh_i, W_sh, verts):
     # whether shape x is known not to lie inside shape m: some of x's hull vertices (points
     # of x; up to _PROBES of them, spread over the hull) in no sphere of m's posed cover,
-    # which holds m's solid (a closed mesh's, or a hull's)
+    # which holds m's solid (a closed mesh's, or a hull's). A call: inlined at both of its
+    # sites it cost the first compile seconds
     if sh_c[m, 1] == 0 or (sh_m[m, 1] > 0 and sh_m[m, 2] == 0) or sh_i[x, 0] != HULL:
         return False
     v0 = sh_i[x, 1]
@@ -403,7 +404,7 @@ def _axis_in(nd_b, a, i, r00, r01, r02, r10, r11, r12, r20, r21, r22, b):
             nd_b[b, 13] * w0 + nd_b[b, 14] * w1 + nd_b[b, 15] * w2)  # fmt: skip
 
 
-@njit(**_INLINE)
+@njit(**_BARE)
 def _boxes_gap(a, b, nd_b, r00, r01, r02, r10, r11, r12, r20, r21, r22, ox, oy, oz):
     """A lower bound [m] of the distance between two nodes' boxes: their widest face-axis gap.
 
@@ -610,8 +611,9 @@ def mesh_within_bare(m, x, margin, sh_i, sh_f, W_sh, c_sh, sh_b, verts, tri_i, t
                 stack[n, 0] = a2
                 stack[n, 1] = b2
                 n += 1
+    # np.bool_: a literal flag would compile _holds once more for its Literal[bool] type
     if _holds(m, x, sh_i, sh_f, W_sh, verts, tri_i, tri_b, grp, grp_b, sh_m, W, lam, wit, pw, cv,
-              sh_c, cv_w, True):  # fmt: skip
+              sh_c, cv_w, np.bool_(True)):  # fmt: skip
         return 1
     return 0
 

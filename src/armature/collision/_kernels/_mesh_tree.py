@@ -54,7 +54,7 @@ def tree_distance(m, x, limit, sh_i, sh_f, W_sh, c_sh, sh_b, verts, tri_i, tri_f
                              grp, grp_b, sh_m, 0.0, True, limit, W, lam, wit, cv, sh_c, cv_w,
                              False)  # fmt: skip
     if got > 0.0 and _holds(m, x, sh_i, sh_f, W_sh, verts, tri_i, tri_b, grp, grp_b, sh_m, W,
-                            lam, wit, _probe(), cv, sh_c, cv_w, False):  # fmt: skip
+                            lam, wit, _probe(), cv, sh_c, cv_w, np.bool_(False)):  # fmt: skip
         return 0.0
     return got
 
@@ -74,14 +74,11 @@ def _search(m, x, limit, sh_i, sh_f, W_sh, c_sh, sh_b, verts, tri_i, tri_f, nd_i
     r20, r21, r22, oz = _rel_row(W_sh, m, x, 2)
     a0 = sh_n[m, 0]
     b0 = sh_n[x, 0] if xm else -1
-    n = 0
-    g = _bound(a0, b0, m, x, xm, nd_b, sh_i, sh_f, W_sh, c_sh, sh_b, r00, r01, r02, r10, r11,
-               r12, r20, r21, r22, ox, oy, oz)  # fmt: skip
-    if g < limit:
-        stack[0, 0] = a0
-        stack[0, 1] = b0
-        low[0] = g
-        n = 1
+    # the roots go in unbounded: their children's bounds are the first computed
+    stack[0, 0] = a0
+    stack[0, 1] = b0
+    low[0] = -np.inf
+    n = 1
     while n > 0:
         n -= 1
         if low[n] >= min(limit, best):
@@ -91,18 +88,16 @@ def _search(m, x, limit, sh_i, sh_f, W_sh, c_sh, sh_b, verts, tri_i, tri_f, nd_i
         leaf_a = nd_i[a, 2] < 0
         leaf_b = not xm or nd_i[b, 2] < 0
         if leaf_a and leaf_b:
+            # x's triangle u, or x itself: one GJK call site (each inlined copy costs the
+            # first compile)
+            u0 = nd_i[b, 0] if xm else x
+            nu = nd_i[b, 1] if xm else 1
+            Ib = tri_i if xm else sh_i
+            Fb = tri_f if xm else sh_f
             for t in range(nd_i[a, 0], nd_i[a, 0] + nd_i[a, 1]):
-                if xm:
-                    for u in range(nd_i[b, 0], nd_i[b, 0] + nd_i[b, 1]):
-                        d = gjk2(tri_i, tri_f, t, W_sh, m, tri_i, tri_f, u, W_sh, x, verts, 0.0,
-                                 True, W, lam, wit)  # fmt: skip
-                        if d < best:
-                            best = d
-                            for k in range(6):
-                                bw[k] = wit[k]
-                else:
-                    d = gjk2(tri_i, tri_f, t, W_sh, m, sh_i, sh_f, x, W_sh, x, verts, 0.0, True,
-                             W, lam, wit)  # fmt: skip
+                for u in range(u0, u0 + nu):
+                    d = gjk2(tri_i, tri_f, t, W_sh, m, Ib, Fb, u, W_sh, x, verts, 0.0, True, W,
+                             lam, wit)  # fmt: skip
                     if d < best:
                         best = d
                         for k in range(6):
@@ -114,10 +109,18 @@ def _search(m, x, limit, sh_i, sh_f, W_sh, c_sh, sh_b, verts, tri_i, tri_f, nd_i
             a1, b1, a2, b2 = a + 1, b, nd_i[a, 2], b  # descend the larger sphere
         else:
             a1, b1, a2, b2 = a, b + 1, a, nd_i[b, 2]
-        g1 = _bound(a1, b1, m, x, xm, nd_b, sh_i, sh_f, W_sh, c_sh, sh_b, r00, r01, r02, r10,
-                    r11, r12, r20, r21, r22, ox, oy, oz)  # fmt: skip
-        g2 = _bound(a2, b2, m, x, xm, nd_b, sh_i, sh_f, W_sh, c_sh, sh_b, r00, r01, r02, r10,
-                    r11, r12, r20, r21, r22, ox, oy, oz)  # fmt: skip
+        # both children's bounds by one call site of _bound (inlined: each copy costs the
+        # first compile)
+        g1 = 0.0
+        g2 = 0.0
+        for c in range(2):
+            g = _bound(a1 if c == 0 else a2, b1 if c == 0 else b2, m, x, xm, nd_b, sh_i, sh_f,
+                       W_sh, c_sh, sh_b, r00, r01, r02, r10, r11, r12, r20, r21, r22, ox, oy,
+                       oz)  # fmt: skip
+            if c == 0:
+                g1 = g
+            else:
+                g2 = g
         if g1 < g2:  # the nearer pushed last, searched first
             a1, b1, a2, b2 = a2, b2, a1, b1
             g1, g2 = g2, g1
