@@ -377,15 +377,22 @@ def _rel_row(W_sh, m, x, i):
 
 
 @njit(**_INLINE)
+def _offset(nd_b, a, b, k, r00, r01, r02, r10, r11, r12, r20, r21, r22, ox, oy, oz):
+    # node a's point at columns k..k+2 (mesh m's frame) taken into x's frame by (r, o),
+    # less node b's (mesh x): a sphere's centre (k = 0) or a box's (k = 4)
+    cx = nd_b[a, k]
+    cy = nd_b[a, k + 1]
+    cz = nd_b[a, k + 2]
+    return (r00 * cx + r01 * cy + r02 * cz + ox - nd_b[b, k],
+            r10 * cx + r11 * cy + r12 * cz + oy - nd_b[b, k + 1],
+            r20 * cx + r21 * cy + r22 * cz + oz - nd_b[b, k + 2])  # fmt: skip
+
+
+@njit(**_INLINE)
 def _nodes_gap(a, b, nd_b, r00, r01, r02, r10, r11, r12, r20, r21, r22, ox, oy, oz):
     # the gap between node a's sphere (mesh m, its centre taken into x's frame by r, o) and
     # node b's (mesh x)
-    cx = nd_b[a, 0]
-    cy = nd_b[a, 1]
-    cz = nd_b[a, 2]
-    dx = r00 * cx + r01 * cy + r02 * cz + ox - nd_b[b, 0]
-    dy = r10 * cx + r11 * cy + r12 * cz + oy - nd_b[b, 1]
-    dz = r20 * cx + r21 * cy + r22 * cz + oz - nd_b[b, 2]
+    dx, dy, dz = _offset(nd_b, a, b, 0, r00, r01, r02, r10, r11, r12, r20, r21, r22, ox, oy, oz)
     return math.sqrt(dx * dx + dy * dy + dz * dz) - nd_b[a, 3] - nd_b[b, 3]
 
 
@@ -413,12 +420,7 @@ def _boxes_gap(a, b, nd_b, r00, r01, r02, r10, r11, r12, r20, r21, r22, ox, oy, 
     nine edge-edge axes are left out: on the UR5's planned paths they left 18% fewer node
     pairs to search, for more than twice a test's arithmetic.
     """
-    cx = nd_b[a, 4]
-    cy = nd_b[a, 5]
-    cz = nd_b[a, 6]
-    tx = r00 * cx + r01 * cy + r02 * cz + ox - nd_b[b, 4]
-    ty = r10 * cx + r11 * cy + r12 * cz + oy - nd_b[b, 5]
-    tz = r20 * cx + r21 * cy + r22 * cz + oz - nd_b[b, 6]
+    tx, ty, tz = _offset(nd_b, a, b, 4, r00, r01, r02, r10, r11, r12, r20, r21, r22, ox, oy, oz)
     t0 = nd_b[b, 7] * tx + nd_b[b, 8] * ty + nd_b[b, 9] * tz
     t1 = nd_b[b, 10] * tx + nd_b[b, 11] * ty + nd_b[b, 12] * tz
     t2 = nd_b[b, 13] * tx + nd_b[b, 14] * ty + nd_b[b, 15] * tz
