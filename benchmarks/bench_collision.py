@@ -182,6 +182,30 @@ def run(name: str, urdf: Path, srdf: Path, base: str, n: int, repeats: int) -> d
             t = time.thread_time()
             methods[k]()
             best[k] = min(best[k], time.thread_time() - t)
+    # near contact: configurations bisected to within 1e-3 rad (max norm) of a change of
+    # the answer, both sides kept (where planners' edge checks and shortcuts spend their
+    # time, and where culls decide least)
+    Qn = np.ascontiguousarray(_near_contact(scene, Q, answers["armature batch"], n // 5))
+    Qnp = [ref.q(q) for q in Qn]
+
+    def ours_batch_near() -> Any:
+        return scene.in_collision(Qn)
+
+    def pinocchio_near() -> Any:
+        out = np.empty(len(Qn), dtype=bool)
+        for k, qp in enumerate(Qnp):
+            pin.updateGeometryPlacements(ref.model, ref.data, ref.gmodel, ref.gdata, qp)
+            out[k] = pin.computeCollisions(ref.gmodel, ref.gdata, True)
+        return out
+
+    near_methods = {"armature batch": ours_batch_near, "pinocchio+coal": pinocchio_near}
+    near_answers = {k: f() for k, f in near_methods.items()}
+    near_best = {k: np.inf for k in near_methods}
+    for r in range(repeats):
+        for k in list(near_methods)[r % 2 :] + list(near_methods)[: r % 2]:
+            t = time.thread_time()
+            near_methods[k]()
+            near_best[k] = min(near_best[k], time.thread_time() - t)
     # how many configurations the block checks' spheres decide (the rest: exact, per pair)
     by_spheres_hit, left_open = _block.decided(P.kernel_args(), P.block_args(), Qc, 0.0)
     # the minimum distance of one configuration per call (no batch form on either side)
@@ -235,7 +259,32 @@ def run(name: str, urdf: Path, srdf: Path, base: str, n: int, repeats: int) -> d
         "fcl": fcl_check is not None,
         "spheres_hit": int(by_spheres_hit.sum()),
         "spheres_free": int((~by_spheres_hit & ~left_open).sum()),
+        "n_near": len(Qn),
+        "near_colliding": int(near_answers["armature batch"].sum()),
+        "near_rate": {k: len(Qn) / near_best[k] for k in near_methods},
+        # coal's mesh check reports contact within ~1e-6 m of touching: a bisected
+        # configuration may sit that close, so the answers are compared, not required equal
+        "near_same": int(np.sum(near_answers["armature batch"] == near_answers["pinocchio+coal"])),
     }
+
+
+def _near_contact(scene: Any, Q: np.ndarray, hit: np.ndarray, n: int) -> np.ndarray:
+    """Configurations within 1e-3 rad (max norm) of a change of the check's answer.
+
+    Each of n free configurations of Q is bisected toward a colliding one; both ends of
+    the last interval are kept (2n configurations, about half of them in contact).
+    """
+    free, coll = Q[~hit], Q[hit]
+    out = []
+    for a, b in zip(free[:n], coll[:n], strict=False):
+        while np.abs(a - b).max() > 1e-3:
+            mid = 0.5 * (a + b)
+            if scene.in_collision(mid):
+                b = mid
+            else:
+                a = mid
+        out += [a, b]
+    return np.array(out)
 
 
 def markdown(rows: list[dict[str, Any]], env: dict[str, Any]) -> str:
@@ -286,6 +335,27 @@ def markdown(rows: list[dict[str, Any]], env: dict[str, Any]) -> str:
         "`armature single` is one `scene.in_collision(q)` call per configuration: the whole",
         "check in one compiled call (the packed scene behind a handle, q validated in the",
         "kernel); `armature batch / this` is its cost against the batch's per configuration.",
+        "",
+        "## Near contact",
+        "",
+        "Configurations bisected to within 1e-3 rad (max norm) of a change of the answer",
+        "(from the random ones above: each free one toward a colliding one, both ends kept):",
+        "where a planner's edge checks and shortcuts spend their time, and where the culls",
+        "decide least (the UR5's non-convex meshes by their trees, down to the triangles).",
+        "`same`: configurations where coal's answer is armature's (coal reports contact",
+        "within ~1e-6 m of touching).",
+        "",
+        "| robot | configs (colliding) | armature batch configs/s | pinocchio+coal configs/s "
+        "| ratio | same |",
+        "|---|---|---|---|---|---|",
+    ]
+    for r in rows:
+        a, p = r["near_rate"]["armature batch"], r["near_rate"]["pinocchio+coal"]
+        out.append(
+            f"| {r['robot']} | {r['n_near']} ({r['near_colliding']}) | {a:,.0f} | {p:,.0f} "
+            f"| {a / p:.1f}x | {r['near_same']} of {r['n_near']} |"
+        )
+    out += [
         "",
         "## Minimum distance, one configuration per call",
         "",
