@@ -157,11 +157,7 @@ def run(name: str, urdf: Path, srdf: Path, base: str, n: int, repeats: int) -> d
         return status == K.HIT
 
     def pinocchio() -> Any:
-        out = np.empty(n, dtype=bool)
-        for k, qp in enumerate(Qp):
-            pin.updateGeometryPlacements(ref.model, ref.data, ref.gmodel, ref.gdata, qp)
-            out[k] = pin.computeCollisions(ref.gmodel, ref.gdata, True)
-        return out
+        return _pin_collisions(ref, Qp)
 
     def fcl_loop() -> Any:
         return np.array([fcl_check(q) for q in Q])
@@ -175,13 +171,7 @@ def run(name: str, urdf: Path, srdf: Path, base: str, n: int, repeats: int) -> d
     if fcl_check is not None:
         methods["python-fcl"] = fcl_loop
     answers = {k: f() for k, f in methods.items()}  # warm-up and answers
-    best = {k: np.inf for k in methods}
-    names = list(methods)
-    for r in range(repeats):
-        for k in names[r % len(names) :] + names[: r % len(names)]:
-            t = time.thread_time()
-            methods[k]()
-            best[k] = min(best[k], time.thread_time() - t)
+    best = _best_times(methods, repeats)
     # near contact: configurations bisected to within 1e-3 rad (max norm) of a change of
     # the answer, both sides kept (where planners' edge checks and shortcuts spend their
     # time, and where culls decide least)
@@ -192,20 +182,11 @@ def run(name: str, urdf: Path, srdf: Path, base: str, n: int, repeats: int) -> d
         return scene.in_collision(Qn)
 
     def pinocchio_near() -> Any:
-        out = np.empty(len(Qn), dtype=bool)
-        for k, qp in enumerate(Qnp):
-            pin.updateGeometryPlacements(ref.model, ref.data, ref.gmodel, ref.gdata, qp)
-            out[k] = pin.computeCollisions(ref.gmodel, ref.gdata, True)
-        return out
+        return _pin_collisions(ref, Qnp)
 
     near_methods = {"armature batch": ours_batch_near, "pinocchio+coal": pinocchio_near}
     near_answers = {k: f() for k, f in near_methods.items()}
-    near_best = {k: np.inf for k in near_methods}
-    for r in range(repeats):
-        for k in list(near_methods)[r % 2 :] + list(near_methods)[: r % 2]:
-            t = time.thread_time()
-            near_methods[k]()
-            near_best[k] = min(near_best[k], time.thread_time() - t)
+    near_best = _best_times(near_methods, repeats)
     # how many configurations the block checks' spheres decide (the rest: exact, per pair)
     by_spheres_hit, left_open = _block.decided(P.kernel_args(), P.block_args(), Qc, 0.0)
     # the minimum distance of one configuration per call (no batch form on either side)
@@ -225,15 +206,9 @@ def run(name: str, urdf: Path, srdf: Path, base: str, n: int, repeats: int) -> d
         "armature distance(q)": ours_distance,
         "pinocchio computeDistances": pinocchio_distance,
     }
-    dist_best = {k: np.inf for k in dist_methods}
     for f in dist_methods.values():
         f()  # warm-up
-    dnames = list(dist_methods)
-    for r in range(max(2, repeats // 2)):
-        for k in dnames[r % 2 :] + dnames[: r % 2]:
-            t = time.thread_time()
-            dist_methods[k]()
-            dist_best[k] = min(dist_best[k], time.thread_time() - t)
+    dist_best = _best_times(dist_methods, max(2, repeats // 2))
     # agreement with coal, pair by pair
     missed = extra = 0
     for q in Q:
@@ -266,6 +241,30 @@ def run(name: str, urdf: Path, srdf: Path, base: str, n: int, repeats: int) -> d
         # configuration may sit that close, so the answers are compared, not required equal
         "near_same": int(np.sum(near_answers["armature batch"] == near_answers["pinocchio+coal"])),
     }
+
+
+def _best_times(methods: dict[str, Any], repeats: int) -> dict[str, float]:
+    """Each method's least thread CPU time [s] over the repeats, their order rotated each
+    repeat (load on a shared machine hits them alike)."""
+    best = {k: np.inf for k in methods}
+    names = list(methods)
+    for r in range(repeats):
+        for k in names[r % len(names) :] + names[: r % len(names)]:
+            t = time.thread_time()
+            methods[k]()
+            best[k] = min(best[k], time.thread_time() - t)
+    return best
+
+
+def _pin_collisions(ref: PinReference, Qp: list[Any]) -> np.ndarray:
+    """Pinocchio's answer per configuration: placements, then ``computeCollisions`` stopping
+    at the first contact (its fastest documented per-configuration check)."""
+    pin = ref.pin
+    out = np.empty(len(Qp), dtype=bool)
+    for k, qp in enumerate(Qp):
+        pin.updateGeometryPlacements(ref.model, ref.data, ref.gmodel, ref.gdata, qp)
+        out[k] = pin.computeCollisions(ref.gmodel, ref.gdata, True)
+    return out
 
 
 def _near_contact(scene: Any, Q: np.ndarray, hit: np.ndarray, n: int) -> np.ndarray:

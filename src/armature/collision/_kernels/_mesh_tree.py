@@ -43,13 +43,11 @@ def tree_distance(m, x, limit, sh_i, sh_f, W_sh, c_sh, sh_b, verts, tri_i, tri_f
     :func:`._mesh.mesh_distance`, as does a search whose stack would overflow (never for
     the trees ``_pack`` builds).
     """
-    if sh_n[m, 1] == 0 or (sh_m[x, 1] > 0 and sh_n[x, 1] == 0):
-        return mesh_distance(m, x, sh_i, sh_f, W_sh, c_sh, sh_b, verts, tri_i, tri_f, tri_b,
-                             grp, grp_b, sh_m, 0.0, True, limit, W, lam, wit, cv, sh_c, cv_w,
-                             False)  # fmt: skip
-    got = _search(m, x, limit, sh_i, sh_f, W_sh, c_sh, sh_b, verts, tri_i, tri_f, nd_i, nd_b,
-                  sh_n, sh_m, W, lam, wit)  # fmt: skip
-    if got == -np.inf:  # the stack ran out
+    got = -np.inf  # no trees (or, below, a stack too short): the group search's
+    if sh_n[m, 1] > 0 and (sh_m[x, 1] == 0 or sh_n[x, 1] > 0):
+        got = _search(m, x, limit, sh_i, sh_f, W_sh, c_sh, sh_b, verts, tri_i, tri_f, nd_i,
+                      nd_b, sh_n, sh_m, W, lam, wit)  # fmt: skip
+    if got == -np.inf:
         return mesh_distance(m, x, sh_i, sh_f, W_sh, c_sh, sh_b, verts, tri_i, tri_f, tri_b,
                              grp, grp_b, sh_m, 0.0, True, limit, W, lam, wit, cv, sh_c, cv_w,
                              False)  # fmt: skip
