@@ -120,6 +120,11 @@ def test_bad_input_is_our_error(wall) -> None:
         plan_path(scene, qa, qb, resolution=-1.0)
     with pytest.raises(am.InputError, match="bounds"):
         plan_path(scene, qa, qb, bounds=(np.ones(7), np.zeros(7)))
+    # None once meant the default; taken as falsy it would silently sample the edges
+    with pytest.raises(am.InputError, match="continuous"):
+        plan_path(scene, qa, qb, continuous=None)  # type: ignore[arg-type]
+    with pytest.raises(am.InputError, match="continuous"):
+        scene.check_path(np.array([qa, qb]), continuous=None)  # type: ignore[arg-type]
 
 
 def test_plan_motion_is_free_timed_within_the_limits_and_ends_at_the_goal(wall) -> None:

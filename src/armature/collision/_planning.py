@@ -11,7 +11,7 @@ from numpy.typing import ArrayLike, NDArray
 from armature._errors import CollisionError, InputError
 from armature.collision._advance import no_terms, terms
 from armature.collision._result import PathResult
-from armature.collision._scene import Scene, _locked, _margin, _resolution
+from armature.collision._scene import Scene, _continuous, _locked, _margin, _resolution
 
 if TYPE_CHECKING:
     from armature.trajectory import Trajectory
@@ -159,6 +159,7 @@ def plan_path(
     qg = _in_limits(scene, q_goal, "q_goal")
     resolution = _resolution(resolution)
     margin = _margin(margin)
+    continuous = _continuous(continuous)
     if not (float(timeout) > 0):
         raise InputError("timeout", f"expected a positive time [s], got {timeout!r}")
     K = _kernels()

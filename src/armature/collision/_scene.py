@@ -727,6 +727,7 @@ class Scene(StrictAttributes, seal_after_init=True):
         """
         resolution = _resolution(resolution)
         margin = _margin(margin)
+        continuous = _continuous(continuous)
         arr = self._q(Q, "Q")
         if arr.ndim == 1:
             arr = arr[None]
@@ -811,6 +812,14 @@ def _margin(margin: Any) -> float:
     if not np.isfinite(m) or m < 0:
         raise InputError("margin", f"expected a finite distance >= 0 [m], got {margin!r}")
     return m
+
+
+def _continuous(continuous: Any) -> bool:
+    # True or False only: None meant "the default" before certified edges were the
+    # default everywhere, and taken as falsy it would silently sample
+    if not isinstance(continuous, bool | np.bool_):
+        raise InputError("continuous", f"expected True or False, got {continuous!r}")
+    return bool(continuous)
 
 
 def _resolution(resolution: Any) -> float:
