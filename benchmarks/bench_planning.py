@@ -15,7 +15,7 @@ as a fraction of the space's extent), which is at least as fine.
 * *ours*: ``am.plan_path(scene, q0, q1, timeout=1, seed=k)``, RRT-Connect and shortcutting
   compiled, non-convex meshes decided by their triangles (exact; the UR5 hull rows check
   them as their hulls, ``Scene(meshes="hull")``, conservative). Timed by
-  ``PathResult.time`` (the whole call, shortcutting included). *[certified]*: edges
+  ``PathResult.time`` (the whole call: set-up, search, shortcutting). *[certified]*: edges
   certified free for every point by conservative advancement (``continuous=True``, the
   default); *[sampled]*: checked at the 0.005 rad samples only (``continuous=False``).
   Each cell runs its default with OMPL, then the other edge check on the same problems

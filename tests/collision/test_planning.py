@@ -163,6 +163,36 @@ def test_a_stall_before_the_first_check_does_not_starve_the_budget(
         return rate / 1000.0  # a probe that ran under a stall
 
     monkeypatch.setattr(P, "_check_rate", stalled)
+    scene._packed().plan_rate = 0.0  # no rate measured yet: the probe sets the budget
     res = plan_path(scene, qa, qb, timeout=3.0, seed=0, continuous=continuous)
     assert res.success, res.reason
     assert scene.check_path(res.q, 0.01) is None
+
+
+def test_the_time_is_the_whole_calls_and_a_plan_reuses_the_last_plans_rate(
+    wall, monkeypatch
+) -> None:
+    """``PathResult.time`` counts the set-up (the ends' checks, the rate probe), not only
+    the search; a plan takes its budget's rate from the last plan of the same scene."""
+    import armature.collision._planning as P
+
+    scene, qa, qb = wall
+    assert plan_path(scene, qa, qb, timeout=5.0, seed=0).success
+    assert scene._packed().plan_rate > 0.0
+    probe = P._check_rate
+
+    def slow(*args, **kwargs):
+        time.sleep(0.05)
+        return probe(*args, **kwargs)
+
+    monkeypatch.setattr(P, "_check_rate", slow)
+    scene._packed().plan_rate = 0.0
+    res = plan_path(scene, qa, qb, timeout=5.0, seed=0)
+    assert res.success and res.time >= 0.05, res.time
+
+    def never(*args, **kwargs):
+        raise AssertionError("the probe ran although a rate was measured")
+
+    monkeypatch.setattr(P, "_check_rate", never)
+    again = plan_path(scene, qa, qb, timeout=5.0, seed=0)
+    assert again.success and np.array_equal(again.q, res.q)

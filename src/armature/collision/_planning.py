@@ -60,12 +60,14 @@ def _bounds(
                         for b in bounds)  # fmt: skip
         except (TypeError, ValueError):
             raise InputError("bounds", f"expected (lower, upper), each ({robot.dof},)") from None
-        if np.any(np.isnan(blo) | np.isnan(bhi)) or np.any(blo > bhi):
+        # one comparison: a NaN fails it too
+        if not bool((blo <= bhi).all()):
             raise InputError("bounds", "expected lower <= upper, no NaN")
         lo, hi = np.maximum(lo, blo), np.minimum(hi, bhi)
     # an unbounded (continuous) joint: one turn either side of the start
-    lo = np.where(np.isfinite(lo), lo, q0 - np.pi)
-    hi = np.where(np.isfinite(hi), hi, q0 + np.pi)
+    if not bool(np.isfinite(hi - lo).all()):
+        lo = np.where(np.isfinite(lo), lo, q0 - np.pi)
+        hi = np.where(np.isfinite(hi), hi, q0 + np.pi)
     return np.ascontiguousarray(lo), np.ascontiguousarray(hi)
 
 
@@ -126,12 +128,12 @@ def plan_path(
         q_start: (dof,) start configuration, within the limits.
         q_goal: (dof,) goal configuration, within the limits.
         timeout: [s] wall-clock budget of the search, shortcutting included (the checks
-            of both ends, the kernels' compile and a rate probe come before it). The
-            kernels are given a budget of checks from the rate measured so far; a plan
-            may end past the
-            timeout by about what its dearest checks cost (milliseconds each near the UR5's
-            non-convex meshes). An iteration the budget cuts short is undone, so the budget
-            never changes what a plan that finishes in time finds.
+            of both ends, the kernels' compile and, on a scene's first plan, a rate probe
+            come before it). The kernels are given a budget of checks from the rate
+            measured so far (this plan's, else the scene's last plan's); a plan may end
+            past the timeout by about what its dearest checks cost (milliseconds each near
+            the UR5's non-convex meshes). An iteration the budget cuts short is undone, so
+            the budget never changes what a plan that finishes in time finds.
         seed: Random seed (``None``: a fresh one); the same seed gives the same path.
         resolution: Largest joint step [rad | m] between checked configurations (with
             ``continuous``, the step below which a mesh's triangles are worth computing).
@@ -154,6 +156,7 @@ def plan_path(
         InputError: A configuration has the wrong shape, is not finite, or leaves the
             joint limits; a non-positive timeout, resolution or step.
     """
+    t_call = time.perf_counter()
     robot = scene.robot
     qs = _in_limits(scene, q_start, "q_start")
     qg = _in_limits(scene, q_goal, "q_goal")
@@ -200,14 +203,18 @@ def plan_path(
     def run(op: int, iterations: int = 0, n: int = 0, path: NDArray[np.float64] = empty) -> int:
         return int(K.drive(*drive_args(op, iterations, n, path)))
 
+    t_compile = time.perf_counter()
     _compile(K, S, qs, margin, counter,
              (S, B, lo, hi, 1.0, margin, resolution, 0, rng, tree, parent, flags, count, state,
               counter, 1),
              drive_args(K.EDGE, qb=qs))  # fmt: skip
-    # the ends' checks and the rate probe are set-up, like the compile: on a loaded machine
-    # or a process whose first checks load their kernels they can take seconds, which the
-    # search's budget must not lose (the budget's rate comes from the probe)
+    # the result's time is the whole call's but the kernels' compile (or load: once a
+    # process); the ends' checks and the rate probe are set-up, like the compile: on a
+    # loaded machine or a process whose first checks load their kernels they can take
+    # seconds, which the search's budget must not lose (the budget's rate comes from the
+    # probe, or from the last plan of this pack)
     t_setup = time.perf_counter()
+    t_call += t_setup - t_compile
     status = np.empty(2, dtype=np.int64)
     _checks().check_batch(S, np.vstack([qs, qg]), margin, status)
     for q, what, st in ((qs, "start", status[0]), (qg, "goal", status[1])):
@@ -215,13 +222,13 @@ def plan_path(
             near = scene.contacts(q, margin)
             pair = f"{near[0].a} - {near[0].b}" if near else "a non-convex mesh's hull"
             return PathResult(False, empty, f"{what} in collision: {pair}",
-                              time.perf_counter() - t_setup)  # fmt: skip
-    rate0 = _check_rate(scene, lo, hi)
+                              time.perf_counter() - t_call)  # fmt: skip
+    rate0 = P.plan_rate or _check_rate(scene, lo, hi)
     t0 = time.perf_counter()
     _cap(counter, t0, timeout, rate0, floor=_GREEDY_FLOOR)
     if run(K.EDGE):
         path = np.vstack([qs, qg])
-        return _done(path, 0, counter, t0)
+        return _done(path, 0, counter, t0, t_call, P)
     if step is None:
         step = 0.2 * float(np.linalg.norm(hi - lo))
     if not (float(step) > 0) or not np.isfinite(step):
@@ -257,7 +264,8 @@ def plan_path(
     iterations = int(state[1])
     if not found:
         reason = "timeout" if count.max() < _CAP else "iterations"
-        return PathResult(False, empty, reason, time.perf_counter() - t0, iterations,
+        _measured(P, counter, t0)
+        return PathResult(False, empty, reason, time.perf_counter() - t_call, iterations,
                           int(counter[0]))  # fmt: skip
     # shortcutting within what is left of the budget, in chunks (certify has made the
     # greedy pass: each waypoint joined to the farthest it reaches). Each shortcut's edge
@@ -279,7 +287,7 @@ def plan_path(
         if misses[0] >= K._PATIENCE:
             break
     counter[1] = _UNLIMITED
-    return _done(np.ascontiguousarray(path[:n]), iterations, counter, t0)
+    return _done(np.ascontiguousarray(path[:n]), iterations, counter, t0, t_call, P)
 
 
 def _cap(
@@ -310,18 +318,45 @@ def _check_rate(scene: Scene, lo: NDArray[np.float64], hi: NDArray[np.float64]) 
     return 0.25 * len(Q) / max(time.perf_counter() - t, 1e-6)
 
 
-def _done(path: NDArray[np.float64], iterations: int, counter: NDArray[np.int64], t0: float):
-    length = float(np.linalg.norm(np.diff(path, axis=0), axis=1).sum())
-    return PathResult(True, path, "", time.perf_counter() - t0, iterations, int(counter[0]),
-                      length)  # fmt: skip
+def _measured(P: Any, counter: NDArray[np.int64], t0: float) -> None:
+    # the checks' rate this plan measured, for the next plan's budget (see _cap): only
+    # from enough checks to be a rate, and never more than a tenth off the last (a plan of
+    # dear near-contact checks must not make a later plan's budget too tight, nor one of
+    # cheap open ones too loose)
+    done = int(counter[0])
+    elapsed = time.perf_counter() - t0
+    if done >= 256 and elapsed > 0.0:
+        rate = done / elapsed
+        P.plan_rate = rate if P.plan_rate <= 0.0 else min(max(rate, 0.9 * P.plan_rate),
+                                                          1.1 * P.plan_rate)  # fmt: skip
+
+
+def _done(path: NDArray[np.float64], iterations: int, counter: NDArray[np.int64], t0: float,
+          t_call: float, P: Any) -> PathResult:  # fmt: skip
+    _measured(P, counter, t0)
+    d = path[1:] - path[:-1]
+    length = float(np.sqrt((d * d).sum(axis=1)).sum())
+    return PathResult(True, path, "", time.perf_counter() - t_call, iterations,
+                      int(counter[0]), length)  # fmt: skip
 
 
 def _in_limits(scene: Scene, q: ArrayLike, argument: str) -> NDArray[np.float64]:
     # writable: numba types a read-only array apart, and would compile the planner again
+    robot = scene.robot
+    try:
+        arr = np.array(q, dtype=np.float64)
+    except (TypeError, ValueError):
+        arr = None
+    # one comparison decides the usual call (a NaN fails it); else the checks that say why
+    if (
+        arr is not None
+        and arr.shape == (robot.dof,)
+        and bool(((arr >= robot.lower) & (arr <= robot.upper)).all())
+    ):
+        return arr
     arr = np.require(scene._q(q, argument), np.float64, ("C", "W"))
     if arr.ndim != 1:
         raise InputError(argument, f"expected one configuration of shape ({scene.robot.dof},)")
-    robot = scene.robot
     bad = np.flatnonzero((arr < robot.lower) | (arr > robot.upper))
     if len(bad):
         j = int(bad[0])

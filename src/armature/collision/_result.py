@@ -54,7 +54,8 @@ class PathResult:
         q: (M, dof) waypoints, first ``q_start``, last ``q_goal``; (0, dof) on failure.
         reason: Why it failed (``""`` on success): ``"start in collision: a-b"``,
             ``"goal in collision: a-b"``, ``"timeout"``, ``"iterations"``.
-        time: Planning time [s].
+        time: [s] the whole call's time: set-up, search and shortcutting (not the
+            kernels' compile or load, once a process).
         iterations: Tree extensions tried.
         checks: Configurations checked.
     """

@@ -6,6 +6,7 @@ import contextlib
 import copy
 import dataclasses
 import functools
+import math
 import os
 import threading
 import warnings
@@ -809,7 +810,7 @@ def _margin(margin: Any) -> float:
         m = float(margin)
     except (TypeError, ValueError):
         raise InputError("margin", f"expected a distance [m], got {margin!r}") from None
-    if not np.isfinite(m) or m < 0:
+    if not math.isfinite(m) or m < 0:
         raise InputError("margin", f"expected a finite distance >= 0 [m], got {margin!r}")
     return m
 
@@ -827,6 +828,6 @@ def _resolution(resolution: Any) -> float:
         r = float(resolution)
     except (TypeError, ValueError):
         raise InputError("resolution", f"expected a joint step, got {resolution!r}") from None
-    if not np.isfinite(r) or r <= 0:
+    if not math.isfinite(r) or r <= 0:
         raise InputError("resolution", f"expected a finite step > 0, got {resolution!r}")
     return r
