@@ -325,7 +325,7 @@ def _measured(P: Any, counter: NDArray[np.int64], t0: float) -> None:
     # cheap open ones too loose)
     done = int(counter[0])
     elapsed = time.perf_counter() - t0
-    if done >= 256 and elapsed > 0.0:
+    if done >= 64 and elapsed > 0.0:
         rate = done / elapsed
         P.plan_rate = rate if P.plan_rate <= 0.0 else min(max(rate, 0.9 * P.plan_rate),
                                                           1.1 * P.plan_rate)  # fmt: skip

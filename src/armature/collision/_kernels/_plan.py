@@ -61,7 +61,11 @@ __all__ = [
 _OPTS = {"cache": True, "boundscheck": False, "error_model": "numpy"}
 _INLINE = {"inline": "always", "boundscheck": False, "error_model": "numpy"}
 
-_PATIENCE = 60  # shortcut attempts in a row that find nothing before shortcutting stops
+# shortcut attempts in a row that find nothing before shortcutting stops (measured, A/B in
+# one process, the tabletop problems, certified: 40 against 60 the Panda's plans 6% faster
+# at the median, the UR5's 8% (its hulls' 11%), the median path 0.3% longer (UR5 1.3%, its
+# hulls 0.8%); 30 cost 5-7% of path length, 50 gained nothing)
+_PATIENCE = 40
 # sampled steps between the checks before an edge's advancement (measured on the tabletop
 # problems with separating-plane advancement: 32 took 11% fewer checks than 16, 3-5% less
 # time on the Panda and the UR5 hull; 64 faster on the UR5, slower on the Panda. With the
