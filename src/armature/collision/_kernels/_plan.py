@@ -92,8 +92,10 @@ MEMO = 16
 _HEAD = 1
 # [m] the most a certified edge's block checks lift the margin (see _certified; measured,
 # A/B in one process, the Panda tabletop problems, the same paths: 0.01 m 7% faster than
-# advancement alone, 0.02-0.04 m 19%, 0.07 m 10%, 0.12 m none)
-_LIFT = 0.04
+# advancement alone, 0.02-0.04 m 19%, 0.07 m 10%, 0.12 m none; with the trees' path edges
+# certified by them too: 0.025 m against 0.04 the Panda's plans 10% faster at the median
+# (0.03 m 7-8%, 0.05 m 1% slower), the UR5 hulls' 4%, its exact meshes' 3%)
+_LIFT = 0.025
 _MAX_LIFTED = 4096  # intervals an edge's lifted checks take at most (else advancement alone)
 _LIFT_TRIES = 2  # edges handed to advancement beyond twice those blocks certified: stop
 
