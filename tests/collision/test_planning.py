@@ -196,3 +196,38 @@ def test_the_time_is_the_whole_calls_and_a_plan_reuses_the_last_plans_rate(
     monkeypatch.setattr(P, "_check_rate", never)
     again = plan_path(scene, qa, qb, timeout=5.0, seed=0)
     assert again.success and np.array_equal(again.q, res.q)
+
+
+@pytest.mark.parametrize(
+    "case", ["nan start", "inf goal", "just outside", "short", "nan bounds", "text"]
+)
+def test_the_one_comparison_validation_still_names_each_fault(wall, case) -> None:
+    """The ends and bounds are validated by one comparison each (a NaN fails it): every
+    fault it lets through to the named checks is still an InputError naming its argument."""
+    scene, qa, qb = wall
+    r = scene.robot
+    bounds = None
+    a, b = qa.copy(), qb.copy()
+    if case == "nan start":
+        a[2] = np.nan
+        match = "q_start"
+    elif case == "inf goal":
+        b[0] = np.inf
+        match = "q_goal"
+    elif case == "just outside":
+        b[3] = r.upper[3] + 1e-9
+        match = "outside"
+    elif case == "short":
+        a = a[:-1]
+        match = "q_start"
+    elif case == "nan bounds":
+        bounds = (np.full(r.dof, np.nan), r.upper)
+        match = "bounds"
+    else:
+        a = "not a configuration"  # type: ignore[assignment]
+        match = "q_start"
+    with pytest.raises(am.InputError, match=match):
+        plan_path(scene, a, b, bounds=bounds)
+    # and a list is taken as the array it spells
+    assert np.array_equal(plan_path(scene, list(qa), list(qb), seed=0).q,
+                          plan_path(scene, qa, qb, seed=0).q)  # fmt: skip

@@ -77,7 +77,7 @@ class Pack:
         default_factory=lambda: np.zeros((1, 4 + BOX_COLUMNS))
     )
     sh_n: NDArray[np.int64] = dataclasses.field(default_factory=lambda: np.zeros((1, 2), np.int64))
-    # checks a second the planner measured on this pack (0: none yet; see _planning._rate)
+    # checks a second the planner measured on this pack (0: none yet; see _planning._measured)
     plan_rate: float = 0.0
     _S: tuple[Any, ...] | None = None
     _B: tuple[NDArray[Any], ...] | None = None
