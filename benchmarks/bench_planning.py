@@ -15,7 +15,9 @@ as a fraction of the space's extent), which is at least as fine.
 * *ours*: ``am.plan_path(scene, q0, q1, timeout=1, seed=k)``, RRT-Connect and shortcutting
   compiled, non-convex meshes decided by their triangles (exact; the UR5 hull rows check
   them as their hulls, ``Scene(meshes="hull")``, conservative). Timed by
-  ``PathResult.time`` (the whole call: set-up, search, shortcutting). *[certified]*: edges
+  ``PathResult.time`` (the whole call: set-up, search, shortcutting); each problem planned
+  ``--runs`` times (5), its time the median of them, as OMPL's (a seed plans the same path
+  each time: checked; the first runs' median is given below the table too). *[certified]*: edges
   certified free for every point by conservative advancement (``continuous=True``, the
   default); *[sampled]*: checked at the 0.005 rad samples only (``continuous=False``).
   Each cell runs its default with OMPL, then the other edge check on the same problems
@@ -26,7 +28,7 @@ as a fraction of the space's extent), which is at least as fine.
   hull as ours checks it, the same problem as ours there); timed by
   ``getLastPlanComputationTime()`` (solve only), and ``simplifySolution()`` separately.
   OMPL is seeded once (``ompl.util.RNG.setSeed(1)``, before any planner exists), so a rerun
-  plans as the last did, and each problem is solved ``--ompl-runs`` times (5), its time the
+  plans as the last did, and each problem is solved ``--runs`` times (5), its time the
   median of them (one run's time moves 2x between runs); the first run's path is the one
   simplified, measured and judged.
 * *success*: a path was returned whose every configuration, sampled at joint steps of
@@ -259,7 +261,7 @@ def length(path: np.ndarray) -> float:
 
 
 def run(name: str, n: int, timeout: float, use_ompl: bool, meshes: str = "exact",
-        continuous: bool = True, ompl_runs: int = 1) -> dict:  # fmt: skip
+        continuous: bool = True, runs: int = 1) -> dict:  # fmt: skip
     robot, scene, obs, bounds = cell(name, meshes)
     probs = problems(robot, scene, bounds, n, seed=7)
     checker = PinChecker(robot, scene, obs)
@@ -281,18 +283,26 @@ def run(name: str, n: int, timeout: float, use_ompl: bool, meshes: str = "exact"
     for k, (q0, q1) in enumerate(probs):
         r = am.plan_path(scene, q0, q1, timeout=timeout, seed=k, bounds=bounds,
                          resolution=RESOLUTION, continuous=continuous)  # fmt: skip
+        # the same rule as OMPL's: the median of runs plans (a seed plans the same path)
+        times = [r.time]
+        for _ in range(runs - 1):
+            again = am.plan_path(scene, q0, q1, timeout=timeout, seed=k, bounds=bounds,
+                                 resolution=RESOLUTION, continuous=continuous)  # fmt: skip
+            if again.success != r.success or not np.array_equal(again.q, r.q):
+                raise RuntimeError(f"problem {k}: the same seed planned another path")
+            times.append(again.time)
         ok = r.success and all(checker.judged_free(q) for q in dense(r.q, 0.005))
-        row = {"ours_ok": ok, "ours_t": r.time, "ours_len": r.length if ok else np.nan,
-               "checks": r.checks}  # fmt: skip
+        row = {"ours_ok": ok, "ours_t": float(np.median(times)), "ours_t1": r.time,
+               "ours_len": r.length if ok else np.nan, "checks": r.checks}  # fmt: skip
         for key, valid in peers if use_ompl else ():
             path, tp, ts = ompl_plan(robot, valid, q0, q1, timeout, RESOLUTION, bounds)
             # one success rule for all: the URDF's meshes
             good = path is not None and all(checker.judged_free(q) for q in dense(path, 0.005))
             # OMPL's solve time varies run to run (its seeds differ per planner): the
-            # problem's figure is the median of ompl_runs solves; its first is the one
+            # problem's figure is the median of runs solves; its first is the one
             # simplified and checked by the success rule
             solves = [tp]
-            for _ in range(ompl_runs - 1):
+            for _ in range(runs - 1):
                 again = ompl_plan(robot, valid, q0, q1, timeout, RESOLUTION, bounds, False)
                 solves.append(again[1])
             row.update(
@@ -306,7 +316,8 @@ def run(name: str, n: int, timeout: float, use_ompl: bool, meshes: str = "exact"
         rows.append(row)
     label = name if meshes == "exact" else f"{name} (ours: meshes='hull')"
     label += " [certified]" if continuous else " [sampled]"
-    return {"robot": label, "rows": rows, "first": first, "pairs": len(scene.pairs), "agree": agree}
+    return {"robot": label, "rows": rows, "first": first, "pairs": len(scene.pairs), "agree": agree,
+            "runs": runs}  # fmt: skip
 
 
 def _fmt(res: dict, use_ompl: bool) -> list[str]:
@@ -352,10 +363,10 @@ def main() -> None:
     ap.add_argument("--timeout", type=float, default=1.0)
     ap.add_argument("--no-ompl", action="store_true")
     ap.add_argument(
-        "--ompl-runs",
+        "--runs",
         type=int,
         default=5,
-        help="OMPL solves per problem (its median is the problem's time)",
+        help="runs per problem, ours and OMPL's alike (their median is the problem's time)",
     )
     ap.add_argument("--out", type=Path, default=ROOT / "benchmarks" / "results" / "planning.md")
     args = ap.parse_args()
@@ -379,17 +390,17 @@ def main() -> None:
         # the UR5's non-convex meshes as hulls on our side (conservative), OMPL on the
         # meshes and on the same hulls
         results.append(run(name, args.problems, args.timeout, use_ompl, meshes=meshes,
-                           ompl_runs=args.ompl_runs))  # fmt: skip
+                           runs=args.runs))  # fmt: skip
         other = not results[-1]["robot"].endswith("[certified]")
         results.append(run(name, args.problems, args.timeout, False, meshes=meshes,
-                           continuous=other))  # fmt: skip
+                           continuous=other, runs=args.runs))  # fmt: skip
     lines = [
         "# Collision-free planning: am.plan_path vs OMPL RRT-Connect (Pinocchio + coal checks)",
         "",
         f"Generated by `benchmarks/bench_planning.py` in {time.perf_counter() - t0:.0f} s; "
         f"{args.problems} problems per robot, {args.timeout:g} s budget each; OMPL seeded "
-        f"(`RNG.setSeed(1)`), each problem's OMPL solve time the median of {args.ompl_runs} "
-        "runs. See the script's docstring for the problems and the rules.",
+        f"(`RNG.setSeed(1)`); each problem's time, ours and OMPL's solve alike, the median of "
+        f"{args.runs} runs. See the script's docstring for the problems and the rules.",
         "",
         "| robot | planner | problems | success | median ms | p95 ms | simplify ms "
         "| median path length [rad] | median checks |",
@@ -410,6 +421,13 @@ def main() -> None:
     lines += [
         "",
         "Problems failed (by index; the same problems per cell): " + "; ".join(fails) + ".",
+        "",
+        "Ours, the first run of each problem alone (one run each, not the median): median "
+        + ", ".join(
+            f"{r['robot']} {1e3 * np.median([row['ours_t1'] for row in r['rows']]):.2f} ms"
+            for r in results
+        )
+        + ".",
         "",
         "First call (compiling or loading the planner's kernels): "
         + ", ".join(f"{r['robot']} {r['first']:.1f} s" for r in results)

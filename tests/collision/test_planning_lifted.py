@@ -98,19 +98,7 @@ def test_a_grain_at_a_corner_of_the_hand_blocks_the_edge(scenes, pool, i, j, t, 
     q = qa + s * (qb - qa)
     if i == j or scene.in_collision(np.vstack([qb, q])).any():
         return
-    P = scene._packed()
-    S = P.kernel_args()
-    K.pose_robot(S, np.ascontiguousarray(q))
-    hand = P.names.index("panda_hand")
-    sh = [m for m in range(P.ob_i[hand, 1], P.ob_i[hand, 1] + P.ob_i[hand, 2])
-          if P.shapes[m].hull is not None][0]  # fmt: skip
-    W = S[23][sh]
-    V = P.shapes[sh].hull @ W[:, :3].T + W[:, 3]
-    v = V[k % len(V)]
-    out = v - V.mean(axis=0)
-    T = np.eye(4)
-    T[:3, 3] = v + 0.0015 * out / np.linalg.norm(out)
-    scene.add_sphere("grain", 0.002, T)
+    scene.add_sphere("grain", 0.002, _grain_at_hand(scene, q, k))
     try:
         if scene.in_collision(np.vstack([qa, qb])).any():
             return  # the grain touches an end
@@ -148,3 +136,63 @@ def test_a_plan_whose_lifted_checks_fail_stops_trying_them(scenes) -> None:
     # a memory of one entry (the tree search's, the tests' wrappers'): no tally kept
     one = np.zeros(1, dtype=np.int64)
     assert _edge(scene, qa, qb, 0.0, one) == (free_on, n_on) and one[0] == 0
+
+
+def _grain_at_hand(scene: Any, q: np.ndarray, k: int) -> np.ndarray:
+    """The pose of a 2 mm grain 1.5 mm out from a vertex of the hand's hull at q."""
+    P = scene._packed()
+    S = P.kernel_args()
+    K.pose_robot(S, np.ascontiguousarray(q))
+    hand = P.names.index("panda_hand")
+    sh = [m for m in range(P.ob_i[hand, 1], P.ob_i[hand, 1] + P.ob_i[hand, 2])
+          if P.shapes[m].hull is not None][0]  # fmt: skip
+    W = S[23][sh]
+    V = P.shapes[sh].hull @ W[:, :3].T + W[:, 3]
+    v = V[k % len(V)]
+    out = v - V.mean(axis=0)
+    T = np.eye(4)
+    T[:3, 3] = v + 0.0015 * out / np.linalg.norm(out)
+    return T
+
+
+def test_advancement_hands_the_clear_rest_back_to_the_blocks_which_still_check_it(
+    scenes, pool
+) -> None:
+    """Edges whose blocks fail early, advancement passes the obstacle, the blocks resume.
+
+    Each such edge (``nb[3]``: advancement's hand-backs) answers as advancement alone, and
+    a grain on the hand's hull anywhere past where the first block failed blocks it: were
+    the rest after a hand-back not checked, or checked from the wrong place, a grain there
+    would pass.
+    """
+    scene = scenes["panda"]
+    Q = pool["panda"]
+    # at the planner's resolution (it sets advancement's longest step, so when it is in the
+    # clear); whole and half edges between the pool's neighbours: 7 of them hand back
+    edges = [(Q[i], Q[i] + t * (Q[(i + 1) % len(Q)] - Q[i])) for t in (1.0, 0.5)
+             for i in range(len(Q))]  # fmt: skip
+    found = 0
+    for qa, qb in edges:
+        if found >= 4:
+            break
+        if scene.in_collision(qb):
+            continue
+        nb = np.zeros(4, dtype=np.int64)
+        free, _ = _edge(scene, qa, qb, 0.0, nb)
+        if not free or nb[3] == 0:
+            continue
+        found += 1
+        alone = scene.check_path(np.vstack([qa, qb]), resolution=0.005, continuous=True)
+        assert alone is None
+        for s in np.linspace(0.3, 0.97, 12):
+            q = qa + s * (qb - qa)
+            scene.add_sphere("grain", 0.002, _grain_at_hand(scene, q, int(1000 * s)))
+            try:
+                if scene.in_collision(np.vstack([qa, qb])).any():
+                    continue  # the grain touches an end
+                assert scene.in_collision(q)
+                free, _ = _edge(scene, qa, qb, 0.0, np.zeros(4, dtype=np.int64))
+                assert not free, s
+            finally:
+                scene.remove("grain")
+    assert found >= 4, "too few edges with a hand-back among the pool's"

@@ -30,7 +30,16 @@ from armature.collision._kernels._mesh import gap, mesh_distance, mesh_within
 from armature.collision._kernels._mesh_tree import tree_distance
 from armature.collision._kernels._scene import HIT, _pose_cover, box_gap, check, pose_robot
 
-__all__ = ["STEP_TOL", "advance", "pair_rates", "path_hit", "slab_horizon", "static_rate"]
+__all__ = [
+    "PAUSED",
+    "STEP_TOL",
+    "advance",
+    "advance_until_clear",
+    "pair_rates",
+    "path_hit",
+    "slab_horizon",
+    "static_rate",
+]
 
 _OPTS = {"cache": True, "boundscheck": False, "error_model": "numpy"}
 _INLINE = {"inline": "always", "boundscheck": False, "error_model": "numpy"}  # see _gjk
@@ -42,6 +51,10 @@ _REACH = 16  # a query tries to certify at most this many sampled steps ahead
 
 FREE_EDGE = -1.0
 OUT_OF_BUDGET = -2.0
+PAUSED = -3.0  # advance_until_clear's answer PAUSED - s: in the clear at s, the rest left
+# queries in a row whose step nothing limited (the longest asked) before advancement
+# hands the rest of an edge back to the block checks (see advance_until_clear)
+_CLEAR_RUN = 2
 
 
 @njit(**_OPTS)
@@ -603,12 +616,27 @@ def advance(S, T, qa, qb, margin, resolution, first, hit, q, counter):
     check's joint step, which sets when a mesh's triangles are worth computing.
     """
     # bool(): one compile for both values of a constant flag (see _gjk.gjk2)
-    return _advance(S, T, qa, qb, margin, resolution, bool(first), hit, q, counter)
+    return _advance(S, T, qa, qb, margin, resolution, bool(first), hit, q, counter, -1.0)
+
+
+@njit(**_INLINE)
+def advance_until_clear(S, T, qa, qb, margin, resolution, hit, q, counter, after):
+    """:func:`advance` (any contact), but pausing once in the clear past ``after``.
+
+    Returns as :func:`advance`, or ``PAUSED - s`` (< ``PAUSED``; ``s`` in (``after``, 1))
+    once ``_CLEAR_RUN`` queries in a row stepped the longest they are asked (nothing
+    limited them) and the edge up to ``s`` is certified: the rest, ``s`` to 1, is the
+    caller's to certify. The planner's lifted block checks do that for a stretch in the
+    clear at a fraction of a query's cost (a query steps ``_REACH`` sampled steps at most:
+    asked for more, each costs more than it saves).
+    """
+    return _advance(S, T, qa, qb, margin, resolution, np.bool_(False), hit, q, counter,
+                    float(after))  # fmt: skip
 
 
 @njit(**_OPTS)
-def _advance(S, T, qa, qb, margin, resolution, first, hit, q, counter):
-    # advance's body (its flag a plain bool)
+def _advance(S, T, qa, qb, margin, resolution, first, hit, q, counter, after):
+    # advance's body (its flag a plain bool); after >= 0: advance_until_clear's
     ti, tf, tg, _ = T
     pairs = S[19]
     tick = S[37]
@@ -657,6 +685,7 @@ def _advance(S, T, qa, qb, margin, resolution, first, hit, q, counter):
     lead = np.int64(0)  # not a literal 0: numba compiled _query once more for it
     s = 0.0
     probed = 0.0
+    clear = 0  # the queries in a row that stepped the longest asked
     while True:
         for j in range(dof):
             q[j] = qa[j] + s * (qb[j] - qa[j])
@@ -668,13 +697,18 @@ def _advance(S, T, qa, qb, margin, resolution, first, hit, q, counter):
         t = tick[0]
         rem = 1.0 - s
         _joint_axes(S, ou)
-        step, near, lead = _query(S, T, A, B, min(rem, _REACH * s_fine), s_fine, margin, t,
-                                  W, lam, w6, s, mem, lead, dq, wu, gu, hz, st, ou, reach_of,
-                                  reach_t, nrm, has_n)  # fmt: skip
+        ask = min(rem, _REACH * s_fine)
+        step, near, lead = _query(S, T, A, B, ask, s_fine, margin, t, W, lam, w6, s, mem, lead,
+                                  dq, wu, gu, hz, st, ou, reach_of, reach_t, nrm,
+                                  has_n)  # fmt: skip
         if near and check(S, margin, hit) == HIT:
             return s
         if step >= rem:
             return FREE_EDGE
+        if after >= 0.0:
+            clear = clear + 1 if step >= ask else 0
+            if clear >= _CLEAR_RUN and s + step > after:
+                return PAUSED - (s + step)
         if not first and step < s_fine and s + s_fine > probed and s + s_fine < 1.0:
             # near an obstacle the steps shrink toward it: one sampled step ahead, a
             # contact blocks the edge at once (any contact will do when not the first)

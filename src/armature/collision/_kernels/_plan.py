@@ -33,7 +33,13 @@ import numpy as np
 from numba import njit
 
 from armature.collision._advance import no_terms
-from armature.collision._kernels._advance import FREE_EDGE, STEP_TOL, advance, static_rate
+from armature.collision._kernels._advance import (
+    FREE_EDGE,
+    PAUSED,
+    STEP_TOL,
+    advance_until_clear,
+    static_rate,
+)
 from armature.collision._kernels._block import (
     LANES,
     _exact_pairs,
@@ -302,7 +308,7 @@ def _edge_free(S, B, L, C, qa, qb, margin, resolution, hit, q, counter, memo, nb
 
 @njit(**_OPTS)
 def _certified(S, B, L, C, qa, qb, margin, resolution, hit, q, counter, nb):
-    """Whether every point of qa -> qb keeps ``margin``: lifted block checks, then advancement.
+    """Whether every point of qa -> qb keeps ``margin``: lifted block checks and advancement.
 
     No point of checked pair p moves faster than ``rate_p`` [m per unit s] relative to
     the other object (its :func:`._advance.static_rate` over the edge), so a configuration
@@ -313,53 +319,79 @@ def _certified(S, B, L, C, qa, qb, margin, resolution, hit, q, counter, nb):
     pair that few joints move is lifted little: one lift for all, the largest, cost the
     Panda's plans 13% and the UR5 hulls' 8%, A/B in one process, the same paths): a clear
     stretch is certified at a block's cost (in open space a block covers about what three
-    advancement queries do). From the first interval a block does not clear, the rest of
-    the edge is advancement's. ``nb[1]``, ``nb[2]`` (where ``nb`` has 3 entries) count the
-    plan's edges certified by blocks alone and those handed to advancement: a plan whose
-    lifted checks keep failing stops trying them. The counter counts each block's lanes. Not
-    inlined, and one advancement call site: the edge check is inlined at six call sites
-    (an empty cache, one process: ``drive`` compiled in 14.8 s before this, 32.1 s with
-    it inlined, 21.5-24.9 s as it is).
+    advancement queries do). From the first interval a block does not clear, advancement
+    takes the edge until it runs in the clear past that interval
+    (:func:`._advance.advance_until_clear`), and the blocks take the rest again, its
+    intervals cut anew (advancement's queries in the clear cost about 17 lanes each, and
+    stepped the longest they ask in 55% of them on the Panda's plans).
+
+    ``nb[1]``, ``nb[2]`` (where ``nb`` has 3 entries) count the plan's edges certified by
+    blocks alone and those handed to advancement: a plan whose lifted checks keep failing
+    stops trying them; ``nb[3]`` (where it has 4) counts advancement's hand-backs. The
+    counter counts each block's lanes. Not inlined, and one advancement call site: the
+    edge check is inlined at six call sites (an empty cache, one process: ``drive``
+    compiled in 14.8 s before this, 32.1 s with it inlined, 21.5-24.9 s as it is).
     """
     dof = qa.shape[0]
     mg = L[6]
-    rate = 0.0
-    for p in range(C[3].shape[0]):
-        mg[p] = static_rate(C, p, qa, qb)
-        rate = max(rate, mg[p])
-    n = int(math.ceil(rate / (2.0 * _LIFT))) if rate > 0.0 else 0
     tally = nb.shape[0] >= 3
-    s0 = 0.0  # advancement's share: the edge from here on
-    if 2 <= n <= _MAX_LIFTED and not (tally and nb[2] > 2 * nb[1] + _LIFT_TRIES):
-        h = 1.0 / n
-        for p in range(C[3].shape[0]):
-            mg[p] = margin + 0.5 * mg[p] * h + STEP_TOL  # pair p's lifted margin
-        s0 = 1.0
-        k0 = 0
-        while k0 < n:
-            m = min(LANES, n - k0)
-            counter[0] += m
-            if counter[0] > counter[1]:
-                return False
-            R = np.empty((m, dof))
-            for r in range(m):
-                s = (k0 + r + 0.5) * h
-                for j in range(dof):
-                    R[r, j] = qa[j] + s * (qb[j] - qa[j])
-            first = _any_blocked(S, B, L, R, mg, hit)
-            if first >= 0:
-                s0 = (k0 + first) * h
-                break
-            k0 += m
-        if tally:
-            nb[1 if s0 >= 1.0 else 2] += 1
-        if s0 >= 1.0:
-            return True
-    # one advancement call site (each inlined copy of it costs the first compile)
     qs = np.empty(dof)
-    for j in range(dof):
-        qs[j] = qa[j] + s0 * (qb[j] - qa[j])
-    return advance(S, C, qs, qb, margin, resolution, False, hit, q, counter) == FREE_EDGE
+    s0 = 0.0  # the edge up to s0 is certified
+    first_round = True
+    while True:
+        for j in range(dof):
+            qs[j] = qa[j] + s0 * (qb[j] - qa[j])
+        rate = 0.0
+        for p in range(C[3].shape[0]):
+            mg[p] = static_rate(C, p, qs, qb)  # over what is left of the edge
+            rate = max(rate, mg[p])
+        n = int(math.ceil(rate / (2.0 * _LIFT))) if rate > 0.0 else 0
+        if first_round:
+            blocks = 2 <= n <= _MAX_LIFTED and not (tally and nb[2] > 2 * nb[1] + _LIFT_TRIES)
+        else:
+            n = max(n, 1)  # what advancement left is in the clear: a block may hold it
+            blocks = n <= _MAX_LIFTED
+        sf = s0  # advancement's start
+        after = -1.0  # advancement goes to the end
+        if blocks:
+            h = 1.0 / n
+            for p in range(C[3].shape[0]):
+                mg[p] = margin + 0.5 * mg[p] * h + STEP_TOL  # pair p's lifted margin
+            u0 = 1.0  # in qs -> qb's own s
+            k0 = 0
+            while k0 < n:
+                m = min(LANES, n - k0)
+                counter[0] += m
+                if counter[0] > counter[1]:
+                    return False
+                R = np.empty((m, dof))
+                for r in range(m):
+                    u = (k0 + r + 0.5) * h
+                    for j in range(dof):
+                        R[r, j] = qs[j] + u * (qb[j] - qs[j])
+                first = _any_blocked(S, B, L, R, mg, hit)
+                if first >= 0:
+                    u0 = (k0 + first) * h
+                    break
+                k0 += m
+            if tally and first_round:
+                nb[1 if u0 >= 1.0 else 2] += 1
+            if u0 >= 1.0:
+                return True
+            sf = s0 + u0 * (1.0 - s0)
+            after = h * (1.0 - s0) / (1.0 - sf)  # the failed interval's end, in sf -> qb's s
+        first_round = False
+        # one advancement call site (each inlined copy of it costs the first compile)
+        for j in range(dof):
+            qs[j] = qa[j] + sf * (qb[j] - qa[j])
+        r = advance_until_clear(S, C, qs, qb, margin, resolution, hit, q, counter, after)
+        if r == FREE_EDGE:
+            return True
+        if r > PAUSED:
+            return False  # a contact (q holds it), or the budget out
+        if nb.shape[0] >= 4:
+            nb[3] += 1
+        s0 = sf + (PAUSED - r) * (1.0 - sf)
 
 
 @njit(**_OPTS)
