@@ -13,7 +13,7 @@ from typing import Any
 
 import numpy as np
 import pytest
-from hypothesis import given, settings
+from hypothesis import assume, given, settings
 from hypothesis import strategies as st
 
 from armature.collision._kernels import _plan
@@ -112,7 +112,9 @@ def test_a_block_takes_each_pair_at_its_own_margin(
     Q = pool[rng.permutation(rows)]
     own = _own_margin_contacts(scene, Q, mg)
     top = np.array([scene.in_collision(q, float(mg.max())) for q in Q])
-    assert own.any() and not own.all()  # the draw tests both answers
+    # only a draw that tests both answers (the UR5's forearm and second wrist, about 14 mm
+    # apart wherever the arm is, drawn a 2-3 cm margin put every row in contact: seed 420)
+    assume(own.any() and not own.all())
     for k0 in range(0, len(Q), LANES):
         R = np.ascontiguousarray(Q[k0 : k0 + LANES])
         got = _plan._any_blocked(S, B, L, R, mg, np.empty(3, np.int64))
