@@ -281,16 +281,14 @@ def run(name: str, n: int, timeout: float, use_ompl: bool, meshes: str = "exact"
     first = time.perf_counter() - t
     rows = []
     for k, (q0, q1) in enumerate(probs):
-        r = am.plan_path(scene, q0, q1, timeout=timeout, seed=k, bounds=bounds,
-                         resolution=RESOLUTION, continuous=continuous)  # fmt: skip
         # the same rule as OMPL's: the median of runs plans (a seed plans the same path)
-        times = [r.time]
-        for _ in range(runs - 1):
-            again = am.plan_path(scene, q0, q1, timeout=timeout, seed=k, bounds=bounds,
-                                 resolution=RESOLUTION, continuous=continuous)  # fmt: skip
-            if again.success != r.success or not np.array_equal(again.q, r.q):
-                raise RuntimeError(f"problem {k}: the same seed planned another path")
-            times.append(again.time)
+        plans = [am.plan_path(scene, q0, q1, timeout=timeout, seed=k, bounds=bounds,
+                              resolution=RESOLUTION, continuous=continuous)
+                 for _ in range(max(runs, 1))]  # fmt: skip
+        r = plans[0]
+        if any(p.success != r.success or not np.array_equal(p.q, r.q) for p in plans):
+            raise RuntimeError(f"problem {k}: the same seed planned another path")
+        times = [p.time for p in plans]
         ok = r.success and all(checker.judged_free(q) for q in dense(r.q, 0.005))
         row = {"ours_ok": ok, "ours_t": float(np.median(times)), "ours_t1": r.time,
                "ours_len": r.length if ok else np.nan, "checks": r.checks}  # fmt: skip
